@@ -1,0 +1,1 @@
+"""Finite-element stages: meshing (gmsh) and component modal analysis (scikit-fem)."""

@@ -1,0 +1,479 @@
+"""Second-order tetrahedral meshes of the drum and the shoe: the only module that talks to gmsh.
+
+Frames
+------
+* Drum: axis z; the ring occupies ``0 <= z <= w_d``, the cap ``-h_c <= z <= 0``.
+* Shoe (with lining): its own frame, centred on the +x axis (theta = 0) with its mid-plane at
+  ``z = 0``. :mod:`brakefe.rom` places each shoe rigidly (rotation about z, axial shift), so the
+  shoe's modes never depend on where the shoe sits.
+
+Physical groups
+---------------
+* drum: volume ``drum``; surfaces ``clamp`` (bolt-hole walls), ``friction_surface``
+  (ring inner surface ``r = r_d``).
+* shoe: volumes ``steel`` (table + rib) and ``lining``; surface ``friction_surface`` (lining outer
+  surface ``r = r_d``).
+
+Elements are gmsh ``tetra10`` with the mid-edge nodes placed on the CAD geometry (curved
+boundaries); connectivity is stored in gmsh's node order.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Iterator, Mapping
+
+import numpy as np
+
+from brakefe.io import atomic_path
+from brakefe.params import Case, DrumGeometry, LiningGeometry, ShoeGeometry
+
+if TYPE_CHECKING:
+    import skfem
+
+__all__ = [
+    "COMPONENTS",
+    "ComponentMesh",
+    "MeshError",
+    "gmsh_session",
+    "build_drum_mesh",
+    "build_shoe_mesh",
+    "mesh_component",
+    "write_mesh",
+    "read_msh",
+    "to_skfem",
+]
+
+#: Components that have a mesh of their own.
+COMPONENTS = ("drum", "shoe")
+
+#: gmsh element type codes.
+_TETRA10, _TRIANGLE6 = 11, 9
+#: gmsh tetra10 -> scikit-fem ElementTetP2 node order (mid-edge nodes 8 and 9 swapped).
+_GMSH_TO_SKFEM_TET10 = np.array([0, 1, 2, 3, 4, 5, 6, 7, 9, 8])
+
+
+class MeshError(RuntimeError):
+    """Meshing failed or produced an unusable mesh."""
+
+
+def _frozen(array: np.ndarray, dtype: type) -> np.ndarray:
+    out = np.ascontiguousarray(array, dtype=dtype)
+    out.flags.writeable = False
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class ComponentMesh:
+    """A tagged second-order tetrahedral mesh of one component.
+
+    Attributes
+    ----------
+    name
+        Component name (``"drum"`` or ``"shoe"``).
+    nodes
+        Node coordinates, shape (n_nodes, 3) [m].
+    elements
+        tetra10 connectivity in gmsh node order, shape (n_elements, 10).
+    regions
+        Volume physical group name -> indices into ``elements``.
+    surfaces
+        Surface physical group name -> triangle6 connectivity, shape (n_faces, 6).
+    """
+
+    name: str
+    nodes: np.ndarray
+    elements: np.ndarray
+    regions: Mapping[str, np.ndarray] = field(default_factory=dict)
+    surfaces: Mapping[str, np.ndarray] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "nodes", _frozen(self.nodes, np.float64))
+        object.__setattr__(self, "elements", _frozen(self.elements, np.int64))
+        object.__setattr__(
+            self, "regions", {k: _frozen(v, np.int64) for k, v in self.regions.items()}
+        )
+        object.__setattr__(
+            self, "surfaces", {k: _frozen(v, np.int64) for k, v in self.surfaces.items()}
+        )
+        if self.nodes.ndim != 2 or self.nodes.shape[1] != 3:
+            raise MeshError(f"{self.name}: nodes must have shape (n, 3), got {self.nodes.shape}")
+        if self.elements.ndim != 2 or self.elements.shape[1] != 10:
+            raise MeshError(f"{self.name}: elements must be tetra10, got {self.elements.shape}")
+
+    @property
+    def n_nodes(self) -> int:
+        """Number of nodes."""
+        return int(self.nodes.shape[0])
+
+    @property
+    def n_elements(self) -> int:
+        """Number of tetra10 elements."""
+        return int(self.elements.shape[0])
+
+
+# --------------------------------------------------------------------------------------------
+# gmsh
+
+
+@contextlib.contextmanager
+def gmsh_session(name: str = "brakefe") -> Iterator[object]:
+    """Initialise gmsh headless and quiet for the duration of the block, then finalise it.
+
+    Yields the ``gmsh`` module. Meshing is single-threaded so that it is reproducible.
+    """
+    import gmsh
+
+    if gmsh.isInitialized():
+        raise MeshError("gmsh is already initialised: gmsh sessions cannot be nested")
+    gmsh.initialize(readConfigFiles=False, interruptible=False)
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.option.setNumber("General.NumThreads", 1)
+        gmsh.model.add(name)
+        yield gmsh
+    finally:
+        gmsh.finalize()
+
+
+def _set_mesh_options(gmsh: object, size: float) -> None:
+    opt = gmsh.option  # type: ignore[attr-defined]
+    opt.setNumber("Mesh.MeshSizeMax", size)
+    opt.setNumber("Mesh.MeshSizeMin", 0.0)
+    opt.setNumber("Mesh.MeshSizeFromCurvature", 12)  # elements per 2*pi of curvature
+    opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
+    opt.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay surfaces
+    opt.setNumber("Mesh.Algorithm3D", 1)  # Delaunay volumes
+    opt.setNumber("Mesh.ElementOrder", 2)
+    opt.setNumber("Mesh.SecondOrderLinear", 0)  # mid-edge nodes on the CAD surfaces
+    opt.setNumber("Mesh.HighOrderOptimize", 0)
+    opt.setNumber("Mesh.Optimize", 1)
+
+
+def _surface_points(gmsh: object, tag: int, n: int = 4) -> np.ndarray:
+    """Points on surface ``tag`` at an n x n grid of interior parameter values, shape (n*n, 3)."""
+    model = gmsh.model  # type: ignore[attr-defined]
+    lo, hi = model.getParametrizationBounds(2, tag)
+    s = (np.arange(n) + 0.5) / n
+    u, v = np.meshgrid(lo[0] + s * (hi[0] - lo[0]), lo[1] + s * (hi[1] - lo[1]))
+    uv = np.column_stack([u.ravel(), v.ravel()]).ravel()
+    return np.asarray(model.getValue(2, tag, uv)).reshape(-1, 3)
+
+
+def _on_cylinder(
+    points: np.ndarray, centre: tuple[float, float], radius: float, z_range: tuple[float, float]
+) -> bool:
+    """Whether all ``points`` lie on the z-parallel cylinder of ``radius`` about ``centre``."""
+    tol = 1e-6 * max(radius, 1e-3)
+    r = np.hypot(points[:, 0] - centre[0], points[:, 1] - centre[1])
+    z = points[:, 2]
+    return bool(
+        np.all(np.abs(r - radius) < tol)
+        and np.all(z > z_range[0] - tol)
+        and np.all(z < z_range[1] + tol)
+    )
+
+
+def _surfaces_where(gmsh: object, predicate: object) -> list[int]:
+    model = gmsh.model  # type: ignore[attr-defined]
+    return [tag for _, tag in model.getEntities(2) if predicate(_surface_points(gmsh, tag))]
+
+
+def _extract(gmsh: object, name: str) -> ComponentMesh:
+    """Read the generated mesh of the current model, keeping only physical groups."""
+    model = gmsh.model  # type: ignore[attr-defined]
+    tags, coords, _ = model.mesh.getNodes()
+    order = np.argsort(tags)
+    tags, coords = tags[order], coords.reshape(-1, 3)[order]
+    index = np.full(int(tags.max()) + 1, -1, dtype=np.int64)
+    index[tags] = np.arange(tags.size)
+
+    def connectivity(dim: int, ent: int, etype: int, nper: int) -> np.ndarray:
+        ent_types, _, ent_nodes = model.mesh.getElements(dim, ent)
+        blocks = [
+            np.asarray(nodes, dtype=np.int64).reshape(-1, nper)
+            for t, nodes in zip(ent_types, ent_nodes)
+            if t == etype
+        ]
+        if len(blocks) != len(ent_types):
+            raise MeshError(f"{name}: unexpected element types {list(ent_types)} in entity {ent}")
+        return index[np.vstack(blocks)] if blocks else np.empty((0, nper), dtype=np.int64)
+
+    elements, regions, surfaces = [], {}, {}
+    count = 0
+    for dim, ptag in model.getPhysicalGroups(3):
+        group = model.getPhysicalName(dim, ptag)
+        conn = np.vstack([connectivity(3, e, _TETRA10, 10) for e in model.getEntitiesForPhysicalGroup(dim, ptag)])
+        elements.append(conn)
+        regions[group] = np.arange(count, count + len(conn))
+        count += len(conn)
+    for dim, ptag in model.getPhysicalGroups(2):
+        group = model.getPhysicalName(dim, ptag)
+        surfaces[group] = np.vstack(
+            [connectivity(2, e, _TRIANGLE6, 6) for e in model.getEntitiesForPhysicalGroup(dim, ptag)]
+        )
+    conn = np.vstack(elements)
+    used = np.unique(conn)
+    if used.size != tags.size:
+        # drop nodes that belong to no volume element (none expected for a solid mesh)
+        remap = np.full(tags.size, -1, dtype=np.int64)
+        remap[used] = np.arange(used.size)
+        conn = remap[conn]
+        surfaces = {k: remap[v] for k, v in surfaces.items()}
+        coords = coords[used]
+    mesh = ComponentMesh(name, coords, conn, regions, surfaces)
+    for group, faces in mesh.surfaces.items():
+        if faces.size == 0 or np.any(faces < 0):
+            raise MeshError(f"{name}: physical surface {group!r} is empty or off the volume mesh")
+    return mesh
+
+
+def _add_physical(gmsh: object, dim: int, tags: list[int], name: str, component: str) -> None:
+    if not tags:
+        raise MeshError(f"{component}: no geometric entity found for physical group {name!r}")
+    gmsh.model.addPhysicalGroup(dim, tags, name=name)  # type: ignore[attr-defined]
+
+
+def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
+    """Mesh the drum (ring + cap with bolt holes) with tetra10 elements of target size ``size`` [m].
+
+    Parameters
+    ----------
+    drum
+        Drum geometry.
+    size
+        Target element edge length [m].
+
+    Returns
+    -------
+    ComponentMesh
+        With volume ``drum`` and surfaces ``clamp`` and ``friction_surface``.
+    """
+    with gmsh_session("drum") as gmsh:
+        occ = gmsh.model.occ
+        rd, wd, hc = drum.inner_radius, drum.ring_width, drum.cap_thickness
+        ring = occ.cut(
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, drum.outer_radius))],
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, rd))],
+        )[0]
+        holes = [(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_inner_radius))]
+        centres = _bolt_hole_centres(drum)
+        for cx, cy in centres:
+            holes.append((3, occ.addCylinder(cx, cy, -hc, 0, 0, hc, drum.bolt_hole_diameter / 2)))
+        cap = occ.cut([(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_outer_radius))], holes)[0]
+        body, _ = occ.fuse(ring, cap)
+        occ.synchronize()
+        if len(body) != 1:
+            raise MeshError(f"drum: ring and cap did not fuse into one solid ({len(body)} solids)")
+        radius = drum.bolt_hole_diameter / 2
+        clamp = _surfaces_where(
+            gmsh, lambda p: any(_on_cylinder(p, c, radius, (-hc, 0.0)) for c in centres)
+        )
+        friction = _surfaces_where(gmsh, lambda p: _on_cylinder(p, (0.0, 0.0), rd, (0.0, wd)))
+        _add_physical(gmsh, 3, [body[0][1]], "drum", "drum")
+        _add_physical(gmsh, 2, clamp, "clamp", "drum")
+        _add_physical(gmsh, 2, friction, "friction_surface", "drum")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "drum")
+
+
+def _bolt_hole_centres(drum: DrumGeometry) -> list[tuple[float, float]]:
+    phase = math.radians(drum.bolt_hole_phase_deg)
+    n = drum.bolt_hole_count
+    return [
+        (
+            drum.bolt_hole_pitch_radius * math.cos(phase + 2 * math.pi * i / n),
+            drum.bolt_hole_pitch_radius * math.sin(phase + 2 * math.pi * i / n),
+        )
+        for i in range(n)
+    ]
+
+
+def _sector(occ: object, r0: float, r1: float, z0: float, width: float, arc_deg: float) -> list:
+    """Annular sector r0..r1, z0..z0+width, centred on +x, as OCC volume dim-tags."""
+    arc = math.radians(arc_deg)
+    add = occ.addCylinder  # type: ignore[attr-defined]
+    body = occ.cut(  # type: ignore[attr-defined]
+        [(3, add(0, 0, z0, 0, 0, width, r1, angle=arc))],
+        [(3, add(0, 0, z0, 0, 0, width, r0, angle=arc))],
+    )[0]
+    occ.rotate(body, 0, 0, 0, 0, 0, 1, -arc / 2)  # type: ignore[attr-defined]
+    return body
+
+
+def build_shoe_mesh(shoe: ShoeGeometry, lining: LiningGeometry, size: float) -> ComponentMesh:
+    """Mesh the shoe (T-section table + rib) and its lining as one conforming tetra10 mesh.
+
+    Parameters
+    ----------
+    shoe, lining
+        Shoe and lining geometry; the lining sits on the table's outer face.
+    size
+        Target element edge length [m].
+
+    Returns
+    -------
+    ComponentMesh
+        In the shoe frame (centred on +x, mid-plane z = 0), with volumes ``steel`` and ``lining``
+        and surface ``friction_surface`` (lining outer face).
+    """
+    with gmsh_session("shoe") as gmsh:
+        occ = gmsh.model.occ
+        r_table = shoe.table_outer_radius
+        r_rib = r_table - shoe.table_thickness
+        table = _sector(
+            occ, r_rib, r_table, -shoe.table_width / 2, shoe.table_width, shoe.arc_deg
+        )
+        rib = _sector(
+            occ, shoe.rib_inner_radius, r_rib, -shoe.rib_width / 2, shoe.rib_width, shoe.arc_deg
+        )
+        pad = _sector(
+            occ, r_table, r_table + lining.thickness, -lining.width / 2, lining.width,
+            lining.arc_deg,
+        )
+        _, parts = occ.fragment(table + rib + pad, [])
+        occ.synchronize()
+        steel = [tag for _, tag in parts[0] + parts[1]]
+        lining_volumes = [tag for _, tag in parts[2]]
+        r_out = r_table + lining.thickness
+        friction = _surfaces_where(
+            gmsh,
+            lambda p: _on_cylinder(p, (0.0, 0.0), r_out, (-lining.width / 2, lining.width / 2)),
+        )
+        _add_physical(gmsh, 3, steel, "steel", "shoe")
+        _add_physical(gmsh, 3, lining_volumes, "lining", "shoe")
+        _add_physical(gmsh, 2, friction, "friction_surface", "shoe")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "shoe")
+
+
+def mesh_component(case: Case, component: str) -> ComponentMesh:
+    """Mesh ``component`` (``"drum"`` or ``"shoe"``) of ``case`` at the case's mesh size."""
+    if component == "drum":
+        return build_drum_mesh(case.drum, case.mesh.drum_size)
+    if component == "shoe":
+        return build_shoe_mesh(case.shoe, case.lining, case.mesh.shoe_size)
+    raise ValueError(f"component = {component!r}: must be one of {', '.join(COMPONENTS)}")
+
+
+# --------------------------------------------------------------------------------------------
+# files
+
+
+def write_mesh(mesh: ComponentMesh, path: str | os.PathLike[str]) -> Path:
+    """Write ``mesh`` atomically: ``.msh`` (gmsh 4.1 binary, physical groups kept) or ``.vtu``.
+
+    Returns
+    -------
+    Path
+        The written path.
+    """
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in (".msh", ".vtu"):
+        raise ValueError(f"mesh file {str(path)!r}: extension must be .msh or .vtu")
+    with atomic_path(path) as tmp:
+        if suffix == ".msh":
+            _write_msh(mesh, tmp)
+        else:
+            _write_vtu(mesh, tmp)
+    return path
+
+
+def _write_msh(mesh: ComponentMesh, path: Path) -> None:
+    with gmsh_session(mesh.name) as gmsh:
+        model = gmsh.model
+        node_tags = np.arange(1, mesh.n_nodes + 1)
+        vol_entities = []
+        next_element = 1
+        for dim, groups, etype in ((3, mesh.regions, _TETRA10), (2, mesh.surfaces, _TRIANGLE6)):
+            for group, data in groups.items():
+                conn = mesh.elements[data] if dim == 3 else data
+                ent = model.addDiscreteEntity(dim)
+                if dim == 3 and not vol_entities:
+                    model.mesh.addNodes(dim, ent, node_tags, mesh.nodes.ravel())
+                if dim == 3:
+                    vol_entities.append(ent)
+                etags = np.arange(next_element, next_element + len(conn))
+                next_element += len(conn)
+                model.mesh.addElementsByType(ent, etype, etags, (conn + 1).ravel())
+                model.addPhysicalGroup(dim, [ent], name=group)
+        gmsh.option.setNumber("Mesh.MshFileVersion", 4.1)
+        gmsh.option.setNumber("Mesh.Binary", 1)  # exact coordinates on a round trip
+        gmsh.option.setNumber("Mesh.SaveAll", 0)
+        gmsh.write(str(path))
+
+
+def _write_vtu(mesh: ComponentMesh, path: Path) -> None:
+    import meshio
+
+    region_id = np.zeros(mesh.n_elements, dtype=np.int32)
+    for i, ids in enumerate(mesh.regions.values(), start=1):
+        region_id[ids] = i
+    meshio.Mesh(
+        mesh.nodes,
+        [("tetra10", mesh.elements)],
+        cell_data={"region": [region_id]},
+        field_data={name: np.array([i, 3]) for i, name in enumerate(mesh.regions, start=1)},
+    ).write(str(path), file_format="vtu")
+
+
+def read_msh(path: str | os.PathLike[str], name: str | None = None) -> ComponentMesh:
+    """Read a gmsh ``.msh`` written by :func:`write_mesh` (or any tetra10 mesh with groups)."""
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"mesh file {str(path)!r} does not exist")
+    with gmsh_session() as gmsh:
+        gmsh.open(str(path))
+        return _extract(gmsh, name or path.stem)
+
+
+# --------------------------------------------------------------------------------------------
+# scikit-fem
+
+
+def to_skfem(mesh: ComponentMesh) -> "skfem.MeshTet2":
+    """Convert to a scikit-fem ``MeshTet2`` with named subdomains and boundaries.
+
+    Subdomains are the volume groups; boundaries are the surface groups, re-tagged as scikit-fem
+    facet indices from their corner nodes (second-order gmsh imports otherwise lose them).
+    """
+    from skfem import MeshTet2
+
+    t = mesh.elements[:, _GMSH_TO_SKFEM_TET10].T
+    base = MeshTet2(mesh.nodes.T, t)
+    # MeshTet2 renumbers the corner nodes (sorted unique); map gmsh node -> skfem vertex
+    corners = np.unique(mesh.elements[:, :4])
+    vertex = np.full(mesh.n_nodes, -1, dtype=np.int64)
+    vertex[corners] = np.arange(corners.size)
+    facets = np.sort(base.facets, axis=0)
+    key = _facet_keys(facets.T, corners.size)
+    order = np.argsort(key)
+    boundaries = {}
+    for group, faces in mesh.surfaces.items():
+        tri = np.sort(vertex[faces[:, :3]], axis=1)
+        if np.any(tri < 0):
+            raise MeshError(f"{mesh.name}: surface {group!r} uses nodes that are no tet corners")
+        wanted = _facet_keys(tri, corners.size)
+        pos = np.searchsorted(key, wanted, sorter=order)
+        pos = np.minimum(pos, key.size - 1)
+        found = order[pos]
+        if np.any(key[found] != wanted):
+            raise MeshError(f"{mesh.name}: surface {group!r} has faces that are not mesh facets")
+        boundaries[group] = np.sort(found).astype(np.int32)
+    subdomains = {k: np.asarray(v, dtype=np.int32) for k, v in mesh.regions.items()}
+    return base.with_boundaries(boundaries).with_subdomains(subdomains)
+
+
+def _facet_keys(sorted_triples: np.ndarray, n: int) -> np.ndarray:
+    """Unique int64 keys of sorted vertex triples (n < 2**21 vertices)."""
+    if n >= 2**21:
+        raise MeshError(f"{n} vertices: too many for facet keys")
+    a = sorted_triples.astype(np.int64)
+    return (a[:, 0] << 42) | (a[:, 1] << 21) | a[:, 2]

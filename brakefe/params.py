@@ -1,0 +1,639 @@
+"""The case: frozen dataclasses of every input, their validation, and TOML load/dump.
+
+The package defaults *are* the nominal case of Huang, Krousgrill & Bajaj (2006), Tables 1-2,
+completed by the values the paper does not give (marked ASSUMED here and in
+``geometry/README.md``). ``geometry/huang2006.toml`` holds the same values; a test says so.
+
+All quantities are SI: metres, kilograms, pascals, N/m; angles given in degrees carry ``_deg`` in
+their name.
+
+Every field is validated when a dataclass is built, so a :class:`Case` that exists is a valid case.
+Errors are :class:`CaseError` and name the field (``section.key``), the offending value and what
+is allowed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import difflib
+import math
+import os
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping
+
+__all__ = [
+    "CaseError",
+    "DrumGeometry",
+    "ShoeGeometry",
+    "LiningGeometry",
+    "Material",
+    "LiningMaterial",
+    "Placement",
+    "MeshSettings",
+    "ModalSettings",
+    "ContactSettings",
+    "Supports",
+    "AnalysisSettings",
+    "Case",
+    "load_case",
+    "loads_case",
+    "dump_case",
+    "dumps_case",
+    "with_overrides",
+]
+
+#: Tolerance [m] for geometric equalities (lining outer radius == drum inner radius).
+GEOMETRY_TOL = 1e-9
+
+
+class CaseError(ValueError):
+    """An invalid case: names the field, the value and what is allowed."""
+
+
+# --------------------------------------------------------------------------------------------
+# field checks
+
+
+def _positive(value: float) -> str | None:
+    return None if value > 0 else "must be > 0"
+
+
+def _nonnegative(value: float) -> str | None:
+    return None if value >= 0 else "must be >= 0"
+
+
+def _poisson(value: float) -> str | None:
+    return None if -1.0 < value < 0.5 else "must lie in (-1, 0.5)"
+
+
+def _open_angle(value: float) -> str | None:
+    return None if 0.0 < value < 360.0 else "must lie in (0, 360) degrees"
+
+
+def _count(minimum: int) -> Callable[[int], str | None]:
+    def check(value: int) -> str | None:
+        return None if value >= minimum else f"must be an integer >= {minimum}"
+
+    return check
+
+
+def _one_of(*allowed: str) -> Callable[[str], str | None]:
+    def check(value: str) -> str | None:
+        return None if value in allowed else f"must be one of {', '.join(map(repr, allowed))}"
+
+    return check
+
+
+def _param(default: Any, check: Callable[[Any], str | None] | None, unit: str, doc: str) -> Any:
+    """A dataclass field with its check, unit and one-line meaning as metadata."""
+    return field(default=default, metadata={"check": check, "unit": unit, "doc": doc})
+
+
+class _Section:
+    """Mixin: type coercion and per-field checks in ``__post_init__``."""
+
+    #: TOML table name of the section, set on each subclass.
+    section: str = ""
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):  # type: ignore[arg-type]
+            name = f"{self.section}.{f.name}"
+            value = _coerce(name, getattr(self, f.name), f.default)
+            object.__setattr__(self, f.name, value)
+            check = f.metadata.get("check")
+            if check is not None:
+                problems = [check(v) for v in (value if isinstance(value, tuple) else (value,))]
+                problem = next((p for p in problems if p), None)
+                if problem:
+                    unit = f" [{f.metadata['unit']}]" if f.metadata.get("unit") else ""
+                    raise CaseError(f"{name} = {value!r}{unit}: {problem}")
+        self._check_section()
+
+    def _check_section(self) -> None:
+        """Cross-field checks inside one section (override)."""
+
+
+def _coerce(name: str, value: Any, default: Any) -> Any:
+    """Convert a TOML value to the type of the field's default, or raise :class:`CaseError`."""
+    kind = type(default)
+    if kind is bool:
+        if isinstance(value, bool):
+            return value
+    elif kind is int:
+        if isinstance(value, int) and not isinstance(value, bool):
+            return value
+        if isinstance(value, float) and value.is_integer():
+            return int(value)
+    elif kind is float:
+        if isinstance(value, (int, float)) and not isinstance(value, bool):
+            value = float(value)
+            if math.isfinite(value):
+                return value
+            raise CaseError(f"{name} = {value!r}: must be a finite number")
+    elif kind is str:
+        if isinstance(value, str):
+            return value
+    elif kind is tuple:
+        if isinstance(value, (list, tuple)) and value:
+            return tuple(_coerce(name, v, default[0]) for v in value)
+    raise CaseError(f"{name} = {value!r}: expected {_kind_name(default)}")
+
+
+def _kind_name(default: Any) -> str:
+    if isinstance(default, tuple):
+        return f"a non-empty list of {_kind_name(default[0])}s"
+    return {bool: "true/false", int: "an integer", float: "a number", str: "a string"}[type(default)]
+
+
+# --------------------------------------------------------------------------------------------
+# sections
+
+
+@dataclass(frozen=True)
+class DrumGeometry(_Section):
+    """Drum: a cylindrical ring plus an end cap with bolt holes (Table 1, rows 1-5).
+
+    The ring occupies ``inner_radius <= r <= inner_radius + ring_thickness``,
+    ``0 <= z <= ring_width``; the cap is the annulus ``cap_inner_radius <= r <= cap_outer_radius``,
+    ``-cap_thickness <= z <= 0``, pierced by ``bolt_hole_count`` axial holes.
+    """
+
+    section = "drum"
+    inner_radius: float = _param(0.160, _positive, "m", "inner radius of drum ring r_d (Table 1)")
+    ring_width: float = _param(0.148, _positive, "m", "width of drum ring w_d (Table 1)")
+    ring_thickness: float = _param(0.012, _positive, "m", "height of drum ring h_d (Table 1)")
+    cap_thickness: float = _param(0.009, _positive, "m", "thickness of drum cap h_c (Table 1)")
+    cap_inner_radius: float = _param(0.075, _positive, "m", "inner radius of drum cap b_c (Table 1)")
+    cap_outer_radius: float = _param(
+        0.172, _positive, "m", "outer radius of the cap, ASSUMED flush with the ring r_d + h_d"
+    )
+    bolt_hole_count: int = _param(6, _count(1), "", "number of bolt holes in the cap, ASSUMED")
+    bolt_hole_diameter: float = _param(0.016, _positive, "m", "bolt hole diameter, ASSUMED")
+    bolt_hole_pitch_radius: float = _param(
+        0.111125, _positive, "m", "radius of the bolt circle, ASSUMED (222.25 mm PCD)"
+    )
+    bolt_hole_phase_deg: float = _param(
+        0.0, None, "deg", "angle of the first bolt hole from +x, ASSUMED"
+    )
+
+    @property
+    def outer_radius(self) -> float:
+        """Outer radius of the ring [m]."""
+        return self.inner_radius + self.ring_thickness
+
+    def _check_section(self) -> None:
+        if self.cap_inner_radius >= self.cap_outer_radius:
+            raise CaseError(
+                f"drum.cap_inner_radius = {self.cap_inner_radius!r} [m]: must be smaller than "
+                f"drum.cap_outer_radius = {self.cap_outer_radius!r}"
+            )
+        if self.cap_outer_radius > self.outer_radius + GEOMETRY_TOL:
+            raise CaseError(
+                f"drum.cap_outer_radius = {self.cap_outer_radius!r} [m]: must not exceed the ring "
+                f"outer radius drum.inner_radius + drum.ring_thickness = {self.outer_radius!r}"
+            )
+        if self.cap_outer_radius <= self.inner_radius:
+            raise CaseError(
+                f"drum.cap_outer_radius = {self.cap_outer_radius!r} [m]: must exceed "
+                f"drum.inner_radius = {self.inner_radius!r} so that cap and ring are joined"
+            )
+        hole_r = self.bolt_hole_diameter / 2
+        if self.bolt_hole_pitch_radius - hole_r <= self.cap_inner_radius or (
+            self.bolt_hole_pitch_radius + hole_r >= self.cap_outer_radius
+        ):
+            raise CaseError(
+                f"drum.bolt_hole_pitch_radius = {self.bolt_hole_pitch_radius!r} [m] with "
+                f"drum.bolt_hole_diameter = {self.bolt_hole_diameter!r}: the holes leave the cap; "
+                f"allowed: cap_inner_radius + d/2 < pitch_radius < cap_outer_radius - d/2, i.e. "
+                f"({self.cap_inner_radius + hole_r:.6g}, {self.cap_outer_radius - hole_r:.6g})"
+            )
+        if self.bolt_hole_count > 1:
+            spacing = 2 * self.bolt_hole_pitch_radius * math.sin(math.pi / self.bolt_hole_count)
+            if spacing <= self.bolt_hole_diameter:
+                raise CaseError(
+                    f"drum.bolt_hole_count = {self.bolt_hole_count}: bolt holes of diameter "
+                    f"{self.bolt_hole_diameter!r} m on a {self.bolt_hole_pitch_radius!r} m bolt "
+                    f"circle overlap each other (centre spacing {spacing:.6g} m); allowed: "
+                    f"at most {self.max_bolt_holes()} holes"
+                )
+
+    def max_bolt_holes(self) -> int:
+        """Largest hole count whose holes do not overlap on the bolt circle."""
+        ratio = self.bolt_hole_diameter / (2 * self.bolt_hole_pitch_radius)
+        return 1 if ratio >= 1 else int(math.floor(math.pi / math.asin(ratio) - 1e-12))
+
+
+@dataclass(frozen=True)
+class ShoeGeometry(_Section):
+    """Shoe: a curved T-section, table (w_t x h_t) on a central rib (w_s x h_s) (Table 1).
+
+    The table's outer face is the cylinder ``r = table_outer_radius`` on which the lining sits; the
+    rib hangs radially inward from the table's inner face, centred in width, over the full arc.
+    """
+
+    section = "shoe"
+    arc_deg: float = _param(132.8, _open_angle, "deg", "arc length of shoe gamma_s (Table 1)")
+    table_width: float = _param(0.102, _positive, "m", "width of shoe top w_t (Table 1)")
+    table_thickness: float = _param(0.0038, _positive, "m", "height of shoe top h_t (Table 1)")
+    rib_width: float = _param(0.006, _positive, "m", "width of shoe rib w_s (Table 1)")
+    rib_height: float = _param(0.032, _positive, "m", "height of shoe rib h_s (Table 1)")
+    table_outer_radius: float = _param(
+        0.149, _positive, "m", "outer radius of the table, ASSUMED r_d - h_lin (lining in contact)"
+    )
+
+    @property
+    def rib_inner_radius(self) -> float:
+        """Inner radius of the rib [m]."""
+        return self.table_outer_radius - self.table_thickness - self.rib_height
+
+    def _check_section(self) -> None:
+        if self.rib_width > self.table_width:
+            raise CaseError(
+                f"shoe.rib_width = {self.rib_width!r} [m]: must not exceed "
+                f"shoe.table_width = {self.table_width!r}"
+            )
+        if self.rib_inner_radius <= 0:
+            raise CaseError(
+                f"shoe.rib_height = {self.rib_height!r} [m]: the rib reaches past the drum axis; "
+                f"allowed: table_thickness + rib_height < table_outer_radius = "
+                f"{self.table_outer_radius!r}"
+            )
+
+
+@dataclass(frozen=True)
+class LiningGeometry(_Section):
+    """Lining block bonded to the shoe table, centred on the shoe (Table 1, rows 11-13)."""
+
+    section = "lining"
+    arc_deg: float = _param(120.0, _open_angle, "deg", "arc length of lining gamma_lin (Table 1)")
+    width: float = _param(0.1, _positive, "m", "width of lining w_lin (Table 1)")
+    thickness: float = _param(0.011, _positive, "m", "thickness of lining h_lin (Table 1)")
+
+
+@dataclass(frozen=True)
+class Material(_Section):
+    """Isotropic linear-elastic material."""
+
+    section = "material"
+    density: float = _param(7850.0, _positive, "kg/m^3", "mass density")
+    youngs_modulus: float = _param(2.1e11, _positive, "Pa", "Young's modulus")
+    poisson_ratio: float = _param(0.3, _poisson, "", "Poisson ratio")
+
+
+@dataclass(frozen=True)
+class DrumMaterial(Material):
+    """Drum material: grey cast iron (Table 2; Poisson ratio ASSUMED)."""
+
+    section = "drum_material"
+    density: float = _param(7250.0, _positive, "kg/m^3", "density of drum rho_d (Table 2)")
+    youngs_modulus: float = _param(1.1e11, _positive, "Pa", "Young's modulus of drum E_d (Table 2)")
+    poisson_ratio: float = _param(0.26, _poisson, "", "Poisson ratio, ASSUMED (grey cast iron)")
+
+
+@dataclass(frozen=True)
+class ShoeMaterial(Material):
+    """Shoe material: steel (Table 2; Poisson ratio ASSUMED)."""
+
+    section = "shoe_material"
+    density: float = _param(7860.0, _positive, "kg/m^3", "density of shoe rho_s (Table 2)")
+    youngs_modulus: float = _param(2.1e11, _positive, "Pa", "Young's modulus of shoe E_s (Table 2)")
+    poisson_ratio: float = _param(0.29, _poisson, "", "Poisson ratio, ASSUMED (steel)")
+
+
+@dataclass(frozen=True)
+class LiningMaterial(_Section):
+    """Lining material, cylindrically orthotropic in the drum's (r, theta, z) frame.
+
+    Table 2 gives only the density and the radial modulus E_r; the in-plane moduli, shear moduli
+    and Poisson ratios are ASSUMED. ``poisson_ratio_ij`` is -eps_j / eps_i under uniaxial stress
+    sigma_i. With ``model = "isotropic"`` only ``youngs_modulus_r`` and ``poisson_ratio_thetaz``
+    are used.
+    """
+
+    section = "lining_material"
+    model: str = _param("orthotropic", _one_of("orthotropic", "isotropic"), "", "lining model")
+    density: float = _param(1650.0, _positive, "kg/m^3", "density of lining rho_lin (Table 2)")
+    youngs_modulus_r: float = _param(2.1e8, _positive, "Pa", "radial modulus E_lin (Table 2)")
+    youngs_modulus_theta: float = _param(4.0e9, _positive, "Pa", "tangential modulus, ASSUMED")
+    youngs_modulus_z: float = _param(4.0e9, _positive, "Pa", "axial modulus, ASSUMED")
+    shear_modulus_rtheta: float = _param(2.0e8, _positive, "Pa", "shear modulus G_rt, ASSUMED")
+    shear_modulus_rz: float = _param(2.0e8, _positive, "Pa", "shear modulus G_rz, ASSUMED")
+    shear_modulus_thetaz: float = _param(1.6e9, _positive, "Pa", "shear modulus G_tz, ASSUMED")
+    poisson_ratio_rtheta: float = _param(0.02, _poisson, "", "Poisson ratio nu_rt, ASSUMED")
+    poisson_ratio_rz: float = _param(0.02, _poisson, "", "Poisson ratio nu_rz, ASSUMED")
+    poisson_ratio_thetaz: float = _param(0.25, _poisson, "", "Poisson ratio nu_tz, ASSUMED")
+
+    def _check_section(self) -> None:
+        if self.model != "orthotropic":
+            return
+        # positive-definite compliance: 1 - nu_rt nu_tr - nu_rz nu_zr - nu_tz nu_zt
+        #                                 - 2 nu_tr nu_zt nu_rz > 0 and every |nu_ij| < sqrt(Ei/Ej)
+        er, et, ez = self.youngs_modulus_r, self.youngs_modulus_theta, self.youngs_modulus_z
+        pairs = {
+            "poisson_ratio_rtheta": (self.poisson_ratio_rtheta, er, et),
+            "poisson_ratio_rz": (self.poisson_ratio_rz, er, ez),
+            "poisson_ratio_thetaz": (self.poisson_ratio_thetaz, et, ez),
+        }
+        for key, (nu, ei, ej) in pairs.items():
+            if abs(nu) >= math.sqrt(ei / ej):
+                raise CaseError(
+                    f"lining_material.{key} = {nu!r}: the compliance is not positive definite; "
+                    f"allowed |nu| < sqrt(E_i/E_j) = {math.sqrt(ei / ej):.6g}"
+                )
+        nrt, nrz, ntz = self.poisson_ratio_rtheta, self.poisson_ratio_rz, self.poisson_ratio_thetaz
+        ntr, nzr, nzt = nrt * et / er, nrz * ez / er, ntz * ez / et
+        det = 1 - nrt * ntr - nrz * nzr - ntz * nzt - 2 * ntr * nzt * nrz
+        if det <= 0:
+            raise CaseError(
+                "lining_material.poisson_ratio_*: the orthotropic compliance is not positive "
+                f"definite (1 - sum nu_ij nu_ji - 2 nu_tr nu_zt nu_rz = {det:.6g} <= 0)"
+            )
+
+
+@dataclass(frozen=True)
+class Placement(_Section):
+    """Where the two shoes sit in the drum (all ASSUMED: the paper shows a sketch only)."""
+
+    section = "placement"
+    shoe_angles_deg: tuple[float, ...] = _param(
+        (0.0, 180.0), None, "deg", "angle of each shoe's centre from +x, ASSUMED"
+    )
+    axial_offset: float = _param(
+        0.0, None, "m", "shoe mid-plane minus drum ring mid-plane along z, ASSUMED"
+    )
+    rotation: str = _param(
+        "ccw", _one_of("ccw", "cw"), "", "drum rotation seen from +z; cw is the same as mu -> -mu"
+    )
+
+
+@dataclass(frozen=True)
+class MeshSettings(_Section):
+    """Target element sizes of the second-order (tetra10) meshes."""
+
+    section = "mesh"
+    drum_size: float = _param(0.010, _positive, "m", "target element size of the drum mesh")
+    shoe_size: float = _param(0.006, _positive, "m", "target element size of the shoe mesh")
+
+
+@dataclass(frozen=True)
+class ModalSettings(_Section):
+    """Component modes to extract (paper: 50 drum, 50 per shoe including 6 rigid-body modes)."""
+
+    section = "modal"
+    drum_modes: int = _param(50, _count(1), "", "number of drum modes")
+    shoe_modes: int = _param(50, _count(7), "", "number of shoe modes, six rigid-body included")
+
+
+@dataclass(frozen=True)
+class ContactSettings(_Section):
+    """Virtual contact mesh on each lining/drum interface: n_theta x n_z elements per shoe."""
+
+    section = "contact"
+    n_theta: int = _param(80, _count(1), "", "contact elements along the arc per shoe")
+    n_z: int = _param(16, _count(1), "", "contact elements across the width per shoe")
+
+
+@dataclass(frozen=True)
+class Supports(_Section):
+    """Hydraulic cylinders and backing plate (zero in the paper's sections 3.1-3.2)."""
+
+    section = "supports"
+    hydraulic_stiffness: float = _param(0.0, _nonnegative, "N/m", "k_h of each cylinder spring")
+    backing_plate_stiffness_z: float = _param(0.0, _nonnegative, "N/m", "shoe-to-ground, z")
+    backing_plate_stiffness_theta: float = _param(
+        0.0, _nonnegative, "N/m", "shoe-to-ground, theta"
+    )
+
+
+@dataclass(frozen=True)
+class AnalysisSettings(_Section):
+    """Complex eigenvalue analysis range and the lining stiffness scale k of Eq. 12."""
+
+    section = "analysis"
+    mu_min: float = _param(0.0, _nonnegative, "", "smallest friction coefficient")
+    mu_max: float = _param(0.5, _positive, "", "largest friction coefficient")
+    mu_steps: int = _param(501, _count(2), "", "friction coefficients in the range")
+    lining_stiffness_scale: float = _param(1.0, _positive, "", "k of Eq. 12")
+
+    def _check_section(self) -> None:
+        if self.mu_min >= self.mu_max:
+            raise CaseError(
+                f"analysis.mu_min = {self.mu_min!r}: must be smaller than "
+                f"analysis.mu_max = {self.mu_max!r}"
+            )
+
+
+_SECTIONS: dict[str, type[_Section]] = {
+    "drum": DrumGeometry,
+    "shoe": ShoeGeometry,
+    "lining": LiningGeometry,
+    "drum_material": DrumMaterial,
+    "shoe_material": ShoeMaterial,
+    "lining_material": LiningMaterial,
+    "placement": Placement,
+    "mesh": MeshSettings,
+    "modal": ModalSettings,
+    "contact": ContactSettings,
+    "supports": Supports,
+    "analysis": AnalysisSettings,
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """A complete, validated brake case. Defaults = the paper's nominal case (with ASSUMED values)."""
+
+    drum: DrumGeometry = field(default_factory=DrumGeometry)
+    shoe: ShoeGeometry = field(default_factory=ShoeGeometry)
+    lining: LiningGeometry = field(default_factory=LiningGeometry)
+    drum_material: DrumMaterial = field(default_factory=DrumMaterial)
+    shoe_material: ShoeMaterial = field(default_factory=ShoeMaterial)
+    lining_material: LiningMaterial = field(default_factory=LiningMaterial)
+    placement: Placement = field(default_factory=Placement)
+    mesh: MeshSettings = field(default_factory=MeshSettings)
+    modal: ModalSettings = field(default_factory=ModalSettings)
+    contact: ContactSettings = field(default_factory=ContactSettings)
+    supports: Supports = field(default_factory=Supports)
+    analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
+
+    def __post_init__(self) -> None:
+        for name, kind in _SECTIONS.items():
+            if not isinstance(getattr(self, name), kind):
+                raise CaseError(f"{name}: expected a {kind.__name__}")
+        self._check_assembly()
+
+    def _check_assembly(self) -> None:
+        drum, shoe, lining, place = self.drum, self.shoe, self.lining, self.placement
+        if lining.arc_deg > shoe.arc_deg:
+            raise CaseError(
+                f"lining.arc_deg = {lining.arc_deg!r} [deg]: must not exceed "
+                f"shoe.arc_deg = {shoe.arc_deg!r}"
+            )
+        if lining.width > shoe.table_width:
+            raise CaseError(
+                f"lining.width = {lining.width!r} [m]: must not exceed "
+                f"shoe.table_width = {shoe.table_width!r}"
+            )
+        outer = shoe.table_outer_radius + lining.thickness
+        if abs(outer - drum.inner_radius) > GEOMETRY_TOL:
+            what = "a gap to" if outer < drum.inner_radius else "an overlap with"
+            raise CaseError(
+                f"lining outer radius shoe.table_outer_radius + lining.thickness = {outer:.9g} m "
+                f"leaves {what} the drum (drum.inner_radius = {drum.inner_radius!r}); allowed: "
+                f"equal within {GEOMETRY_TOL:g} m, e.g. shoe.table_outer_radius = "
+                f"{drum.inner_radius - lining.thickness:.9g}"
+            )
+        half_span = abs(place.axial_offset) + max(lining.width, shoe.table_width) / 2
+        if half_span > drum.ring_width / 2 + GEOMETRY_TOL:
+            raise CaseError(
+                f"placement.axial_offset = {place.axial_offset!r} [m]: the shoe leaves the drum "
+                f"ring; allowed |axial_offset| <= (drum.ring_width - shoe.table_width) / 2 = "
+                f"{(drum.ring_width - max(lining.width, shoe.table_width)) / 2:.6g}"
+            )
+        angles = sorted(a % 360.0 for a in place.shoe_angles_deg)
+        if len(angles) != 2:
+            raise CaseError(
+                f"placement.shoe_angles_deg = {list(place.shoe_angles_deg)!r}: exactly two shoes "
+                "are supported"
+            )
+        gap = min(angles[1] - angles[0], 360.0 - (angles[1] - angles[0]))
+        if gap < shoe.arc_deg:
+            raise CaseError(
+                f"placement.shoe_angles_deg = {list(place.shoe_angles_deg)!r}: the shoes overlap "
+                f"(centres {gap:.6g} deg apart, shoe.arc_deg = {shoe.arc_deg!r}); allowed: "
+                "centres at least one shoe arc apart"
+            )
+
+    def replace(self, **sections: Any) -> "Case":
+        """A copy with whole sections replaced (validated)."""
+        return dataclasses.replace(self, **sections)
+
+
+# --------------------------------------------------------------------------------------------
+# TOML
+
+
+def _from_mapping(data: Mapping[str, Any], source: str = "case") -> Case:
+    """Build a :class:`Case` from nested mappings, rejecting unknown tables and keys."""
+    sections: dict[str, _Section] = {}
+    for name, table in data.items():
+        if name not in _SECTIONS:
+            raise CaseError(f"{source}: unknown table [{name}]{_suggest(name, _SECTIONS)}")
+        if not isinstance(table, Mapping):
+            raise CaseError(f"{source}: [{name}] must be a table of keys")
+        kind = _SECTIONS[name]
+        known = {f.name for f in dataclasses.fields(kind)}
+        for key in table:
+            if key not in known:
+                raise CaseError(f"{source}: unknown key {name}.{key}{_suggest(key, known)}")
+        sections[name] = kind(**table)
+    return Case(**sections)
+
+
+def _suggest(word: str, choices: Any) -> str:
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.5)
+    return f" (did you mean {close[0]!r}?)" if close else f"; allowed: {', '.join(sorted(choices))}"
+
+
+def loads_case(text: str, source: str = "<string>") -> Case:
+    """Parse a case from TOML text. Missing keys take the nominal defaults."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{source}: TOML syntax error: {exc}") from None
+    try:
+        return _from_mapping(data, source)
+    except CaseError as exc:
+        message = str(exc)
+        raise CaseError(message if message.startswith(source) else f"{source}: {message}") from None
+
+
+def load_case(path: str | os.PathLike[str]) -> Case:
+    """Read a case file (TOML). Errors name the file and the offending key or line."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CaseError(f"{path}: cannot read case file: {exc.strerror}") from None
+    return loads_case(text, source=str(path))
+
+
+def _toml_value(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, float):
+        text = repr(value)
+        if len(text) > 8:  # e.g. 110000000000.0 -> 1.1e+11: shortest exponent form that round-trips
+            text = next(t for t in (f"{value:.{p}e}" for p in range(17)) if float(t) == value)
+        return text
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+    return str(value)
+
+
+def dumps_case(case: Case) -> str:
+    """The case as TOML text, every field written, with its unit and meaning as a comment."""
+    lines: list[str] = []
+    for name in _SECTIONS:
+        section = getattr(case, name)
+        lines.append(f"[{name}]")
+        for f in dataclasses.fields(section):
+            unit = f" [{f.metadata['unit']}]" if f.metadata.get("unit") else ""
+            lines.append(
+                f"{f.name} = {_toml_value(getattr(section, f.name))}  # {f.metadata['doc']}{unit}"
+            )
+        lines.append("")
+    return "\n".join(lines)
+
+
+def dump_case(case: Case, path: str | os.PathLike[str]) -> None:
+    """Write the case as TOML, atomically."""
+    from brakefe.io import atomic_write_text
+
+    atomic_write_text(Path(path), dumps_case(case))
+
+
+def as_dict(case: Case) -> dict[str, dict[str, Any]]:
+    """The case as nested plain dicts (tuples become lists), e.g. for JSON."""
+    return {
+        name: {
+            k: (list(v) if isinstance(v, tuple) else v)
+            for k, v in dataclasses.asdict(getattr(case, name)).items()
+        }
+        for name in _SECTIONS
+    }
+
+
+def with_overrides(case: Case, assignments: list[str] | tuple[str, ...]) -> Case:
+    """Apply ``section.key=value`` overrides (values parsed as TOML, bare words as strings).
+
+    Raises
+    ------
+    CaseError
+        For a malformed assignment, an unknown section or key, or an invalid value.
+    """
+    data = as_dict(case)
+    for item in assignments:
+        target, sep, raw = item.partition("=")
+        section, dot, key = target.strip().partition(".")
+        if not sep or not dot or not key:
+            raise CaseError(f"--set {item!r}: expected section.key=value, e.g. mesh.drum_size=0.01")
+        if section not in data:
+            raise CaseError(f"--set {item!r}: unknown table [{section}]{_suggest(section, data)}")
+        if key not in data[section]:
+            raise CaseError(
+                f"--set {item!r}: unknown key {section}.{key}{_suggest(key, data[section])}"
+            )
+        data[section][key] = _parse_value(raw.strip())
+    return _from_mapping(data, source="--set")
+
+
+def _parse_value(raw: str) -> Any:
+    try:
+        return tomllib.loads(f"v = {raw}")["v"]
+    except tomllib.TOMLDecodeError:
+        return raw

@@ -1,0 +1,50 @@
+"""Shared fixtures: meshes are built once per session (gmsh is the slow part of these tests)."""
+
+from __future__ import annotations
+
+import functools
+
+import pytest
+
+from brakefe.params import Case, with_overrides
+
+#: The nominal case and two perturbed cases (geometry changed in every group of fields).
+CASES = {
+    "nominal": Case(),
+    "perturbed_a": with_overrides(
+        Case(),
+        [
+            "drum.ring_thickness=0.014", "drum.cap_outer_radius=0.174", "drum.bolt_hole_count=4",
+            "drum.bolt_hole_diameter=0.02", "drum.bolt_hole_pitch_radius=0.12",
+            "drum.bolt_hole_phase_deg=45", "shoe.arc_deg=110", "lining.arc_deg=100",
+        ],
+    ),
+    "perturbed_b": with_overrides(
+        Case(),
+        [
+            "drum.inner_radius=0.14", "drum.ring_width=0.12", "drum.cap_outer_radius=0.15",
+            "drum.cap_inner_radius=0.06", "drum.bolt_hole_pitch_radius=0.1",
+            "shoe.table_width=0.09", "shoe.rib_height=0.028", "lining.width=0.08",
+            "lining.thickness=0.009", "shoe.table_outer_radius=0.131",
+        ],
+    ),
+}
+
+
+@functools.lru_cache(maxsize=None)
+def component_mesh(case_name: str, component: str):
+    from brakefe.fe.mesh import mesh_component
+
+    return mesh_component(CASES[case_name], component)
+
+
+@functools.lru_cache(maxsize=None)
+def skfem_mesh(case_name: str, component: str):
+    from brakefe.fe.mesh import to_skfem
+
+    return to_skfem(component_mesh(case_name, component))
+
+
+@pytest.fixture(params=list(CASES))
+def case_name(request):
+    return request.param

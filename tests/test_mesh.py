@@ -1,0 +1,170 @@
+"""gmsh meshes against the analytic solids: volumes, group areas, Jacobians, round trips."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import CASES, component_mesh, skfem_mesh
+
+from brakefe.fe.measure import (
+    analytic_areas,
+    analytic_volumes,
+    mesh_areas,
+    mesh_volumes,
+    min_jacobian,
+)
+from brakefe.fe.mesh import ComponentMesh, MeshError, read_msh, to_skfem, write_mesh
+
+COMPONENT_GROUPS = {
+    "drum": ({"drum"}, {"clamp", "friction_surface"}),
+    "shoe": ({"steel", "lining"}, {"friction_surface"}),
+}
+
+
+@pytest.mark.parametrize("component", ["drum", "shoe"])
+def test_volumes_match_analytic_solids(case_name, component):
+    exact = analytic_volumes(CASES[case_name], component)
+    meshed = mesh_volumes(skfem_mesh(case_name, component))
+    assert set(meshed) == set(exact)
+    for name, volume in exact.items():
+        assert meshed[name] == pytest.approx(volume, rel=5e-3), name
+
+
+@pytest.mark.parametrize("component", ["drum", "shoe"])
+def test_group_areas_match_analytic_surfaces(case_name, component):
+    exact = analytic_areas(CASES[case_name], component)
+    meshed = mesh_areas(skfem_mesh(case_name, component))
+    assert set(meshed) == set(exact) == COMPONENT_GROUPS[component][1]
+    for name, area in exact.items():
+        assert meshed[name] == pytest.approx(area, rel=5e-3), name
+
+
+@pytest.mark.parametrize("component", ["drum", "shoe"])
+def test_jacobians_positive_everywhere(case_name, component):
+    assert min_jacobian(skfem_mesh(case_name, component)) > 0.0
+
+
+@pytest.mark.parametrize("component", ["drum", "shoe"])
+def test_groups_non_empty_and_on_the_right_surfaces(component):
+    mesh = component_mesh("nominal", component)
+    regions, surfaces = COMPONENT_GROUPS[component]
+    assert set(mesh.regions) == regions and set(mesh.surfaces) == surfaces
+    assert all(len(v) > 0 for v in mesh.regions.values())
+    assert all(len(v) > 0 for v in mesh.surfaces.values())
+    # every element is in exactly one region
+    ids = np.concatenate(list(mesh.regions.values()))
+    assert np.array_equal(np.sort(ids), np.arange(mesh.n_elements))
+    # friction-surface nodes (corner and mid-edge) lie on r = r_d
+    r_d = CASES["nominal"].drum.inner_radius
+    nodes = mesh.nodes[np.unique(mesh.surfaces["friction_surface"])]
+    assert np.abs(np.hypot(nodes[:, 0], nodes[:, 1]) - r_d).max() < 1e-9
+
+
+def test_clamp_nodes_lie_on_the_bolt_hole_walls():
+    case = CASES["nominal"]
+    d = case.drum
+    nodes = component_mesh("nominal", "drum").nodes
+    walls = nodes[np.unique(component_mesh("nominal", "drum").surfaces["clamp"])]
+    angle = np.radians(d.bolt_hole_phase_deg) + 2 * np.pi * np.arange(d.bolt_hole_count) / d.bolt_hole_count
+    centres = d.bolt_hole_pitch_radius * np.column_stack([np.cos(angle), np.sin(angle)])
+    dist = np.linalg.norm(walls[:, None, :2] - centres[None], axis=2).min(axis=1)
+    assert np.abs(dist - d.bolt_hole_diameter / 2).max() < 1e-9
+    assert walls[:, 2].min() >= -d.cap_thickness - 1e-12 and walls[:, 2].max() <= 1e-12
+
+
+def test_shoe_regions_are_conforming_and_lining_is_on_the_table():
+    mesh = component_mesh("nominal", "shoe")
+    steel = np.unique(mesh.elements[mesh.regions["steel"]])
+    lining = np.unique(mesh.elements[mesh.regions["lining"]])
+    shared = mesh.nodes[np.intersect1d(steel, lining)]
+    # steel and lining share nodes (one conforming mesh) exactly on the table's outer face
+    assert len(shared) > 100
+    r = np.hypot(shared[:, 0], shared[:, 1])
+    assert np.abs(r - CASES["nominal"].shoe.table_outer_radius).max() < 1e-9
+
+
+@pytest.mark.parametrize("component", ["drum", "shoe"])
+def test_msh_round_trip_keeps_nodes_elements_and_groups(tmp_path, component):
+    mesh = component_mesh("nominal", component)
+    path = write_mesh(mesh, tmp_path / f"{component}.msh")
+    back = read_msh(path, name=component)
+    assert back.n_nodes == mesh.n_nodes and back.n_elements == mesh.n_elements
+    np.testing.assert_array_equal(back.nodes, mesh.nodes)
+    np.testing.assert_array_equal(back.elements, mesh.elements)
+    assert back.regions.keys() == mesh.regions.keys()
+    assert back.surfaces.keys() == mesh.surfaces.keys()
+    for k in mesh.surfaces:
+        np.testing.assert_array_equal(back.surfaces[k], mesh.surfaces[k])
+    a, b = skfem_mesh("nominal", component), to_skfem(back)
+    assert b.doflocs.shape == a.doflocs.shape and b.t.shape == a.t.shape
+    for k in a.boundaries:
+        np.testing.assert_array_equal(b.boundaries[k], a.boundaries[k])
+    for k in a.subdomains:
+        np.testing.assert_array_equal(b.subdomains[k], a.subdomains[k])
+
+
+def test_msh_is_readable_by_meshio_with_named_groups(tmp_path):
+    import meshio
+
+    mesh = component_mesh("nominal", "shoe")
+    m = meshio.read(write_mesh(mesh, tmp_path / "shoe.msh"))
+    assert set(m.field_data) == {"steel", "lining", "friction_surface"}
+    assert len(m.cells_dict["tetra10"]) == mesh.n_elements
+    assert len(m.cells_dict["triangle6"]) == len(mesh.surfaces["friction_surface"])
+
+
+def test_vtu_output(tmp_path):
+    import meshio
+
+    mesh = component_mesh("nominal", "drum")
+    m = meshio.read(write_mesh(mesh, tmp_path / "drum.vtu"))
+    assert len(m.points) == mesh.n_nodes and len(m.cells_dict["tetra10"]) == mesh.n_elements
+
+
+def test_skfem_node_order_matches_gmsh_mid_edge_nodes():
+    """The P2 mid-edge dofs of the skfem mesh sit exactly at gmsh's mid-edge nodes."""
+    mesh = skfem_mesh("nominal", "shoe")
+    from skfem import Basis, ElementTetP2
+
+    basis = Basis(mesh, ElementTetP2(), intorder=1)
+    x = mesh.doflocs[:, basis.element_dofs]  # (3, 10, nelems)
+    pairs = [(0, 1), (1, 2), (0, 2), (0, 3), (1, 3), (2, 3)]  # skfem edge order
+    for k, (i, j) in enumerate(pairs):
+        mid = x[:, 4 + k]
+        chord = 0.5 * (x[:, i] + x[:, j])
+        edge = np.linalg.norm(x[:, i] - x[:, j], axis=0)
+        # curved edges bow a little off the chord; a wrong order would be a whole edge off
+        assert np.all(np.linalg.norm(mid - chord, axis=0) < 0.1 * edge)
+
+
+def test_bad_mesh_inputs_fail_clearly(tmp_path):
+    mesh = component_mesh("nominal", "drum")
+    with pytest.raises(ValueError, match=r"extension must be \.msh or \.vtu"):
+        write_mesh(mesh, tmp_path / "drum.stl")
+    assert list(tmp_path.iterdir()) == []
+    with pytest.raises(MeshError, match="tetra10"):
+        ComponentMesh("x", np.zeros((4, 3)), np.zeros((1, 4), dtype=int))
+    with pytest.raises(FileNotFoundError):
+        read_msh(tmp_path / "missing.msh")
+
+
+def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
+    import brakefe.fe.mesh as fe_mesh
+
+    def boom(mesh, path):
+        path.write_text("partial")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(fe_mesh, "_write_msh", boom)
+    with pytest.raises(KeyboardInterrupt):
+        write_mesh(component_mesh("nominal", "drum"), tmp_path / "drum.msh")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_mesh_size_controls_resolution():
+    from brakefe.fe.mesh import build_shoe_mesh
+
+    case = CASES["nominal"]
+    coarse = build_shoe_mesh(case.shoe, case.lining, 0.012)
+    fine = component_mesh("nominal", "shoe")
+    assert coarse.n_elements < fine.n_elements / 2
