@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 from typing import Sequence
 
+import numpy as np
+
 from brakefe import __version__
 from brakefe.params import Case, CaseError, load_case, with_overrides
 
@@ -51,6 +53,55 @@ def _cmd_mesh(args: argparse.Namespace) -> int:
     return 0
 
 
+def _progress(message: str) -> None:
+    print(f"[{time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
+
+
+def _cmd_modes(args: argparse.Namespace) -> int:
+    from brakefe.fe.mesh import write_mesh
+    from brakefe.fe.store import get_modes
+    from brakefe.output.vtu import write_modes_npz, write_modes_vtu
+
+    case = _resolve_case(args)
+    modes = get_modes(case, args.component, progress=_progress)
+    out = args.out
+    write_modes_npz(modes, out / "modes.npz")
+    write_mesh(modes.mesh, out / "mesh.msh")
+    write_modes_vtu(modes, out / "modes.vtu")
+    f = modes.frequencies_hz
+    print(f"{args.component}: {modes.n_modes} modes ({modes.n_rigid} rigid-body), "
+          f"{f[modes.n_rigid]:.1f} - {f[-1]:.1f} Hz, mass {modes.mass:.4f} kg; wrote "
+          f"{out / 'modes.npz'}, {out / 'mesh.msh'}, {out / 'modes.vtu'}")
+    return 0
+
+
+def _sizes(text: str) -> list[float]:
+    try:
+        return [float(v) for v in text.split(",") if v.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected comma-separated sizes in m") from None
+
+
+def _cmd_convergence(args: argparse.Namespace) -> int:
+    from brakefe.fe.convergence import convergence_study
+    from brakefe.io import atomic_write_text
+    from brakefe.output.plot import plot_convergence
+
+    case = _resolve_case(args)
+    study = convergence_study(case, args.component, args.sizes, progress=_progress)
+    out = args.out
+    atomic_write_text(out / "convergence.csv", study.table())
+    plot_convergence(study, out / "convergence.png")
+    worst = np.nanmax(study.relative_change, axis=1)
+    for h0, h1, w, n in zip(study.sizes[:-1], study.sizes[1:], worst, study.n_dofs[1:]):
+        print(f"{h0 * 1e3:g} -> {h1 * 1e3:g} mm ({n} DOFs): largest relative change {w:.3e}")
+    rate = study.observed_rate
+    if np.any(np.isfinite(rate)):
+        print(f"observed rate (median over modes): {np.nanmedian(rate):.2f}")
+    print(f"wrote {out / 'convergence.csv'}, {out / 'convergence.png'}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="brakefe",
@@ -67,6 +118,20 @@ def _parser() -> argparse.ArgumentParser:
         help="output file, .msh (gmsh 4.1 with physical groups) or .vtu; default COMPONENT.msh",
     )
     mesh.set_defaults(run=_cmd_mesh)
+
+    modes = sub.add_parser("modes", help="component modes: modes.npz, mesh.msh, modes.vtu")
+    _case_arguments(modes)
+    modes.add_argument("--component", choices=("drum", "shoe"), required=True)
+    modes.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    modes.set_defaults(run=_cmd_modes)
+
+    conv = sub.add_parser("convergence", help="mesh-convergence study of component frequencies")
+    _case_arguments(conv)
+    conv.add_argument("--component", choices=("drum", "shoe"), required=True)
+    conv.add_argument("--sizes", type=_sizes, required=True,
+                      help="comma-separated element sizes [m], e.g. 0.02,0.014,0.01")
+    conv.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    conv.set_defaults(run=_cmd_convergence)
     return parser
 
 

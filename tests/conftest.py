@@ -48,3 +48,17 @@ def skfem_mesh(case_name: str, component: str):
 @pytest.fixture(params=list(CASES))
 def case_name(request):
     return request.param
+
+
+#: Coarse meshes for the modal tests: fast, yet with every feature of the nominal geometry.
+COARSE = with_overrides(
+    CASES["nominal"],
+    ["mesh.drum_size=0.02", "mesh.shoe_size=0.012", "modal.drum_modes=20", "modal.shoe_modes=20"],
+)
+
+
+@functools.lru_cache(maxsize=None)
+def coarse_mesh(component: str):
+    from brakefe.fe.mesh import mesh_component
+
+    return mesh_component(COARSE, component)

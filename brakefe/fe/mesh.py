@@ -42,6 +42,8 @@ __all__ = [
     "gmsh_session",
     "build_drum_mesh",
     "build_shoe_mesh",
+    "build_ring_mesh",
+    "build_box_mesh",
     "mesh_component",
     "write_mesh",
     "read_msh",
@@ -144,6 +146,7 @@ def _set_mesh_options(gmsh: object, size: float) -> None:
     opt = gmsh.option  # type: ignore[attr-defined]
     opt.setNumber("Mesh.MeshSizeMax", size)
     opt.setNumber("Mesh.MeshSizeMin", 0.0)
+    opt.setNumber("Mesh.MeshSizeFromPoints", 0)  # OCC points carry sizes of their own
     opt.setNumber("Mesh.MeshSizeFromCurvature", 12)  # elements per 2*pi of curvature
     opt.setNumber("Mesh.MeshSizeExtendFromBoundary", 1)
     opt.setNumber("Mesh.Algorithm", 6)  # Frontal-Delaunay surfaces
@@ -351,6 +354,50 @@ def build_shoe_mesh(shoe: ShoeGeometry, lining: LiningGeometry, size: float) -> 
         _set_mesh_options(gmsh, size)
         gmsh.model.mesh.generate(3)
         return _extract(gmsh, "shoe")
+
+
+def build_ring_mesh(inner_radius: float, outer_radius: float, width: float, size: float) -> ComponentMesh:
+    """A free annular ring about the z axis, ``0 <= z <= width`` (validation against ring theory).
+
+    Volume group ``ring``; surface group ``inner`` (the bore).
+    """
+    with gmsh_session("ring") as gmsh:
+        occ = gmsh.model.occ
+        body = occ.cut(
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, width, outer_radius))],
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, width, inner_radius))],
+        )[0]
+        occ.synchronize()
+        inner = _surfaces_where(
+            gmsh, lambda p: _on_cylinder(p, (0.0, 0.0), inner_radius, (0.0, width))
+        )
+        _add_physical(gmsh, 3, [body[0][1]], "ring", "ring")
+        _add_physical(gmsh, 2, inner, "inner", "ring")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "ring")
+
+
+def build_box_mesh(lengths: tuple[float, float, float], size: float) -> ComponentMesh:
+    """A box ``[0, lx] x [0, ly] x [0, lz]`` (validation against beam and wave solutions).
+
+    Volume group ``box``; surface groups ``x0``, ``x1``, ``y0``, ``y1``, ``z0``, ``z1``.
+    """
+    with gmsh_session("box") as gmsh:
+        occ = gmsh.model.occ
+        tag = occ.addBox(0, 0, 0, *lengths)
+        occ.synchronize()
+        _add_physical(gmsh, 3, [tag], "box", "box")
+        for axis, name in enumerate("xyz"):
+            for end in (0, 1):
+                level = end * lengths[axis]
+                faces = _surfaces_where(
+                    gmsh, lambda p, a=axis, v=level: bool(np.all(np.abs(p[:, a] - v) < 1e-9))
+                )
+                _add_physical(gmsh, 2, faces, f"{name}{end}", "box")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "box")
 
 
 def mesh_component(case: Case, component: str) -> ComponentMesh:

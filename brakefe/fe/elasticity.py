@@ -1,0 +1,223 @@
+"""3-D linear elasticity on tetra10 meshes: constitutive matrices, stiffness K and consistent mass M.
+
+The element kernel is vectorised numpy over blocks of elements (the same quadrature rules as
+scikit-fem, whose generic assembly it reproduces to round-off, see ``tests/test_elasticity.py``):
+
+* stiffness: the 4-point rule (degree 2, exact for straight-edged P2 elements, the rule of
+  CalculiX's C3D10);
+* mass: the 14-point rule (degree 5, positive weights, exact for straight-edged P2 elements).
+
+DOFs are node-major, ``dof = 3 * node + component`` (x, y, z), in the node numbering of
+:class:`~brakefe.fe.mesh.ComponentMesh`. Voigt order is (xx, yy, zz, yz, xz, xy) with engineering
+shear strains.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+import scipy.sparse as sp
+
+from brakefe.fe.mesh import ComponentMesh
+from brakefe.params import LiningMaterial, Material
+
+__all__ = [
+    "Constitutive",
+    "isotropic",
+    "cylindrical_orthotropic",
+    "constitutive_for",
+    "assemble",
+    "shape_functions",
+]
+
+#: Elements per vectorised block (bounds the working memory to ~100 MB).
+_BLOCK = 4000
+
+
+@dataclass(frozen=True)
+class Constitutive:
+    """A material for the kernel: density and Voigt stiffness.
+
+    Attributes
+    ----------
+    density
+        Mass density [kg/m^3].
+    stiffness
+        6x6 Voigt stiffness [Pa], in the global frame if ``cylindrical`` is False, else in the
+        local cylindrical frame (r, theta, z) about the z axis, rotated at every quadrature point.
+    cylindrical
+        Whether ``stiffness`` is given in the cylindrical frame.
+    """
+
+    density: float
+    stiffness: np.ndarray
+    cylindrical: bool = False
+
+
+def isotropic(youngs_modulus: float, poisson_ratio: float, density: float) -> Constitutive:
+    """Isotropic material from E [Pa], nu [-], rho [kg/m^3]."""
+    e, nu = youngs_modulus, poisson_ratio
+    lam = e * nu / ((1 + nu) * (1 - 2 * nu))
+    mu = e / (2 * (1 + nu))
+    d = np.zeros((6, 6))
+    d[:3, :3] = lam
+    d[np.arange(3), np.arange(3)] += 2 * mu
+    d[np.arange(3, 6), np.arange(3, 6)] = mu
+    return Constitutive(density, d)
+
+
+def cylindrical_orthotropic(m: LiningMaterial) -> Constitutive:
+    """Orthotropic material with axes (r, theta, z) of the drum's cylindrical frame."""
+    er, et, ez = m.youngs_modulus_r, m.youngs_modulus_theta, m.youngs_modulus_z
+    nrt, nrz, ntz = m.poisson_ratio_rtheta, m.poisson_ratio_rz, m.poisson_ratio_thetaz
+    s = np.zeros((6, 6))
+    s[0, 0], s[1, 1], s[2, 2] = 1 / er, 1 / et, 1 / ez
+    s[0, 1] = s[1, 0] = -nrt / er
+    s[0, 2] = s[2, 0] = -nrz / er
+    s[1, 2] = s[2, 1] = -ntz / et
+    # Voigt (rr, tt, zz, tz, rz, rt)
+    s[3, 3], s[4, 4], s[5, 5] = 1 / m.shear_modulus_thetaz, 1 / m.shear_modulus_rz, 1 / m.shear_modulus_rtheta
+    return Constitutive(m.density, np.linalg.inv(s), cylindrical=True)
+
+
+def constitutive_for(material: Material | LiningMaterial) -> Constitutive:
+    """The kernel material of a case material section."""
+    if isinstance(material, LiningMaterial):
+        if material.model == "isotropic":
+            return isotropic(material.youngs_modulus_r, material.poisson_ratio_thetaz, material.density)
+        return cylindrical_orthotropic(material)
+    return isotropic(material.youngs_modulus, material.poisson_ratio, material.density)
+
+
+def shape_functions(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """tetra10 shape functions in gmsh node order at reference points ``xi`` (n, 3).
+
+    Returns
+    -------
+    N : (n, 10) values, dN : (n, 10, 3) derivatives with respect to the reference coordinates.
+    """
+    xi = np.atleast_2d(xi)
+    lam = np.column_stack([1 - xi.sum(axis=1), xi])  # barycentric (n, 4)
+    dlam = np.array([[-1.0, -1.0, -1.0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])  # (4, 3)
+    edges = [(0, 1), (1, 2), (0, 2), (0, 3), (2, 3), (1, 3)]  # gmsh tetra10 nodes 4..9
+    n = np.empty((xi.shape[0], 10))
+    dn = np.empty((xi.shape[0], 10, 3))
+    for i in range(4):
+        n[:, i] = lam[:, i] * (2 * lam[:, i] - 1)
+        dn[:, i] = (4 * lam[:, i] - 1)[:, None] * dlam[i]
+    for k, (i, j) in enumerate(edges, start=4):
+        n[:, k] = 4 * lam[:, i] * lam[:, j]
+        dn[:, k] = 4 * (lam[:, i, None] * dlam[j] + lam[:, j, None] * dlam[i])
+    return n, dn
+
+
+def _quadrature(order: int) -> tuple[np.ndarray, np.ndarray]:
+    from skfem.quadrature import get_quadrature
+    from skfem.refdom import RefTet
+
+    x, w = get_quadrature(RefTet, order)
+    return x.T, w
+
+
+def _strain_rotation(theta: np.ndarray) -> np.ndarray:
+    """Voigt strain transformation global -> cylindrical for rotations by ``theta`` about z.
+
+    Returns T with shape theta.shape + (6, 6) such that eps_cyl = T @ eps_global (engineering
+    shears); the stiffness rotates back as D_global = T^T D_cyl T.
+    """
+    c, s = np.cos(theta), np.sin(theta)
+    t = np.zeros(theta.shape + (6, 6))
+    t[..., 0, 0], t[..., 0, 1], t[..., 0, 5] = c * c, s * s, c * s
+    t[..., 1, 0], t[..., 1, 1], t[..., 1, 5] = s * s, c * c, -c * s
+    t[..., 2, 2] = 1
+    t[..., 3, 3], t[..., 3, 4] = c, -s
+    t[..., 4, 3], t[..., 4, 4] = s, c
+    t[..., 5, 0], t[..., 5, 1], t[..., 5, 5] = -2 * c * s, 2 * c * s, c * c - s * s
+    return t
+
+
+def _geometry(xe: np.ndarray, dn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Jacobian determinants (e, q) and physical shape-function gradients (e, q, 10, 3)."""
+    jac = np.einsum("eni,qnj->eqij", xe, dn)
+    det = np.linalg.det(jac)
+    if np.any(det <= 0):
+        bad = int(np.argwhere(det <= 0)[0, 0])
+        raise ValueError(f"element with non-positive Jacobian ({det.min():.3e}) in block, index {bad}")
+    grad = np.einsum("qnj,eqji->eqni", dn, np.linalg.inv(jac))
+    return det, grad
+
+
+def _stiffness_block(xe: np.ndarray, mat: Constitutive, dn: np.ndarray, w: np.ndarray,
+                     xq_n: np.ndarray) -> np.ndarray:
+    det, g = _geometry(xe, dn)
+    ne, nq = det.shape
+    b = np.zeros((ne, nq, 6, 30))
+    gx, gy, gz = g[..., 0], g[..., 1], g[..., 2]
+    b[:, :, 0, 0::3], b[:, :, 1, 1::3], b[:, :, 2, 2::3] = gx, gy, gz
+    b[:, :, 3, 1::3], b[:, :, 3, 2::3] = gz, gy
+    b[:, :, 4, 0::3], b[:, :, 4, 2::3] = gz, gx
+    b[:, :, 5, 0::3], b[:, :, 5, 1::3] = gy, gx
+    if mat.cylindrical:
+        xq = np.einsum("qn,eni->eqi", xq_n, xe)
+        t = _strain_rotation(np.arctan2(xq[..., 1], xq[..., 0]))
+        d = np.einsum("eqki,kl,eqlj->eqij", t, mat.stiffness, t)
+        db = np.einsum("eqkl,eqlb->eqkb", d, b)
+    else:
+        db = np.einsum("kl,eqlb->eqkb", mat.stiffness, b)
+    return np.einsum("eq,eqka,eqkb->eab", det * w, b, db)
+
+
+def _mass_block(xe: np.ndarray, density: float, n: np.ndarray, dn: np.ndarray,
+                w: np.ndarray) -> np.ndarray:
+    det, _ = _geometry(xe, dn)
+    m = np.einsum("eq,qa,qb->eab", density * det * w, n, n)
+    out = np.zeros((len(xe), 30, 30))
+    for i in range(3):
+        out[:, i::3, i::3] = m
+    return out
+
+
+def assemble(
+    mesh: ComponentMesh, materials: Mapping[str, Constitutive]
+) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """Assemble the stiffness K [N/m] and consistent mass M [kg] of ``mesh``.
+
+    Parameters
+    ----------
+    mesh
+        tetra10 mesh whose volume groups are keys of ``materials``.
+    materials
+        Volume group name -> material.
+
+    Returns
+    -------
+    K, M
+        Symmetric sparse matrices of size 3 * n_nodes.
+    """
+    missing = set(mesh.regions) - set(materials)
+    if missing:
+        raise ValueError(f"{mesh.name}: no material for volume group(s) {sorted(missing)}")
+    xk, wk = _quadrature(2)
+    xm, wm = _quadrature(5)
+    nk, dnk = shape_functions(xk)
+    nm, dnm = shape_functions(xm)
+    ndof = 3 * mesh.n_nodes
+    rows, cols, kvals, mvals = [], [], [], []
+    local = np.arange(3)
+    for name, ids in mesh.regions.items():
+        mat = materials[name]
+        for start in range(0, len(ids), _BLOCK):
+            conn = mesh.elements[ids[start:start + _BLOCK]]
+            xe = mesh.nodes[conn]
+            dofs = (3 * conn[:, :, None] + local).reshape(len(conn), 30)
+            kvals.append(_stiffness_block(xe, mat, dnk, wk, nk).ravel())
+            mvals.append(_mass_block(xe, mat.density, nm, dnm, wm).ravel())
+            rows.append(np.repeat(dofs, 30, axis=1).ravel())
+            cols.append(np.tile(dofs, (1, 30)).ravel())
+    r, c = np.concatenate(rows), np.concatenate(cols)
+    k = sp.csr_matrix((np.concatenate(kvals), (r, c)), shape=(ndof, ndof))
+    m = sp.csr_matrix((np.concatenate(mvals), (r, c)), shape=(ndof, ndof))
+    # exact symmetry (the element matrices are symmetric up to round-off)
+    return (k + k.T) * 0.5, (m + m.T) * 0.5

@@ -1,0 +1,292 @@
+"""Component modal analysis: clamped drum, free-free shoe, mass-normalised modes.
+
+The generalised eigenproblem K phi = omega^2 M phi is solved by shift-invert Lanczos
+(:func:`scipy.sparse.linalg.eigsh`) on a sparse factorisation of K - sigma M, followed by a
+Rayleigh-Ritz step in the computed subspace so that Phi^T M Phi = I and Phi^T K Phi = diag(omega^2)
+hold to round-off. For a free body the shift is negative (K - sigma M is then positive definite),
+and the six rigid-body modes are returned as exact M-orthonormal translations and rotations.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
+from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.solver import factorise
+from brakefe.params import Case
+
+__all__ = [
+    "ComponentModes",
+    "ModalError",
+    "solve_modes",
+    "rigid_body_modes",
+    "component_materials",
+    "component_modes",
+]
+
+#: A computed mode counts as rigid-body if its frequency is below this fraction of the first
+#: elastic frequency.
+RIGID_TOL = 1e-3
+
+
+class ModalError(RuntimeError):
+    """The modal analysis failed or gave results that do not pass their own checks."""
+
+
+@dataclass(frozen=True, eq=False)
+class ComponentModes:
+    """Mass-normalised modes of one component.
+
+    Attributes
+    ----------
+    mesh
+        The mesh the shapes live on.
+    omega2
+        Eigenvalues omega^2 [rad^2/s^2], ascending, shape (n_modes,); exactly 0 for rigid modes.
+    shapes
+        Mode shapes, shape (3 * n_nodes, n_modes), node-major DOFs (3 * node + component) [m/sqrt(kg)].
+    mass
+        Total mass [kg].
+    n_rigid
+        Number of rigid-body modes (6 free-free, 0 clamped); they come first.
+    fixed_nodes
+        Nodes with all displacements clamped.
+    inputs
+        The canonical inputs that produced these modes (for the cache and for reports).
+    timings
+        Wall time [s] per stage (assemble, factorise, eigsh, rayleigh_ritz).
+    diagnostics
+        Solver facts: factorisation used, shift, rigid-body checks (see :func:`solve_modes`).
+    """
+
+    mesh: ComponentMesh
+    omega2: np.ndarray
+    shapes: np.ndarray
+    mass: float
+    n_rigid: int
+    fixed_nodes: np.ndarray
+    inputs: Mapping[str, Any] = field(default_factory=dict)
+    timings: Mapping[str, float] = field(default_factory=dict)
+    diagnostics: Mapping[str, Any] = field(default_factory=dict)
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Natural frequencies [Hz]."""
+        return np.sqrt(np.maximum(self.omega2, 0.0)) / (2 * np.pi)
+
+    @property
+    def n_modes(self) -> int:
+        """Number of modes."""
+        return int(self.omega2.size)
+
+    def displacement(self, mode: int) -> np.ndarray:
+        """Nodal displacement of mode ``mode`` (0-based), shape (n_nodes, 3)."""
+        return self.shapes[:, mode].reshape(-1, 3)
+
+
+def component_materials(case: Case, component: str) -> dict[str, Constitutive]:
+    """Volume group -> material for ``component`` of ``case``."""
+    if component == "drum":
+        return {"drum": constitutive_for(case.drum_material)}
+    if component == "shoe":
+        return {
+            "steel": constitutive_for(case.shoe_material),
+            "lining": constitutive_for(case.lining_material),
+        }
+    raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
+
+
+def rigid_body_modes(nodes: np.ndarray, m: sp.spmatrix) -> np.ndarray:
+    """Six M-orthonormal rigid-body vectors (3 translations, 3 rotations about the centroid).
+
+    Parameters
+    ----------
+    nodes
+        Node coordinates (n, 3) [m].
+    m
+        Mass matrix of size 3 n.
+
+    Returns
+    -------
+    (3 n, 6) array R with R^T M R = I; rotations are about the principal axes of inertia.
+    """
+    n = len(nodes)
+    r = np.zeros((3 * n, 6))
+    for i in range(3):
+        r[i::3, i] = 1.0
+    mass = float(r[:, 0] @ (m @ r[:, 0]))
+    # centroid from the translational mass moments: sum_j M (x_j) / mass
+    x = nodes.ravel()
+    centre = np.array([(r[:, i] @ (m @ (x * r[:, i]))) / mass for i in range(3)])
+    rel = nodes - centre
+    for axis in range(3):
+        r[:, 3 + axis] = np.cross(np.eye(3)[axis], rel).ravel()
+    g = r.T @ (m @ r)
+    # translations are M-orthogonal to centroidal rotations; diagonalise the inertia block
+    vals, vecs = np.linalg.eigh(g[3:, 3:])
+    rot = r[:, 3:] @ vecs / np.sqrt(vals)
+    return np.column_stack([r[:, :3] / np.sqrt(mass), rot])
+
+
+def solve_modes(
+    k: sp.spmatrix,
+    m: sp.spmatrix,
+    n_modes: int,
+    *,
+    free: np.ndarray | None = None,
+    rigid: np.ndarray | None = None,
+    tol: float = 1e-10,
+) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
+    """Lowest ``n_modes`` eigenpairs of K phi = omega^2 M phi, mass-normalised.
+
+    Parameters
+    ----------
+    k, m
+        Stiffness and mass (full size).
+    n_modes
+        Number of modes, rigid-body modes included.
+    free
+        DOFs that are not clamped (default: all). Clamped DOFs are zero in the shapes.
+    rigid
+        For a free body, its exact rigid-body vectors (M-orthonormal, full size). They are
+        returned as the first modes with omega^2 = 0.
+    tol
+        Lanczos convergence tolerance.
+
+    Returns
+    -------
+    omega2 (n_modes,), shapes (ndof, n_modes), and a dict: ``timings`` (stage -> wall time
+    [s]), ``solver`` (factorisation used), ``shift`` (sigma [rad^2/s^2]) and, for a free body, ``rigid_frequency_ratio`` (largest computed rigid-body frequency over the first elastic
+    one) and ``rigid_subspace_sine`` (sine of the largest angle between the computed and the exact
+    rigid-body subspaces).
+    """
+    ndof = k.shape[0]
+    free = np.arange(ndof) if free is None else np.asarray(free)
+    kf = sp.csc_matrix(k[free][:, free])
+    mf = sp.csc_matrix(m[free][:, free])
+    timings: dict[str, float] = {}
+    n_rigid = 0 if rigid is None else rigid.shape[1]
+    if n_modes <= n_rigid:
+        raise ModalError(f"n_modes = {n_modes}: must exceed the {n_rigid} rigid-body modes")
+    # shift: below the spectrum. Free body: negative, of the order of the lowest elastic modes.
+    diag_ratio = float(np.median(kf.diagonal() / mf.diagonal()))
+    sigma = -1e-7 * diag_ratio if rigid is not None else 0.0
+    diagnostics: dict[str, Any] = {"shift": sigma}
+    t0 = time.perf_counter()
+    op_inv, diagnostics["solver"] = factorise(kf - sigma * mf)
+    timings["factorise"] = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    vals, vecs = spla.eigsh(
+        kf, k=n_modes, M=mf, sigma=sigma, which="LM", OPinv=op_inv, tol=tol,
+        v0=np.ones(kf.shape[0]),
+    )
+    timings["eigsh"] = time.perf_counter() - t0
+    order = np.argsort(vals)
+    vals, vecs = vals[order], vecs[:, order]
+    if rigid is not None:
+        rf = rigid[free]
+        first_elastic = vals[n_rigid]
+        ratio = float(np.sqrt(np.abs(vals[:n_rigid]).max() / first_elastic))
+        if ratio > RIGID_TOL or first_elastic <= 0:
+            raise ModalError(
+                f"free body: the {n_rigid} lowest eigenvalues {vals[:n_rigid]} are not rigid-body "
+                f"modes (first elastic omega^2 = {first_elastic:.6g})"
+            )
+        # the computed rigid subspace must be the exact one: largest principal-angle sine
+        q_exact = sla.orth(rf)
+        q_found = sla.orth(vecs[:, :n_rigid])
+        sines = sla.svdvals(q_found - q_exact @ (q_exact.T @ q_found))
+        diagnostics["rigid_frequency_ratio"] = ratio
+        diagnostics["rigid_subspace_sine"] = float(sines.max())
+        vecs = np.column_stack([rf, vecs[:, n_rigid:]])
+    # Rayleigh-Ritz in the span: exact M-orthonormality and K-diagonality
+    t0 = time.perf_counter()
+    basis = vecs
+    if rigid is not None:
+        el = basis[:, n_rigid:]
+        el = el - basis[:, :n_rigid] @ (basis[:, :n_rigid].T @ (mf @ el))
+        kr, mr = el.T @ (kf @ el), el.T @ (mf @ el)
+        w, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
+        vecs = np.column_stack([basis[:, :n_rigid], el @ q])
+        omega2 = np.concatenate([np.zeros(n_rigid), w])
+    else:
+        kr, mr = basis.T @ (kf @ basis), basis.T @ (mf @ basis)
+        omega2, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
+        vecs = basis @ q
+    timings["rayleigh_ritz"] = time.perf_counter() - t0
+    shapes = np.zeros((ndof, n_modes))
+    shapes[free] = vecs
+    return omega2, shapes, {"timings": timings, **diagnostics}
+
+
+def component_modes(
+    mesh: ComponentMesh,
+    materials: Mapping[str, Constitutive],
+    n_modes: int,
+    *,
+    clamp: str | None = None,
+    inputs: Mapping[str, Any] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> ComponentModes:
+    """Modes of a component: clamped on the surface group ``clamp``, or free-free if None.
+
+    Parameters
+    ----------
+    mesh
+        The component mesh.
+    materials
+        Volume group -> material.
+    n_modes
+        Number of modes (a free body's six rigid-body modes included).
+    clamp
+        Name of the surface group whose nodes are fixed in all directions; None = free-free.
+    inputs
+        Canonical inputs to record in the result.
+    progress
+        Called with a one-line message after each stage.
+    """
+    say = progress or (lambda message: None)
+    t0 = time.perf_counter()
+    k, m = assemble(mesh, materials)
+    timings = {"assemble": time.perf_counter() - t0}
+    say(f"{mesh.name}: assembled K, M ({k.shape[0]} DOFs, {k.nnz} non-zeros) in {timings['assemble']:.1f} s")
+    ndof = k.shape[0]
+    if clamp is None:
+        fixed = np.empty(0, dtype=np.int64)
+        rigid = rigid_body_modes(mesh.nodes, m)
+    else:
+        if clamp not in mesh.surfaces:
+            raise ModalError(f"{mesh.name}: no surface group {clamp!r} to clamp")
+        fixed = np.unique(mesh.surfaces[clamp])
+        rigid = None
+    mask = np.ones(ndof, dtype=bool)
+    mask[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
+    omega2, shapes, diagnostics = solve_modes(k, m, n_modes, free=np.flatnonzero(mask), rigid=rigid)
+    solve_times = diagnostics.pop("timings")
+    timings.update(solve_times)
+    say(
+        f"{mesh.name}: {n_modes} modes up to {np.sqrt(omega2[-1]) / (2 * np.pi):.0f} Hz in "
+        f"{solve_times['factorise'] + solve_times['eigsh']:.1f} s"
+    )
+    one = np.zeros(ndof)
+    one[0::3] = 1.0
+    mass = float(one @ (m @ one))
+    return ComponentModes(
+        mesh=mesh,
+        omega2=omega2,
+        shapes=shapes,
+        mass=mass,
+        n_rigid=0 if rigid is None else rigid.shape[1],
+        fixed_nodes=fixed,
+        inputs=dict(inputs or {}),
+        timings=timings,
+        diagnostics=diagnostics,
+    )

@@ -1,0 +1,225 @@
+"""Content-addressed cache of component modes.
+
+The key is the sha256 of the canonical FE inputs of one component (its geometry, materials, mesh
+size, number of modes, boundary condition, element and solver settings, and a format version), so
+changing a friction, contact or support parameter never recomputes modes, and changing the shoe
+recomputes the shoe only. Each entry is one ``.npz`` (written atomically) with the inputs stored
+inside and beside it (``.json``). A truncated or corrupt entry is detected (zip CRCs, key and shape
+checks), reported with a warning and rebuilt.
+
+Location: ``$BRAKEFE_CACHE_DIR``, else ``$XDG_CACHE_HOME/brakefe``, else ``~/.cache/brakefe``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import time
+import warnings
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.modal import ComponentModes
+from brakefe.io import atomic_path, atomic_write_text
+from brakefe.params import Case
+
+__all__ = [
+    "FORMAT_VERSION",
+    "CacheWarning",
+    "cache_dir",
+    "modal_inputs",
+    "modal_key",
+    "save_modes",
+    "load_modes",
+    "get_modes",
+]
+
+#: Bump when the meaning of cached arrays or the FE formulation changes.
+FORMAT_VERSION = 1
+
+#: Element and solver settings that are part of every key.
+_FE_SETTINGS = {
+    "element": "tetra10",
+    "quadrature": {"stiffness": "tet-4pt", "mass": "tet-14pt"},
+    "eigensolver": {"method": "eigsh-shift-invert+rayleigh-ritz", "tol": 1e-10},
+}
+
+
+class CacheWarning(UserWarning):
+    """A cache entry was unusable and is being rebuilt."""
+
+
+def cache_dir() -> Path:
+    """The cache folder (not created)."""
+    env = os.environ.get("BRAKEFE_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "brakefe"
+
+
+def modal_inputs(case: Case, component: str) -> dict[str, Any]:
+    """The canonical inputs that determine the modes of ``component`` (and nothing else)."""
+    if component == "drum":
+        specific = {
+            "drum": dataclasses.asdict(case.drum),
+            "drum_material": dataclasses.asdict(case.drum_material),
+            "mesh_size": case.mesh.drum_size,
+            "n_modes": case.modal.drum_modes,
+            "boundary": "clamp",
+        }
+    elif component == "shoe":
+        specific = {
+            "shoe": dataclasses.asdict(case.shoe),
+            "lining": dataclasses.asdict(case.lining),
+            "shoe_material": dataclasses.asdict(case.shoe_material),
+            "lining_material": dataclasses.asdict(case.lining_material),
+            "mesh_size": case.mesh.shoe_size,
+            "n_modes": case.modal.shoe_modes,
+            "boundary": "free",
+        }
+    else:
+        raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
+    return {"format": FORMAT_VERSION, "component": component, **_FE_SETTINGS, **specific}
+
+
+def _canonical(inputs: dict[str, Any]) -> str:
+    return json.dumps(inputs, sort_keys=True, separators=(",", ":"))
+
+
+def modal_key(inputs: dict[str, Any]) -> str:
+    """sha256 hex digest of the canonical JSON of ``inputs``."""
+    return hashlib.sha256(_canonical(inputs).encode()).hexdigest()
+
+
+def _entry(directory: Path, inputs: dict[str, Any]) -> Path:
+    return directory / f"{inputs['component']}-{modal_key(inputs)}.npz"
+
+
+def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
+    """Write ``modes`` (mesh included) to ``path`` (.npz) atomically, inputs beside it (.json)."""
+    path = Path(path)
+    mesh = modes.mesh
+    arrays: dict[str, Any] = {
+        "key": np.array(modal_key(dict(modes.inputs))),
+        "inputs": np.array(_canonical(dict(modes.inputs))),
+        "name": np.array(mesh.name),
+        "nodes": mesh.nodes,
+        "elements": mesh.elements,
+        "omega2": modes.omega2,
+        "shapes": modes.shapes,
+        "mass": np.array(modes.mass),
+        "n_rigid": np.array(modes.n_rigid),
+        "fixed_nodes": modes.fixed_nodes,
+        "timings": np.array(json.dumps(dict(modes.timings))),
+        "diagnostics": np.array(json.dumps(dict(modes.diagnostics))),
+        "region_names": np.array(list(mesh.regions), dtype=str),
+        "surface_names": np.array(list(mesh.surfaces), dtype=str),
+    }
+    for i, ids in enumerate(mesh.regions.values()):
+        arrays[f"region_{i}"] = ids
+    for i, faces in enumerate(mesh.surfaces.values()):
+        arrays[f"surface_{i}"] = faces
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+    atomic_write_text(path.with_suffix(".json"), json.dumps(dict(modes.inputs), indent=2, sort_keys=True))
+    return path
+
+
+def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | None = None) -> ComponentModes:
+    """Read modes written by :func:`save_modes`.
+
+    Raises
+    ------
+    ValueError
+        If the file is truncated or corrupt, inconsistent, or (with ``expected_inputs``) was
+        made from other inputs.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {k: data[k] for k in data.files}  # reads (and CRC-checks) every member
+    except Exception as exc:  # zipfile.BadZipFile, OSError, ValueError, EOFError, ...
+        raise ValueError(f"{path}: unreadable modes file ({type(exc).__name__}: {exc})") from None
+    try:
+        inputs = json.loads(str(arrays["inputs"]))
+        if modal_key(inputs) != str(arrays["key"]):
+            raise ValueError("stored key does not match the stored inputs")
+        if expected_inputs is not None and _canonical(inputs) != _canonical(expected_inputs):
+            raise ValueError("made from other inputs")
+        regions = {str(n): arrays[f"region_{i}"] for i, n in enumerate(arrays["region_names"])}
+        surfaces = {str(n): arrays[f"surface_{i}"] for i, n in enumerate(arrays["surface_names"])}
+        mesh = ComponentMesh(str(arrays["name"]), arrays["nodes"], arrays["elements"], regions, surfaces)
+        omega2, shapes = arrays["omega2"], arrays["shapes"]
+        if shapes.shape != (3 * mesh.n_nodes, omega2.size) or not np.all(np.isfinite(shapes)):
+            raise ValueError(f"shapes {shapes.shape} do not fit {mesh.n_nodes} nodes x {omega2.size} modes")
+        return ComponentModes(
+            mesh=mesh,
+            omega2=omega2,
+            shapes=shapes,
+            mass=float(arrays["mass"]),
+            n_rigid=int(arrays["n_rigid"]),
+            fixed_nodes=arrays["fixed_nodes"],
+            inputs=inputs,
+            timings=json.loads(str(arrays["timings"])),
+            diagnostics=json.loads(str(arrays["diagnostics"])),
+        )
+    except (KeyError, ValueError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: inconsistent modes file ({exc})") from None
+
+
+def get_modes(
+    case: Case,
+    component: str,
+    *,
+    directory: str | os.PathLike[str] | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> ComponentModes:
+    """The modes of ``component``: from the cache if present and sound, else computed and cached.
+
+    Parameters
+    ----------
+    case
+        The case; only the component's FE inputs (see :func:`modal_inputs`) matter.
+    component
+        ``"drum"`` (clamped on ``clamp``) or ``"shoe"`` (free-free).
+    directory
+        Cache folder (default :func:`cache_dir`).
+    progress
+        Called with one-line stage messages.
+    """
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.fe.modal import component_materials, component_modes
+
+    say = progress or (lambda message: None)
+    inputs = modal_inputs(case, component)
+    path = _entry(Path(directory) if directory is not None else cache_dir(), inputs)
+    if path.exists():
+        try:
+            modes = load_modes(path, expected_inputs=inputs)
+            say(f"{component}: {modes.n_modes} modes from cache {path}")
+            return modes
+        except ValueError as exc:
+            warnings.warn(f"rebuilding corrupt cache entry: {exc}", CacheWarning, stacklevel=2)
+    start = time.perf_counter()
+    mesh = mesh_component(case, component)
+    mesh_time = time.perf_counter() - start
+    say(f"{component}: meshed, {mesh.n_nodes} nodes, {mesh.n_elements} tetra10 in {mesh_time:.1f} s")
+    n_modes = case.modal.drum_modes if component == "drum" else case.modal.shoe_modes
+    modes = component_modes(
+        mesh,
+        component_materials(case, component),
+        n_modes,
+        clamp="clamp" if component == "drum" else None,
+        inputs=inputs,
+        progress=say,
+    )
+    modes = dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})
+    save_modes(modes, path)
+    return modes

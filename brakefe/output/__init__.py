@@ -1,0 +1,1 @@
+"""Outputs a person can look at: ParaView files, plots, tables."""

@@ -1,0 +1,101 @@
+"""The content-addressed mode cache: hit, miss, invalidation, corruption."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import COARSE
+
+import brakefe.fe.modal as modal
+from brakefe.fe.store import CacheWarning, cache_dir, get_modes, load_modes, modal_inputs, modal_key
+from brakefe.params import with_overrides
+
+SMALL = with_overrides(
+    COARSE, ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "modal.drum_modes=8", "modal.shoe_modes=10"]
+)
+
+
+@pytest.fixture
+def counted(monkeypatch):
+    """Count the modal solves get_modes really performs."""
+    calls = []
+    real = modal.component_modes
+
+    def spy(mesh, *args, **kwargs):
+        calls.append(mesh.name)
+        return real(mesh, *args, **kwargs)
+
+    monkeypatch.setattr(modal, "component_modes", spy)
+    return calls
+
+
+def test_hit_returns_identical_modes_without_solving(tmp_path, counted):
+    first = get_modes(SMALL, "shoe", directory=tmp_path)
+    second = get_modes(SMALL, "shoe", directory=tmp_path)
+    assert counted == ["shoe"]
+    np.testing.assert_array_equal(first.shapes, second.shapes)
+    np.testing.assert_array_equal(first.omega2, second.omega2)
+    assert second.mesh.surfaces.keys() == first.mesh.surfaces.keys()
+    assert second.n_rigid == 6 and second.inputs == modal_inputs(SMALL, "shoe")
+    sidecar = next(tmp_path.glob("shoe-*.json"))
+    assert "lining_material" in sidecar.read_text()
+
+
+def test_non_fe_parameters_never_change_the_key():
+    changed = with_overrides(
+        SMALL,
+        ["contact.n_theta=10", "supports.hydraulic_stiffness=6.5e6", "analysis.mu_max=0.8",
+         "analysis.lining_stiffness_scale=1.1", "placement.axial_offset=0.01",
+         "placement.rotation=cw"],
+    )
+    for component in ("drum", "shoe"):
+        assert modal_key(modal_inputs(changed, component)) == modal_key(modal_inputs(SMALL, component))
+
+
+def test_shoe_edit_recomputes_the_shoe_only(tmp_path, counted):
+    get_modes(SMALL, "drum", directory=tmp_path)
+    get_modes(SMALL, "shoe", directory=tmp_path)
+    edited = with_overrides(SMALL, ["shoe.rib_height=0.03"])
+    get_modes(edited, "drum", directory=tmp_path)
+    get_modes(edited, "shoe", directory=tmp_path)
+    assert counted == ["drum", "shoe", "shoe"]
+    assert modal_key(modal_inputs(edited, "drum")) == modal_key(modal_inputs(SMALL, "drum"))
+    assert modal_key(modal_inputs(edited, "shoe")) != modal_key(modal_inputs(SMALL, "shoe"))
+
+
+@pytest.mark.parametrize("damage", ["truncate", "flip", "garbage", "empty"])
+def test_corrupt_entry_is_detected_and_rebuilt(tmp_path, counted, damage):
+    good = get_modes(SMALL, "drum", directory=tmp_path)
+    path = next(tmp_path.glob("drum-*.npz"))
+    data = path.read_bytes()
+    if damage == "truncate":
+        path.write_bytes(data[: len(data) // 2])
+    elif damage == "flip":
+        pos = len(data) // 2
+        path.write_bytes(data[:pos] + bytes([data[pos] ^ 0xFF]) + data[pos + 1:])
+    elif damage == "garbage":
+        path.write_bytes(b"not a zip file")
+    else:
+        path.write_bytes(b"")
+    with pytest.raises(ValueError):
+        load_modes(path)
+    with pytest.warns(CacheWarning, match="rebuilding corrupt cache entry"):
+        rebuilt = get_modes(SMALL, "drum", directory=tmp_path)
+    assert counted == ["drum", "drum"]
+    np.testing.assert_allclose(rebuilt.omega2, good.omega2, rtol=1e-10)
+    load_modes(path)  # the rebuilt entry is sound
+
+
+def test_entry_from_other_inputs_is_rejected(tmp_path):
+    get_modes(SMALL, "drum", directory=tmp_path)
+    path = next(tmp_path.glob("drum-*.npz"))
+    with pytest.raises(ValueError, match="made from other inputs"):
+        load_modes(path, expected_inputs=modal_inputs(with_overrides(SMALL, ["drum.bolt_hole_count=4"]), "drum"))
+
+
+def test_cache_location(monkeypatch, tmp_path):
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "c"))
+    assert cache_dir() == tmp_path / "c"
+    monkeypatch.delenv("BRAKEFE_CACHE_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
+    assert cache_dir() == tmp_path / "x" / "brakefe"
