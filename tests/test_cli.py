@@ -64,3 +64,35 @@ def test_console_script_and_module(tmp_path):
     assert out.is_file()
     run = subprocess.run([sys.executable, "-m", "brakefe", "--help"], capture_output=True, text=True)
     assert run.returncode == 0 and "mesh" in run.stdout
+
+
+def test_modes_command_writes_npz_msh_vtu(tmp_path, monkeypatch, capsys):
+    import numpy as np
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "shoe"
+    argv = ["modes", "--component", "shoe", "--set", "mesh.shoe_size=0.02",
+            "--set", "modal.shoe_modes=10", "--out", str(out)]
+    assert main(argv) == 0
+    assert "10 modes (6 rigid-body)" in capsys.readouterr().out
+    with np.load(out / "modes.npz") as data:
+        f, shapes = data["frequencies_hz"], data["shapes"]
+    assert f.shape == (10,) and shapes.shape[1:] == (3, 10) and np.all(f[:6] == 0)
+    m = meshio.read(out / "modes.vtu")
+    assert len([k for k in m.point_data if k.startswith("mode_")]) == 10
+    assert {"steel", "lining", "friction_surface"} <= set(meshio.read(out / "mesh.msh").field_data)
+    assert main(argv) == 0  # second run from the cache
+    assert "from cache" in capsys.readouterr().err
+
+
+def test_convergence_command(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "conv"
+    argv = ["convergence", "--component", "drum", "--sizes", "0.04,0.03,0.024",
+            "--set", "modal.drum_modes=6", "--out", str(out)]
+    assert main(argv) == 0
+    lines = (out / "convergence.csv").read_text().splitlines()
+    assert lines[0].startswith("mode,f_40mm_hz,f_30mm_hz,f_24mm_hz") and len(lines) == 7
+    assert (out / "convergence.png").stat().st_size > 1000
+    assert "largest relative change" in capsys.readouterr().out
+    assert main(["convergence", "--component", "drum", "--sizes", "0.04", "--out", str(out)]) == 2

@@ -206,3 +206,11 @@ def test_rigid_body_modes_are_m_orthonormal():
     modes, _, m = _coarse_modes("shoe")
     r = rigid_body_modes(modes.mesh.nodes, m)
     np.testing.assert_allclose(r.T @ (m @ r), np.eye(6), atol=1e-12)
+
+
+def test_observed_rate_recovers_a_known_order():
+    from brakefe.fe.convergence import observed_rate
+
+    h = [0.02, 0.013, 0.009]
+    assert observed_rate(h, [100 * (1 + 3 * x**4) for x in h]) == pytest.approx(4.0, rel=1e-8)
+    assert np.isnan(observed_rate(h, [1.0, 2.0, 1.5]))  # not monotone
