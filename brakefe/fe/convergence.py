@@ -46,13 +46,19 @@ class ConvergenceStudy:
         return out
 
     @property
+    def effective_sizes(self) -> np.ndarray:
+        """Mean element size measured from the mesh, h ~ n_dofs^(-1/3), scaled to the coarsest
+        target size [m]. Unstructured meshes do not follow their target size exactly."""
+        return self.sizes[0] * (self.n_dofs / self.n_dofs[0]) ** (-1.0 / 3.0)
+
+    @property
     def observed_rate(self) -> np.ndarray:
-        """Observed convergence order p of each frequency (f - f_exact ~ h^p) from the three
-        finest sizes; NaN where it cannot be estimated (fewer than three sizes, rigid modes,
-        non-monotone changes)."""
+        """Observed convergence order p of each frequency (f - f_exact ~ h^p, h the effective
+        size) from the three finest meshes; NaN where it cannot be estimated (fewer than three
+        sizes, rigid modes, non-monotone changes)."""
         if len(self.sizes) < 3:
             return np.full(self.frequencies_hz.shape[1], np.nan)
-        h = self.sizes[-3:]
+        h = self.effective_sizes[-3:]
         return np.array([observed_rate(h, f) for f in self.frequencies_hz[-3:].T])
 
     def table(self) -> str:
