@@ -12,6 +12,8 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.params import Case, CaseError, load_case, with_overrides
+from brakefe.rom.contact import ContactError
+from brakefe.rom.model import ModelError
 
 __all__ = ["main"]
 
@@ -102,6 +104,30 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
     return 0
 
 
+def _mu_range(text: str) -> np.ndarray:
+    try:
+        start, stop, count = text.split(":")
+        values = np.linspace(float(start), float(stop), int(count))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:N, e.g. 0:0.5:501") from None
+    if values.size < 2 or values.min() < 0 or not np.all(np.isfinite(values)):
+        raise argparse.ArgumentTypeError(f"{text!r}: need N >= 2 and 0 <= START < STOP")
+    return values
+
+
+def _cmd_cea(args: argparse.Namespace) -> int:
+    from brakefe.analysis.stability import stability_analysis
+    from brakefe.output.tables import stability_text, write_stability_json
+    from brakefe.rom.model import load_model
+
+    model = load_model(args.model)
+    result = stability_analysis(model, args.mu)
+    write_stability_json(result, args.out / "stability.json")
+    print(stability_text(result), end="")
+    print(f"wrote {args.out / 'stability.json'}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="brakefe",
@@ -132,6 +158,13 @@ def _parser() -> argparse.ArgumentParser:
                       help="comma-separated element sizes [m], e.g. 0.02,0.014,0.01")
     conv.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     conv.set_defaults(run=_cmd_convergence)
+
+    cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz")
+    cea.add_argument("model", type=Path, help="reduced model .npz (omega2, A, B, C[, labels])")
+    cea.add_argument("--mu", type=_mu_range, default=_mu_range("0:0.5:501"),
+                     help="friction range START:STOP:N (default 0:0.5:501)")
+    cea.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    cea.set_defaults(run=_cmd_cea)
     return parser
 
 
@@ -144,7 +177,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code or 0)
     try:
         return int(args.run(args))
-    except CaseError as exc:
+    except (CaseError, ModelError, ContactError) as exc:
         print(f"brakefe: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,0 +1,1 @@
+"""Analyses of the reduced model: complex eigenvalues, stability versus friction."""

@@ -1,0 +1,1 @@
+"""Reduced-order model: virtual contact mesh, coupling springs, the reduced system."""

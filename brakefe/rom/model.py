@@ -1,0 +1,295 @@
+"""The reduced, friction-coupled modal model of the brake (Eq. 10) and its assembly.
+
+    q'' + K q = 0,   K(mu, k, k_h) = diag(omega^2) + k A1 + mu k B1 + k_h C1 + C_bp
+
+with A1, B1 the lining matrices at the nominal lining stiffness (Eq. 12: k = 1), C1 the hydraulic
+springs per unit k_h and C_bp the backing-plate springs. The model is affine in its parameters, so
+a sweep never reassembles anything.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from brakefe.fe.modal import ComponentModes
+from brakefe.io import atomic_path
+from brakefe.params import Case
+from brakefe.rom.contact import ContactGrid, contact_grid, cylindrical_rows, surface_interpolation
+from brakefe.rom.coupling import Gaps, lining_matrices, spring_matrix
+from brakefe.rom.supports import backing_pad_nodes, mean_rows, rib_end_face_nodes
+
+__all__ = ["ModelError", "ReducedModel", "build_reduced_model", "load_model", "Reconstruction"]
+
+
+class ModelError(ValueError):
+    """A reduced model whose matrices are inconsistent or unphysical."""
+
+
+def _check_matrix(name: str, m: np.ndarray, n: int, symmetric: bool) -> np.ndarray:
+    m = np.asarray(m, dtype=float)
+    if m.shape != (n, n):
+        raise ModelError(f"{name}: shape {m.shape}, expected ({n}, {n}) to match omega2")
+    if not np.all(np.isfinite(m)):
+        raise ModelError(f"{name}: contains NaN or inf")
+    if symmetric:
+        scale = max(np.abs(m).max(), 1e-300)
+        asym = np.abs(m - m.T).max() / scale
+        if asym > 1e-9:
+            raise ModelError(f"{name}: must be symmetric (max |M - M^T| / max |M| = {asym:.2e})")
+        low = np.linalg.eigvalsh(0.5 * (m + m.T)).min()
+        if low < -1e-9 * scale * n:
+            raise ModelError(f"{name}: must be positive semi-definite (smallest eigenvalue {low:.3e})")
+    return m
+
+
+@dataclass(frozen=True, eq=False)
+class ReducedModel:
+    """The reduced model of Eq. 10, affine in (mu, k, k_h).
+
+    Attributes
+    ----------
+    omega2
+        Uncoupled component eigenvalues [rad^2/s^2], shape (N,).
+    a1, b1
+        Lining normal and friction matrices at k = 1 [rad^2/s^2]; b1 per unit mu.
+    c1
+        Hydraulic-cylinder springs per unit k_h [1/kg].
+    c0
+        Parameter-free supports (backing plate) [rad^2/s^2].
+    labels
+        (component, 1-based component mode number) of each coordinate.
+    k, k_h
+        Nominal lining stiffness scale (Eq. 12) and hydraulic stiffness [N/m].
+    """
+
+    omega2: np.ndarray
+    a1: np.ndarray
+    b1: np.ndarray
+    c1: np.ndarray
+    c0: np.ndarray
+    labels: tuple[tuple[str, int], ...]
+    k: float = 1.0
+    k_h: float = 0.0
+    reconstruction: "Reconstruction | None" = field(default=None, repr=False)
+
+    def __post_init__(self) -> None:
+        omega2 = np.asarray(self.omega2, dtype=float)
+        if omega2.ndim != 1 or omega2.size == 0:
+            raise ModelError(f"omega2: expected a non-empty vector, got shape {omega2.shape}")
+        if not np.all(np.isfinite(omega2)):
+            raise ModelError("omega2: contains NaN or inf")
+        if omega2.min() < -1e-9 * max(omega2.max(), 1.0):
+            raise ModelError(f"omega2: negative stiffness (min {omega2.min():.3e})")
+        n = omega2.size
+        object.__setattr__(self, "omega2", omega2)
+        for name, sym in (("a1", True), ("b1", False), ("c1", True), ("c0", True)):
+            object.__setattr__(self, name, _check_matrix(name, getattr(self, name), n, sym))
+        if len(self.labels) != n:
+            raise ModelError(f"labels: {len(self.labels)} entries for {n} coordinates")
+        if not (np.isfinite(self.k) and self.k > 0):
+            raise ModelError(f"k = {self.k!r}: must be > 0")
+        if not (np.isfinite(self.k_h) and self.k_h >= 0):
+            raise ModelError(f"k_h = {self.k_h!r}: must be >= 0")
+        object.__setattr__(self, "labels", tuple((str(c), int(i)) for c, i in self.labels))
+
+    @property
+    def n(self) -> int:
+        """Number of generalised coordinates N."""
+        return int(self.omega2.size)
+
+    @property
+    def A(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
+        """Normal lining matrix at the nominal k."""
+        return self.k * self.a1
+
+    @property
+    def B(self) -> np.ndarray:  # noqa: N802
+        """Friction matrix (per unit mu) at the nominal k."""
+        return self.k * self.b1
+
+    @property
+    def C(self) -> np.ndarray:  # noqa: N802
+        """Support matrix at the nominal k_h."""
+        return self.k_h * self.c1 + self.c0
+
+    def stiffness(self, mu: float, k: float | None = None, k_h: float | None = None) -> np.ndarray:
+        """K(mu, k, k_h) = diag(omega2) + k A1 + mu k B1 + k_h C1 + C0 (nominal k, k_h if None)."""
+        k = self.k if k is None else k
+        k_h = self.k_h if k_h is None else k_h
+        out = k * self.a1 + (mu * k) * self.b1 + k_h * self.c1 + self.c0
+        out[np.diag_indices(self.n)] += self.omega2
+        return out
+
+    def with_parameters(self, k: float | None = None, k_h: float | None = None) -> "ReducedModel":
+        """A copy with other nominal k and/or k_h."""
+        from dataclasses import replace
+
+        return replace(self, k=self.k if k is None else k, k_h=self.k_h if k_h is None else k_h)
+
+    def save(self, path: str | os.PathLike[str]) -> Path:
+        """Write ``omega2, A, B, C, labels`` (at the nominal k, k_h) and the affine parts."""
+        path = Path(path)
+        with atomic_path(path) as tmp:
+            with open(tmp, "wb") as fh:
+                np.savez(
+                    fh, omega2=self.omega2, A=self.A, B=self.B, C=self.C,
+                    labels=np.array([f"{c}:{i}" for c, i in self.labels]),
+                    a1=self.a1, b1=self.b1, c1=self.c1, c0=self.c0,
+                    k=np.array(self.k), k_h=np.array(self.k_h),
+                )
+        return path
+
+
+def load_model(path: str | os.PathLike[str]) -> ReducedModel:
+    """Read a reduced model ``.npz``: at least ``omega2``, ``A``, ``B`` and ``C``.
+
+    ``labels`` are optional ("component:number" strings); without the affine parts (``a1``, ...)
+    the file is taken at k = 1, k_h = 0 with C as a parameter-free support matrix.
+    """
+    path = Path(path)
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            d = {k: data[k] for k in data.files}
+    except Exception as exc:
+        raise ModelError(f"{path}: unreadable reduced model ({type(exc).__name__}: {exc})") from None
+    missing = [k for k in ("omega2", "A", "B", "C") if k not in d]
+    if missing:
+        raise ModelError(f"{path}: missing array(s) {missing}; expected omega2, A, B, C")
+    n = np.asarray(d["omega2"]).size
+    labels = (
+        tuple((s.rsplit(":", 1)[0], int(s.rsplit(":", 1)[1])) for s in map(str, d["labels"]))
+        if "labels" in d else tuple(("q", i + 1) for i in range(n))
+    )
+    try:
+        if "a1" in d:
+            return ReducedModel(d["omega2"], d["a1"], d["b1"], d["c1"], d["c0"], labels,
+                                float(d["k"]), float(d["k_h"]))
+        return ReducedModel(d["omega2"], d["A"], d["B"], np.zeros((n, n)), d["C"], labels)
+    except ModelError as exc:
+        raise ModelError(f"{path}: {exc}") from None
+
+
+@dataclass(frozen=True, eq=False)
+class Reconstruction:
+    """What is needed to map reduced vectors back to the FE meshes."""
+
+    drum: ComponentModes
+    shoe: ComponentModes
+    shoe_angles: tuple[float, ...]
+    shoe_z: float
+
+    def fields(self, r: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Physical displacement fields of a reduced (complex) vector ``r``.
+
+        Returns
+        -------
+        dict name -> (nodes (n, 3) [m] in the drum frame, displacement (n, 3), complex), for
+        ``drum`` and ``shoe1``, ``shoe2``, ...
+        """
+        r = np.asarray(r)
+        nd, ns = self.drum.n_modes, self.shoe.n_modes
+        out = {"drum": (self.drum.mesh.nodes, (self.drum.shapes @ r[:nd]).reshape(-1, 3))}
+        for i, angle in enumerate(self.shoe_angles):
+            rot = _rotation_z(angle)
+            u = (self.shoe.shapes @ r[nd + i * ns: nd + (i + 1) * ns]).reshape(-1, 3)
+            nodes = self.shoe.mesh.nodes @ rot.T + [0.0, 0.0, self.shoe_z]
+            out[f"shoe{i + 1}"] = (nodes, u @ rot.T)
+        return out
+
+
+def _rotation_z(angle: float) -> np.ndarray:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _gaps(case: Case, grid: ContactGrid, drum: ComponentModes, shoe: ComponentModes) -> Gaps:
+    nd, ns = drum.n_modes, shoe.n_modes
+    n_shoes = len(case.placement.shoe_angles_deg)
+    td = surface_interpolation(drum.mesh, "friction_surface", grid.centroids())
+    dr, dt, _ = cylindrical_rows(td, grid.theta)
+    ts = surface_interpolation(shoe.mesh, "friction_surface", grid.local_points())
+    sr, st, _ = cylindrical_rows(ts, grid.local_theta)
+    radial = np.zeros((grid.n_elements, nd + n_shoes * ns))
+    tangential = np.zeros_like(radial)
+    radial[:, :nd] = dr @ drum.shapes
+    tangential[:, :nd] = dt @ drum.shapes
+    phi_sr, phi_st = sr @ shoe.shapes, st @ shoe.shapes
+    for i in range(n_shoes):
+        rows = grid.shoe == i
+        cols = slice(nd + i * ns, nd + (i + 1) * ns)
+        radial[rows, cols] = -phi_sr[rows]
+        tangential[rows, cols] = -phi_st[rows]
+    return Gaps(radial, tangential, grid.stiffness)
+
+
+def _support_matrices(case: Case, drum: ComponentModes, shoe: ComponentModes) -> tuple[np.ndarray, np.ndarray]:
+    nd, ns = drum.n_modes, shoe.n_modes
+    angles = np.radians(case.placement.shoe_angles_deg)
+    n = nd + len(angles) * ns
+    nodes = shoe.mesh.nodes
+    tips = {end: rib_end_face_nodes(case, nodes, end) for end in (-1, 1)}
+    tip_rows = {end: mean_rows(shoe, ids) for end, ids in tips.items()}
+    tip_points = {end: nodes[ids].mean(axis=0) for end, ids in tips.items()}
+    order = np.argsort(np.mod(angles, 2 * np.pi))
+    # hydraulic cylinders: from the +end of each shoe to the -end of the next one (ccw)
+    rows = []
+    for a, b in zip(order, np.roll(order, -1)):
+        ra, rb = _rotation_z(angles[a]), _rotation_z(angles[b])
+        pa, pb = ra @ tip_points[1], rb @ tip_points[-1]
+        d = (pb - pa) / np.linalg.norm(pb - pa)
+        g = np.zeros(n)
+        g[nd + a * ns: nd + (a + 1) * ns] = -(d @ ra) @ tip_rows[1]
+        g[nd + b * ns: nd + (b + 1) * ns] += (d @ rb) @ tip_rows[-1]
+        rows.append(g)
+    c1 = spring_matrix(np.array(rows), np.ones(len(rows)))
+    # backing plate: z and theta springs to ground at three pads per shoe
+    s = case.supports
+    grounds, stiff = [], []
+    for pad in backing_pad_nodes(case, nodes):
+        u = mean_rows(shoe, pad)
+        theta = np.arctan2(nodes[pad, 1].mean(), nodes[pad, 0].mean())
+        e_t = np.array([-np.sin(theta), np.cos(theta), 0.0])
+        for i in range(len(angles)):
+            cols = slice(nd + i * ns, nd + (i + 1) * ns)
+            for vec, k in ((u[2], s.backing_plate_stiffness_z), (e_t @ u, s.backing_plate_stiffness_theta)):
+                g = np.zeros(n)
+                g[cols] = vec
+                grounds.append(g)
+                stiff.append(k)
+    c0 = spring_matrix(np.array(grounds), np.array(stiff))
+    return c1, c0
+
+
+def build_reduced_model(case: Case, drum: ComponentModes, shoe: ComponentModes) -> ReducedModel:
+    """Couple the drum and the shoes of ``case`` through the lining springs and supports.
+
+    Parameters
+    ----------
+    case
+        Contact grid, lining, placement, supports and the nominal k, k_h.
+    drum, shoe
+        Component modes (the shoe in its own frame; every shoe uses the same modes, placed
+        rigidly at its angle).
+    """
+    grid = contact_grid(case)
+    gaps = _gaps(case, grid, drum, shoe)
+    a1, b1 = lining_matrices(gaps, case.placement.rotation)
+    c1, c0 = _support_matrices(case, drum, shoe)
+    n_shoes = len(case.placement.shoe_angles_deg)
+    omega2 = np.concatenate([drum.omega2] + [shoe.omega2] * n_shoes)
+    labels = [("drum", i + 1) for i in range(drum.n_modes)]
+    for s in range(n_shoes):
+        labels += [(f"shoe{s + 1}", i + 1) for i in range(shoe.n_modes)]
+    return ReducedModel(
+        omega2=omega2, a1=a1, b1=b1, c1=c1, c0=c0, labels=tuple(labels),
+        k=case.analysis.lining_stiffness_scale, k_h=case.supports.hydraulic_stiffness,
+        reconstruction=Reconstruction(
+            drum, shoe, tuple(np.radians(case.placement.shoe_angles_deg)),
+            case.drum.ring_width / 2 + case.placement.axial_offset,
+        ),
+    )
+

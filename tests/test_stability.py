@@ -1,0 +1,151 @@
+"""Complex eigenvalue analysis against closed forms: two-mode coupling (Hoffmann et al. 2002)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from brakefe.analysis.stability import roots, stability_analysis
+from brakefe.rom.model import ModelError, ReducedModel, load_model
+
+
+def _two_mode(omega2, a1, b1, c0=None):
+    z = np.zeros((2, 2))
+    return ReducedModel(np.asarray(omega2, float), np.asarray(a1, float), np.asarray(b1, float), z,
+                        z if c0 is None else c0, (("q", 1), ("q", 2)))
+
+
+def _closed_form(model):
+    """Roots of D(mu) = ((K11 - K22)/2)^2 + K12 K21 (quadratic in mu) and the merge frequency."""
+    k0 = np.diag(model.omega2) + model.a1 + model.c0
+    b = model.b1
+    # K(mu) = k0 + mu b
+    d0 = (k0[0, 0] - k0[1, 1]) / 2
+    d1 = (b[0, 0] - b[1, 1]) / 2
+    coeff = [d1**2 + b[0, 1] * b[1, 0], 2 * d0 * d1 + k0[0, 1] * b[1, 0] + b[0, 1] * k0[1, 0],
+             d0**2 + k0[0, 1] * k0[1, 0]]
+    r = np.roots(coeff)
+    r = np.sort(r[np.isreal(r)].real)
+    def freq(mu):
+        k = k0 + mu * b
+        return np.sqrt((k[0, 0] + k[1, 1]) / 2) / (2 * np.pi)
+    return r, freq
+
+
+def test_hoffmann_two_dof_mode_coupling():
+    """Hoffmann, Fischer, Gaul & Hahn (2002): mass on two inclined springs on a moving belt;
+    written here in the same modal form, K = [[k11, k12 + mu kc], [k21 - mu kc', k22]]."""
+    w1, w2 = (2 * np.pi * 1000) ** 2, (2 * np.pi * 1100) ** 2
+    a1 = np.array([[2.0e6, 1.0e6], [1.0e6, 2.0e6]])
+    b1 = np.array([[0.0, 3.0e6], [-2.0e6, 0.0]])
+    model = _two_mode([w1, w2], a1, b1)
+    r, freq = _closed_form(model)
+    mu_exact = r[r > 0].min()
+    res = stability_analysis(model, np.linspace(0, 3 * mu_exact, 301))
+    assert len(res.instabilities) == 1
+    ins = res.instabilities[0]
+    assert ins.modes == (1, 2)
+    assert ins.mu_cr == pytest.approx(mu_exact, rel=1e-6)
+    assert ins.frequency_hz == pytest.approx(freq(mu_exact), rel=1e-6)
+    # above mu_cr: one root with positive real part; below: all purely imaginary
+    sig = res.growth_rates
+    above = res.mu > mu_exact * 1.01
+    assert np.all(sig[above].max(axis=1) > 0)
+    assert np.allclose(sig[res.mu < mu_exact * 0.99], 0, atol=1e-6 * np.sqrt(w2))
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_two_mode_systems_match_discriminant(seed):
+    rng = np.random.default_rng(seed)
+    w = (2 * np.pi * rng.uniform(500, 3000, 2)) ** 2
+    g = rng.normal(size=(2, 2)) * np.sqrt(w.mean()) * 0.3
+    a1 = g @ g.T
+    b1 = rng.normal(size=(2, 2)) * w.mean() * 0.5
+    model = _two_mode(w, a1, b1)
+    r, freq = _closed_form(model)
+    positive = r[r > 0]
+    negative = r[r < 0]
+    for sign, roots_ in ((1, positive), (-1, negative)):
+        m = model if sign == 1 else _two_mode(w, a1, -b1)  # reversed rotation: mu -> -mu
+        if roots_.size == 0:
+            continue
+        # the onset is the root where D goes from + to - with increasing |mu|
+        mu_exact = np.abs(roots_).min()
+        res = stability_analysis(m, np.linspace(0, 1.5 * mu_exact, 151))
+        assert res.instabilities, (seed, sign)
+        ins = res.instabilities[0]
+        assert ins.mu_cr == pytest.approx(mu_exact, rel=1e-6)
+        assert ins.frequency_hz == pytest.approx(freq(sign * mu_exact), rel=1e-6)
+
+
+def test_reverse_rotation_gives_the_negative_root():
+    w = np.array([(2 * np.pi * 800) ** 2, (2 * np.pi * 850) ** 2])
+    a1 = np.array([[1e6, 5e5], [5e5, 1e6]])
+    b1 = np.array([[1e6, 4e6], [-3e6, -1e6]])
+    r, _ = _closed_form(_two_mode(w, a1, b1))
+    res = stability_analysis(_two_mode(w, a1, -b1), np.linspace(0, 2 * np.abs(r).max(), 401))
+    assert min(i.mu_cr for i in res.instabilities) == pytest.approx(-r[r < 0].max(), rel=1e-6)
+
+
+def test_zero_modes_are_filtered_and_roots_convention():
+    w = np.array([0.0, (2 * np.pi * 100) ** 2, (2 * np.pi * 120) ** 2])
+    a1 = np.zeros((3, 3))
+    a1[1:, 1:] = [[1e5, 3e4], [3e4, 1e5]]
+    b1 = np.zeros((3, 3))
+    b1[1:, 1:] = [[0, 8e5], [-8e5, 0]]
+    b1[0, 1] = 1e5  # friction loads the zero mode but nothing restrains it
+    z = np.zeros((3, 3))
+    model = ReducedModel(w, a1, b1, z, z, tuple(("q", i + 1) for i in range(3)))
+    res = stability_analysis(model, np.linspace(0, 1, 101))
+    assert res.zero_modes == (1,)
+    assert all(1 not in i.modes for i in res.instabilities)
+    lam = roots(np.array([4.0 + 0j]))
+    assert lam[0] == pytest.approx(2j)
+
+
+def test_model_validation_errors(tmp_path):
+    z = np.zeros((2, 2))
+    with pytest.raises(ModelError, match="a1: must be symmetric"):
+        _two_mode([1.0, 2.0], [[1.0, 2.0], [0.0, 1.0]], z)
+    with pytest.raises(ModelError, match="positive semi-definite"):
+        _two_mode([1.0, 2.0], [[-1.0, 0.0], [0.0, 1.0]], z)
+    with pytest.raises(ModelError, match="NaN or inf"):
+        _two_mode([1.0, 2.0], z, [[np.nan, 0], [0, 0]])
+    with pytest.raises(ModelError, match="shape"):
+        _two_mode([1.0, 2.0], np.zeros((3, 3)), z)
+    with pytest.raises(ModelError, match="negative stiffness"):
+        _two_mode([-1.0, 2.0], z, z)
+    np.savez(tmp_path / "m.npz", omega2=[1.0, 2.0], A=z)
+    with pytest.raises(ModelError, match=r"missing array\(s\) \['B', 'C'\]"):
+        load_model(tmp_path / "m.npz")
+
+
+def test_save_load_round_trip(tmp_path):
+    model = _two_mode([1e6, 2e6], [[1e5, 1e4], [1e4, 1e5]], [[0, 1e5], [-1e5, 0]]).with_parameters(k=1.2)
+    back = load_model(model.save(tmp_path / "m.npz"))
+    np.testing.assert_array_equal(back.stiffness(0.3), model.stiffness(0.3))
+    with np.load(tmp_path / "m.npz") as d:
+        np.testing.assert_allclose(d["A"], 1.2 * model.a1)
+        k = np.diag(d["omega2"]) + d["A"] + 0.3 * d["B"] + d["C"]
+    np.testing.assert_allclose(k, model.stiffness(0.3))
+
+
+def test_cea_command(tmp_path, capsys):
+    import json
+
+    from brakefe.cli import main
+
+    w1, w2 = (2 * np.pi * 1000) ** 2, (2 * np.pi * 1100) ** 2
+    model = _two_mode([w1, w2], [[2e6, 1e6], [1e6, 2e6]], [[0, 3e6], [-2e6, 0]])
+    r, freq = _closed_form(model)
+    path = tmp_path / "two.npz"
+    np.savez(path, omega2=model.omega2, A=model.a1, B=model.b1, C=model.c0)  # a foreign file
+    assert main(["cea", str(path), "--mu", "0:20:201", "--out", str(tmp_path / "out")]) == 0
+    out = capsys.readouterr().out
+    assert "mu_cr,min" in out
+    data = json.loads((tmp_path / "out" / "stability.json").read_text())
+    assert data["instabilities"][0]["modes"] == [1, 2]
+    assert data["mu_cr_min"] == pytest.approx(r[r > 0].min(), rel=1e-6)
+    assert main(["cea", str(tmp_path / "missing.npz")]) == 2
+    assert "unreadable reduced model" in capsys.readouterr().err
+    assert main(["cea", str(path), "--mu", "0:1"]) == 2
