@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
+from threadpoolctl import threadpool_limits
 
 from brakefe.rom.model import ReducedModel
 
@@ -150,7 +151,17 @@ def stability_analysis(
         Friction coefficients; sorted internally and prepended with 0 for the static order.
     k, k_h
         Lining stiffness scale and hydraulic stiffness (default: the model's nominal values).
+
+    Notes
+    -----
+    Small dense eigen-solves run with one BLAS thread: on 2 cores a 150 x 150 ``eig`` took
+    16 ms single-threaded against 122 ms with OpenBLAS's two threads.
     """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _stability_analysis(model, mu, k, k_h)
+
+
+def _stability_analysis(model, mu, k, k_h) -> StabilityResult:
     mu = np.unique(np.concatenate([[0.0], np.asarray(mu, dtype=float)]))
     if np.any(mu < 0):
         raise ValueError("mu must be >= 0; reverse the drum rotation for negative friction")

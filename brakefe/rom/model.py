@@ -264,7 +264,9 @@ def _support_matrices(case: Case, drum: ComponentModes, shoe: ComponentModes) ->
     return c1, c0
 
 
-def build_reduced_model(case: Case, drum: ComponentModes, shoe: ComponentModes) -> ReducedModel:
+def build_reduced_model(
+    case: Case, drum: ComponentModes, shoe: ComponentModes, grid: ContactGrid | None = None
+) -> ReducedModel:
     """Couple the drum and the shoes of ``case`` through the lining springs and supports.
 
     Parameters
@@ -274,8 +276,12 @@ def build_reduced_model(case: Case, drum: ComponentModes, shoe: ComponentModes) 
     drum, shoe
         Component modes (the shoe in its own frame; every shoe uses the same modes, placed
         rigidly at its angle).
+    grid
+        Contact elements (default: the case's uniform grid). Non-uniform linings (pressure-
+        dependent modulus, chamfers, slots with zero modulus) are grids with other ``modulus``
+        and ``thickness`` arrays, e.g. ``dataclasses.replace(contact_grid(case), modulus=...)``.
     """
-    grid = contact_grid(case)
+    grid = contact_grid(case) if grid is None else grid
     gaps = _gaps(case, grid, drum, shoe)
     a1, b1 = lining_matrices(gaps, case.placement.rotation)
     c1, c0 = _support_matrices(case, drum, shoe)

@@ -1,0 +1,240 @@
+"""The reduced model: contact grid, interpolation, invariants of A, B, C, and the full-order
+cross-check (same springs assembled between FE nodes)."""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from conftest import COARSE, coarse_mesh
+
+from brakefe.analysis.stability import stability_analysis, static_order
+from brakefe.fe.elasticity import assemble
+from brakefe.fe.modal import component_materials, component_modes
+from brakefe.params import with_overrides
+from brakefe.rom.contact import (
+    ContactError,
+    contact_grid,
+    cylindrical_rows,
+    surface_interpolation,
+)
+from brakefe.rom.model import build_reduced_model
+
+CASE = with_overrides(COARSE, ["contact.n_theta=48", "contact.n_z=8"])
+N_MAX = 96
+
+
+@functools.lru_cache(maxsize=None)
+def _all_modes(component):
+    mesh = coarse_mesh(component)
+    return component_modes(mesh, component_materials(CASE, component), N_MAX,
+                           clamp="clamp" if component == "drum" else None)
+
+
+def _modes(component, n):
+    """The first n modes (nested: a smaller solve gives the same modes to solver tolerance)."""
+    import dataclasses
+
+    full = _all_modes(component)
+    return dataclasses.replace(full, omega2=full.omega2[:n], shapes=full.shapes[:, :n])
+
+
+@functools.lru_cache(maxsize=None)
+def _model(n=20, overrides=()):
+    case = with_overrides(CASE, list(overrides))
+    return build_reduced_model(case, _modes("drum", n), _modes("shoe", n))
+
+
+def test_contact_grid_geometry():
+    g = contact_grid(CASE)
+    assert g.n_elements == 2 * 48 * 8
+    total = np.radians(CASE.lining.arc_deg) * CASE.drum.inner_radius * CASE.lining.width
+    assert g.area.sum() == pytest.approx(2 * total, rel=1e-12)
+    k_total = CASE.lining_material.youngs_modulus_r * total / CASE.lining.thickness
+    assert g.stiffness.sum() == pytest.approx(2 * k_total, rel=1e-12)
+    np.testing.assert_allclose(np.einsum("ij,ij->i", g.normal, g.slip), 0, atol=1e-15)
+    # shoe 2 is shoe 1 turned by 180 degrees
+    c = g.centroids()
+    np.testing.assert_allclose(c[g.shoe == 1][:, :2], -c[g.shoe == 0][:, :2], atol=1e-12)
+
+
+@pytest.mark.parametrize("component", ["drum", "shoe"])
+def test_interpolation_reproduces_rigid_motions(component):
+    mesh = coarse_mesh(component)
+    g = contact_grid(CASE)
+    pts = g.centroids() if component == "drum" else g.local_points()
+    t = surface_interpolation(mesh, "friction_surface", pts)
+    for axis in range(3):
+        move = np.zeros(3)
+        move[axis] = 1.0
+        translation = np.tile(move, mesh.n_nodes)
+        np.testing.assert_allclose(t @ translation, np.tile(move, len(pts)), atol=1e-12)
+        rotation = np.cross(move, mesh.nodes).ravel()
+        exact = np.cross(move, pts).ravel()
+        assert np.abs(t @ rotation - exact).max() < 1e-6 * np.abs(exact).max()
+    theta = np.arctan2(pts[:, 1], pts[:, 0])
+    radial, tangential, axial = cylindrical_rows(t, theta)
+    spin = np.cross([0, 0, 1.0], mesh.nodes).ravel()  # rotation about the drum axis
+    assert np.abs(radial @ spin).max() < 1e-6 * CASE.drum.inner_radius
+    np.testing.assert_allclose(tangential @ spin, CASE.drum.inner_radius, rtol=1e-6)
+
+
+def test_points_off_the_surface_fail_loudly():
+    mesh = coarse_mesh("shoe")
+    with pytest.raises(ContactError, match="not on surface 'friction_surface'"):
+        surface_interpolation(mesh, "friction_surface", np.array([[0.16, 0.0, 0.2]]))
+
+
+def test_a_c_symmetric_psd_b_zero_sum_and_static_spectrum_real():
+    model = _model()
+    for m in (model.A, model.C):
+        np.testing.assert_allclose(m, m.T, atol=1e-12 * np.abs(m).max() + 1e-300)
+        assert np.linalg.eigvalsh(m).min() > -1e-9 * max(np.abs(m).max(), 1.0)
+    b = model.B
+    assert np.abs(b - b.T).max() > 1e-3 * np.abs(b).max()
+    # Eq. 3: equal radial motion of drum and shoe at a centroid (zero gap) gives no force:
+    # B annihilates every coordinate vector with zero radial gaps (here: the shoes' free rigid
+    # motions), and a one-element model with R_d = R_s has A = B = 0.
+    from scipy.linalg import null_space
+
+    from brakefe.rom.coupling import Gaps, lining_matrices
+    from brakefe.rom.model import _gaps
+
+    grid = contact_grid(CASE)
+    gaps = _gaps(CASE, grid, _modes("drum", 20), _modes("shoe", 20))
+    null = null_space(gaps.radial, rcond=1e-10)
+    assert null.shape[1] == 4
+    assert np.abs(b @ null).max() < 1e-10 * np.abs(b).max()
+    phi_d = np.array([[0.7, -0.2, 0.1]])  # drum radial modal row; the shoe's is identical
+    one = Gaps(phi_d - phi_d, np.array([[0.3, 0.5, -0.4]]), np.array([2e6]))
+    a1, b1 = lining_matrices(one)
+    assert np.all(a1 == 0) and np.all(b1 == 0)
+    # the element matrices of Eq. 3 themselves: B_n rows for (R_d, R_s) sum to zero
+    k = 2e6
+    bn = np.array([[0, 0, 0, 0], [-k, 0, k, 0], [0, 0, 0, 0], [k, 0, -k, 0]])
+    gap = Gaps(np.array([[1.0, 0, -1.0, 0]]), np.array([[0, 1.0, 0, -1.0]]), np.array([k]))
+    np.testing.assert_allclose(lining_matrices(gap)[1], bn)
+    np.testing.assert_allclose(bn[:, [0, 2]].sum(axis=1), 0)
+    s0, _ = static_order(model)
+    assert np.abs(s0.imag).max() == 0 and s0.real.min() > -1e-6 * s0.real.max()
+
+
+def test_zero_modes_are_the_shoes_free_rigid_motions_and_backing_plate_removes_them():
+    model = _model()
+    res = stability_analysis(model, np.array([0.0, 0.1]))
+    assert res.zero_modes == (1, 2, 3, 4)
+    _, v = static_order(model)
+    nd, ns = 20, 20
+    for j in range(4):
+        vec = v[:, j].real
+        assert np.linalg.norm(vec[:nd]) < 1e-6  # the drum does not take part
+    # each zero mode is a combination of the shoes' rigid modes (first six of each shoe)
+    rigid = np.zeros(model.n, dtype=bool)
+    rigid[nd:nd + 6] = rigid[nd + ns:nd + ns + 6] = True
+    assert np.linalg.norm(v[~rigid, :4]) < 1e-6
+    held = _model(overrides=("supports.backing_plate_stiffness_z=1e6",
+                             "supports.backing_plate_stiffness_theta=1e6"))
+    s0, _ = static_order(held)
+    assert s0.real.min() > (2 * np.pi * 10) ** 2
+    assert stability_analysis(held, np.array([0.0])).zero_modes == ()
+
+
+def test_hydraulic_springs_raise_static_frequencies():
+    soft = static_order(_model())[0].real
+    stiff = static_order(_model(overrides=("supports.hydraulic_stiffness=6.5e6",)))[0].real
+    assert np.all(stiff >= soft - 1e-6 * soft.max())
+    assert (stiff > soft * (1 + 1e-4)).sum() >= 2
+
+
+def test_reverse_rotation_is_mu_to_minus_mu():
+    ccw = _model()
+    cw = _model(overrides=("placement.rotation=cw",))
+    np.testing.assert_allclose(cw.stiffness(0.3), ccw.stiffness(-0.3), atol=1e-9)
+
+
+def _full_order_static(n_modes_compare):
+    """Lowest statically coupled frequencies of the full FE system: blockdiag(K_drum, K_shoe,
+    K_shoe) plus the same lining springs between interpolated FE displacements."""
+    dmesh, smesh = coarse_mesh("drum"), coarse_mesh("shoe")
+    kd, md = assemble(dmesh, component_materials(CASE, "drum"))
+    ks, ms = assemble(smesh, component_materials(CASE, "shoe"))
+    fixed = np.unique(dmesh.surfaces["clamp"])
+    keep = np.ones(kd.shape[0], dtype=bool)
+    keep[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
+    g = contact_grid(CASE)
+    dr, _, _ = cylindrical_rows(surface_interpolation(dmesh, "friction_surface", g.centroids()), g.theta)
+    sr, _, _ = cylindrical_rows(surface_interpolation(smesh, "friction_surface", g.local_points()),
+                                g.local_theta)
+    nd, ns = kd.shape[0], ks.shape[0]
+    gap_rows = []
+    for i in range(2):
+        rows = g.shoe == i
+        blocks = [dr[rows], sp.csr_matrix((rows.sum(), ns)), sp.csr_matrix((rows.sum(), ns))]
+        blocks[1 + i] = -sr[rows]
+        gap_rows.append(sp.hstack(blocks))
+    gr = sp.vstack(gap_rows).tocsr()
+    k = sp.block_diag([kd, ks, ks]) + gr.T @ sp.diags(g.stiffness) @ gr
+    m = sp.block_diag([md, ms, ms])
+    free = np.concatenate([np.flatnonzero(keep), nd + np.arange(2 * ns)])
+    kf, mf = k.tocsr()[free][:, free].tocsc(), m.tocsr()[free][:, free].tocsc()
+    sigma = -1.0e3
+    vals = spla.eigsh(kf, k=n_modes_compare, M=mf, sigma=sigma, which="LM")[0]
+    return np.sort(np.sqrt(np.maximum(vals, 0)) / (2 * np.pi))
+
+
+def test_reduced_static_frequencies_converge_to_the_full_order_model():
+    """The reduced model is the Galerkin projection of the full FE system on the component
+    modes: its static frequencies bound the full ones from above and converge as modes are added.
+    Measured (coarse case, 48 x 8 contact elements per shoe, elastic modes 5-16): largest
+    relative error 28 % (24 modes per component), 19 % (48), 7.4 % (96): the truncation error
+    of free-interface modes against the stiff lining coupling is large at the paper's 50 modes."""
+    n_cmp = 30
+    full = _full_order_static(n_cmp)
+    errors = []
+    for n in (24, 48, 96):
+        s0 = static_order(_model(n))[0].real
+        f = np.sqrt(np.maximum(s0, 0)) / (2 * np.pi)
+        band = slice(4, 16)
+        errors.append(np.abs(f[band] - full[band]).max() / full[band].max())
+        assert np.all(f[:n_cmp] >= full - 1e-6 * full.max())  # Rayleigh-Ritz: upper bounds
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[2] < 0.1
+    assert errors[2] < 0.5 * errors[1]
+
+
+def test_non_uniform_lining_is_data():
+    import dataclasses
+
+    model = _model()
+    grid = contact_grid(CASE)
+    doubled = build_reduced_model(CASE, _modes("drum", 20), _modes("shoe", 20),
+                                  dataclasses.replace(grid, modulus=2 * grid.modulus))
+    np.testing.assert_allclose(doubled.stiffness(0.2), model.stiffness(0.2, k=2.0), rtol=1e-12,
+                               atol=1e-9 * np.abs(model.a1).max())
+    slots = grid.modulus.copy()
+    slots[np.abs(grid.local_theta) < np.radians(5)] = 0.0  # a central segmentation slot
+    slotted = build_reduced_model(CASE, _modes("drum", 20), _modes("shoe", 20),
+                                  dataclasses.replace(grid, modulus=slots))
+    assert np.trace(slotted.a1) < np.trace(model.a1)
+
+
+def test_reconstruct_maps_coordinates_to_placed_fe_fields():
+    model = _model()
+    rec = model.reconstruction
+    nd, ns = 20, 20
+    r = np.zeros(model.n, dtype=complex)
+    r[3] = 1.0  # drum mode 4
+    r[nd + ns + 8] = 2.0j  # shoe 2, mode 9
+    fields = rec.fields(r)
+    assert set(fields) == {"drum", "shoe1", "shoe2"}
+    np.testing.assert_allclose(fields["drum"][1], _modes("drum", 20).displacement(3))
+    np.testing.assert_allclose(fields["shoe1"][1], 0)
+    nodes2, u2 = fields["shoe2"]
+    local = _modes("shoe", 20).displacement(8)
+    np.testing.assert_allclose(u2[:, :2], -2j * local[:, :2], atol=1e-15)  # turned by 180 deg
+    np.testing.assert_allclose(u2[:, 2], 2j * local[:, 2], atol=1e-15)
+    np.testing.assert_allclose(nodes2[:, :2], -coarse_mesh("shoe").nodes[:, :2], atol=1e-15)
+    assert nodes2[:, 2].mean() == pytest.approx(CASE.drum.ring_width / 2, abs=0.01)
