@@ -128,6 +128,23 @@ def _cmd_cea(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_run(args: argparse.Namespace) -> int:
+    from brakefe.pipeline import run
+
+    case = _resolve_case(args)
+    start = time.perf_counter()
+    summary = run(case, args.out, progress=_progress)
+    rows = summary["instabilities"]
+    print(f"{len(rows)} merging pair(s) for mu <= {case.analysis.mu_max:g}; "
+          f"mu_cr,min = {summary['mu_cr_min']}")
+    for r in rows:
+        flag = "" if r["converged"] else "  (not converged)"
+        print(f"  modes {r['modes'][0]:>3}/{r['modes'][1]:<3} mu_cr = {r['mu_cr']:.4f}  "
+              f"{r['frequency_hz']:7.1f} Hz  {'compatible' if r['compatible'] else 'incompatible'}{flag}")
+    print(f"wrote {args.out}/ (summary.json, report.html, ...) in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="brakefe",
@@ -158,6 +175,11 @@ def _parser() -> argparse.ArgumentParser:
                       help="comma-separated element sizes [m], e.g. 0.02,0.014,0.01")
     conv.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     conv.set_defaults(run=_cmd_convergence)
+
+    run = sub.add_parser("run", help="the whole pipeline: meshes, modes, reduced model, CEA, report")
+    _case_arguments(run)
+    run.add_argument("--out", type=Path, default=Path("results"), help="results folder")
+    run.set_defaults(run=_cmd_run)
 
     cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz")
     cea.add_argument("model", type=Path, help="reduced model .npz (omega2, A, B, C[, labels])")

@@ -416,12 +416,21 @@ class AnalysisSettings(_Section):
     mu_max: float = _param(0.5, _positive, "", "largest friction coefficient")
     mu_steps: int = _param(501, _count(2), "", "friction coefficients in the range")
     lining_stiffness_scale: float = _param(1.0, _positive, "", "k of Eq. 12")
+    k_sweep_min: float = _param(0.8, _positive, "", "lining stiffness map: smallest k")
+    k_sweep_max: float = _param(1.3, _positive, "", "lining stiffness map: largest k")
+    k_sweep_steps: int = _param(26, _count(2), "", "lining stiffness map: number of k values")
+    sweep_mu_steps: int = _param(51, _count(2), "", "mu values per point of a stiffness map")
 
     def _check_section(self) -> None:
         if self.mu_min >= self.mu_max:
             raise CaseError(
                 f"analysis.mu_min = {self.mu_min!r}: must be smaller than "
                 f"analysis.mu_max = {self.mu_max!r}"
+            )
+        if self.k_sweep_min >= self.k_sweep_max:
+            raise CaseError(
+                f"analysis.k_sweep_min = {self.k_sweep_min!r}: must be smaller than "
+                f"analysis.k_sweep_max = {self.k_sweep_max!r}"
             )
 
 

@@ -4,13 +4,18 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from brakefe.fe.convergence import ConvergenceStudy
 from brakefe.io import atomic_path
 
-__all__ = ["plot_convergence"]
+if TYPE_CHECKING:
+    from brakefe.analysis.stability import StabilityResult
+    from brakefe.analysis.sweeps import StiffnessSweep
+
+__all__ = ["plot_convergence", "plot_mu_sweep", "plot_stiffness_map"]
 
 
 def _figure(nrows: int = 1, ncols: int = 1, **kwargs):
@@ -45,4 +50,63 @@ def plot_convergence(study: ConvergenceStudy, path: str | os.PathLike[str]) -> P
     ax.set_title(f"{study.component}: mesh convergence")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
+    return _save(fig, path)
+
+
+def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
+                  band_hz: tuple[float, float] | None = None) -> Path:
+    """Frequencies and growth rates of the tracked modes versus mu (the paper's Fig. 6), with the
+    merging points marked. ``band_hz`` limits the modes shown (default: around the unstable pairs)."""
+    f, sigma, mu = result.frequencies_hz, result.growth_rates, result.mu
+    f0 = result.static_frequencies_hz
+    if band_hz is None:
+        if result.instabilities:
+            fs = [i.frequency_hz for i in result.instabilities]
+            band_hz = (0.9 * min(fs), 1.1 * max(fs))
+        else:
+            band_hz = (f0[f0 > 0].min(), f0.max())
+    show = np.flatnonzero((f0 >= band_hz[0]) & (f0 <= band_hz[1]))
+    fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    for j in show:
+        ax1.plot(mu, f[:, j], lw=1)
+        ax2.plot(mu, sigma[:, j], lw=1)
+    for ins in result.instabilities:
+        if band_hz[0] <= ins.frequency_hz <= band_hz[1]:
+            ax1.plot(ins.mu_cr, ins.frequency_hz, "ko", ms=4)
+            ax1.annotate(f"{ins.modes[0]}/{ins.modes[1]}", (ins.mu_cr, ins.frequency_hz),
+                         textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax1.set_ylabel("frequency [Hz]")
+    ax2.set_ylabel("growth rate sigma [1/s] (> 0 unstable)")
+    ax2.set_xlabel("friction coefficient mu")
+    ax1.set_title("complex eigenvalues versus friction (merging points marked)")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_stiffness_map(sweep: "StiffnessSweep", path: str | os.PathLike[str],
+                       band_hz: tuple[float, float] | None = None) -> Path:
+    """Statically coupled frequencies and mu_cr,min versus a stiffness (the paper's Figs. 9, 12)."""
+    x = sweep.values
+    fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    f = sweep.static_frequencies_hz
+    if band_hz is None:
+        ok = np.isfinite(sweep.squeal_hz)
+        band_hz = ((0.8 * np.nanmin(sweep.squeal_hz), 1.2 * np.nanmax(sweep.squeal_hz))
+                   if ok.any() else (f[0][f[0] > 0].min(), f[0].max()))
+    show = np.flatnonzero((f[0] >= band_hz[0]) & (f[0] <= band_hz[1]))
+    for j in show:
+        ax1.plot(x, f[:, j], lw=1)
+    ax1.set_ylabel("statically coupled frequency [Hz]")
+    ax2.plot(x, sweep.mu_cr_min, "k.-")
+    for xi, m, (i, j) in zip(x, sweep.mu_cr_min, sweep.pairs):
+        if np.isfinite(m):
+            ax2.annotate(f"{i}/{j}", (xi, m), textcoords="offset points", xytext=(0, 5),
+                         fontsize=7, ha="center")
+    ax2.set_ylabel("mu_cr,min")
+    label = "lining stiffness k (Eq. 12)" if sweep.parameter == "lining_stiffness" else "k_h [N/m]"
+    ax2.set_xlabel(label)
+    ax1.set_title("stability map")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
     return _save(fig, path)

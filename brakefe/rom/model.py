@@ -22,7 +22,14 @@ from brakefe.rom.contact import ContactGrid, contact_grid, cylindrical_rows, sur
 from brakefe.rom.coupling import Gaps, lining_matrices, spring_matrix
 from brakefe.rom.supports import backing_pad_nodes, mean_rows, rib_end_face_nodes
 
-__all__ = ["ModelError", "ReducedModel", "build_reduced_model", "load_model", "Reconstruction"]
+__all__ = [
+    "ModelError",
+    "ReducedModel",
+    "build_reduced_model",
+    "load_model",
+    "Reconstruction",
+    "ContactModes",
+]
 
 
 class ModelError(ValueError):
@@ -75,6 +82,7 @@ class ReducedModel:
     k: float = 1.0
     k_h: float = 0.0
     reconstruction: "Reconstruction | None" = field(default=None, repr=False)
+    contact: "ContactModes | None" = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         omega2 = np.asarray(self.omega2, dtype=float)
@@ -171,6 +179,24 @@ def load_model(path: str | os.PathLike[str]) -> ReducedModel:
         return ReducedModel(d["omega2"], d["A"], d["B"], np.zeros((n, n)), d["C"], labels)
     except ModelError as exc:
         raise ModelError(f"{path}: {exc}") from None
+
+
+@dataclass(frozen=True, eq=False)
+class ContactModes:
+    """Radial modal displacements at the contact centroids, per generalised coordinate.
+
+    Attributes
+    ----------
+    grid
+        The contact elements.
+    drum_radial, shoe_radial
+        Shape (M, N): radial displacement of the drum surface and of the lining surface at each
+        centroid per unit q_j (outward positive).
+    """
+
+    grid: ContactGrid
+    drum_radial: np.ndarray
+    shoe_radial: np.ndarray
 
 
 @dataclass(frozen=True, eq=False)
@@ -283,6 +309,8 @@ def build_reduced_model(
     """
     grid = contact_grid(case) if grid is None else grid
     gaps = _gaps(case, grid, drum, shoe)
+    drum_radial = np.zeros_like(gaps.radial)
+    drum_radial[:, :drum.n_modes] = gaps.radial[:, :drum.n_modes]
     a1, b1 = lining_matrices(gaps, case.placement.rotation)
     c1, c0 = _support_matrices(case, drum, shoe)
     n_shoes = len(case.placement.shoe_angles_deg)
@@ -297,5 +325,6 @@ def build_reduced_model(
             drum, shoe, tuple(np.radians(case.placement.shoe_angles_deg)),
             case.drum.ring_width / 2 + case.placement.axial_offset,
         ),
+        contact=ContactModes(grid, drum_radial, drum_radial - gaps.radial),
     )
 

@@ -1,0 +1,49 @@
+"""Mode compatibility (paper, section 3.1, Fig. 8): do the two shoes, and the drum wall under
+them, move radially in phase or in anti-phase?
+
+For a statically coupled mode r, the radial displacement field of shoe i and of the drum under it
+is sampled at the shoe's contact centroids (the same shoe-frame points for every shoe). The phase
+of the mode is the sign of the correlation of the two shoes' fields: +1 "in phase" (both shoes
+move outward together, e.g. the paper's modes 29 and 32), -1 "anti-phase" (one outward, one
+inward: modes 30 and 31), 0 where the correlation is weak (|c| < 0.5) or the shoes do not move.
+Compatible pairs share a phase; only compatible pairs can merge.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from brakefe.rom.model import ReducedModel
+
+__all__ = ["mode_phases", "PHASE_NAMES"]
+
+PHASE_NAMES = {1: "in-phase", -1: "anti-phase", 0: "mixed"}
+
+
+def mode_phases(model: ReducedModel, vectors: np.ndarray, threshold: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Phase (+1, -1, 0) and correlation of each mode in ``vectors`` (N x n, real or complex).
+
+    Raises
+    ------
+    ValueError
+        If the model carries no contact data (a model loaded from a file) or has not two shoes.
+    """
+    if model.contact is None:
+        raise ValueError("mode compatibility needs the contact data of a model built from modes")
+    c = model.contact
+    shoes = np.unique(c.grid.shoe)
+    if shoes.size != 2:
+        raise ValueError(f"mode compatibility is defined for two shoes, not {shoes.size}")
+    v = np.asarray(vectors)
+    fields = []
+    for s in shoes:
+        rows = c.grid.shoe == s
+        fields.append(np.vstack([c.drum_radial[rows] @ v, c.shoe_radial[rows] @ v]))
+    a, b = fields
+    num = np.real(np.sum(a * np.conj(b), axis=0))
+    den = np.linalg.norm(a, axis=0) * np.linalg.norm(b, axis=0)
+    scale = max(den.max(), 1e-300)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = np.where(den > 1e-12 * scale, num / den, 0.0)
+    phase = np.where(corr > threshold, 1, np.where(corr < -threshold, -1, 0))
+    return phase, corr

@@ -1,0 +1,211 @@
+"""The whole chain, geometry to squeal report: ``brakefe run``.
+
+mesh -> component modes (cached) -> contact grid and reduced model -> complex eigenvalue analysis
+-> checks of every instability (contact mesh doubled, modal cut-off rule) -> compatibility ->
+lining-stiffness map -> files: summary.json, reduced_model.npz, stability.csv, per-component
+modes, squeal mode shapes (VTU + pictures), figures and report.html.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from brakefe import __version__
+from brakefe.analysis.compatibility import PHASE_NAMES, mode_phases
+from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis, static_order
+from brakefe.analysis.sweeps import stiffness_sweep
+from brakefe.fe.store import get_modes
+from brakefe.io import atomic_write_text
+from brakefe.params import Case, as_dict, with_overrides
+from brakefe.rom.model import ReducedModel, build_reduced_model
+
+__all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE"]
+
+#: Largest relative change of mu_cr when the contact grid is doubled, for a converged pair.
+CONTACT_TOL = 0.05
+#: A squeal frequency is trusted up to this fraction of the lowest top component frequency
+#: (the paper: the cut-off at least twice the squeal frequency).
+CUTOFF_RULE = 0.5
+
+
+def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndarray:
+    """Eigenvector of the growing root just above mu_cr (the squeal mode at onset)."""
+    s, v = eigen(model.stiffness(mu_cr * (1 + 1e-6) + 1e-9))
+    growing = np.flatnonzero(s.imag < 0)  # sigma = -Im sqrt(s) > 0
+    pick = growing[np.argmin(np.abs(s[growing] - s_pair))] if growing.size else np.argmin(np.abs(s - s_pair))
+    return v[:, pick]
+
+
+def _check_instabilities(case: Case, result: StabilityResult, refined: StabilityResult,
+                         cutoff_hz: float) -> list[dict]:
+    """Per pair: contact-mesh convergence (doubled grid) and the modal cut-off rule."""
+    other = {i.modes: i for i in refined.instabilities}
+    rows = []
+    for ins in result.instabilities:
+        twin = other.get(ins.modes)
+        change = abs(twin.mu_cr - ins.mu_cr) / ins.mu_cr if twin else None
+        contact_ok = change is not None and change <= CONTACT_TOL
+        basis_ok = ins.frequency_hz <= CUTOFF_RULE * cutoff_hz
+        rows.append({
+            **ins.as_dict(),
+            "converged": bool(contact_ok and basis_ok),
+            "checks": {
+                "contact_mesh_doubled_mu_cr": twin.mu_cr if twin else None,
+                "contact_mesh_relative_change": change,
+                "below_half_cutoff": bool(basis_ok),
+            },
+        })
+    return rows
+
+
+def _write_stability_csv(result: StabilityResult, path: Path) -> None:
+    n = result.static_frequencies_hz.size
+    head = ["mu"] + [f"f{j + 1}_hz" for j in range(n)] + [f"sigma{j + 1}_per_s" for j in range(n)]
+    lines = [
+        "# tracked complex eigenvalues lambda = sigma + i omega of mode j (1-based, ascending at "
+        "mu = 0); f = omega / 2 pi [Hz], sigma [1/s] (> 0 unstable)",
+        ",".join(head),
+    ]
+    f, g = result.frequencies_hz, result.growth_rates
+    for i, mu in enumerate(result.mu):
+        lines.append(",".join([f"{mu:.6g}"] + [f"{x:.6f}" for x in f[i]] + [f"{x:.6e}" for x in g[i]]))
+    atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
+        progress: Callable[[str], None] | None = None) -> dict:
+    """Run the whole pipeline for ``case`` and write the results folder ``out``.
+
+    Returns
+    -------
+    The summary (also written as ``summary.json``).
+    """
+    from brakefe.fe.mesh import write_mesh
+    from brakefe.output import report
+    from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
+    from brakefe.output.render import merge_fields, render_shape, write_shape_vtu
+    from brakefe.output.tables import stability_dict
+    from brakefe.output.vtu import write_modes_npz, write_modes_vtu
+
+    say = progress or (lambda message: None)
+    out = Path(out)
+    timings: dict[str, float] = {}
+
+    def stage(name: str, start: float) -> None:
+        timings[name] = time.perf_counter() - start
+        say(f"{name}: {timings[name]:.1f} s")
+
+    start = time.perf_counter()
+    modes = {c: get_modes(case, c, directory=cache, progress=say) for c in ("drum", "shoe")}
+    stage("modes", start)
+    start = time.perf_counter()
+    for name, m in modes.items():
+        write_mesh(m.mesh, out / name / "mesh.msh")
+        write_modes_npz(m, out / name / "modes.npz")
+        write_modes_vtu(m, out / name / "modes.vtu")
+    stage("component_files", start)
+
+    start = time.perf_counter()
+    model = build_reduced_model(case, modes["drum"], modes["shoe"])
+    model.save(out / "reduced_model.npz")
+    stage("reduced_model", start)
+
+    start = time.perf_counter()
+    a = case.analysis
+    mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
+    result = stability_analysis(model, mu)
+    stage("cea", start)
+
+    start = time.perf_counter()
+    finer = with_overrides(case, [f"contact.n_theta={2 * case.contact.n_theta}",
+                                  f"contact.n_z={2 * case.contact.n_z}"])
+    refined = stability_analysis(build_reduced_model(finer, modes["drum"], modes["shoe"]), mu)
+    cutoff = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
+    instabilities = _check_instabilities(case, result, refined, cutoff)
+    _, static_vectors = static_order(model)
+    phase, _ = mode_phases(model, static_vectors)
+    for row in instabilities:
+        i, j = row["modes"]
+        row["phases"] = [PHASE_NAMES[int(phase[i - 1])], PHASE_NAMES[int(phase[j - 1])]]
+        row["compatible"] = bool(phase[i - 1] == phase[j - 1] != 0)
+    stage("checks", start)
+
+    start = time.perf_counter()
+    ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
+    sweep = stiffness_sweep(model, "lining_stiffness", ks, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps))
+    stage("lining_stiffness_map", start)
+
+    start = time.perf_counter()
+    figures = {
+        "frequency_and_growth_vs_mu": plot_mu_sweep(result, out / "figures" / "frequency_and_growth_vs_mu.png"),
+        "lining_stiffness_map": plot_stiffness_map(sweep, out / "figures" / "lining_stiffness_map.png"),
+    }
+    _write_stability_csv(result, out / "stability.csv")
+    squeal, render_notes = [], set()
+    elements = {"drum": modes["drum"].mesh.elements}
+    for i in range(len(case.placement.shoe_angles_deg)):
+        elements[f"shoe{i + 1}"] = modes["shoe"].mesh.elements
+    for ins in result.instabilities:
+        i, j = ins.modes
+        s_pair = (2 * np.pi * ins.frequency_hz) ** 2
+        vec = _onset_vector(model, ins.mu_cr, s_pair)
+        nodes, conn, disp, part = merge_fields(model.reconstruction.fields(vec), elements)
+        stem = f"modes_{i}_{j}"
+        vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu")
+        png = out / "squeal" / f"{stem}.png"
+        note = render_shape(nodes, conn, disp, png,
+                            f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz")
+        if note:
+            render_notes.add(note)
+        squeal.append({"modes": [i, j], "vtu": str(vtu.relative_to(out)),
+                       "png": None if note else str(png.relative_to(out))})
+    stage("outputs", start)
+
+    summary = {
+        "version": __version__,
+        "case": as_dict(case),
+        "components": {
+            name: {
+                "n_nodes": m.mesh.n_nodes,
+                "n_elements": m.mesh.n_elements,
+                "n_dofs": 3 * m.mesh.n_nodes,
+                "mass_kg": m.mass,
+                "frequencies_hz": m.frequencies_hz.tolist(),
+                **({"n_rigid_body_modes": m.n_rigid} if name == "shoe" else {}),
+            }
+            for name, m in modes.items()
+        },
+        "coupled": {
+            "n_modes": model.n,
+            "static_frequencies_hz": result.static_frequencies_hz.tolist(),
+            "zero_modes": list(result.zero_modes),
+            "mode_phases": [PHASE_NAMES[int(p)] for p in phase],
+            "contact_elements_per_shoe": [case.contact.n_theta, case.contact.n_z],
+        },
+        "instabilities": instabilities,
+        "mu_cr_min": stability_dict(result)["mu_cr_min"],
+        "mu_range": [a.mu_min, a.mu_max],
+        "trust": {
+            "component_cutoff_hz": cutoff,
+            "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled "
+                    f"and the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency",
+        },
+        "lining_stiffness_map": {
+            "k": ks.tolist(),
+            "mu_cr_min": [None if np.isnan(x) else float(x) for x in sweep.mu_cr_min],
+            "pairs": sweep.pairs.tolist(),
+        },
+        "squeal_modes": squeal,
+        "renders_skipped": sorted(render_notes) or None,
+        "figures": {k: str(Path(v).relative_to(out)) for k, v in figures.items()},
+        "timings_s": timings,
+    }
+    atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    report.write_report(summary, out)
+    return summary

@@ -1,0 +1,91 @@
+"""End to end: ``brakefe run`` in-process on a coarse case; every output exists and parses, and
+``brakefe cea`` on the written reduced model finds the instabilities of summary.json."""
+
+from __future__ import annotations
+
+import json
+
+import meshio
+import numpy as np
+import pytest
+
+from brakefe.cli import main
+
+COARSE_RUN = [
+    "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "modal.drum_modes=16",
+    "--set", "modal.shoe_modes=16", "--set", "contact.n_theta=24", "--set", "contact.n_z=4",
+    "--set", "analysis.mu_steps=201", "--set", "analysis.k_sweep_steps=4",
+    "--set", "analysis.sweep_mu_steps=21",
+]
+
+
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    out = tmp_path_factory.mktemp("run")
+    cache = tmp_path_factory.mktemp("cache")
+    mp = pytest.MonkeyPatch()
+    mp.setenv("BRAKEFE_CACHE_DIR", str(cache))
+    try:
+        assert main(["run", *COARSE_RUN, "--out", str(out)]) == 0
+    finally:
+        mp.undo()
+    return out
+
+
+def test_every_output_exists_and_parses(run_dir):
+    s = json.loads((run_dir / "summary.json").read_text())
+    for key in ("version", "case", "components", "coupled", "instabilities", "mu_cr_min", "timings_s"):
+        assert key in s
+    for name in ("drum", "shoe"):
+        c = s["components"][name]
+        assert c["n_dofs"] == 3 * c["n_nodes"] and c["mass_kg"] > 0 and len(c["frequencies_hz"]) == 16
+        assert meshio.read(run_dir / name / "modes.vtu").points.shape[0] == c["n_nodes"]
+        assert meshio.read(run_dir / name / "mesh.msh").points.shape[0] == c["n_nodes"]
+        with np.load(run_dir / name / "modes.npz") as d:
+            assert d["shapes"].shape == (c["n_nodes"], 3, 16)
+    assert s["components"]["shoe"]["n_rigid_body_modes"] == 6
+    assert s["coupled"]["n_modes"] == 48 and len(s["coupled"]["static_frequencies_hz"]) == 48
+    assert s["instabilities"], "the coarse case has merging pairs in mu <= 0.5"
+    for row in s["instabilities"]:
+        assert {"modes", "mu_cr", "frequency_hz", "compatible", "converged"} <= set(row)
+    lines = (run_dir / "stability.csv").read_text().splitlines()
+    assert lines[1].startswith("mu,f1_hz") and len(lines) == 2 + 201
+    for sq in s["squeal_modes"]:
+        m = meshio.read(run_dir / sq["vtu"])
+        assert {"real", "imag"} <= set(m.point_data)
+        if sq["png"]:
+            assert (run_dir / sq["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    for fig in s["figures"].values():
+        assert (run_dir / fig).stat().st_size > 10_000
+    html = (run_dir / "report.html").read_text()
+    assert html.startswith("<!DOCTYPE html>") and html.count("data:image/png;base64,") >= 2
+    assert not list(run_dir.rglob(".*.tmp")) and not list(run_dir.rglob(".*.*.*"))
+
+
+def test_reduced_model_reanalysed_by_cea_gives_the_same_instabilities(run_dir, capsys):
+    s = json.loads((run_dir / "summary.json").read_text())
+    out = run_dir / "cea"
+    assert main(["cea", str(run_dir / "reduced_model.npz"), "--mu", "0:0.5:201", "--out", str(out)]) == 0
+    again = json.loads((out / "stability.json").read_text())
+    assert [r["modes"] for r in again["instabilities"]] == [r["modes"] for r in s["instabilities"]]
+    np.testing.assert_allclose([r["mu_cr"] for r in again["instabilities"]],
+                               [r["mu_cr"] for r in s["instabilities"]], rtol=1e-9)
+    assert again["mu_cr_min"] == pytest.approx(s["mu_cr_min"], rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("[drum\ninner_radius = 0.16\n", "TOML syntax error"),
+        ("[drum]\ninner_radus = 0.16\n", "unknown key drum.inner_radus (did you mean 'inner_radius'?)"),
+        ("[lining]\narc_deg = 200.0\n", "lining.arc_deg = 200.0 [deg]: must not exceed shoe.arc_deg"),
+    ],
+)
+def test_bad_case_files_fail_before_any_work(tmp_path, capsys, text, message):
+    case = tmp_path / "bad.toml"
+    case.write_text(text)
+    out = tmp_path / "results"
+    assert main(["run", str(case), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "bad.toml" in err
+    assert not out.exists()
