@@ -168,3 +168,16 @@ def test_mesh_size_controls_resolution():
     coarse = build_shoe_mesh(case.shoe, case.lining, 0.012)
     fine = component_mesh("nominal", "shoe")
     assert coarse.n_elements < fine.n_elements / 2
+
+
+def test_drum_mesh_is_half_turn_symmetric_for_even_hole_counts():
+    from scipy.spatial import cKDTree
+
+    for case_name in ("nominal", "perturbed_a"):  # 6 and 4 holes
+        mesh = component_mesh(case_name, "drum")
+        dist, _ = cKDTree(mesh.nodes).query(mesh.nodes * [-1.0, -1.0, 1.0])
+        assert dist.max() < 1e-12
+        for faces in mesh.surfaces.values():
+            centres = mesh.nodes[faces].mean(axis=1)
+            dist, _ = cKDTree(centres).query(centres * [-1.0, -1.0, 1.0])
+            assert dist.max() < 1e-12

@@ -238,3 +238,17 @@ def test_reconstruct_maps_coordinates_to_placed_fe_fields():
     np.testing.assert_allclose(u2[:, 2], 2j * local[:, 2], atol=1e-15)
     np.testing.assert_allclose(nodes2[:, :2], -coarse_mesh("shoe").nodes[:, :2], atol=1e-15)
     assert nodes2[:, 2].mean() == pytest.approx(CASE.drum.ring_width / 2, abs=0.01)
+
+
+def test_static_modes_fall_into_exact_shoe_phase_classes():
+    """Half-turn symmetric drum mesh + identical shoes: every statically coupled mode in which the
+    shoes move is exactly in phase or in anti-phase (paper, Fig. 8)."""
+    from brakefe.analysis.compatibility import mode_phases
+
+    model = _model()
+    _, v = static_order(model)
+    phase, corr = mode_phases(model, v[:, 4:])  # skip the four zero modes
+    moving = np.abs(corr) > 0
+    assert moving.sum() > 40
+    np.testing.assert_allclose(np.abs(corr[moving]), 1.0, atol=1e-6)
+    assert {1, -1} <= set(phase.tolist())

@@ -244,6 +244,11 @@ def _add_physical(gmsh: object, dim: int, tags: list[int], name: str, component:
 def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
     """Mesh the drum (ring + cap with bolt holes) with tetra10 elements of target size ``size`` [m].
 
+    With an even number of bolt holes the drum is symmetric under a half turn about its axis,
+    and so is its mesh: one half is meshed (with periodic cut faces) and turned by 180 degrees.
+    The two shoes (one the half-turn image of the other) then see identical meshes, so the
+    coupled modes fall exactly into the paper's in-phase / anti-phase classes.
+
     Parameters
     ----------
     drum
@@ -256,6 +261,7 @@ def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
     ComponentMesh
         With volume ``drum`` and surfaces ``clamp`` and ``friction_surface``.
     """
+    symmetric = drum.bolt_hole_count % 2 == 0
     with gmsh_session("drum") as gmsh:
         occ = gmsh.model.occ
         rd, wd, hc = drum.inner_radius, drum.ring_width, drum.cap_thickness
@@ -269,9 +275,16 @@ def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
             holes.append((3, occ.addCylinder(cx, cy, -hc, 0, 0, hc, drum.bolt_hole_diameter / 2)))
         cap = occ.cut([(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_outer_radius))], holes)[0]
         body, _ = occ.fuse(ring, cap)
-        occ.synchronize()
         if len(body) != 1:
             raise MeshError(f"drum: ring and cap did not fuse into one solid ({len(body)} solids)")
+        if symmetric:
+            # keep theta in [cut, cut + pi], the cut midway between two bolt holes
+            cut = math.radians(drum.bolt_hole_phase_deg) + math.pi / drum.bolt_hole_count
+            big = 2 * drum.outer_radius
+            half = occ.addBox(-big, 0, -hc - 1, 2 * big, big, wd + hc + 2)
+            occ.rotate([(3, half)], 0, 0, 0, 0, 0, 1, cut)
+            body, _ = occ.intersect(body, [(3, half)])
+        occ.synchronize()
         radius = drum.bolt_hole_diameter / 2
         clamp = _surfaces_where(
             gmsh, lambda p: any(_on_cylinder(p, c, radius, (-hc, 0.0)) for c in centres)
@@ -281,8 +294,59 @@ def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
         _add_physical(gmsh, 2, clamp, "clamp", "drum")
         _add_physical(gmsh, 2, friction, "friction_surface", "drum")
         _set_mesh_options(gmsh, size)
+        if symmetric:
+            _periodic_cut_faces(gmsh, cut)
         gmsh.model.mesh.generate(3)
-        return _extract(gmsh, "drum")
+        mesh = _extract(gmsh, "drum")
+    return _half_turn_copy(mesh) if symmetric else mesh
+
+
+def _periodic_cut_faces(gmsh: object, cut: float) -> None:
+    """Make the mesh of the cut faces at cut + pi the half-turn image of those at cut."""
+    model = gmsh.model  # type: ignore[attr-defined]
+    normal = np.array([-math.sin(cut), math.cos(cut)])
+    sources, targets = [], []
+    for _, tag in model.getEntities(2):
+        p = _surface_points(gmsh, tag)
+        if np.all(np.abs(p[:, :2] @ normal) < 1e-9):  # in the cut plane
+            side = p[:, :2] @ np.array([math.cos(cut), math.sin(cut)])
+            (sources if side.mean() > 0 else targets).append(tag)
+    if not sources or len(sources) != len(targets):
+        raise MeshError(f"drum: cut faces not paired ({len(sources)} vs {len(targets)})")
+    half_turn = [-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
+    model.mesh.setPeriodic(2, targets, sources, half_turn)
+
+
+def _half_turn_copy(half: ComponentMesh) -> ComponentMesh:
+    """Join ``half`` and its image turned by 180 degrees about z, merging the shared nodes."""
+    from scipy.spatial import cKDTree
+
+    turned = half.nodes * np.array([-1.0, -1.0, 1.0])
+    scale = float(np.abs(half.nodes).max())
+    dist, match = cKDTree(half.nodes).query(turned, distance_upper_bound=1e-9 * scale)
+    shared = np.isfinite(dist)
+    new = np.flatnonzero(~shared)
+    index = np.empty(half.n_nodes, dtype=np.int64)
+    index[shared] = match[shared]
+    index[new] = half.n_nodes + np.arange(new.size)
+    # the shared nodes are exactly the cut-face nodes: all on the cut plane through the axis
+    nodes = np.vstack([half.nodes, turned[new]])
+    elements = np.vstack([half.elements, index[half.elements]])
+    regions = {k: np.concatenate([v, v + half.n_elements]) for k, v in half.regions.items()}
+    surfaces = {k: np.vstack([v, index[v]]) for k, v in half.surfaces.items()}
+    whole = ComponentMesh(half.name, nodes, elements, regions, surfaces)
+    # conformity: the cut faces of the two halves must pair up, i.e. the joined boundary is
+    # twice the half's boundary without its cut faces
+    def boundary_faces(conn: np.ndarray) -> np.ndarray:
+        faces = np.sort(conn[:, [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]].reshape(-1, 3), axis=1)
+        uniq, counts = np.unique(faces, axis=0, return_counts=True)
+        return uniq[counts == 1]
+
+    half_faces = boundary_faces(half.elements)
+    cut_faces = np.all(shared[half_faces], axis=1).sum()
+    if len(boundary_faces(whole.elements)) != 2 * (len(half_faces) - cut_faces):
+        raise MeshError("drum: the two halves do not join conformingly")
+    return whole
 
 
 def _bolt_hole_centres(drum: DrumGeometry) -> list[tuple[float, float]]:

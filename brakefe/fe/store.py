@@ -39,8 +39,9 @@ __all__ = [
     "get_modes",
 ]
 
-#: Bump when the meaning of cached arrays or the FE formulation changes.
-FORMAT_VERSION = 1
+#: Bump when the meaning of cached arrays, the meshing or the FE formulation changes
+#: (2: half-turn symmetric drum meshes).
+FORMAT_VERSION = 2
 
 #: Element and solver settings that are part of every key.
 _FE_SETTINGS = {
