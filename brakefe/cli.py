@@ -105,6 +105,7 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
 
 
 def _mu_range(text: str) -> np.ndarray:
+    """START:STOP:N as an array (non-negative values)."""
     try:
         start, stop, count = text.split(":")
         values = np.linspace(float(start), float(stop), int(count))
@@ -145,6 +146,63 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    import json
+
+    from brakefe.analysis.sensitivity import classify_near_approaches
+    from brakefe.analysis.stability import stability_analysis
+    from brakefe.analysis.sweeps import stiffness_sweep
+    from brakefe.fe.store import get_modes
+    from brakefe.io import atomic_write_text
+    from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
+    from brakefe.output.tables import (
+        stability_dict,
+        stability_text,
+        write_stability_csv,
+        write_sweep_csv,
+    )
+    from brakefe.rom.model import build_reduced_model
+
+    case = _resolve_case(args)
+    values = args.values
+    if args.param == "lining_stiffness" and values.min() <= 0:
+        raise CaseError("--values: lining stiffness scale k must be > 0")
+    model = build_reduced_model(
+        case, get_modes(case, "drum", progress=_progress), get_modes(case, "shoe", progress=_progress)
+    )
+    out = args.out
+    if args.param == "mu":
+        result = stability_analysis(model, values)
+        write_stability_csv(result, out / "sweep_mu.csv")
+        atomic_write_text(out / "sweep_mu.json", json.dumps(stability_dict(result), indent=2) + "\n")
+        plot_mu_sweep(result, out / "sweep_mu.png")
+        print(stability_text(result), end="")
+    else:
+        a = case.analysis
+        sweep = stiffness_sweep(model, args.param, values,
+                                np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps))
+        write_sweep_csv(sweep, out / f"sweep_{args.param}.csv")
+        data = {
+            "parameter": args.param,
+            "values": values.tolist(),
+            "mu_cr_min": [None if m != m else float(m) for m in sweep.mu_cr_min],
+            "pairs": sweep.pairs.tolist(),
+            "squeal_hz": [None if f != f else float(f) for f in sweep.squeal_hz],
+        }
+        if args.param == "lining_stiffness":
+            data["near_approaches"] = [
+                {"modes": list(n.modes), "k": n.k, "gap_hz": n.gap_hz, "kind": n.kind,
+                 "rotation_rate": n.coupling}
+                for n in classify_near_approaches(model, values)
+            ]
+        atomic_write_text(out / f"sweep_{args.param}.json", json.dumps(data, indent=2) + "\n")
+        plot_stiffness_map(sweep, out / f"sweep_{args.param}.png")
+        for v, m, (i, j) in zip(values, sweep.mu_cr_min, sweep.pairs):
+            print(f"{args.param} = {v:<12.6g} " + ("stable" if m != m else f"mu_cr,min = {m:.4f} ({i}/{j})"))
+    print(f"wrote {out}/sweep_{args.param}.csv, .json, .png")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="brakefe",
@@ -180,6 +238,15 @@ def _parser() -> argparse.ArgumentParser:
     _case_arguments(run)
     run.add_argument("--out", type=Path, default=Path("results"), help="results folder")
     run.set_defaults(run=_cmd_run)
+
+    sweep = sub.add_parser("sweep", help="friction, lining-stiffness or hydraulic-stiffness study")
+    _case_arguments(sweep)
+    sweep.add_argument("--param", choices=("mu", "lining_stiffness", "hydraulic_stiffness"),
+                       required=True)
+    sweep.add_argument("--values", type=_mu_range, required=True,
+                       help="START:STOP:N (mu; k of Eq. 12; or k_h in N/m)")
+    sweep.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    sweep.set_defaults(run=_cmd_sweep)
 
     cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz")
     cea.add_argument("model", type=Path, help="reduced model .npz (omega2, A, B, C[, labels])")

@@ -64,20 +64,6 @@ def _check_instabilities(case: Case, result: StabilityResult, refined: Stability
     return rows
 
 
-def _write_stability_csv(result: StabilityResult, path: Path) -> None:
-    n = result.static_frequencies_hz.size
-    head = ["mu"] + [f"f{j + 1}_hz" for j in range(n)] + [f"sigma{j + 1}_per_s" for j in range(n)]
-    lines = [
-        "# tracked complex eigenvalues lambda = sigma + i omega of mode j (1-based, ascending at "
-        "mu = 0); f = omega / 2 pi [Hz], sigma [1/s] (> 0 unstable)",
-        ",".join(head),
-    ]
-    f, g = result.frequencies_hz, result.growth_rates
-    for i, mu in enumerate(result.mu):
-        lines.append(",".join([f"{mu:.6g}"] + [f"{x:.6f}" for x in f[i]] + [f"{x:.6e}" for x in g[i]]))
-    atomic_write_text(path, "\n".join(lines) + "\n")
-
-
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
         progress: Callable[[str], None] | None = None) -> dict:
     """Run the whole pipeline for ``case`` and write the results folder ``out``.
@@ -90,7 +76,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     from brakefe.output import report
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.render import merge_fields, render_shape, write_shape_vtu
-    from brakefe.output.tables import stability_dict
+    from brakefe.output.tables import stability_dict, write_stability_csv
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
     say = progress or (lambda message: None)
@@ -146,7 +132,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         "frequency_and_growth_vs_mu": plot_mu_sweep(result, out / "figures" / "frequency_and_growth_vs_mu.png"),
         "lining_stiffness_map": plot_stiffness_map(sweep, out / "figures" / "lining_stiffness_map.png"),
     }
-    _write_stability_csv(result, out / "stability.csv")
+    write_stability_csv(result, out / "stability.csv")
     squeal, render_notes = [], set()
     elements = {"drum": modes["drum"].mesh.elements}
     for i in range(len(case.placement.shoe_angles_deg)):

@@ -89,3 +89,20 @@ def test_bad_case_files_fail_before_any_work(tmp_path, capsys, text, message):
     err = capsys.readouterr().err
     assert message in err and "bad.toml" in err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("param, values", [("mu", "0:0.5:101"), ("lining_stiffness", "0.8:1.2:5"),
+                                           ("hydraulic_stiffness", "0:1e7:3")])
+def test_sweep_command(run_dir, tmp_path, monkeypatch, capsys, param, values):
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "sweep"
+    assert main(["sweep", *COARSE_RUN, "--param", param, "--values", values, "--out", str(out)]) == 0
+    data = json.loads((out / f"sweep_{param}.json").read_text())
+    assert (out / f"sweep_{param}.png").stat().st_size > 10_000
+    lines = (out / f"sweep_{param}.csv").read_text().splitlines()
+    if param == "mu":
+        assert "instabilities" in data and len(lines) == 2 + 101
+    else:
+        assert len(data["mu_cr_min"]) == len(lines) - 2 == int(values.split(":")[2])
+    if param == "lining_stiffness":
+        assert all(n["kind"] in ("veering", "crossing") for n in data["near_approaches"])

@@ -6,10 +6,21 @@ import json
 import os
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 from brakefe.analysis.stability import StabilityResult
 from brakefe.io import atomic_write_text
 
-__all__ = ["stability_dict", "stability_text", "write_stability_json"]
+if TYPE_CHECKING:
+    from brakefe.analysis.sweeps import StiffnessSweep
+
+__all__ = [
+    "stability_dict",
+    "stability_text",
+    "write_stability_json",
+    "write_stability_csv",
+    "write_sweep_csv",
+]
 
 
 def stability_dict(result: StabilityResult) -> dict:
@@ -47,3 +58,35 @@ def write_stability_json(result: StabilityResult, path: str | os.PathLike[str]) 
     path = Path(path)
     atomic_write_text(path, json.dumps(stability_dict(result), indent=2) + "\n")
     return path
+
+
+def write_stability_csv(result: StabilityResult, path: str | os.PathLike[str]) -> Path:
+    """mu and, per tracked mode, frequency [Hz] and growth rate [1/s], as CSV (atomic)."""
+    n = result.static_frequencies_hz.size
+    head = ["mu"] + [f"f{j + 1}_hz" for j in range(n)] + [f"sigma{j + 1}_per_s" for j in range(n)]
+    lines = [
+        "# tracked complex eigenvalues lambda = sigma + i omega of mode j (1-based, ascending at "
+        "mu = 0); f = omega / 2 pi [Hz], sigma [1/s] (> 0 unstable)",
+        ",".join(head),
+    ]
+    f, g = result.frequencies_hz, result.growth_rates
+    for i, mu in enumerate(result.mu):
+        lines.append(",".join([f"{mu:.6g}"] + [f"{x:.6f}" for x in f[i]] + [f"{x:.6e}" for x in g[i]]))
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return Path(path)
+
+
+def write_sweep_csv(sweep: "StiffnessSweep", path: str | os.PathLike[str]) -> Path:
+    """One row per parameter value: mu_cr,min, responsible pair, squeal and static frequencies."""
+    n = sweep.static_frequencies_hz.shape[1]
+    lines = [
+        f"# {sweep.parameter} sweep; mu_cr_min empty where stable over the mu range; frequencies [Hz]",
+        ",".join([sweep.parameter, "mu_cr_min", "mode_i", "mode_j", "squeal_hz"]
+                 + [f"f{j + 1}_static_hz" for j in range(n)]),
+    ]
+    for v, m, (i, j), fs, f0 in zip(sweep.values, sweep.mu_cr_min, sweep.pairs, sweep.squeal_hz,
+                                    sweep.static_frequencies_hz):
+        cells = [f"{v:.6g}", "" if m != m else f"{m:.6f}", str(i), str(j), "" if fs != fs else f"{fs:.2f}"]
+        lines.append(",".join(cells + [f"{x:.4f}" for x in f0]))
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return Path(path)

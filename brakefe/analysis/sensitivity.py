@@ -1,0 +1,140 @@
+"""Sensitivities of the reduced model: eigenvalue derivatives and eigenvector sensitivity (Eq. 13),
+and the classification of near-approaches of two frequency loci as veering or crossing.
+
+Eigenvalue derivative of K(p) r = s r with left eigenvector l (l^H K = s l^H):
+ds/dp = l^H K'(p) r / (l^H r), and for lambda = i sqrt(s): dlambda/dp = i ds/dp / (2 sqrt(s)).
+With K = diag(omega^2) + k A1 + mu k B1 + k_h C1 + C0: dK/dmu = k B1, dK/dk = A1 + mu B1,
+dK/dk_h = C1.
+
+Veering versus crossing (paper, section 3.2): two statically coupled loci (ascending order) that
+approach each other either veer (their modes couple; the minimum gap 2|c| is finite and the
+eigenvectors rotate continuously across the veering region) or cross (no coupling; the gap closes
+and the ascending-order eigenvectors exchange abruptly). The minimum gap is located by golden-
+section search to round-off, which a plot of the loci at any resolution cannot do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.optimize import minimize_scalar
+
+from brakefe.rom.model import ReducedModel
+
+__all__ = [
+    "eigenvalue_derivatives",
+    "eigenvector_sensitivity",
+    "NearApproach",
+    "classify_near_approaches",
+]
+
+_PARAMETERS = ("mu", "lining_stiffness", "hydraulic_stiffness")
+
+
+def _dk(model: ReducedModel, parameter: str, mu: float, k: float) -> np.ndarray:
+    if parameter == "mu":
+        return k * model.b1
+    if parameter == "lining_stiffness":
+        return model.a1 + mu * model.b1
+    if parameter == "hydraulic_stiffness":
+        return model.c1
+    raise ValueError(f"parameter = {parameter!r}: must be one of {', '.join(_PARAMETERS)}")
+
+
+def eigenvalue_derivatives(model: ReducedModel, parameter: str, mu: float,
+                           k: float | None = None, k_h: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues s of K and their derivatives ds/dp (analytic, from left and right vectors).
+
+    Returns
+    -------
+    s (N,), ds_dp (N,), complex. The roots lambda = i sqrt(s) have dlambda/dp = i ds_dp / (2 sqrt(s)).
+    """
+    k = model.k if k is None else k
+    s, left, right = sla.eig(model.stiffness(mu, k, k_h), left=True, right=True)
+    dk = _dk(model, parameter, mu, k)
+    num = np.einsum("ij,ik,kj->j", left.conj(), dk, right)
+    den = np.einsum("ij,ij->j", left.conj(), right)
+    return s, num / den
+
+
+def _static_vectors(model: ReducedModel, k: float, k_h: float | None) -> tuple[np.ndarray, np.ndarray]:
+    kk = model.stiffness(0.0, k, k_h)
+    return sla.eigh(0.5 * (kk + kk.T))
+
+
+def eigenvector_sensitivity(model: ReducedModel, ks: np.ndarray, r: int, s: int,
+                            k_h: float | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """S_rr and S_rs of Eq. 13 between adjacent lining stiffnesses, at mu = 0.
+
+    ``S_rs[i] = |phi_r(k_{i+1}) . phi_s(k_i)|`` with unit eigenvectors (1-based mode numbers in
+    ascending static order). Returns arrays of length len(ks) - 1.
+    """
+    vecs = [_static_vectors(model, float(kv), k_h)[1] for kv in ks]
+    srr = np.array([abs(vecs[i + 1][:, r - 1] @ vecs[i][:, r - 1]) for i in range(len(ks) - 1)])
+    srs = np.array([abs(vecs[i + 1][:, r - 1] @ vecs[i][:, s - 1]) for i in range(len(ks) - 1)])
+    return srr, srs
+
+
+@dataclass(frozen=True)
+class NearApproach:
+    """A local minimum of the gap between static loci r and r + 1 (1-based) versus k.
+
+    Attributes
+    ----------
+    modes
+        (r, r + 1).
+    k
+        Lining stiffness scale at the minimum gap.
+    gap_hz
+        Minimum frequency gap [Hz].
+    coupling
+        |phi_{r+1}^T dK/dk phi_r| / (s_{r+1} - s_r) at the minimum: the eigenvector rotation rate
+        d(theta)/dk [rad per unit k] (0 for a crossing).
+    kind
+        ``"veering"`` or ``"crossing"``.
+    """
+
+    modes: tuple[int, int]
+    k: float
+    gap_hz: float
+    coupling: float
+    kind: str
+
+
+def classify_near_approaches(model: ReducedModel, ks: np.ndarray, modes: range | None = None,
+                             k_h: float | None = None, gap_tol: float = 1e-6) -> list[NearApproach]:
+    """Every interior local minimum of the static gaps over ``ks``, classified.
+
+    A near-approach is a crossing when its refined minimum gap in s = omega^2 is below
+    ``gap_tol`` times the mean of the pair's s (the loci touch to round-off), else a veering.
+    """
+    ks = np.asarray(ks, dtype=float)
+    vals = np.array([_static_vectors(model, float(kv), k_h)[0] for kv in ks])
+    n = vals.shape[1]
+    modes = range(1, n) if modes is None else modes
+    out = []
+    for r in modes:
+        gap = vals[:, r] - vals[:, r - 1]
+        for i in range(1, len(ks) - 1):
+            if not (gap[i] <= gap[i - 1] and gap[i] < gap[i + 1]):
+                continue
+
+            def g(kv: float, r: int = r) -> float:
+                w = _static_vectors(model, kv, k_h)[0]
+                return float(w[r] - w[r - 1])
+
+            res = minimize_scalar(g, bracket=(ks[i - 1], ks[i], ks[i + 1]), method="golden",
+                                  tol=1e-10)
+            kv = float(res.x)
+            w, v = _static_vectors(model, kv, k_h)
+            mean = 0.5 * (w[r] + w[r - 1])
+            dk = model.a1  # dK/dk at mu = 0
+            coupling = abs(v[:, r] @ dk @ v[:, r - 1]) / max(w[r] - w[r - 1], 1e-300 * mean)
+            gap_s = w[r] - w[r - 1]
+            gap_hz = (np.sqrt(max(w[r], 0)) - np.sqrt(max(w[r - 1], 0))) / (2 * np.pi)
+            kind = "crossing" if gap_s < gap_tol * mean else "veering"
+            out.append(NearApproach((r, r + 1), kv, float(gap_hz),
+                                    float(coupling) if kind == "veering" else 0.0, kind))
+    return out

@@ -1,0 +1,104 @@
+"""Tracking through crossing, veering and merging; veering vs crossing; eigenvalue derivatives."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from brakefe.analysis.sensitivity import (
+    classify_near_approaches,
+    eigenvalue_derivatives,
+    eigenvector_sensitivity,
+)
+from brakefe.analysis.stability import stability_analysis
+from brakefe.rom.model import ReducedModel
+
+
+def _model(omega2, a1, b1, c0=None, c1=None):
+    n = len(omega2)
+    z = np.zeros((n, n))
+    return ReducedModel(np.asarray(omega2, float), np.asarray(a1, float), np.asarray(b1, float),
+                        z if c1 is None else c1, z if c0 is None else c0,
+                        tuple(("q", i + 1) for i in range(n)))
+
+
+def test_tracking_keeps_labels_through_crossing_veering_and_merging():
+    w = np.array([1.0, 1.2, 2.0, 2.6, 3.5, 4.1]) * 1e7
+    b = np.zeros((6, 6))
+    b[0, 1], b[1, 0] = 5e6, -5e6  # 1/2: skew coupling -> merging at mu = 0.2
+    b[2, 2], b[3, 3] = 2e7, -2e7  # 3/4: uncoupled, cross at mu = 0.15
+    b[4, 4], b[5, 5] = 2e7, -2e7  # 5/6: symmetric coupling -> veering near mu = 0.15
+    b[4, 5] = b[5, 4] = 5e5
+    model = _model(w, np.zeros((6, 6)), b)
+    mu = np.linspace(0, 0.4, 401)
+    res = stability_analysis(model, mu)
+    s = res.eigenvalues
+    # crossing: each branch keeps its own straight line through the crossing
+    np.testing.assert_allclose(s[:, 2].real, w[2] + mu * 2e7, rtol=1e-9)
+    np.testing.assert_allclose(s[:, 3].real, w[3] - mu * 2e7, rtol=1e-9)
+    # veering: the branches never exchange, mode 5 stays below mode 6; the coupling is mu * 5e5,
+    # so the minimum gap is 2 |c| = 2 * 0.15 * 5e5 at mu = 0.15 (a grid point)
+    assert np.all(s[:, 4].real < s[:, 5].real)
+    assert (s[:, 5].real - s[:, 4].real).min() == pytest.approx(2 * 0.15 * 5e5, rel=1e-6)
+    # merging: 1/2 at the closed-form mu_cr, nothing else
+    d = (w[1] - w[0]) / 2
+    mu_exact = d / 5e6  # ((w1 - w2)/2)^2 - (5e6 mu)^2 = 0
+    assert [i.modes for i in res.instabilities] == [(1, 2)]
+    assert res.instabilities[0].mu_cr == pytest.approx(mu_exact, rel=1e-6)
+
+
+def _pair(c):
+    """K(k) = [[2e7 + c, c], [c, 1e7 + c + 2e7 k]]: diagonals meet at k = 0.5, min gap 2|c|."""
+    return _model([2e7, 1e7], np.diag([0.0, 2e7]), np.zeros((2, 2)),
+                  c0=np.array([[c, c], [c, c]]))
+
+
+def test_symmetric_two_by_two_veers_with_gap_two_c_and_uncoupled_crosses():
+    ks = np.linspace(0.2, 0.8, 31)
+    veer = classify_near_approaches(_pair(4e5), ks)
+    assert len(veer) == 1 and veer[0].kind == "veering"
+    assert veer[0].k == pytest.approx(0.5, abs=1e-6)
+    s_mean = 2e7 + 4e5
+    gap_hz = (np.sqrt(s_mean + 4e5) - np.sqrt(s_mean - 4e5)) / (2 * np.pi)
+    assert veer[0].gap_hz == pytest.approx(gap_hz, rel=1e-6)
+    cross = classify_near_approaches(_pair(0.0), ks)
+    assert len(cross) == 1 and cross[0].kind == "crossing" and cross[0].gap_hz < 1e-3
+
+
+def test_eigenfunction_sensitivity_as_in_figs_10_and_11():
+    ks = np.linspace(0.3, 0.7, 81)
+    srr, srs = eigenvector_sensitivity(_pair(4e5), ks, 1, 2)
+    # veering: S_rr dips continuously (no single-step exchange), S_rs rises and falls
+    assert srr.min() > 0.9 and srr.max() == pytest.approx(1.0, abs=1e-3)
+    assert 0.05 < srs.max() < 0.45
+    srr, srs = eigenvector_sensitivity(_pair(0.0), ks, 1, 2)
+    # crossing: exchange in one step, S_rr 1 -> 0 and S_rs 0 -> 1 there, exact elsewhere
+    jump = int(np.argmin(srr))
+    assert srr[jump] < 1e-12 and srs[jump] == pytest.approx(1.0, abs=1e-12)
+    assert np.all(np.delete(srr, jump) > 1 - 1e-12)
+
+
+@pytest.mark.parametrize("parameter", ["mu", "lining_stiffness", "hydraulic_stiffness"])
+def test_eigenvalue_derivatives_match_central_differences(parameter):
+    rng = np.random.default_rng(3)
+    n = 6
+    w = np.sort(rng.uniform(1e6, 4e7, n))
+    g = rng.normal(size=(n, n)) * 1e3
+    a1 = g @ g.T
+    b1 = rng.normal(size=(n, n)) * 3e5
+    h = rng.normal(size=(2, n)) * 1e-1
+    c1 = h.T @ h
+    model = _model(w, a1, b1, c1=c1).with_parameters(k=1.1, k_h=2e5)
+    p0 = {"mu": 0.05, "lining_stiffness": 1.1, "hydraulic_stiffness": 2e5}[parameter]
+    step = 1e-5 * max(abs(p0), 1.0)
+
+    def eig_at(p):
+        kw = {"mu": 0.05, "k": 1.1, "k_h": 2e5}
+        kw[{"mu": "mu", "lining_stiffness": "k", "hydraulic_stiffness": "k_h"}[parameter]] = p
+        return np.linalg.eigvals(model.stiffness(kw["mu"], kw["k"], kw["k_h"]))
+
+    s, ds = eigenvalue_derivatives(model, parameter, 0.05, 1.1, 2e5)
+    plus, minus = eig_at(p0 + step), eig_at(p0 - step)
+    order = [np.argmin(np.abs(plus - x)) for x in s], [np.argmin(np.abs(minus - x)) for x in s]
+    fd = (plus[order[0]] - minus[order[1]]) / (2 * step)
+    np.testing.assert_allclose(ds, fd, rtol=1e-6, atol=1e-6 * np.abs(ds).max())
