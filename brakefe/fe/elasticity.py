@@ -209,7 +209,7 @@ def assemble(
     nk, dnk = shape_functions(xk)
     nm, dnm = shape_functions(xm)
     ndof = 3 * mesh.n_nodes
-    rows, cols, kvals, mvals = [], [], [], []
+    rows, cols, vals = [], [], []
     local = np.arange(3)
     for name, ids in mesh.regions.items():
         mat = materials[name]
@@ -217,12 +217,16 @@ def assemble(
             conn = mesh.elements[ids[start:start + _BLOCK]]
             xe = mesh.nodes[conn]
             dofs = (3 * conn[:, :, None] + local).reshape(len(conn), 30)
-            kvals.append(_stiffness_block(xe, mat, dnk, wk, nk).ravel())
-            mvals.append(_mass_block(xe, mat.density, nm, dnm, wm).ravel())
+            ke = _stiffness_block(xe, mat, dnk, wk, nk)
+            # exactly symmetric element matrices make exactly symmetric K and M
+            ke = 0.5 * (ke + np.swapaxes(ke, 1, 2))
+            # K and M share their sparsity: assemble them as one complex matrix K + iM
+            vals.append((ke + 1j * _mass_block(xe, mat.density, nm, dnm, wm)).ravel())
             rows.append(np.repeat(dofs, 30, axis=1).ravel())
             cols.append(np.tile(dofs, (1, 30)).ravel())
-    r, c = np.concatenate(rows), np.concatenate(cols)
-    k = sp.csr_matrix((np.concatenate(kvals), (r, c)), shape=(ndof, ndof))
-    m = sp.csr_matrix((np.concatenate(mvals), (r, c)), shape=(ndof, ndof))
-    # exact symmetry (the element matrices are symmetric up to round-off)
-    return (k + k.T) * 0.5, (m + m.T) * 0.5
+    both = sp.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(ndof, ndof)
+    )
+    k = sp.csr_matrix((both.data.real.copy(), both.indices, both.indptr), shape=both.shape)
+    m = sp.csr_matrix((both.data.imag.copy(), both.indices, both.indptr), shape=both.shape)
+    return k, m

@@ -1,0 +1,46 @@
+"""The paper's Figs. 10-11: frequency loci and eigenfunction sensitivities S_rs (Eq. 13) of a
+veering and a crossing pair versus the lining stiffness k, found automatically.
+
+Run:  python examples/fig10_11_veering.py
+"""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from brakefe.analysis.sensitivity import classify_near_approaches, eigenvector_sensitivity  # noqa: E402
+from brakefe.analysis.stability import static_order  # noqa: E402
+from brakefe.fe.store import get_modes  # noqa: E402
+from brakefe.params import Case  # noqa: E402
+from brakefe.rom.model import build_reduced_model  # noqa: E402
+
+case = Case()
+model = build_reduced_model(case, get_modes(case, "drum"), get_modes(case, "shoe"))
+ks = np.linspace(0.9, 1.3, 81)
+approaches = classify_near_approaches(model, ks, modes=range(15, 40))
+for a in approaches:
+    print(f"modes {a.modes[0]}/{a.modes[1]}: {a.kind:8s} at k = {a.k:.4f}, gap {a.gap_hz:.3f} Hz")
+picks = [next((a for a in approaches if a.kind == kind), None) for kind in ("veering", "crossing")]
+fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
+for col, a in enumerate(picks):
+    if a is None:
+        continue
+    r, s = a.modes
+    local = np.linspace(a.k - 0.05, a.k + 0.05, 101)
+    f = np.array([np.sqrt(static_order(model, k=k)[0].real[[r - 1, s - 1]]) / (2 * np.pi) for k in local])
+    srr, srs = eigenvector_sensitivity(model, local, r, s)
+    axes[0, col].plot(local, f)
+    axes[0, col].set_title(f"modes {r}/{s}: {a.kind}")
+    axes[0, col].set_ylabel("frequency [Hz]")
+    axes[1, col].plot(local[1:], srr, label=f"S_{r}{r}")
+    axes[1, col].plot(local[1:], srs, label=f"S_{r}{s}")
+    axes[1, col].set_xlabel("lining stiffness k")
+    axes[1, col].legend()
+out = Path(__file__).with_name("output") / "fig10_11_veering.png"
+out.parent.mkdir(exist_ok=True)
+fig.savefig(out, dpi=120)
+print(f"wrote {out}")
