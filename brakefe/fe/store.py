@@ -25,7 +25,7 @@ import numpy as np
 
 from brakefe.fe.mesh import ComponentMesh
 from brakefe.fe.modal import ComponentModes
-from brakefe.io import atomic_path, atomic_write_text
+from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
 
 __all__ = [
@@ -126,9 +126,7 @@ def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
         arrays[f"region_{i}"] = ids
     for i, faces in enumerate(mesh.surfaces.values()):
         arrays[f"surface_{i}"] = faces
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(fh, **arrays)
+    atomic_savez(path, **arrays)
     atomic_write_text(path.with_suffix(".json"), json.dumps(dict(modes.inputs), indent=2, sort_keys=True))
     return path
 

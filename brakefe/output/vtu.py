@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.modal import ComponentModes
-from brakefe.io import atomic_path
+from brakefe.io import atomic_path, atomic_savez
 
 __all__ = ["mode_field_names", "write_modes_vtu", "write_modes_npz"]
 
@@ -41,14 +41,10 @@ def write_modes_vtu(modes: ComponentModes, path: str | os.PathLike[str]) -> Path
 
 def write_modes_npz(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
     """Write ``frequencies_hz`` (n_modes,) and ``shapes`` (n_nodes, 3, n_modes) [m/sqrt(kg)]."""
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        with open(tmp, "wb") as fh:
-            np.savez(
-                fh,
-                frequencies_hz=modes.frequencies_hz,
-                shapes=modes.shapes.reshape(modes.mesh.n_nodes, 3, modes.n_modes),
-                n_rigid=np.array(modes.n_rigid),
-                mass_kg=np.array(modes.mass),
-            )
-    return path
+    return atomic_savez(
+        path,
+        frequencies_hz=modes.frequencies_hz,
+        shapes=modes.shapes.reshape(modes.mesh.n_nodes, 3, modes.n_modes),
+        n_rigid=np.array(modes.n_rigid),
+        mass_kg=np.array(modes.mass),
+    )

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.modal import ComponentModes
-from brakefe.io import atomic_path
+from brakefe.io import atomic_savez
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, cylindrical_rows, surface_interpolation
 from brakefe.rom.coupling import Gaps, lining_matrices, spring_matrix
@@ -140,16 +140,12 @@ class ReducedModel:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Write ``omega2, A, B, C, labels`` (at the nominal k, k_h) and the affine parts."""
-        path = Path(path)
-        with atomic_path(path) as tmp:
-            with open(tmp, "wb") as fh:
-                np.savez(
-                    fh, omega2=self.omega2, A=self.A, B=self.B, C=self.C,
-                    labels=np.array([f"{c}:{i}" for c, i in self.labels]),
-                    a1=self.a1, b1=self.b1, c1=self.c1, c0=self.c0,
-                    k=np.array(self.k), k_h=np.array(self.k_h),
-                )
-        return path
+        return atomic_savez(
+            path, omega2=self.omega2, A=self.A, B=self.B, C=self.C,
+            labels=np.array([f"{c}:{i}" for c, i in self.labels]),
+            a1=self.a1, b1=self.b1, c1=self.c1, c0=self.c0,
+            k=np.array(self.k), k_h=np.array(self.k_h),
+        )
 
 
 def load_model(path: str | os.PathLike[str]) -> ReducedModel:
