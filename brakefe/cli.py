@@ -59,13 +59,26 @@ def _progress(message: str) -> None:
     print(f"[{time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
 
 
+def _lanczos_bar(component: str, done: int, expected: int) -> None:
+    """A progress bar of the Lanczos solves on stderr (a line every 50 solves when not a TTY)."""
+    if sys.stderr.isatty():
+        width = 30
+        filled = min(width, width * done // max(expected, 1))
+        print(f"\r  {component} Lanczos [{'#' * filled}{'.' * (width - filled)}] {done} solves "
+              f"(~{expected})", end="", file=sys.stderr, flush=True)
+        if done >= expected:
+            print(file=sys.stderr)
+    elif done % 50 == 0:
+        print(f"  {component} Lanczos: {done} solves (~{expected} expected)", file=sys.stderr, flush=True)
+
+
 def _cmd_modes(args: argparse.Namespace) -> int:
     from brakefe.fe.mesh import write_mesh
     from brakefe.fe.store import get_modes
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
     case = _resolve_case(args)
-    modes = get_modes(case, args.component, progress=_progress)
+    modes = get_modes(case, args.component, progress=_progress, on_solve=_lanczos_bar)
     out = args.out
     write_modes_npz(modes, out / "modes.npz")
     write_mesh(modes.mesh, out / "mesh.msh")
@@ -134,7 +147,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     case = _resolve_case(args)
     start = time.perf_counter()
-    summary = run(case, args.out, progress=_progress)
+    summary = run(case, args.out, progress=_progress, on_solve=_lanczos_bar)
     rows = summary["instabilities"]
     print(f"{len(rows)} merging pair(s) for mu <= {case.analysis.mu_max:g}; "
           f"mu_cr,min = {summary['mu_cr_min']}")

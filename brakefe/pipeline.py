@@ -65,8 +65,12 @@ def _check_instabilities(case: Case, result: StabilityResult, refined: Stability
 
 
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
-        progress: Callable[[str], None] | None = None) -> dict:
+        progress: Callable[[str], None] | None = None,
+        on_solve: Callable[[str, int, int], None] | None = None) -> dict:
     """Run the whole pipeline for ``case`` and write the results folder ``out``.
+
+    ``progress`` receives one-line stage messages, ``on_solve`` the Lanczos progress of the
+    component modal analyses (see :func:`brakefe.fe.store.get_modes`).
 
     Returns
     -------
@@ -88,7 +92,8 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         say(f"{name}: {timings[name]:.1f} s")
 
     start = time.perf_counter()
-    modes = {c: get_modes(case, c, directory=cache, progress=say) for c in ("drum", "shoe")}
+    modes = {c: get_modes(case, c, directory=cache, progress=say, on_solve=on_solve)
+             for c in ("drum", "shoe")}
     stage("modes", start)
     start = time.perf_counter()
     for name, m in modes.items():

@@ -2,9 +2,10 @@
 
 The generalised eigenproblem K phi = omega^2 M phi is solved by shift-invert Lanczos
 (:func:`scipy.sparse.linalg.eigsh`) on a sparse factorisation of K - sigma M, followed by a
-Rayleigh-Ritz step in the computed subspace so that Phi^T M Phi = I and Phi^T K Phi = diag(omega^2)
-hold to round-off. For a free body the shift is negative (K - sigma M is then positive definite),
-and the six rigid-body modes are returned as exact M-orthonormal translations and rotations.
+block inverse-iteration step and a Rayleigh-Ritz step in the computed subspace, so that residuals
+are small and Phi^T M Phi = I and Phi^T K Phi = diag(omega^2) hold to round-off. For a free body
+the shift is negative (K - sigma M is then positive definite), and the six rigid-body modes are
+returned as exact M-orthonormal translations and rotations.
 """
 
 from __future__ import annotations
@@ -62,7 +63,7 @@ class ComponentModes:
     inputs
         The canonical inputs that produced these modes (for the cache and for reports).
     timings
-        Wall time [s] per stage (assemble, factorise, eigsh, rayleigh_ritz).
+        Wall time [s] per stage (assemble, factorise, eigsh, refine).
     diagnostics
         Solver facts: factorisation used, shift, rigid-body checks (see :func:`solve_modes`).
     """
@@ -136,6 +137,22 @@ def rigid_body_modes(nodes: np.ndarray, m: sp.spmatrix) -> np.ndarray:
     return np.column_stack([r[:, :3] / np.sqrt(mass), rot])
 
 
+class _Counted(spla.LinearOperator):
+    """A LinearOperator that reports how often it has been applied."""
+
+    def __init__(self, op: spla.LinearOperator, tick: Callable[[int], None]):
+        self._op, self._tick, self.count = op, tick, 0
+        super().__init__(dtype=op.dtype, shape=op.shape)
+
+    def _matvec(self, x: np.ndarray) -> np.ndarray:
+        self.count += 1
+        self._tick(self.count)
+        return self._op.matvec(x)
+
+    def _matmat(self, x: np.ndarray) -> np.ndarray:
+        return self._op.matmat(x)
+
+
 def solve_modes(
     k: sp.spmatrix,
     m: sp.spmatrix,
@@ -144,7 +161,8 @@ def solve_modes(
     free: np.ndarray | None = None,
     rigid: np.ndarray | None = None,
     tol: float = 1e-10,
-) -> tuple[np.ndarray, np.ndarray, dict[str, float]]:
+    on_solve: Callable[[int], None] | None = None,
+) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Lowest ``n_modes`` eigenpairs of K phi = omega^2 M phi, mass-normalised.
 
     Parameters
@@ -160,6 +178,9 @@ def solve_modes(
         returned as the first modes with omega^2 = 0.
     tol
         Lanczos convergence tolerance.
+    on_solve
+        Called with the running count after every shift-invert solve (progress display; a
+        Lanczos run takes about three solves per mode).
 
     Returns
     -------
@@ -183,6 +204,8 @@ def solve_modes(
     t0 = time.perf_counter()
     op_inv, diagnostics["solver"] = factorise(kf - sigma * mf)
     timings["factorise"] = time.perf_counter() - t0
+    if on_solve is not None:
+        op_inv = _Counted(op_inv, on_solve)
     t0 = time.perf_counter()
     vals, vecs = spla.eigsh(
         kf, k=n_modes, M=mf, sigma=sigma, which="LM", OPinv=op_inv, tol=tol,
@@ -207,21 +230,20 @@ def solve_modes(
         diagnostics["rigid_frequency_ratio"] = ratio
         diagnostics["rigid_subspace_sine"] = float(sines.max())
         vecs = np.column_stack([rf, vecs[:, n_rigid:]])
-    # Rayleigh-Ritz in the span: exact M-orthonormality and K-diagonality
+    # one block inverse-iteration step (one multi-right-hand-side solve), then Rayleigh-Ritz in
+    # the span: residuals shrink by (omega_j^2 - sigma) / (omega_n+1^2 - sigma) and the modes
+    # become exactly M-orthonormal and K-diagonal
     t0 = time.perf_counter()
-    basis = vecs
+    el = vecs[:, n_rigid:]
+    el = op_inv.matmat(mf @ el)
     if rigid is not None:
-        el = basis[:, n_rigid:]
-        el = el - basis[:, :n_rigid] @ (basis[:, :n_rigid].T @ (mf @ el))
-        kr, mr = el.T @ (kf @ el), el.T @ (mf @ el)
-        w, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
-        vecs = np.column_stack([basis[:, :n_rigid], el @ q])
-        omega2 = np.concatenate([np.zeros(n_rigid), w])
-    else:
-        kr, mr = basis.T @ (kf @ basis), basis.T @ (mf @ basis)
-        omega2, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
-        vecs = basis @ q
-    timings["rayleigh_ritz"] = time.perf_counter() - t0
+        rv = vecs[:, :n_rigid]
+        el = el - rv @ (rv.T @ (mf @ el))
+    kr, mr = el.T @ (kf @ el), el.T @ (mf @ el)
+    w, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
+    vecs = np.column_stack([vecs[:, :n_rigid], el @ q])
+    omega2 = np.concatenate([np.zeros(n_rigid), w])
+    timings["refine"] = time.perf_counter() - t0
     shapes = np.zeros((ndof, n_modes))
     shapes[free] = vecs
     return omega2, shapes, {"timings": timings, **diagnostics}
@@ -235,6 +257,7 @@ def component_modes(
     clamp: str | None = None,
     inputs: Mapping[str, Any] | None = None,
     progress: Callable[[str], None] | None = None,
+    on_solve: Callable[[int], None] | None = None,
 ) -> ComponentModes:
     """Modes of a component: clamped on the surface group ``clamp``, or free-free if None.
 
@@ -252,6 +275,8 @@ def component_modes(
         Canonical inputs to record in the result.
     progress
         Called with a one-line message after each stage.
+    on_solve
+        Called with the running count of Lanczos solves (see :func:`solve_modes`).
     """
     say = progress or (lambda message: None)
     t0 = time.perf_counter()
@@ -269,7 +294,8 @@ def component_modes(
         rigid = None
     mask = np.ones(ndof, dtype=bool)
     mask[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
-    omega2, shapes, diagnostics = solve_modes(k, m, n_modes, free=np.flatnonzero(mask), rigid=rigid)
+    omega2, shapes, diagnostics = solve_modes(k, m, n_modes, free=np.flatnonzero(mask), rigid=rigid,
+                                              on_solve=on_solve)
     solve_times = diagnostics.pop("timings")
     timings.update(solve_times)
     say(

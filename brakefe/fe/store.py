@@ -179,6 +179,7 @@ def get_modes(
     *,
     directory: str | os.PathLike[str] | None = None,
     progress: Callable[[str], None] | None = None,
+    on_solve: Callable[[str, int, int], None] | None = None,
 ) -> ComponentModes:
     """The modes of ``component``: from the cache if present and sound, else computed and cached.
 
@@ -192,6 +193,9 @@ def get_modes(
         Cache folder (default :func:`cache_dir`).
     progress
         Called with one-line stage messages.
+    on_solve
+        Called as ``on_solve(component, solves_so_far, expected_solves)`` during the Lanczos
+        iterations (a progress bar).
     """
     from brakefe.fe.mesh import mesh_component
     from brakefe.fe.modal import component_materials, component_modes
@@ -218,6 +222,7 @@ def get_modes(
         clamp="clamp" if component == "drum" else None,
         inputs=inputs,
         progress=say,
+        on_solve=None if on_solve is None else (lambda n: on_solve(component, n, 3 * n_modes)),
     )
     modes = dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})
     save_modes(modes, path)
