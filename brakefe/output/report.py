@@ -43,7 +43,7 @@ def write_report(summary: dict, out: Path) -> Path:
         ),
         "<h2>Unstable modes</h2>",
         f"<p>Friction range mu = {summary['mu_range'][0]:g} .. {summary['mu_range'][1]:g}; "
-        f"mu_cr,min = {summary['mu_cr_min'] if summary['mu_cr_min'] is not None else 'none (stable)'}. "
+        f"mu_cr,min = {'none (stable)' if summary['mu_cr_min'] is None else format(summary['mu_cr_min'], '.4f')}. "
         f"Trust rule: {html.escape(summary['trust']['rule'])}.</p>",
         _table(
             ["modes", "mu_cr", "squeal frequency [Hz]", "phases", "compatible", "converged",
