@@ -120,6 +120,12 @@ def classify_near_approaches(model: ReducedModel, ks: np.ndarray, modes: range |
         for i in range(1, len(ks) - 1):
             if not (gap[i] <= gap[i - 1] and gap[i] < gap[i + 1]):
                 continue
+            # the loci must really approach: the gap rises to >= 3x its minimum on both sides
+            lo, hi = i, i
+            while lo > 0 and gap[lo - 1] >= gap[lo]:
+                lo -= 1
+            while hi < len(ks) - 1 and gap[hi + 1] >= gap[hi]:
+                hi += 1
 
             def g(kv: float, r: int = r) -> float:
                 w = _static_vectors(model, kv, k_h)[0]
@@ -129,12 +135,12 @@ def classify_near_approaches(model: ReducedModel, ks: np.ndarray, modes: range |
                                   tol=1e-10)
             kv = float(res.x)
             w, v = _static_vectors(model, kv, k_h)
-            mean = 0.5 * (w[r] + w[r - 1])
-            dk = model.a1  # dK/dk at mu = 0
-            coupling = abs(v[:, r] @ dk @ v[:, r - 1]) / max(w[r] - w[r - 1], 1e-300 * mean)
             gap_s = w[r] - w[r - 1]
+            if min(gap[lo], gap[hi]) < 3 * gap_s:
+                continue  # nearly parallel loci: no near-approach
+            mean = 0.5 * (w[r] + w[r - 1])
             gap_hz = (np.sqrt(max(w[r], 0)) - np.sqrt(max(w[r - 1], 0))) / (2 * np.pi)
             kind = "crossing" if gap_s < gap_tol * mean else "veering"
-            out.append(NearApproach((r, r + 1), kv, float(gap_hz),
-                                    float(coupling) if kind == "veering" else 0.0, kind))
+            coupling = abs(v[:, r] @ model.a1 @ v[:, r - 1]) / gap_s if kind == "veering" else 0.0
+            out.append(NearApproach((r, r + 1), kv, float(gap_hz), float(coupling), kind))
     return out
