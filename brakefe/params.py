@@ -23,12 +23,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+from brakefe.io import atomic_write_text
+
 __all__ = [
     "CaseError",
     "DrumGeometry",
     "ShoeGeometry",
     "LiningGeometry",
     "Material",
+    "DrumMaterial",
+    "ShoeMaterial",
     "LiningMaterial",
     "Placement",
     "MeshSettings",
@@ -42,6 +46,7 @@ __all__ = [
     "dump_case",
     "dumps_case",
     "with_overrides",
+    "as_dict",
 ]
 
 #: Tolerance [m] for geometric equalities (lining outer radius == drum inner radius).
@@ -601,8 +606,6 @@ def dumps_case(case: Case) -> str:
 
 def dump_case(case: Case, path: str | os.PathLike[str]) -> None:
     """Write the case as TOML, atomically."""
-    from brakefe.io import atomic_write_text
-
     atomic_write_text(Path(path), dumps_case(case))
 
 

@@ -42,7 +42,7 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
     return v[:, pick]
 
 
-def _check_instabilities(case: Case, result: StabilityResult, refined: StabilityResult,
+def _check_instabilities(result: StabilityResult, refined: StabilityResult,
                          cutoff_hz: float) -> list[dict]:
     """Per pair: contact-mesh convergence (doubled grid) and the modal cut-off rule."""
     other = {i.modes: i for i in refined.instabilities}
@@ -118,7 +118,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
                                   f"contact.n_z={2 * case.contact.n_z}"])
     refined = stability_analysis(build_reduced_model(finer, modes["drum"], modes["shoe"]), mu)
     cutoff = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
-    instabilities = _check_instabilities(case, result, refined, cutoff)
+    instabilities = _check_instabilities(result, refined, cutoff)
     _, static_vectors = static_order(model)
     phase, _ = mode_phases(model, static_vectors)
     for row in instabilities:
