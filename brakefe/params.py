@@ -425,6 +425,10 @@ class AnalysisSettings(_Section):
     k_sweep_max: float = _param(1.3, _positive, "", "lining stiffness map: largest k")
     k_sweep_steps: int = _param(26, _count(2), "", "lining stiffness map: number of k values")
     sweep_mu_steps: int = _param(51, _count(2), "", "mu values per point of a stiffness map")
+    basis_check_modes: int = _param(
+        0, _count(0), "", "brakefe run: modes per component of a richer basis to check every "
+        "instability against (0 = no basis check)"
+    )
 
     def _check_section(self) -> None:
         if self.mu_min >= self.mu_max:

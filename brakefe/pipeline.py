@@ -25,10 +25,14 @@ from brakefe.io import atomic_write_text
 from brakefe.params import Case, as_dict, with_overrides
 from brakefe.rom.model import ReducedModel, build_reduced_model
 
-__all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE"]
+__all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE", "BASIS_FREQ_TOL", "BASIS_MU_TOL"]
 
 #: Largest relative change of mu_cr when the contact grid is doubled, for a converged pair.
 CONTACT_TOL = 0.05
+#: With a richer modal basis (analysis.basis_check_modes) a converged pair must reappear within
+#: these relative changes of its squeal frequency and of mu_cr (mode numbers shift as modes are
+#: added, so pairs are matched by frequency).
+BASIS_FREQ_TOL, BASIS_MU_TOL = 0.05, 0.10
 #: A squeal frequency is trusted up to this fraction of the lowest top component frequency
 #: (the paper: the cut-off at least twice the squeal frequency).
 CUTOFF_RULE = 0.5
@@ -42,24 +46,35 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
     return v[:, pick]
 
 
-def _check_instabilities(result: StabilityResult, refined: StabilityResult,
-                         cutoff_hz: float) -> list[dict]:
-    """Per pair: contact-mesh convergence (doubled grid) and the modal cut-off rule."""
+def _check_instabilities(result: StabilityResult, refined: StabilityResult, cutoff_hz: float,
+                         richer: StabilityResult | None) -> list[dict]:
+    """Per pair: contact-mesh convergence (doubled grid), the modal cut-off rule and, if
+    ``richer`` is given, the same instability in a richer modal basis."""
     other = {i.modes: i for i in refined.instabilities}
     rows = []
     for ins in result.instabilities:
         twin = other.get(ins.modes)
         change = abs(twin.mu_cr - ins.mu_cr) / ins.mu_cr if twin else None
         contact_ok = change is not None and change <= CONTACT_TOL
-        basis_ok = ins.frequency_hz <= CUTOFF_RULE * cutoff_hz
+        cutoff_ok = ins.frequency_hz <= CUTOFF_RULE * cutoff_hz
+        checks = {
+            "contact_mesh_doubled_mu_cr": twin.mu_cr if twin else None,
+            "contact_mesh_relative_change": change,
+            "below_half_cutoff": bool(cutoff_ok),
+            "richer_basis": None,
+        }
+        basis_ok = True
+        if richer is not None:
+            near = [x for x in richer.instabilities
+                    if abs(x.frequency_hz - ins.frequency_hz) <= BASIS_FREQ_TOL * ins.frequency_hz]
+            best = min(near, key=lambda x: abs(x.mu_cr - ins.mu_cr), default=None)
+            basis_ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= BASIS_MU_TOL * ins.mu_cr
+            checks["richer_basis"] = None if best is None else {
+                "modes": list(best.modes), "mu_cr": best.mu_cr, "frequency_hz": best.frequency_hz}
         rows.append({
             **ins.as_dict(),
-            "converged": bool(contact_ok and basis_ok),
-            "checks": {
-                "contact_mesh_doubled_mu_cr": twin.mu_cr if twin else None,
-                "contact_mesh_relative_change": change,
-                "below_half_cutoff": bool(basis_ok),
-            },
+            "converged": bool(contact_ok and cutoff_ok and basis_ok),
+            "checks": checks,
         })
     return rows
 
@@ -118,7 +133,14 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
                                   f"contact.n_z={2 * case.contact.n_z}"])
     refined = stability_analysis(build_reduced_model(finer, modes["drum"], modes["shoe"]), mu)
     cutoff = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
-    instabilities = _check_instabilities(result, refined, cutoff)
+    richer = None
+    if a.basis_check_modes:
+        n = a.basis_check_modes
+        rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
+        rich = {c: get_modes(rich_case, c, directory=cache, progress=say, on_solve=on_solve)
+                for c in ("drum", "shoe")}
+        richer = stability_analysis(build_reduced_model(rich_case, rich["drum"], rich["shoe"]), mu)
+    instabilities = _check_instabilities(result, refined, cutoff, richer)
     _, static_vectors = static_order(model)
     phase, _ = mode_phases(model, static_vectors)
     for row in instabilities:
@@ -184,8 +206,13 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         "mu_range": [a.mu_min, a.mu_max],
         "trust": {
             "component_cutoff_hz": cutoff,
-            "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled "
-                    f"and the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency",
+            "richer_basis_modes": a.basis_check_modes or None,
+            "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
+                    f"the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency"
+                    + (f", and the pair reappears with {a.basis_check_modes} modes per component "
+                       f"within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in mu_cr"
+                       if a.basis_check_modes else "; the modal basis was not checked "
+                       "(analysis.basis_check_modes = 0)"),
         },
         "lining_stiffness_map": {
             "k": ks.tolist(),

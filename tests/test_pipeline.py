@@ -15,7 +15,7 @@ COARSE_RUN = [
     "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "modal.drum_modes=16",
     "--set", "modal.shoe_modes=16", "--set", "contact.n_theta=24", "--set", "contact.n_z=4",
     "--set", "analysis.mu_steps=201", "--set", "analysis.k_sweep_steps=4",
-    "--set", "analysis.sweep_mu_steps=21",
+    "--set", "analysis.sweep_mu_steps=21", "--set", "analysis.basis_check_modes=24",
 ]
 
 
@@ -48,6 +48,13 @@ def test_every_output_exists_and_parses(run_dir):
     assert s["instabilities"], "the coarse case has merging pairs in mu <= 0.5"
     for row in s["instabilities"]:
         assert {"modes", "mu_cr", "frequency_hz", "compatible", "converged"} <= set(row)
+        # the basis check was on (16 -> 24 modes): a converged pair reappears in the richer basis
+        rich = row["checks"]["richer_basis"]
+        if row["converged"]:
+            assert rich is not None
+            assert abs(rich["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
+            assert abs(rich["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
+    assert s["trust"]["richer_basis_modes"] == 24
     lines = (run_dir / "stability.csv").read_text().splitlines()
     assert lines[1].startswith("mu,f1_hz") and len(lines) == 2 + 201
     for sq in s["squeal_modes"]:

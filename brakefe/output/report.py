@@ -22,6 +22,14 @@ def _table(head: list[str], rows: list[list[object]]) -> str:
     return f"<table><thead><tr>{th}</tr></thead><tbody>{body}</tbody></table>"
 
 
+def _richer(check: dict | None, modes: int | None) -> str:
+    if modes is None:
+        return "not checked"
+    if check is None:
+        return f"gone with {modes} modes"
+    return f"{check['modes'][0]}/{check['modes'][1]}, {check['mu_cr']:.4f}, {check['frequency_hz']:.0f}"
+
+
 def write_report(summary: dict, out: Path) -> Path:
     """Write ``out/report.html`` from the run summary and the figures in ``out``."""
     comp = summary["components"]
@@ -47,12 +55,13 @@ def write_report(summary: dict, out: Path) -> Path:
         f"Trust rule: {html.escape(summary['trust']['rule'])}.</p>",
         _table(
             ["modes", "mu_cr", "squeal frequency [Hz]", "phases", "compatible", "converged",
-             "mu_cr, contact grid doubled"],
+             "mu_cr, contact grid doubled", "richer basis: modes, mu_cr, Hz"],
             [[f"{r['modes'][0]}/{r['modes'][1]}", f"{r['mu_cr']:.4f}", f"{r['frequency_hz']:.1f}",
               " / ".join(r["phases"]), "yes" if r["compatible"] else "no",
               "yes" if r["converged"] else "NOT CONVERGED",
               "-" if r["checks"]["contact_mesh_doubled_mu_cr"] is None
-              else f"{r['checks']['contact_mesh_doubled_mu_cr']:.4f}"]
+              else f"{r['checks']['contact_mesh_doubled_mu_cr']:.4f}",
+              _richer(r["checks"]["richer_basis"], summary["trust"]["richer_basis_modes"])]
              for r in summary["instabilities"]],
         ),
         "<h2>Figures</h2>",
