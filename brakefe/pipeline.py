@@ -207,6 +207,12 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         "trust": {
             "component_cutoff_hz": cutoff,
             "richer_basis_modes": a.basis_check_modes or None,
+            "richer_basis_only": None if richer is None else [
+                x.as_dict() for x in richer.instabilities
+                if x.frequency_hz <= CUTOFF_RULE * cutoff and not any(
+                    abs(x.frequency_hz - y.frequency_hz) <= BASIS_FREQ_TOL * y.frequency_hz
+                    for y in result.instabilities)
+            ],
             "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
                     f"the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency"
                     + (f", and the pair reappears with {a.basis_check_modes} modes per component "

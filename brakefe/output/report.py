@@ -64,8 +64,16 @@ def write_report(summary: dict, out: Path) -> Path:
               _richer(r["checks"]["richer_basis"], summary["trust"]["richer_basis_modes"])]
              for r in summary["instabilities"]],
         ),
-        "<h2>Figures</h2>",
     ]
+    extra = summary["trust"].get("richer_basis_only")
+    if extra:
+        parts.append(
+            f"<p class='warn'>With {summary['trust']['richer_basis_modes']} modes per component these "
+            "pairs (below half the cut-off) also merge, which the reported basis misses:</p>")
+        parts.append(_table(["modes", "mu_cr", "frequency [Hz]"],
+                            [[f"{x['modes'][0]}/{x['modes'][1]}", f"{x['mu_cr']:.4f}",
+                              f"{x['frequency_hz']:.1f}"] for x in extra]))
+    parts.append("<h2>Figures</h2>")
     for name, rel in summary["figures"].items():
         parts.append(_img(out / rel, name.replace("_", " ")))
     shots = [s for s in summary["squeal_modes"] if s["png"]]
