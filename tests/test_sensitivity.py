@@ -102,3 +102,21 @@ def test_eigenvalue_derivatives_match_central_differences(parameter):
     order = [np.argmin(np.abs(plus - x)) for x in s], [np.argmin(np.abs(minus - x)) for x in s]
     fd = (plus[order[0]] - minus[order[1]]) / (2 * step)
     np.testing.assert_allclose(ds, fd, rtol=1e-6, atol=1e-6 * np.abs(ds).max())
+
+
+def test_parallel_stiffness_sweep_equals_serial():
+    from brakefe.analysis.sweeps import stiffness_sweep
+
+    rng = np.random.default_rng(5)
+    n = 8
+    w = np.sort(rng.uniform(1e6, 2e7, n))
+    g = rng.normal(size=(n, n)) * 1e3
+    b1 = rng.normal(size=(n, n)) * 2e5
+    model = _model(w, g @ g.T, b1)
+    ks = np.linspace(0.5, 1.5, 6)
+    mu = np.linspace(0, 1, 41)
+    serial = stiffness_sweep(model, "lining_stiffness", ks, mu, workers=1)
+    parallel = stiffness_sweep(model, "lining_stiffness", ks, mu, workers=2)
+    np.testing.assert_array_equal(serial.pairs, parallel.pairs)
+    np.testing.assert_allclose(serial.mu_cr_min, parallel.mu_cr_min, rtol=1e-12, equal_nan=True)
+    np.testing.assert_allclose(serial.static_frequencies_hz, parallel.static_frequencies_hz, rtol=1e-12)

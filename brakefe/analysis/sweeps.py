@@ -3,7 +3,10 @@ its parameters): lining stiffness k (Eq. 12, Fig. 9) and hydraulic stiffness k_h
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import os
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, replace
+from multiprocessing import get_context
 
 import numpy as np
 
@@ -42,7 +45,7 @@ class StiffnessSweep:
 
 
 def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
-                    mu: np.ndarray) -> StiffnessSweep:
+                    mu: np.ndarray, workers: int | None = None) -> StiffnessSweep:
     """mu_cr,min and the statically coupled frequencies at every value of ``parameter``.
 
     Parameters
@@ -56,24 +59,33 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
     mu
         Friction grid of each stability analysis (onsets are refined by root finding, so a
         coarse grid only risks missing short-lived instabilities).
+    workers
+        Processes over which the values are shared (default: one per core; 1 = in-process). Each
+        point is a small dense problem run with one BLAS thread, so the cores work in parallel.
     """
     if parameter not in ("lining_stiffness", "hydraulic_stiffness"):
         raise ValueError(f"parameter = {parameter!r}: must be 'lining_stiffness' or 'hydraulic_stiffness'")
     values = np.asarray(values, dtype=float)
-    freqs, mins, pairs, squeal = [], [], [], []
-    for v in values:
-        kw = {"k": v} if parameter == "lining_stiffness" else {"k_h": v}
-        s0, _ = static_order(model, **kw)
-        freqs.append(np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi))
-        res = stability_analysis(model, mu, **kw)
-        if res.instabilities:
-            first = res.instabilities[0]
-            mins.append(first.mu_cr)
-            pairs.append(first.modes)
-            squeal.append(first.frequency_hz)
-        else:
-            mins.append(np.nan)
-            pairs.append((0, 0))
-            squeal.append(np.nan)
+    lean = replace(model, reconstruction=None, contact=None)  # small to send to workers
+    jobs = [(lean, parameter, float(v), np.asarray(mu, dtype=float)) for v in values]
+    workers = min(os.cpu_count() or 1, len(jobs)) if workers is None else workers
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork")) as pool:
+            points = list(pool.map(_sweep_point, jobs))
+    else:
+        points = [_sweep_point(job) for job in jobs]
+    freqs, mins, pairs, squeal = zip(*points)
     return StiffnessSweep(parameter, values, np.array(freqs), np.array(mins), np.array(pairs),
                           np.array(squeal))
+
+
+def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
+    model, parameter, value, mu = job
+    kw = {"k": value} if parameter == "lining_stiffness" else {"k_h": value}
+    s0, _ = static_order(model, **kw)
+    freqs = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
+    res = stability_analysis(model, mu, **kw)
+    if not res.instabilities:
+        return freqs, np.nan, (0, 0), np.nan
+    first = res.instabilities[0]
+    return freqs, first.mu_cr, first.modes, first.frequency_hz
