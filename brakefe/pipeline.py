@@ -19,7 +19,7 @@ import numpy as np
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES, mode_phases
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis, static_order
-from brakefe.analysis.sweeps import stiffness_sweep
+from brakefe.analysis.sweeps import squeal_propensity, stiffness_sweep
 from brakefe.fe.store import get_modes
 from brakefe.io import atomic_write_text
 from brakefe.params import Case, as_dict, with_overrides
@@ -203,6 +203,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         },
         "instabilities": instabilities,
         "mu_cr_min": stability_dict(result)["mu_cr_min"],
+        "squeal_propensity": squeal_propensity(result.mu_cr_min, a.mu_max),
         "mu_range": [a.mu_min, a.mu_max],
         "trust": {
             "component_cutoff_hz": cutoff,

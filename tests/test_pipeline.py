@@ -55,6 +55,7 @@ def test_every_output_exists_and_parses(run_dir):
             assert abs(rich["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
             assert abs(rich["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
     assert s["trust"]["richer_basis_modes"] == 24
+    assert s["squeal_propensity"] == pytest.approx(1 - s["mu_cr_min"] / 0.5)
     assert isinstance(s["trust"]["richer_basis_only"], list)
     lines = (run_dir / "stability.csv").read_text().splitlines()
     assert lines[1].startswith("mu,f1_hz") and len(lines) == 2 + 201

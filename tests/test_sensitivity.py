@@ -120,3 +120,34 @@ def test_parallel_stiffness_sweep_equals_serial():
     np.testing.assert_array_equal(serial.pairs, parallel.pairs)
     np.testing.assert_allclose(serial.mu_cr_min, parallel.mu_cr_min, rtol=1e-12, equal_nan=True)
     np.testing.assert_allclose(serial.static_frequencies_hz, parallel.static_frequencies_hz, rtol=1e-12)
+
+
+def _hydraulic_pair():
+    """Two modes whose separation grows with k_h (C1 stiffens mode 2 only)."""
+    c1 = np.diag([0.0, 2.0])
+    b1 = np.array([[0.0, 4e5], [-4e5, 0.0]])
+    return _model([1.0e7, 1.05e7], np.zeros((2, 2)), b1, c1=c1)
+
+
+def test_two_parameter_map_and_hydraulic_onset_match_closed_form():
+    from brakefe.analysis.sweeps import hydraulic_onset, stability_map
+
+    model = _hydraulic_pair()
+    mu = np.linspace(0, 2.0, 201)
+    khs = np.array([0.0, 1e4, 1e5, 5e5])
+    smap = stability_map(model, np.array([1.0]), khs, mu)
+    # closed form: K = [[w1, mu b], [-mu b, w2 + 2 k_h]], merge when (w2 + 2 k_h - w1) / 2 = mu b
+    exact = (1.05e7 + 2 * khs - 1.0e7) / 2 / 4e5
+    np.testing.assert_allclose(smap.mu_cr_min[0], exact, rtol=1e-6)
+    # mu_cr grows by 5 % when 2 k_h = 0.05 (w2 - w1), i.e. k_h = 1.25e4 N/m
+    grid = np.linspace(1e3, 1e5, 100)
+    onset = hydraulic_onset(model, grid, mu)
+    assert onset == pytest.approx(grid[np.argmax(2 * grid > 0.05 * 5e5)], rel=1e-12)
+
+
+def test_squeal_propensity():
+    from brakefe.analysis.sweeps import squeal_propensity
+
+    assert squeal_propensity(None, 0.5) == 0.0
+    assert squeal_propensity(0.6, 0.5) == 0.0
+    assert squeal_propensity(0.1, 0.5) == pytest.approx(0.8)

@@ -13,7 +13,14 @@ import numpy as np
 from brakefe.analysis.stability import stability_analysis, static_order
 from brakefe.rom.model import ReducedModel
 
-__all__ = ["StiffnessSweep", "stiffness_sweep"]
+__all__ = [
+    "StiffnessSweep",
+    "stiffness_sweep",
+    "StabilityMap",
+    "stability_map",
+    "hydraulic_onset",
+    "squeal_propensity",
+]
 
 
 @dataclass(frozen=True, eq=False)
@@ -66,22 +73,26 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
     if parameter not in ("lining_stiffness", "hydraulic_stiffness"):
         raise ValueError(f"parameter = {parameter!r}: must be 'lining_stiffness' or 'hydraulic_stiffness'")
     values = np.asarray(values, dtype=float)
-    lean = replace(model, reconstruction=None, contact=None)  # small to send to workers
-    jobs = [(lean, parameter, float(v), np.asarray(mu, dtype=float)) for v in values]
-    workers = min(os.cpu_count() or 1, len(jobs)) if workers is None else workers
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork")) as pool:
-            points = list(pool.map(_sweep_point, jobs))
-    else:
-        points = [_sweep_point(job) for job in jobs]
+    key = "k" if parameter == "lining_stiffness" else "k_h"
+    points = _run_points(model, [{key: float(v)} for v in values], mu, workers)
     freqs, mins, pairs, squeal = zip(*points)
     return StiffnessSweep(parameter, values, np.array(freqs), np.array(mins), np.array(pairs),
                           np.array(squeal))
 
 
+def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray,
+                workers: int | None) -> list[tuple]:
+    lean = replace(model, reconstruction=None, contact=None)  # small to send to workers
+    jobs = [(lean, kw, np.asarray(mu, dtype=float)) for kw in params]
+    workers = min(os.cpu_count() or 1, len(jobs)) if workers is None else workers
+    if workers > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork")) as pool:
+            return list(pool.map(_sweep_point, jobs))
+    return [_sweep_point(job) for job in jobs]
+
+
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
-    model, parameter, value, mu = job
-    kw = {"k": value} if parameter == "lining_stiffness" else {"k_h": value}
+    model, kw, mu = job
     s0, _ = static_order(model, **kw)
     freqs = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
     res = stability_analysis(model, mu, **kw)
@@ -89,3 +100,60 @@ def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]
         return freqs, np.nan, (0, 0), np.nan
     first = res.instabilities[0]
     return freqs, first.mu_cr, first.modes, first.frequency_hz
+
+
+@dataclass(frozen=True, eq=False)
+class StabilityMap:
+    """mu_cr,min over a grid of lining stiffness k (rows) and hydraulic stiffness k_h (columns).
+
+    Attributes
+    ----------
+    k, k_h
+        Grid axes (k of Eq. 12; k_h [N/m]).
+    mu_cr_min
+        Shape (len(k), len(k_h)); NaN where stable over the mu range.
+    pairs
+        Responsible 1-based static mode pair per point, shape (len(k), len(k_h), 2).
+    """
+
+    k: np.ndarray
+    k_h: np.ndarray
+    mu_cr_min: np.ndarray
+    pairs: np.ndarray
+
+
+def stability_map(model: ReducedModel, k: np.ndarray, k_h: np.ndarray, mu: np.ndarray,
+                  workers: int | None = None) -> StabilityMap:
+    """The two-parameter stability map mu_cr,min(k, k_h), points shared over the cores."""
+    k, k_h = np.asarray(k, dtype=float), np.asarray(k_h, dtype=float)
+    params = [{"k": float(a), "k_h": float(b)} for a in k for b in k_h]
+    points = _run_points(model, params, mu, workers)
+    mins = np.array([p[1] for p in points]).reshape(k.size, k_h.size)
+    pairs = np.array([p[2] for p in points]).reshape(k.size, k_h.size, 2)
+    return StabilityMap(k, k_h, mins, pairs)
+
+
+def hydraulic_onset(model: ReducedModel, k_h: np.ndarray, mu: np.ndarray, rel_tol: float = 0.05,
+                    workers: int | None = None) -> float | None:
+    """The smallest k_h [N/m] of ``k_h`` (ascending, from 0) at which the stability
+    characteristics start to change: mu_cr,min moves by more than ``rel_tol`` from its k_h = 0
+    value, or another pair becomes responsible, or stability appears or is lost. None if they do
+    not change over the range (paper, section 3.3: about 1e6 N/m for its brake)."""
+    k_h = np.concatenate([[0.0], np.sort(np.asarray(k_h, dtype=float))])
+    sweep = stiffness_sweep(model, "hydraulic_stiffness", k_h, mu, workers)
+    m0, p0 = sweep.mu_cr_min[0], tuple(sweep.pairs[0])
+    for value, m, p in zip(sweep.values[1:], sweep.mu_cr_min[1:], sweep.pairs[1:]):
+        if np.isnan(m) != np.isnan(m0) or tuple(p) != p0 or (
+                not np.isnan(m) and abs(m - m0) > rel_tol * m0):
+            return float(value)
+    return None
+
+
+def squeal_propensity(mu_cr_min: float | None, mu_max: float) -> float:
+    """One number to minimise: 1 - mu_cr,min / mu_max, in [0, 1]; 0 when stable up to mu_max.
+
+    It grows as the stability boundary moves to lower friction (the brake squeals earlier).
+    """
+    if mu_cr_min is None or np.isnan(mu_cr_min) or mu_cr_min >= mu_max:
+        return 0.0
+    return float(1.0 - max(mu_cr_min, 0.0) / mu_max)
