@@ -16,9 +16,8 @@ import time
 import numpy as np
 
 from brakefe.analysis.stability import stability_analysis
-from brakefe.fe.store import get_modes
 from brakefe.params import Case, with_overrides
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.model import model_for_case
 
 
 def main() -> None:
@@ -31,8 +30,9 @@ def main() -> None:
     for n in sizes:
         case = with_overrides(Case(), [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
         t0 = time.perf_counter()
-        drum, shoe = get_modes(case, "drum"), get_modes(case, "shoe")
-        res = stability_analysis(build_reduced_model(case, drum, shoe), mu)
+        model = model_for_case(case)
+        drum, shoe = model.reconstruction.drum, model.reconstruction.shoe
+        res = stability_analysis(model, mu)
         f0 = res.static_frequencies_hz
         tables[n] = res
         print(f"{n} modes per component (drum to {drum.frequencies_hz[-1]:.0f} Hz, shoe to "

@@ -50,15 +50,8 @@ def bench(component: str, case: Case, ccx: bool) -> dict:
         t = time.perf_counter()
         k, m = assemble(mesh, materials, mass_order=order)
         assemble_s = time.perf_counter() - t
-        ndof = k.shape[0]
-        free = np.ones(ndof, dtype=bool)
-        rigid = None
-        if clamp:
-            fixed = np.unique(mesh.surfaces[clamp])
-            free[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
-        else:
-            rigid = rigid_body_modes(mesh.nodes, m)
-        omega2, _, info = solve_modes(k, m, n_modes, free=np.flatnonzero(free), rigid=rigid)
+        rigid = None if clamp else rigid_body_modes(mesh.nodes, m)
+        omega2, _, info = solve_modes(k, m, n_modes, free=mesh.free_dofs(clamp), rigid=rigid)
         results[rule] = np.sqrt(np.maximum(omega2, 0)) / (2 * np.pi)
         if rule == "mass14":
             out.update(assemble_s=assemble_s, **{f"{k}_s": v for k, v in info["timings"].items()})

@@ -165,7 +165,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from brakefe.analysis.sensitivity import classify_near_approaches
     from brakefe.analysis.stability import stability_analysis
     from brakefe.analysis.sweeps import stiffness_sweep
-    from brakefe.fe.store import get_modes
     from brakefe.io import atomic_write_text
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.tables import (
@@ -174,15 +173,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         write_stability_csv,
         write_sweep_csv,
     )
-    from brakefe.rom.model import build_reduced_model
+    from brakefe.rom.model import model_for_case
 
     case = _resolve_case(args)
     values = args.values
     if args.param == "lining_stiffness" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
-    model = build_reduced_model(
-        case, get_modes(case, "drum", progress=_progress), get_modes(case, "shoe", progress=_progress)
-    )
+    model = model_for_case(case, progress=_progress, on_solve=_lanczos_bar)
     out = args.out
     if args.param == "mu":
         result = stability_analysis(model, values)

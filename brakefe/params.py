@@ -524,10 +524,6 @@ class Case:
                 "centres at least one shoe arc apart"
             )
 
-    def replace(self, **sections: Any) -> "Case":
-        """A copy with whole sections replaced (validated)."""
-        return dataclasses.replace(self, **sections)
-
 
 # --------------------------------------------------------------------------------------------
 # TOML

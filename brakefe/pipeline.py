@@ -23,7 +23,7 @@ from brakefe.analysis.sweeps import squeal_propensity, stiffness_sweep
 from brakefe.fe.store import get_modes
 from brakefe.io import atomic_write_text
 from brakefe.params import Case, as_dict, with_overrides
-from brakefe.rom.model import ReducedModel, build_reduced_model
+from brakefe.rom.model import ReducedModel, build_reduced_model, model_for_case
 
 __all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE", "BASIS_FREQ_TOL", "BASIS_MU_TOL"]
 
@@ -137,9 +137,8 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     if a.basis_check_modes:
         n = a.basis_check_modes
         rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
-        rich = {c: get_modes(rich_case, c, directory=cache, progress=say, on_solve=on_solve)
-                for c in ("drum", "shoe")}
-        richer = stability_analysis(build_reduced_model(rich_case, rich["drum"], rich["shoe"]), mu)
+        rich_model = model_for_case(rich_case, directory=cache, progress=say, on_solve=on_solve)
+        richer = stability_analysis(rich_model, mu)
     instabilities = _check_instabilities(result, refined, cutoff, richer)
     _, static_vectors = static_order(model)
     phase, _ = mode_phases(model, static_vectors)

@@ -8,14 +8,13 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.analysis.stability import stability_analysis
-from brakefe.fe.store import get_modes
 from brakefe.output.plot import plot_mu_sweep
 from brakefe.output.tables import stability_text
 from brakefe.params import Case
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.model import model_for_case
 
 case = Case()
-model = build_reduced_model(case, get_modes(case, "drum"), get_modes(case, "shoe"))
+model = model_for_case(case)
 result = stability_analysis(model, np.linspace(0.0, 0.5, 501))
 print(stability_text(result), end="")
 out = plot_mu_sweep(result, Path(__file__).with_name("output") / "fig06_friction.png", (2000.0, 3000.0))

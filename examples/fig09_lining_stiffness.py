@@ -10,16 +10,15 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.analysis.sweeps import stiffness_sweep
-from brakefe.fe.store import get_modes
 from brakefe.output.plot import plot_stiffness_map
 from brakefe.params import Case
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.model import model_for_case
 
 parser = argparse.ArgumentParser()
 parser.add_argument("--kh", type=float, default=0.0, help="hydraulic cylinder stiffness [N/m]")
 args = parser.parse_args()
 case = Case()
-model = build_reduced_model(case, get_modes(case, "drum"), get_modes(case, "shoe"))
+model = model_for_case(case)
 model = model.with_parameters(k_h=args.kh)
 ks = np.linspace(0.9, 1.3, 41)
 sweep = stiffness_sweep(model, "lining_stiffness", ks, np.linspace(0.0, 0.5, 101))

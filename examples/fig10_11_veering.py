@@ -14,12 +14,11 @@ import numpy as np  # noqa: E402
 
 from brakefe.analysis.sensitivity import classify_near_approaches, eigenvector_sensitivity  # noqa: E402
 from brakefe.analysis.stability import static_order  # noqa: E402
-from brakefe.fe.store import get_modes  # noqa: E402
 from brakefe.params import Case  # noqa: E402
-from brakefe.rom.model import build_reduced_model  # noqa: E402
+from brakefe.rom.model import model_for_case  # noqa: E402
 
 case = Case()
-model = build_reduced_model(case, get_modes(case, "drum"), get_modes(case, "shoe"))
+model = model_for_case(case)
 ks = np.linspace(0.9, 1.3, 81)
 approaches = classify_near_approaches(model, ks, modes=range(15, 40))
 for a in approaches:

@@ -154,8 +154,7 @@ def test_mass_orthonormal_stiffness_diagonal_small_residual(component):
     np.testing.assert_allclose(phi.T @ (m @ phi), np.eye(modes.n_modes), atol=1e-8)
     scale = modes.omega2.max()
     np.testing.assert_allclose((phi.T @ (k @ phi)) / scale, np.diag(modes.omega2) / scale, atol=1e-8)
-    free = np.ones(k.shape[0], dtype=bool)
-    free[(3 * modes.fixed_nodes[:, None] + np.arange(3)).ravel()] = False
+    free = modes.mesh.free_dofs("clamp" if component == "drum" else None)
     for j in range(modes.n_rigid, modes.n_modes):
         kphi = (k @ phi[:, j])[free]
         res = kphi - modes.omega2[j] * (m @ phi[:, j])[free]

@@ -161,9 +161,7 @@ def _full_order_static(n_modes_compare):
     dmesh, smesh = coarse_mesh("drum"), coarse_mesh("shoe")
     kd, md = assemble(dmesh, component_materials(CASE, "drum"))
     ks, ms = assemble(smesh, component_materials(CASE, "shoe"))
-    fixed = np.unique(dmesh.surfaces["clamp"])
-    keep = np.ones(kd.shape[0], dtype=bool)
-    keep[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
+    keep = dmesh.free_dofs("clamp")
     g = contact_grid(CASE)
     dr, _, _ = cylindrical_rows(surface_interpolation(dmesh, "friction_surface", g.centroids()), g.theta)
     sr, _, _ = cylindrical_rows(surface_interpolation(smesh, "friction_surface", g.local_points()),
@@ -178,7 +176,7 @@ def _full_order_static(n_modes_compare):
     gr = sp.vstack(gap_rows).tocsr()
     k = sp.block_diag([kd, ks, ks]) + gr.T @ sp.diags(g.stiffness) @ gr
     m = sp.block_diag([md, ms, ms])
-    free = np.concatenate([np.flatnonzero(keep), nd + np.arange(2 * ns)])
+    free = np.concatenate([keep, nd + np.arange(2 * ns)])
     kf, mf = k.tocsr()[free][:, free].tocsc(), m.tocsr()[free][:, free].tocsc()
     sigma = -1.0e3
     vals = spla.eigsh(kf, k=n_modes_compare, M=mf, sigma=sigma, which="LM")[0]

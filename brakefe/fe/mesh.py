@@ -117,6 +117,24 @@ class ComponentMesh:
         """Number of tetra10 elements."""
         return int(self.elements.shape[0])
 
+    def region_ids(self) -> np.ndarray:
+        """1-based index of each element's volume group (in ``regions`` order), (n_elements,)."""
+        ids = np.zeros(self.n_elements, dtype=np.int32)
+        for i, members in enumerate(self.regions.values(), start=1):
+            ids[members] = i
+        return ids
+
+    def free_dofs(self, clamp: str | None) -> np.ndarray:
+        """DOFs (3 * node + component) not fixed by clamping the surface group ``clamp``
+        in all directions; all DOFs when ``clamp`` is None."""
+        free = np.ones(3 * self.n_nodes, dtype=bool)
+        if clamp is not None:
+            if clamp not in self.surfaces:
+                raise MeshError(f"{self.name}: no surface group {clamp!r} to clamp")
+            fixed = np.unique(self.surfaces[clamp])
+            free[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
+        return np.flatnonzero(free)
+
 
 # --------------------------------------------------------------------------------------------
 # gmsh
@@ -524,13 +542,10 @@ def _write_msh(mesh: ComponentMesh, path: Path) -> None:
 def _write_vtu(mesh: ComponentMesh, path: Path) -> None:
     import meshio
 
-    region_id = np.zeros(mesh.n_elements, dtype=np.int32)
-    for i, ids in enumerate(mesh.regions.values(), start=1):
-        region_id[ids] = i
     meshio.Mesh(
         mesh.nodes,
         [("tetra10", mesh.elements)],
-        cell_data={"region": [region_id]},
+        cell_data={"region": [mesh.region_ids()]},
         field_data={name: np.array([i, 3]) for i, name in enumerate(mesh.regions, start=1)},
     ).write(str(path), file_format="vtu")
 

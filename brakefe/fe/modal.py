@@ -284,17 +284,10 @@ def component_modes(
     timings = {"assemble": time.perf_counter() - t0}
     say(f"{mesh.name}: assembled K, M ({k.shape[0]} DOFs, {k.nnz} non-zeros) in {timings['assemble']:.1f} s")
     ndof = k.shape[0]
-    if clamp is None:
-        fixed = np.empty(0, dtype=np.int64)
-        rigid = rigid_body_modes(mesh.nodes, m)
-    else:
-        if clamp not in mesh.surfaces:
-            raise ModalError(f"{mesh.name}: no surface group {clamp!r} to clamp")
-        fixed = np.unique(mesh.surfaces[clamp])
-        rigid = None
-    mask = np.ones(ndof, dtype=bool)
-    mask[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
-    omega2, shapes, diagnostics = solve_modes(k, m, n_modes, free=np.flatnonzero(mask), rigid=rigid,
+    free = mesh.free_dofs(clamp)
+    fixed = np.unique(mesh.surfaces[clamp]) if clamp is not None else np.empty(0, dtype=np.int64)
+    rigid = rigid_body_modes(mesh.nodes, m) if clamp is None else None
+    omega2, shapes, diagnostics = solve_modes(k, m, n_modes, free=free, rigid=rigid,
                                               on_solve=on_solve)
     solve_times = diagnostics.pop("timings")
     timings.update(solve_times)

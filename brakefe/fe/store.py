@@ -214,7 +214,7 @@ def get_modes(
     mesh = mesh_component(case, component)
     mesh_time = time.perf_counter() - start
     say(f"{component}: meshed, {mesh.n_nodes} nodes, {mesh.n_elements} tetra10 in {mesh_time:.1f} s")
-    n_modes = case.modal.drum_modes if component == "drum" else case.modal.shoe_modes
+    n_modes = inputs["n_modes"]
     modes = component_modes(
         mesh,
         component_materials(case, component),

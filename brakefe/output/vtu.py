@@ -24,9 +24,6 @@ def write_modes_vtu(modes: ComponentModes, path: str | os.PathLike[str]) -> Path
     import meshio
 
     mesh = modes.mesh
-    region_id = np.zeros(mesh.n_elements, dtype=np.int32)
-    for i, ids in enumerate(mesh.regions.values(), start=1):
-        region_id[ids] = i
     point_data = {
         name: modes.displacement(i) for i, name in enumerate(mode_field_names(modes))
     }
@@ -34,7 +31,7 @@ def write_modes_vtu(modes: ComponentModes, path: str | os.PathLike[str]) -> Path
     with atomic_path(path) as tmp:
         meshio.Mesh(
             mesh.nodes, [("tetra10", mesh.elements)], point_data=point_data,
-            cell_data={"region": [region_id]},
+            cell_data={"region": [mesh.region_ids()]},
         ).write(str(tmp), file_format="vtu")
     return path
 

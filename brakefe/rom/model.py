@@ -12,10 +12,12 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 
 from brakefe.fe.modal import ComponentModes
+from brakefe.fe.store import get_modes
 from brakefe.io import atomic_savez
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, cylindrical_rows, surface_interpolation
@@ -26,6 +28,7 @@ __all__ = [
     "ModelError",
     "ReducedModel",
     "build_reduced_model",
+    "model_for_case",
     "load_model",
     "Reconstruction",
     "ContactModes",
@@ -284,6 +287,22 @@ def _support_matrices(case: Case, drum: ComponentModes, shoe: ComponentModes) ->
                 stiff.append(k)
     c0 = spring_matrix(np.array(grounds), np.array(stiff))
     return c1, c0
+
+
+def model_for_case(
+    case: Case,
+    *,
+    directory: str | os.PathLike[str] | None = None,
+    progress: Callable[[str], None] | None = None,
+    on_solve: Callable[[str, int, int], None] | None = None,
+) -> ReducedModel:
+    """The reduced model of ``case`` from its (cached) component modes.
+
+    Parameters are those of :func:`brakefe.fe.store.get_modes`.
+    """
+    drum, shoe = (get_modes(case, c, directory=directory, progress=progress, on_solve=on_solve)
+                  for c in ("drum", "shoe"))
+    return build_reduced_model(case, drum, shoe)
 
 
 def build_reduced_model(
