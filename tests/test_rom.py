@@ -250,3 +250,43 @@ def test_static_modes_fall_into_exact_shoe_phase_classes():
     assert moving.sum() > 40
     np.testing.assert_allclose(np.abs(corr[moving]), 1.0, atol=1e-6)
     assert {1, -1} <= set(phase.tolist())
+
+
+def test_support_springs_see_relative_motion_only():
+    """Invariants of C: turning the whole brake rigidly about the drum axis (both shoes spinning
+    together) stretches no hydraulic cylinder, spinning the shoes against each other does, and
+    the backing-plate theta springs resist any spin; an axial shift loads only the z springs."""
+    model = _model(overrides=("supports.hydraulic_stiffness=1e6",
+                              "supports.backing_plate_stiffness_theta=1e5"))
+    shoe = _modes("shoe", 20)
+    nodes = shoe.mesh.nodes
+    from brakefe.fe.elasticity import assemble
+
+    _, m = assemble(shoe.mesh, component_materials(CASE, "shoe"))
+    spin = np.cross([0, 0, 1.0], nodes).ravel()
+    c_spin = shoe.shapes[:, :6].T @ (m @ spin)  # spin in the shoe's rigid modes (exact span)
+    nd, ns = 20, 20
+    together, against = np.zeros(model.n), np.zeros(model.n)
+    together[nd:nd + 6] = together[nd + ns:nd + ns + 6] = c_spin
+    against[nd:nd + 6], against[nd + ns:nd + ns + 6] = c_spin, -c_spin
+    c1, c0 = model.c1, model.c0
+    scale = against @ c1 @ against
+    assert scale > 0
+    assert abs(together @ c1 @ together) < 1e-10 * scale
+    # backing-plate theta springs: 3 pads per shoe, k each; a pad's theta motion under a unit spin
+    # is the mean of r cos(theta_node - theta_pad) over its nodes (r = rib inner radius)
+    from brakefe.rom.supports import backing_pad_nodes
+
+    arms = []
+    for pad in backing_pad_nodes(CASE, nodes):
+        t = np.arctan2(nodes[pad, 1], nodes[pad, 0])
+        t_pad = np.arctan2(nodes[pad, 1].mean(), nodes[pad, 0].mean())
+        arms.append(np.mean(CASE.shoe.rib_inner_radius * np.cos(t - t_pad)))
+    expected = 2 * 1e5 * np.sum(np.square(arms))
+    assert together @ c0 @ together == pytest.approx(expected, rel=1e-6)
+    lift = np.zeros(3 * shoe.mesh.n_nodes)
+    lift[2::3] = 1.0
+    c_lift = shoe.shapes[:, :6].T @ (m @ lift)
+    axial = np.zeros(model.n)
+    axial[nd:nd + 6] = axial[nd + ns:nd + ns + 6] = c_lift
+    assert abs(axial @ c0 @ axial) < 1e-10 * expected  # z springs are zero in this case
