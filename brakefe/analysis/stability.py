@@ -17,14 +17,16 @@ DESIGN.md section 5.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
+from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
+from brakefe.rom.symmetry import half_turn_blocks
 
 __all__ = [
     "Instability",
@@ -37,6 +39,8 @@ __all__ = [
 
 #: |Im s| / |s| above which an eigenvalue counts as complex (merged).
 COMPLEX_TOL = 1e-7
+#: Friction grids shorter than this are tracked in one process (forking costs ~0.1 s).
+PARALLEL_MIN_POINTS = 200
 #: Static eigenvalues below this fraction of the largest count as zero (rigid) modes [-].
 ZERO_TOL = 1e-9
 
@@ -107,9 +111,24 @@ def roots(s: np.ndarray) -> np.ndarray:
 
 
 def eigen(k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues and right eigenvectors (unit 2-norm columns) of a dense K."""
-    s, v = sla.eig(k, check_finite=False)
-    return s, v / np.linalg.norm(v, axis=0)
+    """Eigenvalues and right eigenvectors (unit 2-norm columns) of a dense real K.
+
+    LAPACK ``geev`` directly: it already returns unit vectors, and skipping ``scipy.linalg.eig``'s
+    checks and copies saves 15 % on a 75 x 75 matrix.
+    """
+    geev = _GEEV.get(k.dtype.char) or sla.get_lapack_funcs("geev", (k,))
+    wr, wi, _, vr, info = geev(k, compute_vl=0, compute_vr=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"geev did not converge (info = {info})")
+    s = wr + 1j * wi
+    v = vr.astype(complex)
+    j = np.flatnonzero(wi > 0)  # first column of each conjugate pair: v = vr[j] +- i vr[j + 1]
+    v[:, j] += 1j * vr[:, j + 1]
+    v[:, j + 1] = v[:, j].conj()
+    return s, v
+
+
+_GEEV = {"d": sla.get_lapack_funcs("geev", (np.zeros((1, 1)),))}
 
 
 def static_order(model: ReducedModel, k: float | None = None, k_h: float | None = None):
@@ -139,6 +158,7 @@ def stability_analysis(
     *,
     k: float | None = None,
     k_h: float | None = None,
+    workers: int | None = 1,
 ) -> StabilityResult:
     """Track the spectrum of K(mu) over ``mu`` (ascending, starting at 0 is recommended) and find
     every merging pair with its onset refined to ~1e-10 in mu.
@@ -151,22 +171,61 @@ def stability_analysis(
         Friction coefficients; sorted internally and prepended with 0 for the static order.
     k, k_h
         Lining stiffness scale and hydraulic stiffness (default: the model's nominal values).
+    workers
+        Processes for the two blocks of a half-turn symmetric model (None: one per core; 1: in
+        this process, as inside the workers of a parameter sweep).
 
     Notes
     -----
-    Small dense eigen-solves run with one BLAS thread: on 2 cores a 150 x 150 ``eig`` took
-    16 ms single-threaded against 122 ms with OpenBLAS's two threads.
+    A half-turn symmetric model (:mod:`brakefe.rom.symmetry`) is tracked as its two exact blocks:
+    in-phase modes never couple to anti-phase ones. Small dense eigen-solves run with one BLAS
+    thread: on 2 cores a 150 x 150 ``eig`` took 16 ms single-threaded against 122 ms with
+    OpenBLAS's two threads.
     """
     with threadpool_limits(limits=1, user_api="blas"):
-        return _stability_analysis(model, mu, k, k_h)
+        return _stability_analysis(model, mu, k, k_h, workers)
 
 
-def _stability_analysis(model, mu, k, k_h) -> StabilityResult:
+def _stability_analysis(model, mu, k, k_h, workers) -> StabilityResult:
     mu = np.unique(np.concatenate([[0.0], np.asarray(mu, dtype=float)]))
     if np.any(mu < 0):
         raise ValueError("mu must be >= 0; reverse the drum rotation for negative friction")
+    blocks = half_turn_blocks(model)
+    parts = [b.model for b in blocks] if blocks else [model]
+    s0_all = np.concatenate([static_order(m, k, k_h)[0] for m in parts])
+    scale = max(np.abs(s0_all).max(), 1e-300)
+    order = np.argsort(s0_all.real, kind="stable")
+    rank = np.empty(order.size, dtype=int)
+    rank[order] = np.arange(order.size)  # global 0-based static number of each block column
+    track = np.empty((mu.size, model.n), dtype=complex)
+    found: list[Instability] = []
+    start = 0
+    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale) for part in parts],
+                       workers if mu.size >= PARALLEL_MIN_POINTS else 1)
+    for part, (block_track, pairs) in zip(parts, tracked):
+        cols = rank[start:start + part.n]
+        start += part.n
+        track[:, cols] = block_track
+        found += [replace(x, modes=tuple(sorted(int(cols[j]) + 1 for j in x.modes))) for x in pairs]
+    found.sort(key=lambda x: x.mu_cr)
+    s0 = s0_all[order]
+    return StabilityResult(
+        mu=mu,
+        eigenvalues=track,
+        static_frequencies_hz=np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi),
+        zero_modes=tuple(int(z) + 1 for z in np.flatnonzero(np.abs(s0) < ZERO_TOL * scale)),
+        instabilities=tuple(found),
+    )
+
+
+def _track_job(job: tuple) -> tuple[np.ndarray, list[Instability]]:
+    return _track_block(*job)
+
+
+def _track_block(model, mu, k, k_h, scale) -> tuple[np.ndarray, list[Instability]]:
+    """Tracked eigenvalues of one (block) model in its own static order, and its merging pairs
+    with 0-based block-local mode indices."""
     s0, v = static_order(model, k, k_h)
-    scale = max(np.abs(s0).max(), 1e-300)
     zero = np.abs(s0) < ZERO_TOL * scale
     track = np.empty((mu.size, model.n), dtype=complex)
     track[0], prev_s = s0, s0
@@ -189,31 +248,28 @@ def _stability_analysis(model, mu, k, k_h) -> StabilityResult:
             continue
         p = int(cand[np.argmin(np.abs(track[i, cand] - np.conj(track[i, j])))])
         done[[j, p]] = True
-        centre = 0.5 * (track[i, j] + track[i, p]).real
-        hi = mu[i]
-        d_hi, _ = _pair_discriminant(model, hi, centre, k, k_h)
-        # lower bracket: the last grid point before the onset with a strictly real pair (a grid
-        # point can sit on mu_cr itself, where d vanishes up to round-off)
-        back = i - 1
+        mu_cr, freq = _onset(model, mu, i, 0.5 * (track[i, j] + track[i, p]).real, k, k_h)
+        found.append(Instability((j, p), mu_cr, freq))
+    return track, found
+
+
+def _onset(model, mu, i, centre, k, k_h) -> tuple[float, float]:
+    """mu_cr and the merging frequency [Hz] of the pair near ``centre`` that is complex at mu[i]."""
+    hi = mu[i]
+    d_hi, _ = _pair_discriminant(model, hi, centre, k, k_h)
+    # lower bracket: the last grid point before the onset with a strictly real pair (a grid
+    # point can sit on mu_cr itself, where d vanishes up to round-off)
+    back = i - 1
+    lo = mu[back]
+    d_lo, _ = _pair_discriminant(model, lo, centre, k, k_h)
+    while d_lo <= 0 and back > 0:
+        back -= 1
         lo = mu[back]
         d_lo, _ = _pair_discriminant(model, lo, centre, k, k_h)
-        while d_lo <= 0 and back > 0:
-            back -= 1
-            lo = mu[back]
-            d_lo, _ = _pair_discriminant(model, lo, centre, k, k_h)
-        if d_lo > 0 > d_hi:
-            mu_cr = brentq(lambda m: _pair_discriminant(model, m, centre, k, k_h)[0], lo, hi,
-                           xtol=1e-12, rtol=1e-12)
-        else:  # onset not bracketed by the discriminant (a third mode nearby): grid value
-            mu_cr = hi
-        _, s_cr = _pair_discriminant(model, mu_cr, centre, k, k_h)
-        pair = tuple(sorted((j + 1, p + 1)))
-        found.append(Instability(pair, float(mu_cr), float(np.sqrt(max(s_cr.real, 0.0)) / (2 * np.pi))))
-    found.sort(key=lambda x: x.mu_cr)
-    return StabilityResult(
-        mu=mu,
-        eigenvalues=track,
-        static_frequencies_hz=np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi),
-        zero_modes=tuple(int(z) + 1 for z in np.flatnonzero(zero)),
-        instabilities=tuple(found),
-    )
+    if d_lo > 0 > d_hi:
+        mu_cr = brentq(lambda m: _pair_discriminant(model, m, centre, k, k_h)[0], lo, hi,
+                       xtol=1e-12, rtol=1e-12)
+    else:  # onset not bracketed by the discriminant (a third mode nearby): grid value
+        mu_cr = hi
+    _, s_cr = _pair_discriminant(model, mu_cr, centre, k, k_h)
+    return float(mu_cr), float(np.sqrt(max(s_cr.real, 0.0)) / (2 * np.pi))

@@ -3,14 +3,12 @@ its parameters): lining stiffness k (Eq. 12, Fig. 9) and hydraulic stiffness k_h
 
 from __future__ import annotations
 
-import os
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, replace
-from multiprocessing import get_context
 
 import numpy as np
 
 from brakefe.analysis.stability import stability_analysis, static_order
+from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
 
 __all__ = [
@@ -83,12 +81,7 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
 def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray,
                 workers: int | None) -> list[tuple]:
     lean = replace(model, reconstruction=None, contact=None)  # small to send to workers
-    jobs = [(lean, kw, np.asarray(mu, dtype=float)) for kw in params]
-    workers = min(os.cpu_count() or 1, len(jobs)) if workers is None else workers
-    if workers > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("fork")) as pool:
-            return list(pool.map(_sweep_point, jobs))
-    return [_sweep_point(job) for job in jobs]
+    return map_jobs(_sweep_point, [(lean, kw, np.asarray(mu, dtype=float)) for kw in params], workers)
 
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
