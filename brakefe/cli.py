@@ -135,7 +135,7 @@ def _cmd_cea(args: argparse.Namespace) -> int:
     from brakefe.rom.model import load_model
 
     model = load_model(args.model)
-    result = stability_analysis(model, args.mu)
+    result = stability_analysis(model, args.mu, workers=None)
     write_stability_json(result, args.out / "stability.json")
     print(stability_text(result), end="")
     print(f"wrote {args.out / 'stability.json'}")
@@ -182,7 +182,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     model = model_for_case(case, progress=_progress, on_solve=_lanczos_bar)
     out = args.out
     if args.param == "mu":
-        result = stability_analysis(model, values)
+        result = stability_analysis(model, values, workers=None)
         write_stability_csv(result, out / "sweep_mu.csv")
         atomic_write_text(out / "sweep_mu.json", json.dumps(stability_dict(result), indent=2) + "\n")
         plot_mu_sweep(result, out / "sweep_mu.png")
@@ -210,6 +210,48 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         for v, m, (i, j) in zip(values, sweep.mu_cr_min, sweep.pairs):
             print(f"{args.param} = {v:<12.6g} " + ("stable" if m != m else f"mu_cr,min = {m:.4f} ({i}/{j})"))
     print(f"wrote {out}/sweep_{args.param}.csv, .json, .png")
+    return 0
+
+
+def _cmd_map(args: argparse.Namespace) -> int:
+    import json
+
+    from brakefe.analysis.sweeps import squeal_propensity, stability_map
+    from brakefe.io import atomic_write_text
+    from brakefe.output.plot import plot_stability_map
+    from brakefe.output.tables import write_map_csv
+    from brakefe.rom.model import model_for_case
+
+    case = _resolve_case(args)
+    if args.k.min() <= 0:
+        raise CaseError("--k: lining stiffness scale k must be > 0")
+    model = model_for_case(case, progress=_progress, on_solve=_lanczos_bar)
+    a = case.analysis
+    start = time.perf_counter()
+    smap = stability_map(model, args.k, args.k_h, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps))
+    elapsed = time.perf_counter() - start
+    out = args.out
+    write_map_csv(smap, out / "stability_map.csv")
+    best = np.unravel_index(np.argmax(np.nan_to_num(smap.mu_cr_min, nan=np.inf)), smap.mu_cr_min.shape)
+    data = {
+        "k": smap.k.tolist(),
+        "k_h": smap.k_h.tolist(),
+        "mu_cr_min": [[None if m != m else float(m) for m in row] for row in smap.mu_cr_min],
+        "pairs": smap.pairs.tolist(),
+        "squeal_hz": [[None if f != f else float(f) for f in row] for row in smap.squeal_hz],
+        "squeal_propensity": [[squeal_propensity(m, a.mu_max) for m in row] for row in smap.mu_cr_min],
+        "most_stable": {"k": float(smap.k[best[0]]), "k_h": float(smap.k_h[best[1]]),
+                        "mu_cr_min": None if np.isnan(smap.mu_cr_min[best]) else float(smap.mu_cr_min[best])},
+        "mu_range": [a.mu_min, a.mu_max],
+    }
+    atomic_write_text(out / "stability_map.json", json.dumps(data, indent=2) + "\n")
+    plot_stability_map(smap, out / "stability_map.png")
+    ms = data["most_stable"]
+    print(f"{smap.mu_cr_min.size} points in {elapsed:.1f} s; mu_cr,min from "
+          f"{np.nanmin(smap.mu_cr_min) if np.isfinite(smap.mu_cr_min).any() else float('nan'):.4f}; most stable: "
+          f"k = {ms['k']:g}, k_h = {ms['k_h']:g} N/m "
+          + ("(stable over the mu range)" if ms["mu_cr_min"] is None else f"(mu_cr,min = {ms['mu_cr_min']:.4f})"))
+    print(f"wrote {out}/stability_map.csv, .json, .png")
     return 0
 
 
@@ -257,6 +299,15 @@ def _parser() -> argparse.ArgumentParser:
                        help="START:STOP:N (mu; k of Eq. 12; or k_h in N/m)")
     sweep.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     sweep.set_defaults(run=_cmd_sweep)
+
+    smap = sub.add_parser("map", help="two-parameter stability map: mu_cr,min over k x k_h")
+    _case_arguments(smap)
+    smap.add_argument("--k", type=_mu_range, required=True,
+                      help="lining stiffness scales START:STOP:N (k of Eq. 12)")
+    smap.add_argument("--k-h", type=_mu_range, required=True,
+                      help="hydraulic stiffnesses START:STOP:N [N/m]")
+    smap.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    smap.set_defaults(run=_cmd_map)
 
     cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz")
     cea.add_argument("model", type=Path, help="reduced model .npz (omega2, A, B, C[, labels])")

@@ -26,7 +26,7 @@ def run_dir(tmp_path_factory):
     mp = pytest.MonkeyPatch()
     mp.setenv("BRAKEFE_CACHE_DIR", str(cache))
     try:
-        assert main(["run", *COARSE_RUN, "--out", str(out)]) == 0
+        assert main(["run", *COARSE_RUN, "--set", "analysis.full_order_modes=40", "--out", str(out)]) == 0
     finally:
         mp.undo()
     return out
@@ -55,6 +55,13 @@ def test_every_output_exists_and_parses(run_dir):
             assert abs(rich["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
             assert abs(rich["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
     assert s["trust"]["richer_basis_modes"] == 24
+    # the whole-brake reference was on (40 coupled modes): converged pairs are in it too
+    assert s["trust"]["full_order_modes"] == 40 and s["trust"]["full_order_instabilities"]
+    for row in s["instabilities"]:
+        full = row["checks"]["full_order"]
+        if row["converged"]:
+            assert full is not None and abs(full["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
+    assert isinstance(s["trust"]["full_order_only"], list)
     assert s["squeal_propensity"] == pytest.approx(1 - s["mu_cr_min"] / 0.5)
     assert isinstance(s["trust"]["richer_basis_only"], list)
     lines = (run_dir / "stability.csv").read_text().splitlines()
@@ -115,3 +122,18 @@ def test_sweep_command(run_dir, tmp_path, monkeypatch, capsys, param, values):
         assert len(data["mu_cr_min"]) == len(lines) - 2 == int(values.split(":")[2])
     if param == "lining_stiffness":
         assert all(n["kind"] in ("veering", "crossing") for n in data["near_approaches"])
+
+
+def test_map_command(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    out = tmp_path / "map"
+    assert main(["map", *COARSE_RUN, "--k", "0.8:1.2:3", "--k-h", "0:4e6:3", "--out", str(out)]) == 0
+    data = json.loads((out / "stability_map.json").read_text())
+    assert np.array(data["pairs"]).shape == (3, 3, 2)
+    assert (out / "stability_map.png").stat().st_size > 10_000
+    lines = (out / "stability_map.csv").read_text().splitlines()
+    assert len(lines) == 2 + 9
+    finite = [m for row in data["mu_cr_min"] for m in row if m is not None]
+    assert finite and data["most_stable"]["mu_cr_min"] in (None, max(finite))
+    assert "most stable" in capsys.readouterr().out
+    assert main(["map", *COARSE_RUN, "--k", "0:1:3", "--k-h", "0:1:2", "--out", str(out)]) == 2

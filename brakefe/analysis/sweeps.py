@@ -107,12 +107,15 @@ class StabilityMap:
         Shape (len(k), len(k_h)); NaN where stable over the mu range.
     pairs
         Responsible 1-based static mode pair per point, shape (len(k), len(k_h), 2).
+    squeal_hz
+        Squeal frequency of that pair at merging [Hz] (NaN if stable), shape (len(k), len(k_h)).
     """
 
     k: np.ndarray
     k_h: np.ndarray
     mu_cr_min: np.ndarray
     pairs: np.ndarray
+    squeal_hz: np.ndarray
 
 
 def stability_map(model: ReducedModel, k: np.ndarray, k_h: np.ndarray, mu: np.ndarray,
@@ -123,7 +126,8 @@ def stability_map(model: ReducedModel, k: np.ndarray, k_h: np.ndarray, mu: np.nd
     points = _run_points(model, params, mu, workers)
     mins = np.array([p[1] for p in points]).reshape(k.size, k_h.size)
     pairs = np.array([p[2] for p in points]).reshape(k.size, k_h.size, 2)
-    return StabilityMap(k, k_h, mins, pairs)
+    squeal = np.array([p[3] for p in points]).reshape(k.size, k_h.size)
+    return StabilityMap(k, k_h, mins, pairs, squeal)
 
 
 def hydraulic_onset(model: ReducedModel, k_h: np.ndarray, mu: np.ndarray, rel_tol: float = 0.05,

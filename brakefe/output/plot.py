@@ -13,9 +13,9 @@ from brakefe.io import atomic_path
 
 if TYPE_CHECKING:
     from brakefe.analysis.stability import StabilityResult
-    from brakefe.analysis.sweeps import StiffnessSweep
+    from brakefe.analysis.sweeps import StabilityMap, StiffnessSweep
 
-__all__ = ["plot_convergence", "plot_mu_sweep", "plot_stiffness_map"]
+__all__ = ["plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map"]
 
 
 def _figure(nrows: int = 1, ncols: int = 1, **kwargs):
@@ -109,4 +109,26 @@ def plot_stiffness_map(sweep: "StiffnessSweep", path: str | os.PathLike[str],
     ax1.set_title("stability map")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
+    return _save(fig, path)
+
+
+def plot_stability_map(smap: "StabilityMap", path: str | os.PathLike[str]) -> Path:
+    """mu_cr,min over lining stiffness k x hydraulic stiffness k_h, stable points hatched, the
+    responsible pair written at each point of a coarse map."""
+    fig, ax = _figure(figsize=(8, 6), constrained_layout=True)
+    kh, k = np.meshgrid(smap.k_h, smap.k)
+    mesh = ax.pcolormesh(kh, k, np.ma.masked_invalid(smap.mu_cr_min), shading="nearest",
+                         cmap="viridis_r")
+    fig.colorbar(mesh, ax=ax, label="mu_cr,min")
+    stable = ~np.isfinite(smap.mu_cr_min)
+    if stable.any():
+        ax.scatter(kh[stable], k[stable], marker="x", color="0.4", label="stable up to mu_max")
+        ax.legend(loc="upper right", fontsize=8)
+    if smap.mu_cr_min.size <= 200:
+        for (a, b), (i, j) in zip(zip(kh.ravel(), k.ravel()), smap.pairs.reshape(-1, 2)):
+            if i:
+                ax.annotate(f"{i}/{j}", (a, b), fontsize=6, ha="center", va="center", color="w")
+    ax.set_xlabel("hydraulic stiffness k_h [N/m]")
+    ax.set_ylabel("lining stiffness k (Eq. 12)")
+    ax.set_title("stability map: smallest critical friction coefficient")
     return _save(fig, path)

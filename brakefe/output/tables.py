@@ -12,7 +12,7 @@ from brakefe.analysis.stability import StabilityResult
 from brakefe.io import atomic_write_text
 
 if TYPE_CHECKING:
-    from brakefe.analysis.sweeps import StiffnessSweep
+    from brakefe.analysis.sweeps import StabilityMap, StiffnessSweep
 
 __all__ = [
     "stability_dict",
@@ -20,6 +20,7 @@ __all__ = [
     "write_stability_json",
     "write_stability_csv",
     "write_sweep_csv",
+    "write_map_csv",
 ]
 
 
@@ -88,5 +89,17 @@ def write_sweep_csv(sweep: "StiffnessSweep", path: str | os.PathLike[str]) -> Pa
                                     sweep.static_frequencies_hz):
         cells = [f"{v:.6g}", "" if m != m else f"{m:.6f}", str(i), str(j), "" if fs != fs else f"{fs:.2f}"]
         lines.append(",".join(cells + [f"{x:.4f}" for x in f0]))
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return Path(path)
+
+
+def write_map_csv(smap: "StabilityMap", path: str | os.PathLike[str]) -> Path:
+    """One row per (k, k_h): mu_cr,min (empty where stable), the responsible pair, squeal Hz."""
+    lines = ["# stability map; mu_cr_min empty where stable over the mu range",
+             "k,k_h_n_per_m,mu_cr_min,mode_i,mode_j,squeal_hz"]
+    for a, row_m, row_p, row_f in zip(smap.k, smap.mu_cr_min, smap.pairs, smap.squeal_hz):
+        for b, m, (i, j), f in zip(smap.k_h, row_m, row_p, row_f):
+            lines.append(f"{a:.6g},{b:.6g},{'' if m != m else f'{m:.6f}'},{i},{j},"
+                         f"{'' if f != f else f'{f:.2f}'}")
     atomic_write_text(path, "\n".join(lines) + "\n")
     return Path(path)
