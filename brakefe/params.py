@@ -389,6 +389,13 @@ class ModalSettings(_Section):
     section = "modal"
     drum_modes: int = _param(50, _count(1), "", "number of drum modes")
     shoe_modes: int = _param(50, _count(7), "", "number of shoe modes, six rigid-body included")
+    residual_theta_order: int = _param(
+        0, _count(0), "", "interface load patterns along the lining arc for residual-flexibility "
+        "vectors (Legendre orders; 0 = modes only, as in the paper)"
+    )
+    residual_z_order: int = _param(
+        3, _count(1), "", "interface load patterns across the lining width (Legendre orders)"
+    )
 
 
 @dataclass(frozen=True)
@@ -428,6 +435,11 @@ class AnalysisSettings(_Section):
     basis_check_modes: int = _param(
         0, _count(0), "", "brakefe run: modes per component of a richer basis to check every "
         "instability against (0 = no basis check)"
+    )
+    full_order_modes: int = _param(
+        0, _count(0), "", "brakefe run: coupled modes of the whole FE brake (no component-mode "
+        "truncation) to check every instability against (0 = no check; ~200 = about 15 min "
+        "once on 2 cores at the default meshes, then cached)"
     )
 
     def _check_section(self) -> None:

@@ -23,6 +23,7 @@ from brakefe.analysis.sweeps import squeal_propensity, stiffness_sweep
 from brakefe.fe.store import get_modes
 from brakefe.io import atomic_write_text
 from brakefe.params import Case, as_dict, with_overrides
+from brakefe.rom.full_order import reference_model
 from brakefe.rom.model import ReducedModel, build_reduced_model, model_for_case
 
 __all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE", "BASIS_FREQ_TOL", "BASIS_MU_TOL"]
@@ -46,10 +47,34 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
     return v[:, pick]
 
 
+def _match(ins, other: StabilityResult | None) -> tuple[bool, dict | None]:
+    """Does ``other`` have the instability ``ins`` (frequency within BASIS_FREQ_TOL, mu_cr
+    within BASIS_MU_TOL)? True if there is nothing to compare with."""
+    if other is None:
+        return True, None
+    near = [x for x in other.instabilities
+            if abs(x.frequency_hz - ins.frequency_hz) <= BASIS_FREQ_TOL * ins.frequency_hz]
+    best = min(near, key=lambda x: abs(x.mu_cr - ins.mu_cr), default=None)
+    ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= BASIS_MU_TOL * ins.mu_cr
+    return ok, None if best is None else {
+        "modes": list(best.modes), "mu_cr": best.mu_cr, "frequency_hz": best.frequency_hz}
+
+
+def _unmatched(other: StabilityResult | None, result: StabilityResult, f_max: float) -> list | None:
+    """The instabilities of ``other`` below ``f_max`` [Hz] that ``result`` does not have."""
+    if other is None:
+        return None
+    return [x.as_dict() for x in other.instabilities
+            if x.frequency_hz <= f_max and not any(
+                abs(x.frequency_hz - y.frequency_hz) <= BASIS_FREQ_TOL * y.frequency_hz
+                for y in result.instabilities)]
+
+
 def _check_instabilities(result: StabilityResult, refined: StabilityResult, cutoff_hz: float,
-                         richer: StabilityResult | None) -> list[dict]:
-    """Per pair: contact-mesh convergence (doubled grid), the modal cut-off rule and, if
-    ``richer`` is given, the same instability in a richer modal basis."""
+                         richer: StabilityResult | None,
+                         reference: StabilityResult | None) -> list[dict]:
+    """Per pair: contact-mesh convergence (doubled grid), the modal cut-off rule and, if given,
+    the same instability in a richer component basis and in the whole-brake reference."""
     other = {i.modes: i for i in refined.instabilities}
     rows = []
     for ins in result.instabilities:
@@ -61,19 +86,12 @@ def _check_instabilities(result: StabilityResult, refined: StabilityResult, cuto
             "contact_mesh_doubled_mu_cr": twin.mu_cr if twin else None,
             "contact_mesh_relative_change": change,
             "below_half_cutoff": bool(cutoff_ok),
-            "richer_basis": None,
         }
-        basis_ok = True
-        if richer is not None:
-            near = [x for x in richer.instabilities
-                    if abs(x.frequency_hz - ins.frequency_hz) <= BASIS_FREQ_TOL * ins.frequency_hz]
-            best = min(near, key=lambda x: abs(x.mu_cr - ins.mu_cr), default=None)
-            basis_ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= BASIS_MU_TOL * ins.mu_cr
-            checks["richer_basis"] = None if best is None else {
-                "modes": list(best.modes), "mu_cr": best.mu_cr, "frequency_hz": best.frequency_hz}
+        basis_ok, checks["richer_basis"] = _match(ins, richer)
+        full_ok, checks["full_order"] = _match(ins, reference)
         rows.append({
             **ins.as_dict(),
-            "converged": bool(contact_ok and cutoff_ok and basis_ok),
+            "converged": bool(contact_ok and cutoff_ok and basis_ok and full_ok),
             "checks": checks,
         })
     return rows
@@ -94,7 +112,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     from brakefe.fe.mesh import write_mesh
     from brakefe.output import report
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
-    from brakefe.output.render import merge_fields, render_shape, write_shape_vtu
+    from brakefe.output.render import boundary_triangles, merge_fields, render_shape, write_shape_vtu
     from brakefe.output.tables import stability_dict, write_stability_csv
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
@@ -125,7 +143,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     start = time.perf_counter()
     a = case.analysis
     mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
-    result = stability_analysis(model, mu)
+    result = stability_analysis(model, mu, workers=None)
     stage("cea", start)
 
     start = time.perf_counter()
@@ -138,8 +156,12 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         n = a.basis_check_modes
         rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
         rich_model = model_for_case(rich_case, directory=cache, progress=say, on_solve=on_solve)
-        richer = stability_analysis(rich_model, mu)
-    instabilities = _check_instabilities(result, refined, cutoff, richer)
+        richer = stability_analysis(rich_model, mu, workers=None)
+    reference = reference_freqs = None
+    if a.full_order_modes:
+        ref_model, reference_freqs = reference_model(case, directory=cache, progress=say)
+        reference = stability_analysis(ref_model, mu, workers=None)
+    instabilities = _check_instabilities(result, refined, cutoff, richer, reference)
     _, static_vectors = static_order(model)
     phase, _ = mode_phases(model, static_vectors)
     for row in instabilities:
@@ -163,6 +185,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     elements = {"drum": modes["drum"].mesh.elements}
     for i in range(len(case.placement.shoe_angles_deg)):
         elements[f"shoe{i + 1}"] = modes["shoe"].mesh.elements
+    surface = None
     for ins in result.instabilities:
         i, j = ins.modes
         s_pair = (2 * np.pi * ins.frequency_hz) ** 2
@@ -171,8 +194,9 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         stem = f"modes_{i}_{j}"
         vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu")
         png = out / "squeal" / f"{stem}.png"
+        surface = boundary_triangles(conn) if surface is None else surface
         note = render_shape(nodes, conn, disp, png,
-                            f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz")
+                            f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz", surface)
         if note:
             render_notes.add(note)
         squeal.append({"modes": [i, j], "vtu": str(vtu.relative_to(out)),
@@ -207,18 +231,22 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         "trust": {
             "component_cutoff_hz": cutoff,
             "richer_basis_modes": a.basis_check_modes or None,
-            "richer_basis_only": None if richer is None else [
-                x.as_dict() for x in richer.instabilities
-                if x.frequency_hz <= CUTOFF_RULE * cutoff and not any(
-                    abs(x.frequency_hz - y.frequency_hz) <= BASIS_FREQ_TOL * y.frequency_hz
-                    for y in result.instabilities)
-            ],
+            "richer_basis_only": _unmatched(richer, result, CUTOFF_RULE * cutoff),
+            "full_order_modes": a.full_order_modes or None,
+            "full_order_top_frequency_hz": None if reference_freqs is None else float(reference_freqs[-1]),
+            "full_order_instabilities": None if reference is None else [
+                x.as_dict() for x in reference.instabilities],
+            "full_order_only": _unmatched(reference, result, CUTOFF_RULE * cutoff),
             "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
                     f"the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency"
                     + (f", and the pair reappears with {a.basis_check_modes} modes per component "
                        f"within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in mu_cr"
                        if a.basis_check_modes else "; the modal basis was not checked "
-                       "(analysis.basis_check_modes = 0)"),
+                       "(analysis.basis_check_modes = 0)")
+                    + (f", and the pair reappears in the whole FE brake projected on its "
+                       f"{a.full_order_modes} coupled modes, within the same tolerances"
+                       if a.full_order_modes else "; not checked against the whole FE brake "
+                       "(analysis.full_order_modes = 0)"),
         },
         "lining_stiffness_map": {
             "k": ks.tolist(),

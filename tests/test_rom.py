@@ -7,12 +7,9 @@ import functools
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from conftest import COARSE, coarse_mesh
 
 from brakefe.analysis.stability import stability_analysis, static_order
-from brakefe.fe.elasticity import assemble
 from brakefe.fe.modal import component_materials, component_modes
 from brakefe.params import with_overrides
 from brakefe.rom.contact import (
@@ -24,7 +21,7 @@ from brakefe.rom.contact import (
 from brakefe.rom.model import build_reduced_model
 
 CASE = with_overrides(COARSE, ["contact.n_theta=48", "contact.n_z=8"])
-N_MAX = 96
+N_MAX = 20
 
 
 @functools.lru_cache(maxsize=None)
@@ -101,10 +98,11 @@ def test_a_c_symmetric_psd_b_zero_sum_and_static_spectrum_real():
     from scipy.linalg import null_space
 
     from brakefe.rom.coupling import Gaps, lining_matrices
-    from brakefe.rom.model import _gaps
+    from brakefe.rom.operators import coupling_operators
 
     grid = contact_grid(CASE)
-    gaps = _gaps(CASE, grid, _modes("drum", 20), _modes("shoe", 20))
+    drum, shoe = _modes("drum", 20), _modes("shoe", 20)
+    gaps = coupling_operators(CASE, grid, drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)[0]
     null = null_space(gaps.radial, rcond=1e-10)
     assert null.shape[1] == 4
     assert np.abs(b @ null).max() < 1e-10 * np.abs(b).max()
@@ -153,54 +151,6 @@ def test_reverse_rotation_is_mu_to_minus_mu():
     ccw = _model()
     cw = _model(overrides=("placement.rotation=cw",))
     np.testing.assert_allclose(cw.stiffness(0.3), ccw.stiffness(-0.3), atol=1e-9)
-
-
-def _full_order_static(n_modes_compare):
-    """Lowest statically coupled frequencies of the full FE system: blockdiag(K_drum, K_shoe,
-    K_shoe) plus the same lining springs between interpolated FE displacements."""
-    dmesh, smesh = coarse_mesh("drum"), coarse_mesh("shoe")
-    kd, md = assemble(dmesh, component_materials(CASE, "drum"))
-    ks, ms = assemble(smesh, component_materials(CASE, "shoe"))
-    keep = dmesh.free_dofs("clamp")
-    g = contact_grid(CASE)
-    dr, _, _ = cylindrical_rows(surface_interpolation(dmesh, "friction_surface", g.centroids()), g.theta)
-    sr, _, _ = cylindrical_rows(surface_interpolation(smesh, "friction_surface", g.local_points()),
-                                g.local_theta)
-    nd, ns = kd.shape[0], ks.shape[0]
-    gap_rows = []
-    for i in range(2):
-        rows = g.shoe == i
-        blocks = [dr[rows], sp.csr_matrix((rows.sum(), ns)), sp.csr_matrix((rows.sum(), ns))]
-        blocks[1 + i] = -sr[rows]
-        gap_rows.append(sp.hstack(blocks))
-    gr = sp.vstack(gap_rows).tocsr()
-    k = sp.block_diag([kd, ks, ks]) + gr.T @ sp.diags(g.stiffness) @ gr
-    m = sp.block_diag([md, ms, ms])
-    free = np.concatenate([keep, nd + np.arange(2 * ns)])
-    kf, mf = k.tocsr()[free][:, free].tocsc(), m.tocsr()[free][:, free].tocsc()
-    sigma = -1.0e3
-    vals = spla.eigsh(kf, k=n_modes_compare, M=mf, sigma=sigma, which="LM")[0]
-    return np.sort(np.sqrt(np.maximum(vals, 0)) / (2 * np.pi))
-
-
-def test_reduced_static_frequencies_converge_to_the_full_order_model():
-    """The reduced model is the Galerkin projection of the full FE system on the component
-    modes: its static frequencies bound the full ones from above and converge as modes are added.
-    Measured (coarse case, 48 x 8 contact elements per shoe, elastic modes 5-16): largest
-    relative error 28 % (24 modes per component), 19 % (48), 7.4 % (96): the truncation error
-    of free-interface modes against the stiff lining coupling is large at the paper's 50 modes."""
-    n_cmp = 30
-    full = _full_order_static(n_cmp)
-    errors = []
-    for n in (24, 48, 96):
-        s0 = static_order(_model(n))[0].real
-        f = np.sqrt(np.maximum(s0, 0)) / (2 * np.pi)
-        band = slice(4, 16)
-        errors.append(np.abs(f[band] - full[band]).max() / full[band].max())
-        assert np.all(f[:n_cmp] >= full - 1e-6 * full.max())  # Rayleigh-Ritz: upper bounds
-    assert errors[0] > errors[1] > errors[2]
-    assert errors[2] < 0.1
-    assert errors[2] < 0.5 * errors[1]
 
 
 def test_non_uniform_lining_is_data():

@@ -11,8 +11,8 @@ returned as exact M-orthonormal translations and rotations.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 import scipy.linalg as sla
@@ -31,6 +31,7 @@ __all__ = [
     "rigid_body_modes",
     "component_materials",
     "component_modes",
+    "residual_vectors",
 ]
 
 #: A computed mode counts as rigid-body if its frequency is below this fraction of the first
@@ -66,6 +67,11 @@ class ComponentModes:
         Wall time [s] per stage (assemble, factorise, eigsh, refine).
     diagnostics
         Solver facts: factorisation used, shift, rigid-body checks (see :func:`solve_modes`).
+    residual_omega2, residual_shapes
+        Residual-flexibility vectors (None: modes only): static responses to interface loads,
+        made M-orthogonal to the modes and to each other and K-diagonal (Rayleigh-Ritz), with
+        their Rayleigh quotients [rad^2/s^2] (all above omega2[-1]). Not eigenmodes: they carry
+        the quasi-static flexibility that the truncated modes lack (see :func:`residual_vectors`).
     """
 
     mesh: ComponentMesh
@@ -77,6 +83,24 @@ class ComponentModes:
     inputs: Mapping[str, Any] = field(default_factory=dict)
     timings: Mapping[str, float] = field(default_factory=dict)
     diagnostics: Mapping[str, Any] = field(default_factory=dict)
+    residual_omega2: np.ndarray | None = None
+    residual_shapes: np.ndarray | None = None
+
+    @property
+    def n_residual(self) -> int:
+        """Number of residual-flexibility vectors."""
+        return 0 if self.residual_omega2 is None else int(self.residual_omega2.size)
+
+    def augmented(self) -> "ComponentModes":
+        """The reduction basis: modes followed by the residual vectors, as one set of "modes"
+        (M-orthonormal, K-diagonal) for the reduced model."""
+        if self.n_residual == 0:
+            return self
+        return replace(
+            self, omega2=np.concatenate([self.omega2, self.residual_omega2]),
+            shapes=np.hstack([self.shapes, self.residual_shapes]),
+            residual_omega2=None, residual_shapes=None,
+        )
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -162,6 +186,8 @@ def solve_modes(
     rigid: np.ndarray | None = None,
     tol: float = 1e-10,
     on_solve: Callable[[int], None] | None = None,
+    loads: Sequence[np.ndarray] = (),
+    shift: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Lowest ``n_modes`` eigenpairs of K phi = omega^2 M phi, mass-normalised.
 
@@ -181,13 +207,20 @@ def solve_modes(
     on_solve
         Called with the running count after every shift-invert solve (progress display; a
         Lanczos run takes about three solves per mode).
+    loads
+        Groups of load vectors (full size, columns) whose residual-flexibility vectors are
+        wanted (see :func:`residual_vectors`); they reuse the factorisation.
+    shift
+        sigma [rad^2/s^2] of the factorisation K - sigma M (default: 0 for a clamped body, a small
+        negative value for a free one); give a negative one for any K with a null space.
 
     Returns
     -------
     omega2 (n_modes,), shapes (ndof, n_modes), and a dict: ``timings`` (stage -> wall time
     [s]), ``solver`` (factorisation used), ``shift`` (sigma [rad^2/s^2]) and, for a free body, ``rigid_frequency_ratio`` (largest computed rigid-body frequency over the first elastic
     one) and ``rigid_subspace_sine`` (sine of the largest angle between the computed and the exact
-    rigid-body subspaces).
+    rigid-body subspaces). With ``loads``, also ``residual_omega2`` and ``residual_shapes``
+    (full size), and ``timings["residual"]``.
     """
     ndof = k.shape[0]
     free = np.arange(ndof) if free is None else np.asarray(free)
@@ -199,7 +232,10 @@ def solve_modes(
         raise ModalError(f"n_modes = {n_modes}: must exceed the {n_rigid} rigid-body modes")
     # shift: below the spectrum. Free body: negative, of the order of the lowest elastic modes.
     diag_ratio = float(np.median(kf.diagonal() / mf.diagonal()))
-    sigma = -1e-7 * diag_ratio if rigid is not None else 0.0
+    if shift is not None:
+        sigma = float(shift)
+    else:
+        sigma = -1e-7 * diag_ratio if rigid is not None else 0.0
     diagnostics: dict[str, Any] = {"shift": sigma}
     t0 = time.perf_counter()
     op_inv, diagnostics["solver"] = factorise(kf - sigma * mf)
@@ -207,12 +243,15 @@ def solve_modes(
     if on_solve is not None:
         op_inv = _Counted(op_inv, on_solve)
     t0 = time.perf_counter()
+    # a six-fold rigid-body eigenvalue needs room in the Krylov space: Lanczos asked for only
+    # a few more modes than that can miss one copy, so few-mode free bodies solve for more
+    n_solve = max(n_modes, 3 * n_rigid)
     vals, vecs = spla.eigsh(
-        kf, k=n_modes, M=mf, sigma=sigma, which="LM", OPinv=op_inv, tol=tol,
+        kf, k=n_solve, M=mf, sigma=sigma, which="LM", OPinv=op_inv, tol=tol,
         v0=np.ones(kf.shape[0]),
     )
     timings["eigsh"] = time.perf_counter() - t0
-    order = np.argsort(vals)
+    order = np.argsort(vals)[:n_modes]
     vals, vecs = vals[order], vecs[:, order]
     if rigid is not None:
         rf = rigid[free]
@@ -246,7 +285,66 @@ def solve_modes(
     timings["refine"] = time.perf_counter() - t0
     shapes = np.zeros((ndof, n_modes))
     shapes[free] = vecs
+    if loads:
+        t0 = time.perf_counter()
+        w_res, x_res = residual_vectors(kf, mf, op_inv, vecs, [f[free] for f in loads])
+        timings["residual"] = time.perf_counter() - t0
+        diagnostics["residual_omega2"] = w_res
+        diagnostics["residual_shapes"] = np.zeros((ndof, w_res.size))
+        diagnostics["residual_shapes"][free] = x_res
     return omega2, shapes, {"timings": timings, **diagnostics}
+
+
+def residual_vectors(
+    k: sp.spmatrix,
+    m: sp.spmatrix,
+    solve: spla.LinearOperator,
+    modes: np.ndarray,
+    loads: Sequence[np.ndarray],
+    drop_tol: float = 1e-10,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Residual-flexibility (modal-truncation augmentation) vectors of a set of loads.
+
+    For each group of loads F, X = solve(F) (a static response, K^-1 F, or (K - sigma M)^-1 F for
+    a free body) is made M-orthogonal to ``modes`` and to the earlier groups (twice, for
+    round-off), M-orthonormalised with directions of relative weight below ``drop_tol`` dropped
+    (dependent loads), and made K-diagonal by a Rayleigh-Ritz step within the group. Groups keep
+    a symmetry class apart (e.g. the even and odd loads of a half-turn symmetric drum), so that
+    nearly equal Ritz values of the two classes cannot mix.
+
+    Parameters
+    ----------
+    k, m
+        Stiffness and mass on the free DOFs.
+    solve
+        Applies the inverse of the (shifted) stiffness factorised for the modes.
+    modes
+        M-orthonormal retained modes on the free DOFs, shape (n_free, n_modes).
+    loads
+        Groups of load matrices on the free DOFs, each (n_free, n_loads).
+
+    Returns
+    -------
+    Rayleigh quotients (n_res,) [rad^2/s^2] and the vectors (n_free, n_res), M-orthonormal,
+    M-orthogonal to ``modes``, with X^T K X = diag.
+    """
+    basis = [modes]
+    values = []
+    for f in loads:
+        x = solve.matmat(np.asarray(f, dtype=float))
+        for _ in range(2):
+            for b in basis:
+                x = x - b @ (b.T @ (m @ x))
+        g = x.T @ (m @ x)
+        e, u = sla.eigh(0.5 * (g + g.T))
+        keep = e > drop_tol * e.max()
+        x = x @ (u[:, keep] / np.sqrt(e[keep]))
+        kr = x.T @ (k @ x)
+        w, q = sla.eigh(0.5 * (kr + kr.T))
+        x = x @ q
+        basis.append(x)
+        values.append(w)
+    return np.concatenate(values), np.hstack(basis[1:])
 
 
 def component_modes(
@@ -258,6 +356,7 @@ def component_modes(
     inputs: Mapping[str, Any] | None = None,
     progress: Callable[[str], None] | None = None,
     on_solve: Callable[[int], None] | None = None,
+    loads: Sequence[np.ndarray] = (),
 ) -> ComponentModes:
     """Modes of a component: clamped on the surface group ``clamp``, or free-free if None.
 
@@ -277,6 +376,8 @@ def component_modes(
         Called with a one-line message after each stage.
     on_solve
         Called with the running count of Lanczos solves (see :func:`solve_modes`).
+    loads
+        Groups of interface load matrices (3 n_nodes x n each) for residual-flexibility vectors.
     """
     say = progress or (lambda message: None)
     t0 = time.perf_counter()
@@ -288,7 +389,9 @@ def component_modes(
     fixed = np.unique(mesh.surfaces[clamp]) if clamp is not None else np.empty(0, dtype=np.int64)
     rigid = rigid_body_modes(mesh.nodes, m) if clamp is None else None
     omega2, shapes, diagnostics = solve_modes(k, m, n_modes, free=free, rigid=rigid,
-                                              on_solve=on_solve)
+                                              on_solve=on_solve, loads=loads)
+    res_omega2 = diagnostics.pop("residual_omega2", None)
+    res_shapes = diagnostics.pop("residual_shapes", None)
     solve_times = diagnostics.pop("timings")
     timings.update(solve_times)
     say(
@@ -308,4 +411,6 @@ def component_modes(
         inputs=dict(inputs or {}),
         timings=timings,
         diagnostics=diagnostics,
+        residual_omega2=res_omega2,
+        residual_shapes=res_shapes,
     )

@@ -34,6 +34,7 @@ __all__ = [
     "cache_dir",
     "modal_inputs",
     "modal_key",
+    "canonical_json",
     "save_modes",
     "load_modes",
     "get_modes",
@@ -86,16 +87,31 @@ def modal_inputs(case: Case, component: str) -> dict[str, Any]:
         }
     else:
         raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
+    if case.modal.residual_theta_order > 0:
+        # the interface loads: the lining footprint, and for the drum where the shoes sit
+        specific["residual"] = {
+            "theta_order": case.modal.residual_theta_order,
+            "z_order": case.modal.residual_z_order,
+            "lining_arc_deg": case.lining.arc_deg,
+            "lining_width": case.lining.width,
+            "radius": case.drum.inner_radius,
+        }
+        if component == "drum":
+            specific["residual"]["placement"] = {
+                "shoe_angles_deg": list(case.placement.shoe_angles_deg),
+                "axial_offset": case.placement.axial_offset,
+            }
     return {"format": FORMAT_VERSION, "component": component, **_FE_SETTINGS, **specific}
 
 
-def _canonical(inputs: dict[str, Any]) -> str:
+def canonical_json(inputs: dict[str, Any]) -> str:
+    """The canonical (sorted, compact) JSON text of a cache entry's inputs."""
     return json.dumps(inputs, sort_keys=True, separators=(",", ":"))
 
 
 def modal_key(inputs: dict[str, Any]) -> str:
     """sha256 hex digest of the canonical JSON of ``inputs``."""
-    return hashlib.sha256(_canonical(inputs).encode()).hexdigest()
+    return hashlib.sha256(canonical_json(inputs).encode()).hexdigest()
 
 
 def _entry(directory: Path, inputs: dict[str, Any]) -> Path:
@@ -108,7 +124,7 @@ def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
     mesh = modes.mesh
     arrays: dict[str, Any] = {
         "key": np.array(modal_key(dict(modes.inputs))),
-        "inputs": np.array(_canonical(dict(modes.inputs))),
+        "inputs": np.array(canonical_json(dict(modes.inputs))),
         "name": np.array(mesh.name),
         "nodes": mesh.nodes,
         "elements": mesh.elements,
@@ -126,6 +142,9 @@ def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
         arrays[f"region_{i}"] = ids
     for i, faces in enumerate(mesh.surfaces.values()):
         arrays[f"surface_{i}"] = faces
+    if modes.n_residual:
+        arrays["residual_omega2"] = modes.residual_omega2
+        arrays["residual_shapes"] = modes.residual_shapes
     atomic_savez(path, **arrays)
     atomic_write_text(path.with_suffix(".json"), json.dumps(dict(modes.inputs), indent=2, sort_keys=True))
     return path
@@ -150,7 +169,7 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
         inputs = json.loads(str(arrays["inputs"]))
         if modal_key(inputs) != str(arrays["key"]):
             raise ValueError("stored key does not match the stored inputs")
-        if expected_inputs is not None and _canonical(inputs) != _canonical(expected_inputs):
+        if expected_inputs is not None and canonical_json(inputs) != canonical_json(expected_inputs):
             raise ValueError("made from other inputs")
         regions = {str(n): arrays[f"region_{i}"] for i, n in enumerate(arrays["region_names"])}
         surfaces = {str(n): arrays[f"surface_{i}"] for i, n in enumerate(arrays["surface_names"])}
@@ -158,6 +177,11 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
         omega2, shapes = arrays["omega2"], arrays["shapes"]
         if shapes.shape != (3 * mesh.n_nodes, omega2.size) or not np.all(np.isfinite(shapes)):
             raise ValueError(f"shapes {shapes.shape} do not fit {mesh.n_nodes} nodes x {omega2.size} modes")
+        res_omega2, res_shapes = arrays.get("residual_omega2"), arrays.get("residual_shapes")
+        if ("residual" in inputs) != (res_omega2 is not None) or (res_omega2 is not None and (
+                res_shapes is None or res_shapes.shape != (3 * mesh.n_nodes, res_omega2.size)
+                or not np.all(np.isfinite(res_shapes)))):
+            raise ValueError("residual vectors missing, unexpected or malformed")
         return ComponentModes(
             mesh=mesh,
             omega2=omega2,
@@ -168,6 +192,8 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
             inputs=inputs,
             timings=json.loads(str(arrays["timings"])),
             diagnostics=json.loads(str(arrays["diagnostics"])),
+            residual_omega2=res_omega2,
+            residual_shapes=res_shapes,
         )
     except (KeyError, ValueError, json.JSONDecodeError) as exc:
         raise ValueError(f"{path}: inconsistent modes file ({exc})") from None
@@ -197,6 +223,7 @@ def get_modes(
         Called as ``on_solve(component, solves_so_far, expected_solves)`` during the Lanczos
         iterations (a progress bar).
     """
+    from brakefe.fe.interface_loads import interface_loads
     from brakefe.fe.mesh import mesh_component
     from brakefe.fe.modal import component_materials, component_modes
 
@@ -223,6 +250,7 @@ def get_modes(
         inputs=inputs,
         progress=say,
         on_solve=None if on_solve is None else (lambda n: on_solve(component, n, 3 * n_modes)),
+        loads=interface_loads(case, component, mesh),
     )
     modes = dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})
     save_modes(modes, path)

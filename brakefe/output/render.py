@@ -11,7 +11,7 @@ import numpy as np
 
 from brakefe.io import atomic_path
 
-__all__ = ["merge_fields", "write_shape_vtu", "render_shape"]
+__all__ = ["merge_fields", "write_shape_vtu", "render_shape", "boundary_triangles"]
 
 
 def merge_fields(
@@ -49,11 +49,25 @@ def write_shape_vtu(nodes: np.ndarray, elements: np.ndarray, displacement: np.nd
     return path
 
 
+def boundary_triangles(elements: np.ndarray) -> np.ndarray:
+    """Corner triangles (f, 3) on the boundary of a tetrahedral mesh (faces of one element only).
+
+    The surface is the same for every mode shape of a mesh: compute it once, render many.
+    """
+    corners = np.asarray(elements)[:, :4]
+    faces = corners[:, [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]]].reshape(-1, 3)
+    key = np.sort(faces, axis=1)
+    _, first, count = np.unique(key, axis=0, return_index=True, return_counts=True)
+    return faces[first[count == 1]]
+
+
 def render_shape(nodes: np.ndarray, elements: np.ndarray, displacement: np.ndarray,
-                 path: str | os.PathLike[str], title: str = "") -> str | None:
+                 path: str | os.PathLike[str], title: str = "",
+                 surface: np.ndarray | None = None) -> str | None:
     """Render the real part of a displacement (warped, coloured by magnitude) to PNG.
 
-    Returns None on success, else the reason the picture was skipped.
+    ``surface``: the mesh's :func:`boundary_triangles`, if already known. Returns None on
+    success, else the reason the picture was skipped.
     """
     try:
         import pyvista as pv
@@ -62,15 +76,12 @@ def render_shape(nodes: np.ndarray, elements: np.ndarray, displacement: np.ndarr
         u = displacement.real
         mag = np.linalg.norm(u, axis=1)
         scale = 0.02 * np.ptp(nodes, axis=0).max() / max(mag.max(), 1e-300)
-        cells = np.hstack([np.full((len(elements), 1), 4), elements[:, :4]]).ravel()
-        grid = pv.UnstructuredGrid(cells, np.full(len(elements), pv.CellType.TETRA), nodes + scale * u)
-        grid.point_data["|u|"] = mag / max(mag.max(), 1e-300)
+        tri = boundary_triangles(elements) if surface is None else surface
+        faces = np.hstack([np.full((len(tri), 1), 3), tri]).ravel()
+        shell = pv.PolyData(nodes + scale * u, faces)
+        shell.point_data["|u|"] = mag / max(mag.max(), 1e-300)
         plotter = pv.Plotter(off_screen=True, window_size=(900, 700))
-        try:
-            surface = grid.extract_surface(algorithm="dataset_surface")
-        except TypeError:  # pyvista before the algorithm keyword
-            surface = grid.extract_surface()
-        plotter.add_mesh(surface, scalars="|u|", cmap="viridis", show_scalar_bar=False)
+        plotter.add_mesh(shell, scalars="|u|", cmap="viridis", show_scalar_bar=False)
         plotter.add_text(title, font_size=10)
         plotter.view_isometric()
         path = Path(path)

@@ -20,9 +20,9 @@ from brakefe.fe.modal import ComponentModes
 from brakefe.fe.store import get_modes
 from brakefe.io import atomic_savez
 from brakefe.params import Case
-from brakefe.rom.contact import ContactGrid, contact_grid, cylindrical_rows, surface_interpolation
-from brakefe.rom.coupling import Gaps, lining_matrices, spring_matrix
-from brakefe.rom.supports import backing_pad_nodes, mean_rows, rib_end_face_nodes
+from brakefe.rom.contact import ContactGrid, contact_grid
+from brakefe.rom.coupling import lining_matrices
+from brakefe.rom.operators import coupling_operators, rotation_z
 
 __all__ = [
     "ModelError",
@@ -219,74 +219,11 @@ class Reconstruction:
         nd, ns = self.drum.n_modes, self.shoe.n_modes
         out = {"drum": (self.drum.mesh.nodes, (self.drum.shapes @ r[:nd]).reshape(-1, 3))}
         for i, angle in enumerate(self.shoe_angles):
-            rot = _rotation_z(angle)
+            rot = rotation_z(angle)
             u = (self.shoe.shapes @ r[nd + i * ns: nd + (i + 1) * ns]).reshape(-1, 3)
             nodes = self.shoe.mesh.nodes @ rot.T + [0.0, 0.0, self.shoe_z]
             out[f"shoe{i + 1}"] = (nodes, u @ rot.T)
         return out
-
-
-def _rotation_z(angle: float) -> np.ndarray:
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def _gaps(case: Case, grid: ContactGrid, drum: ComponentModes, shoe: ComponentModes) -> Gaps:
-    nd, ns = drum.n_modes, shoe.n_modes
-    n_shoes = len(case.placement.shoe_angles_deg)
-    td = surface_interpolation(drum.mesh, "friction_surface", grid.centroids())
-    dr, dt, _ = cylindrical_rows(td, grid.theta)
-    ts = surface_interpolation(shoe.mesh, "friction_surface", grid.local_points())
-    sr, st, _ = cylindrical_rows(ts, grid.local_theta)
-    radial = np.zeros((grid.n_elements, nd + n_shoes * ns))
-    tangential = np.zeros_like(radial)
-    radial[:, :nd] = dr @ drum.shapes
-    tangential[:, :nd] = dt @ drum.shapes
-    phi_sr, phi_st = sr @ shoe.shapes, st @ shoe.shapes
-    for i in range(n_shoes):
-        rows = grid.shoe == i
-        cols = slice(nd + i * ns, nd + (i + 1) * ns)
-        radial[rows, cols] = -phi_sr[rows]
-        tangential[rows, cols] = -phi_st[rows]
-    return Gaps(radial, tangential, grid.stiffness)
-
-
-def _support_matrices(case: Case, drum: ComponentModes, shoe: ComponentModes) -> tuple[np.ndarray, np.ndarray]:
-    nd, ns = drum.n_modes, shoe.n_modes
-    angles = np.radians(case.placement.shoe_angles_deg)
-    n = nd + len(angles) * ns
-    nodes = shoe.mesh.nodes
-    tips = {end: rib_end_face_nodes(case, nodes, end) for end in (-1, 1)}
-    tip_rows = {end: mean_rows(shoe, ids) for end, ids in tips.items()}
-    tip_points = {end: nodes[ids].mean(axis=0) for end, ids in tips.items()}
-    order = np.argsort(np.mod(angles, 2 * np.pi))
-    # hydraulic cylinders: from the +end of each shoe to the -end of the next one (ccw)
-    rows = []
-    for a, b in zip(order, np.roll(order, -1)):
-        ra, rb = _rotation_z(angles[a]), _rotation_z(angles[b])
-        pa, pb = ra @ tip_points[1], rb @ tip_points[-1]
-        d = (pb - pa) / np.linalg.norm(pb - pa)
-        g = np.zeros(n)
-        g[nd + a * ns: nd + (a + 1) * ns] = -(d @ ra) @ tip_rows[1]
-        g[nd + b * ns: nd + (b + 1) * ns] += (d @ rb) @ tip_rows[-1]
-        rows.append(g)
-    c1 = spring_matrix(np.array(rows), np.ones(len(rows)))
-    # backing plate: z and theta springs to ground at three pads per shoe
-    s = case.supports
-    grounds, stiff = [], []
-    for pad in backing_pad_nodes(case, nodes):
-        u = mean_rows(shoe, pad)
-        theta = np.arctan2(nodes[pad, 1].mean(), nodes[pad, 0].mean())
-        e_t = np.array([-np.sin(theta), np.cos(theta), 0.0])
-        for i in range(len(angles)):
-            cols = slice(nd + i * ns, nd + (i + 1) * ns)
-            for vec, k in ((u[2], s.backing_plate_stiffness_z), (e_t @ u, s.backing_plate_stiffness_theta)):
-                g = np.zeros(n)
-                g[cols] = vec
-                grounds.append(g)
-                stiff.append(k)
-    c0 = spring_matrix(np.array(grounds), np.array(stiff))
-    return c1, c0
 
 
 def model_for_case(
@@ -316,18 +253,18 @@ def build_reduced_model(
         Contact grid, lining, placement, supports and the nominal k, k_h.
     drum, shoe
         Component modes (the shoe in its own frame; every shoe uses the same modes, placed
-        rigidly at its angle).
+        rigidly at its angle), with their residual-flexibility vectors if any.
     grid
         Contact elements (default: the case's uniform grid). Non-uniform linings (pressure-
         dependent modulus, chamfers, slots with zero modulus) are grids with other ``modulus``
         and ``thickness`` arrays, e.g. ``dataclasses.replace(contact_grid(case), modulus=...)``.
     """
     grid = contact_grid(case) if grid is None else grid
-    gaps = _gaps(case, grid, drum, shoe)
+    drum, shoe = drum.augmented(), shoe.augmented()  # residual vectors act as further modes
+    gaps, c1, c0 = coupling_operators(case, grid, drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
     drum_radial = np.zeros_like(gaps.radial)
     drum_radial[:, :drum.n_modes] = gaps.radial[:, :drum.n_modes]
     a1, b1 = lining_matrices(gaps, case.placement.rotation)
-    c1, c0 = _support_matrices(case, drum, shoe)
     n_shoes = len(case.placement.shoe_angles_deg)
     omega2 = np.concatenate([drum.omega2] + [shoe.omega2] * n_shoes)
     labels = [("drum", i + 1) for i in range(drum.n_modes)]

@@ -16,10 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from brakefe.fe.modal import ComponentModes
 from brakefe.params import Case
 
-__all__ = ["rib_end_face_nodes", "backing_pad_nodes", "mean_rows", "BACKING_PAD_HALF_WIDTH"]
+__all__ = ["rib_end_face_nodes", "backing_pad_nodes", "BACKING_PAD_HALF_WIDTH"]
 
 #: Half-width [rad] of the rib patch that forms one backing-plate pad.
 BACKING_PAD_HALF_WIDTH = np.radians(3.0)
@@ -59,9 +58,3 @@ def backing_pad_nodes(case: Case, nodes: np.ndarray) -> list[np.ndarray]:
             raise ValueError(f"shoe mesh: backing pad at {np.degrees(angle):.1f} deg has {found.size} nodes")
         pads.append(found)
     return pads
-
-
-def mean_rows(modes: ComponentModes, nodes: np.ndarray) -> np.ndarray:
-    """Mean modal displacement of ``nodes``, shape (3, n_modes) (x, y, z rows, shoe frame)."""
-    u = modes.shapes.reshape(-1, 3, modes.n_modes)[nodes]
-    return u.mean(axis=0)

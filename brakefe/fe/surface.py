@@ -1,0 +1,161 @@
+"""Interpolation of FE fields at points on a cylindrical surface group of a component mesh.
+
+Points are located on the triangle6 facets of the group: the facet is found in the surface's
+(r theta, z) parameter plane, then the reference coordinates are refined by Gauss-Newton on the
+curved P2 facet, and the displacement is interpolated with the facet's P2 shape functions (the
+trace of the tetra10 field). Every point must be found. Used by the virtual contact mesh and by
+the interface loads of the residual-flexibility vectors.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from brakefe.fe.mesh import ComponentMesh
+
+__all__ = ["ContactError", "surface_interpolation", "cylindrical_rows"]
+
+
+class ContactError(RuntimeError):
+    """A point could not be located on its surface."""
+
+
+
+
+def _tri6(xi: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """gmsh triangle6 shape functions and their derivatives at (xi, eta), each shape (n, 6)."""
+    l0 = 1 - xi - eta
+    n = np.column_stack([l0 * (2 * l0 - 1), xi * (2 * xi - 1), eta * (2 * eta - 1),
+                         4 * l0 * xi, 4 * xi * eta, 4 * eta * l0])
+    dxi = np.column_stack([1 - 4 * l0, 4 * xi - 1, 0 * xi, 4 * (l0 - xi), 4 * eta, -4 * eta])
+    deta = np.column_stack([1 - 4 * l0, 0 * xi, 4 * eta - 1, -4 * xi, 4 * xi, 4 * (l0 - eta)])
+    return n, dxi, deta
+
+
+def _locate_in_plane(
+    x: np.ndarray, p: np.ndarray, radius: float, cut: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Facet index (or -1) and linear reference coordinates of each point in the (r theta, z)
+    plane, the angle measured from ``cut + pi`` so that the cut lies at ``cut``."""
+
+    def unwrap(xy: np.ndarray) -> np.ndarray:
+        return radius * np.angle(np.exp(1j * (np.arctan2(xy[..., 1], xy[..., 0]) - cut - np.pi)))
+
+    corners = np.stack([unwrap(x[:, :3, :2]), x[:, :3, 2]], axis=-1)  # (F, 3, 2)
+    ps = np.column_stack([unwrap(p[:, :2]), p[:, 2]])
+    lo, hi = corners.min(axis=1), corners.max(axis=1)
+    usable = (hi[:, 0] - lo[:, 0]) < 0.5 * np.pi * radius  # not straddling the cut
+    idx = np.flatnonzero(usable)
+    lo, hi, corners = lo[idx], hi[idx], corners[idx]
+    pad = 1e-9 + 1e-6 * float((hi - lo).max())
+    order = np.argsort(lo[:, 0])
+    lo_sorted = lo[order, 0]
+    width = float((hi[:, 0] - lo[:, 0]).max())
+    face_of = np.full(len(p), -1)
+    lam_of = np.zeros((len(p), 2))
+    for i, q in enumerate(ps):
+        start = np.searchsorted(lo_sorted, q[0] - width - pad)
+        stop = np.searchsorted(lo_sorted, q[0] + pad, side="right")
+        cand = order[start:stop]
+        cand = cand[np.all((q >= lo[cand] - pad) & (q <= hi[cand] + pad), axis=1)]
+        if cand.size == 0:
+            continue
+        a, b, c = corners[cand, 0], corners[cand, 1], corners[cand, 2]
+        lam = np.linalg.solve(np.stack([b - a, c - a], axis=-1), (q - a)[..., None])[..., 0]
+        inside = np.all(lam >= -1e-9, axis=1) & (lam.sum(axis=1) <= 1 + 1e-9)
+        if np.any(inside):
+            j = np.flatnonzero(inside)[0]
+            face_of[i], lam_of[i] = idx[cand[j]], lam[j]
+    return face_of, lam_of
+
+
+def surface_interpolation(
+    mesh: ComponentMesh, group: str, points: np.ndarray, tol: float = 1e-9
+) -> sp.csr_matrix:
+    """Sparse map from nodal displacements to displacements at ``points`` on a z-axis cylinder.
+
+    Parameters
+    ----------
+    mesh
+        Component mesh whose surface ``group`` is part of a cylinder about the z axis.
+    group
+        Surface group name (e.g. ``friction_surface``).
+    points
+        Points on that cylinder [m], shape (P, 3).
+    tol
+        Largest allowed distance [m] between a point and the located facet point, tangentially.
+
+    Returns
+    -------
+    T of shape (3 P, 3 n_nodes) with u_points.ravel() = T @ u_nodes.ravel() (node-major).
+
+    Raises
+    ------
+    ContactError
+        If any point lies outside the surface group.
+    """
+    faces = mesh.surfaces[group]
+    x = mesh.nodes[faces]  # (F, 6, 3)
+    radius = float(np.median(np.hypot(x[..., 0], x[..., 1])))
+    p = np.asarray(points, dtype=float)
+    face_of = np.full(len(p), -1)
+    ref_xy = np.zeros((len(p), 2))
+    # locate in the parameter plane (r theta, z); a second pass with the angle cut turned by
+    # pi finds the points near the first cut (facets straddling a cut are skipped)
+    for cut in (0.0, np.pi):
+        todo = np.flatnonzero(face_of < 0)
+        if todo.size == 0:
+            break
+        found, lam = _locate_in_plane(x, p[todo], radius, cut)
+        ok = found >= 0
+        face_of[todo[ok]], ref_xy[todo[ok]] = found[ok], lam[ok]
+    missing = np.flatnonzero(face_of < 0)
+    if missing.size:
+        raise ContactError(
+            f"{mesh.name}: {missing.size} of {len(p)} points are not on surface {group!r}, e.g. "
+            f"{p[missing[0]].tolist()} (radius {np.hypot(*p[missing[0], :2]):.6g} m)"
+        )
+    # Gauss-Newton on the curved facet: x(xi, eta) closest to the point
+    xf = x[face_of]
+    xi, eta = ref_xy[:, 0].copy(), ref_xy[:, 1].copy()
+    for _ in range(8):
+        n, dxi, deta = _tri6(xi, eta)
+        pos = np.einsum("pk,pki->pi", n, xf)
+        jac = np.stack([np.einsum("pk,pki->pi", dxi, xf), np.einsum("pk,pki->pi", deta, xf)], axis=-1)
+        jtj = np.einsum("pia,pib->pab", jac, jac)
+        rhs = np.einsum("pia,pi->pa", jac, p - pos)
+        d = np.linalg.solve(jtj, rhs[..., None])[..., 0]
+        xi, eta = xi + d[:, 0], eta + d[:, 1]
+        if np.abs(d).max() < 1e-14:
+            break
+    n, dxi, deta = _tri6(xi, eta)
+    pos = np.einsum("pk,pki->pi", n, xf)
+    jac = np.stack([np.einsum("pk,pki->pi", dxi, xf), np.einsum("pk,pki->pi", deta, xf)], axis=-1)
+    normal = np.cross(jac[..., 0], jac[..., 1])
+    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
+    gap = p - pos
+    tangential = gap - np.sum(gap * normal, axis=1, keepdims=True) * normal
+    if np.abs(tangential).max() > tol:
+        worst = int(np.argmax(np.linalg.norm(tangential, axis=1)))
+        raise ContactError(
+            f"{mesh.name}: point {p[worst].tolist()} not resolved on surface {group!r} "
+            f"(tangential residual {np.linalg.norm(tangential[worst]):.3e} m)"
+        )
+    nodes = faces[face_of]  # (P, 6)
+    rows = (3 * np.arange(len(p))[:, None, None] + np.arange(3)[None, None, :]).repeat(6, axis=1)
+    cols = 3 * nodes[:, :, None] + np.arange(3)[None, None, :]
+    vals = np.repeat(n[:, :, None], 3, axis=2)
+    return sp.csr_matrix(
+        (vals.ravel(), (rows.ravel(), cols.ravel())), shape=(3 * len(p), 3 * mesh.n_nodes)
+    )
+
+
+def cylindrical_rows(t: sp.csr_matrix, theta: np.ndarray) -> tuple[sp.csr_matrix, ...]:
+    """Radial, tangential and axial rows from an x, y, z point map ``t`` (3 P x ndof).
+
+    ``theta`` are the point angles [rad] in the frame of ``t``. Returns three (P x ndof) maps.
+    """
+    tx, ty, tz = t[0::3], t[1::3], t[2::3]
+    c, s = sp.diags(np.cos(theta)), sp.diags(np.sin(theta))
+    return (c @ tx + s @ ty).tocsr(), (-s @ tx + c @ ty).tocsr(), tz.tocsr()

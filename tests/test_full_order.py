@@ -1,0 +1,155 @@
+"""The full FE system of the brake, its coupled-mode projection, and residual-flexibility vectors
+against it (very coarse meshes: 45k DOFs)."""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from brakefe.analysis.stability import stability_analysis, static_order
+from brakefe.fe.elasticity import assemble
+from brakefe.fe.interface_loads import interface_loads
+from brakefe.fe.mesh import mesh_component
+from brakefe.fe.modal import component_materials, component_modes
+from brakefe.params import Case, with_overrides
+from brakefe.rom.full_order import (
+    coupled_mode_model,
+    coupled_modes,
+    full_order_eigenvalues,
+    full_order_system,
+)
+from brakefe.rom.model import build_reduced_model
+from brakefe.rom.symmetry import half_turn_blocks
+
+CASE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=24",
+                               "contact.n_z=4"])
+RESIDUAL = with_overrides(CASE, ["modal.residual_theta_order=8", "modal.residual_z_order=3"])
+
+
+@functools.lru_cache(maxsize=None)
+def _mesh(component):
+    return mesh_component(CASE, component)
+
+
+@functools.lru_cache(maxsize=None)
+def _system():
+    return full_order_system(CASE, _mesh("drum"), _mesh("shoe"))
+
+
+@functools.lru_cache(maxsize=None)
+def _coupled(n=80):
+    return coupled_modes(_system(), n)
+
+
+@functools.lru_cache(maxsize=None)
+def _component(component, n, residual=False):
+    case = RESIDUAL if residual else CASE
+    mesh = _mesh(component)
+    return component_modes(mesh, component_materials(case, component), n,
+                           clamp="clamp" if component == "drum" else None,
+                           loads=interface_loads(case, component, mesh))
+
+
+def _component_model(n, residual=False):
+    case = RESIDUAL if residual else CASE
+    return build_reduced_model(case, _component("drum", n, residual), _component("shoe", n, residual))
+
+
+def _static_hz(model):
+    return np.sqrt(np.maximum(static_order(model)[0].real, 0.0)) / (2 * np.pi)
+
+
+def test_coupled_mode_model_is_exact_at_mu_0_and_converges_to_the_direct_solution():
+    omega2, psi, _ = _coupled()
+    small, large = (coupled_mode_model(_system(), psi[:, :n]) for n in (40, 80))
+    np.testing.assert_allclose(np.sort(sla.eigvalsh(large.stiffness(0.0))), omega2,
+                               atol=1e-9 * omega2.max())
+    res = stability_analysis(large, np.linspace(0, 0.5, 101))
+    assert res.instabilities
+    first = res.instabilities[0]
+    mu = min(first.mu_cr + 0.1, 0.5)
+    ref = full_order_eigenvalues(_system(), mu, first.frequency_hz, n=8)
+    assert np.abs(ref.imag).max() > 1e-3 * np.abs(ref).max()  # the merged pair is among them
+    errors = []
+    for model in (small, large):
+        s = sla.eigvals(model.stiffness(mu))
+        near = np.array([s[np.argmin(np.abs(s - r))] for r in ref])
+        errors.append(np.abs(near - ref).max() / np.abs(ref).max())
+    # measured (the nearest eight eigenvalues, incl. the merged pair): 2.5e-2 with 40 coupled
+    # modes (the pair near the top of that basis), 7e-5 with 80
+    assert errors[1] < 3e-4
+    assert errors[1] < 0.1 * errors[0]
+
+
+def test_component_models_are_upper_bounds_that_converge_slowly():
+    """Rayleigh-Ritz: every component-mode model bounds the coupled frequencies from above; the
+    free-interface modes converge slowly against the stiff lining (the paper's method at 50
+    modes is several per cent off), residual-flexibility vectors help."""
+    full = np.sqrt(np.maximum(_coupled()[0], 0.0)) / (2 * np.pi)
+    band = slice(4, 40)
+    errors = {}
+    for n, residual in ((16, False), (32, False), (64, False), (16, True)):
+        f = _static_hz(_component_model(n, residual))
+        assert np.all(f[band] >= full[band] * (1 - 1e-9))  # the four zero modes excluded
+        errors[n, residual] = np.abs(f[band] / full[band] - 1).max()
+    assert errors[16, False] > errors[32, False] > errors[64, False]
+    assert errors[64, False] > 0.01
+    assert errors[16, True] < 0.6 * errors[16, False]
+
+
+def test_residual_vectors_are_orthogonal_k_diagonal_and_keep_the_symmetry():
+    for component in ("drum", "shoe"):
+        modes = _component(component, 16, residual=True)
+        assert modes.n_residual == (96 if component == "drum" else 48)
+        basis = modes.augmented()
+        k, m = assemble(modes.mesh, component_materials(CASE, component))
+        phi = basis.shapes
+        np.testing.assert_allclose(phi.T @ (m @ phi), np.eye(basis.n_modes), atol=1e-9)
+        kk = phi.T @ (k @ phi)
+        np.testing.assert_allclose(kk, np.diag(basis.omega2), atol=1e-8 * basis.omega2.max())
+        assert modes.residual_omega2.min() >= modes.omega2[-1] * (1 - 1e-9)
+    assert half_turn_blocks(_component_model(16, residual=True)) is not None
+
+
+def test_residual_vectors_are_cached_and_checked(tmp_path):
+    from brakefe.fe.store import load_modes, modal_inputs, save_modes
+
+    modes = dataclasses.replace(_component("shoe", 16, residual=True),
+                                inputs=modal_inputs(RESIDUAL, "shoe"))
+    path = save_modes(modes, tmp_path / "shoe.npz")
+    back = load_modes(path, expected_inputs=modal_inputs(RESIDUAL, "shoe"))
+    np.testing.assert_array_equal(back.residual_shapes, modes.residual_shapes)
+    assert modal_inputs(RESIDUAL, "shoe") != modal_inputs(CASE, "shoe")
+    assert modal_inputs(CASE, "drum") == modal_inputs(
+        with_overrides(CASE, ["placement.axial_offset=0.01"]), "drum")
+    assert modal_inputs(RESIDUAL, "drum") != modal_inputs(
+        with_overrides(RESIDUAL, ["placement.axial_offset=0.01"]), "drum")
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files if k != "residual_shapes"}
+    np.savez(tmp_path / "broken.npz", **arrays)
+    with pytest.raises(ValueError, match="residual"):
+        load_modes(tmp_path / "broken.npz")
+
+
+def test_reference_model_is_cached_and_a_corrupt_entry_is_detected(tmp_path):
+    from brakefe.rom.full_order import _load_reference, reference_inputs, reference_model
+
+    case = with_overrides(CASE, ["analysis.full_order_modes=24", "modal.drum_modes=8",
+                                 "modal.shoe_modes=8"])
+    model, freqs = reference_model(case, directory=tmp_path)
+    np.testing.assert_allclose(np.sqrt(np.maximum(np.sort(sla.eigvalsh(model.stiffness(0.0))), 0))
+                               / (2 * np.pi), freqs, rtol=1e-8, atol=1e-3)
+    again, freqs2 = reference_model(case, directory=tmp_path)
+    np.testing.assert_array_equal(again.b1, model.b1)
+    assert reference_inputs(case) != reference_inputs(with_overrides(case, ["contact.n_z=5"]))
+    assert reference_inputs(case) == reference_inputs(with_overrides(case, ["modal.drum_modes=9"]))
+    entry = next(tmp_path.glob("reference-*.npz"))
+    entry.write_bytes(entry.read_bytes()[:1000])
+    with pytest.raises(ValueError, match="unusable reference model"):
+        _load_reference(entry, reference_inputs(case))
+    with pytest.raises(ValueError, match="full_order_modes"):
+        reference_model(with_overrides(case, ["analysis.full_order_modes=0"]), directory=tmp_path)
