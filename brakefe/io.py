@@ -8,7 +8,7 @@ import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_savez"]
+__all__ = ["atomic_path", "atomic_write_text", "atomic_savez", "atomic_write_vtu"]
 
 
 @contextlib.contextmanager
@@ -43,6 +43,17 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> None:
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
 
+
+def atomic_write_vtu(path: str | os.PathLike[str], mesh: object) -> Path:
+    """A ``meshio.Mesh`` as binary VTU, atomically, uncompressed.
+
+    zlib took 5.7 s of a 27 s warm ``brakefe run`` (mode shapes are noise-like floats that
+    compress by a few per cent only), so the files are written raw.
+    """
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        mesh.write(str(tmp), file_format="vtu", binary=True, compression=None)
+    return path
 
 
 def atomic_savez(path: str | os.PathLike[str], **arrays: object) -> Path:

@@ -112,7 +112,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     from brakefe.fe.mesh import write_mesh
     from brakefe.output import report
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
-    from brakefe.output.render import boundary_triangles, merge_fields, render_shape, write_shape_vtu
+    from brakefe.output.render import ShapeRenderer, merge_fields, write_shape_vtu
     from brakefe.output.tables import stability_dict, write_stability_csv
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
@@ -149,7 +149,8 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     start = time.perf_counter()
     finer = with_overrides(case, [f"contact.n_theta={2 * case.contact.n_theta}",
                                   f"contact.n_z={2 * case.contact.n_z}"])
-    refined = stability_analysis(build_reduced_model(finer, modes["drum"], modes["shoe"]), mu)
+    refined = stability_analysis(build_reduced_model(finer, modes["drum"], modes["shoe"]), mu,
+                                 workers=None)
     cutoff = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
     richer = None
     if a.basis_check_modes:
@@ -185,22 +186,21 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     elements = {"drum": modes["drum"].mesh.elements}
     for i in range(len(case.placement.shoe_angles_deg)):
         elements[f"shoe{i + 1}"] = modes["shoe"].mesh.elements
-    surface = None
-    for ins in result.instabilities:
-        i, j = ins.modes
-        s_pair = (2 * np.pi * ins.frequency_hz) ** 2
-        vec = _onset_vector(model, ins.mu_cr, s_pair)
-        nodes, conn, disp, part = merge_fields(model.reconstruction.fields(vec), elements)
-        stem = f"modes_{i}_{j}"
-        vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu")
-        png = out / "squeal" / f"{stem}.png"
-        surface = boundary_triangles(conn) if surface is None else surface
-        note = render_shape(nodes, conn, disp, png,
-                            f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz", surface)
-        if note:
-            render_notes.add(note)
-        squeal.append({"modes": [i, j], "vtu": str(vtu.relative_to(out)),
-                       "png": None if note else str(png.relative_to(out))})
+    with ShapeRenderer() as renderer:
+        for ins in result.instabilities:
+            i, j = ins.modes
+            s_pair = (2 * np.pi * ins.frequency_hz) ** 2
+            vec = _onset_vector(model, ins.mu_cr, s_pair)
+            nodes, conn, disp, part = merge_fields(model.reconstruction.fields(vec), elements)
+            stem = f"modes_{i}_{j}"
+            vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu")
+            png = out / "squeal" / f"{stem}.png"
+            note = renderer.render(nodes, conn, disp, png,
+                                   f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz")
+            if note:
+                render_notes.add(note)
+            squeal.append({"modes": [i, j], "vtu": str(vtu.relative_to(out)),
+                           "png": None if note else str(png.relative_to(out))})
     stage("outputs", start)
 
     summary = {
@@ -236,7 +236,8 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
             "full_order_top_frequency_hz": None if reference_freqs is None else float(reference_freqs[-1]),
             "full_order_instabilities": None if reference is None else [
                 x.as_dict() for x in reference.instabilities],
-            "full_order_only": _unmatched(reference, result, CUTOFF_RULE * cutoff),
+            "full_order_only": None if reference is None else _unmatched(
+                reference, result, CUTOFF_RULE * float(reference_freqs[-1])),
             "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
                     f"the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency"
                     + (f", and the pair reappears with {a.basis_check_modes} modes per component "

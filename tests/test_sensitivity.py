@@ -120,6 +120,13 @@ def test_parallel_stiffness_sweep_equals_serial():
     np.testing.assert_array_equal(serial.pairs, parallel.pairs)
     np.testing.assert_allclose(serial.mu_cr_min, parallel.mu_cr_min, rtol=1e-12, equal_nan=True)
     np.testing.assert_allclose(serial.static_frequencies_hz, parallel.static_frequencies_hz, rtol=1e-12)
+    # the sweep refines only the candidates for the first onset: same mu_cr,min as a full analysis
+    for k, m_min, pair in zip(ks, serial.mu_cr_min, serial.pairs):
+        full = stability_analysis(model, mu, k=k)
+        assert len(full.instabilities) >= 2 or np.isnan(m_min)
+        if full.instabilities:
+            assert m_min == pytest.approx(full.mu_cr_min, rel=1e-12)
+            assert tuple(pair) == full.instabilities[0].modes
 
 
 def _hydraulic_pair():

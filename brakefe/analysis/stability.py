@@ -159,6 +159,7 @@ def stability_analysis(
     k: float | None = None,
     k_h: float | None = None,
     workers: int | None = 1,
+    first_only: bool = False,
 ) -> StabilityResult:
     """Track the spectrum of K(mu) over ``mu`` (ascending, starting at 0 is recommended) and find
     every merging pair with its onset refined to ~1e-10 in mu.
@@ -174,6 +175,9 @@ def stability_analysis(
     workers
         Processes for the two blocks of a half-turn symmetric model (None: one per core; 1: in
         this process, as inside the workers of a parameter sweep).
+    first_only
+        Refine only the pairs that can have the smallest mu_cr (onset within one grid step of the
+        earliest): enough for mu_cr,min, as in the stiffness maps; the others are left out.
 
     Notes
     -----
@@ -183,10 +187,10 @@ def stability_analysis(
     OpenBLAS's two threads.
     """
     with threadpool_limits(limits=1, user_api="blas"):
-        return _stability_analysis(model, mu, k, k_h, workers)
+        return _stability_analysis(model, mu, k, k_h, workers, first_only)
 
 
-def _stability_analysis(model, mu, k, k_h, workers) -> StabilityResult:
+def _stability_analysis(model, mu, k, k_h, workers, first_only) -> StabilityResult:
     mu = np.unique(np.concatenate([[0.0], np.asarray(mu, dtype=float)]))
     if np.any(mu < 0):
         raise ValueError("mu must be >= 0; reverse the drum rotation for negative friction")
@@ -200,7 +204,7 @@ def _stability_analysis(model, mu, k, k_h, workers) -> StabilityResult:
     track = np.empty((mu.size, model.n), dtype=complex)
     found: list[Instability] = []
     start = 0
-    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale) for part in parts],
+    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale, first_only) for part in parts],
                        workers if mu.size >= PARALLEL_MIN_POINTS else 1)
     for part, (block_track, pairs) in zip(parts, tracked):
         cols = rank[start:start + part.n]
@@ -222,7 +226,7 @@ def _track_job(job: tuple) -> tuple[np.ndarray, list[Instability]]:
     return _track_block(*job)
 
 
-def _track_block(model, mu, k, k_h, scale) -> tuple[np.ndarray, list[Instability]]:
+def _track_block(model, mu, k, k_h, scale, first_only=False) -> tuple[np.ndarray, list[Instability]]:
     """Tracked eigenvalues of one (block) model in its own static order, and its merging pairs
     with 0-based block-local mode indices."""
     s0, v = static_order(model, k, k_h)
@@ -237,10 +241,13 @@ def _track_block(model, mu, k, k_h, scale) -> tuple[np.ndarray, list[Instability
     complex_[:, zero] = False
     found: list[Instability] = []
     done = np.zeros(model.n, dtype=bool)
+    onset = np.where(complex_.any(axis=0), np.argmax(complex_, axis=0), mu.size)
     for j in range(model.n):
         if done[j] or not complex_[:, j].any():
             continue
-        i = int(np.argmax(complex_[:, j]))
+        i = int(onset[j])
+        if first_only and i > onset.min() + 1:
+            continue
         # partner: the other complex branch closest to conj(s_j) at the onset step
         cand = np.flatnonzero(complex_[i] & ~done)
         cand = cand[cand != j]

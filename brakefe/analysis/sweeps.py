@@ -88,7 +88,7 @@ def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]
     model, kw, mu = job
     s0, _ = static_order(model, **kw)
     freqs = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
-    res = stability_analysis(model, mu, **kw)
+    res = stability_analysis(model, mu, first_only=True, **kw)
     if not res.instabilities:
         return freqs, np.nan, (0, 0), np.nan
     first = res.instabilities[0]

@@ -547,7 +547,7 @@ def _write_vtu(mesh: ComponentMesh, path: Path) -> None:
         [("tetra10", mesh.elements)],
         cell_data={"region": [mesh.region_ids()]},
         field_data={name: np.array([i, 3]) for i, name in enumerate(mesh.regions, start=1)},
-    ).write(str(path), file_format="vtu")
+    ).write(str(path), file_format="vtu", binary=True, compression=None)  # see io.atomic_write_vtu
 
 
 def read_msh(path: str | os.PathLike[str], name: str | None = None) -> ComponentMesh:

@@ -11,10 +11,15 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.spatial import cKDTree
 
 from brakefe.fe.mesh import ComponentMesh
 
 __all__ = ["ContactError", "surface_interpolation", "cylindrical_rows"]
+
+#: Facets (nearest centroids in the parameter plane) tested for each point before the
+#: bounding-box search.
+NEAREST_FACETS = 12
 
 
 class ContactError(RuntimeError):
@@ -33,6 +38,15 @@ def _tri6(xi: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.n
     return n, dxi, deta
 
 
+def _barycentric(tri: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Linear coordinates of points ``q`` (..., 2) in plane triangles ``tri`` (..., 3, 2), and
+    whether each point is inside (edges included)."""
+    a = tri[..., 0, :]
+    lam = np.linalg.solve(np.stack([tri[..., 1, :] - a, tri[..., 2, :] - a], axis=-1),
+                          (q - a)[..., None])[..., 0]
+    return lam, np.all(lam >= -1e-9, axis=-1) & (lam.sum(axis=-1) <= 1 + 1e-9)
+
+
 def _locate_in_plane(
     x: np.ndarray, p: np.ndarray, radius: float, cut: float
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -48,25 +62,37 @@ def _locate_in_plane(
     usable = (hi[:, 0] - lo[:, 0]) < 0.5 * np.pi * radius  # not straddling the cut
     idx = np.flatnonzero(usable)
     lo, hi, corners = lo[idx], hi[idx], corners[idx]
+    face_of = np.full(len(ps), -1)
+    lam_of = np.zeros((len(ps), 2))
+    if idx.size == 0:
+        return face_of, lam_of
+    # candidates: the facets with the nearest centroids, all points at once
+    tree = cKDTree(corners.mean(axis=1))
+    _, cand = tree.query(ps, k=min(NEAREST_FACETS, idx.size))
+    cand = cand.reshape(len(ps), -1)
+    lam, inside = _barycentric(corners[cand], ps[:, None, :])
+    hit = inside.any(axis=1)
+    first = np.argmax(inside, axis=1)
+    rows = np.flatnonzero(hit)
+    face_of[rows] = idx[cand[rows, first[rows]]]
+    lam_of[rows] = lam[rows, first[rows]]
+    # the rare point whose facet is not among the nearest centroids: bounding-box search
     pad = 1e-9 + 1e-6 * float((hi - lo).max())
     order = np.argsort(lo[:, 0])
     lo_sorted = lo[order, 0]
     width = float((hi[:, 0] - lo[:, 0]).max())
-    face_of = np.full(len(p), -1)
-    lam_of = np.zeros((len(p), 2))
-    for i, q in enumerate(ps):
+    for i in np.flatnonzero(~hit):
+        q = ps[i]
         start = np.searchsorted(lo_sorted, q[0] - width - pad)
         stop = np.searchsorted(lo_sorted, q[0] + pad, side="right")
-        cand = order[start:stop]
-        cand = cand[np.all((q >= lo[cand] - pad) & (q <= hi[cand] + pad), axis=1)]
-        if cand.size == 0:
+        near = order[start:stop]
+        near = near[np.all((q >= lo[near] - pad) & (q <= hi[near] + pad), axis=1)]
+        if near.size == 0:
             continue
-        a, b, c = corners[cand, 0], corners[cand, 1], corners[cand, 2]
-        lam = np.linalg.solve(np.stack([b - a, c - a], axis=-1), (q - a)[..., None])[..., 0]
-        inside = np.all(lam >= -1e-9, axis=1) & (lam.sum(axis=1) <= 1 + 1e-9)
+        lam, inside = _barycentric(corners[near], q)
         if np.any(inside):
             j = np.flatnonzero(inside)[0]
-            face_of[i], lam_of[i] = idx[cand[j]], lam[j]
+            face_of[i], lam_of[i] = idx[near[j]], lam[j]
     return face_of, lam_of
 
 

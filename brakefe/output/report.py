@@ -22,12 +22,22 @@ def _table(head: list[str], rows: list[list[object]]) -> str:
     return f"<table><thead><tr>{th}</tr></thead><tbody>{body}</tbody></table>"
 
 
-def _richer(check: dict | None, modes: int | None) -> str:
+def _other(check: dict | None, modes: int | None) -> str:
+    """The matching pair of another model (richer basis, whole brake), or why there is none."""
     if modes is None:
         return "not checked"
     if check is None:
         return f"gone with {modes} modes"
     return f"{check['modes'][0]}/{check['modes'][1]}, {check['mu_cr']:.4f}, {check['frequency_hz']:.0f}"
+
+
+def _missing(pairs: list | None, text: str) -> list[str]:
+    if not pairs:
+        return []
+    return [f"<p class='warn'>{html.escape(text)}</p>",
+            _table(["modes", "mu_cr", "frequency [Hz]"],
+                   [[f"{x['modes'][0]}/{x['modes'][1]}", f"{x['mu_cr']:.4f}", f"{x['frequency_hz']:.1f}"]
+                    for x in pairs])]
 
 
 def write_report(summary: dict, out: Path) -> Path:
@@ -55,24 +65,25 @@ def write_report(summary: dict, out: Path) -> Path:
         f"Trust rule: {html.escape(summary['trust']['rule'])}.</p>",
         _table(
             ["modes", "mu_cr", "squeal frequency [Hz]", "phases", "compatible", "converged",
-             "mu_cr, contact grid doubled", "richer basis: modes, mu_cr, Hz"],
+             "mu_cr, contact grid doubled", "richer basis: modes, mu_cr, Hz",
+             "whole FE brake: modes, mu_cr, Hz"],
             [[f"{r['modes'][0]}/{r['modes'][1]}", f"{r['mu_cr']:.4f}", f"{r['frequency_hz']:.1f}",
               " / ".join(r["phases"]), "yes" if r["compatible"] else "no",
               "yes" if r["converged"] else "NOT CONVERGED",
               "-" if r["checks"]["contact_mesh_doubled_mu_cr"] is None
               else f"{r['checks']['contact_mesh_doubled_mu_cr']:.4f}",
-              _richer(r["checks"]["richer_basis"], summary["trust"]["richer_basis_modes"])]
+              _other(r["checks"]["richer_basis"], summary["trust"]["richer_basis_modes"]),
+              _other(r["checks"]["full_order"], summary["trust"]["full_order_modes"])]
              for r in summary["instabilities"]],
         ),
     ]
-    extra = summary["trust"].get("richer_basis_only")
-    if extra:
-        parts.append(
-            f"<p class='warn'>With {summary['trust']['richer_basis_modes']} modes per component these "
-            "pairs (below half the cut-off) also merge, which the reported basis misses:</p>")
-        parts.append(_table(["modes", "mu_cr", "frequency [Hz]"],
-                            [[f"{x['modes'][0]}/{x['modes'][1]}", f"{x['mu_cr']:.4f}",
-                              f"{x['frequency_hz']:.1f}"] for x in extra]))
+    trust = summary["trust"]
+    parts += _missing(trust.get("richer_basis_only"),
+                      f"With {trust['richer_basis_modes']} modes per component these pairs (below half "
+                      "the cut-off) also merge, which the reported basis misses:")
+    parts += _missing(trust.get("full_order_only"),
+                      f"The whole FE brake ({trust['full_order_modes']} coupled modes) also has these "
+                      "merging pairs below half the cut-off, which the reported model misses:")
     parts.append("<h2>Figures</h2>")
     for name, rel in summary["figures"].items():
         parts.append(_img(out / rel, name.replace("_", " ")))

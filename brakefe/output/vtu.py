@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.modal import ComponentModes
-from brakefe.io import atomic_path, atomic_savez
+from brakefe.io import atomic_savez, atomic_write_vtu
 
 __all__ = ["mode_field_names", "write_modes_vtu", "write_modes_npz"]
 
@@ -27,13 +27,10 @@ def write_modes_vtu(modes: ComponentModes, path: str | os.PathLike[str]) -> Path
     point_data = {
         name: modes.displacement(i) for i, name in enumerate(mode_field_names(modes))
     }
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        meshio.Mesh(
-            mesh.nodes, [("tetra10", mesh.elements)], point_data=point_data,
-            cell_data={"region": [mesh.region_ids()]},
-        ).write(str(tmp), file_format="vtu")
-    return path
+    return atomic_write_vtu(path, meshio.Mesh(
+        mesh.nodes, [("tetra10", mesh.elements)], point_data=point_data,
+        cell_data={"region": [mesh.region_ids()]},
+    ))
 
 
 def write_modes_npz(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
