@@ -158,10 +158,10 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
         rich_model = model_for_case(rich_case, directory=cache, progress=say, on_solve=on_solve)
         richer = stability_analysis(rich_model, mu, workers=None)
-    reference = reference_freqs = None
+    reference = ref = None
     if a.full_order_modes:
-        ref_model, reference_freqs = reference_model(case, directory=cache, progress=say)
-        reference = stability_analysis(ref_model, mu, workers=None)
+        ref = reference_model(case, directory=cache, progress=say)
+        reference = stability_analysis(ref.model, mu, workers=None)
     instabilities = _check_instabilities(result, refined, cutoff, richer, reference)
     _, static_vectors = static_order(model)
     phase, _ = mode_phases(model, static_vectors)
@@ -233,11 +233,12 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
             "richer_basis_modes": a.basis_check_modes or None,
             "richer_basis_only": _unmatched(richer, result, CUTOFF_RULE * cutoff),
             "full_order_modes": a.full_order_modes or None,
-            "full_order_top_frequency_hz": None if reference_freqs is None else float(reference_freqs[-1]),
+            "full_order_top_frequency_hz": None if ref is None else float(ref.frequencies_hz[-1]),
             "full_order_instabilities": None if reference is None else [
-                x.as_dict() for x in reference.instabilities],
+                {**x.as_dict(), "phases": [PHASE_NAMES[int(ref.phases[m - 1])] for m in x.modes]}
+                for x in reference.instabilities],
             "full_order_only": None if reference is None else _unmatched(
-                reference, result, CUTOFF_RULE * float(reference_freqs[-1])),
+                reference, result, CUTOFF_RULE * float(ref.frequencies_hz[-1])),
             "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
                     f"the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency"
                     + (f", and the pair reappears with {a.basis_check_modes} modes per component "

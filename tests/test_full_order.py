@@ -140,11 +140,16 @@ def test_reference_model_is_cached_and_a_corrupt_entry_is_detected(tmp_path):
 
     case = with_overrides(CASE, ["analysis.full_order_modes=24", "modal.drum_modes=8",
                                  "modal.shoe_modes=8"])
-    model, freqs = reference_model(case, directory=tmp_path)
-    np.testing.assert_allclose(np.sqrt(np.maximum(np.sort(sla.eigvalsh(model.stiffness(0.0))), 0))
-                               / (2 * np.pi), freqs, rtol=1e-8, atol=1e-3)
-    again, freqs2 = reference_model(case, directory=tmp_path)
-    np.testing.assert_array_equal(again.b1, model.b1)
+    ref = reference_model(case, directory=tmp_path)
+    np.testing.assert_allclose(np.sqrt(np.maximum(np.sort(sla.eigvalsh(ref.model.stiffness(0.0))), 0))
+                               / (2 * np.pi), ref.frequencies_hz, rtol=1e-8, atol=1e-3)
+    # the whole brake is half-turn symmetric too: every mode that moves the shoes is in phase or
+    # in anti-phase, both kinds occur
+    assert {-1, 1} <= set(ref.phases.tolist())
+    assert np.count_nonzero(ref.phases[4:]) >= 0.8 * (ref.phases.size - 4)
+    again = reference_model(case, directory=tmp_path)
+    np.testing.assert_array_equal(again.model.b1, ref.model.b1)
+    np.testing.assert_array_equal(again.phases, ref.phases)
     assert reference_inputs(case) != reference_inputs(with_overrides(case, ["contact.n_z=5"]))
     assert reference_inputs(case) == reference_inputs(with_overrides(case, ["modal.drum_modes=9"]))
     entry = next(tmp_path.glob("reference-*.npz"))

@@ -51,6 +51,8 @@ __all__ = [
     "coupled_modes",
     "coupled_mode_model",
     "full_order_eigenvalues",
+    "shoe_phases",
+    "Reference",
     "reference_inputs",
     "reference_model",
 ]
@@ -70,6 +72,11 @@ class FullOrderSystem:
         Hydraulic springs per unit k_h [-] and backing-plate springs [N/m].
     k, k_h
         The case's nominal lining scale and hydraulic stiffness [N/m].
+    drum_radial, shoe_radial
+        Radial displacement of the drum surface and of each shoe's lining face at the contact
+        centroids, per free DOF, shape (M, n_dofs) (for the shoes' phases).
+    contact_shoe
+        Shoe index of each contact centroid, shape (M,).
     timings
         Wall time [s] of assembly.
     """
@@ -82,6 +89,9 @@ class FullOrderSystem:
     c0: sp.csc_matrix
     k: float
     k_h: float
+    drum_radial: sp.csr_matrix
+    shoe_radial: sp.csr_matrix
+    contact_shoe: np.ndarray
     timings: dict
 
     @property
@@ -115,11 +125,17 @@ def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
     b1 = -(ops.tangential.T @ kr) * (1.0 if case.placement.rotation == "ccw" else -1.0)
     c1 = ops.hydraulic.T @ ops.hydraulic
     c0 = ops.ground.T @ sp.diags(ops.ground_stiffness) @ ops.ground
+    nd = kd.shape[0]
+    radial = ops.radial.tocsc()
+    drum_radial = sp.hstack([radial[:, :nd], sp.csr_matrix((grid.n_elements, radial.shape[1] - nd))])
     return FullOrderSystem(
         structure=on_free(sp.block_diag([kd] + [ks] * n_shoes)),
         mass=on_free(sp.block_diag([md] + [ms] * n_shoes)),
         a1=on_free(a1), b1=on_free(b1), c1=on_free(c1), c0=on_free(c0),
         k=case.analysis.lining_stiffness_scale, k_h=case.supports.hydraulic_stiffness,
+        drum_radial=sp.csr_matrix(drum_radial)[:, free],
+        shoe_radial=sp.csr_matrix(drum_radial - radial)[:, free],
+        contact_shoe=grid.shoe,
         timings={"assemble": time.perf_counter() - t0},
     )
 
@@ -162,6 +178,23 @@ def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray) -> ReducedMod
     )
 
 
+def shoe_phases(system: FullOrderSystem, vectors: np.ndarray, threshold: float = 0.5) -> np.ndarray:
+    """+1 (shoes in phase), -1 (anti-phase) or 0 (mixed, or the shoes do not move) per column of
+    ``vectors`` (n_dofs x n): the sign of the correlation of the two shoes' radial fields (drum
+    wall and lining face at the contact centroids), as :func:`brakefe.analysis.compatibility.
+    mode_phases` does for a component-mode model."""
+    shoes = np.unique(system.contact_shoe)
+    if shoes.size != 2:
+        return np.zeros(vectors.shape[1], dtype=int)
+    a, b = (np.vstack([system.drum_radial[system.contact_shoe == s] @ vectors,
+                       system.shoe_radial[system.contact_shoe == s] @ vectors]) for s in shoes)
+    num = np.sum(a * b, axis=0)
+    den = np.linalg.norm(a, axis=0) * np.linalg.norm(b, axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = np.where(den > 1e-12 * max(den.max(), 1e-300), num / den, 0.0)
+    return np.where(corr > threshold, 1, np.where(corr < -threshold, -1, 0))
+
+
 def full_order_eigenvalues(system: FullOrderSystem, mu: float, target_hz: float, n: int = 12,
                            k: float | None = None, k_h: float | None = None) -> np.ndarray:
     """The ``n`` eigenvalues s of M^-1 K(mu) nearest (2 pi target_hz)^2, by sparse shift-invert
@@ -193,7 +226,26 @@ def reference_inputs(case: Case) -> dict:
     }
 
 
-def _load_reference(path: Path, inputs: dict) -> tuple[ReducedModel, np.ndarray]:
+@dataclass(frozen=True, eq=False)
+class Reference:
+    """The whole brake projected on its coupled modes.
+
+    Attributes
+    ----------
+    model
+        The projected model (nominal k, k_h; affine in mu, k, k_h).
+    frequencies_hz
+        Coupled (mu = 0) frequencies [Hz], ascending, shape (n,).
+    phases
+        Shoe phase of each coupled mode (+1 in phase, -1 anti-phase, 0 mixed), shape (n,).
+    """
+
+    model: ReducedModel
+    frequencies_hz: np.ndarray
+    phases: np.ndarray
+
+
+def _load_reference(path: Path, inputs: dict) -> Reference:
     try:
         with np.load(path, allow_pickle=False) as data:
             d = {k: data[k] for k in data.files}
@@ -202,22 +254,18 @@ def _load_reference(path: Path, inputs: dict) -> tuple[ReducedModel, np.ndarray]
         n = int(inputs["n_modes"])
         model = ReducedModel(np.zeros(n), d["a1"], d["b1"], d["c1"], d["c0"],
                              tuple(("coupled", i + 1) for i in range(n)), float(d["k"]), float(d["k_h"]))
-        if d["frequencies_hz"].shape != (n,):
-            raise ValueError(f"frequencies_hz has shape {d['frequencies_hz'].shape}, expected ({n},)")
-        return model, d["frequencies_hz"]
+        for name in ("frequencies_hz", "phases"):
+            if d[name].shape != (n,):
+                raise ValueError(f"{name} has shape {d[name].shape}, expected ({n},)")
+        return Reference(model, d["frequencies_hz"], d["phases"])
     except Exception as exc:  # zipfile.BadZipFile, OSError, KeyError, ModelError, ...
         raise ValueError(f"{path}: unusable reference model ({type(exc).__name__}: {exc})") from None
 
 
 def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = None,
-                    progress: Callable[[str], None] | None = None) -> tuple[ReducedModel, np.ndarray]:
+                    progress: Callable[[str], None] | None = None) -> Reference:
     """The whole brake of ``case`` projected on ``case.analysis.full_order_modes`` coupled modes
-    (cached like component modes; corrupt entries are rebuilt).
-
-    Returns
-    -------
-    The projected model (nominal k, k_h; affine in mu, k, k_h) and the coupled frequencies [Hz].
-    """
+    (cached like component modes; corrupt entries are rebuilt)."""
     say = progress or (lambda message: None)
     n = case.analysis.full_order_modes
     if n < 1:
@@ -226,9 +274,9 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
     path = (Path(directory) if directory is not None else cache_dir()) / f"reference-{modal_key(inputs)}.npz"
     if path.exists():
         try:
-            model, freqs = _load_reference(path, inputs)
+            ref = _load_reference(path, inputs)
             say(f"reference: {n} coupled modes of the whole brake from cache {path}")
-            return model, freqs
+            return ref
         except ValueError as exc:
             warnings.warn(f"rebuilding corrupt cache entry: {exc}", CacheWarning, stacklevel=2)
     drum, shoe = (get_modes(case, c, directory=directory, progress=progress).mesh for c in ("drum", "shoe"))
@@ -238,10 +286,11 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
     omega2, psi, info = coupled_modes(system, n)
     model = coupled_mode_model(system, psi)
     freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
+    phases = shoe_phases(system, psi)
     say(f"reference: {n} coupled modes up to {freqs[-1]:.0f} Hz in "
         f"{sum(info['timings'].values()):.0f} s")
     atomic_savez(path, inputs=np.array(canonical_json(inputs)), key=np.array(modal_key(inputs)),
                  a1=model.a1, b1=model.b1, c1=model.c1, c0=model.c0, k=np.array(model.k),
-                 k_h=np.array(model.k_h), frequencies_hz=freqs)
+                 k_h=np.array(model.k_h), frequencies_hz=freqs, phases=phases)
     atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
-    return model, freqs
+    return Reference(model, freqs, phases)
