@@ -29,6 +29,28 @@ def _case_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _basis_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--basis", choices=("component", "whole-brake"), default="component",
+        help="model to study: the paper's component-mode model (default) or the whole FE brake "
+             "on its coupled modes (needs --set analysis.full_order_modes=N; cached)",
+    )
+
+
+def _study_model(case: Case, basis: str):
+    """The reduced model a study runs on: component modes, or the whole-brake reference."""
+    if basis == "whole-brake":
+        from brakefe.rom.full_order import reference_model
+
+        if case.analysis.full_order_modes < 1:
+            raise CaseError("--basis whole-brake: set analysis.full_order_modes to the number of "
+                            "coupled modes, e.g. --set analysis.full_order_modes=200")
+        return reference_model(case, progress=_progress).model
+    from brakefe.rom.model import model_for_case
+
+    return model_for_case(case, progress=_progress, on_solve=_lanczos_bar)
+
+
 def _resolve_case(args: argparse.Namespace) -> Case:
     case = Case() if args.case is None else load_case(args.case)
     return with_overrides(case, args.overrides)
@@ -173,13 +195,12 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         write_stability_csv,
         write_sweep_csv,
     )
-    from brakefe.rom.model import model_for_case
 
     case = _resolve_case(args)
     values = args.values
     if args.param == "lining_stiffness" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
-    model = model_for_case(case, progress=_progress, on_solve=_lanczos_bar)
+    model = _study_model(case, args.basis)
     out = args.out
     if args.param == "mu":
         result = stability_analysis(model, values, workers=None)
@@ -220,12 +241,11 @@ def _cmd_map(args: argparse.Namespace) -> int:
     from brakefe.io import atomic_write_text
     from brakefe.output.plot import plot_stability_map
     from brakefe.output.tables import write_map_csv
-    from brakefe.rom.model import model_for_case
 
     case = _resolve_case(args)
     if args.k.min() <= 0:
         raise CaseError("--k: lining stiffness scale k must be > 0")
-    model = model_for_case(case, progress=_progress, on_solve=_lanczos_bar)
+    model = _study_model(case, args.basis)
     a = case.analysis
     start = time.perf_counter()
     smap = stability_map(model, args.k, args.k_h, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps))
@@ -298,6 +318,7 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--values", type=_mu_range, required=True,
                        help="START:STOP:N (mu; k of Eq. 12; or k_h in N/m)")
     sweep.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    _basis_argument(sweep)
     sweep.set_defaults(run=_cmd_sweep)
 
     smap = sub.add_parser("map", help="two-parameter stability map: mu_cr,min over k x k_h")
@@ -307,6 +328,7 @@ def _parser() -> argparse.ArgumentParser:
     smap.add_argument("--k-h", type=_mu_range, required=True,
                       help="hydraulic stiffnesses START:STOP:N [N/m]")
     smap.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    _basis_argument(smap)
     smap.set_defaults(run=_cmd_map)
 
     cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz")

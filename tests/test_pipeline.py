@@ -137,3 +137,19 @@ def test_map_command(tmp_path, monkeypatch, capsys):
     assert finite and data["most_stable"]["mu_cr_min"] in (None, max(finite))
     assert "most stable" in capsys.readouterr().out
     assert main(["map", *COARSE_RUN, "--k", "0:1:3", "--k-h", "0:1:2", "--out", str(out)]) == 2
+
+
+def test_studies_on_the_whole_brake(tmp_path, monkeypatch, capsys):
+    """--basis whole-brake runs a study on the coupled-mode reference (cached once, reused)."""
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    whole = [*COARSE_RUN, "--basis", "whole-brake", "--set", "analysis.full_order_modes=30"]
+    out = tmp_path / "whole"
+    assert main(["sweep", *whole, "--param", "lining_stiffness", "--values", "0.9:1.1:3",
+                 "--out", str(out)]) == 0
+    assert len(json.loads((out / "sweep_lining_stiffness.json").read_text())["mu_cr_min"]) == 3
+    capsys.readouterr()
+    assert main(["map", *whole, "--k", "0.9:1.1:2", "--k-h", "0:1e6:2", "--out", str(out)]) == 0
+    assert "reference: 30 coupled modes of the whole brake from cache" in capsys.readouterr().err
+    assert main(["map", *COARSE_RUN, "--basis", "whole-brake", "--k", "0.9:1.1:2", "--k-h", "0:1e6:2",
+                 "--out", str(out)]) == 2
+    assert "full_order_modes" in capsys.readouterr().err
