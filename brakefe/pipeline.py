@@ -47,34 +47,58 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
     return v[:, pick]
 
 
-def _match(ins, other: StabilityResult | None) -> tuple[bool, dict | None]:
-    """Does ``other`` have the instability ``ins`` (frequency within BASIS_FREQ_TOL, mu_cr
-    within BASIS_MU_TOL)? True if there is nothing to compare with."""
+def _pair_phase(phases: np.ndarray | None, modes: tuple[int, int]) -> int:
+    """The shoe phase (+1, -1) shared by both modes of a pair, 0 if mixed or unknown."""
+    if phases is None:
+        return 0
+    both = {int(phases[m - 1]) for m in modes}
+    return both.pop() if len(both) == 1 else 0
+
+
+def _match(ins, ins_phase: int, other: StabilityResult | None,
+           other_phases: np.ndarray | None) -> tuple[bool, dict | None]:
+    """Does ``other`` have the instability ``ins``: frequency within BASIS_FREQ_TOL, the same
+    shoe phase (where both are known) and mu_cr within BASIS_MU_TOL? True if there is nothing to
+    compare with."""
     if other is None:
         return True, None
+
+    def same_class(x) -> bool:
+        theirs = _pair_phase(other_phases, x.modes)
+        return ins_phase == 0 or theirs == 0 or theirs == ins_phase
+
     near = [x for x in other.instabilities
-            if abs(x.frequency_hz - ins.frequency_hz) <= BASIS_FREQ_TOL * ins.frequency_hz]
+            if abs(x.frequency_hz - ins.frequency_hz) <= BASIS_FREQ_TOL * ins.frequency_hz
+            and same_class(x)]
     best = min(near, key=lambda x: abs(x.mu_cr - ins.mu_cr), default=None)
     ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= BASIS_MU_TOL * ins.mu_cr
     return ok, None if best is None else {
         "modes": list(best.modes), "mu_cr": best.mu_cr, "frequency_hz": best.frequency_hz}
 
 
-def _unmatched(other: StabilityResult | None, result: StabilityResult, f_max: float) -> list | None:
-    """The instabilities of ``other`` below ``f_max`` [Hz] that ``result`` does not have."""
+def _unmatched(other: tuple | None, result: StabilityResult, phases: np.ndarray,
+               f_max: float) -> list | None:
+    """The instabilities of ``other`` (StabilityResult, static-mode phases) below ``f_max`` [Hz]
+    that ``result`` has nowhere near in frequency with the same shoe phase."""
     if other is None:
         return None
-    return [x.as_dict() for x in other.instabilities
-            if x.frequency_hz <= f_max and not any(
+    found, other_phases = other
+    out = []
+    for x in found.instabilities:
+        theirs = _pair_phase(other_phases, x.modes)
+        if x.frequency_hz <= f_max and not any(
                 abs(x.frequency_hz - y.frequency_hz) <= BASIS_FREQ_TOL * y.frequency_hz
-                for y in result.instabilities)]
+                and theirs * _pair_phase(phases, y.modes) >= 0 for y in result.instabilities):
+            out.append({**x.as_dict(), "phases": [PHASE_NAMES[int(other_phases[m - 1])]
+                                                  for m in x.modes]})
+    return out
 
 
-def _check_instabilities(result: StabilityResult, refined: StabilityResult, cutoff_hz: float,
-                         richer: StabilityResult | None,
-                         reference: StabilityResult | None) -> list[dict]:
+def _check_instabilities(result: StabilityResult, phases: np.ndarray, refined: StabilityResult,
+                         cutoff_hz: float, richer: tuple | None, reference: tuple | None) -> list[dict]:
     """Per pair: contact-mesh convergence (doubled grid), the modal cut-off rule and, if given,
-    the same instability in a richer component basis and in the whole-brake reference."""
+    the same instability in a richer component basis and in the whole-brake reference (each a
+    (StabilityResult, static-mode phases) tuple)."""
     other = {i.modes: i for i in refined.instabilities}
     rows = []
     for ins in result.instabilities:
@@ -87,8 +111,9 @@ def _check_instabilities(result: StabilityResult, refined: StabilityResult, cuto
             "contact_mesh_relative_change": change,
             "below_half_cutoff": bool(cutoff_ok),
         }
-        basis_ok, checks["richer_basis"] = _match(ins, richer)
-        full_ok, checks["full_order"] = _match(ins, reference)
+        mine = _pair_phase(phases, ins.modes)
+        basis_ok, checks["richer_basis"] = _match(ins, mine, *(richer or (None, None)))
+        full_ok, checks["full_order"] = _match(ins, mine, *(reference or (None, None)))
         rows.append({
             **ins.as_dict(),
             "converged": bool(contact_ok and cutoff_ok and basis_ok and full_ok),
@@ -158,13 +183,15 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
         rich_model = model_for_case(rich_case, directory=cache, progress=say, on_solve=on_solve)
         richer = stability_analysis(rich_model, mu, workers=None)
+        rich_phase = mode_phases(rich_model, static_order(rich_model)[1])[0]
     reference = ref = None
     if a.full_order_modes:
         ref = reference_model(case, directory=cache, progress=say)
         reference = stability_analysis(ref.model, mu, workers=None)
-    instabilities = _check_instabilities(result, refined, cutoff, richer, reference)
-    _, static_vectors = static_order(model)
-    phase, _ = mode_phases(model, static_vectors)
+    phase, _ = mode_phases(model, static_order(model)[1])
+    rich_check = None if richer is None else (richer, rich_phase)
+    full_check = None if reference is None else (reference, ref.phases)
+    instabilities = _check_instabilities(result, phase, refined, cutoff, rich_check, full_check)
     for row in instabilities:
         i, j = row["modes"]
         row["phases"] = [PHASE_NAMES[int(phase[i - 1])], PHASE_NAMES[int(phase[j - 1])]]
@@ -231,14 +258,14 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         "trust": {
             "component_cutoff_hz": cutoff,
             "richer_basis_modes": a.basis_check_modes or None,
-            "richer_basis_only": _unmatched(richer, result, CUTOFF_RULE * cutoff),
+            "richer_basis_only": _unmatched(rich_check, result, phase, CUTOFF_RULE * cutoff),
             "full_order_modes": a.full_order_modes or None,
             "full_order_top_frequency_hz": None if ref is None else float(ref.frequencies_hz[-1]),
             "full_order_instabilities": None if reference is None else [
                 {**x.as_dict(), "phases": [PHASE_NAMES[int(ref.phases[m - 1])] for m in x.modes]}
                 for x in reference.instabilities],
             "full_order_only": None if reference is None else _unmatched(
-                reference, result, CUTOFF_RULE * float(ref.frequencies_hz[-1])),
+                full_check, result, phase, CUTOFF_RULE * float(ref.frequencies_hz[-1])),
             "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
                     f"the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency"
                     + (f", and the pair reappears with {a.basis_check_modes} modes per component "
@@ -248,7 +275,9 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
                     + (f", and the pair reappears in the whole FE brake projected on its "
                        f"{a.full_order_modes} coupled modes, within the same tolerances"
                        if a.full_order_modes else "; not checked against the whole FE brake "
-                       "(analysis.full_order_modes = 0)"),
+                       "(analysis.full_order_modes = 0)")
+                    + ("; matched pairs share the shoe phase"
+                       if a.basis_check_modes or a.full_order_modes else ""),
         },
         "lining_stiffness_map": {
             "k": ks.tolist(),
