@@ -209,6 +209,10 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         "lining_stiffness_map": plot_stiffness_map(sweep, out / "figures" / "lining_stiffness_map.png"),
     }
     write_stability_csv(result, out / "stability.csv")
+    if reference is not None:  # the answer the checks compare with, for a person to look at
+        figures["whole_brake_frequency_and_growth_vs_mu"] = plot_mu_sweep(
+            reference, out / "figures" / "whole_brake_frequency_and_growth_vs_mu.png")
+        write_stability_csv(reference, out / "whole_brake_stability.csv")
     squeal, render_notes = [], set()
     elements = {"drum": modes["drum"].mesh.elements}
     for i in range(len(case.placement.shoe_angles_deg)):

@@ -62,6 +62,9 @@ def test_every_output_exists_and_parses(run_dir):
         if row["converged"]:
             assert full is not None and abs(full["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
     assert isinstance(s["trust"]["full_order_only"], list)
+    assert "whole_brake_frequency_and_growth_vs_mu" in s["figures"]
+    whole = (run_dir / "whole_brake_stability.csv").read_text().splitlines()
+    assert len(whole) == 2 + 201 and whole[1].count("_hz") == 40
     assert s["squeal_propensity"] == pytest.approx(1 - s["mu_cr_min"] / 0.5)
     assert isinstance(s["trust"]["richer_basis_only"], list)
     lines = (run_dir / "stability.csv").read_text().splitlines()
