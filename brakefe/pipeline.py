@@ -210,8 +210,11 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     }
     write_stability_csv(result, out / "stability.csv")
     if reference is not None:  # the answer the checks compare with, for a person to look at
+        trusted = [x.frequency_hz for x in reference.instabilities
+                   if x.frequency_hz <= CUTOFF_RULE * ref.frequencies_hz[-1]]
+        band = (0.9 * min(trusted), 1.1 * max(trusted)) if trusted else None
         figures["whole_brake_frequency_and_growth_vs_mu"] = plot_mu_sweep(
-            reference, out / "figures" / "whole_brake_frequency_and_growth_vs_mu.png")
+            reference, out / "figures" / "whole_brake_frequency_and_growth_vs_mu.png", band)
         write_stability_csv(reference, out / "whole_brake_stability.csv")
     squeal, render_notes = [], set()
     elements = {"drum": modes["drum"].mesh.elements}
