@@ -136,6 +136,7 @@ def test_residual_vectors_are_cached_and_checked(tmp_path):
 
 
 def test_reference_model_is_cached_and_a_corrupt_entry_is_detected(tmp_path):
+    from brakefe.fe.store import CacheWarning
     from brakefe.rom.full_order import _load_reference, reference_inputs, reference_model
 
     case = with_overrides(CASE, ["analysis.full_order_modes=24", "modal.drum_modes=8",
@@ -156,5 +157,8 @@ def test_reference_model_is_cached_and_a_corrupt_entry_is_detected(tmp_path):
     entry.write_bytes(entry.read_bytes()[:1000])
     with pytest.raises(ValueError, match="unusable reference model"):
         _load_reference(entry, reference_inputs(case))
+    with pytest.warns(CacheWarning, match="rebuilding corrupt cache entry"):
+        rebuilt = reference_model(case, directory=tmp_path)
+    np.testing.assert_allclose(rebuilt.frequencies_hz, ref.frequencies_hz, rtol=1e-9, atol=1e-6)
     with pytest.raises(ValueError, match="full_order_modes"):
         reference_model(with_overrides(case, ["analysis.full_order_modes=0"]), directory=tmp_path)

@@ -19,7 +19,7 @@ import os
 import time
 import warnings
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, TypeVar
 
 import numpy as np
 
@@ -35,10 +35,14 @@ __all__ = [
     "modal_inputs",
     "modal_key",
     "canonical_json",
+    "entry_path",
+    "cached",
     "save_modes",
     "load_modes",
     "get_modes",
 ]
+
+T = TypeVar("T")
 
 #: Bump when the meaning of cached arrays, the meshing or the FE formulation changes
 #: (2: half-turn symmetric drum meshes).
@@ -114,8 +118,26 @@ def modal_key(inputs: dict[str, Any]) -> str:
     return hashlib.sha256(canonical_json(inputs).encode()).hexdigest()
 
 
-def _entry(directory: Path, inputs: dict[str, Any]) -> Path:
-    return directory / f"{inputs['component']}-{modal_key(inputs)}.npz"
+def entry_path(directory: str | os.PathLike[str] | None, kind: str, inputs: dict[str, Any]) -> Path:
+    """Where the cache entry of ``kind`` (a file-name prefix) made from ``inputs`` lives."""
+    return (Path(directory) if directory is not None else cache_dir()) / f"{kind}-{modal_key(inputs)}.npz"
+
+
+def cached(path: Path, load: Callable[[Path], T], build: Callable[[], T],
+           save: Callable[[T, Path], object]) -> tuple[T, bool]:
+    """The entry at ``path`` if it loads, else ``build()``, saved with ``save``.
+
+    ``load`` raises ValueError for an unusable entry; that entry is reported with a
+    :class:`CacheWarning` and rebuilt. Returns the value and whether it came from the cache.
+    """
+    if path.exists():
+        try:
+            return load(path), True
+        except ValueError as exc:
+            warnings.warn(f"rebuilding corrupt cache entry: {exc}", CacheWarning, stacklevel=3)
+    value = build()
+    save(value, path)
+    return value, False
 
 
 def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
@@ -229,29 +251,27 @@ def get_modes(
 
     say = progress or (lambda message: None)
     inputs = modal_inputs(case, component)
-    path = _entry(Path(directory) if directory is not None else cache_dir(), inputs)
-    if path.exists():
-        try:
-            modes = load_modes(path, expected_inputs=inputs)
-            say(f"{component}: {modes.n_modes} modes from cache {path}")
-            return modes
-        except ValueError as exc:
-            warnings.warn(f"rebuilding corrupt cache entry: {exc}", CacheWarning, stacklevel=2)
-    start = time.perf_counter()
-    mesh = mesh_component(case, component)
-    mesh_time = time.perf_counter() - start
-    say(f"{component}: meshed, {mesh.n_nodes} nodes, {mesh.n_elements} tetra10 in {mesh_time:.1f} s")
-    n_modes = inputs["n_modes"]
-    modes = component_modes(
-        mesh,
-        component_materials(case, component),
-        n_modes,
-        clamp="clamp" if component == "drum" else None,
-        inputs=inputs,
-        progress=say,
-        on_solve=None if on_solve is None else (lambda n: on_solve(component, n, 3 * n_modes)),
-        loads=interface_loads(case, component, mesh),
-    )
-    modes = dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})
-    save_modes(modes, path)
+
+    def build() -> ComponentModes:
+        start = time.perf_counter()
+        mesh = mesh_component(case, component)
+        mesh_time = time.perf_counter() - start
+        say(f"{component}: meshed, {mesh.n_nodes} nodes, {mesh.n_elements} tetra10 in {mesh_time:.1f} s")
+        n_modes = inputs["n_modes"]
+        modes = component_modes(
+            mesh,
+            component_materials(case, component),
+            n_modes,
+            clamp="clamp" if component == "drum" else None,
+            inputs=inputs,
+            progress=say,
+            on_solve=None if on_solve is None else (lambda n: on_solve(component, n, 3 * n_modes)),
+            loads=interface_loads(case, component, mesh),
+        )
+        return dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})
+
+    path = entry_path(directory, component, inputs)
+    modes, hit = cached(path, lambda p: load_modes(p, expected_inputs=inputs), build, save_modes)
+    if hit:
+        say(f"{component}: {modes.n_modes} modes from cache {path}")
     return modes

@@ -26,7 +26,6 @@ import dataclasses
 import json
 import os
 import time
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
@@ -38,7 +37,7 @@ import scipy.sparse.linalg as spla
 from brakefe.fe.elasticity import assemble
 from brakefe.fe.mesh import ComponentMesh
 from brakefe.fe.modal import component_materials, solve_modes
-from brakefe.fe.store import CacheWarning, cache_dir, canonical_json, get_modes, modal_inputs, modal_key
+from brakefe.fe.store import cached, canonical_json, entry_path, get_modes, modal_inputs, modal_key
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid
@@ -271,26 +270,28 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
     if n < 1:
         raise ValueError(f"analysis.full_order_modes = {n}: must be >= 1 for a reference model")
     inputs = reference_inputs(case)
-    path = (Path(directory) if directory is not None else cache_dir()) / f"reference-{modal_key(inputs)}.npz"
-    if path.exists():
-        try:
-            ref = _load_reference(path, inputs)
-            say(f"reference: {n} coupled modes of the whole brake from cache {path}")
-            return ref
-        except ValueError as exc:
-            warnings.warn(f"rebuilding corrupt cache entry: {exc}", CacheWarning, stacklevel=2)
-    drum, shoe = (get_modes(case, c, directory=directory, progress=progress).mesh for c in ("drum", "shoe"))
-    system = full_order_system(case, drum, shoe)
-    say(f"reference: whole brake assembled, {system.n_dofs} DOFs in {system.timings['assemble']:.1f} s; "
-        f"computing {n} coupled modes (the longest stage)")
-    omega2, psi, info = coupled_modes(system, n)
-    model = coupled_mode_model(system, psi)
-    freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
-    phases = shoe_phases(system, psi)
-    say(f"reference: {n} coupled modes up to {freqs[-1]:.0f} Hz in "
-        f"{sum(info['timings'].values()):.0f} s")
-    atomic_savez(path, inputs=np.array(canonical_json(inputs)), key=np.array(modal_key(inputs)),
-                 a1=model.a1, b1=model.b1, c1=model.c1, c0=model.c0, k=np.array(model.k),
-                 k_h=np.array(model.k_h), frequencies_hz=freqs, phases=phases)
-    atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
-    return Reference(model, freqs, phases)
+
+    def build() -> Reference:
+        drum, shoe = (get_modes(case, c, directory=directory, progress=progress).mesh
+                      for c in ("drum", "shoe"))
+        system = full_order_system(case, drum, shoe)
+        say(f"reference: whole brake assembled, {system.n_dofs} DOFs in "
+            f"{system.timings['assemble']:.1f} s; computing {n} coupled modes (the longest stage)")
+        omega2, psi, info = coupled_modes(system, n)
+        freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
+        say(f"reference: {n} coupled modes up to {freqs[-1]:.0f} Hz in "
+            f"{sum(info['timings'].values()):.0f} s")
+        return Reference(coupled_mode_model(system, psi), freqs, shoe_phases(system, psi))
+
+    def save(ref: Reference, path: Path) -> None:
+        m = ref.model
+        atomic_savez(path, inputs=np.array(canonical_json(inputs)), key=np.array(modal_key(inputs)),
+                     a1=m.a1, b1=m.b1, c1=m.c1, c0=m.c0, k=np.array(m.k), k_h=np.array(m.k_h),
+                     frequencies_hz=ref.frequencies_hz, phases=ref.phases)
+        atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
+
+    path = entry_path(directory, "reference", inputs)
+    ref, hit = cached(path, lambda p: _load_reference(p, inputs), build, save)
+    if hit:
+        say(f"reference: {n} coupled modes of the whole brake from cache {path}")
+    return ref
