@@ -162,3 +162,23 @@ def test_reference_model_is_cached_and_a_corrupt_entry_is_detected(tmp_path):
     np.testing.assert_allclose(rebuilt.frequencies_hz, ref.frequencies_hz, rtol=1e-9, atol=1e-6)
     with pytest.raises(ValueError, match="full_order_modes"):
         reference_model(with_overrides(case, ["analysis.full_order_modes=0"]), directory=tmp_path)
+
+
+def test_whole_brake_shoe_phases_are_the_half_turn_classes_of_its_modes():
+    """Independent truth for the phases read off the radial contact fields: the whole FE brake is
+    half-turn symmetric, so in each coupled mode shoe 2 moves exactly as +- shoe 1 (each in its
+    own frame); the sign is the mode's class."""
+    from brakefe.rom.full_order import shoe_phases
+
+    _, psi, _ = _coupled()
+    system = _system()
+    ns = 3 * _mesh("shoe").n_nodes
+    nd = system.n_dofs - 2 * ns
+    s1, s2 = psi[nd:nd + ns], psi[nd + ns:]
+    corr = np.sum(s1 * s2, axis=0) / (np.linalg.norm(s1, axis=0) * np.linalg.norm(s2, axis=0))
+    exact = np.abs(corr) > 1 - 1e-6
+    assert exact[4:].mean() > 0.9  # degenerate pairs may mix the classes
+    phases = shoe_phases(system, psi)
+    moving = exact & (phases != 0)
+    assert moving.sum() > 0.8 * psi.shape[1]
+    np.testing.assert_array_equal(phases[moving], np.sign(corr[moving]))

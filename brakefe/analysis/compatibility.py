@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from brakefe.rom.contact import phase_correlation
 from brakefe.rom.model import ReducedModel
 
 __all__ = ["mode_phases", "PHASE_NAMES"]
@@ -31,19 +32,5 @@ def mode_phases(model: ReducedModel, vectors: np.ndarray, threshold: float = 0.5
     if model.contact is None:
         raise ValueError("mode compatibility needs the contact data of a model built from modes")
     c = model.contact
-    shoes = np.unique(c.grid.shoe)
-    if shoes.size != 2:
-        raise ValueError(f"mode compatibility is defined for two shoes, not {shoes.size}")
-    v = np.asarray(vectors)
-    fields = []
-    for s in shoes:
-        rows = c.grid.shoe == s
-        fields.append(np.vstack([c.drum_radial[rows] @ v, c.shoe_radial[rows] @ v]))
-    a, b = fields
-    num = np.real(np.sum(a * np.conj(b), axis=0))
-    den = np.linalg.norm(a, axis=0) * np.linalg.norm(b, axis=0)
-    scale = max(den.max(), 1e-300)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = np.where(den > 1e-12 * scale, num / den, 0.0)
-    phase = np.where(corr > threshold, 1, np.where(corr < -threshold, -1, 0))
-    return phase, corr
+    return phase_correlation(c.drum_radial, c.shoe_radial, c.grid.shoe, np.asarray(vectors),
+                             threshold)

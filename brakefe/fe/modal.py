@@ -187,7 +187,7 @@ def solve_modes(
     tol: float = 1e-10,
     on_solve: Callable[[int], None] | None = None,
     loads: Sequence[np.ndarray] = (),
-    shift: float | None = None,
+    semidefinite: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Lowest ``n_modes`` eigenpairs of K phi = omega^2 M phi, mass-normalised.
 
@@ -210,9 +210,10 @@ def solve_modes(
     loads
         Groups of load vectors (full size, columns) whose residual-flexibility vectors are
         wanted (see :func:`residual_vectors`); they reuse the factorisation.
-    shift
-        sigma [rad^2/s^2] of the factorisation K - sigma M (default: 0 for a clamped body, a small
-        negative value for a free one); give a negative one for any K with a null space.
+    semidefinite
+        K may have a null space that ``rigid`` does not give (e.g. an assembly of free bodies
+        held by springs): factorise K - sigma M with the same small negative shift as a free
+        body. Otherwise sigma = 0 unless ``rigid`` is given.
 
     Returns
     -------
@@ -232,10 +233,7 @@ def solve_modes(
         raise ModalError(f"n_modes = {n_modes}: must exceed the {n_rigid} rigid-body modes")
     # shift: below the spectrum. Free body: negative, of the order of the lowest elastic modes.
     diag_ratio = float(np.median(kf.diagonal() / mf.diagonal()))
-    if shift is not None:
-        sigma = float(shift)
-    else:
-        sigma = -1e-7 * diag_ratio if rigid is not None else 0.0
+    sigma = -1e-7 * diag_ratio if rigid is not None or semidefinite else 0.0
     diagnostics: dict[str, Any] = {"shift": sigma}
     t0 = time.perf_counter()
     op_inv, diagnostics["solver"] = factorise(kf - sigma * mf)

@@ -18,6 +18,7 @@ from brakefe.fe.surface import ContactError, cylindrical_rows, surface_interpola
 from brakefe.params import Case
 
 __all__ = [
+    "phase_correlation",
     "ContactError",
     "ContactGrid",
     "contact_grid",
@@ -123,3 +124,41 @@ def contact_grid(case: Case) -> ContactGrid:
         modulus=np.full(m, case.lining_material.youngs_modulus_r),
         thickness=np.full(m, case.lining.thickness),
     )
+
+
+def phase_correlation(drum_radial, shoe_radial, shoe_of: np.ndarray, vectors: np.ndarray,
+                      threshold: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """Shoe phase of each column of ``vectors``: do the two shoes, and the drum wall under them,
+    move radially in phase (+1) or in anti-phase (-1)?
+
+    Parameters
+    ----------
+    drum_radial, shoe_radial
+        Radial displacement of the drum surface and of the lining face at the contact centroids
+        per coordinate, (M, N) dense or sparse (outward positive).
+    shoe_of
+        Shoe index of each centroid, shape (M,); every shoe has the same centroids in its frame.
+    vectors
+        Coordinate vectors (N, n), real or complex.
+    threshold
+        |correlation| below which a mode is "mixed" (0), e.g. when the shoes do not move.
+
+    Returns
+    -------
+    phase (n,) in {+1, -1, 0} and the correlation (n,) of the two shoes' fields.
+
+    Raises
+    ------
+    ValueError
+        Unless there are exactly two shoes.
+    """
+    shoes = np.unique(shoe_of)
+    if shoes.size != 2:
+        raise ValueError(f"shoe phases are defined for two shoes, not {shoes.size}")
+    a, b = (np.vstack([drum_radial[shoe_of == s] @ vectors, shoe_radial[shoe_of == s] @ vectors])
+            for s in shoes)
+    num = np.real(np.sum(a * np.conj(b), axis=0))
+    den = np.linalg.norm(a, axis=0) * np.linalg.norm(b, axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = np.where(den > 1e-12 * max(den.max(), 1e-300), num / den, 0.0)
+    return np.where(corr > threshold, 1, np.where(corr < -threshold, -1, 0)), corr

@@ -40,7 +40,7 @@ from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.store import cached, canonical_json, entry_path, get_modes, modal_inputs, modal_key
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
-from brakefe.rom.contact import ContactGrid, contact_grid
+from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.operators import coupling_operators
 
@@ -147,11 +147,9 @@ def coupled_modes(system: FullOrderSystem, n_modes: int) -> tuple[np.ndarray, np
     omega2 (n_modes,) [rad^2/s^2], M-orthonormal modes (n_dofs, n_modes), and solver facts
     (``timings``: factorise, eigsh, refine).
     """
-    k0 = system.stiffness(0.0)
-    diag_ratio = float(np.median(k0.diagonal() / system.mass.diagonal()))
     # the coupled brake may keep zero modes (the shoes' axial slide and spin without backing
     # plate): shift below zero, as for a free body
-    return solve_modes(k0, system.mass, n_modes, shift=-1e-7 * diag_ratio)
+    return solve_modes(system.stiffness(0.0), system.mass, n_modes, semidefinite=True)
 
 
 def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray) -> ReducedModel:
@@ -177,21 +175,13 @@ def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray) -> ReducedMod
     )
 
 
-def shoe_phases(system: FullOrderSystem, vectors: np.ndarray, threshold: float = 0.5) -> np.ndarray:
-    """+1 (shoes in phase), -1 (anti-phase) or 0 (mixed, or the shoes do not move) per column of
-    ``vectors`` (n_dofs x n): the sign of the correlation of the two shoes' radial fields (drum
-    wall and lining face at the contact centroids), as :func:`brakefe.analysis.compatibility.
-    mode_phases` does for a component-mode model."""
-    shoes = np.unique(system.contact_shoe)
-    if shoes.size != 2:
+def shoe_phases(system: FullOrderSystem, vectors: np.ndarray) -> np.ndarray:
+    """+1 (shoes in phase), -1 (anti-phase) or 0 (mixed) per column of ``vectors`` (n_dofs x n),
+    as :func:`brakefe.analysis.compatibility.mode_phases` does for a component-mode model; all 0
+    unless there are two shoes."""
+    if np.unique(system.contact_shoe).size != 2:
         return np.zeros(vectors.shape[1], dtype=int)
-    a, b = (np.vstack([system.drum_radial[system.contact_shoe == s] @ vectors,
-                       system.shoe_radial[system.contact_shoe == s] @ vectors]) for s in shoes)
-    num = np.sum(a * b, axis=0)
-    den = np.linalg.norm(a, axis=0) * np.linalg.norm(b, axis=0)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = np.where(den > 1e-12 * max(den.max(), 1e-300), num / den, 0.0)
-    return np.where(corr > threshold, 1, np.where(corr < -threshold, -1, 0))
+    return phase_correlation(system.drum_radial, system.shoe_radial, system.contact_shoe, vectors)[0]
 
 
 def full_order_eigenvalues(system: FullOrderSystem, mu: float, target_hz: float, n: int = 12,
