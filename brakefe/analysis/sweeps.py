@@ -7,7 +7,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from brakefe.analysis.stability import stability_analysis, static_order
+from brakefe.analysis.stability import stability_analysis
 from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
 
@@ -86,13 +86,11 @@ def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray,
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
     model, kw, mu = job
-    s0, _ = static_order(model, **kw)
-    freqs = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
     res = stability_analysis(model, mu, first_only=True, **kw)
     if not res.instabilities:
-        return freqs, np.nan, (0, 0), np.nan
+        return res.static_frequencies_hz, np.nan, (0, 0), np.nan
     first = res.instabilities[0]
-    return freqs, first.mu_cr, first.modes, first.frequency_hz
+    return res.static_frequencies_hz, first.mu_cr, first.modes, first.frequency_hz
 
 
 @dataclass(frozen=True, eq=False)
