@@ -12,7 +12,7 @@ import json
 import os
 import time
 from pathlib import Path
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -55,50 +55,51 @@ def _pair_phase(phases: np.ndarray | None, modes: tuple[int, int]) -> int:
     return both.pop() if len(both) == 1 else 0
 
 
-def _match(ins, ins_phase: int, other: StabilityResult | None,
-           other_phases: np.ndarray | None) -> tuple[bool, dict | None]:
-    """Does ``other`` have the instability ``ins``: frequency within BASIS_FREQ_TOL, the same
-    shoe phase (where both are known) and mu_cr within BASIS_MU_TOL? True if there is nothing to
-    compare with."""
+class _Compared(NamedTuple):
+    """Another model's instabilities and the shoe phase of each of its static modes."""
+
+    result: StabilityResult
+    phases: np.ndarray
+
+
+def _near(ours, our_phase: int, theirs, their_phase: int) -> bool:
+    """Can ``theirs`` be the same instability as ``ours``: squeal frequency within
+    BASIS_FREQ_TOL of ours and the same shoe phase where both are known?"""
+    return (abs(theirs.frequency_hz - ours.frequency_hz) <= BASIS_FREQ_TOL * ours.frequency_hz
+            and our_phase * their_phase >= 0)
+
+
+def _match(ins, ins_phase: int, other: _Compared | None) -> tuple[bool, dict | None]:
+    """Does ``other`` have the instability ``ins`` (:func:`_near`, and mu_cr within
+    BASIS_MU_TOL)? True if there is nothing to compare with."""
     if other is None:
         return True, None
-
-    def same_class(x) -> bool:
-        theirs = _pair_phase(other_phases, x.modes)
-        return ins_phase == 0 or theirs == 0 or theirs == ins_phase
-
-    near = [x for x in other.instabilities
-            if abs(x.frequency_hz - ins.frequency_hz) <= BASIS_FREQ_TOL * ins.frequency_hz
-            and same_class(x)]
+    near = [x for x in other.result.instabilities
+            if _near(ins, ins_phase, x, _pair_phase(other.phases, x.modes))]
     best = min(near, key=lambda x: abs(x.mu_cr - ins.mu_cr), default=None)
     ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= BASIS_MU_TOL * ins.mu_cr
     return ok, None if best is None else {
         "modes": list(best.modes), "mu_cr": best.mu_cr, "frequency_hz": best.frequency_hz}
 
 
-def _unmatched(other: tuple | None, result: StabilityResult, phases: np.ndarray,
+def _unmatched(other: _Compared | None, result: StabilityResult, phases: np.ndarray,
                f_max: float) -> list | None:
-    """The instabilities of ``other`` (StabilityResult, static-mode phases) below ``f_max`` [Hz]
-    that ``result`` has nowhere near in frequency with the same shoe phase."""
+    """The instabilities of ``other`` below ``f_max`` [Hz] that no instability of ``result`` is
+    :func:`_near`."""
     if other is None:
         return None
-    found, other_phases = other
-    out = []
-    for x in found.instabilities:
-        theirs = _pair_phase(other_phases, x.modes)
-        if x.frequency_hz <= f_max and not any(
-                abs(x.frequency_hz - y.frequency_hz) <= BASIS_FREQ_TOL * y.frequency_hz
-                and theirs * _pair_phase(phases, y.modes) >= 0 for y in result.instabilities):
-            out.append({**x.as_dict(), "phases": [PHASE_NAMES[int(other_phases[m - 1])]
-                                                  for m in x.modes]})
-    return out
+    return [{**x.as_dict(), "phases": [PHASE_NAMES[int(other.phases[m - 1])] for m in x.modes]}
+            for x in other.result.instabilities
+            if x.frequency_hz <= f_max and not any(
+                _near(y, _pair_phase(phases, y.modes), x, _pair_phase(other.phases, x.modes))
+                for y in result.instabilities)]
 
 
 def _check_instabilities(result: StabilityResult, phases: np.ndarray, refined: StabilityResult,
-                         cutoff_hz: float, richer: tuple | None, reference: tuple | None) -> list[dict]:
+                         cutoff_hz: float, richer: _Compared | None,
+                         reference: _Compared | None) -> list[dict]:
     """Per pair: contact-mesh convergence (doubled grid), the modal cut-off rule and, if given,
-    the same instability in a richer component basis and in the whole-brake reference (each a
-    (StabilityResult, static-mode phases) tuple)."""
+    the same instability in a richer component basis and in the whole-brake reference."""
     other = {i.modes: i for i in refined.instabilities}
     rows = []
     for ins in result.instabilities:
@@ -112,8 +113,8 @@ def _check_instabilities(result: StabilityResult, phases: np.ndarray, refined: S
             "below_half_cutoff": bool(cutoff_ok),
         }
         mine = _pair_phase(phases, ins.modes)
-        basis_ok, checks["richer_basis"] = _match(ins, mine, *(richer or (None, None)))
-        full_ok, checks["full_order"] = _match(ins, mine, *(reference or (None, None)))
+        basis_ok, checks["richer_basis"] = _match(ins, mine, richer)
+        full_ok, checks["full_order"] = _match(ins, mine, reference)
         rows.append({
             **ins.as_dict(),
             "converged": bool(contact_ok and cutoff_ok and basis_ok and full_ok),
@@ -189,8 +190,8 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         ref = reference_model(case, directory=cache, progress=say)
         reference = stability_analysis(ref.model, mu, workers=None)
     phase, _ = mode_phases(model, static_order(model)[1])
-    rich_check = None if richer is None else (richer, rich_phase)
-    full_check = None if reference is None else (reference, ref.phases)
+    rich_check = None if richer is None else _Compared(richer, rich_phase)
+    full_check = None if reference is None else _Compared(reference, ref.phases)
     instabilities = _check_instabilities(result, phase, refined, cutoff, rich_check, full_check)
     for row in instabilities:
         i, j = row["modes"]

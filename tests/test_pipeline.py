@@ -160,7 +160,7 @@ def test_studies_on_the_whole_brake(tmp_path, monkeypatch, capsys):
 
 def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
     from brakefe.analysis.stability import Instability, StabilityResult
-    from brakefe.pipeline import _match, _unmatched
+    from brakefe.pipeline import _Compared, _match, _unmatched
 
     def result(*pairs):
         return StabilityResult(np.zeros(1), np.zeros((1, 4)), np.zeros(4), (), tuple(pairs))
@@ -169,12 +169,12 @@ def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
     other = result(Instability((1, 2), 0.21, 2950.0), Instability((3, 4), 0.19, 2920.0))
     # modes 1, 2 of the other model in phase, 3, 4 anti-phase; ours anti-phase
     phases = np.array([1, 1, -1, -1])
-    ok, best = _match(ours, -1, other, phases)
+    ok, best = _match(ours, -1, _Compared(other, phases))
     assert ok and best["modes"] == [3, 4]
-    ok, best = _match(ours, 1, other, phases)
+    ok, best = _match(ours, 1, _Compared(other, phases))
     assert ok and best["modes"] == [1, 2]
-    ok, best = _match(Instability((1, 2), 0.30, 2900.0), -1, other, phases)
+    ok, best = _match(Instability((1, 2), 0.30, 2900.0), -1, _Compared(other, phases))
     assert not ok and best["modes"] == [3, 4]  # right class and frequency, mu_cr 37 % off
-    assert _match(ours, -1, None, None) == (True, None)
-    only = _unmatched((other, phases), result(ours), np.array([1, 1, 0, 0]), 5000.0)
+    assert _match(ours, -1, None) == (True, None)
+    only = _unmatched(_Compared(other, phases), result(ours), np.array([1, 1, 0, 0]), 5000.0)
     assert [x["modes"] for x in only] == [[3, 4]] and only[0]["phases"] == ["anti-phase"] * 2
