@@ -116,7 +116,7 @@ def eigen(k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     LAPACK ``geev`` directly: it already returns unit vectors, and skipping ``scipy.linalg.eig``'s
     checks and copies saves 15 % on a 75 x 75 matrix.
     """
-    geev = _GEEV.get(k.dtype.char) or sla.get_lapack_funcs("geev", (k,))
+    geev = sla.get_lapack_funcs("geev", (k,))  # 0.4 us: no need to cache
     wr, wi, _, vr, info = geev(k, compute_vl=0, compute_vr=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"geev did not converge (info = {info})")
@@ -126,9 +126,6 @@ def eigen(k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     v[:, j] += 1j * vr[:, j + 1]
     v[:, j + 1] = v[:, j].conj()
     return s, v
-
-
-_GEEV = {"d": sla.get_lapack_funcs("geev", (np.zeros((1, 1)),))}
 
 
 def static_order(model: ReducedModel, k: float | None = None, k_h: float | None = None):

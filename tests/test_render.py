@@ -1,0 +1,42 @@
+"""Pictures of mode shapes: the boundary surface they are drawn on, and the renderer."""
+
+from __future__ import annotations
+
+import numpy as np
+from conftest import coarse_mesh
+
+from brakefe.output.render import ShapeRenderer, boundary_triangles
+
+
+def test_boundary_is_closed_and_outward():
+    """Every edge of the boundary is shared by exactly two triangles, and the divergence theorem
+    over the (outward) triangles gives the volume of the straight-sided tetrahedra."""
+    mesh = coarse_mesh("drum")
+    x, tets = mesh.nodes, mesh.elements[:, :4]
+    tri = boundary_triangles(mesh.elements)
+    edges = np.sort(np.vstack([tri[:, [0, 1]], tri[:, [1, 2]], tri[:, [2, 0]]]), axis=1)
+    _, count = np.unique(edges, axis=0, return_counts=True)
+    assert set(count.tolist()) == {2}
+    a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+    surface_volume = np.einsum("ij,ij->i", a, np.cross(b, c)).sum() / 6
+    d = x[tets[:, 1:]] - x[tets[:, :1]]
+    tet_volume = np.abs(np.linalg.det(d)).sum() / 6
+    assert surface_volume > 0
+    assert abs(surface_volume - tet_volume) < 1e-12 * tet_volume
+
+
+def test_one_renderer_writes_a_picture_per_shape(tmp_path):
+    mesh = coarse_mesh("shoe")
+    with ShapeRenderer(window_size=(320, 240)) as renderer:
+        notes = []
+        for axis in range(3):
+            u = np.zeros_like(mesh.nodes, dtype=complex)
+            u[:, axis] = mesh.nodes[:, 2] + 1j * mesh.nodes[:, 0]
+            notes.append(renderer.render(mesh.nodes, mesh.elements, u, tmp_path / f"{axis}.png", "t"))
+    if notes[0] is not None:  # no OpenGL here: every picture says why, none is half-written
+        assert all(n for n in notes) and not list(tmp_path.iterdir())
+        return
+    assert notes == [None] * 3
+    pictures = [(tmp_path / f"{axis}.png").read_bytes() for axis in range(3)]
+    assert all(p[:8] == b"\x89PNG\r\n\x1a\n" for p in pictures)
+    assert len(set(pictures)) == 3  # each picture shows its own shape
