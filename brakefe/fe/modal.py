@@ -1,9 +1,9 @@
 """Component modal analysis: clamped drum, free-free shoe, mass-normalised modes.
 
-The generalised eigenproblem K phi = omega^2 M phi is solved by shift-invert Lanczos
-(:func:`scipy.sparse.linalg.eigsh`) on a sparse factorisation of K - sigma M, followed by a
-block inverse-iteration step and a Rayleigh-Ritz step in the computed subspace, so that residuals
-are small and Phi^T M Phi = I and Phi^T K Phi = diag(omega^2) hold to round-off. For a free body
+The generalised eigenproblem K phi = omega^2 M phi is solved by block shift-invert Lanczos
+(:func:`brakefe.fe.eigen.block_lanczos`) on a sparse factorisation of K - sigma M
+(:func:`brakefe.fe.solver.factorise`), followed by a Rayleigh-Ritz step with K and M in the
+converged subspace, so that Phi^T M Phi = I and Phi^T K Phi = diag(omega^2) hold to round-off. For a free body
 the shift is negative (K - sigma M is then positive definite), and the six rigid-body modes are
 returned as exact M-orthonormal translations and rotations.
 """
@@ -21,6 +21,7 @@ import scipy.sparse.linalg as spla
 
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
 from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.eigen import block_lanczos
 from brakefe.fe.solver import factorise
 from brakefe.params import Case
 
@@ -64,7 +65,7 @@ class ComponentModes:
     inputs
         The canonical inputs that produced these modes (for the cache and for reports).
     timings
-        Wall time [s] per stage (assemble, factorise, eigsh, refine).
+        Wall time [s] per stage (assemble, factorise, lanczos, refine).
     diagnostics
         Solver facts: factorisation used, shift, rigid-body checks (see :func:`solve_modes`).
     residual_omega2, residual_shapes
@@ -161,22 +162,6 @@ def rigid_body_modes(nodes: np.ndarray, m: sp.spmatrix) -> np.ndarray:
     return np.column_stack([r[:, :3] / np.sqrt(mass), rot])
 
 
-class _Counted(spla.LinearOperator):
-    """A LinearOperator that reports how often it has been applied."""
-
-    def __init__(self, op: spla.LinearOperator, tick: Callable[[int], None]):
-        self._op, self._tick, self.count = op, tick, 0
-        super().__init__(dtype=op.dtype, shape=op.shape)
-
-    def _matvec(self, x: np.ndarray) -> np.ndarray:
-        self.count += 1
-        self._tick(self.count)
-        return self._op.matvec(x)
-
-    def _matmat(self, x: np.ndarray) -> np.ndarray:
-        return self._op.matmat(x)
-
-
 def solve_modes(
     k: sp.spmatrix,
     m: sp.spmatrix,
@@ -203,10 +188,12 @@ def solve_modes(
         For a free body, its exact rigid-body vectors (M-orthonormal, full size). They are
         returned as the first modes with omega^2 = 0.
     tol
-        Lanczos convergence tolerance.
+        Relative residual of every Lanczos pair in the shift-inverted operator (1e-10:
+        residuals ||K phi - omega^2 M phi|| / ||K phi|| well below 1e-8 after the refinement
+        step, and nearly coincident modes of a symmetric body separated to round-off).
     on_solve
-        Called with the running count after every shift-invert solve (progress display; a
-        Lanczos run takes about three solves per mode).
+        Called with the running count of solved right-hand sides (progress display; a block
+        Lanczos run takes about two to five per mode).
     loads
         Groups of load vectors (full size, columns) whose residual-flexibility vectors are
         wanted (see :func:`residual_vectors`); they reuse the factorisation.
@@ -238,17 +225,11 @@ def solve_modes(
     t0 = time.perf_counter()
     op_inv, diagnostics["solver"] = factorise(kf - sigma * mf)
     timings["factorise"] = time.perf_counter() - t0
-    if on_solve is not None:
-        op_inv = _Counted(op_inv, on_solve)
     t0 = time.perf_counter()
-    # a six-fold rigid-body eigenvalue needs room in the Krylov space: Lanczos asked for only
-    # a few more modes than that can miss one copy, so few-mode free bodies solve for more
-    n_solve = max(n_modes, 3 * n_rigid)
-    vals, vecs = spla.eigsh(
-        kf, k=n_solve, M=mf, sigma=sigma, which="LM", OPinv=op_inv, tol=tol,
-        v0=np.ones(kf.shape[0]),
-    )
-    timings["eigsh"] = time.perf_counter() - t0
+    result = block_lanczos(kf, mf, op_inv.matmat, sigma, n_modes, tol=tol, on_solve=on_solve)
+    diagnostics["n_solves"] = result.n_solves
+    timings["lanczos"] = time.perf_counter() - t0
+    vals, vecs = result.eigenvalues, result.vectors
     order = np.argsort(vals)[:n_modes]
     vals, vecs = vals[order], vecs[:, order]
     if rigid is not None:
@@ -271,8 +252,7 @@ def solve_modes(
     # the span: residuals shrink by (omega_j^2 - sigma) / (omega_n+1^2 - sigma) and the modes
     # become exactly M-orthonormal and K-diagonal
     t0 = time.perf_counter()
-    el = vecs[:, n_rigid:]
-    el = op_inv.matmat(mf @ el)
+    el = op_inv.matmat(mf @ vecs[:, n_rigid:])
     if rigid is not None:
         rv = vecs[:, :n_rigid]
         el = el - rv @ (rv.T @ (mf @ el))
@@ -394,7 +374,7 @@ def component_modes(
     timings.update(solve_times)
     say(
         f"{mesh.name}: {n_modes} modes up to {np.sqrt(omega2[-1]) / (2 * np.pi):.0f} Hz in "
-        f"{solve_times['factorise'] + solve_times['eigsh']:.1f} s"
+        f"{solve_times['factorise'] + solve_times['lanczos']:.1f} s"
     )
     one = np.zeros(ndof)
     one[0::3] = 1.0

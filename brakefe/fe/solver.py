@@ -1,6 +1,12 @@
-"""Sparse factorisation for shift-invert: SuperLU on a METIS nested-dissection ordering.
+"""Sparse factorisation for shift-invert: MKL PARDISO where the ``mkl`` wheel provides it, else
+SuperLU on a METIS nested-dissection ordering.
 
-Measured on the nominal meshes (2 cores; ``benchmarks/bench_modal.py``): ordering the node graph
+PARDISO (:mod:`brakefe.fe.pardiso`) is the default on x86_64: a parallel supernodal Cholesky that
+factorises the nominal whole brake 8x faster than SuperLU and solves blocks of right-hand sides
+at ~0.03 s per vector (``benchmarks/bench_eigen.py``). ``BRAKEFE_SOLVER=superlu`` forces the
+pure-scipy path (also taken where MKL cannot be loaded).
+
+SuperLU, measured on the nominal meshes (2 cores; ``benchmarks/bench_modal.py``): ordering the node graph
 by METIS nested dissection (pymetis) before SuperLU cut the fill by 25-40 % and the factorisation
 time 2.3x (drum, 131k DOFs: 17.3 -> 7.6 s) to 5x (shoe, 106k DOFs: 64 -> 12 s) against SuperLU's own
 MMD ordering. Without pymetis the pure-scipy MMD path is used.
@@ -8,9 +14,13 @@ MMD ordering. Without pymetis the pure-scipy MMD path is used.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+
+from brakefe.fe import pardiso
 
 __all__ = ["factorise", "fill_reducing_order"]
 
@@ -38,6 +48,11 @@ def factorise(a: sp.spmatrix, block: int = 3) -> tuple[spla.LinearOperator, str]
 
     The operator accepts single vectors and blocks of right-hand sides.
     """
+    choice = os.environ.get("BRAKEFE_SOLVER", "auto")
+    if choice not in ("auto", "pardiso", "superlu"):
+        raise ValueError(f"BRAKEFE_SOLVER = {choice!r}: allowed are 'auto', 'pardiso', 'superlu'")
+    if choice == "pardiso" or (choice == "auto" and pardiso.available()):
+        return _Solve(pardiso.Pardiso(a).solve, a.shape[0]), "pardiso"
     perm = fill_reducing_order(a, block) if a.shape[0] % block == 0 else None
     options = {"SymmetricMode": True}
     if perm is None:

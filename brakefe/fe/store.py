@@ -40,6 +40,8 @@ __all__ = [
     "save_modes",
     "load_modes",
     "get_modes",
+    "mesh_arrays",
+    "mesh_from_arrays",
 ]
 
 T = TypeVar("T")
@@ -52,7 +54,7 @@ FORMAT_VERSION = 2
 _FE_SETTINGS = {
     "element": "tetra10",
     "quadrature": {"stiffness": "tet-4pt", "mass": "tet-14pt"},
-    "eigensolver": {"method": "eigsh-shift-invert+rayleigh-ritz", "tol": 1e-10},
+    "eigensolver": {"method": "block-lanczos-shift-invert+rayleigh-ritz", "tol": 1e-10},
 }
 
 
@@ -140,6 +142,31 @@ def cached(path: Path, load: Callable[[Path], T], build: Callable[[], T],
     return value, False
 
 
+def mesh_arrays(mesh: ComponentMesh, prefix: str = "") -> dict[str, np.ndarray]:
+    """The arrays of ``mesh`` for an ``.npz`` entry (keys start with ``prefix``)."""
+    arrays = {
+        f"{prefix}name": np.array(mesh.name),
+        f"{prefix}nodes": mesh.nodes,
+        f"{prefix}elements": mesh.elements,
+        f"{prefix}region_names": np.array(list(mesh.regions), dtype=str),
+        f"{prefix}surface_names": np.array(list(mesh.surfaces), dtype=str),
+    }
+    for i, ids in enumerate(mesh.regions.values()):
+        arrays[f"{prefix}region_{i}"] = ids
+    for i, faces in enumerate(mesh.surfaces.values()):
+        arrays[f"{prefix}surface_{i}"] = faces
+    return arrays
+
+
+def mesh_from_arrays(arrays: dict[str, np.ndarray], prefix: str = "") -> ComponentMesh:
+    """The mesh written by :func:`mesh_arrays` (KeyError if a part is missing)."""
+    regions = {str(n): arrays[f"{prefix}region_{i}"] for i, n in enumerate(arrays[f"{prefix}region_names"])}
+    surfaces = {str(n): arrays[f"{prefix}surface_{i}"]
+                for i, n in enumerate(arrays[f"{prefix}surface_names"])}
+    return ComponentMesh(str(arrays[f"{prefix}name"]), arrays[f"{prefix}nodes"],
+                         arrays[f"{prefix}elements"], regions, surfaces)
+
+
 def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
     """Write ``modes`` (mesh included) to ``path`` (.npz) atomically, inputs beside it (.json)."""
     path = Path(path)
@@ -147,9 +174,7 @@ def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
     arrays: dict[str, Any] = {
         "key": np.array(modal_key(dict(modes.inputs))),
         "inputs": np.array(canonical_json(dict(modes.inputs))),
-        "name": np.array(mesh.name),
-        "nodes": mesh.nodes,
-        "elements": mesh.elements,
+        **mesh_arrays(mesh),
         "omega2": modes.omega2,
         "shapes": modes.shapes,
         "mass": np.array(modes.mass),
@@ -157,13 +182,7 @@ def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
         "fixed_nodes": modes.fixed_nodes,
         "timings": np.array(json.dumps(dict(modes.timings))),
         "diagnostics": np.array(json.dumps(dict(modes.diagnostics))),
-        "region_names": np.array(list(mesh.regions), dtype=str),
-        "surface_names": np.array(list(mesh.surfaces), dtype=str),
     }
-    for i, ids in enumerate(mesh.regions.values()):
-        arrays[f"region_{i}"] = ids
-    for i, faces in enumerate(mesh.surfaces.values()):
-        arrays[f"surface_{i}"] = faces
     if modes.n_residual:
         arrays["residual_omega2"] = modes.residual_omega2
         arrays["residual_shapes"] = modes.residual_shapes
@@ -193,9 +212,7 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
             raise ValueError("stored key does not match the stored inputs")
         if expected_inputs is not None and canonical_json(inputs) != canonical_json(expected_inputs):
             raise ValueError("made from other inputs")
-        regions = {str(n): arrays[f"region_{i}"] for i, n in enumerate(arrays["region_names"])}
-        surfaces = {str(n): arrays[f"surface_{i}"] for i, n in enumerate(arrays["surface_names"])}
-        mesh = ComponentMesh(str(arrays["name"]), arrays["nodes"], arrays["elements"], regions, surfaces)
+        mesh = mesh_from_arrays(arrays)
         omega2, shapes = arrays["omega2"], arrays["shapes"]
         if shapes.shape != (3 * mesh.n_nodes, omega2.size) or not np.all(np.isfinite(shapes)):
             raise ValueError(f"shapes {shapes.shape} do not fit {mesh.n_nodes} nodes x {omega2.size} modes")
