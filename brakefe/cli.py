@@ -29,26 +29,28 @@ def _case_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+#: --basis spellings -> analysis.basis
+_BASES = {"whole-brake": "whole_brake", "component": "paper", "paper": "paper"}
+
+
 def _basis_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--basis", choices=("component", "whole-brake"), default="component",
-        help="model to study: the paper's component-mode model (default) or the whole FE brake "
-             "on its coupled modes (needs --set analysis.full_order_modes=N; cached)",
+        "--basis", choices=tuple(_BASES), default=None,
+        help="model to study (shorthand for --set analysis.basis=...): the whole FE brake on its "
+             "coupled modes (the default, cached) or the paper's component-mode model",
     )
 
 
-def _study_model(case: Case, basis: str):
-    """The reduced model a study runs on: component modes, or the whole-brake reference."""
-    if basis == "whole-brake":
-        from brakefe.rom.full_order import reference_model
+def _study_model(case: Case, basis: str | None):
+    """The reduced model a study runs on and the top of its trust band [Hz]."""
+    from brakefe.pipeline import model_stage
 
-        if case.analysis.full_order_modes < 1:
-            raise CaseError("--basis whole-brake: set analysis.full_order_modes to the number of "
-                            "coupled modes, e.g. --set analysis.full_order_modes=200")
-        return reference_model(case, progress=_progress).model
-    from brakefe.rom.model import model_for_case
-
-    return model_for_case(case, progress=_progress, on_solve=_lanczos_bar)
+    if basis is not None:
+        case = with_overrides(case, [f"analysis.basis={_BASES[basis]}"])
+    if case.analysis.basis == "paper":
+        case = with_overrides(case, ["analysis.full_order_modes=0"])  # a study needs no reference
+    st = model_stage(case, progress=_progress, on_solve=_lanczos_bar)
+    return st.model, st.band_hz[1]
 
 
 def _resolve_case(args: argparse.Namespace) -> Case:
@@ -170,14 +172,61 @@ def _cmd_run(args: argparse.Namespace) -> int:
     case = _resolve_case(args)
     start = time.perf_counter()
     summary = run(case, args.out, progress=_progress, on_solve=_lanczos_bar)
-    rows = summary["instabilities"]
-    print(f"{len(rows)} merging pair(s) for mu <= {case.analysis.mu_max:g}; "
-          f"mu_cr,min = {summary['mu_cr_min']}")
+    rows, top = summary["instabilities"], summary["headline"]
+    lo, hi = summary["trust"]["band_hz"]
+    print(f"model: {summary['trust']['model']}; trusted band {lo:.0f}-{hi:.0f} Hz")
+    print(f"{len(rows)} merging pair(s) for mu <= {case.analysis.mu_max:g}; " + (
+        "no converged instability in the trusted band" if top is None else
+        f"mu_cr,min = {top['mu_cr']:.4f} (modes {top['modes'][0]}/{top['modes'][1]}, "
+        f"{top['frequency_hz']:.0f} Hz, shoes {top['phases'][0]}, converged)"))
     for r in rows:
-        flag = "" if r["converged"] else "  (not converged)"
+        flag = "" if r["converged"] else (
+            "  (outside the trusted band)" if not r["checks"]["in_trust_band"] else "  (not converged)")
         print(f"  modes {r['modes'][0]:>3}/{r['modes'][1]:<3} mu_cr = {r['mu_cr']:.4f}  "
               f"{r['frequency_hz']:7.1f} Hz  {'compatible' if r['compatible'] else 'incompatible'}{flag}")
     print(f"wrote {args.out}/ (summary.json, report.html, ...) in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _cmd_assemble(args: argparse.Namespace) -> int:
+    import json
+
+    import scipy.sparse as sp
+
+    from brakefe.fe.mesh import mesh_component, write_mesh
+    from brakefe.io import atomic_path, atomic_write_text
+    from brakefe.rom.full_order import full_order_system
+
+    case = _resolve_case(args)
+    start = time.perf_counter()
+    drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
+    system = full_order_system(case, drum, shoe)
+    out = args.out
+    k, k_h = system.k, system.k_h
+    matrices = {"K": system.stiffness(0.0), "B": sp.csc_matrix(k * system.b1), "M": system.mass}
+    for name, matrix in matrices.items():
+        with atomic_path(out / f"{name}.npz") as tmp:
+            sp.save_npz(tmp, matrix, compressed=False)
+    component, node, direction = system.dof_map()
+    names = ["drum"] + [f"shoe{i + 1}" for i in range(len(case.placement.shoe_angles_deg))]
+    rows = ["dof,component,node,direction"] + [
+        f"{i},{names[c]},{n},{'xyz'[d]}" for i, (c, n, d) in enumerate(zip(component, node, direction))]
+    atomic_write_text(out / "dofs.csv", "\n".join(rows) + "\n")
+    write_mesh(drum, out / "drum.msh")
+    write_mesh(shoe, out / "shoe.msh")
+    info = {
+        "n_dofs": system.n_dofs, "k": k, "k_h": k_h,
+        "equation": "M u'' + (K + mu B) u = 0 on the free DOFs (drum clamped at its bolt holes)",
+        "units": {"K": "N/m", "B": "N/m per unit mu", "M": "kg"},
+        "frames": "drum DOFs in the drum frame (z = drum axis); each shoe's DOFs in its own frame, "
+                  "turned by placement.shoe_angles_deg about z (shoe.msh nodes)",
+        "shoe_angles_deg": list(case.placement.shoe_angles_deg),
+        "half_turn_symmetric": system.split is not None,
+    }
+    atomic_write_text(out / "system.json", json.dumps(info, indent=2) + "\n")
+    print(f"whole brake: {system.n_dofs} free DOFs, K {matrices['K'].nnz} non-zeros; wrote {out}/"
+          f"K.npz, B.npz, M.npz, dofs.csv, drum.msh, shoe.msh, system.json in "
+          f"{time.perf_counter() - start:.1f} s")
     return 0
 
 
@@ -200,7 +249,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     values = args.values
     if args.param == "lining_stiffness" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
-    model = _study_model(case, args.basis)
+    model, f_max = _study_model(case, args.basis)
     out = args.out
     if args.param == "mu":
         result = stability_analysis(model, values, workers=None)
@@ -211,7 +260,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     else:
         a = case.analysis
         sweep = stiffness_sweep(model, args.param, values,
-                                np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps))
+                                np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps), f_max=f_max)
         write_sweep_csv(sweep, out / f"sweep_{args.param}.csv")
         data = {
             "parameter": args.param,
@@ -245,10 +294,11 @@ def _cmd_map(args: argparse.Namespace) -> int:
     case = _resolve_case(args)
     if args.k.min() <= 0:
         raise CaseError("--k: lining stiffness scale k must be > 0")
-    model = _study_model(case, args.basis)
+    model, f_max = _study_model(case, args.basis)
     a = case.analysis
     start = time.perf_counter()
-    smap = stability_map(model, args.k, args.k_h, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps))
+    smap = stability_map(model, args.k, args.k_h, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
+                         f_max=f_max)
     elapsed = time.perf_counter() - start
     out = args.out
     write_map_csv(smap, out / "stability_map.csv")
@@ -310,6 +360,11 @@ def _parser() -> argparse.ArgumentParser:
     _case_arguments(run)
     run.add_argument("--out", type=Path, default=Path("results"), help="results folder")
     run.set_defaults(run=_cmd_run)
+
+    assemble = sub.add_parser("assemble", help="the whole-brake matrices K, B, M (scipy .npz) and the DOF map")
+    _case_arguments(assemble)
+    assemble.add_argument("--out", type=Path, default=Path("whole_brake"), help="output folder")
+    assemble.set_defaults(run=_cmd_assemble)
 
     sweep = sub.add_parser("sweep", help="friction, lining-stiffness or hydraulic-stiffness study")
     _case_arguments(sweep)

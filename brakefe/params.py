@@ -403,8 +403,8 @@ class ContactSettings(_Section):
     """Virtual contact mesh on each lining/drum interface: n_theta x n_z elements per shoe."""
 
     section = "contact"
-    n_theta: int = _param(80, _count(1), "", "contact elements along the arc per shoe")
-    n_z: int = _param(16, _count(1), "", "contact elements across the width per shoe")
+    n_theta: int = _param(160, _count(1), "", "contact elements along the arc per shoe")
+    n_z: int = _param(32, _count(1), "", "contact elements across the width per shoe")
 
 
 @dataclass(frozen=True)
@@ -436,10 +436,15 @@ class AnalysisSettings(_Section):
         0, _count(0), "", "brakefe run: modes per component of a richer basis to check every "
         "instability against (0 = no basis check)"
     )
+    basis: str = _param(
+        "whole_brake", _one_of("whole_brake", "paper"), "",
+        "the model: 'whole_brake' = the whole FE brake on its coupled modes (converged, the "
+        "default), 'paper' = 50 + 2 x 50 free-interface component modes as in the paper"
+    )
     full_order_modes: int = _param(
-        0, _count(0), "", "brakefe run: coupled modes of the whole FE brake (no component-mode "
-        "truncation) to check every instability against (0 = no check; ~200 = about 15 min "
-        "once on 2 cores at the default meshes, then cached)"
+        200, _count(0), "", "coupled modes of the whole FE brake: the model itself with "
+        "basis = 'whole_brake'; with basis = 'paper' the reference every instability is checked "
+        "against (0 = no check). 200 take ~85 s once on 2 cores at the default meshes, then cached"
     )
 
     def _check_section(self) -> None:
@@ -447,6 +452,11 @@ class AnalysisSettings(_Section):
             raise CaseError(
                 f"analysis.mu_min = {self.mu_min!r}: must be smaller than "
                 f"analysis.mu_max = {self.mu_max!r}"
+            )
+        if self.basis == "whole_brake" and self.full_order_modes < 8:
+            raise CaseError(
+                f"analysis.full_order_modes = {self.full_order_modes!r}: must be >= 8 with "
+                "analysis.basis = 'whole_brake' (the number of coupled modes of the model)"
             )
         if self.k_sweep_min >= self.k_sweep_max:
             raise CaseError(

@@ -1,9 +1,15 @@
 """The whole chain, geometry to squeal report: ``brakefe run``.
 
-mesh -> component modes (cached) -> contact grid and reduced model -> complex eigenvalue analysis
--> checks of every instability (contact mesh doubled, modal cut-off rule) -> compatibility ->
-lining-stiffness map -> files: summary.json, reduced_model.npz, stability.csv, per-component
-modes, squeal mode shapes (VTU + pictures), figures and report.html.
+model (``analysis.basis``: the whole FE brake on its coupled modes, cached -- the default -- or
+the paper's component modes) -> complex eigenvalue analysis -> checks of every instability
+(contact mesh doubled; basis: a nested smaller coupled basis, or a richer component basis and the
+whole brake; the trust band) -> compatibility -> lining-stiffness map -> files: summary.json,
+reduced_model.npz, stability.csv, meshes (and component modes), squeal mode shapes (VTU +
+pictures), figures and report.html.
+
+The headline, ``mu_cr_min``, is the smallest mu_cr of the converged instabilities inside the
+trust band ``[0, CUTOFF_RULE x f_top]`` (f_top: the highest frequency of the basis; the paper's
+cut-off rule); every other instability is listed with its checks and flagged.
 """
 
 from __future__ import annotations
@@ -11,6 +17,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, NamedTuple
 
@@ -23,8 +30,8 @@ from brakefe.analysis.sweeps import squeal_propensity, stiffness_sweep
 from brakefe.fe.store import get_modes
 from brakefe.io import atomic_write_text
 from brakefe.params import Case, as_dict, with_overrides
-from brakefe.rom.full_order import reference_model
 from brakefe.rom.model import ReducedModel, build_reduced_model, model_for_case
+from brakefe.rom.whole_brake import NESTED_SHARE, Reference, doubled_case, nested_size, reference_model
 
 __all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE", "BASIS_FREQ_TOL", "BASIS_MU_TOL"]
 
@@ -69,15 +76,16 @@ def _near(ours, our_phase: int, theirs, their_phase: int) -> bool:
             and our_phase * their_phase >= 0)
 
 
-def _match(ins, ins_phase: int, other: _Compared | None) -> tuple[bool, dict | None]:
-    """Does ``other`` have the instability ``ins`` (:func:`_near`, and mu_cr within
-    BASIS_MU_TOL)? True if there is nothing to compare with."""
+def _match(ins, ins_phase: int, other: _Compared | None,
+           mu_tol: float = BASIS_MU_TOL) -> tuple[bool, dict | None]:
+    """Does ``other`` have the instability ``ins`` (:func:`_near`, and mu_cr within ``mu_tol``,
+    relative)? True if there is nothing to compare with."""
     if other is None:
         return True, None
     near = [x for x in other.result.instabilities
             if _near(ins, ins_phase, x, _pair_phase(other.phases, x.modes))]
     best = min(near, key=lambda x: abs(x.mu_cr - ins.mu_cr), default=None)
-    ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= BASIS_MU_TOL * ins.mu_cr
+    ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= mu_tol * ins.mu_cr
     return ok, None if best is None else {
         "modes": list(best.modes), "mu_cr": best.mu_cr, "frequency_hz": best.frequency_hz}
 
@@ -95,32 +103,111 @@ def _unmatched(other: _Compared | None, result: StabilityResult, phases: np.ndar
                 for y in result.instabilities)]
 
 
-def _check_instabilities(result: StabilityResult, phases: np.ndarray, refined: StabilityResult,
-                         cutoff_hz: float, richer: _Compared | None,
-                         reference: _Compared | None) -> list[dict]:
-    """Per pair: contact-mesh convergence (doubled grid), the modal cut-off rule and, if given,
-    the same instability in a richer component basis and in the whole-brake reference."""
-    other = {i.modes: i for i in refined.instabilities}
+def _check_instabilities(result: StabilityResult, phases: np.ndarray, doubled: _Compared,
+                         band_hz: float, others: dict[str, _Compared | None]) -> list[dict]:
+    """Per pair: contact-mesh convergence (the doubled grid has the pair, mu_cr within
+    CONTACT_TOL), the trust band, and the same instability in each model of ``others`` (name ->
+    comparison); every match by squeal frequency, shoe phase and mu_cr (:func:`_match`)."""
     rows = []
     for ins in result.instabilities:
-        twin = other.get(ins.modes)
-        change = abs(twin.mu_cr - ins.mu_cr) / ins.mu_cr if twin else None
-        contact_ok = change is not None and change <= CONTACT_TOL
-        cutoff_ok = ins.frequency_hz <= CUTOFF_RULE * cutoff_hz
-        checks = {
-            "contact_mesh_doubled_mu_cr": twin.mu_cr if twin else None,
-            "contact_mesh_relative_change": change,
-            "below_half_cutoff": bool(cutoff_ok),
-        }
         mine = _pair_phase(phases, ins.modes)
-        basis_ok, checks["richer_basis"] = _match(ins, mine, richer)
-        full_ok, checks["full_order"] = _match(ins, mine, reference)
-        rows.append({
-            **ins.as_dict(),
-            "converged": bool(contact_ok and cutoff_ok and basis_ok and full_ok),
-            "checks": checks,
-        })
+        contact_ok, twin = _match(ins, mine, doubled, CONTACT_TOL)
+        change = abs(twin["mu_cr"] - ins.mu_cr) / ins.mu_cr if twin else None
+        band_ok = ins.frequency_hz <= band_hz
+        checks = {
+            "contact_mesh_doubled_mu_cr": twin["mu_cr"] if twin else None,
+            "contact_mesh_relative_change": change,
+            "in_trust_band": bool(band_ok),
+        }
+        ok = contact_ok and band_ok
+        for name, compared in others.items():
+            found, checks[name] = _match(ins, mine, compared)
+            ok = ok and found
+        rows.append({**ins.as_dict(), "converged": bool(ok), "checks": checks})
     return rows
+
+
+@dataclass(frozen=True, eq=False)
+class ModelStage:
+    """The model ``brakefe run`` analyses, and what its checks and outputs need.
+
+    Attributes
+    ----------
+    basis
+        ``"whole_brake"`` or ``"paper"``.
+    model
+        The reduced model (nominal k, k_h), with contact data and reconstruction.
+    doubled
+        The model with the lining on the doubled contact grid (paper: the same component modes;
+        whole brake: a Ritz basis of its own, ``nested_size(N)`` vectors).
+    top_hz
+        Highest frequency of the basis [Hz]: the whole brake's highest coupled mode, or the lowest
+        top component frequency; the trust band ends at CUTOFF_RULE x top_hz.
+    meshes
+        Component meshes by name.
+    components
+        Per component: nodes, elements, DOFs, mass [kg] (and frequencies for component modes).
+    component_modes
+        The component modes (paper basis), else None.
+    reference
+        The whole-brake model (the model itself, or the reference the paper's basis is checked
+        against), else None.
+    """
+
+    basis: str
+    model: ReducedModel
+    doubled: ReducedModel
+    top_hz: float
+    meshes: dict
+    components: dict
+    component_modes: dict | None
+    reference: Reference | None
+
+    @property
+    def band_hz(self) -> tuple[float, float]:
+        """The trust band [Hz]."""
+        return 0.0, CUTOFF_RULE * self.top_hz
+
+
+def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
+    out = {}
+    for name, mesh in meshes.items():
+        row = {"n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "n_dofs": 3 * mesh.n_nodes,
+               "mass_kg": float(masses[name])}
+        if modes is not None:
+            row["frequencies_hz"] = modes[name].frequencies_hz.tolist()
+            if name == "shoe":
+                row["n_rigid_body_modes"] = modes[name].n_rigid
+        out[name] = row
+    return out
+
+
+def model_stage(case: Case, cache: str | os.PathLike[str] | None = None,
+                progress: Callable[[str], None] | None = None,
+                on_solve: Callable[[str, int, int], None] | None = None) -> ModelStage:
+    """Build (or load from the cache) the model of ``case.analysis.basis``."""
+    a = case.analysis
+    if a.basis == "whole_brake":
+        ref = reference_model(case, directory=cache, progress=progress)
+        rec = ref.model.reconstruction
+        meshes = {"drum": rec.drum_mesh, "shoe": rec.shoe_mesh}
+        return ModelStage("whole_brake", ref.model, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
+                          _components(meshes, ref.masses, None), None, ref)
+    modes = {c: get_modes(case, c, directory=cache, progress=progress, on_solve=on_solve)
+             for c in ("drum", "shoe")}
+    model = build_reduced_model(case, modes["drum"], modes["shoe"])
+    doubled = build_reduced_model(doubled_case(case), modes["drum"], modes["shoe"])
+    top = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
+    ref = reference_model(case, directory=cache, progress=progress) if a.full_order_modes else None
+    meshes = {c: m.mesh for c, m in modes.items()}
+    return ModelStage("paper", model, doubled, float(top), meshes,
+                      _components(meshes, {c: m.mass for c, m in modes.items()}, modes), modes, ref)
+
+
+def headline(instabilities: list[dict]) -> dict | None:
+    """The instability that sets mu_cr,min: the converged one (inside the trust band) with the
+    smallest mu_cr, or None."""
+    return min((r for r in instabilities if r["converged"]), key=lambda r: r["mu_cr"], default=None)
 
 
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
@@ -139,7 +226,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     from brakefe.output import report
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.render import ShapeRenderer, merge_fields, write_shape_vtu
-    from brakefe.output.tables import stability_dict, write_stability_csv
+    from brakefe.output.tables import write_stability_csv
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
     say = progress or (lambda message: None)
@@ -150,79 +237,79 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         timings[name] = time.perf_counter() - start
         say(f"{name}: {timings[name]:.1f} s")
 
-    start = time.perf_counter()
-    modes = {c: get_modes(case, c, directory=cache, progress=say, on_solve=on_solve)
-             for c in ("drum", "shoe")}
-    stage("modes", start)
-    start = time.perf_counter()
-    for name, m in modes.items():
-        write_mesh(m.mesh, out / name / "mesh.msh")
-        write_modes_npz(m, out / name / "modes.npz")
-        write_modes_vtu(m, out / name / "modes.vtu")
-    stage("component_files", start)
-
-    start = time.perf_counter()
-    model = build_reduced_model(case, modes["drum"], modes["shoe"])
-    model.save(out / "reduced_model.npz")
-    stage("reduced_model", start)
-
-    start = time.perf_counter()
     a = case.analysis
+    start = time.perf_counter()
+    st = model_stage(case, cache, say, on_solve)
+    model, ref = st.model, st.reference
+    stage("model", start)
+    start = time.perf_counter()
+    for name, mesh in st.meshes.items():
+        write_mesh(mesh, out / name / "mesh.msh")
+        if st.component_modes is not None:
+            write_modes_npz(st.component_modes[name], out / name / "modes.npz")
+            write_modes_vtu(st.component_modes[name], out / name / "modes.vtu")
+    model.save(out / "reduced_model.npz")
+    stage("model_files", start)
+
+    start = time.perf_counter()
     mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
     result = stability_analysis(model, mu, workers=None)
     stage("cea", start)
 
     start = time.perf_counter()
-    finer = with_overrides(case, [f"contact.n_theta={2 * case.contact.n_theta}",
-                                  f"contact.n_z={2 * case.contact.n_z}"])
-    refined = stability_analysis(build_reduced_model(finer, modes["drum"], modes["shoe"]), mu,
-                                 workers=None)
-    cutoff = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
-    richer = None
-    if a.basis_check_modes:
-        n = a.basis_check_modes
-        rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
-        rich_model = model_for_case(rich_case, directory=cache, progress=say, on_solve=on_solve)
-        richer = stability_analysis(rich_model, mu, workers=None)
-        rich_phase = mode_phases(rich_model, static_order(rich_model)[1])[0]
-    reference = ref = None
-    if a.full_order_modes:
-        ref = reference_model(case, directory=cache, progress=say)
-        reference = stability_analysis(ref.model, mu, workers=None)
+    doubled = _Compared(stability_analysis(st.doubled, mu, workers=None),
+                        mode_phases(st.doubled, static_order(st.doubled)[1])[0])
     phase, _ = mode_phases(model, static_order(model)[1])
-    rich_check = None if richer is None else _Compared(richer, rich_phase)
-    full_check = None if reference is None else _Compared(reference, ref.phases)
-    instabilities = _check_instabilities(result, phase, refined, cutoff, rich_check, full_check)
+    others: dict[str, _Compared | None] = {}
+    if st.basis == "whole_brake":
+        nested = ref.truncated(nested_size(model.n))
+        others["nested_basis"] = _Compared(stability_analysis(nested, mu, workers=None),
+                                           mode_phases(nested, static_order(nested)[1])[0])
+    else:
+        if a.basis_check_modes:
+            n = a.basis_check_modes
+            rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
+            rich_model = model_for_case(rich_case, directory=cache, progress=say, on_solve=on_solve)
+            others["richer_basis"] = _Compared(stability_analysis(rich_model, mu, workers=None),
+                                               mode_phases(rich_model, static_order(rich_model)[1])[0])
+        if ref is not None:
+            others["full_order"] = _Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
+    band = st.band_hz
+    instabilities = _check_instabilities(result, phase, doubled, band[1], others)
     for row in instabilities:
         i, j = row["modes"]
         row["phases"] = [PHASE_NAMES[int(phase[i - 1])], PHASE_NAMES[int(phase[j - 1])]]
         row["compatible"] = bool(phase[i - 1] == phase[j - 1] != 0)
+    top = headline(instabilities)
     stage("checks", start)
 
     start = time.perf_counter()
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
-    sweep = stiffness_sweep(model, "lining_stiffness", ks, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps))
+    sweep = stiffness_sweep(model, "lining_stiffness", ks, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
+                            f_max=band[1])
     stage("lining_stiffness_map", start)
 
     start = time.perf_counter()
     figures = {
-        "frequency_and_growth_vs_mu": plot_mu_sweep(result, out / "figures" / "frequency_and_growth_vs_mu.png"),
+        "frequency_and_growth_vs_mu": plot_mu_sweep(result, out / "figures" / "frequency_and_growth_vs_mu.png",
+                                                    _figure_band(result, band)),
         "lining_stiffness_map": plot_stiffness_map(sweep, out / "figures" / "lining_stiffness_map.png"),
     }
     write_stability_csv(result, out / "stability.csv")
-    if reference is not None:  # the answer the checks compare with, for a person to look at
-        trusted = [x.frequency_hz for x in reference.instabilities
-                   if x.frequency_hz <= CUTOFF_RULE * ref.frequencies_hz[-1]]
-        band = (0.9 * min(trusted), 1.1 * max(trusted)) if trusted else None
+    full = others.get("full_order")
+    if full is not None:  # the answer the paper's basis is compared with, for a person to look at
         figures["whole_brake_frequency_and_growth_vs_mu"] = plot_mu_sweep(
-            reference, out / "figures" / "whole_brake_frequency_and_growth_vs_mu.png", band)
-        write_stability_csv(reference, out / "whole_brake_stability.csv")
+            full.result, out / "figures" / "whole_brake_frequency_and_growth_vs_mu.png",
+            _figure_band(full.result, (0.0, CUTOFF_RULE * float(ref.frequencies_hz[-1]))))
+        write_stability_csv(full.result, out / "whole_brake_stability.csv")
     squeal, render_notes = [], set()
-    elements = {"drum": modes["drum"].mesh.elements}
+    elements = {"drum": st.meshes["drum"].elements}
     for i in range(len(case.placement.shoe_angles_deg)):
-        elements[f"shoe{i + 1}"] = modes["shoe"].mesh.elements
+        elements[f"shoe{i + 1}"] = st.meshes["shoe"].elements
     with ShapeRenderer() as renderer:
-        for ins in result.instabilities:
+        for ins, row in zip(result.instabilities, instabilities):
+            if not row["converged"]:
+                continue  # not trusted: listed with its checks, not drawn
             i, j = ins.modes
             s_pair = (2 * np.pi * ins.frequency_hz) ** 2
             vec = _onset_vector(model, ins.mu_cr, s_pair)
@@ -241,17 +328,8 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     summary = {
         "version": __version__,
         "case": as_dict(case),
-        "components": {
-            name: {
-                "n_nodes": m.mesh.n_nodes,
-                "n_elements": m.mesh.n_elements,
-                "n_dofs": 3 * m.mesh.n_nodes,
-                "mass_kg": m.mass,
-                "frequencies_hz": m.frequencies_hz.tolist(),
-                **({"n_rigid_body_modes": m.n_rigid} if name == "shoe" else {}),
-            }
-            for name, m in modes.items()
-        },
+        "basis": st.basis,
+        "components": st.components,
         "coupled": {
             "n_modes": model.n,
             "static_frequencies_hz": result.static_frequencies_hz.tolist(),
@@ -260,37 +338,16 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
             "contact_elements_per_shoe": [case.contact.n_theta, case.contact.n_z],
         },
         "instabilities": instabilities,
-        "mu_cr_min": stability_dict(result)["mu_cr_min"],
-        "squeal_propensity": squeal_propensity(result.mu_cr_min, a.mu_max),
+        "mu_cr_min": None if top is None else top["mu_cr"],
+        "headline": top,
+        "squeal_propensity": squeal_propensity(None if top is None else top["mu_cr"], a.mu_max),
         "mu_range": [a.mu_min, a.mu_max],
-        "trust": {
-            "component_cutoff_hz": cutoff,
-            "richer_basis_modes": a.basis_check_modes or None,
-            "richer_basis_only": _unmatched(rich_check, result, phase, CUTOFF_RULE * cutoff),
-            "full_order_modes": a.full_order_modes or None,
-            "full_order_top_frequency_hz": None if ref is None else float(ref.frequencies_hz[-1]),
-            "full_order_instabilities": None if reference is None else [
-                {**x.as_dict(), "phases": [PHASE_NAMES[int(ref.phases[m - 1])] for m in x.modes]}
-                for x in reference.instabilities],
-            "full_order_only": None if reference is None else _unmatched(
-                full_check, result, phase, CUTOFF_RULE * float(ref.frequencies_hz[-1])),
-            "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
-                    f"the squeal frequency <= {CUTOFF_RULE} x the lowest top component frequency"
-                    + (f", and the pair reappears with {a.basis_check_modes} modes per component "
-                       f"within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in mu_cr"
-                       if a.basis_check_modes else "; the modal basis was not checked "
-                       "(analysis.basis_check_modes = 0)")
-                    + (f", and the pair reappears in the whole FE brake projected on its "
-                       f"{a.full_order_modes} coupled modes, within the same tolerances"
-                       if a.full_order_modes else "; not checked against the whole FE brake "
-                       "(analysis.full_order_modes = 0)")
-                    + ("; matched pairs share the shoe phase"
-                       if a.basis_check_modes or a.full_order_modes else ""),
-        },
+        "trust": _trust(st, case, others, result, phase, band),
         "lining_stiffness_map": {
             "k": ks.tolist(),
             "mu_cr_min": [None if np.isnan(x) else float(x) for x in sweep.mu_cr_min],
             "pairs": sweep.pairs.tolist(),
+            "band_hz": list(band),
         },
         "squeal_modes": squeal,
         "renders_skipped": sorted(render_notes) or None,
@@ -300,3 +357,54 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     atomic_write_text(out / "summary.json", json.dumps(summary, indent=2) + "\n")
     report.write_report(summary, out)
     return summary
+
+
+def _figure_band(result: StabilityResult, band: tuple[float, float]) -> tuple[float, float]:
+    """Frequencies shown in a friction-sweep figure: around the unstable pairs inside ``band``."""
+    inside = [x.frequency_hz for x in result.instabilities if x.frequency_hz <= band[1]]
+    if not inside:
+        return band[0], band[1]
+    return 0.9 * min(inside), 1.1 * max(inside)
+
+
+def _trust(st: ModelStage, case: Case, others: dict, result: StabilityResult, phase: np.ndarray,
+           band: tuple[float, float]) -> dict:
+    """The trust section of summary.json: the band, the rule and what the other models add."""
+    a = case.analysis
+    rich, full, nested = others.get("richer_basis"), others.get("full_order"), others.get("nested_basis")
+    if st.basis == "whole_brake":
+        model_text = (f"the whole FE brake projected on its {st.model.n} lowest coupled modes "
+                      f"(to {st.top_hz:.0f} Hz)")
+        basis_rule = (f"the pair reappears on the first {int(round(NESTED_SHARE * 100))} % of the coupled "
+                      f"modes within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in "
+                      "mu_cr, with the same shoe phase")
+    else:
+        model_text = (f"{case.modal.drum_modes} drum + {len(case.placement.shoe_angles_deg)} x "
+                      f"{case.modal.shoe_modes} shoe free-interface modes (the paper's basis)")
+        basis_rule = "; ".join(
+            ([f"the pair reappears with {a.basis_check_modes} modes per component"] if rich else [])
+            + ([f"the pair reappears in the whole FE brake on its {a.full_order_modes} coupled modes"]
+               if full else [])) or "the modal basis was not checked"
+        if rich or full:
+            basis_rule += (f" (within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in "
+                           "mu_cr, with the same shoe phase)")
+    return {
+        "model": model_text,
+        "band_hz": list(band),
+        "top_frequency_hz": st.top_hz,
+        "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
+                f"the squeal frequency lies in the trust band [0, {CUTOFF_RULE} x {st.top_hz:.0f} Hz] "
+                f"(the paper's cut-off rule), and {basis_rule}; mu_cr_min is the smallest mu_cr of "
+                "the converged instabilities",
+        "outside_band": [list(x.modes) for x in result.instabilities if x.frequency_hz > band[1]],
+        "nested_basis_modes": None if nested is None else nested_size(st.model.n),
+        "richer_basis_modes": (a.basis_check_modes or None) if rich is not None else None,
+        "richer_basis_only": _unmatched(rich, result, phase, band[1]),
+        "full_order_modes": (a.full_order_modes or None) if full is not None else None,
+        "full_order_top_frequency_hz": None if full is None else float(st.reference.frequencies_hz[-1]),
+        "full_order_instabilities": None if full is None else [
+            {**x.as_dict(), "phases": [PHASE_NAMES[int(st.reference.phases[m - 1])] for m in x.modes]}
+            for x in full.result.instabilities],
+        "full_order_only": None if full is None else _unmatched(
+            full, result, phase, CUTOFF_RULE * float(st.reference.frequencies_hz[-1])),
+    }

@@ -135,35 +135,6 @@ def test_residual_vectors_are_cached_and_checked(tmp_path):
         load_modes(tmp_path / "broken.npz")
 
 
-def test_reference_model_is_cached_and_a_corrupt_entry_is_detected(tmp_path):
-    from brakefe.fe.store import CacheWarning
-    from brakefe.rom.full_order import _load_reference, reference_inputs, reference_model
-
-    case = with_overrides(CASE, ["analysis.full_order_modes=24", "modal.drum_modes=8",
-                                 "modal.shoe_modes=8"])
-    ref = reference_model(case, directory=tmp_path)
-    np.testing.assert_allclose(np.sqrt(np.maximum(np.sort(sla.eigvalsh(ref.model.stiffness(0.0))), 0))
-                               / (2 * np.pi), ref.frequencies_hz, rtol=1e-8, atol=1e-3)
-    # the whole brake is half-turn symmetric too: every mode that moves the shoes is in phase or
-    # in anti-phase, both kinds occur
-    assert {-1, 1} <= set(ref.phases.tolist())
-    assert np.count_nonzero(ref.phases[4:]) >= 0.8 * (ref.phases.size - 4)
-    again = reference_model(case, directory=tmp_path)
-    np.testing.assert_array_equal(again.model.b1, ref.model.b1)
-    np.testing.assert_array_equal(again.phases, ref.phases)
-    assert reference_inputs(case) != reference_inputs(with_overrides(case, ["contact.n_z=5"]))
-    assert reference_inputs(case) == reference_inputs(with_overrides(case, ["modal.drum_modes=9"]))
-    entry = next(tmp_path.glob("reference-*.npz"))
-    entry.write_bytes(entry.read_bytes()[:1000])
-    with pytest.raises(ValueError, match="unusable reference model"):
-        _load_reference(entry, reference_inputs(case))
-    with pytest.warns(CacheWarning, match="rebuilding corrupt cache entry"):
-        rebuilt = reference_model(case, directory=tmp_path)
-    np.testing.assert_allclose(rebuilt.frequencies_hz, ref.frequencies_hz, rtol=1e-9, atol=1e-6)
-    with pytest.raises(ValueError, match="full_order_modes"):
-        reference_model(with_overrides(case, ["analysis.full_order_modes=0"]), directory=tmp_path)
-
-
 def test_whole_brake_shoe_phases_are_the_half_turn_classes_of_its_modes():
     """Independent truth for the phases read off the radial contact fields: the whole FE brake is
     half-turn symmetric, so in each coupled mode shoe 2 moves exactly as +- shoe 1 (each in its

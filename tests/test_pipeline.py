@@ -16,69 +16,122 @@ COARSE_RUN = [
     "--set", "modal.shoe_modes=16", "--set", "contact.n_theta=24", "--set", "contact.n_z=4",
     "--set", "analysis.mu_steps=201", "--set", "analysis.k_sweep_steps=4",
     "--set", "analysis.sweep_mu_steps=21", "--set", "analysis.basis_check_modes=24",
+    "--set", "analysis.full_order_modes=40",
 ]
+#: The default model (whole brake) on the coarse meshes: 120 coupled modes (to ~6.7 kHz) and
+#: 40 x 8 contact elements, with which its in-band pairs converge (tests/test_whole_brake.py).
+WHOLE_RUN = [*COARSE_RUN, "--set", "contact.n_theta=40", "--set", "contact.n_z=8",
+             "--set", "analysis.full_order_modes=120"]
+PAPER_RUN = [*COARSE_RUN, "--set", "analysis.basis=paper"]
 
 
-@pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
+def _run(tmp_path_factory, argv):
     out = tmp_path_factory.mktemp("run")
-    cache = tmp_path_factory.mktemp("cache")
     mp = pytest.MonkeyPatch()
-    mp.setenv("BRAKEFE_CACHE_DIR", str(cache))
+    mp.setenv("BRAKEFE_CACHE_DIR", str(tmp_path_factory.mktemp("cache")))
     try:
-        assert main(["run", *COARSE_RUN, "--set", "analysis.full_order_modes=40", "--out", str(out)]) == 0
+        assert main(["run", *argv, "--out", str(out)]) == 0
     finally:
         mp.undo()
     return out
 
 
-def test_every_output_exists_and_parses(run_dir):
-    s = json.loads((run_dir / "summary.json").read_text())
-    for key in ("version", "case", "components", "coupled", "instabilities", "mu_cr_min", "timings_s"):
+@pytest.fixture(scope="module")
+def run_dir(tmp_path_factory):
+    return _run(tmp_path_factory, WHOLE_RUN)
+
+
+@pytest.fixture(scope="module")
+def paper_dir(tmp_path_factory):
+    return _run(tmp_path_factory, PAPER_RUN)
+
+
+def _common_outputs(out, s, n_modes):
+    for key in ("version", "case", "basis", "components", "coupled", "instabilities", "mu_cr_min",
+                "headline", "trust", "timings_s"):
         assert key in s
+    assert s["coupled"]["n_modes"] == n_modes and len(s["coupled"]["static_frequencies_hz"]) == n_modes
     for name in ("drum", "shoe"):
         c = s["components"][name]
-        assert c["n_dofs"] == 3 * c["n_nodes"] and c["mass_kg"] > 0 and len(c["frequencies_hz"]) == 16
-        assert meshio.read(run_dir / name / "modes.vtu").points.shape[0] == c["n_nodes"]
-        assert meshio.read(run_dir / name / "mesh.msh").points.shape[0] == c["n_nodes"]
-        with np.load(run_dir / name / "modes.npz") as d:
-            assert d["shapes"].shape == (c["n_nodes"], 3, 16)
-    assert s["components"]["shoe"]["n_rigid_body_modes"] == 6
-    assert s["coupled"]["n_modes"] == 48 and len(s["coupled"]["static_frequencies_hz"]) == 48
+        assert c["n_dofs"] == 3 * c["n_nodes"] and c["mass_kg"] > 0
+        assert meshio.read(out / name / "mesh.msh").points.shape[0] == c["n_nodes"]
+    lo, hi = s["trust"]["band_hz"]
+    assert lo == 0 and hi == pytest.approx(0.5 * s["trust"]["top_frequency_hz"])
     assert s["instabilities"], "the coarse case has merging pairs in mu <= 0.5"
     for row in s["instabilities"]:
-        assert {"modes", "mu_cr", "frequency_hz", "compatible", "converged"} <= set(row)
-        # the basis check was on (16 -> 24 modes): a converged pair reappears in the richer basis
-        rich = row["checks"]["richer_basis"]
+        assert {"modes", "mu_cr", "frequency_hz", "compatible", "converged", "checks"} <= set(row)
+        assert row["checks"]["in_trust_band"] == (row["frequency_hz"] <= hi)
         if row["converged"]:
-            assert rich is not None
-            assert abs(rich["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
-            assert abs(rich["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
-    assert s["trust"]["richer_basis_modes"] == 24
-    # the whole-brake reference was on (40 coupled modes): converged pairs are in it too
-    assert s["trust"]["full_order_modes"] == 40 and s["trust"]["full_order_instabilities"]
-    for row in s["instabilities"]:
-        full = row["checks"]["full_order"]
-        if row["converged"]:
-            assert full is not None and abs(full["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
-    assert isinstance(s["trust"]["full_order_only"], list)
-    assert "whole_brake_frequency_and_growth_vs_mu" in s["figures"]
-    whole = (run_dir / "whole_brake_stability.csv").read_text().splitlines()
-    assert len(whole) == 2 + 201 and whole[1].count("_hz") == 40
-    assert s["squeal_propensity"] == pytest.approx(1 - s["mu_cr_min"] / 0.5)
-    assert isinstance(s["trust"]["richer_basis_only"], list)
-    lines = (run_dir / "stability.csv").read_text().splitlines()
+            assert row["checks"]["in_trust_band"]
+            assert row["checks"]["contact_mesh_relative_change"] <= 0.05
+    # the headline: the smallest mu_cr of the converged pairs, never a flagged one
+    converged = [r for r in s["instabilities"] if r["converged"]]
+    assert s["mu_cr_min"] == (min(r["mu_cr"] for r in converged) if converged else None)
+    assert s["headline"] == (min(converged, key=lambda r: r["mu_cr"]) if converged else None)
+    assert s["trust"]["outside_band"] == [r["modes"] for r in s["instabilities"] if r["frequency_hz"] > hi]
+    assert s["squeal_propensity"] == pytest.approx(0.0 if s["mu_cr_min"] is None else 1 - s["mu_cr_min"] / 0.5)
+    lines = (out / "stability.csv").read_text().splitlines()
     assert lines[1].startswith("mu,f1_hz") and len(lines) == 2 + 201
+    drawn = {tuple(sq["modes"]) for sq in s["squeal_modes"]}
+    assert drawn == {tuple(r["modes"]) for r in s["instabilities"] if r["converged"]}
     for sq in s["squeal_modes"]:
-        m = meshio.read(run_dir / sq["vtu"])
+        m = meshio.read(out / sq["vtu"])
         assert {"real", "imag"} <= set(m.point_data)
         if sq["png"]:
-            assert (run_dir / sq["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+            assert (out / sq["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for fig in s["figures"].values():
-        assert (run_dir / fig).stat().st_size > 10_000
-    html = (run_dir / "report.html").read_text()
+        assert (out / fig).stat().st_size > 10_000
+    html = (out / "report.html").read_text()
     assert html.startswith("<!DOCTYPE html>") and html.count("data:image/png;base64,") >= 2
-    assert not list(run_dir.rglob(".*.tmp")) and not list(run_dir.rglob(".*.*.*"))
+    assert not list(out.rglob(".*.tmp")) and not list(out.rglob(".*.*.*"))
+    return html
+
+
+def test_default_run_is_the_converged_whole_brake_model(run_dir):
+    s = json.loads((run_dir / "summary.json").read_text())
+    html = _common_outputs(run_dir, s, 120)
+    assert s["basis"] == "whole_brake" and "coupled modes" in s["trust"]["model"]
+    assert "frequencies_hz" not in s["components"]["drum"]  # no component modes are computed
+    assert s["trust"]["nested_basis_modes"] == 90
+    for row in s["instabilities"]:
+        nested = row["checks"]["nested_basis"]
+        if row["converged"]:
+            assert abs(nested["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
+            assert abs(nested["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
+    # measured on these meshes: 31/33 (shoes in anti-phase) at mu_cr 0.2036, 2436 Hz is the only
+    # converged pair in the band (0-3337 Hz); 40/41 (3138 Hz) moves 35 % under a doubled grid
+    top = s["headline"]
+    assert top is not None and top["phases"] == ["anti-phase", "anti-phase"]
+    assert top["mu_cr"] == pytest.approx(0.2036, abs=5e-4)
+    assert top["frequency_hz"] == pytest.approx(2436, rel=2e-3)
+    verdict = f"mu_cr,min = {top['mu_cr']:.4f}: modes {top['modes'][0]}/{top['modes'][1]}"
+    assert html.index(verdict) < html.index("<h2>Components</h2>")
+
+
+def test_paper_basis_is_kept_and_checked_against_the_whole_brake(paper_dir):
+    s = json.loads((paper_dir / "summary.json").read_text())
+    _common_outputs(paper_dir, s, 48)
+    assert s["basis"] == "paper"
+    for name in ("drum", "shoe"):
+        c = s["components"][name]
+        assert len(c["frequencies_hz"]) == 16
+        assert meshio.read(paper_dir / name / "modes.vtu").points.shape[0] == c["n_nodes"]
+        with np.load(paper_dir / name / "modes.npz") as d:
+            assert d["shapes"].shape == (c["n_nodes"], 3, 16)
+    assert s["components"]["shoe"]["n_rigid_body_modes"] == 6
+    assert s["trust"]["richer_basis_modes"] == 24 and s["trust"]["full_order_modes"] == 40
+    assert s["trust"]["full_order_instabilities"]
+    for row in s["instabilities"]:
+        if row["converged"]:  # reappears with 24 modes per component and in the whole brake
+            for name in ("richer_basis", "full_order"):
+                other = row["checks"][name]
+                assert abs(other["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
+                assert abs(other["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
+    assert isinstance(s["trust"]["full_order_only"], list)
+    assert isinstance(s["trust"]["richer_basis_only"], list)
+    assert "whole_brake_frequency_and_growth_vs_mu" in s["figures"]
+    whole = (paper_dir / "whole_brake_stability.csv").read_text().splitlines()
+    assert len(whole) == 2 + 201 and whole[1].count("_hz") == 40
 
 
 def test_reduced_model_reanalysed_by_cea_gives_the_same_instabilities(run_dir, capsys):
@@ -89,7 +142,8 @@ def test_reduced_model_reanalysed_by_cea_gives_the_same_instabilities(run_dir, c
     assert [r["modes"] for r in again["instabilities"]] == [r["modes"] for r in s["instabilities"]]
     np.testing.assert_allclose([r["mu_cr"] for r in again["instabilities"]],
                                [r["mu_cr"] for r in s["instabilities"]], rtol=1e-9)
-    assert again["mu_cr_min"] == pytest.approx(s["mu_cr_min"], rel=1e-9)
+    # cea reports every pair; the run's headline is the smallest converged one
+    assert again["mu_cr_min"] == pytest.approx(min(r["mu_cr"] for r in s["instabilities"]), rel=1e-9)
 
 
 @pytest.mark.parametrize(
@@ -142,20 +196,24 @@ def test_map_command(tmp_path, monkeypatch, capsys):
     assert main(["map", *COARSE_RUN, "--k", "0:1:3", "--k-h", "0:1:2", "--out", str(out)]) == 2
 
 
-def test_studies_on_the_whole_brake(tmp_path, monkeypatch, capsys):
-    """--basis whole-brake runs a study on the coupled-mode reference (cached once, reused)."""
+def test_studies_on_either_basis(tmp_path, monkeypatch, capsys):
+    """Studies run on the default whole-brake model (cached once, reused) or, with --basis
+    component, on the paper's."""
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
-    whole = [*COARSE_RUN, "--basis", "whole-brake", "--set", "analysis.full_order_modes=30"]
+    whole = [*COARSE_RUN, "--set", "analysis.full_order_modes=30"]
     out = tmp_path / "whole"
     assert main(["sweep", *whole, "--param", "lining_stiffness", "--values", "0.9:1.1:3",
                  "--out", str(out)]) == 0
     assert len(json.loads((out / "sweep_lining_stiffness.json").read_text())["mu_cr_min"]) == 3
     capsys.readouterr()
-    assert main(["map", *whole, "--k", "0.9:1.1:2", "--k-h", "0:1e6:2", "--out", str(out)]) == 0
+    assert main(["map", *whole, "--basis", "whole-brake", "--k", "0.9:1.1:2", "--k-h", "0:1e6:2",
+                 "--out", str(out)]) == 0
     assert "reference: 30 coupled modes of the whole brake from cache" in capsys.readouterr().err
-    assert main(["map", *COARSE_RUN, "--basis", "whole-brake", "--k", "0.9:1.1:2", "--k-h", "0:1e6:2",
-                 "--out", str(out)]) == 2
-    assert "full_order_modes" in capsys.readouterr().err
+    assert main(["map", *COARSE_RUN, "--set", "analysis.full_order_modes=0", "--k", "0.9:1.1:2",
+                 "--k-h", "0:1e6:2", "--out", str(out)]) == 2
+    assert "analysis.full_order_modes = 0: must be >= 8" in capsys.readouterr().err
+    assert main(["map", *COARSE_RUN, "--basis", "component", "--k", "0.9:1.1:2", "--k-h", "0:1e6:2",
+                 "--out", str(out)]) == 0
 
 
 def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():

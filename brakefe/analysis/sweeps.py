@@ -50,7 +50,8 @@ class StiffnessSweep:
 
 
 def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
-                    mu: np.ndarray, workers: int | None = None) -> StiffnessSweep:
+                    mu: np.ndarray, workers: int | None = None,
+                    f_max: float | None = None) -> StiffnessSweep:
     """mu_cr,min and the statically coupled frequencies at every value of ``parameter``.
 
     Parameters
@@ -67,29 +68,34 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
     workers
         Processes over which the values are shared (default: one per core; 1 = in-process). Each
         point is a small dense problem run with one BLAS thread, so the cores work in parallel.
+    f_max
+        Only instabilities with a squeal frequency <= f_max [Hz] count (the model's trust band);
+        None: all.
     """
     if parameter not in ("lining_stiffness", "hydraulic_stiffness"):
         raise ValueError(f"parameter = {parameter!r}: must be 'lining_stiffness' or 'hydraulic_stiffness'")
     values = np.asarray(values, dtype=float)
     key = "k" if parameter == "lining_stiffness" else "k_h"
-    points = _run_points(model, [{key: float(v)} for v in values], mu, workers)
+    points = _run_points(model, [{key: float(v)} for v in values], mu, workers, f_max)
     freqs, mins, pairs, squeal = zip(*points)
     return StiffnessSweep(parameter, values, np.array(freqs), np.array(mins), np.array(pairs),
                           np.array(squeal))
 
 
 def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray,
-                workers: int | None) -> list[tuple]:
+                workers: int | None, f_max: float | None = None) -> list[tuple]:
     lean = replace(model, reconstruction=None, contact=None)  # small to send to workers
-    return map_jobs(_sweep_point, [(lean, kw, np.asarray(mu, dtype=float)) for kw in params], workers)
+    return map_jobs(_sweep_point, [(lean, kw, np.asarray(mu, dtype=float), f_max) for kw in params],
+                    workers)
 
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
-    model, kw, mu = job
-    res = stability_analysis(model, mu, first_only=True, **kw)
-    if not res.instabilities:
+    model, kw, mu, f_max = job
+    res = stability_analysis(model, mu, first_only=f_max is None, **kw)
+    inside = [x for x in res.instabilities if f_max is None or x.frequency_hz <= f_max]
+    if not inside:
         return res.static_frequencies_hz, np.nan, (0, 0), np.nan
-    first = res.instabilities[0]
+    first = inside[0]
     return res.static_frequencies_hz, first.mu_cr, first.modes, first.frequency_hz
 
 
@@ -117,11 +123,12 @@ class StabilityMap:
 
 
 def stability_map(model: ReducedModel, k: np.ndarray, k_h: np.ndarray, mu: np.ndarray,
-                  workers: int | None = None) -> StabilityMap:
-    """The two-parameter stability map mu_cr,min(k, k_h), points shared over the cores."""
+                  workers: int | None = None, f_max: float | None = None) -> StabilityMap:
+    """The two-parameter stability map mu_cr,min(k, k_h), points shared over the cores (only
+    instabilities with a squeal frequency <= ``f_max`` [Hz] count, if given)."""
     k, k_h = np.asarray(k, dtype=float), np.asarray(k_h, dtype=float)
     params = [{"k": float(a), "k_h": float(b)} for a in k for b in k_h]
-    points = _run_points(model, params, mu, workers)
+    points = _run_points(model, params, mu, workers, f_max)
     mins = np.array([p[1] for p in points]).reshape(k.size, k_h.size)
     pairs = np.array([p[2] for p in points]).reshape(k.size, k_h.size, 2)
     squeal = np.array([p[3] for p in points]).reshape(k.size, k_h.size)

@@ -40,50 +40,82 @@ def _missing(pairs: list | None, text: str) -> list[str]:
                     for x in pairs])]
 
 
+def _verdict(summary: dict) -> list[str]:
+    """The first lines of the report: which pair sets mu_cr,min, and whether it is converged."""
+    trust, top = summary["trust"], summary.get("headline")
+    lo, hi = trust["band_hz"]
+    mu0, mu1 = summary["mu_range"]
+    if top is None:
+        text = (f"No converged instability in the trust band {lo:.0f}-{hi:.0f} Hz for mu = {mu0:g} .. "
+                f"{mu1:g}: no squeal predicted by this model.")
+    else:
+        phase = top["phases"][0] if len(set(top["phases"])) == 1 else " / ".join(top["phases"])
+        text = (f"mu_cr,min = {top['mu_cr']:.4f}: modes {top['modes'][0]}/{top['modes'][1]} merge and "
+                f"squeal at {top['frequency_hz']:.0f} Hz, shoes {phase}; converged (all checks "
+                f"passed) and inside the trust band {lo:.0f}-{hi:.0f} Hz.")
+    others = [r for r in summary["instabilities"] if r is not top and not r["converged"]]
+    lines = [f"<p class='verdict'><b>{html.escape(text)}</b></p>",
+             f"<p>Model: {html.escape(trust['model'])}. Squeal propensity "
+             f"1 - mu_cr,min / mu_max = {summary['squeal_propensity']:.3f}.</p>"]
+    if others:
+        lines.append(f"<p>{len(others)} further merging pair(s) are not converged or lie outside the "
+                     "trust band; they are listed below, flagged, and never the headline.</p>")
+    return lines
+
+
+def _check_cell(r: dict, name: str, modes: int | None) -> str:
+    return _other(r["checks"].get(name), modes) if name in r["checks"] else "not checked"
+
+
 def write_report(summary: dict, out: Path) -> Path:
     """Write ``out/report.html`` from the run summary and the figures in ``out``."""
     comp = summary["components"]
+    trust = summary["trust"]
+    basis_cols = [("nested_basis", "nested basis", trust.get("nested_basis_modes")),
+                  ("richer_basis", "richer basis", trust.get("richer_basis_modes")),
+                  ("full_order", "whole FE brake", trust.get("full_order_modes"))]
+    basis_cols = [c for c in basis_cols if c[2]]
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
         "<title>brakefe squeal report</title><style>",
         "body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}",
         "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;"
         "text-align:right}th{background:#eee}img{max-width:100%}figure{margin:1em 0}",
-        ".warn{color:#a40}</style></head><body>",
-        f"<h1>Drum brake squeal report</h1><p>brakefe {html.escape(summary['version'])}: "
-        "reduced friction-coupled model of Huang, Krousgrill &amp; Bajaj (2006).</p>",
+        ".warn{color:#a40}.verdict{font-size:1.2em;border:2px solid #333;padding:.6em}</style></head><body>",
+        "<h1>Drum brake squeal report</h1>",
+        *_verdict(summary),
+        f"<p>brakefe {html.escape(summary['version'])}: friction-coupled model of Huang, Krousgrill "
+        "&amp; Bajaj (2006).</p>",
         "<h2>Components</h2>",
         _table(
             ["component", "nodes", "DOFs", "mass [kg]", "modes", "first elastic [Hz]", "highest [Hz]"],
-            [[name, c["n_nodes"], c["n_dofs"], f"{c['mass_kg']:.3f}", len(c["frequencies_hz"]),
-              f"{c['frequencies_hz'][c.get('n_rigid_body_modes', 0)]:.1f}",
-              f"{c['frequencies_hz'][-1]:.1f}"] for name, c in comp.items()],
+            [[name, c["n_nodes"], c["n_dofs"], f"{c['mass_kg']:.3f}",
+              len(c["frequencies_hz"]) if "frequencies_hz" in c else "-",
+              f"{c['frequencies_hz'][c.get('n_rigid_body_modes', 0)]:.1f}" if "frequencies_hz" in c else "-",
+              f"{c['frequencies_hz'][-1]:.1f}" if "frequencies_hz" in c else "-"] for name, c in comp.items()],
         ),
         "<h2>Unstable modes</h2>",
-        f"<p>Friction range mu = {summary['mu_range'][0]:g} .. {summary['mu_range'][1]:g}; "
-        f"mu_cr,min = {'none (stable)' if summary['mu_cr_min'] is None else format(summary['mu_cr_min'], '.4f')}. "
-        f"Trust rule: {html.escape(summary['trust']['rule'])}.</p>",
+        f"<p>Friction range mu = {summary['mu_range'][0]:g} .. {summary['mu_range'][1]:g}. "
+        f"Trust rule: {html.escape(trust['rule'])}.</p>",
         _table(
-            ["modes", "mu_cr", "squeal frequency [Hz]", "phases", "compatible", "converged",
-             "mu_cr, contact grid doubled", "richer basis: modes, mu_cr, Hz",
-             "whole FE brake: modes, mu_cr, Hz"],
+            ["modes", "mu_cr", "squeal frequency [Hz]", "phases", "compatible", "in trust band", "converged",
+             "mu_cr, contact grid doubled", *[f"{label}: modes, mu_cr, Hz" for _, label, _ in basis_cols]],
             [[f"{r['modes'][0]}/{r['modes'][1]}", f"{r['mu_cr']:.4f}", f"{r['frequency_hz']:.1f}",
               " / ".join(r["phases"]), "yes" if r["compatible"] else "no",
+              "yes" if r["checks"]["in_trust_band"] else "no",
               "yes" if r["converged"] else "NOT CONVERGED",
               "-" if r["checks"]["contact_mesh_doubled_mu_cr"] is None
               else f"{r['checks']['contact_mesh_doubled_mu_cr']:.4f}",
-              _other(r["checks"]["richer_basis"], summary["trust"]["richer_basis_modes"]),
-              _other(r["checks"]["full_order"], summary["trust"]["full_order_modes"])]
+              *[_check_cell(r, name, modes) for name, _, modes in basis_cols]]
              for r in summary["instabilities"]],
         ),
     ]
-    trust = summary["trust"]
     parts += _missing(trust.get("richer_basis_only"),
-                      f"With {trust['richer_basis_modes']} modes per component these pairs (below half "
-                      "the cut-off) also merge, which the reported basis misses:")
+                      f"With {trust['richer_basis_modes']} modes per component these pairs (in the trust "
+                      "band) also merge, which the reported basis misses:")
     parts += _missing(trust.get("full_order_only"),
                       f"The whole FE brake ({trust['full_order_modes']} coupled modes) also has these "
-                      "merging pairs below half the cut-off, which the reported model misses:")
+                      "merging pairs in its trust band, which the reported model misses:")
     parts.append("<h2>Figures</h2>")
     for name, rel in summary["figures"].items():
         parts.append(_img(out / rel, name.replace("_", " ")))

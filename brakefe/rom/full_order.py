@@ -31,18 +31,23 @@ from pathlib import Path
 from typing import Callable
 
 import numpy as np
+import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from brakefe.fe import pardiso
+from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.elasticity import assemble
 from brakefe.fe.mesh import ComponentMesh
 from brakefe.fe.modal import component_materials, solve_modes
+from brakefe.fe.solver import factorise
 from brakefe.fe.store import cached, canonical_json, entry_path, get_modes, modal_inputs, modal_key
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.operators import coupling_operators
+from brakefe.rom.symmetry import COUPLED_CLASS_LABELS, HalfTurnSplit, fe_half_turn_split
 
 __all__ = [
     "FullOrderSystem",
@@ -76,6 +81,15 @@ class FullOrderSystem:
         centroids, per free DOF, shape (M, n_dofs) (for the shoes' phases).
     contact_shoe
         Shoe index of each contact centroid, shape (M,).
+    split
+        The half-turn symmetry classes of the DOFs (:func:`brakefe.rom.symmetry.fe_half_turn_split`),
+        or None for a brake that is not half-turn symmetric.
+    drum_mesh, shoe_mesh
+        The component meshes (every shoe uses the shoe mesh in its own frame).
+    drum_free
+        The drum's free DOFs (3 * node + direction), the first ``drum_free.size`` system DOFs.
+    masses
+        Component masses [kg] (``drum``, ``shoe``).
     timings
         Wall time [s] of assembly.
     """
@@ -91,6 +105,11 @@ class FullOrderSystem:
     drum_radial: sp.csr_matrix
     shoe_radial: sp.csr_matrix
     contact_shoe: np.ndarray
+    split: HalfTurnSplit | None
+    drum_mesh: ComponentMesh
+    shoe_mesh: ComponentMesh
+    drum_free: np.ndarray
+    masses: dict
     timings: dict
 
     @property
@@ -98,11 +117,38 @@ class FullOrderSystem:
         """Number of free DOFs."""
         return int(self.structure.shape[0])
 
+    def dof_map(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Component (0 drum, 1.. shoe number), node (in that component's mesh) and direction
+        (0, 1, 2 = x, y, z: the drum frame for the drum, each shoe's own frame for a shoe) of
+        every free DOF, each shape (n_dofs,)."""
+        ns = 3 * self.shoe_mesh.n_nodes
+        n_shoes = (self.n_dofs - self.drum_free.size) // ns
+        local = np.concatenate([self.drum_free] + [np.arange(ns)] * n_shoes)
+        component = np.concatenate([np.zeros(self.drum_free.size, dtype=int)]
+                                   + [np.full(ns, i + 1) for i in range(n_shoes)])
+        return component, local // 3, local % 3
+
     def stiffness(self, mu: float, k: float | None = None, k_h: float | None = None) -> sp.csc_matrix:
         """K_s + k A1 + mu k B1 + k_h C1 + C0 (nominal k, k_h if None)."""
         k = self.k if k is None else k
         k_h = self.k_h if k_h is None else k_h
         return sp.csc_matrix(self.structure + k * self.a1 + (mu * k) * self.b1 + k_h * self.c1 + self.c0)
+
+
+def lining_fe_matrices(case: Case, ops) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """Lining springs at k = 1 (A1) and friction per unit mu (B1) on all FE DOFs of the
+    coupling operators ``ops`` (:func:`brakefe.rom.operators.coupling_operators`) [N/m]."""
+    kr = sp.diags(ops.stiffness) @ ops.radial
+    a1 = ops.radial.T @ kr
+    b1 = -(ops.tangential.T @ kr) * (1.0 if case.placement.rotation == "ccw" else -1.0)
+    return sp.csr_matrix(a1), sp.csr_matrix(b1)
+
+
+def _mass(m: sp.spmatrix) -> float:
+    """Total mass [kg] of a consistent mass matrix on (x, y, z) nodal DOFs: u_x^T M u_x."""
+    ex = np.zeros(m.shape[0])
+    ex[0::3] = 1.0
+    return float(ex @ (m @ ex))
 
 
 def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
@@ -119,46 +165,164 @@ def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
     def on_free(a: sp.spmatrix) -> sp.csc_matrix:
         return sp.csc_matrix(sp.csr_matrix(a)[free][:, free])
 
-    kr = sp.diags(ops.stiffness) @ ops.radial
-    a1 = ops.radial.T @ kr
-    b1 = -(ops.tangential.T @ kr) * (1.0 if case.placement.rotation == "ccw" else -1.0)
+    a1, b1 = lining_fe_matrices(case, ops)
     c1 = ops.hydraulic.T @ ops.hydraulic
     c0 = ops.ground.T @ sp.diags(ops.ground_stiffness) @ ops.ground
     nd = kd.shape[0]
     radial = ops.radial.tocsc()
     drum_radial = sp.hstack([radial[:, :nd], sp.csr_matrix((grid.n_elements, radial.shape[1] - nd))])
+    structure = on_free(sp.block_diag([kd] + [ks] * n_shoes))
+    mass = on_free(sp.block_diag([md] + [ms] * n_shoes))
+    a1, b1, c1, c0 = (on_free(x) for x in (a1, b1, c1, c0))
+    t1 = time.perf_counter()
+    split = None
+    if n_shoes == 2:
+        split = fe_half_turn_split(drum.nodes, free[free < nd], ks.shape[0],
+                                   (structure, mass, a1, b1, c1, c0))
     return FullOrderSystem(
-        structure=on_free(sp.block_diag([kd] + [ks] * n_shoes)),
-        mass=on_free(sp.block_diag([md] + [ms] * n_shoes)),
-        a1=on_free(a1), b1=on_free(b1), c1=on_free(c1), c0=on_free(c0),
+        structure=structure, mass=mass, a1=a1, b1=b1, c1=c1, c0=c0,
         k=case.analysis.lining_stiffness_scale, k_h=case.supports.hydraulic_stiffness,
         drum_radial=sp.csr_matrix(drum_radial)[:, free],
         shoe_radial=sp.csr_matrix(drum_radial - radial)[:, free],
         contact_shoe=grid.shoe,
-        timings={"assemble": time.perf_counter() - t0},
+        split=split,
+        drum_mesh=drum, shoe_mesh=shoe, drum_free=free[free < nd],
+        masses={"drum": _mass(md), "shoe": _mass(ms)},
+        timings={"assemble": t1 - t0, "symmetry": time.perf_counter() - t1},
     )
 
 
-def coupled_modes(system: FullOrderSystem, n_modes: int) -> tuple[np.ndarray, np.ndarray, dict]:
+def regridded(system: FullOrderSystem, case: Case) -> FullOrderSystem:
+    """``system`` with the lining springs of ``case``'s contact grid (e.g. the doubled grid); the
+    component matrices, supports and symmetry classes are kept (the classes only if the new lining
+    matrices commute with the half-turn rotation as well)."""
+    grid = contact_grid(case)
+    ops = coupling_operators(case, grid, system.drum_mesh, system.shoe_mesh)
+    nd = 3 * system.drum_mesh.n_nodes
+    free = np.concatenate([system.drum_free, nd + np.arange(system.n_dofs - system.drum_free.size)])
+    a1, b1 = (sp.csc_matrix(x[free][:, free]) for x in lining_fe_matrices(case, ops))
+    radial = ops.radial.tocsc()
+    drum_radial = sp.hstack([radial[:, :nd], sp.csr_matrix((grid.n_elements, radial.shape[1] - nd))])
+    split = system.split
+    if split is not None:
+        split = fe_half_turn_split(system.drum_mesh.nodes, system.drum_free,
+                                   (system.n_dofs - system.drum_free.size) // 2, (a1, b1))
+    return dataclasses.replace(
+        system, a1=a1, b1=b1, drum_radial=sp.csr_matrix(drum_radial)[:, free],
+        shoe_radial=sp.csr_matrix(drum_radial - radial)[:, free], contact_shoe=grid.shoe, split=split)
+
+
+def enriched_modes(system: FullOrderSystem, guess: np.ndarray, classes: np.ndarray,
+                   n_modes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The lowest ``n_modes`` modes of ``system`` at mu = 0 by Rayleigh-Ritz on
+    span[X, (K - sigma M)^{-1} M X], X = ``guess`` (the modes of a nearby system, e.g. of the
+    nominal contact grid): one block inverse-iteration step instead of a new eigen-solve. Per
+    half-turn class where both systems have them (``classes`` +1 / -1 of each guess column).
+
+    Returns omega2 (n_modes,), M-orthonormal vectors (n_dofs, n_modes) and their classes.
+    """
+    k = system.stiffness(0.0)
+    parts = ([(system.split.in_phase, 1), (system.split.anti_phase, -1)]
+             if system.split is not None and np.all(classes != 0) else [(None, 0)])
+    found = []
+    for t, sign in parts:
+        x = guess[:, classes == sign] if t is not None else guess
+        kc, mc = (k, system.mass) if t is None else (sp.csc_matrix(t.T @ (a @ t)) for a in (k, system.mass))
+        xc = x if t is None else t.T @ x
+        sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
+        op, _ = factorise(kc - sigma * mc)
+        w = op.matmat(mc @ xc)
+        for _ in range(2):  # the new directions, M-orthogonal to the guess
+            w -= xc @ (xc.T @ (mc @ w))
+        q, _, _ = m_orthonormalise(w, mc @ w)
+        v = np.column_stack([xc, q])
+        kr, mr = v.T @ (kc @ v), v.T @ (mc @ v)
+        w, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
+        w, vec = w[:n_modes], v @ q[:, :n_modes]
+        found.append((w, vec if t is None else t @ vec, np.full(w.size, sign)))
+    omega2 = np.concatenate([f[0] for f in found])
+    order = np.argsort(omega2, kind="stable")[:n_modes]
+    vectors = np.column_stack([f[1] for f in found])[:, order]
+    return omega2[order], vectors, np.concatenate([f[2] for f in found])[order]
+
+
+#: Lanczos tolerance of the coupled modes (relative residual in the shift-inverted operator):
+#: frequencies to ~1e-12 after the refinement step, a tighter value costs ~15 % more solves.
+REFERENCE_TOL = 1e-4
+
+
+def coupled_modes(system: FullOrderSystem, n_modes: int,
+                  progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
     """The ``n_modes`` lowest real modes of the coupled brake at mu = 0 (nominal k, k_h).
+
+    A half-turn symmetric brake (``system.split``) is solved as its two half-size classes, which
+    together hold every mode: each class is asked for half the modes plus a margin, and for more
+    until the lowest ``n_modes`` of the union are certainly all found (every class's highest
+    computed frequency lies above the n-th lowest). Otherwise the whole system is solved.
 
     Returns
     -------
     omega2 (n_modes,) [rad^2/s^2], M-orthonormal modes (n_dofs, n_modes), and solver facts
-    (``timings``: factorise, eigsh, refine).
+    (``timings``: factorise, lanczos, refine summed over the classes; ``classes``: +1 in-phase,
+    -1 anti-phase, 0 unknown, per mode; ``n_solves``).
     """
+    say = progress or (lambda message: None)
     # the coupled brake may keep zero modes (the shoes' axial slide and spin without backing
     # plate): shift below zero, as for a free body
-    return solve_modes(system.stiffness(0.0), system.mass, n_modes, semidefinite=True)
+    k = system.stiffness(0.0)
+    if system.split is None:
+        omega2, psi, info = solve_modes(k, system.mass, n_modes, semidefinite=True, tol=REFERENCE_TOL)
+        return omega2, psi, {**info, "classes": np.zeros(n_modes, dtype=int)}
+    parts = []
+    for (name, t), sign in zip(system.split.blocks(), (1, -1)):
+        kc, mc = (sp.csc_matrix(t.T @ (x @ t)) for x in (k, system.mass))
+        want = min(n_modes // 2 + 8, kc.shape[0] - 1)
+        parts.append([name, t, kc, mc, sign, want, None])
+    del k
+    timings = {"factorise": 0.0, "lanczos": 0.0, "refine": 0.0}
+    n_solves = 0
+    while True:
+        for part in parts:
+            name, t, kc, mc, sign, want, done = part
+            if done is not None and done[0].size >= want:
+                continue
+            say(f"reference: {want} coupled modes of the {name.replace('_', '-')} class "
+                f"({kc.shape[0]} DOFs)")
+            w, x, info = solve_modes(kc, mc, want, semidefinite=True, tol=REFERENCE_TOL)
+            for stage, value in info["timings"].items():
+                timings[stage] = timings.get(stage, 0.0) + value
+            n_solves += info.get("n_solves", 0)
+            part[6] = (w, x)
+        omega2 = np.concatenate([p[6][0] for p in parts])
+        nth = np.sort(omega2)[n_modes - 1]
+        short = [p for p in parts if p[6][0][-1] <= nth and p[5] < p[2].shape[0] - 1]
+        if not short:
+            break
+        for p in short:
+            p[5] = min(int(1.5 * p[5]) + 8, p[2].shape[0] - 1)
+    classes = np.concatenate([np.full(p[6][0].size, p[4]) for p in parts])
+    order = np.argsort(omega2, kind="stable")[:n_modes]
+    psi = np.empty((system.n_dofs, n_modes))
+    start = 0
+    for p in parts:
+        w, x = p[6]
+        cols = np.flatnonzero((order >= start) & (order < start + w.size))
+        psi[:, cols] = p[1] @ x[:, order[cols] - start]
+        start += w.size
+    info = {"timings": timings, "classes": classes[order], "n_solves": n_solves, "solver": "half-turn classes"}
+    return omega2[order], psi, info
 
 
-def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray) -> ReducedModel:
+def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray,
+                       classes: np.ndarray | None = None) -> ReducedModel:
     """Galerkin projection of the full system on ``basis`` (M-orthonormal columns, e.g. the
     coupled modes of :func:`coupled_modes` or the first of them).
 
     The basis is that of the nominal k and k_h; the projected model stays affine in (mu, k, k_h)
-    (a Ritz basis, exact at the nominal point for mu = 0). Labels ``("coupled", i)``; omega2 = 0
-    and the projected structure is in ``c0``.
+    (a Ritz basis, exact at the nominal point for mu = 0). omega2 = 0 and the projected structure
+    is in ``c0``. Labels ``(COUPLED_CLASS_LABELS[class], i)``: with the half-turn class of each mode
+    (``classes``, +1 / -1) the model splits into its exact blocks
+    (:func:`brakefe.rom.symmetry.half_turn_blocks`); without, ``("coupled", i)``.
     """
 
     def project(a: sp.spmatrix) -> np.ndarray:
@@ -166,11 +330,12 @@ def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray) -> ReducedMod
 
     structure = project(system.structure + system.c0)
     n = basis.shape[1]
+    classes = np.zeros(n, dtype=int) if classes is None else np.asarray(classes, dtype=int)
     return ReducedModel(
         omega2=np.zeros(n),
         a1=project(system.a1), b1=project(system.b1), c1=project(system.c1),
         c0=0.5 * (structure + structure.T),
-        labels=tuple(("coupled", i + 1) for i in range(n)),
+        labels=tuple((COUPLED_CLASS_LABELS[int(c)], i + 1) for i, c in enumerate(classes)),
         k=system.k, k_h=system.k_h,
     )
 
@@ -187,101 +352,16 @@ def shoe_phases(system: FullOrderSystem, vectors: np.ndarray) -> np.ndarray:
 def full_order_eigenvalues(system: FullOrderSystem, mu: float, target_hz: float, n: int = 12,
                            k: float | None = None, k_h: float | None = None) -> np.ndarray:
     """The ``n`` eigenvalues s of M^-1 K(mu) nearest (2 pi target_hz)^2, by sparse shift-invert
-    Arnoldi (s = omega^2 for a stable mode; a merged pair is s, conj(s)). Sorted by Re s."""
+    Arnoldi (s = omega^2 for a stable mode; a merged pair is s, conj(s)). Sorted by Re s.
+
+    K(mu) - sigma M is factorised by PARDISO's non-symmetric LU where MKL is available (about 10x
+    faster than SuperLU on the coarse test meshes), else by SuperLU."""
     sigma = (2 * np.pi * target_hz) ** 2
-    s = spla.eigs(system.stiffness(mu, k, k_h), k=n, M=system.mass, sigma=sigma, which="LM",
+    kmu = system.stiffness(mu, k, k_h)
+    opinv = None
+    if pardiso.available() and os.environ.get("BRAKEFE_SOLVER", "auto") != "superlu":
+        lu = pardiso.Pardiso(kmu - sigma * system.mass, symmetric=False)
+        opinv = spla.LinearOperator(kmu.shape, matvec=lu.solve, dtype=np.float64)
+    s = spla.eigs(kmu, k=n, M=system.mass, sigma=sigma, which="LM", OPinv=opinv,
                   return_eigenvectors=False, tol=1e-12)
     return s[np.argsort(s.real)]
-
-
-def reference_inputs(case: Case) -> dict:
-    """Everything the coupled-mode reference model of ``case`` depends on (its cache key): both
-    components' FE inputs (without their mode counts), the lining springs, placement, supports,
-    the nominal k and the number of coupled modes."""
-    comps = {}
-    for c in ("drum", "shoe"):
-        inputs = modal_inputs(case, c)
-        inputs.pop("n_modes")
-        inputs.pop("residual", None)
-        comps[c] = inputs
-    return {
-        "kind": "coupled-mode reference", **comps,
-        "contact": dataclasses.asdict(case.contact), "placement": dataclasses.asdict(case.placement),
-        "supports": dataclasses.asdict(case.supports),
-        "lining_modulus_r": case.lining_material.youngs_modulus_r,
-        "lining_thickness": case.lining.thickness,
-        "k": case.analysis.lining_stiffness_scale,
-        "n_modes": case.analysis.full_order_modes,
-    }
-
-
-@dataclass(frozen=True, eq=False)
-class Reference:
-    """The whole brake projected on its coupled modes.
-
-    Attributes
-    ----------
-    model
-        The projected model (nominal k, k_h; affine in mu, k, k_h).
-    frequencies_hz
-        Coupled (mu = 0) frequencies [Hz], ascending, shape (n,).
-    phases
-        Shoe phase of each coupled mode (+1 in phase, -1 anti-phase, 0 mixed), shape (n,).
-    """
-
-    model: ReducedModel
-    frequencies_hz: np.ndarray
-    phases: np.ndarray
-
-
-def _load_reference(path: Path, inputs: dict) -> Reference:
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            d = {k: data[k] for k in data.files}
-        if str(d["inputs"]) != canonical_json(inputs) or str(d["key"]) != modal_key(inputs):
-            raise ValueError("made from other inputs")
-        n = int(inputs["n_modes"])
-        model = ReducedModel(np.zeros(n), d["a1"], d["b1"], d["c1"], d["c0"],
-                             tuple(("coupled", i + 1) for i in range(n)), float(d["k"]), float(d["k_h"]))
-        for name in ("frequencies_hz", "phases"):
-            if d[name].shape != (n,):
-                raise ValueError(f"{name} has shape {d[name].shape}, expected ({n},)")
-        return Reference(model, d["frequencies_hz"], d["phases"])
-    except Exception as exc:  # zipfile.BadZipFile, OSError, KeyError, ModelError, ...
-        raise ValueError(f"{path}: unusable reference model ({type(exc).__name__}: {exc})") from None
-
-
-def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = None,
-                    progress: Callable[[str], None] | None = None) -> Reference:
-    """The whole brake of ``case`` projected on ``case.analysis.full_order_modes`` coupled modes
-    (cached like component modes; corrupt entries are rebuilt)."""
-    say = progress or (lambda message: None)
-    n = case.analysis.full_order_modes
-    if n < 1:
-        raise ValueError(f"analysis.full_order_modes = {n}: must be >= 1 for a reference model")
-    inputs = reference_inputs(case)
-
-    def build() -> Reference:
-        drum, shoe = (get_modes(case, c, directory=directory, progress=progress).mesh
-                      for c in ("drum", "shoe"))
-        system = full_order_system(case, drum, shoe)
-        say(f"reference: whole brake assembled, {system.n_dofs} DOFs in "
-            f"{system.timings['assemble']:.1f} s; computing {n} coupled modes (the longest stage)")
-        omega2, psi, info = coupled_modes(system, n)
-        freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
-        say(f"reference: {n} coupled modes up to {freqs[-1]:.0f} Hz in "
-            f"{sum(info['timings'].values()):.0f} s")
-        return Reference(coupled_mode_model(system, psi), freqs, shoe_phases(system, psi))
-
-    def save(ref: Reference, path: Path) -> None:
-        m = ref.model
-        atomic_savez(path, inputs=np.array(canonical_json(inputs)), key=np.array(modal_key(inputs)),
-                     a1=m.a1, b1=m.b1, c1=m.c1, c0=m.c0, k=np.array(m.k), k_h=np.array(m.k_h),
-                     frequencies_hz=ref.frequencies_hz, phases=ref.phases)
-        atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
-
-    path = entry_path(directory, "reference", inputs)
-    ref, hit = cached(path, lambda p: _load_reference(p, inputs), build, save)
-    if hit:
-        say(f"reference: {n} coupled modes of the whole brake from cache {path}")
-    return ref

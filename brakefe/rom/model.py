@@ -32,6 +32,8 @@ __all__ = [
     "load_model",
     "Reconstruction",
     "ContactModes",
+    "combine",
+    "placed_fields",
 ]
 
 
@@ -217,18 +219,29 @@ class Reconstruction:
         """
         r = np.asarray(r)
         nd, ns = self.drum.n_modes, self.shoe.n_modes
+        shoes = [combine(self.shoe.shapes, r[nd + i * ns: nd + (i + 1) * ns])
+                 for i in range(len(self.shoe_angles))]
+        return placed_fields(self.drum.mesh.nodes, combine(self.drum.shapes, r[:nd]),
+                             self.shoe.mesh.nodes, shoes, self.shoe_angles, self.shoe_z)
 
-        def combine(shapes: np.ndarray, q: np.ndarray) -> np.ndarray:
-            # real shapes times a complex vector without a complex copy of the shapes (6x faster)
-            return (shapes @ q.real + 1j * (shapes @ q.imag)).reshape(-1, 3)
 
-        out = {"drum": (self.drum.mesh.nodes, combine(self.drum.shapes, r[:nd]))}
-        for i, angle in enumerate(self.shoe_angles):
-            rot = rotation_z(angle)
-            u = combine(self.shoe.shapes, r[nd + i * ns: nd + (i + 1) * ns])
-            nodes = self.shoe.mesh.nodes @ rot.T + [0.0, 0.0, self.shoe_z]
-            out[f"shoe{i + 1}"] = (nodes, u @ rot.T)
-        return out
+def combine(shapes: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """shapes @ q as (n_nodes, 3) for real shapes (n_dofs, n) and a complex q, without a complex
+    copy of the shapes (6x faster)."""
+    q = np.asarray(q)
+    return (shapes @ q.real + 1j * (shapes @ q.imag)).reshape(-1, 3)
+
+
+def placed_fields(drum_nodes: np.ndarray, drum_u: np.ndarray, shoe_nodes: np.ndarray,
+                  shoe_us: list[np.ndarray], shoe_angles: tuple[float, ...],
+                  shoe_z: float) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Drum and shoe displacement fields in the drum frame: each shoe (nodes and field in its own
+    frame) turned to its angle [rad] and lifted to the lining mid-plane ``shoe_z`` [m]."""
+    out = {"drum": (drum_nodes, drum_u)}
+    for i, (angle, u) in enumerate(zip(shoe_angles, shoe_us)):
+        rot = rotation_z(angle)
+        out[f"shoe{i + 1}"] = (shoe_nodes @ rot.T + [0.0, 0.0, shoe_z], u @ rot.T)
+    return out
 
 
 def model_for_case(

@@ -1,0 +1,274 @@
+"""The default model of ``brakefe run``: the whole FE brake projected on its own coupled modes.
+
+The whole brake (:mod:`brakefe.rom.full_order`: drum clamped, both shoes free, every lining,
+hydraulic and backing-plate spring on the FE nodes) is solved for its lowest
+``analysis.full_order_modes`` real modes at mu = 0, by its two half-turn classes where the brake
+is symmetric (:func:`~brakefe.rom.full_order.coupled_modes`). The Galerkin projection on them is
+a :class:`~brakefe.rom.model.ReducedModel` like the paper's, with what the analysis needs beside:
+
+* contact data in coupled coordinates (radial drum and lining displacements at the contact
+  centroids), so shoe phases come from the same correlation as for the paper's basis;
+* the same brake with the lining on the doubled contact grid, for the contact-mesh check. The
+  lining springs of the doubled grid act at other points, to which the nominal coupled modes are
+  not adapted, so it gets a basis of its own: Rayleigh-Ritz on the nominal modes and one block
+  inverse iteration of them with the doubled-grid system (:func:`~brakefe.rom.full_order.enriched_modes`;
+  validated against its own eigen-solve in the tests), ``NESTED_SHARE`` x N Ritz vectors;
+* a reconstruction of any reduced vector on the FE meshes (the coupled modes as float32: pictures
+  and VTU files need no more).
+
+Everything is cached under the sha256 of its inputs, like component modes; a corrupt entry is
+rebuilt. Measured on the nominal brake (2-core x86_64): 200 coupled modes in ~85 s cold (mesh 2 s,
+assembly 12 s, symmetry check 3 s, two half-size eigen-solves ~65 s), ~1 s from cache.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from brakefe.fe.mesh import ComponentMesh, mesh_component
+from brakefe.fe.store import (
+    cached, canonical_json, entry_path, mesh_arrays, mesh_from_arrays, modal_inputs, modal_key,
+)
+from brakefe.io import atomic_savez, atomic_write_text
+from brakefe.params import Case
+from brakefe.rom.contact import contact_grid
+from brakefe.rom.full_order import (
+    coupled_mode_model, coupled_modes, enriched_modes, full_order_system, regridded, shoe_phases,
+)
+from brakefe.rom.model import ContactModes, ReducedModel, combine, placed_fields
+
+__all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
+           "nested_size", "NESTED_SHARE", "REFERENCE_FORMAT"]
+
+#: Share of the N coupled modes that the doubled-grid model and the nested-basis check keep.
+NESTED_SHARE = 0.75
+
+
+def nested_size(n: int) -> int:
+    """Coupled modes of the nested basis (and of the doubled-grid model) for an N-mode model."""
+    return max(8, int(round(NESTED_SHARE * n)))
+
+
+#: Bump when the content or meaning of a cached reference changes (2: contact data,
+#: reconstruction, block Lanczos on the half-turn classes).
+REFERENCE_FORMAT = 2
+
+
+@dataclass(frozen=True, eq=False)
+class CoupledReconstruction:
+    """Coupled-mode vectors back on the FE meshes.
+
+    Attributes
+    ----------
+    drum_mesh, shoe_mesh
+        Component meshes.
+    drum_free
+        Free drum DOFs (the first rows of ``modes``).
+    modes
+        Coupled modes on the free DOFs (drum, shoe 1, shoe 2, ...), float32, shape (n_dofs, N).
+    shoe_angles
+        Shoe angles [rad].
+    shoe_z
+        Axial position of the lining mid-plane [m].
+    """
+
+    drum_mesh: ComponentMesh
+    shoe_mesh: ComponentMesh
+    drum_free: np.ndarray
+    modes: np.ndarray
+    shoe_angles: tuple[float, ...]
+    shoe_z: float
+
+    def fields(self, r: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+        """Physical displacement fields of a reduced (complex) vector ``r``, as
+        :meth:`brakefe.rom.model.Reconstruction.fields`."""
+        u = combine(self.modes, np.asarray(r)).reshape(-1)
+        nf = self.drum_free.size
+        drum = np.zeros(3 * self.drum_mesh.n_nodes, dtype=complex)
+        drum[self.drum_free] = u[:nf]
+        ns = 3 * self.shoe_mesh.n_nodes
+        shoes = [u[nf + i * ns: nf + (i + 1) * ns].reshape(-1, 3) for i in range(len(self.shoe_angles))]
+        return placed_fields(self.drum_mesh.nodes, drum.reshape(-1, 3), self.shoe_mesh.nodes, shoes,
+                             self.shoe_angles, self.shoe_z)
+
+
+@dataclass(frozen=True, eq=False)
+class Reference:
+    """The whole brake projected on its coupled modes.
+
+    Attributes
+    ----------
+    model
+        The projected model (nominal k, k_h; affine in mu, k, k_h), with contact data and
+        reconstruction.
+    frequencies_hz
+        Coupled (mu = 0) frequencies [Hz], ascending, shape (n,).
+    phases
+        Shoe phase of each coupled mode (+1 in phase, -1 anti-phase, 0 mixed), shape (n,).
+    doubled
+        The brake with the lining on the doubled contact grid (2 n_theta x 2 n_z) on its own
+        Ritz basis, with contact data.
+    masses
+        Component masses [kg].
+    timings
+        Wall time [s] of the stages that built it (from the cache: those of the build).
+    """
+
+    model: ReducedModel
+    frequencies_hz: np.ndarray
+    phases: np.ndarray
+    doubled: ReducedModel
+    masses: dict
+    timings: dict
+
+    def truncated(self, n: int) -> ReducedModel:
+        """The model on the first ``n`` coupled modes (a nested sub-basis: the leading block)."""
+        m, keep = self.model, slice(0, n)
+        contact = None if m.contact is None else ContactModes(
+            m.contact.grid, m.contact.drum_radial[:, keep], m.contact.shoe_radial[:, keep])
+        return ReducedModel(m.omega2[keep], m.a1[keep, keep], m.b1[keep, keep], m.c1[keep, keep],
+                            m.c0[keep, keep], m.labels[keep], m.k, m.k_h, contact=contact)
+
+
+def reference_inputs(case: Case) -> dict:
+    """Everything the coupled-mode reference model of ``case`` depends on (its cache key): both
+    components' FE inputs (without their mode counts), the lining springs, placement, supports,
+    the nominal k and the number of coupled modes."""
+    comps = {}
+    for c in ("drum", "shoe"):
+        inputs = modal_inputs(case, c)
+        inputs.pop("n_modes")
+        inputs.pop("residual", None)
+        comps[c] = inputs
+    return {
+        "kind": "coupled-mode reference", "reference_format": REFERENCE_FORMAT, **comps,
+        "contact": dataclasses.asdict(case.contact), "placement": dataclasses.asdict(case.placement),
+        "supports": dataclasses.asdict(case.supports),
+        "lining_modulus_r": case.lining_material.youngs_modulus_r,
+        "lining_thickness": case.lining.thickness,
+        "k": case.analysis.lining_stiffness_scale,
+        "n_modes": case.analysis.full_order_modes,
+    }
+
+
+def _model(arrays: dict, prefix: str, case: Case, grid) -> ReducedModel:
+    """A coupled-mode model (with contact data) from the stored arrays named ``prefix + key``."""
+    n = int(arrays[prefix + "labels"].size)
+    labels = tuple((str(c), i + 1) for i, c in enumerate(arrays[prefix + "labels"]))
+    contact = ContactModes(grid, arrays[prefix + "drum_radial"], arrays[prefix + "shoe_radial"])
+    return ReducedModel(np.zeros(n), arrays[prefix + "a1"], arrays[prefix + "b1"], arrays[prefix + "c1"],
+                        arrays[prefix + "c0"], labels, float(arrays["k"]), float(arrays["k_h"]),
+                        contact=contact)
+
+
+def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -> dict:
+    return {prefix + "a1": model.a1, prefix + "b1": model.b1, prefix + "c1": model.c1, prefix + "c0": model.c0,
+            prefix + "labels": np.array([c for c, _ in model.labels]),
+            prefix + "drum_radial": np.asarray(system.drum_radial @ basis),
+            prefix + "shoe_radial": np.asarray(system.shoe_radial @ basis)}
+
+
+def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,
+              shoe: ComponentMesh, drum_free: np.ndarray) -> Reference:
+    """The Reference from its stored arrays (after a build or a cache load)."""
+    recon = CoupledReconstruction(drum, shoe, drum_free, modes,
+                                  tuple(np.radians(case.placement.shoe_angles_deg)),
+                                  case.drum.ring_width / 2 + case.placement.axial_offset)
+    model = dataclasses.replace(_model(arrays, "", case, contact_grid(case)), reconstruction=recon)
+    doubled = _model(arrays, "doubled_", case, contact_grid(doubled_case(case)))
+    return Reference(model, arrays["frequencies_hz"], arrays["phases"], doubled,
+                     json.loads(str(arrays["masses"])), json.loads(str(arrays["timings"])))
+
+
+def doubled_case(case: Case) -> Case:
+    """``case`` with the contact grid doubled in both directions."""
+    return dataclasses.replace(case, contact=dataclasses.replace(
+        case.contact, n_theta=2 * case.contact.n_theta, n_z=2 * case.contact.n_z))
+
+
+def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            d = {k: data[k] for k in data.files}
+        if str(d["inputs"]) != canonical_json(inputs) or str(d["key"]) != modal_key(inputs):
+            raise ValueError("made from other inputs")
+        n = int(inputs["n_modes"])
+        for name in ("frequencies_hz", "phases", "labels", "drum_radial", "doubled_a1"):
+            if name not in d:
+                raise ValueError(f"no {name!r}")
+        for name in ("frequencies_hz", "phases", "labels"):
+            if d[name].shape != (n,):
+                raise ValueError(f"{name} has shape {d[name].shape}, expected ({n},)")
+        drum, shoe = mesh_from_arrays(d, "drum_"), mesh_from_arrays(d, "shoe_")
+        modes = d["modes"]
+        if modes.shape[1] != n or not np.all(np.isfinite(modes)):
+            raise ValueError(f"coupled modes have shape {modes.shape}, expected (n_dofs, {n})")
+        return _assemble(case, d, modes, drum, shoe, d["drum_free"])
+    except Exception as exc:  # zipfile.BadZipFile, OSError, KeyError, ModelError, ...
+        raise ValueError(f"{path}: unusable reference model ({type(exc).__name__}: {exc})") from None
+
+
+def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = None,
+                    progress: Callable[[str], None] | None = None) -> Reference:
+    """The whole brake of ``case`` projected on ``case.analysis.full_order_modes`` coupled modes
+    (cached like component modes; corrupt entries are rebuilt)."""
+    say = progress or (lambda message: None)
+    n = case.analysis.full_order_modes
+    if n < 1:
+        raise ValueError(f"analysis.full_order_modes = {n}: must be >= 1 for a reference model")
+    inputs = reference_inputs(case)
+    stored: dict = {}
+
+    def build() -> Reference:
+        t0 = time.perf_counter()
+        drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
+        t_mesh = time.perf_counter() - t0
+        system = full_order_system(case, drum, shoe)
+        say(f"reference: whole brake meshed and assembled, {system.n_dofs} DOFs in "
+            f"{t_mesh + sum(system.timings.values()):.1f} s; computing {n} coupled modes")
+        omega2, psi, info = coupled_modes(system, n, progress=say)
+        freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
+        t_eig = sum(info["timings"].values())
+        say(f"reference: {n} coupled modes up to {freqs[-1]:.0f} Hz in {t_eig:.0f} s")
+        t0 = time.perf_counter()
+        model = coupled_mode_model(system, psi, info["classes"])
+        arrays = {
+            **_model_arrays(model, system, psi, ""),
+            "k": np.array(model.k), "k_h": np.array(model.k_h),
+            "frequencies_hz": freqs,
+            "phases": shoe_phases(system, psi),
+            "masses": np.array(json.dumps(system.masses)),
+            "drum_free": system.drum_free,
+        }
+        t_project = time.perf_counter() - t0
+        t0 = time.perf_counter()
+        finer = regridded(system, doubled_case(case))
+        _, basis, classes = enriched_modes(finer, psi, info["classes"], nested_size(n))
+        arrays.update(_model_arrays(coupled_mode_model(finer, basis, classes), finer, basis, "doubled_"))
+        say(f"reference: doubled contact grid on {basis.shape[1]} Ritz vectors in "
+            f"{time.perf_counter() - t0:.0f} s")
+        timings = {"mesh": t_mesh, **system.timings, **{f"eigen_{k}": v for k, v in info["timings"].items()},
+                   "project": t_project, "doubled_grid": time.perf_counter() - t0}
+        arrays["timings"] = np.array(json.dumps(timings))
+        stored.update(arrays, modes=psi.astype(np.float32), **mesh_arrays(drum, "drum_"),
+                      **mesh_arrays(shoe, "shoe_"))
+        return _assemble(case, arrays, stored["modes"], drum, shoe, system.drum_free)
+
+    def save(ref: Reference, path: Path) -> None:
+        atomic_savez(path, inputs=np.array(canonical_json(inputs)), key=np.array(modal_key(inputs)), **stored)
+        atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
+
+    path = entry_path(directory, "reference", inputs)
+    ref, hit = cached(path, lambda p: _load_reference(p, case, inputs), build, save)
+    if hit:
+        say(f"reference: {n} coupled modes of the whole brake from cache {path}")
+    return ref
+

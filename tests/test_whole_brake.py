@@ -1,0 +1,168 @@
+"""The default model: the whole FE brake on its coupled modes (coarse meshes, 42k DOFs).
+
+Independent truths: the whole system solved without the half-turn split; the doubled contact
+grid solved on its own; direct sparse shift-invert eigenvalues of the non-symmetric whole brake
+with friction.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from brakefe.analysis.stability import stability_analysis
+from brakefe.fe.mesh import mesh_component
+from brakefe.fe.modal import solve_modes
+from brakefe.params import Case, with_overrides
+from brakefe.rom.full_order import (
+    REFERENCE_TOL, coupled_modes, full_order_eigenvalues, full_order_system, shoe_phases,
+)
+from brakefe.rom.whole_brake import doubled_case, nested_size, reference_inputs, reference_model
+
+#: 40 x 8 contact elements per shoe: the coarse grid (24 x 4) of other tests does not converge
+#: under doubling on these meshes (mu_cr of its in-band pairs moves by 35-45 %).
+CASE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=40",
+                               "contact.n_z=8", "analysis.full_order_modes=120"])
+MU = np.linspace(0.0, 0.5, 201)
+
+
+@functools.lru_cache(maxsize=None)
+def _system(case=CASE):
+    return full_order_system(case, mesh_component(case, "drum"), mesh_component(case, "shoe"))
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("whole_brake_cache")
+
+
+@pytest.fixture(scope="module")
+def reference(cache):
+    return reference_model(CASE, directory=cache)
+
+
+def _growing_hz(s: np.ndarray, f_max: float) -> np.ndarray:
+    """Frequencies [Hz] of the growing roots of s = -lambda^2 (a merged pair: Im s < 0 root)."""
+    s = np.asarray(s)
+    f = np.sqrt(s).real / (2 * np.pi)
+    return np.sort(f[(s.imag < -1e-6 * np.abs(s)) & (f <= f_max)])
+
+
+def test_half_turn_classes_give_the_modes_of_the_whole_system():
+    system = _system()
+    split = system.split
+    assert split is not None
+    for a in (split.in_phase, split.anti_phase):
+        assert abs(a.T @ a - sp.identity(a.shape[1])).max() < 1e-14
+    assert abs(split.in_phase.T @ split.anti_phase).max() < 1e-14
+    assert split.in_phase.shape[1] + split.anti_phase.shape[1] == system.n_dofs
+    w, psi, info = coupled_modes(system, 60)
+    w_all, _, _ = solve_modes(system.stiffness(0.0), system.mass, 60, semidefinite=True, tol=REFERENCE_TOL)
+    elastic = w_all > 1.0
+    np.testing.assert_allclose(w[elastic], w_all[elastic], rtol=1e-8)  # measured 2.4e-9 at REFERENCE_TOL
+    np.testing.assert_allclose(psi.T @ (system.mass @ psi), np.eye(60), atol=1e-10)
+    # the classes are the shoe phases read off the contact fields (where those are clear)
+    phases = shoe_phases(system, psi)
+    clear = phases != 0
+    assert clear.sum() > 0.8 * 60
+    np.testing.assert_array_equal(phases[clear], info["classes"][clear])
+
+
+def test_an_asymmetric_brake_is_solved_whole():
+    case = with_overrides(CASE, ["placement.shoe_angles_deg=[0.0, 170.0]"])
+    assert _system(case).split is None
+
+
+def test_doubled_grid_ritz_basis_matches_its_own_eigen_solve(reference, cache):
+    """The contact check's model (Ritz on the nominal modes + one inverse iteration) against the
+    doubled-grid brake solved for its own coupled modes."""
+    finer = with_overrides(doubled_case(CASE), [f"analysis.full_order_modes={nested_size(120)}"])
+    own = stability_analysis(reference_model(finer, directory=cache).model, MU)
+    ritz = stability_analysis(reference.doubled, MU)
+    band = 0.5 * reference.frequencies_hz[-1]
+    pairs = [x for x in own.instabilities if x.frequency_hz <= band]
+    assert pairs
+    for x in pairs:
+        y = min(ritz.instabilities, key=lambda y: abs(y.frequency_hz - x.frequency_hz))
+        assert abs(y.frequency_hz / x.frequency_hz - 1) < 1e-3
+        assert abs(y.mu_cr / x.mu_cr - 1) < 0.01  # measured 0.1-0.3 %
+
+
+@pytest.mark.parametrize("mu", [0.15, 0.3])
+def test_unstable_modes_of_the_model_are_those_of_the_whole_brake(reference, mu):
+    """Both directions in the trust band: every growing mode of the whole FE brake (direct
+    shift-invert Arnoldi on the non-symmetric system) is one of the model's, and no growing mode of
+    the model is stable in the whole brake."""
+    band = 0.5 * reference.frequencies_hz[-1]
+    s = full_order_eigenvalues(_system(), mu, 0.72 * band, n=40)
+    assert np.sqrt(s).real.max() / (2 * np.pi) >= band  # the 40 nearest cover the whole band
+    full = _growing_hz(s, band)
+    model = _growing_hz(sla.eigvals(reference.model.stiffness(mu)), band)
+    assert full.size >= 1  # measured: 3138 Hz at mu = 0.15; 2435 and 3137 Hz at mu = 0.3
+    assert full.size == model.size
+    np.testing.assert_allclose(model, full, rtol=2e-3)
+
+
+def test_the_model_is_cached_and_a_corrupt_entry_is_rebuilt(reference, cache, tmp_path):
+    from brakefe.fe.store import CacheWarning
+
+    np.testing.assert_allclose(np.sqrt(np.maximum(np.sort(sla.eigvalsh(reference.model.stiffness(0.0))), 0))
+                               / (2 * np.pi), reference.frequencies_hz, rtol=1e-8, atol=1e-3)
+    assert {-1, 1} <= set(reference.phases.tolist())
+    again = reference_model(CASE, directory=cache)
+    np.testing.assert_array_equal(again.model.b1, reference.model.b1)
+    np.testing.assert_array_equal(again.doubled.a1, reference.doubled.a1)
+    r = np.random.default_rng(0).standard_normal(120)
+    for name in ("drum", "shoe1", "shoe2"):
+        np.testing.assert_allclose(again.model.reconstruction.fields(r)[name][1],
+                                   reference.model.reconstruction.fields(r)[name][1])
+    assert reference_inputs(CASE) != reference_inputs(with_overrides(CASE, ["contact.n_z=5"]))
+    assert reference_inputs(CASE) == reference_inputs(with_overrides(CASE, ["modal.drum_modes=9"]))
+    small = with_overrides(CASE, ["analysis.full_order_modes=24"])
+    reference_model(small, directory=tmp_path)
+    entry = next(tmp_path.glob("reference-*.npz"))
+    entry.write_bytes(entry.read_bytes()[:1000])
+    with pytest.warns(CacheWarning, match="rebuilding corrupt cache entry"):
+        rebuilt = reference_model(small, directory=tmp_path)
+    assert rebuilt.frequencies_hz.size == 24
+    with pytest.raises(ValueError, match="full_order_modes"):
+        reference_model(with_overrides(CASE, ["analysis.basis=paper", "analysis.full_order_modes=0"]),
+                        directory=tmp_path)
+    with pytest.raises(ValueError, match="analysis.full_order_modes = 0: must be >= 8"):
+        with_overrides(CASE, ["analysis.full_order_modes=0"])
+
+
+def test_assemble_writes_the_whole_brake_for_other_solvers(tmp_path, capsys):
+    """brakefe assemble: K, B, M readable by scipy.sparse.load_npz, equal to the system the model is
+    built from, with a DOF map that points at the written meshes."""
+    import json
+
+    import meshio
+
+    from brakefe.cli import main
+
+    out = tmp_path / "whole"
+    argv = ["assemble", "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02",
+            "--set", "contact.n_theta=40", "--set", "contact.n_z=8", "--out", str(out)]
+    assert main(argv) == 0
+    system = _system()
+    k, b, m = (sp.load_npz(out / f"{name}.npz") for name in ("K", "B", "M"))
+    assert abs(k - system.stiffness(0.0)).max() == 0 and abs(m - system.mass).max() == 0
+    assert abs((k + 0.3 * b) - system.stiffness(0.3)).max() <= 1e-9 * abs(k).max()
+    rows = (out / "dofs.csv").read_text().splitlines()
+    assert rows[0] == "dof,component,node,direction" and len(rows) == 1 + system.n_dofs
+    info = json.loads((out / "system.json").read_text())
+    assert info["n_dofs"] == system.n_dofs and info["half_turn_symmetric"]
+    drum_nodes = meshio.read(out / "drum.msh").points.shape[0]
+    shoe_nodes = meshio.read(out / "shoe.msh").points.shape[0]
+    comps = [r.split(",")[1] for r in rows[1:]]
+    nodes = np.array([int(r.split(",")[2]) for r in rows[1:]])
+    assert set(comps) == {"drum", "shoe1", "shoe2"}
+    assert nodes[np.array(comps) == "drum"].max() < drum_nodes
+    assert nodes[np.array(comps) == "shoe2"].max() == shoe_nodes - 1
+    # a clamped drum node has no DOF: the mass of the drum's DOFs is the unclamped part's
+    assert comps.count("drum") < 3 * drum_nodes
