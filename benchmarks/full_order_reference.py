@@ -1,13 +1,14 @@
 """Which nominal instabilities are real? The component-mode model against the full FE system.
 
-Run:  python benchmarks/full_order_reference.py [--coupled 150,250] [--modes 50,80,120]
+Run:  python benchmarks/full_order_reference.py [--coupled 100,150,200,250,300] [--modes 50]
 
 The whole brake (drum + two shoes, lining and support springs on the FE nodes, the default
 meshes) is projected on its own lowest real coupled modes at mu = 0 (brakefe.rom.full_order):
 a basis that already satisfies the stiff lining coupling, so that it converges in the number of
 modes (the run shows it with two basis sizes). Its instabilities over mu in [0, 0.5] are the
-reference; the paper's component-mode model (50, 80, 120 modes per component) is compared pair
-by pair (frequency within 5 %, mu_cr within 10 %). Prints where the time goes.
+reference: the nested bases (the first n coupled modes) show how the default model converges with
+its size, each listing its pairs inside its own trust band (half its top frequency). The paper's
+component-mode model (``--modes``) is listed beside. Prints where the time goes.
 """
 
 from __future__ import annotations
@@ -19,44 +20,49 @@ import time
 
 import numpy as np
 
+from brakefe.analysis.compatibility import PHASE_NAMES
 from brakefe.analysis.stability import stability_analysis
+from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import get_modes
 from brakefe.params import Case, with_overrides
 from brakefe.rom.full_order import coupled_mode_model, coupled_modes, full_order_system
+from brakefe.pipeline import CUTOFF_RULE
 from brakefe.rom.model import build_reduced_model
 
 
-def _table(name: str, res, f_max: float | None = None) -> None:
-    print(f"  {name}: {len(res.instabilities)} merging pairs")
+def _table(name: str, res, f_max: float | None = None, phases=None) -> None:
+    print(f"  {name}: {len(res.instabilities)} merging pairs" + (f", listed up to {f_max:.0f} Hz" if f_max else ""))
     for x in res.instabilities:
         if f_max is None or x.frequency_hz <= f_max:
-            print(f"    modes {x.modes[0]:3d}/{x.modes[1]:3d}  mu_cr {x.mu_cr:.4f}  {x.frequency_hz:7.1f} Hz")
+            phase = "" if phases is None else f"  {PHASE_NAMES[int(phases[x.modes[0] - 1])]}"
+            print(f"    modes {x.modes[0]:3d}/{x.modes[1]:3d}  mu_cr {x.mu_cr:.4f}  {x.frequency_hz:7.1f} Hz{phase}")
 
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--coupled", default="150,250")
-    parser.add_argument("--modes", default="50,80,120")
-    parser.add_argument("--f-max", type=float, default=4500.0, help="pairs listed up to [Hz]")
+    parser.add_argument("--coupled", default="100,150,200,250,300")
+    parser.add_argument("--modes", default="50")
+    parser.add_argument("--f-max", type=float, default=4700.0, help="pairs listed up to [Hz]")
     args = parser.parse_args()
     sizes = [int(v) for v in args.coupled.split(",")]
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     case = Case()
     mu = np.linspace(case.analysis.mu_min, case.analysis.mu_max, case.analysis.mu_steps)
-    drum, shoe = get_modes(case, "drum"), get_modes(case, "shoe")
-    system = full_order_system(case, drum.mesh, shoe.mesh)
+    system = full_order_system(case, mesh_component(case, "drum"), mesh_component(case, "shoe"))
     print(f"full system: {system.n_dofs} free DOFs, assembled in {system.timings['assemble']:.1f} s")
     t0 = time.perf_counter()
     omega2, psi, info = coupled_modes(system, max(sizes))
     f = np.sqrt(np.maximum(omega2, 0)) / (2 * np.pi)
     print(f"{max(sizes)} coupled modes up to {f[-1]:.0f} Hz in {time.perf_counter() - t0:.0f} s "
           f"({', '.join(f'{k} {v:.0f} s' for k, v in info['timings'].items())})")
-    results = {}
     for n in sizes:
-        res = stability_analysis(coupled_mode_model(system, psi[:, :n]), mu)
-        results[f"coupled {n}"] = res
-        _table(f"full system on {n} coupled modes (to {f[n - 1]:.0f} Hz)", res, args.f_max)
-    for n in (int(v) for v in args.modes.split(",")):
+        # nested: the first n of the coupled modes are the n-mode basis; its trust band ends at
+        # half its top frequency (brakefe.pipeline.CUTOFF_RULE)
+        model = coupled_mode_model(system, psi[:, :n], info["classes"][:n])
+        res = stability_analysis(model, mu)
+        _table(f"full system on {n} coupled modes (to {f[n - 1]:.0f} Hz)", res,
+               min(args.f_max, CUTOFF_RULE * f[n - 1]), info["classes"][:n])
+    for n in (int(v) for v in args.modes.split(",") if v):
         c = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
         model = build_reduced_model(c, get_modes(c, "drum"), get_modes(c, "shoe"))
         res = stability_analysis(model, mu)

@@ -111,7 +111,7 @@ def test_parallel_stiffness_sweep_equals_serial():
     n = 8
     w = np.sort(rng.uniform(1e6, 2e7, n))
     g = rng.normal(size=(n, n)) * 1e3
-    b1 = rng.normal(size=(n, n)) * 2e5
+    b1 = rng.normal(size=(n, n)) * 4e6  # strong enough friction for 0-3 merging pairs per point
     model = _model(w, g @ g.T, b1)
     ks = np.linspace(0.5, 1.5, 6)
     mu = np.linspace(0, 1, 41)
@@ -120,13 +120,25 @@ def test_parallel_stiffness_sweep_equals_serial():
     np.testing.assert_array_equal(serial.pairs, parallel.pairs)
     np.testing.assert_allclose(serial.mu_cr_min, parallel.mu_cr_min, rtol=1e-12, equal_nan=True)
     np.testing.assert_allclose(serial.static_frequencies_hz, parallel.static_frequencies_hz, rtol=1e-12)
+    full = [stability_analysis(model, mu, k=k).instabilities for k in ks]
+    assert sum(len(f) >= 2 for f in full) >= 3  # the shortcut below has pairs to leave out
     # the sweep refines only the candidates for the first onset: same mu_cr,min as a full analysis
-    for k, m_min, pair in zip(ks, serial.mu_cr_min, serial.pairs):
-        full = stability_analysis(model, mu, k=k)
-        assert len(full.instabilities) >= 2 or np.isnan(m_min)
-        if full.instabilities:
-            assert m_min == pytest.approx(full.mu_cr_min, rel=1e-12)
-            assert tuple(pair) == full.instabilities[0].modes
+    for found, m_min, pair in zip(full, serial.mu_cr_min, serial.pairs):
+        if not found:
+            assert np.isnan(m_min)
+            continue
+        assert m_min == pytest.approx(found[0].mu_cr, rel=1e-12) and tuple(pair) == found[0].modes
+    # with a trust band: the earliest pair merging below f_max, as the full analysis filtered
+    f_max = float(np.median([x.frequency_hz for f in full for x in f]))
+    banded = stiffness_sweep(model, "lining_stiffness", ks, mu, workers=1, f_max=f_max)
+    for found, m_min, pair in zip(full, banded.mu_cr_min, banded.pairs):
+        inside = [x for x in found if x.frequency_hz <= f_max]
+        if not inside:
+            assert np.isnan(m_min)
+            continue
+        assert m_min == pytest.approx(inside[0].mu_cr, rel=1e-12) and tuple(pair) == inside[0].modes
+    assert np.isfinite(banded.mu_cr_min).sum() >= 3
+    assert not np.array_equal(banded.pairs, serial.pairs)  # the band changed the answer somewhere
 
 
 def _hydraulic_pair():

@@ -157,6 +157,7 @@ def stability_analysis(
     k_h: float | None = None,
     workers: int | None = 1,
     first_only: bool = False,
+    f_max: float | None = None,
 ) -> StabilityResult:
     """Track the spectrum of K(mu) over ``mu`` (ascending, starting at 0 is recommended) and find
     every merging pair with its onset refined to ~1e-10 in mu.
@@ -175,6 +176,9 @@ def stability_analysis(
     first_only
         Refine only the pairs that can have the smallest mu_cr (onset within one grid step of the
         earliest): enough for mu_cr,min, as in the stiffness maps; the others are left out.
+    f_max
+        Only pairs merging at or below about 1.1 f_max [Hz] are reported (a trust band; with
+        ``first_only``, the earliest of those are refined); None: all.
 
     Notes
     -----
@@ -184,10 +188,10 @@ def stability_analysis(
     OpenBLAS's two threads.
     """
     with threadpool_limits(limits=1, user_api="blas"):
-        return _stability_analysis(model, mu, k, k_h, workers, first_only)
+        return _stability_analysis(model, mu, k, k_h, workers, first_only, f_max)
 
 
-def _stability_analysis(model, mu, k, k_h, workers, first_only) -> StabilityResult:
+def _stability_analysis(model, mu, k, k_h, workers, first_only, f_max=None) -> StabilityResult:
     mu = np.unique(np.concatenate([[0.0], np.asarray(mu, dtype=float)]))
     if np.any(mu < 0):
         raise ValueError("mu must be >= 0; reverse the drum rotation for negative friction")
@@ -201,7 +205,7 @@ def _stability_analysis(model, mu, k, k_h, workers, first_only) -> StabilityResu
     track = np.empty((mu.size, model.n), dtype=complex)
     found: list[Instability] = []
     start = 0
-    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale, first_only) for part in parts],
+    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale, first_only, f_max) for part in parts],
                        workers if mu.size >= PARALLEL_MIN_POINTS else 1)
     for part, (block_track, pairs) in zip(parts, tracked):
         cols = rank[start:start + part.n]
@@ -223,9 +227,11 @@ def _track_job(job: tuple) -> tuple[np.ndarray, list[Instability]]:
     return _track_block(*job)
 
 
-def _track_block(model, mu, k, k_h, scale, first_only=False) -> tuple[np.ndarray, list[Instability]]:
+def _track_block(model, mu, k, k_h, scale, first_only=False,
+                 f_max=None) -> tuple[np.ndarray, list[Instability]]:
     """Tracked eigenvalues of one (block) model in its own static order, and its merging pairs
-    with 0-based block-local mode indices."""
+    with 0-based block-local mode indices (with ``first_only`` and ``f_max``: the earliest ones
+    that can lie below f_max [Hz])."""
     s0, v = static_order(model, k, k_h)
     zero = np.abs(s0) < ZERO_TOL * scale
     track = np.empty((mu.size, model.n), dtype=complex)
@@ -239,8 +245,11 @@ def _track_block(model, mu, k, k_h, scale, first_only=False) -> tuple[np.ndarray
     found: list[Instability] = []
     done = np.zeros(model.n, dtype=bool)
     onset = np.where(complex_.any(axis=0), np.argmax(complex_, axis=0), mu.size)
+    if f_max is not None:  # a merging frequency moves little from the tracked value at onset
+        at_onset = track[np.minimum(onset, mu.size - 1), np.arange(model.n)].real
+        onset = np.where(np.sqrt(np.maximum(at_onset, 0.0)) / (2 * np.pi) <= 1.1 * f_max, onset, mu.size)
     for j in range(model.n):
-        if done[j] or not complex_[:, j].any():
+        if done[j] or not complex_[:, j].any() or onset[j] == mu.size:
             continue
         i = int(onset[j])
         if first_only and i > onset.min() + 1:

@@ -91,8 +91,12 @@ def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray,
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
     model, kw, mu, f_max = job
-    res = stability_analysis(model, mu, first_only=f_max is None, **kw)
+    res = stability_analysis(model, mu, first_only=True, f_max=f_max, **kw)
     inside = [x for x in res.instabilities if f_max is None or x.frequency_hz <= f_max]
+    if f_max is not None and not inside and res.instabilities:
+        # the earliest candidates all merged just above f_max: look at every pair below it
+        res = stability_analysis(model, mu, f_max=f_max, **kw)
+        inside = [x for x in res.instabilities if x.frequency_hz <= f_max]
     if not inside:
         return res.static_frequencies_hz, np.nan, (0, 0), np.nan
     first = inside[0]

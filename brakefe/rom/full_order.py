@@ -224,26 +224,36 @@ def enriched_modes(system: FullOrderSystem, guess: np.ndarray, classes: np.ndarr
     k = system.stiffness(0.0)
     parts = ([(system.split.in_phase, 1), (system.split.anti_phase, -1)]
              if system.split is not None and np.all(classes != 0) else [(None, 0)])
+    keep = slice(0, min(guess.shape[1], n_modes + 16))  # the lowest guesses suffice
+    guess, classes = guess[:, keep], np.asarray(classes)[keep]
     found = []
     for t, sign in parts:
         x = guess[:, classes == sign] if t is not None else guess
-        kc, mc = (k, system.mass) if t is None else (sp.csc_matrix(t.T @ (a @ t)) for a in (k, system.mass))
+        kc, mc = (sp.csr_matrix(k), sp.csr_matrix(system.mass)) if t is None else (
+            sp.csr_matrix(t.T @ (a @ t)) for a in (k, system.mass))
         xc = x if t is None else t.T @ x
         sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
         op, _ = factorise(kc - sigma * mc)
-        w = op.matmat(mc @ xc)
+        mx = mc @ xc
+        w = op.matmat(mx)
         for _ in range(2):  # the new directions, M-orthogonal to the guess
-            w -= xc @ (xc.T @ (mc @ w))
-        q, _, _ = m_orthonormalise(w, mc @ w)
+            w -= xc @ (mx.T @ w)
+        q, mq, _ = m_orthonormalise(w, mc @ w)
         v = np.column_stack([xc, q])
-        kr, mr = v.T @ (kc @ v), v.T @ (mc @ v)
+        kr, mr = v.T @ (kc @ v), v.T @ np.column_stack([mx, mq])
         w, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
         w, vec = w[:n_modes], v @ q[:, :n_modes]
-        found.append((w, vec if t is None else t @ vec, np.full(w.size, sign)))
+        found.append((w, vec, t, np.full(w.size, sign)))
     omega2 = np.concatenate([f[0] for f in found])
     order = np.argsort(omega2, kind="stable")[:n_modes]
-    vectors = np.column_stack([f[1] for f in found])[:, order]
-    return omega2[order], vectors, np.concatenate([f[2] for f in found])[order]
+    vectors = np.empty((system.n_dofs, order.size))
+    start = 0
+    for w, vec, t, _ in found:
+        cols = np.flatnonzero((order >= start) & (order < start + w.size))
+        picked = vec[:, order[cols] - start]
+        vectors[:, cols] = picked if t is None else t @ picked
+        start += w.size
+    return omega2[order], vectors, np.concatenate([f[3] for f in found])[order]
 
 
 #: Lanczos tolerance of the coupled modes (relative residual in the shift-inverted operator):
