@@ -121,12 +121,39 @@ def _sizes(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"{text!r}: expected comma-separated sizes in m") from None
 
 
+def _cmd_coupled_convergence(args: argparse.Namespace, case: Case) -> int:
+    import json
+
+    from brakefe.analysis.mesh_convergence import coupled_convergence
+    from brakefe.io import atomic_write_text
+
+    study = coupled_convergence(case, args.sizes, progress=_progress)
+    out = args.out
+    atomic_write_text(out / "coupled_convergence.csv", study.table())
+    data = {"scales": study.scales.tolist(), "mesh_sizes": study.mesh_sizes, "n_dofs": study.n_dofs,
+            "followed": study.followed, "levels": study.levels}
+    atomic_write_text(out / "coupled_convergence.json", json.dumps(data, indent=2) + "\n")
+    print("levels: " + ", ".join(f"x {s:g} ({n} DOFs)" for s, n in zip(study.scales, study.n_dofs)))
+    for row, (dmu, df) in zip(study.followed, study.largest_changes()):
+        where = ("missing at some level" if dmu is None else
+                 f"largest change mu_cr {dmu:.1%}, frequency {df:.2%}")
+        values = ", ".join("-" if m is None else f"{m['mu_cr']:.4f} @ {m['frequency_hz']:.0f} Hz"
+                           for m in row["levels"])
+        print(f"  {row['modes'][0]}/{row['modes'][1]} ({row['phase']}): {values}; {where}")
+    print(f"wrote {out / 'coupled_convergence.csv'}, {out / 'coupled_convergence.json'}")
+    return 0
+
+
 def _cmd_convergence(args: argparse.Namespace) -> int:
     from brakefe.fe.convergence import convergence_study
     from brakefe.io import atomic_write_text
     from brakefe.output.plot import plot_convergence
 
     case = _resolve_case(args)
+    if args.coupled == (args.component is not None):
+        raise CaseError("convergence: give either --component drum|shoe or --coupled")
+    if args.coupled:
+        return _cmd_coupled_convergence(args, case)
     study = convergence_study(case, args.component, args.sizes, progress=_progress)
     out = args.out
     atomic_write_text(out / "convergence.csv", study.table())
@@ -348,11 +375,15 @@ def _parser() -> argparse.ArgumentParser:
     modes.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     modes.set_defaults(run=_cmd_modes)
 
-    conv = sub.add_parser("convergence", help="mesh-convergence study of component frequencies")
+    conv = sub.add_parser("convergence", help="mesh convergence of component frequencies, or "
+                                              "(--coupled) of the whole brake's instabilities")
     _case_arguments(conv)
-    conv.add_argument("--component", choices=("drum", "shoe"), required=True)
+    conv.add_argument("--component", choices=("drum", "shoe"), default=None)
+    conv.add_argument("--coupled", action="store_true",
+                      help="refine drum and shoe meshes together and follow every converged pair")
     conv.add_argument("--sizes", type=_sizes, required=True,
-                      help="comma-separated element sizes [m], e.g. 0.02,0.014,0.01")
+                      help="comma-separated element sizes [m], coarse to fine, e.g. 0.02,0.014,0.01; "
+                           "with --coupled: factors of the case's mesh sizes, e.g. 1,0.8")
     conv.add_argument("--out", type=Path, default=Path("results"), help="output folder")
     conv.set_defaults(run=_cmd_convergence)
 

@@ -204,6 +204,41 @@ def model_stage(case: Case, cache: str | os.PathLike[str] | None = None,
                       _components(meshes, {c: m.mass for c, m in modes.items()}, modes), modes, ref)
 
 
+def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, mu: np.ndarray,
+                          cache: str | os.PathLike[str] | None = None,
+                          progress: Callable[[str], None] | None = None,
+                          on_solve: Callable[[str, int, int], None] | None = None,
+                          ) -> tuple[list[dict], np.ndarray, dict[str, _Compared]]:
+    """Every instability of ``result`` (the stability of ``st.model`` over ``mu``) with its checks,
+    shoe phases and ``converged`` flag; also the phase of each static mode and the models it was
+    compared with (name -> comparison)."""
+    a = case.analysis
+    model, ref = st.model, st.reference
+    doubled = _Compared(stability_analysis(st.doubled, mu, workers=None),
+                        mode_phases(st.doubled, static_order(st.doubled)[1])[0])
+    phase, _ = mode_phases(model, static_order(model)[1])
+    others: dict[str, _Compared] = {}
+    if st.basis == "whole_brake":
+        nested = ref.truncated(nested_size(model.n))
+        others["nested_basis"] = _Compared(stability_analysis(nested, mu, workers=None),
+                                           mode_phases(nested, static_order(nested)[1])[0])
+    else:
+        if a.basis_check_modes:
+            n = a.basis_check_modes
+            rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
+            rich_model = model_for_case(rich_case, directory=cache, progress=progress, on_solve=on_solve)
+            others["richer_basis"] = _Compared(stability_analysis(rich_model, mu, workers=None),
+                                               mode_phases(rich_model, static_order(rich_model)[1])[0])
+        if ref is not None:
+            others["full_order"] = _Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
+    rows = _check_instabilities(result, phase, doubled, st.band_hz[1], others)
+    for row in rows:
+        i, j = row["modes"]
+        row["phases"] = [PHASE_NAMES[int(phase[i - 1])], PHASE_NAMES[int(phase[j - 1])]]
+        row["compatible"] = bool(phase[i - 1] == phase[j - 1] != 0)
+    return rows, phase, others
+
+
 def headline(instabilities: list[dict]) -> dict | None:
     """The instability that sets mu_cr,min: the converged one (inside the trust band) with the
     smallest mu_cr, or None."""
@@ -257,29 +292,8 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     stage("cea", start)
 
     start = time.perf_counter()
-    doubled = _Compared(stability_analysis(st.doubled, mu, workers=None),
-                        mode_phases(st.doubled, static_order(st.doubled)[1])[0])
-    phase, _ = mode_phases(model, static_order(model)[1])
-    others: dict[str, _Compared | None] = {}
-    if st.basis == "whole_brake":
-        nested = ref.truncated(nested_size(model.n))
-        others["nested_basis"] = _Compared(stability_analysis(nested, mu, workers=None),
-                                           mode_phases(nested, static_order(nested)[1])[0])
-    else:
-        if a.basis_check_modes:
-            n = a.basis_check_modes
-            rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
-            rich_model = model_for_case(rich_case, directory=cache, progress=say, on_solve=on_solve)
-            others["richer_basis"] = _Compared(stability_analysis(rich_model, mu, workers=None),
-                                               mode_phases(rich_model, static_order(rich_model)[1])[0])
-        if ref is not None:
-            others["full_order"] = _Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
+    instabilities, phase, others = checked_instabilities(case, st, result, mu, cache, say, on_solve)
     band = st.band_hz
-    instabilities = _check_instabilities(result, phase, doubled, band[1], others)
-    for row in instabilities:
-        i, j = row["modes"]
-        row["phases"] = [PHASE_NAMES[int(phase[i - 1])], PHASE_NAMES[int(phase[j - 1])]]
-        row["compatible"] = bool(phase[i - 1] == phase[j - 1] != 0)
     top = headline(instabilities)
     stage("checks", start)
 

@@ -166,3 +166,30 @@ def test_assemble_writes_the_whole_brake_for_other_solvers(tmp_path, capsys):
     assert nodes[np.array(comps) == "shoe2"].max() == shoe_nodes - 1
     # a clamped drum node has no DOF: the mass of the drum's DOFs is the unclamped part's
     assert comps.count("drum") < 3 * drum_nodes
+
+
+def test_coupled_mesh_convergence_follows_the_converged_pairs(tmp_path, monkeypatch, capsys):
+    """brakefe convergence --coupled: both meshes refined together; the converged pairs of the
+    coarse level are followed by frequency and shoe phase (mode numbers change with the mesh)."""
+    import json
+
+    from brakefe.cli import main
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    argv = ["convergence", "--coupled", "--sizes", "1,0.85", "--set", "mesh.drum_size=0.03",
+            "--set", "mesh.shoe_size=0.02", "--set", "contact.n_theta=40", "--set", "contact.n_z=8",
+            "--set", "analysis.full_order_modes=120", "--set", "analysis.mu_steps=201",
+            "--out", str(tmp_path / "conv")]
+    assert main(argv) == 0
+    data = json.loads((tmp_path / "conv" / "coupled_convergence.json").read_text())
+    assert data["n_dofs"][1] > data["n_dofs"][0]
+    assert data["followed"], "the coarse level has a converged pair (31/33, tests above)"
+    first = data["followed"][0]
+    assert first["levels"][0]["modes"] == first["modes"] and first["levels"][0]["converged"]
+    fine = first["levels"][1]
+    assert fine is not None  # the same anti-phase pair near 2.4 kHz on the finer meshes
+    assert abs(fine["frequency_hz"] / first["levels"][0]["frequency_hz"] - 1) < 0.05
+    lines = (tmp_path / "conv" / "coupled_convergence.csv").read_text().splitlines()
+    assert lines[0].startswith("pair,phase,mu_cr@1,") and len(lines) == 1 + len(data["followed"])
+    assert main(["convergence", "--sizes", "1,0.8", "--out", str(tmp_path / "x")]) == 2
+    assert "either --component drum|shoe or --coupled" in capsys.readouterr().err

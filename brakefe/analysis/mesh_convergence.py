@@ -1,0 +1,116 @@
+"""Mesh convergence of the instabilities: the whole-brake model with drum and shoe meshes refined
+together (``brakefe convergence --coupled``).
+
+At every level the mesh sizes of both components are the case's times a scale factor, the model
+is built (cached) and analysed exactly as by ``brakefe run`` (every check included). The pairs of
+the first level are followed through the others by squeal frequency (within
+:data:`~brakefe.pipeline.BASIS_FREQ_TOL`) and shoe phase -- mode numbers change with the mesh.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+
+from brakefe.analysis.stability import stability_analysis
+from brakefe.params import Case, CaseError, with_overrides
+
+__all__ = ["CoupledConvergence", "coupled_convergence"]
+
+
+@dataclass(frozen=True, eq=False)
+class CoupledConvergence:
+    """Instabilities of the whole-brake model at several joint mesh refinements.
+
+    Attributes
+    ----------
+    scales
+        Mesh-size factors, coarse to fine (1 = the case's sizes).
+    mesh_sizes
+        (drum, shoe) element sizes [m] per level.
+    n_dofs
+        Free DOFs of the whole brake per level.
+    levels
+        The checked instabilities of each level (rows as in ``summary.json``).
+    followed
+        One row per pair of the first level that is converged there: its modes and phase, and per
+        level the matching instability (``None`` where there is none): ``modes``, ``mu_cr``,
+        ``frequency_hz``, ``converged``.
+    """
+
+    scales: np.ndarray
+    mesh_sizes: list
+    n_dofs: list
+    levels: list
+    followed: list
+
+    def table(self) -> str:
+        """CSV: pair and phase, then mu_cr, frequency [Hz] and converged flag per level."""
+        head = ["pair", "phase"]
+        for s in self.scales:
+            head += [f"mu_cr@{s:g}", f"frequency_hz@{s:g}", f"converged@{s:g}"]
+        lines = [",".join(head)]
+        for row in self.followed:
+            cells = [f"{row['modes'][0]}/{row['modes'][1]}", row["phase"]]
+            for m in row["levels"]:
+                cells += ["", "", ""] if m is None else [f"{m['mu_cr']:.6g}", f"{m['frequency_hz']:.2f}",
+                                                         str(m["converged"]).lower()]
+            lines.append(",".join(cells))
+        return "\n".join(lines) + "\n"
+
+    def largest_changes(self) -> list[tuple[float | None, float | None]]:
+        """Per followed pair: the largest relative change of mu_cr and of the frequency between
+        consecutive levels (None if the pair is missing at some level)."""
+        out = []
+        for row in self.followed:
+            ms = row["levels"]
+            if any(m is None for m in ms):
+                out.append((None, None))
+                continue
+            mu = np.array([m["mu_cr"] for m in ms])
+            f = np.array([m["frequency_hz"] for m in ms])
+            out.append((float(np.max(np.abs(np.diff(mu)) / mu[:-1])),
+                        float(np.max(np.abs(np.diff(f)) / f[:-1]))))
+        return out
+
+
+def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
+                        progress: Callable[[str], None] | None = None) -> CoupledConvergence:
+    """The instabilities of ``case``'s whole-brake model at mesh sizes ``scale x`` the case's."""
+    from brakefe.pipeline import BASIS_FREQ_TOL, checked_instabilities, model_stage
+
+    if case.analysis.basis != "whole_brake":
+        raise CaseError("convergence --coupled: analysis.basis must be 'whole_brake'")
+    scales = np.asarray(scales, dtype=float)
+    if scales.size < 2 or np.any(scales <= 0) or np.any(np.diff(scales) >= 0):
+        raise CaseError(f"--sizes {scales.tolist()}: give >= 2 positive mesh-size factors, decreasing "
+                        "(coarse to fine), e.g. 1,0.8")
+    say = progress or (lambda message: None)
+    a = case.analysis
+    mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
+    sizes, dofs, levels = [], [], []
+    for s in scales:
+        level = with_overrides(case, [f"mesh.drum_size={float(case.mesh.drum_size * s)!r}",
+                                      f"mesh.shoe_size={float(case.mesh.shoe_size * s)!r}"])
+        say(f"convergence: mesh sizes x {s:g} (drum {level.mesh.drum_size * 1e3:.2f} mm, "
+            f"shoe {level.mesh.shoe_size * 1e3:.2f} mm)")
+        st = model_stage(level, cache, say)
+        result = stability_analysis(st.model, mu, workers=None)
+        rows, _, _ = checked_instabilities(level, st, result, mu, cache, say)
+        sizes.append((level.mesh.drum_size, level.mesh.shoe_size))
+        dofs.append(int(st.model.reconstruction.modes.shape[0]))
+        levels.append(rows)
+    followed = []
+    for row in (r for r in levels[0] if r["converged"]):
+        phase = row["phases"][0]
+        matches = []
+        for rows in levels:
+            near = [r for r in rows if r["phases"][0] == phase
+                    and abs(r["frequency_hz"] - row["frequency_hz"]) <= BASIS_FREQ_TOL * row["frequency_hz"]]
+            best = min(near, key=lambda r: abs(r["frequency_hz"] - row["frequency_hz"]), default=None)
+            matches.append(None if best is None else {k: best[k] for k in ("modes", "mu_cr", "frequency_hz",
+                                                                          "converged")})
+        followed.append({"modes": row["modes"], "phase": phase, "levels": matches})
+    return CoupledConvergence(scales, sizes, dofs, levels, followed)
