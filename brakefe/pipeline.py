@@ -33,7 +33,7 @@ from brakefe.params import Case, as_dict, with_overrides
 from brakefe.rom.model import ReducedModel, build_reduced_model, model_for_case
 from brakefe.rom.whole_brake import NESTED_SHARE, Reference, doubled_case, nested_size, reference_model
 
-__all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE", "BASIS_FREQ_TOL", "BASIS_MU_TOL"]
+__all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE", "BASIS_FREQ_TOL", "BASIS_MU_TOL", "GAP_RULE"]
 
 #: Largest relative change of mu_cr when the contact grid is doubled, for a converged pair.
 CONTACT_TOL = 0.05
@@ -41,6 +41,12 @@ CONTACT_TOL = 0.05
 #: these relative changes of its squeal frequency and of mu_cr (mode numbers shift as modes are
 #: added, so pairs are matched by frequency).
 BASIS_FREQ_TOL, BASIS_MU_TOL = 0.05, 0.10
+#: Two merging modes must be further apart (static frequencies, relative to the squeal frequency)
+#: than twice the mesh error of the coupled frequencies, else mu_cr measures that error: one joint
+#: refinement of the nominal meshes (x 0.8) moved the in-band coupled frequencies by <= 0.12 %, and
+#: moved mu_cr of the pairs closer than 0.05 % by 22-127 %, of those >= 0.36 % apart by <= 5.4 %
+#: (``brakefe convergence --coupled``, README).
+GAP_RULE = 2 * 0.0012
 #: A squeal frequency is trusted up to this fraction of the lowest top component frequency
 #: (the paper: the cut-off at least twice the squeal frequency).
 CUTOFF_RULE = 0.5
@@ -106,20 +112,26 @@ def _unmatched(other: _Compared | None, result: StabilityResult, phases: np.ndar
 def _check_instabilities(result: StabilityResult, phases: np.ndarray, doubled: _Compared,
                          band_hz: float, others: dict[str, _Compared | None]) -> list[dict]:
     """Per pair: contact-mesh convergence (the doubled grid has the pair, mu_cr within
-    CONTACT_TOL), the trust band, and the same instability in each model of ``others`` (name ->
-    comparison); every match by squeal frequency, shoe phase and mu_cr (:func:`_match`)."""
+    CONTACT_TOL), the trust band, modes far enough apart for the mesh (GAP_RULE), and the same
+    instability in each model of ``others`` (name -> comparison); every match by squeal
+    frequency, shoe phase and mu_cr (:func:`_match`)."""
     rows = []
+    f0 = result.static_frequencies_hz
     for ins in result.instabilities:
         mine = _pair_phase(phases, ins.modes)
         contact_ok, twin = _match(ins, mine, doubled, CONTACT_TOL)
         change = abs(twin["mu_cr"] - ins.mu_cr) / ins.mu_cr if twin else None
         band_ok = ins.frequency_hz <= band_hz
+        gap = abs(f0[ins.modes[1] - 1] - f0[ins.modes[0] - 1])
+        gap_ok = gap >= GAP_RULE * ins.frequency_hz
         checks = {
             "contact_mesh_doubled_mu_cr": twin["mu_cr"] if twin else None,
             "contact_mesh_relative_change": change,
             "in_trust_band": bool(band_ok),
+            "static_gap_hz": float(gap),
+            "resolved_by_mesh": bool(gap_ok),
         }
-        ok = contact_ok and band_ok
+        ok = contact_ok and band_ok and gap_ok
         for name, compared in others.items():
             found, checks[name] = _match(ins, mine, compared)
             ok = ok and found
@@ -408,8 +420,10 @@ def _trust(st: ModelStage, case: Case, others: dict, result: StabilityResult, ph
         "top_frequency_hz": st.top_hz,
         "rule": f"converged = mu_cr changes <= {CONTACT_TOL:.0%} with the contact grid doubled, "
                 f"the squeal frequency lies in the trust band [0, {CUTOFF_RULE} x {st.top_hz:.0f} Hz] "
-                f"(the paper's cut-off rule), and {basis_rule}; mu_cr_min is the smallest mu_cr of "
-                "the converged instabilities",
+                f"(the paper's cut-off rule), the two modes are >= {GAP_RULE:.2%} of the squeal "
+                "frequency apart at mu = 0 (closer pairs merge at a mu_cr set by the mesh error of "
+                f"their frequencies), and {basis_rule}; mu_cr_min is the smallest mu_cr of the "
+                "converged instabilities",
         "outside_band": [list(x.modes) for x in result.instabilities if x.frequency_hz > band[1]],
         "nested_basis_modes": None if nested is None else nested_size(st.model.n),
         "richer_basis_modes": (a.basis_check_modes or None) if rich is not None else None,

@@ -61,8 +61,12 @@ def _common_outputs(out, s, n_modes):
     for row in s["instabilities"]:
         assert {"modes", "mu_cr", "frequency_hz", "compatible", "converged", "checks"} <= set(row)
         assert row["checks"]["in_trust_band"] == (row["frequency_hz"] <= hi)
+        f0 = s["coupled"]["static_frequencies_hz"]
+        gap = abs(f0[row["modes"][1] - 1] - f0[row["modes"][0] - 1])
+        assert row["checks"]["static_gap_hz"] == pytest.approx(gap)
+        assert row["checks"]["resolved_by_mesh"] == (gap >= 0.0024 * row["frequency_hz"])
         if row["converged"]:
-            assert row["checks"]["in_trust_band"]
+            assert row["checks"]["in_trust_band"] and row["checks"]["resolved_by_mesh"]
             assert row["checks"]["contact_mesh_relative_change"] <= 0.05
     # the headline: the smallest mu_cr of the converged pairs, never a flagged one
     converged = [r for r in s["instabilities"] if r["converged"]]

@@ -54,9 +54,17 @@ def _verdict(summary: dict) -> list[str]:
                 f"squeal at {top['frequency_hz']:.0f} Hz, shoes {phase}; converged (all checks "
                 f"passed) and inside the trust band {lo:.0f}-{hi:.0f} Hz.")
     others = [r for r in summary["instabilities"] if r is not top and not r["converged"]]
+    close = [r for r in others if r["checks"]["in_trust_band"] and not r["checks"].get("resolved_by_mesh", True)
+             and (top is None or r["mu_cr"] < top["mu_cr"])]
     lines = [f"<p class='verdict'><b>{html.escape(text)}</b></p>",
              f"<p>Model: {html.escape(trust['model'])}. Squeal propensity "
              f"1 - mu_cr,min / mu_max = {summary['squeal_propensity']:.3f}.</p>"]
+    if close:
+        pairs = "; ".join(f"{r['modes'][0]}/{r['modes'][1]} at mu_cr {r['mu_cr']:.4f}, {r['frequency_hz']:.0f} Hz "
+                          f"(static gap {r['checks']['static_gap_hz']:.1f} Hz)" for r in close)
+        lines.append(f"<p class='warn'>Lower onsets of nearly coincident modes, whose mu_cr the mesh "
+                     f"cannot resolve: {html.escape(pairs)}. Treat them as possible squeal at low "
+                     "friction, not as numbers.</p>")
     if others:
         lines.append(f"<p>{len(others)} further merging pair(s) are not converged or lie outside the "
                      "trust band; they are listed below, flagged, and never the headline.</p>")
