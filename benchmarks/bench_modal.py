@@ -87,7 +87,7 @@ def main() -> None:
         r = bench(component, case, not args.no_ccx)
         rows.append(r)
         print(f"\n{component}: {r['n_nodes']} nodes, {r['n_dofs']} DOFs ({r['solver']})")
-        for key in ("mesh_s", "assemble_s", "factorise_s", "eigsh_s", "refine_s", "brakefe_total_s", "ccx_s"):
+        for key in ("mesh_s", "assemble_s", "factorise_s", "lanczos_s", "refine_s", "brakefe_total_s", "ccx_s"):
             if key in r:
                 print(f"  {key:18s} {r[key]:8.2f}")
         print(f"  peak RSS           {r['peak_rss_mb']:8.0f} MB")
