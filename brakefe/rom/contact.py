@@ -155,6 +155,9 @@ def phase_correlation(drum_radial, shoe_radial, shoe_of: np.ndarray, vectors: np
     shoes = np.unique(shoe_of)
     if shoes.size != 2:
         raise ValueError(f"shoe phases are defined for two shoes, not {shoes.size}")
+    vectors = np.asarray(vectors)
+    if np.iscomplexobj(vectors) and not np.any(vectors.imag):
+        vectors = vectors.real  # real modes stored as complex: a real product, no complex copies
     a, b = (np.vstack([drum_radial[shoe_of == s] @ vectors, shoe_radial[shoe_of == s] @ vectors])
             for s in shoes)
     num = np.real(np.sum(a * np.conj(b), axis=0))

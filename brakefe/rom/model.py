@@ -226,10 +226,12 @@ class Reconstruction:
 
 
 def combine(shapes: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """shapes @ q as (n_nodes, 3) for real shapes (n_dofs, n) and a complex q, without a complex
-    copy of the shapes (6x faster)."""
+    """shapes @ q as (n_nodes, 3) for real shapes (n_dofs, n) and a complex q: one real product
+    in the shapes' own precision (no complex or float64 copy of the shapes: 6x and, for the
+    float32 coupled modes, 40x faster)."""
     q = np.asarray(q)
-    return (shapes @ q.real + 1j * (shapes @ q.imag)).reshape(-1, 3)
+    both = shapes @ np.column_stack([q.real, q.imag]).astype(shapes.dtype, copy=False)
+    return (both[:, 0] + 1j * both[:, 1]).reshape(-1, 3)
 
 
 def placed_fields(drum_nodes: np.ndarray, drum_u: np.ndarray, shoe_nodes: np.ndarray,
