@@ -444,7 +444,7 @@ class AnalysisSettings(_Section):
     full_order_modes: int = _param(
         200, _count(0), "", "coupled modes of the whole FE brake: the model itself with "
         "basis = 'whole_brake'; with basis = 'paper' the reference every instability is checked "
-        "against (0 = no check). 200 take ~85 s once on 2 cores at the default meshes, then cached"
+        "against (0 = no check). 200 take ~110 s once on 2 cores at the default meshes, then cached"
     )
 
     def _check_section(self) -> None:

@@ -1,5 +1,5 @@
-"""The brake as one FE system, without component-mode truncation: the reference for the reduced
-model.
+"""The brake as one FE system, without component-mode truncation: the layer under the default
+model (:mod:`brakefe.rom.whole_brake`) and the reference for the paper's reduced model.
 
 The component stiffness and mass matrices (drum clamped at its bolt holes, both shoes free) are
 stacked, and the lining, hydraulic and backing-plate springs of :mod:`brakefe.rom.operators` are
@@ -7,17 +7,16 @@ assembled on the nodal DOFs:
 
     M u'' + (K_s + k A1 + mu k B1 + k_h C1 + C0) u = 0.
 
-Two ways to use it:
-
+* :func:`full_order_system` assembles it and finds its half-turn classes;
+* :func:`coupled_modes` computes its lowest real modes at mu = 0 (block Lanczos on each class) and
+  :func:`coupled_mode_model` projects the system on them (the subspace method of commercial
+  brake-squeal solvers): the basis already satisfies the stiff lining coupling, which
+  free-interface component modes do not, so only the friction matrix is truncated;
+* :func:`regridded` and :func:`enriched_modes` give the same brake on another contact grid and a
+  Ritz basis for it from the nominal modes;
 * :func:`full_order_eigenvalues`: the complex eigenvalues s = -lambda^2 nearest a target
   frequency, by shift-invert Arnoldi on the sparse non-symmetric system -- the truth for a given
-  mesh, affordable on coarse meshes;
-* :func:`coupled_modes` + :func:`coupled_mode_model`: the Galerkin projection on the lowest real modes of the coupled
-  system at mu = 0 (the subspace method of commercial brake-squeal solvers). Its basis already
-  satisfies the stiff lining coupling, which free-interface component modes do not, so it
-  converges much faster in the number of modes; the friction matrix is the only part it
-  truncates. It is a :class:`~brakefe.rom.model.ReducedModel` like any other (omega2 = 0, the
-  projected structure in C0), so every analysis applies to it.
+  mesh, affordable on coarse meshes.
 """
 
 from __future__ import annotations

@@ -17,8 +17,9 @@ a :class:`~brakefe.rom.model.ReducedModel` like the paper's, with what the analy
   and VTU files need no more).
 
 Everything is cached under the sha256 of its inputs, like component modes; a corrupt entry is
-rebuilt. Measured on the nominal brake (2-core x86_64): 200 coupled modes in ~85 s cold (mesh 2 s,
-assembly 12 s, symmetry check 3 s, two half-size eigen-solves ~65 s), ~1 s from cache.
+rebuilt. Measured on the nominal brake (2-core x86_64, 160 x 32 contact grid): ~110 s cold
+(meshing, assembly and symmetry check 18-19 s, the two half-size eigen-solves 52 s, projection
+4 s, doubled-grid basis 30 s), 0.4-1.9 s from cache.
 """
 
 from __future__ import annotations
