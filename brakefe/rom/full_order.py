@@ -117,6 +117,12 @@ class FullOrderSystem:
         """Number of free DOFs."""
         return int(self.structure.shape[0])
 
+    @property
+    def free_fe_dofs(self) -> np.ndarray:
+        """Index of every free DOF among all FE DOFs (drum nodes, then each shoe's)."""
+        nd = 3 * self.drum_mesh.n_nodes
+        return np.concatenate([self.drum_free, nd + np.arange(self.n_dofs - self.drum_free.size)])
+
     def dof_map(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Component (0 drum, 1.. shoe number), node (in that component's mesh) and direction
         (0, 1, 2 = x, y, z: the drum frame for the drum, each shoe's own frame for a shoe) of
@@ -142,6 +148,14 @@ def lining_fe_matrices(case: Case, ops) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     a1 = ops.radial.T @ kr
     b1 = -(ops.tangential.T @ kr) * (1.0 if case.placement.rotation == "ccw" else -1.0)
     return sp.csr_matrix(a1), sp.csr_matrix(b1)
+
+
+def _radial_rows(ops, nd: int, free: np.ndarray) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+    """Radial displacement of the drum surface and of the lining faces at the contact centroids
+    per free DOF (``nd``: the drum's DOFs, first in the FE numbering of ``ops``)."""
+    radial = ops.radial.tocsc()
+    drum = sp.hstack([radial[:, :nd], sp.csr_matrix((radial.shape[0], radial.shape[1] - nd))])
+    return sp.csr_matrix(drum)[:, free], sp.csr_matrix(drum - radial)[:, free]
 
 
 def _mass(m: sp.spmatrix) -> float:
@@ -173,8 +187,7 @@ def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
     c1 = ops.hydraulic.T @ ops.hydraulic
     c0 = ops.ground.T @ sp.diags(ops.ground_stiffness) @ ops.ground
     nd = kd.shape[0]
-    radial = ops.radial.tocsc()
-    drum_radial = sp.hstack([radial[:, :nd], sp.csr_matrix((grid.n_elements, radial.shape[1] - nd))])
+    drum_radial, shoe_radial = _radial_rows(ops, nd, free)
     structure = on_free(sp.block_diag([kd] + [ks] * n_shoes))
     mass = on_free(sp.block_diag([md] + [ms] * n_shoes))
     a1, b1, c1, c0 = (on_free(x) for x in (a1, b1, c1, c0))
@@ -186,8 +199,7 @@ def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
     return FullOrderSystem(
         structure=structure, mass=mass, a1=a1, b1=b1, c1=c1, c0=c0,
         k=case.analysis.lining_stiffness_scale, k_h=case.supports.hydraulic_stiffness,
-        drum_radial=sp.csr_matrix(drum_radial)[:, free],
-        shoe_radial=sp.csr_matrix(drum_radial - radial)[:, free],
+        drum_radial=drum_radial, shoe_radial=shoe_radial,
         contact_shoe=grid.shoe,
         split=split,
         drum_mesh=drum, shoe_mesh=shoe, drum_free=free[free < nd],
@@ -202,18 +214,15 @@ def regridded(system: FullOrderSystem, case: Case) -> FullOrderSystem:
     matrices commute with the half-turn rotation as well)."""
     grid = contact_grid(case)
     ops = coupling_operators(case, grid, system.drum_mesh, system.shoe_mesh)
-    nd = 3 * system.drum_mesh.n_nodes
-    free = np.concatenate([system.drum_free, nd + np.arange(system.n_dofs - system.drum_free.size)])
+    free = system.free_fe_dofs
     a1, b1 = (sp.csc_matrix(x[free][:, free]) for x in lining_fe_matrices(case, ops))
-    radial = ops.radial.tocsc()
-    drum_radial = sp.hstack([radial[:, :nd], sp.csr_matrix((grid.n_elements, radial.shape[1] - nd))])
+    drum_radial, shoe_radial = _radial_rows(ops, 3 * system.drum_mesh.n_nodes, free)
     split = system.split
     if split is not None:
         split = fe_half_turn_split(system.drum_mesh.nodes, system.drum_free,
                                    (system.n_dofs - system.drum_free.size) // 2, (a1, b1))
-    return dataclasses.replace(
-        system, a1=a1, b1=b1, drum_radial=sp.csr_matrix(drum_radial)[:, free],
-        shoe_radial=sp.csr_matrix(drum_radial - radial)[:, free], contact_shoe=grid.shoe, split=split)
+    return dataclasses.replace(system, a1=a1, b1=b1, drum_radial=drum_radial, shoe_radial=shoe_radial,
+                               contact_shoe=grid.shoe, split=split)
 
 
 def enriched_modes(system: FullOrderSystem, guess: np.ndarray, classes: np.ndarray,
@@ -247,21 +256,31 @@ def enriched_modes(system: FullOrderSystem, guess: np.ndarray, classes: np.ndarr
         kr, mr = v.T @ (kc @ v), v.T @ np.column_stack([mx, mq])
         w, q = sla.eigh(0.5 * (kr + kr.T), 0.5 * (mr + mr.T))
         w, vec = w[:n_modes], v @ q[:, :n_modes]
-        found.append((w, vec, t, np.full(w.size, sign)))
+        found.append((w, vec, t, sign))
+    return _lowest_of_classes(found, n_modes, system.n_dofs)
+
+
+def _lowest_of_classes(found: list, n_modes: int, n_dofs: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The ``n_modes`` lowest of several classes' eigenpairs, lifted to the full DOFs.
+
+    ``found``: per class (omega2 (m,), vectors in class coordinates (n_class, m), basis T of the
+    class (sparse, or None for full-size vectors), class sign)."""
     omega2 = np.concatenate([f[0] for f in found])
     order = np.argsort(omega2, kind="stable")[:n_modes]
-    vectors = np.empty((system.n_dofs, order.size))
+    vectors = np.empty((n_dofs, order.size))
     start = 0
     for w, vec, t, _ in found:
         cols = np.flatnonzero((order >= start) & (order < start + w.size))
         picked = vec[:, order[cols] - start]
         vectors[:, cols] = picked if t is None else t @ picked
         start += w.size
-    return omega2[order], vectors, np.concatenate([f[3] for f in found])[order]
+    classes = np.concatenate([np.full(f[0].size, f[3]) for f in found])
+    return omega2[order], vectors, classes[order]
 
 
 #: Lanczos tolerance of the coupled modes (relative residual in the shift-inverted operator):
-#: frequencies to ~1e-12 after the refinement step, a tighter value costs ~15 % more solves.
+#: after the refinement step the frequencies agree with a 1e-8 solve to 1.1e-10 (nominal) and
+#: with the unsplit solve to 2.4e-9 in omega^2 (coarse test); 1e-6 costs ~18 % more solves.
 REFERENCE_TOL = 1e-4
 
 
@@ -314,17 +333,10 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
             break
         for p in short:
             p[5] = min(int(1.5 * p[5]) + 8, p[2].shape[0] - 1)
-    classes = np.concatenate([np.full(p[6][0].size, p[4]) for p in parts])
-    order = np.argsort(omega2, kind="stable")[:n_modes]
-    psi = np.empty((system.n_dofs, n_modes))
-    start = 0
-    for p in parts:
-        w, x = p[6]
-        cols = np.flatnonzero((order >= start) & (order < start + w.size))
-        psi[:, cols] = p[1] @ x[:, order[cols] - start]
-        start += w.size
-    info = {"timings": timings, "classes": classes[order], "n_solves": n_solves, "solver": "half-turn classes"}
-    return omega2[order], psi, info
+    omega2, psi, classes = _lowest_of_classes([(p[6][0], p[6][1], p[1], p[4]) for p in parts],
+                                              n_modes, system.n_dofs)
+    info = {"timings": timings, "classes": classes, "n_solves": n_solves, "solver": "half-turn classes"}
+    return omega2, psi, info
 
 
 def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray,

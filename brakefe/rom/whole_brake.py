@@ -160,7 +160,7 @@ def reference_inputs(case: Case) -> dict:
     }
 
 
-def _model(arrays: dict, prefix: str, case: Case, grid) -> ReducedModel:
+def _model(arrays: dict, prefix: str, grid) -> ReducedModel:
     """A coupled-mode model (with contact data) from the stored arrays named ``prefix + key``."""
     n = int(arrays[prefix + "labels"].size)
     labels = tuple((str(c), i + 1) for i, c in enumerate(arrays[prefix + "labels"]))
@@ -183,8 +183,8 @@ def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,
     recon = CoupledReconstruction(drum, shoe, drum_free, modes,
                                   tuple(np.radians(case.placement.shoe_angles_deg)),
                                   case.drum.ring_width / 2 + case.placement.axial_offset)
-    model = dataclasses.replace(_model(arrays, "", case, contact_grid(case)), reconstruction=recon)
-    doubled = _model(arrays, "doubled_", case, contact_grid(doubled_case(case)))
+    model = dataclasses.replace(_model(arrays, "", contact_grid(case)), reconstruction=recon)
+    doubled = _model(arrays, "doubled_", contact_grid(doubled_case(case)))
     return Reference(model, arrays["frequencies_hz"], arrays["phases"], doubled,
                      json.loads(str(arrays["masses"])), json.loads(str(arrays["timings"])))
 
