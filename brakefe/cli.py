@@ -260,6 +260,7 @@ def _cmd_assemble(args: argparse.Namespace) -> int:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     import json
 
+    from brakefe.pipeline import GAP_RULE
     from brakefe.analysis.sensitivity import classify_near_approaches
     from brakefe.analysis.stability import stability_analysis
     from brakefe.analysis.sweeps import stiffness_sweep
@@ -287,7 +288,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     else:
         a = case.analysis
         sweep = stiffness_sweep(model, args.param, values,
-                                np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps), f_max=f_max)
+                                np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps), f_max=f_max,
+                                min_gap=GAP_RULE)
         write_sweep_csv(sweep, out / f"sweep_{args.param}.csv")
         data = {
             "parameter": args.param,
@@ -313,6 +315,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_map(args: argparse.Namespace) -> int:
     import json
 
+    from brakefe.pipeline import GAP_RULE
     from brakefe.analysis.sweeps import squeal_propensity, stability_map
     from brakefe.io import atomic_write_text
     from brakefe.output.plot import plot_stability_map
@@ -325,7 +328,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
     a = case.analysis
     start = time.perf_counter()
     smap = stability_map(model, args.k, args.k_h, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
-                         f_max=f_max)
+                         f_max=f_max, min_gap=GAP_RULE)
     elapsed = time.perf_counter() - start
     out = args.out
     write_map_csv(smap, out / "stability_map.csv")

@@ -312,7 +312,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     start = time.perf_counter()
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
     sweep = stiffness_sweep(model, "lining_stiffness", ks, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
-                            f_max=band[1])
+                            f_max=band[1], min_gap=GAP_RULE)
     stage("lining_stiffness_map", start)
 
     start = time.perf_counter()

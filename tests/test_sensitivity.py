@@ -170,3 +170,29 @@ def test_squeal_propensity():
     assert squeal_propensity(None, 0.5) == 0.0
     assert squeal_propensity(0.6, 0.5) == 0.0
     assert squeal_propensity(0.1, 0.5) == pytest.approx(0.8)
+
+
+def test_stiffness_sweep_leaves_out_nearly_coincident_pairs():
+    """With min_gap, a pair whose static frequencies are closer than min_gap x its squeal frequency
+    never sets mu_cr,min: the map counts what the run's trust rule counts."""
+    from brakefe.analysis.sweeps import stiffness_sweep
+
+    rng = np.random.default_rng(5)
+    n = 8
+    w = np.sort(rng.uniform(1e6, 2e7, n))
+    g = rng.normal(size=(n, n)) * 1e3
+    model = _model(w, g @ g.T, rng.normal(size=(n, n)) * 4e6)
+    ks, mu = np.linspace(0.5, 1.5, 6), np.linspace(0, 1, 41)
+    full = [stability_analysis(model, mu, k=k) for k in ks]
+    gaps = [abs(r.static_frequencies_hz[x.modes[1] - 1] - r.static_frequencies_hz[x.modes[0] - 1]) / x.frequency_hz
+            for r in full for x in r.instabilities]
+    min_gap = float(np.median(gaps))
+    swept = stiffness_sweep(model, "lining_stiffness", ks, mu, workers=1, min_gap=min_gap)
+    for r, m_min, pair in zip(full, swept.mu_cr_min, swept.pairs):
+        f0 = r.static_frequencies_hz
+        ok = [x for x in r.instabilities if abs(f0[x.modes[1] - 1] - f0[x.modes[0] - 1]) >= min_gap * x.frequency_hz]
+        if not ok:
+            assert np.isnan(m_min)
+            continue
+        assert m_min == pytest.approx(ok[0].mu_cr, rel=1e-12) and tuple(pair) == ok[0].modes
+    assert np.isfinite(swept.mu_cr_min).sum() >= 2

@@ -51,7 +51,7 @@ class StiffnessSweep:
 
 def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
                     mu: np.ndarray, workers: int | None = None,
-                    f_max: float | None = None) -> StiffnessSweep:
+                    f_max: float | None = None, min_gap: float | None = None) -> StiffnessSweep:
     """mu_cr,min and the statically coupled frequencies at every value of ``parameter``.
 
     Parameters
@@ -71,32 +71,43 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
     f_max
         Only instabilities with a squeal frequency <= f_max [Hz] count (the model's trust band);
         None: all.
+    min_gap
+        Only pairs whose static frequencies differ by >= min_gap x the squeal frequency count
+        (:data:`brakefe.pipeline.GAP_RULE`); None: all.
     """
     if parameter not in ("lining_stiffness", "hydraulic_stiffness"):
         raise ValueError(f"parameter = {parameter!r}: must be 'lining_stiffness' or 'hydraulic_stiffness'")
     values = np.asarray(values, dtype=float)
     key = "k" if parameter == "lining_stiffness" else "k_h"
-    points = _run_points(model, [{key: float(v)} for v in values], mu, workers, f_max)
+    points = _run_points(model, [{key: float(v)} for v in values], mu, workers, f_max, min_gap)
     freqs, mins, pairs, squeal = zip(*points)
     return StiffnessSweep(parameter, values, np.array(freqs), np.array(mins), np.array(pairs),
                           np.array(squeal))
 
 
-def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray,
-                workers: int | None, f_max: float | None = None) -> list[tuple]:
+def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray, workers: int | None,
+                f_max: float | None = None, min_gap: float | None = None) -> list[tuple]:
     lean = replace(model, reconstruction=None, contact=None)  # small to send to workers
-    return map_jobs(_sweep_point, [(lean, kw, np.asarray(mu, dtype=float), f_max) for kw in params],
-                    workers)
+    return map_jobs(_sweep_point, [(lean, kw, np.asarray(mu, dtype=float), f_max, min_gap)
+                                   for kw in params], workers)
 
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
-    model, kw, mu, f_max = job
+    model, kw, mu, f_max, min_gap = job
+
+    def counted(res) -> list:
+        f0 = res.static_frequencies_hz
+        return [x for x in res.instabilities
+                if (f_max is None or x.frequency_hz <= f_max)
+                and (min_gap is None or abs(f0[x.modes[1] - 1] - f0[x.modes[0] - 1]) >= min_gap * x.frequency_hz)]
+
     res = stability_analysis(model, mu, first_only=True, f_max=f_max, **kw)
-    inside = [x for x in res.instabilities if f_max is None or x.frequency_hz <= f_max]
-    if f_max is not None and not inside and res.instabilities:
-        # the earliest candidates all merged just above f_max: look at every pair below it
+    inside = counted(res)
+    if not inside and res.instabilities and (f_max is not None or min_gap is not None):
+        # the earliest candidates did not count (just above f_max, or nearly coincident modes):
+        # look at every pair
         res = stability_analysis(model, mu, f_max=f_max, **kw)
-        inside = [x for x in res.instabilities if x.frequency_hz <= f_max]
+        inside = counted(res)
     if not inside:
         return res.static_frequencies_hz, np.nan, (0, 0), np.nan
     first = inside[0]
@@ -127,12 +138,13 @@ class StabilityMap:
 
 
 def stability_map(model: ReducedModel, k: np.ndarray, k_h: np.ndarray, mu: np.ndarray,
-                  workers: int | None = None, f_max: float | None = None) -> StabilityMap:
+                  workers: int | None = None, f_max: float | None = None,
+                  min_gap: float | None = None) -> StabilityMap:
     """The two-parameter stability map mu_cr,min(k, k_h), points shared over the cores (only
-    instabilities with a squeal frequency <= ``f_max`` [Hz] count, if given)."""
+    instabilities that pass ``f_max`` and ``min_gap`` count, as in :func:`stiffness_sweep`)."""
     k, k_h = np.asarray(k, dtype=float), np.asarray(k_h, dtype=float)
     params = [{"k": float(a), "k_h": float(b)} for a in k for b in k_h]
-    points = _run_points(model, params, mu, workers, f_max)
+    points = _run_points(model, params, mu, workers, f_max, min_gap)
     mins = np.array([p[1] for p in points]).reshape(k.size, k_h.size)
     pairs = np.array([p[2] for p in points]).reshape(k.size, k_h.size, 2)
     squeal = np.array([p[3] for p in points]).reshape(k.size, k_h.size)
