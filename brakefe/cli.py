@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -11,9 +12,10 @@ from typing import Sequence
 import numpy as np
 
 from brakefe import __version__
+from brakefe.errors import BrakefeError
+from brakefe.fe.mesh import check_mesh_sizes
+from brakefe.io import OutputError, check_results_folder, results_folder
 from brakefe.params import Case, CaseError, load_case, with_overrides
-from brakefe.rom.contact import ContactError
-from brakefe.rom.model import ModelError
 
 __all__ = ["main"]
 
@@ -54,8 +56,36 @@ def _study_model(case: Case, basis: str | None):
 
 
 def _resolve_case(args: argparse.Namespace) -> Case:
+    """The case of the command line, every field checked (mesh sizes included), and its
+    ``--out`` checked, before any work."""
     case = Case() if args.case is None else load_case(args.case)
-    return with_overrides(case, args.overrides)
+    case = with_overrides(case, args.overrides)
+    check_mesh_sizes(case)
+    if args.command != "mesh":
+        check_results_folder(args.out, args.command)
+    if args.command not in ("mesh", "assemble"):
+        _check_cache_folder()
+    return case
+
+
+def _check_cache_folder() -> None:
+    """Refuse a cache folder that cannot be written before any work (not after a modal solve)."""
+    from brakefe.fe.store import cache_dir
+
+    folder = cache_dir().absolute()
+    if folder.exists() and not folder.is_dir():
+        raise OutputError(f"cache folder {str(folder)!r} is a file; set BRAKEFE_CACHE_DIR to a folder")
+    parent = folder
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"cache folder {str(folder)!r}: cannot write in {str(parent)!r}; set "
+                          "BRAKEFE_CACHE_DIR to a writable folder")
+
+
+def _folder(args: argparse.Namespace):
+    """The command's results folder, written all-or-nothing (:func:`brakefe.io.results_folder`)."""
+    return results_folder(args.out, args.command, __version__)
 
 
 def _cmd_mesh(args: argparse.Namespace) -> int:
@@ -64,7 +94,14 @@ def _cmd_mesh(args: argparse.Namespace) -> int:
     case = _resolve_case(args)
     out = args.out or Path(f"{args.component}.msh")
     if out.suffix.lower() not in (".msh", ".vtu"):
-        raise CaseError(f"--out {str(out)!r}: extension must be .msh or .vtu")
+        raise OutputError(f"--out {str(out)!r}: extension must be .msh or .vtu")
+    if out.is_dir():
+        raise OutputError(f"--out {str(out)!r}: is a folder; give a .msh or .vtu file")
+    parent = out.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"--out {str(out)!r}: cannot write in {str(parent)!r} (permission denied)")
     start = time.perf_counter()
     mesh = mesh_component(case, args.component)
     write_mesh(mesh, out)
@@ -103,10 +140,11 @@ def _cmd_modes(args: argparse.Namespace) -> int:
 
     case = _resolve_case(args)
     modes = get_modes(case, args.component, progress=_progress, on_solve=_lanczos_bar)
+    with _folder(args) as tmp:
+        write_modes_npz(modes, tmp / "modes.npz")
+        write_mesh(modes.mesh, tmp / "mesh.msh")
+        write_modes_vtu(modes, tmp / "modes.vtu")
     out = args.out
-    write_modes_npz(modes, out / "modes.npz")
-    write_mesh(modes.mesh, out / "mesh.msh")
-    write_modes_vtu(modes, out / "modes.vtu")
     f = modes.frequencies_hz
     print(f"{args.component}: {modes.n_modes} modes ({modes.n_rigid} rigid-body), "
           f"{f[modes.n_rigid]:.1f} - {f[-1]:.1f} Hz, mass {modes.mass:.4f} kg; wrote "
@@ -129,10 +167,11 @@ def _cmd_coupled_convergence(args: argparse.Namespace, case: Case) -> int:
 
     study = coupled_convergence(case, args.sizes, progress=_progress)
     out = args.out
-    atomic_write_text(out / "coupled_convergence.csv", study.table())
     data = {"scales": study.scales.tolist(), "mesh_sizes": study.mesh_sizes, "n_dofs": study.n_dofs,
             "followed": study.followed, "levels": study.levels}
-    atomic_write_text(out / "coupled_convergence.json", json.dumps(data, indent=2) + "\n")
+    with _folder(args) as tmp:
+        atomic_write_text(tmp / "coupled_convergence.csv", study.table())
+        atomic_write_text(tmp / "coupled_convergence.json", json.dumps(data, indent=2) + "\n")
     print("levels: " + ", ".join(f"x {s:g} ({n} DOFs)" for s, n in zip(study.scales, study.n_dofs)))
     for row, (dmu, df) in zip(study.followed, study.largest_changes()):
         where = ("missing at some level" if dmu is None else
@@ -154,10 +193,13 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
         raise CaseError("convergence: give either --component drum|shoe or --coupled")
     if args.coupled:
         return _cmd_coupled_convergence(args, case)
+    for size in args.sizes:  # every level refused before any work
+        check_mesh_sizes(with_overrides(case, [f"mesh.{args.component}_size={size!r}"]))
     study = convergence_study(case, args.component, args.sizes, progress=_progress)
     out = args.out
-    atomic_write_text(out / "convergence.csv", study.table())
-    plot_convergence(study, out / "convergence.png")
+    with _folder(args) as tmp:
+        atomic_write_text(tmp / "convergence.csv", study.table())
+        plot_convergence(study, tmp / "convergence.png")
     worst = np.nanmax(study.relative_change, axis=1)
     for h0, h1, w, n in zip(study.sizes[:-1], study.sizes[1:], worst, study.n_dofs[1:]):
         print(f"{h0 * 1e3:g} -> {h1 * 1e3:g} mm ({n} DOFs): largest relative change {w:.3e}")
@@ -175,7 +217,7 @@ def _mu_range(text: str) -> np.ndarray:
         values = np.linspace(float(start), float(stop), int(count))
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:N, e.g. 0:0.5:501") from None
-    if values.size < 2 or values.min() < 0 or not np.all(np.isfinite(values)):
+    if values.size < 2 or values.min() < 0 or not np.all(np.isfinite(values)) or values[0] >= values[-1]:
         raise argparse.ArgumentTypeError(f"{text!r}: need N >= 2 and 0 <= START < STOP")
     return values
 
@@ -185,50 +227,63 @@ def _cmd_cea(args: argparse.Namespace) -> int:
     from brakefe.output.tables import stability_text, write_stability_json
     from brakefe.rom.model import load_model
 
+    check_results_folder(args.out, args.command)
     model = load_model(args.model)
     result = stability_analysis(model, args.mu, workers=None)
-    write_stability_json(result, args.out / "stability.json")
+    with _folder(args) as tmp:
+        write_stability_json(result, tmp / "stability.json")
     print(stability_text(result), end="")
     print(f"wrote {args.out / 'stability.json'}")
     return 0
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
+    from brakefe.output.tables import end_text, onset_text
     from brakefe.pipeline import run
 
     case = _resolve_case(args)
     start = time.perf_counter()
-    summary = run(case, args.out, progress=_progress, on_solve=_lanczos_bar)
+    summary = run(case, args.out, progress=_progress, on_solve=_lanczos_bar, full_output=args.full_output)
     rows, top = summary["instabilities"], summary["headline"]
     lo, hi = summary["trust"]["band_hz"]
     print(f"model: {summary['trust']['model']}; trusted band {lo:.0f}-{hi:.0f} Hz")
-    print(f"{len(rows)} merging pair(s) for mu <= {case.analysis.mu_max:g}; " + (
+    print(f"{len(rows)} interval(s) of flutter for mu <= {case.analysis.mu_max:g}; " + (
         "no converged instability in the trusted band" if top is None else
-        f"mu_cr,min = {top['mu_cr']:.4f} (modes {top['modes'][0]}/{top['modes'][1]}, "
+        f"mu_cr,min = {onset_text(top, 4)} (modes {top['modes'][0]}/{top['modes'][1]}, "
         f"{top['frequency_hz']:.0f} Hz, shoes {top['phases'][0]}, converged)"))
     for r in rows:
         flag = "" if r["converged"] else (
             "  (outside the trusted band)" if not r["checks"]["in_trust_band"] else "  (not converged)")
-        print(f"  modes {r['modes'][0]:>3}/{r['modes'][1]:<3} mu_cr = {r['mu_cr']:.4f}  "
+        print(f"  modes {r['modes'][0]:>3}/{r['modes'][1]:<3} mu_cr = {onset_text(r, 4):>7} "
+              f"to {end_text(r, 4):>7}  "
               f"{r['frequency_hz']:7.1f} Hz  {'compatible' if r['compatible'] else 'incompatible'}{flag}")
     print(f"wrote {args.out}/ (summary.json, report.html, ...) in {time.perf_counter() - start:.1f} s")
     return 0
 
 
 def _cmd_assemble(args: argparse.Namespace) -> int:
-    import json
-
-    import scipy.sparse as sp
-
-    from brakefe.fe.mesh import mesh_component, write_mesh
-    from brakefe.io import atomic_path, atomic_write_text
+    from brakefe.fe.mesh import mesh_component
     from brakefe.rom.full_order import full_order_system
 
     case = _resolve_case(args)
     start = time.perf_counter()
     drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
     system = full_order_system(case, drum, shoe)
-    out = args.out
+    with _folder(args) as tmp:
+        _write_assembly(case, system, drum, shoe, tmp)
+    print(f"whole brake: {system.n_dofs} free DOFs; wrote {args.out}/K.npz, B.npz, M.npz, dofs.csv, "
+          f"drum.msh, shoe.msh, system.json in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def _write_assembly(case: Case, system, drum, shoe, out: Path) -> None:
+    import json
+
+    import scipy.sparse as sp
+
+    from brakefe.fe.mesh import write_mesh
+    from brakefe.io import atomic_path, atomic_write_text
+
     k, k_h = system.k, system.k_h
     matrices = {"K": system.stiffness(0.0), "B": sp.csc_matrix(k * system.b1), "M": system.mass}
     for name, matrix in matrices.items():
@@ -251,10 +306,6 @@ def _cmd_assemble(args: argparse.Namespace) -> int:
         "half_turn_symmetric": system.split is not None,
     }
     atomic_write_text(out / "system.json", json.dumps(info, indent=2) + "\n")
-    print(f"whole brake: {system.n_dofs} free DOFs, K {matrices['K'].nnz} non-zeros; wrote {out}/"
-          f"K.npz, B.npz, M.npz, dofs.csv, drum.msh, shoe.msh, system.json in "
-          f"{time.perf_counter() - start:.1f} s")
-    return 0
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
@@ -278,37 +329,37 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.param == "lining_stiffness" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
     model, f_max = _study_model(case, args.basis)
-    out = args.out
-    if args.param == "mu":
-        result = stability_analysis(model, values, workers=None)
-        write_stability_csv(result, out / "sweep_mu.csv")
-        atomic_write_text(out / "sweep_mu.json", json.dumps(stability_dict(result), indent=2) + "\n")
-        plot_mu_sweep(result, out / "sweep_mu.png")
-        print(stability_text(result), end="")
-    else:
-        a = case.analysis
-        sweep = stiffness_sweep(model, args.param, values,
-                                np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps), f_max=f_max,
-                                min_gap=GAP_RULE)
-        write_sweep_csv(sweep, out / f"sweep_{args.param}.csv")
-        data = {
-            "parameter": args.param,
-            "values": values.tolist(),
-            "mu_cr_min": [None if m != m else float(m) for m in sweep.mu_cr_min],
-            "pairs": sweep.pairs.tolist(),
-            "squeal_hz": [None if f != f else float(f) for f in sweep.squeal_hz],
-        }
-        if args.param == "lining_stiffness":
-            data["near_approaches"] = [
-                {"modes": list(n.modes), "k": n.k, "gap_hz": n.gap_hz, "kind": n.kind,
-                 "rotation_rate": n.coupling}
-                for n in classify_near_approaches(model, values)
-            ]
-        atomic_write_text(out / f"sweep_{args.param}.json", json.dumps(data, indent=2) + "\n")
-        plot_stiffness_map(sweep, out / f"sweep_{args.param}.png")
-        for v, m, (i, j) in zip(values, sweep.mu_cr_min, sweep.pairs):
-            print(f"{args.param} = {v:<12.6g} " + ("stable" if m != m else f"mu_cr,min = {m:.4f} ({i}/{j})"))
-    print(f"wrote {out}/sweep_{args.param}.csv, .json, .png")
+    with _folder(args) as out:
+        if args.param == "mu":
+            result = stability_analysis(model, values, workers=None)
+            write_stability_csv(result, out / "sweep_mu.csv")
+            atomic_write_text(out / "sweep_mu.json", json.dumps(stability_dict(result), indent=2) + "\n")
+            plot_mu_sweep(result, out / "sweep_mu.png")
+            print(stability_text(result), end="")
+        else:
+            a = case.analysis
+            sweep = stiffness_sweep(model, args.param, values,
+                                    np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps), f_max=f_max,
+                                    min_gap=GAP_RULE)
+            write_sweep_csv(sweep, out / f"sweep_{args.param}.csv")
+            data = {
+                "parameter": args.param,
+                "values": values.tolist(),
+                "mu_cr_min": [None if m != m else float(m) for m in sweep.mu_cr_min],
+                "pairs": sweep.pairs.tolist(),
+                "squeal_hz": [None if f != f else float(f) for f in sweep.squeal_hz],
+            }
+            if args.param == "lining_stiffness":
+                data["near_approaches"] = [
+                    {"modes": list(n.modes), "k": n.k, "gap_hz": n.gap_hz, "kind": n.kind,
+                     "rotation_rate": n.coupling}
+                    for n in classify_near_approaches(model, values)
+                ]
+            atomic_write_text(out / f"sweep_{args.param}.json", json.dumps(data, indent=2) + "\n")
+            plot_stiffness_map(sweep, out / f"sweep_{args.param}.png")
+            for v, m, (i, j) in zip(values, sweep.mu_cr_min, sweep.pairs):
+                print(f"{args.param} = {v:<12.6g} " + ("stable" if m != m else f"mu_cr,min = {m:.4f} ({i}/{j})"))
+    print(f"wrote {args.out}/sweep_{args.param}.csv, .json, .png")
     return 0
 
 
@@ -330,33 +381,70 @@ def _cmd_map(args: argparse.Namespace) -> int:
     smap = stability_map(model, args.k, args.k_h, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
                          f_max=f_max, min_gap=GAP_RULE)
     elapsed = time.perf_counter() - start
-    out = args.out
-    write_map_csv(smap, out / "stability_map.csv")
-    best = np.unravel_index(np.argmax(np.nan_to_num(smap.mu_cr_min, nan=np.inf)), smap.mu_cr_min.shape)
-    data = {
-        "k": smap.k.tolist(),
-        "k_h": smap.k_h.tolist(),
-        "mu_cr_min": [[None if m != m else float(m) for m in row] for row in smap.mu_cr_min],
-        "pairs": smap.pairs.tolist(),
-        "squeal_hz": [[None if f != f else float(f) for f in row] for row in smap.squeal_hz],
-        "squeal_propensity": [[squeal_propensity(m, a.mu_max) for m in row] for row in smap.mu_cr_min],
-        "most_stable": {"k": float(smap.k[best[0]]), "k_h": float(smap.k_h[best[1]]),
-                        "mu_cr_min": None if np.isnan(smap.mu_cr_min[best]) else float(smap.mu_cr_min[best])},
-        "mu_range": [a.mu_min, a.mu_max],
-    }
-    atomic_write_text(out / "stability_map.json", json.dumps(data, indent=2) + "\n")
-    plot_stability_map(smap, out / "stability_map.png")
-    ms = data["most_stable"]
-    print(f"{smap.mu_cr_min.size} points in {elapsed:.1f} s; mu_cr,min from "
-          f"{np.nanmin(smap.mu_cr_min) if np.isfinite(smap.mu_cr_min).any() else float('nan'):.4f}; most stable: "
-          f"k = {ms['k']:g}, k_h = {ms['k_h']:g} N/m "
-          + ("(stable over the mu range)" if ms["mu_cr_min"] is None else f"(mu_cr,min = {ms['mu_cr_min']:.4f})"))
-    print(f"wrote {out}/stability_map.csv, .json, .png")
+    with _folder(args) as out:
+        write_map_csv(smap, out / "stability_map.csv")
+        best = np.unravel_index(np.argmax(np.nan_to_num(smap.mu_cr_min, nan=np.inf)), smap.mu_cr_min.shape)
+        data = {
+            "k": smap.k.tolist(),
+            "k_h": smap.k_h.tolist(),
+            "mu_cr_min": [[None if m != m else float(m) for m in row] for row in smap.mu_cr_min],
+            "pairs": smap.pairs.tolist(),
+            "squeal_hz": [[None if f != f else float(f) for f in row] for row in smap.squeal_hz],
+            "squeal_propensity": [[squeal_propensity(m, a.mu_max) for m in row] for row in smap.mu_cr_min],
+            "most_stable": {"k": float(smap.k[best[0]]), "k_h": float(smap.k_h[best[1]]),
+                            "mu_cr_min": None if np.isnan(smap.mu_cr_min[best]) else float(smap.mu_cr_min[best])},
+            "mu_range": [a.mu_min, a.mu_max],
+        }
+        atomic_write_text(out / "stability_map.json", json.dumps(data, indent=2) + "\n")
+        plot_stability_map(smap, out / "stability_map.png")
+        ms = data["most_stable"]
+        print(f"{smap.mu_cr_min.size} points in {elapsed:.1f} s; mu_cr,min from "
+              f"{np.nanmin(smap.mu_cr_min) if np.isfinite(smap.mu_cr_min).any() else float('nan'):.4f}; most stable: "
+              f"k = {ms['k']:g}, k_h = {ms['k_h']:g} N/m "
+              + ("(stable over the mu range)" if ms["mu_cr_min"] is None else f"(mu_cr,min = {ms['mu_cr_min']:.4f})"))
+    print(f"wrote {args.out}/stability_map.csv, .json, .png")
     return 0
 
 
+def _cmd_cache(args: argparse.Namespace) -> int:
+    from brakefe.fe.store import cache_dir, cache_entries, clear_cache, software
+
+    folder = cache_dir()
+    if args.action == "clear":
+        count, freed = clear_cache(stale_only=args.stale)
+        print(f"removed {count} {'stale ' if args.stale else ''}entr{'y' if count == 1 else 'ies'} "
+              f"({freed / 1e6:.1f} MB) from {folder}")
+        return 0
+    entries = cache_entries()
+    total = sum(e.size for e in entries)
+    stale = [e for e in entries if not e.current]
+    if args.action == "list":
+        now = software()
+        print(f"{folder}: brakefe {now['brakefe']} (code {now['code_sha256'][:12]}), "
+              + ", ".join(f"{k} {v}" for k, v in now.items() if k not in ("brakefe", "code_sha256")))
+        for e in entries:
+            made = e.software
+            by = (f"brakefe {made.get('brakefe', '?')} (code {made.get('code_sha256', '?')[:12]})"
+                  if made else "unknown software")
+            print(f"  {e.path.name[:28]:<28} {e.kind:<9} {e.size / 1e6:9.1f} MB  "
+                  f"{time.strftime('%Y-%m-%d %H:%M', time.localtime(e.mtime))}  "
+                  f"{'current' if e.current else 'STALE, made by ' + by}")
+    print(f"{len(entries)} entr{'y' if len(entries) == 1 else 'ies'}, {total / 1e6:.1f} MB"
+          + (f"; {len(stale)} stale ({sum(e.size for e in stale) / 1e6:.1f} MB): "
+             "'brakefe cache clear --stale' removes them" if stale else ""))
+    return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in the same form as every other input error: ``brakefe: error: ...``."""
+
+    def error(self, message: str):  # noqa: D102 (argparse's hook)
+        self.print_usage(sys.stderr)
+        self.exit(2, f"brakefe: error: {message}\n")
+
+
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="brakefe",
         description="Drum brake squeal prediction (Huang, Krousgrill & Bajaj 2006).",
     )
@@ -375,7 +463,7 @@ def _parser() -> argparse.ArgumentParser:
     modes = sub.add_parser("modes", help="component modes: modes.npz, mesh.msh, modes.vtu")
     _case_arguments(modes)
     modes.add_argument("--component", choices=("drum", "shoe"), required=True)
-    modes.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    modes.add_argument("--out", type=Path, default=Path("modes"), help="output folder (default: modes)")
     modes.set_defaults(run=_cmd_modes)
 
     conv = sub.add_parser("convergence", help="mesh convergence of component frequencies, or "
@@ -387,12 +475,17 @@ def _parser() -> argparse.ArgumentParser:
     conv.add_argument("--sizes", type=_sizes, required=True,
                       help="comma-separated element sizes [m], coarse to fine, e.g. 0.02,0.014,0.01; "
                            "with --coupled: factors of the case's mesh sizes, e.g. 1,0.8")
-    conv.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    conv.add_argument("--out", type=Path, default=Path("convergence"),
+                      help="output folder (default: convergence)")
     conv.set_defaults(run=_cmd_convergence)
 
     run = sub.add_parser("run", help="the whole pipeline: meshes, modes, reduced model, CEA, report")
     _case_arguments(run)
-    run.add_argument("--out", type=Path, default=Path("results"), help="results folder")
+    run.add_argument("--out", type=Path, default=Path("results"),
+                     help="results folder (default: results), replaced as a whole when the run ends")
+    run.add_argument("--full-output", action="store_true",
+                     help="also write the component modes (paper basis) and the squeal modes of every "
+                          "instability in the trust band, in float64 (default: the converged ones, float32)")
     run.set_defaults(run=_cmd_run)
 
     assemble = sub.add_parser("assemble", help="the whole-brake matrices K, B, M (scipy .npz) and the DOF map")
@@ -406,7 +499,7 @@ def _parser() -> argparse.ArgumentParser:
                        required=True)
     sweep.add_argument("--values", type=_mu_range, required=True,
                        help="START:STOP:N (mu; k of Eq. 12; or k_h in N/m)")
-    sweep.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep)")
     _basis_argument(sweep)
     sweep.set_defaults(run=_cmd_sweep)
 
@@ -416,15 +509,22 @@ def _parser() -> argparse.ArgumentParser:
                       help="lining stiffness scales START:STOP:N (k of Eq. 12)")
     smap.add_argument("--k-h", type=_mu_range, required=True,
                       help="hydraulic stiffnesses START:STOP:N [N/m]")
-    smap.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    smap.add_argument("--out", type=Path, default=Path("map"), help="output folder (default: map)")
     _basis_argument(smap)
     smap.set_defaults(run=_cmd_map)
+
+    cache = sub.add_parser("cache", help="list, size or clear the cache of component modes and "
+                                         "whole-brake models ($BRAKEFE_CACHE_DIR, ~/.cache/brakefe)")
+    cache.add_argument("action", choices=("list", "size", "clear"))
+    cache.add_argument("--stale", action="store_true",
+                       help="clear: only the entries made by other software (never used again)")
+    cache.set_defaults(run=_cmd_cache)
 
     cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz")
     cea.add_argument("model", type=Path, help="reduced model .npz (omega2, A, B, C[, labels])")
     cea.add_argument("--mu", type=_mu_range, default=_mu_range("0:0.5:501"),
                      help="friction range START:STOP:N (default 0:0.5:501)")
-    cea.add_argument("--out", type=Path, default=Path("results"), help="output folder")
+    cea.add_argument("--out", type=Path, default=Path("cea"), help="output folder (default: cea)")
     cea.set_defaults(run=_cmd_cea)
     return parser
 
@@ -438,12 +538,22 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code or 0)
     try:
         return int(args.run(args))
-    except (CaseError, ModelError, ContactError) as exc:
-        print(f"brakefe: error: {exc}", file=sys.stderr)
-        return 2
+    except BrakefeError as exc:  # an input we cannot use: the message names it
+        return _error(str(exc))
+    except OSError as exc:  # a file or folder the user named, or a full disk
+        where = f"{exc.filename}: " if exc.filename else ""
+        return _error(f"{where}{exc.strerror or exc}")
+    except MemoryError:
+        return _error("out of memory; use coarser meshes (mesh.drum_size, mesh.shoe_size) or fewer "
+                      "modes (analysis.full_order_modes)")
     except KeyboardInterrupt:
         print("brakefe: interrupted", file=sys.stderr)
         return 130
+
+
+def _error(message: str) -> int:
+    print(f"brakefe: error: {message}", file=sys.stderr)
+    return 2
 
 
 if __name__ == "__main__":  # pragma: no cover

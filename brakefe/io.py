@@ -1,14 +1,29 @@
-"""Atomic file writing: a result file is either complete or absent, never half-written."""
+"""Atomic writing: a result file is either complete or absent, never half-written; a results
+folder holds the complete results of one command, old or new, never a mix."""
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import ctypes.util
+import json
 import os
+import shutil
 import tempfile
 from pathlib import Path
 from typing import Iterator
 
-__all__ = ["atomic_path", "atomic_write_text", "atomic_savez", "atomic_write_vtu"]
+from brakefe.errors import BrakefeError
+
+__all__ = ["atomic_path", "atomic_write_text", "atomic_savez", "atomic_write_vtu", "results_folder",
+           "check_results_folder", "OutputError", "MARKER"]
+
+#: The file that marks a folder as written by a brakefe command (JSON: command, version).
+MARKER = ".brakefe-results.json"
+
+
+class OutputError(BrakefeError, ValueError):
+    """An output path that cannot be used; the message names it and says why."""
 
 
 @contextlib.contextmanager
@@ -65,3 +80,115 @@ def atomic_savez(path: str | os.PathLike[str], **arrays: object) -> Path:
         with open(tmp, "wb") as fh:
             np.savez(fh, **arrays)
     return path
+
+
+def check_results_folder(path: str | os.PathLike[str], command: str) -> Path:
+    """Refuse, before any work, a results folder that :func:`results_folder` could not replace.
+
+    Allowed: a path that does not exist (its first existing parent writable), an empty folder,
+    or a folder written by the same brakefe ``command`` before (it is replaced as a whole).
+
+    Raises
+    ------
+    OutputError
+        ``--out PATH: ...`` with the reason: a file, a folder of other files or of another
+        command, or a place that cannot be written.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise OutputError(f"--out {str(path)!r}: is a file; give a folder")
+    if path.is_dir() and any(path.iterdir()):
+        owner = _owner(path)
+        if owner is None:
+            raise OutputError(f"--out {str(path)!r}: exists and holds files brakefe did not write "
+                              f"(no {MARKER}); give a new or empty folder")
+        if owner != command:
+            raise OutputError(f"--out {str(path)!r}: holds the results of 'brakefe {owner}', which "
+                              f"'brakefe {command}' would replace; give another folder")
+    parent = path.absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputError(f"--out {str(path)!r}: cannot write in {str(parent)!r} (permission denied)")
+    return path
+
+
+def _owner(path: Path) -> str | None:
+    try:
+        return str(json.loads((path / MARKER).read_text(encoding="utf-8"))["command"])
+    except (OSError, ValueError, KeyError, TypeError):
+        # a run folder of brakefe before the marker
+        return "run" if (path / "summary.json").is_file() and (path / "report.html").is_file() else None
+
+
+@contextlib.contextmanager
+def results_folder(path: str | os.PathLike[str], command: str, version: str = "") -> Iterator[Path]:
+    """Yield a new temporary folder beside ``path`` to write results into; on success it
+    replaces ``path`` as a whole (an earlier run's files, stale ones included, go with it), on
+    any exception or interrupt it is removed and ``path`` is left as it was.
+
+    The swap is one ``renameat2(RENAME_EXCHANGE)`` on Linux (atomic), else two renames.
+    Leftovers of a killed process (``.NAME.new-PID-*``, ``.NAME.old-PID-*``) are removed.
+    """
+    path = check_results_folder(path, command)
+    parent = path.absolute().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    _remove_leftovers(parent, path.name)
+    tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.new-{os.getpid()}-", dir=parent))
+    try:
+        yield tmp
+        (tmp / MARKER).write_text(json.dumps({"command": command, "version": version}) + "\n",
+                                  encoding="utf-8")
+        os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp creates 0700; results are for sharing
+        if path.exists() and _exchange(tmp, path):
+            shutil.rmtree(tmp)  # now the old results
+        elif path.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{path.name}.old-{os.getpid()}-", dir=parent))
+            os.rename(path, old / "results")
+            os.rename(tmp, path)
+            shutil.rmtree(old)
+        else:
+            os.rename(tmp, path)
+    finally:
+        if tmp.exists():
+            shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _umask() -> int:
+    umask = os.umask(0)
+    os.umask(umask)
+    return umask
+
+
+def _remove_leftovers(parent: Path, name: str) -> None:
+    for kind in ("new", "old"):
+        for left in parent.glob(f".{name}.{kind}-*-*"):
+            try:
+                pid = int(left.name.split("-")[1])
+            except (IndexError, ValueError):
+                continue
+            if not _alive(pid):
+                shutil.rmtree(left, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swap two paths atomically (Linux renameat2 RENAME_EXCHANGE); False where unsupported."""
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name, use_errno=True)
+        renameat2 = libc.renameat2
+    except (OSError, AttributeError, TypeError):
+        return False
+    at_fdcwd, rename_exchange = -100, 2
+    done = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), rename_exchange)
+    return done == 0

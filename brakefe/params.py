@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+from brakefe.errors import BrakefeError
 from brakefe.io import atomic_write_text
 
 __all__ = [
@@ -53,7 +54,7 @@ __all__ = [
 GEOMETRY_TOL = 1e-9
 
 
-class CaseError(ValueError):
+class CaseError(BrakefeError, ValueError):
     """An invalid case: names the field, the value and what is allowed."""
 
 
@@ -503,6 +504,16 @@ class Case:
             if not isinstance(getattr(self, name), kind):
                 raise CaseError(f"{name}: expected a {kind.__name__}")
         self._check_assembly()
+        self._check_analysis()
+
+    def _check_analysis(self) -> None:
+        a, m = self.analysis, self.modal
+        if a.basis_check_modes and a.basis_check_modes <= max(m.drum_modes, m.shoe_modes):
+            raise CaseError(
+                f"analysis.basis_check_modes = {a.basis_check_modes!r}: must exceed the basis it checks "
+                f"(modal.drum_modes = {m.drum_modes}, modal.shoe_modes = {m.shoe_modes}), or be 0 "
+                "(no richer-basis check)"
+            )
 
     def _check_assembly(self) -> None:
         drum, shoe, lining, place = self.drum, self.shoe, self.lining, self.placement

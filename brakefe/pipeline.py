@@ -14,6 +14,7 @@ cut-off rule); every other instability is listed with its checks and flagged.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 import time
@@ -25,11 +26,12 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES, mode_phases
+from brakefe.analysis.matching import FREQ_TOL, Compared, find, pair_phase, unmatched
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis, static_order
 from brakefe.analysis.sweeps import squeal_propensity, stiffness_sweep
 from brakefe.fe.store import get_modes
-from brakefe.io import atomic_write_text
-from brakefe.params import Case, as_dict, with_overrides
+from brakefe.io import atomic_write_text, results_folder
+from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel, build_reduced_model, model_for_case
 from brakefe.rom.whole_brake import NESTED_SHARE, Reference, doubled_case, nested_size, reference_model
 
@@ -37,10 +39,10 @@ __all__ = ["run", "CONTACT_TOL", "CUTOFF_RULE", "BASIS_FREQ_TOL", "BASIS_MU_TOL"
 
 #: Largest relative change of mu_cr when the contact grid is doubled, for a converged pair.
 CONTACT_TOL = 0.05
-#: With a richer modal basis (analysis.basis_check_modes) a converged pair must reappear within
-#: these relative changes of its squeal frequency and of mu_cr (mode numbers shift as modes are
-#: added, so pairs are matched by frequency).
-BASIS_FREQ_TOL, BASIS_MU_TOL = 0.05, 0.10
+#: In another basis (nested, richer, the whole brake) a converged pair must reappear
+#: (:mod:`brakefe.analysis.matching`: same shoe phase, squeal frequency within BASIS_FREQ_TOL)
+#: with mu_cr within BASIS_MU_TOL, relative.
+BASIS_FREQ_TOL, BASIS_MU_TOL = FREQ_TOL, 0.10
 #: Two merging modes must be further apart (static frequencies, relative to the squeal frequency)
 #: than twice the mesh error of the coupled frequencies, else mu_cr measures that error: one joint
 #: refinement of the nominal meshes (x 0.8) moved the in-band coupled frequencies by <= 0.12 %, and
@@ -60,66 +62,17 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
     return v[:, pick]
 
 
-def _pair_phase(phases: np.ndarray | None, modes: tuple[int, int]) -> int:
-    """The shoe phase (+1, -1) shared by both modes of a pair, 0 if mixed or unknown."""
-    if phases is None:
-        return 0
-    both = {int(phases[m - 1]) for m in modes}
-    return both.pop() if len(both) == 1 else 0
-
-
-class _Compared(NamedTuple):
-    """Another model's instabilities and the shoe phase of each of its static modes."""
-
-    result: StabilityResult
-    phases: np.ndarray
-
-
-def _near(ours, our_phase: int, theirs, their_phase: int) -> bool:
-    """Can ``theirs`` be the same instability as ``ours``: squeal frequency within
-    BASIS_FREQ_TOL of ours and the same shoe phase where both are known?"""
-    return (abs(theirs.frequency_hz - ours.frequency_hz) <= BASIS_FREQ_TOL * ours.frequency_hz
-            and our_phase * their_phase >= 0)
-
-
-def _match(ins, ins_phase: int, other: _Compared | None,
-           mu_tol: float = BASIS_MU_TOL) -> tuple[bool, dict | None]:
-    """Does ``other`` have the instability ``ins`` (:func:`_near`, and mu_cr within ``mu_tol``,
-    relative)? True if there is nothing to compare with."""
-    if other is None:
-        return True, None
-    near = [x for x in other.result.instabilities
-            if _near(ins, ins_phase, x, _pair_phase(other.phases, x.modes))]
-    best = min(near, key=lambda x: abs(x.mu_cr - ins.mu_cr), default=None)
-    ok = best is not None and abs(best.mu_cr - ins.mu_cr) <= mu_tol * ins.mu_cr
-    return ok, None if best is None else {
-        "modes": list(best.modes), "mu_cr": best.mu_cr, "frequency_hz": best.frequency_hz}
-
-
-def _unmatched(other: _Compared | None, result: StabilityResult, phases: np.ndarray,
-               f_max: float) -> list | None:
-    """The instabilities of ``other`` below ``f_max`` [Hz] that no instability of ``result`` is
-    :func:`_near`."""
-    if other is None:
-        return None
-    return [{**x.as_dict(), "phases": [PHASE_NAMES[int(other.phases[m - 1])] for m in x.modes]}
-            for x in other.result.instabilities
-            if x.frequency_hz <= f_max and not any(
-                _near(y, _pair_phase(phases, y.modes), x, _pair_phase(other.phases, x.modes))
-                for y in result.instabilities)]
-
-
-def _check_instabilities(result: StabilityResult, phases: np.ndarray, doubled: _Compared,
-                         band_hz: float, others: dict[str, _Compared | None]) -> list[dict]:
+def _check_instabilities(result: StabilityResult, phases: np.ndarray, doubled: Compared,
+                         band_hz: float, others: dict[str, Compared | None]) -> list[dict]:
     """Per pair: contact-mesh convergence (the doubled grid has the pair, mu_cr within
     CONTACT_TOL), the trust band, modes far enough apart for the mesh (GAP_RULE), and the same
-    instability in each model of ``others`` (name -> comparison); every match by squeal
-    frequency, shoe phase and mu_cr (:func:`_match`)."""
+    instability in each model of ``others`` (name -> comparison); every match by the one rule of
+    :func:`brakefe.analysis.matching.find`."""
     rows = []
     f0 = result.static_frequencies_hz
     for ins in result.instabilities:
-        mine = _pair_phase(phases, ins.modes)
-        contact_ok, twin = _match(ins, mine, doubled, CONTACT_TOL)
+        mine = pair_phase(phases, ins.modes)
+        contact_ok, twin = find(ins, mine, doubled, CONTACT_TOL)
         change = abs(twin["mu_cr"] - ins.mu_cr) / ins.mu_cr if twin else None
         band_ok = ins.frequency_hz <= band_hz
         gap = abs(f0[ins.modes[1] - 1] - f0[ins.modes[0] - 1])
@@ -133,7 +86,7 @@ def _check_instabilities(result: StabilityResult, phases: np.ndarray, doubled: _
         }
         ok = contact_ok and band_ok and gap_ok
         for name, compared in others.items():
-            found, checks[name] = _match(ins, mine, compared)
+            found, checks[name] = find(ins, mine, compared, BASIS_MU_TOL)
             ok = ok and found
         rows.append({**ins.as_dict(), "converged": bool(ok), "checks": checks})
     return rows
@@ -220,29 +173,31 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
                           cache: str | os.PathLike[str] | None = None,
                           progress: Callable[[str], None] | None = None,
                           on_solve: Callable[[str, int, int], None] | None = None,
-                          ) -> tuple[list[dict], np.ndarray, dict[str, _Compared]]:
+                          ) -> tuple[list[dict], np.ndarray, dict[str, Compared]]:
     """Every instability of ``result`` (the stability of ``st.model`` over ``mu``) with its checks,
     shoe phases and ``converged`` flag; also the phase of each static mode and the models it was
     compared with (name -> comparison)."""
     a = case.analysis
     model, ref = st.model, st.reference
-    doubled = _Compared(stability_analysis(st.doubled, mu, workers=None),
+    doubled = Compared(stability_analysis(st.doubled, mu, workers=None),
                         mode_phases(st.doubled, static_order(st.doubled)[1])[0])
     phase, _ = mode_phases(model, static_order(model)[1])
-    others: dict[str, _Compared] = {}
+    others: dict[str, Compared] = {}
     if st.basis == "whole_brake":
         nested = ref.truncated(nested_size(model.n))
-        others["nested_basis"] = _Compared(stability_analysis(nested, mu, workers=None),
+        others["nested_basis"] = Compared(stability_analysis(nested, mu, workers=None),
                                            mode_phases(nested, static_order(nested)[1])[0])
     else:
         if a.basis_check_modes:
             n = a.basis_check_modes
-            rich_case = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
+            rich_case = dataclasses.replace(  # the richer basis is not checked in turn
+                case, modal=dataclasses.replace(case.modal, drum_modes=n, shoe_modes=n),
+                analysis=dataclasses.replace(a, basis_check_modes=0))
             rich_model = model_for_case(rich_case, directory=cache, progress=progress, on_solve=on_solve)
-            others["richer_basis"] = _Compared(stability_analysis(rich_model, mu, workers=None),
+            others["richer_basis"] = Compared(stability_analysis(rich_model, mu, workers=None),
                                                mode_phases(rich_model, static_order(rich_model)[1])[0])
         if ref is not None:
-            others["full_order"] = _Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
+            others["full_order"] = Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
     rows = _check_instabilities(result, phase, doubled, st.band_hz[1], others)
     for row in rows:
         i, j = row["modes"]
@@ -259,16 +214,29 @@ def headline(instabilities: list[dict]) -> dict | None:
 
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
         progress: Callable[[str], None] | None = None,
-        on_solve: Callable[[str, int, int], None] | None = None) -> dict:
+        on_solve: Callable[[str, int, int], None] | None = None, full_output: bool = False) -> dict:
     """Run the whole pipeline for ``case`` and write the results folder ``out``.
 
     ``progress`` receives one-line stage messages, ``on_solve`` the Lanczos progress of the
     component modal analyses (see :func:`brakefe.fe.store.get_modes`).
 
+    By default the folder holds what a person reads and the squeal modes of the converged
+    instabilities (VTU in float32); ``full_output`` adds the component modes (paper basis:
+    ``drum/``, ``shoe/`` ``modes.npz`` and ``modes.vtu``) and the squeal modes of every
+    instability in the trust band, converged or not, in float64.
+
+    The folder is written all-or-nothing (:func:`brakefe.io.results_folder`): an interrupted or
+    failed run leaves the folder as it was, a finished one replaces it as a whole.
+
     Returns
     -------
     The summary (also written as ``summary.json``).
     """
+    with results_folder(out, "run", __version__) as tmp:
+        return _run_into(case, tmp, cache, progress, on_solve, full_output)
+
+
+def _run_into(case: Case, out: Path, cache, progress, on_solve, full_output: bool) -> dict:
     from brakefe.fe.mesh import write_mesh
     from brakefe.output import report
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
@@ -277,7 +245,6 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
     say = progress or (lambda message: None)
-    out = Path(out)
     timings: dict[str, float] = {}
 
     def stage(name: str, start: float) -> None:
@@ -292,7 +259,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     start = time.perf_counter()
     for name, mesh in st.meshes.items():
         write_mesh(mesh, out / name / "mesh.msh")
-        if st.component_modes is not None:
+        if st.component_modes is not None and full_output:
             write_modes_npz(st.component_modes[name], out / name / "modes.npz")
             write_modes_vtu(st.component_modes[name], out / name / "modes.vtu")
     model.save(out / "reduced_model.npz")
@@ -334,21 +301,25 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         elements[f"shoe{i + 1}"] = st.meshes["shoe"].elements
     with ShapeRenderer() as renderer:
         for ins, row in zip(result.instabilities, instabilities):
-            if not row["converged"]:
+            if not (row["converged"] or (full_output and row["checks"]["in_trust_band"])):
                 continue  # not trusted: listed with its checks, not drawn
             i, j = ins.modes
             s_pair = (2 * np.pi * ins.frequency_hz) ** 2
             vec = _onset_vector(model, ins.mu_cr, s_pair)
             nodes, conn, disp, part = merge_fields(model.reconstruction.fields(vec), elements)
-            stem = f"modes_{i}_{j}"
-            vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu")
-            png = out / "squeal" / f"{stem}.png"
-            note = renderer.render(nodes, conn, disp, png,
-                                   f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz")
+            stem = f"modes_{i}_{j}_mu{ins.mu_cr:.4f}"  # a pair may merge more than once
+            vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu",
+                                  "float64" if full_output else "float32")
+            png, note = None, None
+            if row["converged"]:
+                png = out / "squeal" / f"{stem}.png"
+                note = renderer.render(nodes, conn, disp, png,
+                                       f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz")
             if note:
                 render_notes.add(note)
-            squeal.append({"modes": [i, j], "vtu": str(vtu.relative_to(out)),
-                           "png": None if note else str(png.relative_to(out))})
+            squeal.append({"modes": [i, j], "mu_cr": ins.mu_cr, "converged": row["converged"],
+                           "vtu": str(vtu.relative_to(out)),
+                           "png": None if note or png is None else str(png.relative_to(out))})
     stage("outputs", start)
 
     summary = {
@@ -427,12 +398,12 @@ def _trust(st: ModelStage, case: Case, others: dict, result: StabilityResult, ph
         "outside_band": [list(x.modes) for x in result.instabilities if x.frequency_hz > band[1]],
         "nested_basis_modes": None if nested is None else nested_size(st.model.n),
         "richer_basis_modes": (a.basis_check_modes or None) if rich is not None else None,
-        "richer_basis_only": _unmatched(rich, result, phase, band[1]),
+        "richer_basis_only": unmatched(rich, result, phase, band[1]),
         "full_order_modes": (a.full_order_modes or None) if full is not None else None,
         "full_order_top_frequency_hz": None if full is None else float(st.reference.frequencies_hz[-1]),
         "full_order_instabilities": None if full is None else [
             {**x.as_dict(), "phases": [PHASE_NAMES[int(st.reference.phases[m - 1])] for m in x.modes]}
             for x in full.result.instabilities],
-        "full_order_only": None if full is None else _unmatched(
+        "full_order_only": None if full is None else unmatched(
             full, result, phase, CUTOFF_RULE * float(st.reference.frequencies_hz[-1])),
     }

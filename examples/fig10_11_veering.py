@@ -1,30 +1,28 @@
 """The paper's Figs. 10-11: frequency loci and eigenfunction sensitivities S_rs (Eq. 13) of a
 veering and a crossing pair versus the lining stiffness k, found automatically.
 
-Run:  python examples/fig10_11_veering.py
+Run:  python examples/fig10_11_veering.py [--fast] [--out DIR]
 """
 
-from pathlib import Path
+import numpy as np
+from common import case, parser
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 
-import matplotlib
+from brakefe.analysis.sensitivity import classify_near_approaches, eigenvector_sensitivity
+from brakefe.analysis.stability import static_order
+from brakefe.rom.model import model_for_case
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from brakefe.analysis.sensitivity import classify_near_approaches, eigenvector_sensitivity  # noqa: E402
-from brakefe.analysis.stability import static_order  # noqa: E402
-from brakefe.params import Case  # noqa: E402
-from brakefe.rom.model import model_for_case  # noqa: E402
-
-case = Case()
-model = model_for_case(case)
+args = parser(__doc__.splitlines()[0]).parse_args()
+model = model_for_case(case(args))
 ks = np.linspace(0.9, 1.3, 81)
-approaches = classify_near_approaches(model, ks, modes=range(15, 40))
+approaches = classify_near_approaches(model, ks, modes=range(15, min(40, model.n + 1)))
 for a in approaches:
     print(f"modes {a.modes[0]}/{a.modes[1]}: {a.kind:8s} at k = {a.k:.4f}, gap {a.gap_hz:.3f} Hz")
 picks = [next((a for a in approaches if a.kind == kind), None) for kind in ("veering", "crossing")]
-fig, axes = plt.subplots(2, 2, figsize=(10, 7), constrained_layout=True)
+fig = Figure(figsize=(10, 7), layout="constrained")
+FigureCanvasAgg(fig)
+axes = fig.subplots(2, 2)
 for col, a in enumerate(picks):
     if a is None:
         continue
@@ -39,7 +37,7 @@ for col, a in enumerate(picks):
     axes[1, col].plot(local[1:], srs, label=f"S_{r}{s}")
     axes[1, col].set_xlabel("lining stiffness k")
     axes[1, col].legend()
-out = Path(__file__).with_name("output") / "fig10_11_veering.png"
-out.parent.mkdir(exist_ok=True)
+out = args.out / "fig10_11_veering.png"
+out.parent.mkdir(parents=True, exist_ok=True)
 fig.savefig(out, dpi=120)
 print(f"wrote {out}")

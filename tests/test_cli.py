@@ -96,3 +96,102 @@ def test_convergence_command(tmp_path, monkeypatch, capsys):
     assert (out / "convergence.png").stat().st_size > 1000
     assert "largest relative change" in capsys.readouterr().out
     assert main(["convergence", "--component", "drum", "--sizes", "0.04", "--out", str(out)]) == 2
+
+
+#: Bad inputs a user can give, each refused before any work: (argv, part of the message).
+BAD_INPUTS = [
+    (["run", "--set", "mesh.drum_size=1e-5"],
+     "mesh.drum_size = 1e-05 [m]: about 1.51e+13 elements, more than the limit of 300,000; "
+     "allowed 0.00369 .. 0.054 m"),
+    (["run", "--set", "mesh.drum_size=1.0"],
+     "mesh.drum_size = 1.0 [m]: too coarse for the thinnest wall (drum.cap_thickness = 0.009 m)"),
+    (["modes", "--component", "shoe", "--set", "mesh.shoe_size=0.05"],
+     "mesh.shoe_size = 0.05 [m]: too coarse for the thinnest wall (shoe.table_thickness = 0.0038 m)"),
+    (["run", "--out", "a_file"], "--out 'a_file': is a file; give a folder"),
+    (["run", "--out", "a_file/results"], "cannot write in"),
+    (["run", "--out", "others"], "exists and holds files brakefe did not write"),
+    (["sweep", "--param", "mu", "--values", "0:0.5:11", "--out", "old_run"],
+     "holds the results of 'brakefe run', which 'brakefe sweep' would replace"),
+    (["sweep", "--param", "mu", "--values", "1:0:5"], "need N >= 2 and 0 <= START < STOP"),
+    (["sweep", "--param", "mu", "--values", "0:1:1"], "need N >= 2 and 0 <= START < STOP"),
+    (["sweep", "--param", "lining_stiffness", "--values", "0:1.2:3"], "lining stiffness scale k must be > 0"),
+    (["map", "--k", "0.9:1.1:2", "--k-h", "5e6:1e6:3"], "need N >= 2 and 0 <= START < STOP"),
+    (["run", "--set", "analysis.basis_check_modes=40"],
+     "analysis.basis_check_modes = 40: must exceed the basis it checks"),
+    (["run", "--set", "analysis.mu_max=-1"], "analysis.mu_max = -1"),
+    (["convergence", "--component", "drum", "--sizes", "0.02,1e-5"],
+     "mesh.drum_size = 1e-05 [m]: about"),
+    (["convergence", "--coupled", "--sizes", "1,0.01"], "mesh.drum_size = 0.0001 [m]: about"),
+    (["cea", "missing.npz"], "unreadable reduced model"),
+    (["cea", "a_file"], "unreadable reduced model"),
+    (["mesh", "--component", "drum", "--out", "others"], "extension must be .msh or .vtu"),
+    (["mesh", "--component", "drum", "--out", "a_file/drum.msh"], "cannot write in"),
+    (["run", "--set", "placement.shoe_angles_deg=[0, 90]"], "the shoes overlap"),
+]
+
+
+@pytest.mark.parametrize("argv, message", BAD_INPUTS, ids=[" ".join(a) for a, _ in BAD_INPUTS])
+def test_bad_input_is_refused_before_any_work(tmp_path, capsys, monkeypatch, argv, message):
+    """Exit code 2, ``brakefe: error:`` with the field and what is allowed, no traceback, and
+    nothing written: no results, no cache entry, no temporary files."""
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    (tmp_path / "a_file").write_text("not a folder")
+    (tmp_path / "others").mkdir()
+    (tmp_path / "others" / "notes.txt").write_text("mine")
+    (tmp_path / "old_run").mkdir()
+    (tmp_path / "old_run" / ".brakefe-results.json").write_text('{"command": "run", "version": "0.1.0"}')
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert "brakefe: error: " in err.splitlines()[-1] and message in err and "Traceback" not in err
+    assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+
+
+def test_cache_folder_that_cannot_be_written_is_refused_up_front(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a_file").write_text("x")
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "a_file"))
+    assert main(["modes", "--component", "shoe"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("brakefe: error: cache folder") and "is a file" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+
+
+def test_ctrl_c_stops_meshing_within_two_seconds(tmp_path):
+    """gmsh cannot be interrupted from Python: meshing runs in a child process that is killed."""
+    import signal
+    import time
+
+    proc = subprocess.Popen([sys.executable, "-m", "brakefe", "mesh", "--component", "drum", "--set",
+                             "mesh.drum_size=0.004", "--out", str(tmp_path / "drum.msh")],
+                            stderr=subprocess.PIPE, text=True)
+    time.sleep(3.0)  # imports and into gmsh (the mesh takes ~30 s)
+    assert proc.poll() is None
+    start = time.perf_counter()
+    proc.send_signal(signal.SIGINT)
+    code = proc.wait(timeout=10)
+    assert time.perf_counter() - start < 2.0
+    assert code == 130 and "brakefe: interrupted" in proc.stderr.read()
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.fixture(scope="module")
+def examples_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("examples_cache")
+
+
+@pytest.mark.parametrize("script", ["fig06_friction.py", "fig09_lining_stiffness.py", "fig10_11_veering.py"])
+def test_examples_run(tmp_path, examples_cache, script):
+    """Every example, in its fast variant (coarse meshes, 16 modes), runs and writes its figure
+    (component modes computed by the first, cached for the others)."""
+    import os
+
+    examples = Path(__file__).resolve().parents[1] / "examples"
+    env = {**os.environ, "BRAKEFE_CACHE_DIR": str(examples_cache)}
+    run = subprocess.run([sys.executable, str(examples / script), "--fast", "--out", str(tmp_path / "out")],
+                         capture_output=True, text=True, env=env, cwd=str(tmp_path), check=False)
+    assert run.returncode == 0, run.stderr[-3000:]
+    pictures = list((tmp_path / "out").glob("*.png"))
+    assert len(pictures) == 1 and pictures[0].stat().st_size > 10_000
+    assert f"wrote {pictures[0]}" in run.stdout

@@ -27,7 +27,7 @@ def test_volumes_match_analytic_solids(case_name, component):
     meshed = mesh_volumes(skfem_mesh(case_name, component))
     assert set(meshed) == set(exact)
     for name, volume in exact.items():
-        assert meshed[name] == pytest.approx(volume, rel=5e-3), name
+        assert meshed[name] == pytest.approx(volume, rel=1e-4), name  # the README: < 1e-4
 
 
 @pytest.mark.parametrize("component", ["drum", "shoe"])
@@ -36,7 +36,7 @@ def test_group_areas_match_analytic_surfaces(case_name, component):
     meshed = mesh_areas(skfem_mesh(case_name, component))
     assert set(meshed) == set(exact) == COMPONENT_GROUPS[component][1]
     for name, area in exact.items():
-        assert meshed[name] == pytest.approx(area, rel=5e-3), name
+        assert meshed[name] == pytest.approx(area, rel=1e-4), name
 
 
 @pytest.mark.parametrize("component", ["drum", "shoe"])

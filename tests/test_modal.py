@@ -44,8 +44,9 @@ def test_thin_ring_in_plane_bending_matches_closed_form():
         w2 = e * inertia / (rho * area * radius**4) * n**2 * (n**2 - 1) ** 2 / (n**2 + 1)
         exact = np.sqrt(w2) / (2 * np.pi)
         pair = np.sort(in_plane[np.argsort(np.abs(in_plane - exact))[:2]])
-        # a cos/sin doublet, each within 1 % of the closed form
-        assert pair == pytest.approx([exact, exact], rel=1e-2), n
+        # a cos/sin doublet, each within 0.2 % of the closed form (the README; measured
+        # 0.010 % at n = 2 to 0.117 % at n = 5: thin-ring theory and mesh error both grow with n)
+        assert pair == pytest.approx([exact, exact], rel=2e-3), n
         assert pair[1] / pair[0] - 1 < 1e-4
 
 

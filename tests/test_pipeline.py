@@ -25,10 +25,15 @@ WHOLE_RUN = [*COARSE_RUN, "--set", "contact.n_theta=40", "--set", "contact.n_z=8
 PAPER_RUN = [*COARSE_RUN, "--set", "analysis.basis=paper"]
 
 
-def _run(tmp_path_factory, argv):
-    out = tmp_path_factory.mktemp("run")
+@pytest.fixture(scope="module")
+def module_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("cache")
+
+
+def _run(tmp_path_factory, cache, argv):
+    out = tmp_path_factory.mktemp("run") / "results"
     mp = pytest.MonkeyPatch()
-    mp.setenv("BRAKEFE_CACHE_DIR", str(tmp_path_factory.mktemp("cache")))
+    mp.setenv("BRAKEFE_CACHE_DIR", str(cache))
     try:
         assert main(["run", *argv, "--out", str(out)]) == 0
     finally:
@@ -37,13 +42,33 @@ def _run(tmp_path_factory, argv):
 
 
 @pytest.fixture(scope="module")
-def run_dir(tmp_path_factory):
-    return _run(tmp_path_factory, WHOLE_RUN)
+def run_dir(tmp_path_factory, module_cache):
+    return _run(tmp_path_factory, module_cache, WHOLE_RUN)
 
 
 @pytest.fixture(scope="module")
-def paper_dir(tmp_path_factory):
-    return _run(tmp_path_factory, PAPER_RUN)
+def full_dir(tmp_path_factory, module_cache, run_dir):
+    """The same run with --full-output (its model from the cache ``run_dir`` filled)."""
+    return _run(tmp_path_factory, module_cache, [*WHOLE_RUN, "--full-output"])
+
+
+@pytest.fixture(scope="module")
+def paper_dir(tmp_path_factory, module_cache):
+    return _run(tmp_path_factory, module_cache, [*PAPER_RUN, "--full-output"])
+
+
+def _all_checks_pass(row):
+    """The trust rule recomputed from a row's recorded checks (the README's rule)."""
+    c = row["checks"]
+    ok = (c["contact_mesh_relative_change"] is not None and c["contact_mesh_relative_change"] <= 0.05
+          and c["in_trust_band"] and c["resolved_by_mesh"])
+    for name in ("nested_basis", "richer_basis", "full_order"):
+        if name in c:
+            other = c[name]
+            ok = ok and other is not None and (
+                abs(other["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
+                and abs(other["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"])
+    return ok
 
 
 def _common_outputs(out, s, n_modes):
@@ -59,15 +84,16 @@ def _common_outputs(out, s, n_modes):
     assert lo == 0 and hi == pytest.approx(0.5 * s["trust"]["top_frequency_hz"])
     assert s["instabilities"], "the coarse case has merging pairs in mu <= 0.5"
     for row in s["instabilities"]:
-        assert {"modes", "mu_cr", "frequency_hz", "compatible", "converged", "checks"} <= set(row)
+        assert {"modes", "mu_cr", "frequency_hz", "mu_end", "onset_refined", "end_refined", "compatible",
+                "converged", "checks"} <= set(row)
+        assert row["onset_refined"] and row["end_refined"]
+        assert row["mu_end"] is None or row["mu_cr"] < row["mu_end"] <= 0.5
         assert row["checks"]["in_trust_band"] == (row["frequency_hz"] <= hi)
         f0 = s["coupled"]["static_frequencies_hz"]
         gap = abs(f0[row["modes"][1] - 1] - f0[row["modes"][0] - 1])
         assert row["checks"]["static_gap_hz"] == pytest.approx(gap)
         assert row["checks"]["resolved_by_mesh"] == (gap >= 0.0024 * row["frequency_hz"])
-        if row["converged"]:
-            assert row["checks"]["in_trust_band"] and row["checks"]["resolved_by_mesh"]
-            assert row["checks"]["contact_mesh_relative_change"] <= 0.05
+        assert row["converged"] == _all_checks_pass(row), row
     # the headline: the smallest mu_cr of the converged pairs, never a flagged one
     converged = [r for r in s["instabilities"] if r["converged"]]
     assert s["mu_cr_min"] == (min(r["mu_cr"] for r in converged) if converged else None)
@@ -76,11 +102,12 @@ def _common_outputs(out, s, n_modes):
     assert s["squeal_propensity"] == pytest.approx(0.0 if s["mu_cr_min"] is None else 1 - s["mu_cr_min"] / 0.5)
     lines = (out / "stability.csv").read_text().splitlines()
     assert lines[1].startswith("mu,f1_hz") and len(lines) == 2 + 201
-    drawn = {tuple(sq["modes"]) for sq in s["squeal_modes"]}
-    assert drawn == {tuple(r["modes"]) for r in s["instabilities"] if r["converged"]}
+    drawn = {(tuple(sq["modes"]), sq["mu_cr"]) for sq in s["squeal_modes"] if sq["converged"]}
+    assert drawn == {(tuple(r["modes"]), r["mu_cr"]) for r in s["instabilities"] if r["converged"]}
     for sq in s["squeal_modes"]:
         m = meshio.read(out / sq["vtu"])
         assert {"real", "imag"} <= set(m.point_data)
+        assert (sq["png"] is not None) == (sq["converged"] and not s["renders_skipped"])
         if sq["png"]:
             assert (out / sq["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     for fig in s["figures"].values():
@@ -96,12 +123,12 @@ def test_default_run_is_the_converged_whole_brake_model(run_dir):
     html = _common_outputs(run_dir, s, 120)
     assert s["basis"] == "whole_brake" and "coupled modes" in s["trust"]["model"]
     assert "frequencies_hz" not in s["components"]["drum"]  # no component modes are computed
+    # the default folder is small: squeal modes of the converged pairs only, in float32
+    assert {sq["converged"] for sq in s["squeal_modes"]} == {True}
+    assert meshio.read(run_dir / s["squeal_modes"][0]["vtu"]).point_data["real"].dtype == np.float32
+    assert not (run_dir / "drum" / "modes.vtu").exists()
     assert s["trust"]["nested_basis_modes"] == 90
-    for row in s["instabilities"]:
-        nested = row["checks"]["nested_basis"]
-        if row["converged"]:
-            assert abs(nested["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
-            assert abs(nested["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
+    assert all("nested_basis" in row["checks"] for row in s["instabilities"])
     # measured on these meshes: 31/33 (shoes in anti-phase) at mu_cr 0.2036, 2436 Hz is the only
     # converged pair in the band (0-3337 Hz); 40/41 (3138 Hz) moves 35 % under a doubled grid
     top = s["headline"]
@@ -110,6 +137,20 @@ def test_default_run_is_the_converged_whole_brake_model(run_dir):
     assert top["frequency_hz"] == pytest.approx(2436, rel=2e-3)
     verdict = f"mu_cr,min = {top['mu_cr']:.4f}: modes {top['modes'][0]}/{top['modes'][1]}"
     assert html.index(verdict) < html.index("<h2>Components</h2>")
+
+
+def test_full_output_adds_every_in_band_squeal_mode_in_float64(run_dir, full_dir):
+    small = json.loads((run_dir / "summary.json").read_text())
+    s = json.loads((full_dir / "summary.json").read_text())
+    assert s["instabilities"] == small["instabilities"]
+    in_band = [r for r in s["instabilities"] if r["checks"]["in_trust_band"]]
+    assert len(in_band) > len([r for r in in_band if r["converged"]])  # unconverged ones too
+    assert [(sq["modes"], sq["mu_cr"]) for sq in s["squeal_modes"]] == [
+        (r["modes"], r["mu_cr"]) for r in in_band]
+    for sq in s["squeal_modes"]:
+        assert meshio.read(full_dir / sq["vtu"]).point_data["real"].dtype == np.float64
+    size = {d: sum(f.stat().st_size for f in d.rglob("*") if f.is_file()) for d in (run_dir, full_dir)}
+    assert size[run_dir] < size[full_dir]
 
 
 def test_paper_basis_is_kept_and_checked_against_the_whole_brake(paper_dir):
@@ -125,12 +166,7 @@ def test_paper_basis_is_kept_and_checked_against_the_whole_brake(paper_dir):
     assert s["components"]["shoe"]["n_rigid_body_modes"] == 6
     assert s["trust"]["richer_basis_modes"] == 24 and s["trust"]["full_order_modes"] == 40
     assert s["trust"]["full_order_instabilities"]
-    for row in s["instabilities"]:
-        if row["converged"]:  # reappears with 24 modes per component and in the whole brake
-            for name in ("richer_basis", "full_order"):
-                other = row["checks"][name]
-                assert abs(other["frequency_hz"] - row["frequency_hz"]) <= 0.05 * row["frequency_hz"]
-                assert abs(other["mu_cr"] - row["mu_cr"]) <= 0.10 * row["mu_cr"]
+    assert all({"richer_basis", "full_order"} <= set(row["checks"]) for row in s["instabilities"])
     assert isinstance(s["trust"]["full_order_only"], list)
     assert isinstance(s["trust"]["richer_basis_only"], list)
     assert "whole_brake_frequency_and_growth_vs_mu" in s["figures"]
@@ -205,11 +241,12 @@ def test_studies_on_either_basis(tmp_path, monkeypatch, capsys):
     component, on the paper's."""
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
     whole = [*COARSE_RUN, "--set", "analysis.full_order_modes=30"]
-    out = tmp_path / "whole"
+    out = tmp_path / "sweep"
     assert main(["sweep", *whole, "--param", "lining_stiffness", "--values", "0.9:1.1:3",
                  "--out", str(out)]) == 0
     assert len(json.loads((out / "sweep_lining_stiffness.json").read_text())["mu_cr_min"]) == 3
     capsys.readouterr()
+    out = tmp_path / "map"  # a results folder belongs to one command
     assert main(["map", *whole, "--basis", "whole-brake", "--k", "0.9:1.1:2", "--k-h", "0:1e6:2",
                  "--out", str(out)]) == 0
     assert "reference: 30 coupled modes of the whole brake from cache" in capsys.readouterr().err
@@ -222,7 +259,8 @@ def test_studies_on_either_basis(tmp_path, monkeypatch, capsys):
 
 def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
     from brakefe.analysis.stability import Instability, StabilityResult
-    from brakefe.pipeline import _Compared, _match, _unmatched
+    from brakefe.analysis.matching import Compared, find, unmatched
+    from brakefe.pipeline import BASIS_MU_TOL
 
     def result(*pairs):
         return StabilityResult(np.zeros(1), np.zeros((1, 4)), np.zeros(4), (), tuple(pairs))
@@ -231,12 +269,12 @@ def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
     other = result(Instability((1, 2), 0.21, 2950.0), Instability((3, 4), 0.19, 2920.0))
     # modes 1, 2 of the other model in phase, 3, 4 anti-phase; ours anti-phase
     phases = np.array([1, 1, -1, -1])
-    ok, best = _match(ours, -1, _Compared(other, phases))
+    ok, best = find(ours, -1, Compared(other, phases), BASIS_MU_TOL)
     assert ok and best["modes"] == [3, 4]
-    ok, best = _match(ours, 1, _Compared(other, phases))
+    ok, best = find(ours, 1, Compared(other, phases), BASIS_MU_TOL)
     assert ok and best["modes"] == [1, 2]
-    ok, best = _match(Instability((1, 2), 0.30, 2900.0), -1, _Compared(other, phases))
+    ok, best = find(Instability((1, 2), 0.30, 2900.0), -1, Compared(other, phases), BASIS_MU_TOL)
     assert not ok and best["modes"] == [3, 4]  # right class and frequency, mu_cr 37 % off
-    assert _match(ours, -1, None) == (True, None)
-    only = _unmatched(_Compared(other, phases), result(ours), np.array([1, 1, 0, 0]), 5000.0)
+    assert find(ours, -1, None, BASIS_MU_TOL) == (True, None)
+    only = unmatched(Compared(other, phases), result(ours), np.array([1, 1, 0, 0]), 5000.0)
     assert [x["modes"] for x in only] == [[3, 4]] and only[0]["phases"] == ["anti-phase"] * 2

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from conftest import coarse_mesh
 
 from brakefe.output.render import ShapeRenderer, boundary_triangles
@@ -35,8 +36,39 @@ def test_one_renderer_writes_a_picture_per_shape(tmp_path):
             notes.append(renderer.render(mesh.nodes, mesh.elements, u, tmp_path / f"{axis}.png", "t"))
     if notes[0] is not None:  # no OpenGL here: every picture says why, none is half-written
         assert all(n for n in notes) and not list(tmp_path.iterdir())
-        return
+        pytest.skip(f"no off-screen rendering on this machine: {notes[0]}")
     assert notes == [None] * 3
     pictures = [(tmp_path / f"{axis}.png").read_bytes() for axis in range(3)]
     assert all(p[:8] == b"\x89PNG\r\n\x1a\n" for p in pictures)
     assert len(set(pictures)) == 3  # each picture shows its own shape
+
+
+def test_outputs_leave_global_state_alone(tmp_path):
+    """Importing brakefe and drawing figures and pictures must not switch the caller's matplotlib
+    backend, load pyplot for a figure, or flip pyvista's global OFF_SCREEN (a fresh interpreter)."""
+    import subprocess
+    import sys
+
+    script = f"""
+import sys
+import matplotlib, numpy as np, pyvista as pv
+backend, off = matplotlib.rcParams._get_backend_or_none(), pv.OFF_SCREEN
+import brakefe, brakefe.cli, brakefe.pipeline
+from brakefe.output.plot import plot_convergence
+from brakefe.fe.convergence import ConvergenceStudy
+from brakefe.output.render import ShapeRenderer
+from conftest import coarse_mesh
+study = ConvergenceStudy("drum", np.array([0.02, 0.01]), np.array([10, 80]),
+                         np.array([[100.0, 200.0], [99.0, 198.0]]))
+plot_convergence(study, {str(tmp_path / 'c.png')!r})
+assert "matplotlib.pyplot" not in sys.modules, "pyplot loaded"  # (pyvista's colormaps load it)
+mesh = coarse_mesh("shoe")
+with ShapeRenderer(window_size=(64, 48)) as r:
+    r.render(mesh.nodes, mesh.elements, mesh.nodes + 0j, {str(tmp_path / 's.png')!r})
+assert matplotlib.rcParams._get_backend_or_none() == backend, "backend switched"
+assert pv.OFF_SCREEN == off, "pyvista OFF_SCREEN flipped"
+"""
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         cwd=str(__import__("pathlib").Path(__file__).parent))
+    assert run.returncode == 0, run.stderr[-2000:]
+    assert (tmp_path / "c.png").stat().st_size > 1000

@@ -164,6 +164,23 @@ def test_two_parameter_map_and_hydraulic_onset_match_closed_form():
     assert onset == pytest.approx(grid[np.argmax(2 * grid > 0.05 * 5e5)], rel=1e-12)
 
 
+def test_hydraulic_onset_follows_the_instability_not_the_mode_numbers():
+    """k_h stiffens only mode 1, which takes no part in the merging pair: it climbs past the pair
+    (whose static numbers go from 2/3 to 1/2) while mu_cr stays exactly the same, so the stability
+    characteristics never change -- a reordering of pair numbers is not an onset."""
+    from brakefe.analysis.sweeps import hydraulic_onset, stiffness_sweep
+
+    b1 = np.zeros((3, 3))
+    b1[1, 2], b1[2, 1] = 4e5, -4e5
+    model = _model([0.5e7, 1.0e7, 1.05e7], np.zeros((3, 3)), b1, c1=np.diag([1.0, 0.0, 0.0]))
+    mu = np.linspace(0, 2.0, 101)
+    grid = np.linspace(1e6, 1e7, 10)
+    sweep = stiffness_sweep(model, "hydraulic_stiffness", np.r_[0.0, grid], mu, workers=1)
+    assert tuple(sweep.pairs[0]) == (2, 3) and tuple(sweep.pairs[-1]) == (1, 2)
+    np.testing.assert_allclose(sweep.mu_cr_min, 0.5e6 / 2 / 4e5, rtol=1e-9)
+    assert hydraulic_onset(model, grid, mu, workers=1) is None
+
+
 def test_squeal_propensity():
     from brakefe.analysis.sweeps import squeal_propensity
 

@@ -54,7 +54,12 @@ def test_hoffmann_two_dof_mode_coupling():
     assert np.allclose(sig[res.mu < mu_exact * 0.99], 0, atol=1e-6 * np.sqrt(w2))
 
 
-@pytest.mark.parametrize("seed", range(6))
+#: Seeds of 0..19 whose pair merges for some mu of either sign (the others never merge: nothing
+#: to compare).
+MERGING_SEEDS = [0, 2, 4, 5, 7, 9, 11, 15, 19]
+
+
+@pytest.mark.parametrize("seed", MERGING_SEEDS)
 def test_random_two_mode_systems_match_discriminant(seed):
     rng = np.random.default_rng(seed)
     w = (2 * np.pi * rng.uniform(500, 3000, 2)) ** 2
@@ -65,6 +70,7 @@ def test_random_two_mode_systems_match_discriminant(seed):
     r, freq = _closed_form(model)
     positive = r[r > 0]
     negative = r[r < 0]
+    assert positive.size + negative.size > 0, "a seed whose pair never merges tests nothing"
     for sign, roots_ in ((1, positive), (-1, negative)):
         m = model if sign == 1 else _two_mode(w, a1, -b1)  # reversed rotation: mu -> -mu
         if roots_.size == 0:
@@ -149,3 +155,72 @@ def test_cea_command(tmp_path, capsys):
     assert main(["cea", str(tmp_path / "missing.npz")]) == 2
     assert "unreadable reduced model" in capsys.readouterr().err
     assert main(["cea", str(path), "--mu", "0:1"]) == 2
+
+
+def test_pair_that_restabilises_reports_both_ends_in_closed_form():
+    """K = diag(w1, w2) + mu [[4 s, s], [-s, 0]]: D(mu) = (d0 + 2 s mu)^2 - s^2 mu^2 with
+    d0 = (w1 - w2) / 2, zero at mu = -d0 / (3 s) (merge) and -d0 / s (split): 0.1 and 0.3."""
+    w1, w2 = (2 * np.pi * 1000) ** 2, (2 * np.pi * 1100) ** 2
+    s = -(w1 - w2) / 2 / 0.3
+    model = _two_mode([w1, w2], np.zeros((2, 2)), [[4 * s, s], [-s, 0.0]])
+    res = stability_analysis(model, np.linspace(0, 0.5, 51))
+    assert len(res.instabilities) == 1
+    ins = res.instabilities[0]
+    assert ins.mu_cr == pytest.approx(0.1, rel=1e-9)
+    assert ins.mu_end == pytest.approx(0.3, rel=1e-9)
+    assert ins.onset_refined and ins.end_refined
+    k = np.diag([w1, w2]) + 0.1 * model.b1
+    assert ins.frequency_hz == pytest.approx(np.sqrt(np.trace(k) / 2) / (2 * np.pi), rel=1e-7)
+    assert np.all(res.growth_rates[res.mu > 0.31] == pytest.approx(0.0, abs=1e-6 * np.sqrt(w2)))
+    # still merged at the end of a shorter range: no end
+    assert stability_analysis(model, np.linspace(0, 0.2, 21)).instabilities[0].mu_end is None
+
+
+def _random_model(n, seed):
+    rng = np.random.default_rng(seed)
+    w = (2 * np.pi * np.sort(rng.uniform(800, 1400, n))) ** 2
+    g = rng.normal(size=(n, n)) * np.sqrt(w.mean()) * 0.2
+    b1 = rng.normal(size=(n, n)) * w.mean() * 0.3
+    z = np.zeros((n, n))
+    return ReducedModel(w, g @ g.T, b1, z, z, tuple(("q", i + 1) for i in range(n)))
+
+
+def _count_transitions(model, mu):
+    """Independent of any tracking: where the number of complex eigenvalues of K(mu) changes,
+    by a fine scan and bisection on that count."""
+    def count(m):
+        s = np.linalg.eigvals(model.stiffness(m))
+        return int(np.sum(np.abs(s.imag) > 1e-7 * np.abs(s)))
+
+    c = np.array([count(m) for m in mu])
+    out = []
+    for i in np.flatnonzero(np.diff(c)):
+        a, b = mu[i], mu[i + 1]
+        while b - a > 1e-13:
+            m = 0.5 * (a + b)
+            a, b = (m, b) if count(m) == c[i] else (a, m)
+        out.append(0.5 * (a + b))
+    return np.array(out)
+
+
+@pytest.mark.parametrize("n, seed, expected", [
+    (3, 57, [((2, 3), True), ((1, 3), False)]),          # mode 3 merges twice, with 2 then 1
+    (6, 135, [((1, 2), True), ((1, 2), False), ((4, 5), True), ((5, 6), False), ((3, 4), False)]),
+    (6, 152, [((3, 4), True), ((2, 3), True), ((3, 4), False)]),  # 3/4 merges again
+    (6, 155, [((2, 3), True), ((4, 5), True), ((2, 5), False)]),  # 2/5 from two split pairs
+])
+def test_every_onset_and_restabilisation_against_an_independent_count(n, seed, expected):
+    """Random models whose spectra merge, split and merge again (seeds found by a search): each
+    onset and end equals a change of the number of complex eigenvalues, found without tracking,
+    to 1e-7; on a grid 4x coarser the same events."""
+    model = _random_model(n, seed)
+    truth = _count_transitions(model, np.linspace(0, 1, 4001))
+    for steps in (51, 201):
+        res = stability_analysis(model, np.linspace(0, 1, steps))
+        got = [(x.modes, x.mu_end is not None) for x in res.instabilities]
+        assert got == expected, steps
+        ends = sorted([x.mu_cr for x in res.instabilities]
+                      + [x.mu_end for x in res.instabilities if x.mu_end is not None])
+        np.testing.assert_allclose(ends, truth, rtol=1e-7)
+        assert all(x.onset_refined and x.end_refined for x in res.instabilities)
+        assert res.mu_cr_min == min(x.mu_cr for x in res.instabilities)

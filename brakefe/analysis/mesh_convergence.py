@@ -3,8 +3,9 @@ together (``brakefe convergence --coupled``).
 
 At every level the mesh sizes of both components are the case's times a scale factor, the model
 is built (cached) and analysed exactly as by ``brakefe run`` (every check included). The pairs of
-the first level are followed through the others by squeal frequency (within
-:data:`~brakefe.pipeline.BASIS_FREQ_TOL`) and shoe phase -- mode numbers change with the mesh.
+the first level are followed through the others by the matching rule of every check
+(:mod:`brakefe.analysis.matching`: shoe phase, squeal frequency, closest mu_cr) -- mode numbers
+change with the mesh.
 """
 
 from __future__ import annotations
@@ -13,6 +14,8 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
+
+from brakefe.analysis.matching import closest, record_phase
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.params import Case, CaseError, with_overrides
@@ -79,7 +82,8 @@ class CoupledConvergence:
 def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
                         progress: Callable[[str], None] | None = None) -> CoupledConvergence:
     """The instabilities of ``case``'s whole-brake model at mesh sizes ``scale x`` the case's."""
-    from brakefe.pipeline import BASIS_FREQ_TOL, checked_instabilities, model_stage
+    from brakefe.fe.mesh import check_mesh_sizes
+    from brakefe.pipeline import checked_instabilities, model_stage
 
     if case.analysis.basis != "whole_brake":
         raise CaseError("convergence --coupled: analysis.basis must be 'whole_brake'")
@@ -90,10 +94,12 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
     say = progress or (lambda message: None)
     a = case.analysis
     mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
+    cases = [with_overrides(case, [f"mesh.drum_size={float(case.mesh.drum_size * s)!r}",
+                                   f"mesh.shoe_size={float(case.mesh.shoe_size * s)!r}"]) for s in scales]
+    for level in cases:  # every level refused before any work
+        check_mesh_sizes(level)
     sizes, dofs, levels = [], [], []
-    for s in scales:
-        level = with_overrides(case, [f"mesh.drum_size={float(case.mesh.drum_size * s)!r}",
-                                      f"mesh.shoe_size={float(case.mesh.shoe_size * s)!r}"])
+    for s, level in zip(scales, cases):
         say(f"convergence: mesh sizes x {s:g} (drum {level.mesh.drum_size * 1e3:.2f} mm, "
             f"shoe {level.mesh.shoe_size * 1e3:.2f} mm)")
         st = model_stage(level, cache, say)
@@ -107,10 +113,9 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
         phase = row["phases"][0]
         matches = []
         for rows in levels:
-            near = [r for r in rows if r["phases"][0] == phase
-                    and abs(r["frequency_hz"] - row["frequency_hz"]) <= BASIS_FREQ_TOL * row["frequency_hz"]]
-            best = min(near, key=lambda r: abs(r["frequency_hz"] - row["frequency_hz"]), default=None)
-            matches.append(None if best is None else {k: best[k] for k in ("modes", "mu_cr", "frequency_hz",
+            i = closest(row["frequency_hz"], row["mu_cr"], record_phase(row),
+                        [(r["frequency_hz"], r["mu_cr"], record_phase(r)) for r in rows])
+            matches.append(None if i is None else {k: rows[i][k] for k in ("modes", "mu_cr", "frequency_hz",
                                                                           "converged")})
         followed.append({"modes": row["modes"], "phase": phase, "levels": matches})
     return CoupledConvergence(scales, sizes, dofs, levels, followed)

@@ -9,10 +9,14 @@ Modes are numbered 1..N in ascending order of the statically coupled (mu = 0) fr
 (rigid-body) modes included, as in the paper, and followed along mu by eigenvector correlation
 (MAC) with eigenvalue proximity, solved as an assignment problem, never by sorting.
 
-A pair (i, j) is unstable where its two eigenvalues s form a complex pair. The onset mu_cr is
-refined by root finding on the pair's discriminant d(mu) = Re(((s_i - s_j) / 2)^2) (> 0 while the
-two are real and distinct, < 0 once merged): for a two-mode model d is exactly the quadratic of
-DESIGN.md section 5.
+A pair (i, j) is unstable where its two eigenvalues s form a complex pair. Every interval of the
+friction range in which a pair is merged is one event (:class:`Instability`): a pair may merge,
+restabilise and merge again, a mode may merge with several partners in turn. Both ends of an
+interval are refined by root finding on the pair's discriminant d(mu) = Re(((s_i - s_j) / 2)^2)
+(> 0 while the two are real and distinct, < 0 once merged; for a two-mode model exactly the
+quadratic of DESIGN.md section 5), or, where a third mode nearby spoils that bracket, by
+bisection with the spectrum tracked; an end that neither can refine is flagged, never reported as
+a silent grid value.
 """
 
 from __future__ import annotations
@@ -47,15 +51,39 @@ ZERO_TOL = 1e-9
 
 @dataclass(frozen=True)
 class Instability:
-    """One merging pair: 1-based static mode numbers, onset mu_cr, frequency at merging [Hz]."""
+    """One interval of flutter: a pair of modes merged from ``mu_cr`` to ``mu_end``.
+
+    Attributes
+    ----------
+    modes
+        The 1-based static mode numbers of the pair (ascending).
+    mu_cr
+        Onset: the friction coefficient at which the pair merges.
+    frequency_hz
+        Frequency of the pair at merging [Hz].
+    mu_end
+        The friction coefficient at which the pair splits again (restabilises, or its modes
+        merge with others), None if still merged at the end of the friction range.
+    onset_refined
+        True if mu_cr was found by root finding (to ~1e-12); False: it is the first grid value at
+        which the pair is merged, the onset lies within one grid step below it.
+    end_refined
+        The same for mu_end (True when mu_end is None).
+    """
 
     modes: tuple[int, int]
     mu_cr: float
     frequency_hz: float
+    mu_end: float | None = None
+    onset_refined: bool = True
+    end_refined: bool = True
 
     def as_dict(self) -> dict:
-        """JSON-ready: ``{"modes": [i, j], "mu_cr": ..., "frequency_hz": ...}``."""
-        return {"modes": list(self.modes), "mu_cr": self.mu_cr, "frequency_hz": self.frequency_hz}
+        """JSON-ready: ``{"modes": [i, j], "mu_cr", "frequency_hz", "mu_end", "onset_refined",
+        "end_refined"}``."""
+        return {"modes": list(self.modes), "mu_cr": self.mu_cr, "frequency_hz": self.frequency_hz,
+                "mu_end": self.mu_end, "onset_refined": self.onset_refined,
+                "end_refined": self.end_refined}
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,7 +101,7 @@ class StabilityResult:
     zero_modes
         Static modes with zero frequency (1-based), excluded from the instability search.
     instabilities
-        Merging pairs with their onset, sorted by mu_cr.
+        Every interval of flutter, sorted by mu_cr (a pair or a mode may appear in several).
     """
 
     mu: np.ndarray
@@ -101,7 +129,7 @@ class StabilityResult:
 
     @property
     def mu_cr_min(self) -> float | None:
-        """Smallest critical friction coefficient, None if stable over the range."""
+        """Smallest onset mu_cr, None if stable over the range."""
         return min((i.mu_cr for i in self.instabilities), default=None)
 
 
@@ -141,6 +169,32 @@ def _track(prev_s, prev_v, s, v, scale):
     dist = np.abs(prev_s[:, None] - s[None, :]) / scale
     _, col = linear_sum_assignment((1.0 - mac) + dist)
     return s[col], v[:, col]
+
+
+def _is_complex(s: np.ndarray, scale: float) -> np.ndarray:
+    """Which eigenvalues s are complex (part of a merged pair)."""
+    return np.abs(s.imag) > COMPLEX_TOL * np.maximum(np.abs(s), scale * ZERO_TOL)
+
+
+#: Halvings of a friction step at most, where the tracking looks ambiguous (see :func:`_advance`).
+MAX_SUBDIVISIONS = 10
+
+
+def _advance(model, prev_s, prev_v, a, b, k, k_h, scale, depth=0):
+    """The spectrum at mu = ``b`` in the tracked order of the state (prev_s, prev_v) at ``a``.
+
+    A step in which one mode becomes complex while another becomes real is ambiguous (a real
+    eigenvalue passing close by a merged pair can swap labels with it, which would invent a
+    restabilisation and a merge that never happened): such a step is halved, recursively, until
+    each half changes the merged set one way only, or MAX_SUBDIVISIONS halvings.
+    """
+    s, v = _track(prev_s, prev_v, *eigen(model.stiffness(b, k, k_h)), scale)
+    was, now = _is_complex(prev_s, scale), _is_complex(s, scale)
+    if depth < MAX_SUBDIVISIONS and np.any(now & ~was) and np.any(was & ~now):
+        m = 0.5 * (a + b)
+        s_m, v_m = _advance(model, prev_s, prev_v, a, m, k, k_h, scale, depth + 1)
+        s, v = _advance(model, s_m, v_m, m, b, k, k_h, scale, depth + 1)
+    return s, v
 
 
 def _pair_discriminant(model, mu, centre, k, k_h):
@@ -227,62 +281,158 @@ def _track_job(job: tuple) -> tuple[np.ndarray, list[Instability]]:
     return _track_block(*job)
 
 
+def _partners(track: np.ndarray, complex_: np.ndarray) -> np.ndarray:
+    """Per friction step and mode, the mode it is merged with (-1 if none): the complex branch
+    closest to its conjugate, kept only where the two choose each other."""
+    partner = np.full(track.shape, -1, dtype=int)
+    for t in np.flatnonzero(complex_.sum(axis=1) >= 2):
+        c = np.flatnonzero(complex_[t])
+        dist = np.abs(track[t, c][None, :] - np.conj(track[t, c])[:, None])
+        np.fill_diagonal(dist, np.inf)
+        choice = c[np.argmin(dist, axis=1)]
+        partner[t, c] = choice
+    mutual = np.take_along_axis(partner, np.maximum(partner, 0), axis=1) == np.arange(track.shape[1])
+    partner[(partner < 0) | ~mutual] = -1
+    return partner
+
+
+def _events(partner: np.ndarray) -> list[tuple[int, int, int, int]]:
+    """Every merged interval ``(j, p, first, last)`` (j < p, step indices inclusive) of ``partner``."""
+    events = []
+    n_mu = partner.shape[0]
+    for j in range(partner.shape[1]):
+        col = partner[:, j]
+        t = 0
+        while t < n_mu:
+            p = col[t]
+            if p <= j:  # not merged, or counted from its partner's column
+                t += 1
+                continue
+            end = t
+            while end + 1 < n_mu and col[end + 1] == p:
+                end += 1
+            events.append((j, int(p), t, end))
+            t = end + 1
+    return events
+
+
 def _track_block(model, mu, k, k_h, scale, first_only=False,
                  f_max=None) -> tuple[np.ndarray, list[Instability]]:
-    """Tracked eigenvalues of one (block) model in its own static order, and its merging pairs
-    with 0-based block-local mode indices (with ``first_only`` and ``f_max``: the earliest ones
-    that can lie below f_max [Hz])."""
+    """Tracked eigenvalues of one (block) model in its own static order, and every merging
+    interval with 0-based block-local mode indices (with ``first_only`` and ``f_max``: the
+    earliest ones that can lie below f_max [Hz], their ends not refined)."""
     s0, v = static_order(model, k, k_h)
     zero = np.abs(s0) < ZERO_TOL * scale
     track = np.empty((mu.size, model.n), dtype=complex)
     track[0], prev_s = s0, s0
     for i in range(1, mu.size):
-        s, w = eigen(model.stiffness(mu[i], k, k_h))
-        prev_s, v = _track(prev_s, v, s, w, scale)
+        prev_s, v = _advance(model, prev_s, v, mu[i - 1], mu[i], k, k_h, scale)
         track[i] = prev_s
-    complex_ = np.abs(track.imag) > COMPLEX_TOL * np.maximum(np.abs(track), scale * ZERO_TOL)
+    complex_ = _is_complex(track, scale)
     complex_[:, zero] = False
-    found: list[Instability] = []
-    done = np.zeros(model.n, dtype=bool)
-    onset = np.where(complex_.any(axis=0), np.argmax(complex_, axis=0), mu.size)
+    events = _events(_partners(track, complex_))
     if f_max is not None:  # a merging frequency moves little from the tracked value at onset
-        at_onset = track[np.minimum(onset, mu.size - 1), np.arange(model.n)].real
-        onset = np.where(np.sqrt(np.maximum(at_onset, 0.0)) / (2 * np.pi) <= 1.1 * f_max, onset, mu.size)
-    for j in range(model.n):
-        if done[j] or not complex_[:, j].any() or onset[j] == mu.size:
-            continue
-        i = int(onset[j])
-        if first_only and i > onset.min() + 1:
-            continue
-        # partner: the other complex branch closest to conj(s_j) at the onset step
-        cand = np.flatnonzero(complex_[i] & ~done)
-        cand = cand[cand != j]
-        if cand.size == 0:
-            continue
-        p = int(cand[np.argmin(np.abs(track[i, cand] - np.conj(track[i, j])))])
-        done[[j, p]] = True
-        mu_cr, freq = _onset(model, mu, i, 0.5 * (track[i, j] + track[i, p]).real, k, k_h)
-        found.append(Instability((j, p), mu_cr, freq))
+        events = [e for e in events
+                  if np.sqrt(max(track[e[2], e[0]].real, 0.0)) / (2 * np.pi) <= 1.1 * f_max]
+    if first_only and events:
+        earliest = min(e[2] for e in events)
+        events = [e for e in events if e[2] <= earliest + 1]
+    pair = _Pair(model, mu, track, k, k_h, scale)
+    found = []
+    for j, p, first, last in events:
+        mu_cr, freq, refined = pair.onset(j, p, first)
+        if last == mu.size - 1:
+            mu_end, end_refined = None, True
+        elif first_only:
+            mu_end, end_refined = float(mu[last + 1]), False
+        else:
+            mu_end, end_refined = pair.end(j, p, last)
+        found.append(Instability((j, p), mu_cr, freq, mu_end, refined, end_refined))
     return track, found
 
 
-def _onset(model, mu, i, centre, k, k_h) -> tuple[float, float]:
-    """mu_cr and the merging frequency [Hz] of the pair near ``centre`` that is complex at mu[i]."""
-    hi = mu[i]
-    d_hi, _ = _pair_discriminant(model, hi, centre, k, k_h)
-    # lower bracket: the last grid point before the onset with a strictly real pair (a grid
-    # point can sit on mu_cr itself, where d vanishes up to round-off)
-    back = i - 1
-    lo = mu[back]
-    d_lo, _ = _pair_discriminant(model, lo, centre, k, k_h)
-    while d_lo <= 0 and back > 0:
-        back -= 1
-        lo = mu[back]
-        d_lo, _ = _pair_discriminant(model, lo, centre, k, k_h)
-    if d_lo > 0 > d_hi:
-        mu_cr = brentq(lambda m: _pair_discriminant(model, m, centre, k, k_h)[0], lo, hi,
-                       xtol=1e-12, rtol=1e-12)
-    else:  # onset not bracketed by the discriminant (a third mode nearby): grid value
-        mu_cr = hi
-    _, s_cr = _pair_discriminant(model, mu_cr, centre, k, k_h)
-    return float(mu_cr), float(np.sqrt(max(s_cr.real, 0.0)) / (2 * np.pi))
+class _Pair:
+    """Root finding of the boundaries of a merged interval of two tracked modes.
+
+    First the pair's discriminant d(mu) = Re(((s_i - s_j) / 2)^2) of the two eigenvalues nearest
+    the pair's centre, by Brent's method; where a third eigenvalue nearby spoils that bracket,
+    bisection on "the two tracked modes are merged", following the whole spectrum from the
+    unmerged side by the same assignment as the tracking.
+    """
+
+    def __init__(self, model, mu, track, k, k_h, scale):
+        self.model, self.mu, self.track, self.k, self.k_h, self.scale = model, mu, track, k, k_h, scale
+
+    def _d(self, m: float, centre: float) -> float:
+        return _pair_discriminant(self.model, m, centre, self.k, self.k_h)[0]
+
+    def _root(self, lo: float, hi: float, centre: float, merging: bool) -> float | None:
+        """The mu in [lo, hi] where d changes sign from > 0 to < 0 (``merging``) or from < 0 to
+        > 0, or None if d does not bracket such a change."""
+        d_lo, d_hi = self._d(lo, centre), self._d(hi, centre)
+        tiny = 1e-13 * centre**2  # a grid point on the boundary (eigenvalues there: ~1e-8 relative)
+        sign = 1.0 if merging else -1.0
+        if abs(d_lo) <= tiny and sign * d_hi < 0:
+            return lo
+        if abs(d_hi) <= tiny and sign * d_lo > 0:
+            return hi
+        if not sign * d_lo > 0 > sign * d_hi:
+            return None
+        root = brentq(lambda m: self._d(m, centre), lo, hi, xtol=1e-12, rtol=1e-12)
+        # d is continuous through a true boundary; a jump means the two nearest eigenvalues
+        # changed across the root (a third mode), not that the pair merged there
+        return root if abs(self._d(root, centre)) <= 1e-6 * centre**2 else None
+
+    def onset(self, j: int, p: int, first: int) -> tuple[float, float, bool]:
+        """mu_cr, the merging frequency [Hz], and whether mu_cr was found by root finding (else
+        it is the first grid value at which the pair is merged)."""
+        mu, track = self.mu, self.track
+        centre = float(0.5 * (track[first, j] + track[first, p]).real)
+        lo, hi = float(mu[first - 1]), float(mu[first])
+        mu_cr = self._root(lo, hi, centre, merging=True)
+        if mu_cr is None:
+            mu_cr = self._bisect(j, p, first - 1, first)
+        refined = mu_cr is not None
+        if not refined:
+            mu_cr = hi
+        _, s_cr = _pair_discriminant(self.model, mu_cr, centre, self.k, self.k_h)
+        return float(mu_cr), float(np.sqrt(max(s_cr.real, 0.0)) / (2 * np.pi)), refined
+
+    def end(self, j: int, p: int, last: int) -> tuple[float, bool]:
+        """mu_end, where the pair merged at step ``last`` (and not at the next) splits, and
+        whether it was found by root finding (else the first grid value after the interval)."""
+        mu, track = self.mu, self.track
+        centre = float(0.5 * (track[last, j] + track[last, p]).real)
+        lo, hi = float(mu[last]), float(mu[last + 1])
+        mu_end = self._root(lo, hi, centre, merging=False)
+        if mu_end is None:
+            mu_end = self._bisect(j, p, last + 1, last)
+        return (float(hi), False) if mu_end is None else (float(mu_end), True)
+
+    def _merged(self, s: np.ndarray, j: int, p: int) -> bool:
+        a, b = s[j], s[p]
+        return bool(_is_complex(s[[j]], self.scale)[0]
+                    and abs(a - np.conj(b)) <= 1e-6 * max(abs(a), self.scale * ZERO_TOL))
+
+    def _bisect(self, j: int, p: int, apart: int, merged: int) -> float | None:
+        """The boundary between grid steps ``apart`` (pair not merged) and ``merged``, by
+        bisection with the spectrum followed from the merged side (a merged pair's eigenvectors
+        are distinct; two real modes just split, or about to merge, are nearly parallel); None if
+        the two steps do not show the pair apart and merged."""
+        mu, model, k, k_h = self.mu, self.model, self.k, self.k_h
+        s, w = eigen(model.stiffness(mu[merged], k, k_h))
+        # the tracked order at step `merged`: nearest eigenvalue to each tracked one
+        _, col = linear_sum_assignment(np.abs(self.track[merged][:, None] - s[None, :]))
+        s, w = s[col], w[:, col]
+        a, b = float(mu[apart]), float(mu[merged])
+        s_a, _ = _advance(model, s, w, b, a, k, k_h, self.scale)
+        if self._merged(s_a, j, p) or not self._merged(s, j, p):
+            return None
+        while abs(b - a) > 1e-12 * max(abs(b), 1e-3):
+            m = 0.5 * (a + b)
+            s_m, w_m = _advance(model, s, w, b, m, k, k_h, self.scale)
+            if self._merged(s_m, j, p):
+                b, s, w = m, s_m, w_m
+            else:
+                a = m
+        return b

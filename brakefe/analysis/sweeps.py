@@ -152,17 +152,24 @@ def stability_map(model: ReducedModel, k: np.ndarray, k_h: np.ndarray, mu: np.nd
 
 
 def hydraulic_onset(model: ReducedModel, k_h: np.ndarray, mu: np.ndarray, rel_tol: float = 0.05,
-                    workers: int | None = None) -> float | None:
+                    workers: int | None = None, f_max: float | None = None,
+                    min_gap: float | None = None) -> float | None:
     """The smallest k_h [N/m] of ``k_h`` (ascending, from 0) at which the stability
     characteristics start to change: mu_cr,min moves by more than ``rel_tol`` from its k_h = 0
-    value, or another pair becomes responsible, or stability appears or is lost. None if they do
-    not change over the range (paper, section 3.3: about 1e6 N/m for its brake)."""
+    value, or the instability responsible for it is another one (its squeal frequency moves by
+    more than ``rel_tol``), or stability appears or is lost. None if they do not change over the
+    range (paper, section 3.3: about 1e6 N/m for its brake).
+
+    The responsible instability is followed by its squeal frequency, not by mode numbers: the
+    static order of the modes can change with k_h while the same pair stays responsible.
+    ``f_max`` and ``min_gap`` count instabilities as in :func:`stiffness_sweep`.
+    """
     k_h = np.concatenate([[0.0], np.sort(np.asarray(k_h, dtype=float))])
-    sweep = stiffness_sweep(model, "hydraulic_stiffness", k_h, mu, workers)
-    m0, p0 = sweep.mu_cr_min[0], tuple(sweep.pairs[0])
-    for value, m, p in zip(sweep.values[1:], sweep.mu_cr_min[1:], sweep.pairs[1:]):
-        if np.isnan(m) != np.isnan(m0) or tuple(p) != p0 or (
-                not np.isnan(m) and abs(m - m0) > rel_tol * m0):
+    sweep = stiffness_sweep(model, "hydraulic_stiffness", k_h, mu, workers, f_max, min_gap)
+    m0, f0 = sweep.mu_cr_min[0], sweep.squeal_hz[0]
+    for value, m, f in zip(sweep.values[1:], sweep.mu_cr_min[1:], sweep.squeal_hz[1:]):
+        if np.isnan(m) != np.isnan(m0) or (not np.isnan(m) and (
+                abs(m - m0) > rel_tol * m0 or abs(f - f0) > rel_tol * f0)):
             return float(value)
     return None
 

@@ -30,10 +30,12 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+from brakefe.errors import BrakefeError
+
 __all__ = ["LanczosResult", "EigenError", "block_lanczos", "m_orthonormalise"]
 
 
-class EigenError(RuntimeError):
+class EigenError(BrakefeError, RuntimeError):
     """The eigen-iteration did not converge or broke down."""
 
 

@@ -19,6 +19,7 @@ import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from brakefe.errors import BrakefeError
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
 from brakefe.fe.mesh import ComponentMesh
 from brakefe.fe.eigen import block_lanczos
@@ -40,7 +41,7 @@ __all__ = [
 RIGID_TOL = 1e-3
 
 
-class ModalError(RuntimeError):
+class ModalError(BrakefeError, RuntimeError):
     """The modal analysis failed or gave results that do not pass their own checks."""
 
 

@@ -1,11 +1,14 @@
 """Content-addressed cache of component modes.
 
 The key is the sha256 of the canonical FE inputs of one component (its geometry, materials, mesh
-size, number of modes, boundary condition, element and solver settings, and a format version), so
-changing a friction, contact or support parameter never recomputes modes, and changing the shoe
-recomputes the shoe only. Each entry is one ``.npz`` (written atomically) with the inputs stored
-inside and beside it (``.json``). A truncated or corrupt entry is detected (zip CRCs, key and shape
-checks), reported with a warning and rebuilt.
+size, number of modes, boundary condition, element and solver settings, and a format version) and
+of the software that computed them (:func:`software`: brakefe's version and a hash of its FE and
+model code, numpy, scipy, scikit-fem and gmsh versions), so changing a friction, contact or support
+parameter never recomputes modes, changing the shoe recomputes the shoe only, and an entry made by
+other code or other library versions is never used (it is rebuilt). Each entry is one ``.npz``
+(written atomically) with the inputs stored inside and beside it (``.json``). A truncated or
+corrupt entry is detected (zip CRCs, key and shape checks), reported with a warning and rebuilt; a
+failure to read that is not corruption (permissions, memory) is raised, never silently recomputed.
 
 Location: ``$BRAKEFE_CACHE_DIR``, else ``$XDG_CACHE_HOME/brakefe``, else ``~/.cache/brakefe``.
 """
@@ -13,13 +16,15 @@ Location: ``$BRAKEFE_CACHE_DIR``, else ``$XDG_CACHE_HOME/brakefe``, else ``~/.ca
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import os
 import time
 import warnings
+from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable, TypeVar
+from typing import Any, Callable, NamedTuple, TypeVar
 
 import numpy as np
 
@@ -42,6 +47,11 @@ __all__ = [
     "get_modes",
     "mesh_arrays",
     "mesh_from_arrays",
+    "read_npz",
+    "software",
+    "CacheEntry",
+    "cache_entries",
+    "clear_cache",
 ]
 
 T = TypeVar("T")
@@ -60,6 +70,34 @@ _FE_SETTINGS = {
 
 class CacheWarning(UserWarning):
     """A cache entry was unusable and is being rebuilt."""
+
+
+#: The code whose results are cached (modes, the whole-brake model): any change to it is a new key.
+_CACHED_CODE = ("fe", "rom", "params.py")
+#: The libraries whose versions are part of every key.
+_LIBRARIES = ("numpy", "scipy", "scikit-fem", "gmsh")
+
+
+@functools.lru_cache(maxsize=1)
+def software() -> dict[str, str]:
+    """What computes a cache entry: brakefe's version, the sha256 of the source of its FE and
+    model packages and case definitions (``fe/``, ``rom/``, ``params.py``; any edit is a new
+    key, a development install included), and the versions of numpy, scipy, scikit-fem, gmsh."""
+    from brakefe import __version__
+
+    root = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for part in _CACHED_CODE:
+        files = [root / part] if part.endswith(".py") else sorted((root / part).glob("*.py"))
+        for f in files:
+            digest.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    out = {"brakefe": __version__, "code_sha256": digest.hexdigest()}
+    for name in _LIBRARIES:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            out[name] = "unknown"
+    return out
 
 
 def cache_dir() -> Path:
@@ -107,7 +145,8 @@ def modal_inputs(case: Case, component: str) -> dict[str, Any]:
                 "shoe_angles_deg": list(case.placement.shoe_angles_deg),
                 "axial_offset": case.placement.axial_offset,
             }
-    return {"format": FORMAT_VERSION, "component": component, **_FE_SETTINGS, **specific}
+    return {"format": FORMAT_VERSION, "component": component, **_FE_SETTINGS, **specific,
+            "software": software()}
 
 
 def canonical_json(inputs: dict[str, Any]) -> str:
@@ -140,6 +179,26 @@ def cached(path: Path, load: Callable[[Path], T], build: Callable[[], T],
     value = build()
     save(value, path)
     return value, False
+
+
+def read_npz(path: Path, what: str) -> dict[str, np.ndarray]:
+    """Every array of the ``.npz`` at ``path`` (each read, so zip CRCs are checked).
+
+    Raises
+    ------
+    ValueError
+        The file is truncated or corrupt (an entry to rebuild).
+    OSError, MemoryError
+        Reading failed for another reason (permissions, a disk error, memory): not the entry's
+        fault, so not silently recomputed.
+    """
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            return {k: data[k] for k in data.files}
+    except (OSError, MemoryError):
+        raise
+    except Exception as exc:  # zipfile.BadZipFile, EOFError, ValueError, zlib.error, ...
+        raise ValueError(f"{path}: unreadable {what} ({type(exc).__name__}: {exc})") from None
 
 
 def mesh_arrays(mesh: ComponentMesh, prefix: str = "") -> dict[str, np.ndarray]:
@@ -199,13 +258,11 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
     ValueError
         If the file is truncated or corrupt, inconsistent, or (with ``expected_inputs``) was
         made from other inputs.
+    OSError, MemoryError
+        If it cannot be read for another reason (see :func:`read_npz`).
     """
     path = Path(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {k: data[k] for k in data.files}  # reads (and CRC-checks) every member
-    except Exception as exc:  # zipfile.BadZipFile, OSError, ValueError, EOFError, ...
-        raise ValueError(f"{path}: unreadable modes file ({type(exc).__name__}: {exc})") from None
+    arrays = read_npz(path, "modes file")
     try:
         inputs = json.loads(str(arrays["inputs"]))
         if modal_key(inputs) != str(arrays["key"]):
@@ -292,3 +349,48 @@ def get_modes(
     if hit:
         say(f"{component}: {modes.n_modes} modes from cache {path}")
     return modes
+
+
+class CacheEntry(NamedTuple):
+    """One cache entry: its ``.npz`` path, kind (``drum``, ``shoe``, ``reference``), size [bytes],
+    modification time [s since the epoch], the software that made it (from its ``.json``; empty if
+    unknown) and whether that is the software running now (else it is never used again)."""
+
+    path: Path
+    kind: str
+    size: int
+    mtime: float
+    software: dict
+    current: bool
+
+
+def cache_entries(directory: str | os.PathLike[str] | None = None) -> list[CacheEntry]:
+    """Every entry of the cache folder, oldest first."""
+    folder = Path(directory) if directory is not None else cache_dir()
+    now = software()
+    out = []
+    for path in sorted(folder.glob("*-*.npz")):
+        side = path.with_suffix(".json")
+        try:
+            inputs = json.loads(side.read_text(encoding="utf-8"))
+        except (OSError, ValueError):
+            inputs = {}
+        made = inputs.get("software") or {}
+        stat = path.stat()
+        size = stat.st_size + (side.stat().st_size if side.exists() else 0)
+        out.append(CacheEntry(path, path.name.split("-")[0], size, stat.st_mtime, made, made == now))
+    return sorted(out, key=lambda e: e.mtime)
+
+
+def clear_cache(directory: str | os.PathLike[str] | None = None, stale_only: bool = False) -> tuple[int, int]:
+    """Remove the cache entries (with ``stale_only``: those made by other software); returns how
+    many and how many bytes."""
+    count = freed = 0
+    for entry in cache_entries(directory):
+        if stale_only and entry.current:
+            continue
+        for f in (entry.path, entry.path.with_suffix(".json")):
+            if f.exists():
+                f.unlink()
+        count, freed = count + 1, freed + entry.size
+    return count, freed

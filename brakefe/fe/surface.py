@@ -13,6 +13,7 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
+from brakefe.errors import BrakefeError
 from brakefe.fe.mesh import ComponentMesh
 
 __all__ = ["ContactError", "surface_interpolation", "cylindrical_rows"]
@@ -22,7 +23,7 @@ __all__ = ["ContactError", "surface_interpolation", "cylindrical_rows"]
 NEAREST_FACETS = 12
 
 
-class ContactError(RuntimeError):
+class ContactError(BrakefeError, RuntimeError):
     """A point could not be located on its surface."""
 
 

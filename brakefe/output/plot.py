@@ -1,4 +1,4 @@
-"""Figures (matplotlib, Agg backend), written atomically as PNG."""
+"""Figures (matplotlib's object API on an Agg canvas, no pyplot), written atomically as PNG."""
 
 from __future__ import annotations
 
@@ -18,28 +18,27 @@ if TYPE_CHECKING:
 __all__ = ["plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map"]
 
 
-def _figure(nrows: int = 1, ncols: int = 1, **kwargs):
-    import matplotlib
+def _figure(nrows: int = 1, ncols: int = 1, figsize=(8, 6), sharex: bool = False):
+    """A figure of its own (matplotlib's object API, Agg canvas): no pyplot, so no global
+    backend or figure state of the caller's session is touched."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt.subplots(nrows, ncols, **kwargs)
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(nrows, ncols, sharex=sharex)
 
 
 def _save(fig, path: str | os.PathLike[str]) -> Path:
-    import matplotlib.pyplot as plt
-
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=120, format="png")
-    plt.close(fig)
     return path
 
 
 def plot_convergence(study: ConvergenceStudy, path: str | os.PathLike[str]) -> Path:
     """Relative frequency change per refinement step, per mode, on a log scale."""
-    fig, ax = _figure(figsize=(8, 4.5), constrained_layout=True)
+    fig, ax = _figure(figsize=(8, 4.5))
     modes = np.arange(1, study.frequencies_hz.shape[1] + 1)
     for i, change in enumerate(study.relative_change):
         ax.semilogy(modes, change, "o-", ms=3,
@@ -66,7 +65,7 @@ def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
         else:
             band_hz = (f0[f0 > 0].min(), f0.max())
     show = np.flatnonzero((f0 >= band_hz[0]) & (f0 <= band_hz[1]))
-    fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True)
     for j in show:
         ax1.plot(mu, f[:, j], lw=1)
         ax2.plot(mu, sigma[:, j], lw=1)
@@ -75,10 +74,12 @@ def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
             ax1.plot(ins.mu_cr, ins.frequency_hz, "ko", ms=4)
             ax1.annotate(f"{ins.modes[0]}/{ins.modes[1]}", (ins.mu_cr, ins.frequency_hz),
                          textcoords="offset points", xytext=(4, 4), fontsize=8)
+            if ins.mu_end is not None:  # where the pair splits again
+                ax2.axvline(ins.mu_end, color="0.6", ls=":", lw=0.8)
     ax1.set_ylabel("frequency [Hz]")
     ax2.set_ylabel("growth rate sigma [1/s] (> 0 unstable)")
     ax2.set_xlabel("friction coefficient mu")
-    ax1.set_title("complex eigenvalues versus friction (merging points marked)")
+    ax1.set_title("complex eigenvalues versus friction (merging points marked; dotted: a pair splits)")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
     return _save(fig, path)
@@ -88,7 +89,7 @@ def plot_stiffness_map(sweep: "StiffnessSweep", path: str | os.PathLike[str],
                        band_hz: tuple[float, float] | None = None) -> Path:
     """Statically coupled frequencies and mu_cr,min versus a stiffness (the paper's Figs. 9, 12)."""
     x = sweep.values
-    fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True, constrained_layout=True)
+    fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True)
     f = sweep.static_frequencies_hz
     if band_hz is None:
         ok = np.isfinite(sweep.squeal_hz)
@@ -115,7 +116,7 @@ def plot_stiffness_map(sweep: "StiffnessSweep", path: str | os.PathLike[str],
 def plot_stability_map(smap: "StabilityMap", path: str | os.PathLike[str]) -> Path:
     """mu_cr,min over lining stiffness k x hydraulic stiffness k_h, stable points hatched, the
     responsible pair written at each point of a coarse map."""
-    fig, ax = _figure(figsize=(8, 6), constrained_layout=True)
+    fig, ax = _figure(figsize=(8, 6))
     kh, k = np.meshgrid(smap.k_h, smap.k)
     mesh = ax.pcolormesh(kh, k, np.ma.masked_invalid(smap.mu_cr_min), shading="nearest",
                          cmap="viridis_r")

@@ -34,15 +34,20 @@ def merge_fields(
 
 
 def write_shape_vtu(nodes: np.ndarray, elements: np.ndarray, displacement: np.ndarray,
-                    part: np.ndarray, path: str | os.PathLike[str]) -> Path:
-    """VTU with point data ``real``, ``imag`` and ``magnitude`` of a complex displacement."""
+                    part: np.ndarray, path: str | os.PathLike[str], precision: str = "float32") -> Path:
+    """VTU with point data ``real``, ``imag`` and ``magnitude`` of a complex displacement.
+
+    ``precision`` of coordinates and fields: ``"float32"`` (the default: 7 digits, far below what
+    a picture or ParaView shows; half the file) or ``"float64"``.
+    """
     import meshio
 
+    dtype = np.dtype(precision)
     return atomic_write_vtu(path, meshio.Mesh(
-        nodes, [("tetra10", elements)],
-        point_data={"real": displacement.real, "imag": displacement.imag,
-                    "magnitude": np.linalg.norm(np.abs(displacement), axis=1)},
-        cell_data={"component": [part]},
+        np.asarray(nodes, dtype), [("tetra10", np.asarray(elements, np.int32))],
+        point_data={"real": displacement.real.astype(dtype), "imag": displacement.imag.astype(dtype),
+                    "magnitude": np.linalg.norm(np.abs(displacement), axis=1).astype(dtype)},
+        cell_data={"component": [np.asarray(part, np.int32)]},
     ))
 
 
@@ -96,7 +101,6 @@ class ShapeRenderer:
             import pyvista as pv
 
             self._surface(elements)
-            pv.OFF_SCREEN = True
             x, u = nodes[self._points], displacement[self._points].real
             mag = np.linalg.norm(u, axis=1)
             scale = 0.02 * np.ptp(x, axis=0).max() / max(mag.max(), 1e-300)

@@ -7,6 +7,7 @@ import html
 from pathlib import Path
 
 from brakefe.io import atomic_write_text
+from brakefe.output.tables import end_text, onset_text
 
 __all__ = ["write_report"]
 
@@ -35,9 +36,9 @@ def _missing(pairs: list | None, text: str) -> list[str]:
     if not pairs:
         return []
     return [f"<p class='warn'>{html.escape(text)}</p>",
-            _table(["modes", "mu_cr", "frequency [Hz]"],
-                   [[f"{x['modes'][0]}/{x['modes'][1]}", f"{x['mu_cr']:.4f}", f"{x['frequency_hz']:.1f}"]
-                    for x in pairs])]
+            _table(["modes", "mu_cr", "mu_end", "frequency [Hz]"],
+                   [[f"{x['modes'][0]}/{x['modes'][1]}", onset_text(x, 4), end_text(x, 4),
+                     f"{x['frequency_hz']:.1f}"] for x in pairs])]
 
 
 def _verdict(summary: dict) -> list[str]:
@@ -50,9 +51,13 @@ def _verdict(summary: dict) -> list[str]:
                 f"{mu1:g}: no squeal predicted by this model.")
     else:
         phase = top["phases"][0] if len(set(top["phases"])) == 1 else " / ".join(top["phases"])
-        text = (f"mu_cr,min = {top['mu_cr']:.4f}: modes {top['modes'][0]}/{top['modes'][1]} merge and "
-                f"squeal at {top['frequency_hz']:.0f} Hz, shoes {phase}; converged (all checks "
-                f"passed) and inside the trust band {lo:.0f}-{hi:.0f} Hz.")
+        until = ("stay merged to the end of the range" if top["mu_end"] is None
+                 else f"split again at mu = {end_text(top, 4)}")
+        text = (f"mu_cr,min = {onset_text(top, 4)}: modes {top['modes'][0]}/{top['modes'][1]} merge and "
+                f"squeal at {top['frequency_hz']:.0f} Hz, shoes {phase} ({until}); converged (all "
+                f"checks passed) and inside the trust band {lo:.0f}-{hi:.0f} Hz.")
+        if not top["onset_refined"]:
+            text += " Its onset could not be refined: it lies within one friction step below."
     others = [r for r in summary["instabilities"] if r is not top and not r["converged"]]
     close = [r for r in others if r["checks"]["in_trust_band"] and not r["checks"].get("resolved_by_mesh", True)
              and (top is None or r["mu_cr"] < top["mu_cr"])]
@@ -104,11 +109,14 @@ def write_report(summary: dict, out: Path) -> Path:
         ),
         "<h2>Unstable modes</h2>",
         f"<p>Friction range mu = {summary['mu_range'][0]:g} .. {summary['mu_range'][1]:g}. "
-        f"Trust rule: {html.escape(trust['rule'])}.</p>",
+        f"Trust rule: {html.escape(trust['rule'])}. Each row is one interval of flutter, from its "
+        "onset mu_cr to mu_end, where the pair splits again ('-': still merged at the end of the "
+        "range); a pair may merge more than once. '&lt;=x': a boundary root finding could not "
+        "refine, within one friction step below the grid value x.</p>",
         _table(
-            ["modes", "mu_cr", "squeal frequency [Hz]", "phases", "compatible", "in trust band", "converged",
+            ["modes", "mu_cr", "mu_end", "squeal frequency [Hz]", "phases", "compatible", "in trust band", "converged",
              "mu_cr, contact grid doubled", *[f"{label}: modes, mu_cr, Hz" for _, label, _ in basis_cols]],
-            [[f"{r['modes'][0]}/{r['modes'][1]}", f"{r['mu_cr']:.4f}", f"{r['frequency_hz']:.1f}",
+            [[f"{r['modes'][0]}/{r['modes'][1]}", onset_text(r, 4), end_text(r, 4), f"{r['frequency_hz']:.1f}",
               " / ".join(r["phases"]), "yes" if r["compatible"] else "no",
               "yes" if r["checks"]["in_trust_band"] else "no",
               "yes" if r["converged"] else "NOT CONVERGED",

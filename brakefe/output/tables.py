@@ -17,6 +17,8 @@ if TYPE_CHECKING:
 __all__ = [
     "stability_dict",
     "stability_text",
+    "onset_text",
+    "end_text",
     "write_stability_json",
     "write_stability_csv",
     "write_sweep_csv",
@@ -25,7 +27,8 @@ __all__ = [
 
 
 def stability_dict(result: StabilityResult) -> dict:
-    """``{"instabilities": [{"modes", "mu_cr", "frequency_hz"}], "mu_cr_min", ...}``."""
+    """``{"instabilities": [{"modes", "mu_cr", "frequency_hz", "mu_end", "onset_refined",
+    "end_refined"}], "mu_cr_min", ...}``."""
     return {
         "mu_range": [float(result.mu.min()), float(result.mu.max())],
         "n_mu": int(result.mu.size),
@@ -46,12 +49,35 @@ def stability_text(result: StabilityResult) -> str:
         lines.append("stable: no merging pair in this friction range")
         return "\n".join(lines) + "\n"
     f0 = result.static_frequencies_hz
-    lines.append(f"{'modes':>9} {'f_i(mu=0) [Hz]':>15} {'f_j(mu=0) [Hz]':>15} {'mu_cr':>10} {'f_squeal [Hz]':>14}")
+    lines.append(f"{'modes':>9} {'f_i(mu=0) [Hz]':>15} {'f_j(mu=0) [Hz]':>15} {'mu_cr':>10} "
+                 f"{'mu_end':>10} {'f_squeal [Hz]':>14}")
     for ins in result.instabilities:
         i, j = ins.modes
-        lines.append(f"{i:>4}/{j:<4} {f0[i - 1]:15.1f} {f0[j - 1]:15.1f} {ins.mu_cr:10.6f} {ins.frequency_hz:14.1f}")
+        row = ins.as_dict()
+        lines.append(f"{i:>4}/{j:<4} {f0[i - 1]:15.1f} {f0[j - 1]:15.1f} {onset_text(row):>10} "
+                     f"{end_text(row):>10} {ins.frequency_hz:14.1f}")
     lines.append(f"mu_cr,min = {result.mu_cr_min:.6f}")
+    if not all(x.onset_refined and x.end_refined for x in result.instabilities):
+        lines.append("(<= x: not refined by root finding; the boundary lies within one friction step "
+                     "below the grid value x)")
+    lines.append("mu_end: where the pair splits again ('-': still merged at the end of the range)")
     return "\n".join(lines) + "\n"
+
+
+def onset_text(row: dict, digits: int = 6) -> str:
+    """mu_cr of an instability record (:meth:`Instability.as_dict`), ``<=x`` if it is an
+    unrefined grid value."""
+    value = f"{row['mu_cr']:.{digits}f}"
+    return value if row["onset_refined"] else f"<={value}"
+
+
+def end_text(row: dict, digits: int = 6) -> str:
+    """mu_end of an instability record, ``-`` if still merged at the end of the range, ``<=x``
+    if it is an unrefined grid value."""
+    if row["mu_end"] is None:
+        return "-"
+    value = f"{row['mu_end']:.{digits}f}"
+    return value if row["end_refined"] else f"<={value}"
 
 
 def write_stability_json(result: StabilityResult, path: str | os.PathLike[str]) -> Path:

@@ -16,6 +16,7 @@ from typing import Callable
 
 import numpy as np
 
+from brakefe.errors import BrakefeError
 from brakefe.fe.modal import ComponentModes
 from brakefe.fe.store import get_modes
 from brakefe.io import atomic_savez
@@ -37,7 +38,7 @@ __all__ = [
 ]
 
 
-class ModelError(ValueError):
+class ModelError(BrakefeError, ValueError):
     """A reduced model whose matrices are inconsistent or unphysical."""
 
 

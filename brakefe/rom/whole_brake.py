@@ -36,7 +36,7 @@ import numpy as np
 
 from brakefe.fe.mesh import ComponentMesh, mesh_component
 from brakefe.fe.store import (
-    cached, canonical_json, entry_path, mesh_arrays, mesh_from_arrays, modal_inputs, modal_key,
+    cached, canonical_json, entry_path, mesh_arrays, mesh_from_arrays, modal_inputs, modal_key, read_npz,
 )
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
@@ -142,15 +142,16 @@ class Reference:
 def reference_inputs(case: Case) -> dict:
     """Everything the coupled-mode reference model of ``case`` depends on (its cache key): both
     components' FE inputs (without their mode counts), the lining springs, placement, supports,
-    the nominal k and the number of coupled modes."""
+    the nominal k, the number of coupled modes, and the software (:func:`brakefe.fe.store.software`)."""
     comps = {}
     for c in ("drum", "shoe"):
         inputs = modal_inputs(case, c)
         inputs.pop("n_modes")
         inputs.pop("residual", None)
+        made_by = inputs.pop("software")
         comps[c] = inputs
     return {
-        "kind": "coupled-mode reference", "reference_format": REFERENCE_FORMAT, **comps,
+        "kind": "coupled-mode reference", "reference_format": REFERENCE_FORMAT, "software": made_by, **comps,
         "contact": dataclasses.asdict(case.contact), "placement": dataclasses.asdict(case.placement),
         "supports": dataclasses.asdict(case.supports),
         "lining_modulus_r": case.lining_material.youngs_modulus_r,
@@ -196,9 +197,8 @@ def doubled_case(case: Case) -> Case:
 
 
 def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
+    d = read_npz(path, "reference model")
     try:
-        with np.load(path, allow_pickle=False) as data:
-            d = {k: data[k] for k in data.files}
         if str(d["inputs"]) != canonical_json(inputs) or str(d["key"]) != modal_key(inputs):
             raise ValueError("made from other inputs")
         n = int(inputs["n_modes"])
@@ -213,7 +213,7 @@ def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
         if modes.shape[1] != n or not np.all(np.isfinite(modes)):
             raise ValueError(f"coupled modes have shape {modes.shape}, expected (n_dofs, {n})")
         return _assemble(case, d, modes, drum, shoe, d["drum_free"])
-    except Exception as exc:  # zipfile.BadZipFile, OSError, KeyError, ModelError, ...
+    except (KeyError, ValueError) as exc:  # ModelError is a ValueError
         raise ValueError(f"{path}: unusable reference model ({type(exc).__name__}: {exc})") from None
 
 
