@@ -49,6 +49,10 @@ BASIS_FREQ_TOL, BASIS_MU_TOL = FREQ_TOL, 0.10
 #: moved mu_cr of the pairs closer than 0.05 % by 22-127 %, of those >= 0.36 % apart by <= 5.4 %
 #: (``brakefe convergence --coupled``, README).
 GAP_RULE = 2 * 0.0012
+#: The check models (contact grid doubled, nested or richer basis) are tracked on every
+#: CHECK_STRIDE-th friction value of the run (nominal: 101 of 501; checks 3.2 -> 1.7 s, the
+#: same instabilities and flags, every mu_cr to 1e-11).
+CHECK_STRIDE = 5
 #: A squeal frequency is trusted up to this fraction of the lowest top component frequency
 #: (the paper: the cut-off at least twice the squeal frequency).
 CUTOFF_RULE = 0.5
@@ -169,6 +173,14 @@ def model_stage(case: Case, cache: str | os.PathLike[str] | None = None,
                       _components(meshes, {c: m.mass for c, m in modes.items()}, modes), modes, ref)
 
 
+def check_grid(mu: np.ndarray) -> np.ndarray:
+    """The friction grid of the models an instability is checked against: every CHECK_STRIDE-th
+    value of ``mu`` and its end. Their onsets are refined by root finding, so the grid only
+    needs to see each interval of flutter; an interval shorter than the coarser step that a
+    check model misses makes the check fail (the pair is flagged, never trusted wrongly)."""
+    return np.unique(np.concatenate([mu[::CHECK_STRIDE], mu[-1:]]))
+
+
 def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, mu: np.ndarray,
                           cache: str | os.PathLike[str] | None = None,
                           progress: Callable[[str], None] | None = None,
@@ -179,13 +191,14 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
     compared with (name -> comparison)."""
     a = case.analysis
     model, ref = st.model, st.reference
-    doubled = Compared(stability_analysis(st.doubled, mu, workers=None),
+    grid = check_grid(mu)
+    doubled = Compared(stability_analysis(st.doubled, grid, workers=None),
                         mode_phases(st.doubled, static_order(st.doubled)[1])[0])
     phase, _ = mode_phases(model, static_order(model)[1])
     others: dict[str, Compared] = {}
     if st.basis == "whole_brake":
         nested = ref.truncated(nested_size(model.n))
-        others["nested_basis"] = Compared(stability_analysis(nested, mu, workers=None),
+        others["nested_basis"] = Compared(stability_analysis(nested, grid, workers=None),
                                            mode_phases(nested, static_order(nested)[1])[0])
     else:
         if a.basis_check_modes:
@@ -194,7 +207,7 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
                 case, modal=dataclasses.replace(case.modal, drum_modes=n, shoe_modes=n),
                 analysis=dataclasses.replace(a, basis_check_modes=0))
             rich_model = model_for_case(rich_case, directory=cache, progress=progress, on_solve=on_solve)
-            others["richer_basis"] = Compared(stability_analysis(rich_model, mu, workers=None),
+            others["richer_basis"] = Compared(stability_analysis(rich_model, grid, workers=None),
                                                mode_phases(rich_model, static_order(rich_model)[1])[0])
         if ref is not None:
             others["full_order"] = Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)

@@ -99,3 +99,47 @@ def test_cache_location(monkeypatch, tmp_path):
     monkeypatch.delenv("BRAKEFE_CACHE_DIR")
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
     assert cache_dir() == tmp_path / "x" / "brakefe"
+
+
+def test_key_and_sidecar_carry_the_software(tmp_path, counted, monkeypatch):
+    """An entry made by other code or library versions is never used: it is rebuilt under a new
+    key; each entry's .json records what made it; 'brakefe cache' lists, sizes and clears."""
+    import json
+
+    import brakefe.fe.store as store
+    from brakefe.cli import main
+
+    get_modes(SMALL, "shoe", directory=tmp_path)
+    made = json.loads(next(tmp_path.glob("shoe-*.json")).read_text())["software"]
+    assert set(made) == {"brakefe", "code_sha256", "numpy", "scipy", "scikit-fem", "gmsh"}
+    assert made == store.software() and len(made["code_sha256"]) == 64
+    other = {**store.software(), "scipy": "0.0.1"}
+    monkeypatch.setattr(store, "software", lambda: other)
+    assert modal_key(modal_inputs(SMALL, "shoe")) != made_key(made)
+    get_modes(SMALL, "shoe", directory=tmp_path)  # another scipy: solved again, a second entry
+    assert counted == ["shoe", "shoe"] and len(list(tmp_path.glob("shoe-*.npz"))) == 2
+    entries = store.cache_entries(tmp_path)
+    assert [e.current for e in entries] == [False, True] and all(e.size > 0 for e in entries)
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path))
+    assert main(["cache", "list"]) == 0
+    assert main(["cache", "clear", "--stale"]) == 0
+    assert [e.current for e in store.cache_entries(tmp_path)] == [True]
+    assert main(["cache", "clear"]) == 0
+    assert store.cache_entries(tmp_path) == [] and not list(tmp_path.iterdir())
+
+
+def made_key(software):
+    """The key the entry made by ``software`` has."""
+    return modal_key({**modal_inputs(SMALL, "shoe"), "software": software})
+
+
+def test_read_failure_that_is_not_corruption_is_raised_not_recomputed(tmp_path, counted, monkeypatch):
+    get_modes(SMALL, "drum", directory=tmp_path)
+
+    def denied(*args, **kwargs):
+        raise PermissionError(13, "Permission denied", str(args[0]))
+
+    monkeypatch.setattr(np, "load", denied)
+    with pytest.raises(PermissionError):
+        get_modes(SMALL, "drum", directory=tmp_path)
+    assert counted == ["drum"]

@@ -212,6 +212,7 @@ def stability_analysis(
     workers: int | None = 1,
     first_only: bool = False,
     f_max: float | None = None,
+    min_gap: float | None = None,
 ) -> StabilityResult:
     """Track the spectrum of K(mu) over ``mu`` (ascending, starting at 0 is recommended) and find
     every merging pair with its onset refined to ~1e-10 in mu.
@@ -228,11 +229,15 @@ def stability_analysis(
         Processes for the two blocks of a half-turn symmetric model (None: one per core; 1: in
         this process, as inside the workers of a parameter sweep).
     first_only
-        Refine only the pairs that can have the smallest mu_cr (onset within one grid step of the
-        earliest): enough for mu_cr,min, as in the stiffness maps; the others are left out.
+        Refine only the pairs that can have the smallest mu_cr: in order of onset, up to one grid
+        step past the first that passes ``f_max`` and ``min_gap`` (enough for mu_cr,min, as in the
+        stiffness maps; their ``mu_end`` is left unrefined, flagged); the others are left out.
     f_max
-        Only pairs merging at or below about 1.1 f_max [Hz] are reported (a trust band; with
-        ``first_only``, the earliest of those are refined); None: all.
+        Only pairs merging at or below f_max [Hz] are reported (a trust band); None: all.
+    min_gap
+        Only pairs whose static frequencies differ by at least min_gap x their merging frequency
+        are reported (:data:`brakefe.pipeline.GAP_RULE`); None: all. With ``first_only`` the
+        nearly coincident pairs that merge first cost one refinement each, no second pass.
 
     Notes
     -----
@@ -242,10 +247,10 @@ def stability_analysis(
     OpenBLAS's two threads.
     """
     with threadpool_limits(limits=1, user_api="blas"):
-        return _stability_analysis(model, mu, k, k_h, workers, first_only, f_max)
+        return _stability_analysis(model, mu, k, k_h, workers, first_only, f_max, min_gap)
 
 
-def _stability_analysis(model, mu, k, k_h, workers, first_only, f_max=None) -> StabilityResult:
+def _stability_analysis(model, mu, k, k_h, workers, first_only, f_max=None, min_gap=None) -> StabilityResult:
     mu = np.unique(np.concatenate([[0.0], np.asarray(mu, dtype=float)]))
     if np.any(mu < 0):
         raise ValueError("mu must be >= 0; reverse the drum rotation for negative friction")
@@ -259,7 +264,7 @@ def _stability_analysis(model, mu, k, k_h, workers, first_only, f_max=None) -> S
     track = np.empty((mu.size, model.n), dtype=complex)
     found: list[Instability] = []
     start = 0
-    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale, first_only, f_max) for part in parts],
+    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale, first_only, f_max, min_gap) for part in parts],
                        workers if mu.size >= PARALLEL_MIN_POINTS else 1)
     for part, (block_track, pairs) in zip(parts, tracked):
         cols = rank[start:start + part.n]
@@ -316,11 +321,11 @@ def _events(partner: np.ndarray) -> list[tuple[int, int, int, int]]:
     return events
 
 
-def _track_block(model, mu, k, k_h, scale, first_only=False,
-                 f_max=None) -> tuple[np.ndarray, list[Instability]]:
+def _track_block(model, mu, k, k_h, scale, first_only=False, f_max=None,
+                 min_gap=None) -> tuple[np.ndarray, list[Instability]]:
     """Tracked eigenvalues of one (block) model in its own static order, and every merging
-    interval with 0-based block-local mode indices (with ``first_only`` and ``f_max``: the
-    earliest ones that can lie below f_max [Hz], their ends not refined)."""
+    interval with 0-based block-local mode indices (with ``f_max`` and ``min_gap``: those that
+    can pass them; with ``first_only``: the earliest of those, their ends not refined)."""
     s0, v = static_order(model, k, k_h)
     zero = np.abs(s0) < ZERO_TOL * scale
     track = np.empty((mu.size, model.n), dtype=complex)
@@ -331,15 +336,26 @@ def _track_block(model, mu, k, k_h, scale, first_only=False,
     complex_ = _is_complex(track, scale)
     complex_[:, zero] = False
     events = _events(_partners(track, complex_))
-    if f_max is not None:  # a merging frequency moves little from the tracked value at onset
-        events = [e for e in events
-                  if np.sqrt(max(track[e[2], e[0]].real, 0.0)) / (2 * np.pi) <= 1.1 * f_max]
-    if first_only and events:
-        earliest = min(e[2] for e in events)
-        events = [e for e in events if e[2] <= earliest + 1]
+    # cheap pre-filters on the tracked onset frequency (a merging frequency moves little from
+    # it), then the exact rules on the refined onsets
+    f0 = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
+    f_onset = {e: np.sqrt(max(track[e[2], e[0]].real, 0.0)) / (2 * np.pi) for e in events}
+    if f_max is not None:
+        events = [e for e in events if f_onset[e] <= 1.1 * f_max]
+    if min_gap is not None:
+        events = [e for e in events if abs(f0[e[1]] - f0[e[0]]) >= 0.98 * min_gap * f_onset[e]]
+
+    def passes(x: Instability) -> bool:
+        j, p = x.modes
+        return ((f_max is None or x.frequency_hz <= f_max)
+                and (min_gap is None or abs(f0[p] - f0[j]) >= min_gap * x.frequency_hz))
+
     pair = _Pair(model, mu, track, k, k_h, scale)
-    found = []
-    for j, p, first, last in events:
+    found: list[Instability] = []
+    limit = None  # first_only: refine in order of onset up to one step past the first that counts
+    for j, p, first, last in sorted(events, key=lambda e: e[2]):
+        if first_only and limit is not None and first > limit:
+            break
         mu_cr, freq, refined = pair.onset(j, p, first)
         if last == mu.size - 1:
             mu_end, end_refined = None, True
@@ -347,7 +363,10 @@ def _track_block(model, mu, k, k_h, scale, first_only=False,
             mu_end, end_refined = float(mu[last + 1]), False
         else:
             mu_end, end_refined = pair.end(j, p, last)
-        found.append(Instability((j, p), mu_cr, freq, mu_end, refined, end_refined))
+        x = Instability((j, p), mu_cr, freq, mu_end, refined, end_refined)
+        if passes(x):
+            found.append(x)
+            limit = first + 1 if limit is None else limit
     return track, found
 
 

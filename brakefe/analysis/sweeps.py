@@ -94,23 +94,10 @@ def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray, workers
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
     model, kw, mu, f_max, min_gap = job
-
-    def counted(res) -> list:
-        f0 = res.static_frequencies_hz
-        return [x for x in res.instabilities
-                if (f_max is None or x.frequency_hz <= f_max)
-                and (min_gap is None or abs(f0[x.modes[1] - 1] - f0[x.modes[0] - 1]) >= min_gap * x.frequency_hz)]
-
-    res = stability_analysis(model, mu, first_only=True, f_max=f_max, **kw)
-    inside = counted(res)
-    if not inside and res.instabilities and (f_max is not None or min_gap is not None):
-        # the earliest candidates did not count (just above f_max, or nearly coincident modes):
-        # look at every pair
-        res = stability_analysis(model, mu, f_max=f_max, **kw)
-        inside = counted(res)
-    if not inside:
+    res = stability_analysis(model, mu, first_only=True, f_max=f_max, min_gap=min_gap, **kw)
+    if not res.instabilities:  # every one reported passes f_max and min_gap
         return res.static_frequencies_hz, np.nan, (0, 0), np.nan
-    first = inside[0]
+    first = res.instabilities[0]
     return res.static_frequencies_hz, first.mu_cr, first.modes, first.frequency_hz
 
 
