@@ -225,14 +225,17 @@ def _mu_range(text: str) -> np.ndarray:
 def _cmd_cea(args: argparse.Namespace) -> int:
     from brakefe.analysis.stability import stability_analysis
     from brakefe.output.tables import stability_text, write_stability_json
-    from brakefe.rom.model import load_model
+    from brakefe.rom.model import ModelError, load_model, load_model_phases
 
     check_results_folder(args.out, args.command)
     model = load_model(args.model)
+    phases = load_model_phases(args.model)
+    if phases is not None and phases.size != model.n:
+        raise ModelError(f"{args.model}: phases has {phases.size} entries for {model.n} modes")
     result = stability_analysis(model, args.mu, workers=None)
     with _folder(args) as tmp:
-        write_stability_json(result, tmp / "stability.json")
-    print(stability_text(result), end="")
+        write_stability_json(result, tmp / "stability.json", phases)
+    print(stability_text(result, phases), end="")
     print(f"wrote {args.out / 'stability.json'}")
     return 0
 
@@ -317,6 +320,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from brakefe.analysis.sweeps import stiffness_sweep
     from brakefe.io import atomic_write_text
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
+    from brakefe.rom.operator import parameter_name
     from brakefe.output.tables import (
         stability_dict,
         stability_text,
@@ -326,11 +330,15 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     case = _resolve_case(args)
     values = args.values
-    if args.param == "lining_stiffness" and values.min() <= 0:
+    try:
+        name = parameter_name(args.param)
+    except KeyError as exc:
+        raise CaseError(f"--param {exc.args[0]}") from None
+    if name == "k" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
     model, f_max = _study_model(case, args.basis)
     with _folder(args) as out:
-        if args.param == "mu":
+        if name == "mu":
             result = stability_analysis(model, values, workers=None)
             write_stability_csv(result, out / "sweep_mu.csv")
             atomic_write_text(out / "sweep_mu.json", json.dumps(stability_dict(result), indent=2) + "\n")
@@ -349,7 +357,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                 "pairs": sweep.pairs.tolist(),
                 "squeal_hz": [None if f != f else float(f) for f in sweep.squeal_hz],
             }
-            if args.param == "lining_stiffness":
+            if name == "k":
                 data["near_approaches"] = [
                     {"modes": list(n.modes), "k": n.k, "gap_hz": n.gap_hz, "kind": n.kind,
                      "rotation_rate": n.coupling}
@@ -495,10 +503,14 @@ def _parser() -> argparse.ArgumentParser:
 
     sweep = sub.add_parser("sweep", help="friction, lining-stiffness or hydraulic-stiffness study")
     _case_arguments(sweep)
-    sweep.add_argument("--param", choices=("mu", "lining_stiffness", "hydraulic_stiffness"),
-                       required=True)
+    sweep.add_argument("--param", required=True, metavar="PARAM",
+                       help="mu, or any parameter the reduced model is affine in, by case field or "
+                            "short name: analysis.lining_stiffness_scale (k, lining_stiffness), "
+                            "supports.hydraulic_stiffness (k_h, hydraulic_stiffness), "
+                            "supports.backing_plate_stiffness_z (k_bz), "
+                            "supports.backing_plate_stiffness_theta (k_bt); no FE work")
     sweep.add_argument("--values", type=_mu_range, required=True,
-                       help="START:STOP:N (mu; k of Eq. 12; or k_h in N/m)")
+                       help="START:STOP:N (mu; k of Eq. 12; or a stiffness in N/m)")
     sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep)")
     _basis_argument(sweep)
     sweep.set_defaults(run=_cmd_sweep)

@@ -25,7 +25,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 
 from brakefe import __version__
-from brakefe.analysis.compatibility import PHASE_NAMES, mode_phases
+from brakefe.analysis.compatibility import PHASE_NAMES, mode_phases, pair_compatibility
 from brakefe.analysis.matching import FREQ_TOL, Compared, find, pair_phase, unmatched
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis, static_order
 from brakefe.analysis.sweeps import squeal_propensity, stiffness_sweep
@@ -213,9 +213,7 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
             others["full_order"] = Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
     rows = _check_instabilities(result, phase, doubled, st.band_hz[1], others)
     for row in rows:
-        i, j = row["modes"]
-        row["phases"] = [PHASE_NAMES[int(phase[i - 1])], PHASE_NAMES[int(phase[j - 1])]]
-        row["compatible"] = bool(phase[i - 1] == phase[j - 1] != 0)
+        row.update(pair_compatibility(phase, row["modes"]))
     return rows, phase, others
 
 
@@ -275,7 +273,6 @@ def _run_into(case: Case, out: Path, cache, progress, on_solve, full_output: boo
         if st.component_modes is not None and full_output:
             write_modes_npz(st.component_modes[name], out / name / "modes.npz")
             write_modes_vtu(st.component_modes[name], out / name / "modes.vtu")
-    model.save(out / "reduced_model.npz")
     stage("model_files", start)
 
     start = time.perf_counter()
@@ -287,6 +284,7 @@ def _run_into(case: Case, out: Path, cache, progress, on_solve, full_output: boo
     instabilities, phase, others = checked_instabilities(case, st, result, mu, cache, say, on_solve)
     band = st.band_hz
     top = headline(instabilities)
+    model.save(out / "reduced_model.npz", phases=phase, band_hz=band)
     stage("checks", start)
 
     start = time.perf_counter()

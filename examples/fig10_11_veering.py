@@ -28,7 +28,7 @@ for col, a in enumerate(picks):
         continue
     r, s = a.modes
     local = np.linspace(a.k - 0.05, a.k + 0.05, 101)
-    f = np.array([np.sqrt(static_order(model, k=k)[0].real[[r - 1, s - 1]]) / (2 * np.pi) for k in local])
+    f = np.array([np.sqrt(static_order(model.with_parameters(k=k))[0].real[[r - 1, s - 1]]) / (2 * np.pi) for k in local])
     srr, srs = eigenvector_sensitivity(model, local, r, s)
     axes[0, col].plot(local, f)
     axes[0, col].set_title(f"modes {r}/{s}: {a.kind}")

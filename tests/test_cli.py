@@ -195,3 +195,21 @@ def test_examples_run(tmp_path, examples_cache, script):
     pictures = list((tmp_path / "out").glob("*.png"))
     assert len(pictures) == 1 and pictures[0].stat().st_size > 10_000
     assert f"wrote {pictures[0]}" in run.stdout
+
+
+def test_top_level_api_is_small_and_light():
+    """``import brakefe`` gives the case, the pipeline, the model and its analysis; it loads none
+    of the heavy libraries until they are used (a fresh interpreter)."""
+    script = (
+        "import sys, brakefe\n"
+        "heavy = [m for m in ('scipy', 'skfem', 'gmsh', 'pyvista', 'matplotlib') if m in sys.modules]\n"
+        "assert not heavy, heavy\n"
+        "from brakefe.pipeline import run\n"
+        "from brakefe.rom.model import ReducedModel, load_model\n"
+        "from brakefe.analysis.stability import stability_analysis\n"
+        "assert brakefe.run is run and brakefe.ReducedModel is ReducedModel\n"
+        "assert brakefe.load_model is load_model and brakefe.stability_analysis is stability_analysis\n"
+        "assert set(brakefe.__all__) >= {'Case', 'load_case', 'run', 'load_model', 'stability_analysis'}\n"
+    )
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    assert run.returncode == 0, run.stderr

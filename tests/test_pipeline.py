@@ -197,6 +197,13 @@ def test_reduced_model_reanalysed_by_cea_gives_the_same_instabilities(run_dir, c
                                [r["mu_cr"] for r in s["instabilities"]], rtol=1e-9)
     # cea reports every pair; the run's headline is the smallest converged one
     assert again["mu_cr_min"] == pytest.approx(min(r["mu_cr"] for r in s["instabilities"]), rel=1e-9)
+    # the saved model carries the shoe phase of each mode: compatibility exactly as the run's
+    assert [(r["phases"], r["compatible"]) for r in again["instabilities"]] == [
+        (r["phases"], r["compatible"]) for r in s["instabilities"]]
+    assert "shoes" in capsys.readouterr().out
+    with np.load(run_dir / "reduced_model.npz") as d:
+        assert list(d["band_hz"]) == s["trust"]["band_hz"]
+        assert {"terms", "values", "omega2", "A", "B", "C"} <= set(d.files)
 
 
 @pytest.mark.parametrize(

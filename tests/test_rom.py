@@ -219,7 +219,9 @@ def test_support_springs_see_relative_motion_only():
     together, against = np.zeros(model.n), np.zeros(model.n)
     together[nd:nd + 6] = together[nd + ns:nd + ns + 6] = c_spin
     against[nd:nd + 6], against[nd + ns:nd + ns + 6] = c_spin, -c_spin
-    c1, c0 = model.c1, model.c0
+    c1 = model.c1
+    c0 = sum(model.values[p] * model.operator.term(t).matrix
+             for t, p in (("backing_z", "k_bz"), ("backing_theta", "k_bt")))
     scale = against @ c1 @ against
     assert scale > 0
     assert abs(together @ c1 @ together) < 1e-10 * scale

@@ -17,7 +17,7 @@ from brakefe.rom.model import ReducedModel
 def _model(omega2, a1, b1, c0=None, c1=None):
     n = len(omega2)
     z = np.zeros((n, n))
-    return ReducedModel(np.asarray(omega2, float), np.asarray(a1, float), np.asarray(b1, float),
+    return ReducedModel.from_matrices(np.asarray(omega2, float), np.asarray(a1, float), np.asarray(b1, float),
                         z if c1 is None else c1, z if c0 is None else c0,
                         tuple(("q", i + 1) for i in range(n)))
 
@@ -213,3 +213,29 @@ def test_stiffness_sweep_leaves_out_nearly_coincident_pairs():
             continue
         assert m_min == pytest.approx(ok[0].mu_cr, rel=1e-12) and tuple(pair) == ok[0].modes
     assert np.isfinite(swept.mu_cr_min).sum() >= 2
+
+
+def test_any_affine_case_parameter_sweeps_without_fe_work_and_equals_a_separate_model():
+    """The backing-plate stiffness is a term of the model: a sweep over it gives at each point
+    exactly the model a separate case with that value builds (same component modes), and the
+    same mu_cr,min; the case field, short name and alias address the same parameter."""
+    from test_rom import CASE, _modes
+
+    from brakefe.analysis.sweeps import stiffness_sweep
+    from brakefe.params import with_overrides
+    from brakefe.rom.model import build_reduced_model
+
+    case, drum, shoe = CASE, _modes("drum", 20), _modes("shoe", 20)
+    model = build_reduced_model(case, drum, shoe)
+    mu = np.linspace(0, 0.6, 61)
+    values = np.array([0.0, 2e6, 2e7])
+    sweep = stiffness_sweep(model, "supports.backing_plate_stiffness_theta", values, mu, workers=1)
+    again = stiffness_sweep(model, "k_bt", values, mu, workers=1)
+    np.testing.assert_array_equal(sweep.mu_cr_min, again.mu_cr_min)
+    assert np.isfinite(sweep.mu_cr_min).all() and len(set(sweep.mu_cr_min)) == 3  # it matters
+    for v, m_min in zip(values, sweep.mu_cr_min):
+        separate = build_reduced_model(
+            with_overrides(case, [f"supports.backing_plate_stiffness_theta={float(v)!r}"]), drum, shoe)
+        np.testing.assert_allclose(model.with_parameters(k_bt=v).stiffness(0.3), separate.stiffness(0.3),
+                                   rtol=1e-12, atol=1e-9 * np.abs(separate.stiffness(0.3)).max())
+        assert m_min == pytest.approx(stability_analysis(separate, mu).mu_cr_min, rel=1e-9)

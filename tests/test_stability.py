@@ -11,13 +11,13 @@ from brakefe.rom.model import ModelError, ReducedModel, load_model
 
 def _two_mode(omega2, a1, b1, c0=None):
     z = np.zeros((2, 2))
-    return ReducedModel(np.asarray(omega2, float), np.asarray(a1, float), np.asarray(b1, float), z,
+    return ReducedModel.from_matrices(np.asarray(omega2, float), np.asarray(a1, float), np.asarray(b1, float), z,
                         z if c0 is None else c0, (("q", 1), ("q", 2)))
 
 
 def _closed_form(model):
     """Roots of D(mu) = ((K11 - K22)/2)^2 + K12 K21 (quadratic in mu) and the merge frequency."""
-    k0 = np.diag(model.omega2) + model.a1 + model.c0
+    k0 = model.stiffness(0.0)
     b = model.b1
     # K(mu) = k0 + mu b
     d0 = (k0[0, 0] - k0[1, 1]) / 2
@@ -101,7 +101,7 @@ def test_zero_modes_are_filtered_and_roots_convention():
     b1[1:, 1:] = [[0, 8e5], [-8e5, 0]]
     b1[0, 1] = 1e5  # friction loads the zero mode but nothing restrains it
     z = np.zeros((3, 3))
-    model = ReducedModel(w, a1, b1, z, z, tuple(("q", i + 1) for i in range(3)))
+    model = ReducedModel.from_matrices(w, a1, b1, z, z, tuple(("q", i + 1) for i in range(3)))
     res = stability_analysis(model, np.linspace(0, 1, 101))
     assert res.zero_modes == (1,)
     assert all(1 not in i.modes for i in res.instabilities)
@@ -145,7 +145,7 @@ def test_cea_command(tmp_path, capsys):
     model = _two_mode([w1, w2], [[2e6, 1e6], [1e6, 2e6]], [[0, 3e6], [-2e6, 0]])
     r, freq = _closed_form(model)
     path = tmp_path / "two.npz"
-    np.savez(path, omega2=model.omega2, A=model.a1, B=model.b1, C=model.c0)  # a foreign file
+    np.savez(path, omega2=model.omega2, A=model.a1, B=model.b1, C=model.C)  # a foreign file
     assert main(["cea", str(path), "--mu", "0:20:201", "--out", str(tmp_path / "out")]) == 0
     out = capsys.readouterr().out
     assert "mu_cr,min" in out
@@ -182,7 +182,7 @@ def _random_model(n, seed):
     g = rng.normal(size=(n, n)) * np.sqrt(w.mean()) * 0.2
     b1 = rng.normal(size=(n, n)) * w.mean() * 0.3
     z = np.zeros((n, n))
-    return ReducedModel(w, g @ g.T, b1, z, z, tuple(("q", i + 1) for i in range(n)))
+    return ReducedModel.from_matrices(w, g @ g.T, b1, z, z, tuple(("q", i + 1) for i in range(n)))
 
 
 def _count_transitions(model, mu):
@@ -203,6 +203,24 @@ def _count_transitions(model, mu):
     return np.array(out)
 
 
+def _interchangeable(earlier, mu):
+    """Mode number -> a representative of the modes it cannot be told from at ``mu``: the two
+    modes of a pair that split (restabilised) before are a conjugate pair at the split, so which of
+    them merges next with another mode is a labelling, not a physical fact."""
+    rep = {}
+
+    def find(m):
+        while rep.get(m, m) != m:
+            m = rep[m]
+        return m
+
+    for x in earlier:
+        if x.mu_end is not None and x.mu_end < mu:
+            a, b = (find(m) for m in x.modes)
+            rep[max(a, b)] = min(a, b)
+    return find
+
+
 @pytest.mark.parametrize("n, seed, expected", [
     (3, 57, [((2, 3), True), ((1, 3), False)]),          # mode 3 merges twice, with 2 then 1
     (6, 135, [((1, 2), True), ((1, 2), False), ((4, 5), True), ((5, 6), False), ((3, 4), False)]),
@@ -212,13 +230,17 @@ def _count_transitions(model, mu):
 def test_every_onset_and_restabilisation_against_an_independent_count(n, seed, expected):
     """Random models whose spectra merge, split and merge again (seeds found by a search): each
     onset and end equals a change of the number of complex eigenvalues, found without tracking,
-    to 1e-7; on a grid 4x coarser the same events."""
+    to 1e-7; on a grid 4x coarser the same events (the same pairs, up to the labels of modes that
+    split from one pair: :func:`_interchangeable`)."""
     model = _random_model(n, seed)
     truth = _count_transitions(model, np.linspace(0, 1, 4001))
     for steps in (51, 201):
         res = stability_analysis(model, np.linspace(0, 1, steps))
-        got = [(x.modes, x.mu_end is not None) for x in res.instabilities]
-        assert got == expected, steps
+        assert len(res.instabilities) == len(expected), steps
+        for i, (x, (modes, ends)) in enumerate(zip(res.instabilities, expected)):
+            same = _interchangeable(res.instabilities[:i], x.mu_cr)
+            assert {same(m) for m in x.modes} == {same(m) for m in modes}, (steps, x)
+            assert (x.mu_end is not None) == ends, (steps, x)
         ends = sorted([x.mu_cr for x in res.instabilities]
                       + [x.mu_end for x in res.instabilities if x.mu_end is not None])
         np.testing.assert_allclose(ends, truth, rtol=1e-7)

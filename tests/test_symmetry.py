@@ -13,6 +13,7 @@ import brakefe.analysis.stability as stability
 from brakefe.analysis.compatibility import mode_phases
 from brakefe.params import with_overrides
 from brakefe.rom.model import build_reduced_model
+from brakefe.rom.operator import AffineOperator
 from brakefe.rom.symmetry import half_turn_blocks
 
 SUPPORTED = ("supports.hydraulic_stiffness=1e6", "supports.backing_plate_stiffness_theta=1e5",
@@ -83,4 +84,7 @@ def test_asymmetric_brakes_are_analysed_whole():
     assert half_turn_blocks(unlabelled) is None
     b1 = symmetric.b1.copy()
     b1[0, -1] += 1e-6 * np.abs(b1).max()  # one friction term breaks the symmetry
-    assert half_turn_blocks(dataclasses.replace(symmetric, b1=b1)) is None
+    terms = tuple(dataclasses.replace(t, matrix=b1) if t.name == "friction" else t
+                  for t in symmetric.operator.terms)
+    broken = dataclasses.replace(symmetric, operator=AffineOperator(terms))
+    assert half_turn_blocks(broken) is None

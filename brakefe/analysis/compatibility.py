@@ -16,7 +16,7 @@ import numpy as np
 from brakefe.rom.contact import phase_correlation
 from brakefe.rom.model import ReducedModel
 
-__all__ = ["mode_phases", "PHASE_NAMES"]
+__all__ = ["mode_phases", "PHASE_NAMES", "pair_compatibility"]
 
 PHASE_NAMES = {1: "in-phase", -1: "anti-phase", 0: "mixed"}
 
@@ -34,3 +34,11 @@ def mode_phases(model: ReducedModel, vectors: np.ndarray, threshold: float = 0.5
     c = model.contact
     return phase_correlation(c.drum_radial, c.shoe_radial, c.grid.shoe, np.asarray(vectors),
                              threshold)
+
+
+def pair_compatibility(phases, modes) -> dict:
+    """``{"phases": [name, name], "compatible": bool}`` of a pair (1-based static mode numbers):
+    compatible when both modes have the same shoe phase (in phase or anti-phase), the paper's
+    rule."""
+    a, b = (int(phases[m - 1]) for m in modes)
+    return {"phases": [PHASE_NAMES[a], PHASE_NAMES[b]], "compatible": bool(a == b != 0)}

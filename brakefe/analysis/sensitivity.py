@@ -3,8 +3,8 @@ and the classification of near-approaches of two frequency loci as veering or cr
 
 Eigenvalue derivative of K(p) r = s r with left eigenvector l (l^H K = s l^H):
 ds/dp = l^H K'(p) r / (l^H r), and for lambda = i sqrt(s): dlambda/dp = i ds/dp / (2 sqrt(s)).
-With K = diag(omega^2) + k A1 + mu k B1 + k_h C1 + C0: dK/dmu = k B1, dK/dk = A1 + mu B1,
-dK/dk_h = C1.
+dK/dp comes from the affine operator (:meth:`brakefe.rom.model.ReducedModel.derivative`): with
+K = diag(omega^2) + k A1 + mu k B1 + k_h C1 + ..., dK/dmu = k B1, dK/dk = A1 + mu B1, dK/dk_h = C1.
 
 Veering versus crossing (paper, section 3.2): two statically coupled loci (ascending order) that
 approach each other either veer (their modes couple; the minimum gap 2|c| is finite and the
@@ -30,37 +30,26 @@ __all__ = [
     "classify_near_approaches",
 ]
 
-_PARAMETERS = ("mu", "lining_stiffness", "hydraulic_stiffness")
-
-
-def _dk(model: ReducedModel, parameter: str, mu: float, k: float) -> np.ndarray:
-    if parameter == "mu":
-        return k * model.b1
-    if parameter == "lining_stiffness":
-        return model.a1 + mu * model.b1
-    if parameter == "hydraulic_stiffness":
-        return model.c1
-    raise ValueError(f"parameter = {parameter!r}: must be one of {', '.join(_PARAMETERS)}")
-
-
 def eigenvalue_derivatives(model: ReducedModel, parameter: str, mu: float,
                            k: float | None = None, k_h: float | None = None) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues s of K and their derivatives ds/dp (analytic, from left and right vectors).
+    """Eigenvalues s of K and their derivatives ds/dp (analytic, from left and right vectors),
+    for any parameter of the model (short name, case field or alias, e.g. ``"mu"``,
+    ``"lining_stiffness"``): dK/dp from the affine operator.
 
     Returns
     -------
     s (N,), ds_dp (N,), complex. The roots lambda = i sqrt(s) have dlambda/dp = i ds_dp / (2 sqrt(s)).
     """
-    k = model.k if k is None else k
-    s, left, right = sla.eig(model.stiffness(mu, k, k_h), left=True, right=True)
-    dk = _dk(model, parameter, mu, k)
+    model = model.with_parameters(k=k, k_h=k_h)
+    s, left, right = sla.eig(model.stiffness(mu), left=True, right=True)
+    dk = model.derivative(parameter, mu)
     num = np.einsum("ij,ik,kj->j", left.conj(), dk, right)
     den = np.einsum("ij,ij->j", left.conj(), right)
     return s, num / den
 
 
 def _static_vectors(model: ReducedModel, k: float, k_h: float | None) -> tuple[np.ndarray, np.ndarray]:
-    kk = model.stiffness(0.0, k, k_h)
+    kk = model.stiffness(0.0, k=k, k_h=k_h)
     return sla.eigh(0.5 * (kk + kk.T))
 
 
@@ -141,6 +130,7 @@ def classify_near_approaches(model: ReducedModel, ks: np.ndarray, modes: range |
             mean = 0.5 * (w[r] + w[r - 1])
             gap_hz = (np.sqrt(max(w[r], 0)) - np.sqrt(max(w[r - 1], 0))) / (2 * np.pi)
             kind = "crossing" if gap_s < gap_tol * mean else "veering"
-            coupling = abs(v[:, r] @ model.a1 @ v[:, r - 1]) / gap_s if kind == "veering" else 0.0
+            dk = model.with_parameters(k=kv, k_h=k_h).derivative("k", 0.0)
+            coupling = abs(v[:, r] @ dk @ v[:, r - 1]) / gap_s if kind == "veering" else 0.0
             out.append(NearApproach((r, r + 1), kv, float(gap_hz), float(coupling), kind))
     return out

@@ -22,6 +22,7 @@ a silent grid value.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import Mapping
 
 import numpy as np
 import scipy.linalg as sla
@@ -156,9 +157,9 @@ def eigen(k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return s, v
 
 
-def static_order(model: ReducedModel, k: float | None = None, k_h: float | None = None):
+def static_order(model: ReducedModel):
     """Statically coupled eigenvalues (ascending) and eigenvectors at mu = 0 (symmetric K)."""
-    k0 = model.stiffness(0.0, k, k_h)
+    k0 = model.stiffness(0.0)
     s, v = sla.eigh(0.5 * (k0 + k0.T))
     return s.astype(complex), v.astype(complex)
 
@@ -180,7 +181,7 @@ def _is_complex(s: np.ndarray, scale: float) -> np.ndarray:
 MAX_SUBDIVISIONS = 10
 
 
-def _advance(model, prev_s, prev_v, a, b, k, k_h, scale, depth=0):
+def _advance(model, prev_s, prev_v, a, b, scale, depth=0):
     """The spectrum at mu = ``b`` in the tracked order of the state (prev_s, prev_v) at ``a``.
 
     A step in which one mode becomes complex while another becomes real is ambiguous (a real
@@ -188,17 +189,17 @@ def _advance(model, prev_s, prev_v, a, b, k, k_h, scale, depth=0):
     restabilisation and a merge that never happened): such a step is halved, recursively, until
     each half changes the merged set one way only, or MAX_SUBDIVISIONS halvings.
     """
-    s, v = _track(prev_s, prev_v, *eigen(model.stiffness(b, k, k_h)), scale)
+    s, v = _track(prev_s, prev_v, *eigen(model.stiffness(b)), scale)
     was, now = _is_complex(prev_s, scale), _is_complex(s, scale)
     if depth < MAX_SUBDIVISIONS and np.any(now & ~was) and np.any(was & ~now):
         m = 0.5 * (a + b)
-        s_m, v_m = _advance(model, prev_s, prev_v, a, m, k, k_h, scale, depth + 1)
-        s, v = _advance(model, s_m, v_m, m, b, k, k_h, scale, depth + 1)
+        s_m, v_m = _advance(model, prev_s, prev_v, a, m, scale, depth + 1)
+        s, v = _advance(model, s_m, v_m, m, b, scale, depth + 1)
     return s, v
 
 
-def _pair_discriminant(model, mu, centre, k, k_h):
-    s = sla.eigvals(model.stiffness(mu, k, k_h), check_finite=False)
+def _pair_discriminant(model, mu, centre):
+    s = sla.eigvals(model.stiffness(mu), check_finite=False)
     near = s[np.argsort(np.abs(s - centre))[:2]]
     return float((((near[0] - near[1]) / 2) ** 2).real), complex(near.mean())
 
@@ -209,6 +210,7 @@ def stability_analysis(
     *,
     k: float | None = None,
     k_h: float | None = None,
+    parameters: Mapping[str, float] | None = None,
     workers: int | None = 1,
     first_only: bool = False,
     f_max: float | None = None,
@@ -225,6 +227,9 @@ def stability_analysis(
         Friction coefficients; sorted internally and prepended with 0 for the static order.
     k, k_h
         Lining stiffness scale and hydraulic stiffness (default: the model's nominal values).
+    parameters
+        Other nominal values by name (:data:`brakefe.rom.operator.PARAMETERS`: short name, case
+        field or alias), e.g. ``{"supports.backing_plate_stiffness_z": 1e6}``.
     workers
         Processes for the two blocks of a half-turn symmetric model (None: one per core; 1: in
         this process, as inside the workers of a parameter sweep).
@@ -246,17 +251,18 @@ def stability_analysis(
     thread: on 2 cores a 150 x 150 ``eig`` took 16 ms single-threaded against 122 ms with
     OpenBLAS's two threads.
     """
+    model = model.with_parameters(k=k, k_h=k_h).with_parameters(**(parameters or {})).lean()
     with threadpool_limits(limits=1, user_api="blas"):
-        return _stability_analysis(model, mu, k, k_h, workers, first_only, f_max, min_gap)
+        return _stability_analysis(model, mu, workers, first_only, f_max, min_gap)
 
 
-def _stability_analysis(model, mu, k, k_h, workers, first_only, f_max=None, min_gap=None) -> StabilityResult:
+def _stability_analysis(model, mu, workers, first_only, f_max=None, min_gap=None) -> StabilityResult:
     mu = np.unique(np.concatenate([[0.0], np.asarray(mu, dtype=float)]))
     if np.any(mu < 0):
         raise ValueError("mu must be >= 0; reverse the drum rotation for negative friction")
     blocks = half_turn_blocks(model)
     parts = [b.model for b in blocks] if blocks else [model]
-    s0_all = np.concatenate([static_order(m, k, k_h)[0] for m in parts])
+    s0_all = np.concatenate([static_order(m)[0] for m in parts])
     scale = max(np.abs(s0_all).max(), 1e-300)
     order = np.argsort(s0_all.real, kind="stable")
     rank = np.empty(order.size, dtype=int)
@@ -264,7 +270,7 @@ def _stability_analysis(model, mu, k, k_h, workers, first_only, f_max=None, min_
     track = np.empty((mu.size, model.n), dtype=complex)
     found: list[Instability] = []
     start = 0
-    tracked = map_jobs(_track_job, [(part, mu, k, k_h, scale, first_only, f_max, min_gap) for part in parts],
+    tracked = map_jobs(_track_job, [(part, mu, scale, first_only, f_max, min_gap) for part in parts],
                        workers if mu.size >= PARALLEL_MIN_POINTS else 1)
     for part, (block_track, pairs) in zip(parts, tracked):
         cols = rank[start:start + part.n]
@@ -321,17 +327,17 @@ def _events(partner: np.ndarray) -> list[tuple[int, int, int, int]]:
     return events
 
 
-def _track_block(model, mu, k, k_h, scale, first_only=False, f_max=None,
+def _track_block(model, mu, scale, first_only=False, f_max=None,
                  min_gap=None) -> tuple[np.ndarray, list[Instability]]:
     """Tracked eigenvalues of one (block) model in its own static order, and every merging
     interval with 0-based block-local mode indices (with ``f_max`` and ``min_gap``: those that
     can pass them; with ``first_only``: the earliest of those, their ends not refined)."""
-    s0, v = static_order(model, k, k_h)
+    s0, v = static_order(model)
     zero = np.abs(s0) < ZERO_TOL * scale
     track = np.empty((mu.size, model.n), dtype=complex)
     track[0], prev_s = s0, s0
     for i in range(1, mu.size):
-        prev_s, v = _advance(model, prev_s, v, mu[i - 1], mu[i], k, k_h, scale)
+        prev_s, v = _advance(model, prev_s, v, mu[i - 1], mu[i], scale)
         track[i] = prev_s
     complex_ = _is_complex(track, scale)
     complex_[:, zero] = False
@@ -350,7 +356,7 @@ def _track_block(model, mu, k, k_h, scale, first_only=False, f_max=None,
         return ((f_max is None or x.frequency_hz <= f_max)
                 and (min_gap is None or abs(f0[p] - f0[j]) >= min_gap * x.frequency_hz))
 
-    pair = _Pair(model, mu, track, k, k_h, scale)
+    pair = _Pair(model, mu, track, scale)
     found: list[Instability] = []
     limit = None  # first_only: refine in order of onset up to one step past the first that counts
     for j, p, first, last in sorted(events, key=lambda e: e[2]):
@@ -379,11 +385,11 @@ class _Pair:
     unmerged side by the same assignment as the tracking.
     """
 
-    def __init__(self, model, mu, track, k, k_h, scale):
-        self.model, self.mu, self.track, self.k, self.k_h, self.scale = model, mu, track, k, k_h, scale
+    def __init__(self, model, mu, track, scale):
+        self.model, self.mu, self.track, self.scale = model, mu, track, scale
 
     def _d(self, m: float, centre: float) -> float:
-        return _pair_discriminant(self.model, m, centre, self.k, self.k_h)[0]
+        return _pair_discriminant(self.model, m, centre)[0]
 
     def _root(self, lo: float, hi: float, centre: float, merging: bool) -> float | None:
         """The mu in [lo, hi] where d changes sign from > 0 to < 0 (``merging``) or from < 0 to
@@ -414,7 +420,7 @@ class _Pair:
         refined = mu_cr is not None
         if not refined:
             mu_cr = hi
-        _, s_cr = _pair_discriminant(self.model, mu_cr, centre, self.k, self.k_h)
+        _, s_cr = _pair_discriminant(self.model, mu_cr, centre)
         return float(mu_cr), float(np.sqrt(max(s_cr.real, 0.0)) / (2 * np.pi)), refined
 
     def end(self, j: int, p: int, last: int) -> tuple[float, bool]:
@@ -438,18 +444,18 @@ class _Pair:
         bisection with the spectrum followed from the merged side (a merged pair's eigenvectors
         are distinct; two real modes just split, or about to merge, are nearly parallel); None if
         the two steps do not show the pair apart and merged."""
-        mu, model, k, k_h = self.mu, self.model, self.k, self.k_h
-        s, w = eigen(model.stiffness(mu[merged], k, k_h))
+        mu, model = self.mu, self.model
+        s, w = eigen(model.stiffness(mu[merged]))
         # the tracked order at step `merged`: nearest eigenvalue to each tracked one
         _, col = linear_sum_assignment(np.abs(self.track[merged][:, None] - s[None, :]))
         s, w = s[col], w[:, col]
         a, b = float(mu[apart]), float(mu[merged])
-        s_a, _ = _advance(model, s, w, b, a, k, k_h, self.scale)
+        s_a, _ = _advance(model, s, w, b, a, self.scale)
         if self._merged(s_a, j, p) or not self._merged(s, j, p):
             return None
         while abs(b - a) > 1e-12 * max(abs(b), 1e-3):
             m = 0.5 * (a + b)
-            s_m, w_m = _advance(model, s, w, b, m, k, k_h, self.scale)
+            s_m, w_m = _advance(model, s, w, b, m, self.scale)
             if self._merged(s_m, j, p):
                 b, s, w = m, s_m, w_m
             else:

@@ -1,15 +1,17 @@
 """Parameter sweeps of the reduced model that never touch the FE stages (the model is affine in
-its parameters): lining stiffness k (Eq. 12, Fig. 9) and hydraulic stiffness k_h (Fig. 12)."""
+its parameters, :mod:`brakefe.rom.operator`): any of them, e.g. the lining stiffness k (Eq. 12,
+Fig. 9), the hydraulic stiffness k_h (Fig. 12), the backing-plate stiffnesses."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.parallel import map_jobs
-from brakefe.rom.model import ReducedModel
+from brakefe.rom.model import ModelError, ReducedModel
+from brakefe.rom.operator import parameter_name
 
 __all__ = [
     "StiffnessSweep",
@@ -28,7 +30,9 @@ class StiffnessSweep:
     Attributes
     ----------
     parameter
-        ``"lining_stiffness"`` (k of Eq. 12, dimensionless) or ``"hydraulic_stiffness"`` [N/m].
+        The parameter as given (a short name of :data:`brakefe.rom.operator.PARAMETERS`, its case
+        field or an alias: ``"lining_stiffness"`` = k of Eq. 12, ``"hydraulic_stiffness"`` = k_h
+        [N/m], ...).
     values
         Parameter values, shape (n,).
     static_frequencies_hz
@@ -57,11 +61,12 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
     Parameters
     ----------
     model
-        Reduced model; the other parameter stays at its nominal value.
+        Reduced model; the other parameters stay at their nominal values.
     parameter
-        ``"lining_stiffness"`` or ``"hydraulic_stiffness"``.
+        Any parameter of the model but mu, by short name, case field or alias (e.g. ``"k"``,
+        ``"analysis.lining_stiffness_scale"``, ``"lining_stiffness"``).
     values
-        Parameter values (k > 0, or k_h >= 0 [N/m]).
+        Parameter values (k > 0; stiffnesses >= 0 [N/m]).
     mu
         Friction grid of each stability analysis (onsets are refined by root finding, so a
         coarse grid only risks missing short-lived instabilities).
@@ -75,10 +80,15 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
         Only pairs whose static frequencies differ by >= min_gap x the squeal frequency count
         (:data:`brakefe.pipeline.GAP_RULE`); None: all.
     """
-    if parameter not in ("lining_stiffness", "hydraulic_stiffness"):
-        raise ValueError(f"parameter = {parameter!r}: must be 'lining_stiffness' or 'hydraulic_stiffness'")
     values = np.asarray(values, dtype=float)
-    key = "k" if parameter == "lining_stiffness" else "k_h"
+    try:
+        key = parameter_name(parameter)
+    except KeyError as exc:
+        raise ModelError(str(exc.args[0])) from None
+    if key == "mu":
+        raise ModelError("sweep the friction coefficient with stability_analysis, not stiffness_sweep")
+    for v in (values.min(), values.max()):
+        model.with_parameters(**{key: float(v)})  # a parameter of this model, and a valid value
     points = _run_points(model, [{key: float(v)} for v in values], mu, workers, f_max, min_gap)
     freqs, mins, pairs, squeal = zip(*points)
     return StiffnessSweep(parameter, values, np.array(freqs), np.array(mins), np.array(pairs),
@@ -87,14 +97,14 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
 
 def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray, workers: int | None,
                 f_max: float | None = None, min_gap: float | None = None) -> list[tuple]:
-    lean = replace(model, reconstruction=None, contact=None)  # small to send to workers
+    lean = model.lean()  # small to send to workers
     return map_jobs(_sweep_point, [(lean, kw, np.asarray(mu, dtype=float), f_max, min_gap)
                                    for kw in params], workers)
 
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
     model, kw, mu, f_max, min_gap = job
-    res = stability_analysis(model, mu, first_only=True, f_max=f_max, min_gap=min_gap, **kw)
+    res = stability_analysis(model, mu, parameters=kw, first_only=True, f_max=f_max, min_gap=min_gap)
     if not res.instabilities:  # every one reported passes f_max and min_gap
         return res.static_frequencies_hz, np.nan, (0, 0), np.nan
     first = res.instabilities[0]

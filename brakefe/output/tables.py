@@ -8,6 +8,7 @@ from pathlib import Path
 
 from typing import TYPE_CHECKING
 
+from brakefe.analysis.compatibility import pair_compatibility
 from brakefe.analysis.stability import StabilityResult
 from brakefe.io import atomic_write_text
 
@@ -26,21 +27,25 @@ __all__ = [
 ]
 
 
-def stability_dict(result: StabilityResult) -> dict:
+def stability_dict(result: StabilityResult, phases=None) -> dict:
     """``{"instabilities": [{"modes", "mu_cr", "frequency_hz", "mu_end", "onset_refined",
-    "end_refined"}], "mu_cr_min", ...}``."""
+    "end_refined"[, "phases", "compatible"]}], "mu_cr_min", ...}`` (the shoe phases and
+    compatibility of each pair when ``phases``, the phase of each static mode, is given)."""
+    rows = [i.as_dict() for i in result.instabilities]
+    if phases is not None:
+        rows = [{**r, **pair_compatibility(phases, r["modes"])} for r in rows]
     return {
         "mu_range": [float(result.mu.min()), float(result.mu.max())],
         "n_mu": int(result.mu.size),
         "n_modes": int(result.static_frequencies_hz.size),
         "zero_modes": list(result.zero_modes),
-        "instabilities": [i.as_dict() for i in result.instabilities],
+        "instabilities": rows,
         "mu_cr_min": result.mu_cr_min,
     }
 
 
-def stability_text(result: StabilityResult) -> str:
-    """A readable table of the merging pairs."""
+def stability_text(result: StabilityResult, phases=None) -> str:
+    """A readable table of the merging pairs (with their shoe phases if ``phases`` is given)."""
     lines = [
         f"{result.static_frequencies_hz.size} modes, mu in [{result.mu.min():g}, {result.mu.max():g}] "
         f"({result.mu.size} values); zero modes {list(result.zero_modes) or 'none'}",
@@ -50,12 +55,16 @@ def stability_text(result: StabilityResult) -> str:
         return "\n".join(lines) + "\n"
     f0 = result.static_frequencies_hz
     lines.append(f"{'modes':>9} {'f_i(mu=0) [Hz]':>15} {'f_j(mu=0) [Hz]':>15} {'mu_cr':>10} "
-                 f"{'mu_end':>10} {'f_squeal [Hz]':>14}")
+                 f"{'mu_end':>10} {'f_squeal [Hz]':>14}" + ("  shoes" if phases is not None else ""))
     for ins in result.instabilities:
         i, j = ins.modes
         row = ins.as_dict()
+        shoes = ""
+        if phases is not None:
+            pc = pair_compatibility(phases, ins.modes)
+            shoes = "  " + (pc["phases"][0] if pc["compatible"] else "incompatible: " + " / ".join(pc["phases"]))
         lines.append(f"{i:>4}/{j:<4} {f0[i - 1]:15.1f} {f0[j - 1]:15.1f} {onset_text(row):>10} "
-                     f"{end_text(row):>10} {ins.frequency_hz:14.1f}")
+                     f"{end_text(row):>10} {ins.frequency_hz:14.1f}{shoes}")
     lines.append(f"mu_cr,min = {result.mu_cr_min:.6f}")
     if not all(x.onset_refined and x.end_refined for x in result.instabilities):
         lines.append("(<= x: not refined by root finding; the boundary lies within one friction step "
@@ -80,10 +89,10 @@ def end_text(row: dict, digits: int = 6) -> str:
     return value if row["end_refined"] else f"<={value}"
 
 
-def write_stability_json(result: StabilityResult, path: str | os.PathLike[str]) -> Path:
+def write_stability_json(result: StabilityResult, path: str | os.PathLike[str], phases=None) -> Path:
     """Write :func:`stability_dict` as JSON, atomically."""
     path = Path(path)
-    atomic_write_text(path, json.dumps(stability_dict(result), indent=2) + "\n")
+    atomic_write_text(path, json.dumps(stability_dict(result, phases), indent=2) + "\n")
     return path
 
 

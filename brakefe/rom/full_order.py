@@ -45,7 +45,8 @@ from brakefe.fe.store import cached, canonical_json, entry_path, get_modes, moda
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
-from brakefe.rom.model import ReducedModel
+from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
+from brakefe.rom.operator import AffineOperator, Term, coefficient
 from brakefe.rom.operators import coupling_operators
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS, HalfTurnSplit, fe_half_turn_split
 
@@ -72,10 +73,11 @@ class FullOrderSystem:
         Block-diagonal component stiffness [N/m] and mass [kg].
     a1, b1
         Lining springs at k = 1 and friction per unit mu [N/m].
-    c1, c0
-        Hydraulic springs per unit k_h [-] and backing-plate springs [N/m].
-    k, k_h
-        The case's nominal lining scale and hydraulic stiffness [N/m].
+    supports
+        Support springs of unit stiffness by term name (``hydraulic``, ``backing_z``,
+        ``backing_theta``) [-].
+    values
+        The case's nominal parameter values (k; k_h, k_bz, k_bt [N/m]).
     drum_radial, shoe_radial
         Radial displacement of the drum surface and of each shoe's lining face at the contact
         centroids, per free DOF, shape (M, n_dofs) (for the shoes' phases).
@@ -98,10 +100,8 @@ class FullOrderSystem:
     mass: sp.csc_matrix
     a1: sp.csc_matrix
     b1: sp.csc_matrix
-    c1: sp.csc_matrix
-    c0: sp.csc_matrix
-    k: float
-    k_h: float
+    supports: dict
+    values: dict
     drum_radial: sp.csr_matrix
     shoe_radial: sp.csr_matrix
     contact_shoe: np.ndarray
@@ -134,11 +134,28 @@ class FullOrderSystem:
                                    + [np.full(ns, i + 1) for i in range(n_shoes)])
         return component, local // 3, local % 3
 
+    @property
+    def k(self) -> float:
+        """Nominal lining stiffness scale."""
+        return self.values["k"]
+
+    @property
+    def k_h(self) -> float:
+        """Nominal hydraulic stiffness [N/m]."""
+        return self.values["k_h"]
+
+    def support_stiffness(self, **values: float | None) -> sp.csc_matrix:
+        """sum of k_s C_s over the supports (nominal stiffnesses unless given) [N/m]."""
+        at = {**self.values, **{n: v for n, v in values.items() if v is not None}}
+        out = sp.csc_matrix(self.structure.shape)
+        for name, c in self.supports.items():
+            out = out + coefficient(TERM_FACTORS[name], at) * c
+        return sp.csc_matrix(out)
+
     def stiffness(self, mu: float, k: float | None = None, k_h: float | None = None) -> sp.csc_matrix:
-        """K_s + k A1 + mu k B1 + k_h C1 + C0 (nominal k, k_h if None)."""
+        """K_s + k A1 + mu k B1 + sum of the supports (nominal k, k_h if None)."""
         k = self.k if k is None else k
-        k_h = self.k_h if k_h is None else k_h
-        return sp.csc_matrix(self.structure + k * self.a1 + (mu * k) * self.b1 + k_h * self.c1 + self.c0)
+        return sp.csc_matrix(self.structure + k * self.a1 + (mu * k) * self.b1 + self.support_stiffness(k_h=k_h))
 
 
 def lining_fe_matrices(case: Case, ops) -> tuple[sp.csr_matrix, sp.csr_matrix]:
@@ -184,21 +201,19 @@ def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
         return sp.csc_matrix(sp.csr_matrix(a)[free][:, free])
 
     a1, b1 = lining_fe_matrices(case, ops)
-    c1 = ops.hydraulic.T @ ops.hydraulic
-    c0 = ops.ground.T @ sp.diags(ops.ground_stiffness) @ ops.ground
+    supports = {name: on_free(rows.T @ rows) for name, rows in ops.supports().items()}
     nd = kd.shape[0]
     drum_radial, shoe_radial = _radial_rows(ops, nd, free)
     structure = on_free(sp.block_diag([kd] + [ks] * n_shoes))
     mass = on_free(sp.block_diag([md] + [ms] * n_shoes))
-    a1, b1, c1, c0 = (on_free(x) for x in (a1, b1, c1, c0))
+    a1, b1 = on_free(a1), on_free(b1)
     t1 = time.perf_counter()
     split = None
     if n_shoes == 2:
         split = fe_half_turn_split(drum.nodes, free[free < nd], ks.shape[0],
-                                   (structure, mass, a1, b1, c1, c0))
+                                   (structure, mass, a1, b1, *supports.values()))
     return FullOrderSystem(
-        structure=structure, mass=mass, a1=a1, b1=b1, c1=c1, c0=c0,
-        k=case.analysis.lining_stiffness_scale, k_h=case.supports.hydraulic_stiffness,
+        structure=structure, mass=mass, a1=a1, b1=b1, supports=supports, values=case_values(case),
         drum_radial=drum_radial, shoe_radial=shoe_radial,
         contact_shoe=grid.shoe,
         split=split,
@@ -344,25 +359,30 @@ def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray,
     """Galerkin projection of the full system on ``basis`` (M-orthonormal columns, e.g. the
     coupled modes of :func:`coupled_modes` or the first of them).
 
-    The basis is that of the nominal k and k_h; the projected model stays affine in (mu, k, k_h)
-    (a Ritz basis, exact at the nominal point for mu = 0). omega2 = 0 and the projected structure
-    is in ``c0``. Labels ``(COUPLED_CLASS_LABELS[class], i)``: with the half-turn class of each mode
-    (``classes``, +1 / -1) the model splits into its exact blocks
-    (:func:`brakefe.rom.symmetry.half_turn_blocks`); without, ``("coupled", i)``.
+    The basis is that of the nominal parameters; the projected model keeps every term of the
+    system (structure, lining, friction, each support per unit stiffness), so it stays affine in
+    all parameters (a Ritz basis, exact at the nominal point for mu = 0). Labels
+    ``(COUPLED_CLASS_LABELS[class], i)``: with the half-turn class of each mode (``classes``,
+    +1 / -1) the model splits into its exact blocks (:func:`brakefe.rom.symmetry.half_turn_blocks`);
+    without, ``("coupled", i)``.
     """
 
     def project(a: sp.spmatrix) -> np.ndarray:
         return basis.T @ (a @ basis)
 
-    structure = project(system.structure + system.c0)
+    def symmetric(a: sp.spmatrix) -> np.ndarray:
+        p = project(a)
+        return 0.5 * (p + p.T)
+
     n = basis.shape[1]
     classes = np.zeros(n, dtype=int) if classes is None else np.asarray(classes, dtype=int)
+    terms = (Term("structure", symmetric(system.structure)),
+             *lining_terms(symmetric(system.a1), project(system.b1)),
+             *support_terms({name: symmetric(c) for name, c in system.supports.items()}))
     return ReducedModel(
-        omega2=np.zeros(n),
-        a1=project(system.a1), b1=project(system.b1), c1=project(system.c1),
-        c0=0.5 * (structure + structure.T),
-        labels=tuple((COUPLED_CLASS_LABELS[int(c)], i + 1) for i, c in enumerate(classes)),
-        k=system.k, k_h=system.k_h,
+        AffineOperator(terms),
+        tuple((COUPLED_CLASS_LABELS[int(c)], i + 1) for i, c in enumerate(classes)),
+        system.values,
     )
 
 

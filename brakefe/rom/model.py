@@ -1,18 +1,21 @@
 """The reduced, friction-coupled modal model of the brake (Eq. 10) and its assembly.
 
-    q'' + K q = 0,   K(mu, k, k_h) = diag(omega^2) + k A1 + mu k B1 + k_h C1 + C_bp
+    q'' + K q = 0,   K(mu, k, k_h, k_bz, k_bt) = diag(omega^2) + k A1 + mu k B1 + k_h C1
+                                                 + k_bz C_z + k_bt C_theta
 
 with A1, B1 the lining matrices at the nominal lining stiffness (Eq. 12: k = 1), C1 the hydraulic
-springs per unit k_h and C_bp the backing-plate springs. The model is affine in its parameters, so
-a sweep never reassembles anything.
+springs per unit k_h and C_z, C_theta the backing-plate springs per unit stiffness. K is an
+affine operator of named terms (:mod:`brakefe.rom.operator`), so a sweep of any of these
+parameters never reassembles anything.
 """
 
 from __future__ import annotations
 
+import json
 import os
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -23,11 +26,15 @@ from brakefe.io import atomic_savez
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid
 from brakefe.rom.coupling import lining_matrices
+from brakefe.rom.operator import PARAMETERS, AffineOperator, Term, parameter_name
 from brakefe.rom.operators import coupling_operators, rotation_z
 
 __all__ = [
     "ModelError",
     "ReducedModel",
+    "TERM_FACTORS",
+    "NPZ_KEYS",
+    "load_model_phases",
     "build_reduced_model",
     "model_for_case",
     "load_model",
@@ -35,6 +42,9 @@ __all__ = [
     "ContactModes",
     "combine",
     "placed_fields",
+    "lining_terms",
+    "support_terms",
+    "case_values",
 ]
 
 
@@ -59,39 +69,74 @@ def _check_matrix(name: str, m: np.ndarray, n: int, symmetric: bool) -> np.ndarr
     return m
 
 
+#: Term names of a reduced model and the parameters they are proportional to (the paper's Eq. 10
+#: split by physics). "modal" (diag omega^2) or "structure" (a full projected stiffness) carry
+#: no parameter; "supports" is a parameter-free support matrix of models read from files.
+TERM_FACTORS = {
+    "modal": (), "structure": (), "supports": (),
+    "lining": ("k",), "friction": ("mu", "k"), "hydraulic": ("k_h",),
+    "backing_z": ("k_bz",), "backing_theta": ("k_bt",),
+}
+#: Allowed nominal values of each parameter.
+_POSITIVE, _NON_NEGATIVE = {"k"}, {"k_h", "k_bz", "k_bt"}
+#: The documented keys of ``reduced_model.npz`` (see :meth:`ReducedModel.save`).
+NPZ_KEYS = ("terms", "term_<name>", "values", "labels", "phases", "band_hz",
+            "omega2", "A", "B", "C", "a1", "b1", "c1", "c0", "k", "k_h")
+
+
 @dataclass(frozen=True, eq=False)
 class ReducedModel:
-    """The reduced model of Eq. 10, affine in (mu, k, k_h).
+    """The reduced model q'' + K(p) q = 0 of Eq. 10, K(p) an affine operator in named parameters.
+
+    K(p) = [diag(omega^2) or the projected structure] + k A1 + mu k B1 + k_h C1 + k_bz C_z
+    + k_bt C_theta: each a :class:`~brakefe.rom.operator.Term` of ``operator`` (names in
+    :data:`TERM_FACTORS`), [rad^2/s^2] per unit of their parameters.
 
     Attributes
     ----------
-    omega2
-        Uncoupled component eigenvalues [rad^2/s^2], shape (N,).
-    a1, b1
-        Lining normal and friction matrices at k = 1 [rad^2/s^2]; b1 per unit mu.
-    c1
-        Hydraulic-cylinder springs per unit k_h [1/kg].
-    c0
-        Parameter-free supports (backing plate) [rad^2/s^2].
+    operator
+        The terms.
     labels
         (component, 1-based component mode number) of each coordinate.
-    k, k_h
-        Nominal lining stiffness scale (Eq. 12) and hydraulic stiffness [N/m].
+    values
+        Nominal value of every parameter of ``operator`` but mu (k: lining scale of Eq. 12;
+        k_h, k_bz, k_bt: support stiffnesses [N/m]).
+    reconstruction, contact
+        Optional: how to map reduced vectors to the FE meshes, radial shapes at the contact grid.
     """
 
-    omega2: np.ndarray
-    a1: np.ndarray
-    b1: np.ndarray
-    c1: np.ndarray
-    c0: np.ndarray
+    operator: AffineOperator
     labels: tuple[tuple[str, int], ...]
-    k: float = 1.0
-    k_h: float = 0.0
+    values: Mapping[str, float] = field(default_factory=dict)
     reconstruction: "Reconstruction | None" = field(default=None, repr=False)
     contact: "ContactModes | None" = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
-        omega2 = np.asarray(self.omega2, dtype=float)
+        n = self.operator.n
+        for t in self.operator.terms:
+            if TERM_FACTORS.get(t.name, t.factors) != t.factors:
+                raise ModelError(f"term {t.name!r}: factors {t.factors}, expected {TERM_FACTORS[t.name]}")
+            _check_matrix(t.name, t.matrix, n, t.symmetric)
+        if len(self.labels) != n:
+            raise ModelError(f"labels: {len(self.labels)} entries for {n} coordinates")
+        values = {str(k): float(v) for k, v in self.values.items()}
+        missing = [p for p in self.operator.parameters if p != "mu" and p not in values]
+        if missing:
+            raise ModelError(f"values: no nominal value of {missing}")
+        for name, v in values.items():
+            if name in _POSITIVE and not (np.isfinite(v) and v > 0):
+                raise ModelError(f"{name} = {v!r}: must be > 0")
+            if name in _NON_NEGATIVE and not (np.isfinite(v) and v >= 0):
+                raise ModelError(f"{name} = {v!r}: must be >= 0")
+        object.__setattr__(self, "values", values)
+        object.__setattr__(self, "labels", tuple((str(c), int(i)) for c, i in self.labels))
+
+    @classmethod
+    def from_matrices(cls, omega2, a1, b1, c1, c0, labels, k: float = 1.0, k_h: float = 0.0,
+                      **extra) -> "ReducedModel":
+        """The paper's model from its matrices: diag(omega2) + k a1 + mu k b1 + k_h c1 + c0
+        (c0 a parameter-free support matrix). ``extra``: reconstruction, contact."""
+        omega2 = np.asarray(omega2, dtype=float)
         if omega2.ndim != 1 or omega2.size == 0:
             raise ModelError(f"omega2: expected a non-empty vector, got shape {omega2.shape}")
         if not np.all(np.isfinite(omega2)):
@@ -99,21 +144,104 @@ class ReducedModel:
         if omega2.min() < -1e-9 * max(omega2.max(), 1.0):
             raise ModelError(f"omega2: negative stiffness (min {omega2.min():.3e})")
         n = omega2.size
-        object.__setattr__(self, "omega2", omega2)
-        for name, sym in (("a1", True), ("b1", False), ("c1", True), ("c0", True)):
-            object.__setattr__(self, name, _check_matrix(name, getattr(self, name), n, sym))
-        if len(self.labels) != n:
-            raise ModelError(f"labels: {len(self.labels)} entries for {n} coordinates")
-        if not (np.isfinite(self.k) and self.k > 0):
-            raise ModelError(f"k = {self.k!r}: must be > 0")
-        if not (np.isfinite(self.k_h) and self.k_h >= 0):
-            raise ModelError(f"k_h = {self.k_h!r}: must be >= 0")
-        object.__setattr__(self, "labels", tuple((str(c), int(i)) for c, i in self.labels))
+        mats = {name: _check_matrix(name, m, n, name != "b1")
+                for name, m in (("a1", a1), ("b1", b1), ("c1", c1), ("c0", c0))}
+        terms = [Term("modal", np.diag(omega2)), Term("lining", mats["a1"], ("k",)),
+                 Term("friction", mats["b1"], ("mu", "k"), symmetric=False),
+                 Term("hydraulic", mats["c1"], ("k_h",))]
+        if np.any(mats["c0"]):
+            terms.append(Term("supports", mats["c0"]))
+        return cls(AffineOperator(tuple(terms)), labels, {"k": k, "k_h": k_h}, **extra)
 
     @property
     def n(self) -> int:
         """Number of generalised coordinates N."""
-        return int(self.omega2.size)
+        return self.operator.n
+
+    @property
+    def parameters(self) -> tuple[str, ...]:
+        """The parameters the model depends on (mu first)."""
+        return ("mu",) + tuple(p for p in self.operator.parameters if p != "mu")
+
+    @property
+    def k(self) -> float:
+        """Nominal lining stiffness scale (Eq. 12)."""
+        return self.values.get("k", 1.0)
+
+    @property
+    def k_h(self) -> float:
+        """Nominal hydraulic stiffness [N/m]."""
+        return self.values.get("k_h", 0.0)
+
+    def _matrix(self, name: str) -> np.ndarray:
+        return self.operator.term(name).matrix if self.operator.has(name) else np.zeros((self.n, self.n))
+
+    @property
+    def a1(self) -> np.ndarray:
+        """Normal lining matrix at k = 1."""
+        return self._matrix("lining")
+
+    @property
+    def b1(self) -> np.ndarray:
+        """Friction matrix per unit mu at k = 1."""
+        return self._matrix("friction")
+
+    @property
+    def c1(self) -> np.ndarray:
+        """Hydraulic springs per unit k_h."""
+        return self._matrix("hydraulic")
+
+    @property
+    def omega2(self) -> np.ndarray:
+        """The uncoupled eigenvalues of a component-mode model (zeros for a projected structure)."""
+        return np.diag(self._matrix("modal")).copy()
+
+    def stiffness(self, mu: float, k: float | None = None, k_h: float | None = None,
+                  **values: float | None) -> np.ndarray:
+        """K(mu, p) at the nominal values, overridden by the ones given (None: nominal)."""
+        at = {**self.values, "mu": float(mu)}
+        at.update({name: v for name, v in (("k", k), ("k_h", k_h), *values.items()) if v is not None})
+        return self.operator.assemble(at)
+
+    def with_parameters(self, **values: float | None) -> "ReducedModel":
+        """A copy with other nominal values (names as :data:`~brakefe.rom.operator.PARAMETERS`,
+        case fields or aliases; None: unchanged).
+
+        Raises
+        ------
+        ModelError
+            For a parameter the model does not have, or mu (not a nominal value).
+        """
+        new = dict(self.values)
+        for text, v in values.items():
+            if v is None:
+                continue
+            try:
+                name = parameter_name(text)
+            except KeyError as exc:
+                raise ModelError(str(exc.args[0])) from None
+            if name == "mu" or name not in self.operator.parameters:
+                raise ModelError(f"{text!r}: the model does not depend on it; its parameters: "
+                                 f"{', '.join(self.parameters)}")
+            new[name] = float(v)
+        return replace(self, values=new)
+
+    def derivative(self, parameter: str, mu: float) -> np.ndarray:
+        """dK/dp at mu and the nominal values."""
+        return self.operator.derivative(parameter_name(parameter), {**self.values, "mu": float(mu)})
+
+    def restricted(self, index, labels=None) -> "ReducedModel":
+        """The model on the coordinates ``index`` (a selection or slice), without reconstruction;
+        contact data kept for those coordinates."""
+        contact = None if self.contact is None else ContactModes(
+            self.contact.grid, self.contact.drum_radial[:, index], self.contact.shoe_radial[:, index])
+        labels = tuple(np.array(self.labels, dtype=object)[index]) if labels is None else labels
+        return ReducedModel(self.operator.restricted(index), tuple((c, int(i)) for c, i in labels),
+                            self.values, contact=contact)
+
+    def lean(self) -> "ReducedModel":
+        """The model without reconstruction and contact data (small to send to processes)."""
+        return replace(self, reconstruction=None, contact=None)
 
     @property
     def A(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
@@ -127,38 +255,42 @@ class ReducedModel:
 
     @property
     def C(self) -> np.ndarray:  # noqa: N802
-        """Support matrix at the nominal k_h."""
-        return self.k_h * self.c1 + self.c0
+        """Everything but the modal stiffness, lining and friction, at the nominal values."""
+        return self.stiffness(0.0, k=0.0) - self._matrix("modal")
 
-    def stiffness(self, mu: float, k: float | None = None, k_h: float | None = None) -> np.ndarray:
-        """K(mu, k, k_h) = diag(omega2) + k A1 + mu k B1 + k_h C1 + C0 (nominal k, k_h if None)."""
-        k = self.k if k is None else k
-        k_h = self.k_h if k_h is None else k_h
-        out = k * self.a1 + (mu * k) * self.b1 + k_h * self.c1 + self.c0
-        out[np.diag_indices(self.n)] += self.omega2
-        return out
+    def save(self, path: str | os.PathLike[str], phases: np.ndarray | None = None,
+             band_hz: tuple[float, float] | None = None) -> Path:
+        """Write the model as ``.npz`` (atomic).
 
-    def with_parameters(self, k: float | None = None, k_h: float | None = None) -> "ReducedModel":
-        """A copy with other nominal k and/or k_h."""
-        from dataclasses import replace
-
-        return replace(self, k=self.k if k is None else k, k_h=self.k_h if k_h is None else k_h)
-
-    def save(self, path: str | os.PathLike[str]) -> Path:
-        """Write ``omega2, A, B, C, labels`` (at the nominal k, k_h) and the affine parts."""
+        Keys (:data:`NPZ_KEYS`): ``terms`` (JSON: name, factors, symmetric of each term),
+        ``term_<name>`` (its matrix), ``values`` (JSON: nominal parameter values), ``labels``
+        ("component:number"), optionally ``phases`` (shoe phase of each static mode: +1, -1, 0)
+        and ``band_hz`` (the trust band); and for readers of the earlier format ``omega2``, ``A``,
+        ``B``, ``C`` (K(mu) = diag(omega2) + A + mu B + C at the nominal values), ``a1``, ``b1``,
+        ``c1``, ``c0``, ``k``, ``k_h``.
+        """
+        meta = [{"name": t.name, "factors": list(t.factors), "symmetric": t.symmetric}
+                for t in self.operator.terms]
+        extra = {} if phases is None else {"phases": np.asarray(phases, dtype=int)}
+        if band_hz is not None:
+            extra["band_hz"] = np.asarray(band_hz, dtype=float)
+        c0 = self.C - self.k_h * self.c1
         return atomic_savez(
-            path, omega2=self.omega2, A=self.A, B=self.B, C=self.C,
+            path, terms=np.array(json.dumps(meta)), values=np.array(json.dumps(self.values)),
+            **{f"term_{t.name}": t.matrix for t in self.operator.terms},
             labels=np.array([f"{c}:{i}" for c, i in self.labels]),
-            a1=self.a1, b1=self.b1, c1=self.c1, c0=self.c0,
-            k=np.array(self.k), k_h=np.array(self.k_h),
+            omega2=self.omega2, A=self.A, B=self.B, C=self.C,
+            a1=self.a1, b1=self.b1, c1=self.c1, c0=c0, k=np.array(self.k), k_h=np.array(self.k_h),
+            **extra,
         )
 
 
 def load_model(path: str | os.PathLike[str]) -> ReducedModel:
-    """Read a reduced model ``.npz``: at least ``omega2``, ``A``, ``B`` and ``C``.
+    """Read a reduced model ``.npz``: its terms (:meth:`ReducedModel.save`), else the earlier
+    affine parts ``a1, b1, c1, c0, k, k_h``, else at least ``omega2``, ``A``, ``B`` and ``C``.
 
-    ``labels`` are optional ("component:number" strings); without the affine parts (``a1``, ...)
-    the file is taken at k = 1, k_h = 0 with C as a parameter-free support matrix.
+    ``labels`` are optional ("component:number" strings); a file with only ``omega2, A, B, C`` is
+    taken at k = 1, k_h = 0 with C as a parameter-free support matrix.
     """
     path = Path(path)
     try:
@@ -166,21 +298,38 @@ def load_model(path: str | os.PathLike[str]) -> ReducedModel:
             d = {k: data[k] for k in data.files}
     except Exception as exc:
         raise ModelError(f"{path}: unreadable reduced model ({type(exc).__name__}: {exc})") from None
+    try:
+        if "terms" in d:
+            meta = json.loads(str(d["terms"]))
+            terms = tuple(Term(m["name"], d[f"term_{m['name']}"], tuple(m["factors"]), bool(m["symmetric"]))
+                          for m in meta)
+            n = terms[0].matrix.shape[0]
+            return ReducedModel(AffineOperator(terms), _labels(d, n), json.loads(str(d["values"])))
+    except (KeyError, ValueError, TypeError, IndexError) as exc:
+        raise ModelError(f"{path}: inconsistent terms ({type(exc).__name__}: {exc})") from None
     missing = [k for k in ("omega2", "A", "B", "C") if k not in d]
     if missing:
         raise ModelError(f"{path}: missing array(s) {missing}; expected omega2, A, B, C")
     n = np.asarray(d["omega2"]).size
-    labels = (
-        tuple((s.rsplit(":", 1)[0], int(s.rsplit(":", 1)[1])) for s in map(str, d["labels"]))
-        if "labels" in d else tuple(("q", i + 1) for i in range(n))
-    )
     try:
         if "a1" in d:
-            return ReducedModel(d["omega2"], d["a1"], d["b1"], d["c1"], d["c0"], labels,
-                                float(d["k"]), float(d["k_h"]))
-        return ReducedModel(d["omega2"], d["A"], d["B"], np.zeros((n, n)), d["C"], labels)
+            return ReducedModel.from_matrices(d["omega2"], d["a1"], d["b1"], d["c1"], d["c0"], _labels(d, n),
+                                              float(d["k"]), float(d["k_h"]))
+        return ReducedModel.from_matrices(d["omega2"], d["A"], d["B"], np.zeros((n, n)), d["C"], _labels(d, n))
     except ModelError as exc:
         raise ModelError(f"{path}: {exc}") from None
+
+
+def load_model_phases(path: str | os.PathLike[str]) -> np.ndarray | None:
+    """The shoe phase of each static mode saved with a model (None if the file has none)."""
+    with np.load(path, allow_pickle=False) as data:
+        return np.asarray(data["phases"], dtype=int) if "phases" in data.files else None
+
+
+def _labels(d: dict, n: int) -> tuple[tuple[str, int], ...]:
+    if "labels" not in d:
+        return tuple(("q", i + 1) for i in range(n))
+    return tuple((s.rsplit(":", 1)[0], int(s.rsplit(":", 1)[1])) for s in map(str, d["labels"]))
 
 
 @dataclass(frozen=True, eq=False)
@@ -247,6 +396,28 @@ def placed_fields(drum_nodes: np.ndarray, drum_u: np.ndarray, shoe_nodes: np.nda
     return out
 
 
+def lining_terms(a1: np.ndarray, b1: np.ndarray) -> tuple[Term, Term]:
+    """The lining (k A1) and friction (mu k B1) terms."""
+    return Term("lining", a1, ("k",)), Term("friction", b1, ("mu", "k"), symmetric=False)
+
+
+def support_terms(supports: Mapping[str, np.ndarray]) -> tuple[Term, ...]:
+    """The support terms from matrices per unit stiffness by name (``hydraulic``,
+    ``backing_z``, ``backing_theta``; :meth:`CouplingOperators.project`)."""
+    return tuple(Term(name, m, TERM_FACTORS[name]) for name, m in supports.items())
+
+
+def case_values(case: Case) -> dict[str, float]:
+    """The nominal value of every parameter that is a case field
+    (:data:`brakefe.rom.operator.PARAMETERS`), read from ``case``."""
+    out = {}
+    for p in PARAMETERS.values():
+        if p.field is not None:
+            section, key = p.field.split(".")
+            out[p.name] = float(getattr(getattr(case, section), key))
+    return out
+
+
 def model_for_case(
     case: Case,
     *,
@@ -282,7 +453,7 @@ def build_reduced_model(
     """
     grid = contact_grid(case) if grid is None else grid
     drum, shoe = drum.augmented(), shoe.augmented()  # residual vectors act as further modes
-    gaps, c1, c0 = coupling_operators(case, grid, drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
+    gaps, supports = coupling_operators(case, grid, drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
     drum_radial = np.zeros_like(gaps.radial)
     drum_radial[:, :drum.n_modes] = gaps.radial[:, :drum.n_modes]
     a1, b1 = lining_matrices(gaps, case.placement.rotation)
@@ -291,9 +462,9 @@ def build_reduced_model(
     labels = [("drum", i + 1) for i in range(drum.n_modes)]
     for s in range(n_shoes):
         labels += [(f"shoe{s + 1}", i + 1) for i in range(shoe.n_modes)]
+    terms = (Term("modal", np.diag(omega2)), *lining_terms(a1, b1), *support_terms(supports))
     return ReducedModel(
-        omega2=omega2, a1=a1, b1=b1, c1=c1, c0=c0, labels=tuple(labels),
-        k=case.analysis.lining_stiffness_scale, k_h=case.supports.hydraulic_stiffness,
+        AffineOperator(terms), tuple(labels), case_values(case),
         reconstruction=Reconstruction(
             drum, shoe, tuple(np.radians(case.placement.shoe_angles_deg)),
             case.drum.ring_width / 2 + case.placement.axial_offset,

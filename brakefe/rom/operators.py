@@ -50,8 +50,9 @@ class CouplingOperators:
         Lining spring stiffnesses k_n [N/m], shape (M,).
     hydraulic
         Cylinder elongations, shape (n_cylinders, n_dofs) [-] (stiffness k_h each).
-    ground, ground_stiffness
-        Backing-plate spring elongations (n_pads x n_shoes x 2, n_dofs) and stiffnesses [N/m].
+    ground_z, ground_theta
+        Backing-plate spring elongations in z and theta, shape (n_pads x n_shoes, n_dofs) [-]
+        (stiffness k_bz, k_bt each).
     blocks
         DOF count of each component block: (drum, shoe, shoe, ...).
     """
@@ -60,28 +61,34 @@ class CouplingOperators:
     tangential: sp.csr_matrix
     stiffness: np.ndarray
     hydraulic: sp.csr_matrix
-    ground: sp.csr_matrix
-    ground_stiffness: np.ndarray
+    ground_z: sp.csr_matrix
+    ground_theta: sp.csr_matrix
     blocks: tuple[int, ...]
+
+    def supports(self) -> dict[str, sp.csr_matrix]:
+        """Support spring elongations by term name (:data:`brakefe.rom.model.TERM_FACTORS`),
+        each of unit stiffness."""
+        return {"hydraulic": self.hydraulic, "backing_z": self.ground_z, "backing_theta": self.ground_theta}
 
     def _modal(self, rows: sp.csr_matrix, drum: np.ndarray, shoe: np.ndarray) -> np.ndarray:
         edges = np.concatenate([[0], np.cumsum(self.blocks)])
         shapes = [drum] + [shoe] * (len(self.blocks) - 1)
         return np.hstack([rows[:, a:b] @ phi for a, b, phi in zip(edges[:-1], edges[1:], shapes)])
 
-    def project(self, drum: np.ndarray, shoe: np.ndarray) -> tuple[Gaps, np.ndarray, np.ndarray]:
+    def project(self, drum: np.ndarray, shoe: np.ndarray) -> tuple[Gaps, dict[str, np.ndarray]]:
         """Modal gaps and support matrices for drum and shoe bases (3 n_nodes x n each).
 
         Returns
         -------
-        gaps, C1 (hydraulic springs per unit k_h), C0 (backing plate).
+        gaps, and the support matrices per unit stiffness by name (:meth:`supports`).
         """
         gaps = Gaps(self._modal(self.radial, drum, shoe), self._modal(self.tangential, drum, shoe),
                     self.stiffness)
-        hyd = self._modal(self.hydraulic, drum, shoe)
-        ground = self._modal(self.ground, drum, shoe)
-        return (gaps, spring_matrix(hyd, np.ones(len(hyd))),
-                spring_matrix(ground, self.ground_stiffness))
+        supports = {}
+        for name, rows in self.supports().items():
+            modal = self._modal(rows, drum, shoe)
+            supports[name] = spring_matrix(modal, np.ones(len(modal)))
+        return gaps, supports
 
 
 def _node_rows(n_dofs: int, offset: int, nodes: np.ndarray, vectors: np.ndarray) -> sp.csr_matrix:
@@ -123,16 +130,15 @@ def coupling_operators(case: Case, grid: ContactGrid, drum: ComponentMesh,
         cylinders.append(_node_rows(n, nd + a * ns, tips[1], -(d @ ra))
                          + _node_rows(n, nd + b * ns, tips[-1], d @ rb))
     # backing plate: z and theta springs to ground at three pads per shoe (shoe frame)
-    s = case.supports
-    ground, stiff = [], []
+    ground_z, ground_theta = [], []
     for pad in backing_pad_nodes(case, nodes):
         theta = np.arctan2(nodes[pad, 1].mean(), nodes[pad, 0].mean())
         e_t = np.array([-np.sin(theta), np.cos(theta), 0.0])
         for i in range(len(angles)):
-            ground.append(_node_rows(n, nd + i * ns, pad, np.array([[0.0, 0.0, 1.0], e_t])))
-            stiff += [s.backing_plate_stiffness_z, s.backing_plate_stiffness_theta]
+            ground_z.append(_node_rows(n, nd + i * ns, pad, np.array([0.0, 0.0, 1.0])))
+            ground_theta.append(_node_rows(n, nd + i * ns, pad, e_t))
     return CouplingOperators(
         radial=sp.hstack(radial).tocsr(), tangential=sp.hstack(tangential).tocsr(),
         stiffness=grid.stiffness, hydraulic=sp.vstack(cylinders).tocsr(),
-        ground=sp.vstack(ground).tocsr(), ground_stiffness=np.array(stiff), blocks=blocks,
+        ground_z=sp.vstack(ground_z).tocsr(), ground_theta=sp.vstack(ground_theta).tocsr(), blocks=blocks,
     )

@@ -86,18 +86,14 @@ def _coupled_blocks(model: ReducedModel, tol: float) -> tuple[SymmetryBlock, Sym
     if not np.all(np.isin(comp, names)) or not all(np.any(comp == c) for c in names):
         return None
     p = np.diag(np.where(comp == names[0], 1.0, -1.0))
-    if max(_violation(p, getattr(model, x)) for x in ("a1", "b1", "c1", "c0")) > tol:
+    if max(_violation(p, m) for m in model.operator.matrices()) > tol:
         return None
     blocks = []
     for name, label in zip(("in_phase", "anti_phase"), names):
         own = np.flatnonzero(comp == label)
         t = np.zeros((model.n, own.size))
         t[own, np.arange(own.size)] = 1.0
-        sub = ReducedModel(
-            omega2=model.omega2[own], a1=model.a1[np.ix_(own, own)], b1=model.b1[np.ix_(own, own)],
-            c1=model.c1[np.ix_(own, own)], c0=model.c0[np.ix_(own, own)],
-            labels=tuple(model.labels[i] for i in own), k=model.k, k_h=model.k_h,
-        )
+        sub = ReducedModel(model.operator.restricted(own), tuple(model.labels[i] for i in own), model.values)
         blocks.append(SymmetryBlock(name, t, sub))
     return blocks[0], blocks[1]
 
@@ -125,7 +121,7 @@ def half_turn_blocks(model: ReducedModel, tol: float = SYMMETRY_TOL) -> tuple[Sy
     p = np.zeros((model.n, model.n))
     p[drum, drum] = parity
     p[s1, s2] = p[s2, s1] = 1.0
-    if max(_violation(p, getattr(model, x)) for x in ("a1", "b1", "c1", "c0")) > tol:
+    if max(_violation(p, m) for m in model.operator.matrices()) > tol:
         return None
     blocks = []
     for name, sign in (("in_phase", 1.0), ("anti_phase", -1.0)):
@@ -137,11 +133,7 @@ def half_turn_blocks(model: ReducedModel, tol: float = SYMMETRY_TOL) -> tuple[Sy
         t[s2, cols] = sign / np.sqrt(2.0)
         labels = tuple(model.labels[i] for i in own) + tuple(
             (f"shoes_{name}", i) for _, i in (model.labels[j] for j in s1))
-        sub = ReducedModel(
-            omega2=np.concatenate([model.omega2[own], model.omega2[s1]]),
-            a1=t.T @ model.a1 @ t, b1=t.T @ model.b1 @ t, c1=t.T @ model.c1 @ t,
-            c0=t.T @ model.c0 @ t, labels=labels, k=model.k, k_h=model.k_h,
-        )
+        sub = ReducedModel(model.operator.transformed(t), labels, model.values)
         blocks.append(SymmetryBlock(name, t, sub))
     return blocks[0], blocks[1]
 

@@ -45,6 +45,7 @@ from brakefe.rom.full_order import (
     coupled_mode_model, coupled_modes, enriched_modes, full_order_system, regridded, shoe_phases,
 )
 from brakefe.rom.model import ContactModes, ReducedModel, combine, placed_fields
+from brakefe.rom.operator import AffineOperator, Term
 
 __all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
            "nested_size", "NESTED_SHARE", "REFERENCE_FORMAT"]
@@ -59,8 +60,8 @@ def nested_size(n: int) -> int:
 
 
 #: Bump when the content or meaning of a cached reference changes (2: contact data,
-#: reconstruction, block Lanczos on the half-turn classes).
-REFERENCE_FORMAT = 2
+#: reconstruction, block Lanczos on the half-turn classes; 3: the model as named affine terms).
+REFERENCE_FORMAT = 3
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,11 +133,7 @@ class Reference:
 
     def truncated(self, n: int) -> ReducedModel:
         """The model on the first ``n`` coupled modes (a nested sub-basis: the leading block)."""
-        m, keep = self.model, slice(0, n)
-        contact = None if m.contact is None else ContactModes(
-            m.contact.grid, m.contact.drum_radial[:, keep], m.contact.shoe_radial[:, keep])
-        return ReducedModel(m.omega2[keep], m.a1[keep, keep], m.b1[keep, keep], m.c1[keep, keep],
-                            m.c0[keep, keep], m.labels[keep], m.k, m.k_h, contact=contact)
+        return self.model.restricted(slice(0, n))
 
 
 def reference_inputs(case: Case) -> dict:
@@ -163,16 +160,18 @@ def reference_inputs(case: Case) -> dict:
 
 def _model(arrays: dict, prefix: str, grid) -> ReducedModel:
     """A coupled-mode model (with contact data) from the stored arrays named ``prefix + key``."""
-    n = int(arrays[prefix + "labels"].size)
     labels = tuple((str(c), i + 1) for i, c in enumerate(arrays[prefix + "labels"]))
     contact = ContactModes(grid, arrays[prefix + "drum_radial"], arrays[prefix + "shoe_radial"])
-    return ReducedModel(np.zeros(n), arrays[prefix + "a1"], arrays[prefix + "b1"], arrays[prefix + "c1"],
-                        arrays[prefix + "c0"], labels, float(arrays["k"]), float(arrays["k_h"]),
-                        contact=contact)
+    meta = json.loads(str(arrays[prefix + "terms"]))
+    terms = tuple(Term(m["name"], arrays[f"{prefix}term_{m['name']}"], tuple(m["factors"]), m["symmetric"])
+                  for m in meta)
+    return ReducedModel(AffineOperator(terms), labels, json.loads(str(arrays["values"])), contact=contact)
 
 
 def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -> dict:
-    return {prefix + "a1": model.a1, prefix + "b1": model.b1, prefix + "c1": model.c1, prefix + "c0": model.c0,
+    meta = [{"name": t.name, "factors": list(t.factors), "symmetric": t.symmetric} for t in model.operator.terms]
+    return {prefix + "terms": np.array(json.dumps(meta)),
+            **{f"{prefix}term_{t.name}": t.matrix for t in model.operator.terms},
             prefix + "labels": np.array([c for c, _ in model.labels]),
             prefix + "drum_radial": np.asarray(system.drum_radial @ basis),
             prefix + "shoe_radial": np.asarray(system.shoe_radial @ basis)}
@@ -202,7 +201,7 @@ def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
         if str(d["inputs"]) != canonical_json(inputs) or str(d["key"]) != modal_key(inputs):
             raise ValueError("made from other inputs")
         n = int(inputs["n_modes"])
-        for name in ("frequencies_hz", "phases", "labels", "drum_radial", "doubled_a1"):
+        for name in ("frequencies_hz", "phases", "labels", "drum_radial", "terms", "doubled_terms", "values"):
             if name not in d:
                 raise ValueError(f"no {name!r}")
         for name in ("frequencies_hz", "phases", "labels"):
@@ -243,7 +242,7 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         model = coupled_mode_model(system, psi, info["classes"])
         arrays = {
             **_model_arrays(model, system, psi, ""),
-            "k": np.array(model.k), "k_h": np.array(model.k_h),
+            "values": np.array(json.dumps(model.values)),
             "frequencies_hz": freqs,
             "phases": shoe_phases(system, psi),
             "masses": np.array(json.dumps(system.masses)),
