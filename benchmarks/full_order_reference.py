@@ -26,7 +26,7 @@ from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import get_modes
 from brakefe.params import Case, with_overrides
 from brakefe.rom.full_order import coupled_mode_model, coupled_modes, full_order_system
-from brakefe.pipeline import CUTOFF_RULE
+from brakefe.trust import CUTOFF_RULE
 from brakefe.rom.model import build_reduced_model
 
 
@@ -57,7 +57,7 @@ def main() -> None:
           f"({', '.join(f'{k} {v:.0f} s' for k, v in info['timings'].items())})")
     for n in sizes:
         # nested: the first n of the coupled modes are the n-mode basis; its trust band ends at
-        # half its top frequency (brakefe.pipeline.CUTOFF_RULE)
+        # half its top frequency (brakefe.trust.CUTOFF_RULE)
         model = coupled_mode_model(system, psi[:, :n], info["classes"][:n])
         res = stability_analysis(model, mu)
         _table(f"full system on {n} coupled modes (to {f[n - 1]:.0f} Hz)", res,

@@ -45,7 +45,7 @@ def _basis_argument(parser: argparse.ArgumentParser) -> None:
 
 def _study_model(case: Case, basis: str | None):
     """The reduced model a study runs on and the top of its trust band [Hz]."""
-    from brakefe.pipeline import model_stage
+    from brakefe.model_stage import model_stage
 
     if basis is not None:
         case = with_overrides(case, [f"analysis.basis={_BASES[basis]}"])
@@ -314,7 +314,7 @@ def _write_assembly(case: Case, system, drum, shoe, out: Path) -> None:
 def _cmd_sweep(args: argparse.Namespace) -> int:
     import json
 
-    from brakefe.pipeline import GAP_RULE
+    from brakefe.trust import GAP_RULE
     from brakefe.analysis.sensitivity import classify_near_approaches
     from brakefe.analysis.stability import stability_analysis
     from brakefe.analysis.sweeps import stiffness_sweep
@@ -374,7 +374,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def _cmd_map(args: argparse.Namespace) -> int:
     import json
 
-    from brakefe.pipeline import GAP_RULE
+    from brakefe.trust import GAP_RULE
     from brakefe.analysis.sweeps import squeal_propensity, stability_map
     from brakefe.io import atomic_write_text
     from brakefe.output.plot import plot_stability_map

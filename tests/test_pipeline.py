@@ -280,7 +280,7 @@ def test_studies_on_either_basis(tmp_path, monkeypatch, capsys):
 def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
     from brakefe.analysis.stability import Instability, StabilityResult
     from brakefe.analysis.matching import Compared, find, unmatched
-    from brakefe.pipeline import BASIS_MU_TOL
+    from brakefe.trust import BASIS_MU_TOL
 
     def result(*pairs):
         return StabilityResult(np.zeros(1), np.zeros((1, 4)), np.zeros(4), (), tuple(pairs))

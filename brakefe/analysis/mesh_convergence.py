@@ -83,7 +83,8 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
                         progress: Callable[[str], None] | None = None) -> CoupledConvergence:
     """The instabilities of ``case``'s whole-brake model at mesh sizes ``scale x`` the case's."""
     from brakefe.fe.mesh import check_mesh_sizes
-    from brakefe.pipeline import checked_instabilities, model_stage
+    from brakefe.model_stage import model_stage
+    from brakefe.trust import checked_instabilities
 
     if case.analysis.basis != "whole_brake":
         raise CaseError("convergence --coupled: analysis.basis must be 'whole_brake'")
@@ -104,7 +105,7 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
             f"shoe {level.mesh.shoe_size * 1e3:.2f} mm)")
         st = model_stage(level, cache, say)
         result = stability_analysis(st.model, mu, workers=None)
-        rows, _, _ = checked_instabilities(level, st, result, mu, cache, say)
+        rows = checked_instabilities(level, st, result, mu, cache, say).rows
         sizes.append((level.mesh.drum_size, level.mesh.shoe_size))
         dofs.append(int(st.model.reconstruction.modes.shape[0]))
         levels.append(rows)

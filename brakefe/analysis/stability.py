@@ -241,7 +241,7 @@ def stability_analysis(
         Only pairs merging at or below f_max [Hz] are reported (a trust band); None: all.
     min_gap
         Only pairs whose static frequencies differ by at least min_gap x their merging frequency
-        are reported (:data:`brakefe.pipeline.GAP_RULE`); None: all. With ``first_only`` the
+        are reported (:data:`brakefe.trust.GAP_RULE`); None: all. With ``first_only`` the
         nearly coincident pairs that merge first cost one refinement each, no second pass.
 
     Notes

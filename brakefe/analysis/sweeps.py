@@ -78,7 +78,7 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
         None: all.
     min_gap
         Only pairs whose static frequencies differ by >= min_gap x the squeal frequency count
-        (:data:`brakefe.pipeline.GAP_RULE`); None: all.
+        (:data:`brakefe.trust.GAP_RULE`); None: all.
     """
     values = np.asarray(values, dtype=float)
     try:

@@ -22,12 +22,10 @@ assembled on the nodal DOFs:
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -41,8 +39,6 @@ from brakefe.fe.elasticity import assemble
 from brakefe.fe.mesh import ComponentMesh
 from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.solver import factorise
-from brakefe.fe.store import cached, canonical_json, entry_path, get_modes, modal_inputs, modal_key
-from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
@@ -57,9 +53,9 @@ __all__ = [
     "coupled_mode_model",
     "full_order_eigenvalues",
     "shoe_phases",
-    "Reference",
-    "reference_inputs",
-    "reference_model",
+    "lining_fe_matrices",
+    "regridded",
+    "enriched_modes",
 ]
 
 

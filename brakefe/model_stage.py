@@ -1,0 +1,98 @@
+"""The model stage of ``brakefe run``: the reduced model of ``analysis.basis`` and what the checks
+and outputs need (meshes, component sizes, the doubled-grid model, the whole-brake reference).
+
+``analysis.basis = "whole_brake"`` (the default): the whole FE brake on its coupled modes,
+cached (:mod:`brakefe.rom.whole_brake`); ``"paper"``: the paper's component modes
+(:mod:`brakefe.rom.model`), checked against the whole brake when ``analysis.full_order_modes``.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Callable
+
+from brakefe.fe.store import get_modes
+from brakefe.params import Case
+from brakefe.rom.model import ReducedModel, build_reduced_model
+from brakefe.rom.whole_brake import Reference, doubled_case, reference_model
+from brakefe.trust import CUTOFF_RULE
+
+__all__ = ["ModelStage", "model_stage"]
+
+
+@dataclass(frozen=True, eq=False)
+class ModelStage:
+    """The model ``brakefe run`` analyses, and what its checks and outputs need.
+
+    Attributes
+    ----------
+    basis
+        ``"whole_brake"`` or ``"paper"``.
+    model
+        The reduced model (nominal k, k_h), with contact data and reconstruction.
+    doubled
+        The model with the lining on the doubled contact grid (paper: the same component modes;
+        whole brake: a Ritz basis of its own, ``nested_size(N)`` vectors).
+    top_hz
+        Highest frequency of the basis [Hz]: the whole brake's highest coupled mode, or the lowest
+        top component frequency; the trust band ends at CUTOFF_RULE x top_hz.
+    meshes
+        Component meshes by name.
+    components
+        Per component: nodes, elements, DOFs, mass [kg] (and frequencies for component modes).
+    component_modes
+        The component modes (paper basis), else None.
+    reference
+        The whole-brake model (the model itself, or the reference the paper's basis is checked
+        against), else None.
+    """
+
+    basis: str
+    model: ReducedModel
+    doubled: ReducedModel
+    top_hz: float
+    meshes: dict
+    components: dict
+    component_modes: dict | None
+    reference: Reference | None
+
+    @property
+    def band_hz(self) -> tuple[float, float]:
+        """The trust band [Hz]."""
+        return 0.0, CUTOFF_RULE * self.top_hz
+
+
+def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
+    out = {}
+    for name, mesh in meshes.items():
+        row = {"n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "n_dofs": 3 * mesh.n_nodes,
+               "mass_kg": float(masses[name])}
+        if modes is not None:
+            row["frequencies_hz"] = modes[name].frequencies_hz.tolist()
+            if name == "shoe":
+                row["n_rigid_body_modes"] = modes[name].n_rigid
+        out[name] = row
+    return out
+
+
+def model_stage(case: Case, cache: str | os.PathLike[str] | None = None,
+                progress: Callable[[str], None] | None = None,
+                on_solve: Callable[[str, int, int], None] | None = None) -> ModelStage:
+    """Build (or load from the cache) the model of ``case.analysis.basis``."""
+    a = case.analysis
+    if a.basis == "whole_brake":
+        ref = reference_model(case, directory=cache, progress=progress)
+        rec = ref.model.reconstruction
+        meshes = {"drum": rec.drum_mesh, "shoe": rec.shoe_mesh}
+        return ModelStage("whole_brake", ref.model, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
+                          _components(meshes, ref.masses, None), None, ref)
+    modes = {c: get_modes(case, c, directory=cache, progress=progress, on_solve=on_solve)
+             for c in ("drum", "shoe")}
+    model = build_reduced_model(case, modes["drum"], modes["shoe"])
+    doubled = build_reduced_model(doubled_case(case), modes["drum"], modes["shoe"])
+    top = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
+    ref = reference_model(case, directory=cache, progress=progress) if a.full_order_modes else None
+    meshes = {c: m.mesh for c, m in modes.items()}
+    return ModelStage("paper", model, doubled, float(top), meshes,
+                      _components(meshes, {c: m.mass for c, m in modes.items()}, modes), modes, ref)
