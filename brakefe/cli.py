@@ -13,7 +13,7 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.errors import BrakefeError
-from brakefe.fe.mesh import check_mesh_sizes
+from brakefe.fe.components import COMPONENTS, check_mesh_sizes, component as describe
 from brakefe.io import OutputError, check_results_folder, results_folder
 from brakefe.params import Case, CaseError, load_case, with_overrides
 
@@ -194,7 +194,7 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
     if args.coupled:
         return _cmd_coupled_convergence(args, case)
     for size in args.sizes:  # every level refused before any work
-        check_mesh_sizes(with_overrides(case, [f"mesh.{args.component}_size={size!r}"]))
+        check_mesh_sizes(describe(args.component).sized(case, size))
     study = convergence_study(case, args.component, args.sizes, progress=_progress)
     out = args.out
     with _folder(args) as tmp:
@@ -461,7 +461,7 @@ def _parser() -> argparse.ArgumentParser:
 
     mesh = sub.add_parser("mesh", help="mesh the drum or the shoe and write .msh or .vtu")
     _case_arguments(mesh)
-    mesh.add_argument("--component", choices=("drum", "shoe"), required=True)
+    mesh.add_argument("--component", choices=tuple(COMPONENTS), required=True)
     mesh.add_argument(
         "--out", type=Path, default=None,
         help="output file, .msh (gmsh 4.1 with physical groups) or .vtu; default COMPONENT.msh",
@@ -470,14 +470,14 @@ def _parser() -> argparse.ArgumentParser:
 
     modes = sub.add_parser("modes", help="component modes: modes.npz, mesh.msh, modes.vtu")
     _case_arguments(modes)
-    modes.add_argument("--component", choices=("drum", "shoe"), required=True)
+    modes.add_argument("--component", choices=tuple(COMPONENTS), required=True)
     modes.add_argument("--out", type=Path, default=Path("modes"), help="output folder (default: modes)")
     modes.set_defaults(run=_cmd_modes)
 
     conv = sub.add_parser("convergence", help="mesh convergence of component frequencies, or "
                                               "(--coupled) of the whole brake's instabilities")
     _case_arguments(conv)
-    conv.add_argument("--component", choices=("drum", "shoe"), default=None)
+    conv.add_argument("--component", choices=tuple(COMPONENTS), default=None)
     conv.add_argument("--coupled", action="store_true",
                       help="refine drum and shoe meshes together and follow every converged pair")
     conv.add_argument("--sizes", type=_sizes, required=True,

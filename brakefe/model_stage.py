@@ -12,6 +12,7 @@ import os
 from dataclasses import dataclass
 from typing import Callable
 
+from brakefe.fe.components import COMPONENTS
 from brakefe.fe.store import get_modes
 from brakefe.params import Case
 from brakefe.rom.model import ReducedModel, build_reduced_model
@@ -70,7 +71,7 @@ def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
                "mass_kg": float(masses[name])}
         if modes is not None:
             row["frequencies_hz"] = modes[name].frequencies_hz.tolist()
-            if name == "shoe":
+            if COMPONENTS[name].clamp is None:  # free-free: its rigid-body modes
                 row["n_rigid_body_modes"] = modes[name].n_rigid
         out[name] = row
     return out
@@ -88,7 +89,7 @@ def model_stage(case: Case, cache: str | os.PathLike[str] | None = None,
         return ModelStage("whole_brake", ref.model, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
                           _components(meshes, ref.masses, None), None, ref)
     modes = {c: get_modes(case, c, directory=cache, progress=progress, on_solve=on_solve)
-             for c in ("drum", "shoe")}
+             for c in COMPONENTS}
     model = build_reduced_model(case, modes["drum"], modes["shoe"])
     doubled = build_reduced_model(doubled_case(case), modes["drum"], modes["shoe"])
     top = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])

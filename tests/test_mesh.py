@@ -181,3 +181,28 @@ def test_drum_mesh_is_half_turn_symmetric_for_even_hole_counts():
             centres = mesh.nodes[faces].mean(axis=1)
             dist, _ = cKDTree(centres).query(centres * [-1.0, -1.0, 1.0])
             assert dist.max() < 1e-12
+
+
+def test_one_description_per_component_drives_meshing_materials_and_the_cache_key():
+    """Every component is one description (brakefe.fe.components): its FE inputs are exactly its
+    sections, mesh size, mode count and boundary condition, and a description with another
+    mesh-size field changes only that field."""
+    from brakefe.fe.components import COMPONENTS, component
+    from brakefe.fe.modal import component_materials
+    from brakefe.fe.store import modal_inputs
+
+    case = CASES["nominal"]
+    assert set(COMPONENTS) == {"drum", "shoe"}
+    for c in COMPONENTS.values():
+        inputs = modal_inputs(case, c.name)
+        assert set(c.sections) | {"mesh_size", "n_modes", "boundary"} <= set(inputs)
+        assert inputs["mesh_size"] == c.size(case) and inputs["n_modes"] == c.n_modes(case)
+        assert set(component_materials(case, c.name)) == set(c.materials)
+        assert set(component_mesh("nominal", c.name).regions) == set(c.materials)
+        finer = c.sized(case, 0.5 * c.size(case))
+        assert c.size(finer) == 0.5 * c.size(case)
+        others = [o for o in COMPONENTS.values() if o is not c]
+        assert all(o.size(finer) == o.size(case) for o in others)
+    assert component("drum").clamp == "clamp" and component("shoe").clamp is None
+    with pytest.raises(ValueError, match="must be one of drum, shoe"):
+        component("pad")

@@ -82,7 +82,7 @@ class CoupledConvergence:
 def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
                         progress: Callable[[str], None] | None = None) -> CoupledConvergence:
     """The instabilities of ``case``'s whole-brake model at mesh sizes ``scale x`` the case's."""
-    from brakefe.fe.mesh import check_mesh_sizes
+    from brakefe.fe.components import check_mesh_sizes
     from brakefe.model_stage import model_stage
     from brakefe.trust import checked_instabilities
 

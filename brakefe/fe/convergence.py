@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import os
 from dataclasses import dataclass
 from typing import Callable, Sequence
@@ -10,6 +9,7 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy.optimize import brentq
 
+from brakefe.fe.components import component as describe
 from brakefe.params import Case, CaseError
 
 __all__ = ["ConvergenceStudy", "convergence_study", "observed_rate"]
@@ -118,8 +118,7 @@ def convergence_study(
         raise CaseError(f"--sizes {sizes}: need at least two distinct positive sizes [m]")
     freqs, dofs = [], []
     for h in sizes:
-        key = "drum_size" if component == "drum" else "shoe_size"
-        sized = dataclasses.replace(case, mesh=dataclasses.replace(case.mesh, **{key: h}))
+        sized = describe(component).sized(case, h)
         modes = get_modes(sized, component, directory=directory, progress=progress)
         freqs.append(modes.frequencies_hz)
         dofs.append(modes.shapes.shape[0])

@@ -33,15 +33,12 @@ import numpy as np
 
 from brakefe.errors import BrakefeError
 from brakefe.io import atomic_path
-from brakefe.params import Case, CaseError, DrumGeometry, LiningGeometry, ShoeGeometry
+from brakefe.params import Case, DrumGeometry, LiningGeometry, ShoeGeometry
 
 if TYPE_CHECKING:
     import skfem
 
 __all__ = [
-    "COMPONENTS",
-    "MAX_ELEMENTS",
-    "check_mesh_sizes",
     "ComponentMesh",
     "MeshError",
     "gmsh_session",
@@ -56,18 +53,6 @@ __all__ = [
 ]
 
 #: Components that have a mesh of their own.
-COMPONENTS = ("drum", "shoe")
-
-#: Largest estimated number of tetra10 elements per component (about 1.5 M DOFs): beyond it the
-#: whole-brake eigen-solve outgrows a 24 GiB machine. The estimate is 6 V / h^3 (V the component's
-#: volume, h its mesh size); measured: 5.4 (drum, 4 mm: 213,806 elements) to 8.9 (drum, 10 mm).
-MAX_ELEMENTS = 300_000
-#: Coefficient of that estimate.
-ELEMENTS_PER_H3 = 6.0
-#: Largest mesh size, as a multiple of the component's thinnest wall: coarser elements span the
-#: wall; gmsh returned inverted elements for the drum at 0.15 m (16 x its 9 mm cap) and the shoe
-#: at 0.05 m (13 x its 3.8 mm table), valid ones at 0.08 m and 0.03 m.
-MAX_SIZE_PER_WALL = 6.0
 
 #: gmsh element type codes.
 _TETRA10, _TRIANGLE6 = 11, 9
@@ -498,40 +483,6 @@ def build_box_mesh(lengths: tuple[float, float, float], size: float) -> Componen
         return _extract(gmsh, "box")
 
 
-def _walls(case: Case, component: str) -> dict[str, float]:
-    if component == "drum":
-        return {"drum.ring_thickness": case.drum.ring_thickness, "drum.cap_thickness": case.drum.cap_thickness}
-    return {"shoe.table_thickness": case.shoe.table_thickness, "shoe.rib_width": case.shoe.rib_width,
-            "lining.thickness": case.lining.thickness}
-
-
-def check_mesh_sizes(case: Case) -> None:
-    """Refuse, before any meshing, a mesh size too coarse for a component's thinnest wall
-    (> MAX_SIZE_PER_WALL x its thickness) or so fine that the estimated element count exceeds
-    MAX_ELEMENTS.
-
-    Raises
-    ------
-    CaseError
-        Naming the field (``mesh.drum_size`` or ``mesh.shoe_size``) and the sizes allowed.
-    """
-    from brakefe.fe.measure import analytic_volumes
-
-    for component in COMPONENTS:
-        size = getattr(case.mesh, f"{component}_size")
-        wall, thickness = min(_walls(case, component).items(), key=lambda kv: kv[1])
-        volume = sum(analytic_volumes(case, component).values())
-        smallest = (ELEMENTS_PER_H3 * volume / MAX_ELEMENTS) ** (1 / 3)
-        largest = MAX_SIZE_PER_WALL * thickness
-        if size > largest:
-            raise CaseError(f"mesh.{component}_size = {size!r} [m]: too coarse for the thinnest wall "
-                            f"({wall} = {thickness:g} m); allowed {smallest:.3g} .. {largest:.3g} m")
-        estimate = ELEMENTS_PER_H3 * volume / size**3
-        if estimate > MAX_ELEMENTS:
-            raise CaseError(f"mesh.{component}_size = {size!r} [m]: about {estimate:.3g} elements, more than "
-                            f"the limit of {MAX_ELEMENTS:,}; allowed {smallest:.3g} .. {largest:.3g} m")
-
-
 def mesh_component(case: Case, component: str) -> ComponentMesh:
     """Mesh ``component`` (``"drum"`` or ``"shoe"``) of ``case`` at the case's mesh size.
 
@@ -539,18 +490,13 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
     Ctrl-C (KeyboardInterrupt) the child is killed at once and the interrupt goes on; gmsh's
     memory is returned when the child ends.
     """
-    if component not in COMPONENTS:
-        raise ValueError(f"component = {component!r}: must be one of {', '.join(COMPONENTS)}")
+    from brakefe.fe.components import check_mesh_sizes, component as describe
+
+    described = describe(component)
     check_mesh_sizes(case)
-    mesh = _in_child(_build_component, case, component)
+    mesh = _in_child(described.build, case)
     # unpickled arrays are writeable again: rebuild to freeze them
     return ComponentMesh(mesh.name, mesh.nodes, mesh.elements, mesh.regions, mesh.surfaces)
-
-
-def _build_component(case: Case, component: str) -> ComponentMesh:
-    if component == "drum":
-        return build_drum_mesh(case.drum, case.mesh.drum_size)
-    return build_shoe_mesh(case.shoe, case.lining, case.mesh.shoe_size)
 
 
 def _child_main(conn, fn, args) -> None:

@@ -120,15 +120,11 @@ class ComponentModes:
 
 
 def component_materials(case: Case, component: str) -> dict[str, Constitutive]:
-    """Volume group -> material for ``component`` of ``case``."""
-    if component == "drum":
-        return {"drum": constitutive_for(case.drum_material)}
-    if component == "shoe":
-        return {
-            "steel": constitutive_for(case.shoe_material),
-            "lining": constitutive_for(case.lining_material),
-        }
-    raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
+    """Volume group -> material for ``component`` of ``case`` (:mod:`brakefe.fe.components`)."""
+    from brakefe.fe.components import component as describe
+
+    return {group: constitutive_for(getattr(case, section))
+            for group, section in describe(component).materials.items()}
 
 
 def rigid_body_modes(nodes: np.ndarray, m: sp.spmatrix) -> np.ndarray:

@@ -28,6 +28,7 @@ from typing import Any, Callable, NamedTuple, TypeVar
 
 import numpy as np
 
+from brakefe.fe.components import component as describe
 from brakefe.fe.mesh import ComponentMesh
 from brakefe.fe.modal import ComponentModes
 from brakefe.io import atomic_savez, atomic_write_text
@@ -111,26 +112,8 @@ def cache_dir() -> Path:
 
 def modal_inputs(case: Case, component: str) -> dict[str, Any]:
     """The canonical inputs that determine the modes of ``component`` (and nothing else)."""
-    if component == "drum":
-        specific = {
-            "drum": dataclasses.asdict(case.drum),
-            "drum_material": dataclasses.asdict(case.drum_material),
-            "mesh_size": case.mesh.drum_size,
-            "n_modes": case.modal.drum_modes,
-            "boundary": "clamp",
-        }
-    elif component == "shoe":
-        specific = {
-            "shoe": dataclasses.asdict(case.shoe),
-            "lining": dataclasses.asdict(case.lining),
-            "shoe_material": dataclasses.asdict(case.shoe_material),
-            "lining_material": dataclasses.asdict(case.lining_material),
-            "mesh_size": case.mesh.shoe_size,
-            "n_modes": case.modal.shoe_modes,
-            "boundary": "free",
-        }
-    else:
-        raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
+    described = describe(component)
+    specific = described.fe_inputs(case)
     if case.modal.residual_theta_order > 0:
         # the interface loads: the lining footprint, and for the drum where the shoes sit
         specific["residual"] = {
@@ -140,7 +123,7 @@ def modal_inputs(case: Case, component: str) -> dict[str, Any]:
             "lining_width": case.lining.width,
             "radius": case.drum.inner_radius,
         }
-        if component == "drum":
+        if described.clamp is not None:  # the drum: loads at every shoe's footprint
             specific["residual"]["placement"] = {
                 "shoe_angles_deg": list(case.placement.shoe_angles_deg),
                 "axial_offset": case.placement.axial_offset,
@@ -336,7 +319,7 @@ def get_modes(
             mesh,
             component_materials(case, component),
             n_modes,
-            clamp="clamp" if component == "drum" else None,
+            clamp=describe(component).clamp,
             inputs=inputs,
             progress=say,
             on_solve=None if on_solve is None else (lambda n: on_solve(component, n, 3 * n_modes)),

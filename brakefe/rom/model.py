@@ -20,6 +20,7 @@ from typing import Callable, Mapping
 import numpy as np
 
 from brakefe.errors import BrakefeError
+from brakefe.fe.components import COMPONENTS
 from brakefe.fe.modal import ComponentModes
 from brakefe.fe.store import get_modes
 from brakefe.io import atomic_savez
@@ -430,7 +431,7 @@ def model_for_case(
     Parameters are those of :func:`brakefe.fe.store.get_modes`.
     """
     drum, shoe = (get_modes(case, c, directory=directory, progress=progress, on_solve=on_solve)
-                  for c in ("drum", "shoe"))
+                  for c in COMPONENTS)
     return build_reduced_model(case, drum, shoe)
 
 

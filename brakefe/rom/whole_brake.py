@@ -34,6 +34,7 @@ from typing import Callable
 
 import numpy as np
 
+from brakefe.fe.components import COMPONENTS
 from brakefe.fe.mesh import ComponentMesh, mesh_component
 from brakefe.fe.store import (
     cached, canonical_json, entry_path, mesh_arrays, mesh_from_arrays, modal_inputs, modal_key, read_npz,
@@ -141,7 +142,7 @@ def reference_inputs(case: Case) -> dict:
     components' FE inputs (without their mode counts), the lining springs, placement, supports,
     the nominal k, the number of coupled modes, and the software (:func:`brakefe.fe.store.software`)."""
     comps = {}
-    for c in ("drum", "shoe"):
+    for c in COMPONENTS:
         inputs = modal_inputs(case, c)
         inputs.pop("n_modes")
         inputs.pop("residual", None)

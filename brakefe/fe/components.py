@@ -1,0 +1,157 @@
+"""One description of each brake component: everything the FE stages need to know about it.
+
+A :class:`Component` names the case sections its geometry and materials come from (its FE inputs,
+so the cache key), its volume groups and their materials, its boundary condition, its mesh-size
+and mode-count fields, its thinnest walls (the mesh-size bound) and its mesh builder. Meshing,
+materials, the mode cache, mesh-size checks and convergence studies read it instead of
+switching on the component's name, so a new component is one more description.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable
+
+from brakefe.params import Case, CaseError
+
+if TYPE_CHECKING:
+    from brakefe.fe.mesh import ComponentMesh
+
+__all__ = ["Component", "COMPONENTS", "component", "check_mesh_sizes", "MAX_ELEMENTS",
+           "ELEMENTS_PER_H3", "MAX_SIZE_PER_WALL"]
+
+#: Largest estimated number of tetra10 elements per component (about 1.5 M DOFs): beyond it the
+#: whole-brake eigen-solve outgrows a 24 GiB machine. The estimate is 6 V / h^3 (V the component's
+#: volume, h its mesh size); measured: 5.4 (drum, 4 mm: 213,806 elements) to 8.9 (drum, 10 mm).
+MAX_ELEMENTS = 300_000
+#: Coefficient of that estimate.
+ELEMENTS_PER_H3 = 6.0
+#: Largest mesh size, as a multiple of the component's thinnest wall: coarser elements span the
+#: wall; gmsh returned inverted elements for the drum at 0.15 m (16 x its 9 mm cap) and the shoe
+#: at 0.05 m (13 x its 3.8 mm table), valid ones at 0.08 m and 0.03 m.
+MAX_SIZE_PER_WALL = 6.0
+
+
+def _field(case: Case, path: str) -> Any:
+    section, key = path.split(".")
+    return getattr(getattr(case, section), key)
+
+
+@dataclass(frozen=True)
+class Component:
+    """A brake component as the FE stages see it.
+
+    Attributes
+    ----------
+    name
+        ``"drum"``, ``"shoe"``.
+    sections
+        Case sections its FE result depends on (geometry and materials; with the mesh size and
+        mode count, its cache key).
+    materials
+        Volume group -> case section of its material.
+    clamp
+        Surface group clamped in all directions, None for a free-free component.
+    size_field, modes_field
+        The case fields of its mesh size [m] and number of modes.
+    walls
+        Case fields of its wall thicknesses [m] (the coarsest mesh allowed is MAX_SIZE_PER_WALL
+        times the thinnest).
+    build
+        The mesh builder ``build(case) -> ComponentMesh``.
+    """
+
+    name: str
+    sections: tuple[str, ...]
+    materials: dict
+    clamp: str | None
+    size_field: str
+    modes_field: str
+    walls: tuple[str, ...]
+    build: Callable[[Case], "ComponentMesh"]
+
+    def size(self, case: Case) -> float:
+        """Its mesh size in ``case`` [m]."""
+        return float(_field(case, self.size_field))
+
+    def n_modes(self, case: Case) -> int:
+        """Its number of modes in ``case``."""
+        return int(_field(case, self.modes_field))
+
+    def sized(self, case: Case, size: float) -> Case:
+        """``case`` with this component's mesh size set to ``size`` [m]."""
+        section, key = self.size_field.split(".")
+        return dataclasses.replace(case, **{section: dataclasses.replace(getattr(case, section), **{key: size})})
+
+    def fe_inputs(self, case: Case) -> dict[str, Any]:
+        """The case values its modes depend on (geometry, materials, mesh size, mode count,
+        boundary condition)."""
+        return {**{s: dataclasses.asdict(getattr(case, s)) for s in self.sections},
+                "mesh_size": self.size(case), "n_modes": self.n_modes(case),
+                "boundary": "free" if self.clamp is None else self.clamp}
+
+
+def _build_drum(case: Case) -> "ComponentMesh":
+    from brakefe.fe.mesh import build_drum_mesh
+
+    return build_drum_mesh(case.drum, case.mesh.drum_size)
+
+
+def _build_shoe(case: Case) -> "ComponentMesh":
+    from brakefe.fe.mesh import build_shoe_mesh
+
+    return build_shoe_mesh(case.shoe, case.lining, case.mesh.shoe_size)
+
+
+#: The components of a drum brake.
+COMPONENTS: dict[str, Component] = {c.name: c for c in (
+    Component("drum", ("drum", "drum_material"), {"drum": "drum_material"}, "clamp",
+              "mesh.drum_size", "modal.drum_modes", ("drum.ring_thickness", "drum.cap_thickness"),
+              _build_drum),
+    Component("shoe", ("shoe", "lining", "shoe_material", "lining_material"),
+              {"steel": "shoe_material", "lining": "lining_material"}, None,
+              "mesh.shoe_size", "modal.shoe_modes",
+              ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe),
+)}
+
+
+def component(name: str) -> Component:
+    """The description of component ``name``.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, with the names allowed.
+    """
+    try:
+        return COMPONENTS[name]
+    except KeyError:
+        raise ValueError(f"component = {name!r}: must be one of {', '.join(COMPONENTS)}") from None
+
+
+def check_mesh_sizes(case: Case) -> None:
+    """Refuse, before any meshing, a mesh size too coarse for a component's thinnest wall
+    (> MAX_SIZE_PER_WALL x its thickness) or so fine that the estimated element count exceeds
+    MAX_ELEMENTS.
+
+    Raises
+    ------
+    CaseError
+        Naming the field (``mesh.drum_size`` or ``mesh.shoe_size``) and the sizes allowed.
+    """
+    from brakefe.fe.measure import analytic_volumes
+
+    for c in COMPONENTS.values():
+        size = c.size(case)
+        wall, thickness = min(((w, float(_field(case, w))) for w in c.walls), key=lambda kv: kv[1])
+        volume = sum(analytic_volumes(case, c.name).values())
+        smallest = (ELEMENTS_PER_H3 * volume / MAX_ELEMENTS) ** (1 / 3)
+        largest = MAX_SIZE_PER_WALL * thickness
+        if size > largest:
+            raise CaseError(f"{c.size_field} = {size!r} [m]: too coarse for the thinnest wall "
+                            f"({wall} = {thickness:g} m); allowed {smallest:.3g} .. {largest:.3g} m")
+        estimate = ELEMENTS_PER_H3 * volume / size**3
+        if estimate > MAX_ELEMENTS:
+            raise CaseError(f"{c.size_field} = {size!r} [m]: about {estimate:.3g} elements, more than "
+                            f"the limit of {MAX_ELEMENTS:,}; allowed {smallest:.3g} .. {largest:.3g} m")
