@@ -18,7 +18,7 @@ import numpy as np
 from brakefe.analysis.matching import closest, record_phase
 
 from brakefe.analysis.stability import stability_analysis
-from brakefe.params import Case, CaseError, with_overrides
+from brakefe.params import Case, CaseError
 
 __all__ = ["CoupledConvergence", "coupled_convergence"]
 
@@ -82,7 +82,7 @@ class CoupledConvergence:
 def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
                         progress: Callable[[str], None] | None = None) -> CoupledConvergence:
     """The instabilities of ``case``'s whole-brake model at mesh sizes ``scale x`` the case's."""
-    from brakefe.fe.components import check_mesh_sizes
+    from brakefe.fe.components import COMPONENTS, check_mesh_sizes
     from brakefe.model_stage import model_stage
     from brakefe.trust import checked_instabilities
 
@@ -95,8 +95,12 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
     say = progress or (lambda message: None)
     a = case.analysis
     mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
-    cases = [with_overrides(case, [f"mesh.drum_size={float(case.mesh.drum_size * s)!r}",
-                                   f"mesh.shoe_size={float(case.mesh.shoe_size * s)!r}"]) for s in scales]
+    cases = []
+    for s in scales:  # every component's mesh size times s
+        level = case
+        for c in COMPONENTS.values():
+            level = c.sized(level, float(c.size(case) * s))
+        cases.append(level)
     for level in cases:  # every level refused before any work
         check_mesh_sizes(level)
     sizes, dofs, levels = [], [], []

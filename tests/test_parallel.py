@@ -1,0 +1,37 @@
+"""The shared worker pool: reused across calls, one BLAS thread per worker, replaced when broken."""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures.process import BrokenProcessPool
+
+import pytest
+
+from brakefe import parallel
+
+
+def _pid_and_blas(_job):
+    from threadpoolctl import threadpool_info
+
+    return os.getpid(), max((i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"), default=1)
+
+
+def _die(job):
+    if job == 0:
+        os._exit(1)
+    return job
+
+
+def test_pool_is_reused_and_workers_run_one_blas_thread():
+    first = parallel.map_jobs(_pid_and_blas, list(range(8)), workers=2)
+    second = parallel.map_jobs(_pid_and_blas, list(range(8)), workers=2)
+    pids = {p for p, _ in first}
+    assert {p for p, _ in second} <= pids and os.getpid() not in pids  # the same processes
+    assert {n for _, n in first + second} == {1}
+    assert parallel.map_jobs(_pid_and_blas, [0], workers=2)[0][0] == os.getpid()  # one job: here
+
+
+def test_a_pool_broken_by_a_dead_worker_is_replaced():
+    with pytest.raises(BrokenProcessPool):  # the retry meets the same fatal job
+        parallel.map_jobs(_die, [0, 1, 2, 3], workers=2)
+    assert parallel.map_jobs(_die, [1, 2, 3], workers=2) == [1, 2, 3]  # a fresh pool
