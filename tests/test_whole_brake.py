@@ -78,7 +78,7 @@ def test_an_asymmetric_brake_is_solved_whole():
 
 
 def test_doubled_grid_ritz_basis_matches_its_own_eigen_solve(reference, cache):
-    """The contact check's model (Ritz on the nominal modes + one inverse iteration) against the
+    """The contact check's model (Ritz on the nominal modes + their first-order corrections) against the
     doubled-grid brake solved for its own coupled modes."""
     finer = with_overrides(doubled_case(CASE), [f"analysis.full_order_modes={nested_size(120)}"])
     own = stability_analysis(reference_model(finer, directory=cache).model, MU)
@@ -89,7 +89,7 @@ def test_doubled_grid_ritz_basis_matches_its_own_eigen_solve(reference, cache):
     for x in pairs:
         y = min(ritz.instabilities, key=lambda y: abs(y.frequency_hz - x.frequency_hz))
         assert abs(y.frequency_hz / x.frequency_hz - 1) < 1e-3
-        assert abs(y.mu_cr / x.mu_cr - 1) < 0.01  # measured 0.1-0.3 %
+        assert abs(y.mu_cr / x.mu_cr - 1) < 0.01  # measured 0.39 %, 0.53 % (first-order corrections)
 
 
 @pytest.mark.parametrize("mu", [0.15, 0.3])

@@ -170,6 +170,7 @@ def solve_modes(
     on_solve: Callable[[int], None] | None = None,
     loads: Sequence[np.ndarray] = (),
     semidefinite: bool = False,
+    also: Callable[[spla.LinearOperator, np.ndarray], Any] | None = None,
 ) -> tuple[np.ndarray, np.ndarray, dict[str, Any]]:
     """Lowest ``n_modes`` eigenpairs of K phi = omega^2 M phi, mass-normalised.
 
@@ -198,6 +199,10 @@ def solve_modes(
         K may have a null space that ``rigid`` does not give (e.g. an assembly of free bodies
         held by springs): factorise K - sigma M with the same small negative shift as a free
         body. Otherwise sigma = 0 unless ``rigid`` is given.
+    also
+        ``also(solve, modes)`` is called with the factorisation ((K - sigma M)^-1 on the free
+        DOFs) and the modes on the free DOFs before the factorisation is freed; its result is
+        ``info["also"]`` (e.g. perturbation corrections that reuse the factorisation).
 
     Returns
     -------
@@ -260,6 +265,10 @@ def solve_modes(
     timings["refine"] = time.perf_counter() - t0
     shapes = np.zeros((ndof, n_modes))
     shapes[free] = vecs
+    if also is not None:
+        t0 = time.perf_counter()
+        diagnostics["also"] = also(op_inv, vecs)
+        timings["also"] = time.perf_counter() - t0
     if loads:
         t0 = time.perf_counter()
         w_res, x_res = residual_vectors(kf, mf, op_inv, vecs, [f[free] for f in loads])

@@ -237,11 +237,17 @@ def regridded(system: FullOrderSystem, case: Case) -> FullOrderSystem:
 
 
 def enriched_modes(system: FullOrderSystem, guess: np.ndarray, classes: np.ndarray,
-                   n_modes: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                   n_modes: int, corrections: dict | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The lowest ``n_modes`` modes of ``system`` at mu = 0 by Rayleigh-Ritz on
     span[X, (K - sigma M)^{-1} M X], X = ``guess`` (the modes of a nearby system, e.g. of the
     nominal contact grid): one block inverse-iteration step instead of a new eigen-solve. Per
     half-turn class where both systems have them (``classes`` +1 / -1 of each guess column).
+
+    ``corrections`` (class sign -> directions in class coordinates, one per guess of the class
+    in order; :func:`coupled_modes` with ``perturbation``) replaces that step by its first-order
+    form (K0 - sigma M)^{-1} (K - K0) X with the nearby system's factorisation K0: no new
+    factorisation. The two differ by second-order terms of K - K0 (the doubled contact grid:
+    mu_cr within 0.4 % of each other, tests).
 
     Returns omega2 (n_modes,), M-orthonormal vectors (n_dofs, n_modes) and their classes.
     """
@@ -256,10 +262,13 @@ def enriched_modes(system: FullOrderSystem, guess: np.ndarray, classes: np.ndarr
         kc, mc = (sp.csr_matrix(k), sp.csr_matrix(system.mass)) if t is None else (
             sp.csr_matrix(t.T @ (a @ t)) for a in (k, system.mass))
         xc = x if t is None else t.T @ x
-        sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
-        op, _ = factorise(kc - sigma * mc)
         mx = mc @ xc
-        w = op.matmat(mx)
+        if corrections is not None and sign in corrections:
+            w = np.array(corrections[sign][:, :xc.shape[1]])
+        else:
+            sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
+            op, _ = factorise(kc - sigma * mc)
+            w = op.matmat(mx)
         for _ in range(2):  # the new directions, M-orthogonal to the guess
             w -= xc @ (mx.T @ w)
         q, mq, _ = m_orthonormalise(w, mc @ w)
@@ -296,13 +305,19 @@ REFERENCE_TOL = 1e-4
 
 
 def coupled_modes(system: FullOrderSystem, n_modes: int,
-                  progress: Callable[[str], None] | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
+                  progress: Callable[[str], None] | None = None,
+                  perturbation: sp.spmatrix | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
     """The ``n_modes`` lowest real modes of the coupled brake at mu = 0 (nominal k, k_h).
 
     A half-turn symmetric brake (``system.split``) is solved as its two half-size classes, which
     together hold every mode: each class is asked for half the modes plus a margin, and for more
     until the lowest ``n_modes`` of the union are certainly all found (every class's highest
     computed frequency lies above the n-th lowest). Otherwise the whole system is solved.
+
+    ``perturbation`` (a stiffness change dK on the free DOFs, e.g. of the doubled contact grid):
+    while each class's factorisation is at hand, also the first-order corrections
+    (K - sigma M)^-1 dK X of its modes, for :func:`enriched_modes` (``info["corrections"]``:
+    class sign -> directions in class coordinates).
 
     Returns
     -------
@@ -318,21 +333,26 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
         omega2, psi, info = solve_modes(k, system.mass, n_modes, semidefinite=True, tol=REFERENCE_TOL)
         return omega2, psi, {**info, "classes": np.zeros(n_modes, dtype=int)}
     parts = []
+    corrections = {}
     for (name, t), sign in zip(system.split.blocks(), (1, -1)):
         kc, mc = (sp.csc_matrix(t.T @ (x @ t)) for x in (k, system.mass))
         want = min(n_modes // 2 + 8, kc.shape[0] - 1)
-        parts.append([name, t, kc, mc, sign, want, None])
+        dk = None if perturbation is None else sp.csr_matrix(t.T @ (perturbation @ t))
+        parts.append([name, t, kc, mc, sign, want, None, dk])
     del k
     timings = {"factorise": 0.0, "lanczos": 0.0, "refine": 0.0}
     n_solves = 0
     while True:
         for part in parts:
-            name, t, kc, mc, sign, want, done = part
+            name, t, kc, mc, sign, want, done, dk = part
             if done is not None and done[0].size >= want:
                 continue
             say(f"reference: {want} coupled modes of the {name.replace('_', '-')} class "
                 f"({kc.shape[0]} DOFs)")
-            w, x, info = solve_modes(kc, mc, want, semidefinite=True, tol=REFERENCE_TOL)
+            also = None if dk is None else (lambda solve, x, dk=dk: solve.matmat(dk @ x))
+            w, x, info = solve_modes(kc, mc, want, semidefinite=True, tol=REFERENCE_TOL, also=also)
+            if dk is not None:
+                corrections[sign] = info.pop("also")
             for stage, value in info["timings"].items():
                 timings[stage] = timings.get(stage, 0.0) + value
             n_solves += info.get("n_solves", 0)
@@ -346,7 +366,8 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
             p[5] = min(int(1.5 * p[5]) + 8, p[2].shape[0] - 1)
     omega2, psi, classes = _lowest_of_classes([(p[6][0], p[6][1], p[1], p[4]) for p in parts],
                                               n_modes, system.n_dofs)
-    info = {"timings": timings, "classes": classes, "n_solves": n_solves, "solver": "half-turn classes"}
+    info = {"timings": timings, "classes": classes, "n_solves": n_solves, "solver": "half-turn classes",
+            "corrections": corrections}
     return omega2, psi, info
 
 

@@ -10,8 +10,9 @@ a :class:`~brakefe.rom.model.ReducedModel` like the paper's, with what the analy
   centroids), so shoe phases come from the same correlation as for the paper's basis;
 * the same brake with the lining on the doubled contact grid, for the contact-mesh check. The
   lining springs of the doubled grid act at other points, to which the nominal coupled modes are
-  not adapted, so it gets a basis of its own: Rayleigh-Ritz on the nominal modes and one block
-  inverse iteration of them with the doubled-grid system (:func:`~brakefe.rom.full_order.enriched_modes`;
+  not adapted, so it gets a basis of its own: Rayleigh-Ritz on the nominal modes and their
+  first-order corrections for the doubled grid's stiffness change, computed with the nominal
+  factorisations during the coupled-mode solve (:func:`~brakefe.rom.full_order.enriched_modes`;
   validated against its own eigen-solve in the tests), ``NESTED_SHARE`` x N Ritz vectors;
 * a reconstruction of any reduced vector on the FE meshes (the coupled modes as float32: pictures
   and VTU files need no more).
@@ -235,7 +236,10 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         system = full_order_system(case, drum, shoe)
         say(f"reference: whole brake meshed and assembled, {system.n_dofs} DOFs in "
             f"{t_mesh + sum(system.timings.values()):.1f} s; computing {n} coupled modes")
-        omega2, psi, info = coupled_modes(system, n, progress=say)
+        # the doubled grid's lining, for the first-order corrections of its Ritz basis
+        finer = regridded(system, doubled_case(case))
+        omega2, psi, info = coupled_modes(system, n, progress=say,
+                                          perturbation=finer.stiffness(0.0) - system.stiffness(0.0))
         freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
         t_eig = sum(info["timings"].values())
         say(f"reference: {n} coupled modes up to {freqs[-1]:.0f} Hz in {t_eig:.0f} s")
@@ -251,8 +255,8 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         }
         t_project = time.perf_counter() - t0
         t0 = time.perf_counter()
-        finer = regridded(system, doubled_case(case))
-        _, basis, classes = enriched_modes(finer, psi, info["classes"], nested_size(n))
+        _, basis, classes = enriched_modes(finer, psi, info["classes"], nested_size(n),
+                                           corrections=info.pop("corrections"))
         arrays.update(_model_arrays(coupled_mode_model(finer, basis, classes), finer, basis, "doubled_"))
         say(f"reference: doubled contact grid on {basis.shape[1]} Ritz vectors in "
             f"{time.perf_counter() - t0:.0f} s")
