@@ -89,7 +89,8 @@ def _folder(args: argparse.Namespace):
 
 
 def _cmd_mesh(args: argparse.Namespace) -> int:
-    from brakefe.fe.mesh import mesh_component, write_mesh
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.fe.gmsh_io import write_mesh
 
     case = _resolve_case(args)
     out = args.out or Path(f"{args.component}.msh")
@@ -134,7 +135,7 @@ def _lanczos_bar(component: str, done: int, expected: int) -> None:
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
-    from brakefe.fe.mesh import write_mesh
+    from brakefe.fe.gmsh_io import write_mesh
     from brakefe.fe.store import get_modes
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
@@ -284,7 +285,7 @@ def _write_assembly(case: Case, system, drum, shoe, out: Path) -> None:
 
     import scipy.sparse as sp
 
-    from brakefe.fe.mesh import write_mesh
+    from brakefe.fe.gmsh_io import write_mesh
     from brakefe.io import atomic_path, atomic_write_text
 
     k, k_h = system.k, system.k_h

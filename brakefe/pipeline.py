@@ -104,7 +104,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
 
 
 def _write_model_files(st: ModelStage, out: Path, full_output: bool) -> None:
-    from brakefe.fe.mesh import write_mesh
+    from brakefe.fe.gmsh_io import write_mesh
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
     for name, mesh in st.meshes.items():

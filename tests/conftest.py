@@ -40,7 +40,7 @@ def component_mesh(case_name: str, component: str):
 
 @functools.lru_cache(maxsize=None)
 def skfem_mesh(case_name: str, component: str):
-    from brakefe.fe.mesh import to_skfem
+    from brakefe.fe.skfem_adapter import to_skfem
 
     return to_skfem(component_mesh(case_name, component))
 

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from conftest import coarse_mesh
 
-from brakefe.fe.mesh import to_skfem
+from brakefe.fe.skfem_adapter import to_skfem
 
 from brakefe.fe.elasticity import (
     _strain_rotation,

@@ -13,7 +13,9 @@ from brakefe.fe.measure import (
     mesh_volumes,
     min_jacobian,
 )
-from brakefe.fe.mesh import ComponentMesh, MeshError, read_msh, to_skfem, write_mesh
+from brakefe.fe.mesh import ComponentMesh, MeshError
+from brakefe.fe.gmsh_io import read_msh, write_mesh
+from brakefe.fe.skfem_adapter import to_skfem
 
 COMPONENT_GROUPS = {
     "drum": ({"drum"}, {"clamp", "friction_surface"}),
@@ -149,20 +151,20 @@ def test_bad_mesh_inputs_fail_clearly(tmp_path):
 
 
 def test_interrupted_write_leaves_nothing(tmp_path, monkeypatch):
-    import brakefe.fe.mesh as fe_mesh
+    import brakefe.fe.gmsh_io as gmsh_io
 
     def boom(mesh, path):
         path.write_text("partial")
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(fe_mesh, "_write_msh", boom)
+    monkeypatch.setattr(gmsh_io, "_write_msh", boom)
     with pytest.raises(KeyboardInterrupt):
         write_mesh(component_mesh("nominal", "drum"), tmp_path / "drum.msh")
     assert list(tmp_path.iterdir()) == []
 
 
 def test_mesh_size_controls_resolution():
-    from brakefe.fe.mesh import build_shoe_mesh
+    from brakefe.fe.builders import build_shoe_mesh
 
     case = CASES["nominal"]
     coarse = build_shoe_mesh(case.shoe, case.lining, 0.012)

@@ -12,7 +12,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 from brakefe.fe.elasticity import assemble, isotropic
-from brakefe.fe.mesh import build_box_mesh, build_ring_mesh
+from brakefe.fe.builders import build_box_mesh, build_ring_mesh
 from brakefe.fe.modal import component_materials, component_modes, rigid_body_modes
 from conftest import CASES, COARSE, coarse_mesh
 

@@ -93,13 +93,13 @@ class Component:
 
 
 def _build_drum(case: Case) -> "ComponentMesh":
-    from brakefe.fe.mesh import build_drum_mesh
+    from brakefe.fe.builders import build_drum_mesh
 
     return build_drum_mesh(case.drum, case.mesh.drum_size)
 
 
 def _build_shoe(case: Case) -> "ComponentMesh":
-    from brakefe.fe.mesh import build_shoe_mesh
+    from brakefe.fe.builders import build_shoe_mesh
 
     return build_shoe_mesh(case.shoe, case.lining, case.mesh.shoe_size)
 

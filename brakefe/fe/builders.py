@@ -1,0 +1,240 @@
+"""Parametric geometry of the drum and the shoe (and of the test solids: ring, box), meshed with
+gmsh into second-order tetrahedra with their physical groups (frames and groups:
+:mod:`brakefe.fe.mesh`)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from brakefe.fe.gmsh_io import (
+    _add_physical, _extract, _on_cylinder, _set_mesh_options, _surface_points, _surfaces_where, gmsh_session,
+)
+from brakefe.fe.mesh import ComponentMesh, MeshError
+from brakefe.params import DrumGeometry, LiningGeometry, ShoeGeometry
+
+__all__ = ["build_drum_mesh", "build_shoe_mesh", "build_ring_mesh", "build_box_mesh"]
+
+
+def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
+    """Mesh the drum (ring + cap with bolt holes) with tetra10 elements of target size ``size`` [m].
+
+    With an even number of bolt holes the drum is symmetric under a half turn about its axis,
+    and so is its mesh: one half is meshed (with periodic cut faces) and turned by 180 degrees.
+    The two shoes (one the half-turn image of the other) then see identical meshes, so the
+    coupled modes fall exactly into the paper's in-phase / anti-phase classes.
+
+    Parameters
+    ----------
+    drum
+        Drum geometry.
+    size
+        Target element edge length [m].
+
+    Returns
+    -------
+    ComponentMesh
+        With volume ``drum`` and surfaces ``clamp`` and ``friction_surface``.
+    """
+    symmetric = drum.bolt_hole_count % 2 == 0
+    with gmsh_session("drum") as gmsh:
+        occ = gmsh.model.occ
+        rd, wd, hc = drum.inner_radius, drum.ring_width, drum.cap_thickness
+        ring = occ.cut(
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, drum.outer_radius))],
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, rd))],
+        )[0]
+        holes = [(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_inner_radius))]
+        centres = _bolt_hole_centres(drum)
+        for cx, cy in centres:
+            holes.append((3, occ.addCylinder(cx, cy, -hc, 0, 0, hc, drum.bolt_hole_diameter / 2)))
+        cap = occ.cut([(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_outer_radius))], holes)[0]
+        body, _ = occ.fuse(ring, cap)
+        if len(body) != 1:
+            raise MeshError(f"drum: ring and cap did not fuse into one solid ({len(body)} solids)")
+        if symmetric:
+            # keep theta in [cut, cut + pi], the cut midway between two bolt holes
+            cut = math.radians(drum.bolt_hole_phase_deg) + math.pi / drum.bolt_hole_count
+            big = 2 * drum.outer_radius
+            half = occ.addBox(-big, 0, -hc - 1, 2 * big, big, wd + hc + 2)
+            occ.rotate([(3, half)], 0, 0, 0, 0, 0, 1, cut)
+            body, _ = occ.intersect(body, [(3, half)])
+        occ.synchronize()
+        radius = drum.bolt_hole_diameter / 2
+        clamp = _surfaces_where(
+            gmsh, lambda p: any(_on_cylinder(p, c, radius, (-hc, 0.0)) for c in centres)
+        )
+        friction = _surfaces_where(gmsh, lambda p: _on_cylinder(p, (0.0, 0.0), rd, (0.0, wd)))
+        _add_physical(gmsh, 3, [body[0][1]], "drum", "drum")
+        _add_physical(gmsh, 2, clamp, "clamp", "drum")
+        _add_physical(gmsh, 2, friction, "friction_surface", "drum")
+        _set_mesh_options(gmsh, size)
+        if symmetric:
+            _periodic_cut_faces(gmsh, cut)
+        gmsh.model.mesh.generate(3)
+        mesh = _extract(gmsh, "drum")
+    return _half_turn_copy(mesh) if symmetric else mesh
+
+
+def _periodic_cut_faces(gmsh: object, cut: float) -> None:
+    """Make the mesh of the cut faces at cut + pi the half-turn image of those at cut."""
+    model = gmsh.model  # type: ignore[attr-defined]
+    normal = np.array([-math.sin(cut), math.cos(cut)])
+    sources, targets = [], []
+    for _, tag in model.getEntities(2):
+        p = _surface_points(gmsh, tag)
+        if np.all(np.abs(p[:, :2] @ normal) < 1e-9):  # in the cut plane
+            side = p[:, :2] @ np.array([math.cos(cut), math.sin(cut)])
+            (sources if side.mean() > 0 else targets).append(tag)
+    if not sources or len(sources) != len(targets):
+        raise MeshError(f"drum: cut faces not paired ({len(sources)} vs {len(targets)})")
+    half_turn = [-1, 0, 0, 0, 0, -1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1]
+    model.mesh.setPeriodic(2, targets, sources, half_turn)
+
+
+def _half_turn_copy(half: ComponentMesh) -> ComponentMesh:
+    """Join ``half`` and its image turned by 180 degrees about z, merging the shared nodes."""
+    from scipy.spatial import cKDTree
+
+    turned = half.nodes * np.array([-1.0, -1.0, 1.0])
+    scale = float(np.abs(half.nodes).max())
+    dist, match = cKDTree(half.nodes).query(turned, distance_upper_bound=1e-9 * scale)
+    shared = np.isfinite(dist)
+    new = np.flatnonzero(~shared)
+    index = np.empty(half.n_nodes, dtype=np.int64)
+    index[shared] = match[shared]
+    index[new] = half.n_nodes + np.arange(new.size)
+    # the shared nodes are exactly the cut-face nodes: all on the cut plane through the axis
+    nodes = np.vstack([half.nodes, turned[new]])
+    elements = np.vstack([half.elements, index[half.elements]])
+    regions = {k: np.concatenate([v, v + half.n_elements]) for k, v in half.regions.items()}
+    surfaces = {k: np.vstack([v, index[v]]) for k, v in half.surfaces.items()}
+    whole = ComponentMesh(half.name, nodes, elements, regions, surfaces)
+    # conformity: the cut faces of the two halves must pair up, i.e. the joined boundary is
+    # twice the half's boundary without its cut faces
+    def boundary_faces(conn: np.ndarray) -> np.ndarray:
+        faces = np.sort(conn[:, [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]].reshape(-1, 3), axis=1)
+        uniq, counts = np.unique(faces, axis=0, return_counts=True)
+        return uniq[counts == 1]
+
+    half_faces = boundary_faces(half.elements)
+    cut_faces = np.all(shared[half_faces], axis=1).sum()
+    if len(boundary_faces(whole.elements)) != 2 * (len(half_faces) - cut_faces):
+        raise MeshError("drum: the two halves do not join conformingly")
+    return whole
+
+
+def _bolt_hole_centres(drum: DrumGeometry) -> list[tuple[float, float]]:
+    phase = math.radians(drum.bolt_hole_phase_deg)
+    n = drum.bolt_hole_count
+    return [
+        (
+            drum.bolt_hole_pitch_radius * math.cos(phase + 2 * math.pi * i / n),
+            drum.bolt_hole_pitch_radius * math.sin(phase + 2 * math.pi * i / n),
+        )
+        for i in range(n)
+    ]
+
+
+def _sector(occ: object, r0: float, r1: float, z0: float, width: float, arc_deg: float) -> list:
+    """Annular sector r0..r1, z0..z0+width, centred on +x, as OCC volume dim-tags."""
+    arc = math.radians(arc_deg)
+    add = occ.addCylinder  # type: ignore[attr-defined]
+    body = occ.cut(  # type: ignore[attr-defined]
+        [(3, add(0, 0, z0, 0, 0, width, r1, angle=arc))],
+        [(3, add(0, 0, z0, 0, 0, width, r0, angle=arc))],
+    )[0]
+    occ.rotate(body, 0, 0, 0, 0, 0, 1, -arc / 2)  # type: ignore[attr-defined]
+    return body
+
+
+def build_shoe_mesh(shoe: ShoeGeometry, lining: LiningGeometry, size: float) -> ComponentMesh:
+    """Mesh the shoe (T-section table + rib) and its lining as one conforming tetra10 mesh.
+
+    Parameters
+    ----------
+    shoe, lining
+        Shoe and lining geometry; the lining sits on the table's outer face.
+    size
+        Target element edge length [m].
+
+    Returns
+    -------
+    ComponentMesh
+        In the shoe frame (centred on +x, mid-plane z = 0), with volumes ``steel`` and ``lining``
+        and surface ``friction_surface`` (lining outer face).
+    """
+    with gmsh_session("shoe") as gmsh:
+        occ = gmsh.model.occ
+        r_table = shoe.table_outer_radius
+        r_rib = r_table - shoe.table_thickness
+        table = _sector(
+            occ, r_rib, r_table, -shoe.table_width / 2, shoe.table_width, shoe.arc_deg
+        )
+        rib = _sector(
+            occ, shoe.rib_inner_radius, r_rib, -shoe.rib_width / 2, shoe.rib_width, shoe.arc_deg
+        )
+        pad = _sector(
+            occ, r_table, r_table + lining.thickness, -lining.width / 2, lining.width,
+            lining.arc_deg,
+        )
+        _, parts = occ.fragment(table + rib + pad, [])
+        occ.synchronize()
+        steel = [tag for _, tag in parts[0] + parts[1]]
+        lining_volumes = [tag for _, tag in parts[2]]
+        r_out = r_table + lining.thickness
+        friction = _surfaces_where(
+            gmsh,
+            lambda p: _on_cylinder(p, (0.0, 0.0), r_out, (-lining.width / 2, lining.width / 2)),
+        )
+        _add_physical(gmsh, 3, steel, "steel", "shoe")
+        _add_physical(gmsh, 3, lining_volumes, "lining", "shoe")
+        _add_physical(gmsh, 2, friction, "friction_surface", "shoe")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "shoe")
+
+
+def build_ring_mesh(inner_radius: float, outer_radius: float, width: float, size: float) -> ComponentMesh:
+    """A free annular ring about the z axis, ``0 <= z <= width`` (validation against ring theory).
+
+    Volume group ``ring``; surface group ``inner`` (the bore).
+    """
+    with gmsh_session("ring") as gmsh:
+        occ = gmsh.model.occ
+        body = occ.cut(
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, width, outer_radius))],
+            [(3, occ.addCylinder(0, 0, 0, 0, 0, width, inner_radius))],
+        )[0]
+        occ.synchronize()
+        inner = _surfaces_where(
+            gmsh, lambda p: _on_cylinder(p, (0.0, 0.0), inner_radius, (0.0, width))
+        )
+        _add_physical(gmsh, 3, [body[0][1]], "ring", "ring")
+        _add_physical(gmsh, 2, inner, "inner", "ring")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "ring")
+
+
+def build_box_mesh(lengths: tuple[float, float, float], size: float) -> ComponentMesh:
+    """A box ``[0, lx] x [0, ly] x [0, lz]`` (validation against beam and wave solutions).
+
+    Volume group ``box``; surface groups ``x0``, ``x1``, ``y0``, ``y1``, ``z0``, ``z1``.
+    """
+    with gmsh_session("box") as gmsh:
+        occ = gmsh.model.occ
+        tag = occ.addBox(0, 0, 0, *lengths)
+        occ.synchronize()
+        _add_physical(gmsh, 3, [tag], "box", "box")
+        for axis, name in enumerate("xyz"):
+            for end in (0, 1):
+                level = end * lengths[axis]
+                faces = _surfaces_where(
+                    gmsh, lambda p, a=axis, v=level: bool(np.all(np.abs(p[:, a] - v) < 1e-9))
+                )
+                _add_physical(gmsh, 2, faces, f"{name}{end}", "box")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "box")
