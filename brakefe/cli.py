@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import time
 from pathlib import Path
@@ -14,7 +13,7 @@ import numpy as np
 from brakefe import __version__
 from brakefe.errors import BrakefeError
 from brakefe.fe.components import COMPONENTS, check_mesh_sizes, component as describe
-from brakefe.io import OutputError, check_results_folder, results_folder
+from brakefe.io import OutputError, check_results_folder, results_folder, unwritable_parent
 from brakefe.params import Case, CaseError, load_case, with_overrides
 
 __all__ = ["main"]
@@ -75,10 +74,8 @@ def _check_cache_folder() -> None:
     folder = cache_dir().absolute()
     if folder.exists() and not folder.is_dir():
         raise OutputError(f"cache folder {str(folder)!r} is a file; set BRAKEFE_CACHE_DIR to a folder")
-    parent = folder
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+    parent = unwritable_parent(folder / "entry")
+    if parent is not None:
         raise OutputError(f"cache folder {str(folder)!r}: cannot write in {str(parent)!r}; set "
                           "BRAKEFE_CACHE_DIR to a writable folder")
 
@@ -98,10 +95,8 @@ def _cmd_mesh(args: argparse.Namespace) -> int:
         raise OutputError(f"--out {str(out)!r}: extension must be .msh or .vtu")
     if out.is_dir():
         raise OutputError(f"--out {str(out)!r}: is a folder; give a .msh or .vtu file")
-    parent = out.absolute().parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+    parent = unwritable_parent(out)
+    if parent is not None:
         raise OutputError(f"--out {str(out)!r}: cannot write in {str(parent)!r} (permission denied)")
     start = time.perf_counter()
     mesh = mesh_component(case, args.component)

@@ -16,7 +16,7 @@ from typing import Iterator
 from brakefe.errors import BrakefeError
 
 __all__ = ["atomic_path", "atomic_write_text", "atomic_savez", "atomic_write_vtu", "results_folder",
-           "check_results_folder", "OutputError", "MARKER"]
+           "check_results_folder", "unwritable_parent", "OutputError", "MARKER"]
 
 #: The file that marks a folder as written by a brakefe command (JSON: command, version).
 MARKER = ".brakefe-results.json"
@@ -105,12 +105,19 @@ def check_results_folder(path: str | os.PathLike[str], command: str) -> Path:
         if owner != command:
             raise OutputError(f"--out {str(path)!r}: holds the results of 'brakefe {owner}', which "
                               f"'brakefe {command}' would replace; give another folder")
-    parent = path.absolute().parent
-    while not parent.exists():
-        parent = parent.parent
-    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+    parent = unwritable_parent(path)
+    if parent is not None:
         raise OutputError(f"--out {str(path)!r}: cannot write in {str(parent)!r} (permission denied)")
     return path
+
+
+def unwritable_parent(path: str | os.PathLike[str]) -> Path | None:
+    """The first existing folder above ``path`` if ``path`` could not be created there (not a
+    folder, or not writable), else None."""
+    parent = Path(path).absolute().parent
+    while not parent.exists():
+        parent = parent.parent
+    return None if parent.is_dir() and os.access(parent, os.W_OK | os.X_OK) else parent
 
 
 def _owner(path: Path) -> str | None:
