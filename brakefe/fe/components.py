@@ -130,10 +130,10 @@ def component(name: str) -> Component:
         raise ValueError(f"component = {name!r}: must be one of {', '.join(COMPONENTS)}") from None
 
 
-def check_mesh_sizes(case: Case) -> None:
+def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
     """Refuse, before any meshing, a mesh size too coarse for a component's thinnest wall
     (> MAX_SIZE_PER_WALL x its thickness) or so fine that the estimated element count exceeds
-    MAX_ELEMENTS.
+    MAX_ELEMENTS; for the components ``names`` (default: all).
 
     Raises
     ------
@@ -142,7 +142,7 @@ def check_mesh_sizes(case: Case) -> None:
     """
     from brakefe.fe.measure import analytic_volumes
 
-    for c in COMPONENTS.values():
+    for c in (COMPONENTS.values() if names is None else map(component, names)):
         size = c.size(case)
         wall, thickness = min(((w, float(_field(case, w))) for w in c.walls), key=lambda kv: kv[1])
         volume = sum(analytic_volumes(case, c.name).values())

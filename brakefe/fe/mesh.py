@@ -125,7 +125,7 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
     from brakefe.fe.components import check_mesh_sizes, component as describe
 
     described = describe(component)
-    check_mesh_sizes(case)
+    check_mesh_sizes(case, (component,))
     mesh = _in_child(described.build, case)
     # unpickled arrays are writeable again: rebuild to freeze them
     return ComponentMesh(mesh.name, mesh.nodes, mesh.elements, mesh.regions, mesh.surfaces)

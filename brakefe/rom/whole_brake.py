@@ -239,7 +239,7 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         # the doubled grid's lining, for the first-order corrections of its Ritz basis
         finer = regridded(system, doubled_case(case))
         omega2, psi, info = coupled_modes(system, n, progress=say,
-                                          perturbation=finer.stiffness(0.0) - system.stiffness(0.0))
+                                          perturbation=system.k * (finer.a1 - system.a1))
         freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
         t_eig = sum(info["timings"].values())
         say(f"reference: {n} coupled modes up to {freqs[-1]:.0f} Hz in {t_eig:.0f} s")
