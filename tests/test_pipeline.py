@@ -298,3 +298,24 @@ def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
     assert find(ours, -1, None, BASIS_MU_TOL) == (True, None)
     only = unmatched(Compared(other, phases), result(ours), np.array([1, 1, 0, 0]), 5000.0)
     assert [x["modes"] for x in only] == [[3, 4]] and only[0]["phases"] == ["anti-phase"] * 2
+
+
+def test_check_models_on_every_fifth_friction_value_give_the_checks_of_the_full_grid(
+        run_dir, module_cache, tmp_path_factory, monkeypatch):
+    """CHECK_STRIDE: the check models' onsets are refined by root finding, so tracking them on a
+    5x coarser friction grid must give the same flags and the same mu_cr (to the root finder's
+    1e-12, bound 1e-9) as on the run's own grid."""
+    import brakefe.trust as trust
+
+    monkeypatch.setattr(trust, "CHECK_STRIDE", 1)
+    full = json.loads((_run(tmp_path_factory, module_cache, WHOLE_RUN) / "summary.json").read_text())
+    coarse = json.loads((run_dir / "summary.json").read_text())
+    assert [r["converged"] for r in full["instabilities"]] == [r["converged"] for r in coarse["instabilities"]]
+    def checked_mu(row):
+        c = row["checks"]
+        return (c["contact_mesh_doubled_mu_cr"], None if c["nested_basis"] is None else c["nested_basis"]["mu_cr"])
+
+    for a, b in zip(full["instabilities"], coarse["instabilities"]):
+        for x, y in zip(checked_mu(a), checked_mu(b)):
+            assert (x is None) == (y is None)
+            assert y == pytest.approx(x, rel=1e-9)  # None == approx(None) holds too
