@@ -318,4 +318,4 @@ def test_check_models_on_every_fifth_friction_value_give_the_checks_of_the_full_
     for a, b in zip(full["instabilities"], coarse["instabilities"]):
         for x, y in zip(checked_mu(a), checked_mu(b)):
             assert (x is None) == (y is None)
-            assert y == pytest.approx(x, rel=1e-9)  # None == approx(None) holds too
+            assert x is None or y == pytest.approx(x, rel=1e-9)
