@@ -115,24 +115,39 @@ def test_residual_vectors_are_orthogonal_k_diagonal_and_keep_the_symmetry():
     assert half_turn_blocks(_component_model(16, residual=True)) is not None
 
 
-def test_residual_vectors_are_cached_and_checked(tmp_path):
-    from brakefe.fe.store import load_modes, modal_inputs, save_modes
+def test_residual_vectors_are_cached_apart_from_the_modes_and_checked(tmp_path):
+    """The modes' key never depends on where the shoes sit; the residual vectors' key does, and
+    vectors computed later for cached modes equal those of the combined solve."""
+    from brakefe.fe.modal import component_residuals
+    from brakefe.fe.store import load_residuals, modal_inputs, residual_inputs, save_residuals
 
-    modes = dataclasses.replace(_component("shoe", 16, residual=True),
-                                inputs=modal_inputs(RESIDUAL, "shoe"))
-    path = save_modes(modes, tmp_path / "shoe.npz")
-    back = load_modes(path, expected_inputs=modal_inputs(RESIDUAL, "shoe"))
-    np.testing.assert_array_equal(back.residual_shapes, modes.residual_shapes)
-    assert modal_inputs(RESIDUAL, "shoe") != modal_inputs(CASE, "shoe")
-    assert modal_inputs(CASE, "drum") == modal_inputs(
-        with_overrides(CASE, ["placement.axial_offset=0.01"]), "drum")
-    assert modal_inputs(RESIDUAL, "drum") != modal_inputs(
-        with_overrides(RESIDUAL, ["placement.axial_offset=0.01"]), "drum")
+    moved = with_overrides(RESIDUAL, ["placement.axial_offset=0.01"])
+    assert residual_inputs(CASE, "drum") is None
+    assert modal_inputs(RESIDUAL, "drum") == modal_inputs(moved, "drum") == modal_inputs(CASE, "drum")
+    assert residual_inputs(RESIDUAL, "drum") != residual_inputs(moved, "drum")
+    assert residual_inputs(RESIDUAL, "shoe") == residual_inputs(moved, "shoe")
+    for name in ("drum", "shoe"):
+        modes = _component(name, 16, residual=True)
+        w, x, _ = component_residuals(modes, component_materials(RESIDUAL, name),
+                                      interface_loads(RESIDUAL, name, modes.mesh),
+                                      clamp="clamp" if name == "drum" else None)
+        np.testing.assert_allclose(w, modes.residual_omega2, rtol=1e-9)
+        np.testing.assert_allclose(x, modes.residual_shapes, atol=1e-9 * np.abs(x).max())
+    inputs = residual_inputs(RESIDUAL, "shoe")
+    path = save_residuals(w, x, inputs, 1.0, tmp_path / "shoe_residual.npz")
+    back = load_residuals(path, inputs, x.shape[0])
+    np.testing.assert_array_equal(back[1], x)
+    with pytest.raises(ValueError, match="other inputs"):
+        load_residuals(path, residual_inputs(with_overrides(RESIDUAL, ["modal.residual_z_order=2"]), "shoe"),
+                       x.shape[0])
+    with pytest.raises(ValueError, match="do not fit"):
+        load_residuals(path, inputs, x.shape[0] + 3)
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files if k != "residual_shapes"}
     np.savez(tmp_path / "broken.npz", **arrays)
     with pytest.raises(ValueError, match="residual"):
-        load_modes(tmp_path / "broken.npz")
+        load_residuals(tmp_path / "broken.npz", inputs, x.shape[0])
+
 
 
 def test_whole_brake_shoe_phases_are_the_half_turn_classes_of_its_modes():

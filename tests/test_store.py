@@ -52,6 +52,27 @@ def test_non_fe_parameters_never_change_the_key():
         assert modal_key(modal_inputs(changed, component)) == modal_key(modal_inputs(SMALL, component))
 
 
+def test_moving_the_shoes_recomputes_the_drum_residual_vectors_only(tmp_path, counted, monkeypatch):
+    """The FE stage does not depend on placement: moved shoes reuse the drum's cached modes and
+    only its residual vectors (one factorisation) are made again, equal to a cold solve's."""
+    residual = with_overrides(SMALL, ["modal.residual_theta_order=4", "modal.residual_z_order=2"])
+    moved = with_overrides(residual, ["placement.axial_offset=0.005"])
+    made = []
+    real = modal.component_residuals
+    monkeypatch.setattr(modal, "component_residuals", lambda *a, **k: made.append(1) or real(*a, **k))
+    first = get_modes(residual, "drum", directory=tmp_path)
+    again = get_modes(moved, "drum", directory=tmp_path)
+    assert counted == ["drum"] and made == [1]
+    assert len(list(tmp_path.glob("drum-*.npz"))) == 1 and len(list(tmp_path.glob("drum_residual-*.npz"))) == 2
+    np.testing.assert_array_equal(again.shapes, first.shapes)
+    cold = get_modes(moved, "drum", directory=tmp_path / "cold")
+    np.testing.assert_allclose(again.residual_omega2, cold.residual_omega2, rtol=1e-9)
+    np.testing.assert_allclose(again.residual_shapes, cold.residual_shapes,
+                               atol=1e-9 * np.abs(cold.residual_shapes).max())
+    assert get_modes(moved, "drum", directory=tmp_path).n_residual == again.n_residual
+    assert counted == ["drum", "drum"] and made == [1]  # the last one entirely from the cache
+
+
 def test_shoe_edit_recomputes_the_shoe_only(tmp_path, counted):
     get_modes(SMALL, "drum", directory=tmp_path)
     get_modes(SMALL, "shoe", directory=tmp_path)

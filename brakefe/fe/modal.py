@@ -33,7 +33,9 @@ __all__ = [
     "rigid_body_modes",
     "component_materials",
     "component_modes",
+    "component_residuals",
     "residual_vectors",
+    "stiffness_shift",
 ]
 
 #: A computed mode counts as rigid-body if its frequency is below this fraction of the first
@@ -159,6 +161,13 @@ def rigid_body_modes(nodes: np.ndarray, m: sp.spmatrix) -> np.ndarray:
     return np.column_stack([r[:, :3] / np.sqrt(mass), rot])
 
 
+def stiffness_shift(k: sp.spmatrix, m: sp.spmatrix, singular: bool) -> float:
+    """The shift sigma [rad^2/s^2] of the factorised K - sigma M: 0, or for a stiffness with a
+    null space (a free body) negative, of the order of 1e-7 times the median diagonal ratio
+    K_ii / M_ii, so that K - sigma M is positive definite."""
+    return -1e-7 * float(np.median(k.diagonal() / m.diagonal())) if singular else 0.0
+
+
 def solve_modes(
     k: sp.spmatrix,
     m: sp.spmatrix,
@@ -220,9 +229,7 @@ def solve_modes(
     n_rigid = 0 if rigid is None else rigid.shape[1]
     if n_modes <= n_rigid:
         raise ModalError(f"n_modes = {n_modes}: must exceed the {n_rigid} rigid-body modes")
-    # shift: below the spectrum. Free body: negative, of the order of the lowest elastic modes.
-    diag_ratio = float(np.median(kf.diagonal() / mf.diagonal()))
-    sigma = -1e-7 * diag_ratio if rigid is not None or semidefinite else 0.0
+    sigma = stiffness_shift(kf, mf, rigid is not None or semidefinite)
     diagnostics: dict[str, Any] = {"shift": sigma}
     t0 = time.perf_counter()
     op_inv, diagnostics["solver"] = factorise(kf - sigma * mf)
@@ -398,3 +405,40 @@ def component_modes(
         residual_omega2=res_omega2,
         residual_shapes=res_shapes,
     )
+
+
+def component_residuals(
+    modes: ComponentModes,
+    materials: Mapping[str, Constitutive],
+    loads: Sequence[np.ndarray],
+    *,
+    clamp: str | None = None,
+) -> tuple[np.ndarray, np.ndarray, float]:
+    """Residual-flexibility vectors of ``loads`` for modes computed earlier (e.g. read from the
+    cache, the loads of another shoe placement): the same vectors as :func:`component_modes` with
+    ``loads`` gives, from one more assembly and factorisation (no eigen-solve).
+
+    Parameters
+    ----------
+    modes
+        The component's modes (on its mesh, clamped on ``clamp`` or free-free).
+    materials
+        Volume group -> material.
+    loads
+        Groups of interface load matrices (3 n_nodes x n each).
+    clamp
+        Name of the clamped surface group; None = free-free (shifted factorisation).
+
+    Returns
+    -------
+    Rayleigh quotients (n_res,) [rad^2/s^2], the vectors (3 n_nodes, n_res) and the wall time [s].
+    """
+    t0 = time.perf_counter()
+    k, m = assemble(modes.mesh, materials)
+    free = modes.mesh.free_dofs(clamp)
+    kf, mf = sp.csc_matrix(k[free][:, free]), sp.csc_matrix(m[free][:, free])
+    op_inv, _ = factorise(kf - stiffness_shift(kf, mf, clamp is None) * mf)
+    w, x = residual_vectors(kf, mf, op_inv, modes.shapes[free], [f[free] for f in loads])
+    shapes = np.zeros((k.shape[0], w.size))
+    shapes[free] = x
+    return w, shapes, time.perf_counter() - t0

@@ -3,9 +3,12 @@
 The key is the sha256 of the canonical FE inputs of one component (its geometry, materials, mesh
 size, number of modes, boundary condition, element and solver settings, and a format version) and
 of the software that computed them (:func:`software`: brakefe's version and a hash of its FE and
-model code, numpy, scipy, scikit-fem and gmsh versions), so changing a friction, contact or support
-parameter never recomputes modes, changing the shoe recomputes the shoe only, and an entry made by
-other code or other library versions is never used (it is rebuilt). Each entry is one ``.npz``
+model code, numpy, scipy, scikit-fem and gmsh versions), so changing a friction, contact, support or
+placement parameter never recomputes modes, changing the shoe recomputes the shoe only, and an entry
+made by other code or other library versions is never used (it is rebuilt). Residual-flexibility
+vectors (the static responses to the interface loads, which for the drum depend on where the shoes
+sit) are entries of their own, ``<component>_residual-<key>``, keyed by the modes' key and the loads:
+moving the shoes makes those vectors again (one factorisation), never the modes. Each entry is one ``.npz``
 (written atomically) with the inputs stored inside and beside it (``.json``). A truncated or
 corrupt entry is detected (zip CRCs, key and shape checks), reported with a warning and rebuilt; a
 failure to read that is not corruption (permissions, memory) is raised, never silently recomputed.
@@ -42,9 +45,13 @@ __all__ = [
     "modal_key",
     "canonical_json",
     "entry_path",
+    "load_entry",
     "cached",
+    "residual_inputs",
     "save_modes",
     "load_modes",
+    "save_residuals",
+    "load_residuals",
     "get_modes",
     "mesh_arrays",
     "mesh_from_arrays",
@@ -111,24 +118,34 @@ def cache_dir() -> Path:
 
 
 def modal_inputs(case: Case, component: str) -> dict[str, Any]:
-    """The canonical inputs that determine the modes of ``component`` (and nothing else)."""
-    described = describe(component)
-    specific = described.fe_inputs(case)
-    if case.modal.residual_theta_order > 0:
-        # the interface loads: the lining footprint, and for the drum where the shoes sit
-        specific["residual"] = {
-            "theta_order": case.modal.residual_theta_order,
-            "z_order": case.modal.residual_z_order,
-            "lining_arc_deg": case.lining.arc_deg,
-            "lining_width": case.lining.width,
-            "radius": case.drum.inner_radius,
+    """The canonical inputs that determine the modes of ``component`` (and nothing else: not
+    where the shoes sit, nor the residual vectors, see :func:`residual_inputs`)."""
+    return {"format": FORMAT_VERSION, "component": component, **_FE_SETTINGS,
+            **describe(component).fe_inputs(case), "software": software()}
+
+
+def residual_inputs(case: Case, component: str) -> dict[str, Any] | None:
+    """The canonical inputs of the residual-flexibility vectors of ``component`` (None if the
+    case asks for none): its modes (their key), the interface loads (lining footprint, the
+    Legendre orders) and, for the drum, where every shoe sits. A placement change therefore
+    recomputes these vectors only (one factorisation), never the drum's modes."""
+    if case.modal.residual_theta_order == 0 or case.modal.residual_z_order == 0:
+        return None
+    residual: dict[str, Any] = {
+        "theta_order": case.modal.residual_theta_order,
+        "z_order": case.modal.residual_z_order,
+        "lining_arc_deg": case.lining.arc_deg,
+        "lining_width": case.lining.width,
+        "radius": case.drum.inner_radius,
+    }
+    if describe(component).clamp is not None:  # the drum: loads at every shoe's footprint
+        residual["placement"] = {
+            "shoe_angles_deg": list(case.placement.shoe_angles_deg),
+            "axial_offset": case.placement.axial_offset,
+            "ring_width": case.drum.ring_width,
         }
-        if described.clamp is not None:  # the drum: loads at every shoe's footprint
-            specific["residual"]["placement"] = {
-                "shoe_angles_deg": list(case.placement.shoe_angles_deg),
-                "axial_offset": case.placement.axial_offset,
-            }
-    return {"format": FORMAT_VERSION, "component": component, **_FE_SETTINGS, **specific,
+    return {"format": FORMAT_VERSION, "component": component,
+            "modes_key": modal_key(modal_inputs(case, component)), "residual": residual,
             "software": software()}
 
 
@@ -147,18 +164,24 @@ def entry_path(directory: str | os.PathLike[str] | None, kind: str, inputs: dict
     return (Path(directory) if directory is not None else cache_dir()) / f"{kind}-{modal_key(inputs)}.npz"
 
 
-def cached(path: Path, load: Callable[[Path], T], build: Callable[[], T],
-           save: Callable[[T, Path], object]) -> tuple[T, bool]:
-    """The entry at ``path`` if it loads, else ``build()``, saved with ``save``.
-
-    ``load`` raises ValueError for an unusable entry; that entry is reported with a
-    :class:`CacheWarning` and rebuilt. Returns the value and whether it came from the cache.
-    """
+def load_entry(path: Path, load: Callable[[Path], T]) -> T | None:
+    """The entry at ``path``, or None if there is none or it is unusable (``load`` raises
+    ValueError; reported with a :class:`CacheWarning`, to be rebuilt)."""
     if path.exists():
         try:
-            return load(path), True
+            return load(path)
         except ValueError as exc:
             warnings.warn(f"rebuilding corrupt cache entry: {exc}", CacheWarning, stacklevel=3)
+    return None
+
+
+def cached(path: Path, load: Callable[[Path], T], build: Callable[[], T],
+           save: Callable[[T, Path], object]) -> tuple[T, bool]:
+    """The entry at ``path`` if it loads (:func:`load_entry`), else ``build()``, saved with
+    ``save``. Returns the value and whether it came from the cache."""
+    value = load_entry(path, load)
+    if value is not None:
+        return value, True
     value = build()
     save(value, path)
     return value, False
@@ -209,14 +232,17 @@ def mesh_from_arrays(arrays: dict[str, np.ndarray], prefix: str = "") -> Compone
                          arrays[f"{prefix}elements"], regions, surfaces)
 
 
+def _write_inputs(path: Path, arrays: dict[str, Any], inputs: dict[str, Any]) -> Path:
+    atomic_savez(path, key=np.array(modal_key(inputs)), inputs=np.array(canonical_json(inputs)), **arrays)
+    atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
+    return path
+
+
 def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
-    """Write ``modes`` (mesh included) to ``path`` (.npz) atomically, inputs beside it (.json)."""
-    path = Path(path)
-    mesh = modes.mesh
-    arrays: dict[str, Any] = {
-        "key": np.array(modal_key(dict(modes.inputs))),
-        "inputs": np.array(canonical_json(dict(modes.inputs))),
-        **mesh_arrays(mesh),
+    """Write ``modes`` (mesh included, residual vectors not: :func:`save_residuals`) to ``path``
+    (.npz) atomically, inputs beside it (.json)."""
+    arrays = {
+        **mesh_arrays(modes.mesh),
         "omega2": modes.omega2,
         "shapes": modes.shapes,
         "mass": np.array(modes.mass),
@@ -225,12 +251,7 @@ def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
         "timings": np.array(json.dumps(dict(modes.timings))),
         "diagnostics": np.array(json.dumps(dict(modes.diagnostics))),
     }
-    if modes.n_residual:
-        arrays["residual_omega2"] = modes.residual_omega2
-        arrays["residual_shapes"] = modes.residual_shapes
-    atomic_savez(path, **arrays)
-    atomic_write_text(path.with_suffix(".json"), json.dumps(dict(modes.inputs), indent=2, sort_keys=True))
-    return path
+    return _write_inputs(Path(path), arrays, dict(modes.inputs))
 
 
 def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | None = None) -> ComponentModes:
@@ -256,11 +277,6 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
         omega2, shapes = arrays["omega2"], arrays["shapes"]
         if shapes.shape != (3 * mesh.n_nodes, omega2.size) or not np.all(np.isfinite(shapes)):
             raise ValueError(f"shapes {shapes.shape} do not fit {mesh.n_nodes} nodes x {omega2.size} modes")
-        res_omega2, res_shapes = arrays.get("residual_omega2"), arrays.get("residual_shapes")
-        if ("residual" in inputs) != (res_omega2 is not None) or (res_omega2 is not None and (
-                res_shapes is None or res_shapes.shape != (3 * mesh.n_nodes, res_omega2.size)
-                or not np.all(np.isfinite(res_shapes)))):
-            raise ValueError("residual vectors missing, unexpected or malformed")
         return ComponentModes(
             mesh=mesh,
             omega2=omega2,
@@ -271,11 +287,41 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
             inputs=inputs,
             timings=json.loads(str(arrays["timings"])),
             diagnostics=json.loads(str(arrays["diagnostics"])),
-            residual_omega2=res_omega2,
-            residual_shapes=res_shapes,
         )
     except (KeyError, ValueError, json.JSONDecodeError) as exc:
         raise ValueError(f"{path}: inconsistent modes file ({exc})") from None
+
+
+def save_residuals(omega2: np.ndarray, shapes: np.ndarray, inputs: dict[str, Any], seconds: float,
+                   path: str | os.PathLike[str]) -> Path:
+    """Write residual-flexibility vectors (Rayleigh quotients [rad^2/s^2], shapes (3 n_nodes,
+    n)) made from ``inputs`` (:func:`residual_inputs`) in ``seconds`` to ``path`` atomically."""
+    return _write_inputs(Path(path), {"residual_omega2": omega2, "residual_shapes": shapes,
+                                      "seconds": np.array(seconds)}, inputs)
+
+
+def load_residuals(path: str | os.PathLike[str], expected_inputs: dict[str, Any],
+                   n_dofs: int) -> tuple[np.ndarray, np.ndarray]:
+    """The Rayleigh quotients and vectors written by :func:`save_residuals`.
+
+    Raises
+    ------
+    ValueError
+        If the file is truncated, corrupt or malformed (shapes other than (``n_dofs``, n)), or
+        was made from other inputs. OSError, MemoryError as :func:`read_npz`.
+    """
+    path = Path(path)
+    arrays = read_npz(path, "residual-vectors file")
+    try:
+        inputs = json.loads(str(arrays["inputs"]))
+        if modal_key(inputs) != str(arrays["key"]) or canonical_json(inputs) != canonical_json(expected_inputs):
+            raise ValueError("made from other inputs")
+        omega2, shapes = arrays["residual_omega2"], arrays["residual_shapes"]
+        if shapes.shape != (n_dofs, omega2.size) or not np.all(np.isfinite(shapes)):
+            raise ValueError(f"residual vectors {shapes.shape} do not fit {n_dofs} DOFs x {omega2.size}")
+        return omega2, shapes
+    except (KeyError, ValueError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: inconsistent residual-vectors file ({exc})") from None
 
 
 def get_modes(
@@ -304,34 +350,45 @@ def get_modes(
     """
     from brakefe.fe.interface_loads import interface_loads
     from brakefe.fe.mesh import mesh_component
-    from brakefe.fe.modal import component_materials, component_modes
+    from brakefe.fe.modal import component_materials, component_modes, component_residuals
 
     say = progress or (lambda message: None)
-    inputs = modal_inputs(case, component)
-
-    def build() -> ComponentModes:
+    described = describe(component)
+    inputs, res_inputs = modal_inputs(case, component), residual_inputs(case, component)
+    path = entry_path(directory, component, inputs)
+    res_path = None if res_inputs is None else entry_path(directory, f"{component}_residual", res_inputs)
+    modes = load_entry(path, lambda p: load_modes(p, expected_inputs=inputs))
+    if modes is None:  # one factorisation for the modes and the residual vectors
         start = time.perf_counter()
         mesh = mesh_component(case, component)
         mesh_time = time.perf_counter() - start
         say(f"{component}: meshed, {mesh.n_nodes} nodes, {mesh.n_elements} tetra10 in {mesh_time:.1f} s")
         n_modes = inputs["n_modes"]
         modes = component_modes(
-            mesh,
-            component_materials(case, component),
-            n_modes,
-            clamp=describe(component).clamp,
-            inputs=inputs,
+            mesh, component_materials(case, component), n_modes, clamp=described.clamp, inputs=inputs,
             progress=say,
             on_solve=None if on_solve is None else (lambda n: on_solve(component, n, 3 * n_modes)),
-            loads=interface_loads(case, component, mesh),
+            loads=interface_loads(case, component, mesh) if res_inputs is not None else (),
         )
-        return dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})
-
-    path = entry_path(directory, component, inputs)
-    modes, hit = cached(path, lambda p: load_modes(p, expected_inputs=inputs), build, save_modes)
-    if hit:
-        say(f"{component}: {modes.n_modes} modes from cache {path}")
-    return modes
+        modes = dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})
+        save_modes(modes, path)
+        if res_path is not None:
+            save_residuals(modes.residual_omega2, modes.residual_shapes, res_inputs,
+                           modes.timings["residual"], res_path)
+        return modes
+    say(f"{component}: {modes.n_modes} modes from cache {path}")
+    if res_path is None:
+        return modes
+    n_dofs = 3 * modes.mesh.n_nodes
+    found = load_entry(res_path, lambda p: load_residuals(p, res_inputs, n_dofs))
+    if found is None:  # e.g. the shoes moved: the same modes, new interface loads
+        w, x, seconds = component_residuals(modes, component_materials(case, component),
+                                            interface_loads(case, component, modes.mesh),
+                                            clamp=described.clamp)
+        save_residuals(w, x, res_inputs, seconds, res_path)
+        say(f"{component}: {w.size} residual vectors for this placement in {seconds:.1f} s")
+        found = (w, x)
+    return dataclasses.replace(modes, residual_omega2=found[0], residual_shapes=found[1])
 
 
 class CacheEntry(NamedTuple):

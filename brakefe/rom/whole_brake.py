@@ -146,7 +146,6 @@ def reference_inputs(case: Case) -> dict:
     for c in COMPONENTS:
         inputs = modal_inputs(case, c)
         inputs.pop("n_modes")
-        inputs.pop("residual", None)
         made_by = inputs.pop("software")
         comps[c] = inputs
     return {
