@@ -13,6 +13,9 @@ import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Callable
 
+import numpy as np
+
+from brakefe.fe.measure import drum_areas, drum_volumes, shoe_areas, shoe_volumes
 from brakefe.params import Case, CaseError
 
 if TYPE_CHECKING:
@@ -60,6 +63,13 @@ class Component:
         times the thinnest).
     build
         The mesh builder ``build(case) -> ComponentMesh``.
+    volumes, areas
+        Exact volumes [m^3] of its volume groups and areas [m^2] of its surface groups,
+        ``f(case) -> {group: value}`` (mesh checks, the element-count bound).
+    footprints
+        Where the lining footprints lie on its friction surface, in its own frame:
+        ``f(case) -> ((angle [rad], axial centre [m]), ...)`` (the interface loads of its
+        residual-flexibility vectors; a shoe sees its own at (0, 0), the drum every shoe's).
     """
 
     name: str
@@ -70,6 +80,9 @@ class Component:
     modes_field: str
     walls: tuple[str, ...]
     build: Callable[[Case], "ComponentMesh"]
+    volumes: Callable[[Case], dict]
+    areas: Callable[[Case], dict]
+    footprints: Callable[[Case], tuple]
 
     def size(self, case: Case) -> float:
         """Its mesh size in ``case`` [m]."""
@@ -104,15 +117,21 @@ def _build_shoe(case: Case) -> "ComponentMesh":
     return build_shoe_mesh(case.shoe, case.lining, case.mesh.shoe_size)
 
 
+def _every_shoe(case: Case) -> tuple[tuple[float, float], ...]:
+    z_mid = case.drum.ring_width / 2 + case.placement.axial_offset
+    return tuple((float(a), z_mid) for a in np.radians(case.placement.shoe_angles_deg))
+
+
 #: The components of a drum brake.
 COMPONENTS: dict[str, Component] = {c.name: c for c in (
     Component("drum", ("drum", "drum_material"), {"drum": "drum_material"}, "clamp",
               "mesh.drum_size", "modal.drum_modes", ("drum.ring_thickness", "drum.cap_thickness"),
-              _build_drum),
+              _build_drum, drum_volumes, drum_areas, _every_shoe),
     Component("shoe", ("shoe", "lining", "shoe_material", "lining_material"),
               {"steel": "shoe_material", "lining": "lining_material"}, None,
               "mesh.shoe_size", "modal.shoe_modes",
-              ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe),
+              ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe,
+              shoe_volumes, shoe_areas, lambda case: ((0.0, 0.0),)),
 )}
 
 
@@ -140,12 +159,10 @@ def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
     CaseError
         Naming the field (``mesh.drum_size`` or ``mesh.shoe_size``) and the sizes allowed.
     """
-    from brakefe.fe.measure import analytic_volumes
-
     for c in (COMPONENTS.values() if names is None else map(component, names)):
         size = c.size(case)
         wall, thickness = min(((w, float(_field(case, w))) for w in c.walls), key=lambda kv: kv[1])
-        volume = sum(analytic_volumes(case, c.name).values())
+        volume = sum(c.volumes(case).values())
         smallest = (ELEMENTS_PER_H3 * volume / MAX_ELEMENTS) ** (1 / 3)
         largest = MAX_SIZE_PER_WALL * thickness
         if size > largest:

@@ -61,22 +61,18 @@ def _footprint_loads(mesh: ComponentMesh, theta: np.ndarray, z: np.ndarray, radi
 
 def interface_loads(case: Case, component: str, mesh: ComponentMesh) -> list[np.ndarray]:
     """Groups of interface load matrices (3 n_nodes x n) for ``component`` (empty if the case
-    asks for no residual vectors).
-
-    The shoe (in its own frame) gets one group: radial and tangential patterns on its lining
-    face. The drum gets the patterns of every footprint: two groups (even, odd) for two shoes
-    half a turn apart, else one group.
+    asks for no residual vectors): radial and tangential patterns on each lining footprint of
+    its description (:attr:`brakefe.fe.components.Component.footprints`). One footprint (a shoe
+    in its own frame) or several: one group; two half a turn apart (the drum under two shoes):
+    two groups, even and odd.
     """
+    from brakefe.fe.components import component as describe
+
     if case.modal.residual_theta_order == 0 or case.modal.residual_z_order == 0:
         return []
     theta, z, weights, radius = footprint_patterns(case)
-    if component == "shoe":
-        return [_footprint_loads(mesh, theta, z, float(radius), weights)]
-    if component != "drum":
-        raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
-    z_mid = case.drum.ring_width / 2 + case.placement.axial_offset
-    angles = np.radians(case.placement.shoe_angles_deg)
-    per_shoe = [_footprint_loads(mesh, a + theta, z_mid + z, float(radius), weights) for a in angles]
-    if len(angles) == 2 and np.isclose(np.mod(angles[1] - angles[0], 2 * np.pi), np.pi):
-        return [per_shoe[0] + per_shoe[1], per_shoe[0] - per_shoe[1]]
-    return [np.hstack(per_shoe)]
+    places = describe(component).footprints(case)
+    each = [_footprint_loads(mesh, a + theta, z_mid + z, float(radius), weights) for a, z_mid in places]
+    if len(places) == 2 and np.isclose(np.mod(places[1][0] - places[0][0], 2 * np.pi), np.pi):
+        return [each[0] + each[1], each[0] - each[1]]
+    return [np.hstack(each)]

@@ -16,6 +16,10 @@ if TYPE_CHECKING:
     import skfem
 
 __all__ = [
+    "drum_volumes",
+    "shoe_volumes",
+    "drum_areas",
+    "shoe_areas",
     "analytic_volumes",
     "analytic_areas",
     "mesh_volumes",
@@ -28,40 +32,56 @@ def _annulus(r0: float, r1: float) -> float:
     return math.pi * (r1**2 - r0**2)
 
 
+def drum_volumes(case: Case) -> dict[str, float]:
+    """Exact volume [m^3] of the drum (ring + cap - bolt holes)."""
+    d = case.drum
+    ring = _annulus(d.inner_radius, d.outer_radius) * d.ring_width
+    cap = _annulus(d.cap_inner_radius, d.cap_outer_radius) * d.cap_thickness
+    holes = d.bolt_hole_count * math.pi * (d.bolt_hole_diameter / 2) ** 2 * d.cap_thickness
+    return {"drum": ring + cap - holes}
+
+
+def shoe_volumes(case: Case) -> dict[str, float]:
+    """Exact volumes [m^3] of the shoe's steel (table + rib) and lining."""
+    s, lin = case.shoe, case.lining
+    r_rib = s.table_outer_radius - s.table_thickness
+    sector = math.radians(s.arc_deg) / (2 * math.pi)
+    table = sector * _annulus(r_rib, s.table_outer_radius) * s.table_width
+    rib = sector * _annulus(s.rib_inner_radius, r_rib) * s.rib_width
+    pad = (
+        math.radians(lin.arc_deg) / (2 * math.pi)
+        * _annulus(s.table_outer_radius, s.table_outer_radius + lin.thickness) * lin.width
+    )
+    return {"steel": table + rib, "lining": pad}
+
+
+def drum_areas(case: Case) -> dict[str, float]:
+    """Exact areas [m^2] of the drum's clamp (bolt-hole walls) and friction surface."""
+    d = case.drum
+    return {
+        "clamp": d.bolt_hole_count * math.pi * d.bolt_hole_diameter * d.cap_thickness,
+        "friction_surface": 2 * math.pi * d.inner_radius * d.ring_width,
+    }
+
+
+def shoe_areas(case: Case) -> dict[str, float]:
+    """Exact area [m^2] of the lining's friction face (on r = r_d)."""
+    lin = case.lining
+    return {"friction_surface": math.radians(lin.arc_deg) * case.drum.inner_radius * lin.width}
+
+
 def analytic_volumes(case: Case, component: str) -> dict[str, float]:
-    """Exact volumes [m^3] of the component's volume groups."""
-    if component == "drum":
-        d = case.drum
-        ring = _annulus(d.inner_radius, d.outer_radius) * d.ring_width
-        cap = _annulus(d.cap_inner_radius, d.cap_outer_radius) * d.cap_thickness
-        holes = d.bolt_hole_count * math.pi * (d.bolt_hole_diameter / 2) ** 2 * d.cap_thickness
-        return {"drum": ring + cap - holes}
-    if component == "shoe":
-        s, lin = case.shoe, case.lining
-        r_rib = s.table_outer_radius - s.table_thickness
-        sector = math.radians(s.arc_deg) / (2 * math.pi)
-        table = sector * _annulus(r_rib, s.table_outer_radius) * s.table_width
-        rib = sector * _annulus(s.rib_inner_radius, r_rib) * s.rib_width
-        pad = (
-            math.radians(lin.arc_deg) / (2 * math.pi)
-            * _annulus(s.table_outer_radius, s.table_outer_radius + lin.thickness) * lin.width
-        )
-        return {"steel": table + rib, "lining": pad}
-    raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
+    """Exact volumes [m^3] of the volume groups of ``component`` (its description's)."""
+    from brakefe.fe.components import component as describe
+
+    return describe(component).volumes(case)
 
 
 def analytic_areas(case: Case, component: str) -> dict[str, float]:
-    """Exact areas [m^2] of the component's surface groups."""
-    if component == "drum":
-        d = case.drum
-        return {
-            "clamp": d.bolt_hole_count * math.pi * d.bolt_hole_diameter * d.cap_thickness,
-            "friction_surface": 2 * math.pi * d.inner_radius * d.ring_width,
-        }
-    if component == "shoe":
-        lin = case.lining
-        return {"friction_surface": math.radians(lin.arc_deg) * case.drum.inner_radius * lin.width}
-    raise ValueError(f"component = {component!r}: must be 'drum' or 'shoe'")
+    """Exact areas [m^2] of the surface groups of ``component`` (its description's)."""
+    from brakefe.fe.components import component as describe
+
+    return describe(component).areas(case)
 
 
 def _one(w: object) -> np.ndarray:

@@ -138,12 +138,8 @@ def residual_inputs(case: Case, component: str) -> dict[str, Any] | None:
         "lining_width": case.lining.width,
         "radius": case.drum.inner_radius,
     }
-    if describe(component).clamp is not None:  # the drum: loads at every shoe's footprint
-        residual["placement"] = {
-            "shoe_angles_deg": list(case.placement.shoe_angles_deg),
-            "axial_offset": case.placement.axial_offset,
-            "ring_width": case.drum.ring_width,
-        }
+    # where the loads act: for the drum every shoe's footprint, so the placement
+    residual["footprints"] = [list(f) for f in describe(component).footprints(case)]
     return {"format": FORMAT_VERSION, "component": component,
             "modes_key": modal_key(modal_inputs(case, component)), "residual": residual,
             "software": software()}
