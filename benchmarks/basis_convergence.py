@@ -17,7 +17,7 @@ import numpy as np
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.params import Case, with_overrides
-from brakefe.rom.model import model_for_case
+from brakefe.rom.reductor import component_reduction
 
 
 def main() -> None:
@@ -30,8 +30,8 @@ def main() -> None:
     for n in sizes:
         case = with_overrides(Case(), [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
         t0 = time.perf_counter()
-        model = model_for_case(case)
-        drum, shoe = model.reconstruction.drum, model.reconstruction.shoe
+        reduction = component_reduction(case)
+        model, drum, shoe = reduction.model, reduction.reconstruction.drum, reduction.reconstruction.shoe
         res = stability_analysis(model, mu)
         f0 = res.static_frequencies_hz
         tables[n] = res

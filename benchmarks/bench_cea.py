@@ -20,7 +20,7 @@ from threadpoolctl import threadpool_limits
 from brakefe.analysis.stability import _track, eigen, stability_analysis, static_order
 from brakefe.analysis.sweeps import stiffness_sweep
 from brakefe.params import Case
-from brakefe.rom.model import model_for_case
+from brakefe.rom.reductor import component_reduction
 from brakefe.rom.symmetry import half_turn_blocks
 
 
@@ -45,7 +45,7 @@ def main() -> None:
     parser.add_argument("--k-points", type=int, default=200)
     args = parser.parse_args()
     case = Case()
-    model = model_for_case(case)
+    model = component_reduction(case).model
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     blocks = half_turn_blocks(model)
     print(f"model: N = {model.n}; half-turn blocks: "

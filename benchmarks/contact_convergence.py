@@ -18,7 +18,7 @@ import numpy as np
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.store import get_modes
 from brakefe.params import Case, with_overrides
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.reductor import reduce_components
 
 
 def main() -> None:
@@ -35,7 +35,7 @@ def main() -> None:
         nt, nz = (int(v) for v in grid.split("x"))
         case = with_overrides(base, [f"contact.n_theta={nt}", f"contact.n_z={nz}"])
         t0 = time.perf_counter()
-        model = build_reduced_model(case, drum, shoe)
+        model = reduce_components(case, drum, shoe).model
         t1 = time.perf_counter()
         res = stability_analysis(model, mu)
         t2 = time.perf_counter()

@@ -27,7 +27,7 @@ from brakefe.fe.store import get_modes
 from brakefe.params import Case, with_overrides
 from brakefe.rom.full_order import coupled_mode_model, coupled_modes, full_order_system
 from brakefe.trust import CUTOFF_RULE
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.reductor import reduce_components
 
 
 def _table(name: str, res, f_max: float | None = None, phases=None) -> None:
@@ -64,7 +64,7 @@ def main() -> None:
                min(args.f_max, CUTOFF_RULE * f[n - 1]), info["classes"][:n])
     for n in (int(v) for v in args.modes.split(",") if v):
         c = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
-        model = build_reduced_model(c, get_modes(c, "drum"), get_modes(c, "shoe"))
+        model = reduce_components(c, get_modes(c, "drum"), get_modes(c, "shoe")).model
         res = stability_analysis(model, mu)
         f0 = res.static_frequencies_hz
         band = (f0 > 100) & (f0 < args.f_max)

@@ -15,7 +15,8 @@ from typing import Callable
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.store import get_modes
 from brakefe.params import Case
-from brakefe.rom.model import ReducedModel, build_reduced_model
+from brakefe.rom.model import ReducedModel
+from brakefe.rom.reductor import Reduction, reduce_components
 from brakefe.rom.whole_brake import Reference, doubled_case, reference_model
 from brakefe.trust import CUTOFF_RULE
 
@@ -30,11 +31,11 @@ class ModelStage:
     ----------
     basis
         ``"whole_brake"`` or ``"paper"``.
-    model
-        The reduced model (nominal k, k_h), with contact data and reconstruction.
+    reduction
+        The reduced model (nominal values) with its contact data and reconstruction.
     doubled
-        The model with the lining on the doubled contact grid (paper: the same component modes;
-        whole brake: a Ritz basis of its own, ``nested_size(N)`` vectors).
+        The reduction with the lining on the doubled contact grid (paper: the same component
+        modes; whole brake: a Ritz basis of its own, ``nested_size(N)`` vectors).
     top_hz
         Highest frequency of the basis [Hz]: the whole brake's highest coupled mode, or the lowest
         top component frequency; the trust band ends at CUTOFF_RULE x top_hz.
@@ -50,13 +51,18 @@ class ModelStage:
     """
 
     basis: str
-    model: ReducedModel
-    doubled: ReducedModel
+    reduction: Reduction
+    doubled: Reduction
     top_hz: float
     meshes: dict
     components: dict
     component_modes: dict | None
     reference: Reference | None
+
+    @property
+    def model(self) -> ReducedModel:
+        """The reduced model."""
+        return self.reduction.model
 
     @property
     def band_hz(self) -> tuple[float, float]:
@@ -84,16 +90,16 @@ def model_stage(case: Case, cache: str | os.PathLike[str] | None = None,
     a = case.analysis
     if a.basis == "whole_brake":
         ref = reference_model(case, directory=cache, progress=progress)
-        rec = ref.model.reconstruction
+        rec = ref.reduction.reconstruction
         meshes = {"drum": rec.drum_mesh, "shoe": rec.shoe_mesh}
-        return ModelStage("whole_brake", ref.model, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
+        return ModelStage("whole_brake", ref.reduction, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
                           _components(meshes, ref.masses, None), None, ref)
     modes = {c: get_modes(case, c, directory=cache, progress=progress, on_solve=on_solve)
              for c in COMPONENTS}
-    model = build_reduced_model(case, modes["drum"], modes["shoe"])
-    doubled = build_reduced_model(doubled_case(case), modes["drum"], modes["shoe"])
+    reduction = reduce_components(case, modes["drum"], modes["shoe"])
+    doubled = reduce_components(doubled_case(case), modes["drum"], modes["shoe"])
     top = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
     ref = reference_model(case, directory=cache, progress=progress) if a.full_order_modes else None
     meshes = {c: m.mesh for c, m in modes.items()}
-    return ModelStage("paper", model, doubled, float(top), meshes,
+    return ModelStage("paper", reduction, doubled, float(top), meshes,
                       _components(meshes, {c: m.mass for c, m in modes.items()}, modes), modes, ref)

@@ -163,7 +163,7 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
                 continue  # not trusted: listed with its checks, not drawn
             i, j = ins.modes
             vec = _onset_vector(model, ins.mu_cr, (2 * np.pi * ins.frequency_hz) ** 2)
-            nodes, conn, disp, part = merge_fields(model.reconstruction.fields(vec), elements)
+            nodes, conn, disp, part = merge_fields(st.reduction.fields(vec), elements)
             stem = f"modes_{i}_{j}_mu{ins.mu_cr:.4f}"  # a pair may merge more than once
             vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu",
                                   "float64" if full_output else "float32")

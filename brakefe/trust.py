@@ -18,11 +18,11 @@ from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
-from brakefe.analysis.compatibility import PHASE_NAMES, mode_phases, pair_compatibility
+from brakefe.analysis.compatibility import PHASE_NAMES, pair_compatibility
 from brakefe.analysis.matching import FREQ_TOL, Compared, find, pair_phase, unmatched
 from brakefe.analysis.stability import StabilityResult, stability_analysis, static_order
 from brakefe.params import Case
-from brakefe.rom.model import model_for_case
+from brakefe.rom.reductor import Reduction, component_reduction
 from brakefe.rom.whole_brake import NESTED_SHARE, nested_size
 
 if TYPE_CHECKING:
@@ -110,6 +110,12 @@ def check_grid(mu: np.ndarray) -> np.ndarray:
     return np.unique(np.concatenate([mu[::CHECK_STRIDE], mu[-1:]]))
 
 
+def _compared(reduction: Reduction, mu: np.ndarray) -> Compared:
+    """The stability of another model over ``mu``, with the shoe phases of its static modes."""
+    model = reduction.model
+    return Compared(stability_analysis(model, mu, workers=None), reduction.phases(static_order(model)[1])[0])
+
+
 def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, mu: np.ndarray,
                           cache: str | os.PathLike[str] | None = None,
                           progress: Callable[[str], None] | None = None,
@@ -121,23 +127,19 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
     a = case.analysis
     model, ref = st.model, st.reference
     grid = check_grid(mu)
-    doubled = Compared(stability_analysis(st.doubled, grid, workers=None),
-                        mode_phases(st.doubled, static_order(st.doubled)[1])[0])
-    phase, _ = mode_phases(model, static_order(model)[1])
+    doubled = _compared(st.doubled, grid)
+    phase, _ = st.reduction.phases(static_order(model)[1])
     others: dict[str, Compared] = {}
     if st.basis == "whole_brake":
-        nested = ref.truncated(nested_size(model.n))
-        others["nested_basis"] = Compared(stability_analysis(nested, grid, workers=None),
-                                           mode_phases(nested, static_order(nested)[1])[0])
+        others["nested_basis"] = _compared(ref.truncated(nested_size(model.n)), grid)
     else:
         if a.basis_check_modes:
             n = a.basis_check_modes
             rich_case = dataclasses.replace(  # the richer basis is not checked in turn
                 case, modal=dataclasses.replace(case.modal, drum_modes=n, shoe_modes=n),
                 analysis=dataclasses.replace(a, basis_check_modes=0))
-            rich_model = model_for_case(rich_case, directory=cache, progress=progress, on_solve=on_solve)
-            others["richer_basis"] = Compared(stability_analysis(rich_model, grid, workers=None),
-                                               mode_phases(rich_model, static_order(rich_model)[1])[0])
+            others["richer_basis"] = _compared(
+                component_reduction(rich_case, directory=cache, progress=progress, on_solve=on_solve), grid)
         if ref is not None:
             others["full_order"] = Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
     rows = check_rows(result, phase, doubled, st.band_hz[1], others)

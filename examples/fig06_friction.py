@@ -10,10 +10,10 @@ from common import case, parser
 from brakefe.analysis.stability import stability_analysis
 from brakefe.output.plot import plot_mu_sweep
 from brakefe.output.tables import stability_text
-from brakefe.rom.model import model_for_case
+from brakefe.rom.reductor import component_reduction
 
 args = parser(__doc__.splitlines()[0]).parse_args()
-model = model_for_case(case(args))
+model = component_reduction(case(args)).model
 result = stability_analysis(model, np.linspace(0.0, 0.5, 501))
 print(stability_text(result), end="")
 out = plot_mu_sweep(result, args.out / "fig06_friction.png", (2000.0, 3000.0))

@@ -9,12 +9,12 @@ from common import case, parser
 
 from brakefe.analysis.sweeps import stiffness_sweep
 from brakefe.output.plot import plot_stiffness_map
-from brakefe.rom.model import model_for_case
+from brakefe.rom.reductor import component_reduction
 
 p = parser(__doc__.splitlines()[0])
 p.add_argument("--kh", type=float, default=0.0, help="hydraulic cylinder stiffness [N/m]")
 args = p.parse_args()
-model = model_for_case(case(args)).with_parameters(k_h=args.kh)
+model = component_reduction(case(args)).model.with_parameters(k_h=args.kh)
 ks = np.linspace(0.9, 1.3, 11 if args.fast else 41)
 sweep = stiffness_sweep(model, "lining_stiffness", ks, np.linspace(0.0, 0.5, 101))
 for k, m, (i, j), f in zip(ks, sweep.mu_cr_min, sweep.pairs, sweep.squeal_hz):

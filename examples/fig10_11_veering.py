@@ -11,10 +11,10 @@ from matplotlib.figure import Figure
 
 from brakefe.analysis.sensitivity import classify_near_approaches, eigenvector_sensitivity
 from brakefe.analysis.stability import static_order
-from brakefe.rom.model import model_for_case
+from brakefe.rom.reductor import component_reduction
 
 args = parser(__doc__.splitlines()[0]).parse_args()
-model = model_for_case(case(args))
+model = component_reduction(case(args)).model
 ks = np.linspace(0.9, 1.3, 81)
 approaches = classify_near_approaches(model, ks, modes=range(15, min(40, model.n + 1)))
 for a in approaches:

@@ -3,7 +3,6 @@ against it (very coarse meshes: 45k DOFs)."""
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 
 import numpy as np
@@ -22,7 +21,7 @@ from brakefe.rom.full_order import (
     full_order_eigenvalues,
     full_order_system,
 )
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.reductor import reduce_components
 from brakefe.rom.symmetry import half_turn_blocks
 
 CASE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=24",
@@ -56,7 +55,7 @@ def _component(component, n, residual=False):
 
 def _component_model(n, residual=False):
     case = RESIDUAL if residual else CASE
-    return build_reduced_model(case, _component("drum", n, residual), _component("shoe", n, residual))
+    return reduce_components(case, _component("drum", n, residual), _component("shoe", n, residual)).model
 
 
 def _static_hz(model):

@@ -18,7 +18,7 @@ from brakefe.rom.contact import (
     cylindrical_rows,
     surface_interpolation,
 )
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.reductor import reduce_components
 
 CASE = with_overrides(COARSE, ["contact.n_theta=48", "contact.n_z=8"])
 N_MAX = 20
@@ -39,10 +39,14 @@ def _modes(component, n):
     return dataclasses.replace(full, omega2=full.omega2[:n], shapes=full.shapes[:, :n])
 
 
-@functools.lru_cache(maxsize=None)
 def _model(n=20, overrides=()):
-    case = with_overrides(CASE, list(overrides))
-    return build_reduced_model(case, _modes("drum", n), _modes("shoe", n))
+    return _reduction(n, overrides).model
+
+
+@functools.lru_cache(maxsize=None)
+def _reduction(n=20, overrides=()):
+    case = with_overrides(CASE, list(overrides)) if overrides else CASE
+    return reduce_components(case, _modes("drum", n), _modes("shoe", n))
 
 
 def test_contact_grid_geometry():
@@ -158,20 +162,20 @@ def test_non_uniform_lining_is_data():
 
     model = _model()
     grid = contact_grid(CASE)
-    doubled = build_reduced_model(CASE, _modes("drum", 20), _modes("shoe", 20),
-                                  dataclasses.replace(grid, modulus=2 * grid.modulus))
+    doubled = reduce_components(CASE, _modes("drum", 20), _modes("shoe", 20),
+                                dataclasses.replace(grid, modulus=2 * grid.modulus)).model
     np.testing.assert_allclose(doubled.stiffness(0.2), model.stiffness(0.2, k=2.0), rtol=1e-12,
                                atol=1e-9 * np.abs(model.a1).max())
     slots = grid.modulus.copy()
     slots[np.abs(grid.local_theta) < np.radians(5)] = 0.0  # a central segmentation slot
-    slotted = build_reduced_model(CASE, _modes("drum", 20), _modes("shoe", 20),
-                                  dataclasses.replace(grid, modulus=slots))
+    slotted = reduce_components(CASE, _modes("drum", 20), _modes("shoe", 20),
+                                dataclasses.replace(grid, modulus=slots)).model
     assert np.trace(slotted.a1) < np.trace(model.a1)
 
 
 def test_reconstruct_maps_coordinates_to_placed_fe_fields():
-    model = _model()
-    rec = model.reconstruction
+    reduction = _reduction()
+    model, rec = reduction.model, reduction.reconstruction
     nd, ns = 20, 20
     r = np.zeros(model.n, dtype=complex)
     r[3] = 1.0  # drum mode 4
@@ -191,11 +195,9 @@ def test_reconstruct_maps_coordinates_to_placed_fe_fields():
 def test_static_modes_fall_into_exact_shoe_phase_classes():
     """Half-turn symmetric drum mesh + identical shoes: every statically coupled mode in which the
     shoes move is exactly in phase or in anti-phase (paper, Fig. 8)."""
-    from brakefe.analysis.compatibility import mode_phases
-
-    model = _model()
-    _, v = static_order(model)
-    phase, corr = mode_phases(model, v[:, 4:])  # skip the four zero modes
+    reduction = _reduction()
+    _, v = static_order(reduction.model)
+    phase, corr = reduction.phases(v[:, 4:])  # skip the four zero modes
     moving = np.abs(corr) > 0
     assert moving.sum() > 40
     np.testing.assert_allclose(np.abs(corr[moving]), 1.0, atol=1e-6)

@@ -7,12 +7,11 @@ import dataclasses
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from test_rom import CASE, _model, _modes
+from test_rom import CASE, _model, _modes, _reduction
 
 import brakefe.analysis.stability as stability
-from brakefe.analysis.compatibility import mode_phases
 from brakefe.params import with_overrides
-from brakefe.rom.model import build_reduced_model
+from brakefe.rom.reductor import reduce_components
 from brakefe.rom.operator import AffineOperator
 from brakefe.rom.symmetry import half_turn_blocks
 
@@ -48,7 +47,7 @@ def test_block_names_are_the_shoe_phases_of_fig_8():
     for b in half_turn_blocks(model):
         s, v = stability.static_order(b.model)
         moving = s.real > 1e-6 * s.real.max()
-        phase, corr = mode_phases(model, b.basis @ v[:, moving])
+        phase, corr = _reduction().phases(b.basis @ v[:, moving])
         shoes_move = np.abs(corr) > 0
         assert shoes_move.sum() > 10
         expected = 1 if b.name == "in_phase" else -1
@@ -77,7 +76,7 @@ def test_split_analysis_equals_the_whole_matrix_analysis(monkeypatch):
 
 def test_asymmetric_brakes_are_analysed_whole():
     turned = with_overrides(CASE, ["placement.shoe_angles_deg=[0.0, 170.0]"])
-    model = build_reduced_model(turned, _modes("drum", 20), _modes("shoe", 20))
+    model = reduce_components(turned, _modes("drum", 20), _modes("shoe", 20)).model
     assert half_turn_blocks(model) is None
     symmetric = _model()
     unlabelled = dataclasses.replace(symmetric, labels=tuple(("q", i + 1) for i in range(symmetric.n)))

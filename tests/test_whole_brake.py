@@ -82,7 +82,7 @@ def test_doubled_grid_ritz_basis_matches_its_own_eigen_solve(reference, cache):
     doubled-grid brake solved for its own coupled modes."""
     finer = with_overrides(doubled_case(CASE), [f"analysis.full_order_modes={nested_size(120)}"])
     own = stability_analysis(reference_model(finer, directory=cache).model, MU)
-    ritz = stability_analysis(reference.doubled, MU)
+    ritz = stability_analysis(reference.doubled.model, MU)
     band = 0.5 * reference.frequencies_hz[-1]
     pairs = [x for x in own.instabilities if x.frequency_hz <= band]
     assert pairs
@@ -115,11 +115,11 @@ def test_the_model_is_cached_and_a_corrupt_entry_is_rebuilt(reference, cache, tm
     assert {-1, 1} <= set(reference.phases.tolist())
     again = reference_model(CASE, directory=cache)
     np.testing.assert_array_equal(again.model.b1, reference.model.b1)
-    np.testing.assert_array_equal(again.doubled.a1, reference.doubled.a1)
+    np.testing.assert_array_equal(again.doubled.model.a1, reference.doubled.model.a1)
     r = np.random.default_rng(0).standard_normal(120)
     for name in ("drum", "shoe1", "shoe2"):
-        np.testing.assert_allclose(again.model.reconstruction.fields(r)[name][1],
-                                   reference.model.reconstruction.fields(r)[name][1])
+        np.testing.assert_allclose(again.reduction.fields(r)[name][1],
+                                   reference.reduction.fields(r)[name][1])
     assert reference_inputs(CASE) != reference_inputs(with_overrides(CASE, ["contact.n_z=5"]))
     assert reference_inputs(CASE) == reference_inputs(with_overrides(CASE, ["modal.drum_modes=9"]))
     small = with_overrides(CASE, ["analysis.full_order_modes=24"])

@@ -6,34 +6,15 @@ is sampled at the shoe's contact centroids (the same shoe-frame points for every
 of the mode is the sign of the correlation of the two shoes' fields: +1 "in phase" (both shoes
 move outward together, e.g. the paper's modes 29 and 32), -1 "anti-phase" (one outward, one
 inward: modes 30 and 31), 0 where the correlation is weak (|c| < 0.5) or the shoes do not move.
-Compatible pairs share a phase; only compatible pairs can merge.
+Compatible pairs share a phase; only compatible pairs can merge. The phases are read by
+:meth:`brakefe.rom.reductor.Reduction.phases` (a saved model carries those of its static modes).
 """
 
 from __future__ import annotations
 
-import numpy as np
-
-from brakefe.rom.contact import phase_correlation
-from brakefe.rom.model import ReducedModel
-
-__all__ = ["mode_phases", "PHASE_NAMES", "pair_compatibility"]
+__all__ = ["PHASE_NAMES", "pair_compatibility"]
 
 PHASE_NAMES = {1: "in-phase", -1: "anti-phase", 0: "mixed"}
-
-
-def mode_phases(model: ReducedModel, vectors: np.ndarray, threshold: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
-    """Phase (+1, -1, 0) and correlation of each mode in ``vectors`` (N x n, real or complex).
-
-    Raises
-    ------
-    ValueError
-        If the model carries no contact data (a model loaded from a file) or has not two shoes.
-    """
-    if model.contact is None:
-        raise ValueError("mode compatibility needs the contact data of a model built from modes")
-    c = model.contact
-    return phase_correlation(c.drum_radial, c.shoe_radial, c.grid.shoe, np.asarray(vectors),
-                             threshold)
 
 
 def pair_compatibility(phases, modes) -> dict:

@@ -111,7 +111,7 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
         result = stability_analysis(st.model, mu, workers=None)
         rows = checked_instabilities(level, st, result, mu, cache, say).rows
         sizes.append((level.mesh.drum_size, level.mesh.shoe_size))
-        dofs.append(int(st.model.reconstruction.modes.shape[0]))
+        dofs.append(int(st.reduction.reconstruction.modes.shape[0]))
         levels.append(rows)
     followed = []
     for row in (r for r in levels[0] if r["converged"]):

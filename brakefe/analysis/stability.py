@@ -251,7 +251,7 @@ def stability_analysis(
     thread: on 2 cores a 150 x 150 ``eig`` took 16 ms single-threaded against 122 ms with
     OpenBLAS's two threads.
     """
-    model = model.with_parameters(k=k, k_h=k_h).with_parameters(**(parameters or {})).lean()
+    model = model.with_parameters(k=k, k_h=k_h).with_parameters(**(parameters or {}))
     with threadpool_limits(limits=1, user_api="blas"):
         return _stability_analysis(model, mu, workers, first_only, f_max, min_gap)
 

@@ -97,8 +97,7 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
 
 def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray, workers: int | None,
                 f_max: float | None = None, min_gap: float | None = None) -> list[tuple]:
-    lean = model.lean()  # small to send to workers
-    return map_jobs(_sweep_point, [(lean, kw, np.asarray(mu, dtype=float), f_max, min_gap)
+    return map_jobs(_sweep_point, [(model, kw, np.asarray(mu, dtype=float), f_max, min_gap)
                                    for kw in params], workers)
 
 

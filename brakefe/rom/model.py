@@ -15,20 +15,14 @@ import json
 import os
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Callable, Mapping
+from typing import Mapping
 
 import numpy as np
 
 from brakefe.errors import BrakefeError
-from brakefe.fe.components import COMPONENTS
-from brakefe.fe.modal import ComponentModes
-from brakefe.fe.store import get_modes
 from brakefe.io import atomic_savez
 from brakefe.params import Case
-from brakefe.rom.contact import ContactGrid, contact_grid
-from brakefe.rom.coupling import lining_matrices
 from brakefe.rom.operator import PARAMETERS, AffineOperator, Term, parameter_name
-from brakefe.rom.operators import coupling_operators, rotation_z
 
 __all__ = [
     "ModelError",
@@ -36,13 +30,7 @@ __all__ = [
     "TERM_FACTORS",
     "NPZ_KEYS",
     "load_model_phases",
-    "build_reduced_model",
-    "model_for_case",
     "load_model",
-    "Reconstruction",
-    "ContactModes",
-    "combine",
-    "placed_fields",
     "lining_terms",
     "support_terms",
     "case_values",
@@ -102,15 +90,14 @@ class ReducedModel:
     values
         Nominal value of every parameter of ``operator`` but mu (k: lining scale of Eq. 12;
         k_h, k_bz, k_bt: support stiffnesses [N/m]).
-    reconstruction, contact
-        Optional: how to map reduced vectors to the FE meshes, radial shapes at the contact grid.
+
+    The model is self-contained and small (N x N matrices); what it was reduced from (contact
+    shapes, the way back to the FE meshes) is its :class:`~brakefe.rom.reductor.Reduction`'s.
     """
 
     operator: AffineOperator
     labels: tuple[tuple[str, int], ...]
     values: Mapping[str, float] = field(default_factory=dict)
-    reconstruction: "Reconstruction | None" = field(default=None, repr=False)
-    contact: "ContactModes | None" = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         n = self.operator.n
@@ -133,10 +120,10 @@ class ReducedModel:
         object.__setattr__(self, "labels", tuple((str(c), int(i)) for c, i in self.labels))
 
     @classmethod
-    def from_matrices(cls, omega2, a1, b1, c1, c0, labels, k: float = 1.0, k_h: float = 0.0,
-                      **extra) -> "ReducedModel":
+    def from_matrices(cls, omega2, a1, b1, c1, c0, labels, k: float = 1.0,
+                      k_h: float = 0.0) -> "ReducedModel":
         """The paper's model from its matrices: diag(omega2) + k a1 + mu k b1 + k_h c1 + c0
-        (c0 a parameter-free support matrix). ``extra``: reconstruction, contact."""
+        (c0 a parameter-free support matrix)."""
         omega2 = np.asarray(omega2, dtype=float)
         if omega2.ndim != 1 or omega2.size == 0:
             raise ModelError(f"omega2: expected a non-empty vector, got shape {omega2.shape}")
@@ -152,7 +139,7 @@ class ReducedModel:
                  Term("hydraulic", mats["c1"], ("k_h",))]
         if np.any(mats["c0"]):
             terms.append(Term("supports", mats["c0"]))
-        return cls(AffineOperator(tuple(terms)), labels, {"k": k, "k_h": k_h}, **extra)
+        return cls(AffineOperator(tuple(terms)), labels, {"k": k, "k_h": k_h})
 
     @property
     def n(self) -> int:
@@ -232,17 +219,10 @@ class ReducedModel:
         return self.operator.derivative(parameter_name(parameter), {**self.values, "mu": float(mu)})
 
     def restricted(self, index, labels=None) -> "ReducedModel":
-        """The model on the coordinates ``index`` (a selection or slice), without reconstruction;
-        contact data kept for those coordinates."""
-        contact = None if self.contact is None else ContactModes(
-            self.contact.grid, self.contact.drum_radial[:, index], self.contact.shoe_radial[:, index])
+        """The model on the coordinates ``index`` (a selection or slice)."""
         labels = tuple(np.array(self.labels, dtype=object)[index]) if labels is None else labels
         return ReducedModel(self.operator.restricted(index), tuple((c, int(i)) for c, i in labels),
-                            self.values, contact=contact)
-
-    def lean(self) -> "ReducedModel":
-        """The model without reconstruction and contact data (small to send to processes)."""
-        return replace(self, reconstruction=None, contact=None)
+                            self.values)
 
     @property
     def A(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
@@ -333,70 +313,6 @@ def _labels(d: dict, n: int) -> tuple[tuple[str, int], ...]:
     return tuple((s.rsplit(":", 1)[0], int(s.rsplit(":", 1)[1])) for s in map(str, d["labels"]))
 
 
-@dataclass(frozen=True, eq=False)
-class ContactModes:
-    """Radial modal displacements at the contact centroids, per generalised coordinate.
-
-    Attributes
-    ----------
-    grid
-        The contact elements.
-    drum_radial, shoe_radial
-        Shape (M, N): radial displacement of the drum surface and of the lining surface at each
-        centroid per unit q_j (outward positive).
-    """
-
-    grid: ContactGrid
-    drum_radial: np.ndarray
-    shoe_radial: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class Reconstruction:
-    """What is needed to map reduced vectors back to the FE meshes."""
-
-    drum: ComponentModes
-    shoe: ComponentModes
-    shoe_angles: tuple[float, ...]
-    shoe_z: float
-
-    def fields(self, r: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Physical displacement fields of a reduced (complex) vector ``r``.
-
-        Returns
-        -------
-        dict name -> (nodes (n, 3) [m] in the drum frame, displacement (n, 3), complex), for
-        ``drum`` and ``shoe1``, ``shoe2``, ...
-        """
-        r = np.asarray(r)
-        nd, ns = self.drum.n_modes, self.shoe.n_modes
-        shoes = [combine(self.shoe.shapes, r[nd + i * ns: nd + (i + 1) * ns])
-                 for i in range(len(self.shoe_angles))]
-        return placed_fields(self.drum.mesh.nodes, combine(self.drum.shapes, r[:nd]),
-                             self.shoe.mesh.nodes, shoes, self.shoe_angles, self.shoe_z)
-
-
-def combine(shapes: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """shapes @ q as (n_nodes, 3) for real shapes (n_dofs, n) and a complex q: one real product
-    in the shapes' own precision (no complex or float64 copy of the shapes: 6x and, for the
-    float32 coupled modes, 40x faster)."""
-    q = np.asarray(q)
-    both = shapes @ np.column_stack([q.real, q.imag]).astype(shapes.dtype, copy=False)
-    return (both[:, 0] + 1j * both[:, 1]).reshape(-1, 3)
-
-
-def placed_fields(drum_nodes: np.ndarray, drum_u: np.ndarray, shoe_nodes: np.ndarray,
-                  shoe_us: list[np.ndarray], shoe_angles: tuple[float, ...],
-                  shoe_z: float) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-    """Drum and shoe displacement fields in the drum frame: each shoe (nodes and field in its own
-    frame) turned to its angle [rad] and lifted to the lining mid-plane ``shoe_z`` [m]."""
-    out = {"drum": (drum_nodes, drum_u)}
-    for i, (angle, u) in enumerate(zip(shoe_angles, shoe_us)):
-        rot = rotation_z(angle)
-        out[f"shoe{i + 1}"] = (shoe_nodes @ rot.T + [0.0, 0.0, shoe_z], u @ rot.T)
-    return out
-
-
 def lining_terms(a1: np.ndarray, b1: np.ndarray) -> tuple[Term, Term]:
     """The lining (k A1) and friction (mu k B1) terms."""
     return Term("lining", a1, ("k",)), Term("friction", b1, ("mu", "k"), symmetric=False)
@@ -417,59 +333,3 @@ def case_values(case: Case) -> dict[str, float]:
             section, key = p.field.split(".")
             out[p.name] = float(getattr(getattr(case, section), key))
     return out
-
-
-def model_for_case(
-    case: Case,
-    *,
-    directory: str | os.PathLike[str] | None = None,
-    progress: Callable[[str], None] | None = None,
-    on_solve: Callable[[str, int, int], None] | None = None,
-) -> ReducedModel:
-    """The reduced model of ``case`` from its (cached) component modes.
-
-    Parameters are those of :func:`brakefe.fe.store.get_modes`.
-    """
-    drum, shoe = (get_modes(case, c, directory=directory, progress=progress, on_solve=on_solve)
-                  for c in COMPONENTS)
-    return build_reduced_model(case, drum, shoe)
-
-
-def build_reduced_model(
-    case: Case, drum: ComponentModes, shoe: ComponentModes, grid: ContactGrid | None = None
-) -> ReducedModel:
-    """Couple the drum and the shoes of ``case`` through the lining springs and supports.
-
-    Parameters
-    ----------
-    case
-        Contact grid, lining, placement, supports and the nominal k, k_h.
-    drum, shoe
-        Component modes (the shoe in its own frame; every shoe uses the same modes, placed
-        rigidly at its angle), with their residual-flexibility vectors if any.
-    grid
-        Contact elements (default: the case's uniform grid). Non-uniform linings (pressure-
-        dependent modulus, chamfers, slots with zero modulus) are grids with other ``modulus``
-        and ``thickness`` arrays, e.g. ``dataclasses.replace(contact_grid(case), modulus=...)``.
-    """
-    grid = contact_grid(case) if grid is None else grid
-    drum, shoe = drum.augmented(), shoe.augmented()  # residual vectors act as further modes
-    gaps, supports = coupling_operators(case, grid, drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
-    drum_radial = np.zeros_like(gaps.radial)
-    drum_radial[:, :drum.n_modes] = gaps.radial[:, :drum.n_modes]
-    a1, b1 = lining_matrices(gaps, case.placement.rotation)
-    n_shoes = len(case.placement.shoe_angles_deg)
-    omega2 = np.concatenate([drum.omega2] + [shoe.omega2] * n_shoes)
-    labels = [("drum", i + 1) for i in range(drum.n_modes)]
-    for s in range(n_shoes):
-        labels += [(f"shoe{s + 1}", i + 1) for i in range(shoe.n_modes)]
-    terms = (Term("modal", np.diag(omega2)), *lining_terms(a1, b1), *support_terms(supports))
-    return ReducedModel(
-        AffineOperator(terms), tuple(labels), case_values(case),
-        reconstruction=Reconstruction(
-            drum, shoe, tuple(np.radians(case.placement.shoe_angles_deg)),
-            case.drum.ring_width / 2 + case.placement.axial_offset,
-        ),
-        contact=ContactModes(grid, drum_radial, drum_radial - gaps.radial),
-    )
-

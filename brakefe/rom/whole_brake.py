@@ -4,7 +4,8 @@ The whole brake (:mod:`brakefe.rom.full_order`: drum clamped, both shoes free, e
 hydraulic and backing-plate spring on the FE nodes) is solved for its lowest
 ``analysis.full_order_modes`` real modes at mu = 0, by its two half-turn classes where the brake
 is symmetric (:func:`~brakefe.rom.full_order.coupled_modes`). The Galerkin projection on them is
-a :class:`~brakefe.rom.model.ReducedModel` like the paper's, with what the analysis needs beside:
+a :class:`~brakefe.rom.model.ReducedModel` like the paper's, in a
+:class:`~brakefe.rom.reductor.Reduction` with what the analysis needs beside:
 
 * contact data in coupled coordinates (radial drum and lining displacements at the contact
   centroids), so shoe phases come from the same correlation as for the paper's basis;
@@ -46,7 +47,8 @@ from brakefe.rom.contact import contact_grid
 from brakefe.rom.full_order import (
     coupled_mode_model, coupled_modes, enriched_modes, full_order_system, regridded, shoe_phases,
 )
-from brakefe.rom.model import ContactModes, ReducedModel, combine, placed_fields
+from brakefe.rom.model import ReducedModel
+from brakefe.rom.reductor import ContactModes, Fields, Reduction, combine, placed_fields
 from brakefe.rom.operator import AffineOperator, Term
 
 __all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
@@ -91,9 +93,9 @@ class CoupledReconstruction:
     shoe_angles: tuple[float, ...]
     shoe_z: float
 
-    def fields(self, r: np.ndarray) -> dict[str, tuple[np.ndarray, np.ndarray]]:
-        """Physical displacement fields of a reduced (complex) vector ``r``, as
-        :meth:`brakefe.rom.model.Reconstruction.fields`."""
+    def fields(self, r: np.ndarray) -> Fields:
+        """Physical displacement fields of a reduced (complex) vector ``r``
+        (:data:`brakefe.rom.reductor.Fields`)."""
         u = combine(self.modes, np.asarray(r)).reshape(-1)
         nf = self.drum_free.size
         drum = np.zeros(3 * self.drum_mesh.n_nodes, dtype=complex)
@@ -110,32 +112,37 @@ class Reference:
 
     Attributes
     ----------
-    model
-        The projected model (nominal k, k_h; affine in mu, k, k_h), with contact data and
-        reconstruction.
+    reduction
+        The projected model (nominal values; affine in its parameters) with its contact data and
+        reconstruction on the FE meshes.
     frequencies_hz
         Coupled (mu = 0) frequencies [Hz], ascending, shape (n,).
     phases
         Shoe phase of each coupled mode (+1 in phase, -1 anti-phase, 0 mixed), shape (n,).
     doubled
         The brake with the lining on the doubled contact grid (2 n_theta x 2 n_z) on its own
-        Ritz basis, with contact data.
+        Ritz basis, with contact data (no reconstruction).
     masses
         Component masses [kg].
     timings
         Wall time [s] of the stages that built it (from the cache: those of the build).
     """
 
-    model: ReducedModel
+    reduction: Reduction
     frequencies_hz: np.ndarray
     phases: np.ndarray
-    doubled: ReducedModel
+    doubled: Reduction
     masses: dict
     timings: dict
 
-    def truncated(self, n: int) -> ReducedModel:
-        """The model on the first ``n`` coupled modes (a nested sub-basis: the leading block)."""
-        return self.model.restricted(slice(0, n))
+    @property
+    def model(self) -> ReducedModel:
+        """The projected model."""
+        return self.reduction.model
+
+    def truncated(self, n: int) -> Reduction:
+        """The reduction on the first ``n`` coupled modes (a nested sub-basis: the leading block)."""
+        return self.reduction.restricted(slice(0, n))
 
 
 def reference_inputs(case: Case) -> dict:
@@ -159,14 +166,15 @@ def reference_inputs(case: Case) -> dict:
     }
 
 
-def _model(arrays: dict, prefix: str, grid) -> ReducedModel:
-    """A coupled-mode model (with contact data) from the stored arrays named ``prefix + key``."""
+def _reduction(arrays: dict, prefix: str, grid, reconstruction=None) -> Reduction:
+    """A coupled-mode model with its contact data from the stored arrays named ``prefix + key``."""
     labels = tuple((str(c), i + 1) for i, c in enumerate(arrays[prefix + "labels"]))
     contact = ContactModes(grid, arrays[prefix + "drum_radial"], arrays[prefix + "shoe_radial"])
     meta = json.loads(str(arrays[prefix + "terms"]))
     terms = tuple(Term(m["name"], arrays[f"{prefix}term_{m['name']}"], tuple(m["factors"]), m["symmetric"])
                   for m in meta)
-    return ReducedModel(AffineOperator(terms), labels, json.loads(str(arrays["values"])), contact=contact)
+    return Reduction(ReducedModel(AffineOperator(terms), labels, json.loads(str(arrays["values"]))),
+                     contact, reconstruction)
 
 
 def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -> dict:
@@ -184,9 +192,9 @@ def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,
     recon = CoupledReconstruction(drum, shoe, drum_free, modes,
                                   tuple(np.radians(case.placement.shoe_angles_deg)),
                                   case.drum.ring_width / 2 + case.placement.axial_offset)
-    model = dataclasses.replace(_model(arrays, "", contact_grid(case)), reconstruction=recon)
-    doubled = _model(arrays, "doubled_", contact_grid(doubled_case(case)))
-    return Reference(model, arrays["frequencies_hz"], arrays["phases"], doubled,
+    reduction = _reduction(arrays, "", contact_grid(case), recon)
+    doubled = _reduction(arrays, "doubled_", contact_grid(doubled_case(case)))
+    return Reference(reduction, arrays["frequencies_hz"], arrays["phases"], doubled,
                      json.loads(str(arrays["masses"])), json.loads(str(arrays["timings"])))
 
 
