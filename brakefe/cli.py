@@ -15,6 +15,7 @@ from brakefe.errors import BrakefeError
 from brakefe.fe.components import COMPONENTS, check_mesh_sizes, component as describe
 from brakefe.io import OutputError, check_results_folder, results_folder, unwritable_parent
 from brakefe.params import Case, CaseError, load_case, with_overrides
+from brakefe.progress import to_console
 
 __all__ = ["main"]
 
@@ -50,7 +51,7 @@ def _study_model(case: Case, basis: str | None):
         case = with_overrides(case, [f"analysis.basis={_BASES[basis]}"])
     if case.analysis.basis == "paper":
         case = with_overrides(case, ["analysis.full_order_modes=0"])  # a study needs no reference
-    st = model_stage(case, progress=_progress, on_solve=_lanczos_bar)
+    st = model_stage(case)
     return st.model, st.band_hz[1]
 
 
@@ -112,30 +113,13 @@ def _cmd_mesh(args: argparse.Namespace) -> int:
     return 0
 
 
-def _progress(message: str) -> None:
-    print(f"[{time.strftime('%H:%M:%S')}] {message}", file=sys.stderr, flush=True)
-
-
-def _lanczos_bar(component: str, done: int, expected: int) -> None:
-    """A progress bar of the Lanczos solves on stderr (a line every 50 solves when not a TTY)."""
-    if sys.stderr.isatty():
-        width = 30
-        filled = min(width, width * done // max(expected, 1))
-        print(f"\r  {component} Lanczos [{'#' * filled}{'.' * (width - filled)}] {done} solves "
-              f"(~{expected})", end="", file=sys.stderr, flush=True)
-        if done >= expected:
-            print(file=sys.stderr)
-    elif done % 50 == 0:
-        print(f"  {component} Lanczos: {done} solves (~{expected} expected)", file=sys.stderr, flush=True)
-
-
 def _cmd_modes(args: argparse.Namespace) -> int:
     from brakefe.fe.gmsh_io import write_mesh
     from brakefe.fe.store import get_modes
     from brakefe.output.vtu import write_modes_npz, write_modes_vtu
 
     case = _resolve_case(args)
-    modes = get_modes(case, args.component, progress=_progress, on_solve=_lanczos_bar)
+    modes = get_modes(case, args.component)
     with _folder(args) as tmp:
         write_modes_npz(modes, tmp / "modes.npz")
         write_mesh(modes.mesh, tmp / "mesh.msh")
@@ -161,7 +145,7 @@ def _cmd_coupled_convergence(args: argparse.Namespace, case: Case) -> int:
     from brakefe.analysis.mesh_convergence import coupled_convergence
     from brakefe.io import atomic_write_text
 
-    study = coupled_convergence(case, args.sizes, progress=_progress)
+    study = coupled_convergence(case, args.sizes)
     out = args.out
     data = {"scales": study.scales.tolist(), "mesh_sizes": study.mesh_sizes, "n_dofs": study.n_dofs,
             "followed": study.followed, "levels": study.levels}
@@ -191,7 +175,7 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
         return _cmd_coupled_convergence(args, case)
     for size in args.sizes:  # every level refused before any work
         check_mesh_sizes(describe(args.component).sized(case, size))
-    study = convergence_study(case, args.component, args.sizes, progress=_progress)
+    study = convergence_study(case, args.component, args.sizes)
     out = args.out
     with _folder(args) as tmp:
         atomic_write_text(tmp / "convergence.csv", study.table())
@@ -242,7 +226,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     case = _resolve_case(args)
     start = time.perf_counter()
-    summary = run(case, args.out, progress=_progress, on_solve=_lanczos_bar, full_output=args.full_output)
+    summary = run(case, args.out, full_output=args.full_output)
     rows, top = summary["instabilities"], summary["headline"]
     lo, hi = summary["trust"]["band_hz"]
     print(f"model: {summary['trust']['model']}; trusted band {lo:.0f}-{hi:.0f} Hz")
@@ -545,7 +529,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as exc:  # argparse exits on --help/--version/usage errors
         return int(exc.code or 0)
     try:
-        return int(args.run(args))
+        with to_console():  # stage messages and progress bars on stderr
+            return int(args.run(args))
     except BrakefeError as exc:  # an input we cannot use: the message names it
         return _error(str(exc))
     except OSError as exc:  # a file or folder the user named, or a full disk

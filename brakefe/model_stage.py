@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Callable
 
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.store import get_modes
@@ -83,23 +82,20 @@ def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
     return out
 
 
-def model_stage(case: Case, cache: str | os.PathLike[str] | None = None,
-                progress: Callable[[str], None] | None = None,
-                on_solve: Callable[[str, int, int], None] | None = None) -> ModelStage:
+def model_stage(case: Case, cache: str | os.PathLike[str] | None = None) -> ModelStage:
     """Build (or load from the cache) the model of ``case.analysis.basis``."""
     a = case.analysis
     if a.basis == "whole_brake":
-        ref = reference_model(case, directory=cache, progress=progress)
+        ref = reference_model(case, directory=cache)
         rec = ref.reduction.reconstruction
         meshes = {"drum": rec.drum_mesh, "shoe": rec.shoe_mesh}
         return ModelStage("whole_brake", ref.reduction, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
                           _components(meshes, ref.masses, None), None, ref)
-    modes = {c: get_modes(case, c, directory=cache, progress=progress, on_solve=on_solve)
-             for c in COMPONENTS}
+    modes = {c: get_modes(case, c, directory=cache) for c in COMPONENTS}
     reduction = reduce_components(case, modes["drum"], modes["shoe"])
     doubled = reduce_components(doubled_case(case), modes["drum"], modes["shoe"])
     top = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
-    ref = reference_model(case, directory=cache, progress=progress) if a.full_order_modes else None
+    ref = reference_model(case, directory=cache) if a.full_order_modes else None
     meshes = {c: m.mesh for c, m in modes.items()}
     return ModelStage("paper", reduction, doubled, float(top), meshes,
                       _components(meshes, {c: m.mass for c, m in modes.items()}, modes), modes, ref)

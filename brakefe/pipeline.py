@@ -12,6 +12,7 @@ shapes) -> summary.json and report.html, written all-or-nothing into the results
 from __future__ import annotations
 
 import json
+import logging
 import os
 import time
 from dataclasses import dataclass
@@ -31,6 +32,8 @@ from brakefe.rom.model import ReducedModel
 from brakefe.trust import CUTOFF_RULE, GAP_RULE, Checks, checked_instabilities, headline, trust_summary
 
 __all__ = ["run", "Stability", "stability_stage", "lining_map_stage"]
+
+_log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,12 +61,10 @@ def lining_map_stage(case: Case, model: ReducedModel, band_hz: tuple[float, floa
 
 
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
-        progress: Callable[[str], None] | None = None,
-        on_solve: Callable[[str, int, int], None] | None = None, full_output: bool = False) -> dict:
+        full_output: bool = False) -> dict:
     """Run the whole pipeline for ``case`` and write the results folder ``out``.
 
-    ``progress`` receives one-line stage messages, ``on_solve`` the Lanczos progress of the
-    component modal analyses (see :func:`brakefe.fe.store.get_modes`).
+    Stage messages and their times are logged (:mod:`brakefe.progress`).
 
     By default the folder holds what a person reads and the squeal modes of the converged
     instabilities (VTU in float32); ``full_output`` adds the component modes (paper basis:
@@ -79,7 +80,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     """
     from brakefe.output import report
 
-    say = progress or (lambda message: None)
+    say = _log.info
     timings: dict[str, float] = {}
 
     def timed(name: str, work: Callable[[], object]):
@@ -90,10 +91,10 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         return value
 
     with results_folder(out, "run", __version__) as tmp:
-        st = timed("model", lambda: model_stage(case, cache, say, on_solve))
+        st = timed("model", lambda: model_stage(case, cache))
         timed("model_files", lambda: _write_model_files(st, tmp, full_output))
         stab = timed("cea", lambda: stability_stage(case, st.model))
-        checks = timed("checks", lambda: checked_instabilities(case, st, stab.result, stab.mu, cache, say, on_solve))
+        checks = timed("checks", lambda: checked_instabilities(case, st, stab.result, stab.mu, cache))
         st.model.save(tmp / "reduced_model.npz", phases=checks.phases, band_hz=st.band_hz)
         sweep = timed("lining_stiffness_map", lambda: lining_map_stage(case, st.model, st.band_hz))
         files = timed("outputs", lambda: _outputs(case, st, stab, checks, sweep, tmp, full_output))

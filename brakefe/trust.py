@@ -14,7 +14,7 @@ from __future__ import annotations
 import dataclasses
 import os
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -117,10 +117,7 @@ def _compared(reduction: Reduction, mu: np.ndarray) -> Compared:
 
 
 def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, mu: np.ndarray,
-                          cache: str | os.PathLike[str] | None = None,
-                          progress: Callable[[str], None] | None = None,
-                          on_solve: Callable[[str, int, int], None] | None = None,
-                          ) -> Checks:
+                          cache: str | os.PathLike[str] | None = None) -> Checks:
     """Every instability of ``result`` (the stability of ``st.model`` over ``mu``) with its checks,
     shoe phases and ``converged`` flag; also the phase of each static mode and the models it was
     compared with."""
@@ -139,7 +136,7 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
                 case, modal=dataclasses.replace(case.modal, drum_modes=n, shoe_modes=n),
                 analysis=dataclasses.replace(a, basis_check_modes=0))
             others["richer_basis"] = _compared(
-                component_reduction(rich_case, directory=cache, progress=progress, on_solve=on_solve), grid)
+                component_reduction(rich_case, directory=cache), grid)
         if ref is not None:
             others["full_order"] = Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
     rows = check_rows(result, phase, doubled, st.band_hz[1], others)

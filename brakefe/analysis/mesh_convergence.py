@@ -10,8 +10,9 @@ change with the mesh.
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
@@ -21,6 +22,8 @@ from brakefe.analysis.stability import stability_analysis
 from brakefe.params import Case, CaseError
 
 __all__ = ["CoupledConvergence", "coupled_convergence"]
+
+_log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, eq=False)
@@ -79,8 +82,7 @@ class CoupledConvergence:
         return out
 
 
-def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
-                        progress: Callable[[str], None] | None = None) -> CoupledConvergence:
+def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None) -> CoupledConvergence:
     """The instabilities of ``case``'s whole-brake model at mesh sizes ``scale x`` the case's."""
     from brakefe.fe.components import COMPONENTS, check_mesh_sizes
     from brakefe.model_stage import model_stage
@@ -92,7 +94,7 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
     if scales.size < 2 or np.any(scales <= 0) or np.any(np.diff(scales) >= 0):
         raise CaseError(f"--sizes {scales.tolist()}: give >= 2 positive mesh-size factors, decreasing "
                         "(coarse to fine), e.g. 1,0.8")
-    say = progress or (lambda message: None)
+    say = _log.info
     a = case.analysis
     mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
     cases = []
@@ -107,9 +109,9 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None,
     for s, level in zip(scales, cases):
         say(f"convergence: mesh sizes x {s:g} (drum {level.mesh.drum_size * 1e3:.2f} mm, "
             f"shoe {level.mesh.shoe_size * 1e3:.2f} mm)")
-        st = model_stage(level, cache, say)
+        st = model_stage(level, cache)
         result = stability_analysis(st.model, mu, workers=None)
-        rows = checked_instabilities(level, st, result, mu, cache, say).rows
+        rows = checked_instabilities(level, st, result, mu, cache).rows
         sizes.append((level.mesh.drum_size, level.mesh.shoe_size))
         dofs.append(int(st.reduction.reconstruction.modes.shape[0]))
         levels.append(rows)

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 from scipy.optimize import brentq
@@ -98,7 +98,6 @@ def convergence_study(
     sizes: Sequence[float],
     *,
     directory: str | os.PathLike[str] | None = None,
-    progress: Callable[[str], None] | None = None,
 ) -> ConvergenceStudy:
     """Component frequencies at each mesh size (modes are cached per size).
 
@@ -119,7 +118,7 @@ def convergence_study(
     freqs, dofs = [], []
     for h in sizes:
         sized = describe(component).sized(case, h)
-        modes = get_modes(sized, component, directory=directory, progress=progress)
+        modes = get_modes(sized, component, directory=directory)
         freqs.append(modes.frequencies_hz)
         dofs.append(modes.shapes.shape[0])
     return ConvergenceStudy(component, np.array(sizes), np.array(dofs), np.array(freqs))

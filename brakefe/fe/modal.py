@@ -10,6 +10,7 @@ returned as exact M-orthonormal translations and rotations.
 
 from __future__ import annotations
 
+import logging
 import time
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping, Sequence
@@ -41,6 +42,8 @@ __all__ = [
 #: A computed mode counts as rigid-body if its frequency is below this fraction of the first
 #: elastic frequency.
 RIGID_TOL = 1e-3
+
+_log = logging.getLogger(__name__)
 
 
 class ModalError(BrakefeError, RuntimeError):
@@ -345,7 +348,6 @@ def component_modes(
     *,
     clamp: str | None = None,
     inputs: Mapping[str, Any] | None = None,
-    progress: Callable[[str], None] | None = None,
     on_solve: Callable[[int], None] | None = None,
     loads: Sequence[np.ndarray] = (),
 ) -> ComponentModes:
@@ -363,14 +365,14 @@ def component_modes(
         Name of the surface group whose nodes are fixed in all directions; None = free-free.
     inputs
         Canonical inputs to record in the result.
-    progress
-        Called with a one-line message after each stage.
     on_solve
         Called with the running count of Lanczos solves (see :func:`solve_modes`).
+
+    Each stage is logged (INFO) when done.
     loads
         Groups of interface load matrices (3 n_nodes x n each) for residual-flexibility vectors.
     """
-    say = progress or (lambda message: None)
+    say = _log.info
     t0 = time.perf_counter()
     k, m = assemble(mesh, materials)
     timings = {"assemble": time.perf_counter() - t0}

@@ -22,6 +22,7 @@ import dataclasses
 import functools
 import hashlib
 import json
+import logging
 import os
 import time
 import warnings
@@ -36,6 +37,7 @@ from brakefe.fe.mesh import ComponentMesh
 from brakefe.fe.modal import ComponentModes
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
+from brakefe.progress import solves
 
 __all__ = [
     "FORMAT_VERSION",
@@ -63,6 +65,7 @@ __all__ = [
 ]
 
 T = TypeVar("T")
+_log = logging.getLogger(__name__)
 
 #: Bump when the meaning of cached arrays, the meshing or the FE formulation changes
 #: (2: half-turn symmetric drum meshes).
@@ -325,8 +328,6 @@ def get_modes(
     component: str,
     *,
     directory: str | os.PathLike[str] | None = None,
-    progress: Callable[[str], None] | None = None,
-    on_solve: Callable[[str, int, int], None] | None = None,
 ) -> ComponentModes:
     """The modes of ``component``: from the cache if present and sound, else computed and cached.
 
@@ -338,17 +339,15 @@ def get_modes(
         ``"drum"`` (clamped on ``clamp``) or ``"shoe"`` (free-free).
     directory
         Cache folder (default :func:`cache_dir`).
-    progress
-        Called with one-line stage messages.
-    on_solve
-        Called as ``on_solve(component, solves_so_far, expected_solves)`` during the Lanczos
-        iterations (a progress bar).
+
+    Stage messages are logged (INFO), the Lanczos solves as progress records
+    (:mod:`brakefe.progress`).
     """
     from brakefe.fe.interface_loads import interface_loads
     from brakefe.fe.mesh import mesh_component
     from brakefe.fe.modal import component_materials, component_modes, component_residuals
 
-    say = progress or (lambda message: None)
+    say = _log.info
     described = describe(component)
     inputs, res_inputs = modal_inputs(case, component), residual_inputs(case, component)
     path = entry_path(directory, component, inputs)
@@ -362,8 +361,7 @@ def get_modes(
         n_modes = inputs["n_modes"]
         modes = component_modes(
             mesh, component_materials(case, component), n_modes, clamp=described.clamp, inputs=inputs,
-            progress=say,
-            on_solve=None if on_solve is None else (lambda n: on_solve(component, n, 3 * n_modes)),
+            on_solve=lambda n: solves(component, n, 3 * n_modes),
             loads=interface_loads(case, component, mesh) if res_inputs is not None else (),
         )
         modes = dataclasses.replace(modes, timings={"mesh": mesh_time, **modes.timings})

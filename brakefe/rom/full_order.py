@@ -22,11 +22,11 @@ assembled on the nodal DOFs:
 from __future__ import annotations
 
 import dataclasses
+import logging
 import os
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 import scipy.linalg as sla
@@ -57,6 +57,8 @@ __all__ = [
     "regridded",
     "enriched_modes",
 ]
+
+_log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True, eq=False)
@@ -305,7 +307,6 @@ REFERENCE_TOL = 1e-4
 
 
 def coupled_modes(system: FullOrderSystem, n_modes: int,
-                  progress: Callable[[str], None] | None = None,
                   perturbation: sp.spmatrix | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
     """The ``n_modes`` lowest real modes of the coupled brake at mu = 0 (nominal k, k_h).
 
@@ -325,7 +326,7 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
     (``timings``: factorise, lanczos, refine summed over the classes; ``classes``: +1 in-phase,
     -1 anti-phase, 0 unknown, per mode; ``n_solves``).
     """
-    say = progress or (lambda message: None)
+    say = _log.info
     # the coupled brake may keep zero modes (the shoes' axial slide and spin without backing
     # plate): shift below zero, as for a free body
     k = system.stiffness(0.0)

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import os
 from dataclasses import dataclass
-from typing import Callable, Protocol
+from typing import Protocol
 
 import numpy as np
 
@@ -199,11 +199,8 @@ def component_reduction(
     case: Case,
     *,
     directory: str | os.PathLike[str] | None = None,
-    progress: Callable[[str], None] | None = None,
-    on_solve: Callable[[str, int, int], None] | None = None,
 ) -> Reduction:
-    """:func:`reduce_components` on the (cached) component modes of ``case``; parameters as
-    :func:`brakefe.fe.store.get_modes`."""
-    drum, shoe = (get_modes(case, c, directory=directory, progress=progress, on_solve=on_solve)
-                  for c in COMPONENTS)
+    """:func:`reduce_components` on the (cached) component modes of ``case``
+    (:func:`brakefe.fe.store.get_modes`, cache folder ``directory``)."""
+    drum, shoe = (get_modes(case, c, directory=directory) for c in COMPONENTS)
     return reduce_components(case, drum, shoe)

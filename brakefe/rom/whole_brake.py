@@ -28,11 +28,11 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import logging
 import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
 
 import numpy as np
 
@@ -53,6 +53,8 @@ from brakefe.rom.operator import AffineOperator, Term
 
 __all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
            "nested_size", "NESTED_SHARE", "REFERENCE_FORMAT"]
+
+_log = logging.getLogger(__name__)
 
 #: Share of the N coupled modes that the doubled-grid model and the nested-basis check keep.
 NESTED_SHARE = 0.75
@@ -225,11 +227,10 @@ def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
         raise ValueError(f"{path}: unusable reference model ({type(exc).__name__}: {exc})") from None
 
 
-def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = None,
-                    progress: Callable[[str], None] | None = None) -> Reference:
+def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = None) -> Reference:
     """The whole brake of ``case`` projected on ``case.analysis.full_order_modes`` coupled modes
     (cached like component modes; corrupt entries are rebuilt)."""
-    say = progress or (lambda message: None)
+    say = _log.info
     n = case.analysis.full_order_modes
     if n < 1:
         raise ValueError(f"analysis.full_order_modes = {n}: must be >= 1 for a reference model")
@@ -245,7 +246,7 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
             f"{t_mesh + sum(system.timings.values()):.1f} s; computing {n} coupled modes")
         # the doubled grid's lining, for the first-order corrections of its Ritz basis
         finer = regridded(system, doubled_case(case))
-        omega2, psi, info = coupled_modes(system, n, progress=say,
+        omega2, psi, info = coupled_modes(system, n,
                                           perturbation=system.k * (finer.a1 - system.a1))
         freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
         t_eig = sum(info["timings"].values())

@@ -1,0 +1,91 @@
+"""Progress of long stages, reported through the standard :mod:`logging` module.
+
+Every module logs its stage messages (meshed, assembled, modes solved, cache hits, stage times)
+at INFO on its own logger under ``brakefe`` (``logging.getLogger(__name__)``); a library user
+sees them with any logging configuration, e.g. ``logging.basicConfig(level=logging.INFO)``, and
+nothing when logging is not configured. The Lanczos iterations report each solved block as a
+DEBUG record of the ``brakefe.progress`` logger carrying ``record.brakefe_progress = (task,
+done, expected)``, which :class:`ConsoleHandler` draws as a bar.
+
+The command line installs :class:`ConsoleHandler` (:func:`to_console`): time-stamped stage lines
+on stderr and one bar per solve on a terminal (a line every 50 solves in a log file). The bar is
+a dozen lines of our own: tqdm or rich would add a dependency for one bar and take over stderr.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import sys
+import time
+from typing import IO, Iterator
+
+__all__ = ["PROGRESS", "solves", "ConsoleHandler", "to_console"]
+
+#: The logger of the step-by-step progress records (DEBUG, so plain INFO logging stays quiet).
+PROGRESS = logging.getLogger("brakefe.progress")
+
+
+def solves(task: str, done: int, expected: int) -> None:
+    """Report ``done`` of about ``expected`` solves of ``task`` (e.g. ``"drum"``)."""
+    if PROGRESS.isEnabledFor(logging.DEBUG):
+        PROGRESS.debug("%s Lanczos: %d solves (~%d expected)", task, done, expected,
+                       extra={"brakefe_progress": (task, done, expected)})
+
+
+class ConsoleHandler(logging.Handler):
+    """Stage messages as ``[HH:MM:SS] message`` lines; progress records as a bar.
+
+    Parameters
+    ----------
+    stream
+        Where to write (default: ``sys.stderr`` at the time of each record).
+    width
+        Characters of the bar.
+    """
+
+    def __init__(self, stream: IO[str] | None = None, width: int = 30) -> None:
+        super().__init__(logging.DEBUG)
+        self._stream, self.width = stream, width
+
+    @property
+    def stream(self) -> IO[str]:
+        """The output stream."""
+        return self._stream if self._stream is not None else sys.stderr
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            out = self.stream
+            task = getattr(record, "brakefe_progress", None)
+            if task is None:
+                stamp = time.strftime("%H:%M:%S", time.localtime(record.created))
+                out.write(f"[{stamp}] {record.getMessage()}\n")
+            elif out.isatty():
+                name, done, expected = task
+                filled = min(self.width, self.width * done // max(expected, 1))
+                out.write(f"\r  {name} Lanczos [{'#' * filled}{'.' * (self.width - filled)}] "
+                          f"{done} solves (~{expected})" + ("\n" if done >= expected else ""))
+            elif task[1] % 50 == 0:
+                out.write(f"  {record.getMessage()}\n")
+            out.flush()
+        except Exception:  # a broken stream must not stop the analysis
+            self.handleError(record)
+
+
+@contextlib.contextmanager
+def to_console(stream: IO[str] | None = None) -> Iterator[ConsoleHandler]:
+    """Show brakefe's stage messages and progress bars on ``stream`` (default stderr) while the
+    block runs; the loggers are restored afterwards."""
+    root, handler = logging.getLogger("brakefe"), ConsoleHandler(stream)
+    before = root.level, root.propagate, PROGRESS.level
+    root.addHandler(handler)
+    root.setLevel(logging.INFO)
+    root.propagate = False  # the console shows each line once, whatever the root logger does
+    PROGRESS.setLevel(logging.DEBUG)
+    try:
+        yield handler
+    finally:
+        root.removeHandler(handler)
+        root.setLevel(before[0])
+        root.propagate = before[1]
+        PROGRESS.setLevel(before[2])
