@@ -239,3 +239,27 @@ def test_any_affine_case_parameter_sweeps_without_fe_work_and_equals_a_separate_
         np.testing.assert_allclose(model.with_parameters(k_bt=v).stiffness(0.3), separate.stiffness(0.3),
                                    rtol=1e-12, atol=1e-9 * np.abs(separate.stiffness(0.3)).max())
         assert m_min == pytest.approx(stability_analysis(separate, mu).mu_cr_min, rel=1e-9)
+
+
+def test_onset_derivative_equals_finite_differences_of_the_onsets():
+    """d mu_cr / d p from left and right eigenvectors at the merging point against central
+    differences of refined onsets of separate analyses (measured 2026-12-15: within 1.6e-4 for k,
+    4e-3 for k_h on a coarse model with k_h = 1 MN/m)."""
+    from test_rom import _model
+
+    from brakefe.analysis.sensitivity import onset_derivative
+
+    model = _model(overrides=("supports.hydraulic_stiffness=1e6",))
+    mu = np.linspace(0, 0.6, 121)
+    base = stability_analysis(model, mu)
+    assert len(base.instabilities) >= 3
+    for x in base.instabilities[:3]:
+        for name, h, tol in (("k", 1e-4, 2e-3), ("k_h", 1e2, 1e-2)):
+            def onset(value):
+                res = stability_analysis(model, mu, parameters={name: value})
+                return min(res.instabilities, key=lambda y: abs(y.frequency_hz / x.frequency_hz - 1)
+                           + abs(y.mu_cr - x.mu_cr)).mu_cr
+
+            v0 = model.values[name]
+            fd = (onset(v0 + h) - onset(v0 - h)) / (2 * h)
+            assert onset_derivative(model, x.mu_cr, x.frequency_hz, name) == pytest.approx(fd, rel=tol)

@@ -26,6 +26,7 @@ from brakefe.rom.model import ReducedModel
 __all__ = [
     "eigenvalue_derivatives",
     "eigenvector_sensitivity",
+    "onset_derivative",
     "NearApproach",
     "classify_near_approaches",
 ]
@@ -134,3 +135,27 @@ def classify_near_approaches(model: ReducedModel, ks: np.ndarray, modes: range |
             coupling = abs(v[:, r] @ dk @ v[:, r - 1]) / gap_s if kind == "veering" else 0.0
             out.append(NearApproach((r, r + 1), kv, float(gap_hz), float(coupling), kind))
     return out
+
+
+def onset_derivative(model: ReducedModel, mu_cr: float, frequency_hz: float, parameter: str,
+                     offset: float = 1e-4) -> float:
+    """d mu_cr / d p of the pair that merges at ``mu_cr`` with squeal frequency ``frequency_hz``
+    [Hz], for any parameter p of the model but mu (analytic, from left and right eigenvectors).
+
+    At the merging point the two eigenvalues s1, s2 of K coalesce; g = (s1 - s2)^2 is smooth in
+    (mu, p) there and vanishes on the stability boundary, so along it
+    d mu_cr / d p = -(dg/dp) / (dg/dmu), with dg/dq = 2 (s1 - s2)(ds1/dq - ds2/dq) from
+    :func:`eigenvalue_derivatives` (each ds/dq grows as 1 / (s1 - s2) near the coalescence;
+    their product does not). Evaluated just below the onset, at mu_cr (1 - ``offset``), where the
+    pair is still real and distinct: the error is O(offset).
+
+    Returns
+    -------
+    d mu_cr / d p in 1 / [unit of p] (k: per unit lining scale; stiffnesses: per N/m).
+    """
+    mu = mu_cr * (1.0 - offset)
+    s, ds_mu = eigenvalue_derivatives(model, "mu", mu)
+    _, ds_p = eigenvalue_derivatives(model, parameter, mu)
+    i, j = np.argsort(np.abs(s - (2 * np.pi * frequency_hz) ** 2))[:2]
+    d = s[i] - s[j]
+    return float(np.real(-(d * (ds_p[i] - ds_p[j])) / (d * (ds_mu[i] - ds_mu[j]))))

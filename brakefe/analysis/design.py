@@ -1,0 +1,82 @@
+"""What would help: the design direction a run can compute without any FE work.
+
+Two answers, both on the reduced model, neither a guess:
+
+- the **lining-stiffness map** (the paper's Fig. 9): the lining stiffness in the swept range with
+  the largest mu_cr,min (or stable up to mu_max), which may be set by another pair than today's;
+- the **onset sensitivities** of the headline pair, d mu_cr / d p for every parameter of the
+  model (:func:`brakefe.analysis.sensitivity.onset_derivative`), turned into the change of mu_cr
+  for a step of each parameter that can be made: +-10 % of a non-zero nominal value, +1 MN/m of
+  a support stiffness that is zero today. Local: valid while that pair sets mu_cr,min.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from brakefe.analysis.sensitivity import onset_derivative
+from brakefe.analysis.sweeps import StiffnessSweep
+from brakefe.rom.model import ReducedModel
+from brakefe.rom.operator import PARAMETERS
+
+__all__ = ["design_direction", "RELATIVE_STEP", "ABSOLUTE_STEP"]
+
+#: Step of a parameter with a non-zero nominal value, as a share of it.
+RELATIVE_STEP = 0.1
+#: Step of a support stiffness that is zero today [N/m].
+ABSOLUTE_STEP = 1e6
+
+
+def _map(sweep: StiffnessSweep, nominal: float) -> dict:
+    values = np.asarray(sweep.values, dtype=float)
+    mins = np.asarray(sweep.mu_cr_min, dtype=float)
+    score = np.where(np.isfinite(mins), mins, np.inf)  # stable over the range: best
+    best = int(np.argmax(score))
+    here = int(np.argmin(np.abs(values - nominal)))
+    return {
+        "parameter": PARAMETERS["k"].field,
+        "nominal": float(values[here]),
+        "nominal_mu_cr_min": None if not np.isfinite(mins[here]) else float(mins[here]),
+        "best": float(values[best]),
+        "best_mu_cr_min": None if not np.isfinite(mins[best]) else float(mins[best]),
+        "best_pair": [int(v) for v in sweep.pairs[best]],
+    }
+
+
+def _steps(model: ReducedModel, headline: dict) -> list[dict]:
+    out = []
+    for name in model.parameters[1:]:
+        nominal = float(model.values[name])
+        d = onset_derivative(model, headline["mu_cr"], headline["frequency_hz"], name)
+        step = RELATIVE_STEP * nominal if nominal > 0 else ABSOLUTE_STEP
+        # the direction that raises mu_cr, if the parameter can go that way (stiffnesses >= 0)
+        sign = 1.0 if d >= 0 or nominal - step < 0 else -1.0
+        out.append({"parameter": PARAMETERS[name].field or name, "nominal": nominal,
+                    "d_mu_cr": d, "step": sign * step, "mu_cr_change": d * sign * step})
+    return sorted(out, key=lambda r: -r["mu_cr_change"])
+
+
+def design_direction(model: ReducedModel, headline: dict | None, sweep: StiffnessSweep,
+                     nominal_k: float) -> dict:
+    """The design direction of ``summary.json``.
+
+    Parameters
+    ----------
+    model
+        The analysed reduced model (nominal values).
+    headline
+        The instability that sets mu_cr,min (its ``mu_cr``, ``frequency_hz``), or None.
+    sweep
+        The lining-stiffness map of the run.
+    nominal_k
+        The case's lining stiffness scale k.
+
+    Returns
+    -------
+    ``{"lining_map": {...}, "steps": [...]}``: the map's best lining stiffness and, for the
+    headline pair, each parameter's d mu_cr / d p [1/unit], the step that raises mu_cr
+    (``step``, in the parameter's unit) and the change of mu_cr it brings, best first (empty
+    without a headline).
+    """
+    return {"lining_map": _map(sweep, nominal_k),
+            "steps": [] if headline is None else _steps(model, headline)}
