@@ -322,7 +322,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             result = stability_analysis(model, values, workers=None)
             write_stability_csv(result, out / "sweep_mu.csv")
             atomic_write_text(out / "sweep_mu.json", json.dumps(stability_dict(result), indent=2) + "\n")
-            plot_mu_sweep(result, out / "sweep_mu.png")
+            plot_mu_sweep(result, out / "sweep_mu.png", trust_hz=f_max)
             print(stability_text(result), end="")
         else:
             a = case.analysis
@@ -344,7 +344,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                     for n in classify_near_approaches(model, values)
                 ]
             atomic_write_text(out / f"sweep_{args.param}.json", json.dumps(data, indent=2) + "\n")
-            plot_stiffness_map(sweep, out / f"sweep_{args.param}.png")
+            plot_stiffness_map(sweep, out / f"sweep_{args.param}.png", nominal=model.values[name])
             for v, m, (i, j) in zip(values, sweep.mu_cr_min, sweep.pairs):
                 print(f"{args.param} = {v:<12.6g} " + ("stable" if m != m else f"mu_cr,min = {m:.4f} ({i}/{j})"))
     print(f"wrote {args.out}/sweep_{args.param}.csv, .json, .png")
@@ -384,7 +384,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
             "mu_range": [a.mu_min, a.mu_max],
         }
         atomic_write_text(out / "stability_map.json", json.dumps(data, indent=2) + "\n")
-        plot_stability_map(smap, out / "stability_map.png")
+        plot_stability_map(smap, out / "stability_map.png", nominal=(model.k_h, model.k))
         ms = data["most_stable"]
         print(f"{smap.mu_cr_min.size} points in {elapsed:.1f} s; mu_cr,min from "
               f"{np.nanmin(smap.mu_cr_min) if np.isfinite(smap.mu_cr_min).any() else float('nan'):.4f}; most stable: "

@@ -23,6 +23,7 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES
+from brakefe.analysis.design import design_direction
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.io import atomic_write_text, results_folder
@@ -125,60 +126,77 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
 
 def _outputs(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep: StiffnessSweep,
              out: Path, full_output: bool) -> dict:
-    """Figures, stability tables and squeal mode shapes; returns ``{"figures", "squeal",
-    "render_notes"}`` for the summary."""
+    """Figures, stability tables, squeal mode shapes and the brake picture; returns
+    ``{"figures", "squeal", "render_notes", "brake_picture"}`` for the summary."""
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.tables import write_stability_csv
 
     result, band = stab.result, st.band_hz
     figures = {
         "frequency_and_growth_vs_mu": plot_mu_sweep(result, out / "figures" / "frequency_and_growth_vs_mu.png",
-                                                    _figure_band(result, band)),
-        "lining_stiffness_map": plot_stiffness_map(sweep, out / "figures" / "lining_stiffness_map.png"),
+                                                    _figure_band(result, band), trust_hz=band[1]),
+        "lining_stiffness_map": plot_stiffness_map(sweep, out / "figures" / "lining_stiffness_map.png",
+                                                   nominal=case.analysis.lining_stiffness_scale),
     }
     write_stability_csv(result, out / "stability.csv")
     full = checks.others.get("full_order")
     if full is not None:  # the answer the paper's basis is compared with, for a person to look at
         figures["whole_brake_frequency_and_growth_vs_mu"] = plot_mu_sweep(
             full.result, out / "figures" / "whole_brake_frequency_and_growth_vs_mu.png",
-            _figure_band(full.result, (0.0, CUTOFF_RULE * float(st.reference.frequencies_hz[-1]))))
+            _figure_band(full.result, (0.0, CUTOFF_RULE * float(st.reference.frequencies_hz[-1]))),
+            trust_hz=CUTOFF_RULE * float(st.reference.frequencies_hz[-1]))
         write_stability_csv(full.result, out / "whole_brake_stability.csv")
-    squeal, notes = _squeal_shapes(case, st, result, checks.rows, out, full_output)
-    return {"figures": {k: str(Path(v).relative_to(out)) for k, v in figures.items()},
-            "squeal": squeal, "render_notes": notes}
+    squeal, notes, brake = _squeal_shapes(case, st, result, checks.rows, out, full_output)
+    figures = {k: str(Path(v).relative_to(out)) for k, v in figures.items()}
+    return {"figures": figures, "squeal": squeal, "render_notes": notes, "brake_picture": brake}
 
 
 def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: list, out: Path,
-                   full_output: bool) -> tuple[list, set]:
-    """VTU files (and pictures of the converged ones) of the squeal modes at onset."""
-    from brakefe.output.render import ShapeRenderer, merge_fields, write_shape_vtu
+                   full_output: bool) -> tuple[list, set, str | None]:
+    """VTU files of the squeal modes at onset, and for the converged ones pictures in two views
+    and an animation of one period (:mod:`brakefe.output.views`); also the picture of the brake
+    as analysed (``figures/brake.png``)."""
+    from brakefe.output.render import merge_fields, write_shape_vtu
+    from brakefe.output.views import BrakeViews
 
     model = st.model
     squeal, notes = [], set()
     elements = {"drum": st.meshes["drum"].elements}
     for i in range(len(case.placement.shoe_angles_deg)):
         elements[f"shoe{i + 1}"] = st.meshes["shoe"].elements
-    with ShapeRenderer() as renderer:
+    with BrakeViews(elements) as views:
+        still = st.reduction.fields(np.zeros(model.n))
+        grid = st.reduction.contact.grid
+        centroids = np.column_stack([grid.radius * np.cos(grid.theta), grid.radius * np.sin(grid.theta), grid.z])
+        note = views.brake(still, centroids, out / "figures" / "brake.png",
+                           f"drum, {len(case.placement.shoe_angles_deg)} shoes, {grid.n_elements} contact "
+                           "elements (orange)")
+        brake = None if note else "figures/brake.png"
+        notes.update([note] if note else [])
         for ins, row in zip(result.instabilities, rows):
             if not (row["converged"] or (full_output and row["checks"]["in_trust_band"])):
                 continue  # not trusted: listed with its checks, not drawn
             i, j = ins.modes
             vec = _onset_vector(model, ins.mu_cr, (2 * np.pi * ins.frequency_hz) ** 2)
-            nodes, conn, disp, part = merge_fields(st.reduction.fields(vec), elements)
+            fields = st.reduction.fields(vec)
+            nodes, conn, disp, part = merge_fields(fields, elements)
             stem = f"modes_{i}_{j}_mu{ins.mu_cr:.4f}"  # a pair may merge more than once
             vtu = write_shape_vtu(nodes, conn, disp, part, out / "squeal" / f"{stem}.vtu",
                                   "float64" if full_output else "float32")
-            png, note = None, None
+            pictures = {"png": None, "gif": None}
             if row["converged"]:
-                png = out / "squeal" / f"{stem}.png"
-                note = renderer.render(nodes, conn, disp, png,
-                                       f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz")
-            if note:
-                notes.add(note)
-            squeal.append({"modes": [i, j], "mu_cr": ins.mu_cr, "converged": row["converged"],
-                           "vtu": str(vtu.relative_to(out)),
-                           "png": None if note or png is None else str(png.relative_to(out))})
-    return squeal, notes
+                paths = {"png": out / "squeal" / f"{stem}.png", "gif": out / "squeal" / f"{stem}.gif"}
+                note = views.mode(fields, paths["png"], paths["gif"],
+                                  f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz, "
+                                  f"shoes {' / '.join(sorted(set(row['phases'])))}")
+                if note:
+                    notes.add(note)
+                else:
+                    pictures = {k: str(v.relative_to(out)) for k, v in paths.items()}
+            squeal.append({"modes": [i, j], "mu_cr": ins.mu_cr, "frequency_hz": ins.frequency_hz,
+                           "phases": row["phases"], "converged": row["converged"],
+                           "vtu": str(vtu.relative_to(out)), **pictures})
+    return squeal, notes, brake
 
 
 def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep: StiffnessSweep,
@@ -202,6 +220,7 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep:
         "mu_cr_min": None if top is None else top["mu_cr"],
         "headline": top,
         "squeal_propensity": squeal_propensity(None if top is None else top["mu_cr"], a.mu_max),
+        "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale),
         "mu_range": [a.mu_min, a.mu_max],
         "trust": trust_summary(st, case, checks, result),
         "lining_stiffness_map": {
@@ -211,6 +230,7 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep:
             "band_hz": list(st.band_hz),
         },
         "squeal_modes": files["squeal"],
+        "brake_picture": files["brake_picture"],
         "renders_skipped": sorted(files["render_notes"]) or None,
         "figures": files["figures"],
         "timings_s": timings,

@@ -1,63 +1,144 @@
-"""Check a ``report.html`` in headless Chromium: it renders, every embedded image decodes and is
-laid out, and the page logs no console errors. Needs Debian's ``chromium`` (not a dependency).
+"""Check a ``report.html`` in headless Chromium as a person would read it: it renders, every
+embedded picture and animation decodes and is laid out with a size, the page logs nothing to
+the console, and (given its ``summary.json``) the verdict shows the numbers of the summary.
+Needs Debian's ``chromium`` (not a dependency of brakefe; the test suite installs it where it can).
 
-Run:  python scripts/check_report.py results/report.html [--screenshot report.png]
+Run:  python scripts/check_report.py results/report.html [--summary results/summary.json]
+                                     [--screenshot report.png]
 """
 
 from __future__ import annotations
 
 import argparse
 import base64
+import html as html_lib
+import json
 import re
 import shutil
 import subprocess
 import sys
 import tempfile
+from dataclasses import dataclass, field
 from pathlib import Path
 
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--hide-scrollbars"]
+MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "gif": b"GIF89a"}
 
-# count the laid-out images whose natural size is non-zero, and report it in the DOM
+# count the laid-out images whose natural size is non-zero; copy the verdict's text into the DOM
 PROBE = """<script>window.addEventListener('load', () => {
   const imgs = [...document.images];
   const ok = imgs.filter(i => i.complete && i.naturalWidth > 0 && i.width > 0).length;
   document.body.setAttribute('data-images', ok + '/' + imgs.length);
+  const v = document.getElementById('verdict');
+  document.body.setAttribute('data-verdict-height', v ? v.getBoundingClientRect().height : 0);
 });</script>"""
+
+
+@dataclass
+class Result:
+    """What the check found: ``problems`` is empty when the report is sound."""
+
+    images: int = 0
+    laid_out: str = "unknown"
+    console: list = field(default_factory=list)
+    problems: list = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        return not self.problems
+
+
+def chromium_path() -> str | None:
+    """The Chromium executable, or None."""
+    return shutil.which("chromium") or shutil.which("chromium-browser")
+
+
+def _verdict_problems(dom: str, summary: dict) -> list[str]:
+    """The verdict box must show the summary's headline: its data attributes equal the summary's
+    numbers and its visible text the same numbers as printed."""
+    box = re.search(r"<section class=\"verdict[^\"]*\"([^>]*)>(.*?)</section>", dom, re.S)
+    if box is None:
+        return ["no verdict box (section#verdict) at the top of the page"]
+    attrs = dict(re.findall(r"(data-[\w-]+)=\"([^\"]*)\"", box.group(1)))
+    text = html_lib.unescape(re.sub(r"<[^>]+>", " ", box.group(2)))
+    top, out = summary.get("headline"), []
+    if float(attrs.get("data-propensity", "nan")) != summary["squeal_propensity"]:
+        out.append(f"verdict propensity {attrs.get('data-propensity')} != {summary['squeal_propensity']}")
+    if top is None:
+        if attrs.get("data-mu-cr") != "none" or "No squeal predicted" not in text:
+            out.append("summary has no headline but the verdict does not say 'No squeal predicted'")
+        return out
+    if float(attrs.get("data-mu-cr", "nan")) != top["mu_cr"]:
+        out.append(f"verdict mu_cr {attrs.get('data-mu-cr')} != summary {top['mu_cr']}")
+    if float(attrs.get("data-frequency-hz", "nan")) != top["frequency_hz"]:
+        out.append(f"verdict frequency {attrs.get('data-frequency-hz')} != summary {top['frequency_hz']}")
+    pair = f"{top['modes'][0]}/{top['modes'][1]}"
+    for shown in (f"{top['mu_cr']:.4f}", f"{top['frequency_hz']:.0f} Hz", f"modes {pair}",
+                  f"{summary['squeal_propensity']:.3f}"):
+        if shown not in text:
+            out.append(f"verdict text does not show {shown!r}")
+    return out
+
+
+def check(report: Path, summary: Path | None = None, screenshot: Path | None = None,
+          chromium: str | None = None) -> Result:
+    """Render ``report`` in headless Chromium and check it (see the module docstring)."""
+    chromium = chromium or chromium_path()
+    result = Result()
+    if chromium is None:
+        result.problems.append("chromium not found: apt-get install chromium")
+        return result
+    page = report.read_text()
+    embedded = re.findall(r'src="data:image/(png|gif);base64,([^"]+)"', page)
+    result.images = len(embedded)
+    bad = [i for i, (kind, b) in enumerate(embedded) if not base64.b64decode(b).startswith(MAGIC[kind])]
+    if bad:
+        result.problems.append(f"{len(bad)} embedded pictures do not decode as their type")
+    with tempfile.TemporaryDirectory() as tmp:
+        probe = Path(tmp) / "probe.html"
+        probe.write_text(page.replace("</body>", PROBE + "</body>"))
+        profile = ["--user-data-dir=" + str(Path(tmp) / "profile")]
+        dom = subprocess.run([chromium, *FLAGS, *profile, "--enable-logging=stderr", "--v=0",
+                              "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()],
+                             capture_output=True, text=True, timeout=180)
+        if screenshot is not None:
+            subprocess.run([chromium, *FLAGS, *profile, "--window-size=1200,1500",
+                            f"--screenshot={screenshot.resolve()}", report.resolve().as_uri()],
+                           capture_output=True, text=True, timeout=180)
+            if not screenshot.exists():
+                result.problems.append("no screenshot written")
+    if dom.returncode != 0:
+        result.problems.append(f"chromium exited with {dom.returncode}: {dom.stderr[-500:]}")
+    loaded = re.search(r'data-images="(\d+)/(\d+)"', dom.stdout)
+    result.laid_out = loaded.group(0) if loaded else "unknown"
+    if not loaded or loaded.group(1) != loaded.group(2) or int(loaded.group(2)) != result.images:
+        result.problems.append(f"pictures laid out: {result.laid_out} of {result.images} embedded")
+    height = re.search(r'data-verdict-height="([\d.]+)"', dom.stdout)
+    if not height or float(height.group(1)) <= 0:
+        result.problems.append("the verdict box is not displayed")
+    result.console = [line for line in dom.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
+    if result.console:
+        result.problems.append(f"{len(result.console)} console messages")
+    if summary is not None:
+        result.problems += _verdict_problems(dom.stdout, json.loads(summary.read_text()))
+    return result
 
 
 def main() -> int:
     parser = argparse.ArgumentParser()
     parser.add_argument("report", type=Path)
+    parser.add_argument("--summary", type=Path, default=None)
     parser.add_argument("--screenshot", type=Path, default=None)
     args = parser.parse_args()
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        print("chromium not found: apt-get install chromium", file=sys.stderr)
-        return 2
-    html = args.report.read_text()
-    images = re.findall(r'src="data:image/png;base64,([^"]+)"', html)
-    bad = [i for i, b in enumerate(images) if base64.b64decode(b)[:8] != b"\x89PNG\r\n\x1a\n"]
-    with tempfile.TemporaryDirectory() as tmp:
-        probe = Path(tmp) / "probe.html"
-        probe.write_text(html.replace("</body>", PROBE + "</body>"))
-        profile = ["--user-data-dir=" + str(Path(tmp) / "profile")]
-        dom = subprocess.run([chromium, *FLAGS, *profile, "--enable-logging=stderr", "--v=0",
-                              "--virtual-time-budget=5000", "--dump-dom", probe.as_uri()],
-                             capture_output=True, text=True, timeout=120)
-        if args.screenshot:
-            subprocess.run([chromium, *FLAGS, *profile, "--window-size=1200,3000",
-                            f"--screenshot={args.screenshot.resolve()}", args.report.resolve().as_uri()],
-                           capture_output=True, text=True, timeout=120)
-    loaded = re.search(r'data-images="(\d+)/(\d+)"', dom.stdout)
-    console = [line for line in dom.stderr.splitlines() if "CONSOLE" in line or "Uncaught" in line]
-    print(f"{args.report}: {len(images)} embedded PNGs, {len(bad)} undecodable; "
-          f"laid out: {loaded.group(0) if loaded else 'unknown'}; console messages: {len(console)}")
-    for line in console:
+    result = check(args.report, args.summary, args.screenshot)
+    print(f"{args.report}: {result.images} embedded pictures; laid out: {result.laid_out}; "
+          f"console messages: {len(result.console)}")
+    for line in result.console + result.problems:
         print("  " + line)
-    ok = dom.returncode == 0 and not bad and loaded and loaded.group(1) == loaded.group(2) and not console
-    print("OK" if ok else "FAILED")
-    return 0 if ok else 1
+    print("OK" if result.ok else "FAILED")
+    return 0 if result.ok else 1
 
 
 if __name__ == "__main__":

@@ -110,10 +110,21 @@ def _common_outputs(out, s, n_modes):
         assert (sq["png"] is not None) == (sq["converged"] and not s["renders_skipped"])
         if sq["png"]:
             assert (out / sq["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+            assert (out / sq["gif"]).read_bytes()[:6] == b"GIF89a"  # one period, animated
     for fig in s["figures"].values():
         assert (out / fig).stat().st_size > 10_000
+    if not s["renders_skipped"]:
+        assert (out / s["brake_picture"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    design = s["design"]
+    assert design["lining_map"]["parameter"] == "analysis.lining_stiffness_scale"
+    assert design["lining_map"]["nominal_mu_cr_min"] == pytest.approx(
+        s["lining_stiffness_map"]["mu_cr_min"][s["lining_stiffness_map"]["k"].index(design["lining_map"]["nominal"])])
+    steps = design["steps"]
+    assert (steps == []) == (s["headline"] is None)
+    assert [x["mu_cr_change"] for x in steps] == sorted((x["mu_cr_change"] for x in steps), reverse=True)
     html = (out / "report.html").read_text()
     assert html.startswith("<!DOCTYPE html>") and html.count("data:image/png;base64,") >= 2
+    assert html.index("id='verdict'") < html.index("The case at a glance") < html.index("<h2>Figures")
     assert not list(out.rglob(".*.tmp")) and not list(out.rglob(".*.*.*"))
     return html
 
@@ -148,8 +159,8 @@ def test_default_run_is_the_converged_whole_brake_model(run_dir):
     assert top is not None and top["phases"] == ["anti-phase", "anti-phase"]
     assert top["mu_cr"] == pytest.approx(0.2036, abs=5e-4)
     assert top["frequency_hz"] == pytest.approx(2436, rel=2e-3)
-    verdict = f"mu_cr,min = {top['mu_cr']:.4f}: modes {top['modes'][0]}/{top['modes'][1]}"
-    assert html.index(verdict) < html.index("<h2>Components</h2>")
+    verdict = f"from mu = {top['mu_cr']:.4f} (modes {top['modes'][0]}/{top['modes'][1]})"
+    assert html.index(verdict) < html.index("The case at a glance") < html.index("<h2>Components</h2>")
 
 
 def test_full_output_adds_every_in_band_squeal_mode_in_float64(run_dir, full_dir):
@@ -319,3 +330,44 @@ def test_check_models_on_every_fifth_friction_value_give_the_checks_of_the_full_
         for x, y in zip(checked_mu(a), checked_mu(b)):
             assert (x is None) == (y is None)
             assert x is None or y == pytest.approx(x, rel=1e-9)
+
+
+def _chromium() -> str:
+    """Headless Chromium for the report checks: Debian's, installed here where missing and
+    possible (root with apt-get and the Debian registry), else the test is skipped."""
+    import os
+    import shutil
+    import subprocess
+
+    found = shutil.which("chromium") or shutil.which("chromium-browser")
+    if found is None and shutil.which("apt-get") and os.geteuid() == 0:
+        for step in (["apt-get", "install", "-y", "-q", "chromium"], ["apt-get", "update", "-q"],
+                     ["apt-get", "install", "-y", "-q", "chromium"]):
+            subprocess.run(step, capture_output=True, timeout=900)
+            found = shutil.which("chromium")
+            if found:
+                break
+    if found is None:
+        pytest.skip("no chromium, and it could not be installed (apt-get install chromium)")
+    return found
+
+
+def test_the_report_reads_in_chromium_as_a_person_sees_it(run_dir, tmp_path):
+    """Rendered in headless Chromium: every picture and animation loads and is laid out, the
+    console stays clean, the verdict box shows the numbers of summary.json; and a screenshot."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "check_report", Path(__file__).resolve().parents[1] / "scripts" / "check_report.py")
+    check_report = importlib.util.module_from_spec(spec)
+    sys.modules["check_report"] = check_report  # its dataclass looks itself up there
+    spec.loader.exec_module(check_report)
+    result = check_report.check(run_dir / "report.html", run_dir / "summary.json",
+                                tmp_path / "report.png", _chromium())
+    assert result.ok, result.problems
+    s = json.loads((run_dir / "summary.json").read_text())
+    pictures = 1 + len(s["figures"]) + sum(2 for sq in s["squeal_modes"] if sq["png"])
+    assert result.images == pictures >= 3
+    assert (tmp_path / "report.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from conftest import coarse_mesh
 
-from brakefe.output.render import ShapeRenderer, boundary_triangles
+from brakefe.output.render import boundary_triangles
 
 
 def test_boundary_is_closed_and_outward():
@@ -26,21 +26,49 @@ def test_boundary_is_closed_and_outward():
     assert abs(surface_volume - tet_volume) < 1e-12 * tet_volume
 
 
-def test_one_renderer_writes_a_picture_per_shape(tmp_path):
-    mesh = coarse_mesh("shoe")
-    with ShapeRenderer(window_size=(320, 240)) as renderer:
-        notes = []
+def _placed():
+    """Coarse drum and one shoe, as the fields a reduction gives (nodes, complex displacement)."""
+    drum, shoe = coarse_mesh("drum"), coarse_mesh("shoe")
+    elements = {"drum": drum.elements, "shoe1": shoe.elements}
+    return elements, {"drum": drum.nodes, "shoe1": shoe.nodes + [0.0, 0.0, 0.03]}
+
+
+def test_views_draw_each_shape_in_two_views_and_animate_one_period(tmp_path):
+    from PIL import Image
+
+    from brakefe.output.views import ANIMATION_SCALE, FRAMES, BrakeViews, peak_phase
+
+    elements, nodes = _placed()
+    notes = []
+    with BrakeViews(elements, window_size=(480, 240)) as views:
+        notes.append(views.brake({k: (x, 0 * x) for k, x in nodes.items()}, nodes["drum"][:20],
+                                 tmp_path / "brake.png", "the brake"))
         for axis in range(3):
-            u = np.zeros_like(mesh.nodes, dtype=complex)
-            u[:, axis] = mesh.nodes[:, 2] + 1j * mesh.nodes[:, 0]
-            notes.append(renderer.render(mesh.nodes, mesh.elements, u, tmp_path / f"{axis}.png", "t"))
+            fields = {}
+            for k, x in nodes.items():
+                u = np.zeros_like(x, dtype=complex)
+                u[:, axis] = x[:, 2] + 1j * x[:, 0]
+                fields[k] = (x, u)
+            notes.append(views.mode(fields, tmp_path / f"{axis}.png",
+                                    tmp_path / f"{axis}.gif" if axis == 0 else None, "t"))
     if notes[0] is not None:  # no OpenGL here: every picture says why, none is half-written
         assert all(n for n in notes) and not list(tmp_path.iterdir())
         pytest.skip(f"no off-screen rendering on this machine: {notes[0]}")
-    assert notes == [None] * 3
+    assert notes == [None] * 4
     pictures = [(tmp_path / f"{axis}.png").read_bytes() for axis in range(3)]
     assert all(p[:8] == b"\x89PNG\r\n\x1a\n" for p in pictures)
     assert len(set(pictures)) == 3  # each picture shows its own shape
+    with Image.open(tmp_path / "0.gif") as gif:
+        assert gif.n_frames == FRAMES and gif.size == (int(ANIMATION_SCALE * 480), int(ANIMATION_SCALE * 240))
+        frames = set()
+        for k in range(FRAMES):
+            gif.seek(k)
+            frames.add(gif.convert("RGB").tobytes())
+        assert len(frames) > FRAMES // 2  # it moves
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["0.gif", "0.png", "1.png", "2.png", "brake.png"]
+    # the still is drawn at the instant of largest displacement: a real field times e^{ia}
+    u = {"a": np.exp(0.7j) * np.arange(6.0).reshape(2, 3)}
+    np.testing.assert_allclose((peak_phase(u) * u["a"]).imag, 0, atol=1e-12)
 
 
 def test_outputs_leave_global_state_alone(tmp_path):
@@ -56,15 +84,15 @@ backend, off = matplotlib.rcParams._get_backend_or_none(), pv.OFF_SCREEN
 import brakefe, brakefe.cli, brakefe.pipeline
 from brakefe.output.plot import plot_convergence
 from brakefe.fe.convergence import ConvergenceStudy
-from brakefe.output.render import ShapeRenderer
+from brakefe.output.views import BrakeViews
 from conftest import coarse_mesh
 study = ConvergenceStudy("drum", np.array([0.02, 0.01]), np.array([10, 80]),
                          np.array([[100.0, 200.0], [99.0, 198.0]]))
 plot_convergence(study, {str(tmp_path / 'c.png')!r})
 assert "matplotlib.pyplot" not in sys.modules, "pyplot loaded"  # (pyvista's colormaps load it)
 mesh = coarse_mesh("shoe")
-with ShapeRenderer(window_size=(64, 48)) as r:
-    r.render(mesh.nodes, mesh.elements, mesh.nodes + 0j, {str(tmp_path / 's.png')!r})
+with BrakeViews({{"shoe1": mesh.elements}}, window_size=(64, 48)) as r:
+    r.mode({{"shoe1": (mesh.nodes, mesh.nodes + 0j)}}, {str(tmp_path / 's.png')!r})
 assert matplotlib.rcParams._get_backend_or_none() == backend, "backend switched"
 assert pv.OFF_SCREEN == off, "pyvista OFF_SCREEN flipped"
 """

@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from brakefe.analysis.stability import StabilityResult
     from brakefe.analysis.sweeps import StabilityMap, StiffnessSweep
 
-__all__ = ["plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map"]
+__all__ = ["PALETTE", "plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map"]
 
 
 def _figure(nrows: int = 1, ncols: int = 1, figsize=(8, 6), sharex: bool = False):
@@ -52,10 +52,17 @@ def plot_convergence(study: ConvergenceStudy, path: str | os.PathLike[str]) -> P
     return _save(fig, path)
 
 
+#: Colour-blind-safe colours (Okabe & Ito) for the unstable pairs; stable modes are grey.
+PALETTE = ("#0072b2", "#d55e00", "#009e73", "#cc79a7", "#e69f00", "#56b4e9", "#000000", "#f0e442")
+_STABLE = "0.75"
+
+
 def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
-                  band_hz: tuple[float, float] | None = None) -> Path:
-    """Frequencies and growth rates of the tracked modes versus mu (the paper's Fig. 6), with the
-    merging points marked. ``band_hz`` limits the modes shown (default: around the unstable pairs)."""
+                  band_hz: tuple[float, float] | None = None, trust_hz: float | None = None) -> Path:
+    """Frequencies and growth rates of the tracked modes versus mu (the paper's Fig. 6): the
+    modes of each merging pair in a colour of their own, labelled at the merging point, the
+    stable modes grey, frequencies above ``trust_hz`` [Hz] (the trust band's top) shaded.
+    ``band_hz`` limits the modes shown (default: around the unstable pairs)."""
     f, sigma, mu = result.frequencies_hz, result.growth_rates, result.mu
     f0 = result.static_frequencies_hz
     if band_hz is None:
@@ -65,29 +72,41 @@ def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
         else:
             band_hz = (f0[f0 > 0].min(), f0.max())
     show = np.flatnonzero((f0 >= band_hz[0]) & (f0 <= band_hz[1]))
+    shown = [ins for ins in result.instabilities if band_hz[0] <= ins.frequency_hz <= band_hz[1]]
+    colour = {}
+    for n, ins in enumerate(shown):
+        for m in ins.modes:
+            colour.setdefault(m - 1, PALETTE[n % len(PALETTE)])
     fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True)
-    for j in show:
-        ax1.plot(mu, f[:, j], lw=1)
-        ax2.plot(mu, sigma[:, j], lw=1)
-    for ins in result.instabilities:
-        if band_hz[0] <= ins.frequency_hz <= band_hz[1]:
-            ax1.plot(ins.mu_cr, ins.frequency_hz, "ko", ms=4)
-            ax1.annotate(f"{ins.modes[0]}/{ins.modes[1]}", (ins.mu_cr, ins.frequency_hz),
-                         textcoords="offset points", xytext=(4, 4), fontsize=8)
-            if ins.mu_end is not None:  # where the pair splits again
-                ax2.axvline(ins.mu_end, color="0.6", ls=":", lw=0.8)
+    for j in sorted(show, key=lambda j: j in colour):  # stable first, the pairs on top
+        c, w = (colour[j], 1.6) if j in colour else (_STABLE, 0.8)
+        ax1.plot(mu, f[:, j], color=c, lw=w)
+        ax2.plot(mu, sigma[:, j], color=c, lw=w)
+    for ins in shown:
+        c = colour[ins.modes[0] - 1]
+        ax1.plot(ins.mu_cr, ins.frequency_hz, "o", color=c, mec="k", ms=5)
+        ax1.annotate(f"{ins.modes[0]}/{ins.modes[1]}", (ins.mu_cr, ins.frequency_hz), color=c,
+                     textcoords="offset points", xytext=(4, 4), fontsize=8, fontweight="bold")
+        if ins.mu_end is not None:  # where the pair splits again
+            ax2.axvline(ins.mu_end, color=c, ls=":", lw=0.8)
+    if trust_hz is not None and trust_hz < ax1.get_ylim()[1]:
+        top = ax1.get_ylim()[1]
+        ax1.axhspan(trust_hz, top, color="0.9", zorder=0, label="above the trust band")
+        ax1.set_ylim(top=top)
+        ax1.legend(loc="upper left", fontsize=8)
     ax1.set_ylabel("frequency [Hz]")
     ax2.set_ylabel("growth rate sigma [1/s] (> 0 unstable)")
     ax2.set_xlabel("friction coefficient mu")
-    ax1.set_title("complex eigenvalues versus friction (merging points marked; dotted: a pair splits)")
+    ax1.set_title("complex eigenvalues versus friction: merging pairs in colour (dotted: a pair splits)")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
     return _save(fig, path)
 
 
 def plot_stiffness_map(sweep: "StiffnessSweep", path: str | os.PathLike[str],
-                       band_hz: tuple[float, float] | None = None) -> Path:
-    """Statically coupled frequencies and mu_cr,min versus a stiffness (the paper's Figs. 9, 12)."""
+                       band_hz: tuple[float, float] | None = None, nominal: float | None = None) -> Path:
+    """Statically coupled frequencies and mu_cr,min versus a stiffness (the paper's Figs. 9, 12),
+    with the ``nominal`` value (dashed) and the most stable value of the range (star) marked."""
     x = sweep.values
     fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True)
     f = sweep.static_frequencies_hz
@@ -97,14 +116,25 @@ def plot_stiffness_map(sweep: "StiffnessSweep", path: str | os.PathLike[str],
                    if ok.any() else (f[0][f[0] > 0].min(), f[0].max()))
     show = np.flatnonzero((f[0] >= band_hz[0]) & (f[0] <= band_hz[1]))
     for j in show:
-        ax1.plot(x, f[:, j], lw=1)
+        ax1.plot(x, f[:, j], color=_STABLE, lw=1)
     ax1.set_ylabel("statically coupled frequency [Hz]")
-    ax2.plot(x, sweep.mu_cr_min, "k.-")
+    ax2.plot(x, sweep.mu_cr_min, ".-", color=PALETTE[0])
     for xi, m, (i, j) in zip(x, sweep.mu_cr_min, sweep.pairs):
         if np.isfinite(m):
             ax2.annotate(f"{i}/{j}", (xi, m), textcoords="offset points", xytext=(0, 5),
                          fontsize=7, ha="center")
-    ax2.set_ylabel("mu_cr,min")
+    score = np.where(np.isfinite(sweep.mu_cr_min), sweep.mu_cr_min, np.inf)
+    best = int(np.argmax(score))
+    if np.isfinite(score[best]):
+        ax2.plot(x[best], sweep.mu_cr_min[best], "*", color=PALETTE[1], ms=14, mec="k",
+                 label=f"most stable: {x[best]:g}, mu_cr,min = {sweep.mu_cr_min[best]:.3f}")
+    else:
+        ax2.axvline(x[best], color=PALETTE[1], lw=2, label=f"stable up to mu_max at {x[best]:g}")
+    if nominal is not None:
+        for ax in (ax1, ax2):
+            ax.axvline(nominal, color="k", ls="--", lw=1, label="nominal" if ax is ax2 else None)
+    ax2.legend(loc="best", fontsize=8)
+    ax2.set_ylabel("mu_cr,min (higher: more stable)")
     label = "lining stiffness k (Eq. 12)" if sweep.parameter == "lining_stiffness" else "k_h [N/m]"
     ax2.set_xlabel(label)
     ax1.set_title("stability map")
@@ -113,9 +143,11 @@ def plot_stiffness_map(sweep: "StiffnessSweep", path: str | os.PathLike[str],
     return _save(fig, path)
 
 
-def plot_stability_map(smap: "StabilityMap", path: str | os.PathLike[str]) -> Path:
-    """mu_cr,min over lining stiffness k x hydraulic stiffness k_h, stable points hatched, the
-    responsible pair written at each point of a coarse map."""
+def plot_stability_map(smap: "StabilityMap", path: str | os.PathLike[str],
+                       nominal: tuple[float, float] | None = None) -> Path:
+    """mu_cr,min over lining stiffness k x hydraulic stiffness k_h, stable points crossed, the
+    responsible pair written at each point of a coarse map, the ``nominal`` point (k_h, k) and
+    the most stable point of the map marked."""
     fig, ax = _figure(figsize=(8, 6))
     kh, k = np.meshgrid(smap.k_h, smap.k)
     mesh = ax.pcolormesh(kh, k, np.ma.masked_invalid(smap.mu_cr_min), shading="nearest",
@@ -124,11 +156,16 @@ def plot_stability_map(smap: "StabilityMap", path: str | os.PathLike[str]) -> Pa
     stable = ~np.isfinite(smap.mu_cr_min)
     if stable.any():
         ax.scatter(kh[stable], k[stable], marker="x", color="0.4", label="stable up to mu_max")
-        ax.legend(loc="upper right", fontsize=8)
     if smap.mu_cr_min.size <= 200:
         for (a, b), (i, j) in zip(zip(kh.ravel(), k.ravel()), smap.pairs.reshape(-1, 2)):
             if i:
                 ax.annotate(f"{i}/{j}", (a, b), fontsize=6, ha="center", va="center", color="w")
+    score = np.where(np.isfinite(smap.mu_cr_min), smap.mu_cr_min, np.inf)
+    best = np.unravel_index(int(np.argmax(score)), score.shape)
+    ax.plot(kh[best], k[best], "*", color=PALETTE[1], ms=16, mec="k", label="most stable")
+    if nominal is not None:
+        ax.plot(*nominal, "o", color="w", mec="k", ms=9, label="nominal")
+    ax.legend(loc="upper right", fontsize=8)
     ax.set_xlabel("hydraulic stiffness k_h [N/m]")
     ax.set_ylabel("lining stiffness k (Eq. 12)")
     ax.set_title("stability map: smallest critical friction coefficient")

@@ -1,6 +1,5 @@
-"""Pictures of (complex) mode shapes on the FE meshes: ParaView files (meshio) and off-screen
-renders (pyvista). Rendering is optional: without a working off-screen OpenGL the VTU files are
-still written and the reason is returned."""
+"""Mode shapes on the FE meshes for ParaView (meshio VTU) and the boundary surface they are drawn
+on (the pictures: :mod:`brakefe.output.views`)."""
 
 from __future__ import annotations
 
@@ -9,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.io import atomic_path, atomic_write_vtu
+from brakefe.io import atomic_write_vtu
 
-__all__ = ["merge_fields", "write_shape_vtu", "ShapeRenderer", "boundary_triangles"]
+__all__ = ["merge_fields", "write_shape_vtu", "boundary_triangles"]
 
 
 def merge_fields(
@@ -61,64 +60,3 @@ def boundary_triangles(elements: np.ndarray) -> np.ndarray:
     key = np.sort(faces, axis=1)
     _, first, count = np.unique(key, axis=0, return_index=True, return_counts=True)
     return faces[first[count == 1]]
-
-
-class ShapeRenderer:
-    """Off-screen pictures of many displacement fields on one tetrahedral mesh.
-
-    The boundary surface is found once per mesh and reduced to its own corner nodes, and one
-    render window serves every picture (a new pyvista Plotter per picture cost ~0.3 s more each).
-    Use as a context manager; :meth:`render` returns None on success, else the reason the
-    picture was skipped (no OpenGL context, missing libraries, ...).
-    """
-
-    def __init__(self, window_size: tuple[int, int] = (900, 700)):
-        self._window_size = window_size
-        self._plotter = None
-        self._elements = self._points = self._faces = None
-
-    def _surface(self, elements: np.ndarray) -> None:
-        if self._elements is not None and np.array_equal(self._elements, elements):
-            return
-        tri = boundary_triangles(elements)
-        self._points, inverse = np.unique(tri, return_inverse=True)
-        self._faces = np.hstack([np.full((len(tri), 1), 3), inverse.reshape(tri.shape)]).ravel()
-        self._elements = elements
-
-    def __enter__(self) -> "ShapeRenderer":
-        return self
-
-    def __exit__(self, *exc) -> None:
-        if self._plotter is not None:
-            self._plotter.close()
-            self._plotter = None
-
-    def render(self, nodes: np.ndarray, elements: np.ndarray, displacement: np.ndarray,
-               path: str | os.PathLike[str], title: str = "") -> str | None:
-        """Render the real part of ``displacement`` (n_nodes, 3) on the tetrahedra ``elements``
-        (warped, coloured by magnitude) to the PNG ``path``."""
-        try:
-            import pyvista as pv
-
-            self._surface(elements)
-            x, u = nodes[self._points], displacement[self._points].real
-            mag = np.linalg.norm(u, axis=1)
-            scale = 0.02 * np.ptp(x, axis=0).max() / max(mag.max(), 1e-300)
-            shell = pv.PolyData(x + scale * u, self._faces)
-            shell.point_data["|u|"] = mag / max(mag.max(), 1e-300)
-            if self._plotter is None:
-                self._plotter = pv.Plotter(off_screen=True, window_size=self._window_size)
-            plotter = self._plotter
-            plotter.clear()
-            # one render per picture (the screenshot): each call below would render again
-            plotter.add_mesh(shell, scalars="|u|", cmap="viridis", show_scalar_bar=False,
-                             render=False)
-            plotter.add_text(title, font_size=10, render=False)
-            plotter.view_isometric(render=False)
-            plotter.reset_camera(render=False)
-            path = Path(path)
-            with atomic_path(path) as tmp:
-                plotter.screenshot(str(tmp))
-            return None
-        except Exception as exc:  # no OpenGL context, missing libraries, ...
-            return f"{type(exc).__name__}: {exc}"

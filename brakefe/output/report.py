@@ -1,8 +1,15 @@
-"""``report.html``: one self-contained page (figures embedded) of a ``brakefe run``."""
+"""``report.html``: one self-contained page (pictures and animations embedded) of a ``brakefe run``.
+
+What a reader sees, in order: the verdict (does this brake squeal, where, how sure, what would
+help), the case at a glance (key inputs with the ASSUMED ones marked, meshes, model, trust band, a
+picture of the brake), the squeal modes deformed and moving, the figures with what to read from
+them, then every instability with its checks, the components and the whole case.
+"""
 
 from __future__ import annotations
 
 import base64
+import dataclasses
 import html
 from pathlib import Path
 
@@ -12,15 +19,30 @@ from brakefe.output.tables import end_text, onset_text
 __all__ = ["write_report"]
 
 
-def _img(path: Path, alt: str) -> str:
+_MIME = {".png": "image/png", ".gif": "image/gif"}
+
+
+def _img(path: Path, alt: str, caption: str | None = None) -> str:
+    """A figure embedded as a data URI, with ``caption`` (default ``alt``) below it."""
     data = base64.b64encode(path.read_bytes()).decode()
-    return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"><figcaption>{html.escape(alt)}</figcaption></figure>'
+    return (f'<figure><img alt="{html.escape(alt)}" src="data:{_MIME[path.suffix]};base64,{data}">'
+            f"<figcaption>{html.escape(caption or alt)}</figcaption></figure>")
 
 
-def _table(head: list[str], rows: list[list[object]]) -> str:
+def _cell(value: object) -> str:
+    """A table cell's text: floats in their shortest exact-enough form (1.1e+11, 0.148)."""
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_cell(v) for v in value) + "]"
+    return str(value)
+
+
+def _table(head: list[str], rows: list[list[object]], css: str = "") -> str:
     th = "".join(f"<th>{html.escape(str(h))}</th>" for h in head)
-    body = "".join("<tr>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>" for r in rows)
-    return f"<table><thead><tr>{th}</tr></thead><tbody>{body}</tbody></table>"
+    body = "".join("<tr>" + "".join(f"<td>{html.escape(_cell(c))}</td>" for c in r) + "</tr>" for r in rows)
+    cls = f" class='{css}'" if css else ""
+    return f"<table{cls}><thead><tr>{th}</tr></thead><tbody>{body}</tbody></table>"
 
 
 def _other(check: dict | None, modes: int | None) -> str:
@@ -41,47 +63,214 @@ def _missing(pairs: list | None, text: str) -> list[str]:
                      f"{x['frequency_hz']:.1f}"] for x in pairs])]
 
 
+#: Shoe phase names, in words.
+_PHASE_WORDS = {"in-phase": "in phase (both shoes move outward together)",
+                "anti-phase": "in anti-phase (one shoe moves outward as the other moves inward)",
+                "mixed": "mixed (no clear phase between the shoes)"}
+
+
+def _checks_text(row: dict, trust: dict) -> str:
+    """The convergence status of a row in words, with the checks' numbers."""
+    c = row["checks"]
+    parts = []
+    if c.get("contact_mesh_relative_change") is not None:
+        parts.append(f"contact grid doubled: mu_cr changes {c['contact_mesh_relative_change']:.1%}")
+    for name, label, modes in (("nested_basis", "nested basis", trust.get("nested_basis_modes")),
+                               ("richer_basis", "richer basis", trust.get("richer_basis_modes")),
+                               ("full_order", "whole FE brake", trust.get("full_order_modes"))):
+        if name in c and c[name] is not None:
+            parts.append(f"{label} ({modes} modes): {c[name]['mu_cr']:.4f}")
+    parts.append("in the trust band" if c["in_trust_band"] else "OUTSIDE the trust band")
+    return ("converged: " if row["converged"] else "NOT converged: ") + "; ".join(parts)
+
+
+def _direction(summary: dict) -> str:
+    """The design direction in words (from ``summary["design"]``)."""
+    design = summary.get("design") or {}
+    out = []
+    lm = design.get("lining_map")
+    if lm:
+        if lm["best"] == lm["nominal"]:
+            out.append(f"the nominal lining stiffness is already the best of the map (k = {lm['nominal']:g})")
+        elif lm["best_mu_cr_min"] is None:
+            out.append(f"a lining stiffness k = {lm['best']:g} (x nominal) makes the brake stable up to "
+                       f"mu = {summary['mu_range'][1]:g} (lining-stiffness map)")
+        else:
+            now = lm["nominal_mu_cr_min"]
+            gain = "" if now is None else f" ({lm['best_mu_cr_min'] / now - 1:+.0%})"
+            out.append(f"lining stiffness k = {lm['best']:g} (x nominal) raises mu_cr,min to "
+                       f"{lm['best_mu_cr_min']:.4f}{gain}, then set by modes {lm['best_pair'][0]}/"
+                       f"{lm['best_pair'][1]} (lining-stiffness map)")
+    steps = design.get("steps") or []
+    if steps and steps[0]["mu_cr_change"] > 0:
+        s = steps[0]
+        step = (f"{s['step'] / s['nominal']:+.0%}" if s["nominal"] > 0 else f"{s['step']:+.3g} N/m")
+        out.append(f"locally, {step} {s['parameter']} raises mu_cr of this pair by {s['mu_cr_change']:.4f} "
+                   f"(d mu_cr / dp = {s['d_mu_cr']:.3g}, analytic)")
+    return "; ".join(out) + "." if out else "nothing computed."
+
+
 def _verdict(summary: dict) -> list[str]:
-    """The first lines of the report: which pair sets mu_cr,min, and whether it is converged."""
+    """The box at the top: whether the brake squeals, where, how sure, and what would help."""
     trust, top = summary["trust"], summary.get("headline")
     lo, hi = trust["band_hz"]
     mu0, mu1 = summary["mu_range"]
     if top is None:
-        text = (f"No converged instability in the trust band {lo:.0f}-{hi:.0f} Hz for mu = {mu0:g} .. "
-                f"{mu1:g}: no squeal predicted by this model.")
+        title = f"No squeal predicted: no converged instability for mu = {mu0:g} .. {mu1:g}"
+        rows = []
+        attrs = "data-mu-cr='none'"
     else:
-        phase = top["phases"][0] if len(set(top["phases"])) == 1 else " / ".join(top["phases"])
-        until = ("stay merged to the end of the range" if top["mu_end"] is None
-                 else f"split again at mu = {end_text(top, 4)}")
-        text = (f"mu_cr,min = {onset_text(top, 4)}: modes {top['modes'][0]}/{top['modes'][1]} merge and "
-                f"squeal at {top['frequency_hz']:.0f} Hz, shoes {phase} ({until}); converged (all "
-                f"checks passed) and inside the trust band {lo:.0f}-{hi:.0f} Hz.")
-        if not top["onset_refined"]:
-            text += " Its onset could not be refined: it lies within one friction step below."
+        phase = top["phases"][0] if len(set(top["phases"])) == 1 else "mixed"
+        title = (f"Squeal predicted: {top['frequency_hz']:.0f} Hz from mu = {onset_text(top, 4)} "
+                 f"(modes {top['modes'][0]}/{top['modes'][1]})")
+        until = ("stays unstable to the end of the range" if top["mu_end"] is None
+                 else f"stable again from mu = {end_text(top, 4)}")
+        rows = [
+            ("critical friction mu_cr,min", f"{onset_text(top, 4)}, modes {top['modes'][0]}/{top['modes'][1]} "
+             f"merge ({until})" + ("" if top["onset_refined"] else "; onset within one friction step below")),
+            ("squeal frequency", f"{top['frequency_hz']:.0f} Hz"),
+            ("shoe phase", _PHASE_WORDS.get(phase, phase)),
+            ("convergence", _checks_text(top, trust)),
+        ]
+        attrs = (f"data-mu-cr='{top['mu_cr']!r}' data-frequency-hz='{top['frequency_hz']!r}' "
+                 f"data-pair='{top['modes'][0]}/{top['modes'][1]}' data-phase='{html.escape(phase)}'")
+    rows += [
+        ("friction range analysed", f"mu = {mu0:g} .. {mu1:g}; trusted frequencies {lo:.0f}-{hi:.0f} Hz"),
+        ("squeal propensity", f"{summary['squeal_propensity']:.3f} = 1 - mu_cr,min / mu_max (0: no converged "
+         "instability up to mu_max; 1: unstable without friction)"),
+        ("what would help", _direction(summary)),
+        ("model", trust["model"]),
+    ]
+    body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
+    lines = [f"<section class='verdict {'squeal' if top else 'quiet'}' id='verdict' {attrs} "
+             f"data-propensity='{summary['squeal_propensity']!r}'>",
+             f"<h2>{html.escape(title)}</h2><table class='facts'>{body}</table>"]
     others = [r for r in summary["instabilities"] if r is not top and not r["converged"]]
     close = [r for r in others if r["checks"]["in_trust_band"] and not r["checks"].get("resolved_by_mesh", True)
              and (top is None or r["mu_cr"] < top["mu_cr"])]
-    lines = [f"<p class='verdict'><b>{html.escape(text)}</b></p>",
-             f"<p>Model: {html.escape(trust['model'])}. Squeal propensity "
-             f"1 - mu_cr,min / mu_max = {summary['squeal_propensity']:.3f}.</p>"]
     if close:
         pairs = "; ".join(f"{r['modes'][0]}/{r['modes'][1]} at mu_cr {r['mu_cr']:.4f}, {r['frequency_hz']:.0f} Hz "
                           f"(static gap {r['checks']['static_gap_hz']:.1f} Hz)" for r in close)
         lines.append(f"<p class='warn'>Lower onsets of nearly coincident modes, whose mu_cr the mesh "
                      f"cannot resolve: {html.escape(pairs)}. Treat them as possible squeal at low "
                      "friction, not as numbers.</p>")
+    converged = [r for r in summary["instabilities"] if r["converged"] and r is not top]
+    if converged:
+        lines.append("<p>Further converged instabilities: " + html.escape("; ".join(
+            f"{r['modes'][0]}/{r['modes'][1]} from mu = {onset_text(r, 4)} at {r['frequency_hz']:.0f} Hz"
+            for r in converged)) + ".</p>")
     if others:
         lines.append(f"<p>{len(others)} further merging pair(s) are not converged or lie outside the "
                      "trust band; they are listed below, flagged, and never the headline.</p>")
+    lines.append("</section>")
     return lines
+
+
+#: The inputs shown in "the case at a glance".
+KEY_INPUTS = ("drum.inner_radius", "drum.ring_width", "drum.ring_thickness", "drum.bolt_hole_count",
+              "shoe.arc_deg", "lining.arc_deg", "lining.width", "lining.thickness",
+              "drum_material.youngs_modulus", "shoe_material.youngs_modulus",
+              "lining_material.youngs_modulus_r", "lining_material.youngs_modulus_theta",
+              "placement.shoe_angles_deg", "placement.rotation", "supports.hydraulic_stiffness",
+              "analysis.lining_stiffness_scale", "contact.n_theta", "contact.n_z", "mesh.drum_size",
+              "mesh.shoe_size")
+
+
+def _field(section: str, key: str):
+    from brakefe.params import Case
+
+    return next(f for f in dataclasses.fields(getattr(Case(), section)) if f.name == key)
+
+
+def _glance(summary: dict, out: Path) -> list[str]:
+    """Key inputs (units, ASSUMED marked), meshes and model, and the picture of the brake."""
+    from brakefe.params import Case
+
+    case, rows, assumed = summary["case"], [], 0
+    for section in case:
+        for f in dataclasses.fields(getattr(Case(), section)):
+            assumed += "ASSUMED" in f.metadata.get("doc", "")
+    for name in KEY_INPUTS:
+        section, key = name.split(".")
+        meta = _field(section, key).metadata
+        rows.append([name, case[section][key], meta.get("unit") or "-", meta.get("doc", ""),
+                     "ASSUMED" if "ASSUMED" in meta.get("doc", "") else ""])
+    comp = summary["components"]
+    meshes = "; ".join(f"{n}: {c['n_nodes']:,} nodes, {c['n_elements']:,} tetra10, {c['n_dofs']:,} DOFs, "
+                       f"{c['mass_kg']:.2f} kg" for n, c in comp.items())
+    lo, hi = summary["trust"]["band_hz"]
+    parts = ["<h2>The case at a glance</h2>",
+             f"<p>Meshes: {html.escape(meshes)}. Model: {html.escape(summary['trust']['model'])} "
+             f"({summary['coupled']['n_modes']} coordinates); trusted frequencies {lo:.0f}-{hi:.0f} Hz. "
+             f"{assumed} inputs are not given by the paper and ASSUMED (marked; all in the full case "
+             "at the end).</p>",
+             _table(["input", "value", "unit", "meaning", ""], rows, "inputs")]
+    if summary.get("brake_picture"):
+        parts.append(_img(out / summary["brake_picture"], "the brake as analysed",
+                          "The brake as analysed: drum (grey; left, its front half cut away), both shoes "
+                          "with their linings (blue) and the centroids of the virtual contact elements "
+                          "(orange), where the lining springs and friction act."))
+    return parts
+
+
+#: What to read from each figure.
+CAPTIONS = {
+    "frequency_and_growth_vs_mu": (
+        "Each line is one mode: its frequency (top) and growth rate (bottom) as friction rises. "
+        "Where two lines meet (marked with their mode numbers) the two modes merge and one of them "
+        "grows: that is squeal. Coloured: the merging pairs; grey: modes that stay stable; shaded: "
+        "frequencies above the trust band, where the model is not converged."),
+    "lining_stiffness_map": (
+        "How the critical friction (bottom; higher is better) and the coupled frequencies (top) "
+        "change with the lining stiffness. The nominal lining is marked with a dashed line, the most "
+        "stable lining of the range with a star; the labels name the pair that sets mu_cr,min."),
+    "whole_brake_frequency_and_growth_vs_mu": (
+        "The same friction sweep for the whole FE brake on its coupled modes: the reference the "
+        "paper's component basis is checked against."),
+}
 
 
 def _check_cell(r: dict, name: str, modes: int | None) -> str:
     return _other(r["checks"].get(name), modes) if name in r["checks"] else "not checked"
 
 
+_STYLE = (
+    "body{font-family:sans-serif;max-width:1200px;margin:2em auto;color:#222;line-height:1.4}"
+    "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;"
+    "text-align:right}th{background:#eee}img{max-width:100%}figure{margin:1em 0}"
+    "figcaption{color:#444;max-width:900px}.warn{color:#a40}"
+    ".verdict{border:3px solid #333;padding:.4em 1em;margin:1em 0}.verdict h2{margin:.3em 0}"
+    ".verdict.squeal{border-color:#d55e00;background:#fff5ee}.verdict.quiet{border-color:#009e73;"
+    "background:#f0fff8}.facts th{text-align:left;background:none;border:none;padding-right:1em;"
+    "vertical-align:top}.facts td{text-align:left;border:none}.inputs td:first-child,"
+    ".inputs td:nth-child(4){text-align:left}"
+)
+
+
+def _squeal_section(summary: dict, out: Path) -> list[str]:
+    shots = [s for s in summary["squeal_modes"] if s.get("png")]
+    if not shots:
+        return []
+    parts = ["<h2>Squeal modes</h2>",
+             "<p>Each trusted unstable mode at its onset, drum and both shoes deformed (largest "
+             "displacement drawn as 4 % of the drum diameter: a mode's amplitude is arbitrary), "
+             "coloured by the displacement relative to its largest. Left: oblique view with the "
+             "front half of the drum cut away; right: along the drum axis from the open side, where "
+             "the shoes' radial motion shows their phase. The animation is one period of the complex "
+             "mode, Re(v) cos wt - Im(v) sin wt.</p>"]
+    for s in shots:
+        label = (f"modes {s['modes'][0]}/{s['modes'][1]}: mu_cr = {s['mu_cr']:.4f}, "
+                 f"{s['frequency_hz']:.0f} Hz, shoes {' / '.join(sorted(set(s['phases'])))}")
+        parts.append(f"<h3>{html.escape(label)}</h3>")
+        parts.append(_img(out / s["png"], label, f"{label}: at the instant of largest displacement."))
+        if s.get("gif"):
+            parts.append(_img(out / s["gif"], f"{label}, animated",
+                              f"{label}: one period of the motion (ParaView: {s['vtu']})."))
+    return parts
+
+
 def write_report(summary: dict, out: Path) -> Path:
-    """Write ``out/report.html`` from the run summary and the figures in ``out``."""
+    """Write ``out/report.html`` from the run summary and the pictures in ``out``."""
     comp = summary["components"]
     trust = summary["trust"]
     basis_cols = [("nested_basis", "nested basis", trust.get("nested_basis_modes")),
@@ -90,24 +279,20 @@ def write_report(summary: dict, out: Path) -> Path:
     basis_cols = [c for c in basis_cols if c[2]]
     parts = [
         "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
-        "<title>brakefe squeal report</title><style>",
-        "body{font-family:sans-serif;max-width:1100px;margin:2em auto;color:#222}",
-        "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 8px;"
-        "text-align:right}th{background:#eee}img{max-width:100%}figure{margin:1em 0}",
-        ".warn{color:#a40}.verdict{font-size:1.2em;border:2px solid #333;padding:.6em}</style></head><body>",
+        f"<title>brakefe squeal report</title><style>{_STYLE}</style></head><body>",
         "<h1>Drum brake squeal report</h1>",
         *_verdict(summary),
-        f"<p>brakefe {html.escape(summary['version'])}: friction-coupled model of Huang, Krousgrill "
-        "&amp; Bajaj (2006).</p>",
-        "<h2>Components</h2>",
-        _table(
-            ["component", "nodes", "DOFs", "mass [kg]", "modes", "first elastic [Hz]", "highest [Hz]"],
-            [[name, c["n_nodes"], c["n_dofs"], f"{c['mass_kg']:.3f}",
-              len(c["frequencies_hz"]) if "frequencies_hz" in c else "-",
-              f"{c['frequencies_hz'][c.get('n_rigid_body_modes', 0)]:.1f}" if "frequencies_hz" in c else "-",
-              f"{c['frequencies_hz'][-1]:.1f}" if "frequencies_hz" in c else "-"] for name, c in comp.items()],
-        ),
-        "<h2>Unstable modes</h2>",
+        *_glance(summary, out),
+        *_squeal_section(summary, out),
+    ]
+    if summary.get("renders_skipped"):
+        parts.append(f"<p class='warn'>Pictures skipped: "
+                     f"{html.escape('; '.join(summary['renders_skipped']))}</p>")
+    parts.append("<h2>Figures</h2>")
+    for name, rel in summary["figures"].items():
+        parts.append(_img(out / rel, name.replace("_", " "), CAPTIONS.get(name)))
+    parts += [
+        "<h2>Every instability and its checks</h2>",
         f"<p>Friction range mu = {summary['mu_range'][0]:g} .. {summary['mu_range'][1]:g}. "
         f"Trust rule: {html.escape(trust['rule'])}. Each row is one interval of flutter, from its "
         "onset mu_cr to mu_end, where the pair splits again ('-': still merged at the end of the "
@@ -132,17 +317,19 @@ def write_report(summary: dict, out: Path) -> Path:
     parts += _missing(trust.get("full_order_only"),
                       f"The whole FE brake ({trust['full_order_modes']} coupled modes) also has these "
                       "merging pairs in its trust band, which the reported model misses:")
-    parts.append("<h2>Figures</h2>")
-    for name, rel in summary["figures"].items():
-        parts.append(_img(out / rel, name.replace("_", " ")))
-    shots = [s for s in summary["squeal_modes"] if s["png"]]
-    if shots:
-        parts.append("<h2>Squeal mode shapes at onset</h2>")
-        parts += [_img(out / s["png"], f"modes {s['modes'][0]}/{s['modes'][1]}") for s in shots]
-    if summary.get("renders_skipped"):
-        parts.append(f"<p class='warn'>Mode-shape pictures skipped: "
-                     f"{html.escape('; '.join(summary['renders_skipped']))}</p>")
-    parts.append("<h2>Case</h2>")
+    parts += [
+        "<h2>Components</h2>",
+        _table(
+            ["component", "nodes", "DOFs", "mass [kg]", "modes", "first elastic [Hz]", "highest [Hz]"],
+            [[name, c["n_nodes"], c["n_dofs"], f"{c['mass_kg']:.3f}",
+              len(c["frequencies_hz"]) if "frequencies_hz" in c else "-",
+              f"{c['frequencies_hz'][c.get('n_rigid_body_modes', 0)]:.1f}" if "frequencies_hz" in c else "-",
+              f"{c['frequencies_hz'][-1]:.1f}" if "frequencies_hz" in c else "-"] for name, c in comp.items()],
+        ),
+        f"<p>brakefe {html.escape(summary['version'])}: friction-coupled model of Huang, Krousgrill "
+        "&amp; Bajaj (2006).</p>",
+        "<h2>The whole case</h2>",
+    ]
     for section, values in summary["case"].items():
         parts.append(f"<h3>[{html.escape(section)}]</h3>")
         parts.append(_table(["key", "value"], [[k, v] for k, v in values.items()]))

@@ -1,0 +1,215 @@
+"""Pictures a person can read without ParaView: the brake as analysed, and each squeal mode
+deformed in two views and animated over one period.
+
+Every picture has two views side by side: an oblique view with the front half of the drum cut
+away (so the shoes inside are seen), and the view along the drum axis from its open side (the
+shoes' radial motion, hence their phase, is seen directly). A squeal mode is drawn deformed, its
+largest displacement scaled to ``DRAWN_SHARE`` of the drum diameter (a linear mode's amplitude
+is arbitrary; the scale is stated on the picture), coloured by |u| / max |u| with a colour bar.
+Its animation is one period of the complex mode, u(t) = Re(v) cos(wt) - Im(v) sin(wt), as an
+animated GIF written with Pillow (already installed with matplotlib).
+
+Rendering needs an off-screen OpenGL context (pyvista/VTK); where there is none every method
+returns the reason instead of a picture, and nothing is half-written.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Mapping
+
+import numpy as np
+
+from brakefe.io import atomic_path
+from brakefe.output.render import boundary_triangles
+
+__all__ = ["BrakeViews", "DRAWN_SHARE", "FRAMES", "ANIMATION_SCALE", "peak_phase"]
+
+#: Largest displacement drawn, as a share of the drum's outer diameter.
+DRAWN_SHARE = 0.04
+#: Frames of one period of an animation.
+FRAMES = 16
+#: Size of an animation's frames relative to the still pictures (software OpenGL renders a
+#: 1200 x 540 frame of the nominal brake in 0.14 s on 2 cores; most of it is pixel fill).
+ANIMATION_SCALE = 0.8
+#: Part colours of the brake picture (drum, shoes, contact points): colour-blind safe (Okabe-Ito).
+_PART_COLOURS = {"drum": "#bbbbbb", "shoe": "#0072b2", "contact": "#e69f00"}
+_BAR = {"title": "rel. displ.", "n_labels": 3, "fmt": "%.1f", "vertical": True,
+        "position_x": 0.8, "position_y": 0.25, "width": 0.05, "height": 0.5,
+        "title_font_size": 12, "label_font_size": 11}
+#: Surface look: shaded by the light (a uniform colour still shows the parts' shapes).
+_SURFACE = {"smooth_shading": True, "split_sharp_edges": True, "ambient": 0.15, "diffuse": 0.75,
+            "specular": 0.2}
+_VIEWS = ("oblique view, front half of the drum cut away", "along the axis, from the open side")
+
+
+def peak_phase(u: Mapping[str, np.ndarray]) -> complex:
+    """The unit factor e^{i a} that makes the real part of the complex field ``u`` (by part,
+    (n, 3) each) as large as possible (||Re(e^{ia} u)|| maximal): the instant of a period at
+    which the still picture is drawn."""
+    s = sum(np.sum(np.asarray(x) ** 2) for x in u.values())
+    return complex(np.exp(-0.5j * np.angle(s))) if abs(s) > 0 else 1.0 + 0j
+
+
+class BrakeViews:
+    """Off-screen pictures of the placed drum and shoes.
+
+    Parameters
+    ----------
+    elements
+        Tetra10 connectivity of each part (``drum``, ``shoe1``, ...), as in the fields drawn.
+    window_size
+        Pixels of a picture (both views).
+
+    The boundary surface of each mesh is found once; one render window serves every picture.
+    Use as a context manager.
+    """
+
+    def __init__(self, elements: Mapping[str, np.ndarray], window_size: tuple[int, int] = (1200, 540)):
+        self._window_size = window_size
+        cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._surfaces = {}
+        for name, conn in elements.items():
+            if id(conn) not in cache:
+                tri = boundary_triangles(conn)
+                points, inverse = np.unique(tri, return_inverse=True)
+                cache[id(conn)] = (points, inverse.reshape(tri.shape))
+            self._surfaces[name] = cache[id(conn)]
+        self._plotter = None
+
+    def __enter__(self) -> "BrakeViews":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        if self._plotter is not None:
+            self._plotter.close()
+            self._plotter = None
+
+    # -- scene -----------------------------------------------------------------------------
+    def _start(self):
+        import pyvista as pv
+
+        if self._plotter is None:
+            self._plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=self._window_size,
+                                       border=False)
+        self._plotter.clear()  # actors, scalar bars and lights: the light kit comes back
+        self._plotter.enable_lightkit()
+        return self._plotter
+
+    def _shells(self, fields: Mapping[str, tuple[np.ndarray, np.ndarray]], view: int):
+        """(part, points (p, 3) undeformed, displacement (p, 3) complex, faces) per part; the
+        drum's front half (y > 0) is left out of the oblique view."""
+        out = []
+        for name, (nodes, u) in fields.items():
+            points, tri = self._surfaces[name]
+            x = nodes[points]
+            if view == 0 and name == "drum":
+                tri = tri[x[tri].mean(axis=1)[:, 1] < 0.0]
+            out.append((name, x, np.asarray(u)[points], tri))
+        return out
+
+    @staticmethod
+    def _camera(plotter, view: int, centre: np.ndarray, size: float) -> None:
+        if view == 0:
+            direction = np.array([0.45, 1.0, 0.75])
+            plotter.camera.position = tuple(centre + 2.6 * size * direction / np.linalg.norm(direction))
+            plotter.camera.focal_point = tuple(centre)
+            plotter.camera.up = (0.0, 0.0, 1.0)
+        else:
+            plotter.camera.position = tuple(centre + [0.0, 0.0, 2.6 * size])
+            plotter.camera.focal_point = tuple(centre)
+            plotter.camera.up = (0.0, 1.0, 0.0)
+        plotter.reset_camera(render=False)
+
+    @staticmethod
+    def _polydata(x: np.ndarray, tri: np.ndarray):
+        import pyvista as pv
+
+        return pv.PolyData(x.copy(), np.hstack([np.full((len(tri), 1), 3), tri]).ravel())
+
+    def _screenshot(self, path: Path) -> None:
+        with atomic_path(path) as tmp:
+            self._plotter.screenshot(str(tmp))
+
+    # -- pictures --------------------------------------------------------------------------
+    def brake(self, fields: Mapping[str, tuple[np.ndarray, np.ndarray]], contact: np.ndarray,
+              path: str | os.PathLike[str], title: str = "") -> str | None:
+        """The brake as analysed (undeformed): drum, shoes, and the contact centroids
+        ``contact`` (m, 3) [m]; returns None, or why the picture was skipped."""
+        try:
+            plotter = self._start()
+            allx = np.vstack([x for x, _ in fields.values()])
+            centre, size = 0.5 * (allx.min(0) + allx.max(0)), float(np.ptp(allx, axis=0).max())
+            for view in range(2):
+                plotter.subplot(0, view)
+                for name, x, _, tri in self._shells(fields, view):
+                    colour = _PART_COLOURS["drum" if name == "drum" else "shoe"]
+                    plotter.add_mesh(self._polydata(x, tri), color=colour, render=False, **_SURFACE)
+                plotter.add_points(np.asarray(contact, dtype=float), color=_PART_COLOURS["contact"],
+                                   point_size=4, render_points_as_spheres=True, render=False)
+                plotter.add_text((title + "\n" if view == 0 and title else "") + _VIEWS[view],
+                                 font_size=9, render=False)
+                self._camera(plotter, view, centre, size)
+            self._screenshot(Path(path))
+            return None
+        except Exception as exc:  # no OpenGL context, missing libraries, ...
+            return f"{type(exc).__name__}: {exc}"
+
+    def mode(self, fields: Mapping[str, tuple[np.ndarray, np.ndarray]], png: str | os.PathLike[str],
+             gif: str | os.PathLike[str] | None = None, title: str = "",
+             frames: int = FRAMES) -> str | None:
+        """A complex mode (fields by part: nodes [m], complex displacement) deformed at its peak
+        instant in both views (``png``) and, with ``gif``, animated over one period; returns
+        None, or why the pictures were skipped."""
+        try:
+            plotter = self._start()
+            turn = peak_phase({k: u for k, (_, u) in fields.items()})
+            allx = np.vstack([x for x, _ in fields.values()])
+            centre, size = 0.5 * (allx.min(0) + allx.max(0)), float(np.ptp(allx, axis=0).max())
+            peak = max(float(np.sqrt((np.abs(u) ** 2).sum(axis=1)).max()) for _, u in fields.values())
+            peak = max(peak, 1e-300)
+            scale = DRAWN_SHARE * size / peak
+            shells = []
+            for view in range(2):
+                plotter.subplot(0, view)
+                for i, (name, x, u, tri) in enumerate(self._shells(fields, view)):
+                    u = turn * u / peak
+                    poly = self._polydata(x + scale * peak * u.real, tri)
+                    poly.point_data["|u|"] = np.linalg.norm(u.real, axis=1)
+                    bar = view == 1 and i == 0  # one colour bar, beside the axial view
+                    plotter.add_mesh(poly, scalars="|u|", cmap="viridis", clim=(0.0, 1.0),
+                                     show_scalar_bar=bar, scalar_bar_args=_BAR if bar else None,
+                                     render=False, **_SURFACE)
+                    shells.append((poly, x, u))
+                text = (title + "\n" if view == 0 and title else "") + _VIEWS[view]
+                if view == 1:
+                    text += f"\nlargest displacement drawn as {DRAWN_SHARE:.0%} of the drum diameter"
+                plotter.add_text(text, font_size=9, render=False)
+                self._camera(plotter, view, centre, size)
+            self._screenshot(Path(png))
+            if gif is not None:
+                self._animate(shells, scale * peak, Path(gif), frames)
+            return None
+        except Exception as exc:  # no OpenGL context, missing libraries, ...
+            return f"{type(exc).__name__}: {exc}"
+
+    def _animate(self, shells: list, scale: float, path: Path, frames: int) -> None:
+        """One period: the points and colours of every shell moved in place, one render each."""
+        from PIL import Image
+
+        still = self._plotter.window_size
+        self._plotter.window_size = [int(ANIMATION_SCALE * v) for v in still]
+        images = []
+        for phase in 2 * np.pi * np.arange(frames) / frames:
+            for poly, x, u in shells:
+                now = u.real * np.cos(phase) - u.imag * np.sin(phase)
+                poly.points = x + scale * now
+                poly.point_data["|u|"] = np.linalg.norm(now, axis=1)
+            self._plotter.render()
+            shot = self._plotter.screenshot(None, return_img=True)
+            images.append(Image.fromarray(shot).convert("P", palette=Image.Palette.ADAPTIVE, colors=128))
+        self._plotter.window_size = still
+        with atomic_path(path) as tmp:
+            images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
+                           duration=int(1000 / frames), loop=0)
