@@ -31,7 +31,8 @@ DRAWN_SHARE = 0.04
 #: Frames of one period of an animation.
 FRAMES = 16
 #: Size of an animation's frames relative to the still pictures (software OpenGL renders a
-#: 1200 x 540 frame of the nominal brake in 0.14 s on 2 cores; most of it is pixel fill).
+#: 1200 x 540 frame of the nominal brake in 0.14 s on 2 cores with 8 x multi-sampling, the
+#: still's; the frames are drawn without it, 3 x faster).
 ANIMATION_SCALE = 0.8
 #: Part colours of the brake picture (drum, shoes, contact points): colour-blind safe (Okabe-Ito).
 _PART_COLOURS = {"drum": "#bbbbbb", "shoe": "#0072b2", "contact": "#e69f00"}
@@ -50,6 +51,20 @@ def peak_phase(u: Mapping[str, np.ndarray]) -> complex:
     which the still picture is drawn."""
     s = sum(np.sum(np.asarray(x) ** 2) for x in u.values())
     return complex(np.exp(-0.5j * np.angle(s))) if abs(s) > 0 else 1.0 + 0j
+
+
+def _palette(frame):
+    """An adaptive 255-colour palette of ``frame`` (a PIL image) that also holds the viridis
+    ramp, so the colour bar and the largest displacements keep their colours in a GIF."""
+    from matplotlib import colormaps
+    from PIL import Image
+
+    ramp = (255 * colormaps["viridis"](np.linspace(0, 1, 64))[:, :3]).astype(np.uint8)
+    strip = np.repeat(np.repeat(ramp[None], 24, axis=0), max(1, frame.width // 64), axis=1)
+    both = Image.new("RGB", (frame.width, frame.height + 24), "white")
+    both.paste(frame, (0, 0))
+    both.paste(Image.fromarray(strip), (0, frame.height))
+    return both.convert("P", palette=Image.Palette.ADAPTIVE, colors=255)
 
 
 class BrakeViews:
@@ -198,8 +213,10 @@ class BrakeViews:
         """One period: the points and colours of every shell moved in place, one render each."""
         from PIL import Image
 
-        still = self._plotter.window_size
+        still, window = self._plotter.window_size, self._plotter.render_window
+        samples = window.GetMultiSamples()
         self._plotter.window_size = [int(ANIMATION_SCALE * v) for v in still]
+        window.SetMultiSamples(0)  # no multi-sampling: 3 x faster per frame in software OpenGL
         images = []
         for phase in 2 * np.pi * np.arange(frames) / frames:
             for poly, x, u in shells:
@@ -208,8 +225,12 @@ class BrakeViews:
                 poly.point_data["|u|"] = np.linalg.norm(now, axis=1)
             self._plotter.render()
             shot = self._plotter.screenshot(None, return_img=True)
-            images.append(Image.fromarray(shot).convert("P", palette=Image.Palette.ADAPTIVE, colors=128))
+            frame = Image.fromarray(shot)
+            if not images:  # one palette for every frame: the first frame's and the colour map's
+                palette = _palette(frame)
+            images.append(frame.quantize(palette=palette, dither=Image.Dither.NONE))
         self._plotter.window_size = still
+        window.SetMultiSamples(samples)
         with atomic_path(path) as tmp:
             images[0].save(tmp, format="GIF", save_all=True, append_images=images[1:],
                            duration=int(1000 / frames), loop=0)
