@@ -127,7 +127,7 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
 def _outputs(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep: StiffnessSweep,
              out: Path, full_output: bool) -> dict:
     """Figures, stability tables, squeal mode shapes and the brake picture; returns
-    ``{"figures", "squeal", "render_notes", "brake_picture"}`` for the summary."""
+    ``{"figures", "squeal", "render_notes", "brake_picture", "viewer"}`` for the summary."""
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.tables import write_stability_csv
 
@@ -146,21 +146,24 @@ def _outputs(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep:
             _figure_band(full.result, (0.0, CUTOFF_RULE * float(st.reference.frequencies_hz[-1]))),
             trust_hz=CUTOFF_RULE * float(st.reference.frequencies_hz[-1]))
         write_stability_csv(full.result, out / "whole_brake_stability.csv")
-    squeal, notes, brake = _squeal_shapes(case, st, result, checks.rows, out, full_output)
+    squeal, notes, brake, viewer = _squeal_shapes(case, st, result, checks.rows, out, full_output)
     figures = {k: str(Path(v).relative_to(out)) for k, v in figures.items()}
-    return {"figures": figures, "squeal": squeal, "render_notes": notes, "brake_picture": brake}
+    return {"figures": figures, "squeal": squeal, "render_notes": notes, "brake_picture": brake,
+            "viewer": viewer}
 
 
 def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: list, out: Path,
-                   full_output: bool) -> tuple[list, set, str | None]:
+                   full_output: bool) -> tuple[list, set, str | None, str | None]:
     """VTU files of the squeal modes at onset, and for the converged ones pictures in two views
     and an animation of one period (:mod:`brakefe.output.views`); also the picture of the brake
-    as analysed (``figures/brake.png``)."""
+    as analysed (``figures/brake.png``) and the 3-D viewer of the converged ones
+    (``squeal/viewer.html``, :mod:`brakefe.output.viewer`)."""
     from brakefe.output.render import merge_fields, write_shape_vtu
-    from brakefe.output.views import BrakeViews
+    from brakefe.output.viewer import write_viewer
+    from brakefe.output.views import DRAWN_SHARE, BrakeViews
 
     model = st.model
-    squeal, notes = [], set()
+    squeal, notes, shown = [], set(), []
     elements = {"drum": st.meshes["drum"].elements}
     for i in range(len(case.placement.shoe_angles_deg)):
         elements[f"shoe{i + 1}"] = st.meshes["shoe"].elements
@@ -185,6 +188,8 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
                                   "float64" if full_output else "float32")
             pictures = {"png": None, "gif": None}
             if row["converged"]:
+                shown.append({"label": f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz",
+                              "fields": fields})
                 paths = {"png": out / "squeal" / f"{stem}.png", "gif": out / "squeal" / f"{stem}.gif"}
                 note = views.mode(fields, paths["png"], paths["gif"],
                                   f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz, "
@@ -196,7 +201,10 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
             squeal.append({"modes": [i, j], "mu_cr": ins.mu_cr, "frequency_hz": ins.frequency_hz,
                            "phases": row["phases"], "converged": row["converged"],
                            "vtu": str(vtu.relative_to(out)), **pictures})
-    return squeal, notes, brake
+    viewer = None
+    if shown:  # every converged squeal mode in one offline 3-D page
+        viewer = str(write_viewer(elements, shown, out / "squeal" / "viewer.html", DRAWN_SHARE).relative_to(out))
+    return squeal, notes, brake, viewer
 
 
 def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep: StiffnessSweep,
@@ -231,6 +239,7 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep:
         },
         "squeal_modes": files["squeal"],
         "brake_picture": files["brake_picture"],
+        "viewer": files["viewer"],
         "renders_skipped": sorted(files["render_notes"]) or None,
         "figures": files["figures"],
         "timings_s": timings,

@@ -1,6 +1,7 @@
 """Check a ``report.html`` in headless Chromium as a person would read it: it renders, every
 embedded picture and animation decodes and is laid out with a size, the page logs nothing to
-the console, and (given its ``summary.json``) the verdict shows the numbers of the summary.
+the console, and (given its ``summary.json``) the verdict shows the numbers of the summary and
+the 3-D viewer beside it draws (or says the browser has no WebGL 2) with a clean console.
 Needs Debian's ``chromium`` (not a dependency of brakefe; the test suite installs it where it can).
 
 Run:  python scripts/check_report.py results/report.html [--summary results/summary.json]
@@ -25,6 +26,11 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--hide-scrollbars"]
 MAGIC = {"png": b"\x89PNG\r\n\x1a\n", "gif": b"GIF89a"}
+#: WebGL on a machine without a GPU: Chromium's software GL, asked for explicitly.
+SOFTWARE_GL = ["--use-angle=swiftshader", "--enable-unsafe-swiftshader"]
+#: Chromium's own notes about its software GL driver (the compositor reading the canvas back
+#: each frame without a GPU), logged on the page's console channel but not by the page.
+DRIVER_NOTE = "GL Driver Message (OpenGL, Performance"
 
 # count the laid-out images whose natural size is non-zero; copy the verdict's text into the DOM
 PROBE = """<script>window.addEventListener('load', () => {
@@ -122,8 +128,32 @@ def check(report: Path, summary: Path | None = None, screenshot: Path | None = N
     if result.console:
         result.problems.append(f"{len(result.console)} console messages")
     if summary is not None:
-        result.problems += _verdict_problems(dom.stdout, json.loads(summary.read_text()))
+        data = json.loads(summary.read_text())
+        result.problems += _verdict_problems(dom.stdout, data)
+        if data.get("viewer"):
+            result.problems += _viewer_problems(report.parent / data["viewer"], chromium)
     return result
+
+
+def _viewer_problems(viewer: Path, chromium: str) -> list[str]:
+    """The 3-D viewer loads with a clean console and draws frames (or says it has no WebGL 2)."""
+    if not viewer.exists():
+        return [f"{viewer}: missing"]
+    with tempfile.TemporaryDirectory() as tmp:
+        run = subprocess.run([chromium, *FLAGS, *SOFTWARE_GL, f"--user-data-dir={Path(tmp) / 'profile'}",
+                              "--enable-logging=stderr", "--v=0", "--virtual-time-budget=3000",
+                              "--dump-dom", viewer.resolve().as_uri()],
+                             capture_output=True, text=True, timeout=180)
+    webgl = re.search(r'data-webgl="(\w+)"', run.stdout)
+    frames = re.search(r'data-frames="(\d+)"', run.stdout)
+    console = [line for line in run.stderr.splitlines() if ("CONSOLE" in line or "Uncaught" in line)
+               and DRIVER_NOTE not in line]
+    out = [f"viewer console: {line}" for line in console]
+    if webgl is None:
+        out.append("viewer: the page did not start")
+    elif webgl.group(1) == "ok" and not (frames and int(frames.group(1)) > 0):
+        out.append("viewer: WebGL 2 is there but no frame was drawn")
+    return out
 
 
 def main() -> int:

@@ -115,6 +115,10 @@ def _common_outputs(out, s, n_modes):
         assert (out / fig).stat().st_size > 10_000
     if not s["renders_skipped"]:
         assert (out / s["brake_picture"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    if any(sq["converged"] for sq in s["squeal_modes"]):  # the offline 3-D page, every mode in it
+        viewer = (out / s["viewer"]).read_text()
+        assert viewer.count("<option") == sum(sq["converged"] for sq in s["squeal_modes"])
+        assert "http" not in viewer  # nothing fetched at view time
     design = s["design"]
     assert design["lining_map"]["parameter"] == "analysis.lining_stiffness_scale"
     assert design["lining_map"]["nominal_mu_cr_min"] == pytest.approx(

@@ -258,6 +258,10 @@ def _squeal_section(summary: dict, out: Path) -> list[str]:
              "front half of the drum cut away; right: along the drum axis from the open side, where "
              "the shoes' radial motion shows their phase. The animation is one period of the complex "
              "mode, Re(v) cos wt - Im(v) sin wt.</p>"]
+    if summary.get("viewer"):
+        parts.append(f"<p><b><a href='{html.escape(summary['viewer'])}'>Turn them in 3-D</a></b> "
+                     f"({html.escape(summary['viewer'])}: one self-contained page, works offline in "
+                     "any browser with WebGL 2; drag to turn, wheel to zoom).</p>")
     for s in shots:
         label = (f"modes {s['modes'][0]}/{s['modes'][1]}: mu_cr = {s['mu_cr']:.4f}, "
                  f"{s['frequency_hz']:.0f} Hz, shoes {' / '.join(sorted(set(s['phases'])))}")
