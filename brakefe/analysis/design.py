@@ -51,7 +51,8 @@ def _steps(model: ReducedModel, headline: dict) -> list[dict]:
         step = RELATIVE_STEP * nominal if nominal > 0 else ABSOLUTE_STEP
         # the direction that raises mu_cr, if the parameter can go that way (stiffnesses >= 0)
         sign = 1.0 if d >= 0 or nominal - step < 0 else -1.0
-        out.append({"parameter": PARAMETERS[name].field or name, "nominal": nominal,
+        out.append({"parameter": PARAMETERS[name].field or name, "meaning": PARAMETERS[name].meaning,
+                    "unit": PARAMETERS[name].unit, "nominal": nominal,
                     "d_mu_cr": d, "step": sign * step, "mu_cr_change": d * sign * step})
     return sorted(out, key=lambda r: -r["mu_cr_change"])
 

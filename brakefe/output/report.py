@@ -100,13 +100,14 @@ def _direction(summary: dict) -> str:
             gain = "" if now is None else f" ({lm['best_mu_cr_min'] / now - 1:+.0%})"
             out.append(f"lining stiffness k = {lm['best']:g} (x nominal) raises mu_cr,min to "
                        f"{lm['best_mu_cr_min']:.4f}{gain}, then set by modes {lm['best_pair'][0]}/"
-                       f"{lm['best_pair'][1]} (lining-stiffness map)")
+                       f"{lm['best_pair'][1]} (lining-stiffness map, whose points are not "
+                       "convergence-checked)")
     steps = design.get("steps") or []
     if steps and steps[0]["mu_cr_change"] > 0:
         s = steps[0]
-        step = (f"{s['step'] / s['nominal']:+.0%}" if s["nominal"] > 0 else f"{s['step']:+.3g} N/m")
-        out.append(f"locally, {step} {s['parameter']} raises mu_cr of this pair by {s['mu_cr_change']:.4f} "
-                   f"(d mu_cr / dp = {s['d_mu_cr']:.3g}, analytic)")
+        step = (f"{s['step'] / s['nominal']:+.0%}" if s["nominal"] > 0 else f"{s['step']:+.3g} {s['unit']}")
+        out.append(f"locally, {step} {s['meaning']} ({s['parameter']}) raises mu_cr of this pair by "
+                   f"{s['mu_cr_change']:.4f} (d mu_cr / dp = {s['d_mu_cr']:.3g}, analytic)")
     return "; ".join(out) + "." if out else "nothing computed."
 
 
