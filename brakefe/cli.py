@@ -205,17 +205,14 @@ def _mu_range(text: str) -> np.ndarray:
 def _cmd_cea(args: argparse.Namespace) -> int:
     from brakefe.analysis.stability import stability_analysis
     from brakefe.output.tables import stability_text, write_stability_json
-    from brakefe.rom.model import ModelError, load_model, load_model_phases
+    from brakefe.rom.model import load_model
 
     check_results_folder(args.out, args.command)
-    model = load_model(args.model)
-    phases = load_model_phases(args.model)
-    if phases is not None and phases.size != model.n:
-        raise ModelError(f"{args.model}: phases has {phases.size} entries for {model.n} modes")
+    model = load_model(args.model)  # with the shoe phases of its modes, if saved
     result = stability_analysis(model, args.mu, workers=None)
     with _folder(args) as tmp:
-        write_stability_json(result, tmp / "stability.json", phases)
-    print(stability_text(result, phases), end="")
+        write_stability_json(result, tmp / "stability.json", model.phases)
+    print(stability_text(result, model.phases), end="")
     print(f"wrote {args.out / 'stability.json'}")
     return 0
 

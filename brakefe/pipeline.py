@@ -11,6 +11,7 @@ shapes) -> summary.json and report.html, written all-or-nothing into the results
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import os
@@ -96,7 +97,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         timed("model_files", lambda: _write_model_files(st, tmp, full_output))
         stab = timed("cea", lambda: stability_stage(case, st.model))
         checks = timed("checks", lambda: checked_instabilities(case, st, stab.result, stab.mu, cache))
-        st.model.save(tmp / "reduced_model.npz", phases=checks.phases, band_hz=st.band_hz)
+        dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
         sweep = timed("lining_stiffness_map", lambda: lining_map_stage(case, st.model, st.band_hz))
         files = timed("outputs", lambda: _outputs(case, st, stab, checks, sweep, tmp, full_output))
         summary = _summary(case, st, stab, checks, sweep, files, timings)

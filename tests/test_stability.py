@@ -136,6 +136,24 @@ def test_save_load_round_trip(tmp_path):
     np.testing.assert_allclose(k, model.stiffness(0.3))
 
 
+def test_the_model_carries_its_phases_and_trust_band(tmp_path):
+    """What its analysis needs travels with the model: saved, loaded, checked; a change of the
+    nominal values drops the phases (they belong to the nominal static modes)."""
+    import dataclasses
+
+    model = _two_mode([1e6, 2e6], [[1e5, 1e4], [1e4, 1e5]], [[0, 1e5], [-1e5, 0]])
+    tagged = dataclasses.replace(model, phases=[1, -1], band_hz=(0.0, 300.0))
+    back = load_model(tagged.save(tmp_path / "m.npz"))
+    assert back.phases.tolist() == [1, -1] and back.band_hz == (0.0, 300.0)
+    assert back.with_parameters(k=1.1).phases is None
+    assert back.with_parameters(k=1.0).phases.tolist() == [1, -1]
+    assert load_model(model.save(tmp_path / "plain.npz")).phases is None
+    with pytest.raises(ModelError, match="phases: expected 2 values"):
+        dataclasses.replace(model, phases=[1, 2])
+    with pytest.raises(ModelError, match="band_hz"):
+        dataclasses.replace(model, band_hz=(10.0, 5.0))
+
+
 def test_cea_command(tmp_path, capsys):
     import json
 

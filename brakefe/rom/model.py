@@ -29,7 +29,6 @@ __all__ = [
     "ReducedModel",
     "TERM_FACTORS",
     "NPZ_KEYS",
-    "load_model_phases",
     "load_model",
     "lining_terms",
     "support_terms",
@@ -90,6 +89,11 @@ class ReducedModel:
     values
         Nominal value of every parameter of ``operator`` but mu (k: lining scale of Eq. 12;
         k_h, k_bz, k_bt: support stiffnesses [N/m]).
+    phases
+        Shoe phase (+1 in phase, -1 anti-phase, 0 mixed) of each statically coupled mode at the
+        nominal values, ascending (mode compatibility), or None; dropped by a change of values.
+    band_hz
+        The trust band [Hz] of the model's analysis, or None.
 
     The model is self-contained and small (N x N matrices); what it was reduced from (contact
     shapes, the way back to the FE meshes) is its :class:`~brakefe.rom.reductor.Reduction`'s.
@@ -98,6 +102,8 @@ class ReducedModel:
     operator: AffineOperator
     labels: tuple[tuple[str, int], ...]
     values: Mapping[str, float] = field(default_factory=dict)
+    phases: np.ndarray | None = field(default=None, repr=False)
+    band_hz: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         n = self.operator.n
@@ -118,6 +124,16 @@ class ReducedModel:
                 raise ModelError(f"{name} = {v!r}: must be >= 0")
         object.__setattr__(self, "values", values)
         object.__setattr__(self, "labels", tuple((str(c), int(i)) for c, i in self.labels))
+        if self.phases is not None:
+            phases = np.asarray(self.phases, dtype=int)
+            if phases.shape != (n,) or not set(np.unique(phases)) <= {-1, 0, 1}:
+                raise ModelError(f"phases: expected {n} values in (-1, 0, 1), got shape {phases.shape}")
+            object.__setattr__(self, "phases", phases)
+        if self.band_hz is not None:
+            lo, hi = (float(v) for v in self.band_hz)
+            if not (np.isfinite(hi) and 0 <= lo < hi):
+                raise ModelError(f"band_hz = {self.band_hz!r}: expected 0 <= low < high [Hz]")
+            object.__setattr__(self, "band_hz", (lo, hi))
 
     @classmethod
     def from_matrices(cls, omega2, a1, b1, c1, c0, labels, k: float = 1.0,
@@ -212,7 +228,7 @@ class ReducedModel:
                 raise ModelError(f"{text!r}: the model does not depend on it; its parameters: "
                                  f"{', '.join(self.parameters)}")
             new[name] = float(v)
-        return replace(self, values=new)
+        return replace(self, values=new, phases=self.phases if new == self.values else None)
 
     def derivative(self, parameter: str, mu: float) -> np.ndarray:
         """dK/dp at mu and the nominal values."""
@@ -222,7 +238,7 @@ class ReducedModel:
         """The model on the coordinates ``index`` (a selection or slice)."""
         labels = tuple(np.array(self.labels, dtype=object)[index]) if labels is None else labels
         return ReducedModel(self.operator.restricted(index), tuple((c, int(i)) for c, i in labels),
-                            self.values)
+                            self.values, band_hz=self.band_hz)
 
     @property
     def A(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
@@ -239,8 +255,7 @@ class ReducedModel:
         """Everything but the modal stiffness, lining and friction, at the nominal values."""
         return self.stiffness(0.0, k=0.0) - self._matrix("modal")
 
-    def save(self, path: str | os.PathLike[str], phases: np.ndarray | None = None,
-             band_hz: tuple[float, float] | None = None) -> Path:
+    def save(self, path: str | os.PathLike[str]) -> Path:
         """Write the model as ``.npz`` (atomic).
 
         Keys (:data:`NPZ_KEYS`): ``terms`` (JSON: name, factors, symmetric of each term),
@@ -252,9 +267,9 @@ class ReducedModel:
         """
         meta = [{"name": t.name, "factors": list(t.factors), "symmetric": t.symmetric}
                 for t in self.operator.terms]
-        extra = {} if phases is None else {"phases": np.asarray(phases, dtype=int)}
-        if band_hz is not None:
-            extra["band_hz"] = np.asarray(band_hz, dtype=float)
+        extra = {} if self.phases is None else {"phases": self.phases}
+        if self.band_hz is not None:
+            extra["band_hz"] = np.asarray(self.band_hz, dtype=float)
         c0 = self.C - self.k_h * self.c1
         return atomic_savez(
             path, terms=np.array(json.dumps(meta)), values=np.array(json.dumps(self.values)),
@@ -270,8 +285,9 @@ def load_model(path: str | os.PathLike[str]) -> ReducedModel:
     """Read a reduced model ``.npz``: its terms (:meth:`ReducedModel.save`), else the earlier
     affine parts ``a1, b1, c1, c0, k, k_h``, else at least ``omega2``, ``A``, ``B`` and ``C``.
 
-    ``labels`` are optional ("component:number" strings); a file with only ``omega2, A, B, C`` is
-    taken at k = 1, k_h = 0 with C as a parameter-free support matrix.
+    ``labels``, ``phases`` and ``band_hz`` are optional ("component:number" strings; shoe phase
+    per static mode; trust band [Hz]); a file with only ``omega2, A, B, C`` is taken at k = 1,
+    k_h = 0 with C as a parameter-free support matrix.
     """
     path = Path(path)
     try:
@@ -285,7 +301,8 @@ def load_model(path: str | os.PathLike[str]) -> ReducedModel:
             terms = tuple(Term(m["name"], d[f"term_{m['name']}"], tuple(m["factors"]), bool(m["symmetric"]))
                           for m in meta)
             n = terms[0].matrix.shape[0]
-            return ReducedModel(AffineOperator(terms), _labels(d, n), json.loads(str(d["values"])))
+            return replace(ReducedModel(AffineOperator(terms), _labels(d, n), json.loads(str(d["values"]))),
+                           **_analysis_data(d))
     except (KeyError, ValueError, TypeError, IndexError) as exc:
         raise ModelError(f"{path}: inconsistent terms ({type(exc).__name__}: {exc})") from None
     missing = [k for k in ("omega2", "A", "B", "C") if k not in d]
@@ -294,17 +311,19 @@ def load_model(path: str | os.PathLike[str]) -> ReducedModel:
     n = np.asarray(d["omega2"]).size
     try:
         if "a1" in d:
-            return ReducedModel.from_matrices(d["omega2"], d["a1"], d["b1"], d["c1"], d["c0"], _labels(d, n),
-                                              float(d["k"]), float(d["k_h"]))
-        return ReducedModel.from_matrices(d["omega2"], d["A"], d["B"], np.zeros((n, n)), d["C"], _labels(d, n))
+            model = ReducedModel.from_matrices(d["omega2"], d["a1"], d["b1"], d["c1"], d["c0"], _labels(d, n),
+                                               float(d["k"]), float(d["k_h"]))
+        else:
+            model = ReducedModel.from_matrices(d["omega2"], d["A"], d["B"], np.zeros((n, n)), d["C"],
+                                               _labels(d, n))
+        return replace(model, **_analysis_data(d))
     except ModelError as exc:
         raise ModelError(f"{path}: {exc}") from None
 
 
-def load_model_phases(path: str | os.PathLike[str]) -> np.ndarray | None:
-    """The shoe phase of each static mode saved with a model (None if the file has none)."""
-    with np.load(path, allow_pickle=False) as data:
-        return np.asarray(data["phases"], dtype=int) if "phases" in data.files else None
+def _analysis_data(d: dict) -> dict:
+    """The phases and trust band stored with a model, if any."""
+    return {"phases": d.get("phases"), "band_hz": None if "band_hz" not in d else tuple(d["band_hz"])}
 
 
 def _labels(d: dict, n: int) -> tuple[tuple[str, int], ...]:
