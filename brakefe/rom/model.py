@@ -1,4 +1,4 @@
-"""The reduced, friction-coupled modal model of the brake (Eq. 10) and its assembly.
+"""The reduced, friction-coupled modal model of the brake (Eq. 10), its checks and its file.
 
     q'' + K q = 0,   K(mu, k, k_h, k_bz, k_bt) = diag(omega^2) + k A1 + mu k B1 + k_h C1
                                                  + k_bz C_z + k_bt C_theta
@@ -6,7 +6,8 @@
 with A1, B1 the lining matrices at the nominal lining stiffness (Eq. 12: k = 1), C1 the hydraulic
 springs per unit k_h and C_z, C_theta the backing-plate springs per unit stiffness. K is an
 affine operator of named terms (:mod:`brakefe.rom.operator`), so a sweep of any of these
-parameters never reassembles anything.
+parameters never reassembles anything. How a model is made from FE modes (and mapped back to
+them) is its reductor's (:mod:`brakefe.rom.reductor`, :mod:`brakefe.rom.whole_brake`).
 """
 
 from __future__ import annotations
