@@ -70,6 +70,14 @@ def _nonnegative(value: float) -> str | None:
     return None if value >= 0 else "must be >= 0"
 
 
+def _finite(value: float) -> str | None:
+    return None if math.isfinite(value) else "must be a finite number"
+
+
+def _ratio(value: float) -> str | None:
+    return None if 0.0 <= value < 1.0 else "must lie in [0, 1)"
+
+
 def _poisson(value: float) -> str | None:
     return None if -1.0 < value < 0.5 else "must lie in (-1, 0.5)"
 
@@ -421,6 +429,25 @@ class Supports(_Section):
 
 
 @dataclass(frozen=True)
+class Damping(_Section):
+    """Damping and velocity-dependent friction (defaults: none, the paper's undamped model).
+
+    The damped model is q'' + (D + mu D1) q' + K(mu) q = 0 (:mod:`brakefe.rom.damping`).
+    """
+
+    section = "damping"
+    drum_modal_ratio: float = _param(0.0, _ratio, "", "viscous damping ratio of each elastic drum mode")
+    shoe_modal_ratio: float = _param(0.0, _ratio, "", "viscous damping ratio of each elastic shoe mode")
+    friction_velocity_slope: float = _param(
+        0.0, _finite, "s/m", "d mu / d v_rel of the lining friction (< 0: friction falls with speed)"
+    )
+    lining_pressure: float = _param(
+        0.0, _nonnegative, "Pa", "steady contact pressure p: each contact element carries N0 = p A_n"
+    )
+    sliding_speed: float = _param(1.0, _positive, "m/s", "drum surface speed V at the lining")
+
+
+@dataclass(frozen=True)
 class AnalysisSettings(_Section):
     """Complex eigenvalue analysis range and the lining stiffness scale k of Eq. 12."""
 
@@ -478,6 +505,7 @@ _SECTIONS: dict[str, type[_Section]] = {
     "modal": ModalSettings,
     "contact": ContactSettings,
     "supports": Supports,
+    "damping": Damping,
     "analysis": AnalysisSettings,
 }
 
@@ -497,6 +525,7 @@ class Case:
     modal: ModalSettings = field(default_factory=ModalSettings)
     contact: ContactSettings = field(default_factory=ContactSettings)
     supports: Supports = field(default_factory=Supports)
+    damping: Damping = field(default_factory=Damping)
     analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
 
     def __post_init__(self) -> None:

@@ -23,7 +23,7 @@ __all__ = ["Gaps", "lining_matrices", "spring_matrix"]
 
 @dataclass(frozen=True, eq=False)
 class Gaps:
-    """Modal radial and tangential relative displacements at the contact centroids.
+    """Modal radial, tangential and axial relative displacements at the contact centroids.
 
     Attributes
     ----------
@@ -31,11 +31,15 @@ class Gaps:
         Shape (M, N): drum minus shoe displacement at each centroid per unit q_j [m / (m sqrt kg)].
     stiffness
         k_n [N/m], shape (M,).
+    axial
+        Shape (M, N): the same along the drum axis (the in-surface direction across the sliding),
+        for the friction damping of :mod:`brakefe.rom.damping`; None where not needed.
     """
 
     radial: np.ndarray
     tangential: np.ndarray
     stiffness: np.ndarray
+    axial: np.ndarray | None = None
 
 
 def lining_matrices(gaps: Gaps, rotation: str = "ccw") -> tuple[np.ndarray, np.ndarray]:

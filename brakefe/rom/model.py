@@ -23,6 +23,7 @@ import numpy as np
 from brakefe.errors import BrakefeError
 from brakefe.io import atomic_savez
 from brakefe.params import Case
+from brakefe.rom.damping import DAMPING_FACTORS
 from brakefe.rom.operator import PARAMETERS, AffineOperator, Term, parameter_name
 
 __all__ = [
@@ -70,6 +71,7 @@ TERM_FACTORS = {
 _POSITIVE, _NON_NEGATIVE = {"k"}, {"k_h", "k_bz", "k_bt"}
 #: The documented keys of ``reduced_model.npz`` (see :meth:`ReducedModel.save`).
 NPZ_KEYS = ("terms", "term_<name>", "values", "labels", "phases", "band_hz",
+            "damping_terms", "dterm_<name>", "D", "D1",
             "omega2", "A", "B", "C", "a1", "b1", "c1", "c0", "k", "k_h")
 
 
@@ -95,6 +97,10 @@ class ReducedModel:
         nominal values, ascending (mode compatibility), or None; dropped by a change of values.
     band_hz
         The trust band [Hz] of the model's analysis, or None.
+    damping
+        The damping operator D(p) + mu D1 of q'' + (D + mu D1) q' + K q = 0 (terms named in
+        :data:`brakefe.rom.damping.DAMPING_FACTORS`, [1/s] per unit of their parameters), or
+        None: the paper's undamped model.
 
     The model is self-contained and small (N x N matrices); what it was reduced from (contact
     shapes, the way back to the FE meshes) is its :class:`~brakefe.rom.reductor.Reduction`'s.
@@ -105,6 +111,7 @@ class ReducedModel:
     values: Mapping[str, float] = field(default_factory=dict)
     phases: np.ndarray | None = field(default=None, repr=False)
     band_hz: tuple[float, float] | None = None
+    damping: AffineOperator | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         n = self.operator.n
@@ -112,10 +119,17 @@ class ReducedModel:
             if TERM_FACTORS.get(t.name, t.factors) != t.factors:
                 raise ModelError(f"term {t.name!r}: factors {t.factors}, expected {TERM_FACTORS[t.name]}")
             _check_matrix(t.name, t.matrix, n, t.symmetric)
+        for t in () if self.damping is None else self.damping.terms:
+            if DAMPING_FACTORS.get(t.name) != t.factors:
+                raise ModelError(f"damping term {t.name!r}: factors {t.factors}, expected one of "
+                                 f"{DAMPING_FACTORS}")
+            _check_matrix(f"damping term {t.name}", t.matrix, n, symmetric=False)
+            if np.abs(t.matrix - t.matrix.T).max() > 1e-9 * max(np.abs(t.matrix).max(), 1e-300):
+                raise ModelError(f"damping term {t.name!r}: must be symmetric")
         if len(self.labels) != n:
             raise ModelError(f"labels: {len(self.labels)} entries for {n} coordinates")
         values = {str(k): float(v) for k, v in self.values.items()}
-        missing = [p for p in self.operator.parameters if p != "mu" and p not in values]
+        missing = [p for p in self._all_parameters() if p != "mu" and p not in values]
         if missing:
             raise ModelError(f"values: no nominal value of {missing}")
         for name, v in values.items():
@@ -163,10 +177,27 @@ class ReducedModel:
         """Number of generalised coordinates N."""
         return self.operator.n
 
+    def _all_parameters(self) -> tuple[str, ...]:
+        extra = () if self.damping is None else self.damping.parameters
+        return tuple(dict.fromkeys(self.operator.parameters + extra))
+
     @property
     def parameters(self) -> tuple[str, ...]:
-        """The parameters the model depends on (mu first)."""
-        return ("mu",) + tuple(p for p in self.operator.parameters if p != "mu")
+        """The parameters the model depends on (mu first), stiffness and damping."""
+        return ("mu",) + tuple(p for p in self._all_parameters() if p != "mu")
+
+    @property
+    def damped(self) -> bool:
+        """Whether the model has a damping operator."""
+        return self.damping is not None
+
+    def damping_matrix(self, mu: float, **values: float | None) -> np.ndarray:
+        """D(p) + mu D1 at the nominal values, overridden by the ones given (zeros if undamped)."""
+        if self.damping is None:
+            return np.zeros((self.n, self.n))
+        at = {**self.values, "mu": float(mu)}
+        at.update({parameter_name(k): v for k, v in values.items() if v is not None})
+        return self.damping.assemble(at)
 
     @property
     def k(self) -> float:
@@ -225,7 +256,7 @@ class ReducedModel:
                 name = parameter_name(text)
             except KeyError as exc:
                 raise ModelError(str(exc.args[0])) from None
-            if name == "mu" or name not in self.operator.parameters:
+            if name == "mu" or name not in self._all_parameters():
                 raise ModelError(f"{text!r}: the model does not depend on it; its parameters: "
                                  f"{', '.join(self.parameters)}")
             new[name] = float(v)
@@ -239,7 +270,8 @@ class ReducedModel:
         """The model on the coordinates ``index`` (a selection or slice)."""
         labels = tuple(np.array(self.labels, dtype=object)[index]) if labels is None else labels
         return ReducedModel(self.operator.restricted(index), tuple((c, int(i)) for c, i in labels),
-                            self.values, band_hz=self.band_hz)
+                            self.values, band_hz=self.band_hz,
+                            damping=None if self.damping is None else self.damping.restricted(index))
 
     @property
     def A(self) -> np.ndarray:  # noqa: N802 (the paper's symbol)
@@ -262,15 +294,21 @@ class ReducedModel:
         Keys (:data:`NPZ_KEYS`): ``terms`` (JSON: name, factors, symmetric of each term),
         ``term_<name>`` (its matrix), ``values`` (JSON: nominal parameter values), ``labels``
         ("component:number"), optionally ``phases`` (shoe phase of each static mode: +1, -1, 0)
-        and ``band_hz`` (the trust band); and for readers of the earlier format ``omega2``, ``A``,
-        ``B``, ``C`` (K(mu) = diag(omega2) + A + mu B + C at the nominal values), ``a1``, ``b1``,
-        ``c1``, ``c0``, ``k``, ``k_h``.
+        and ``band_hz`` (the trust band); a damped model also ``damping_terms`` and
+        ``dterm_<name>`` (its damping operator, as ``terms``), ``D`` (the damping at the nominal
+        values without the mu term) and ``D1`` (the damping per unit mu); and for readers of the
+        earlier format ``omega2``, ``A``, ``B``, ``C`` (K(mu) = diag(omega2) + A + mu B + C at the
+        nominal values), ``a1``, ``b1``, ``c1``, ``c0``, ``k``, ``k_h``.
         """
-        meta = [{"name": t.name, "factors": list(t.factors), "symmetric": t.symmetric}
-                for t in self.operator.terms]
+        meta = _meta(self.operator)
         extra = {} if self.phases is None else {"phases": self.phases}
         if self.band_hz is not None:
             extra["band_hz"] = np.asarray(self.band_hz, dtype=float)
+        if self.damping is not None:
+            d0 = self.damping_matrix(0.0)
+            extra.update(damping_terms=np.array(json.dumps(_meta(self.damping))),
+                         D=d0, D1=self.damping_matrix(1.0) - d0,
+                         **{f"dterm_{t.name}": t.matrix for t in self.damping.terms})
         c0 = self.C - self.k_h * self.c1
         return atomic_savez(
             path, terms=np.array(json.dumps(meta)), values=np.array(json.dumps(self.values)),
@@ -298,9 +336,7 @@ def load_model(path: str | os.PathLike[str]) -> ReducedModel:
         raise ModelError(f"{path}: unreadable reduced model ({type(exc).__name__}: {exc})") from None
     try:
         if "terms" in d:
-            meta = json.loads(str(d["terms"]))
-            terms = tuple(Term(m["name"], d[f"term_{m['name']}"], tuple(m["factors"]), bool(m["symmetric"]))
-                          for m in meta)
+            terms = _terms(d, "terms", "term_")
             n = terms[0].matrix.shape[0]
             return replace(ReducedModel(AffineOperator(terms), _labels(d, n), json.loads(str(d["values"]))),
                            **_analysis_data(d))
@@ -322,9 +358,28 @@ def load_model(path: str | os.PathLike[str]) -> ReducedModel:
         raise ModelError(f"{path}: {exc}") from None
 
 
+def _meta(operator: AffineOperator) -> list[dict]:
+    return [{"name": t.name, "factors": list(t.factors), "symmetric": t.symmetric} for t in operator.terms]
+
+
+def _terms(d: dict, meta_key: str, prefix: str) -> tuple[Term, ...]:
+    return tuple(Term(m["name"], d[f"{prefix}{m['name']}"], tuple(m["factors"]), bool(m["symmetric"]))
+                 for m in json.loads(str(d[meta_key])))
+
+
 def _analysis_data(d: dict) -> dict:
-    """The phases and trust band stored with a model, if any."""
-    return {"phases": d.get("phases"), "band_hz": None if "band_hz" not in d else tuple(d["band_hz"])}
+    """The phases, trust band and damping stored with a model, if any (the damping as its terms,
+    else as ``D`` and ``D1``)."""
+    if "damping_terms" in d:
+        damping = AffineOperator(_terms(d, "damping_terms", "dterm_"))
+    elif "D" in d or "D1" in d:
+        n = np.asarray(d["omega2"]).size
+        damping = AffineOperator((Term("damping", np.asarray(d.get("D", np.zeros((n, n))), float)),
+                                  Term("slip", np.asarray(d.get("D1", np.zeros((n, n))), float), ("mu",))))
+    else:
+        damping = None
+    return {"phases": d.get("phases"), "band_hz": None if "band_hz" not in d else tuple(d["band_hz"]),
+            "damping": damping}
 
 
 def _labels(d: dict, n: int) -> tuple[tuple[str, int], ...]:

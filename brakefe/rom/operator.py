@@ -44,6 +44,9 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in (
     Parameter("k_bz", "supports.backing_plate_stiffness_z", "N/m", "backing-plate pad stiffness, z"),
     Parameter("k_bt", "supports.backing_plate_stiffness_theta", "N/m",
               "backing-plate pad stiffness, theta"),
+    Parameter("zeta_d", "damping.drum_modal_ratio", "-", "modal damping ratio of the drum"),
+    Parameter("zeta_s", "damping.shoe_modal_ratio", "-", "modal damping ratio of the shoes"),
+    Parameter("dmu_dv", "damping.friction_velocity_slope", "s/m", "friction-velocity slope"),
 )}
 
 

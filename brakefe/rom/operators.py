@@ -44,7 +44,7 @@ class CouplingOperators:
 
     Attributes
     ----------
-    radial, tangential
+    radial, tangential, axial
         Lining gaps, drum minus shoe, at the contact centroids, shape (M, n_dofs) [-].
     stiffness
         Lining spring stiffnesses k_n [N/m], shape (M,).
@@ -64,6 +64,7 @@ class CouplingOperators:
     ground_z: sp.csr_matrix
     ground_theta: sp.csr_matrix
     blocks: tuple[int, ...]
+    axial: sp.csr_matrix
 
     def supports(self) -> dict[str, sp.csr_matrix]:
         """Support spring elongations by term name (:data:`brakefe.rom.model.TERM_FACTORS`),
@@ -83,7 +84,7 @@ class CouplingOperators:
         gaps, and the support matrices per unit stiffness by name (:meth:`supports`).
         """
         gaps = Gaps(self._modal(self.radial, drum, shoe), self._modal(self.tangential, drum, shoe),
-                    self.stiffness)
+                    self.stiffness, self._modal(self.axial, drum, shoe))
         supports = {}
         for name, rows in self.supports().items():
             modal = self._modal(rows, drum, shoe)
@@ -108,15 +109,16 @@ def coupling_operators(case: Case, grid: ContactGrid, drum: ComponentMesh,
     nd, ns = 3 * drum.n_nodes, 3 * shoe.n_nodes
     blocks = (nd,) + (ns,) * len(angles)
     n = sum(blocks)
-    dr, dt, _ = cylindrical_rows(surface_interpolation(drum, "friction_surface", grid.centroids()),
-                                 grid.theta)
-    sr, st, _ = cylindrical_rows(surface_interpolation(shoe, "friction_surface", grid.local_points()),
-                                 grid.local_theta)
-    radial, tangential = [dr], [dt]
+    dr, dt, dz = cylindrical_rows(surface_interpolation(drum, "friction_surface", grid.centroids()),
+                                  grid.theta)
+    sr, st, sz = cylindrical_rows(surface_interpolation(shoe, "friction_surface", grid.local_points()),
+                                  grid.local_theta)
+    radial, tangential, axial = [dr], [dt], [dz]
     for i in range(len(angles)):
         mine = sp.diags((grid.shoe == i).astype(float))
         radial.append(-(mine @ sr))
         tangential.append(-(mine @ st))
+        axial.append(-(mine @ sz))
     nodes = shoe.nodes
     tips = {end: rib_end_face_nodes(case, nodes, end) for end in (-1, 1)}
     tip_points = {end: nodes[ids].mean(axis=0) for end, ids in tips.items()}
@@ -141,4 +143,5 @@ def coupling_operators(case: Case, grid: ContactGrid, drum: ComponentMesh,
         radial=sp.hstack(radial).tocsr(), tangential=sp.hstack(tangential).tocsr(),
         stiffness=grid.stiffness, hydraulic=sp.vstack(cylinders).tocsr(),
         ground_z=sp.vstack(ground_z).tocsr(), ground_theta=sp.vstack(ground_theta).tocsr(), blocks=blocks,
+        axial=sp.hstack(axial).tocsr(),
     )

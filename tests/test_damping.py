@@ -1,0 +1,166 @@
+"""Damping and velocity-dependent friction: the friction-law matrices against a hand calculation,
+the damped complex eigenvalue analysis against closed forms and the Routh-Hurwitz conditions."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from brakefe.analysis.damped import damped_roots, damped_stability
+from brakefe.analysis.stability import stability_analysis
+from brakefe.rom.coupling import Gaps
+from brakefe.rom.damping import friction_damping
+from brakefe.rom.model import ModelError, ReducedModel, load_model
+from brakefe.rom.operator import AffineOperator, Term
+
+
+def _damped(model: ReducedModel, *terms: Term) -> ReducedModel:
+    values = dict(model.values)
+    for t in terms:
+        for f in t.factors:
+            values.setdefault(f, 1.0)
+    return dataclasses.replace(model, damping=AffineOperator(terms), values=values)
+
+
+def test_friction_damping_of_one_element_by_hand():
+    """One contact element, two coordinates: g_t = (a, b), g_z = (c, d), N0 = p A_n:
+    slope term N0 g_t g_t^T [N] and slip term (N0 / V) g_z g_z^T [N s/m]."""
+    a, b, c, d, n0, v = 0.3, -0.7, 0.2, 0.5, 150.0, 8.0
+    gaps = Gaps(np.zeros((1, 2)), np.array([[a, b]]), np.array([1e6]), np.array([[c, d]]))
+    slope, slip = friction_damping(gaps, np.array([n0]), v)
+    np.testing.assert_allclose(slope, n0 * np.array([[a * a, a * b], [a * b, b * b]]), rtol=1e-15)
+    np.testing.assert_allclose(slip, n0 / v * np.array([[c * c, c * d], [c * d, d * d]]), rtol=1e-15)
+
+
+def _one_mode(omega: float) -> ReducedModel:
+    z = np.zeros((1, 1))
+    return ReducedModel.from_matrices([omega ** 2], z, z, z, z, (("q", 1),))
+
+
+def test_one_mode_falling_friction_law_in_closed_form():
+    """q'' + (2 zeta omega + dmu_dv s0 + mu d1) q' + omega^2 q = 0: unstable while the damping is
+    negative, from mu = 0 to mu_end = -(2 zeta omega + dmu_dv s0) / d1 exactly; the roots are
+    -c/2 +- i sqrt(omega^2 - c^2/4)."""
+    omega, zeta, s0, d1, slope = 2 * np.pi * 1000, 0.002, 40.0, 200.0, -2.0
+    model = _damped(_one_mode(omega), Term("drum_damping", np.array([[2 * omega]]), ("zeta_d",)),
+                    Term("velocity_slope", np.array([[s0]]), ("dmu_dv",)),
+                    Term("slip", np.array([[d1]]), ("mu",)))
+    model = model.with_parameters(zeta_d=zeta, dmu_dv=slope)
+    c0 = 2 * zeta * omega + slope * s0
+    assert c0 < 0
+    res = damped_stability(model, np.linspace(0, 0.5, 51))
+    (x,) = res.instabilities
+    assert x.mu_cr == 0.0 and x.modes == (1, 1)
+    assert x.mu_end == pytest.approx(-c0 / d1, rel=1e-10) and x.end_refined
+    mu = 0.1
+    c = c0 + mu * d1
+    lam = damped_roots(model, mu)
+    np.testing.assert_allclose(np.sort_complex(lam), np.sort_complex(
+        [-c / 2 - 1j * np.sqrt(omega ** 2 - c ** 2 / 4), -c / 2 + 1j * np.sqrt(omega ** 2 - c ** 2 / 4)]),
+        rtol=1e-12)
+    # a falling law weaker than the modal damping: stable everywhere
+    assert damped_stability(model.with_parameters(dmu_dv=-0.5 * 2 * zeta * omega / s0),
+                            np.linspace(0, 0.5, 51)).instabilities == ()
+
+
+def _two_dof(w1: float, w2: float, beta: float) -> ReducedModel:
+    """K(mu) = [[w1, mu beta], [-mu beta, w2]]: the pair merges at mu = |w1 - w2| / (2 beta)."""
+    z = np.zeros((2, 2))
+    return ReducedModel.from_matrices([w1, w2], z, np.array([[0.0, beta], [-beta, 0.0]]), z, z,
+                                      (("q", 1), ("q", 2)))
+
+
+def _routh_hurwitz_mu_cr(w1, w2, beta, c1, c2) -> float:
+    """The smallest mu at which the quartic det(l^2 + l C + K) loses Hurwitz stability, by
+    bisection on the Routh-Hurwitz conditions (independent of any eigen-solver)."""
+    def stable(mu: float) -> bool:
+        a3, a2 = c1 + c2, w1 + w2 + c1 * c2
+        a1, a0 = c1 * w2 + c2 * w1, w1 * w2 + (mu * beta) ** 2
+        return a3 > 0 and a1 > 0 and a0 > 0 and a3 * a2 > a1 and a1 * (a3 * a2 - a1) > a3 ** 2 * a0
+
+    lo, hi = 0.0, 10.0
+    assert stable(lo) and not stable(hi)
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stable(mid) else (lo, mid)
+    return hi
+
+
+@pytest.mark.parametrize("c1, c2", [(20.0, 20.0), (5.0, 40.0), (2.0, 0.02), (0.5, 0.05)])
+def test_two_dof_onset_is_the_routh_hurwitz_boundary(c1, c2):
+    w1, w2, beta = (2 * np.pi * 100) ** 2, (2 * np.pi * 110) ** 2, 4e5
+    model = _damped(_two_dof(w1, w2, beta), Term("damping", np.diag([c1, c2])))
+    res = damped_stability(model, np.linspace(0, 2.0, 201))
+    assert res.instabilities
+    assert res.mu_cr_min == pytest.approx(_routh_hurwitz_mu_cr(w1, w2, beta, c1, c2), rel=1e-8)
+
+
+def test_damping_on_one_coordinate_only_lowers_the_critical_friction():
+    """The destabilisation paradox: undamped, the pair merges at |w1 - w2| / (2 beta) = 0.1036;
+    a small damping concentrated on the first coordinate lowers mu_cr to 0.0205 (Routh-Hurwitz:
+    c = (0.5, 0.005)), the same damping on both raises it (0.1088 for c = (20, 20)). With no
+    damping at all on the second coordinate the brake would be unstable at any friction (the
+    quartic's last Hurwitz determinant is -c1^2 mu^2 beta^2)."""
+    w1, w2, beta = (2 * np.pi * 100) ** 2, (2 * np.pi * 110) ** 2, 4e5
+    undamped = stability_analysis(_two_dof(w1, w2, beta), np.linspace(0, 2.0, 201)).mu_cr_min
+    assert undamped == pytest.approx(abs(w1 - w2) / (2 * beta), rel=1e-9)
+    one = damped_stability(_damped(_two_dof(w1, w2, beta), Term("damping", np.diag([0.5, 0.005]))),
+                           np.linspace(0, 2.0, 201)).mu_cr_min
+    both = damped_stability(_damped(_two_dof(w1, w2, beta), Term("damping", np.diag([20.0, 20.0]))),
+                            np.linspace(0, 2.0, 201)).mu_cr_min
+    assert one == pytest.approx(_routh_hurwitz_mu_cr(w1, w2, beta, 0.5, 0.005), rel=1e-8)
+    assert one < 0.25 * undamped < undamped < both
+
+
+@pytest.mark.parametrize("n, seed", [(3, 57), (6, 135), (6, 152), (6, 155)])
+def test_without_damping_the_damped_analysis_is_the_undamped_one(n, seed):
+    """D = 0: every interval of flutter of the undamped analysis -- onsets, ends, pairs and
+    frequencies -- from the damped one (the models of test_stability that merge, split and
+    merge again)."""
+    from test_stability import _random_model
+
+    model = _random_model(n, seed)
+    mu = np.linspace(0, 1.0, 201)
+    ref = stability_analysis(model, mu)
+    got = damped_stability(_damped(model, Term("damping", np.zeros((n, n)))), mu)
+    assert ref.instabilities
+    assert [x.modes for x in got.instabilities] == [x.modes for x in ref.instabilities]
+    np.testing.assert_allclose([x.mu_cr for x in got.instabilities], [x.mu_cr for x in ref.instabilities],
+                               rtol=1e-7)
+    np.testing.assert_allclose([np.inf if x.mu_end is None else x.mu_end for x in got.instabilities],
+                               [np.inf if x.mu_end is None else x.mu_end for x in ref.instabilities],
+                               rtol=1e-7)
+    np.testing.assert_allclose([x.frequency_hz for x in got.instabilities],
+                               [x.frequency_hz for x in ref.instabilities], rtol=1e-6)
+
+
+def test_positive_definite_damping_at_zero_friction_decays_every_mode():
+    rng = np.random.default_rng(5)
+    n = 5
+    g = rng.standard_normal((n, n))
+    model = _damped(_two_dof(1e5, 2e5, 1e4), Term("damping", np.diag([3.0, 1.0])))
+    assert (damped_roots(model, 0.0).real < 0).all()
+    w = np.sort(rng.uniform(1e5, 4e6, n))
+    z = np.zeros((n, n))
+    big = ReducedModel.from_matrices(w, z, z, z, z, tuple(("q", i + 1) for i in range(n)))
+    assert (damped_roots(_damped(big, Term("damping", g @ g.T + 0.1 * np.eye(n))), 0.0).real < 0).all()
+
+
+def test_damped_model_is_saved_and_read(tmp_path):
+    """reduced_model.npz carries the damping terms and D, D1; a file with only D and D1 (another
+    writer) is read as damping D + mu D1; a non-symmetric damping matrix is refused."""
+    model = _damped(_two_dof(1e5, 2e5, 1e4), Term("damping", np.diag([3.0, 1.0])),
+                    Term("slip", np.diag([0.5, 0.25]), ("mu",)))
+    back = load_model(model.save(tmp_path / "m.npz"))
+    np.testing.assert_array_equal(back.damping_matrix(0.3), model.damping_matrix(0.3))
+    with np.load(tmp_path / "m.npz") as d:
+        np.testing.assert_allclose(d["D"], np.diag([3.0, 1.0]))
+        np.testing.assert_allclose(d["D1"], np.diag([0.5, 0.25]))
+        arrays = {k: d[k] for k in ("omega2", "A", "B", "C", "D", "D1")}
+    np.savez(tmp_path / "foreign.npz", **arrays)
+    np.testing.assert_allclose(load_model(tmp_path / "foreign.npz").damping_matrix(0.3),
+                               model.damping_matrix(0.3))
+    with pytest.raises(ModelError, match="must be symmetric"):
+        _damped(_two_dof(1e5, 2e5, 1e4), Term("damping", np.array([[1.0, 2.0], [0.0, 1.0]])))
