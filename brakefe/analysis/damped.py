@@ -119,13 +119,17 @@ def _match(previous: tuple[np.ndarray, np.ndarray], now: tuple[np.ndarray, np.nd
 
 def _advance(model, state, a, b, values, depth=0):
     """The roots at ``b`` in the tracked order of ``state`` (roots, vectors) at ``a``; a step in
-    which one root starts to grow while another stops is halved (up to MAX_SUBDIVISIONS), as in
-    the undamped analysis, so that a root passing a growing one cannot swap names with it."""
+    which one root starts to grow while another stops, or a pair leaves the imaginary axis while
+    another returns to it, is halved (up to MAX_SUBDIVISIONS), as in the undamped analysis, so
+    that a pair that splits and another that merges within one step keep their names."""
     now = damped_roots(model, b, vectors=True, **values)
     order = _match(state, now)
     lam, vec = now[0][order], now[1][:, order]
-    was, grows = _grows(state[0]), _grows(lam)
-    if depth < MAX_SUBDIVISIONS and np.any(grows & ~was) and np.any(was & ~grows):
+    both_ways = False
+    for test in (_grows, _off_axis):  # growing roots, and (undamped) the members of merged pairs
+        before, after = test(state[0]), test(lam)
+        both_ways |= bool(np.any(after & ~before) and np.any(before & ~after))
+    if depth < MAX_SUBDIVISIONS and both_ways:
         m = 0.5 * (a + b)
         return _advance(model, _advance(model, state, a, m, values, depth + 1), m, b, values, depth + 1)
     return lam, vec
@@ -133,6 +137,11 @@ def _advance(model, state, a, b, values, depth=0):
 
 def _grows(lam: np.ndarray) -> np.ndarray:
     return lam.real > GROWTH_TOL * np.abs(lam)
+
+
+def _off_axis(lam: np.ndarray) -> np.ndarray:
+    """Roots that grow or decay (both members of a merged undamped pair; every damped root)."""
+    return np.abs(lam.real) > GROWTH_TOL * np.abs(lam)
 
 
 def damped_stability(model: ReducedModel, mu: np.ndarray, **values: float) -> DampedStabilityResult:
