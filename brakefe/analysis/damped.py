@@ -92,7 +92,9 @@ class DampedStabilityResult:
 
 def damped_roots(model: ReducedModel, mu: float, vectors: bool = False, **values: float):
     """All 2N roots lambda [rad/s] of the damped model at ``mu`` (and other parameter values);
-    with ``vectors`` also the unit displacement parts q of their right vectors, (N, 2N)."""
+    with ``vectors`` only the N of the upper half-plane (each conjugate pair once; real roots,
+    if any, fill up to N, the largest first) and the unit displacement parts q of their right
+    vectors, (N, N)."""
     n = model.n
     a = np.zeros((2 * n, 2 * n))
     a[:n, n:] = np.eye(n)
@@ -101,18 +103,23 @@ def damped_roots(model: ReducedModel, mu: float, vectors: bool = False, **values
     if not vectors:
         return sla.eigvals(a, overwrite_a=True, check_finite=False)
     lam, v = sla.eig(a, overwrite_a=True, check_finite=False)
-    q = v[:n]
-    return lam, q / np.maximum(np.linalg.norm(q, axis=0), 1e-300)
+    tiny = 1e-12 * max(np.abs(lam).max(), 1e-300)
+    upper = np.flatnonzero(lam.imag > tiny)
+    real = np.flatnonzero(np.abs(lam.imag) <= tiny)
+    pick = np.concatenate([upper, real[np.argsort(-lam[real].real)]])[:n]
+    q = v[:n, pick]
+    return lam[pick], q / np.maximum(np.linalg.norm(q, axis=0), 1e-300)
 
 
 def _match(previous: tuple[np.ndarray, np.ndarray], now: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
     """The order of the roots ``now`` that follows ``previous``: the assignment of least
-    |lambda_prev - lambda_now| / max |lambda| + (1 - MAC), so that modes crossing in frequency
-    keep their names (distances of the roots themselves, not of lambda^2, which cannot tell a
-    root from its conjugate's mirror image)."""
+    (1 - MAC) + |s_prev - s_now| / max |s| with s = -lambda^2 on the upper half-plane roots (with
+    D = 0, the eigenvalues of K and the undamped tracker's measure), so that modes crossing in
+    frequency keep their names."""
     (lp, vp), (ln, vn) = previous, now
-    scale = max(np.abs(lp).max(), 1e-300)
-    cost = np.abs(lp[:, None] - ln[None, :]) / scale + (1.0 - np.abs(vp.conj().T @ vn) ** 2)
+    sp, sn = -lp ** 2, -ln ** 2
+    scale = max(np.abs(sp).max(), 1e-300)
+    cost = np.abs(sp[:, None] - sn[None, :]) / scale + (1.0 - np.abs(vp.conj().T @ vn) ** 2)
     _, cols = linear_sum_assignment(cost)
     return cols
 
@@ -168,7 +175,7 @@ def damped_stability(model: ReducedModel, mu: np.ndarray, **values: float) -> Da
             state = _advance(model, state, mu[i - 1], mu[i], values)
             tracks[i] = state[0]
         size = np.abs(tracks[0]).max()
-        keep = np.flatnonzero((tracks[0].imag > 0) & (np.abs(tracks[0]) > _ZERO * size))
+        keep = np.flatnonzero(np.abs(tracks[0]) > _ZERO * size)
         tracks = tracks[:, keep]
         # name each root by the static mode it starts from (nearest frequency)
         moving = np.array([i for i in range(f0.size) if i + 1 not in zero])
