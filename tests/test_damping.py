@@ -116,24 +116,25 @@ def test_damping_on_one_coordinate_only_lowers_the_critical_friction():
 
 @pytest.mark.parametrize("n, seed", [(3, 57), (6, 135), (6, 152), (6, 155)])
 def test_without_damping_the_damped_analysis_is_the_undamped_one(n, seed):
-    """D = 0: every interval of flutter of the undamped analysis -- onsets, ends, pairs and
-    frequencies -- from the damped one (the models of test_stability that merge, split and
-    merge again)."""
-    from test_stability import _random_model
+    """D = 0: every interval of flutter of the undamped analysis -- onset, end, frequency and pair
+    -- from the damped one (the models of test_stability that merge, split and merge again;
+    after a pair splits its two modes are interchangeable, the same rule as there)."""
+    from test_stability import _interchangeable, _random_model
 
     model = _random_model(n, seed)
     mu = np.linspace(0, 1.0, 201)
     ref = stability_analysis(model, mu)
     got = damped_stability(_damped(model, Term("damping", np.zeros((n, n)))), mu)
-    assert ref.instabilities
-    assert [x.modes for x in got.instabilities] == [x.modes for x in ref.instabilities]
-    np.testing.assert_allclose([x.mu_cr for x in got.instabilities], [x.mu_cr for x in ref.instabilities],
-                               rtol=1e-7)
-    np.testing.assert_allclose([np.inf if x.mu_end is None else x.mu_end for x in got.instabilities],
-                               [np.inf if x.mu_end is None else x.mu_end for x in ref.instabilities],
-                               rtol=1e-7)
-    np.testing.assert_allclose([x.frequency_hz for x in got.instabilities],
-                               [x.frequency_hz for x in ref.instabilities], rtol=1e-6)
+    assert len(ref.instabilities) == len(got.instabilities) >= 2
+    for x, y in zip(ref.instabilities, got.instabilities):
+        same = _interchangeable(ref.instabilities, x.mu_cr)
+        assert {same(m) for m in x.modes} == {same(m) for m in y.modes}
+        assert y.mu_cr == pytest.approx(x.mu_cr, rel=1e-7)
+        assert (y.mu_end is None) == (x.mu_end is None)
+        if x.mu_end is not None:
+            assert y.mu_end == pytest.approx(x.mu_end, rel=1e-7)
+        assert y.frequency_hz == pytest.approx(x.frequency_hz, rel=1e-6)
+        assert y.onset_refined and y.end_refined
 
 
 def test_positive_definite_damping_at_zero_friction_decays_every_mode():

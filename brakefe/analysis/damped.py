@@ -27,7 +27,7 @@ import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
-from brakefe.analysis.stability import MAX_SUBDIVISIONS, Instability, static_order
+from brakefe.analysis.stability import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
 from brakefe.rom.model import ReducedModel
 
 __all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "PAIR_TOL"]
@@ -147,8 +147,10 @@ def _grows(lam: np.ndarray) -> np.ndarray:
 
 
 def _off_axis(lam: np.ndarray) -> np.ndarray:
-    """Roots that grow or decay (both members of a merged undamped pair; every damped root)."""
-    return np.abs(lam.real) > GROWTH_TOL * np.abs(lam)
+    """Roots that grow or decay (both members of a merged undamped pair; every damped root), by
+    the undamped tracker's test: |Im s| > COMPLEX_TOL |s| for s = -lambda^2."""
+    s = -lam ** 2
+    return np.abs(s.imag) > COMPLEX_TOL * np.abs(s)
 
 
 def damped_stability(model: ReducedModel, mu: np.ndarray, **values: float) -> DampedStabilityResult:
@@ -190,20 +192,26 @@ def damped_stability(model: ReducedModel, mu: np.ndarray, **values: float) -> Da
 
 
 def _root_near(model: ReducedModel, m: float, guess: complex, values: dict) -> complex:
+    """The root at ``m`` that continues ``guess``: among the roots of about its frequency (within
+    PAIR_TOL) and near it (1 % of |guess|) the one that grows most -- the two members of a merged
+    undamped pair share a frequency, and it is the growing member that is followed -- else the
+    nearest root."""
     lam = damped_roots(model, m, **values)
+    near = np.flatnonzero((np.abs(lam.imag - guess.imag) <= PAIR_TOL * abs(guess.imag))
+                          & (np.abs(lam - guess) <= 0.01 * abs(guess)))
+    if near.size:
+        return lam[near[np.argmax(lam[near].real)]]
     return lam[np.argmin(np.abs(lam - guess))]
 
 
-def _boundary(model, mu, track, i, values) -> tuple[float, bool]:
-    """The zero crossing of a tracked root's growth rate between mu[i - 1] and mu[i].
+def _crossing(model, a: float, b: float, la: complex, lb: complex, values) -> tuple[float, bool]:
+    """Where the root followed from ``la`` (at mu = a) to ``lb`` (at b) starts or stops growing.
 
     Where the root decays on the stable side (a damped mode) the crossing of sigma = 0 itself is
     found; where it is neutral there (an undamped pair about to merge, sigma zero to round-off)
     the crossing of the threshold of :func:`_grows`, which lies within round-off of the merge
     (sigma grows as the square root of the distance to it).
     """
-    a, b = mu[i - 1], mu[i]
-    la, lb = track[i - 1], track[i]
     stable = la if not _grows(np.array([la]))[0] else lb
     offset = 0.0 if stable.real < -GROWTH_TOL * abs(stable) else GROWTH_TOL
 
@@ -218,28 +226,97 @@ def _boundary(model, mu, track, i, values) -> tuple[float, bool]:
         return float(b), False
 
 
+#: Samples of a friction step in which a growing root changes partner (to find its dip).
+_SWITCH_SAMPLES = 32
+
+
+def _follow(model, points: np.ndarray, start: complex, values) -> np.ndarray:
+    """The root continuing ``start`` at each of ``points`` in turn (see :func:`_root_near`)."""
+    lam = [start]
+    for m in points[1:]:
+        lam.append(_root_near(model, m, lam[-1], values))
+    return np.array(lam)
+
+
+def _stops(model, a, b, la, values) -> tuple[float, bool]:
+    """Where the root growing at ``a`` (``la``) stops growing before ``b``, found on samples of
+    the step followed forward, then refined (the root at ``b`` of the same track may belong to
+    another pair: an undamped pair that splits and a next one that merges within the step)."""
+    ms = np.linspace(a, b, _SWITCH_SAMPLES + 2)
+    ahead = _follow(model, ms, la, values)
+    quiet = np.flatnonzero(~_grows(ahead))
+    if quiet.size == 0:
+        return float(b), False
+    i = quiet[0]
+    return _crossing(model, ms[i - 1], ms[i], ahead[i - 1], ahead[i], values)
+
+
+def _starts(model, a, b, lb, values) -> tuple[float, bool]:
+    """Where the root growing at ``b`` (``lb``) started to grow after ``a``: as :func:`_stops`,
+    followed backward."""
+    ms = np.linspace(a, b, _SWITCH_SAMPLES + 2)
+    back = _follow(model, ms[::-1], lb, values)[::-1]
+    quiet = np.flatnonzero(~_grows(back))
+    if quiet.size == 0 or quiet[-1] == ms.size - 1:
+        return float(b), False
+    i = quiet[-1]
+    return _crossing(model, ms[i], ms[i + 1], back[i], back[i + 1], values)
+
+
+def _onset(model, mu, track, s, values) -> tuple[float, bool]:
+    """The start of a run of growth at grid index ``s`` of a track: refined directly where the
+    track is one root through the step, else on samples."""
+    found = _crossing(model, mu[s - 1], mu[s], track[s - 1], track[s], values)
+    return found if found[1] else _starts(model, mu[s - 1], mu[s], track[s], values)
+
+
+def _end(model, mu, track, e, values) -> tuple[float, bool]:
+    """The end of a run of growth before grid index ``e``: as :func:`_onset`."""
+    if _grows(np.array([track[e]]))[0]:  # the track grows on with another partner
+        return _stops(model, mu[e - 1], mu[e], track[e - 1], values)
+    found = _crossing(model, mu[e - 1], mu[e], track[e - 1], track[e], values)
+    return found if found[1] else _stops(model, mu[e - 1], mu[e], track[e - 1], values)
+
+
+def _keys(tracks: np.ndarray, grows: np.ndarray, names: np.ndarray) -> list[list]:
+    """For each grid point and growing root its pair (its name and that of the decaying root of
+    the same frequency, within PAIR_TOL, ascending; its own name twice if none); None elsewhere."""
+    keys = [[None] * tracks.shape[1] for _ in range(tracks.shape[0])]
+    for i, j in zip(*np.nonzero(grows)):
+        others = np.flatnonzero(~grows[i])
+        partner = names[j]
+        if others.size:
+            gap = np.abs(tracks[i, others].imag - tracks[i, j].imag)
+            k = int(np.argmin(gap))
+            if gap[k] <= PAIR_TOL * abs(tracks[i, j].imag):
+                partner = names[others[k]]
+        keys[i][j] = tuple(sorted((int(names[j]), int(partner))))
+    return keys
+
+
 def _events(model, mu, tracks, names, values) -> tuple[Instability, ...]:
-    out = []
+    """Every interval in which a tracked root grows with one partner, refined at both ends."""
     grows = _grows(tracks)
+    keys = _keys(tracks, grows, names)
+    out = []
     for j in range(tracks.shape[1]):
-        g = grows[:, j]
-        starts = np.flatnonzero(g[1:] & ~g[:-1]) + 1
-        ends = np.flatnonzero(~g[1:] & g[:-1]) + 1
-        if g[0]:
-            starts = np.concatenate([[0], starts])
-        for s in starts:
-            onset, refined = (float(mu[0]), True) if s == 0 else _boundary(model, mu, tracks[:, j], s, values)
-            later = ends[ends > s]
-            end, end_refined = (None, True) if later.size == 0 else _boundary(model, mu, tracks[:, j], later[0], values)
-            f = _root_near(model, onset, tracks[s, j], values).imag / (2 * np.pi)
-            # its partner: a decaying root of the same frequency just after the onset
-            others = [k for k in range(tracks.shape[1]) if k != j and not grows[s, k]]
-            partner = names[j]
-            if others:
-                gap = np.abs(tracks[s, others].imag - tracks[s, j].imag)
-                k = int(np.argmin(gap))
-                if gap[k] <= PAIR_TOL * abs(tracks[s, j].imag):
-                    partner = names[others[k]]
-            pair = tuple(sorted((int(names[j]), int(partner))))
-            out.append(Instability(pair, onset, float(abs(f)), end, refined, end_refined))
+        run = [keys[i][j] for i in range(mu.size)]
+        i = 0
+        while i < mu.size:
+            if run[i] is None:
+                i += 1
+                continue
+            s = i
+            while i < mu.size and run[i] == run[s]:
+                i += 1
+            e = i  # the run is mu[s:e]
+            if s == 0:
+                onset = (float(mu[0]), True)
+            elif run[s - 1] is None:
+                onset = _onset(model, mu, tracks[:, j], s, values)
+            else:  # growing on with another partner: this pair merged within the step
+                onset = _starts(model, mu[s - 1], mu[s], tracks[s, j], values)
+            end = (None, True) if e == mu.size else _end(model, mu, tracks[:, j], e, values)
+            f = abs(_root_near(model, onset[0], tracks[s, j], values).imag) / (2 * np.pi)
+            out.append(Instability(run[s], onset[0], float(f), end[0], onset[1], end[1]))
     return tuple(sorted(out, key=lambda x: (x.mu_cr, x.modes)))
