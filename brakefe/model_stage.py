@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.store import get_modes
-from brakefe.params import Case
+from brakefe.params import Case, CaseError
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.reductor import Reduction, reduce_components
 from brakefe.rom.whole_brake import Reference, doubled_case, reference_model
@@ -82,8 +82,32 @@ def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
     return out
 
 
+def check_undamped(case: Case) -> None:
+    """Refuse a damped case here: ``brakefe run`` and its studies (trust checks, the whole-brake
+    reference, the maps) analyse the undamped model only, so a damped case would be analysed
+    without its damping. The damped analysis runs on a model file (``brakefe cea`` on a
+    ``reduced_model.npz`` with ``D``, ``D1``) and from Python (``brakefe.rom.reductor.
+    reduce_components`` + ``brakefe.analysis.damped.damped_stability``).
+
+    Raises
+    ------
+    CaseError
+        Naming the first damping field that is not zero.
+    """
+    d = case.damping
+    for name in ("drum_modal_ratio", "shoe_modal_ratio", "lining_pressure"):
+        value = getattr(d, name)
+        if value != 0:
+            raise CaseError(
+                f"damping.{name} = {value!r}: brakefe run and its studies analyse the undamped model "
+                "only (every damping field 0); analyse a damped model with brakefe cea on a model file "
+                "that has D and D1, or from Python (reduce_components + damped_stability)")
+
+
 def model_stage(case: Case, cache: str | os.PathLike[str] | None = None) -> ModelStage:
-    """Build (or load from the cache) the model of ``case.analysis.basis``."""
+    """Build (or load from the cache) the model of ``case.analysis.basis`` (undamped cases only:
+    :func:`check_undamped`)."""
+    check_undamped(case)
     a = case.analysis
     if a.basis == "whole_brake":
         ref = reference_model(case, directory=cache)

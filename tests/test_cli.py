@@ -127,6 +127,12 @@ BAD_INPUTS = [
     (["mesh", "--component", "drum", "--out", "others"], "extension must be .msh or .vtu"),
     (["mesh", "--component", "drum", "--out", "a_file/drum.msh"], "cannot write in"),
     (["run", "--set", "placement.shoe_angles_deg=[0, 90]"], "the shoes overlap"),
+    (["run", "--set", "damping.drum_modal_ratio=1.5"], "damping.drum_modal_ratio = 1.5: must lie in [0, 1)"),
+    (["run", "--set", "damping.sliding_speed=0"], "damping.sliding_speed = 0"),
+    (["run", "--set", "damping.lining_pressure=1e5"],
+     "damping.lining_pressure = 100000.0: brakefe run and its studies analyse the undamped model only"),
+    (["sweep", "--param", "k", "--values", "0.9:1.1:3", "--set", "damping.shoe_modal_ratio=0.01"],
+     "damping.shoe_modal_ratio = 0.01: brakefe run"),
 ]
 
 

@@ -165,3 +165,59 @@ def test_damped_model_is_saved_and_read(tmp_path):
                                model.damping_matrix(0.3))
     with pytest.raises(ModelError, match="must be symmetric"):
         _damped(_two_dof(1e5, 2e5, 1e4), Term("damping", np.array([[1.0, 2.0], [0.0, 1.0]])))
+
+
+def test_cea_reads_a_damped_model_and_tabulates_its_unstable_modes(tmp_path, capsys):
+    """brakefe cea on a file with D: the damped onset (Routh-Hurwitz), stability.csv with the damping
+    ratios, and the commercial-style table of the unstable modes at the friction values asked for."""
+    import json
+
+    from brakefe.cli import main
+
+    w1, w2, beta, c = (2 * np.pi * 100) ** 2, (2 * np.pi * 110) ** 2, 4e5, (5.0, 40.0)
+    model = _damped(_two_dof(w1, w2, beta), Term("damping", np.diag(c)))
+    path = model.save(tmp_path / "damped.npz")
+    out = tmp_path / "out"
+    assert main(["cea", str(path), "--mu", "0:2:201", "--at", "0.05,0.5", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert printed.startswith("damped model")
+    data = json.loads((out / "stability.json").read_text())
+    assert data["mu_cr_min"] == pytest.approx(_routh_hurwitz_mu_cr(w1, w2, beta, *c), rel=1e-8)
+    head = (out / "stability.csv").read_text().splitlines()[1].split(",")
+    assert head == ["mu", "f1_hz", "f2_hz", "sigma1_per_s", "sigma2_per_s", "zeta1", "zeta2"]
+    rows = (out / "complex_modes.csv").read_text().splitlines()[2:]
+    assert len(rows) == 1  # stable at mu = 0.05 (below 0.0689), one growing mode at 0.5
+    mu, f, sigma, zeta = (float(v) for v in rows[0].split(","))
+    lam = damped_roots(model, 0.5)
+    top = lam[np.argmax(lam.real)]
+    assert mu == 0.5 and f == pytest.approx(top.imag / (2 * np.pi), rel=1e-6)
+    assert sigma == pytest.approx(top.real, rel=1e-6) and zeta == pytest.approx(-top.real / abs(top), rel=1e-6)
+    assert main(["cea", str(path), "--at", "-1"]) == 2
+
+
+def test_damped_brake_model_split_by_the_half_turn_equals_the_whole():
+    """A damped component-mode model of the (half-turn symmetric) coarse brake: its damping
+    commutes with the rotation, and the two blocks give the onsets of the whole model."""
+    from test_rom import CASE, _modes
+
+    from brakefe.params import with_overrides
+    from brakefe.rom.reductor import reduce_components
+    from brakefe.rom.symmetry import half_turn_blocks
+
+    case = with_overrides(CASE, ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.001",
+                                 "damping.friction_velocity_slope=-0.02", "damping.lining_pressure=3e5",
+                                 "damping.sliding_speed=5"])
+    model = reduce_components(case, _modes("drum", 20), _modes("shoe", 20)).model
+    assert model.damped and half_turn_blocks(model) is not None
+    whole = dataclasses.replace(model, labels=tuple(("q", i + 1) for i in range(model.n)))
+    assert half_turn_blocks(whole) is None
+    mu = np.linspace(0, 0.6, 61)
+    split, ref = damped_stability(model, mu, workers=1), damped_stability(whole, mu, workers=1)
+    assert ref.instabilities
+    np.testing.assert_allclose(sorted(x.mu_cr for x in split.instabilities),
+                               sorted(x.mu_cr for x in ref.instabilities), rtol=1e-7, atol=1e-12)
+    np.testing.assert_allclose(sorted(x.frequency_hz for x in split.instabilities),
+                               sorted(x.frequency_hz for x in ref.instabilities), rtol=1e-7)
+    # the friction damping is what the case asks for: zeta and the slope sweep without FE work
+    assert set(model.damping.parameters) == {"zeta_d", "zeta_s", "dmu_dv", "mu"}
+    assert model.with_parameters(dmu_dv=0.0).damping_matrix(0.0).trace() > model.damping_matrix(0.0).trace()

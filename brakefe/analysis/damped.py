@@ -20,7 +20,7 @@ Rigid-body roots (|lambda| below 1e-7 of the largest) are neutral and left out.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.linalg as sla
@@ -28,9 +28,11 @@ from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
 from brakefe.analysis.stability import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
+from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
+from brakefe.rom.symmetry import half_turn_blocks
 
-__all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "PAIR_TOL"]
+__all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "complex_modes", "PAIR_TOL"]
 
 #: Relative frequency difference below which a growing root is said to merge with a partner.
 PAIR_TOL = 1e-3
@@ -153,7 +155,8 @@ def _off_axis(lam: np.ndarray) -> np.ndarray:
     return np.abs(s.imag) > COMPLEX_TOL * np.abs(s)
 
 
-def damped_stability(model: ReducedModel, mu: np.ndarray, **values: float) -> DampedStabilityResult:
+def damped_stability(model: ReducedModel, mu: np.ndarray, workers: int | None = None,
+                     **values: float) -> DampedStabilityResult:
     """Track the roots of the damped model over ``mu`` and find every interval of growth.
 
     Parameters
@@ -162,33 +165,67 @@ def damped_stability(model: ReducedModel, mu: np.ndarray, **values: float) -> Da
         A reduced model (undamped models are analysed as damped with D = 0).
     mu
         Friction grid, ascending (its first value is where the roots are named).
+    workers
+        Processes for the half-turn blocks (default: one per core).
     values
         Other parameter values (default: the model's nominal values).
+
+    Notes
+    -----
+    A half-turn symmetric model is analysed as its two exact blocks (its damping commutes with the
+    rotation too: modal damping per component, friction damping on a symmetric contact grid), in
+    parallel, as the undamped analysis. Rigid-body motion (zero static frequency) is left out, as
+    there: an unsupported shoe that a falling friction law drags round is outside the model.
     """
     mu = np.asarray(mu, dtype=float)
-    s0, _ = static_order(model.with_parameters(**values) if values else model)
-    f0 = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
+    model = model.with_parameters(**values) if values else model
+    blocks = half_turn_blocks(model)
+    parts = [b.model for b in blocks] if blocks else [model]
+    s0_all = np.concatenate([static_order(m)[0] for m in parts])
+    order = np.argsort(s0_all.real, kind="stable")
+    rank = np.empty(order.size, dtype=int)
+    rank[order] = np.arange(order.size)  # global 0-based static number of each block mode
+    f0 = np.sqrt(np.maximum(s0_all[order].real, 0.0)) / (2 * np.pi)
     zero = tuple(int(i) + 1 for i in np.flatnonzero(f0 < _ZERO * max(f0.max(), 1e-300)))
+    tracks, names, events, start = [], [], [], 0
+    for part, (t, local, found) in zip(parts, map_jobs(_block_job, [(p, mu) for p in parts], workers)):
+        to_global = {j + 1: int(rank[start + j]) + 1 for j in range(part.n)}
+        start += part.n
+        tracks.append(t)
+        names += [to_global[n] for n in local]
+        events += [replace(x, modes=tuple(sorted(to_global[m] for m in x.modes))) for x in found]
+    tracks = np.hstack(tracks)
+    by_name = np.argsort(names)
+    return DampedStabilityResult(mu, tracks[:, by_name], tuple(int(names[i]) for i in by_name), f0, zero,
+                                 tuple(sorted(events, key=lambda x: (x.mu_cr, x.modes))))
+
+
+def _block_job(job: tuple) -> tuple[np.ndarray, list[int], tuple[Instability, ...]]:
+    return _damped_block(*job)
+
+
+def _damped_block(model: ReducedModel, mu: np.ndarray) -> tuple[np.ndarray, list[int], tuple[Instability, ...]]:
+    """Tracked oscillating roots of one (block) model, the 1-based static mode (in its own order)
+    each starts from, and its intervals of growth in those names."""
+    values: dict = {}
+    s0, _ = static_order(model)
+    f0 = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
+    moving = np.flatnonzero(f0 >= _ZERO * max(f0.max(), 1e-300))
     with threadpool_limits(limits=1, user_api="blas"):
-        state = damped_roots(model, mu[0], vectors=True, **values)
+        state = damped_roots(model, mu[0], vectors=True)
         tracks = np.empty((mu.size, state[0].size), dtype=complex)
         tracks[0] = state[0]
         for i in range(1, mu.size):
             state = _advance(model, state, mu[i - 1], mu[i], values)
             tracks[i] = state[0]
-        size = np.abs(tracks[0]).max()
-        keep = np.flatnonzero(np.abs(tracks[0]) > _ZERO * size)
-        tracks = tracks[:, keep]
-        # name each root by the static mode it starts from (nearest frequency)
-        moving = np.array([i for i in range(f0.size) if i + 1 not in zero])
-        cost = np.abs(tracks[0].imag[:, None] / (2 * np.pi) - f0[moving][None, :])
+        # the oscillating roots, named by the static mode they start from (nearest frequency)
+        keep = np.flatnonzero(tracks[0].imag > _ZERO * np.abs(tracks[0]).max())
+        cost = np.abs(tracks[0, keep].imag[:, None] / (2 * np.pi) - f0[moving][None, :])
         rows, cols = linear_sum_assignment(cost)
-        names = np.zeros(keep.size, dtype=int)
-        names[rows] = moving[cols] + 1
-        order = np.argsort(names)
-        tracks, names = tracks[:, order], names[order]
+        tracks = tracks[:, keep[rows]]
+        names = moving[cols] + 1
         events = _events(model, mu, tracks, names, values)
-    return DampedStabilityResult(mu, tracks, tuple(int(n) for n in names), f0, zero, events)
+    return tracks, [int(n) for n in names], events
 
 
 def _root_near(model: ReducedModel, m: float, guess: complex, values: dict) -> complex:
@@ -280,43 +317,70 @@ def _end(model, mu, track, e, values) -> tuple[float, bool]:
 
 def _keys(tracks: np.ndarray, grows: np.ndarray, names: np.ndarray) -> list[list]:
     """For each grid point and growing root its pair (its name and that of the decaying root of
-    the same frequency, within PAIR_TOL, ascending; its own name twice if none); None elsewhere."""
-    keys = [[None] * tracks.shape[1] for _ in range(tracks.shape[0])]
-    for i, j in zip(*np.nonzero(grows)):
-        others = np.flatnonzero(~grows[i])
-        partner = names[j]
-        if others.size:
-            gap = np.abs(tracks[i, others].imag - tracks[i, j].imag)
-            k = int(np.argmin(gap))
-            if gap[k] <= PAIR_TOL * abs(tracks[i, j].imag):
-                partner = names[others[k]]
-        keys[i][j] = tuple(sorted((int(names[j]), int(partner))))
+    the same frequency, within PAIR_TOL, ascending; its own name twice if none); None elsewhere.
+    A partner is kept while it still qualifies, so that two nearly coincident candidates (e.g. an
+    in-phase and an anti-phase mode) do not make the pair flicker."""
+    n_mu, n = tracks.shape
+    keys = [[None] * n for _ in range(n_mu)]
+    for j in range(n):
+        partner = None
+        for i in np.flatnonzero(grows[:, j]):
+            others = np.flatnonzero(~grows[i])
+            tol = PAIR_TOL * abs(tracks[i, j].imag)
+            near = others[np.abs(tracks[i, others].imag - tracks[i, j].imag) <= tol]
+            if partner not in near:
+                partner = (int(near[np.argmin(np.abs(tracks[i, near].imag - tracks[i, j].imag))])
+                           if near.size else None)
+            keys[i][j] = tuple(sorted((int(names[j]), int(names[j] if partner is None else names[partner]))))
     return keys
 
 
 def _events(model, mu, tracks, names, values) -> tuple[Instability, ...]:
-    """Every interval in which a tracked root grows with one partner, refined at both ends."""
+    """Every interval in which a tracked root grows, refined at both ends. A root that changes
+    partner while growing is split into two intervals only where it stops growing in between (an
+    undamped pair that splits and the next that merges within one friction step); a damped root
+    that grows on through a near approach to another mode is one interval, named by the partner
+    it had at its onset."""
     grows = _grows(tracks)
     keys = _keys(tracks, grows, names)
     out = []
+
+    def close(start, end):
+        (value, refined), s, pair = start
+        f = abs(_root_near(model, value, tracks[s, j], values).imag) / (2 * np.pi)
+        out.append(Instability(pair, value, float(f), end[0], refined, end[1]))
+
     for j in range(tracks.shape[1]):
-        run = [keys[i][j] for i in range(mu.size)]
-        i = 0
-        while i < mu.size:
-            if run[i] is None:
-                i += 1
-                continue
-            s = i
-            while i < mu.size and run[i] == run[s]:
-                i += 1
-            e = i  # the run is mu[s:e]
-            if s == 0:
-                onset = (float(mu[0]), True)
-            elif run[s - 1] is None:
-                onset = _onset(model, mu, tracks[:, j], s, values)
-            else:  # growing on with another partner: this pair merged within the step
-                onset = _starts(model, mu[s - 1], mu[s], tracks[s, j], values)
-            end = (None, True) if e == mu.size else _end(model, mu, tracks[:, j], e, values)
-            f = abs(_root_near(model, onset[0], tracks[s, j], values).imag) / (2 * np.pi)
-            out.append(Instability(run[s], onset[0], float(f), end[0], onset[1], end[1]))
+        start = None  # (onset, its grid index, pair) of the interval under way
+        for i in range(mu.size):
+            if grows[i, j] and start is None:
+                onset = (float(mu[0]), True) if i == 0 else _onset(model, mu, tracks[:, j], i, values)
+                start = (onset, i, keys[i][j])
+            elif grows[i, j] and keys[i][j] != keys[i - 1][j]:
+                stop = _stops(model, mu[i - 1], mu[i], tracks[i - 1, j], values)
+                if stop[1]:  # it stopped growing within the step: two intervals
+                    close(start, stop)
+                    start = (_starts(model, mu[i - 1], mu[i], tracks[i, j], values), i, keys[i][j])
+            elif not grows[i, j] and start is not None:
+                close(start, _end(model, mu, tracks[:, j], i, values))
+                start = None
+        if start is not None:
+            close(start, (None, True))
     return tuple(sorted(out, key=lambda x: (x.mu_cr, x.modes)))
+
+
+def complex_modes(model: ReducedModel, mu_values, unstable_only: bool = True) -> list[dict]:
+    """The complex modes at each friction value, as a commercial solver tabulates them: one row
+    ``{"mu", "frequency_hz", "real_part_per_s", "damping_ratio"}`` per root of the upper
+    half-plane (each conjugate pair once), only the growing ones with ``unstable_only``,
+    ascending in frequency; rigid-body roots left out. For damped and undamped models alike."""
+    rows = []
+    for mu in np.atleast_1d(np.asarray(mu_values, dtype=float)):
+        lam = damped_roots(model, float(mu))
+        lam = lam[(lam.imag > 0) & (np.abs(lam) > _ZERO * np.abs(lam).max())]
+        if unstable_only:
+            lam = lam[_grows(lam)]
+        for x in lam[np.argsort(lam.imag)]:
+            rows.append({"mu": float(mu), "frequency_hz": float(x.imag / (2 * np.pi)),
+                         "real_part_per_s": float(x.real), "damping_ratio": float(-x.real / abs(x))})
+    return rows

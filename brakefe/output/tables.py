@@ -24,6 +24,8 @@ __all__ = [
     "write_stability_csv",
     "write_sweep_csv",
     "write_map_csv",
+    "write_complex_modes_csv",
+    "complex_modes_text",
 ]
 
 
@@ -97,17 +99,24 @@ def write_stability_json(result: StabilityResult, path: str | os.PathLike[str], 
 
 
 def write_stability_csv(result: StabilityResult, path: str | os.PathLike[str]) -> Path:
-    """mu and, per tracked mode, frequency [Hz] and growth rate [1/s], as CSV (atomic)."""
-    n = result.static_frequencies_hz.size
-    head = ["mu"] + [f"f{j + 1}_hz" for j in range(n)] + [f"sigma{j + 1}_per_s" for j in range(n)]
+    """mu and, per tracked mode, frequency [Hz] and growth rate [1/s], as CSV (atomic); for a
+    damped analysis (:class:`brakefe.analysis.damped.DampedStabilityResult`, whose tracked roots
+    are named by their static modes) also the damping ratio of each."""
+    f, g = result.frequencies_hz, result.growth_rates
+    names = getattr(result, "modes", range(1, f.shape[1] + 1))
+    damped = hasattr(result, "modes")
+    head = (["mu"] + [f"f{j}_hz" for j in names] + [f"sigma{j}_per_s" for j in names]
+            + ([f"zeta{j}" for j in names] if damped else []))
     lines = [
         "# tracked complex eigenvalues lambda = sigma + i omega of mode j (1-based, ascending at "
-        "mu = 0); f = omega / 2 pi [Hz], sigma [1/s] (> 0 unstable)",
+        "mu = 0); f = omega / 2 pi [Hz], sigma [1/s] (> 0 unstable)"
+        + ("; zeta = -sigma / |lambda| (< 0 unstable)" if damped else ""),
         ",".join(head),
     ]
-    f, g = result.frequencies_hz, result.growth_rates
+    z = result.damping_ratios if damped else None
     for i, mu in enumerate(result.mu):
-        lines.append(",".join([f"{mu:.6g}"] + [f"{x:.6f}" for x in f[i]] + [f"{x:.6e}" for x in g[i]]))
+        lines.append(",".join([f"{mu:.6g}"] + [f"{x:.6f}" for x in f[i]] + [f"{x:.6e}" for x in g[i]]
+                              + ([f"{x:.6e}" for x in z[i]] if damped else [])))
     atomic_write_text(path, "\n".join(lines) + "\n")
     return Path(path)
 
@@ -138,3 +147,27 @@ def write_map_csv(smap: "StabilityMap", path: str | os.PathLike[str]) -> Path:
                          f"{'' if f != f else f'{f:.2f}'}")
     atomic_write_text(path, "\n".join(lines) + "\n")
     return Path(path)
+
+
+_COMPLEX_HEAD = ("mu", "frequency_hz", "real_part_per_s", "damping_ratio")
+
+
+def write_complex_modes_csv(rows: list[dict], path: str | os.PathLike[str]) -> Path:
+    """The complex-mode table (:func:`brakefe.analysis.damped.complex_modes`) as CSV (atomic)."""
+    lines = ["# unstable complex modes lambda = sigma + i omega: frequency omega / 2 pi [Hz], real part "
+             "sigma [1/s] (> 0 unstable), damping ratio -sigma / |lambda| (< 0 unstable)",
+             ",".join(_COMPLEX_HEAD)]
+    lines += [f"{r['mu']:.6g},{r['frequency_hz']:.6f},{r['real_part_per_s']:.6e},{r['damping_ratio']:.6e}"
+              for r in rows]
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return Path(path)
+
+
+def complex_modes_text(rows: list[dict]) -> str:
+    """The complex-mode table as text, one row per unstable mode and friction value."""
+    if not rows:
+        return "no unstable complex mode at the friction values asked for\n"
+    lines = [f"{'mu':>8} {'frequency [Hz]':>15} {'real part [1/s]':>16} {'damping ratio':>14}"]
+    lines += [f"{r['mu']:8.4f} {r['frequency_hz']:15.2f} {r['real_part_per_s']:16.4f} {r['damping_ratio']:14.3e}"
+              for r in rows]
+    return "\n".join(lines) + "\n"

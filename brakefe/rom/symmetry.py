@@ -69,6 +69,13 @@ def _shoe_slices(model: ReducedModel) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return drum, s1, s2
 
 
+def _matrices(model: ReducedModel):
+    """Every stiffness and damping matrix of ``model`` (each must commute with the rotation)."""
+    yield from model.operator.matrices()
+    if model.damping is not None:
+        yield from model.damping.matrices()
+
+
 def _violation(p: np.ndarray, x: np.ndarray) -> float:
     scale = np.abs(x).max()
     return 0.0 if scale == 0 else float(np.abs(p @ x @ p.T - x).max() / scale)
@@ -86,14 +93,15 @@ def _coupled_blocks(model: ReducedModel, tol: float) -> tuple[SymmetryBlock, Sym
     if not np.all(np.isin(comp, names)) or not all(np.any(comp == c) for c in names):
         return None
     p = np.diag(np.where(comp == names[0], 1.0, -1.0))
-    if max(_violation(p, m) for m in model.operator.matrices()) > tol:
+    if max(_violation(p, m) for m in _matrices(model)) > tol:
         return None
     blocks = []
     for name, label in zip(("in_phase", "anti_phase"), names):
         own = np.flatnonzero(comp == label)
         t = np.zeros((model.n, own.size))
         t[own, np.arange(own.size)] = 1.0
-        sub = ReducedModel(model.operator.restricted(own), tuple(model.labels[i] for i in own), model.values)
+        sub = ReducedModel(model.operator.restricted(own), tuple(model.labels[i] for i in own), model.values,
+                           damping=None if model.damping is None else model.damping.restricted(own))
         blocks.append(SymmetryBlock(name, t, sub))
     return blocks[0], blocks[1]
 
@@ -121,7 +129,7 @@ def half_turn_blocks(model: ReducedModel, tol: float = SYMMETRY_TOL) -> tuple[Sy
     p = np.zeros((model.n, model.n))
     p[drum, drum] = parity
     p[s1, s2] = p[s2, s1] = 1.0
-    if max(_violation(p, m) for m in model.operator.matrices()) > tol:
+    if max(_violation(p, m) for m in _matrices(model)) > tol:
         return None
     blocks = []
     for name, sign in (("in_phase", 1.0), ("anti_phase", -1.0)):
@@ -133,7 +141,8 @@ def half_turn_blocks(model: ReducedModel, tol: float = SYMMETRY_TOL) -> tuple[Sy
         t[s2, cols] = sign / np.sqrt(2.0)
         labels = tuple(model.labels[i] for i in own) + tuple(
             (f"shoes_{name}", i) for _, i in (model.labels[j] for j in s1))
-        sub = ReducedModel(model.operator.transformed(t), labels, model.values)
+        sub = ReducedModel(model.operator.transformed(t), labels, model.values,
+                           damping=None if model.damping is None else model.damping.transformed(t))
         blocks.append(SymmetryBlock(name, t, sub))
     return blocks[0], blocks[1]
 
