@@ -83,25 +83,24 @@ def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
 
 
 def check_undamped(case: Case) -> None:
-    """Refuse a damped case here: ``brakefe run`` and its studies (trust checks, the whole-brake
-    reference, the maps) analyse the undamped model only, so a damped case would be analysed
-    without its damping. The damped analysis runs on a model file (``brakefe cea`` on a
-    ``reduced_model.npz`` with ``D``, ``D1``) and from Python (``brakefe.rom.reductor.
-    reduce_components`` + ``brakefe.analysis.damped.damped_stability``).
+    """Refuse a damped case on a basis that cannot carry its damping: the whole-brake model (the
+    default, and the reference the paper's basis is checked against) has no damping terms yet,
+    so a damped case would be analysed without its damping. On the paper's basis (without the
+    whole-brake check) every stage analyses the damped model.
 
     Raises
     ------
     CaseError
         Naming the first damping field that is not zero.
     """
-    d = case.damping
+    d, a = case.damping, case.analysis
     for name in ("drum_modal_ratio", "shoe_modal_ratio", "lining_pressure"):
         value = getattr(d, name)
-        if value != 0:
+        if value != 0 and (a.basis != "paper" or a.full_order_modes):
             raise CaseError(
-                f"damping.{name} = {value!r}: brakefe run and its studies analyse the undamped model "
-                "only (every damping field 0); analyse a damped model with brakefe cea on a model file "
-                "that has D and D1, or from Python (reduce_components + damped_stability)")
+                f"damping.{name} = {value!r}: the damped model is built on the paper's basis only "
+                f"(analysis.basis = 'paper', analysis.full_order_modes = 0; here basis = {a.basis!r}, "
+                f"full_order_modes = {a.full_order_modes}): the whole-brake model has no damping terms yet")
 
 
 def model_stage(case: Case, cache: str | os.PathLike[str] | None = None) -> ModelStage:

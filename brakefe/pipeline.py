@@ -119,7 +119,16 @@ def _write_model_files(st: ModelStage, out: Path, full_output: bool) -> None:
 
 
 def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndarray:
-    """Eigenvector of the growing root just above mu_cr (the squeal mode at onset)."""
+    """Eigenvector of the growing root just above mu_cr (the squeal mode at onset); of the
+    damped model's quadratic problem where it has damping."""
+    if model.damped:
+        from brakefe.analysis.damped import damped_roots
+
+        lam, q = damped_roots(model, mu_cr * (1 + 1e-6) + 1e-9, vectors=True)
+        target = 1j * np.sqrt(s_pair)
+        growing = np.flatnonzero(lam.real > 0)
+        pool = growing if growing.size else np.arange(lam.size)
+        return q[:, pool[np.argmin(np.abs(lam[pool] - target))]]
     s, v = eigen(model.stiffness(mu_cr * (1 + 1e-6) + 1e-9))
     growing = np.flatnonzero(s.imag < 0)  # sigma = -Im sqrt(s) > 0
     pick = growing[np.argmin(np.abs(s[growing] - s_pair))] if growing.size else np.argmin(np.abs(s - s_pair))

@@ -86,7 +86,8 @@ def check_rows(result: StabilityResult, phases: np.ndarray, doubled: Compared,
         change = abs(twin["mu_cr"] - ins.mu_cr) / ins.mu_cr if twin else None
         band_ok = ins.frequency_hz <= band_hz
         gap = abs(f0[ins.modes[1] - 1] - f0[ins.modes[0] - 1])
-        gap_ok = gap >= GAP_RULE * ins.frequency_hz
+        # a single growing mode (damped model) has no pair whose gap the mesh must resolve
+        gap_ok = ins.modes[0] == ins.modes[1] or gap >= GAP_RULE * ins.frequency_hz
         checks = {
             "contact_mesh_doubled_mu_cr": twin["mu_cr"] if twin else None,
             "contact_mesh_relative_change": change,

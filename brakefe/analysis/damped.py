@@ -32,7 +32,8 @@ from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.symmetry import half_turn_blocks
 
-__all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "complex_modes", "PAIR_TOL"]
+__all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "selected", "complex_modes",
+           "PAIR_TOL"]
 
 #: Relative frequency difference below which a growing root is said to merge with a partner.
 PAIR_TOL = 1e-3
@@ -315,6 +316,28 @@ def _end(model, mu, track, e, values) -> tuple[float, bool]:
     return found if found[1] else _stops(model, mu[e - 1], mu[e], track[e - 1], values)
 
 
+#: Share of its largest static-mode participation above which a second static mode makes a
+#: growing damped root a flutter pair of the two.
+PAIR_SHARE = 0.3
+
+
+def _made_of(model, static: np.ndarray, onset: float, end: float | None, guess: complex) -> tuple[int, int]:
+    """The static modes (1-based) a growing root is made of just after its onset: the two of
+    largest participation |phi_k^T q| if the second is at least PAIR_SHARE of the first (a damped
+    flutter pair, whose frequencies approach without coinciding), else the first twice (a mode
+    that grows on its own, e.g. through a falling friction law)."""
+    stop = onset + 1e-3 if end is None else min(onset + 1e-3, 0.5 * (onset + end))
+    m = onset + 1e-3 * (stop - onset) + 1e-12
+    lam, q = damped_roots(model, m, vectors=True)
+    k = np.argmin(np.abs(lam - guess))
+    share = np.abs(static.T @ q[:, k])
+    order = np.argsort(share)[::-1]
+    a = int(order[0]) + 1
+    if order.size < 2 or share[order[1]] < PAIR_SHARE * share[order[0]]:
+        return a, a
+    return tuple(sorted((a, int(order[1]) + 1)))
+
+
 def _keys(tracks: np.ndarray, grows: np.ndarray, names: np.ndarray) -> list[list]:
     """For each grid point and growing root its pair (its name and that of the decaying root of
     the same frequency, within PAIR_TOL, ascending; its own name twice if none); None elsewhere.
@@ -345,9 +368,13 @@ def _events(model, mu, tracks, names, values) -> tuple[Instability, ...]:
     keys = _keys(tracks, grows, names)
     out = []
 
+    _, static = static_order(model)
+
     def close(start, end):
         (value, refined), s, pair = start
         f = abs(_root_near(model, value, tracks[s, j], values).imag) / (2 * np.pi)
+        if pair[0] == pair[1]:  # no partner of its frequency: which modes is it made of?
+            pair = _made_of(model, static, value, end[0], tracks[s, j])
         out.append(Instability(pair, value, float(f), end[0], refined, end[1]))
 
     for j in range(tracks.shape[1]):
@@ -384,3 +411,17 @@ def complex_modes(model: ReducedModel, mu_values, unstable_only: bool = True) ->
             rows.append({"mu": float(mu), "frequency_hz": float(x.imag / (2 * np.pi)),
                          "real_part_per_s": float(x.real), "damping_ratio": float(-x.real / abs(x))})
     return rows
+
+
+def selected(result: DampedStabilityResult, first_only: bool = False, f_max: float | None = None,
+             min_gap: float | None = None) -> DampedStabilityResult:
+    """``result`` with the intervals the undamped analysis would report under the same options:
+    squeal frequency <= ``f_max`` [Hz], a pair's static frequencies >= ``min_gap`` x its squeal
+    frequency apart (a single growing mode has no pair to resolve), with ``first_only`` the
+    earliest of those alone."""
+    f0 = result.static_frequencies_hz
+    keep = [x for x in result.instabilities
+            if (f_max is None or x.frequency_hz <= f_max)
+            and (min_gap is None or x.modes[0] == x.modes[1]
+                 or abs(f0[x.modes[1] - 1] - f0[x.modes[0] - 1]) >= min_gap * x.frequency_hz)]
+    return replace(result, instabilities=tuple(keep[:1] if first_only else keep))

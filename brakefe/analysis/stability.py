@@ -252,6 +252,11 @@ def stability_analysis(
     OpenBLAS's two threads.
     """
     model = model.with_parameters(k=k, k_h=k_h).with_parameters(**(parameters or {}))
+    if model.damped:  # q'' + (D + mu D1) q' + K q = 0: the damped analysis, the same filters
+        from brakefe.analysis.damped import damped_stability, selected
+
+        mu = np.unique(np.concatenate([[0.0], np.asarray(mu, dtype=float)]))
+        return selected(damped_stability(model, mu, workers), first_only, f_max, min_gap)
     with threadpool_limits(limits=1, user_api="blas"):
         return _stability_analysis(model, mu, workers, first_only, f_max, min_gap)
 
