@@ -190,6 +190,19 @@ def _cmd_convergence(args: argparse.Namespace) -> int:
     return 0
 
 
+def _value_range(text: str) -> np.ndarray:
+    """START:STOP:N as an array (any finite values, START < STOP; each parameter's own bounds
+    are checked by the command)."""
+    try:
+        start, stop, count = text.split(":")
+        values = np.linspace(float(start), float(stop), int(count))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected START:STOP:N, e.g. 0.8:1.3:26") from None
+    if values.size < 2 or not np.all(np.isfinite(values)) or values[0] >= values[-1]:
+        raise argparse.ArgumentTypeError(f"{text!r}: need N >= 2 and START < STOP")
+    return values
+
+
 def _mu_range(text: str) -> np.ndarray:
     """START:STOP:N as an array (non-negative values)."""
     try:
@@ -332,6 +345,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise CaseError(f"--param {exc.args[0]}") from None
     if name == "k" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
+    if name in ("mu", "k_h", "k_bz", "k_bt") and values.min() < 0:
+        raise CaseError(f"--values: {args.param} must be >= 0")
+    if name in ("zeta_d", "zeta_s") and not (values.min() >= 0 and values.max() < 1):
+        raise CaseError(f"--values: {args.param} (a damping ratio) must lie in [0, 1)")
     model, f_max = _study_model(case, args.basis)
     with _folder(args) as out:
         if name == "mu":
@@ -504,9 +521,12 @@ def _parser() -> argparse.ArgumentParser:
                             "short name: analysis.lining_stiffness_scale (k, lining_stiffness), "
                             "supports.hydraulic_stiffness (k_h, hydraulic_stiffness), "
                             "supports.backing_plate_stiffness_z (k_bz), "
-                            "supports.backing_plate_stiffness_theta (k_bt); no FE work")
-    sweep.add_argument("--values", type=_mu_range, required=True,
-                       help="START:STOP:N (mu; k of Eq. 12; or a stiffness in N/m)")
+                            "supports.backing_plate_stiffness_theta (k_bt), and of a damped model "
+                            "(paper basis) damping.drum_modal_ratio (zeta_d), damping.shoe_modal_ratio "
+                            "(zeta_s), damping.friction_velocity_slope (dmu_dv); no FE work")
+    sweep.add_argument("--values", type=_value_range, required=True,
+                       help="START:STOP:N (mu; k of Eq. 12; a stiffness in N/m; a damping ratio; "
+                            "a friction-velocity slope in s/m)")
     sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep)")
     _basis_argument(sweep)
     sweep.set_defaults(run=_cmd_sweep)

@@ -221,3 +221,53 @@ def test_damped_brake_model_split_by_the_half_turn_equals_the_whole():
     # the friction damping is what the case asks for: zeta and the slope sweep without FE work
     assert set(model.damping.parameters) == {"zeta_d", "zeta_s", "dmu_dv", "mu"}
     assert model.with_parameters(dmu_dv=0.0).damping_matrix(0.0).trace() > model.damping_matrix(0.0).trace()
+
+
+def test_damping_parameters_sweep_like_any_affine_parameter():
+    """d mu / d v and a modal damping ratio sweep without FE work: each point's mu_cr,min equals
+    a separate damped analysis of the model built with that value."""
+    from test_rom import CASE, _modes
+
+    from brakefe.analysis.sweeps import stiffness_sweep
+    from brakefe.params import with_overrides
+    from brakefe.rom.reductor import reduce_components
+
+    base = ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002",
+            "damping.friction_velocity_slope=-0.001", "damping.lining_pressure=3e5", "damping.sliding_speed=5"]
+    drum, shoe = _modes("drum", 20), _modes("shoe", 20)
+    model = reduce_components(with_overrides(CASE, base), drum, shoe).model
+    mu = np.linspace(0, 0.6, 61)
+    for field, values in (("damping.friction_velocity_slope", [-0.01, -0.001, 0.0]),
+                          ("damping.drum_modal_ratio", [0.0, 0.002, 0.01])):
+        sweep = stiffness_sweep(model, field, np.array(values), mu, workers=1)
+        for v, found in zip(values, sweep.mu_cr_min):
+            separate = reduce_components(with_overrides(CASE, [*base, f"{field}={v!r}"]), drum, shoe).model
+            expected = stability_analysis(separate, mu, first_only=True).mu_cr_min
+            assert (np.isnan(found) and expected is None) or found == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_a_damped_paper_basis_run_end_to_end(tmp_path, monkeypatch):
+    """brakefe run on a damped case (paper basis, no whole-brake check): every stage analyses the
+    damped model; the summary's headline is a damped onset the checks passed or flagged; the
+    reduced model file carries the damping."""
+    import json
+
+    from brakefe.cli import main
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    argv = ["run", "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "modal.drum_modes=16",
+            "--set", "modal.shoe_modes=16", "--set", "contact.n_theta=24", "--set", "contact.n_z=4",
+            "--set", "analysis.mu_steps=101", "--set", "analysis.k_sweep_steps=3", "--set", "analysis.sweep_mu_steps=21",
+            "--set", "analysis.basis=paper", "--set", "analysis.full_order_modes=0",
+            "--set", "damping.drum_modal_ratio=0.005", "--set", "damping.shoe_modal_ratio=0.005",
+            "--set", "damping.friction_velocity_slope=-0.001", "--set", "damping.lining_pressure=3e5",
+            "--set", "damping.sliding_speed=5", "--out", str(tmp_path / "out")]
+    assert main(argv) == 0
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["instabilities"] and s["case"]["damping"]["drum_modal_ratio"] == 0.005
+    model = load_model(tmp_path / "out" / "reduced_model.npz")
+    assert model.damped
+    again = damped_stability(model, np.linspace(0, 0.5, 101))
+    np.testing.assert_allclose(sorted(r["mu_cr"] for r in s["instabilities"]),
+                               sorted(x.mu_cr for x in again.instabilities), rtol=1e-9)
+    assert main([*argv[:-2], "--set", "analysis.basis=whole_brake", "--out", str(tmp_path / "o2")]) == 2
