@@ -173,6 +173,11 @@ def trust_summary(st: ModelStage, case: Case, checks: Checks, result: StabilityR
         if rich or full:
             basis_rule += (f" (within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in "
                            "mu_cr, with the same shoe phase)")
+    if st.model.damped:
+        d = case.damping
+        model_text += (f", damped (modal damping ratio {d.drum_modal_ratio:g} drum, {d.shoe_modal_ratio:g} shoes; "
+                       f"d mu / d v = {d.friction_velocity_slope:g} s/m, contact pressure {d.lining_pressure:g} Pa, "
+                       f"sliding speed {d.sliding_speed:g} m/s)")
     return {
         "model": model_text,
         "band_hz": list(band),
