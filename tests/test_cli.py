@@ -112,8 +112,8 @@ BAD_INPUTS = [
     (["run", "--out", "others"], "exists and holds files brakefe did not write"),
     (["sweep", "--param", "mu", "--values", "0:0.5:11", "--out", "old_run"],
      "holds the results of 'brakefe run', which 'brakefe sweep' would replace"),
-    (["sweep", "--param", "mu", "--values", "1:0:5"], "need N >= 2 and 0 <= START < STOP"),
-    (["sweep", "--param", "mu", "--values", "0:1:1"], "need N >= 2 and 0 <= START < STOP"),
+    (["sweep", "--param", "mu", "--values", "1:0:5"], "need N >= 2 and START < STOP"),
+    (["sweep", "--param", "mu", "--values", "0:1:1"], "need N >= 2 and START < STOP"),
     (["sweep", "--param", "lining_stiffness", "--values", "0:1.2:3"], "lining stiffness scale k must be > 0"),
     (["map", "--k", "0.9:1.1:2", "--k-h", "5e6:1e6:3"], "need N >= 2 and 0 <= START < STOP"),
     (["run", "--set", "analysis.basis_check_modes=40"],
@@ -130,9 +130,9 @@ BAD_INPUTS = [
     (["run", "--set", "damping.drum_modal_ratio=1.5"], "damping.drum_modal_ratio = 1.5: must lie in [0, 1)"),
     (["run", "--set", "damping.sliding_speed=0"], "damping.sliding_speed = 0"),
     (["run", "--set", "damping.lining_pressure=1e5"],
-     "damping.lining_pressure = 100000.0: brakefe run and its studies analyse the undamped model only"),
+     "damping.lining_pressure = 100000.0: the damped model is built on the paper's basis only"),
     (["sweep", "--param", "k", "--values", "0.9:1.1:3", "--set", "damping.shoe_modal_ratio=0.01"],
-     "damping.shoe_modal_ratio = 0.01: brakefe run"),
+     "damping.shoe_modal_ratio = 0.01: the damped model is built on the paper's basis only"),
 ]
 
 

@@ -61,8 +61,9 @@ def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
                   band_hz: tuple[float, float] | None = None, trust_hz: float | None = None) -> Path:
     """Frequencies and growth rates of the tracked modes versus mu (the paper's Fig. 6): the
     modes of each merging pair in a colour of their own, labelled at the merging point, the
-    stable modes grey, frequencies above ``trust_hz`` [Hz] (the trust band's top) shaded.
-    ``band_hz`` limits the modes shown (default: around the unstable pairs)."""
+    stable modes grey, frequencies above ``trust_hz`` [Hz] (the trust band's top) shaded; for a
+    damped analysis also the damping ratios. ``band_hz`` limits the modes shown (default: around
+    the unstable pairs)."""
     f, sigma, mu = result.frequencies_hz, result.growth_rates, result.mu
     f0 = result.static_frequencies_hz
     if band_hz is None:
@@ -71,19 +72,25 @@ def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
             band_hz = (0.9 * min(fs), 1.1 * max(fs))
         else:
             band_hz = (f0[f0 > 0].min(), f0.max())
-    show = np.flatnonzero((f0 >= band_hz[0]) & (f0 <= band_hz[1]))
+    # the static mode (1-based) of each column: all of them in order, or a damped analysis's named roots
+    names = np.asarray(getattr(result, "modes", np.arange(1, f.shape[1] + 1)))
+    damped = hasattr(result, "modes")
+    show = np.flatnonzero((f0[names - 1] >= band_hz[0]) & (f0[names - 1] <= band_hz[1]))
     shown = [ins for ins in result.instabilities if band_hz[0] <= ins.frequency_hz <= band_hz[1]]
     colour = {}
     for n, ins in enumerate(shown):
         for m in ins.modes:
-            colour.setdefault(m - 1, PALETTE[n % len(PALETTE)])
-    fig, (ax1, ax2) = _figure(2, 1, figsize=(8, 7), sharex=True)
-    for j in sorted(show, key=lambda j: j in colour):  # stable first, the pairs on top
-        c, w = (colour[j], 1.6) if j in colour else (_STABLE, 0.8)
+            colour.setdefault(m, PALETTE[n % len(PALETTE)])
+    fig, axes = _figure(3 if damped else 2, 1, figsize=(8, 9.5 if damped else 7), sharex=True)
+    ax1, ax2 = axes[0], axes[1]
+    for j in sorted(show, key=lambda j: names[j] in colour):  # stable first, the pairs on top
+        c, w = (colour[names[j]], 1.6) if names[j] in colour else (_STABLE, 0.8)
         ax1.plot(mu, f[:, j], color=c, lw=w)
         ax2.plot(mu, sigma[:, j], color=c, lw=w)
+        if damped:
+            axes[2].plot(mu, result.damping_ratios[:, j], color=c, lw=w)
     for ins in shown:
-        c = colour[ins.modes[0] - 1]
+        c = colour[ins.modes[0]]
         ax1.plot(ins.mu_cr, ins.frequency_hz, "o", color=c, mec="k", ms=5)
         ax1.annotate(f"{ins.modes[0]}/{ins.modes[1]}", (ins.mu_cr, ins.frequency_hz), color=c,
                      textcoords="offset points", xytext=(4, 4), fontsize=8, fontweight="bold")
@@ -96,9 +103,13 @@ def plot_mu_sweep(result: "StabilityResult", path: str | os.PathLike[str],
         ax1.legend(loc="upper left", fontsize=8)
     ax1.set_ylabel("frequency [Hz]")
     ax2.set_ylabel("growth rate sigma [1/s] (> 0 unstable)")
-    ax2.set_xlabel("friction coefficient mu")
-    ax1.set_title("complex eigenvalues versus friction: merging pairs in colour (dotted: a pair splits)")
-    for ax in (ax1, ax2):
+    if damped:
+        axes[2].set_ylabel("damping ratio zeta (< 0 unstable)")
+        axes[2].axhline(0.0, color="k", lw=0.6)
+    axes[-1].set_xlabel("friction coefficient mu")
+    ax1.set_title("complex eigenvalues versus friction: unstable modes in colour (dotted: stable again)"
+                  + (", damped model" if damped else ""))
+    for ax in axes:
         ax.grid(True, alpha=0.3)
     return _save(fig, path)
 
