@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from conftest import CASES, component_mesh, skfem_mesh
@@ -208,3 +210,19 @@ def test_one_description_per_component_drives_meshing_materials_and_the_cache_ke
     assert component("drum").clamp == "clamp" and component("shoe").clamp is None
     with pytest.raises(ValueError, match="must be one of drum, shoe"):
         component("pad")
+
+
+@pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the signal mask from /proc")
+def test_a_gmsh_session_leaves_sigpipe_ignored():
+    """gmsh.initialize resets SIGPIPE to its default action at the OS level; the session puts
+    Python's handler (ignore) back, so a dead pool worker's pipe raises instead of killing us."""
+    from brakefe.fe.gmsh_io import gmsh_session
+
+    def ignored() -> bool:
+        line = next(x for x in Path("/proc/self/status").read_text().splitlines() if x.startswith("SigIgn"))
+        return bool(int(line.split()[1], 16) >> 12 & 1)  # SIGPIPE = 13
+
+    assert ignored()
+    with gmsh_session("probe"):
+        assert ignored()
+    assert ignored()

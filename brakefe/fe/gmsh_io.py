@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import contextlib
 import os
+import signal
+import threading
 from pathlib import Path
 from typing import Iterator
 
@@ -24,12 +26,16 @@ def gmsh_session(name: str = "brakefe") -> Iterator[object]:
     """Initialise gmsh headless and quiet for the duration of the block, then finalise it.
 
     Yields the ``gmsh`` module. Meshing is single-threaded so that it is reproducible.
+    ``gmsh.initialize`` resets SIGPIPE to its default action behind Python's back (the process is
+    then killed, exit 141, by a write to a closed pipe -- a dead pool worker's, or ``| head``'s --
+    instead of raising BrokenPipeError); Python's own handler is put back.
     """
     import gmsh
 
     if gmsh.isInitialized():
         raise MeshError("gmsh is already initialised: gmsh sessions cannot be nested")
     gmsh.initialize(readConfigFiles=False, interruptible=False)
+    _restore_sigpipe()
     try:
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.option.setNumber("General.NumThreads", 1)
@@ -37,6 +43,12 @@ def gmsh_session(name: str = "brakefe") -> Iterator[object]:
         yield gmsh
     finally:
         gmsh.finalize()
+
+
+def _restore_sigpipe() -> None:
+    """Re-install Python's SIGPIPE handler at the OS level (where there is one to re-install)."""
+    if hasattr(signal, "SIGPIPE") and threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGPIPE, signal.getsignal(signal.SIGPIPE))
 
 
 def _set_mesh_options(gmsh: object, size: float) -> None:
