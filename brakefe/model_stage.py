@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.store import get_modes
-from brakefe.params import Case, CaseError
+from brakefe.params import Case
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.reductor import Reduction, reduce_components
 from brakefe.rom.whole_brake import Reference, doubled_case, reference_model
@@ -82,31 +82,9 @@ def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
     return out
 
 
-def check_undamped(case: Case) -> None:
-    """Refuse a damped case on a basis that cannot carry its damping: the whole-brake model (the
-    default, and the reference the paper's basis is checked against) has no damping terms yet,
-    so a damped case would be analysed without its damping. On the paper's basis (without the
-    whole-brake check) every stage analyses the damped model.
-
-    Raises
-    ------
-    CaseError
-        Naming the first damping field that is not zero.
-    """
-    d, a = case.damping, case.analysis
-    for name in ("drum_modal_ratio", "shoe_modal_ratio", "lining_pressure"):
-        value = getattr(d, name)
-        if value != 0 and (a.basis != "paper" or a.full_order_modes):
-            raise CaseError(
-                f"damping.{name} = {value!r}: the damped model is built on the paper's basis only "
-                f"(analysis.basis = 'paper', analysis.full_order_modes = 0; here basis = {a.basis!r}, "
-                f"full_order_modes = {a.full_order_modes}): the whole-brake model has no damping terms yet")
-
-
 def model_stage(case: Case, cache: str | os.PathLike[str] | None = None) -> ModelStage:
-    """Build (or load from the cache) the model of ``case.analysis.basis`` (undamped cases only:
-    :func:`check_undamped`)."""
-    check_undamped(case)
+    """Build (or load from the cache) the model of ``case.analysis.basis``, with the damping
+    terms of ``case`` if it has any (:mod:`brakefe.rom.damping`)."""
     a = case.analysis
     if a.basis == "whole_brake":
         ref = reference_model(case, directory=cache)

@@ -28,7 +28,7 @@ from brakefe.analysis.design import design_direction
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.io import atomic_write_text, results_folder
-from brakefe.model_stage import ModelStage, check_undamped, model_stage
+from brakefe.model_stage import ModelStage, model_stage
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
 from brakefe.trust import CUTOFF_RULE, GAP_RULE, Checks, checked_instabilities, headline, trust_summary
@@ -82,7 +82,6 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     """
     from brakefe.output import report
 
-    check_undamped(case)  # before anything is written
     say = _log.info
     timings: dict[str, float] = {}
 

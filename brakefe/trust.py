@@ -83,7 +83,10 @@ def check_rows(result: StabilityResult, phases: np.ndarray, doubled: Compared,
     for ins in result.instabilities:
         mine = pair_phase(phases, ins.modes)
         contact_ok, twin = find(ins, mine, doubled, CONTACT_TOL)
-        change = abs(twin["mu_cr"] - ins.mu_cr) / ins.mu_cr if twin else None
+        change = None
+        if twin:  # a damped mode may grow from mu = 0 on (a falling friction law alone)
+            diff = abs(twin["mu_cr"] - ins.mu_cr)
+            change = diff / ins.mu_cr if ins.mu_cr > 0 else (0.0 if diff == 0 else None)
         band_ok = ins.frequency_hz <= band_hz
         gap = abs(f0[ins.modes[1] - 1] - f0[ins.modes[0] - 1])
         # a single growing mode (damped model) has no pair whose gap the mesh must resolve

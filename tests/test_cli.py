@@ -129,10 +129,7 @@ BAD_INPUTS = [
     (["run", "--set", "placement.shoe_angles_deg=[0, 90]"], "the shoes overlap"),
     (["run", "--set", "damping.drum_modal_ratio=1.5"], "damping.drum_modal_ratio = 1.5: must lie in [0, 1)"),
     (["run", "--set", "damping.sliding_speed=0"], "damping.sliding_speed = 0"),
-    (["run", "--set", "damping.lining_pressure=1e5"],
-     "damping.lining_pressure = 100000.0: the damped model is built on the paper's basis only"),
-    (["sweep", "--param", "k", "--values", "0.9:1.1:3", "--set", "damping.shoe_modal_ratio=0.01"],
-     "damping.shoe_modal_ratio = 0.01: the damped model is built on the paper's basis only"),
+    (["run", "--set", "damping.lining_pressure=-1e5"], "damping.lining_pressure = -100000.0"),
 ]
 
 

@@ -11,8 +11,9 @@ import pytest
 from brakefe.analysis.damped import damped_roots, damped_stability
 from brakefe.analysis.stability import stability_analysis
 from brakefe.rom.coupling import Gaps
-from brakefe.rom.damping import friction_damping
-from brakefe.rom.model import ModelError, ReducedModel, load_model
+from brakefe.rom.damping import DampingBasis, component_damping, damping_terms, friction_damping, modal_damping
+from brakefe.rom.contact import contact_grid
+from brakefe.rom.model import ModelError, ReducedModel, case_values, load_model
 from brakefe.rom.operator import AffineOperator, Term
 
 
@@ -246,6 +247,115 @@ def test_damping_parameters_sweep_like_any_affine_parameter():
             assert (np.isnan(found) and expected is None) or found == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
+def test_component_damping_is_modal_damping_on_component_modes_and_follows_the_basis():
+    """On coordinates that are a component's own modes (unit mass block, diagonal stiffness,
+    rigid-body modes included) the Ritz form is diag(2 omega) on that block and zero elsewhere;
+    in any other basis Q of the same space it is Q^T D Q (round-off of the rigid-body modes)."""
+    rng = np.random.default_rng(3)
+    w2 = np.concatenate([[0.0, 0.0], rng.uniform(1e6, 1e9, 8)])
+    n = 16
+    mass, stiffness, expected = (np.zeros((n, n)) for _ in range(3))
+    mass[:10, :10], stiffness[:10, :10] = np.eye(10), np.diag(w2)
+    expected[:10, :10] = modal_damping(w2)
+    np.testing.assert_array_equal(component_damping(mass, stiffness), expected)
+    q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    np.testing.assert_allclose(component_damping(q.T @ mass @ q, q.T @ stiffness @ q), q.T @ expected @ q,
+                               rtol=0, atol=1e-7 * np.abs(expected).max())
+
+
+DAMPED = ["damping.drum_modal_ratio=0.01", "damping.shoe_modal_ratio=0.004",
+          "damping.friction_velocity_slope=-0.001", "damping.lining_pressure=5e5", "damping.sliding_speed=8"]
+
+
+def test_whole_brake_damping_on_component_modes_is_the_papers():
+    """The whole brake's damping (FE blocks of mass and stiffness, friction rows on the FE DOFs)
+    on a basis of the component modes equals the paper's damping on those modes (modal
+    damping, friction gaps projected component by component): one definition, two code paths."""
+    from test_full_order import CASE, _component, _system
+
+    from brakefe.params import with_overrides
+    from brakefe.rom.operators import coupling_operators
+
+    case = with_overrides(CASE, DAMPED)
+    system = _system()
+    drum, shoe = _component("drum", 16), _component("shoe", 16)
+    n_shoes = len(case.placement.shoe_angles_deg)
+    nd, ns = system.drum_free.size, 3 * shoe.mesh.n_nodes
+    basis = np.zeros((system.n_dofs, drum.n_modes + n_shoes * shoe.n_modes))
+    basis[:nd, :drum.n_modes] = drum.shapes[system.drum_free]
+    for i in range(n_shoes):
+        basis[nd + i * ns: nd + (i + 1) * ns, drum.n_modes + i * shoe.n_modes:][:, :shoe.n_modes] = shoe.shapes
+    fe = damping_terms(case, system.damping_basis(basis))
+    gaps, _ = coupling_operators(case, contact_grid(case), drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
+    paper = damping_terms(case, DampingBasis.of_component_modes(drum.omega2, shoe.omega2, n_shoes, gaps,
+                                                                contact_grid(case).area))
+    assert [t.name for t in fe] == [t.name for t in paper] == ["drum_damping", "shoe_damping", "velocity_slope",
+                                                               "slip"]
+    for a, b in zip(fe, paper):
+        assert a.factors == b.factors
+        np.testing.assert_allclose(a.matrix, b.matrix, rtol=0, atol=1e-6 * np.abs(b.matrix).max(), err_msg=a.name)
+
+
+def test_damped_whole_brake_model_decays_at_zero_friction_within_its_ratios():
+    """The whole brake on its coupled modes with modal damping only: at mu = 0 every elastic
+    root decays with a damping ratio between 0 and the largest component ratio (the lining
+    springs are not damped), and the drum's ratio alone reaches the modes where the drum moves."""
+    from test_full_order import CASE, _coupled, _system
+
+    from brakefe.params import with_overrides
+
+    system = _system()
+    omega2, psi, _ = _coupled()
+    db = system.damping_basis(psi)
+    share = np.einsum("ij,ji->i", psi[:system.drum_free.size].T,
+                      system.mass[:system.drum_free.size, :system.drum_free.size] @ psi[:system.drum_free.size])
+    for ratios, top in (((0.01, 0.004), 0.01), ((0.01, 0.0), 0.01)):
+        case = with_overrides(CASE, [f"damping.drum_modal_ratio={ratios[0]}",
+                                     f"damping.shoe_modal_ratio={ratios[1]}"])
+        terms = damping_terms(case, db)
+        d = sum(t.coefficient(case_values(case)) * t.matrix for t in terms if "mu" not in t.factors)
+        z = np.zeros((psi.shape[1],) * 2)
+        model = dataclasses.replace(
+            ReducedModel.from_matrices(omega2, z, z, z, z, tuple(("q", i + 1) for i in range(omega2.size))),
+            damping=AffineOperator((Term("damping", d),)))
+        lam = damped_roots(model, 0.0)
+        lam = lam[(lam.imag > 0) & (np.abs(lam) > 1.0)]  # the four rigid-body modes: |lambda| < 0.01
+        zeta = -lam.real / np.abs(lam)
+        assert zeta.min() > 0 and zeta.max() <= top * (1 + 1e-3)
+        if ratios[1] == 0.0:  # drum damping only: the modes with the drum moving get most of it
+            order = np.argsort(lam.imag)
+            mostly_drum = share[omega2 > 1.0] > 0.9
+            assert np.all(zeta[order][mostly_drum] > 0.5 * ratios[0])
+
+
+def test_a_damped_whole_brake_run_end_to_end(tmp_path, monkeypatch):
+    """brakefe run on a damped case on the default basis: the model, the contact-grid and
+    nested-basis check models all carry the damping; the cached whole brake does not depend
+    on the damping fields (a second damped run reuses it); the headline is a damped onset."""
+    import json
+
+    from brakefe.cli import main
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    argv = ["run", "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "contact.n_theta=24",
+            "--set", "contact.n_z=4", "--set", "analysis.full_order_modes=60", "--set", "analysis.mu_steps=101",
+            "--set", "analysis.k_sweep_steps=3", "--set", "analysis.sweep_mu_steps=21",
+            *(x for kv in DAMPED for x in ("--set", kv))]
+    assert main([*argv, "--out", str(tmp_path / "out")]) == 0
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["case"]["damping"]["drum_modal_ratio"] == 0.01 and "damped" in s["trust"]["model"]
+    model = load_model(tmp_path / "out" / "reduced_model.npz")
+    assert model.damped and set(model.damping.parameters) == {"zeta_d", "zeta_s", "dmu_dv", "mu"}
+    again = damped_stability(model, np.linspace(0, 0.5, 101))
+    np.testing.assert_allclose(sorted(r["mu_cr"] for r in s["instabilities"]),
+                               sorted(x.mu_cr for x in again.instabilities), rtol=1e-9)
+    entries = sorted(p.name for p in (tmp_path / "cache").rglob("reference-*.npz"))
+    assert main([*argv, "--set", "damping.shoe_modal_ratio=0.02", "--out", str(tmp_path / "o2")]) == 0
+    assert sorted(p.name for p in (tmp_path / "cache").rglob("reference-*.npz")) == entries
+    s2 = json.loads((tmp_path / "o2" / "summary.json").read_text())
+    assert s2["case"]["damping"]["shoe_modal_ratio"] == 0.02 and s2["instabilities"] != s["instabilities"]
+
+
 def test_a_damped_paper_basis_run_end_to_end(tmp_path, monkeypatch):
     """brakefe run on a damped case (paper basis, no whole-brake check): every stage analyses the
     damped model; the summary's headline is a damped onset the checks passed or flagged; the
@@ -270,4 +380,3 @@ def test_a_damped_paper_basis_run_end_to_end(tmp_path, monkeypatch):
     again = damped_stability(model, np.linspace(0, 0.5, 101))
     np.testing.assert_allclose(sorted(r["mu_cr"] for r in s["instabilities"]),
                                sorted(x.mu_cr for x in again.instabilities), rtol=1e-9)
-    assert main([*argv[:-2], "--set", "analysis.basis=whole_brake", "--out", str(tmp_path / "o2")]) == 2

@@ -4,8 +4,10 @@ The damped model is q'' + (D + mu D1) q' + K(mu) q = 0, D and D1 affine operator
 like K (:class:`~brakefe.rom.operator.AffineOperator`):
 
 - ``drum_damping``, ``shoe_damping`` (factor zeta_d, zeta_s): viscous damping ratio zeta of each
-  elastic component mode, D = diag(2 zeta omega_i) on the paper's component basis (rigid-body
-  modes, omega = 0, are undamped; residual vectors count with their Rayleigh quotient);
+  elastic mode of the component, the same definition on every basis (:func:`component_damping`):
+  on the paper's component modes D = diag(2 zeta omega_i) exactly; on the whole brake's coupled
+  modes the component's Ritz modes within the basis (its share of the projected mass and
+  stiffness) each get the ratio zeta. Rigid-body modes (omega = 0) are undamped;
 - ``velocity_slope`` (factor dmu_dv = d mu / d v_rel [s/m]): the friction force falls or rises with
   the sliding speed;
 - ``slip`` (factor mu): friction damps the motion across the sliding direction.
@@ -26,18 +28,29 @@ The forces act on the lining and, reversed, on the drum: the generalised force i
 
 both independent of the sense of rotation (they are quadratic in g). Tested against a one-element
 hand calculation in ``tests/test_damping.py``.
+
+Why not Rayleigh damping (alpha M + beta K per component, fitted at two frequencies) on the
+whole brake: its ratio alpha / (2 omega) + beta omega / 2 is exact at the two fit frequencies
+only, e.g. 0.52 zeta at the nominal squeal frequency (2.6 kHz) for a fit at 0.3 and 6 kHz, so
+the two bases would analyse different damping. The Ritz form is the constant-ratio damping
+2 zeta M (M^-1 K)^(1/2) of the component approximated in the basis: it converges to it as the
+basis grows, equals the paper's modal damping where the basis holds the component modes, and
+is tested for both (``tests/test_damping.py``).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
+import scipy.linalg as sla
 
 from brakefe.params import Case
-from brakefe.rom.contact import ContactGrid
 from brakefe.rom.coupling import Gaps
 from brakefe.rom.operator import Term
 
-__all__ = ["DAMPING_FACTORS", "damping_terms", "friction_damping", "modal_damping"]
+__all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "damping_terms", "friction_damping",
+           "modal_damping"]
 
 #: Damping term names and their parameters; ``damping`` is a parameter-free matrix of models
 #: read from files (``D``).
@@ -63,24 +76,86 @@ def friction_damping(gaps: Gaps, normal_force: np.ndarray, speed: float) -> tupl
     return 0.5 * (slope + slope.T), 0.5 * (slip + slip.T)
 
 
-def damping_terms(case: Case, grid: ContactGrid, gaps: Gaps, drum_omega2: np.ndarray,
-                  shoe_omega2: np.ndarray, n_shoes: int) -> tuple[Term, ...]:
-    """The damping terms of ``case`` on the paper's component basis (drum modes, then each shoe's),
-    empty when the case has none (both modal ratios and the lining pressure zero: the paper's
-    undamped model, unchanged). A study of a damping parameter starts from a case where it is
-    non-zero, so that its term is in the model."""
+def component_damping(mass: np.ndarray, stiffness: np.ndarray, rel: float = 1e-10) -> np.ndarray:
+    """Damping per unit modal ratio of one component in a basis where its share of the mass is
+    ``mass`` [-] and of the stiffness ``stiffness`` [1/s^2] (both (N, N), symmetric positive
+    semi-definite): M V diag(2 omega) V^T M over its Ritz modes V (K V = M V omega^2,
+    V^T M V = I) [1/s]. Directions without mass of the component (share below ``rel`` of the
+    largest) carry none of its damping; on coordinates that are its own modes (M a unit block,
+    K = diag(omega^2)) it is :func:`modal_damping` on that block."""
+    mass, stiffness = 0.5 * (mass + mass.T), 0.5 * (stiffness + stiffness.T)
+    m, u = sla.eigh(mass)
+    keep = m > rel * max(m.max(), 1e-300)
+    t = u[:, keep] / np.sqrt(m[keep])
+    w2, y = sla.eigh(t.T @ stiffness @ t)
+    mv = mass @ (t @ y)
+    d = (mv * (2.0 * np.sqrt(np.maximum(w2, 0.0)))) @ mv.T
+    return 0.5 * (d + d.T)
+
+
+@dataclass(frozen=True, eq=False)
+class DampingBasis:
+    """What the damping terms of a basis are made of, in its coordinates (each (N, N)).
+
+    Attributes
+    ----------
+    drum_mass, shoe_mass
+        The drum's and the shoes' share of the (identity) mass [-].
+    drum_stiffness, shoe_stiffness
+        Their share of the structural stiffness [1/s^2] (without the lining springs and supports,
+        which are not damped).
+    slope
+        sum_n A_n g_t,n g_t,n^T [m^2]: the velocity-slope damping per unit contact pressure and
+        unit d mu / d v.
+    slip
+        sum_n A_n g_z,n g_z,n^T [m^2]: the slip damping per unit pressure, mu and 1 / V.
+    """
+
+    drum_mass: np.ndarray
+    drum_stiffness: np.ndarray
+    shoe_mass: np.ndarray
+    shoe_stiffness: np.ndarray
+    slope: np.ndarray
+    slip: np.ndarray
+
+    #: Array names (:meth:`arrays`, :meth:`from_arrays`).
+    FIELDS = ("drum_mass", "drum_stiffness", "shoe_mass", "shoe_stiffness", "slope", "slip")
+
+    @classmethod
+    def of_component_modes(cls, drum_omega2: np.ndarray, shoe_omega2: np.ndarray, n_shoes: int,
+                           gaps: Gaps, area: np.ndarray) -> "DampingBasis":
+        """The paper's basis: drum modes, then each shoe's, with the modal gaps ``gaps`` of the
+        contact elements of areas ``area`` [m^2]."""
+        nd, ns = drum_omega2.size, shoe_omega2.size
+        drum = np.zeros(nd + n_shoes * ns, dtype=bool)
+        drum[:nd] = True
+        w2 = np.concatenate([drum_omega2] + [shoe_omega2] * n_shoes)
+        slope, slip = friction_damping(gaps, area, 1.0)
+        return cls(np.diag(drum * 1.0), np.diag(drum * w2), np.diag(~drum * 1.0), np.diag(~drum * w2),
+                   slope, slip)
+
+    def arrays(self, prefix: str) -> dict[str, np.ndarray]:
+        """The fields as arrays named ``prefix + "damping_" + field``."""
+        return {f"{prefix}damping_{f}": getattr(self, f) for f in self.FIELDS}
+
+    @classmethod
+    def from_arrays(cls, arrays, prefix: str) -> "DampingBasis":
+        """The inverse of :meth:`arrays` (KeyError if one is missing)."""
+        return cls(*(np.asarray(arrays[f"{prefix}damping_{f}"], dtype=float) for f in cls.FIELDS))
+
+
+def damping_terms(case: Case, basis: DampingBasis) -> tuple[Term, ...]:
+    """The damping terms of ``case`` on a basis, empty when the case has none (both modal
+    ratios and the lining pressure zero: the paper's undamped model, unchanged). A study of a
+    damping parameter starts from a case where it is non-zero, so that its term is in the
+    model."""
     d = case.damping
     if d.drum_modal_ratio == 0 and d.shoe_modal_ratio == 0 and d.lining_pressure == 0:
         return ()
-    nd, ns = drum_omega2.size, shoe_omega2.size
-    n = nd + n_shoes * ns
-    drum, shoe = np.zeros((n, n)), np.zeros((n, n))
-    drum[:nd, :nd] = modal_damping(drum_omega2)
-    for i in range(n_shoes):
-        block = slice(nd + i * ns, nd + (i + 1) * ns)
-        shoe[block, block] = modal_damping(shoe_omega2)
-    slope, slip = friction_damping(gaps, d.lining_pressure * grid.area, d.sliding_speed)
-    return (Term("drum_damping", drum, DAMPING_FACTORS["drum_damping"]),
-            Term("shoe_damping", shoe, DAMPING_FACTORS["shoe_damping"]),
-            Term("velocity_slope", slope, DAMPING_FACTORS["velocity_slope"]),
-            Term("slip", slip, DAMPING_FACTORS["slip"]))
+    p = d.lining_pressure
+    return (Term("drum_damping", component_damping(basis.drum_mass, basis.drum_stiffness),
+                 DAMPING_FACTORS["drum_damping"]),
+            Term("shoe_damping", component_damping(basis.shoe_mass, basis.shoe_stiffness),
+                 DAMPING_FACTORS["shoe_damping"]),
+            Term("velocity_slope", p * basis.slope, DAMPING_FACTORS["velocity_slope"]),
+            Term("slip", (p / d.sliding_speed) * basis.slip, DAMPING_FACTORS["slip"]))

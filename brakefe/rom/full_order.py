@@ -41,6 +41,8 @@ from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.solver import factorise
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
+from brakefe.rom.coupling import Gaps
+from brakefe.rom.damping import DampingBasis, friction_damping
 from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
 from brakefe.rom.operator import AffineOperator, Term, coefficient
 from brakefe.rom.operators import coupling_operators
@@ -79,6 +81,11 @@ class FullOrderSystem:
     drum_radial, shoe_radial
         Radial displacement of the drum surface and of each shoe's lining face at the contact
         centroids, per free DOF, shape (M, n_dofs) (for the shoes' phases).
+    tangential, axial
+        Tangential and axial gaps (drum minus lining) at the contact centroids per free DOF,
+        shape (M, n_dofs) (for the friction damping).
+    contact_area
+        Contact element areas [m^2], shape (M,).
     contact_shoe
         Shoe index of each contact centroid, shape (M,).
     split
@@ -102,6 +109,9 @@ class FullOrderSystem:
     values: dict
     drum_radial: sp.csr_matrix
     shoe_radial: sp.csr_matrix
+    tangential: sp.csr_matrix
+    axial: sp.csr_matrix
+    contact_area: np.ndarray
     contact_shoe: np.ndarray
     split: HalfTurnSplit | None
     drum_mesh: ComponentMesh
@@ -155,6 +165,21 @@ class FullOrderSystem:
         k = self.k if k is None else k
         return sp.csc_matrix(self.structure + k * self.a1 + (mu * k) * self.b1 + self.support_stiffness(k_h=k_h))
 
+    def damping_basis(self, basis: np.ndarray) -> DampingBasis:
+        """What the damping terms on ``basis`` (M-orthonormal columns, (n_dofs, N)) are made of:
+        the drum's and the shoes' blocks of the mass and structural stiffness projected on it,
+        and the friction-damping sums of the contact elements."""
+        nd = self.drum_free.size
+        parts = []
+        for block in (slice(0, nd), slice(nd, None)):
+            x = basis[block]
+            for a in (self.mass, self.structure):
+                p = x.T @ (a[block, block] @ x)
+                parts.append(0.5 * (p + p.T))
+        gaps = Gaps(np.zeros((0, basis.shape[1])), np.asarray(self.tangential @ basis), self.contact_area,
+                    np.asarray(self.axial @ basis))
+        return DampingBasis(*parts, *friction_damping(gaps, self.contact_area, 1.0))
+
 
 def lining_fe_matrices(case: Case, ops) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Lining springs at k = 1 (A1) and friction per unit mu (B1) on all FE DOFs of the
@@ -171,6 +196,14 @@ def _radial_rows(ops, nd: int, free: np.ndarray) -> tuple[sp.csr_matrix, sp.csr_
     radial = ops.radial.tocsc()
     drum = sp.hstack([radial[:, :nd], sp.csr_matrix((radial.shape[0], radial.shape[1] - nd))])
     return sp.csr_matrix(drum)[:, free], sp.csr_matrix(drum - radial)[:, free]
+
+
+def _contact_rows(ops, grid: ContactGrid, free: np.ndarray) -> dict:
+    """The contact rows of a :class:`FullOrderSystem` on the free DOFs (``free``) of ``ops``."""
+    drum_radial, shoe_radial = _radial_rows(ops, ops.blocks[0], free)
+    return {"drum_radial": drum_radial, "shoe_radial": shoe_radial,
+            "tangential": sp.csr_matrix(ops.tangential)[:, free], "axial": sp.csr_matrix(ops.axial)[:, free],
+            "contact_area": np.asarray(grid.area, dtype=float), "contact_shoe": grid.shoe}
 
 
 def _mass(m: sp.spmatrix) -> float:
@@ -201,7 +234,6 @@ def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
     a1, b1 = lining_fe_matrices(case, ops)
     supports = {name: on_free(rows.T @ rows) for name, rows in ops.supports().items()}
     nd = kd.shape[0]
-    drum_radial, shoe_radial = _radial_rows(ops, nd, free)
     structure = on_free(sp.block_diag([kd] + [ks] * n_shoes))
     mass = on_free(sp.block_diag([md] + [ms] * n_shoes))
     a1, b1 = on_free(a1), on_free(b1)
@@ -212,8 +244,7 @@ def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
                                    (structure, mass, a1, b1, *supports.values()))
     return FullOrderSystem(
         structure=structure, mass=mass, a1=a1, b1=b1, supports=supports, values=case_values(case),
-        drum_radial=drum_radial, shoe_radial=shoe_radial,
-        contact_shoe=grid.shoe,
+        **_contact_rows(ops, grid, free),
         split=split,
         drum_mesh=drum, shoe_mesh=shoe, drum_free=free[free < nd],
         masses={"drum": _mass(md), "shoe": _mass(ms)},
@@ -229,13 +260,11 @@ def regridded(system: FullOrderSystem, case: Case) -> FullOrderSystem:
     ops = coupling_operators(case, grid, system.drum_mesh, system.shoe_mesh)
     free = system.free_fe_dofs
     a1, b1 = (sp.csc_matrix(x[free][:, free]) for x in lining_fe_matrices(case, ops))
-    drum_radial, shoe_radial = _radial_rows(ops, 3 * system.drum_mesh.n_nodes, free)
     split = system.split
     if split is not None:
         split = fe_half_turn_split(system.drum_mesh.nodes, system.drum_free,
                                    (system.n_dofs - system.drum_free.size) // 2, (a1, b1))
-    return dataclasses.replace(system, a1=a1, b1=b1, drum_radial=drum_radial, shoe_radial=shoe_radial,
-                               contact_shoe=grid.shoe, split=split)
+    return dataclasses.replace(system, a1=a1, b1=b1, **_contact_rows(ops, grid, free), split=split)
 
 
 def enriched_modes(system: FullOrderSystem, guess: np.ndarray, classes: np.ndarray,

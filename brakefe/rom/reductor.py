@@ -30,7 +30,7 @@ from brakefe.fe.store import get_modes
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.rom.coupling import lining_matrices
-from brakefe.rom.damping import damping_terms
+from brakefe.rom.damping import DampingBasis, damping_terms
 from brakefe.rom.model import ReducedModel, case_values, lining_terms, support_terms
 from brakefe.rom.operator import AffineOperator, Term
 from brakefe.rom.operators import coupling_operators, rotation_z
@@ -188,7 +188,8 @@ def reduce_components(case: Case, drum: ComponentModes, shoe: ComponentModes,
     for s in range(n_shoes):
         labels += [(f"shoe{s + 1}", i + 1) for i in range(shoe.n_modes)]
     terms = (Term("modal", np.diag(omega2)), *lining_terms(a1, b1), *support_terms(supports))
-    damping = damping_terms(case, grid, gaps, drum.omega2, shoe.omega2, n_shoes)
+    damping = damping_terms(case, DampingBasis.of_component_modes(drum.omega2, shoe.omega2, n_shoes, gaps,
+                                                                  grid.area))
     model = ReducedModel(AffineOperator(terms), tuple(labels), case_values(case),
                          damping=AffineOperator(damping) if damping else None)
     return Reduction(

@@ -47,7 +47,8 @@ from brakefe.rom.contact import contact_grid
 from brakefe.rom.full_order import (
     coupled_mode_model, coupled_modes, enriched_modes, full_order_system, regridded, shoe_phases,
 )
-from brakefe.rom.model import ReducedModel
+from brakefe.rom.damping import DampingBasis, damping_terms
+from brakefe.rom.model import ReducedModel, case_values
 from brakefe.rom.reductor import ContactModes, Fields, Reduction, combine, placed_fields
 from brakefe.rom.operator import AffineOperator, Term
 
@@ -66,8 +67,9 @@ def nested_size(n: int) -> int:
 
 
 #: Bump when the content or meaning of a cached reference changes (2: contact data,
-#: reconstruction, block Lanczos on the half-turn classes; 3: the model as named affine terms).
-REFERENCE_FORMAT = 3
+#: reconstruction, block Lanczos on the half-turn classes; 3: the model as named affine terms;
+#: 4: what the damping terms are made of, :class:`~brakefe.rom.damping.DampingBasis`).
+REFERENCE_FORMAT = 4
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,14 +170,18 @@ def reference_inputs(case: Case) -> dict:
     }
 
 
-def _reduction(arrays: dict, prefix: str, grid, reconstruction=None) -> Reduction:
-    """A coupled-mode model with its contact data from the stored arrays named ``prefix + key``."""
+def _reduction(arrays: dict, prefix: str, case: Case, grid, reconstruction=None) -> Reduction:
+    """A coupled-mode model of ``case`` with its contact data from the stored arrays named
+    ``prefix + key``: the stored terms, and the damping terms of the case (the cache holds what
+    they are made of, so that it does not depend on the damping fields)."""
     labels = tuple((str(c), i + 1) for i, c in enumerate(arrays[prefix + "labels"]))
     contact = ContactModes(grid, arrays[prefix + "drum_radial"], arrays[prefix + "shoe_radial"])
     meta = json.loads(str(arrays[prefix + "terms"]))
     terms = tuple(Term(m["name"], arrays[f"{prefix}term_{m['name']}"], tuple(m["factors"]), m["symmetric"])
                   for m in meta)
-    return Reduction(ReducedModel(AffineOperator(terms), labels, json.loads(str(arrays["values"]))),
+    damping = damping_terms(case, DampingBasis.from_arrays(arrays, prefix))
+    return Reduction(ReducedModel(AffineOperator(terms), labels, case_values(case),
+                                  damping=AffineOperator(damping) if damping else None),
                      contact, reconstruction)
 
 
@@ -185,7 +191,8 @@ def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -
             **{f"{prefix}term_{t.name}": t.matrix for t in model.operator.terms},
             prefix + "labels": np.array([c for c, _ in model.labels]),
             prefix + "drum_radial": np.asarray(system.drum_radial @ basis),
-            prefix + "shoe_radial": np.asarray(system.shoe_radial @ basis)}
+            prefix + "shoe_radial": np.asarray(system.shoe_radial @ basis),
+            **system.damping_basis(basis).arrays(prefix)}
 
 
 def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,
@@ -194,8 +201,8 @@ def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,
     recon = CoupledReconstruction(drum, shoe, drum_free, modes,
                                   tuple(np.radians(case.placement.shoe_angles_deg)),
                                   case.drum.ring_width / 2 + case.placement.axial_offset)
-    reduction = _reduction(arrays, "", contact_grid(case), recon)
-    doubled = _reduction(arrays, "doubled_", contact_grid(doubled_case(case)))
+    reduction = _reduction(arrays, "", case, contact_grid(case), recon)
+    doubled = _reduction(arrays, "doubled_", case, contact_grid(doubled_case(case)))
     return Reference(reduction, arrays["frequencies_hz"], arrays["phases"], doubled,
                      json.loads(str(arrays["masses"])), json.loads(str(arrays["timings"])))
 
@@ -212,7 +219,8 @@ def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
         if str(d["inputs"]) != canonical_json(inputs) or str(d["key"]) != modal_key(inputs):
             raise ValueError("made from other inputs")
         n = int(inputs["n_modes"])
-        for name in ("frequencies_hz", "phases", "labels", "drum_radial", "terms", "doubled_terms", "values"):
+        for name in ("frequencies_hz", "phases", "labels", "drum_radial", "terms", "doubled_terms", "values",
+                     *(f"{p}damping_{f}" for p in ("", "doubled_") for f in DampingBasis.FIELDS)):
             if name not in d:
                 raise ValueError(f"no {name!r}")
         for name in ("frequencies_hz", "phases", "labels"):
