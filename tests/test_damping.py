@@ -247,6 +247,62 @@ def test_damping_parameters_sweep_like_any_affine_parameter():
             assert (np.isnan(found) and expected is None) or found == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
+def _rh_closed_form(w1, w2, beta, c1, c2) -> float:
+    """The Routh-Hurwitz boundary of the two-DOF quartic in closed form: a1 (a3 a2 - a1) =
+    a3^2 a0 solved for a0 = w1 w2 + (mu beta)^2."""
+    a3, a2, a1 = c1 + c2, w1 + w2 + c1 * c2, c1 * w2 + c2 * w1
+    return np.sqrt(a1 * (a3 * a2 - a1) / a3 ** 2 - w1 * w2) / beta
+
+
+def test_damped_root_derivatives_equal_finite_differences():
+    """d lambda / d p from left and right vectors of the quadratic problem, for mu, both modal
+    ratios, the friction-velocity slope and the lining stiffness of a damped brake model,
+    against central differences (roots well apart from their neighbours)."""
+    from test_rom import CASE, _modes
+
+    from brakefe.analysis.damped import root_derivatives
+    from brakefe.params import with_overrides
+    from brakefe.rom.reductor import reduce_components
+
+    case = with_overrides(CASE, DAMPED)
+    model = reduce_components(case, _modes("drum", 20), _modes("shoe", 20)).model
+    mu = 0.3
+    for name in ("mu", "zeta_d", "zeta_s", "dmu_dv", "k"):
+        lam, d = root_derivatives(model, name, mu)
+        v = mu if name == "mu" else model.values[name]
+        h = 1e-4 * abs(v)
+
+        def at(x):
+            return damped_roots(model, x) if name == "mu" else damped_roots(model.with_parameters(**{name: x}), mu)
+
+        up, down = at(v + h), at(v - h)
+        gap = np.array([np.sort(np.abs(lam - x))[1] for x in lam])
+        ok = (gap > 0.01 * np.abs(lam)) & (np.abs(lam) > 1.0)
+        assert ok.sum() > 20
+        fd = np.array([(up[np.argmin(np.abs(up - x))] - down[np.argmin(np.abs(down - x))]) / (2 * h)
+                       for x in lam[ok]])
+        np.testing.assert_allclose(d[ok], fd, rtol=1e-4, atol=1e-6 * np.abs(fd).max(), err_msg=name)
+
+
+@pytest.mark.parametrize("c1, c2", [(5.0, 40.0), (0.5, 0.05)])
+def test_damped_onset_derivative_is_that_of_the_routh_hurwitz_boundary(c1, c2):
+    """d mu_cr / d zeta of the two-DOF model's damping on each coordinate, analytic (left and
+    right vectors at the onset) against the closed-form boundary differentiated."""
+    from brakefe.analysis.damped import damped_onset_derivative
+
+    w1, w2, beta = (2 * np.pi * 100) ** 2, (2 * np.pi * 110) ** 2, 4e5
+    model = _damped(_two_dof(w1, w2, beta), Term("drum_damping", np.diag([c1, 0.0]), ("zeta_d",)),
+                    Term("shoe_damping", np.diag([0.0, c2]), ("zeta_s",)))
+    res = damped_stability(model, np.linspace(0, 2.0, 201))
+    onset = res.instabilities[0]
+    assert onset.mu_cr == pytest.approx(_rh_closed_form(w1, w2, beta, c1, c2), rel=1e-8)
+    for name, (e1, e2) in (("zeta_d", (1.0, 0.0)), ("zeta_s", (0.0, 1.0))):
+        h = 1e-6
+        fd = (_rh_closed_form(w1, w2, beta, c1 * (1 + e1 * h), c2 * (1 + e2 * h))
+              - _rh_closed_form(w1, w2, beta, c1 * (1 - e1 * h), c2 * (1 - e2 * h))) / (2 * h)
+        assert damped_onset_derivative(model, onset.mu_cr, onset.frequency_hz, name) == pytest.approx(fd, rel=1e-5)
+
+
 def test_component_damping_is_modal_damping_on_component_modes_and_follows_the_basis():
     """On coordinates that are a component's own modes (unit mass block, diagonal stiffness,
     rigid-body modes included) the Ritz form is diag(2 omega) on that block and zero elsewhere;

@@ -30,10 +30,11 @@ from threadpoolctl import threadpool_limits
 from brakefe.analysis.stability import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
 from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
+from brakefe.rom.operator import parameter_name
 from brakefe.rom.symmetry import half_turn_blocks
 
 __all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "selected", "complex_modes",
-           "PAIR_TOL"]
+           "root_derivatives", "damped_onset_derivative", "PAIR_TOL"]
 
 #: Relative frequency difference below which a growing root is said to merge with a partner.
 PAIR_TOL = 1e-3
@@ -425,3 +426,59 @@ def selected(result: DampedStabilityResult, first_only: bool = False, f_max: flo
             and (min_gap is None or x.modes[0] == x.modes[1]
                  or abs(f0[x.modes[1] - 1] - f0[x.modes[0] - 1]) >= min_gap * x.frequency_hz)]
     return replace(result, instabilities=tuple(keep[:1] if first_only else keep))
+
+
+def root_derivatives(model: ReducedModel, parameter: str, mu: float) -> tuple[np.ndarray, np.ndarray]:
+    """The roots lambda of the upper half-plane (as :func:`damped_roots` with ``vectors``) and
+    their derivatives d lambda / d p [rad/s per unit of p] for any parameter of the model
+    (``"mu"``, a short name, case field or alias), from left and right eigenvectors.
+
+    With Q(lambda) = lambda^2 I + lambda C + K, right vector x (Q x = 0) and left vector y
+    (y^H Q = 0), differentiating y^H Q(lambda(p), p) x = 0 gives
+
+        d lambda / d p = -y^H (lambda dC/dp + dK/dp) x / y^H (2 lambda I + C) x,
+
+    dK/dp and dC/dp from the affine operators (dC/dmu = D1). x and y are the displacement
+    parts of the companion matrix's right and left vectors ([x; lambda x] and [., y]). Valid for
+    simple roots; at a coalescence (an undamped pair merging) the derivative is infinite.
+    """
+    name = parameter_name(parameter)
+    n = model.n
+    values = {**model.values, "mu": float(mu)}
+    c = model.damping_matrix(mu)
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -model.stiffness(mu)
+    a[n:, n:] = -c
+    lam, left, right = sla.eig(a, left=True, right=True, check_finite=False)
+    tiny = 1e-12 * max(np.abs(lam).max(), 1e-300)
+    upper = np.flatnonzero(lam.imag > tiny)
+    real = np.flatnonzero(np.abs(lam.imag) <= tiny)
+    pick = np.concatenate([upper, real[np.argsort(-lam[real].real)]])[:n]
+    lam, x, y = lam[pick], right[:n, pick], left[n:, pick]
+    dk = model.operator.derivative(name, values)
+    dc = np.zeros((n, n)) if model.damping is None else model.damping.derivative(name, values)
+    num = np.einsum("ij,ij->j", y.conj(), lam * (dc @ x) + dk @ x)
+    den = np.einsum("ij,ij->j", y.conj(), 2 * lam * x + c @ x)
+    return lam, -num / den
+
+
+def damped_onset_derivative(model: ReducedModel, mu_cr: float, frequency_hz: float, parameter: str) -> float:
+    """d mu_cr / d p of the damped root that starts to grow at ``mu_cr`` with frequency
+    ``frequency_hz`` [Hz], for any parameter p of the model but mu.
+
+    Along the boundary the growth rate sigma(mu, p) = Re lambda stays zero, so
+    d mu_cr / d p = -(d sigma / d p) / (d sigma / d mu), both from :func:`root_derivatives` at the
+    root on the imaginary axis nearest the squeal frequency. NaN where sigma does not cross zero
+    there (a root that grows from the start of the friction range).
+
+    Returns
+    -------
+    d mu_cr / d p in 1 / [unit of p].
+    """
+    lam, d_mu = root_derivatives(model, "mu", mu_cr)
+    _, d_p = root_derivatives(model, parameter, mu_cr)
+    k = int(np.argmin(np.abs(lam - 2j * np.pi * frequency_hz)))
+    if abs(lam[k].real) > 1e-6 * abs(lam[k]) or d_mu[k].real <= 0:
+        return float("nan")
+    return float(-d_p[k].real / d_mu[k].real)

@@ -5,26 +5,30 @@ Two answers, both on the reduced model, neither a guess:
 - the **lining-stiffness map** (the paper's Fig. 9): the lining stiffness in the swept range with
   the largest mu_cr,min (or stable up to mu_max), which may be set by another pair than today's;
 - the **onset sensitivities** of the headline pair, d mu_cr / d p for every parameter of the
-  model (:func:`brakefe.analysis.sensitivity.onset_derivative`), turned into the change of mu_cr
-  for a step of each parameter that can be made: +-10 % of a non-zero nominal value, +1 MN/m of
-  a support stiffness that is zero today. Local: valid while that pair sets mu_cr,min.
+  model (:func:`brakefe.analysis.sensitivity.onset_derivative`; for a damped model
+  :func:`brakefe.analysis.damped.damped_onset_derivative`), turned into the change of mu_cr for
+  a step of each parameter that can be made: +-10 % of a non-zero nominal value, else the step
+  of :data:`ZERO_STEPS` (e.g. +1 MN/m of a support stiffness that is zero today). Local: valid
+  while that pair sets mu_cr,min.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from brakefe.analysis.damped import damped_onset_derivative
 from brakefe.analysis.sensitivity import onset_derivative
 from brakefe.analysis.sweeps import StiffnessSweep
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.operator import PARAMETERS
 
-__all__ = ["design_direction", "RELATIVE_STEP", "ABSOLUTE_STEP"]
+__all__ = ["design_direction", "RELATIVE_STEP", "ZERO_STEPS"]
 
 #: Step of a parameter with a non-zero nominal value, as a share of it.
 RELATIVE_STEP = 0.1
-#: Step of a support stiffness that is zero today [N/m].
-ABSOLUTE_STEP = 1e6
+#: Step of a parameter that is zero today, by its unit: a support stiffness [N/m], a damping
+#: ratio or the friction-velocity slope [s/m].
+ZERO_STEPS = {"N/m": 1e6, "-": 1e-3, "s/m": 1e-3}
 
 
 def _map(sweep: StiffnessSweep, nominal: float) -> dict:
@@ -45,14 +49,19 @@ def _map(sweep: StiffnessSweep, nominal: float) -> dict:
 
 def _steps(model: ReducedModel, headline: dict) -> list[dict]:
     out = []
+    derivative = damped_onset_derivative if model.damped else onset_derivative
     for name in model.parameters[1:]:
         nominal = float(model.values[name])
-        d = onset_derivative(model, headline["mu_cr"], headline["frequency_hz"], name)
-        step = RELATIVE_STEP * nominal if nominal > 0 else ABSOLUTE_STEP
-        # the direction that raises mu_cr, if the parameter can go that way (stiffnesses >= 0)
-        sign = 1.0 if d >= 0 or nominal - step < 0 else -1.0
+        d = derivative(model, headline["mu_cr"], headline["frequency_hz"], name)
+        if not np.isfinite(d):  # a root that grows from the start of the range: no boundary to move
+            continue
+        unit = PARAMETERS[name].unit
+        step = RELATIVE_STEP * abs(nominal) if nominal != 0 else ZERO_STEPS[unit]
+        # the direction that raises mu_cr, if the parameter can go that way (stiffnesses and
+        # damping ratios >= 0; the friction-velocity slope either way)
+        sign = 1.0 if d >= 0 or (unit != "s/m" and nominal - step < 0) else -1.0
         out.append({"parameter": PARAMETERS[name].field or name, "meaning": PARAMETERS[name].meaning,
-                    "unit": PARAMETERS[name].unit, "nominal": nominal,
+                    "unit": unit, "nominal": nominal,
                     "d_mu_cr": d, "step": sign * step, "mu_cr_change": d * sign * step})
     return sorted(out, key=lambda r: -r["mu_cr_change"])
 
