@@ -263,6 +263,12 @@ def _cmd_run(args: argparse.Namespace) -> int:
         "no converged instability in the trusted band" if top is None else
         f"mu_cr,min = {onset_text(top, 4)} (modes {top['modes'][0]}/{top['modes'][1]}, "
         f"{top['frequency_hz']:.0f} Hz, shoes {top['phases'][0]}, converged)"))
+    plain = summary["without_damping"]
+    if plain is not None:
+        base = plain["headline"]
+        print("without damping (checked alike): " + ("no converged instability" if base is None else
+              f"mu_cr,min = {onset_text(base, 4)} (modes {base['modes'][0]}/{base['modes'][1]}, "
+              f"{base['frequency_hz']:.0f} Hz)"))
     for r in rows:
         flag = "" if r["converged"] else (
             "  (outside the trusted band)" if not r["checks"]["in_trust_band"] else "  (not converged)")

@@ -4,8 +4,9 @@ A composition of named stages, each with a typed result:
 
 model (:mod:`brakefe.model_stage`: the whole FE brake on its coupled modes, cached -- the default
 -- or the paper's component modes) -> stability (complex eigenvalue analysis over the friction
-range) -> checks (:mod:`brakefe.trust`: every instability checked, the headline) -> lining map
-(mu_cr,min over the lining stiffness, the same rule) -> outputs (figures, tables, squeal mode
+range) -> checks (:mod:`brakefe.trust`: every instability checked, the headline) -> for a damped
+case, the same brake without damping, checked alike (the side-by-side of the report) -> lining
+map (mu_cr,min over the lining stiffness, the same rule) -> outputs (figures, tables, squeal mode
 shapes) -> summary.json and report.html, written all-or-nothing into the results folder.
 """
 
@@ -33,7 +34,7 @@ from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
 from brakefe.trust import CUTOFF_RULE, GAP_RULE, Checks, checked_instabilities, headline, trust_summary
 
-__all__ = ["run", "Stability", "stability_stage", "lining_map_stage"]
+__all__ = ["run", "Stability", "stability_stage", "lining_map_stage", "without_damping"]
 
 _log = logging.getLogger(__name__)
 
@@ -60,6 +61,19 @@ def lining_map_stage(case: Case, model: ReducedModel, band_hz: tuple[float, floa
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
     return stiffness_sweep(model, "lining_stiffness", ks, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
                            f_max=band_hz[1], min_gap=GAP_RULE)
+
+
+def without_damping(case: Case, cache: str | os.PathLike[str] | None = None) -> dict:
+    """The brake of a damped ``case`` without its damping, analysed and checked as ``brakefe run``
+    analyses it (the same basis and checks; the model from the cache): its headline and every
+    converged instability, as in ``summary.json`` (``without_damping``)."""
+    plain = dataclasses.replace(case, damping=type(case.damping)())
+    st = model_stage(plain, cache)
+    stab = stability_stage(plain, st.model)
+    rows = checked_instabilities(plain, st, stab.result, stab.mu, cache).rows
+    top = headline(rows)
+    return {"mu_cr_min": None if top is None else top["mu_cr"], "headline": top,
+            "converged": [r for r in rows if r["converged"]]}
 
 
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
@@ -97,10 +111,11 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         timed("model_files", lambda: _write_model_files(st, tmp, full_output))
         stab = timed("cea", lambda: stability_stage(case, st.model))
         checks = timed("checks", lambda: checked_instabilities(case, st, stab.result, stab.mu, cache))
+        plain = timed("without_damping", lambda: without_damping(case, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
         sweep = timed("lining_stiffness_map", lambda: lining_map_stage(case, st.model, st.band_hz))
         files = timed("outputs", lambda: _outputs(case, st, stab, checks, sweep, tmp, full_output))
-        summary = _summary(case, st, stab, checks, sweep, files, timings)
+        summary = _summary(case, st, stab, checks, sweep, files, timings, plain)
         atomic_write_text(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
         report.write_report(summary, tmp)
     return summary
@@ -218,8 +233,8 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
 
 
 def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep: StiffnessSweep,
-             files: dict, timings: dict) -> dict:
-    """``summary.json``."""
+             files: dict, timings: dict, plain: dict | None) -> dict:
+    """``summary.json`` (``plain``: :func:`without_damping` of a damped case, else None)."""
     a, result = case.analysis, stab.result
     top = headline(checks.rows)
     return {
@@ -238,6 +253,7 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep:
         "mu_cr_min": None if top is None else top["mu_cr"],
         "headline": top,
         "squeal_propensity": squeal_propensity(None if top is None else top["mu_cr"], a.mu_max),
+        "without_damping": plain,
         "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale),
         "mu_range": [a.mu_min, a.mu_max],
         "trust": trust_summary(st, case, checks, result),

@@ -400,6 +400,15 @@ def test_a_damped_whole_brake_run_end_to_end(tmp_path, monkeypatch):
     assert main([*argv, "--out", str(tmp_path / "out")]) == 0
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert s["case"]["damping"]["drum_modal_ratio"] == 0.01 and "damped" in s["trust"]["model"]
+    # the same brake without damping, checked alike, side by side in the report: what a plain
+    # brakefe run of the undamped case reports
+    assert main([*argv[:-2 * len(DAMPED)], "--out", str(tmp_path / "plain")]) == 0
+    alone = json.loads((tmp_path / "plain" / "summary.json").read_text())
+    plain = s["without_damping"]
+    assert alone["without_damping"] is None and plain["mu_cr_min"] == alone["mu_cr_min"]
+    assert plain["converged"] == [r for r in alone["instabilities"] if r["converged"]]
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert "<th>without damping</th>" in page and ("With and without damping" in page or "No converged" in page)
     model = load_model(tmp_path / "out" / "reduced_model.npz")
     assert model.damped and set(model.damping.parameters) == {"zeta_d", "zeta_s", "dmu_dv", "mu"}
     again = damped_stability(model, np.linspace(0, 0.5, 101))

@@ -13,6 +13,7 @@ import dataclasses
 import html
 from pathlib import Path
 
+from brakefe.analysis.matching import closest, record_phase
 from brakefe.io import atomic_write_text
 from brakefe.output.tables import end_text, onset_text
 
@@ -114,6 +115,8 @@ def _direction(summary: dict) -> str:
 def _verdict(summary: dict) -> list[str]:
     """The box at the top: whether the brake squeals, where, how sure, and what would help."""
     trust, top = summary["trust"], summary.get("headline")
+    plain = summary.get("without_damping")
+    damped = plain is not None
     lo, hi = trust["band_hz"]
     mu0, mu1 = summary["mu_range"]
     if top is None:
@@ -123,12 +126,12 @@ def _verdict(summary: dict) -> list[str]:
     else:
         phase = top["phases"][0] if len(set(top["phases"])) == 1 else "mixed"
         title = (f"Squeal predicted: {top['frequency_hz']:.0f} Hz from mu = {onset_text(top, 4)} "
-                 f"(modes {top['modes'][0]}/{top['modes'][1]})")
+                 f"({_modes_text(top)})")
         until = ("stays unstable to the end of the range" if top["mu_end"] is None
                  else f"stable again from mu = {end_text(top, 4)}")
         rows = [
-            ("critical friction mu_cr,min", f"{onset_text(top, 4)}, modes {top['modes'][0]}/{top['modes'][1]} "
-             f"merge ({until})" + ("" if top["onset_refined"] else "; onset within one friction step below")),
+            ("critical friction mu_cr,min", f"{onset_text(top, 4)}, {_how(top, damped)} ({until})"
+             + ("" if top["onset_refined"] else "; onset within one friction step below")),
             ("squeal frequency", f"{top['frequency_hz']:.0f} Hz"),
             ("shoe phase", _PHASE_WORDS.get(phase, phase)),
             ("convergence", _checks_text(top, trust)),
@@ -140,6 +143,7 @@ def _verdict(summary: dict) -> list[str]:
         ("squeal propensity", f"{summary['squeal_propensity']:.3f} = 1 - mu_cr,min / mu_max (0: no converged "
          "instability up to mu_max; 1: unstable without friction)"),
         ("what would help", _direction(summary)),
+        *([("without damping", _undamped_text(top, plain))] if damped else []),
         ("model", trust["model"]),
     ]
     body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
@@ -163,8 +167,65 @@ def _verdict(summary: dict) -> list[str]:
     if others:
         lines.append(f"<p>{len(others)} further merging pair(s) are not converged or lie outside the "
                      "trust band; they are listed below, flagged, and never the headline.</p>")
+    if damped:
+        lines += _side_by_side(summary["instabilities"], plain)
     lines.append("</section>")
     return lines
+
+
+def _modes_text(row: dict) -> str:
+    a, b = row["modes"]
+    return f"mode {a}" if a == b else f"modes {a}/{b}"
+
+
+def _how(row: dict, damped: bool) -> str:
+    """How an instability starts: an undamped pair merges; a damped root grows, with a partner
+    it couples with or alone."""
+    a, b = row["modes"]
+    if not damped:
+        return f"modes {a}/{b} merge"
+    return f"mode {a} grows on its own (no partner)" if a == b else f"modes {a}/{b} couple (damped flutter)"
+
+
+def _undamped_text(top: dict | None, plain: dict) -> str:
+    """The damped headline against the same brake's without damping (checked alike)."""
+    base = plain["headline"]
+    if base is None:
+        was = "no converged instability without damping"
+    else:
+        was = (f"without damping mu_cr,min = {onset_text(base, 4)} ({_modes_text(base)}, "
+               f"{base['frequency_hz']:.0f} Hz)")
+    if top is None or base is None:
+        return was + "."
+    change = top["mu_cr"] - base["mu_cr"]
+    word = "raises" if change > 0 else "lowers"
+    return (f"{was}; the damping {word} it by {abs(change):.4f}"
+            + (" -- destabilisation by damping" if change < 0 else "") + ".")
+
+
+def _side_by_side(damped_rows: list[dict], plain: dict) -> list[str]:
+    """The converged unstable modes with and without damping, one row per instability, the same
+    one side by side where the matching rule of the checks finds it in both."""
+    ours = [r for r in damped_rows if r["converged"]]
+    theirs = list(plain["converged"])
+    used: set[int] = set()
+    rows = []
+    for r in ours:
+        cands = [(x["frequency_hz"], x["mu_cr"], record_phase(x)) if i not in used else (float("nan"), 0.0, 0)
+                 for i, x in enumerate(theirs)]
+        i = closest(r["frequency_hz"], r["mu_cr"], record_phase(r), cands)
+        x = None if i is None else theirs[i]
+        if i is not None:
+            used.add(i)
+        rows.append([_modes_text(r), onset_text(r, 4), f"{r['frequency_hz']:.0f}",
+                     "-" if x is None else _modes_text(x), "stable" if x is None else onset_text(x, 4),
+                     "-" if x is None else f"{x['frequency_hz']:.0f}"])
+    rows += [["-", "stable", "-", _modes_text(x), onset_text(x, 4), f"{x['frequency_hz']:.0f}"]
+             for i, x in enumerate(theirs) if i not in used]
+    if not rows:
+        return ["<p>No converged instability with or without damping.</p>"]
+    return ["<h3>With and without damping (converged instabilities)</h3>",
+            _table(["damped: modes", "mu_cr", "Hz", "undamped: modes", "mu_cr", "Hz"], rows, "sbs")]
 
 
 #: The inputs shown in "the case at a glance".
@@ -191,7 +252,8 @@ def _glance(summary: dict, out: Path) -> list[str]:
     for section in case:
         for f in dataclasses.fields(getattr(Case(), section)):
             assumed += "ASSUMED" in f.metadata.get("doc", "")
-    for name in KEY_INPUTS:
+    damped = summary.get("without_damping") is not None
+    for name in KEY_INPUTS + (tuple(f"damping.{k}" for k in case["damping"]) if damped else ()):
         section, key = name.split(".")
         meta = _field(section, key).metadata
         rows.append([name, case[section][key], meta.get("unit") or "-", meta.get("doc", ""),
