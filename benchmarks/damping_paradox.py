@@ -1,13 +1,16 @@
-"""Does damping destabilise the nominal brake? mu_cr,min of the paper's basis (50 + 2 x 50 modes)
-with modal damping on the drum only, the shoes only, both, and with a falling friction law.
+"""Does damping destabilise the nominal brake? mu_cr,min on the whole brake's coupled modes (the
+default) and on the paper's basis (50 + 2 x 50 modes), with modal damping on the drum only, the
+shoes only, both, and with a falling friction law.
 
-Run:  python benchmarks/damping_paradox.py
+Run:  python benchmarks/damping_paradox.py [--basis whole_brake|paper]  (default: both)
 
 Counted as ``brakefe run`` counts (trust band, gap rule), on the nominal friction grid. The rows
 are the README's "destabilisation paradox on the nominal brake" table.
 """
 
 from __future__ import annotations
+
+import argparse
 
 import numpy as np
 
@@ -28,16 +31,28 @@ ROWS = [
 ]
 
 
-def main() -> None:
-    base = with_overrides(Case(), ["analysis.basis=paper", "analysis.full_order_modes=0"])
+BASES = {"whole_brake": ["analysis.basis=whole_brake"],
+         "paper": ["analysis.basis=paper", "analysis.full_order_modes=0"]}
+
+
+def table(basis: str) -> None:
+    """Print the rows on one basis."""
+    base = with_overrides(Case(), BASES[basis])
     mu = np.linspace(base.analysis.mu_min, base.analysis.mu_max, base.analysis.mu_steps)
-    print(f"{'damping':<70} {'mu_cr,min':>9} {'modes':>7} {'f [Hz]':>7}")
+    print(f"\n{basis}\n{'damping':<70} {'mu_cr,min':>9} {'modes':>7} {'f [Hz]':>7}")
     for label, sets in ROWS:
         st = model_stage(with_overrides(base, sets))
         res = stability_analysis(st.model, mu, first_only=True, f_max=st.band_hz[1], min_gap=GAP_RULE)
         x = res.instabilities[0] if res.instabilities else None
         print(f"{label:<70} " + ("stable" if x is None else
                                  f"{x.mu_cr:9.4f} {x.modes[0]:>3}/{x.modes[1]:<3} {x.frequency_hz:7.0f}"))
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--basis", choices=sorted(BASES), action="append")
+    for basis in parser.parse_args().basis or list(BASES):
+        table(basis)
 
 
 if __name__ == "__main__":
