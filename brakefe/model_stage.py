@@ -8,6 +8,7 @@ cached (:mod:`brakefe.rom.whole_brake`); ``"paper"``: the paper's component mode
 
 from __future__ import annotations
 
+import dataclasses
 import os
 from dataclasses import dataclass
 
@@ -67,6 +68,27 @@ class ModelStage:
     def band_hz(self) -> tuple[float, float]:
         """The trust band [Hz]."""
         return 0.0, CUTOFF_RULE * self.top_hz
+
+    def with_parameters(self, **values: float) -> "ModelStage":
+        """The stage with other nominal values of model parameters (:data:`brakefe.rom.operator.
+        PARAMETERS`, short names or case fields) in every model it holds: the same bases, so
+        equal to a new stage of the changed case only where its bases do not depend on them
+        (component modes do not depend on k or a support stiffness; the whole brake's coupled
+        modes do, damping aside).
+
+        Raises
+        ------
+        ModelError
+            For a parameter a model does not have (e.g. a damping ratio of an undamped model).
+        """
+        def changed(r: Reduction) -> Reduction:
+            return dataclasses.replace(r, model=r.model.with_parameters(**values))
+
+        ref = self.reference
+        if ref is not None:
+            ref = dataclasses.replace(ref, reduction=changed(ref.reduction), doubled=changed(ref.doubled))
+        return dataclasses.replace(self, reduction=changed(self.reduction), doubled=changed(self.doubled),
+                                   reference=ref)
 
 
 def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:

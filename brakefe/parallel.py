@@ -16,6 +16,7 @@ a fork should not copy.
 from __future__ import annotations
 
 import atexit
+import contextlib
 import os
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -24,7 +25,7 @@ from typing import Callable, Sequence, TypeVar
 
 from threadpoolctl import threadpool_limits
 
-__all__ = ["map_jobs", "executor", "shutdown"]
+__all__ = ["map_jobs", "executor", "shutdown", "in_process"]
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -35,6 +36,7 @@ PRELOAD = ["brakefe.analysis.stability", "brakefe.analysis.sweeps"]
 _pool: ProcessPoolExecutor | None = None
 _size = 0
 _limits = None  # the worker's BLAS limit (kept referenced for the worker's life)
+_in_process = False
 
 
 def _init_worker() -> None:
@@ -70,6 +72,19 @@ def shutdown() -> None:
 atexit.register(shutdown)
 
 
+@contextlib.contextmanager
+def in_process():
+    """Run every :func:`map_jobs` of the block in this process: inside a task of a distributed
+    study (:mod:`brakefe.uq.engine`) the task is the unit of parallelism, and a Dask worker may
+    not start processes of its own."""
+    global _in_process
+    before, _in_process = _in_process, True
+    try:
+        yield
+    finally:
+        _in_process = before
+
+
 def map_jobs(fn: Callable[[J], R], jobs: Sequence[J], workers: int | None = None) -> list[R]:
     """``[fn(job) for job in jobs]``, shared over ``workers`` processes (default: one per core).
 
@@ -78,7 +93,7 @@ def map_jobs(fn: Callable[[J], R], jobs: Sequence[J], workers: int | None = None
     replaced once.
     """
     workers = min(os.cpu_count() or 1, len(jobs)) if workers is None else min(workers, len(jobs))
-    if workers <= 1:
+    if workers <= 1 or _in_process:
         with threadpool_limits(limits=1, user_api="blas"):
             return [fn(job) for job in jobs]
     try:
