@@ -279,6 +279,43 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _vary(text: str):
+    from brakefe.uq.distributions import parse_vary
+
+    try:
+        return parse_vary(text)
+    except CaseError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 1") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 1")
+    return value
+
+
+def _cmd_uq(args: argparse.Namespace) -> int:
+    from brakefe.uq.study import Study, run_study
+
+    case = _resolve_case(args)
+    fields = [d.field for d in args.vary]
+    if len(set(fields)) != len(fields):
+        raise CaseError(f"--vary: each field once, got {fields}")
+    start = time.perf_counter()
+    s = run_study(Study(case, tuple(args.vary), args.samples, args.seed, args.method), args.out,
+                  workers=args.workers, scheduler=args.scheduler, resume=args.resume)
+    p, (lo, hi) = s["probability_unstable"], s["probability_unstable_95ci"]
+    print(f"{s['n_samples']} samples ({s['reused']} reused, {s['n_failed']} failed): " + (
+        "none evaluated" if p is None else f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f})")
+        + (f"; most influential {s['most_influential_field']}" if s["most_influential_field"] else ""))
+    print(f"wrote {args.out}/ (samples.csv, uq.json, uq.html, figures) in {time.perf_counter() - start:.1f} s")
+    return 1 if args.strict and s["n_failed"] else 0
+
+
 def _cmd_assemble(args: argparse.Namespace) -> int:
     from brakefe.fe.mesh import mesh_component
     from brakefe.rom.full_order import full_order_system
@@ -528,7 +565,7 @@ def _parser() -> argparse.ArgumentParser:
                             "supports.hydraulic_stiffness (k_h, hydraulic_stiffness), "
                             "supports.backing_plate_stiffness_z (k_bz), "
                             "supports.backing_plate_stiffness_theta (k_bt), and of a damped model "
-                            "(paper basis) damping.drum_modal_ratio (zeta_d), damping.shoe_modal_ratio "
+                            "damping.drum_modal_ratio (zeta_d), damping.shoe_modal_ratio "
                             "(zeta_s), damping.friction_velocity_slope (dmu_dv); no FE work")
     sweep.add_argument("--values", type=_value_range, required=True,
                        help="START:STOP:N (mu; k of Eq. 12; a stiffness in N/m; a damping ratio; "
@@ -536,6 +573,25 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep)")
     _basis_argument(sweep)
     sweep.set_defaults(run=_cmd_sweep)
+
+    uq = sub.add_parser("uq", help="robustness study: probability of squeal under scatter, on Dask")
+    _case_arguments(uq)
+    uq.add_argument("--vary", dest="vary", action="append", required=True, type=_vary, metavar="SECTION.KEY=DIST",
+                    help="a varied real-valued field: DIST = uniform:LOW:HIGH, normal:MEAN:SD or "
+                         "lognormal:MEDIAN:SIGMA_LN (repeat for several fields)")
+    uq.add_argument("--samples", type=_positive_int, required=True, help="number of samples N")
+    uq.add_argument("--seed", type=int, default=0, help="seed of the sample sequence (default 0)")
+    uq.add_argument("--method", choices=("mc", "lhs"), default="mc",
+                    help="mc (extends with --resume) or lhs (Latin hypercube of all N)")
+    where = uq.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=_positive_int, default=None,
+                       help="processes of the local Dask cluster (default: one per core)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="an existing Dask cluster, e.g. tcp://HOST:8786")
+    uq.add_argument("--resume", action="store_true", help="reuse the finished samples in --out")
+    uq.add_argument("--strict", action="store_true", help="exit code 1 if any sample failed")
+    uq.add_argument("--out", type=Path, default=Path("uq"), help="study folder (default: uq)")
+    uq.set_defaults(run=_cmd_uq)
 
     smap = sub.add_parser("map", help="two-parameter stability map: mu_cr,min over k x k_h")
     _case_arguments(smap)

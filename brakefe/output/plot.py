@@ -15,7 +15,7 @@ if TYPE_CHECKING:
     from brakefe.analysis.stability import StabilityResult
     from brakefe.analysis.sweeps import StabilityMap, StiffnessSweep
 
-__all__ = ["PALETTE", "plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map"]
+__all__ = ["PALETTE", "plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map", "plot_uq"]
 
 
 def _figure(nrows: int = 1, ncols: int = 1, figsize=(8, 6), sharex: bool = False):
@@ -181,3 +181,46 @@ def plot_stability_map(smap: "StabilityMap", path: str | os.PathLike[str],
     ax.set_ylabel("lining stiffness k (Eq. 12)")
     ax.set_title("stability map: smallest critical friction coefficient")
     return _save(fig, path)
+
+
+def plot_uq(records: list[dict], fields: list[str], stats: dict, folder: str | os.PathLike[str]) -> dict:
+    """The figures of a robustness study (:mod:`brakefe.uq`) in ``folder``: the histogram of
+    mu_cr,min (stable samples counted apart), squeal frequency against mu_cr,min coloured by the
+    most influential field, and the running estimate of P(unstable) with its 95 % interval."""
+    from brakefe.uq.statistics import wilson_interval
+
+    folder = Path(folder)
+    ok = sorted((r for r in records if r["status"] == "ok"), key=lambda r: r["sample"])
+    mu = np.array([np.nan if r["mu_cr_min"] is None else r["mu_cr_min"] for r in ok], dtype=float)
+    out = {}
+    fig, ax = _figure(figsize=(7, 4.5))
+    finite = mu[np.isfinite(mu)]
+    if finite.size:
+        ax.hist(finite, bins=max(5, min(30, finite.size // 3)), color=PALETTE[0])
+    ax.set_xlabel("mu_cr,min (converged)")
+    ax.set_ylabel("samples")
+    ax.set_title(f"{finite.size} of {len(ok)} samples unstable; {len(ok) - finite.size} stable up to mu_max")
+    out["mu_cr_min_histogram"] = _save(fig, folder / "mu_cr_min_histogram.png")
+    fig, ax = _figure(figsize=(7, 4.5))
+    top = stats["most_influential_field"] or (fields[0] if fields else None)
+    unstable = [r for r in ok if r["mu_cr_min"] is not None]
+    if unstable and top is not None:
+        sc = ax.scatter([r["mu_cr_min"] for r in unstable], [r["frequency_hz"] for r in unstable],
+                        c=[r["values"][top] for r in unstable], cmap="viridis", s=18)
+        fig.colorbar(sc, ax=ax, label=top)
+    ax.set_xlabel("mu_cr,min")
+    ax.set_ylabel("squeal frequency [Hz]")
+    out["frequency_vs_mu_cr"] = _save(fig, folder / "frequency_vs_mu_cr.png")
+    fig, ax = _figure(figsize=(7, 4.5))
+    if ok:
+        n = np.arange(1, len(ok) + 1)
+        k = np.cumsum(np.isfinite(mu))
+        ci = np.array([wilson_interval(int(a), int(b)) for a, b in zip(k, n)])
+        ax.fill_between(n, ci[:, 0], ci[:, 1], color=PALETTE[0], alpha=0.25, label="95 % interval")
+        ax.plot(n, k / n, color=PALETTE[0], label="P(unstable)")
+        ax.legend()
+    ax.set_xlabel("samples")
+    ax.set_ylabel("P(unstable)")
+    ax.set_ylim(0, 1)
+    out["probability_convergence"] = _save(fig, folder / "probability_convergence.png")
+    return out

@@ -1,0 +1,83 @@
+"""The samples of a study as tasks of Dask distributed: an in-process ``LocalCluster`` by default,
+or an existing cluster (``dask scheduler`` / ``dask worker``, dask-jobqueue, Kubernetes).
+
+Each task evaluates one :class:`~brakefe.uq.sample.Sample` (:func:`~brakefe.uq.sample.evaluate`),
+keyed by the content hash of its inputs (``brakefe-sample-<hash>``: the same sample is never
+computed twice in one cluster), with its BLAS threads pinned, and is retried on another worker
+when its worker dies (``RETRIES``). Results come back as they finish, and the caller writes each
+one atomically at once, so an interrupted study loses only the samples under way; Ctrl-C cancels
+every task still queued.
+
+Workers must be allowed to start processes (meshing runs in a child process that can be
+killed): the local cluster's are; a separately started worker needs
+``DASK_DISTRIBUTED__WORKER__DAEMON=False`` (README). Each local worker runs one task at a time
+(``threads_per_worker=1``) with ``memory`` bytes declared as its limit, beyond which Dask
+restarts it and retries the task.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+from typing import Callable, Iterator, Sequence
+
+from brakefe.uq.sample import Sample, evaluate, sample_key
+
+__all__ = ["RETRIES", "cluster_client", "run_tasks"]
+
+_log = logging.getLogger(__name__)
+
+#: Times a task is retried when its worker dies (e.g. out of memory).
+RETRIES = 2
+
+
+@contextlib.contextmanager
+def cluster_client(workers: int | None = None, scheduler: str | None = None,
+                   memory: str | int = "auto") -> Iterator["object"]:
+    """A ``dask.distributed.Client``: of the cluster at ``scheduler`` (``tcp://HOST:PORT``), else
+    of a new ``LocalCluster`` of ``workers`` processes (default: one per core) with one thread
+    each and ``memory`` per worker; closed (the local cluster stopped) on exit."""
+    import dask
+    from dask.distributed import Client, LocalCluster
+
+    if scheduler is not None:
+        client = Client(scheduler, timeout="30s")
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    with dask.config.set({"distributed.worker.daemon": False}):
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, memory_limit=memory, silence_logs=logging.WARNING)
+    client = Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+def run_tasks(client, samples: Sequence[Sample], on_result: Callable[[dict], None]) -> None:
+    """Evaluate ``samples`` on ``client``'s cluster, calling ``on_result(record)`` for each as it
+    finishes (in the order they finish). A task that fails even after its retries (its worker
+    died each time) gives a record with status ``failed``. On KeyboardInterrupt every task not
+    yet finished is cancelled and the interrupt raised."""
+    from dask.distributed import as_completed
+
+    futures = {client.submit(evaluate, s, key=f"brakefe-sample-{sample_key(s)}", pure=False,
+                             retries=RETRIES): s for s in samples}
+    try:
+        for future in as_completed(futures):
+            s = futures[future]
+            if future.status == "finished":
+                record = future.result()
+            else:
+                exc = future.exception()
+                record = {"sample": s.index, "key": sample_key(s), "values": dict(s.values), "mu_cr_min": None,
+                          "frequency_hz": None, "modes": None,
+                          "status": f"failed: {type(exc).__name__}: {exc} (after {RETRIES} retries)"}
+            on_result(record)
+    except KeyboardInterrupt:
+        client.cancel(list(futures))
+        raise

@@ -1,0 +1,130 @@
+"""One sample of a robustness study, evaluated as ``brakefe run`` evaluates its case.
+
+A sample is the base case with its varied fields set (``section.key=value``). Its model comes
+from :func:`brakefe.model_stage.model_stage`, so FE work happens only where the sampled fields
+reach a component or the whole brake (the cache serves the rest), except that a sample whose
+varied fields are all model parameters (:data:`brakefe.rom.operator.PARAMETERS`: k, support
+stiffnesses, damping) and leave the whole-brake model's inputs unchanged takes the base stage
+with those values (:meth:`~brakefe.model_stage.ModelStage.with_parameters`): one small
+eigen-analysis, and equal to a new stage because none of its bases depends on them. Then the
+stability over the case's friction range, every instability checked by the trust rule, and the
+headline mu_cr,min (:mod:`brakefe.trust`) -- the number ``brakefe run`` would report.
+
+A sample whose case is invalid, or whose evaluation fails, is a record with its reason.
+"""
+
+from __future__ import annotations
+
+import functools
+import hashlib
+import json
+import traceback
+from dataclasses import dataclass
+
+from threadpoolctl import threadpool_limits
+
+from brakefe import __version__
+from brakefe.errors import BrakefeError
+from brakefe.fe.components import check_mesh_sizes
+from brakefe.model_stage import ModelStage, model_stage
+from brakefe.params import Case, CaseError, dumps_case, loads_case, with_overrides
+from brakefe.parallel import in_process
+from brakefe.rom.model import ModelError
+from brakefe.rom.operator import PARAMETERS
+from brakefe.rom.whole_brake import reference_inputs
+
+__all__ = ["Sample", "base_text", "evaluate", "sample_key"]
+
+_FIELDS = {p.field: p.name for p in PARAMETERS.values() if p.field}
+
+
+@dataclass(frozen=True)
+class Sample:
+    """One sample: its number, the base case (TOML text) and its field values.
+
+    Attributes
+    ----------
+    index
+        0-based sample number in the study's sequence.
+    base
+        The base case as TOML (:func:`brakefe.params.dumps_case`).
+    values
+        ``section.key`` -> value of every varied field.
+    cache
+        Cache folder of the workers (None: their default).
+    threads
+        BLAS threads of the task.
+    """
+
+    index: int
+    base: str
+    values: tuple[tuple[str, float], ...]
+    cache: str | None = None
+    threads: int = 1
+
+    @property
+    def overrides(self) -> list[str]:
+        return [f"{k}={v!r}" for k, v in self.values]
+
+
+def sample_key(sample: Sample) -> str:
+    """Content hash of what the sample's result depends on (base case, values, brakefe version):
+    the Dask task key and the name of its record, so a finished sample is never computed twice."""
+    text = json.dumps({"base": sample.base, "values": sample.values, "version": __version__}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+@functools.lru_cache(maxsize=4)
+def _base_stage(base: str, cache: str | None) -> tuple[Case, ModelStage]:
+    case = loads_case(base, "the study's base case")
+    return case, model_stage(case, cache)
+
+
+def _stage(base: str, case: Case, sample: Sample) -> ModelStage:
+    """The sample's model stage: the base stage with new parameter values where that equals a
+    new stage (see the module notes), else a stage of its own."""
+    names = [_FIELDS.get(f) for f, _ in sample.values]
+    if all(names):
+        base_case, st = _base_stage(base, sample.cache)
+        same_fe = (st.reference is None and case.analysis.basis == "paper") or (
+            reference_inputs(case) == reference_inputs(base_case))
+        if same_fe:
+            try:
+                return st.with_parameters(**{n: v for n, (_, v) in zip(names, sample.values)})
+            except ModelError:  # a parameter the base model lacks (a damping term that is zero there)
+                pass
+    return model_stage(case, sample.cache)
+
+
+def evaluate(sample: Sample) -> dict:
+    """The record of one sample: ``sample``, ``values``, ``mu_cr_min`` and ``frequency_hz`` and
+    ``modes`` of the headline instability (None if none is converged), ``status`` (``"ok"``, or
+    the error naming the field for an invalid case, or the failure)."""
+    from brakefe.pipeline import stability_stage
+    from brakefe.trust import checked_instabilities, headline
+
+    record = {"sample": sample.index, "key": sample_key(sample), "values": dict(sample.values),
+              "mu_cr_min": None, "frequency_hz": None, "modes": None}
+    try:
+        case = with_overrides(loads_case(sample.base, "the study's base case"), sample.overrides)
+        check_mesh_sizes(case)
+        with threadpool_limits(limits=sample.threads), in_process():
+            st = _stage(sample.base, case, sample)
+            stab = stability_stage(case, st.model)
+            rows = checked_instabilities(case, st, stab.result, stab.mu, sample.cache).rows
+        top = headline(rows)
+        if top is not None:
+            record.update(mu_cr_min=top["mu_cr"], frequency_hz=top["frequency_hz"], modes=top["modes"])
+        record["status"] = "ok"
+    except (CaseError, BrakefeError) as exc:
+        record["status"] = f"invalid: {exc}"
+    except Exception as exc:  # noqa: BLE001 -- a failed sample is a result, the study goes on
+        last = traceback.extract_tb(exc.__traceback__)[-1]
+        record["status"] = f"failed: {type(exc).__name__}: {exc} ({last.filename}:{last.lineno})"
+    return record
+
+
+def base_text(case: Case) -> str:
+    """The base case as the TOML text a :class:`Sample` carries."""
+    return dumps_case(case)
+

@@ -1,0 +1,185 @@
+"""A robustness study folder (``brakefe uq``): the samples, their records, and what they show.
+
+The folder is a working folder, marked as the ``uq`` command's: each finished sample's record is
+written at once, atomically, to ``samples/<key>.json`` (its content hash, :func:`~brakefe.uq.
+sample.sample_key`), so ``--resume`` reuses every finished sample of the same base case and
+values and a study extends to more samples with the same sequence (``mc``). A new study without
+``--resume`` starts from no records. When every sample is done: ``samples.csv`` (one row per
+sample in sequence order, identical whatever the workers or the cluster), ``uq.json``, the
+figures and ``uq.html``, each written atomically.
+"""
+
+from __future__ import annotations
+
+import csv
+import html
+import io
+import json
+import logging
+import os
+import shutil
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from brakefe import __version__
+from brakefe.io import MARKER, atomic_write_text, check_results_folder
+from brakefe.params import Case
+from brakefe.uq.distributions import Distribution
+from brakefe.uq.engine import cluster_client, run_tasks
+from brakefe.uq.sample import Sample, base_text, sample_key
+from brakefe.uq.sampling import probabilities
+from brakefe.uq.statistics import summarise
+
+__all__ = ["Study", "run_study", "BAND_WIDTH_HZ"]
+
+_log = logging.getLogger(__name__)
+
+#: Width [Hz] of the frequency bands of the squeal probability.
+BAND_WIDTH_HZ = 1000.0
+
+
+@dataclass(frozen=True)
+class Study:
+    """What a study samples.
+
+    Attributes
+    ----------
+    base
+        The base case (every sample is it with the varied fields set).
+    vary
+        The varied fields and their distributions.
+    n_samples
+        Number of samples N.
+    seed
+        Seed of the sample sequence.
+    method
+        ``"mc"`` or ``"lhs"`` (:mod:`brakefe.uq.sampling`).
+    """
+
+    base: Case
+    vary: tuple[Distribution, ...]
+    n_samples: int
+    seed: int
+    method: str = "mc"
+
+    def samples(self, cache: str | None = None, threads: int = 1) -> list[Sample]:
+        """The N samples, in sequence order."""
+        u = probabilities(self.n_samples, len(self.vary), self.seed, self.method)
+        text = base_text(self.base)
+        return [Sample(i, text, tuple((d.field, float(d.value(u[i, j]))) for j, d in enumerate(self.vary)),
+                       cache, threads) for i in range(self.n_samples)]
+
+
+def _records(folder: Path) -> dict[str, dict]:
+    """The finished records in ``folder`` by key (unreadable ones are ignored: recomputed)."""
+    out = {}
+    for path in folder.glob("*.json"):
+        try:
+            record = json.loads(path.read_text(encoding="utf-8"))
+            if record.get("key") == path.stem:
+                out[path.stem] = record
+        except (OSError, ValueError):
+            continue
+    return out
+
+
+def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None = None,
+              scheduler: str | None = None, resume: bool = False, cache: str | None = None) -> dict:
+    """Run ``study`` into the folder ``out`` on a local cluster of ``workers`` processes or the
+    Dask cluster at ``scheduler``; returns ``uq.json``'s content."""
+    out = check_results_folder(out, "uq")
+    store = out / "samples"
+    if store.exists() and not resume:
+        shutil.rmtree(store)
+    store.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
+    samples = study.samples(cache)
+    done = _records(store)
+    todo = [s for s in samples if sample_key(s) not in done]
+    reused = len(samples) - len(todo)
+    _log.info(f"uq: {len(samples)} samples, {reused} reused, {len(todo)} to evaluate")
+    start = time.perf_counter()
+    records = {k: done[k] for k in (sample_key(s) for s in samples) if k in done}
+    if todo:
+        with cluster_client(workers, scheduler) as client:
+            def keep(record: dict) -> None:
+                atomic_write_text(store / f"{record['key']}.json", json.dumps(record) + "\n")
+                records[record["key"]] = record
+                _log.info(f"uq: sample {record['sample']} {record['status'][:60]}, mu_cr_min "
+                          f"{record['mu_cr_min']} ({len(records)}/{len(samples)})")
+
+            run_tasks(client, todo, keep)
+    wall = time.perf_counter() - start
+    ordered = [records[sample_key(s)] for s in samples]
+    return _write_results(study, out, ordered, reused, wall, workers, scheduler)
+
+
+def _write_results(study: Study, out: Path, records: list[dict], reused: int, wall: float,
+                   workers: int | None, scheduler: str | None) -> dict:
+    fields = [d.field for d in study.vary]
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["sample", *fields, "mu_cr_min", "frequency_hz", "status"])
+    for r in records:
+        w.writerow([r["sample"], *(repr(r["values"][f]) for f in fields),
+                    "" if r["mu_cr_min"] is None else repr(r["mu_cr_min"]),
+                    "" if r["frequency_hz"] is None else repr(r["frequency_hz"]), r["status"]])
+    atomic_write_text(out / "samples.csv", buf.getvalue())
+    top_hz = max([r["frequency_hz"] for r in records if r["frequency_hz"]] + [BAND_WIDTH_HZ])
+    edges = np.arange(0.0, np.ceil(top_hz / BAND_WIDTH_HZ) * BAND_WIDTH_HZ + 1.0, BAND_WIDTH_HZ)
+    stats = summarise(records, fields, edges)
+    summary = {
+        "version": __version__,
+        "vary": [d.text for d in study.vary], "method": study.method, "seed": study.seed,
+        "n_samples": len(records), "reused": reused,
+        "n_failed": sum(r["status"] != "ok" for r in records),
+        "failed": [{"sample": r["sample"], "status": r["status"]} for r in records if r["status"] != "ok"],
+        "mu_max": study.base.analysis.mu_max, "basis": study.base.analysis.basis,
+        **stats,
+        "engine": {"scheduler": scheduler or "local", "workers": workers, "wall_time_s": wall},
+        "figures": _figures(records, fields, stats, out),
+    }
+    atomic_write_text(out / "uq.json", json.dumps(summary, indent=2) + "\n")
+    _page(summary, out)
+    return summary
+
+
+def _figures(records: list[dict], fields: list[str], stats: dict, out: Path) -> dict:
+    from brakefe.output.plot import plot_uq
+
+    return {k: str(Path(v).relative_to(out)) for k, v in plot_uq(records, fields, stats, out / "figures").items()}
+
+
+def _page(summary: dict, out: Path) -> None:
+    """``uq.html``: the verdict of the study first, then its figures (embedded) and failures."""
+    import base64
+
+    p, (lo, hi) = summary["probability_unstable"], summary["probability_unstable_95ci"]
+    top = summary["most_influential_field"]
+    rho = None if top is None else summary["sensitivity"][top]["spearman_rho"]
+    head = ("no sample could be evaluated" if p is None else
+            f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f}) over {summary['n_evaluated']} samples")
+    rows = [("varied", "; ".join(summary["vary"])),
+            ("samples", f"{summary['n_samples']} ({summary['method']}, seed {summary['seed']}), "
+                        f"{summary['reused']} reused, {summary['n_failed']} failed"),
+            ("mu_cr,min quantiles", ", ".join(f"{q}: {'> mu_max' if v is None else f'{v:.4f}'}"
+                                              for q, v in summary["mu_cr_min_quantiles"].items())),
+            ("most influential", "-" if top is None else f"{top} (Spearman rho {rho:+.2f} with mu_cr,min)"),
+            ("squeal by band", ", ".join(f"{int(b['band_hz'][0])}-{int(b['band_hz'][1])} Hz: {b['probability']:.3f}"
+                                         for b in summary["squeal_probability_by_band"] if b["probability"])),
+            ("model", f"{summary['basis']} basis, each sample checked by the trust rule of brakefe run")]
+    body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
+    imgs = "".join(
+        f"<figure><img alt='{html.escape(k)}' src='data:image/png;base64,"
+        f"{base64.b64encode((out / v).read_bytes()).decode()}'><figcaption>{html.escape(k)}</figcaption></figure>"
+        for k, v in summary["figures"].items())
+    failed = "".join(f"<li>sample {f['sample']}: {html.escape(f['status'])}</li>" for f in summary["failed"])
+    page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>brakefe robustness study</title>"
+            "<style>body{font-family:sans-serif;max-width:70em}th{text-align:left;padding-right:1em}"
+            "img{max-width:100%}</style></head><body><h1>Robustness study</h1>"
+            f"<section id='verdict'><h2>{html.escape(head)}</h2><table>{body}</table></section>{imgs}"
+            + (f"<h2>Failed samples</h2><ul>{failed}</ul>" if failed else "") + "</body></html>")
+    atomic_write_text(out / "uq.html", page)

@@ -1,0 +1,169 @@
+"""Robustness studies on Dask: the sample sequence, the statistics, and coarse studies on a local
+cluster and on a separately started scheduler and worker (one coarse whole brake, from cache)."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+from brakefe.cli import main
+from brakefe.params import CaseError, with_overrides
+from brakefe.uq.distributions import parse_vary
+from brakefe.uq.sampling import probabilities
+from brakefe.uq.statistics import summarise, wilson_interval
+
+BASE = ["--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "contact.n_theta=24",
+        "--set", "contact.n_z=4", "--set", "analysis.full_order_modes=60", "--set", "analysis.mu_steps=51"]
+#: A damping ratio sampled partly below zero: those samples are invalid cases, the rest reuse
+#: the cached whole brake (its inputs do not include the damping).
+VARY = ["--vary", "damping.shoe_modal_ratio=uniform:-0.003:0.01", "--vary", "damping.drum_modal_ratio=uniform:0:0.01"]
+
+
+def test_distributions_map_probabilities_and_bad_fields_are_named():
+    u = np.array([0.1587, 0.5])
+    np.testing.assert_allclose(parse_vary("analysis.lining_stiffness_scale=uniform:0.8:1.2").value(u),
+                               [0.8 + 0.4 * 0.1587, 1.0])
+    np.testing.assert_allclose(parse_vary("lining_material.youngs_modulus_r=normal:2e8:1e7").value(u),
+                               [2e8 - 1e7, 2e8], rtol=1e-4)
+    np.testing.assert_allclose(parse_vary("supports.hydraulic_stiffness=lognormal:1e6:0.5").value(u),
+                               [1e6 * np.exp(-0.5), 1e6], rtol=1e-4)
+    for text, message in (("lining.thickness=uniform:2:1", "need LOW < HIGH"),
+                          ("lining.thick=normal:1:1", "unknown key lining.thick"),
+                          ("contact.n_theta=uniform:1:2", "not a real-valued field"),
+                          ("lining.thickness=beta:1:2", "DIST must be one of uniform:LOW:HIGH"),
+                          ("lining.thickness=lognormal:0:1", "MEDIAN and SIGMA_LN must be > 0")):
+        with pytest.raises(CaseError, match=message):
+            parse_vary(text)
+
+
+def test_monte_carlo_samples_do_not_depend_on_how_many_and_lhs_is_stratified():
+    np.testing.assert_array_equal(probabilities(5, 3, 7), probabilities(9, 3, 7)[:5])
+    u = probabilities(10, 2, 7, "lhs")
+    for j in range(2):  # one sample in each tenth of every field
+        assert sorted(np.floor(u[:, j] * 10).astype(int)) == list(range(10))
+
+
+def test_statistics_of_records_by_hand():
+    recs = [{"sample": i, "status": "ok", "values": {"x": float(i)}, "mu_cr_min": m, "frequency_hz": f}
+            for i, (m, f) in enumerate([(0.1, 1500.0), (0.2, 2500.0), (None, None), (0.3, 2600.0)])]
+    recs.append({"sample": 4, "status": "invalid: x", "values": {"x": 9.0}, "mu_cr_min": None, "frequency_hz": None})
+    s = summarise(recs, ["x"], np.array([0.0, 1000.0, 2000.0, 3000.0]))
+    assert s["n_evaluated"] == 4 and s["probability_unstable"] == 0.75
+    assert s["probability_unstable_95ci"] == list(wilson_interval(3, 4))
+    assert [b["probability"] for b in s["squeal_probability_by_band"]] == [0.0, 0.25, 0.5]
+    assert s["mu_cr_min_quantiles"]["0.5"] == 0.2 and s["mu_cr_min_quantiles"]["0.95"] is None
+    # ranks of mu (stable highest): 1, 2, 4, 3 against x = 0, 1, 2, 3
+    assert s["sensitivity"]["x"]["spearman_rho"] == pytest.approx(0.8)
+    lo, hi = wilson_interval(0, 10)
+    assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("uq_cache")
+
+
+def _study(out, cache, monkeypatch, *extra, samples=6):
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(cache))
+    return main(["uq", *BASE, *VARY, "--samples", str(samples), "--seed", "3", *extra, "--out", str(out)])
+
+
+def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(tmp_path, cache, monkeypatch):
+    assert _study(tmp_path / "one", cache, monkeypatch, "--workers", "1") == 0
+    assert _study(tmp_path / "two", cache, monkeypatch, "--workers", "2", "--strict") == 1  # failed samples
+    one = (tmp_path / "one" / "samples.csv").read_text()
+    assert one == (tmp_path / "two" / "samples.csv").read_text()
+    s = json.loads((tmp_path / "one" / "uq.json").read_text())
+    values = [float(line.split(",")[1]) for line in one.splitlines()[1:]]
+    assert s["n_samples"] == 6 and s["reused"] == 0
+    assert s["n_failed"] == sum(v < 0 for v in values) >= 1
+    for f in s["failed"]:
+        assert f["status"].startswith("invalid: damping.shoe_modal_ratio = -") and "must lie in [0, 1)" in f["status"]
+    assert any(line.endswith(",ok") for line in one.splitlines())
+    for name in ("mu_cr_min_histogram", "frequency_vs_mu_cr", "probability_convergence"):
+        assert (tmp_path / "one" / s["figures"][name]).stat().st_size > 1000
+    assert "P(unstable)" in (tmp_path / "one" / "uq.html").read_text()
+    # resume and extend: the first six reused, the same sequence
+    assert _study(tmp_path / "one", cache, monkeypatch, "--workers", "1", "--resume", samples=8) == 0
+    again = json.loads((tmp_path / "one" / "uq.json").read_text())
+    assert again["reused"] == 6 and again["n_samples"] == 8
+    assert (tmp_path / "one" / "samples.csv").read_text().splitlines()[:7] == one.splitlines()
+
+
+def test_one_sample_is_what_a_plain_run_reports(tmp_path, cache, monkeypatch):
+    assert _study(tmp_path / "uq", cache, monkeypatch, "--workers", "1", samples=3) == 0
+    rows = [line.split(",") for line in (tmp_path / "uq" / "samples.csv").read_text().splitlines()[1:]]
+    row = next(r for r in rows if r[-1] == "ok")
+    assert main(["run", *BASE, "--set", f"damping.shoe_modal_ratio={row[1]}", "--set",
+                 f"damping.drum_modal_ratio={row[2]}", "--set", "analysis.k_sweep_steps=2",
+                 "--set", "analysis.sweep_mu_steps=11", "--out", str(tmp_path / "run")]) == 0
+    s = json.loads((tmp_path / "run" / "summary.json").read_text())
+    assert (row[3] == "" and s["mu_cr_min"] is None) or float(row[3]) == s["mu_cr_min"]
+
+
+def test_affine_samples_reuse_the_base_stage_exactly():
+    """A sample varying only model parameters, on a basis that does not depend on them (the
+    paper's component modes), is the base stage with its values: equal to a stage of its own."""
+    from test_rom import CASE, _modes
+
+    from brakefe.rom.reductor import reduce_components
+    from brakefe.uq import sample as uq_sample
+
+    case = with_overrides(CASE, ["analysis.basis=paper", "analysis.full_order_modes=0"])
+    drum, shoe = _modes("drum", 20), _modes("shoe", 20)
+    base = reduce_components(case, drum, shoe).model
+    moved = with_overrides(case, ["analysis.lining_stiffness_scale=1.15", "supports.hydraulic_stiffness=2e6"])
+    fast = base.with_parameters(k=1.15, k_h=2e6)
+    own = reduce_components(moved, drum, shoe).model
+    for mu in (0.0, 0.3):
+        np.testing.assert_allclose(fast.stiffness(mu), own.stiffness(mu), rtol=0, atol=1e-9 * np.abs(own.stiffness(mu)).max())
+    assert set(uq_sample._FIELDS) >= {"analysis.lining_stiffness_scale", "supports.hydraulic_stiffness"}
+
+
+def test_a_study_on_a_separately_started_scheduler_and_worker(tmp_path, cache, monkeypatch):
+    """``dask scheduler`` and ``dask worker`` started as a user would (the worker allowed to start
+    processes): the study gives the samples of the local cluster."""
+    bindir = os.path.dirname(sys.executable)
+    dask = os.path.join(bindir, "dask")
+    if not os.path.exists(dask):
+        pytest.skip("no dask command beside this Python")
+    env = {**os.environ, "BRAKEFE_CACHE_DIR": str(cache), "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    file = tmp_path / "scheduler.json"
+    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", str(file), "--no-dashboard", "--port", "0"],
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    try:
+        for _ in range(300):
+            if file.exists() and file.stat().st_size:
+                break
+            time.sleep(0.1)
+        procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(file), "--nworkers", "1",
+                                       "--nthreads", "1", "--no-dashboard"],
+                                      env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+        address = json.loads(file.read_text())["address"]
+        assert _study(tmp_path / "remote", cache, monkeypatch, "--scheduler", address, samples=3) == 0
+        assert _study(tmp_path / "local", cache, monkeypatch, "--workers", "1", samples=3) == 0
+        assert ((tmp_path / "remote" / "samples.csv").read_text()
+                == (tmp_path / "local" / "samples.csv").read_text())
+        assert json.loads((tmp_path / "remote" / "uq.json").read_text())["engine"]["scheduler"] == address
+    finally:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.wait(timeout=30)
+
+
+def test_bad_study_input_is_refused(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    for argv, message in ((["--vary", "lining.thickness=uniform:2:1", "--samples", "3"], "need LOW < HIGH"),
+                          (["--vary", "lining.thickness=uniform:1:2", "--samples", "0"], "expected a whole number >= 1"),
+                          (["--vary", "lining.thickness=uniform:1:2", "--vary", "lining.thickness=normal:1:1",
+                            "--samples", "2"], "each field once")):
+        assert main(["uq", *argv]) == 2
+        assert message in capsys.readouterr().err
+    assert sorted(tmp_path.iterdir()) == []
