@@ -128,12 +128,12 @@ def _match(previous: tuple[np.ndarray, np.ndarray], now: tuple[np.ndarray, np.nd
     return cols
 
 
-def _advance(model, state, a, b, values, depth=0):
+def _advance(model, state, a, b, depth=0):
     """The roots at ``b`` in the tracked order of ``state`` (roots, vectors) at ``a``; a step in
     which one root starts to grow while another stops, or a pair leaves the imaginary axis while
     another returns to it, is halved (up to MAX_SUBDIVISIONS), as in the undamped analysis, so
     that a pair that splits and another that merges within one step keep their names."""
-    now = damped_roots(model, b, vectors=True, **values)
+    now = damped_roots(model, b, vectors=True)
     order = _match(state, now)
     lam, vec = now[0][order], now[1][:, order]
     both_ways = False
@@ -142,7 +142,7 @@ def _advance(model, state, a, b, values, depth=0):
         both_ways |= bool(np.any(after & ~before) and np.any(before & ~after))
     if depth < MAX_SUBDIVISIONS and both_ways:
         m = 0.5 * (a + b)
-        return _advance(model, _advance(model, state, a, m, values, depth + 1), m, b, values, depth + 1)
+        return _advance(model, _advance(model, state, a, m, depth + 1), m, b, depth + 1)
     return lam, vec
 
 
@@ -209,7 +209,6 @@ def _block_job(job: tuple) -> tuple[np.ndarray, list[int], tuple[Instability, ..
 def _damped_block(model: ReducedModel, mu: np.ndarray) -> tuple[np.ndarray, list[int], tuple[Instability, ...]]:
     """Tracked oscillating roots of one (block) model, the 1-based static mode (in its own order)
     each starts from, and its intervals of growth in those names."""
-    values: dict = {}
     s0, _ = static_order(model)
     f0 = np.sqrt(np.maximum(s0.real, 0.0)) / (2 * np.pi)
     moving = np.flatnonzero(f0 >= _ZERO * max(f0.max(), 1e-300))
@@ -218,7 +217,7 @@ def _damped_block(model: ReducedModel, mu: np.ndarray) -> tuple[np.ndarray, list
         tracks = np.empty((mu.size, state[0].size), dtype=complex)
         tracks[0] = state[0]
         for i in range(1, mu.size):
-            state = _advance(model, state, mu[i - 1], mu[i], values)
+            state = _advance(model, state, mu[i - 1], mu[i])
             tracks[i] = state[0]
         # the oscillating roots, named by the static mode they start from (nearest frequency)
         keep = np.flatnonzero(tracks[0].imag > _ZERO * np.abs(tracks[0]).max())
@@ -226,16 +225,16 @@ def _damped_block(model: ReducedModel, mu: np.ndarray) -> tuple[np.ndarray, list
         rows, cols = linear_sum_assignment(cost)
         tracks = tracks[:, keep[rows]]
         names = moving[cols] + 1
-        events = _events(model, mu, tracks, names, values)
+        events = _events(model, mu, tracks, names)
     return tracks, [int(n) for n in names], events
 
 
-def _root_near(model: ReducedModel, m: float, guess: complex, values: dict) -> complex:
+def _root_near(model: ReducedModel, m: float, guess: complex) -> complex:
     """The root at ``m`` that continues ``guess``: among the roots of about its frequency (within
     PAIR_TOL) and near it (1 % of |guess|) the one that grows most -- the two members of a merged
     undamped pair share a frequency, and it is the growing member that is followed -- else the
     nearest root."""
-    lam = damped_roots(model, m, **values)
+    lam = damped_roots(model, m)
     near = np.flatnonzero((np.abs(lam.imag - guess.imag) <= PAIR_TOL * abs(guess.imag))
                           & (np.abs(lam - guess) <= 0.01 * abs(guess)))
     if near.size:
@@ -243,7 +242,7 @@ def _root_near(model: ReducedModel, m: float, guess: complex, values: dict) -> c
     return lam[np.argmin(np.abs(lam - guess))]
 
 
-def _crossing(model, a: float, b: float, la: complex, lb: complex, values) -> tuple[float, bool]:
+def _crossing(model, a: float, b: float, la: complex, lb: complex) -> tuple[float, bool]:
     """Where the root followed from ``la`` (at mu = a) to ``lb`` (at b) starts or stops growing.
 
     Where the root decays on the stable side (a damped mode) the crossing of sigma = 0 itself is
@@ -256,7 +255,7 @@ def _crossing(model, a: float, b: float, la: complex, lb: complex, values) -> tu
 
     def sigma(m: float) -> float:
         guess = la + (lb - la) * (m - a) / (b - a)
-        lam = _root_near(model, m, guess, values)
+        lam = _root_near(model, m, guess)
         return lam.real - offset * abs(lam)
 
     try:
@@ -269,52 +268,52 @@ def _crossing(model, a: float, b: float, la: complex, lb: complex, values) -> tu
 _SWITCH_SAMPLES = 32
 
 
-def _follow(model, points: np.ndarray, start: complex, values) -> np.ndarray:
+def _follow(model, points: np.ndarray, start: complex) -> np.ndarray:
     """The root continuing ``start`` at each of ``points`` in turn (see :func:`_root_near`)."""
     lam = [start]
     for m in points[1:]:
-        lam.append(_root_near(model, m, lam[-1], values))
+        lam.append(_root_near(model, m, lam[-1]))
     return np.array(lam)
 
 
-def _stops(model, a, b, la, values) -> tuple[float, bool]:
+def _stops(model, a, b, la) -> tuple[float, bool]:
     """Where the root growing at ``a`` (``la``) stops growing before ``b``, found on samples of
     the step followed forward, then refined (the root at ``b`` of the same track may belong to
     another pair: an undamped pair that splits and a next one that merges within the step)."""
     ms = np.linspace(a, b, _SWITCH_SAMPLES + 2)
-    ahead = _follow(model, ms, la, values)
+    ahead = _follow(model, ms, la)
     quiet = np.flatnonzero(~_grows(ahead))
     if quiet.size == 0:
         return float(b), False
     i = quiet[0]
-    return _crossing(model, ms[i - 1], ms[i], ahead[i - 1], ahead[i], values)
+    return _crossing(model, ms[i - 1], ms[i], ahead[i - 1], ahead[i])
 
 
-def _starts(model, a, b, lb, values) -> tuple[float, bool]:
+def _starts(model, a, b, lb) -> tuple[float, bool]:
     """Where the root growing at ``b`` (``lb``) started to grow after ``a``: as :func:`_stops`,
     followed backward."""
     ms = np.linspace(a, b, _SWITCH_SAMPLES + 2)
-    back = _follow(model, ms[::-1], lb, values)[::-1]
+    back = _follow(model, ms[::-1], lb)[::-1]
     quiet = np.flatnonzero(~_grows(back))
     if quiet.size == 0 or quiet[-1] == ms.size - 1:
         return float(b), False
     i = quiet[-1]
-    return _crossing(model, ms[i], ms[i + 1], back[i], back[i + 1], values)
+    return _crossing(model, ms[i], ms[i + 1], back[i], back[i + 1])
 
 
-def _onset(model, mu, track, s, values) -> tuple[float, bool]:
+def _onset(model, mu, track, s) -> tuple[float, bool]:
     """The start of a run of growth at grid index ``s`` of a track: refined directly where the
     track is one root through the step, else on samples."""
-    found = _crossing(model, mu[s - 1], mu[s], track[s - 1], track[s], values)
-    return found if found[1] else _starts(model, mu[s - 1], mu[s], track[s], values)
+    found = _crossing(model, mu[s - 1], mu[s], track[s - 1], track[s])
+    return found if found[1] else _starts(model, mu[s - 1], mu[s], track[s])
 
 
-def _end(model, mu, track, e, values) -> tuple[float, bool]:
+def _end(model, mu, track, e) -> tuple[float, bool]:
     """The end of a run of growth before grid index ``e``: as :func:`_onset`."""
     if _grows(np.array([track[e]]))[0]:  # the track grows on with another partner
-        return _stops(model, mu[e - 1], mu[e], track[e - 1], values)
-    found = _crossing(model, mu[e - 1], mu[e], track[e - 1], track[e], values)
-    return found if found[1] else _stops(model, mu[e - 1], mu[e], track[e - 1], values)
+        return _stops(model, mu[e - 1], mu[e], track[e - 1])
+    found = _crossing(model, mu[e - 1], mu[e], track[e - 1], track[e])
+    return found if found[1] else _stops(model, mu[e - 1], mu[e], track[e - 1])
 
 
 #: Share of its largest static-mode participation above which a second static mode makes a
@@ -359,7 +358,7 @@ def _keys(tracks: np.ndarray, grows: np.ndarray, names: np.ndarray) -> list[list
     return keys
 
 
-def _events(model, mu, tracks, names, values) -> tuple[Instability, ...]:
+def _events(model, mu, tracks, names) -> tuple[Instability, ...]:
     """Every interval in which a tracked root grows, refined at both ends. A root that changes
     partner while growing is split into two intervals only where it stops growing in between (an
     undamped pair that splits and the next that merges within one friction step); a damped root
@@ -373,7 +372,7 @@ def _events(model, mu, tracks, names, values) -> tuple[Instability, ...]:
 
     def close(start, end):
         (value, refined), s, pair = start
-        f = abs(_root_near(model, value, tracks[s, j], values).imag) / (2 * np.pi)
+        f = abs(_root_near(model, value, tracks[s, j]).imag) / (2 * np.pi)
         if pair[0] == pair[1]:  # no partner of its frequency: which modes is it made of?
             pair = _made_of(model, static, value, end[0], tracks[s, j])
         out.append(Instability(pair, value, float(f), end[0], refined, end[1]))
@@ -382,15 +381,15 @@ def _events(model, mu, tracks, names, values) -> tuple[Instability, ...]:
         start = None  # (onset, its grid index, pair) of the interval under way
         for i in range(mu.size):
             if grows[i, j] and start is None:
-                onset = (float(mu[0]), True) if i == 0 else _onset(model, mu, tracks[:, j], i, values)
+                onset = (float(mu[0]), True) if i == 0 else _onset(model, mu, tracks[:, j], i)
                 start = (onset, i, keys[i][j])
             elif grows[i, j] and keys[i][j] != keys[i - 1][j]:
-                stop = _stops(model, mu[i - 1], mu[i], tracks[i - 1, j], values)
+                stop = _stops(model, mu[i - 1], mu[i], tracks[i - 1, j])
                 if stop[1]:  # it stopped growing within the step: two intervals
                     close(start, stop)
-                    start = (_starts(model, mu[i - 1], mu[i], tracks[i, j], values), i, keys[i][j])
+                    start = (_starts(model, mu[i - 1], mu[i], tracks[i, j]), i, keys[i][j])
             elif not grows[i, j] and start is not None:
-                close(start, _end(model, mu, tracks[:, j], i, values))
+                close(start, _end(model, mu, tracks[:, j], i))
                 start = None
         if start is not None:
             close(start, (None, True))
