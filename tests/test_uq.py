@@ -88,7 +88,8 @@ def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(
     assert any(line.endswith(",ok") for line in one.splitlines())
     for name in ("mu_cr_min_histogram", "frequency_vs_mu_cr", "probability_convergence"):
         assert (tmp_path / "one" / s["figures"][name]).stat().st_size > 1000
-    assert "P(unstable)" in (tmp_path / "one" / "uq.html").read_text()
+    page = (tmp_path / "one" / "uq.html").read_text()
+    assert "P(unstable)" in page and page.count("src='data:image/png;base64,") == 3
     # resume and extend: the first six reused, the same sequence
     assert _study(tmp_path / "one", cache, monkeypatch, "--workers", "1", "--resume", samples=8) == 0
     again = json.loads((tmp_path / "one" / "uq.json").read_text())
@@ -167,3 +168,16 @@ def test_bad_study_input_is_refused(tmp_path, capsys, monkeypatch):
         assert main(["uq", *argv]) == 2
         assert message in capsys.readouterr().err
     assert sorted(tmp_path.iterdir()) == []
+
+
+def test_local_workers_declare_their_memory_and_a_task_asks_for_what_its_meshes_need():
+    from brakefe.params import Case
+    from brakefe.uq.engine import cluster_client
+    from brakefe.uq.sample import memory_estimate
+
+    nominal = memory_estimate(Case())
+    assert 4e9 < nominal < 6e9  # the nominal whole brake peaks at 4.5 GB
+    assert memory_estimate(with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02"])) < 0.2 * nominal
+    with cluster_client(workers=1, memory="3GB") as client:
+        held = [w["resources"] for w in client.scheduler_info()["workers"].values()]
+    assert held == [{"memory": 3e9}]

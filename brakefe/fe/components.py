@@ -21,7 +21,7 @@ from brakefe.params import Case, CaseError
 if TYPE_CHECKING:
     from brakefe.fe.mesh import ComponentMesh
 
-__all__ = ["Component", "COMPONENTS", "component", "check_mesh_sizes", "MAX_ELEMENTS",
+__all__ = ["Component", "COMPONENTS", "component", "check_mesh_sizes", "estimated_elements", "MAX_ELEMENTS",
            "ELEMENTS_PER_H3", "MAX_SIZE_PER_WALL"]
 
 #: Largest estimated number of tetra10 elements per component (about 1.5 M DOFs): beyond it the
@@ -149,6 +149,13 @@ def component(name: str) -> Component:
         raise ValueError(f"component = {name!r}: must be one of {', '.join(COMPONENTS)}") from None
 
 
+def estimated_elements(case: Case, name: str) -> float:
+    """The element count gmsh is expected to make for component ``name`` of ``case``
+    (ELEMENTS_PER_H3 x volume / size^3; the nominal meshes have 1.4-1.5 x this)."""
+    c = component(name)
+    return ELEMENTS_PER_H3 * sum(c.volumes(case).values()) / c.size(case) ** 3
+
+
 def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
     """Refuse, before any meshing, a mesh size too coarse for a component's thinnest wall
     (> MAX_SIZE_PER_WALL x its thickness) or so fine that the estimated element count exceeds
@@ -168,7 +175,7 @@ def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
         if size > largest:
             raise CaseError(f"{c.size_field} = {size!r} [m]: too coarse for the thinnest wall "
                             f"({wall} = {thickness:g} m); allowed {smallest:.3g} .. {largest:.3g} m")
-        estimate = ELEMENTS_PER_H3 * volume / size**3
+        estimate = estimated_elements(case, c.name)
         if estimate > MAX_ELEMENTS:
             raise CaseError(f"{c.size_field} = {size!r} [m]: about {estimate:.3g} elements, more than "
                             f"the limit of {MAX_ELEMENTS:,}; allowed {smallest:.3g} .. {largest:.3g} m")

@@ -11,17 +11,23 @@ every task still queued.
 Workers must be allowed to start processes (meshing runs in a child process that can be
 killed): the local cluster's are; a separately started worker needs
 ``DASK_DISTRIBUTED__WORKER__DAEMON=False`` (README). Each local worker runs one task at a time
-(``threads_per_worker=1``) with ``memory`` bytes declared as its limit, beyond which Dask
-restarts it and retries the task.
+(``threads_per_worker=1``, one BLAS thread: :mod:`brakefe.uq.study`) with its memory limit,
+beyond which Dask restarts it and retries the task, and declares that memory as its resource
+``memory``; each task asks for the memory its meshes need
+(:func:`~brakefe.uq.sample.memory_estimate`), so a worker never runs more at once than it holds.
+Workers of another cluster that declare ``--resources memory=BYTES`` are scheduled the same way;
+where they declare none, tasks ask for nothing.
 """
 
 from __future__ import annotations
 
 import contextlib
 import logging
+import os
 from typing import Callable, Iterator, Sequence
 
-from brakefe.uq.sample import Sample, evaluate, sample_key
+from brakefe.params import loads_case
+from brakefe.uq.sample import Sample, evaluate, memory_estimate, sample_key
 
 __all__ = ["RETRIES", "cluster_client", "run_tasks"]
 
@@ -36,7 +42,8 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
                    memory: str | int = "auto") -> Iterator["object"]:
     """A ``dask.distributed.Client``: of the cluster at ``scheduler`` (``tcp://HOST:PORT``), else
     of a new ``LocalCluster`` of ``workers`` processes (default: one per core) with one thread
-    each and ``memory`` per worker; closed (the local cluster stopped) on exit."""
+    each and ``memory`` per worker (``"auto"``: the machine's memory shared; bytes, or a string
+    such as ``"8GB"``); closed (the local cluster stopped) on exit."""
     import dask
     from dask.distributed import Client, LocalCluster
 
@@ -47,9 +54,15 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
         finally:
             client.close()
         return
+    from dask.utils import parse_bytes
+    from distributed.system import MEMORY_LIMIT
+
+    n = workers or os.cpu_count() or 1
+    limit = MEMORY_LIMIT // n if memory == "auto" else parse_bytes(memory) if isinstance(memory, str) else int(memory)
     with dask.config.set({"distributed.worker.daemon": False}):
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, memory_limit=memory, silence_logs=logging.WARNING)
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                               memory_limit=limit, resources={"memory": float(limit)},
+                               silence_logs=logging.WARNING)
     client = Client(cluster)
     try:
         yield client
@@ -65,8 +78,16 @@ def run_tasks(client, samples: Sequence[Sample], on_result: Callable[[dict], Non
     yet finished is cancelled and the interrupt raised."""
     from dask.distributed import as_completed
 
+    held = [w.get("resources", {}).get("memory") for w in client.scheduler_info()["workers"].values()]
+    largest = min(held) if held and all(held) else None  # every worker declares its memory
+
+    def asks(s: Sample) -> dict | None:
+        if largest is None:
+            return None
+        return {"memory": min(memory_estimate(loads_case(s.base, "the study's base case")), largest)}
+
     futures = {client.submit(evaluate, s, key=f"brakefe-sample-{sample_key(s)}", pure=False,
-                             retries=RETRIES): s for s in samples}
+                             retries=RETRIES, resources=asks(s)): s for s in samples}
     try:
         for future in as_completed(futures):
             s = futures[future]

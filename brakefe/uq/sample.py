@@ -33,7 +33,13 @@ from brakefe.rom.model import ModelError
 from brakefe.rom.operator import PARAMETERS
 from brakefe.rom.whole_brake import reference_inputs
 
-__all__ = ["Sample", "base_text", "evaluate", "sample_key"]
+__all__ = ["Sample", "base_text", "evaluate", "memory_estimate", "sample_key", "BYTES_PER_ELEMENT"]
+
+#: Peak memory of a sample per estimated element of its meshes (drum + shoe) [bytes]: the nominal
+#: whole brake (30,300 estimated elements) peaks at 4.5 GB cold (README, run time table).
+BYTES_PER_ELEMENT = 150e3
+#: Memory of a sample besides (interpreter, libraries, a cached model) [bytes].
+BASE_BYTES = 0.5e9
 
 _FIELDS = {p.field: p.name for p in PARAMETERS.values() if p.field}
 
@@ -65,6 +71,14 @@ class Sample:
     @property
     def overrides(self) -> list[str]:
         return [f"{k}={v!r}" for k, v in self.values]
+
+
+def memory_estimate(case: Case) -> float:
+    """Peak memory [bytes] a sample of ``case`` may need (an FE solve of its meshes), for the
+    Dask scheduler (:func:`brakefe.uq.engine.run_tasks`)."""
+    from brakefe.fe.components import COMPONENTS, estimated_elements
+
+    return BASE_BYTES + BYTES_PER_ELEMENT * sum(estimated_elements(case, c) for c in COMPONENTS)
 
 
 def sample_key(sample: Sample) -> str:

@@ -96,7 +96,9 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
         shutil.rmtree(store)
     store.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
-    samples = study.samples(cache)
+    # one BLAS thread per task whatever the cluster: multi-threaded BLAS and PARDISO may sum in
+    # another order, and a sample's digits must not depend on the workers
+    samples = study.samples(cache, threads=1)
     done = _records(store)
     todo = [s for s in samples if sample_key(s) not in done]
     reused = len(samples) - len(todo)
