@@ -181,3 +181,45 @@ def test_local_workers_declare_their_memory_and_a_task_asks_for_what_its_meshes_
     with cluster_client(workers=1, memory="3GB") as client:
         held = [w["resources"] for w in client.scheduler_info()["workers"].values()]
     assert held == [{"memory": 3e9}]
+
+
+def test_a_sample_whose_evaluation_fails_is_a_record_with_its_reason(monkeypatch):
+    """An FE stage that fails (here: made to) gives status ``failed`` with the error and where it
+    arose; the study's other samples are unaffected (their records are their own tasks)."""
+    from brakefe.params import Case
+    from brakefe.uq import sample as uq_sample
+
+    def broken(case, cache=None):
+        raise RuntimeError("factorisation ran out of memory")
+
+    monkeypatch.setattr(uq_sample, "model_stage", broken)
+    s = uq_sample.Sample(0, uq_sample.base_text(Case()), (("lining_material.youngs_modulus_r", 2.0e8),))
+    record = uq_sample.evaluate(s)
+    assert record["status"].startswith("failed: RuntimeError: factorisation ran out of memory (")
+    assert record["mu_cr_min"] is None and record["key"] == uq_sample.sample_key(s)
+
+
+def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache):
+    """SIGINT to ``brakefe uq``: it stops within seconds (exit 130), its local cluster with it,
+    and every sample finished before is on disk for --resume."""
+    import signal
+
+    env = {**os.environ, "BRAKEFE_CACHE_DIR": str(cache)}
+    out = tmp_path / "uq"
+    proc = subprocess.Popen([sys.executable, "-m", "brakefe", "uq", *BASE, *VARY, "--samples", "40", "--seed", "5",
+                             "--workers", "1", "--out", str(out)], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        for _ in range(600):  # until the first samples are written
+            if len(list((out / "samples").glob("*.json"))) >= 2:
+                break
+            time.sleep(0.1)
+        assert len(list((out / "samples").glob("*.json"))) >= 2
+        t0 = time.perf_counter()
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=30)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and time.perf_counter() - t0 < 20
+    done = len(list((out / "samples").glob("*.json")))
+    assert 2 <= done < 40 and not (out / "samples.csv").exists()
