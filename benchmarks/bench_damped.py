@@ -1,6 +1,7 @@
 """Speed of the damped complex eigenvalue analysis against the undamped one on the same model.
 
-Run:  python benchmarks/bench_damped.py [--mu-points 1000] [--basis whole_brake|paper]
+Run:  python benchmarks/bench_damped.py [--mu-points 1000]
+                                        [--basis whole_brake|paper]
 
 The model is the nominal brake on the whole brake's 200 coupled modes (the default) or on the
 paper's component basis (50 + 2 x 50 modes), from the cache, with 1 % modal damping on drum and

@@ -80,8 +80,9 @@ def _verdict_problems(dom: str, summary: dict) -> list[str]:
         out.append(f"verdict mu_cr {attrs.get('data-mu-cr')} != summary {top['mu_cr']}")
     if float(attrs.get("data-frequency-hz", "nan")) != top["frequency_hz"]:
         out.append(f"verdict frequency {attrs.get('data-frequency-hz')} != summary {top['frequency_hz']}")
-    pair = f"{top['modes'][0]}/{top['modes'][1]}"
-    for shown in (f"{top['mu_cr']:.4f}", f"{top['frequency_hz']:.0f} Hz", f"modes {pair}",
+    a, b = top["modes"]
+    pair = f"mode {a}" if a == b else f"modes {a}/{b}"  # a damped mode may grow on its own
+    for shown in (f"{top['mu_cr']:.4f}", f"{top['frequency_hz']:.0f} Hz", pair,
                   f"{summary['squeal_propensity']:.3f}"):
         if shown not in text:
             out.append(f"verdict text does not show {shown!r}")

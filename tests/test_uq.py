@@ -64,6 +64,19 @@ def test_statistics_of_records_by_hand():
     assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
 
 
+def _check_report():
+    """scripts/check_report.py as a module (headless Chromium: pictures load, console clean)."""
+    import importlib.util
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "check_report", Path(__file__).resolve().parents[1] / "scripts" / "check_report.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["check_report"] = module  # its dataclass looks itself up there
+    spec.loader.exec_module(module)
+    return module
+
+
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory):
     return tmp_path_factory.mktemp("uq_cache")
@@ -89,7 +102,11 @@ def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(
     for name in ("mu_cr_min_histogram", "frequency_vs_mu_cr", "probability_convergence"):
         assert (tmp_path / "one" / s["figures"][name]).stat().st_size > 1000
     page = (tmp_path / "one" / "uq.html").read_text()
-    assert "P(unstable)" in page and page.count("src='data:image/png;base64,") == 3
+    assert "P(unstable)" in page and page.count('src="data:image/png;base64,') == 3
+    check = _check_report()
+    if check.chromium_path():  # installed by the pipeline test where it can be
+        result = check.check(tmp_path / "one" / "uq.html")
+        assert result.problems == [] and result.images == 3
     # resume and extend: the first six reused, the same sequence
     assert _study(tmp_path / "one", cache, monkeypatch, "--workers", "1", "--resume", samples=8) == 0
     again = json.loads((tmp_path / "one" / "uq.json").read_text())
@@ -123,7 +140,8 @@ def test_affine_samples_reuse_the_base_stage_exactly():
     fast = base.with_parameters(k=1.15, k_h=2e6)
     own = reduce_components(moved, drum, shoe).model
     for mu in (0.0, 0.3):
-        np.testing.assert_allclose(fast.stiffness(mu), own.stiffness(mu), rtol=0, atol=1e-9 * np.abs(own.stiffness(mu)).max())
+        np.testing.assert_allclose(fast.stiffness(mu), own.stiffness(mu), rtol=0,
+                                   atol=1e-9 * np.abs(own.stiffness(mu)).max())
     assert set(uq_sample._FIELDS) >= {"analysis.lining_stiffness_scale", "supports.hydraulic_stiffness"}
 
 
@@ -162,7 +180,8 @@ def test_a_study_on_a_separately_started_scheduler_and_worker(tmp_path, cache, m
 def test_bad_study_input_is_refused(tmp_path, capsys, monkeypatch):
     monkeypatch.chdir(tmp_path)
     for argv, message in ((["--vary", "lining.thickness=uniform:2:1", "--samples", "3"], "need LOW < HIGH"),
-                          (["--vary", "lining.thickness=uniform:1:2", "--samples", "0"], "expected a whole number >= 1"),
+                          (["--vary", "lining.thickness=uniform:1:2", "--samples", "0"],
+                           "expected a whole number >= 1"),
                           (["--vary", "lining.thickness=uniform:1:2", "--vary", "lining.thickness=normal:1:1",
                             "--samples", "2"], "each field once")):
         assert main(["uq", *argv]) == 2

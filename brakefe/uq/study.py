@@ -40,6 +40,19 @@ _log = logging.getLogger(__name__)
 #: Width [Hz] of the frequency bands of the squeal probability.
 BAND_WIDTH_HZ = 1000.0
 
+#: What to read from each figure of ``uq.html``.
+CAPTIONS = {
+    "mu_cr_min_histogram": "How the critical friction scatters: the converged mu_cr,min of every unstable "
+                           "sample (stable samples are counted in the title). Mass at low mu_cr means squeal "
+                           "at ordinary friction levels.",
+    "frequency_vs_mu_cr": "Which squeal, and how early: each unstable sample's squeal frequency against its "
+                          "mu_cr,min, coloured by the most influential field. Separate clusters are different "
+                          "mode pairs taking over as the field changes.",
+    "probability_convergence": "Whether N is enough: the running estimate of P(unstable) with its 95 % "
+                               "interval. A band still wide at the right end asks for more samples "
+                               "(--resume extends the study).",
+}
+
 
 @dataclass(frozen=True)
 class Study:
@@ -175,8 +188,9 @@ def _page(summary: dict, out: Path) -> None:
             ("model", f"{summary['basis']} basis, each sample checked by the trust rule of brakefe run")]
     body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
     imgs = "".join(
-        f"<figure><img alt='{html.escape(k)}' src='data:image/png;base64,"
-        f"{base64.b64encode((out / v).read_bytes()).decode()}'><figcaption>{html.escape(k)}</figcaption></figure>"
+        f'<figure><img alt="{html.escape(k)}" src="data:image/png;base64,'
+        f'{base64.b64encode((out / v).read_bytes()).decode()}">'
+        f'<figcaption>{html.escape(CAPTIONS.get(k, k))}</figcaption></figure>'
         for k, v in summary["figures"].items())
     failed = "".join(f"<li>sample {f['sample']}: {html.escape(f['status'])}</li>" for f in summary["failed"])
     page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>brakefe robustness study</title>"
