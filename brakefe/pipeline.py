@@ -254,7 +254,7 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep:
         "headline": top,
         "squeal_propensity": squeal_propensity(None if top is None else top["mu_cr"], a.mu_max),
         "without_damping": plain,
-        "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale),
+        "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale, a.mu_max),
         "mu_range": [a.mu_min, a.mu_max],
         "trust": trust_summary(st, case, checks, result),
         "lining_stiffness_map": {

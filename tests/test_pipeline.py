@@ -126,6 +126,7 @@ def _common_outputs(out, s, n_modes):
     steps = design["steps"]
     assert (steps == []) == (s["headline"] is None)
     assert [x["mu_cr_change"] for x in steps] == sorted((x["mu_cr_change"] for x in steps), reverse=True)
+    assert all(x["beyond_range"] == (s["headline"]["mu_cr"] + x["mu_cr_change"] > s["mu_range"][1]) for x in steps)
     html = (out / "report.html").read_text()
     assert html.startswith("<!DOCTYPE html>") and html.count("data:image/png;base64,") >= 2
     assert html.index("id='verdict'") < html.index("The case at a glance") < html.index("<h2>Figures")

@@ -47,7 +47,7 @@ def _map(sweep: StiffnessSweep, nominal: float) -> dict:
     }
 
 
-def _steps(model: ReducedModel, headline: dict) -> list[dict]:
+def _steps(model: ReducedModel, headline: dict, mu_max: float) -> list[dict]:
     out = []
     derivative = damped_onset_derivative if model.damped else onset_derivative
     for name in model.parameters[1:]:
@@ -62,12 +62,13 @@ def _steps(model: ReducedModel, headline: dict) -> list[dict]:
         sign = 1.0 if d >= 0 or (unit != "s/m" and nominal - step < 0) else -1.0
         out.append({"parameter": PARAMETERS[name].field or name, "meaning": PARAMETERS[name].meaning,
                     "unit": unit, "nominal": nominal,
-                    "d_mu_cr": d, "step": sign * step, "mu_cr_change": d * sign * step})
+                    "d_mu_cr": d, "step": sign * step, "mu_cr_change": d * sign * step,
+                    "beyond_range": bool(headline["mu_cr"] + d * sign * step > mu_max)})
     return sorted(out, key=lambda r: -r["mu_cr_change"])
 
 
 def design_direction(model: ReducedModel, headline: dict | None, sweep: StiffnessSweep,
-                     nominal_k: float) -> dict:
+                     nominal_k: float, mu_max: float) -> dict:
     """The design direction of ``summary.json``.
 
     Parameters
@@ -80,6 +81,9 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
         The lining-stiffness map of the run.
     nominal_k
         The case's lining stiffness scale k.
+    mu_max
+        The end of the friction range: a step whose linear estimate moves the onset beyond it is
+        marked ``beyond_range`` (the estimate says the pair leaves the range, not where it goes).
 
     Returns
     -------
@@ -89,4 +93,4 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
     without a headline).
     """
     return {"lining_map": _map(sweep, nominal_k),
-            "steps": [] if headline is None else _steps(model, headline)}
+            "steps": [] if headline is None else _steps(model, headline, mu_max)}

@@ -106,9 +106,15 @@ def _direction(summary: dict) -> str:
     steps = design.get("steps") or []
     if steps and steps[0]["mu_cr_change"] > 0:
         s = steps[0]
-        step = (f"{s['step'] / s['nominal']:+.0%}" if s["nominal"] > 0 else f"{s['step']:+.3g} {s['unit']}")
-        out.append(f"locally, {step} {s['meaning']} ({s['parameter']}) raises mu_cr of this pair by "
-                   f"{s['mu_cr_change']:.4f} (d mu_cr / dp = {s['d_mu_cr']:.3g}, analytic)")
+        unit = "" if s["unit"] == "-" else f" {s['unit']}"
+        step = f"{s['step'] / abs(s['nominal']):+.0%}" if s["nominal"] != 0 else f"{s['step']:+.3g}{unit}"
+        if s.get("beyond_range"):  # the linear estimate leaves the range: say that, not a number
+            out.append(f"locally, {step} {s['meaning']} ({s['parameter']}) moves the onset of this pair "
+                       f"beyond mu = {summary['mu_range'][1]:g} by the linear estimate (d mu_cr / dp = "
+                       f"{s['d_mu_cr']:.3g}, analytic; the pair is that sensitive to it)")
+        else:
+            out.append(f"locally, {step} {s['meaning']} ({s['parameter']}) raises mu_cr of this pair by "
+                       f"{s['mu_cr_change']:.4f} (d mu_cr / dp = {s['d_mu_cr']:.3g}, analytic)")
     return "; ".join(out) + "." if out else "nothing computed."
 
 
