@@ -154,7 +154,8 @@ def test_a_study_on_a_separately_started_scheduler_and_worker(tmp_path, cache, m
         pytest.skip("no dask command beside this Python")
     env = {**os.environ, "BRAKEFE_CACHE_DIR": str(cache), "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
     file = tmp_path / "scheduler.json"
-    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", str(file), "--no-dashboard", "--port", "0"],
+    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", str(file), "--no-dashboard", "--port", "0",
+                               "--dashboard-address", "127.0.0.1:0"],
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
     try:
         for _ in range(300):
