@@ -34,7 +34,7 @@ from brakefe.rom.operator import parameter_name
 from brakefe.rom.symmetry import half_turn_blocks
 
 __all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "selected", "complex_modes",
-           "root_derivatives", "damped_onset_derivative", "PAIR_TOL"]
+           "root_derivatives", "damped_onset_derivative", "damped_onset_derivatives", "PAIR_TOL"]
 
 #: Relative frequency difference below which a growing root is said to merge with a partner.
 PAIR_TOL = 1e-3
@@ -99,20 +99,32 @@ def damped_roots(model: ReducedModel, mu: float, vectors: bool = False, **values
     with ``vectors`` only the N of the upper half-plane (each conjugate pair once; real roots,
     if any, fill up to N, the largest first) and the unit displacement parts q of their right
     vectors, (N, N)."""
-    n = model.n
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.eye(n)
-    a[n:, :n] = -model.stiffness(mu, **values)
-    a[n:, n:] = -model.damping_matrix(mu, **values)
+    a = _companion(model.stiffness(mu, **values), model.damping_matrix(mu, **values))
     if not vectors:
         return sla.eigvals(a, overwrite_a=True, check_finite=False)
     lam, v = sla.eig(a, overwrite_a=True, check_finite=False)
+    pick = _upper(lam, model.n)
+    q = v[:model.n, pick]
+    return lam[pick], q / np.maximum(np.linalg.norm(q, axis=0), 1e-300)
+
+
+def _companion(k: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """[[0, I], [-K, -C]]: its eigenvalues are the roots of det(lambda^2 I + lambda C + K)."""
+    n = k.shape[0]
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = np.eye(n)
+    a[n:, :n] = -k
+    a[n:, n:] = -c
+    return a
+
+
+def _upper(lam: np.ndarray, n: int) -> np.ndarray:
+    """Indices of the ``n`` roots of the upper half-plane (each conjugate pair once; real roots,
+    if any, fill up to n, the largest first)."""
     tiny = 1e-12 * max(np.abs(lam).max(), 1e-300)
     upper = np.flatnonzero(lam.imag > tiny)
     real = np.flatnonzero(np.abs(lam.imag) <= tiny)
-    pick = np.concatenate([upper, real[np.argsort(-lam[real].real)]])[:n]
-    q = v[:n, pick]
-    return lam[pick], q / np.maximum(np.linalg.norm(q, axis=0), 1e-300)
+    return np.concatenate([upper, real[np.argsort(-lam[real].real)]])[:n]
 
 
 def _match(previous: tuple[np.ndarray, np.ndarray], now: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -441,25 +453,27 @@ def root_derivatives(model: ReducedModel, parameter: str, mu: float) -> tuple[np
     parts of the companion matrix's right and left vectors ([x; lambda x] and [., y]). Valid for
     simple roots; at a coalescence (an undamped pair merging) the derivative is infinite.
     """
-    name = parameter_name(parameter)
+    lam, d = _root_derivatives(model, (parameter,), mu)
+    return lam, d[parameter]
+
+
+def _root_derivatives(model: ReducedModel, parameters, mu: float) -> tuple[np.ndarray, dict]:
+    """:func:`root_derivatives` for several parameters from one eigen-solve: the roots and
+    {parameter: d lambda / d p}."""
     n = model.n
     values = {**model.values, "mu": float(mu)}
     c = model.damping_matrix(mu)
-    a = np.zeros((2 * n, 2 * n))
-    a[:n, n:] = np.eye(n)
-    a[n:, :n] = -model.stiffness(mu)
-    a[n:, n:] = -c
-    lam, left, right = sla.eig(a, left=True, right=True, check_finite=False)
-    tiny = 1e-12 * max(np.abs(lam).max(), 1e-300)
-    upper = np.flatnonzero(lam.imag > tiny)
-    real = np.flatnonzero(np.abs(lam.imag) <= tiny)
-    pick = np.concatenate([upper, real[np.argsort(-lam[real].real)]])[:n]
+    lam, left, right = sla.eig(_companion(model.stiffness(mu), c), left=True, right=True, check_finite=False)
+    pick = _upper(lam, n)
     lam, x, y = lam[pick], right[:n, pick], left[n:, pick]
-    dk = model.operator.derivative(name, values)
-    dc = np.zeros((n, n)) if model.damping is None else model.damping.derivative(name, values)
-    num = np.einsum("ij,ij->j", y.conj(), lam * (dc @ x) + dk @ x)
     den = np.einsum("ij,ij->j", y.conj(), 2 * lam * x + c @ x)
-    return lam, -num / den
+    out = {}
+    for parameter in parameters:
+        name = parameter_name(parameter)
+        dk = model.operator.derivative(name, values)
+        dc = np.zeros((n, n)) if model.damping is None else model.damping.derivative(name, values)
+        out[parameter] = -np.einsum("ij,ij->j", y.conj(), lam * (dc @ x) + dk @ x) / den
+    return lam, out
 
 
 def damped_onset_derivative(model: ReducedModel, mu_cr: float, frequency_hz: float, parameter: str) -> float:
@@ -475,9 +489,14 @@ def damped_onset_derivative(model: ReducedModel, mu_cr: float, frequency_hz: flo
     -------
     d mu_cr / d p in 1 / [unit of p].
     """
-    lam, d_mu = root_derivatives(model, "mu", mu_cr)
-    _, d_p = root_derivatives(model, parameter, mu_cr)
+    return damped_onset_derivatives(model, mu_cr, frequency_hz, (parameter,))[parameter]
+
+
+def damped_onset_derivatives(model: ReducedModel, mu_cr: float, frequency_hz: float,
+                             parameters) -> dict[str, float]:
+    """:func:`damped_onset_derivative` for several parameters from one eigen-solve:
+    {parameter: d mu_cr / d p}."""
+    lam, d = _root_derivatives(model, ("mu", *parameters), mu_cr)
     k = int(np.argmin(np.abs(lam - 2j * np.pi * frequency_hz)))
-    if abs(lam[k].real) > 1e-6 * abs(lam[k]) or d_mu[k].real <= 0:
-        return float("nan")
-    return float(-d_p[k].real / d_mu[k].real)
+    crossing = abs(lam[k].real) <= 1e-6 * abs(lam[k]) and d["mu"][k].real > 0
+    return {p: float(-d[p][k].real / d["mu"][k].real) if crossing else float("nan") for p in parameters}

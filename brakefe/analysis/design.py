@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from brakefe.analysis.damped import damped_onset_derivative
+from brakefe.analysis.damped import damped_onset_derivatives
 from brakefe.analysis.sensitivity import onset_derivative
 from brakefe.analysis.sweeps import StiffnessSweep
 from brakefe.rom.model import ReducedModel
@@ -49,10 +49,12 @@ def _map(sweep: StiffnessSweep, nominal: float) -> dict:
 
 def _steps(model: ReducedModel, headline: dict, mu_max: float) -> list[dict]:
     out = []
-    derivative = damped_onset_derivative if model.damped else onset_derivative
-    for name in model.parameters[1:]:
+    names, mu_cr, f = model.parameters[1:], headline["mu_cr"], headline["frequency_hz"]
+    derivatives = (damped_onset_derivatives(model, mu_cr, f, names) if model.damped
+                   else {name: onset_derivative(model, mu_cr, f, name) for name in names})
+    for name in names:
         nominal = float(model.values[name])
-        d = derivative(model, headline["mu_cr"], headline["frequency_hz"], name)
+        d = derivatives[name]
         if not np.isfinite(d):  # a root that grows from the start of the range: no boundary to move
             continue
         unit = PARAMETERS[name].unit
