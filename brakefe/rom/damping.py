@@ -50,7 +50,7 @@ from brakefe.rom.coupling import Gaps
 from brakefe.rom.operator import Term
 
 __all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "damping_terms", "friction_damping",
-           "modal_damping"]
+           "friction_sums", "modal_damping"]
 
 #: Damping term names and their parameters; ``damping`` is a parameter-free matrix of models
 #: read from files (``D``).
@@ -64,16 +64,23 @@ def modal_damping(omega2: np.ndarray) -> np.ndarray:
     return np.diag(2.0 * np.sqrt(np.maximum(np.asarray(omega2, dtype=float), 0.0)))
 
 
+def friction_sums(tangential: np.ndarray, axial: np.ndarray, weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """sum_n w_n g_t,n g_t,n^T and sum_n w_n g_z,n g_z,n^T (symmetrised) from the tangential and
+    axial gap rows (M, N) of the contact elements and a weight w_n per element (M,)."""
+    w = np.asarray(weight, dtype=float)[:, None]
+    slope = tangential.T @ (w * tangential)
+    slip = axial.T @ (w * axial)
+    return 0.5 * (slope + slope.T), 0.5 * (slip + slip.T)
+
+
 def friction_damping(gaps: Gaps, normal_force: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
     """sum_n N0_n g_t,n g_t,n^T (the velocity-slope term per unit d mu / d v [N]) and
     sum_n (N0_n / V) g_z,n g_z,n^T (the slip term D1 per unit mu [N s / m]) from the contact gaps,
     the steady normal forces ``normal_force`` (M,) [N] and the sliding speed ``speed`` [m/s]."""
     if gaps.axial is None:
         raise ValueError("friction damping needs the axial gaps of the contact elements")
-    n0 = np.asarray(normal_force, dtype=float)[:, None]
-    slope = gaps.tangential.T @ (n0 * gaps.tangential)
-    slip = gaps.axial.T @ ((n0 / speed) * gaps.axial)
-    return 0.5 * (slope + slope.T), 0.5 * (slip + slip.T)
+    slope, slip = friction_sums(gaps.tangential, gaps.axial, normal_force)
+    return slope, slip / speed
 
 
 def component_damping(mass: np.ndarray, stiffness: np.ndarray, rel: float = 1e-10) -> np.ndarray:
@@ -130,7 +137,7 @@ class DampingBasis:
         drum = np.zeros(nd + n_shoes * ns, dtype=bool)
         drum[:nd] = True
         w2 = np.concatenate([drum_omega2] + [shoe_omega2] * n_shoes)
-        slope, slip = friction_damping(gaps, area, 1.0)
+        slope, slip = friction_sums(gaps.tangential, gaps.axial, area)
         return cls(np.diag(drum * 1.0), np.diag(drum * w2), np.diag(~drum * 1.0), np.diag(~drum * w2),
                    slope, slip)
 

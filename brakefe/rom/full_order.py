@@ -41,8 +41,7 @@ from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.solver import factorise
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
-from brakefe.rom.coupling import Gaps
-from brakefe.rom.damping import DampingBasis, friction_damping
+from brakefe.rom.damping import DampingBasis, friction_sums
 from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
 from brakefe.rom.operator import AffineOperator, Term, coefficient
 from brakefe.rom.operators import coupling_operators
@@ -165,20 +164,25 @@ class FullOrderSystem:
         k = self.k if k is None else k
         return sp.csc_matrix(self.structure + k * self.a1 + (mu * k) * self.b1 + self.support_stiffness(k_h=k_h))
 
-    def damping_basis(self, basis: np.ndarray) -> DampingBasis:
+    def damping_basis(self, basis: np.ndarray, structure: np.ndarray | None = None) -> DampingBasis:
         """What the damping terms on ``basis`` (M-orthonormal columns, (n_dofs, N)) are made of:
-        the drum's and the shoes' blocks of the mass and structural stiffness projected on it,
-        and the friction-damping sums of the contact elements."""
+        the drum's block of the mass and structural stiffness projected on it, the shoes' the
+        rest (the identity, and ``structure``: the projected structural stiffness, computed here
+        if not given), and the friction-damping sums of the contact elements."""
         nd = self.drum_free.size
-        parts = []
-        for block in (slice(0, nd), slice(nd, None)):
-            x = basis[block]
-            for a in (self.mass, self.structure):
-                p = x.T @ (a[block, block] @ x)
-                parts.append(0.5 * (p + p.T))
-        gaps = Gaps(np.zeros((0, basis.shape[1])), np.asarray(self.tangential @ basis), self.contact_area,
-                    np.asarray(self.axial @ basis))
-        return DampingBasis(*parts, *friction_damping(gaps, self.contact_area, 1.0))
+        x = basis[:nd]
+
+        def drum(a: sp.spmatrix) -> np.ndarray:
+            p = x.T @ (a[:nd, :nd] @ x)
+            return 0.5 * (p + p.T)
+
+        if structure is None:
+            structure = basis.T @ (self.structure @ basis)
+        structure = 0.5 * (structure + structure.T)
+        mass, stiffness = drum(self.mass), drum(self.structure)
+        slope, slip = friction_sums(np.asarray(self.tangential @ basis), np.asarray(self.axial @ basis),
+                                    self.contact_area)
+        return DampingBasis(mass, stiffness, np.eye(basis.shape[1]) - mass, structure - stiffness, slope, slip)
 
 
 def lining_fe_matrices(case: Case, ops) -> tuple[sp.csr_matrix, sp.csr_matrix]:

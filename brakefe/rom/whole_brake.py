@@ -192,7 +192,7 @@ def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -
             prefix + "labels": np.array([c for c, _ in model.labels]),
             prefix + "drum_radial": np.asarray(system.drum_radial @ basis),
             prefix + "shoe_radial": np.asarray(system.shoe_radial @ basis),
-            **system.damping_basis(basis).arrays(prefix)}
+            **system.damping_basis(basis, model.operator.term("structure").matrix).arrays(prefix)}
 
 
 def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,
