@@ -81,8 +81,17 @@ class ModelStage:
         ModelError
             For a parameter a model does not have (e.g. a damping ratio of an undamped model).
         """
+        return self._with_models(lambda m: m.with_parameters(**values))
+
+    def undamped(self) -> "ModelStage":
+        """The stage without damping in any of its models: the stage of the same case with every
+        damping field zero (damping is a separate operator on the same bases)."""
+        return self._with_models(lambda m: dataclasses.replace(m, damping=None))
+
+    def _with_models(self, change) -> "ModelStage":
+        """The stage with ``change(model)`` in place of every model it holds."""
         def changed(r: Reduction) -> Reduction:
-            return dataclasses.replace(r, model=r.model.with_parameters(**values))
+            return dataclasses.replace(r, model=change(r.model))
 
         ref = self.reference
         if ref is not None:

@@ -63,12 +63,13 @@ def lining_map_stage(case: Case, model: ReducedModel, band_hz: tuple[float, floa
                            f_max=band_hz[1], min_gap=GAP_RULE)
 
 
-def without_damping(case: Case, cache: str | os.PathLike[str] | None = None) -> dict:
-    """The brake of a damped ``case`` without its damping, analysed and checked as ``brakefe run``
-    analyses it (the same basis and checks; the model from the cache): its headline and every
-    converged instability, as in ``summary.json`` (``without_damping``)."""
+def without_damping(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> dict:
+    """The brake of a damped ``case`` (its model stage ``st``) without its damping, analysed and
+    checked as ``brakefe run`` analyses the undamped case (the same models without their damping
+    operators, the same checks): its headline and every converged instability, as in
+    ``summary.json`` (``without_damping``)."""
     plain = dataclasses.replace(case, damping=type(case.damping)())
-    st = model_stage(plain, cache)
+    st = st.undamped()
     stab = stability_stage(plain, st.model)
     rows = checked_instabilities(plain, st, stab.result, stab.mu, cache).rows
     top = headline(rows)
@@ -111,7 +112,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         timed("model_files", lambda: _write_model_files(st, tmp, full_output))
         stab = timed("cea", lambda: stability_stage(case, st.model))
         checks = timed("checks", lambda: checked_instabilities(case, st, stab.result, stab.mu, cache))
-        plain = timed("without_damping", lambda: without_damping(case, cache)) if st.model.damped else None
+        plain = timed("without_damping", lambda: without_damping(case, st, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
         sweep = timed("lining_stiffness_map", lambda: lining_map_stage(case, st.model, st.band_hz))
         files = timed("outputs", lambda: _outputs(case, st, stab, checks, sweep, tmp, full_output))
