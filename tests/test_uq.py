@@ -206,17 +206,17 @@ def test_local_workers_declare_their_memory_and_a_task_asks_for_what_its_meshes_
 def test_a_sample_whose_evaluation_fails_is_a_record_with_its_reason(monkeypatch):
     """An FE stage that fails (here: made to) gives status ``failed`` with the error and where it
     arose; the study's other samples are unaffected (their records are their own tasks)."""
-    from brakefe.params import Case
+    from brakefe.params import Case, dumps_case
     from brakefe.uq import sample as uq_sample
 
     def broken(case, cache=None):
         raise RuntimeError("factorisation ran out of memory")
 
     monkeypatch.setattr(uq_sample, "model_stage", broken)
-    s = uq_sample.Sample(0, uq_sample.base_text(Case()), (("lining_material.youngs_modulus_r", 2.0e8),))
+    s = uq_sample.Sample(0, dumps_case(Case()), (("lining_material.youngs_modulus_r", 2.0e8),))
     record = uq_sample.evaluate(s)
     assert record["status"].startswith("failed: RuntimeError: factorisation ran out of memory (")
-    assert record["mu_cr_min"] is None and record["key"] == uq_sample.sample_key(s)
+    assert record["mu_cr_min"] is None and record["key"] == s.key
 
 
 def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache):

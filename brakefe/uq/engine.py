@@ -26,8 +26,8 @@ import logging
 import os
 from typing import Callable, Iterator, Sequence
 
-from brakefe.params import loads_case
-from brakefe.uq.sample import Sample, evaluate, memory_estimate, sample_key
+from brakefe.params import CaseError
+from brakefe.uq.sample import Sample, evaluate, memory_estimate
 
 __all__ = ["RETRIES", "cluster_client", "run_tasks"]
 
@@ -84,21 +84,22 @@ def run_tasks(client, samples: Sequence[Sample], on_result: Callable[[dict], Non
     def asks(s: Sample) -> dict | None:
         if largest is None:
             return None
-        return {"memory": min(memory_estimate(loads_case(s.base, "the study's base case")), largest)}
+        try:
+            case = s.case()
+        except CaseError:  # an invalid sample is recorded at once, with next to no memory
+            return {"memory": 0.0}
+        return {"memory": min(memory_estimate(case), largest)}
 
-    futures = {client.submit(evaluate, s, key=f"brakefe-sample-{sample_key(s)}", pure=False,
+    futures = {client.submit(evaluate, s, key=f"brakefe-sample-{s.key}", pure=False,
                              retries=RETRIES, resources=asks(s)): s for s in samples}
     try:
         for future in as_completed(futures):
             s = futures[future]
             if future.status == "finished":
-                record = future.result()
+                on_result(future.result())
             else:
                 exc = future.exception()
-                record = {"sample": s.index, "key": sample_key(s), "values": dict(s.values), "mu_cr_min": None,
-                          "frequency_hz": None, "modes": None,
-                          "status": f"failed: {type(exc).__name__}: {exc} (after {RETRIES} retries)"}
-            on_result(record)
+                on_result(s.record(f"failed: {type(exc).__name__}: {exc} (after {RETRIES} retries)"))
     except KeyboardInterrupt:
         client.cancel(list(futures))
         raise

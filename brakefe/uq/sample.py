@@ -27,13 +27,13 @@ from brakefe import __version__
 from brakefe.errors import BrakefeError
 from brakefe.fe.components import check_mesh_sizes
 from brakefe.model_stage import ModelStage, model_stage
-from brakefe.params import Case, CaseError, dumps_case, loads_case, with_overrides
+from brakefe.params import Case, CaseError, loads_case, with_overrides
 from brakefe.parallel import in_process
 from brakefe.rom.model import ModelError
 from brakefe.rom.operator import PARAMETERS
 from brakefe.rom.whole_brake import reference_inputs
 
-__all__ = ["Sample", "base_text", "evaluate", "memory_estimate", "sample_key", "BYTES_PER_ELEMENT"]
+__all__ = ["Sample", "evaluate", "memory_estimate", "BYTES_PER_ELEMENT"]
 
 #: Peak memory of a sample per estimated element of its meshes (drum + shoe) [bytes]: the nominal
 #: whole brake (30,300 estimated elements) peaks at 4.5 GB cold (README, run time table).
@@ -48,6 +48,9 @@ _FIELDS = {p.field: p.name for p in PARAMETERS.values() if p.field}
 class Sample:
     """One sample: its number, the base case (TOML text) and its field values.
 
+    Every task evaluates with one BLAS thread whatever the cluster: multi-threaded BLAS and
+    PARDISO may sum in another order, and a sample's digits must not depend on the workers.
+
     Attributes
     ----------
     index
@@ -58,19 +61,32 @@ class Sample:
         ``section.key`` -> value of every varied field.
     cache
         Cache folder of the workers (None: their default).
-    threads
-        BLAS threads of the task.
     """
 
     index: int
     base: str
     values: tuple[tuple[str, float], ...]
     cache: str | None = None
-    threads: int = 1
 
-    @property
-    def overrides(self) -> list[str]:
-        return [f"{k}={v!r}" for k, v in self.values]
+    @functools.cached_property
+    def key(self) -> str:
+        """Content hash of what the result depends on (base case, values, brakefe version): the
+        Dask task key and the name of the record, so a finished sample is never computed twice."""
+        text = json.dumps({"base": self.base, "values": self.values, "version": __version__}, sort_keys=True)
+        return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+    def case(self) -> Case:
+        """The sample's case (CaseError, naming the field, if a value is not allowed)."""
+        return with_overrides(loads_case(self.base, "the study's base case"),
+                              [f"{k}={v!r}" for k, v in self.values])
+
+    def record(self, status: str, top: dict | None = None) -> dict:
+        """Its record: ``sample``, ``key``, ``values``, ``mu_cr_min``, ``frequency_hz`` and
+        ``modes`` of the headline instability ``top`` (None if none), ``status``."""
+        return {"sample": self.index, "key": self.key, "values": dict(self.values),
+                "mu_cr_min": None if top is None else top["mu_cr"],
+                "frequency_hz": None if top is None else top["frequency_hz"],
+                "modes": None if top is None else top["modes"], "status": status}
 
 
 def memory_estimate(case: Case) -> float:
@@ -81,25 +97,18 @@ def memory_estimate(case: Case) -> float:
     return BASE_BYTES + BYTES_PER_ELEMENT * sum(estimated_elements(case, c) for c in COMPONENTS)
 
 
-def sample_key(sample: Sample) -> str:
-    """Content hash of what the sample's result depends on (base case, values, brakefe version):
-    the Dask task key and the name of its record, so a finished sample is never computed twice."""
-    text = json.dumps({"base": sample.base, "values": sample.values, "version": __version__}, sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:32]
-
-
 @functools.lru_cache(maxsize=4)
 def _base_stage(base: str, cache: str | None) -> tuple[Case, ModelStage]:
     case = loads_case(base, "the study's base case")
     return case, model_stage(case, cache)
 
 
-def _stage(base: str, case: Case, sample: Sample) -> ModelStage:
+def _stage(case: Case, sample: Sample) -> ModelStage:
     """The sample's model stage: the base stage with new parameter values where that equals a
     new stage (see the module notes), else a stage of its own."""
     names = [_FIELDS.get(f) for f, _ in sample.values]
     if all(names):
-        base_case, st = _base_stage(base, sample.cache)
+        base_case, st = _base_stage(sample.base, sample.cache)
         same_fe = (st.reference is None and case.analysis.basis == "paper") or (
             reference_inputs(case) == reference_inputs(base_case))
         if same_fe:
@@ -111,34 +120,22 @@ def _stage(base: str, case: Case, sample: Sample) -> ModelStage:
 
 
 def evaluate(sample: Sample) -> dict:
-    """The record of one sample: ``sample``, ``values``, ``mu_cr_min`` and ``frequency_hz`` and
-    ``modes`` of the headline instability (None if none is converged), ``status`` (``"ok"``, or
-    the error naming the field for an invalid case, or the failure)."""
+    """The record of one sample (:meth:`Sample.record`): status ``"ok"``, or ``"invalid: ..."``
+    with the error naming the field for an invalid case, or ``"failed: ..."`` with the error and
+    where it arose."""
     from brakefe.pipeline import stability_stage
     from brakefe.trust import checked_instabilities, headline
 
-    record = {"sample": sample.index, "key": sample_key(sample), "values": dict(sample.values),
-              "mu_cr_min": None, "frequency_hz": None, "modes": None}
     try:
-        case = with_overrides(loads_case(sample.base, "the study's base case"), sample.overrides)
+        case = sample.case()
         check_mesh_sizes(case)
-        with threadpool_limits(limits=sample.threads), in_process():
-            st = _stage(sample.base, case, sample)
+        with threadpool_limits(limits=1), in_process():
+            st = _stage(case, sample)
             stab = stability_stage(case, st.model)
             rows = checked_instabilities(case, st, stab.result, stab.mu, sample.cache).rows
-        top = headline(rows)
-        if top is not None:
-            record.update(mu_cr_min=top["mu_cr"], frequency_hz=top["frequency_hz"], modes=top["modes"])
-        record["status"] = "ok"
+        return sample.record("ok", headline(rows))
     except (CaseError, BrakefeError) as exc:
-        record["status"] = f"invalid: {exc}"
+        return sample.record(f"invalid: {exc}")
     except Exception as exc:  # noqa: BLE001 -- a failed sample is a result, the study goes on
         last = traceback.extract_tb(exc.__traceback__)[-1]
-        record["status"] = f"failed: {type(exc).__name__}: {exc} ({last.filename}:{last.lineno})"
-    return record
-
-
-def base_text(case: Case) -> str:
-    """The base case as the TOML text a :class:`Sample` carries."""
-    return dumps_case(case)
-
+        return sample.record(f"failed: {type(exc).__name__}: {exc} ({last.filename}:{last.lineno})")

@@ -67,10 +67,10 @@ def summarise(records: list[dict], fields: list[str], band_edges_hz: np.ndarray)
     sensitivity = {}
     for f in fields:
         x = np.array([r["values"][f] for r in ok])
-        if n < 3 or np.ptp(x) == 0 or np.ptp(np.where(unstable, mu, 1e300)) == 0:
+        if n < 3 or np.unique(x).size < 2 or np.unique(mu).size < 2:  # no ranks to correlate
             sensitivity[f] = {"spearman_rho": None, "p_value": None}
             continue
-        rho, p = stats.spearmanr(x, np.where(unstable, mu, np.inf))
+        rho, p = stats.spearmanr(x, mu)  # a stable sample (inf) ranks above every unstable one
         sensitivity[f] = {"spearman_rho": float(rho), "p_value": float(p)}
     ranked = [f for f in fields if sensitivity[f]["spearman_rho"] is not None]
     top = max(ranked, key=lambda f: abs(sensitivity[f]["spearman_rho"]), default=None)

@@ -1,8 +1,8 @@
 """A robustness study folder (``brakefe uq``): the samples, their records, and what they show.
 
 The folder is a working folder, marked as the ``uq`` command's: each finished sample's record is
-written at once, atomically, to ``samples/<key>.json`` (its content hash, :func:`~brakefe.uq.
-sample.sample_key`), so ``--resume`` reuses every finished sample of the same base case and
+written at once, atomically, to ``samples/<key>.json`` (its content hash, :attr:`~brakefe.uq.
+sample.Sample.key`), so ``--resume`` reuses every finished sample of the same base case and
 values and a study extends to more samples with the same sequence (``mc``). A new study without
 ``--resume`` starts from no records. When every sample is done: ``samples.csv`` (one row per
 sample in sequence order, identical whatever the workers or the cluster), ``uq.json``, the
@@ -26,10 +26,10 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.io import MARKER, atomic_write_text, check_results_folder
-from brakefe.params import Case
+from brakefe.params import Case, dumps_case
 from brakefe.uq.distributions import Distribution
 from brakefe.uq.engine import cluster_client, run_tasks
-from brakefe.uq.sample import Sample, base_text, sample_key
+from brakefe.uq.sample import Sample
 from brakefe.uq.sampling import probabilities
 from brakefe.uq.statistics import summarise
 
@@ -78,12 +78,12 @@ class Study:
     seed: int
     method: str = "mc"
 
-    def samples(self, cache: str | None = None, threads: int = 1) -> list[Sample]:
+    def samples(self, cache: str | None = None) -> list[Sample]:
         """The N samples, in sequence order."""
         u = probabilities(self.n_samples, len(self.vary), self.seed, self.method)
-        text = base_text(self.base)
-        return [Sample(i, text, tuple((d.field, float(d.value(u[i, j]))) for j, d in enumerate(self.vary)),
-                       cache, threads) for i in range(self.n_samples)]
+        text = dumps_case(self.base)
+        return [Sample(i, text, tuple((d.field, float(d.value(u[i, j]))) for j, d in enumerate(self.vary)), cache)
+                for i in range(self.n_samples)]
 
 
 def _records(folder: Path) -> dict[str, dict]:
@@ -109,15 +109,13 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
         shutil.rmtree(store)
     store.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
-    # one BLAS thread per task whatever the cluster: multi-threaded BLAS and PARDISO may sum in
-    # another order, and a sample's digits must not depend on the workers
-    samples = study.samples(cache, threads=1)
+    samples = study.samples(cache)
     done = _records(store)
-    todo = [s for s in samples if sample_key(s) not in done]
-    reused = len(samples) - len(todo)
+    records = {s.key: done[s.key] for s in samples if s.key in done}
+    todo = [s for s in samples if s.key not in records]
+    reused = len(records)
     _log.info(f"uq: {len(samples)} samples, {reused} reused, {len(todo)} to evaluate")
     start = time.perf_counter()
-    records = {k: done[k] for k in (sample_key(s) for s in samples) if k in done}
     if todo:
         with cluster_client(workers, scheduler) as client:
             def keep(record: dict) -> None:
@@ -128,7 +126,7 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
 
             run_tasks(client, todo, keep)
     wall = time.perf_counter() - start
-    ordered = [records[sample_key(s)] for s in samples]
+    ordered = [records[s.key] for s in samples]
     return _write_results(study, out, ordered, reused, wall, workers, scheduler)
 
 
