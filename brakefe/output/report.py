@@ -213,21 +213,16 @@ def _side_by_side(damped_rows: list[dict], plain: dict) -> list[str]:
     """The converged unstable modes with and without damping, one row per instability, the same
     one side by side where the matching rule of the checks finds it in both."""
     ours = [r for r in damped_rows if r["converged"]]
-    theirs = list(plain["converged"])
-    used: set[int] = set()
+    free = list(plain["converged"])  # undamped instabilities not matched yet
     rows = []
     for r in ours:
-        cands = [(x["frequency_hz"], x["mu_cr"], record_phase(x)) if i not in used else (float("nan"), 0.0, 0)
-                 for i, x in enumerate(theirs)]
-        i = closest(r["frequency_hz"], r["mu_cr"], record_phase(r), cands)
-        x = None if i is None else theirs[i]
-        if i is not None:
-            used.add(i)
+        i = closest(r["frequency_hz"], r["mu_cr"], record_phase(r),
+                    [(x["frequency_hz"], x["mu_cr"], record_phase(x)) for x in free])
+        x = None if i is None else free.pop(i)
         rows.append([_modes_text(r), onset_text(r, 4), f"{r['frequency_hz']:.0f}",
                      "-" if x is None else _modes_text(x), "stable" if x is None else onset_text(x, 4),
                      "-" if x is None else f"{x['frequency_hz']:.0f}"])
-    rows += [["-", "stable", "-", _modes_text(x), onset_text(x, 4), f"{x['frequency_hz']:.0f}"]
-             for i, x in enumerate(theirs) if i not in used]
+    rows += [["-", "stable", "-", _modes_text(x), onset_text(x, 4), f"{x['frequency_hz']:.0f}"] for x in free]
     if not rows:
         return ["<p>No converged instability with or without damping.</p>"]
     return ["<h3>With and without damping (converged instabilities)</h3>",
