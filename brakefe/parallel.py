@@ -20,12 +20,13 @@ import contextlib
 import os
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+import multiprocessing
 from multiprocessing import get_all_start_methods, get_context
 from typing import Callable, Sequence, TypeVar
 
 from threadpoolctl import threadpool_limits
 
-__all__ = ["map_jobs", "executor", "shutdown", "in_process"]
+__all__ = ["map_jobs", "executor", "shutdown", "in_process", "in_process_only"]
 
 J = TypeVar("J")
 R = TypeVar("R")
@@ -74,15 +75,21 @@ atexit.register(shutdown)
 
 @contextlib.contextmanager
 def in_process():
-    """Run every :func:`map_jobs` of the block in this process: inside a task of a distributed
-    study (:mod:`brakefe.uq.engine`) the task is the unit of parallelism, and a Dask worker may
-    not start processes of its own."""
+    """Run every :func:`map_jobs` of the block, and its meshing, in this process: inside a task
+    of a distributed study (:mod:`brakefe.uq.engine`) the task is the unit of parallelism, and a
+    Dask worker may not start processes of its own."""
     global _in_process
     before, _in_process = _in_process, True
     try:
         yield
     finally:
         _in_process = before
+
+
+def in_process_only() -> bool:
+    """Whether work must stay in this process: inside :func:`in_process`, or in a daemonic
+    process (a default Dask worker, a pool worker), which may not have children."""
+    return _in_process or multiprocessing.current_process().daemon
 
 
 def map_jobs(fn: Callable[[J], R], jobs: Sequence[J], workers: int | None = None) -> list[R]:
@@ -93,7 +100,7 @@ def map_jobs(fn: Callable[[J], R], jobs: Sequence[J], workers: int | None = None
     replaced once.
     """
     workers = min(os.cpu_count() or 1, len(jobs)) if workers is None else min(workers, len(jobs))
-    if workers <= 1 or _in_process:
+    if workers <= 1 or in_process_only():
         with threadpool_limits(limits=1, user_api="blas"):
             return [fn(job) for job in jobs]
     try:

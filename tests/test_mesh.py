@@ -226,3 +226,51 @@ def test_a_gmsh_session_leaves_sigpipe_ignored():
     with gmsh_session("probe"):
         assert ignored()
     assert ignored()
+
+
+def _mesh_in_daemon(conn) -> None:
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.parallel import in_process_only
+
+    try:
+        mesh = mesh_component(CASES["nominal"], "shoe")
+        conn.send((in_process_only(), mesh.nodes, mesh.elements))
+    except Exception as exc:  # sent back: the assertion below shows it
+        conn.send(exc)
+
+
+def test_a_daemonic_process_meshes_in_process():
+    """A default Dask worker is a daemonic process, which may not have children: meshing there
+    runs in the process itself and gives the same mesh as a child process would."""
+    import multiprocessing
+
+    ctx = multiprocessing.get_context("fork")
+    receive, send = ctx.Pipe(duplex=False)
+    daemon = ctx.Process(target=_mesh_in_daemon, args=(send,), daemon=True)
+    daemon.start()
+    got = receive.recv()
+    daemon.join()
+    assert not isinstance(got, Exception), got
+    in_process, nodes, elements = got
+    assert in_process and daemon.exitcode == 0
+    mesh = component_mesh("nominal", "shoe")  # meshed in a child process
+    np.testing.assert_array_equal(nodes, mesh.nodes)
+    np.testing.assert_array_equal(elements, mesh.elements)
+
+
+def test_gmsh_sessions_of_two_threads_take_turns():
+    """Tasks of a Dask worker with several threads mesh in-process at once: gmsh's state is one
+    per process, so the sessions are serialised instead of failing as nested."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.parallel import in_process
+
+    def build(_):
+        with in_process():
+            return mesh_component(CASES["nominal"], "shoe")
+
+    with ThreadPoolExecutor(2) as pool:
+        a, b = pool.map(build, range(2))
+    np.testing.assert_array_equal(a.nodes, b.nodes)
+    np.testing.assert_array_equal(a.elements, component_mesh("nominal", "shoe").elements)

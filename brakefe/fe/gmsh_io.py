@@ -21,6 +21,10 @@ __all__ = ["gmsh_session", "write_mesh", "read_msh"]
 _TETRA10, _TRIANGLE6 = 11, 9
 
 
+#: One gmsh session at a time in this process (gmsh's state is global).
+_SESSION = threading.Lock()
+
+
 @contextlib.contextmanager
 def gmsh_session(name: str = "brakefe") -> Iterator[object]:
     """Initialise gmsh headless and quiet for the duration of the block, then finalise it.
@@ -29,20 +33,25 @@ def gmsh_session(name: str = "brakefe") -> Iterator[object]:
     ``gmsh.initialize`` resets SIGPIPE to its default action behind Python's back (the process is
     then killed, exit 141, by a write to a closed pipe -- a dead pool worker's, or ``| head``'s --
     instead of raising BrokenPipeError); Python's own handler is put back.
+
+    gmsh is one global state per process: sessions of several threads (tasks of a Dask worker
+    with ``--nthreads 2``, which mesh in-process) take turns.
     """
     import gmsh
 
-    if gmsh.isInitialized():
-        raise MeshError("gmsh is already initialised: gmsh sessions cannot be nested")
-    gmsh.initialize(readConfigFiles=False, interruptible=False)
-    _restore_sigpipe()
-    try:
-        gmsh.option.setNumber("General.Terminal", 0)
-        gmsh.option.setNumber("General.NumThreads", 1)
-        gmsh.model.add(name)
-        yield gmsh
-    finally:
-        gmsh.finalize()
+    with _SESSION:
+        if gmsh.isInitialized():
+            raise MeshError("gmsh is already initialised: gmsh sessions cannot be nested")
+        gmsh.initialize(readConfigFiles=False, interruptible=False)
+        _restore_sigpipe()
+        try:
+            gmsh.option.setNumber("General.Terminal", 0)
+            gmsh.option.setNumber("General.NumThreads", 1)
+            gmsh.model.add(name)
+            yield gmsh
+        finally:
+            gmsh.finalize()
+
 
 
 def _restore_sigpipe() -> None:

@@ -32,6 +32,7 @@ from typing import Mapping
 import numpy as np
 
 from brakefe.errors import BrakefeError
+from brakefe.parallel import in_process_only
 from brakefe.params import Case
 
 __all__ = ["ComponentMesh", "MeshError", "mesh_component"]
@@ -120,12 +121,17 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
 
     gmsh runs in a child process: a call into gmsh cannot be interrupted from Python, so on
     Ctrl-C (KeyboardInterrupt) the child is killed at once and the interrupt goes on; gmsh's
-    memory is returned when the child ends.
+    memory is returned when the child ends. Where this process may not start one -- a daemonic
+    process, such as a default Dask worker, or a task of a distributed study
+    (:func:`brakefe.parallel.in_process`), which its engine cancels and restarts itself -- gmsh
+    runs here.
     """
     from brakefe.fe.components import check_mesh_sizes, component as describe
 
     described = describe(component)
     check_mesh_sizes(case, (component,))
+    if in_process_only():
+        return described.build(case)
     mesh = _in_child(described.build, case)
     # unpickled arrays are writeable again: rebuild to freeze them
     return ComponentMesh(mesh.name, mesh.nodes, mesh.elements, mesh.regions, mesh.surfaces)

@@ -8,9 +8,10 @@ when its worker dies (``RETRIES``). Results come back as they finish, and the ca
 one atomically at once, so an interrupted study loses only the samples under way; Ctrl-C cancels
 every task still queued.
 
-Workers must be allowed to start processes (meshing runs in a child process that can be
-killed): the local cluster's are; a separately started worker needs
-``DASK_DISTRIBUTED__WORKER__DAEMON=False`` (README). Each local worker runs one task at a time
+Workers need no configuration of ours: a task starts no process of its own (meshing and the
+sweeps' jobs run inside the task, :func:`brakefe.parallel.in_process`), so default, daemonic
+workers under their nanny serve, and Dask cancels and restarts tasks itself. Each local worker
+runs one task at a time
 (``threads_per_worker=1``, one BLAS thread: :mod:`brakefe.uq.study`) with its memory limit,
 beyond which Dask restarts it and retries the task, and declares that memory as its resource
 ``memory``; each task asks for the memory its meshes need
@@ -44,7 +45,6 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
     of a new ``LocalCluster`` of ``workers`` processes (default: one per core) with one thread
     each and ``memory`` per worker (``"auto"``: the machine's memory shared; bytes, or a string
     such as ``"8GB"``); closed (the local cluster stopped) on exit."""
-    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler is not None:
@@ -59,10 +59,9 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
 
     n = workers or os.cpu_count() or 1
     limit = MEMORY_LIMIT // n if memory == "auto" else parse_bytes(memory) if isinstance(memory, str) else int(memory)
-    with dask.config.set({"distributed.worker.daemon": False}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                               memory_limit=limit, resources={"memory": float(limit)},
-                               silence_logs=logging.WARNING)
+    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+                           memory_limit=limit, resources={"memory": float(limit)},
+                           silence_logs=logging.WARNING)
     client = Client(cluster)
     try:
         yield client
@@ -74,8 +73,9 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
 def run_tasks(client, samples: Sequence[Sample], on_result: Callable[[dict], None]) -> None:
     """Evaluate ``samples`` on ``client``'s cluster, calling ``on_result(record)`` for each as it
     finishes (in the order they finish). A task that fails even after its retries (its worker
-    died each time) gives a record with status ``failed``. On KeyboardInterrupt every task not
-    yet finished is cancelled and the interrupt raised."""
+    died each time) gives a record with status ``failed``. When ``on_result`` raises (the study
+    stops early) or on KeyboardInterrupt, every task not yet finished is cancelled and the
+    exception raised."""
     from dask.distributed import as_completed
 
     held = [w.get("resources", {}).get("memory") for w in client.scheduler_info()["workers"].values()]
@@ -100,6 +100,6 @@ def run_tasks(client, samples: Sequence[Sample], on_result: Callable[[dict], Non
             else:
                 exc = future.exception()
                 on_result(s.record(f"failed: {type(exc).__name__}: {exc} (after {RETRIES} retries)"))
-    except KeyboardInterrupt:
+    except BaseException:
         client.cancel(list(futures))
         raise
