@@ -63,22 +63,7 @@ def _resolve_case(args: argparse.Namespace) -> Case:
     check_mesh_sizes(case)
     if args.command != "mesh":
         check_results_folder(args.out, args.command)
-    if args.command not in ("mesh", "assemble"):
-        _check_cache_folder()
     return case
-
-
-def _check_cache_folder() -> None:
-    """Refuse a cache folder that cannot be written before any work (not after a modal solve)."""
-    from brakefe.fe.store import cache_dir
-
-    folder = cache_dir().absolute()
-    if folder.exists() and not folder.is_dir():
-        raise OutputError(f"cache folder {str(folder)!r} is a file; set BRAKEFE_CACHE_DIR to a folder")
-    parent = unwritable_parent(folder / "entry")
-    if parent is not None:
-        raise OutputError(f"cache folder {str(folder)!r}: cannot write in {str(parent)!r}; set "
-                          "BRAKEFE_CACHE_DIR to a writable folder")
 
 
 def _folder(args: argparse.Namespace):
@@ -299,21 +284,25 @@ def _positive_int(text: str) -> int:
 
 
 def _cmd_uq(args: argparse.Namespace) -> int:
-    from brakefe.uq.study import Study, run_study
+    from brakefe.uq.study import Study, StudyStopped, run_study
 
     case = _resolve_case(args)
     fields = [d.field for d in args.vary]
     if len(set(fields)) != len(fields):
         raise CaseError(f"--vary: each field once, got {fields}")
     start = time.perf_counter()
-    s = run_study(Study(case, tuple(args.vary), args.samples, args.seed, args.method), args.out,
-                  workers=args.workers, scheduler=args.scheduler, resume=args.resume)
+    try:
+        s = run_study(Study(case, tuple(args.vary), args.samples, args.seed, args.method), args.out,
+                      workers=args.workers, scheduler=args.scheduler, resume=args.resume)
+    except StudyStopped as exc:  # not the input's fault: exit 1, the reason in one line
+        print(f"brakefe: error: {exc}", file=sys.stderr)
+        return 1
     p, (lo, hi) = s["probability_unstable"], s["probability_unstable_95ci"]
-    print(f"{s['n_samples']} samples ({s['reused']} reused, {s['n_failed']} failed): " + (
+    print(f"{s['n_samples']} samples ({s['reused']} reused, {s['n_invalid']} invalid, {s['n_failed']} failed): " + (
         "none evaluated" if p is None else f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f})")
         + (f"; most influential {s['most_influential_field']}" if s["most_influential_field"] else ""))
     print(f"wrote {args.out}/ (samples.csv, uq.json, uq.html, figures) in {time.perf_counter() - start:.1f} s")
-    return 1 if args.strict and s["n_failed"] else 0
+    return 1 if args.strict and s["n_failed"] + s["n_invalid"] else 0
 
 
 def _cmd_assemble(args: argparse.Namespace) -> int:
@@ -588,8 +577,10 @@ def _parser() -> argparse.ArgumentParser:
                        help="processes of the local Dask cluster (default: one per core)")
     where.add_argument("--scheduler", default=None, metavar="ADDRESS",
                        help="an existing Dask cluster, e.g. tcp://HOST:8786")
-    uq.add_argument("--resume", action="store_true", help="reuse the finished samples in --out")
-    uq.add_argument("--strict", action="store_true", help="exit code 1 if any sample failed")
+    uq.add_argument("--resume", action="store_true",
+                    help="reuse the finished and the invalid samples in --out; retry the failed ones")
+    uq.add_argument("--strict", action="store_true",
+                    help="exit code 1 if any sample failed or was invalid")
     uq.add_argument("--out", type=Path, default=Path("uq"), help="study folder (default: uq)")
     uq.set_defaults(run=_cmd_uq)
 

@@ -95,7 +95,7 @@ def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(
     s = json.loads((tmp_path / "one" / "uq.json").read_text())
     values = [float(line.split(",")[1]) for line in one.splitlines()[1:]]
     assert s["n_samples"] == 6 and s["reused"] == 0
-    assert s["n_failed"] == sum(v < 0 for v in values) >= 1
+    assert s["n_invalid"] == sum(v < 0 for v in values) >= 1 and s["n_failed"] == 0
     for f in s["failed"]:
         assert f["status"].startswith("invalid: damping.shoe_modal_ratio = -") and "must lie in [0, 1)" in f["status"]
     assert any(line.endswith(",ok") for line in one.splitlines())
@@ -111,6 +111,7 @@ def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(
     assert _study(tmp_path / "one", cache, monkeypatch, "--workers", "1", "--resume", samples=8) == 0
     again = json.loads((tmp_path / "one" / "uq.json").read_text())
     assert again["reused"] == 6 and again["n_samples"] == 8
+    assert again["resumed"] == {"reused": 6 - s["n_invalid"], "reused_invalid": s["n_invalid"], "retried": 0}
     assert (tmp_path / "one" / "samples.csv").read_text().splitlines()[:7] == one.splitlines()
 
 
@@ -145,32 +146,71 @@ def test_affine_samples_reuse_the_base_stage_exactly():
     assert set(uq_sample._FIELDS) >= {"analysis.lining_stiffness_scale", "supports.hydraulic_stiffness"}
 
 
-def test_a_study_on_a_separately_started_scheduler_and_worker(tmp_path, cache, monkeypatch):
-    """``dask scheduler`` and ``dask worker`` started as a user would (the worker allowed to start
-    processes): the study gives the samples of the local cluster."""
-    bindir = os.path.dirname(sys.executable)
-    dask = os.path.join(bindir, "dask")
+#: A worker "preload" that breaks every evaluation the way a broken node would (not the sample's fault).
+BROKEN_NODE = """
+import brakefe.uq.sample as sample
+
+def _stage(case, s):
+    raise RuntimeError("scratch disk /scratch is not mounted")
+
+sample._stage = _stage
+"""
+
+
+def test_a_study_on_default_dask_workers_stops_on_a_broken_node_and_resumes(tmp_path, cache, monkeypatch, capsys):
+    """``dask scheduler`` and ``dask worker`` started as Dask documents them, with no settings of
+    ours (daemonic workers under their nanny, a cold cache in the workers' home): first on a
+    broken node, whose first samples all fail alike, so the study stops early (exit 1, the
+    reason in one line; invalid samples recorded); then on a sound worker, ``--resume`` retries
+    the failed samples, keeps the invalid ones, and the study equals a local cluster's."""
+    dask = os.path.join(os.path.dirname(sys.executable), "dask")
     if not os.path.exists(dask):
         pytest.skip("no dask command beside this Python")
-    env = {**os.environ, "BRAKEFE_CACHE_DIR": str(cache), "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
+    home = tmp_path / "home"  # the workers' own default cache: $XDG_CACHE_HOME/brakefe, cold
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("BRAKEFE_", "DASK_"))}
+    env["XDG_CACHE_HOME"] = str(home)
     file = tmp_path / "scheduler.json"
-    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", str(file), "--no-dashboard", "--port", "0",
-                               "--dashboard-address", "127.0.0.1:0"],
-                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    (tmp_path / "broken_node.py").write_text(BROKEN_NODE)
+    quiet = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    procs = [subprocess.Popen([dask, "scheduler", "--scheduler-file", str(file), "--port", "0",
+                               "--dashboard-address", "127.0.0.1:0"], **quiet)]
+
+    def worker(*extra):
+        procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(file), "--nworkers", "1",
+                                       "--nthreads", "1", *extra], **quiet))
+        return procs[-1]
+
     try:
         for _ in range(300):
             if file.exists() and file.stat().st_size:
                 break
             time.sleep(0.1)
-        procs.append(subprocess.Popen([dask, "worker", "--scheduler-file", str(file), "--nworkers", "1",
-                                       "--nthreads", "1", "--no-dashboard"],
-                                      env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         address = json.loads(file.read_text())["address"]
-        assert _study(tmp_path / "remote", cache, monkeypatch, "--scheduler", address, samples=3) == 0
-        assert _study(tmp_path / "local", cache, monkeypatch, "--workers", "1", samples=3) == 0
+        monkeypatch.delenv("BRAKEFE_CACHE_DIR", raising=False)
+        broken = worker("--preload", str(tmp_path / "broken_node.py"))
+        remote = ["uq", *BASE, *VARY, "--samples", "8", "--seed", "3", "--scheduler", address,
+                  "--out", str(tmp_path / "remote")]
+        assert main(remote) == 1
+        err = capsys.readouterr().err.strip().splitlines()[-1]
+        assert err.startswith("brakefe: error: the first 3 samples evaluated all failed: RuntimeError: "
+                              "scratch disk /scratch is not mounted") and "--resume" in err
+        kept = [json.loads(p.read_text())["status"] for p in (tmp_path / "remote" / "samples").glob("*.json")]
+        assert sum(k.startswith("failed: RuntimeError: scratch disk") for k in kept) == 3
+        invalid = sum(k.startswith("invalid: ") for k in kept)
+        assert not (tmp_path / "remote" / "uq.json").exists()
+        broken.terminate()
+        broken.wait(timeout=30)
+        worker()
+        assert main([*remote, "--resume"]) == 0
+        s = json.loads((tmp_path / "remote" / "uq.json").read_text())
+        assert s["resumed"] == {"reused": 0, "reused_invalid": invalid, "retried": 3}
+        assert s["n_failed"] == 0 and s["engine"]["scheduler"] == address
+        assert list((home / "brakefe").glob("reference-*.npz"))  # meshed and solved in the worker
+        monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(home / "brakefe"))
+        assert main(["uq", *BASE, *VARY, "--samples", "8", "--seed", "3", "--workers", "1",
+                     "--out", str(tmp_path / "local")]) == 0
         assert ((tmp_path / "remote" / "samples.csv").read_text()
                 == (tmp_path / "local" / "samples.csv").read_text())
-        assert json.loads((tmp_path / "remote" / "uq.json").read_text())["engine"]["scheduler"] == address
     finally:
         for p in procs:
             p.terminate()

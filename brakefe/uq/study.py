@@ -3,8 +3,12 @@
 The folder is a working folder, marked as the ``uq`` command's: each finished sample's record is
 written at once, atomically, to ``samples/<key>.json`` (its content hash, :attr:`~brakefe.uq.
 sample.Sample.key`), so ``--resume`` reuses every finished sample of the same base case and
-values and a study extends to more samples with the same sequence (``mc``). A new study without
-``--resume`` starts from no records. When every sample is done: ``samples.csv`` (one row per
+values and a study extends to more samples with the same sequence (``mc``). Reused are the
+samples that were evaluated and those invalid by their own input (they would be refused
+again); a sample that failed for another reason (a worker, the cluster, the machine) is retried.
+A new study without ``--resume`` starts from no records. A study whose first
+:data:`STOP_AFTER` evaluated samples all fail for one reason stops there (:class:`StudyStopped`):
+the reason is the infrastructure's, and every further sample would meet it too. When every sample is done: ``samples.csv`` (one row per
 sample in sequence order, identical whatever the workers or the cluster), ``uq.json``, the
 figures and ``uq.html``, each written atomically.
 """
@@ -33,9 +37,23 @@ from brakefe.uq.sample import Sample
 from brakefe.uq.sampling import probabilities
 from brakefe.uq.statistics import summarise
 
-__all__ = ["Study", "run_study", "BAND_WIDTH_HZ"]
+__all__ = ["Study", "StudyStopped", "run_study", "BAND_WIDTH_HZ", "STOP_AFTER"]
 
 _log = logging.getLogger(__name__)
+
+#: A study stops when its first this many evaluated samples failed for the same reason.
+STOP_AFTER = 3
+
+
+class StudyStopped(RuntimeError):
+    """The first :data:`STOP_AFTER` samples failed alike; the message gives the reason. Their
+    records are kept, and ``--resume`` retries them."""
+
+
+def status_kind(status: str) -> str:
+    """``"ok"``, ``"invalid"`` (the sample's own input) or ``"failed"`` (anything else)."""
+    return status.split(":", 1)[0]
+
 
 #: Width [Hz] of the frequency bands of the squeal probability.
 BAND_WIDTH_HZ = 1000.0
@@ -111,26 +129,39 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
     atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
     samples = study.samples(cache)
     done = _records(store)
-    records = {s.key: done[s.key] for s in samples if s.key in done}
+    found = {s.key: done[s.key] for s in samples if s.key in done}
+    records = {k: r for k, r in found.items() if status_kind(r["status"]) != "failed"}
+    resumed = {"reused": sum(status_kind(r["status"]) == "ok" for r in records.values()),
+               "reused_invalid": sum(status_kind(r["status"]) == "invalid" for r in records.values()),
+               "retried": len(found) - len(records)}
     todo = [s for s in samples if s.key not in records]
-    reused = len(records)
-    _log.info(f"uq: {len(samples)} samples, {reused} reused, {len(todo)} to evaluate")
+    _log.info(f"uq: {len(samples)} samples, {len(records)} reused, {len(todo)} to evaluate"
+              + (f" ({resumed['retried']} of them failed before)" if resumed["retried"] else ""))
     start = time.perf_counter()
     if todo:
         with cluster_client(workers, scheduler) as client:
+            evaluated: list[str] = []
+
             def keep(record: dict) -> None:
                 atomic_write_text(store / f"{record['key']}.json", json.dumps(record) + "\n")
                 records[record["key"]] = record
                 _log.info(f"uq: sample {record['sample']} {record['status'][:60]}, mu_cr_min "
                           f"{record['mu_cr_min']} ({len(records)}/{len(samples)})")
+                if status_kind(record["status"]) != "invalid":
+                    evaluated.append(record["status"])
+                if len(evaluated) == STOP_AFTER and all(status_kind(e) == "failed" for e in evaluated) \
+                        and len(set(evaluated)) == 1 and len(todo) > STOP_AFTER:
+                    raise StudyStopped(f"the first {STOP_AFTER} samples evaluated all {evaluated[0]}; "
+                                       f"study stopped ({len(todo) - STOP_AFTER} samples not run); "
+                                       "fix the cause and rerun with --resume")
 
             run_tasks(client, todo, keep)
     wall = time.perf_counter() - start
     ordered = [records[s.key] for s in samples]
-    return _write_results(study, out, ordered, reused, wall, workers, scheduler)
+    return _write_results(study, out, ordered, resumed, wall, workers, scheduler)
 
 
-def _write_results(study: Study, out: Path, records: list[dict], reused: int, wall: float,
+def _write_results(study: Study, out: Path, records: list[dict], resumed: dict, wall: float,
                    workers: int | None, scheduler: str | None) -> dict:
     fields = [d.field for d in study.vary]
     buf = io.StringIO()
@@ -147,8 +178,10 @@ def _write_results(study: Study, out: Path, records: list[dict], reused: int, wa
     summary = {
         "version": __version__,
         "vary": [d.text for d in study.vary], "method": study.method, "seed": study.seed,
-        "n_samples": len(records), "reused": reused,
-        "n_failed": sum(r["status"] != "ok" for r in records),
+        "n_samples": len(records), "reused": resumed["reused"] + resumed["reused_invalid"],
+        "resumed": resumed,
+        "n_failed": sum(status_kind(r["status"]) == "failed" for r in records),
+        "n_invalid": sum(status_kind(r["status"]) == "invalid" for r in records),
         "failed": [{"sample": r["sample"], "status": r["status"]} for r in records if r["status"] != "ok"],
         "mu_max": study.base.analysis.mu_max, "basis": study.base.analysis.basis,
         **stats,
@@ -177,7 +210,7 @@ def _page(summary: dict, out: Path) -> None:
             f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f}) over {summary['n_evaluated']} samples")
     rows = [("varied", "; ".join(summary["vary"])),
             ("samples", f"{summary['n_samples']} ({summary['method']}, seed {summary['seed']}), "
-                        f"{summary['reused']} reused, {summary['n_failed']} failed"),
+                        f"{summary['reused']} reused, {summary['n_invalid']} invalid, {summary['n_failed']} failed"),
             ("mu_cr,min quantiles", ", ".join(f"{q}: {'> mu_max' if v is None else f'{v:.4f}'}"
                                               for q, v in summary["mu_cr_min_quantiles"].items())),
             ("most influential", "-" if top is None else f"{top} (Spearman rho {rho:+.2f} with mu_cr,min)"),
@@ -195,5 +228,5 @@ def _page(summary: dict, out: Path) -> None:
             "<style>body{font-family:sans-serif;max-width:70em}th{text-align:left;padding-right:1em}"
             "img{max-width:100%}</style></head><body><h1>Robustness study</h1>"
             f"<section id='verdict'><h2>{html.escape(head)}</h2><table>{body}</table></section>{imgs}"
-            + (f"<h2>Failed samples</h2><ul>{failed}</ul>" if failed else "") + "</body></html>")
+            + (f"<h2>Samples not evaluated</h2><ul>{failed}</ul>" if failed else "") + "</body></html>")
     atomic_write_text(out / "uq.html", page)
