@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import ctypes.util
+import errno
 import json
 import os
 import shutil
@@ -132,7 +133,9 @@ def _owner(path: Path) -> str | None:
 def results_folder(path: str | os.PathLike[str], command: str, version: str = "") -> Iterator[Path]:
     """Yield a new temporary folder beside ``path`` to write results into; on success it
     replaces ``path`` as a whole (an earlier run's files, stale ones included, go with it), on
-    any exception or interrupt it is removed and ``path`` is left as it was.
+    any exception or interrupt it is removed and ``path`` is left as it was. A disk that fills
+    (or a quota reached) while the block writes is an :class:`OutputError` naming the path and
+    the space the results need.
 
     The swap is one ``renameat2(RENAME_EXCHANGE)`` on Linux (atomic), else two renames.
     Leftovers of a killed process (``.NAME.new-PID-*``, ``.NAME.old-PID-*``) are removed.
@@ -143,7 +146,15 @@ def results_folder(path: str | os.PathLike[str], command: str, version: str = ""
     _remove_leftovers(parent, path.name)
     tmp = Path(tempfile.mkdtemp(prefix=f".{path.name}.new-{os.getpid()}-", dir=parent))
     try:
-        yield tmp
+        try:
+            yield tmp
+        except OSError as exc:
+            if exc.errno in (errno.ENOSPC, errno.EDQUOT):
+                raise OutputError(f"--out {str(path)!r}: {exc.strerror.lower()} in {str(parent)!r}: the "
+                                  f"results need more than the {_tree_size(tmp) / 1e6:.1f} MB written before "
+                                  f"the disk filled ({shutil.disk_usage(parent).free / 1e6:.1f} MB free); "
+                                  "nothing was replaced") from None
+            raise
         (tmp / MARKER).write_text(json.dumps({"command": command, "version": version}) + "\n",
                                   encoding="utf-8")
         os.chmod(tmp, 0o777 & ~_umask())  # mkdtemp creates 0700; results are for sharing
@@ -159,6 +170,11 @@ def results_folder(path: str | os.PathLike[str], command: str, version: str = ""
     finally:
         if tmp.exists():
             shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _tree_size(folder: Path) -> int:
+    """Bytes of the files under ``folder``."""
+    return sum(f.stat().st_size for f in folder.rglob("*") if f.is_file())
 
 
 def _umask() -> int:

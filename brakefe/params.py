@@ -633,6 +633,9 @@ def load_case(path: str | os.PathLike[str]) -> Case:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise CaseError(f"{path}: cannot read case file: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise CaseError(f"{path}: not a case file: a case is TOML text in UTF-8, and byte "
+                        f"{exc.start} is not UTF-8 (0x{exc.object[exc.start]:02x})") from None
     return loads_case(text, source=str(path))
 
 

@@ -130,6 +130,8 @@ BAD_INPUTS = [
     (["run", "--set", "damping.drum_modal_ratio=1.5"], "damping.drum_modal_ratio = 1.5: must lie in [0, 1)"),
     (["run", "--set", "damping.sliding_speed=0"], "damping.sliding_speed = 0"),
     (["run", "--set", "damping.lining_pressure=-1e5"], "damping.lining_pressure = -100000.0"),
+    (["run", "garbage.toml"], "garbage.toml: not a case file: a case is TOML text in UTF-8, and byte 0 is not UTF-8"),
+    (["sweep", "garbage.toml", "--param", "mu", "--values", "0:0.5:11"], "garbage.toml: not a case file"),
 ]
 
 
@@ -144,6 +146,7 @@ def test_bad_input_is_refused_before_any_work(tmp_path, capsys, monkeypatch, arg
     (tmp_path / "others" / "notes.txt").write_text("mine")
     (tmp_path / "old_run").mkdir()
     (tmp_path / "old_run" / ".brakefe-results.json").write_text('{"command": "run", "version": "0.1.0"}')
+    (tmp_path / "garbage.toml").write_bytes(bytes([0xA1, 0x00, 0xFF, 0x13]) * 64)  # random bytes
     before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
     assert main(argv) == 2
     err = capsys.readouterr().err
@@ -151,14 +154,45 @@ def test_bad_input_is_refused_before_any_work(tmp_path, capsys, monkeypatch, arg
     assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
 
 
-def test_cache_folder_that_cannot_be_written_is_refused_up_front(tmp_path, capsys, monkeypatch):
+def test_a_cache_that_cannot_be_written_costs_a_warning_not_the_results(tmp_path, capsys, monkeypatch):
+    """The cache is an optimisation: a cache path that cannot hold a folder gives one warning
+    naming it, and the command writes its results."""
+    import brakefe.fe.store as store
+    from brakefe.fe.store import CacheWarning
+
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(store, "_UNWRITABLE", set())
     (tmp_path / "a_file").write_text("x")
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "a_file"))
-    assert main(["modes", "--component", "shoe"]) == 2
-    err = capsys.readouterr().err
-    assert err.startswith("brakefe: error: cache folder") and "is a file" in err
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["a_file"]
+    with pytest.warns(CacheWarning, match="cache folder .*a_file.* cannot be written .*needs [0-9.]+ MB"):
+        assert main(["modes", "--component", "shoe", "--set", "mesh.shoe_size=0.02",
+                     "--set", "modal.shoe_modes=8"]) == 0
+    assert (tmp_path / "modes" / "modes.npz").is_file() and (tmp_path / "a_file").read_text() == "x"
+
+
+def test_a_results_disk_that_fills_names_the_folder_and_the_space(tmp_path, capsys, monkeypatch):
+    """ENOSPC while the results are written (simulated after 1 MB): exit 2, one line naming
+    --out and the space the results need; nothing replaced, no temporary folder left."""
+    import errno
+
+    import brakefe.output.vtu as vtu
+
+    real = vtu.atomic_savez
+
+    def fills(path, **arrays):
+        Path(path).with_name("part").write_bytes(b"\0" * 1_000_000)
+        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    argv = ["modes", "--component", "shoe", "--set", "mesh.shoe_size=0.02", "--set", "modal.shoe_modes=8",
+            "--out", str(tmp_path / "out")]
+    monkeypatch.setattr(vtu, "atomic_savez", fills)
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert err.startswith(f"brakefe: error: --out '{tmp_path / 'out'}': no space left on device")
+    assert "need more than the 1.0 MB written" in err and "MB free" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["cache"]
+    monkeypatch.setattr(vtu, "atomic_savez", real)
 
 
 def test_ctrl_c_stops_meshing_within_two_seconds(tmp_path):

@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import errno
+import os
+import re
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 from conftest import COARSE
@@ -164,3 +170,51 @@ def test_read_failure_that_is_not_corruption_is_raised_not_recomputed(tmp_path, 
     with pytest.raises(PermissionError):
         get_modes(SMALL, "drum", directory=tmp_path)
     assert counted == ["drum"]
+
+
+def test_a_cache_that_cannot_be_written_warns_once_and_the_modes_are_computed(tmp_path, counted, monkeypatch):
+    """No space (simulated at the write), or a cache path that is a file: the modes are computed
+    and returned, one warning per folder names it and the size the entry needed, nothing is left."""
+    import brakefe.fe.store as store
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(store, "_UNWRITABLE", set())
+    monkeypatch.setattr(store, "atomic_savez", full)
+    with pytest.warns(CacheWarning) as caught:
+        shoe = get_modes(SMALL, "shoe", directory=tmp_path / "full")
+        drum = get_modes(SMALL, "drum", directory=tmp_path / "full")
+    assert counted == ["shoe", "drum"] and shoe.n_rigid == 6 and drum.n_modes == 8
+    assert len(caught) == 1
+    text = str(caught[0].message)
+    size = float(re.search(r"needs ([0-9.]+) MB", text).group(1))
+    assert "full" in text and "No space left on device" in text and "MB free" in text and size > 0.1
+    assert not any((tmp_path / "full").glob("*"))
+    monkeypatch.undo()
+    (tmp_path / "a_file").write_text("x")
+    with pytest.warns(CacheWarning, match="a_file.* cannot be written"):
+        again = get_modes(SMALL, "shoe", directory=tmp_path / "a_file")
+    np.testing.assert_array_equal(again.omega2, shoe.omega2)
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0, reason="mounting a file system needs root")
+def test_a_full_file_system_for_the_cache_loses_no_work(tmp_path):
+    """A real 256 kB file system as the cache (mounted where this machine allows it): the modes
+    command writes its results and warns about the cache once."""
+    small = tmp_path / "small"
+    small.mkdir()
+    if subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256k", "tmpfs", str(small)],
+                      capture_output=True).returncode:
+        pytest.skip("cannot mount a tmpfs here")
+    try:
+        run = subprocess.run([sys.executable, "-m", "brakefe", "modes", "--component", "shoe", "--set",
+                              "mesh.shoe_size=0.02", "--set", "modal.shoe_modes=10", "--out", str(tmp_path / "out")],
+                             env={**os.environ, "BRAKEFE_CACHE_DIR": str(small / "cache")},
+                             capture_output=True, text=True)
+        assert run.returncode == 0, run.stderr
+        assert run.stderr.count("CacheWarning") == 1 and "No space left on device" in run.stderr
+        assert (tmp_path / "out" / "modes.npz").is_file()
+        assert not list((small / "cache").glob("*.npz"))
+    finally:
+        subprocess.run(["umount", str(small)], check=False)

@@ -12,6 +12,8 @@ moving the shoes makes those vectors again (one factorisation), never the modes.
 (written atomically) with the inputs stored inside and beside it (``.json``). A truncated or
 corrupt entry is detected (zip CRCs, key and shape checks), reported with a warning and rebuilt; a
 failure to read that is not corruption (permissions, memory) is raised, never silently recomputed.
+A cache that cannot be written (a full disk, read-only, over quota) is warned about once and the
+computation goes on without it (:func:`write_entry`).
 
 Location: ``$BRAKEFE_CACHE_DIR``, else ``$XDG_CACHE_HOME/brakefe``, else ``~/.cache/brakefe``.
 """
@@ -24,6 +26,7 @@ import hashlib
 import json
 import logging
 import os
+import shutil
 import time
 import warnings
 from importlib import metadata
@@ -51,6 +54,7 @@ __all__ = [
     "cached",
     "residual_inputs",
     "save_modes",
+    "write_entry",
     "load_modes",
     "save_residuals",
     "load_residuals",
@@ -80,7 +84,7 @@ _FE_SETTINGS = {
 
 
 class CacheWarning(UserWarning):
-    """A cache entry was unusable and is being rebuilt."""
+    """A cache entry was unusable and is being rebuilt, or the cache cannot be written."""
 
 
 #: The code whose results are cached (modes, the whole-brake model): any change to it is a new key.
@@ -231,15 +235,46 @@ def mesh_from_arrays(arrays: dict[str, np.ndarray], prefix: str = "") -> Compone
                          arrays[f"{prefix}elements"], regions, surfaces)
 
 
-def _write_inputs(path: Path, arrays: dict[str, Any], inputs: dict[str, Any]) -> Path:
-    atomic_savez(path, key=np.array(modal_key(inputs)), inputs=np.array(canonical_json(inputs)), **arrays)
-    atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
-    return path
+def write_entry(path: Path, arrays: dict[str, Any], inputs: dict[str, Any]) -> Path | None:
+    """Write the cache entry ``path`` (.npz: ``arrays`` with the key and the inputs; the inputs
+    beside it as .json), each file atomically. Returns ``path``, or None if the cache cannot be
+    written (no space, read-only, quota, not a folder): the cache is an optimisation, so the
+    computation goes on, with one :class:`CacheWarning` per folder naming it and the size the
+    entry needed."""
+    try:
+        atomic_savez(path, key=np.array(modal_key(inputs)), inputs=np.array(canonical_json(inputs)), **arrays)
+        atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
+        return path
+    except OSError as exc:
+        folder = path.parent.absolute()
+        if folder not in _UNWRITABLE:
+            _UNWRITABLE.add(folder)
+            size = sum(np.asarray(a).nbytes for a in arrays.values())
+            warnings.warn(f"cache folder {str(folder)!r} cannot be written ({exc.strerror or exc}; this entry "
+                          f"needs {size / 1e6:.1f} MB{_free_space(folder)}): going on without caching, so "
+                          "the next run computes it again; free space or set BRAKEFE_CACHE_DIR to another "
+                          "folder", CacheWarning, stacklevel=2)
+        return None
 
 
-def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
+#: Cache folders that could not be written in this process (warned once each).
+_UNWRITABLE: set[Path] = set()
+
+
+def _free_space(folder: Path) -> str:
+    """``", X MB free"`` for the file system of ``folder`` (empty if unknown)."""
+    while not folder.exists() and folder != folder.parent:
+        folder = folder.parent
+    try:
+        return f", {shutil.disk_usage(folder).free / 1e6:.1f} MB free"
+    except OSError:
+        return ""
+
+
+def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path | None:
     """Write ``modes`` (mesh included, residual vectors not: :func:`save_residuals`) to ``path``
-    (.npz) atomically, inputs beside it (.json)."""
+    (.npz) atomically, inputs beside it (.json) (:func:`write_entry`: None if the cache cannot
+    be written)."""
     arrays = {
         **mesh_arrays(modes.mesh),
         "omega2": modes.omega2,
@@ -250,7 +285,7 @@ def save_modes(modes: ComponentModes, path: str | os.PathLike[str]) -> Path:
         "timings": np.array(json.dumps(dict(modes.timings))),
         "diagnostics": np.array(json.dumps(dict(modes.diagnostics))),
     }
-    return _write_inputs(Path(path), arrays, dict(modes.inputs))
+    return write_entry(Path(path), arrays, dict(modes.inputs))
 
 
 def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | None = None) -> ComponentModes:
@@ -292,10 +327,11 @@ def load_modes(path: str | os.PathLike[str], expected_inputs: dict[str, Any] | N
 
 
 def save_residuals(omega2: np.ndarray, shapes: np.ndarray, inputs: dict[str, Any], seconds: float,
-                   path: str | os.PathLike[str]) -> Path:
+                   path: str | os.PathLike[str]) -> Path | None:
     """Write residual-flexibility vectors (Rayleigh quotients [rad^2/s^2], shapes (3 n_nodes,
-    n)) made from ``inputs`` (:func:`residual_inputs`) in ``seconds`` to ``path`` atomically."""
-    return _write_inputs(Path(path), {"residual_omega2": omega2, "residual_shapes": shapes,
+    n)) made from ``inputs`` (:func:`residual_inputs`) in ``seconds`` to ``path`` atomically
+    (:func:`write_entry`: None if the cache cannot be written)."""
+    return write_entry(Path(path), {"residual_omega2": omega2, "residual_shapes": shapes,
                                       "seconds": np.array(seconds)}, inputs)
 
 

@@ -40,8 +40,8 @@ from brakefe.fe.components import COMPONENTS
 from brakefe.fe.mesh import ComponentMesh, mesh_component
 from brakefe.fe.store import (
     cached, canonical_json, entry_path, mesh_arrays, mesh_from_arrays, modal_inputs, modal_key, read_npz,
+    write_entry,
 )
-from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
 from brakefe.rom.contact import contact_grid
 from brakefe.rom.full_order import (
@@ -284,8 +284,7 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         return _assemble(case, arrays, stored["modes"], drum, shoe, system.drum_free)
 
     def save(ref: Reference, path: Path) -> None:
-        atomic_savez(path, inputs=np.array(canonical_json(inputs)), key=np.array(modal_key(inputs)), **stored)
-        atomic_write_text(path.with_suffix(".json"), json.dumps(inputs, indent=2, sort_keys=True))
+        write_entry(path, stored, inputs)
 
     path = entry_path(directory, "reference", inputs)
     ref, hit = cached(path, lambda p: _load_reference(p, case, inputs), build, save)
