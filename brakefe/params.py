@@ -432,19 +432,93 @@ class Supports(_Section):
 class Damping(_Section):
     """Damping and velocity-dependent friction (defaults: none, the paper's undamped model).
 
-    The damped model is q'' + (D + mu D1) q' + K(mu) q = 0 (:mod:`brakefe.rom.damping`).
+    The damped model is q'' + (D + mu D1) q' + K(mu) q = 0 (:mod:`brakefe.rom.damping`). The
+    friction law is ``mu(v) = mu * phi(v)`` with ``phi(V) = 1``: the swept mu is the friction at
+    the sliding speed V, and its slope d mu / d v = mu phi'(V) vanishes with it
+    (:meth:`slope_per_mu`):
+
+    - ``"linear"``: phi(v) = 1 + c (v - V), c = ``friction_slope_per_mu`` [s/m];
+    - ``"stribeck"``: mu(v) = mu_k (1 + (r - 1) exp(-(v / v_s)^delta)), r =
+      ``static_to_kinetic_ratio`` (mu_s / mu_k), v_s = ``stribeck_speed``, delta =
+      ``stribeck_exponent``, scaled so that mu(V) = mu;
+    - ``"absolute_slope"``: the earlier model, d mu / d v = ``friction_velocity_slope`` at every
+      mu, mu = 0 included (a brake without friction then has a friction law's negative damping).
     """
 
     section = "damping"
     drum_modal_ratio: float = _param(0.0, _ratio, "", "viscous damping ratio of each elastic drum mode")
     shoe_modal_ratio: float = _param(0.0, _ratio, "", "viscous damping ratio of each elastic shoe mode")
+    friction_law: str = _param(
+        "linear", _one_of("linear", "stribeck", "absolute_slope"), "",
+        "mu(v) = mu phi(v), phi(V) = 1: 'linear' (slope per unit mu), 'stribeck' (static/kinetic "
+        "ratio, characteristic speed), or 'absolute_slope' (d mu / d v fixed, at mu = 0 too)"
+    )
+    friction_slope_per_mu: float = _param(
+        0.0, _finite, "s/m", "linear law: phi'(V) = (d mu / d v) / mu (< 0: friction falls with speed)"
+    )
+    static_to_kinetic_ratio: float = _param(1.0, _positive, "", "Stribeck law: mu_s / mu_k (> 1: falls with speed)")
+    stribeck_speed: float = _param(1.0, _positive, "m/s", "Stribeck law: characteristic sliding speed v_s")
+    stribeck_exponent: float = _param(1.0, _positive, "", "Stribeck law: exponent delta of (v / v_s)")
     friction_velocity_slope: float = _param(
-        0.0, _finite, "s/m", "d mu / d v_rel of the lining friction (< 0: friction falls with speed)"
+        0.0, _finite, "s/m", "absolute_slope law only: d mu / d v_rel at every mu, mu = 0 included"
     )
     lining_pressure: float = _param(
         0.0, _nonnegative, "Pa", "steady contact pressure p: each contact element carries N0 = p A_n"
     )
     sliding_speed: float = _param(1.0, _positive, "m/s", "drum surface speed V at the lining")
+
+    def _check_section(self) -> None:
+        unused = {"linear": ("friction_velocity_slope", "static_to_kinetic_ratio"),
+                  "stribeck": ("friction_velocity_slope", "friction_slope_per_mu"),
+                  "absolute_slope": ("friction_slope_per_mu", "static_to_kinetic_ratio")}[self.friction_law]
+        defaults = {f.name: f.default for f in dataclasses.fields(self)}
+        for key in unused:
+            value = getattr(self, key)
+            if value != defaults[key]:
+                law = {"friction_velocity_slope": "'absolute_slope'", "friction_slope_per_mu": "'linear'",
+                       "static_to_kinetic_ratio": "'stribeck'"}[key]
+                raise CaseError(f"damping.{key} = {value!r}: used by damping.friction_law = {law} only, "
+                                f"the case's law is {self.friction_law!r}; set the law, or leave "
+                                f"{key} at {defaults[key]!r}")
+
+    def slope_per_mu(self) -> float:
+        """phi'(V) [s/m] of the friction law: d mu / d v = mu phi'(V) at the sliding speed
+        (0 for the absolute slope, which is :attr:`friction_velocity_slope` instead).
+
+        For the Stribeck law, with E = (r - 1) exp(-(V / v_s)^delta),
+        phi'(V) = -E delta (V / v_s)^delta / (V (1 + E)).
+        """
+        if self.friction_law == "linear":
+            return self.friction_slope_per_mu
+        if self.friction_law == "absolute_slope":
+            return 0.0
+        x = (self.sliding_speed / self.stribeck_speed) ** self.stribeck_exponent
+        e = (self.static_to_kinetic_ratio - 1.0) * math.exp(-x)
+        return -e * self.stribeck_exponent * x / (self.sliding_speed * (1.0 + e))
+
+    def law_text(self) -> str:
+        """The friction law in words, with what it implies at mu = 0."""
+        if self.friction_law == "absolute_slope":
+            return (f"absolute friction-velocity slope d mu / d v = {self.friction_velocity_slope:g} s/m at "
+                    "every mu, mu = 0 included (without friction the law still damps"
+                    + (" negatively)" if self.friction_velocity_slope < 0 else ")"))
+        if self.friction_law == "stribeck":
+            return (f"Stribeck law mu_s / mu_k = {self.static_to_kinetic_ratio:g}, v_s = {self.stribeck_speed:g} "
+                    f"m/s, delta = {self.stribeck_exponent:g}: d mu / d v = {self.slope_per_mu():.4g} mu s/m "
+                    f"at V = {self.sliding_speed:g} m/s")
+        return f"d mu / d v = {self.friction_slope_per_mu:g} mu s/m (linear law, zero without friction)"
+
+    def phi(self, v: float) -> float:
+        """phi(v) = mu(v) / mu(V) of the friction law (the absolute slope: not a ratio, NaN)."""
+        if self.friction_law == "linear":
+            return 1.0 + self.friction_slope_per_mu * (v - self.sliding_speed)
+        if self.friction_law == "absolute_slope":
+            return math.nan
+
+        def shape(u: float) -> float:
+            return 1.0 + (self.static_to_kinetic_ratio - 1.0) * math.exp(-(u / self.stribeck_speed) ** self.stribeck_exponent)
+
+        return shape(v) / shape(self.sliding_speed)
 
 
 @dataclass(frozen=True)

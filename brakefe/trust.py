@@ -179,7 +179,7 @@ def trust_summary(st: ModelStage, case: Case, checks: Checks, result: StabilityR
     if st.model.damped:
         d = case.damping
         model_text += (f", damped (modal damping ratio {d.drum_modal_ratio:g} drum, {d.shoe_modal_ratio:g} shoes; "
-                       f"d mu / d v = {d.friction_velocity_slope:g} s/m, contact pressure {d.lining_pressure:g} Pa, "
+                       f"{d.law_text()}, contact pressure {d.lining_pressure:g} Pa, "
                        f"sliding speed {d.sliding_speed:g} m/s)")
     return {
         "model": model_text,

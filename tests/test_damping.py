@@ -40,13 +40,14 @@ def _one_mode(omega: float) -> ReducedModel:
     return ReducedModel.from_matrices([omega ** 2], z, z, z, z, (("q", 1),))
 
 
-def test_one_mode_falling_friction_law_in_closed_form():
-    """q'' + (2 zeta omega + dmu_dv s0 + mu d1) q' + omega^2 q = 0: unstable while the damping is
-    negative, from mu = 0 to mu_end = -(2 zeta omega + dmu_dv s0) / d1 exactly; the roots are
+def test_one_mode_absolute_friction_slope_in_closed_form():
+    """The absolute slope (the earlier law): q'' + (2 zeta omega + dmu_dv s0 + mu d1) q' +
+    omega^2 q = 0 is unstable while the damping is negative, from mu = 0 -- a brake without
+    friction -- to mu_end = -(2 zeta omega + dmu_dv s0) / d1 exactly; the roots are
     -c/2 +- i sqrt(omega^2 - c^2/4)."""
     omega, zeta, s0, d1, slope = 2 * np.pi * 1000, 0.002, 40.0, 200.0, -2.0
     model = _damped(_one_mode(omega), Term("drum_damping", np.array([[2 * omega]]), ("zeta_d",)),
-                    Term("velocity_slope", np.array([[s0]]), ("dmu_dv",)),
+                    Term("velocity_slope_absolute", np.array([[s0]]), ("dmu_dv",)),
                     Term("slip", np.array([[d1]]), ("mu",)))
     model = model.with_parameters(zeta_d=zeta, dmu_dv=slope)
     c0 = 2 * zeta * omega + slope * s0
@@ -64,6 +65,68 @@ def test_one_mode_falling_friction_law_in_closed_form():
     # a falling law weaker than the modal damping: stable everywhere
     assert damped_stability(model.with_parameters(dmu_dv=-0.5 * 2 * zeta * omega / s0),
                             np.linspace(0, 0.5, 51)).instabilities == ()
+
+
+def test_one_mode_friction_law_scaled_by_mu_in_closed_form():
+    """mu(v) = mu phi(v): q'' + (2 zeta omega + mu (phi' s0 + d1)) q' + omega^2 q = 0. Without
+    friction the mode decays at its modal ratio whatever the slope; a law falling faster than
+    the slip damping grows from mu_cr = 2 zeta omega / -(phi' s0 + d1) exactly, with the roots
+    -c/2 +- i sqrt(omega^2 - c^2/4); a weaker one never."""
+    omega, zeta, s0, d1, slope = 2 * np.pi * 1000, 0.002, 40.0, 200.0, -20.0
+    model = _damped(_one_mode(omega), Term("drum_damping", np.array([[2 * omega]]), ("zeta_d",)),
+                    Term("velocity_slope", np.array([[s0]]), ("mu", "dphi_dv")),
+                    Term("slip", np.array([[d1]]), ("mu",)))
+    model = model.with_parameters(zeta_d=zeta, dphi_dv=slope)
+    per_mu = slope * s0 + d1
+    assert per_mu < 0
+    lam0 = damped_roots(model, 0.0)
+    np.testing.assert_allclose(lam0.real, -zeta * omega, rtol=1e-12)
+    res = damped_stability(model, np.linspace(0, 0.5, 51))
+    (x,) = res.instabilities
+    assert x.modes == (1, 1) and x.onset_refined and x.mu_end is None
+    assert x.mu_cr == pytest.approx(2 * zeta * omega / -per_mu, rel=1e-10)
+    mu = 0.3
+    c = 2 * zeta * omega + mu * per_mu
+    np.testing.assert_allclose(np.sort_complex(damped_roots(model, mu)), np.sort_complex(
+        [-c / 2 - 1j * np.sqrt(omega ** 2 - c ** 2 / 4), -c / 2 + 1j * np.sqrt(omega ** 2 - c ** 2 / 4)]),
+        rtol=1e-12)
+    assert damped_stability(model.with_parameters(dphi_dv=-d1 / s0 * 0.9), np.linspace(0, 0.5, 51)).instabilities == ()
+
+
+def test_damping_terms_of_one_element_by_hand():
+    """damping_terms on a two-coordinate basis (drum coordinate 1, shoe coordinate 2) with one
+    contact element of area A: D(mu) = diag(2 zeta_d w1, 2 zeta_s w2) + mu (phi'(V) p A g_t g_t^T
+    + (p / V) A g_z g_z^T) for the linear and the Stribeck law, whose phi'(V) is the derivative of
+    mu(v) / mu(V) (central difference); the absolute slope adds dmu_dv p A g_t g_t^T at every mu."""
+    from brakefe.params import Case, with_overrides
+
+    w1, w2, area, (a, b), (c, d) = 2 * np.pi * 900.0, 2 * np.pi * 1500.0, 2e-4, (0.3, -0.7), (0.2, 0.5)
+    gt, gz = np.array([a, b]), np.array([c, d])
+    basis = DampingBasis(np.diag([1.0, 0.0]), np.diag([w1 ** 2, 0.0]), np.diag([0.0, 1.0]), np.diag([0.0, w2 ** 2]),
+                         area * np.outer(gt, gt), area * np.outer(gz, gz))
+    common = ["damping.drum_modal_ratio=0.01", "damping.shoe_modal_ratio=0.02", "damping.lining_pressure=4e5",
+              "damping.sliding_speed=6"]
+    p, v = 4e5, 6.0
+    modal = np.diag([2 * 0.01 * w1, 2 * 0.02 * w2])
+    for law, slope in ((["damping.friction_slope_per_mu=-0.03"], -0.03),
+                       (["damping.friction_law=stribeck", "damping.static_to_kinetic_ratio=1.4",
+                         "damping.stribeck_speed=2.5", "damping.stribeck_exponent=2"], None),
+                       (["damping.friction_law=absolute_slope", "damping.friction_velocity_slope=-0.004"], 0.0)):
+        case = with_overrides(Case(), common + law)
+        if slope is None:  # Stribeck: phi'(V) by a central difference of mu(v) / mu(V)
+            h = 1e-5
+            slope = (case.damping.phi(v + h) - case.damping.phi(v - h)) / (2 * h)
+            assert case.damping.phi(v) == 1.0 and slope < 0
+        assert case.damping.slope_per_mu() == pytest.approx(slope, rel=1e-8, abs=0)
+        z = np.zeros((2, 2))
+        model = _damped(ReducedModel.from_matrices([w1 ** 2, w2 ** 2], z, z, z, z, (("drum", 1), ("shoe", 1))),
+                        *damping_terms(case, basis))
+        model = model.with_parameters(**{k: x for k, x in case_values(case).items() if k in model.values})
+        absolute = case.damping.friction_velocity_slope
+        for mu in (0.0, 0.35):
+            by_hand = (modal + (mu * slope + absolute) * p * area * np.outer(gt, gt)
+                       + mu * (p / v) * area * np.outer(gz, gz))
+            np.testing.assert_allclose(model.damping_matrix(mu), by_hand, rtol=1e-12, atol=1e-12 * abs(by_hand).max())
 
 
 def _two_dof(w1: float, w2: float, beta: float) -> ReducedModel:
@@ -138,6 +201,69 @@ def test_without_damping_the_damped_analysis_is_the_undamped_one(n, seed):
         assert y.onset_refined and y.end_refined
 
 
+def _growing_count(model: ReducedModel, m: float) -> int:
+    """Roots of det(l^2 I + l C + K) = 0 in the upper half-plane that grow (Re l > 1e-9 |l|), from
+    a companion matrix of the test's own: no tracking, no code of the analysis."""
+    n = model.n
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-model.stiffness(m), -model.damping_matrix(m)]])
+    lam = np.linalg.eigvals(a)
+    lam = lam[lam.imag > 0]
+    return int(np.sum(lam.real > 1e-9 * np.abs(lam)))
+
+
+def _counted_boundaries(model: ReducedModel, points: int = 4001) -> list[tuple[float, int]]:
+    """Every change of :func:`_growing_count` over mu in [0, 1] (+1 onset, -1 end), on a grid
+    finer than any stable gap searched for, then bisected to 1e-13."""
+    mu = np.linspace(0.0, 1.0, points)
+    c = np.array([_growing_count(model, m) for m in mu])
+    out = []
+    for i in np.flatnonzero(np.diff(c)):
+        lo, hi = mu[i], mu[i + 1]
+        while hi - lo > 1e-13:
+            m = 0.5 * (lo + hi)
+            lo, hi = (m, hi) if _growing_count(model, m) == c[i] else (lo, m)
+        out.append((0.5 * (lo + hi), int(np.sign(c[i + 1] - c[i]))))
+    return out
+
+
+#: Random models (test_stability's) in which a merged pair splits and another merges within a
+#: stable gap narrower than 1e-3 in mu (found by scanning seeds 0-1500 with the count above), and
+#: the 1.5e-3 gap that an AMD EPYC machine's round-off once turned into an onset inside the gap.
+NARROW_GAPS = [(4, 358), (5, 616), (6, 155), (6, 919), (7, 466), (7, 751), (7, 1436), (6, 135)]
+#: Models and friction grids on which the analysis before its boundaries were verified put an
+#: onset or an end inside a stable gap on this project's machine (x86_64; gaps 1e-3 to 3e-3).
+MISPLACED = [(7, 751, 161), (7, 826, 173), (7, 1450, 137), (7, 743, 161), (6, 1209, 161), (7, 532, 173),
+             (7, 536, 301), (7, 716, 301), (7, 978, 301)]
+GAP_CASES = ([(n, seed, 0.0, 201) for n, seed in NARROW_GAPS] + [(n, seed, 2e-3, 201) for n, seed in NARROW_GAPS]
+             + [(n, seed, 0.0, steps) for n, seed, steps in MISPLACED])
+
+
+@pytest.mark.parametrize("n, seed, damping, steps", GAP_CASES)
+def test_boundaries_in_narrow_stable_gaps_are_those_of_an_independent_count(n, seed, damping, steps):
+    """Every onset and end the damped analysis reports is a change of the number of growing roots
+    counted independently on a fine grid, and every such change is reported: a pair that splits
+    and a next one that merges within one friction step (gaps down to 3.5e-4) put no onset inside
+    the stable gap, undamped or with 0.2 % modal damping, on grids that used to misplace one."""
+    from test_stability import _random_model
+
+    rng = np.random.default_rng(seed)
+    d = np.diag(rng.uniform(0.5, 1.5, n)) * damping * 2 * np.pi * 1000
+    model = _damped(_random_model(n, seed), Term("damping", d))
+    counted = _counted_boundaries(model)
+    if damping == 0 and (n, seed) in NARROW_GAPS[:-1]:
+        gaps = [b[0] - a[0] for a, b in zip(counted, counted[1:]) if a[1] < 0 < b[1]]
+        assert min(gaps) < 1e-3
+    found = damped_stability(model, np.linspace(0.0, 1.0, steps), workers=1)
+    reported = sorted([(x.mu_cr, 1) for x in found.instabilities if x.mu_cr > 0]
+                      + [(x.mu_end, -1) for x in found.instabilities if x.mu_end is not None])
+    assert [k for _, k in reported] == [k for _, k in counted]
+    # undamped, the count flips within round-off of a merge; damped, it flips where sigma reaches
+    # 1e-9 |lambda|, the analysis reports sigma = 0: 1e-9 |lambda| / (d sigma / d mu) apart
+    np.testing.assert_allclose([v for v, _ in reported], [v for v, _ in counted], rtol=0,
+                               atol=1e-9 if damping == 0 else 1e-6)
+    assert all(x.onset_refined and x.end_refined for x in found.instabilities)
+
+
 def test_positive_definite_damping_at_zero_friction_decays_every_mode():
     rng = np.random.default_rng(5)
     n = 5
@@ -206,7 +332,7 @@ def test_damped_brake_model_split_by_the_half_turn_equals_the_whole():
     from brakefe.rom.symmetry import half_turn_blocks
 
     case = with_overrides(CASE, ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.001",
-                                 "damping.friction_velocity_slope=-0.02", "damping.lining_pressure=3e5",
+                                 "damping.friction_slope_per_mu=-0.1", "damping.lining_pressure=3e5",
                                  "damping.sliding_speed=5"])
     model = reduce_components(case, _modes("drum", 20), _modes("shoe", 20)).model
     assert model.damped and half_turn_blocks(model) is not None
@@ -220,26 +346,33 @@ def test_damped_brake_model_split_by_the_half_turn_equals_the_whole():
     np.testing.assert_allclose(sorted(x.frequency_hz for x in split.instabilities),
                                sorted(x.frequency_hz for x in ref.instabilities), rtol=1e-7)
     # the friction damping is what the case asks for: zeta and the slope sweep without FE work
-    assert set(model.damping.parameters) == {"zeta_d", "zeta_s", "dmu_dv", "mu"}
-    assert model.with_parameters(dmu_dv=0.0).damping_matrix(0.0).trace() > model.damping_matrix(0.0).trace()
+    assert set(model.damping.parameters) == {"zeta_d", "zeta_s", "dphi_dv", "dmu_dv", "mu"}
+    assert model.with_parameters(dphi_dv=0.0).damping_matrix(0.3).trace() > model.damping_matrix(0.3).trace()
+    np.testing.assert_array_equal(model.with_parameters(dphi_dv=0.0).damping_matrix(0.0), model.damping_matrix(0.0))
 
 
 def test_damping_parameters_sweep_like_any_affine_parameter():
-    """d mu / d v and a modal damping ratio sweep without FE work: each point's mu_cr,min equals
-    a separate damped analysis of the model built with that value."""
+    """The friction law's slope (per unit mu, and the absolute one) and a modal damping ratio
+    sweep without FE work: each point's mu_cr,min equals a separate damped analysis of the model
+    built with that value."""
     from test_rom import CASE, _modes
 
     from brakefe.analysis.sweeps import stiffness_sweep
     from brakefe.params import with_overrides
     from brakefe.rom.reductor import reduce_components
 
-    base = ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002",
-            "damping.friction_velocity_slope=-0.001", "damping.lining_pressure=3e5", "damping.sliding_speed=5"]
+    damped = ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002", "damping.lining_pressure=3e5",
+              "damping.sliding_speed=5"]
     drum, shoe = _modes("drum", 20), _modes("shoe", 20)
-    model = reduce_components(with_overrides(CASE, base), drum, shoe).model
     mu = np.linspace(0, 0.6, 61)
-    for field, values in (("damping.friction_velocity_slope", [-0.01, -0.001, 0.0]),
-                          ("damping.drum_modal_ratio", [0.0, 0.002, 0.01])):
+    for law, field, values in ((["damping.friction_slope_per_mu=-0.005"], "damping.friction_slope_per_mu",
+                                [-0.05, -0.005, 0.0]),
+                               (["damping.friction_law=absolute_slope", "damping.friction_velocity_slope=-0.001"],
+                                "damping.friction_velocity_slope", [-0.01, -0.001, 0.0]),
+                               (["damping.friction_slope_per_mu=-0.005"], "damping.drum_modal_ratio",
+                                [0.0, 0.002, 0.01])):
+        base = damped + law
+        model = reduce_components(with_overrides(CASE, base), drum, shoe).model
         sweep = stiffness_sweep(model, field, np.array(values), mu, workers=1)
         for v, found in zip(values, sweep.mu_cr_min):
             separate = reduce_components(with_overrides(CASE, [*base, f"{field}={v!r}"]), drum, shoe).model
@@ -267,7 +400,7 @@ def test_damped_root_derivatives_equal_finite_differences():
     case = with_overrides(CASE, DAMPED)
     model = reduce_components(case, _modes("drum", 20), _modes("shoe", 20)).model
     mu = 0.3
-    for name in ("mu", "zeta_d", "zeta_s", "dmu_dv", "k"):
+    for name in ("mu", "zeta_d", "zeta_s", "dphi_dv", "k"):
         lam, d = root_derivatives(model, name, mu)
         v = mu if name == "mu" else model.values[name]
         h = 1e-4 * abs(v)
@@ -320,7 +453,7 @@ def test_component_damping_is_modal_damping_on_component_modes_and_follows_the_b
 
 
 DAMPED = ["damping.drum_modal_ratio=0.01", "damping.shoe_modal_ratio=0.004",
-          "damping.friction_velocity_slope=-0.001", "damping.lining_pressure=5e5", "damping.sliding_speed=8"]
+          "damping.friction_slope_per_mu=-0.005", "damping.lining_pressure=5e5", "damping.sliding_speed=8"]
 
 
 def test_whole_brake_damping_on_component_modes_is_the_papers():
@@ -346,7 +479,7 @@ def test_whole_brake_damping_on_component_modes_is_the_papers():
     paper = damping_terms(case, DampingBasis.of_component_modes(drum.omega2, shoe.omega2, n_shoes, gaps,
                                                                 contact_grid(case).area))
     assert [t.name for t in fe] == [t.name for t in paper] == ["drum_damping", "shoe_damping", "velocity_slope",
-                                                               "slip"]
+                                                               "velocity_slope_absolute", "slip"]
     for a, b in zip(fe, paper):
         assert a.factors == b.factors
         np.testing.assert_allclose(a.matrix, b.matrix, rtol=0, atol=1e-6 * np.abs(b.matrix).max(), err_msg=a.name)
@@ -410,7 +543,7 @@ def test_a_damped_whole_brake_run_end_to_end(tmp_path, monkeypatch):
     page = (tmp_path / "out" / "report.html").read_text()
     assert "<th>without damping</th>" in page and ("With and without damping" in page or "No converged" in page)
     model = load_model(tmp_path / "out" / "reduced_model.npz")
-    assert model.damped and set(model.damping.parameters) == {"zeta_d", "zeta_s", "dmu_dv", "mu"}
+    assert model.damped and set(model.damping.parameters) == {"zeta_d", "zeta_s", "dphi_dv", "dmu_dv", "mu"}
     again = damped_stability(model, np.linspace(0, 0.5, 101))
     np.testing.assert_allclose(sorted(r["mu_cr"] for r in s["instabilities"]),
                                sorted(x.mu_cr for x in again.instabilities), rtol=1e-9)
@@ -435,7 +568,7 @@ def test_a_damped_paper_basis_run_end_to_end(tmp_path, monkeypatch):
             "--set", "analysis.mu_steps=101", "--set", "analysis.k_sweep_steps=3", "--set", "analysis.sweep_mu_steps=21",
             "--set", "analysis.basis=paper", "--set", "analysis.full_order_modes=0",
             "--set", "damping.drum_modal_ratio=0.005", "--set", "damping.shoe_modal_ratio=0.005",
-            "--set", "damping.friction_velocity_slope=-0.001", "--set", "damping.lining_pressure=3e5",
+            "--set", "damping.friction_slope_per_mu=-0.005", "--set", "damping.lining_pressure=3e5",
             "--set", "damping.sliding_speed=5", "--out", str(tmp_path / "out")]
     assert main(argv) == 0
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
@@ -445,3 +578,72 @@ def test_a_damped_paper_basis_run_end_to_end(tmp_path, monkeypatch):
     again = damped_stability(model, np.linspace(0, 0.5, 101))
     np.testing.assert_allclose(sorted(r["mu_cr"] for r in s["instabilities"]),
                                sorted(x.mu_cr for x in again.instabilities), rtol=1e-9)
+
+
+@pytest.fixture(scope="module")
+def brake_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("edge_cache")
+
+
+#: The case of the issue: a friction law stated by its absolute slope, steep enough that low modes
+#: grow without friction (coarse meshes).
+UNSTABLE_AT_REST = ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.01",
+                    "damping.friction_law=absolute_slope", "damping.friction_velocity_slope=-0.05",
+                    "damping.lining_pressure=1e6", "damping.sliding_speed=5"]
+EDGE_RUN = ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "modal.drum_modes=16", "modal.shoe_modes=16",
+            "contact.n_theta=24", "contact.n_z=4", "analysis.full_order_modes=60", "analysis.mu_steps=101",
+            "analysis.k_sweep_steps=3", "analysis.sweep_mu_steps=21"]
+
+
+@pytest.mark.parametrize("basis", ["paper", "whole_brake"])
+def test_a_brake_unstable_without_friction_gets_a_report_with_its_verdict(tmp_path, monkeypatch, capsys,
+                                                                           brake_cache, basis):
+    """Onsets at mu = 0 on both bases: the run ends with its report (no division by zero, no
+    warning from the derivatives), which says 'unstable without friction' and why there is no
+    linear estimate; the command line names a mode growing alone 'mode N'."""
+    import json
+    import re
+    import warnings
+
+    from test_uq import _check_report
+
+    from brakefe.cli import main
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(brake_cache))
+    argv = ["run", *(x for kv in [*EDGE_RUN, f"analysis.basis={basis}", *UNSTABLE_AT_REST] for x in ("--set", kv)),
+            "--out", str(tmp_path / "out")]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        assert main(argv) == 0
+    out = capsys.readouterr().out
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    top = s["headline"]
+    assert top["mu_cr"] == 0.0 and top["modes"][0] == top["modes"][1] and s["squeal_propensity"] == 1.0
+    assert f"mu_cr,min = 0 (unstable without friction) (mode {top['modes'][0]}," in out
+    assert not re.search(r"modes (\d+)/\1\b", out)
+    assert s["design"]["steps"] == [] and "no linear estimate" in s["design"]["steps_note"]
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert _check_report()._verdict_problems(page, s) == []
+    assert "Squeal predicted" in page and "no linear estimate" in page and "+inf" not in page
+    assert "absolute friction-velocity slope d mu / d v = -0.05 s/m at every mu, mu = 0 included" in s["trust"]["model"]
+
+
+def test_a_brake_with_no_onset_in_its_range_says_so(tmp_path, monkeypatch, capsys, brake_cache):
+    """No instability in the friction range: the command line, the summary and the report say
+    so; the design direction has nothing to divide by."""
+    import json
+
+    from test_uq import _check_report
+
+    from brakefe.cli import main
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(brake_cache))
+    argv = ["run", *(x for kv in [*EDGE_RUN, "analysis.basis=paper", "analysis.mu_max=0.01"] for x in ("--set", kv)),
+            "--out", str(tmp_path / "out")]
+    assert main(argv) == 0
+    assert "no converged instability in the trusted band" in capsys.readouterr().out
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["headline"] is None and s["mu_cr_min"] is None and s["squeal_propensity"] == 0.0
+    assert s["design"]["steps"] == [] and s["design"]["steps_note"] is None
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert _check_report()._verdict_problems(page, s) == [] and "No squeal predicted" in page

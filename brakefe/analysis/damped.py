@@ -288,44 +288,45 @@ def _follow(model, points: np.ndarray, start: complex) -> np.ndarray:
     return np.array(lam)
 
 
-def _stops(model, a, b, la) -> tuple[float, bool]:
+def _stops(model, a, b, la) -> tuple[float, bool, complex]:
     """Where the root growing at ``a`` (``la``) stops growing before ``b``, found on samples of
     the step followed forward, then refined (the root at ``b`` of the same track may belong to
-    another pair: an undamped pair that splits and a next one that merges within the step)."""
+    another pair: an undamped pair that splits and a next one that merges within the step);
+    also the followed root on the quiet side."""
     ms = np.linspace(a, b, _SWITCH_SAMPLES + 2)
     ahead = _follow(model, ms, la)
     quiet = np.flatnonzero(~_grows(ahead))
     if quiet.size == 0:
-        return float(b), False
+        return float(b), False, ahead[-1]
     i = quiet[0]
-    return _crossing(model, ms[i - 1], ms[i], ahead[i - 1], ahead[i])
+    return (*_crossing(model, ms[i - 1], ms[i], ahead[i - 1], ahead[i]), ahead[i])
 
 
-def _starts(model, a, b, lb) -> tuple[float, bool]:
+def _starts(model, a, b, lb) -> tuple[float, bool, complex]:
     """Where the root growing at ``b`` (``lb``) started to grow after ``a``: as :func:`_stops`,
     followed backward."""
     ms = np.linspace(a, b, _SWITCH_SAMPLES + 2)
     back = _follow(model, ms[::-1], lb)[::-1]
     quiet = np.flatnonzero(~_grows(back))
     if quiet.size == 0 or quiet[-1] == ms.size - 1:
-        return float(b), False
+        return float(b), False, back[0]
     i = quiet[-1]
-    return _crossing(model, ms[i], ms[i + 1], back[i], back[i + 1])
+    return (*_crossing(model, ms[i], ms[i + 1], back[i], back[i + 1]), back[i])
 
 
-def _onset(model, mu, track, s) -> tuple[float, bool]:
+def _onset(model, mu, track, s) -> tuple[float, bool, complex]:
     """The start of a run of growth at grid index ``s`` of a track: refined directly where the
-    track is one root through the step, else on samples."""
+    track is one root through the step, else on samples; with the root on the quiet side."""
     found = _crossing(model, mu[s - 1], mu[s], track[s - 1], track[s])
-    return found if found[1] else _starts(model, mu[s - 1], mu[s], track[s])
+    return (*found, track[s - 1]) if found[1] else _starts(model, mu[s - 1], mu[s], track[s])
 
 
-def _end(model, mu, track, e) -> tuple[float, bool]:
+def _end(model, mu, track, e) -> tuple[float, bool, complex]:
     """The end of a run of growth before grid index ``e``: as :func:`_onset`."""
     if _grows(np.array([track[e]]))[0]:  # the track grows on with another partner
         return _stops(model, mu[e - 1], mu[e], track[e - 1])
     found = _crossing(model, mu[e - 1], mu[e], track[e - 1], track[e])
-    return found if found[1] else _stops(model, mu[e - 1], mu[e], track[e - 1])
+    return (*found, track[e]) if found[1] else _stops(model, mu[e - 1], mu[e], track[e - 1])
 
 
 #: Share of its largest static-mode participation above which a second static mode makes a
@@ -370,12 +371,95 @@ def _keys(tracks: np.ndarray, grows: np.ndarray, names: np.ndarray) -> list[list
     return keys
 
 
+#: Distances (shares of the friction step) on either side of a boundary at which it is verified.
+_SIDES = 1e-7 * 4.0 ** np.arange(10)
+#: Samples of a friction step scanned for a boundary the followed root did not verify.
+_SCAN = 128
+
+
+def _growing(model, m: float) -> np.ndarray:
+    """The growing roots at ``m`` (upper half-plane, :func:`_grows`), independent of tracking."""
+    lam = damped_roots(model, m)
+    lam = lam[lam.imag > 0]
+    return lam[_grows(lam)]
+
+
+def _holds(model, value: float, kind: int, step: float, decays: bool) -> bool:
+    """Whether the number of growing roots changes by ``kind`` (+1 onset, -1 end) across
+    ``value``: counted at value -+ h, h = 1e-7 of the step where the quiet side is neutral (an
+    undamped pair's growth rises as the square root of the distance to its merge); where it
+    decays, for h from there up (a damped root crosses zero linearly, so it exceeds the growth
+    threshold only some way past its boundary), the first h at which the counts differ deciding."""
+    for h in (_SIDES if decays else _SIDES[:1]) * step:
+        change = _growing(model, value + h).size - _growing(model, value - h).size
+        if change:
+            return change == kind
+    return False
+
+
+def _checked(model, found: tuple[float, bool, complex], kind: int, a: float, b: float,
+             centre: complex) -> tuple[float, bool]:
+    """A boundary verified: an onset (``kind`` +1) or end (-1) at ``found[0]`` in the friction
+    step [a, b] must change the number of growing roots (:func:`_holds`), a count independent of
+    the tracking that placed it. One that does not -- the followed root jumped to another inside a
+    step where a pair splits and the next merges -- is replaced by a transition of that count
+    (a scan of the step, then bisection to 1e-14): of those of its kind, the one whose root is
+    nearest in frequency to the track's (``centre``, its root on the growing side of the step,
+    ``found[2]`` on the quiet side, interpolated); unrefined (the grid value) if there is none.
+    A transition so found is where the root's growth crosses GROWTH_TOL |lambda|; where its quiet
+    side decays, it is then refined to sigma = 0 (:func:`_zero_near`)."""
+    value, refined, quiet = found
+    # a damped root crossing zero linearly; never in an undamped model, whose decaying roots are
+    # the mirror images of growing ones (a merged pair)
+    decays = bool(quiet.real < -GROWTH_TOL * abs(quiet)) and model.damped and any(
+        np.any(t.matrix) for t in model.damping.terms)
+    if refined and _holds(model, value, kind, b - a, decays):
+        return value, refined
+    ms = np.linspace(a, b, _SCAN + 1)
+    counts = np.array([_growing(model, m).size for m in ms])
+    best = None
+    for k in np.flatnonzero(kind * np.diff(counts) > 0):
+        lo, hi, below = float(ms[k]), float(ms[k + 1]), counts[k]
+        while hi - lo > 1e-14 * max(1.0, abs(hi)):
+            m = 0.5 * (lo + hi)
+            lo, hi = (m, hi) if _growing(model, m).size == below else (lo, m)
+        new = _growing(model, hi if kind > 0 else lo)
+        old = _growing(model, lo if kind > 0 else hi)
+        # the root that starts (or stops) growing: the one of ``new`` with no twin in ``old``
+        lone = new[np.argmax([np.min(np.abs(old - x), initial=np.inf) for x in new])]
+        t = (hi - a) / (b - a) if kind > 0 else (b - lo) / (b - a)
+        expected = quiet.imag + (centre.imag - quiet.imag) * t
+        miss = abs(lone.imag - expected)
+        if best is None or miss < best[0]:
+            best = (miss, 0.5 * (lo + hi), lone)
+    if best is None:
+        return (float(b), False) if kind > 0 else (float(a), False)
+    if decays:
+        return _zero_near(model, best[1], best[2], kind, b - a), True
+    return best[1], True
+
+
+def _zero_near(model, m: float, root: complex, kind: int, step: float) -> float:
+    """sigma = 0 of the root ``root`` found growing just past ``m`` (its growth threshold), by
+    following it (nearest root) over a bracket widened from 1e-9 of the step, then brentq; ``m``
+    itself where no bracket of its kind is found within 1 % of the step."""
+    def sigma(x: float) -> float:
+        lam = damped_roots(model, x)
+        return float(lam[np.argmin(np.abs(lam - root))].real)
+
+    for d in 1e-9 * step * 4.0 ** np.arange(9):
+        lo, hi = (m - d, m) if kind > 0 else (m, m + d)
+        if sigma(lo) * sigma(hi) < 0:
+            return float(brentq(sigma, lo, hi, xtol=1e-14, rtol=1e-13))
+    return m
+
+
 def _events(model, mu, tracks, names) -> tuple[Instability, ...]:
     """Every interval in which a tracked root grows, refined at both ends. A root that changes
     partner while growing is split into two intervals only where it stops growing in between (an
     undamped pair that splits and the next that merges within one friction step); a damped root
     that grows on through a near approach to another mode is one interval, named by the partner
-    it had at its onset."""
+    it had at its onset. Every refined boundary is verified by :func:`_checked`."""
     grows = _grows(tracks)
     keys = _keys(tracks, grows, names)
     out = []
@@ -389,19 +473,26 @@ def _events(model, mu, tracks, names) -> tuple[Instability, ...]:
             pair = _made_of(model, static, value, end[0], tracks[s, j])
         out.append(Instability(pair, value, float(f), end[0], refined, end[1]))
 
+    def onset_at(i, found):
+        return _checked(model, found, +1, mu[i - 1], mu[i], tracks[i, j])
+
+    def end_at(i, found):
+        return _checked(model, found, -1, mu[i - 1], mu[i], tracks[i - 1, j])
+
     for j in range(tracks.shape[1]):
         start = None  # (onset, its grid index, pair) of the interval under way
         for i in range(mu.size):
             if grows[i, j] and start is None:
-                onset = (float(mu[0]), True) if i == 0 else _onset(model, mu, tracks[:, j], i)
+                onset = ((float(mu[0]), bool(mu[0] == 0)) if i == 0
+                         else onset_at(i, _onset(model, mu, tracks[:, j], i)))
                 start = (onset, i, keys[i][j])
             elif grows[i, j] and keys[i][j] != keys[i - 1][j]:
                 stop = _stops(model, mu[i - 1], mu[i], tracks[i - 1, j])
                 if stop[1]:  # it stopped growing within the step: two intervals
-                    close(start, stop)
-                    start = (_starts(model, mu[i - 1], mu[i], tracks[i, j]), i, keys[i][j])
+                    close(start, end_at(i, stop))
+                    start = (onset_at(i, _starts(model, mu[i - 1], mu[i], tracks[i, j])), i, keys[i][j])
             elif not grows[i, j] and start is not None:
-                close(start, _end(model, mu, tracks[:, j], i))
+                close(start, end_at(i, _end(model, mu, tracks[:, j], i)))
                 start = None
         if start is not None:
             close(start, (None, True))
@@ -467,12 +558,17 @@ def _root_derivatives(model: ReducedModel, parameters, mu: float) -> tuple[np.nd
     pick = _upper(lam, n)
     lam, x, y = lam[pick], right[:n, pick], left[n:, pick]
     den = np.einsum("ij,ij->j", y.conj(), 2 * lam * x + c @ x)
+    # y^H Q'(lambda) x vanishes at a defective root (a coalescence) and at a neutral rigid-body
+    # root of an undamped model (lambda = 0, C = 0): no derivative there (NaN), not a warning
+    scale = np.linalg.norm(y, axis=0) * np.linalg.norm(2 * lam * x + c @ x, axis=0)
+    simple = np.abs(den) > 1e-12 * np.maximum(scale, 1e-300)
     out = {}
     for parameter in parameters:
         name = parameter_name(parameter)
         dk = model.operator.derivative(name, values)
         dc = np.zeros((n, n)) if model.damping is None else model.damping.derivative(name, values)
-        out[parameter] = -np.einsum("ij,ij->j", y.conj(), lam * (dc @ x) + dk @ x) / den
+        num = -np.einsum("ij,ij->j", y.conj(), lam * (dc @ x) + dk @ x)
+        out[parameter] = np.where(simple, num / np.where(simple, den, 1.0), np.nan + 0j)
     return lam, out
 
 
@@ -482,8 +578,9 @@ def damped_onset_derivative(model: ReducedModel, mu_cr: float, frequency_hz: flo
 
     Along the boundary the growth rate sigma(mu, p) = Re lambda stays zero, so
     d mu_cr / d p = -(d sigma / d p) / (d sigma / d mu), both from :func:`root_derivatives` at the
-    root on the imaginary axis nearest the squeal frequency. NaN where sigma does not cross zero
-    there (a root that grows from the start of the friction range).
+    root on the imaginary axis nearest the squeal frequency. NaN where there is no linear
+    estimate: sigma does not cross zero there (a root that grows from the start of the friction
+    range, e.g. unstable without friction), or its derivative in mu is zero.
 
     Returns
     -------

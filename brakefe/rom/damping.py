@@ -8,26 +8,32 @@ like K (:class:`~brakefe.rom.operator.AffineOperator`):
   on the paper's component modes D = diag(2 zeta omega_i) exactly; on the whole brake's coupled
   modes the component's Ritz modes within the basis (its share of the projected mass and
   stiffness) each get the ratio zeta. Rigid-body modes (omega = 0) are undamped;
-- ``velocity_slope`` (factor dmu_dv = d mu / d v_rel [s/m]): the friction force falls or rises with
-  the sliding speed;
+- ``velocity_slope`` (factors mu, dphi_dv): the friction law mu(v) = mu phi(v), phi(V) = 1, of
+  slope d mu / d v = mu phi'(V) at the sliding speed (dphi_dv = phi'(V) [s/m], from the linear
+  or Stribeck law of the case, :meth:`brakefe.params.Damping.slope_per_mu`): friction that falls
+  with speed, vanishing with mu;
+- ``velocity_slope_absolute`` (factor dmu_dv [s/m]): the same matrix for a law stated by its
+  absolute slope d mu / d v, which acts at every mu, mu = 0 included (the earlier model);
 - ``slip`` (factor mu): friction damps the motion across the sliding direction.
 
 Derivation (one contact element n, steady normal force N0 = p A_n, sliding speed V, the relative
 displacement of drum and lining w = G q with tangential and axial rows g_t, g_z). The friction on
 the lining is F = mu(|v|) N v / |v|, v = s V e_theta + w' the drum's velocity relative to the lining
 (s = +1 counter-clockwise). To first order |v| = V + s w_t' and v / |v| = s e_theta + (w_z' / V) e_z,
-so with N = N0 + k_n g_r q
+and mu(|v|) = mu (1 + phi'(V) s w_t'), so with N = N0 + k_n g_r q (s^2 = 1)
 
-    F_t = s mu0 N0  +  s mu0 k_n g_r q  +  N0 (d mu / d v) g_t q'      (the B term, then damping)
-    F_z = mu0 (N0 / V) g_z q'.
+    F_t = s mu N0  +  s mu k_n g_r q  +  mu phi'(V) N0 g_t q'      (the B term, then damping)
+    F_z = mu (N0 / V) g_z q'.
 
 The forces act on the lining and, reversed, on the drum: the generalised force is -G^T F, so
 
-    D_slope = (d mu / d v) sum_n N0_n g_t,n g_t,n^T      (negative definite for a falling law)
-    D1      = sum_n (N0_n / V) g_z,n g_z,n^T              (positive semi-definite, times mu),
+    D_slope = mu phi'(V) sum_n N0_n g_t,n g_t,n^T      (negative definite for a falling law)
+    D1      = sum_n (N0_n / V) g_z,n g_z,n^T            (positive semi-definite, times mu),
 
-both independent of the sense of rotation (they are quadratic in g). Tested against a one-element
-hand calculation in ``tests/test_damping.py``.
+both independent of the sense of rotation (they are quadratic in g), and both zero at mu = 0: a
+brake without friction has no damping from its friction law. With the absolute slope the first
+is (d mu / d v) sum_n N0_n g_t,n g_t,n^T at every mu. Tested against a one-element hand
+calculation and the one-mode closed form in ``tests/test_damping.py``.
 
 Why not Rayleigh damping (alpha M + beta K per component, fitted at two frequencies) on the
 whole brake: its ratio alpha / (2 omega) + beta omega / 2 is exact at the two fit frequencies
@@ -55,7 +61,8 @@ __all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "damping_term
 #: Damping term names and their parameters; ``damping`` is a parameter-free matrix of models
 #: read from files (``D``).
 DAMPING_FACTORS = {"drum_damping": ("zeta_d",), "shoe_damping": ("zeta_s",),
-                   "velocity_slope": ("dmu_dv",), "slip": ("mu",), "damping": ()}
+                   "velocity_slope": ("mu", "dphi_dv"), "velocity_slope_absolute": ("dmu_dv",),
+                   "slip": ("mu",), "damping": ()}
 
 
 def modal_damping(omega2: np.ndarray) -> np.ndarray:
@@ -74,7 +81,7 @@ def friction_sums(tangential: np.ndarray, axial: np.ndarray, weight: np.ndarray)
 
 
 def friction_damping(gaps: Gaps, normal_force: np.ndarray, speed: float) -> tuple[np.ndarray, np.ndarray]:
-    """sum_n N0_n g_t,n g_t,n^T (the velocity-slope term per unit d mu / d v [N]) and
+    """sum_n N0_n g_t,n g_t,n^T (the velocity-slope term per unit mu phi'(V) [N]) and
     sum_n (N0_n / V) g_z,n g_z,n^T (the slip term D1 per unit mu [N s / m]) from the contact gaps,
     the steady normal forces ``normal_force`` (M,) [N] and the sliding speed ``speed`` [m/s]."""
     if gaps.axial is None:
@@ -165,4 +172,5 @@ def damping_terms(case: Case, basis: DampingBasis) -> tuple[Term, ...]:
             Term("shoe_damping", component_damping(basis.shoe_mass, basis.shoe_stiffness),
                  DAMPING_FACTORS["shoe_damping"]),
             Term("velocity_slope", p * basis.slope, DAMPING_FACTORS["velocity_slope"]),
+            Term("velocity_slope_absolute", p * basis.slope, DAMPING_FACTORS["velocity_slope_absolute"]),
             Term("slip", (p / d.sliding_speed) * basis.slip, DAMPING_FACTORS["slip"]))

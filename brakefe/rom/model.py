@@ -371,7 +371,10 @@ def _analysis_data(d: dict) -> dict:
     """The phases, trust band and damping stored with a model, if any (the damping as its terms,
     else as ``D`` and ``D1``)."""
     if "damping_terms" in d:
-        damping = AffineOperator(_terms(d, "damping_terms", "dterm_"))
+        damping = AffineOperator(tuple(
+            # before the friction law was mu phi(v), the slope term had the absolute slope alone
+            Term("velocity_slope_absolute", t.matrix, t.factors) if t.factors == ("dmu_dv",) else t
+            for t in _terms(d, "damping_terms", "dterm_")))
     elif "D" in d or "D1" in d:
         n = np.asarray(d["omega2"]).size
         damping = AffineOperator((Term("damping", np.asarray(d.get("D", np.zeros((n, n))), float)),
@@ -401,10 +404,12 @@ def support_terms(supports: Mapping[str, np.ndarray]) -> tuple[Term, ...]:
 
 def case_values(case: Case) -> dict[str, float]:
     """The nominal value of every parameter that is a case field
-    (:data:`brakefe.rom.operator.PARAMETERS`), read from ``case``."""
+    (:data:`brakefe.rom.operator.PARAMETERS`), read from ``case``; ``dphi_dv`` is the slope of
+    the case's friction law per unit mu (the linear law's field, or the Stribeck curve's)."""
     out = {}
     for p in PARAMETERS.values():
         if p.field is not None:
             section, key = p.field.split(".")
             out[p.name] = float(getattr(getattr(case, section), key))
+    out["dphi_dv"] = case.damping.slope_per_mu()  # the case's friction law, linear or Stribeck
     return out

@@ -46,7 +46,9 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in (
               "backing-plate pad stiffness, theta"),
     Parameter("zeta_d", "damping.drum_modal_ratio", "-", "modal damping ratio of the drum"),
     Parameter("zeta_s", "damping.shoe_modal_ratio", "-", "modal damping ratio of the shoes"),
-    Parameter("dmu_dv", "damping.friction_velocity_slope", "s/m", "friction-velocity slope"),
+    Parameter("dphi_dv", "damping.friction_slope_per_mu", "s/m",
+              "friction-velocity slope per unit friction, phi'(V) = (d mu / d v) / mu"),
+    Parameter("dmu_dv", "damping.friction_velocity_slope", "s/m", "absolute friction-velocity slope"),
 )}
 
 
