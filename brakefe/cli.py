@@ -235,7 +235,7 @@ def _mu_list(text: str) -> np.ndarray:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from brakefe.output.tables import end_text, onset_text
+    from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
     from brakefe.pipeline import run
 
     case = _resolve_case(args)
@@ -246,18 +246,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
     print(f"model: {summary['trust']['model']}; trusted band {lo:.0f}-{hi:.0f} Hz")
     print(f"{len(rows)} interval(s) of flutter for mu <= {case.analysis.mu_max:g}; " + (
         "no converged instability in the trusted band" if top is None else
-        f"mu_cr,min = {onset_text(top, 4)} (modes {top['modes'][0]}/{top['modes'][1]}, "
+        f"mu_cr,min = {onset_text(top, 4)} ({modes_text(top['modes'])}, "
         f"{top['frequency_hz']:.0f} Hz, shoes {top['phases'][0]}, converged)"))
     plain = summary["without_damping"]
     if plain is not None:
         base = plain["headline"]
         print("without damping (checked alike): " + ("no converged instability" if base is None else
-              f"mu_cr,min = {onset_text(base, 4)} (modes {base['modes'][0]}/{base['modes'][1]}, "
+              f"mu_cr,min = {onset_text(base, 4)} ({modes_text(base['modes'])}, "
               f"{base['frequency_hz']:.0f} Hz)"))
     for r in rows:
         flag = "" if r["converged"] else (
             "  (outside the trusted band)" if not r["checks"]["in_trust_band"] else "  (not converged)")
-        print(f"  modes {r['modes'][0]:>3}/{r['modes'][1]:<3} mu_cr = {onset_text(r, 4):>7} "
+        print(f"  {modes_text(r['modes']):<11} mu_cr = {onset_text(r, 4):>7} "
               f"to {end_text(r, 4):>7}  "
               f"{r['frequency_hz']:7.1f} Hz  {'compatible' if r['compatible'] else 'incompatible'}{flag}")
     print(f"wrote {args.out}/ (summary.json, report.html, ...) in {time.perf_counter() - start:.1f} s")
@@ -555,10 +555,12 @@ def _parser() -> argparse.ArgumentParser:
                             "supports.backing_plate_stiffness_z (k_bz), "
                             "supports.backing_plate_stiffness_theta (k_bt), and of a damped model "
                             "damping.drum_modal_ratio (zeta_d), damping.shoe_modal_ratio "
-                            "(zeta_s), damping.friction_velocity_slope (dmu_dv); no FE work")
+                            "(zeta_s), damping.friction_slope_per_mu (dphi_dv, the linear law's "
+                            "slope per unit mu), damping.friction_velocity_slope (dmu_dv, the "
+                            "absolute slope); no FE work")
     sweep.add_argument("--values", type=_value_range, required=True,
                        help="START:STOP:N (mu; k of Eq. 12; a stiffness in N/m; a damping ratio; "
-                            "a friction-velocity slope in s/m)")
+                            "a friction-velocity slope in s/m, per unit mu or absolute)")
     sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep)")
     _basis_argument(sweep)
     sweep.set_defaults(run=_cmd_sweep)

@@ -63,11 +63,12 @@ def chromium_path() -> str | None:
 
 def _verdict_problems(dom: str, summary: dict) -> list[str]:
     """The verdict box must show the summary's headline: its data attributes equal the summary's
-    numbers and its visible text the same numbers as printed."""
-    box = re.search(r"<section class=\"verdict[^\"]*\"([^>]*)>(.*?)</section>", dom, re.S)
+    numbers and its visible text the same numbers as printed. ``dom`` is the rendered DOM or the
+    page's own source (attributes in either quotes)."""
+    box = re.search(r"<section class=[\"']verdict[^\"']*[\"']([^>]*)>(.*?)</section>", dom, re.S)
     if box is None:
         return ["no verdict box (section#verdict) at the top of the page"]
-    attrs = dict(re.findall(r"(data-[\w-]+)=\"([^\"]*)\"", box.group(1)))
+    attrs = dict(re.findall(r"(data-[\w-]+)=[\"']([^\"']*)[\"']", box.group(1)))
     text = html_lib.unescape(re.sub(r"<[^>]+>", " ", box.group(2)))
     top, out = summary.get("headline"), []
     if float(attrs.get("data-propensity", "nan")) != summary["squeal_propensity"]:
@@ -82,7 +83,8 @@ def _verdict_problems(dom: str, summary: dict) -> list[str]:
         out.append(f"verdict frequency {attrs.get('data-frequency-hz')} != summary {top['frequency_hz']}")
     a, b = top["modes"]
     pair = f"mode {a}" if a == b else f"modes {a}/{b}"  # a damped mode may grow on its own
-    for shown in (f"{top['mu_cr']:.4f}", f"{top['frequency_hz']:.0f} Hz", pair,
+    onset = "unstable without friction" if top["mu_cr"] == 0 else f"{top['mu_cr']:.4f}"
+    for shown in (onset, f"{top['frequency_hz']:.0f} Hz", pair,
                   f"{summary['squeal_propensity']:.3f}"):
         if shown not in text:
             out.append(f"verdict text does not show {shown!r}")

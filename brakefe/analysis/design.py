@@ -35,8 +35,10 @@ def _map(sweep: StiffnessSweep, nominal: float) -> dict:
     values = np.asarray(sweep.values, dtype=float)
     mins = np.asarray(sweep.mu_cr_min, dtype=float)
     score = np.where(np.isfinite(mins), mins, np.inf)  # stable over the range: best
-    best = int(np.argmax(score))
     here = int(np.argmin(np.abs(values - nominal)))
+    best = int(np.argmax(score))
+    if score[best] <= score[here]:  # a tie is no improvement: the nominal stays the advice
+        best = here
     return {
         "parameter": PARAMETERS["k"].field,
         "nominal": float(values[here]),
@@ -52,11 +54,14 @@ def _steps(model: ReducedModel, headline: dict, mu_max: float) -> list[dict]:
     names, mu_cr, f = model.parameters[1:], headline["mu_cr"], headline["frequency_hz"]
     derivatives = (damped_onset_derivatives(model, mu_cr, f, names) if model.damped
                    else {name: onset_derivative(model, mu_cr, f, name) for name in names})
+    absolute = model.values.get("dmu_dv", 0.0) != 0.0  # the law is stated by its absolute slope
     for name in names:
         nominal = float(model.values[name])
         d = derivatives[name]
         if not np.isfinite(d):  # a root that grows from the start of the range: no boundary to move
             continue
+        if (name == "dmu_dv" and not absolute) or (name == "dphi_dv" and absolute):
+            continue  # the slope of the other form of the friction law: not a change of this case
         unit = PARAMETERS[name].unit
         step = RELATIVE_STEP * abs(nominal) if nominal != 0 else ZERO_STEPS[unit]
         # the direction that raises mu_cr, if the parameter can go that way (stiffnesses and
@@ -89,10 +94,16 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
 
     Returns
     -------
-    ``{"lining_map": {...}, "steps": [...]}``: the map's best lining stiffness and, for the
-    headline pair, each parameter's d mu_cr / d p [1/unit], the step that raises mu_cr
-    (``step``, in the parameter's unit) and the change of mu_cr it brings, best first (empty
-    without a headline).
+    ``{"lining_map": {...}, "steps": [...], "steps_note": str | None}``: the map's best lining
+    stiffness and, for the headline pair, each parameter's d mu_cr / d p [1/unit], the step that
+    raises mu_cr (``step``, in the parameter's unit) and the change of mu_cr it brings, best first
+    (empty without a headline); ``steps_note`` says why there are none for a headline that has
+    no linear estimate (a mode unstable without friction).
     """
-    return {"lining_map": _map(sweep, nominal_k),
-            "steps": [] if headline is None else _steps(model, headline, mu_max)}
+    steps = [] if headline is None else _steps(model, headline, mu_max)
+    note = None
+    if headline is not None and not steps:
+        note = ("the headline mode is unstable without friction (it grows from mu = 0): there is no onset "
+                "to move, so no linear estimate" if headline["mu_cr"] == 0 else
+                "no linear estimate: the onset's growth rate does not cross zero with mu there")
+    return {"lining_map": _map(sweep, nominal_k), "steps": steps, "steps_note": note}

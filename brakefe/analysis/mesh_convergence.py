@@ -68,7 +68,8 @@ class CoupledConvergence:
 
     def largest_changes(self) -> list[tuple[float | None, float | None]]:
         """Per followed pair: the largest relative change of mu_cr and of the frequency between
-        consecutive levels (None if the pair is missing at some level)."""
+        consecutive levels (None if the pair is missing at some level, or if its mu_cr moves away
+        from 0, where a relative change has no meaning: a mode unstable without friction)."""
         out = []
         for row in self.followed:
             ms = row["levels"]
@@ -77,8 +78,12 @@ class CoupledConvergence:
                 continue
             mu = np.array([m["mu_cr"] for m in ms])
             f = np.array([m["frequency_hz"] for m in ms])
-            out.append((float(np.max(np.abs(np.diff(mu)) / mu[:-1])),
-                        float(np.max(np.abs(np.diff(f)) / f[:-1]))))
+            dmu = np.abs(np.diff(mu))
+            if np.any((mu[:-1] == 0) & (dmu > 0)):
+                out.append((None, float(np.max(np.abs(np.diff(f)) / f[:-1]))))
+                continue
+            rel = np.divide(dmu, mu[:-1], out=np.zeros_like(dmu), where=mu[:-1] > 0)
+            out.append((float(np.max(rel)), float(np.max(np.abs(np.diff(f)) / f[:-1]))))
         return out
 
 

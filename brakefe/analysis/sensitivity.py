@@ -151,11 +151,16 @@ def onset_derivative(model: ReducedModel, mu_cr: float, frequency_hz: float, par
 
     Returns
     -------
-    d mu_cr / d p in 1 / [unit of p] (k: per unit lining scale; stiffnesses: per N/m).
+    d mu_cr / d p in 1 / [unit of p] (k: per unit lining scale; stiffnesses: per N/m); NaN where
+    there is no linear estimate: a pair merged at mu_cr = 0 (unstable without friction, no
+    boundary below to move) or one whose g does not change with mu there.
     """
+    if mu_cr <= 0:
+        return float("nan")
     mu = mu_cr * (1.0 - offset)
     s, ds_mu = eigenvalue_derivatives(model, "mu", mu)
     _, ds_p = eigenvalue_derivatives(model, parameter, mu)
     i, j = np.argsort(np.abs(s - (2 * np.pi * frequency_hz) ** 2))[:2]
     d = s[i] - s[j]
-    return float(np.real(-(d * (ds_p[i] - ds_p[j])) / (d * (ds_mu[i] - ds_mu[j]))))
+    den = d * (ds_mu[i] - ds_mu[j])
+    return float(np.real(-(d * (ds_p[i] - ds_p[j])) / den)) if den != 0 else float("nan")

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from brakefe.analysis.matching import closest, record_phase
 from brakefe.io import atomic_write_text
-from brakefe.output.tables import end_text, onset_text
+from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
 
 __all__ = ["write_report"]
 
@@ -60,7 +60,7 @@ def _missing(pairs: list | None, text: str) -> list[str]:
         return []
     return [f"<p class='warn'>{html.escape(text)}</p>",
             _table(["modes", "mu_cr", "mu_end", "frequency [Hz]"],
-                   [[f"{x['modes'][0]}/{x['modes'][1]}", onset_text(x, 4), end_text(x, 4),
+                   [[pair_text(x["modes"]), onset_text(x, 4), end_text(x, 4),
                      f"{x['frequency_hz']:.1f}"] for x in pairs])]
 
 
@@ -91,19 +91,24 @@ def _direction(summary: dict) -> str:
     out = []
     lm = design.get("lining_map")
     if lm:
-        if lm["best"] == lm["nominal"]:
+        if lm["best"] == lm["nominal"] and lm["nominal_mu_cr_min"] == 0:
+            out.append("no lining stiffness of the map helps: at every k of it a mode is unstable without friction")
+        elif lm["best"] == lm["nominal"]:
             out.append(f"the nominal lining stiffness is already the best of the map (k = {lm['nominal']:g})")
         elif lm["best_mu_cr_min"] is None:
             out.append(f"a lining stiffness k = {lm['best']:g} (x nominal) makes the brake stable up to "
                        f"mu = {summary['mu_range'][1]:g} (lining-stiffness map)")
         else:
             now = lm["nominal_mu_cr_min"]
-            gain = "" if now is None else f" ({lm['best_mu_cr_min'] / now - 1:+.0%})"
+            gain = ("" if now is None else " (from unstable without friction at the nominal k)" if now == 0
+                    else f" ({lm['best_mu_cr_min'] / now - 1:+.0%})")
             out.append(f"lining stiffness k = {lm['best']:g} (x nominal) raises mu_cr,min to "
-                       f"{lm['best_mu_cr_min']:.4f}{gain}, then set by modes {lm['best_pair'][0]}/"
-                       f"{lm['best_pair'][1]} (lining-stiffness map, whose points are not "
+                       f"{lm['best_mu_cr_min']:.4f}{gain}, then set by {modes_text(lm['best_pair'])} "
+                       "(lining-stiffness map, whose points are not "
                        "convergence-checked)")
     steps = design.get("steps") or []
+    if design.get("steps_note"):
+        out.append(design["steps_note"])
     if steps and steps[0]["mu_cr_change"] > 0:
         s = steps[0]
         unit = "" if s["unit"] == "-" else f" {s['unit']}"
@@ -132,7 +137,7 @@ def _verdict(summary: dict) -> list[str]:
     else:
         phase = top["phases"][0] if len(set(top["phases"])) == 1 else "mixed"
         title = (f"Squeal predicted: {top['frequency_hz']:.0f} Hz from mu = {onset_text(top, 4)} "
-                 f"({_modes_text(top)})")
+                 f"({modes_text(top['modes'])})")
         until = ("stays unstable to the end of the range" if top["mu_end"] is None
                  else f"stable again from mu = {end_text(top, 4)}")
         rows = [
@@ -160,7 +165,7 @@ def _verdict(summary: dict) -> list[str]:
     close = [r for r in others if r["checks"]["in_trust_band"] and not r["checks"].get("resolved_by_mesh", True)
              and (top is None or r["mu_cr"] < top["mu_cr"])]
     if close:
-        pairs = "; ".join(f"{r['modes'][0]}/{r['modes'][1]} at mu_cr {r['mu_cr']:.4f}, {r['frequency_hz']:.0f} Hz "
+        pairs = "; ".join(f"{pair_text(r['modes'])} at mu_cr {r['mu_cr']:.4f}, {r['frequency_hz']:.0f} Hz "
                           f"(static gap {r['checks']['static_gap_hz']:.1f} Hz)" for r in close)
         lines.append(f"<p class='warn'>Lower onsets of nearly coincident modes, whose mu_cr the mesh "
                      f"cannot resolve: {html.escape(pairs)}. Treat them as possible squeal at low "
@@ -168,7 +173,7 @@ def _verdict(summary: dict) -> list[str]:
     converged = [r for r in summary["instabilities"] if r["converged"] and r is not top]
     if converged:
         lines.append("<p>Further converged instabilities: " + html.escape("; ".join(
-            f"{r['modes'][0]}/{r['modes'][1]} from mu = {onset_text(r, 4)} at {r['frequency_hz']:.0f} Hz"
+            f"{modes_text(r['modes'])} from mu = {onset_text(r, 4)} at {r['frequency_hz']:.0f} Hz"
             for r in converged)) + ".</p>")
     if others:
         lines.append(f"<p>{len(others)} further merging pair(s) are not converged or lie outside the "
@@ -177,11 +182,6 @@ def _verdict(summary: dict) -> list[str]:
         lines += _side_by_side(summary["instabilities"], plain)
     lines.append("</section>")
     return lines
-
-
-def _modes_text(row: dict) -> str:
-    a, b = row["modes"]
-    return f"mode {a}" if a == b else f"modes {a}/{b}"
 
 
 def _how(row: dict, damped: bool) -> str:
@@ -199,7 +199,7 @@ def _undamped_text(top: dict | None, plain: dict) -> str:
     if base is None:
         was = "no converged instability without damping"
     else:
-        was = (f"without damping mu_cr,min = {onset_text(base, 4)} ({_modes_text(base)}, "
+        was = (f"without damping mu_cr,min = {onset_text(base, 4)} ({modes_text(base['modes'])}, "
                f"{base['frequency_hz']:.0f} Hz)")
     if top is None or base is None:
         return was + "."
@@ -219,10 +219,10 @@ def _side_by_side(damped_rows: list[dict], plain: dict) -> list[str]:
         i = closest(r["frequency_hz"], r["mu_cr"], record_phase(r),
                     [(x["frequency_hz"], x["mu_cr"], record_phase(x)) for x in free])
         x = None if i is None else free.pop(i)
-        rows.append([_modes_text(r), onset_text(r, 4), f"{r['frequency_hz']:.0f}",
-                     "-" if x is None else _modes_text(x), "stable" if x is None else onset_text(x, 4),
+        rows.append([modes_text(r["modes"]), onset_text(r, 4), f"{r['frequency_hz']:.0f}",
+                     "-" if x is None else modes_text(x["modes"]), "stable" if x is None else onset_text(x, 4),
                      "-" if x is None else f"{x['frequency_hz']:.0f}"])
-    rows += [["-", "stable", "-", _modes_text(x), onset_text(x, 4), f"{x['frequency_hz']:.0f}"] for x in free]
+    rows += [["-", "stable", "-", modes_text(x["modes"]), onset_text(x, 4), f"{x['frequency_hz']:.0f}"] for x in free]
     if not rows:
         return ["<p>No converged instability with or without damping.</p>"]
     return ["<h3>With and without damping (converged instabilities)</h3>",
@@ -327,7 +327,7 @@ def _squeal_section(summary: dict, out: Path) -> list[str]:
                      f"({html.escape(summary['viewer'])}: one self-contained page, works offline in "
                      "any browser with WebGL 2; drag to turn, wheel to zoom).</p>")
     for s in shots:
-        label = (f"modes {s['modes'][0]}/{s['modes'][1]}: mu_cr = {s['mu_cr']:.4f}, "
+        label = (f"{modes_text(s['modes'])}: mu_cr = {s['mu_cr']:.4f}, "
                  f"{s['frequency_hz']:.0f} Hz, shoes {' / '.join(sorted(set(s['phases'])))}")
         parts.append(f"<h3>{html.escape(label)}</h3>")
         parts.append(_img(out / s["png"], label, f"{label}: at the instant of largest displacement."))
@@ -369,7 +369,7 @@ def write_report(summary: dict, out: Path) -> Path:
         _table(
             ["modes", "mu_cr", "mu_end", "squeal frequency [Hz]", "phases", "compatible", "in trust band", "converged",
              "mu_cr, contact grid doubled", *[f"{label}: modes, mu_cr, Hz" for _, label, _ in basis_cols]],
-            [[f"{r['modes'][0]}/{r['modes'][1]}", onset_text(r, 4), end_text(r, 4), f"{r['frequency_hz']:.1f}",
+            [[pair_text(r["modes"]), onset_text(r, 4), end_text(r, 4), f"{r['frequency_hz']:.1f}",
               " / ".join(r["phases"]), "yes" if r["compatible"] else "no",
               "yes" if r["checks"]["in_trust_band"] else "no",
               "yes" if r["converged"] else "NOT CONVERGED",

@@ -65,9 +65,9 @@ def stability_text(result: StabilityResult, phases=None) -> str:
         if phases is not None:
             pc = pair_compatibility(phases, ins.modes)
             shoes = "  " + (pc["phases"][0] if pc["compatible"] else "incompatible: " + " / ".join(pc["phases"]))
-        lines.append(f"{i:>4}/{j:<4} {f0[i - 1]:15.1f} {f0[j - 1]:15.1f} {onset_text(row):>10} "
+        lines.append(f"{pair_text(ins.modes):>9} {f0[i - 1]:15.1f} {f0[j - 1]:15.1f} {onset_text(row):>10} "
                      f"{end_text(row):>10} {ins.frequency_hz:14.1f}{shoes}")
-    lines.append(f"mu_cr,min = {result.mu_cr_min:.6f}")
+    lines.append(f"mu_cr,min = {result.mu_cr_min:.6f}" + (" (unstable without friction)" if result.mu_cr_min == 0 else ""))
     if not all(x.onset_refined and x.end_refined for x in result.instabilities):
         lines.append("(<= x: not refined by root finding; the boundary lies within one friction step "
                      "below the grid value x)")
@@ -77,9 +77,22 @@ def stability_text(result: StabilityResult, phases=None) -> str:
 
 def onset_text(row: dict, digits: int = 6) -> str:
     """mu_cr of an instability record (:meth:`Instability.as_dict`), ``<=x`` if it is an
-    unrefined grid value."""
+    unrefined grid value, ``0 (unstable without friction)`` for a mode that grows at mu = 0."""
+    if row["mu_cr"] == 0:
+        return "0 (unstable without friction)"
     value = f"{row['mu_cr']:.{digits}f}"
     return value if row["onset_refined"] else f"<={value}"
+
+
+def pair_text(modes) -> str:
+    """``"40/41"`` for a pair of modes, ``"27"`` for a mode that grows on its own (27, 27)."""
+    a, b = modes
+    return f"{a}" if a == b else f"{a}/{b}"
+
+
+def modes_text(modes) -> str:
+    """``"modes 40/41"`` for a pair, ``"mode 27"`` for a mode that grows on its own."""
+    return f"{'mode' if modes[0] == modes[1] else 'modes'} {pair_text(modes)}"
 
 
 def end_text(row: dict, digits: int = 6) -> str:
