@@ -375,23 +375,29 @@ def _keys(tracks: np.ndarray, grows: np.ndarray, names: np.ndarray) -> list[list
 _SIDES = 1e-7 * 4.0 ** np.arange(10)
 #: Samples of a friction step scanned for a boundary the followed root did not verify.
 _SCAN = 128
+#: Margin (share of the frequency) of the band of the roots counted about the frequencies the
+#: track passes in a step: a root elsewhere in the spectrum (a neutral one flickering about the
+#: growth threshold) does not count.
+_WINDOW = 0.02
 
 
-def _growing(model, m: float) -> np.ndarray:
-    """The growing roots at ``m`` (upper half-plane, :func:`_grows`), independent of tracking."""
+def _growing(model, m: float, band: tuple[float, float]) -> np.ndarray:
+    """The growing roots at ``m`` (:func:`_grows`) whose Im(lambda) lies in ``band`` [rad/s],
+    independent of tracking."""
     lam = damped_roots(model, m)
-    lam = lam[lam.imag > 0]
+    lam = lam[(lam.imag >= band[0]) & (lam.imag <= band[1])]
     return lam[_grows(lam)]
 
 
-def _holds(model, value: float, kind: int, step: float, decays: bool) -> bool:
-    """Whether the number of growing roots changes by ``kind`` (+1 onset, -1 end) across
-    ``value``: counted at value -+ h, h = 1e-7 of the step where the quiet side is neutral (an
-    undamped pair's growth rises as the square root of the distance to its merge); where it
-    decays, for h from there up (a damped root crosses zero linearly, so it exceeds the growth
-    threshold only some way past its boundary), the first h at which the counts differ deciding."""
+def _holds(model, value: float, kind: int, step: float, decays: bool, band: tuple[float, float]) -> bool:
+    """Whether the number of growing roots in ``band`` changes by ``kind`` (+1 onset, -1 end)
+    across ``value``: counted at value -+ h, h = 1e-7 of the step where the quiet
+    side is neutral (an undamped pair's growth rises as the square root of the distance to its
+    merge); where it decays, for h from there up (a damped root crosses zero linearly, so it
+    exceeds the growth threshold only some way past its boundary), the first h at which the
+    counts differ deciding."""
     for h in (_SIDES if decays else _SIDES[:1]) * step:
-        change = _growing(model, value + h).size - _growing(model, value - h).size
+        change = _growing(model, value + h, band).size - _growing(model, value - h, band).size
         if change:
             return change == kind
     return False
@@ -400,36 +406,42 @@ def _holds(model, value: float, kind: int, step: float, decays: bool) -> bool:
 def _checked(model, found: tuple[float, bool, complex], kind: int, a: float, b: float,
              centre: complex) -> tuple[float, bool]:
     """A boundary verified: an onset (``kind`` +1) or end (-1) at ``found[0]`` in the friction
-    step [a, b] must change the number of growing roots (:func:`_holds`), a count independent of
-    the tracking that placed it. One that does not -- the followed root jumped to another inside a
-    step where a pair splits and the next merges -- is replaced by a transition of that count
-    (a scan of the step, then bisection to 1e-14): of those of its kind, the one whose root is
-    nearest in frequency to the track's (``centre``, its root on the growing side of the step,
-    ``found[2]`` on the quiet side, interpolated); unrefined (the grid value) if there is none.
-    A transition so found is where the root's growth crosses GROWTH_TOL |lambda|; where its quiet
-    side decays, it is then refined to sigma = 0 (:func:`_zero_near`)."""
+    step [a, b] must change the number of growing roots in the band of frequencies the track
+    passes in the step (:func:`_holds`), a count independent of the tracking that placed it. One that does not -- the
+    followed root jumped to another inside a step where a pair splits and the next merges -- is
+    replaced by a transition of that count (a scan of the step, then bisection to 1e-14): of those
+    of its kind, the one whose root is nearest in frequency to the track's; unrefined (the grid
+    value) if there is none. ``centre`` is the track's root on the growing side of the step and
+    ``found[2]`` its followed root on the quiet side; the track's frequency at any mu of the step
+    is interpolated between them. A transition so found is where the root's growth crosses
+    GROWTH_TOL |lambda|; where its quiet side decays, it is then refined to sigma = 0
+    (:func:`_zero_near`)."""
     value, refined, quiet = found
     # a damped root crossing zero linearly; never in an undamped model, whose decaying roots are
     # the mirror images of growing ones (a merged pair)
     decays = bool(quiet.real < -GROWTH_TOL * abs(quiet)) and model.damped and any(
         np.any(t.matrix) for t in model.damping.terms)
-    if refined and _holds(model, value, kind, b - a, decays):
+    grow_side, quiet_side = (b, a) if kind > 0 else (a, b)
+    band = ((1 - _WINDOW) * min(quiet.imag, centre.imag), (1 + _WINDOW) * max(quiet.imag, centre.imag))
+
+    def track(m: float) -> float:  # the track's Im(lambda) at m, interpolated through the step
+        return quiet.imag + (centre.imag - quiet.imag) * (m - quiet_side) / (grow_side - quiet_side)
+
+    if refined and _holds(model, value, kind, b - a, decays, band):
         return value, refined
     ms = np.linspace(a, b, _SCAN + 1)
-    counts = np.array([_growing(model, m).size for m in ms])
+    counts = np.array([_growing(model, m, band).size for m in ms])
     best = None
     for k in np.flatnonzero(kind * np.diff(counts) > 0):
         lo, hi, below = float(ms[k]), float(ms[k + 1]), counts[k]
         while hi - lo > 1e-14 * max(1.0, abs(hi)):
             m = 0.5 * (lo + hi)
-            lo, hi = (m, hi) if _growing(model, m).size == below else (lo, m)
-        new = _growing(model, hi if kind > 0 else lo)
-        old = _growing(model, lo if kind > 0 else hi)
+            lo, hi = (m, hi) if _growing(model, m, band).size == below else (lo, m)
+        new = _growing(model, hi if kind > 0 else lo, band)
+        old = _growing(model, lo if kind > 0 else hi, band)
         # the root that starts (or stops) growing: the one of ``new`` with no twin in ``old``
         lone = new[np.argmax([np.min(np.abs(old - x), initial=np.inf) for x in new])]
-        t = (hi - a) / (b - a) if kind > 0 else (b - lo) / (b - a)
-        expected = quiet.imag + (centre.imag - quiet.imag) * t
-        miss = abs(lone.imag - expected)
+        miss = abs(lone.imag - track(hi))
         if best is None or miss < best[0]:
             best = (miss, 0.5 * (lo + hi), lone)
     if best is None:
