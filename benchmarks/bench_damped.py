@@ -36,7 +36,7 @@ def main() -> None:
     basis = {"whole_brake": ["analysis.basis=whole_brake"],
              "paper": ["analysis.basis=paper", "analysis.full_order_modes=0"]}[args.basis]
     case = with_overrides(Case(), [*basis, "damping.drum_modal_ratio=0.01", "damping.shoe_modal_ratio=0.01",
-                                   "damping.friction_velocity_slope=-0.001", "damping.lining_pressure=5e5",
+                                   "damping.friction_slope_per_mu=-0.005", "damping.lining_pressure=5e5",
                                    "damping.sliding_speed=10"])
     model = model_stage(case).model
     undamped = dataclasses.replace(model, damping=None)

@@ -381,6 +381,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise CaseError(f"--values: {args.param} must be >= 0")
     if name in ("zeta_d", "zeta_s") and not (values.min() >= 0 and values.max() < 1):
         raise CaseError(f"--values: {args.param} (a damping ratio) must lie in [0, 1)")
+    law = {"dphi_dv": "linear", "dmu_dv": "absolute_slope"}.get(name)
+    if law is not None and case.damping.friction_law != law:
+        raise CaseError(f"--param {args.param}: the slope of damping.friction_law = {law!r}, and the case's "
+                        f"law is {case.damping.friction_law!r}; set --set damping.friction_law={law}")
     model, f_max = _study_model(case, args.basis)
     with _folder(args) as out:
         if name == "mu":

@@ -85,6 +85,7 @@ def test_modes_command_writes_npz_msh_vtu(tmp_path, monkeypatch, capsys):
     assert "from cache" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_convergence_command(tmp_path, monkeypatch, capsys):
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
     out = tmp_path / "conv"
@@ -130,6 +131,10 @@ BAD_INPUTS = [
     (["run", "--set", "damping.drum_modal_ratio=1.5"], "damping.drum_modal_ratio = 1.5: must lie in [0, 1)"),
     (["run", "--set", "damping.sliding_speed=0"], "damping.sliding_speed = 0"),
     (["run", "--set", "damping.lining_pressure=-1e5"], "damping.lining_pressure = -100000.0"),
+    (["sweep", "--param", "damping.friction_velocity_slope", "--values=-0.01:0:3"],
+     "the slope of damping.friction_law = 'absolute_slope', and the case's law is 'linear'"),
+    (["run", "--set", "damping.friction_velocity_slope=-0.05"],
+     "damping.friction_velocity_slope = -0.05: used by damping.friction_law = 'absolute_slope' only"),
     (["run", "garbage.toml"], "garbage.toml: not a case file: a case is TOML text in UTF-8, and byte 0 is not UTF-8"),
     (["sweep", "garbage.toml", "--param", "mu", "--values", "0:0.5:11"], "garbage.toml: not a case file"),
 ]
@@ -195,6 +200,7 @@ def test_a_results_disk_that_fills_names_the_folder_and_the_space(tmp_path, caps
     monkeypatch.setattr(vtu, "atomic_savez", real)
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_meshing_within_two_seconds(tmp_path):
     """gmsh cannot be interrupted from Python: meshing runs in a child process that is killed."""
     import signal
@@ -218,6 +224,7 @@ def examples_cache(tmp_path_factory):
     return tmp_path_factory.mktemp("examples_cache")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("script", ["fig06_friction.py", "fig09_lining_stiffness.py", "fig10_11_veering.py"])
 def test_examples_run(tmp_path, examples_cache, script):
     """Every example, in its fast variant (coarse meshes, 16 modes), runs and writes its figure

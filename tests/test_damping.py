@@ -517,6 +517,7 @@ def test_damped_whole_brake_model_decays_at_zero_friction_within_its_ratios():
             assert np.all(zeta[order][mostly_drum] > 0.5 * ratios[0])
 
 
+@pytest.mark.slow
 def test_a_damped_whole_brake_run_end_to_end(tmp_path, monkeypatch):
     """brakefe run on a damped case on the default basis: the model, the contact-grid and
     nested-basis check models all carry the damping; the cached whole brake does not depend
@@ -554,6 +555,7 @@ def test_a_damped_whole_brake_run_end_to_end(tmp_path, monkeypatch):
     assert s2["case"]["damping"]["shoe_modal_ratio"] == 0.02 and s2["instabilities"] != s["instabilities"]
 
 
+@pytest.mark.slow
 def test_a_damped_paper_basis_run_end_to_end(tmp_path, monkeypatch):
     """brakefe run on a damped case (paper basis, no whole-brake check): every stage analyses the
     damped model; the summary's headline is a damped onset the checks passed or flagged; the
@@ -595,6 +597,7 @@ EDGE_RUN = ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "modal.drum_modes=16",
             "analysis.k_sweep_steps=3", "analysis.sweep_mu_steps=21"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("basis", ["paper", "whole_brake"])
 def test_a_brake_unstable_without_friction_gets_a_report_with_its_verdict(tmp_path, monkeypatch, capsys,
                                                                            brake_cache, basis):
@@ -628,6 +631,7 @@ def test_a_brake_unstable_without_friction_gets_a_report_with_its_verdict(tmp_pa
     assert "absolute friction-velocity slope d mu / d v = -0.05 s/m at every mu, mu = 0 included" in s["trust"]["model"]
 
 
+@pytest.mark.slow
 def test_a_brake_with_no_onset_in_its_range_says_so(tmp_path, monkeypatch, capsys, brake_cache):
     """No instability in the friction range: the command line, the summary and the report say
     so; the design direction has nothing to divide by."""

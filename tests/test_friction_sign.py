@@ -68,6 +68,7 @@ def test_friction_drags_the_shoe_with_the_drum(rotation, sign, shoe):
     assert on_drum == pytest.approx(-on_shoe, rel=1e-6)  # action and reaction
 
 
+@pytest.mark.slow
 def test_this_brake_is_not_mirror_symmetric():
     """On this brake mu and -mu give different spectra, so a sign error would show in the
     instabilities too (the lowest 12 coupled frequencies at mu = +-0.3 differ)."""

@@ -84,6 +84,7 @@ def test_coupled_mode_model_is_exact_at_mu_0_and_converges_to_the_direct_solutio
     assert errors[1] < 0.1 * errors[0]
 
 
+@pytest.mark.slow
 def test_component_models_are_upper_bounds_that_converge_slowly():
     """Rayleigh-Ritz: every component-mode model bounds the coupled frequencies from above; the
     free-interface modes converge slowly against the stiff lining (the paper's method at 50

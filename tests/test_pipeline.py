@@ -11,6 +11,9 @@ import pytest
 
 from brakefe.cli import main
 
+#: Every test here is an end-to-end run: the full suite (``python -m pytest -m slow``).
+pytestmark = pytest.mark.slow
+
 COARSE_RUN = [
     "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "modal.drum_modes=16",
     "--set", "modal.shoe_modes=16", "--set", "contact.n_theta=24", "--set", "contact.n_z=4",

@@ -87,6 +87,7 @@ def _study(out, cache, monkeypatch, *extra, samples=6):
     return main(["uq", *BASE, *VARY, "--samples", str(samples), "--seed", "3", *extra, "--out", str(out)])
 
 
+@pytest.mark.slow
 def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(tmp_path, cache, monkeypatch):
     assert _study(tmp_path / "one", cache, monkeypatch, "--workers", "1") == 0
     assert _study(tmp_path / "two", cache, monkeypatch, "--workers", "2", "--strict") == 1  # failed samples
@@ -115,6 +116,7 @@ def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(
     assert (tmp_path / "one" / "samples.csv").read_text().splitlines()[:7] == one.splitlines()
 
 
+@pytest.mark.slow
 def test_one_sample_is_what_a_plain_run_reports(tmp_path, cache, monkeypatch):
     assert _study(tmp_path / "uq", cache, monkeypatch, "--workers", "1", samples=3) == 0
     rows = [line.split(",") for line in (tmp_path / "uq" / "samples.csv").read_text().splitlines()[1:]]
@@ -157,6 +159,7 @@ sample._stage = _stage
 """
 
 
+@pytest.mark.slow
 def test_a_study_on_default_dask_workers_stops_on_a_broken_node_and_resumes(tmp_path, cache, monkeypatch, capsys):
     """``dask scheduler`` and ``dask worker`` started as Dask documents them, with no settings of
     ours (daemonic workers under their nanny, a cold cache in the workers' home): first on a
@@ -259,6 +262,7 @@ def test_a_sample_whose_evaluation_fails_is_a_record_with_its_reason(monkeypatch
     assert record["mu_cr_min"] is None and record["key"] == s.key
 
 
+@pytest.mark.slow
 def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache):
     """SIGINT to ``brakefe uq``: it stops within seconds (exit 130), its local cluster with it,
     and every sample finished before is on disk for --resume."""
