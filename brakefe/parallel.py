@@ -17,10 +17,11 @@ from __future__ import annotations
 
 import atexit
 import contextlib
+import multiprocessing
 import os
+import threading
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-import multiprocessing
 from multiprocessing import get_all_start_methods, get_context
 from typing import Callable, Sequence, TypeVar
 
@@ -37,7 +38,8 @@ PRELOAD = ["brakefe.analysis.stability", "brakefe.analysis.sweeps"]
 _pool: ProcessPoolExecutor | None = None
 _size = 0
 _limits = None  # the worker's BLAS limit (kept referenced for the worker's life)
-_in_process = False
+_in_process = 0  # blocks of in_process() under way, in any thread of this process
+_in_process_lock = threading.Lock()
 
 
 def _init_worker() -> None:
@@ -77,19 +79,22 @@ atexit.register(shutdown)
 def in_process():
     """Run every :func:`map_jobs` of the block, and its meshing, in this process: inside a task
     of a distributed study (:mod:`brakefe.uq.engine`) the task is the unit of parallelism, and a
-    Dask worker may not start processes of its own."""
+    Dask worker may not start processes of its own. Counted, not a flag, so that the blocks of
+    several threads (tasks of one worker) nest and end in any order."""
     global _in_process
-    before, _in_process = _in_process, True
+    with _in_process_lock:
+        _in_process += 1
     try:
         yield
     finally:
-        _in_process = before
+        with _in_process_lock:
+            _in_process -= 1
 
 
 def in_process_only() -> bool:
     """Whether work must stay in this process: inside :func:`in_process`, or in a daemonic
     process (a default Dask worker, a pool worker), which may not have children."""
-    return _in_process or multiprocessing.current_process().daemon
+    return _in_process > 0 or multiprocessing.current_process().daemon
 
 
 def map_jobs(fn: Callable[[J], R], jobs: Sequence[J], workers: int | None = None) -> list[R]:
