@@ -24,9 +24,12 @@ def _die(job):
 
 def test_pool_is_reused_and_workers_run_one_blas_thread():
     first = parallel.map_jobs(_pid_and_blas, list(range(8)), workers=2)
+    pool = parallel.executor(2)
     second = parallel.map_jobs(_pid_and_blas, list(range(8)), workers=2)
-    pids = {p for p, _ in first}
-    assert {p for p, _ in second} <= pids and os.getpid() not in pids  # the same processes
+    # the same pool and its processes (which of them takes which job is the scheduler's affair)
+    assert parallel.executor(2) is pool
+    pids = {p for p, _ in first + second}
+    assert pids <= set(pool._processes) and os.getpid() not in pids
     assert {n for _, n in first + second} == {1}
     assert parallel.map_jobs(_pid_and_blas, [0], workers=2)[0][0] == os.getpid()  # one job: here
 

@@ -168,6 +168,7 @@ def test_assemble_writes_the_whole_brake_for_other_solvers(tmp_path, capsys):
     assert comps.count("drum") < 3 * drum_nodes
 
 
+@pytest.mark.slow
 def test_coupled_mesh_convergence_follows_the_converged_pairs(tmp_path, monkeypatch, capsys):
     """brakefe convergence --coupled: both meshes refined together; the converged pairs of the
     coarse level are followed by frequency and shoe phase (mode numbers change with the mesh)."""
