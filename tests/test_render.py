@@ -73,7 +73,9 @@ def test_views_draw_each_shape_in_two_views_and_animate_one_period(tmp_path):
 
 def test_outputs_leave_global_state_alone(tmp_path):
     """Importing brakefe and drawing figures and pictures must not switch the caller's matplotlib
-    backend, load pyplot for a figure, or flip pyvista's global OFF_SCREEN (a fresh interpreter)."""
+    backend, load pyplot for a figure, flip pyvista's global OFF_SCREEN or leave a variable in the
+    environment (a fresh interpreter, headless); where libEGL exists VTK goes there without trying
+    an X server first, and prints nothing about one."""
     import subprocess
     import sys
 
@@ -95,8 +97,16 @@ with BrakeViews({{"shoe1": mesh.elements}}, window_size=(64, 48)) as r:
     r.mode({{"shoe1": (mesh.nodes, mesh.nodes + 0j)}}, {str(tmp_path / 's.png')!r})
 assert matplotlib.rcParams._get_backend_or_none() == backend, "backend switched"
 assert pv.OFF_SCREEN == off, "pyvista OFF_SCREEN flipped"
+import os
+assert "VTK_DEFAULT_OPENGL_WINDOW" not in os.environ, "environment changed"
 """
-    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+    import ctypes.util
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "VTK_DEFAULT_OPENGL_WINDOW")}
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env,
                          cwd=str(__import__("pathlib").Path(__file__).parent))
     assert run.returncode == 0, run.stderr[-2000:]
+    if ctypes.util.find_library("EGL"):  # headless: no X server is tried, so VTK says nothing of one
+        assert "bad X server connection" not in run.stderr, run.stderr[-2000:]
     assert (tmp_path / "c.png").stat().st_size > 1000

@@ -15,6 +15,7 @@ returns the reason instead of a picture, and nothing is half-written.
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 from typing import Mapping
@@ -43,6 +44,27 @@ _BAR = {"title": "rel. displ.", "n_labels": 3, "fmt": "%.1f", "vertical": True,
 _SURFACE = {"smooth_shading": True, "split_sharp_edges": True, "ambient": 0.15, "diffuse": 0.75,
             "specular": 0.2}
 _VIEWS = ("oblique view, front half of the drum cut away", "along the axis, from the open side")
+
+
+@contextlib.contextmanager
+def _headless_egl():
+    """While the block creates a render window, and only without a display: VTK opens its EGL
+    window at once where libEGL exists (it tries X first otherwise, and prints
+    ``vtkXOpenGLRenderWindow ... bad X server connection`` on every headless run before falling
+    back to EGL itself). The environment is left as it was; a choice of the user's (the variable
+    set) stands."""
+    import ctypes.util
+
+    key = "VTK_DEFAULT_OPENGL_WINDOW"
+    headless = not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    if key in os.environ or not headless or not ctypes.util.find_library("EGL"):
+        yield
+        return
+    os.environ[key] = "vtkEGLRenderWindow"
+    try:
+        yield
+    finally:
+        del os.environ[key]
 
 
 def peak_phase(u: Mapping[str, np.ndarray]) -> complex:
@@ -106,8 +128,9 @@ class BrakeViews:
         import pyvista as pv
 
         if self._plotter is None:
-            self._plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=self._window_size,
-                                       border=False)
+            with _headless_egl():
+                self._plotter = pv.Plotter(off_screen=True, shape=(1, 2), window_size=self._window_size,
+                                           border=False)
         self._plotter.clear()  # actors, scalar bars and lights: the light kit comes back
         self._plotter.enable_lightkit()
         return self._plotter
