@@ -18,9 +18,13 @@ from brakefe.params import Case
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.reductor import Reduction, reduce_components
 from brakefe.rom.whole_brake import Reference, doubled_case, reference_model
-from brakefe.trust import CUTOFF_RULE
 
-__all__ = ["ModelStage", "model_stage"]
+#: A squeal frequency is trusted up to this fraction of the lowest top component frequency
+#: (the paper: the cut-off at least twice the squeal frequency). The trust band is the model
+#: stage's (:attr:`ModelStage.band_hz`); :mod:`brakefe.trust` applies it.
+CUTOFF_RULE = 0.5
+
+__all__ = ["CUTOFF_RULE", "ModelStage", "model_stage"]
 
 
 @dataclass(frozen=True, eq=False)

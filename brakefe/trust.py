@@ -14,19 +14,16 @@ from __future__ import annotations
 import dataclasses
 import os
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from brakefe.analysis.compatibility import PHASE_NAMES, pair_compatibility
 from brakefe.analysis.matching import FREQ_TOL, Compared, find, pair_phase, unmatched
 from brakefe.analysis.stability import StabilityResult, stability_analysis, static_order
+from brakefe.model_stage import CUTOFF_RULE, ModelStage
 from brakefe.params import Case
 from brakefe.rom.reductor import Reduction, component_reduction
 from brakefe.rom.whole_brake import NESTED_SHARE, nested_size
-
-if TYPE_CHECKING:
-    from brakefe.model_stage import ModelStage
 
 __all__ = ["CONTACT_TOL", "BASIS_FREQ_TOL", "BASIS_MU_TOL", "GAP_RULE", "CHECK_STRIDE", "CUTOFF_RULE",
            "Checks", "check_grid", "check_rows", "checked_instabilities", "headline", "trust_summary"]
@@ -47,9 +44,6 @@ GAP_RULE = 2 * 0.0012
 #: CHECK_STRIDE-th friction value of the run (nominal: 101 of 501; checks 3.2 -> 1.7 s, the
 #: same instabilities and flags, every mu_cr to 1e-11).
 CHECK_STRIDE = 5
-#: A squeal frequency is trusted up to this fraction of the lowest top component frequency
-#: (the paper: the cut-off at least twice the squeal frequency).
-CUTOFF_RULE = 0.5
 
 
 @dataclass(frozen=True, eq=False)

@@ -27,7 +27,7 @@ import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
-from brakefe.analysis.stability import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
+from brakefe.analysis.spectrum import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
 from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.operator import parameter_name

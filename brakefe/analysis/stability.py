@@ -29,6 +29,9 @@ import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
+from brakefe.analysis.spectrum import (
+    COMPLEX_TOL, MAX_SUBDIVISIONS, ZERO_TOL, Instability, eigen, roots, static_order,
+)
 from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.symmetry import half_turn_blocks
@@ -42,49 +45,8 @@ __all__ = [
     "static_order",
 ]
 
-#: |Im s| / |s| above which an eigenvalue counts as complex (merged).
-COMPLEX_TOL = 1e-7
 #: Friction grids shorter than this are tracked in one process (forking costs ~0.1 s).
 PARALLEL_MIN_POINTS = 200
-#: Static eigenvalues below this fraction of the largest count as zero (rigid) modes [-].
-ZERO_TOL = 1e-9
-
-
-@dataclass(frozen=True)
-class Instability:
-    """One interval of flutter: a pair of modes merged from ``mu_cr`` to ``mu_end``.
-
-    Attributes
-    ----------
-    modes
-        The 1-based static mode numbers of the pair (ascending).
-    mu_cr
-        Onset: the friction coefficient at which the pair merges.
-    frequency_hz
-        Frequency of the pair at merging [Hz].
-    mu_end
-        The friction coefficient at which the pair splits again (restabilises, or its modes
-        merge with others), None if still merged at the end of the friction range.
-    onset_refined
-        True if mu_cr was found by root finding (to ~1e-12); False: it is the first grid value at
-        which the pair is merged, the onset lies within one grid step below it.
-    end_refined
-        The same for mu_end (True when mu_end is None).
-    """
-
-    modes: tuple[int, int]
-    mu_cr: float
-    frequency_hz: float
-    mu_end: float | None = None
-    onset_refined: bool = True
-    end_refined: bool = True
-
-    def as_dict(self) -> dict:
-        """JSON-ready: ``{"modes": [i, j], "mu_cr", "frequency_hz", "mu_end", "onset_refined",
-        "end_refined"}``."""
-        return {"modes": list(self.modes), "mu_cr": self.mu_cr, "frequency_hz": self.frequency_hz,
-                "mu_end": self.mu_end, "onset_refined": self.onset_refined,
-                "end_refined": self.end_refined}
 
 
 @dataclass(frozen=True, eq=False)
@@ -134,36 +96,6 @@ class StabilityResult:
         return min((i.mu_cr for i in self.instabilities), default=None)
 
 
-def roots(s: np.ndarray) -> np.ndarray:
-    """lambda = i sqrt(s) with Re sqrt(s) >= 0 (frequency >= 0)."""
-    return 1j * np.sqrt(np.asarray(s, dtype=complex))
-
-
-def eigen(k: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues and right eigenvectors (unit 2-norm columns) of a dense real K.
-
-    LAPACK ``geev`` directly: it already returns unit vectors, and skipping ``scipy.linalg.eig``'s
-    checks and copies saves 15 % on a 75 x 75 matrix.
-    """
-    geev = sla.get_lapack_funcs("geev", (k,))  # 0.4 us: no need to cache
-    wr, wi, _, vr, info = geev(k, compute_vl=0, compute_vr=1)
-    if info != 0:
-        raise np.linalg.LinAlgError(f"geev did not converge (info = {info})")
-    s = wr + 1j * wi
-    v = vr.astype(complex)
-    j = np.flatnonzero(wi > 0)  # first column of each conjugate pair: v = vr[j] +- i vr[j + 1]
-    v[:, j] += 1j * vr[:, j + 1]
-    v[:, j + 1] = v[:, j].conj()
-    return s, v
-
-
-def static_order(model: ReducedModel):
-    """Statically coupled eigenvalues (ascending) and eigenvectors at mu = 0 (symmetric K)."""
-    k0 = model.stiffness(0.0)
-    s, v = sla.eigh(0.5 * (k0 + k0.T))
-    return s.astype(complex), v.astype(complex)
-
-
 def _track(prev_s, prev_v, s, v, scale):
     """Assignment of new eigenpairs to the previous ones: MAC plus eigenvalue proximity."""
     mac = np.abs(prev_v.conj().T @ v) ** 2
@@ -177,8 +109,6 @@ def _is_complex(s: np.ndarray, scale: float) -> np.ndarray:
     return np.abs(s.imag) > COMPLEX_TOL * np.maximum(np.abs(s), scale * ZERO_TOL)
 
 
-#: Halvings of a friction step at most, where the tracking looks ambiguous (see :func:`_advance`).
-MAX_SUBDIVISIONS = 10
 
 
 def _advance(model, prev_s, prev_v, a, b, scale, depth=0):
