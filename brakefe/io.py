@@ -150,7 +150,7 @@ def results_folder(path: str | os.PathLike[str], command: str, version: str = ""
             yield tmp
         except OSError as exc:
             if exc.errno in (errno.ENOSPC, errno.EDQUOT):
-                raise OutputError(f"--out {str(path)!r}: {exc.strerror.lower()} in {str(parent)!r}: the "
+                raise OutputError(f"--out {str(path)!r}: {(exc.strerror or 'no space left on device').lower()} in {str(parent)!r}: the "
                                   f"results need more than the {_tree_size(tmp) / 1e6:.1f} MB written before "
                                   f"the disk filled ({shutil.disk_usage(parent).free / 1e6:.1f} MB free); "
                                   "nothing was replaced") from None
