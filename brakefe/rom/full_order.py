@@ -87,6 +87,8 @@ class FullOrderSystem:
         Contact element areas [m^2], shape (M,).
     contact_shoe
         Shoe index of each contact centroid, shape (M,).
+    grid
+        The contact grid.
     split
         The half-turn symmetry classes of the DOFs (:func:`brakefe.rom.symmetry.fe_half_turn_split`),
         or None for a brake that is not half-turn symmetric.
@@ -112,6 +114,7 @@ class FullOrderSystem:
     axial: sp.csr_matrix
     contact_area: np.ndarray
     contact_shoe: np.ndarray
+    grid: ContactGrid
     split: HalfTurnSplit | None
     drum_mesh: ComponentMesh
     shoe_mesh: ComponentMesh
@@ -207,7 +210,7 @@ def _contact_rows(ops, grid: ContactGrid, free: np.ndarray) -> dict:
     drum_radial, shoe_radial = _radial_rows(ops, ops.blocks[0], free)
     return {"drum_radial": drum_radial, "shoe_radial": shoe_radial,
             "tangential": sp.csr_matrix(ops.tangential)[:, free], "axial": sp.csr_matrix(ops.axial)[:, free],
-            "contact_area": np.asarray(grid.area, dtype=float), "contact_shoe": grid.shoe}
+            "contact_area": np.asarray(grid.area, dtype=float), "contact_shoe": grid.shoe, "grid": grid}
 
 
 def _mass(m: sp.spmatrix) -> float:

@@ -1,0 +1,335 @@
+"""Studies away from the nominal case, exact or with their error measured and controlled.
+
+A study (a sweep, a map, the run's lining-stiffness map) is a list of points, each a set of case
+field values. Its models come from the cheapest source that is exact or whose error is stated:
+
+* fields that no basis depends on (damping, and on the paper's component modes the springs):
+  the nominal model with new parameter values -- exact (``"nominal"``);
+* on the whole brake, fields that reach its coupled modes (:data:`brakefe.rom.parametric.
+  VARIABLE_FIELDS`): the parametric basis (:mod:`brakefe.rom.parametric`), whose error is
+  measured against exact re-solves at check points -- the ends and the middle of every swept
+  range -- and controlled: where a check differs by more than ``tol`` (relative, in mu_cr of any
+  counted instability), the exact modes there join the basis as a snapshot and the points
+  between the failed check and its nearest checked neighbour are checked in turn, up to
+  MAX_ROUNDS rounds (``"parametric"``); with ``exact`` every point is re-solved (``"exact"``);
+* any other field (geometry, mesh, a component's material on the paper's basis): a model stage
+  of its own per point (``"separate runs"``).
+
+:class:`StudyModels` carries the models and what the result files state: the basis, its size
+and snapshots, and every check with its measured difference.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import logging
+import os
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from brakefe.analysis.matching import closest
+from brakefe.analysis.stability import StabilityResult, stability_analysis
+from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, write_entry
+from brakefe.model_stage import ModelStage, model_stage
+from brakefe.params import Case, with_overrides
+from brakefe.rom.contact import contact_grid
+from brakefe.rom.full_order import full_order_system
+from brakefe.rom.model import ReducedModel
+from brakefe.rom.operator import PARAMETERS, parameter_name
+from brakefe.rom.parametric import (
+    POD_TOL, SPRING_FIELDS, VARIABLE_FIELDS, AffineBrake, ProjectedBrake, affine_brake, exact_reduction,
+    field_value, parametric_basis,
+)
+from brakefe.rom.whole_brake import reference_inputs
+
+__all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "field_of", "point_case", "compare"]
+
+_log = logging.getLogger(__name__)
+
+#: Largest relative difference of mu_cr (of every counted instability) between the parametric
+#: basis and an exact re-solve at a check point, before the basis is enriched there.
+TOL = 1e-3
+#: Rounds of checks (each after an enrichment) before the measured error is stated as it is.
+MAX_ROUNDS = 3
+#: Bump when the content of a cached study basis changes.
+STUDY_FORMAT = 1
+
+
+def field_of(name: str) -> str:
+    """The case field of a study variable given by case field, parameter short name or alias."""
+    if "." in name:
+        return name
+    p = PARAMETERS[parameter_name(name)]
+    if p.field is None:
+        raise KeyError(f"{name!r} is not a case field")
+    return p.field
+
+
+def point_case(case: Case, point: dict) -> Case:
+    """``case`` with the point's field values (CaseError naming the field if one is not allowed)."""
+    return with_overrides(case, [f"{f}={v!r}" for f, v in point.items()])
+
+
+def _counted(model: ReducedModel, mu: np.ndarray, f_max: float | None, min_gap: float | None) -> StabilityResult:
+    return stability_analysis(model, mu, workers=1, f_max=f_max, min_gap=min_gap)
+
+
+def compare(approx: StabilityResult, exact: StabilityResult, mu_max: float) -> dict:
+    """The differences of two analyses of one point: per instability of either (matched by
+    :func:`brakefe.analysis.matching.closest`), the relative change of mu_cr and frequency; one
+    that has no match counts as an infinite difference, unless its mu_cr lies within 1 % of the
+    end of the range (it may have left it in the other model)."""
+    rows, worst = [], 0.0
+    for mine, theirs, side in ((exact, approx, "exact"), (approx, exact, "parametric")):
+        cands = [(x.frequency_hz, x.mu_cr, 0) for x in theirs.instabilities]
+        for x in mine.instabilities:
+            i = closest(x.frequency_hz, x.mu_cr, 0, cands)
+            if i is None:
+                edge = x.mu_cr >= 0.99 * mu_max
+                rows.append({"only_in": side, "modes": list(x.modes), "mu_cr": x.mu_cr,
+                             "frequency_hz": x.frequency_hz, "at_range_end": bool(edge)})
+                worst = worst if edge else np.inf
+            elif side == "exact":
+                y = theirs.instabilities[i]
+                d_mu = abs(y.mu_cr - x.mu_cr) / x.mu_cr if x.mu_cr > 0 else abs(y.mu_cr - x.mu_cr)
+                d_f = abs(y.frequency_hz - x.frequency_hz) / x.frequency_hz
+                rows.append({"modes": list(x.modes), "mu_cr": x.mu_cr, "frequency_hz": x.frequency_hz,
+                             "mu_cr_relative_difference": float(d_mu),
+                             "frequency_relative_difference": float(d_f)})
+                worst = max(worst, d_mu)
+    first = [r.instabilities[0].mu_cr if r.instabilities else None for r in (approx, exact)]
+    return {"max_mu_cr_relative_difference": float(worst), "mu_cr_min": first[0], "exact_mu_cr_min": first[1],
+            "instabilities": rows}
+
+
+@dataclass(frozen=True, eq=False)
+class StudyModels:
+    """The models of a study's points and the statement of where they come from.
+
+    Attributes
+    ----------
+    points
+        Case field -> value per point.
+    models
+        The reduced model of each point.
+    top_hz
+        Highest frequency of each point's basis [Hz] (its trust band ends at CUTOFF_RULE x it).
+    basis
+        What the result files state (``kind``, ``fields``, ``size``, ``snapshots``, ``tolerance``,
+        ``checks`` with the measured differences, ``max_mu_cr_relative_difference``).
+    exact_at
+        Re-solves one point exactly: index -> (model, top_hz); None where the models are exact.
+    """
+
+    points: tuple
+    models: tuple
+    top_hz: tuple
+    basis: dict
+    exact_at: object = field(default=None, repr=False)
+
+
+def _axes(points: list[dict], fields: list[str]) -> np.ndarray:
+    """Point coordinates scaled to [0, 1] per varied field, (n, d)."""
+    x = np.array([[p[f] for f in fields] for p in points], dtype=float)
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    return (x - lo) / np.where(hi > lo, hi - lo, 1.0)
+
+
+def _first_checks(x: np.ndarray) -> list[int]:
+    """The ends of every swept range (the corners of a map) and the middle."""
+    targets = [np.array(c, dtype=float) for c in np.ndindex(*([2] * x.shape[1]))] + [np.full(x.shape[1], 0.5)]
+    return sorted({int(np.argmin(np.linalg.norm(x - t, axis=1))) for t in targets})
+
+
+def _next_checks(x: np.ndarray, failed: list[int], checked: set[int]) -> list[int]:
+    """For each failed check, the point nearest the midpoint to its nearest checked neighbour."""
+    out = set()
+    for i in failed:
+        others = [j for j in checked if j != i]
+        if not others:
+            continue
+        j = min(others, key=lambda j: np.linalg.norm(x[j] - x[i]))
+        mid = int(np.argmin(np.linalg.norm(x - 0.5 * (x[i] + x[j]), axis=1)))
+        if mid not in checked:
+            out.add(mid)
+    return sorted(out)
+
+
+class _Brake:
+    """The whole brake of a stage for exact re-solves and enrichment, built when first needed
+    (from the cached meshes: assembly only)."""
+
+    def __init__(self, case: Case, st: ModelStage, fields: list[str]):
+        self.case, self.st, self.fields = case, st, fields
+        self._brake: AffineBrake | None = None
+
+    def get(self) -> AffineBrake:
+        if self._brake is None:
+            rec = self.st.reference.reduction.reconstruction
+            t0 = time.perf_counter()
+            system = full_order_system(self.case, rec.drum_mesh, rec.shoe_mesh, contact_grid(self.case))
+            self._brake = affine_brake(self.case, system, self.fields)
+            _log.info(f"study: whole brake assembled for its parametric basis in {time.perf_counter() - t0:.0f} s")
+        return self._brake
+
+    def exact(self, case: Case):
+        t0 = time.perf_counter()
+        out = exact_reduction(self.get(), case, self.case.analysis.full_order_modes)
+        _log.info(f"study: exact re-solve in {time.perf_counter() - t0:.0f} s")
+        return out
+
+
+def _nominal_modes(st: ModelStage) -> tuple[np.ndarray, np.ndarray]:
+    ref = st.reference
+    classes = np.array([{"coupled_in_phase": 1, "coupled_anti_phase": -1}.get(c, 0) for c, _ in ref.model.labels])
+    return ref.reduction.reconstruction.modes, classes
+
+
+def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float | None = None,
+                 min_gap: float | None = None, exact: bool = False, tol: float = TOL,
+                 cache: str | os.PathLike[str] | None = None, st: ModelStage | None = None) -> StudyModels:
+    """The models of a study of ``case`` at ``points`` (case field, parameter name or alias ->
+    value each), with the statement of their basis and its measured error (see the module notes).
+
+    ``mu``, ``f_max``, ``min_gap``: the friction grid and the counting rule of the study (the
+    same as its analysis), by which the check points are compared. ``st``: the nominal model
+    stage if at hand.
+    """
+    points = [{field_of(k): float(v) for k, v in p.items()} for p in points]
+    fields = sorted({f for p in points for f in p})
+    cases = [point_case(case, p) for p in points]
+    st = model_stage(case, cache) if st is None else st
+    params = {f: name for name, p in PARAMETERS.items() if p.field for f in [p.field]}
+    basis_fields = [f for f in fields if f in VARIABLE_FIELDS and (
+        st.basis == "whole_brake" or f not in SPRING_FIELDS)]
+    model_fields = [f for f in fields if f in params and f not in basis_fields]
+    other = [f for f in fields if f not in basis_fields and f not in model_fields]
+    if other or (basis_fields and st.basis != "whole_brake"):
+        return _separate_runs(case, points, cases, cache, fields)
+    if not basis_fields:
+        models = tuple(st.model.with_parameters(**{params[f]: v for f, v in p.items()}) for p in points)
+        return StudyModels(tuple(points), models, (st.top_hz,) * len(points),
+                           {"kind": "nominal", "fields": fields, "size": st.model.n,
+                            "statement": "the nominal basis, exact: no varied field enters it"})
+    brake = _Brake(case, st, basis_fields)
+    n = case.analysis.full_order_modes
+    if exact:
+        out = [brake.exact(c) for c in cases]
+        return StudyModels(tuple(points), tuple(r[0].model for r in out), tuple(float(r[1][-1]) for r in out),
+                           {"kind": "exact", "fields": fields, "size": n,
+                            "statement": f"every point re-solved on its own {n} coupled modes"})
+    return _parametric(case, st, brake, points, cases, basis_fields, mu, f_max, min_gap, tol, cache)
+
+
+def _separate_runs(case: Case, points, cases, cache, fields) -> StudyModels:
+    stages = [model_stage(c, cache) for c in cases]
+    return StudyModels(tuple(points), tuple(s.model for s in stages), tuple(s.top_hz for s in stages),
+                       {"kind": "separate runs", "fields": fields, "size": stages[0].model.n,
+                        "statement": "every point its own model stage (FE inputs change)"})
+
+
+def _study_inputs(case: Case, points, basis_fields, halves, f_max, min_gap, mu, tol) -> dict:
+    return {"kind": "parametric study", "study_format": STUDY_FORMAT, "reference": reference_inputs(case),
+            "fields": basis_fields, "half_ranges": halves, "points": points, "f_max": f_max,
+            "min_gap": min_gap, "mu": [float(mu[0]), float(mu[-1]), int(mu.size)], "tol": tol, "pod_tol": POD_TOL}
+
+
+def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max, min_gap, tol, cache) -> StudyModels:
+    say = _log.info
+    nominal = {f: field_value(case, f) for f in basis_fields}
+    values = {f: [p.get(f, nominal[f]) for p in points] for f in basis_fields}
+    halves = {f: max(0.5 * (max(v) - min(v)), 1e-3 * abs(nominal[f]) or 1e-3) for f, v in values.items()}
+    inputs = _study_inputs(case, points, basis_fields, halves, f_max, min_gap, mu, tol)
+    stored: dict = {}
+    n = case.analysis.full_order_modes
+    mu = np.asarray(mu, dtype=float)
+
+    def evaluate(projected: ProjectedBrake):
+        out = [projected.reduction(case, c) for c in cases]
+        return [r[0].model for r in out], [float(r[1][-1]) for r in out]
+
+    def build():
+        t0 = time.perf_counter()
+        modes, classes = _nominal_modes(st)
+        b = brake.get()
+        snapshots, exact_results, checks = [], {}, []
+        x = _axes([{**nominal, **p} for p in points], basis_fields)
+        pending = _first_checks(x)
+        checked: set[int] = set()
+        for round_ in range(1, MAX_ROUNDS + 1):
+            (projected,), facts = parametric_basis(b, modes, classes, halves, snapshots, [(b.system, n, None)])
+            models, tops = evaluate(projected)
+            failed = []
+            for i in pending:
+                red, freqs, _, psi, cls = brake.exact(cases[i])
+                exact_results[i] = (_counted(red.model, mu, f_max, min_gap), (psi, cls))
+                diff = compare(_counted(models[i], mu, f_max, min_gap), exact_results[i][0], mu[-1])
+                checks.append({"point": points[i], "index": i, "round": round_, "basis_size": projected.size,
+                               **diff})
+                say(f"study: check at {points[i]}: mu_cr differs by {diff['max_mu_cr_relative_difference']:.2e}")
+                if diff["max_mu_cr_relative_difference"] > tol:
+                    failed.append(i)
+            checked.update(pending)
+            if not failed or round_ == MAX_ROUNDS:
+                break
+            snapshots += [exact_results[i][1] for i in failed]
+            stored.setdefault("snapshot_points", []).extend(points[i] for i in failed)
+            pending = _next_checks(x, failed, checked)
+            if not pending:  # every point between is checked: the snapshots make the rest exact there
+                (projected,), facts = parametric_basis(b, modes, classes, halves, snapshots, [(b.system, n, None)])
+                break
+        # the final basis against every exact result at hand (free: they are known)
+        final, _ = evaluate(projected)
+        final_checks = []
+        for i, (res, _) in exact_results.items():
+            d = compare(_counted(final[i], mu, f_max, min_gap), res, mu[-1])
+            final_checks.append({"point": points[i], "index": i,
+                                 "snapshot": points[i] in stored.get("snapshot_points", []), **d})
+        record = {"checks": checks, "final_checks": final_checks, "snapshots": stored.get("snapshot_points", []),
+                  "size": projected.size, "directions": facts["directions"], "seconds": time.perf_counter() - t0}
+        stored.update(projected.arrays(""), record=np.array(json.dumps(record)))
+        return projected, record
+
+    def load(path: Path):
+        d = read_npz(path, "study basis")
+        try:
+            if str(d["inputs"]) != canonical_json(inputs):
+                raise ValueError("made from other inputs")
+            return ProjectedBrake.from_arrays(d, "", contact_grid(case)), json.loads(str(d["record"]))
+        except (KeyError, ValueError) as exc:
+            raise ValueError(f"{path}: unusable study basis ({type(exc).__name__}: {exc})") from None
+
+    def save(_, path: Path) -> None:
+        write_entry(path, {k: v for k, v in stored.items() if k != "snapshot_points"}, inputs)
+
+    path = entry_path(cache, "study", inputs)
+    (projected, record), hit = cached(path, load, build, save)
+    models, tops = evaluate(projected)
+    # the stated error: the final basis at the checked points it does not contain (their exact
+    # results are known); if every checked point is a snapshot, the last round's measurement
+    final = [c["max_mu_cr_relative_difference"] for c in record["final_checks"] if not c["snapshot"]]
+    last_round = max((c["round"] for c in record["checks"]), default=1)
+    measured = max(final) if final else max(
+        (c["max_mu_cr_relative_difference"] for c in record["checks"] if c["round"] == last_round), default=0.0)
+    basis = {"kind": "parametric", "fields": basis_fields, "size": record["size"],
+             "directions_before_pod": record["directions"], "pod_tol": POD_TOL, "tolerance": tol,
+             "snapshots": record["snapshots"], "checks": record["checks"],
+             "final_checks": record["final_checks"], "max_mu_cr_relative_difference": measured,
+             "within_tolerance": bool(measured <= tol),
+             "build_seconds": record["seconds"], "from_cache": hit,
+             "statement": (f"the nominal {n} coupled modes enriched with their first-order corrections for "
+                           f"{', '.join(basis_fields)}" + (f" and {len(record['snapshots'])} snapshot(s)"
+                                                           if record["snapshots"] else "")
+                           + f" ({record['size']} vectors); each point on its own {n} lowest Ritz vectors; "
+                           f"checked against exact re-solves at {len(record['checks'])} point(s): mu_cr within "
+                           f"{measured:.1e} (tolerance {tol:g})")}
+
+    def exact_at(i: int):
+        red, freqs, *_ = brake.exact(cases[i])
+        return red.model, float(freqs[-1])
+
+    return StudyModels(tuple(points), tuple(models), tuple(tops), basis, exact_at)

@@ -1,0 +1,478 @@
+"""A parametric basis: the whole brake's coupled modes made valid away from the nominal case.
+
+The coupled modes of the default model (:mod:`brakefe.rom.whole_brake`) depend on every case
+field that reaches the whole brake's stiffness: the lining stiffness k, the support springs, the
+Young's moduli of drum and shoe, every elastic constant of the lining. A study that varies such a
+field on the nominal modes analyses another model than a separate run at that point would (the
+lining-stiffness sweep of the paper's Fig. 9: up to 22 % in mu_cr,min). Here the stiffness is
+split into exact affine pieces,
+
+    K(case) = sum_i theta_i(case) K_i + k r_lin A1 + mu k r_lin B1 + sum_s k_s C_s,
+
+(:class:`AffineBrake`: the drum block times E_d / E_d0, the shoes' steel times E_s / E_s0, the
+lining region as the sum over the nine entries D_ab of its (orthotropic, cylindrical) Voigt
+stiffness of D_ab times its stiffness at a unit entry -- the element stiffness is linear in D
+at every quadrature point --, the lining springs k_n = E_r A_n / h times r_lin = E_r / E_r0), and
+the nominal coupled modes X are enriched, for every field f a study varies, with their
+first-order corrections (K0 - sigma M)^-1 (dK / df) X scaled by the field's half range, and with
+the exact modes of snapshot cases; the new directions are compressed by POD (``POD_TOL``) and
+everything is projected once (:func:`parametric_basis`). A model at any case of the study is then
+Rayleigh-Ritz on that space: the lowest N Ritz vectors of K(case) at mu = 0, per half-turn class,
+and every term projected on them (:meth:`ProjectedBrake.reduction`) -- the same construction as
+a separate run's model (its own N lowest coupled modes, :func:`coupled_mode_model`), in a space
+that holds them to the accuracy that :mod:`brakefe.analysis.verified` measures and controls.
+
+:func:`exact_reduction` is that separate run's model without meshing or assembly: the coupled
+modes of K(case) solved anew (the ``--exact`` path, and the truth the error is measured
+against).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from brakefe.fe.eigen import m_orthonormalise
+from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
+from brakefe.fe.solver import factorise
+from brakefe.params import Case
+from brakefe.rom.contact import ContactGrid, phase_correlation
+from brakefe.rom.damping import DampingBasis, damping_terms, friction_sums
+from brakefe.rom.full_order import FullOrderSystem, coupled_mode_model, coupled_modes, shoe_phases
+from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
+from brakefe.rom.operator import AffineOperator, Term
+from brakefe.rom.reductor import ContactModes, Reduction
+from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
+
+__all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "AffineBrake", "affine_brake",
+           "ProjectedBrake", "parametric_basis", "piece_coefficients", "spring_ratio", "exact_reduction", "field_value", "unsupported_fields"]
+
+_log = logging.getLogger(__name__)
+
+#: Spring fields (case field -> model parameter): they scale a term of the model.
+SPRING_FIELDS = {"analysis.lining_stiffness_scale": "k", "supports.hydraulic_stiffness": "k_h",
+                 "supports.backing_plate_stiffness_z": "k_bz",
+                 "supports.backing_plate_stiffness_theta": "k_bt"}
+#: Material fields: they change a component's stiffness (the lining's radial modulus also the springs).
+MATERIAL_FIELDS = ("drum_material.youngs_modulus", "shoe_material.youngs_modulus",
+                   *(f"lining_material.{f}" for f in (
+                       "youngs_modulus_r", "youngs_modulus_theta", "youngs_modulus_z", "shear_modulus_rtheta",
+                       "shear_modulus_rz", "shear_modulus_thetaz", "poisson_ratio_rtheta", "poisson_ratio_rz",
+                       "poisson_ratio_thetaz")))
+#: Every case field a parametric basis can vary.
+VARIABLE_FIELDS = (*SPRING_FIELDS, *MATERIAL_FIELDS)
+#: Relative POD tolerance of the enrichment directions (singular values below POD_TOL x the
+#: largest are dropped).
+POD_TOL = 1e-6
+#: The support term of each support parameter.
+_SUPPORT_TERMS = {"k_h": "hydraulic", "k_bz": "backing_z", "k_bt": "backing_theta"}
+#: The Voigt entries an orthotropic (or isotropic) stiffness can have: the normal block and the
+#: three shears.
+_VOIGT = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2), (3, 3), (4, 4), (5, 5))
+
+
+def field_value(case: Case, field: str) -> float:
+    """The value of case field ``section.key``."""
+    section, key = field.split(".")
+    return float(getattr(getattr(case, section), key))
+
+
+def unsupported_fields(fields) -> list[str]:
+    """The fields of ``fields`` a parametric basis cannot vary (not in :data:`VARIABLE_FIELDS`)."""
+    return [f for f in fields if f not in VARIABLE_FIELDS]
+
+
+def _unit_entry(a: int, b: int) -> np.ndarray:
+    e = np.zeros((6, 6))
+    e[a, b] = e[b, a] = 1.0
+    return e
+
+
+@dataclass(frozen=True, eq=False)
+class AffineBrake:
+    """The whole brake's stiffness as exact affine pieces in the case fields a study varies.
+
+    Attributes
+    ----------
+    system
+        The nominal whole brake (its ``structure`` is the sum of the pieces at the nominal case).
+    pieces
+        Structural pieces on the free DOFs by name [N/m per unit coefficient]: ``drum``, and
+        either ``shoes`` (every shoe, fixed) or ``steel`` with ``lining`` (fixed) or the nine
+        ``lining_ab`` (unit Voigt entry ab of the lining's stiffness).
+    nominal
+        The nominal case.
+    """
+
+    system: FullOrderSystem
+    pieces: dict
+    nominal: Case
+
+    def coefficients(self, case: Case) -> dict[str, float]:
+        """theta_i of every structural piece at ``case`` (:func:`piece_coefficients`)."""
+        return piece_coefficients(tuple(self.pieces), self.nominal, case)
+
+    def spring_ratio(self, case: Case) -> float:
+        """r_lin at ``case`` (:func:`spring_ratio`)."""
+        return spring_ratio(self.nominal, case)
+
+    def structure(self, case: Case) -> sp.csc_matrix:
+        """The structural stiffness of ``case`` [N/m]."""
+        theta = self.coefficients(case)
+        return sp.csc_matrix(sum(theta[n] * k for n, k in self.pieces.items()))
+
+    def system_at(self, case: Case, system: FullOrderSystem | None = None) -> FullOrderSystem:
+        """``system`` (default: the nominal one; e.g. its doubled contact grid) at ``case``."""
+        system = self.system if system is None else system
+        r = self.spring_ratio(case)
+        return dataclasses.replace(system, structure=self.structure(case), a1=r * system.a1, b1=r * system.b1,
+                                   values=case_values(case))
+
+    def derivative(self, field: str, system: FullOrderSystem | None = None) -> sp.csc_matrix:
+        """dK / d field at the nominal case and mu = 0 [N/m per unit of the field]."""
+        system = self.system if system is None else system
+        if field in SPRING_FIELDS:
+            name = SPRING_FIELDS[field]
+            return sp.csc_matrix(system.a1 if name == "k" else system.supports[_SUPPORT_TERMS[name]])
+        nominal = field_value(self.nominal, field)
+        h = 1e-4 * abs(nominal)
+        up, down = (_with_field(self.nominal, field, nominal + s * h) for s in (1, -1))
+        theta_up, theta_down = self.coefficients(up), self.coefficients(down)
+        out = sum(((theta_up[n] - theta_down[n]) / (2 * h)) * k for n, k in self.pieces.items())
+        if field == "lining_material.youngs_modulus_r":
+            out = out + (self.nominal.analysis.lining_stiffness_scale / nominal) * system.a1
+        return sp.csc_matrix(out)
+
+
+def piece_coefficients(names, nominal: Case, case: Case) -> dict[str, float]:
+    """theta_i of the structural pieces ``names`` (:class:`AffineBrake`) at ``case``."""
+    out = {}
+    for name in names:
+        if name == "drum":
+            out[name] = (field_value(case, "drum_material.youngs_modulus")
+                         / field_value(nominal, "drum_material.youngs_modulus"))
+        elif name == "steel":
+            out[name] = (field_value(case, "shoe_material.youngs_modulus")
+                         / field_value(nominal, "shoe_material.youngs_modulus"))
+        elif name.startswith("lining_"):
+            a, b = int(name[-2]), int(name[-1])
+            out[name] = float(constitutive_for(case.lining_material).stiffness[a, b])
+        else:
+            out[name] = 1.0
+    return out
+
+
+def spring_ratio(nominal: Case, case: Case) -> float:
+    """r_lin = E_r / E_r0: the lining springs' change with the lining's radial modulus."""
+    return case.lining_material.youngs_modulus_r / nominal.lining_material.youngs_modulus_r
+
+
+def _with_field(case: Case, field: str, value: float) -> Case:
+    section, key = field.split(".")
+    return dataclasses.replace(case, **{section: dataclasses.replace(getattr(case, section), **{key: value})})
+
+
+def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
+    """The pieces of ``system`` (the whole brake of ``case``) that the ``fields`` need: the
+    drum block always (the damping splits by component); the shoes' steel and the lining
+    assembled on their own where a material field of the shoe varies."""
+    if unsupported_fields(fields):
+        raise ValueError(f"fields {unsupported_fields(fields)}: a parametric basis varies only {VARIABLE_FIELDS}")
+    nd = system.drum_free.size
+    s = system.structure.tocsr()
+    drum = sp.csc_matrix(sp.block_diag([s[:nd, :nd], sp.csr_matrix((system.n_dofs - nd,) * 2)]))
+    if not any(f.startswith(("shoe_material.", "lining_material.")) for f in fields):
+        return AffineBrake(system, {"drum": drum, "shoes": sp.csc_matrix(s - drum)}, case)
+    mesh, ns = system.shoe_mesh, 3 * system.shoe_mesh.n_nodes
+    n_shoes = (system.n_dofs - nd) // ns
+
+    def on_shoes(region: str, material: Constitutive) -> sp.csc_matrix:
+        part = dataclasses.replace(mesh, regions={region: mesh.regions[region]})
+        k, _ = assemble(part, {region: material})
+        return sp.csc_matrix(sp.block_diag([sp.csr_matrix((nd, nd))] + [k] * n_shoes))
+
+    pieces = {"drum": drum, "steel": on_shoes("steel", constitutive_for(case.shoe_material))}
+    lining = constitutive_for(case.lining_material)
+    if any(f.startswith("lining_material.") for f in fields):
+        for a, b in _VOIGT:
+            pieces[f"lining_{a}{b}"] = on_shoes("lining", Constitutive(lining.density, _unit_entry(a, b),
+                                                                       lining.cylindrical))
+    else:
+        pieces["lining"] = on_shoes("lining", lining)
+    return AffineBrake(system, pieces, case)
+
+
+@dataclass(frozen=True, eq=False)
+class ProjectedBrake:
+    """The pieces of an :class:`AffineBrake` (one contact grid) projected on a basis V with
+    M-orthonormal columns, each in one half-turn class.
+
+    Attributes
+    ----------
+    pieces
+        V^T K_i V of every structural piece, (r, r).
+    a1, b1
+        V^T A1 V and V^T B1 V (the lining springs at k = 1 and the nominal modulus).
+    supports
+        V^T C_s V per unit stiffness by name.
+    drum_mass
+        The drum's share of the mass, V^T M_drum V.
+    drum_radial, shoe_radial, tangential, axial
+        Contact rows on V, (M, r).
+    grid
+        The contact grid.
+    classes
+        Half-turn class of each column (+1, -1; 0 without symmetry), (r,).
+    n_modes
+        Ritz vectors a model keeps (the N of a separate run).
+    """
+
+    pieces: dict
+    a1: np.ndarray
+    b1: np.ndarray
+    supports: dict
+    drum_mass: np.ndarray
+    drum_radial: np.ndarray
+    shoe_radial: np.ndarray
+    tangential: np.ndarray
+    axial: np.ndarray
+    grid: ContactGrid
+    classes: np.ndarray
+    n_modes: int
+
+    @property
+    def size(self) -> int:
+        """r: the dimension of the basis."""
+        return int(self.classes.size)
+
+    def ritz(self, theta: dict, ratio: float, values: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The lowest ``n_modes`` Ritz pairs at mu = 0: omega^2 (n,), coordinates Q (r, n) and
+        their classes, for piece coefficients ``theta``, spring ratio and parameter values."""
+        k = sum(theta[n] * p for n, p in self.pieces.items()) + (ratio * values["k"]) * self.a1
+        for name, c in self.supports.items():
+            k = k + values[TERM_FACTORS[name][0]] * c
+        found = []
+        for sign in np.unique(self.classes):
+            idx = np.flatnonzero(self.classes == sign)
+            block = k[np.ix_(idx, idx)]
+            w, y = sla.eigh(0.5 * (block + block.T))
+            found.append((w[:self.n_modes], idx, y[:, :self.n_modes], sign))
+        omega2 = np.concatenate([f[0] for f in found])
+        order = np.argsort(omega2, kind="stable")[:self.n_modes]
+        q = np.zeros((self.size, order.size))
+        classes = np.empty(order.size, dtype=int)
+        start = 0
+        for w, idx, y, sign in found:
+            cols = np.flatnonzero((order >= start) & (order < start + w.size))
+            q[np.ix_(idx, cols)] = y[:, order[cols] - start]
+            classes[cols] = sign
+            start += w.size
+        return omega2[order], q, classes
+
+    def reduction(self, nominal: Case, case: Case) -> tuple[Reduction, np.ndarray, np.ndarray]:
+        """The model of ``case`` (a case of the study whose nominal case is ``nominal``) on its
+        lowest ``n_modes`` Ritz vectors, as a separate run builds it on its coupled modes (with
+        the case's damping terms): the reduction (contact data, no reconstruction), the
+        frequencies [Hz] and the shoe phase of each Ritz vector."""
+        theta = piece_coefficients(tuple(self.pieces), nominal, case)
+        ratio, values = spring_ratio(nominal, case), case_values(case)
+        omega2, q, classes = self.ritz(theta, ratio, values)
+
+        def on(a: np.ndarray) -> np.ndarray:
+            p = q.T @ a @ q
+            return 0.5 * (p + p.T)
+
+        structure = on(sum(theta[n] * p for n, p in self.pieces.items()))
+        terms = (Term("structure", structure), *lining_terms(on(ratio * self.a1), q.T @ (ratio * self.b1) @ q),
+                 *support_terms({name: on(c) for name, c in self.supports.items()}))
+        drum_mass, drum_stiffness = on(self.drum_mass), on(theta["drum"] * self.pieces["drum"])
+        tangential, axial = self.tangential @ q, self.axial @ q
+        slope, slip = friction_sums(tangential, axial, self.grid.area)
+        damping = damping_terms(case, DampingBasis(drum_mass, drum_stiffness, np.eye(q.shape[1]) - drum_mass,
+                                                   structure - drum_stiffness, slope, slip))
+        model = ReducedModel(AffineOperator(terms),
+                             tuple((COUPLED_CLASS_LABELS[int(c)], i + 1) for i, c in enumerate(classes)),
+                             values, damping=AffineOperator(damping) if damping else None)
+        contact = ContactModes(self.grid, self.drum_radial @ q, self.shoe_radial @ q)
+        freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
+        phases = (np.zeros(q.shape[1], dtype=int) if np.unique(self.grid.shoe).size != 2 else
+                  phase_correlation(contact.drum_radial, contact.shoe_radial, self.grid.shoe, np.eye(q.shape[1]))[0])
+        return Reduction(model, contact), freqs, phases
+
+    def arrays(self, prefix: str) -> dict:
+        """Its arrays for the cache, named ``prefix + name``."""
+        out = {f"{prefix}piece_{n}": p for n, p in self.pieces.items()}
+        out.update({f"{prefix}support_{n}": c for n, c in self.supports.items()})
+        for name in ("a1", "b1", "drum_mass", "drum_radial", "shoe_radial", "tangential", "axial", "classes"):
+            out[prefix + name] = getattr(self, name)
+        out[prefix + "n_modes"] = np.array(self.n_modes)
+        return out
+
+    @classmethod
+    def from_arrays(cls, d, prefix: str, grid: ContactGrid) -> "ProjectedBrake":
+        """The inverse of :meth:`arrays` (KeyError if an array is missing)."""
+        pieces = {k[len(prefix) + 6:]: np.asarray(d[k]) for k in d if k.startswith(prefix + "piece_")}
+        supports = {k[len(prefix) + 8:]: np.asarray(d[k]) for k in d if k.startswith(prefix + "support_")}
+        if "drum" not in pieces:
+            raise KeyError("no drum piece")
+        return cls(pieces, *(np.asarray(d[prefix + n]) for n in ("a1", "b1")), supports,
+                   *(np.asarray(d[prefix + n]) for n in ("drum_mass", "drum_radial", "shoe_radial", "tangential",
+                                                          "axial")),
+                   grid, np.asarray(d[prefix + "classes"], dtype=int), int(d[prefix + "n_modes"]))
+
+
+def _class_parts(system: FullOrderSystem, classes: np.ndarray):
+    """(sign, T) per half-turn class of ``system`` (T None: the whole system, sign 0)."""
+    if system.split is not None and np.all(classes != 0):
+        return [(1, system.split.in_phase), (-1, system.split.anti_phase)]
+    return [(0, None)]
+
+
+def _reduce(a: sp.spmatrix, t) -> sp.csr_matrix:
+    return sp.csr_matrix(a if t is None else t.T @ (a @ t))
+
+
+def _pod(directions: np.ndarray, x: np.ndarray, mc: sp.spmatrix, tol: float) -> np.ndarray:
+    """The directions M-orthogonal to ``x`` (M-orthonormal columns), compressed: the principal
+    components of their M-Gram matrix above ``tol`` x the largest singular value, M-orthonormal."""
+    w = np.array(directions)
+    for _ in range(2):
+        w -= x @ (x.T @ (mc @ w))
+    g = w.T @ (mc @ w)
+    s, u = sla.eigh(0.5 * (g + g.T))
+    keep = s > (tol ** 2) * max(s.max(initial=0.0), 1e-300)
+    z = w @ (u[:, keep] / np.sqrt(s[keep]))
+    for _ in range(2):  # round-off of the compression
+        z -= x @ (x.T @ (mc @ z))
+    q, _, _ = m_orthonormalise(z, mc @ z)
+    return q
+
+
+def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray, fields: dict,
+                     snapshots: list[tuple[np.ndarray, np.ndarray]], systems: list[tuple[FullOrderSystem, int, sp.spmatrix | None]],
+                     tol: float = POD_TOL) -> tuple[list[ProjectedBrake], dict]:
+    """Enrich the nominal coupled modes for a study and project every system on the result.
+
+    Parameters
+    ----------
+    brake
+        The affine pieces of the nominal brake.
+    modes
+        The nominal coupled modes (M-orthonormal up to their precision, e.g. the cached float32
+        ones: one inverse-iteration step restores float64 accuracy), (n_dofs, N).
+    classes
+        Their half-turn classes (+1, -1; 0 without symmetry).
+    fields
+        Case field -> half range of the study: the first-order corrections of the modes for
+        each are scaled by it before the compression.
+    snapshots
+        Exact coupled modes at other cases and their classes, ``(modes (n_dofs, n), classes (n,))``
+        each.
+    systems
+        (system, modes kept, extra stiffness change dK or None) per projection to make: the
+        nominal grid's system first; e.g. the doubled contact grid with dK its lining change,
+        whose corrections only its projection gets.
+    tol
+        POD tolerance.
+
+    Returns
+    -------
+    One :class:`ProjectedBrake` per entry of ``systems``, and facts (``size`` per system,
+    ``directions`` before compression).
+    """
+    system = brake.system
+    k0 = system.stiffness(0.0)
+    derivatives = {f: brake.derivative(f) for f in fields}
+    bases = [[] for _ in systems]
+    facts = {"directions": 0}
+    for sign, t in _class_parts(system, classes):
+        kc, mc = _reduce(k0, t), _reduce(system.mass, t)
+        sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
+        solve, _ = factorise(sp.csc_matrix(kc - sigma * mc))
+        pick = classes == sign if t is not None else slice(None)
+        x = np.asarray(modes[:, pick], dtype=float)
+        x = x if t is None else t.T @ x
+        # one inverse-iteration step and Rayleigh-Ritz: the nominal modes to float64 accuracy
+        v = np.column_stack([x, solve.matmat(mc @ x)])
+        v, _, _ = m_orthonormalise(v, mc @ v)
+        w, y = sla.eigh(v.T @ (kc @ v))
+        x = v @ y[:, :x.shape[1]]
+        dirs = [solve.matmat(_reduce(d, t) @ x) * half for (f, half), d in
+                zip(fields.items(), derivatives.values())]
+        for snap, snap_classes in snapshots:
+            s = snap[:, snap_classes == sign] if t is not None else snap
+            dirs.append(np.asarray(s if t is None else t.T @ s, dtype=float))
+        common = np.column_stack(dirs) if dirs else np.zeros((x.shape[0], 0))
+        facts["directions"] += common.shape[1]
+        for i, (sys_i, _, dk) in enumerate(systems):
+            extra = [] if dk is None else [solve.matmat(_reduce(dk, t) @ x)]
+            both = np.column_stack([common, *extra])
+            v = np.column_stack([x, _pod(both, x, mc, tol)]) if both.shape[1] else x
+            bases[i].append((sign, t, v))
+    out = []
+    for (sys_i, n_keep, _), parts in zip(systems, bases):
+        out.append(_project(brake, sys_i, parts, n_keep))
+    facts["size"] = [p.size for p in out]
+    return out, facts
+
+
+def _project(brake: AffineBrake, system: FullOrderSystem, parts: list, n_keep: int) -> ProjectedBrake:
+    """Project the pieces of ``brake`` with the lining of ``system`` on the class bases ``parts``
+    ((sign, T, V in class coordinates) each)."""
+    r = sum(v.shape[1] for _, _, v in parts)
+    nd = system.drum_free.size
+    drum_mass = system.mass.tocsr()[:nd, :nd]
+
+    def blocks(a: sp.spmatrix) -> np.ndarray:
+        out = np.zeros((r, r))
+        start = 0
+        for _, t, v in parts:
+            sl = slice(start, start + v.shape[1])
+            out[sl, sl] = v.T @ (_reduce(a, t) @ v)
+            start += v.shape[1]
+        return out
+
+    def sym(a: sp.spmatrix) -> np.ndarray:
+        p = blocks(a)
+        return 0.5 * (p + p.T)
+
+    rows = {n: [] for n in ("drum_radial", "shoe_radial", "tangential", "axial")}
+    dm = np.zeros((r, r))
+    start = 0
+    for _, t, v in parts:
+        lifted = v if t is None else t @ v
+        for name in rows:
+            rows[name].append(np.asarray(getattr(system, name) @ lifted))
+        xd = lifted[:nd]
+        sl = slice(start, start + v.shape[1])
+        dm[sl, sl] = xd.T @ (drum_mass @ xd)
+        start += v.shape[1]
+    # the drum's mass block does not mix the classes; its cross-class blocks vanish but for round-off
+    classes = np.concatenate([np.full(v.shape[1], sign) for sign, _, v in parts])
+    return ProjectedBrake(
+        pieces={n: sym(k) for n, k in brake.pieces.items()}, a1=sym(system.a1), b1=blocks(system.b1),
+        supports={n: sym(c) for n, c in system.supports.items()}, drum_mass=0.5 * (dm + dm.T),
+        **{n: np.column_stack(v) for n, v in rows.items()},
+        grid=system.grid, classes=classes, n_modes=n_keep)
+
+
+def exact_reduction(brake: AffineBrake, case: Case, n_modes: int, system: FullOrderSystem | None = None,
+                    ) -> tuple[Reduction, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The model of ``case`` on its own ``n_modes`` coupled modes, solved anew (no meshing or
+    assembly): what a separate run builds, for the ``--exact`` path and as the truth of the
+    error control. Returns the reduction (contact data, no reconstruction), the frequencies [Hz],
+    the shoe phases, and the modes (n_dofs, n) with their classes (snapshots)."""
+    at = brake.system_at(case, system)
+    omega2, psi, info = coupled_modes(at, n_modes)
+    model = coupled_mode_model(at, psi, info["classes"])
+    damping = damping_terms(case, at.damping_basis(psi, model.operator.term("structure").matrix))
+    model = dataclasses.replace(model, values=case_values(case),
+                                damping=AffineOperator(damping) if damping else None)
+    contact = ContactModes(at.grid, np.asarray(at.drum_radial @ psi), np.asarray(at.shoe_radial @ psi))
+    freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
+    return Reduction(model, contact), freqs, shoe_phases(at, psi), psi, info["classes"]
