@@ -43,16 +43,28 @@ def _basis_argument(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _study_model(case: Case, basis: str | None):
-    """The reduced model a study runs on and the top of its trust band [Hz]."""
+def _exact_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--exact", action="store_true",
+        help="re-solve the coupled modes of the whole brake at every point (default: the parametric "
+             "basis, checked against exact re-solves at the ends and the middle, its error stated)",
+    )
+
+
+def _study_stage(case: Case, basis: str | None):
+    """The case a study runs on (its ``--basis``) and its nominal model stage."""
     from brakefe.model_stage import model_stage
 
     if basis is not None:
         case = with_overrides(case, [f"analysis.basis={_BASES[basis]}"])
     if case.analysis.basis == "paper":
         case = with_overrides(case, ["analysis.full_order_modes=0"])  # a study needs no reference
-    st = model_stage(case)
-    return st.model, st.band_hz[1]
+    return case, model_stage(case)
+
+
+def _basis_line(basis: dict) -> str:
+    """One line on the basis of a study's models (:class:`brakefe.analysis.verified.StudyModels`)."""
+    return f"basis ({basis['kind']}): {basis['statement']}"
 
 
 def _resolve_case(args: argparse.Namespace) -> Case:
@@ -292,7 +304,7 @@ def _cmd_uq(args: argparse.Namespace) -> int:
         raise CaseError(f"--vary: each field once, got {fields}")
     start = time.perf_counter()
     try:
-        s = run_study(Study(case, tuple(args.vary), args.samples, args.seed, args.method), args.out,
+        s = run_study(Study(case, tuple(args.vary), args.samples, args.seed, args.method, args.exact), args.out,
                       workers=args.workers, scheduler=args.scheduler, resume=args.resume)
     except StudyStopped as exc:  # not the input's fault: exit 1, the reason in one line
         print(f"brakefe: error: {exc}", file=sys.stderr)
@@ -301,6 +313,7 @@ def _cmd_uq(args: argparse.Namespace) -> int:
     print(f"{s['n_samples']} samples ({s['reused']} reused, {s['n_invalid']} invalid, {s['n_failed']} failed): " + (
         "none evaluated" if p is None else f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f})")
         + (f"; most influential {s['most_influential_field']}" if s["most_influential_field"] else ""))
+    print(_basis_line(s["study_basis"]))
     print(f"wrote {args.out}/ (samples.csv, uq.json, uq.html, figures) in {time.perf_counter() - start:.1f} s")
     return 1 if args.strict and s["n_failed"] + s["n_invalid"] else 0
 
@@ -368,13 +381,19 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         write_stability_csv,
         write_sweep_csv,
     )
+    from brakefe.analysis.verified import study_models
+    from brakefe.rom.parametric import MATERIAL_FIELDS, SPRING_FIELDS, VARIABLE_FIELDS, field_value
 
     case = _resolve_case(args)
     values = args.values
-    try:
-        name = parameter_name(args.param)
-    except KeyError as exc:
-        raise CaseError(f"--param {exc.args[0]}") from None
+    if args.param in VARIABLE_FIELDS:
+        name = SPRING_FIELDS.get(args.param, args.param)
+    else:
+        try:
+            name = parameter_name(args.param)
+        except KeyError as exc:
+            raise CaseError(f"--param {exc.args[0]}; or a material field of the whole brake: "
+                            f"{', '.join(MATERIAL_FIELDS)}") from None
     if name == "k" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
     if name in ("mu", "k_h", "k_bz", "k_bt") and values.min() < 0:
@@ -385,7 +404,13 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if law is not None and case.damping.friction_law != law:
         raise CaseError(f"--param {args.param}: the slope of damping.friction_law = {law!r}, and the case's "
                         f"law is {case.damping.friction_law!r}; set --set damping.friction_law={law}")
-    model, f_max = _study_model(case, args.basis)
+    case, st = _study_stage(case, args.basis)
+    model, f_max = st.model, st.band_hz[1]
+    if name != "mu":
+        a = case.analysis
+        grid = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
+        study = study_models(case, [{args.param: float(v)} for v in values], mu=grid, f_max=f_max,
+                             min_gap=GAP_RULE, exact=args.exact, st=st)
     with _folder(args) as out:
         if name == "mu":
             result = stability_analysis(model, values, workers=None)
@@ -394,10 +419,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             plot_mu_sweep(result, out / "sweep_mu.png", trust_hz=f_max)
             print(stability_text(result), end="")
         else:
-            a = case.analysis
-            sweep = stiffness_sweep(model, args.param, values,
-                                    np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps), f_max=f_max,
-                                    min_gap=GAP_RULE)
+            sweep = stiffness_sweep(None, args.param, values, grid, f_max=f_max, min_gap=GAP_RULE,
+                                    models=study.models)
             write_sweep_csv(sweep, out / f"sweep_{args.param}.csv")
             data = {
                 "parameter": args.param,
@@ -405,6 +428,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                 "mu_cr_min": [None if m != m else float(m) for m in sweep.mu_cr_min],
                 "pairs": sweep.pairs.tolist(),
                 "squeal_hz": [None if f != f else float(f) for f in sweep.squeal_hz],
+                "basis": study.basis,
             }
             if name == "k":
                 data["near_approaches"] = [
@@ -413,9 +437,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                     for n in classify_near_approaches(model, values)
                 ]
             atomic_write_text(out / f"sweep_{args.param}.json", json.dumps(data, indent=2) + "\n")
-            plot_stiffness_map(sweep, out / f"sweep_{args.param}.png", nominal=model.values[name])
+            plot_stiffness_map(sweep, out / f"sweep_{args.param}.png",
+                               nominal=model.values[name] if name in model.values else field_value(case, name))
             for v, m, (i, j) in zip(values, sweep.mu_cr_min, sweep.pairs):
                 print(f"{args.param} = {v:<12.6g} " + ("stable" if m != m else f"mu_cr,min = {m:.4f} ({i}/{j})"))
+            print(_basis_line(study.basis))
     print(f"wrote {args.out}/sweep_{args.param}.csv, .json, .png")
     return 0
 
@@ -424,7 +450,8 @@ def _cmd_map(args: argparse.Namespace) -> int:
     import json
 
     from brakefe.trust import GAP_RULE
-    from brakefe.analysis.sweeps import squeal_propensity, stability_map
+    from brakefe.analysis.sweeps import map_points, squeal_propensity, stability_map
+    from brakefe.analysis.verified import study_models
     from brakefe.io import atomic_write_text
     from brakefe.output.plot import plot_stability_map
     from brakefe.output.tables import write_map_csv
@@ -432,11 +459,14 @@ def _cmd_map(args: argparse.Namespace) -> int:
     case = _resolve_case(args)
     if args.k.min() <= 0:
         raise CaseError("--k: lining stiffness scale k must be > 0")
-    model, f_max = _study_model(case, args.basis)
+    case, st = _study_stage(case, args.basis)
+    model, f_max = st.model, st.band_hz[1]
     a = case.analysis
+    grid = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
     start = time.perf_counter()
-    smap = stability_map(model, args.k, args.k_h, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
-                         f_max=f_max, min_gap=GAP_RULE)
+    study = study_models(case, map_points(args.k, args.k_h), mu=grid, f_max=f_max, min_gap=GAP_RULE,
+                         exact=args.exact, st=st)
+    smap = stability_map(None, args.k, args.k_h, grid, f_max=f_max, min_gap=GAP_RULE, models=study.models)
     elapsed = time.perf_counter() - start
     with _folder(args) as out:
         write_map_csv(smap, out / "stability_map.csv")
@@ -451,6 +481,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
             "most_stable": {"k": float(smap.k[best[0]]), "k_h": float(smap.k_h[best[1]]),
                             "mu_cr_min": None if np.isnan(smap.mu_cr_min[best]) else float(smap.mu_cr_min[best])},
             "mu_range": [a.mu_min, a.mu_max],
+            "basis": study.basis,
         }
         atomic_write_text(out / "stability_map.json", json.dumps(data, indent=2) + "\n")
         plot_stability_map(smap, out / "stability_map.png", nominal=(model.k_h, model.k))
@@ -459,6 +490,7 @@ def _cmd_map(args: argparse.Namespace) -> int:
               f"{np.nanmin(smap.mu_cr_min) if np.isfinite(smap.mu_cr_min).any() else float('nan'):.4f}; most stable: "
               f"k = {ms['k']:g}, k_h = {ms['k_h']:g} N/m "
               + ("(stable over the mu range)" if ms["mu_cr_min"] is None else f"(mu_cr,min = {ms['mu_cr_min']:.4f})"))
+        print(_basis_line(study.basis))
     print(f"wrote {args.out}/stability_map.csv, .json, .png")
     return 0
 
@@ -553,20 +585,24 @@ def _parser() -> argparse.ArgumentParser:
     sweep = sub.add_parser("sweep", help="friction, lining-stiffness or hydraulic-stiffness study")
     _case_arguments(sweep)
     sweep.add_argument("--param", required=True, metavar="PARAM",
-                       help="mu, or any parameter the reduced model is affine in, by case field or "
-                            "short name: analysis.lining_stiffness_scale (k, lining_stiffness), "
+                       help="mu, or any parameter of the reduced model, by case field or short name: "
+                            "analysis.lining_stiffness_scale (k, lining_stiffness), "
                             "supports.hydraulic_stiffness (k_h, hydraulic_stiffness), "
                             "supports.backing_plate_stiffness_z (k_bz), "
                             "supports.backing_plate_stiffness_theta (k_bt), and of a damped model "
                             "damping.drum_modal_ratio (zeta_d), damping.shoe_modal_ratio "
                             "(zeta_s), damping.friction_slope_per_mu (dphi_dv, the linear law's "
                             "slope per unit mu), damping.friction_velocity_slope (dmu_dv, the "
-                            "absolute slope); no FE work")
+                            "absolute slope); or, on the whole brake, a Young's modulus "
+                            "(drum_material.youngs_modulus, shoe_material.youngs_modulus) or an elastic "
+                            "constant of the lining (lining_material.*). Fields that reach the whole "
+                            "brake's coupled modes run on its parametric basis (see --exact)")
     sweep.add_argument("--values", type=_value_range, required=True,
                        help="START:STOP:N (mu; k of Eq. 12; a stiffness in N/m; a damping ratio; "
                             "a friction-velocity slope in s/m, per unit mu or absolute)")
     sweep.add_argument("--out", type=Path, default=Path("sweep"), help="output folder (default: sweep)")
     _basis_argument(sweep)
+    _exact_argument(sweep)
     sweep.set_defaults(run=_cmd_sweep)
 
     uq = sub.add_parser("uq", help="robustness study: probability of squeal under scatter, on Dask")
@@ -588,6 +624,7 @@ def _parser() -> argparse.ArgumentParser:
     uq.add_argument("--strict", action="store_true",
                     help="exit code 1 if any sample failed or was invalid")
     uq.add_argument("--out", type=Path, default=Path("uq"), help="study folder (default: uq)")
+    _exact_argument(uq)
     uq.set_defaults(run=_cmd_uq)
 
     smap = sub.add_parser("map", help="two-parameter stability map: mu_cr,min over k x k_h")
@@ -598,6 +635,7 @@ def _parser() -> argparse.ArgumentParser:
                       help="hydraulic stiffnesses START:STOP:N [N/m]")
     smap.add_argument("--out", type=Path, default=Path("map"), help="output folder (default: map)")
     _basis_argument(smap)
+    _exact_argument(smap)
     smap.set_defaults(run=_cmd_map)
 
     cache = sub.add_parser("cache", help="list, size or clear the cache of component modes and "

@@ -25,16 +25,17 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES
-from brakefe.analysis.design import design_direction
+from brakefe.analysis.design import best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
+from brakefe.analysis.verified import study_models
 from brakefe.io import atomic_write_text, results_folder
 from brakefe.model_stage import ModelStage, model_stage
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
 from brakefe.trust import CUTOFF_RULE, GAP_RULE, Checks, checked_instabilities, headline, trust_summary
 
-__all__ = ["run", "Stability", "stability_stage", "lining_map_stage", "without_damping"]
+__all__ = ["run", "Stability", "stability_stage", "LiningMap", "lining_map_stage", "without_damping"]
 
 _log = logging.getLogger(__name__)
 
@@ -54,13 +55,45 @@ def stability_stage(case: Case, model: ReducedModel) -> Stability:
     return Stability(mu, stability_analysis(model, mu, workers=None))
 
 
-def lining_map_stage(case: Case, model: ReducedModel, band_hz: tuple[float, float]) -> StiffnessSweep:
+@dataclass(frozen=True, eq=False)
+class LiningMap:
+    """The lining-stiffness map stage: the sweep, the basis it ran on (with its measured error,
+    :class:`brakefe.analysis.verified.StudyModels`), and the exact re-solve of the point it
+    advises (None: no advice away from the nominal k, or that point was already exact)."""
+
+    sweep: StiffnessSweep
+    basis: dict
+    advised: dict | None
+
+
+def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> LiningMap:
     """mu_cr,min over the case's lining-stiffness range, counting what the trust rule counts
-    (the trust band, the gap rule)."""
+    (the trust band, the gap rule), on the models of :func:`brakefe.analysis.verified.study_models`
+    (on the whole brake: its parametric basis, checked). The point the design direction would
+    advise (the largest mu_cr,min, :func:`brakefe.analysis.design.best_lining_index`) is re-solved
+    exactly before it is advised, and its value replaced by the exact one; if another point
+    is then the best, that one is re-solved in turn."""
     a = case.analysis
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
-    return stiffness_sweep(model, "lining_stiffness", ks, np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps),
-                           f_max=band_hz[1], min_gap=GAP_RULE)
+    mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
+    rule = {"f_max": st.band_hz[1], "min_gap": GAP_RULE}
+    study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, **rule)
+    models = list(study.models)
+    sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
+    advised, exact = None, set()
+    while study.exact_at is not None:
+        best = best_lining_index(sweep, a.lining_stiffness_scale)
+        here = int(np.argmin(np.abs(ks - a.lining_stiffness_scale)))
+        if best == here or best in exact:
+            break
+        before = float(sweep.mu_cr_min[best])
+        models[best] = study.exact_at(best)[0]
+        exact.add(best)
+        sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
+        after = float(sweep.mu_cr_min[best])
+        advised = {"k": float(ks[best]), "parametric_mu_cr_min": None if np.isnan(before) else before,
+                   "exact_mu_cr_min": None if np.isnan(after) else after}
+    return LiningMap(sweep, study.basis, advised)
 
 
 def without_damping(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> dict:
@@ -114,9 +147,9 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         checks = timed("checks", lambda: checked_instabilities(case, st, stab.result, stab.mu, cache))
         plain = timed("without_damping", lambda: without_damping(case, st, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
-        sweep = timed("lining_stiffness_map", lambda: lining_map_stage(case, st.model, st.band_hz))
-        files = timed("outputs", lambda: _outputs(case, st, stab, checks, sweep, tmp, full_output))
-        summary = _summary(case, st, stab, checks, sweep, files, timings, plain)
+        lining = timed("lining_stiffness_map", lambda: lining_map_stage(case, st, cache))
+        files = timed("outputs", lambda: _outputs(case, st, stab, checks, lining.sweep, tmp, full_output))
+        summary = _summary(case, st, stab, checks, lining, files, timings, plain)
         atomic_write_text(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
         report.write_report(summary, tmp)
     return summary
@@ -233,10 +266,10 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
     return squeal, notes, brake, viewer
 
 
-def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep: StiffnessSweep,
+def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, lining: LiningMap,
              files: dict, timings: dict, plain: dict | None) -> dict:
     """``summary.json`` (``plain``: :func:`without_damping` of a damped case, else None)."""
-    a, result = case.analysis, stab.result
+    a, result, sweep = case.analysis, stab.result, lining.sweep
     top = headline(checks.rows)
     return {
         "version": __version__,
@@ -263,6 +296,8 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep:
             "mu_cr_min": [None if np.isnan(x) else float(x) for x in sweep.mu_cr_min],
             "pairs": sweep.pairs.tolist(),
             "band_hz": list(st.band_hz),
+            "basis": lining.basis,
+            "advised_point_re_solved": lining.advised,
         },
         "squeal_modes": files["squeal"],
         "brake_picture": files["brake_picture"],

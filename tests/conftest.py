@@ -45,6 +45,19 @@ def skfem_mesh(case_name: str, component: str):
     return to_skfem(component_mesh(case_name, component))
 
 
+#: The coarse whole brake of the whole-brake and parametric tests (42k DOFs): 40 x 8 contact
+#: elements per shoe (the coarse grid 24 x 4 of other tests does not converge under doubling on
+#: these meshes: mu_cr of its in-band pairs moves by 35-45 %).
+WHOLE_BRAKE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=40",
+                                      "contact.n_z=8", "analysis.full_order_modes=120"])
+
+
+@pytest.fixture(scope="session")
+def whole_brake_cache(tmp_path_factory):
+    """One cache for the coarse whole brake's reference (built once per session, ~20 s)."""
+    return tmp_path_factory.mktemp("whole_brake_cache")
+
+
 @pytest.fixture(params=list(CASES))
 def case_name(request):
     return request.param

@@ -14,6 +14,8 @@ import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+from conftest import WHOLE_BRAKE
+
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.modal import solve_modes
@@ -23,10 +25,7 @@ from brakefe.rom.full_order import (
 )
 from brakefe.rom.whole_brake import doubled_case, nested_size, reference_inputs, reference_model
 
-#: 40 x 8 contact elements per shoe: the coarse grid (24 x 4) of other tests does not converge
-#: under doubling on these meshes (mu_cr of its in-band pairs moves by 35-45 %).
-CASE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=40",
-                               "contact.n_z=8", "analysis.full_order_modes=120"])
+CASE = WHOLE_BRAKE
 MU = np.linspace(0.0, 0.5, 201)
 
 
@@ -36,8 +35,8 @@ def _system(case=CASE):
 
 
 @pytest.fixture(scope="module")
-def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("whole_brake_cache")
+def cache(whole_brake_cache):
+    return whole_brake_cache
 
 
 @pytest.fixture(scope="module")

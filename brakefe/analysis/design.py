@@ -22,7 +22,7 @@ from brakefe.analysis.sweeps import StiffnessSweep
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.operator import PARAMETERS
 
-__all__ = ["design_direction", "RELATIVE_STEP", "ZERO_STEPS"]
+__all__ = ["design_direction", "best_lining_index", "RELATIVE_STEP", "ZERO_STEPS"]
 
 #: Step of a parameter with a non-zero nominal value, as a share of it.
 RELATIVE_STEP = 0.1
@@ -31,14 +31,22 @@ RELATIVE_STEP = 0.1
 ZERO_STEPS = {"N/m": 1e6, "-": 1e-3, "s/m": 1e-3}
 
 
-def _map(sweep: StiffnessSweep, nominal: float) -> dict:
+def best_lining_index(sweep: StiffnessSweep, nominal: float) -> int:
+    """The point of the lining-stiffness map to advise: the largest mu_cr,min (stable over the
+    range counts as best); the point nearest the nominal k unless another is strictly better."""
     values = np.asarray(sweep.values, dtype=float)
     mins = np.asarray(sweep.mu_cr_min, dtype=float)
     score = np.where(np.isfinite(mins), mins, np.inf)  # stable over the range: best
     here = int(np.argmin(np.abs(values - nominal)))
     best = int(np.argmax(score))
-    if score[best] <= score[here]:  # a tie is no improvement: the nominal stays the advice
-        best = here
+    return here if score[best] <= score[here] else best  # a tie is no improvement
+
+
+def _map(sweep: StiffnessSweep, nominal: float) -> dict:
+    values = np.asarray(sweep.values, dtype=float)
+    mins = np.asarray(sweep.mu_cr_min, dtype=float)
+    here = int(np.argmin(np.abs(values - nominal)))
+    best = best_lining_index(sweep, nominal)
     return {
         "parameter": PARAMETERS["k"].field,
         "nominal": float(values[here]),

@@ -5,6 +5,7 @@ Fig. 9), the hydraulic stiffness k_h (Fig. 12), the backing-plate stiffnesses.""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
@@ -18,6 +19,7 @@ __all__ = [
     "stiffness_sweep",
     "StabilityMap",
     "stability_map",
+    "map_points",
     "hydraulic_onset",
     "squeal_propensity",
 ]
@@ -53,9 +55,10 @@ class StiffnessSweep:
     squeal_hz: np.ndarray
 
 
-def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
+def stiffness_sweep(model: ReducedModel | None, parameter: str, values: np.ndarray,
                     mu: np.ndarray, workers: int | None = None,
-                    f_max: float | None = None, min_gap: float | None = None) -> StiffnessSweep:
+                    f_max: float | None = None, min_gap: float | None = None,
+                    models: Sequence[ReducedModel] | None = None) -> StiffnessSweep:
     """mu_cr,min and the statically coupled frequencies at every value of ``parameter``.
 
     Parameters
@@ -79,8 +82,19 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
     min_gap
         Only pairs whose static frequencies differ by >= min_gap x the squeal frequency count
         (:data:`brakefe.trust.GAP_RULE`); None: all.
+    models
+        The model of each value, e.g. a study's on a basis of its own per point
+        (:func:`brakefe.analysis.verified.study_models`); then ``model`` is not used and
+        ``parameter`` may be any case field. Default: ``model`` with the value set.
     """
     values = np.asarray(values, dtype=float)
+    if models is not None:
+        if len(models) != values.size:
+            raise ModelError(f"{len(models)} models for {values.size} values")
+        points = _run_points(list(models), [{}] * values.size, mu, workers, f_max, min_gap)
+        freqs, mins, pairs, squeal = zip(*points)
+        return StiffnessSweep(parameter, values, np.array(freqs), np.array(mins), np.array(pairs),
+                              np.array(squeal))
     try:
         key = parameter_name(parameter)
     except KeyError as exc:
@@ -89,16 +103,16 @@ def stiffness_sweep(model: ReducedModel, parameter: str, values: np.ndarray,
         raise ModelError("sweep the friction coefficient with stability_analysis, not stiffness_sweep")
     for v in (values.min(), values.max()):
         model.with_parameters(**{key: float(v)})  # a parameter of this model, and a valid value
-    points = _run_points(model, [{key: float(v)} for v in values], mu, workers, f_max, min_gap)
+    points = _run_points([model] * values.size, [{key: float(v)} for v in values], mu, workers, f_max, min_gap)
     freqs, mins, pairs, squeal = zip(*points)
     return StiffnessSweep(parameter, values, np.array(freqs), np.array(mins), np.array(pairs),
                           np.array(squeal))
 
 
-def _run_points(model: ReducedModel, params: list[dict], mu: np.ndarray, workers: int | None,
+def _run_points(models: list[ReducedModel], params: list[dict], mu: np.ndarray, workers: int | None,
                 f_max: float | None = None, min_gap: float | None = None) -> list[tuple]:
     return map_jobs(_sweep_point, [(model, kw, np.asarray(mu, dtype=float), f_max, min_gap)
-                                   for kw in params], workers)
+                                   for model, kw in zip(models, params)], workers)
 
 
 def _sweep_point(job: tuple) -> tuple[np.ndarray, float, tuple[int, int], float]:
@@ -133,18 +147,30 @@ class StabilityMap:
     squeal_hz: np.ndarray
 
 
-def stability_map(model: ReducedModel, k: np.ndarray, k_h: np.ndarray, mu: np.ndarray,
+def stability_map(model: ReducedModel | None, k: np.ndarray, k_h: np.ndarray, mu: np.ndarray,
                   workers: int | None = None, f_max: float | None = None,
-                  min_gap: float | None = None) -> StabilityMap:
+                  min_gap: float | None = None, models: Sequence[ReducedModel] | None = None) -> StabilityMap:
     """The two-parameter stability map mu_cr,min(k, k_h), points shared over the cores (only
-    instabilities that pass ``f_max`` and ``min_gap`` count, as in :func:`stiffness_sweep`)."""
+    instabilities that pass ``f_max`` and ``min_gap`` count, as in :func:`stiffness_sweep`);
+    ``models``: the model of each point (k-major, as :func:`map_points` orders them), else
+    ``model`` with the values set."""
     k, k_h = np.asarray(k, dtype=float), np.asarray(k_h, dtype=float)
-    params = [{"k": float(a), "k_h": float(b)} for a in k for b in k_h]
-    points = _run_points(model, params, mu, workers, f_max, min_gap)
+    params = map_points(k, k_h)
+    if models is None:
+        points = _run_points([model] * len(params), params, mu, workers, f_max, min_gap)
+    elif len(models) != len(params):
+        raise ModelError(f"{len(models)} models for {len(params)} map points")
+    else:
+        points = _run_points(list(models), [{}] * len(params), mu, workers, f_max, min_gap)
     mins = np.array([p[1] for p in points]).reshape(k.size, k_h.size)
     pairs = np.array([p[2] for p in points]).reshape(k.size, k_h.size, 2)
     squeal = np.array([p[3] for p in points]).reshape(k.size, k_h.size)
     return StabilityMap(k, k_h, mins, pairs, squeal)
+
+
+def map_points(k: np.ndarray, k_h: np.ndarray) -> list[dict]:
+    """The points of a k x k_h map, k-major: ``{"k": ..., "k_h": ...}`` each."""
+    return [{"k": float(a), "k_h": float(b)} for a in k for b in k_h]
 
 
 def hydraulic_onset(model: ReducedModel, k_h: np.ndarray, mu: np.ndarray, rel_tol: float = 0.05,

@@ -333,3 +333,71 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
         return red.model, float(freqs[-1])
 
     return StudyModels(tuple(points), tuple(models), tuple(tops), basis, exact_at)
+
+
+def _stage_inputs(case: Case, halves: dict, snapshots: list) -> dict:
+    return {"kind": "parametric stage", "study_format": STUDY_FORMAT, "reference": reference_inputs(case),
+            "half_ranges": halves, "snapshots": snapshots, "pod_tol": POD_TOL}
+
+
+def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
+                cache: str | os.PathLike[str] | None = None) -> tuple[ProjectedBrake, ProjectedBrake, bool]:
+    """The parametric basis of a study of ``case`` whose every model stage needs it (a robustness
+    study): projected on the nominal contact grid and on the doubled one (the contact check;
+    with the first-order corrections of the doubled grid's lining as in
+    :func:`brakefe.rom.whole_brake.reference_model`), cached. ``halves``: case field -> half
+    range of the study; ``snapshots``: cases (as ``{field: value}``) whose exact coupled modes
+    (their cached reference models) join the basis. Returns both projections and whether they
+    came from the cache."""
+    from brakefe.rom.full_order import regridded
+    from brakefe.rom.whole_brake import doubled_case, nested_size, reference_model
+
+    inputs = _stage_inputs(case, halves, list(snapshots))
+    path = entry_path(cache, "stage-basis", inputs)
+    stored: dict = {}
+
+    def build():
+        t0 = time.perf_counter()
+        brake = _Brake(case, st, sorted(halves)).get()
+        finer = regridded(brake.system, doubled_case(case))
+        modes, classes = _nominal_modes(st)
+        snaps = []
+        for point in snapshots:
+            ref = reference_model(point_case(case, point), directory=cache)
+            snaps.append(_nominal_modes(dataclasses.replace(st, reference=ref)))
+        n = case.analysis.full_order_modes
+        (nominal, doubled), facts = parametric_basis(
+            brake, modes, classes, halves, snaps,
+            [(brake.system, n, None), (finer, nested_size(n), brake.system.k * (finer.a1 - brake.system.a1))])
+        _log.info(f"study: parametric basis of {facts['size']} vectors in {time.perf_counter() - t0:.0f} s")
+        stored.update(nominal.arrays(""), **doubled.arrays("doubled_"))
+        return nominal, doubled
+
+    def load(p: Path):
+        d = read_npz(p, "study basis")
+        try:
+            if str(d["inputs"]) != canonical_json(inputs):
+                raise ValueError("made from other inputs")
+            return (ProjectedBrake.from_arrays(d, "", contact_grid(case)),
+                    ProjectedBrake.from_arrays({k[8:]: v for k, v in d.items() if k.startswith("doubled_")}, "",
+                                               contact_grid(doubled_case(case))))
+        except (KeyError, ValueError) as exc:
+            raise ValueError(f"{p}: unusable study basis ({type(exc).__name__}: {exc})") from None
+
+    (nominal, doubled), hit = cached(path, load, build, lambda _, p: write_entry(p, stored, inputs))
+    return nominal, doubled, hit
+
+
+def parametric_stage(case: Case, st: ModelStage, bases: tuple[ProjectedBrake, ProjectedBrake],
+                     point: Case) -> ModelStage:
+    """The model stage of ``point`` (a case of the study of ``case``, nominal stage ``st``) on the
+    study's parametric basis (:func:`stage_basis`): what :func:`brakefe.model_stage.model_stage`
+    gives for it, its coupled modes and those of its doubled contact grid replaced by their Ritz
+    approximations, so that the trust rule checks it as ``brakefe run`` would (no reconstruction:
+    a study draws no mode shapes)."""
+    from brakefe.rom.whole_brake import Reference
+
+    red, freqs, phases = bases[0].reduction(case, point)
+    doubled, _, _ = bases[1].reduction(case, point)
+    ref = Reference(red, freqs, phases, doubled, st.reference.masses, {})
+    return ModelStage("whole_brake", red, doubled, float(freqs[-1]), st.meshes, st.components, None, ref)

@@ -85,6 +85,17 @@ def _checks_text(row: dict, trust: dict) -> str:
     return ("converged: " if row["converged"] else "NOT converged: ") + "; ".join(parts)
 
 
+def _map_basis(summary: dict) -> str:
+    """How the lining-stiffness map's numbers were made, for the advice taken from it."""
+    lsm = summary.get("lining_stiffness_map") or {}
+    basis, advised = lsm.get("basis") or {}, lsm.get("advised_point_re_solved")
+    if basis.get("kind") != "parametric":
+        return ""
+    text = (f" on the parametric basis, within {basis['max_mu_cr_relative_difference']:.1e} in mu_cr of exact "
+            f"re-solves at {len(basis['checks'])} checked points")
+    return text + (f"; k = {advised['k']:g} itself re-solved exactly" if advised else "")
+
+
 def _direction(summary: dict) -> str:
     """The design direction in words (from ``summary["design"]``)."""
     design = summary.get("design") or {}
@@ -104,8 +115,7 @@ def _direction(summary: dict) -> str:
                     else f" ({lm['best_mu_cr_min'] / now - 1:+.0%})")
             out.append(f"lining stiffness k = {lm['best']:g} (x nominal) raises mu_cr,min to "
                        f"{lm['best_mu_cr_min']:.4f}{gain}, then set by {modes_text(lm['best_pair'])} "
-                       "(lining-stiffness map, whose points are not "
-                       "convergence-checked)")
+                       f"(lining-stiffness map{_map_basis(summary)}; its points are not convergence-checked)")
     steps = design.get("steps") or []
     if design.get("steps_note"):
         out.append(design["steps_note"])

@@ -1,6 +1,10 @@
 """One sample of a robustness study, evaluated as ``brakefe run`` evaluates its case.
 
-A sample is the base case with its varied fields set (``section.key=value``). Its model comes
+A sample is the base case with its varied fields set (``section.key=value``). In a study whose
+fields reach only the whole brake's stiffness (springs, moduli: :data:`brakefe.rom.parametric.
+VARIABLE_FIELDS`) and damping, its model stage is made on the study's parametric basis
+(:func:`brakefe.analysis.verified.parametric_stage`; the study checks it against exact samples).
+Otherwise its model comes
 from :func:`brakefe.model_stage.model_stage`, so FE work happens only where the sampled fields
 reach a component or the whole brake (the cache serves the rest), except that a sample whose
 varied fields are all model parameters (:data:`brakefe.rom.operator.PARAMETERS`: k, support
@@ -24,6 +28,7 @@ from dataclasses import dataclass
 from threadpoolctl import threadpool_limits
 
 from brakefe import __version__
+from brakefe.analysis.verified import parametric_stage, stage_basis
 from brakefe.errors import BrakefeError
 from brakefe.fe.components import check_mesh_sizes
 from brakefe.model_stage import ModelStage, model_stage
@@ -61,19 +66,26 @@ class Sample:
         ``section.key`` -> value of every varied field.
     cache
         Cache folder of the workers (None: their default).
+    basis
+        The study's parametric basis (JSON: ``halves``, case field -> half range, and
+        ``snapshots``, :func:`brakefe.analysis.verified.stage_basis`) on which the sample's model
+        stage is made, or ``""``: a model stage of its own (an exact re-solve).
     """
 
     index: int
     base: str
     values: tuple[tuple[str, float], ...]
     cache: str | None = None
+    basis: str = ""
 
     @functools.cached_property
     def key(self) -> str:
-        """Content hash of what the result depends on (base case, values, brakefe version): the
-        Dask task key and the name of the record, so a finished sample is never computed twice."""
-        text = json.dumps({"base": self.base, "values": self.values, "version": __version__}, sort_keys=True)
-        return hashlib.sha256(text.encode()).hexdigest()[:32]
+        """Content hash of what the result depends on (base case, values, basis, brakefe version):
+        the Dask task key and the name of the record, so a finished sample is never computed twice."""
+        what = {"base": self.base, "values": self.values, "version": __version__}
+        if self.basis:
+            what["basis"] = self.basis
+        return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:32]
 
     def case(self) -> Case:
         """The sample's case (CaseError, naming the field, if a value is not allowed)."""
@@ -103,9 +115,20 @@ def _base_stage(base: str, cache: str | None) -> tuple[Case, ModelStage]:
     return case, model_stage(case, cache)
 
 
+@functools.lru_cache(maxsize=2)
+def _stage_bases(base: str, basis: str, cache: str | None):
+    case, st = _base_stage(base, cache)
+    spec = json.loads(basis)
+    return stage_basis(case, st, spec["halves"], tuple(spec["snapshots"]), cache)[:2]
+
+
 def _stage(case: Case, sample: Sample) -> ModelStage:
-    """The sample's model stage: the base stage with new parameter values where that equals a
-    new stage (see the module notes), else a stage of its own."""
+    """The sample's model stage: on the study's parametric basis if it has one; the base stage
+    with new parameter values where that equals a new stage (see the module notes); else a
+    stage of its own."""
+    if sample.basis:
+        base_case, st = _base_stage(sample.base, sample.cache)
+        return parametric_stage(base_case, st, _stage_bases(sample.base, sample.basis, sample.cache), case)
     names = [_FIELDS.get(f) for f, _ in sample.values]
     if all(names):
         base_case, st = _base_stage(sample.base, sample.cache)

@@ -16,6 +16,7 @@ figures and ``uq.html``, each written atomically.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import html
 import io
 import json
@@ -37,12 +38,14 @@ from brakefe.uq.sample import Sample
 from brakefe.uq.sampling import probabilities
 from brakefe.uq.statistics import summarise
 
-__all__ = ["Study", "StudyStopped", "run_study", "BAND_WIDTH_HZ", "STOP_AFTER"]
+__all__ = ["Study", "StudyStopped", "run_study", "BAND_WIDTH_HZ", "STOP_AFTER", "CHECKS_PER_ROUND"]
 
 _log = logging.getLogger(__name__)
 
 #: A study stops when its first this many evaluated samples failed for the same reason.
 STOP_AFTER = 3
+#: Samples of a study on the parametric basis that are also evaluated exactly, per round.
+CHECKS_PER_ROUND = 2
 
 
 class StudyStopped(RuntimeError):
@@ -88,6 +91,9 @@ class Study:
         Seed of the sample sequence.
     method
         ``"mc"`` or ``"lhs"`` (:mod:`brakefe.uq.sampling`).
+    exact
+        Every sample on a model stage of its own (its coupled modes re-solved), never on the
+        study's parametric basis.
     """
 
     base: Case
@@ -95,13 +101,34 @@ class Study:
     n_samples: int
     seed: int
     method: str = "mc"
+    exact: bool = False
 
-    def samples(self, cache: str | None = None) -> list[Sample]:
-        """The N samples, in sequence order."""
+    def samples(self, cache: str | None = None, basis: str = "") -> list[Sample]:
+        """The N samples, in sequence order (on the parametric basis ``basis``, if given:
+        :attr:`brakefe.uq.sample.Sample.basis`)."""
         u = probabilities(self.n_samples, len(self.vary), self.seed, self.method)
         text = dumps_case(self.base)
-        return [Sample(i, text, tuple((d.field, float(d.value(u[i, j]))) for j, d in enumerate(self.vary)), cache)
+        return [Sample(i, text, tuple((d.field, float(d.value(u[i, j]))) for j, d in enumerate(self.vary)), cache,
+                       basis)
                 for i in range(self.n_samples)]
+
+    def half_ranges(self) -> dict | None:
+        """Case field -> half range (the 0.1 % to 99.9 % quantiles) of every varied field that
+        reaches the whole brake's coupled modes, if the study runs on a parametric basis: the
+        whole-brake model, not ``exact``, every field either such a field or a damping parameter,
+        and at least one of the first kind. Else None."""
+        from brakefe.rom.operator import PARAMETERS
+        from brakefe.rom.parametric import VARIABLE_FIELDS
+
+        if self.exact or self.base.analysis.basis != "whole_brake":
+            return None
+        damping = {p.field for p in PARAMETERS.values() if p.field and p.field.startswith("damping.")}
+        fields = [d.field for d in self.vary]
+        if not all(f in VARIABLE_FIELDS or f in damping for f in fields):
+            return None
+        halves = {d.field: 0.5 * abs(float(d.value(0.999)) - float(d.value(0.001)))
+                  for d in self.vary if d.field in VARIABLE_FIELDS}
+        return halves or None
 
 
 def _records(folder: Path) -> dict[str, dict]:
@@ -120,49 +147,142 @@ def _records(folder: Path) -> dict[str, dict]:
 def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, cache: str | None = None) -> dict:
     """Run ``study`` into the folder ``out`` on a local cluster of ``workers`` processes or the
-    Dask cluster at ``scheduler``; returns ``uq.json``'s content."""
+    Dask cluster at ``scheduler``; returns ``uq.json``'s content.
+
+    A study on the parametric basis (:meth:`Study.half_ranges`) builds the basis once, here, and
+    evaluates CHECKS_PER_ROUND of its samples also exactly (the draws farthest from each other and
+    from the middle); where one differs by more than :data:`brakefe.analysis.verified.TOL` in
+    mu_cr,min, its exact modes join the basis as a snapshot, every sample is evaluated again on
+    it and new samples are checked, up to :data:`brakefe.analysis.verified.MAX_ROUNDS` rounds.
+    ``uq.json`` states the basis and every check (``basis``)."""
     out = check_results_folder(out, "uq")
     store = out / "samples"
     if store.exists() and not resume:
         shutil.rmtree(store)
     store.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
-    samples = study.samples(cache)
-    done = _records(store)
-    found = {s.key: done[s.key] for s in samples if s.key in done}
-    records = {k: r for k, r in found.items() if status_kind(r["status"]) != "failed"}
-    resumed = {"reused": sum(status_kind(r["status"]) == "ok" for r in records.values()),
-               "reused_invalid": sum(status_kind(r["status"]) == "invalid" for r in records.values()),
-               "retried": len(found) - len(records)}
-    todo = [s for s in samples if s.key not in records]
-    _log.info(f"uq: {len(samples)} samples, {len(records)} reused, {len(todo)} to evaluate"
-              + (f" ({resumed['retried']} of them failed before)" if resumed["retried"] else ""))
+    records = _records(store)
+    before = {k: status_kind(r["status"]) for k, r in records.items()}
     start = time.perf_counter()
-    if todo:
-        with cluster_client(workers, scheduler) as client:
-            evaluated: list[str] = []
-
-            def keep(record: dict) -> None:
-                atomic_write_text(store / f"{record['key']}.json", json.dumps(record) + "\n")
-                records[record["key"]] = record
-                _log.info(f"uq: sample {record['sample']} {record['status'][:60]}, mu_cr_min "
-                          f"{record['mu_cr_min']} ({len(records)}/{len(samples)})")
-                if status_kind(record["status"]) != "invalid":
-                    evaluated.append(record["status"])
-                if len(evaluated) == STOP_AFTER and all(status_kind(e) == "failed" for e in evaluated) \
-                        and len(set(evaluated)) == 1 and len(todo) > STOP_AFTER:
-                    raise StudyStopped(f"the first {STOP_AFTER} samples evaluated all {evaluated[0]}; "
-                                       f"study stopped ({len(todo) - STOP_AFTER} samples not run); "
-                                       "fix the cause and rerun with --resume")
-
-            run_tasks(client, todo, keep)
+    halves = study.half_ranges()
+    if halves is None:
+        samples = study.samples(cache)
+        _evaluate(samples, records, store, workers, scheduler)
+        basis = {"kind": "exact" if study.exact else "separate runs",
+                 "statement": "every sample on a model stage of its own"}
+    else:
+        samples, basis = _on_parametric_basis(study, halves, records, store, workers, scheduler, cache)
     wall = time.perf_counter() - start
+    found = [before[s.key] for s in samples if s.key in before]
+    resumed = {"reused": found.count("ok"), "reused_invalid": found.count("invalid"), "retried": found.count("failed")}
     ordered = [records[s.key] for s in samples]
-    return _write_results(study, out, ordered, resumed, wall, workers, scheduler)
+    return _write_results(study, out, ordered, resumed, wall, workers, scheduler, basis)
+
+
+def _evaluate(samples: list[Sample], records: dict, store: Path, workers: int | None,
+              scheduler: str | None) -> None:
+    """Evaluate the samples without a usable record (none, or failed) into ``records`` and the
+    store (each record written as it arrives); the first STOP_AFTER failing alike stop it."""
+    todo = [s for s in samples if s.key not in records or status_kind(records[s.key]["status"]) == "failed"]
+    _log.info(f"uq: {len(samples)} samples, {len(samples) - len(todo)} reused, {len(todo)} to evaluate")
+    if not todo:
+        return
+    evaluated: list[str] = []
+
+    def keep(record: dict) -> None:
+        atomic_write_text(store / f"{record['key']}.json", json.dumps(record) + "\n")
+        records[record["key"]] = record
+        _log.info(f"uq: sample {record['sample']} {record['status'][:60]}, mu_cr_min "
+                  f"{record['mu_cr_min']} ({len(evaluated) + 1}/{len(todo)})")
+        if status_kind(record["status"]) != "invalid":
+            evaluated.append(record["status"])
+        if len(evaluated) == STOP_AFTER and all(status_kind(e) == "failed" for e in evaluated) \
+                and len(set(evaluated)) == 1 and len(todo) > STOP_AFTER:
+            raise StudyStopped(f"the first {STOP_AFTER} samples evaluated all {evaluated[0]}; "
+                               f"study stopped ({len(todo) - STOP_AFTER} samples not run); "
+                               "fix the cause and rerun with --resume")
+
+    with cluster_client(workers, scheduler) as client:
+        run_tasks(client, todo, keep)
+
+
+def _spread(samples: list[Sample], taken: list[int], n: int) -> list[int]:
+    """``n`` more samples, each the farthest (in the varied fields scaled to their range) from the
+    middle and from those already ``taken``."""
+    x = np.array([[v for _, v in s.values] for s in samples], dtype=float)
+    lo, hi = x.min(axis=0), x.max(axis=0)
+    x = (x - lo) / np.where(hi > lo, hi - lo, 1.0)
+    anchors = [np.full(x.shape[1], 0.5)] + [x[i] for i in taken]
+    out: list[int] = []
+    for _ in range(min(n, len(samples) - len(taken))):
+        d = np.min([np.linalg.norm(x - a, axis=1) for a in anchors], axis=0)
+        d[taken + out] = -1.0
+        pick = int(np.argmax(d))
+        out.append(pick)
+        anchors.append(x[pick])
+    return out
+
+
+def _difference(approx: dict, exact: dict) -> float:
+    """Relative difference of two records' mu_cr,min (0 if both stable, inf if one only is)."""
+    a, e = approx["mu_cr_min"], exact["mu_cr_min"]
+    if a is None or e is None:
+        return 0.0 if a is None and e is None else float("inf")
+    return abs(a - e) / e if e > 0 else abs(a - e)
+
+
+def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path, workers, scheduler,
+                         cache: str | None) -> tuple[list[Sample], dict]:
+    """The samples on the study's parametric basis, checked and enriched (see :func:`run_study`);
+    returns them and the statement of the basis for ``uq.json``."""
+    from brakefe.analysis.verified import MAX_ROUNDS, TOL, stage_basis
+    from brakefe.model_stage import model_stage
+
+    st = model_stage(study.base, cache)
+    snapshots: list[dict] = []
+    checks: list[dict] = []
+    taken: list[int] = []
+    for round_ in range(1, MAX_ROUNDS + 1):
+        nominal, _, _ = stage_basis(study.base, st, halves, tuple(snapshots), cache)  # once, before the workers
+        basis_text = json.dumps({"halves": halves, "snapshots": snapshots}, sort_keys=True)
+        samples = study.samples(cache, basis_text)
+        picks = _spread(samples, taken, CHECKS_PER_ROUND)
+        taken += picks
+        twins = [dataclasses.replace(samples[i], basis="") for i in picks]
+        _evaluate(samples + twins, records, store, workers, scheduler)
+        failed = []
+        for i, twin in zip(picks, twins):
+            mine, truth = records[samples[i].key], records[twin.key]
+            if status_kind(mine["status"]) != "ok" or status_kind(truth["status"]) != "ok":
+                checks.append({"sample": i, "round": round_, "status": [mine["status"], truth["status"]]})
+                continue
+            d = _difference(mine, truth)
+            checks.append({"sample": i, "round": round_, "values": mine["values"], "basis_size": nominal.size,
+                           "mu_cr_min": mine["mu_cr_min"], "exact_mu_cr_min": truth["mu_cr_min"],
+                           "frequency_hz": mine["frequency_hz"], "exact_frequency_hz": truth["frequency_hz"],
+                           "mu_cr_relative_difference": d})
+            if d > TOL:
+                failed.append(i)
+        if not failed or round_ == MAX_ROUNDS:
+            break
+        snapshots += [dict(samples[i].values) for i in failed]
+    last = [c["mu_cr_relative_difference"] for c in checks if c["round"] == round_ and "mu_cr_relative_difference" in c]
+    worst = max(last, default=None)
+    n = study.base.analysis.full_order_modes
+    basis = {"kind": "parametric", "fields": sorted(halves), "half_ranges": halves, "size": nominal.size,
+             "snapshots": snapshots, "tolerance": TOL, "checks": checks,
+             "max_mu_cr_relative_difference": worst, "within_tolerance": worst is not None and worst <= TOL,
+             "statement": (f"the nominal {n} coupled modes enriched with their first-order corrections for "
+                           f"{', '.join(sorted(halves))}" + (f" and {len(snapshots)} snapshot(s)" if snapshots else "")
+                           + f" ({nominal.size} vectors); each sample on its own {n} lowest Ritz vectors and checked "
+                           "by the trust rule; " + ("no check could be evaluated" if worst is None else
+                                                    f"{len(last)} sample(s) also re-solved exactly: mu_cr,min within "
+                                                    f"{worst:.1e} (tolerance {TOL:g})"))}
+    return samples, basis
 
 
 def _write_results(study: Study, out: Path, records: list[dict], resumed: dict, wall: float,
-                   workers: int | None, scheduler: str | None) -> dict:
+                   workers: int | None, scheduler: str | None, basis: dict) -> dict:
     fields = [d.field for d in study.vary]
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
@@ -183,7 +303,7 @@ def _write_results(study: Study, out: Path, records: list[dict], resumed: dict, 
         "n_failed": sum(status_kind(r["status"]) == "failed" for r in records),
         "n_invalid": sum(status_kind(r["status"]) == "invalid" for r in records),
         "failed": [{"sample": r["sample"], "status": r["status"]} for r in records if r["status"] != "ok"],
-        "mu_max": study.base.analysis.mu_max, "basis": study.base.analysis.basis,
+        "mu_max": study.base.analysis.mu_max, "basis": study.base.analysis.basis, "study_basis": basis,
         **stats,
         "engine": {"scheduler": scheduler or "local", "workers": workers, "wall_time_s": wall},
         "figures": _figures(records, fields, stats, out),
@@ -216,7 +336,8 @@ def _page(summary: dict, out: Path) -> None:
             ("most influential", "-" if top is None else f"{top} (Spearman rho {rho:+.2f} with mu_cr,min)"),
             ("squeal by band", ", ".join(f"{int(b['band_hz'][0])}-{int(b['band_hz'][1])} Hz: {b['probability']:.3f}"
                                          for b in summary["squeal_probability_by_band"] if b["probability"])),
-            ("model", f"{summary['basis']} basis, each sample checked by the trust rule of brakefe run")]
+            ("model", f"{summary['basis']} basis, each sample checked by the trust rule of brakefe run"),
+            ("basis of the samples", summary["study_basis"]["statement"])]
     body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
     imgs = "".join(
         f'<figure><img alt="{html.escape(k)}" src="data:image/png;base64,'

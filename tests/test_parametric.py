@@ -1,0 +1,201 @@
+"""Studies away from the nominal case on the whole brake: the parametric basis and its error control
+(coarse whole brake, 42k DOFs, 120 coupled modes).
+
+Independent truths: the structural stiffness assembled as a whole (the affine pieces must sum to
+it) and by finite differences (the derivatives of the corrections); the nominal model (the
+parametric model at the nominal case); separate runs -- a new whole-brake reference of the
+changed case: meshing, assembly, its own eigen-solve -- for the exact path; the exact path at
+every point for the parametric one.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+
+import numpy as np
+import pytest
+from conftest import WHOLE_BRAKE
+
+from brakefe.analysis.stability import stability_analysis
+from brakefe.analysis.verified import TOL, _counted, compare, point_case, study_models
+from brakefe.fe.mesh import mesh_component
+from brakefe.model_stage import model_stage
+from brakefe.params import with_overrides
+from brakefe.rom.full_order import full_order_system
+from brakefe.rom.parametric import affine_brake, parametric_basis
+from brakefe.trust import GAP_RULE
+
+CASE = WHOLE_BRAKE
+MU = np.linspace(0.0, 0.5, 51)
+
+
+@functools.lru_cache(maxsize=None)
+def _system():
+    return full_order_system(CASE, mesh_component(CASE, "drum"), mesh_component(CASE, "shoe"))
+
+
+@pytest.fixture(scope="module")
+def stage(whole_brake_cache):
+    return model_stage(CASE, whole_brake_cache)
+
+
+def _rule(st) -> dict:
+    return {"mu": MU, "f_max": st.band_hz[1], "min_gap": GAP_RULE}
+
+
+def test_the_affine_pieces_are_the_whole_brake_and_their_derivatives_exact():
+    """The pieces sum to the assembled stiffness at the nominal case; at another lining and shoe
+    material they sum to that case's assembly; the derivative of a lining modulus (its region and
+    the springs) is the central difference of the assembled system."""
+    system = _system()
+    fields = ["shoe_material.youngs_modulus", "lining_material.youngs_modulus_r", "lining_material.shear_modulus_rz"]
+    brake = affine_brake(CASE, system, fields)
+    assert {"drum", "steel"} <= set(brake.pieces) and sum(n.startswith("lining_") for n in brake.pieces) == 9
+    scale = abs(system.structure).max()
+    assert abs(brake.structure(CASE) - system.structure).max() < 1e-12 * scale
+    moved = with_overrides(CASE, ["shoe_material.youngs_modulus=1.9e11", "lining_material.youngs_modulus_r=2.5e8",
+                                  "lining_material.shear_modulus_rz=4e8"])
+    other = full_order_system(moved, system.drum_mesh, system.shoe_mesh)
+    assert abs(brake.structure(moved) - other.structure).max() < 1e-12 * scale
+    assert abs(brake.system_at(moved).a1 - other.a1).max() < 1e-12 * abs(other.a1).max()
+    h = 1e5
+    up, down = (full_order_system(with_overrides(CASE, [f"lining_material.youngs_modulus_r={2.1e8 + s * h!r}"]),
+                                  system.drum_mesh, system.shoe_mesh) for s in (1, -1))
+    fd = ((up.structure + up.a1) - (down.structure + down.a1)) / (2 * h)
+    d = brake.derivative("lining_material.youngs_modulus_r")
+    assert abs(d - fd).max() < 1e-6 * abs(fd).max()
+    with pytest.raises(ValueError, match="lining.thickness"):
+        affine_brake(CASE, system, ["lining.thickness"])
+
+
+def test_the_parametric_model_at_the_nominal_case_is_the_nominal_model(stage):
+    """On the enriched basis (the cached float32 modes refined, their corrections for k and a
+    lining modulus), the nominal case's Ritz model is the nominal coupled-mode model: the same
+    spectrum with friction and the same instabilities (the nominal modes lie in the basis)."""
+    from brakefe.analysis.verified import _nominal_modes
+
+    brake = affine_brake(CASE, _system(), ["analysis.lining_stiffness_scale", "lining_material.youngs_modulus_r"])
+    modes, classes = _nominal_modes(stage)
+    (projected,), facts = parametric_basis(brake, modes, classes, {"analysis.lining_stiffness_scale": 0.25,
+                                                                   "lining_material.youngs_modulus_r": 3e7},
+                                           [], [(brake.system, stage.model.n, None)])
+    assert stage.model.n < projected.size < 3 * stage.model.n and facts["directions"] == 2 * stage.model.n
+    reduction, freqs, phases = projected.reduction(CASE, CASE)
+    nominal = reduction.model
+    np.testing.assert_allclose(freqs, stage.reference.frequencies_hz, rtol=1e-8, atol=1e-2)  # zero modes
+    clear = stage.reference.phases != 0
+    np.testing.assert_array_equal(phases[clear], stage.reference.phases[clear])
+    for mu in (0.0, 0.3):
+        a, b = (np.sort_complex(np.linalg.eigvals(m.stiffness(mu))) for m in (nominal, stage.model))
+        assert np.abs(a - b).max() < 1e-8 * np.abs(b).max()
+    d = compare(_counted(nominal, MU, stage.band_hz[1], GAP_RULE), _counted(stage.model, MU, stage.band_hz[1],
+                                                                              GAP_RULE), MU[-1])
+    assert d["instabilities"] and d["max_mu_cr_relative_difference"] < 1e-7
+
+
+@pytest.mark.slow
+def test_exact_points_equal_separate_runs(stage, whole_brake_cache):
+    """--exact (the coupled modes re-solved on the affine system) is a separate run: a new
+    reference of the changed case (meshing, assembly with the new material, its own solve)."""
+    for point in ({"lining_material.youngs_modulus_r": 1.8e8}, {"supports.backing_plate_stiffness_z": 1e6}):
+        exact = study_models(CASE, [point], st=stage, exact=True, **_rule(stage))
+        assert exact.basis["kind"] == "exact"
+        separate = model_stage(point_case(CASE, point), whole_brake_cache).model
+        a, b = (stability_analysis(m, MU) for m in (exact.models[0], separate))
+        assert len(a.instabilities) == len(b.instabilities) >= 2
+        for x, y in zip(a.instabilities, b.instabilities):
+            assert x.modes == y.modes
+            assert abs(x.mu_cr / y.mu_cr - 1) < 1e-9  # measured 8.6e-11 (lining), 0 (a spring)
+            assert abs(x.frequency_hz / y.frequency_hz - 1) < 1e-9
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("field, values", [
+    ("k", np.linspace(0.8, 1.3, 5)),
+    ("k_h", np.linspace(0.0, 2e6, 5)),
+    ("k_bz", np.linspace(0.0, 2e6, 5)),
+    ("lining_material.youngs_modulus_r", np.linspace(1.8e8, 2.4e8, 5)),
+])
+def test_sweeps_of_each_kind_equal_exact_re_solves(stage, whole_brake_cache, field, values):
+    """At every point (not only the checked ones) the parametric basis gives every counted
+    instability within TOL in mu_cr of the point re-solved exactly (which equals a separate run,
+    above); the nominal coupled modes do not (the lining stiffness: by several per cent)."""
+    points = [{field: float(v)} for v in values]
+    study = study_models(CASE, points, st=stage, cache=whole_brake_cache, **_rule(stage))
+    b = study.basis
+    assert b["kind"] == "parametric" and b["size"] > stage.model.n and b["within_tolerance"]
+    assert [c["index"] for c in b["checks"] if c["round"] == 1] == [0, 2, 4]  # the ends and the middle
+    # the checked points against their exact re-solves (made by the study), the others here
+    assert all(c["max_mu_cr_relative_difference"] <= TOL for c in b["final_checks"])
+    between = [1, 3]
+    exact = study_models(CASE, [points[i] for i in between], st=stage, exact=True, **_rule(stage))
+    for i, model in zip(between, exact.models):
+        truth = _counted(model, MU, stage.band_hz[1], GAP_RULE)
+        assert truth.instabilities
+        d = compare(_counted(study.models[i], MU, stage.band_hz[1], GAP_RULE), truth, MU[-1])
+        assert d["max_mu_cr_relative_difference"] <= TOL, (points[i], d)
+    again = study_models(CASE, points, st=stage, cache=whole_brake_cache, **_rule(stage))
+    assert again.basis["from_cache"] and again.basis["checks"] == b["checks"]
+    np.testing.assert_array_equal(again.models[1].operator.term("friction").matrix,
+                                  study.models[1].operator.term("friction").matrix)
+    if field == "k":  # the nominal modes at k = 0.925 (the error this basis removes)
+        stale = _counted(stage.model.with_parameters(k=float(values[1])), MU, stage.band_hz[1], GAP_RULE)
+        d = compare(stale, _counted(exact.models[0], MU, stage.band_hz[1], GAP_RULE), MU[-1])
+        assert abs(d["mu_cr_min"] / d["exact_mu_cr_min"] - 1) > 0.02  # measured 2.7 %
+
+
+@pytest.mark.slow
+def test_a_wide_range_is_enriched_and_its_error_shrinks(stage, whole_brake_cache):
+    """k from 0.5 to 2.0: the first-order corrections alone miss the ends by more than TOL; the
+    exact modes there join the basis, and the checks between, and the middle again, fall below
+    it."""
+    points = [{"k": float(v)} for v in np.linspace(0.5, 2.0, 16)]
+    study = study_models(CASE, points, st=stage, cache=whole_brake_cache, **_rule(stage))
+    b = study.basis
+    first = {c["index"]: c["max_mu_cr_relative_difference"] for c in b["checks"] if c["round"] == 1}
+    assert max(first.values()) > TOL  # measured 3.0e-3 and 2.2e-3 at the ends
+    assert b["snapshots"] and all(p in [c["point"] for c in b["checks"]] for p in b["snapshots"])
+    later = [c for c in b["checks"] if c["round"] > 1]
+    assert later and all(c["max_mu_cr_relative_difference"] <= TOL for c in later)
+    final = {c["index"]: c["max_mu_cr_relative_difference"] for c in b["final_checks"]}
+    middle = next(i for i in first if not any(c["index"] == i and c["snapshot"] for c in b["final_checks"]))
+    assert final[middle] < first[middle] / 10  # measured 4.9e-4 -> 5.4e-7
+    assert b["within_tolerance"] and b["max_mu_cr_relative_difference"] <= TOL
+    assert b["size"] > study_models(CASE, points[:1] + points[-1:], st=stage, cache=whole_brake_cache,
+                                    exact=True, **_rule(stage)).models[0].n
+
+
+@pytest.mark.slow
+def test_the_sweep_command_states_its_basis(tmp_path, capsys, monkeypatch, whole_brake_cache):
+    """``brakefe sweep`` on a lining modulus: the basis and its checks in the JSON and on the
+    console; ``--exact`` states an exact basis and agrees within the stated tolerance."""
+    from brakefe.cli import main
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(whole_brake_cache))
+    base = ["sweep", "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "contact.n_theta=40",
+            "--set", "contact.n_z=8", "--set", "analysis.full_order_modes=120", "--set", "analysis.sweep_mu_steps=51",
+            "--param", "lining_material.youngs_modulus_r", "--values", "1.9e8:2.3e8:3"]
+    assert main([*base, "--out", str(tmp_path / "p")]) == 0
+    assert "basis (parametric): the nominal 120 coupled modes enriched" in capsys.readouterr().out
+    assert main([*base, "--exact", "--out", str(tmp_path / "e")]) == 0
+    p, e = (json.loads((tmp_path / n / "sweep_lining_material.youngs_modulus_r.json").read_text()) for n in "pe")
+    assert p["basis"]["kind"] == "parametric" and len(p["basis"]["checks"]) == 3
+    assert e["basis"]["kind"] == "exact"
+    np.testing.assert_allclose(p["mu_cr_min"], e["mu_cr_min"], rtol=TOL)
+    assert main(["sweep", "--param", "lining.thickness", "--values", "0.004:0.006:3",
+                 "--out", str(tmp_path / "x")]) == 2
+    assert "--param" in capsys.readouterr().err
+
+
+def test_a_sweep_of_a_field_no_basis_depends_on_is_exact(whole_brake_cache):
+    """A damping ratio does not enter the coupled modes (the reference's inputs have no damping
+    field): the nominal basis is exact for it, and the study says so, without any re-solve."""
+    damped = with_overrides(CASE, ["damping.drum_modal_ratio=0.01"])
+    st = model_stage(damped, whole_brake_cache)
+    study = study_models(damped, [{"zeta_d": 0.0}, {"zeta_d": 0.02}], st=st, **_rule(st))
+    assert study.basis["kind"] == "nominal" and study.exact_at is None
+    for model, zeta in zip(study.models, (0.0, 0.02)):
+        expected = st.model.with_parameters(zeta_d=zeta)
+        assert model.values == expected.values
+        np.testing.assert_array_equal(model.damping_matrix(0.2), expected.damping_matrix(0.2))
