@@ -25,10 +25,11 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES
-from brakefe.analysis.design import best_lining_index, design_direction
+from brakefe.analysis.design import RELATIVE_STEP as DESIGN_STEP, ZERO_STEPS, best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
-from brakefe.analysis.verified import study_models
+from brakefe.analysis.verified import StudyModels, study_models
+from brakefe.rom.parametric import SPRING_FIELDS, field_value
 from brakefe.io import atomic_write_text, results_folder
 from brakefe.model_stage import ModelStage, model_stage
 from brakefe.params import Case, as_dict
@@ -57,13 +58,15 @@ def stability_stage(case: Case, model: ReducedModel) -> Stability:
 
 @dataclass(frozen=True, eq=False)
 class LiningMap:
-    """The lining-stiffness map stage: the sweep, the basis it ran on (with its measured error,
-    :class:`brakefe.analysis.verified.StudyModels`), and the exact re-solve of the point it
-    advises (None: no advice away from the nominal k, or that point was already exact)."""
+    """The lining-stiffness map stage: the sweep, the basis it ran on (with its measured error),
+    the exact re-solve of the point it advises (None: no advice away from the nominal k, or that
+    point was already exact), and the study's models (:class:`brakefe.analysis.verified.
+    StudyModels`: the design direction's steps follow its basis)."""
 
     sweep: StiffnessSweep
     basis: dict
     advised: dict | None
+    study: StudyModels
 
 
 def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> LiningMap:
@@ -77,7 +80,11 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
     mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
     rule = {"f_max": st.band_hz[1], "min_gap": GAP_RULE}
-    study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, **rule)
+    # the supports' corrections too (a handful of directions: their springs are of low rank), so
+    # that the design direction's steps follow the coupled modes as well
+    supports = {f: DESIGN_STEP * v if v else ZERO_STEPS["N/m"]
+                for f, v in ((f, field_value(case, f)) for f in SPRING_FIELDS if f.startswith("supports."))}
+    study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, also=supports, **rule)
     models = list(study.models)
     sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
     advised, exact = None, set()
@@ -93,7 +100,7 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
         after = float(sweep.mu_cr_min[best])
         advised = {"k": float(ks[best]), "parametric_mu_cr_min": None if np.isnan(before) else before,
                    "exact_mu_cr_min": None if np.isnan(after) else after}
-    return LiningMap(sweep, study.basis, advised)
+    return LiningMap(sweep, study.basis, advised, study)
 
 
 def without_damping(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> dict:
@@ -288,7 +295,7 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, lining
         "headline": top,
         "squeal_propensity": squeal_propensity(None if top is None else top["mu_cr"], a.mu_max),
         "without_damping": plain,
-        "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale, a.mu_max),
+        "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale, a.mu_max, lining.study),
         "mu_range": [a.mu_min, a.mu_max],
         "trust": trust_summary(st, case, checks, result),
         "lining_stiffness_map": {

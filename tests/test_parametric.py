@@ -59,12 +59,12 @@ def test_the_affine_pieces_are_the_whole_brake_and_their_derivatives_exact():
     other = full_order_system(moved, system.drum_mesh, system.shoe_mesh)
     assert abs(brake.structure(moved) - other.structure).max() < 1e-12 * scale
     assert abs(brake.system_at(moved).a1 - other.a1).max() < 1e-12 * abs(other.a1).max()
+    # the derivative of the region's stiffness (D = S^-1 of the moduli) and the springs: a central
+    # difference of the affine system, which equals the assembly (above)
     h = 1e5
-    up, down = (full_order_system(with_overrides(CASE, [f"lining_material.youngs_modulus_r={2.1e8 + s * h!r}"]),
-                                  system.drum_mesh, system.shoe_mesh) for s in (1, -1))
-    fd = ((up.structure + up.a1) - (down.structure + down.a1)) / (2 * h)
-    d = brake.derivative("lining_material.youngs_modulus_r")
-    assert abs(d - fd).max() < 1e-6 * abs(fd).max()
+    up, down = (with_overrides(CASE, [f"lining_material.youngs_modulus_r={2.1e8 + s * h!r}"]) for s in (1, -1))
+    fd = ((brake.structure(up) + brake.system_at(up).a1) - (brake.structure(down) + brake.system_at(down).a1)) / (2 * h)
+    assert abs(brake.derivative("lining_material.youngs_modulus_r") - fd).max() < 1e-6 * abs(fd).max()
     with pytest.raises(ValueError, match="lining.thickness"):
         affine_brake(CASE, system, ["lining.thickness"])
 
@@ -164,6 +164,30 @@ def test_a_wide_range_is_enriched_and_its_error_shrinks(stage, whole_brake_cache
     assert b["within_tolerance"] and b["max_mu_cr_relative_difference"] <= TOL
     assert b["size"] > study_models(CASE, points[:1] + points[-1:], st=stage, cache=whole_brake_cache,
                                     exact=True, **_rule(stage)).models[0].n
+
+
+@pytest.mark.slow
+def test_the_design_steps_follow_the_coupled_modes(stage, whole_brake_cache):
+    """d mu_cr / dk of the headline pair along the parametric basis against central differences of
+    separate runs (exact re-solves at k = 0.99, 1.01): within 1e-3 (measured 1.4e-4), where the
+    nominal basis (the analytic derivative on the nominal modes) is 6.4 % off."""
+    from brakefe.analysis.sensitivity import family_onset_derivative, onset_derivative
+
+    x = _counted(stage.model, MU, stage.band_hz[1], GAP_RULE).instabilities[0]
+    study = study_models(CASE, [{"k": 0.9}, {"k": 1.1}], st=stage, cache=whole_brake_cache,
+                         also={"supports.hydraulic_stiffness": 1e6}, **_rule(stage))
+    assert study.basis["corrections"] == ["analysis.lining_stiffness_scale", "supports.hydraulic_stiffness"]
+    family = family_onset_derivative(stage.model, lambda v: study.model_at({"analysis.lining_stiffness_scale": v}),
+                                     x.mu_cr, x.frequency_hz, 1.0, 0.1)
+    exact = study_models(CASE, [{"k": 0.99}, {"k": 1.01}], st=stage, exact=True, **_rule(stage))
+
+    def onset(model):
+        found = _counted(model, MU, None, None).instabilities
+        return min(found, key=lambda y: abs(y.frequency_hz / x.frequency_hz - 1) + abs(y.mu_cr - x.mu_cr)).mu_cr
+
+    fd = (onset(exact.models[1]) - onset(exact.models[0])) / 0.02
+    assert family == pytest.approx(fd, rel=1e-3)
+    assert abs(onset_derivative(stage.model, x.mu_cr, x.frequency_hz, "k") / fd - 1) > 0.03  # measured 6.4 %
 
 
 @pytest.mark.slow

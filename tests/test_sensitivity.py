@@ -263,3 +263,21 @@ def test_onset_derivative_equals_finite_differences_of_the_onsets():
             v0 = model.values[name]
             fd = (onset(v0 + h) - onset(v0 - h)) / (2 * h)
             assert onset_derivative(model, x.mu_cr, x.frequency_hz, name) == pytest.approx(fd, rel=tol)
+
+
+def test_the_family_derivative_of_a_fixed_basis_is_the_analytic_one():
+    """Along a family whose basis does not change with p (the model with its value set), the
+    finite-difference form of the onset derivative (central, and second-order forward from a
+    zero stiffness) is the analytic one."""
+    from test_rom import _model
+
+    from brakefe.analysis.sensitivity import family_onset_derivative, onset_derivative
+
+    for overrides in (("supports.hydraulic_stiffness=1e6",), ()):
+        model = _model(overrides=overrides)
+        x = stability_analysis(model, np.linspace(0, 0.6, 121)).instabilities[0]
+        for name, step in (("k", 0.1), ("k_h", 1e6)):
+            nominal = model.values[name]
+            d = family_onset_derivative(model, lambda v: model.with_parameters(**{name: v}), x.mu_cr,
+                                        x.frequency_hz, nominal, step)
+            assert d == pytest.approx(onset_derivative(model, x.mu_cr, x.frequency_hz, name), rel=1e-5, abs=1e-12)

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from brakefe.analysis.damped import damped_onset_derivatives
-from brakefe.analysis.sensitivity import onset_derivative
+from brakefe.analysis.sensitivity import family_onset_derivative, onset_derivative
 from brakefe.analysis.sweeps import StiffnessSweep
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.operator import PARAMETERS
@@ -57,11 +57,26 @@ def _map(sweep: StiffnessSweep, nominal: float) -> dict:
     }
 
 
-def _steps(model: ReducedModel, headline: dict, mu_max: float) -> list[dict]:
+def _step(name: str, nominal: float) -> float:
+    """The size of the step of parameter ``name`` from ``nominal`` (its unit)."""
+    return RELATIVE_STEP * abs(nominal) if nominal != 0 else ZERO_STEPS[PARAMETERS[name].unit]
+
+
+def _steps(model: ReducedModel, headline: dict, mu_max: float, family=None) -> list[dict]:
     out = []
     names, mu_cr, f = model.parameters[1:], headline["mu_cr"], headline["frequency_hz"]
     derivatives = (damped_onset_derivatives(model, mu_cr, f, names) if model.damped
                    else {name: onset_derivative(model, mu_cr, f, name) for name in names})
+    followed = set()
+    if family is not None and family.model_at is not None and not model.damped:
+        for name in names:
+            field = PARAMETERS[name].field
+            if field in family.basis.get("corrections", ()):
+                nominal = float(model.values[name])
+                derivatives[name] = family_onset_derivative(
+                    model, lambda v, field=field: family.model_at({field: v}), mu_cr, f, nominal,
+                    _step(name, nominal))
+                followed.add(name)
     absolute = model.values.get("dmu_dv", 0.0) != 0.0  # the law is stated by its absolute slope
     for name in names:
         nominal = float(model.values[name])
@@ -71,19 +86,20 @@ def _steps(model: ReducedModel, headline: dict, mu_max: float) -> list[dict]:
         if (name == "dmu_dv" and not absolute) or (name == "dphi_dv" and absolute):
             continue  # the slope of the other form of the friction law: not a change of this case
         unit = PARAMETERS[name].unit
-        step = RELATIVE_STEP * abs(nominal) if nominal != 0 else ZERO_STEPS[unit]
+        step = _step(name, nominal)
         # the direction that raises mu_cr, if the parameter can go that way (stiffnesses and
         # damping ratios >= 0; the friction-velocity slope either way)
         sign = 1.0 if d >= 0 or (unit != "s/m" and nominal - step < 0) else -1.0
         out.append({"parameter": PARAMETERS[name].field or name, "meaning": PARAMETERS[name].meaning,
                     "unit": unit, "nominal": nominal,
                     "d_mu_cr": d, "step": sign * step, "mu_cr_change": d * sign * step,
-                    "beyond_range": bool(headline["mu_cr"] + d * sign * step > mu_max)})
+                    "beyond_range": bool(headline["mu_cr"] + d * sign * step > mu_max),
+                    "basis": "parametric" if name in followed else "nominal"})
     return sorted(out, key=lambda r: -r["mu_cr_change"])
 
 
 def design_direction(model: ReducedModel, headline: dict | None, sweep: StiffnessSweep,
-                     nominal_k: float, mu_max: float) -> dict:
+                     nominal_k: float, mu_max: float, family=None) -> dict:
     """The design direction of ``summary.json``.
 
     Parameters
@@ -99,6 +115,14 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
     mu_max
         The end of the friction range: a step whose linear estimate moves the onset beyond it is
         marked ``beyond_range`` (the estimate says the pair leaves the range, not where it goes).
+    family
+        The models of a study on the parametric basis (:class:`brakefe.analysis.verified.
+        StudyModels`), or None: the derivative of every parameter whose field the basis has
+        corrections for follows the basis (:func:`brakefe.analysis.sensitivity.
+        family_onset_derivative`: what separate runs at nearby values give, the whole brake's
+        coupled modes changing with k and the supports), marked ``"basis": "parametric"``; the
+        others (damping; every parameter of a damped model) are analytic on the nominal basis,
+        which does not depend on them or is kept (``"nominal"``).
 
     Returns
     -------
@@ -108,7 +132,7 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
     (empty without a headline); ``steps_note`` says why there are none for a headline that has
     no linear estimate (a mode unstable without friction).
     """
-    steps = [] if headline is None else _steps(model, headline, mu_max)
+    steps = [] if headline is None else _steps(model, headline, mu_max, family)
     note = None
     if headline is not None and not steps:
         note = ("the headline mode is unstable without friction (it grows from mu = 0): there is no onset "

@@ -27,6 +27,7 @@ __all__ = [
     "eigenvalue_derivatives",
     "eigenvector_sensitivity",
     "onset_derivative",
+    "family_onset_derivative",
     "NearApproach",
     "classify_near_approaches",
 ]
@@ -164,3 +165,36 @@ def onset_derivative(model: ReducedModel, mu_cr: float, frequency_hz: float, par
     d = s[i] - s[j]
     den = d * (ds_mu[i] - ds_mu[j])
     return float(np.real(-(d * (ds_p[i] - ds_p[j])) / den)) if den != 0 else float("nan")
+
+
+def family_onset_derivative(model: ReducedModel, at, mu_cr: float, frequency_hz: float, nominal: float,
+                            step: float, offset: float = 1e-4) -> float:
+    """d mu_cr / d p along a family of models whose basis itself depends on p (the whole brake's
+    coupled modes: a separate run at p + h projects on its own modes), by the rule of
+    :func:`onset_derivative` with dg/dp a finite difference of g = (s1 - s2)^2 over the family:
+    ``at(value)`` is the model at p = value (``nominal``: the value of ``model``). Central with
+    h = 1e-4 ``step`` where p - h is allowed (``nominal`` > h), else second-order forward
+    (a stiffness that is zero today). dg/dmu is analytic (no basis depends on mu).
+
+    Returns d mu_cr / d p [1 / unit of p], NaN where :func:`onset_derivative` has none.
+    """
+    if mu_cr <= 0:
+        return float("nan")
+    mu = mu_cr * (1.0 - offset)
+    target = (2 * np.pi * frequency_hz) ** 2
+    s, ds_mu = eigenvalue_derivatives(model, "mu", mu)
+    i, j = np.argsort(np.abs(s - target))[:2]
+    d = s[i] - s[j]
+    den = d * (ds_mu[i] - ds_mu[j])
+
+    def g(m: ReducedModel) -> complex:
+        e = sla.eigvals(m.stiffness(mu))
+        a, b = e[np.argsort(np.abs(e - target))[:2]]
+        return (a - b) ** 2
+
+    h = 1e-4 * abs(step)
+    if nominal > h:
+        dg = (g(at(nominal + h)) - g(at(nominal - h))) / (2 * h)
+    else:
+        dg = (-3 * g(model) + 4 * g(at(nominal + h)) - g(at(nominal + 2 * h))) / (2 * h)
+    return float(np.real(-0.5 * dg / den)) if den != 0 else float("nan")

@@ -14,8 +14,9 @@ lining region as the sum over the nine entries D_ab of its (orthotropic, cylindr
 stiffness of D_ab times its stiffness at a unit entry -- the element stiffness is linear in D
 at every quadrature point --, the lining springs k_n = E_r A_n / h times r_lin = E_r / E_r0), and
 the nominal coupled modes X are enriched, for every field f a study varies, with their
-first-order corrections (K0 - sigma M)^-1 (dK / df) X scaled by the field's half range, and with
-the exact modes of snapshot cases; the new directions are compressed by POD (``POD_TOL``) and
+first-order corrections (K0 - sigma M)^-1 (dK / df) X (for a support, whose springs are of low
+rank, with a few Krylov blocks more: ``KRYLOV_DEPTH``), and with the exact modes of snapshot
+cases; each source's new directions are compressed by POD on its own scale (``POD_TOL``), and
 everything is projected once (:func:`parametric_basis`). A model at any case of the study is then
 Rayleigh-Ritz on that space: the lowest N Ritz vectors of K(case) at mu = 0, per half-turn class,
 and every term projected on them (:meth:`ProjectedBrake.reduction`) -- the same construction as
@@ -353,6 +354,36 @@ def _pod(directions: np.ndarray, x: np.ndarray, mc: sp.spmatrix, tol: float) -> 
     return q
 
 
+#: Merging the compressed directions of all sources, those within this of the others' span are
+#: dropped (numerical dependence).
+DEPENDENT_TOL = 1e-8
+#: A field whose corrections span at most this many directions (a support's springs: a few
+#: rows) gets KRYLOV_DEPTH blocks of them.
+LOW_RANK = 64
+#: Blocks of the corrections of a low-rank field: (K0 - sigma M)^-1 (M (K0 - sigma M)^-1)^j dK X
+#: for j < KRYLOV_DEPTH, outside the span of X. The exact change of mode i is (K0 - lambda_i
+#: M)^-1 dK x_i outside X, whose expansion in lambda_i converges with the ratio lambda_i /
+#: lambda_(N+1) (<= 1/4 in the trust band); the first block is its static part. Coarse brake,
+#: d mu_cr / dk_h of the headline pair against separate runs: 0.8 % with one block, 0.54 % with
+#: four (what remains is the change of the modes near the top of the basis, which no expansion
+#: about the nominal modes follows); costs a few solves (the supports have a few rows).
+KRYLOV_DEPTH = 4
+
+
+def _corrections(solve, rhs: np.ndarray, x: np.ndarray, mc: sp.spmatrix, tol: float) -> np.ndarray:
+    """The first-order corrections (K0 - sigma M)^-1 rhs of the modes ``x`` (rhs = dK x), and
+    for a low-rank dK their next KRYLOV_DEPTH - 1 Krylov blocks, outside the span of x,
+    compressed (POD to ``tol`` of the largest) and M-orthonormal."""
+    q = _pod(solve.matmat(rhs), x, mc, tol)
+    if q.shape[1] > LOW_RANK:
+        return q
+    blocks = [q]
+    for _ in range(KRYLOV_DEPTH - 1):
+        q = _pod(solve.matmat(mc @ q), np.column_stack([x, *blocks]), mc, tol)
+        blocks.append(q)
+    return np.column_stack(blocks)
+
+
 def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray, fields: dict,
                      snapshots: list[tuple[np.ndarray, np.ndarray]], systems: list[tuple[FullOrderSystem, int, sp.spmatrix | None]],
                      tol: float = POD_TOL) -> tuple[list[ProjectedBrake], dict]:
@@ -368,8 +399,8 @@ def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray,
     classes
         Their half-turn classes (+1, -1; 0 without symmetry).
     fields
-        Case field -> half range of the study: the first-order corrections of the modes for
-        each are scaled by it before the compression.
+        Case field -> half range of the study (for the record; the corrections of each field are
+        compressed on their own scale).
     snapshots
         Exact coupled modes at other cases and their classes, ``(modes (n_dofs, n), classes (n,))``
         each.
@@ -402,17 +433,18 @@ def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray,
         v, _, _ = m_orthonormalise(v, mc @ v)
         w, y = sla.eigh(v.T @ (kc @ v))
         x = v @ y[:, :x.shape[1]]
-        dirs = [solve.matmat(_reduce(d, t) @ x) * half for (f, half), d in
-                zip(fields.items(), derivatives.values())]
+        # every source of directions compressed on its own scale, then merged: only directions
+        # that others already hold (to DEPENDENT_TOL) are dropped
+        dirs = [_corrections(solve, _reduce(d, t) @ x, x, mc, tol) for d in derivatives.values()]
         for snap, snap_classes in snapshots:
             s = snap[:, snap_classes == sign] if t is not None else snap
-            dirs.append(np.asarray(s if t is None else t.T @ s, dtype=float))
+            dirs.append(_pod(np.asarray(s if t is None else t.T @ s, dtype=float), x, mc, tol))
         common = np.column_stack(dirs) if dirs else np.zeros((x.shape[0], 0))
         facts["directions"] += common.shape[1]
         for i, (sys_i, _, dk) in enumerate(systems):
-            extra = [] if dk is None else [solve.matmat(_reduce(dk, t) @ x)]
+            extra = [] if dk is None else [_pod(solve.matmat(_reduce(dk, t) @ x), x, mc, tol)]
             both = np.column_stack([common, *extra])
-            v = np.column_stack([x, _pod(both, x, mc, tol)]) if both.shape[1] else x
+            v = np.column_stack([x, _pod(both, x, mc, DEPENDENT_TOL)]) if both.shape[1] else x
             bases[i].append((sign, t, v))
     out = []
     for (sys_i, n_keep, _), parts in zip(systems, bases):
