@@ -3,6 +3,7 @@ model, against an exact re-solve at every point (not only the checked ones).
 
 Run:  python benchmarks/parametric_studies.py sweep [--coarse]     # the paper's Fig. 9: k 0.8-1.3, 26 points
       python benchmarks/parametric_studies.py map [--coarse] [--k 11] [--kh 13]  # k x k_h map
+      python benchmarks/parametric_studies.py uq [--coarse] [--samples 12]  # lining moduli, 10 % scatter
 
 For every point: mu_cr,min on the nominal coupled modes (what the studies used before), on the
 parametric basis, and on the point's own coupled modes (exact); the relative differences; the
@@ -41,12 +42,15 @@ def _rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("study", choices=("sweep", "map"))
+    parser.add_argument("study", choices=("sweep", "map", "uq"))
+    parser.add_argument("--samples", type=int, default=12, help="uq: samples (seed 1, 2 workers)")
     parser.add_argument("--coarse", action="store_true")
     parser.add_argument("--k", type=int, default=11, help="map: k values (0.8-1.3)")
     parser.add_argument("--kh", type=int, default=13, help="map: k_h values (0-3e6 N/m)")
     args = parser.parse_args()
     case = with_overrides(Case(), COARSE) if args.coarse else Case()
+    if args.study == "uq":
+        return _uq(case, args)
     a = case.analysis
     st = model_stage(case)
     mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
@@ -109,6 +113,45 @@ def main() -> None:
     print(json.dumps({k: out[k] for k in ("max_relative_difference", "points_within_1e-3", "seconds",
                                           "seconds_per_point")}, indent=2))
     print(f"basis: {par_study.basis['statement']}")
+    print(f"wrote {path}")
+
+
+def _uq(case: Case, args) -> None:
+    """The robustness study of the README (both lining moduli, 10 % normal scatter) on the
+    parametric basis and with --exact, the same samples, 2 workers each."""
+    import tempfile
+
+    from brakefe.uq.distributions import parse_vary
+    from brakefe.uq.study import Study, run_study
+
+    vary = tuple(parse_vary(t) for t in ("lining_material.youngs_modulus_r=normal:2.1e8:2.1e7",
+                                         "lining_material.youngs_modulus_theta=normal:6e9:6e8"))
+    out = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
+           "case": "coarse" if args.coarse else "nominal", "samples": args.samples, "workers": 2}
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, exact in (("parametric", False), ("exact", True)):
+            t0 = time.perf_counter()
+            s = run_study(Study(case, vary, args.samples, 1, "mc", exact), Path(tmp) / name, workers=2)
+            wall = time.perf_counter() - t0
+            out[name] = {"wall_s": wall, "seconds_per_sample_per_worker": 2 * wall / args.samples,
+                         "probability_unstable": s["probability_unstable"],
+                         "probability_unstable_95ci": s["probability_unstable_95ci"],
+                         "mu_cr_min_quantiles": s["mu_cr_min_quantiles"],
+                         "basis": {k: v for k, v in s["study_basis"].items() if k != "checks"},
+                         "checks": s["study_basis"].get("checks")}
+            rows = (Path(tmp) / name / "samples.csv").read_text().splitlines()[1:]
+            out[name]["mu_cr_min"] = [None if r.split(",")[3] == "" else float(r.split(",")[3]) for r in rows]
+    pairs = [(a, b) for a, b in zip(out["parametric"]["mu_cr_min"], out["exact"]["mu_cr_min"]) if a and b]
+    out["max_sample_relative_difference"] = max((abs(a / b - 1) for a, b in pairs), default=None)
+    folder = Path(__file__).parent / "results"
+    folder.mkdir(exist_ok=True)
+    path = folder / f"parametric_uq_{out['case']}.json"
+    path.write_text(json.dumps(out, indent=2) + "\n")
+    print(json.dumps({k: v for k, v in out.items() if k not in ("parametric", "exact")}, indent=2))
+    for name in ("parametric", "exact"):
+        o = out[name]
+        print(name, f"{o['wall_s']:.0f} s, {o['seconds_per_sample_per_worker']:.1f} s/sample/worker, "
+              f"P = {o['probability_unstable']} {o['probability_unstable_95ci']}, q = {o['mu_cr_min_quantiles']}")
     print(f"wrote {path}")
 
 

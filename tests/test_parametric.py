@@ -195,6 +195,7 @@ def test_the_sweep_command_states_its_basis(tmp_path, capsys, monkeypatch, whole
     """``brakefe sweep`` on a lining modulus: the basis and its checks in the JSON and on the
     console; ``--exact`` states an exact basis and agrees within the stated tolerance."""
     from brakefe.cli import main
+    from brakefe.fe.store import CacheWarning
 
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(whole_brake_cache))
     base = ["sweep", "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "contact.n_theta=40",
@@ -202,6 +203,14 @@ def test_the_sweep_command_states_its_basis(tmp_path, capsys, monkeypatch, whole
             "--param", "lining_material.youngs_modulus_r", "--values", "1.9e8:2.3e8:3"]
     assert main([*base, "--out", str(tmp_path / "p")]) == 0
     assert "basis (parametric): the nominal 120 coupled modes enriched" in capsys.readouterr().out
+    entry = max(whole_brake_cache.glob("study-*.npz"), key=lambda p: p.stat().st_mtime)
+    entry.write_bytes(entry.read_bytes()[:2000])  # a corrupt study basis is rebuilt, the same
+    with pytest.warns(CacheWarning, match="rebuilding corrupt cache entry"):
+        assert main([*base, "--out", str(tmp_path / "p2")]) == 0
+    np.testing.assert_allclose(
+        json.loads((tmp_path / "p2" / "sweep_lining_material.youngs_modulus_r.json").read_text())["mu_cr_min"],
+        json.loads((tmp_path / "p" / "sweep_lining_material.youngs_modulus_r.json").read_text())["mu_cr_min"],
+        rtol=1e-9)
     assert main([*base, "--exact", "--out", str(tmp_path / "e")]) == 0
     p, e = (json.loads((tmp_path / n / "sweep_lining_material.youngs_modulus_r.json").read_text()) for n in "pe")
     assert p["basis"]["kind"] == "parametric" and len(p["basis"]["checks"]) == 3

@@ -226,7 +226,7 @@ def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float
     n = case.analysis.full_order_modes
     if exact:
         brake = _Brake(case, st, basis_fields)
-        out = [brake.exact(c) for c in cases]
+        out = [brake.exact(c)[:2] for c in cases]  # not the modes: (n_dofs, N) per point
         return StudyModels(tuple(points), tuple(r[0].model for r in out), tuple(float(r[1][-1]) for r in out),
                            {"kind": "exact", "fields": fields, "size": n,
                             "statement": f"every point re-solved on its own {n} coupled modes"})
@@ -239,6 +239,18 @@ def _separate_runs(case: Case, points, cases, cache, fields) -> StudyModels:
     return StudyModels(tuple(points), tuple(s.model for s in stages), tuple(s.top_hz for s in stages),
                        {"kind": "separate runs", "fields": fields, "size": stages[0].model.n,
                         "statement": "every point its own model stage (FE inputs change)"})
+
+
+def _read_basis(path: Path, inputs: dict, make):
+    """``make(arrays)`` of the cached study basis at ``path`` (ValueError, to be rebuilt, if it is
+    unreadable, made from other inputs, or lacks an array)."""
+    d = read_npz(path, "study basis")
+    try:
+        if str(d["inputs"]) != canonical_json(inputs):
+            raise ValueError("made from other inputs")
+        return make(d)
+    except (KeyError, ValueError) as exc:
+        raise ValueError(f"{path}: unusable study basis ({type(exc).__name__}: {exc})") from None
 
 
 def _study_inputs(case: Case, points, basis_fields, halves, f_max, min_gap, mu, tol) -> dict:
@@ -277,13 +289,15 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, also, mu, 
             failed = []
             for i in pending:
                 red, freqs, _, psi, cls = brake.exact(cases[i])
-                exact_results[i] = (_counted(red.model, mu, f_max, min_gap), (psi, cls))
+                exact_results[i] = (_counted(red.model, mu, f_max, min_gap), None)
                 diff = compare(_counted(models[i], mu, f_max, min_gap), exact_results[i][0], mu[-1])
                 checks.append({"point": points[i], "index": i, "round": round_, "basis_size": projected.size,
                                **diff})
                 say(f"study: check at {points[i]}: mu_cr differs by {diff['max_mu_cr_relative_difference']:.2e}")
                 if diff["max_mu_cr_relative_difference"] > tol:
                     failed.append(i)
+                    exact_results[i] = (exact_results[i][0], (psi, cls))  # a snapshot to be
+                del psi
             checked.update(pending)
             if not failed or round_ == MAX_ROUNDS:
                 break
@@ -306,13 +320,8 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, also, mu, 
         return projected, record
 
     def load(path: Path):
-        d = read_npz(path, "study basis")
-        try:
-            if str(d["inputs"]) != canonical_json(inputs):
-                raise ValueError("made from other inputs")
-            return ProjectedBrake.from_arrays(d, "", contact_grid(case)), json.loads(str(d["record"]))
-        except (KeyError, ValueError) as exc:
-            raise ValueError(f"{path}: unusable study basis ({type(exc).__name__}: {exc})") from None
+        return _read_basis(path, inputs, lambda d: (ProjectedBrake.from_arrays(d, "", contact_grid(case)),
+                                                    json.loads(str(d["record"]))))
 
     def save(_, path: Path) -> None:
         write_entry(path, {k: v for k, v in stored.items() if k != "snapshot_points"}, inputs)
@@ -388,15 +397,10 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
         return nominal, doubled
 
     def load(p: Path):
-        d = read_npz(p, "study basis")
-        try:
-            if str(d["inputs"]) != canonical_json(inputs):
-                raise ValueError("made from other inputs")
-            return (ProjectedBrake.from_arrays(d, "", contact_grid(case)),
-                    ProjectedBrake.from_arrays({k[8:]: v for k, v in d.items() if k.startswith("doubled_")}, "",
-                                               contact_grid(doubled_case(case))))
-        except (KeyError, ValueError) as exc:
-            raise ValueError(f"{p}: unusable study basis ({type(exc).__name__}: {exc})") from None
+        return _read_basis(p, inputs, lambda d: (
+            ProjectedBrake.from_arrays(d, "", contact_grid(case)),
+            ProjectedBrake.from_arrays({k[8:]: v for k, v in d.items() if k.startswith("doubled_")}, "",
+                                       contact_grid(doubled_case(case)))))
 
     (nominal, doubled), hit = cached(path, load, build, lambda _, p: write_entry(p, stored, inputs))
     return nominal, doubled, hit
