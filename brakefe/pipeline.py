@@ -25,11 +25,10 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES
-from brakefe.analysis.design import RELATIVE_STEP as DESIGN_STEP, ZERO_STEPS, best_lining_index, design_direction
+from brakefe.analysis.design import best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.analysis.verified import StudyModels, study_models
-from brakefe.rom.parametric import SPRING_FIELDS, field_value
 from brakefe.io import atomic_write_text, results_folder
 from brakefe.model_stage import ModelStage, model_stage
 from brakefe.params import Case, as_dict
@@ -80,11 +79,7 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
     mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
     rule = {"f_max": st.band_hz[1], "min_gap": GAP_RULE}
-    # the supports' corrections too (a handful of directions: their springs are of low rank), so
-    # that the design direction's steps follow the coupled modes as well
-    supports = {f: DESIGN_STEP * v if v else ZERO_STEPS["N/m"]
-                for f, v in ((f, field_value(case, f)) for f in SPRING_FIELDS if f.startswith("supports."))}
-    study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, also=supports, **rule)
+    study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, **rule)
     models = list(study.models)
     sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
     advised, exact = None, set()

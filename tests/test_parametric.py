@@ -80,7 +80,8 @@ def test_the_parametric_model_at_the_nominal_case_is_the_nominal_model(stage):
     (projected,), facts = parametric_basis(brake, modes, classes, {"analysis.lining_stiffness_scale": 0.25,
                                                                    "lining_material.youngs_modulus_r": 3e7},
                                            [], [(brake.system, stage.model.n, None)])
-    assert stage.model.n < projected.size < 3 * stage.model.n and facts["directions"] == 2 * stage.model.n
+    n = stage.model.n
+    assert n < facts["directions"] <= 2 * n and n < projected.size <= n + facts["directions"]
     reduction, freqs, phases = projected.reduction(CASE, CASE)
     nominal = reduction.model
     np.testing.assert_allclose(freqs, stage.reference.frequencies_hz, rtol=1e-8, atol=1e-2)  # zero modes
@@ -169,14 +170,12 @@ def test_a_wide_range_is_enriched_and_its_error_shrinks(stage, whole_brake_cache
 @pytest.mark.slow
 def test_the_design_steps_follow_the_coupled_modes(stage, whole_brake_cache):
     """d mu_cr / dk of the headline pair along the parametric basis against central differences of
-    separate runs (exact re-solves at k = 0.99, 1.01): within 1e-3 (measured 1.4e-4), where the
+    separate runs (exact re-solves at k = 0.99, 1.01): within 1e-3 (measured 3.1e-4), where the
     nominal basis (the analytic derivative on the nominal modes) is 6.4 % off."""
     from brakefe.analysis.sensitivity import family_onset_derivative, onset_derivative
 
     x = _counted(stage.model, MU, stage.band_hz[1], GAP_RULE).instabilities[0]
-    study = study_models(CASE, [{"k": 0.9}, {"k": 1.1}], st=stage, cache=whole_brake_cache,
-                         also={"supports.hydraulic_stiffness": 1e6}, **_rule(stage))
-    assert study.basis["corrections"] == ["analysis.lining_stiffness_scale", "supports.hydraulic_stiffness"]
+    study = study_models(CASE, [{"k": 0.9}, {"k": 1.1}], st=stage, cache=whole_brake_cache, **_rule(stage))
     family = family_onset_derivative(stage.model, lambda v: study.model_at({"analysis.lining_stiffness_scale": v}),
                                      x.mu_cr, x.frequency_hz, 1.0, 0.1)
     exact = study_models(CASE, [{"k": 0.99}, {"k": 1.01}], st=stage, exact=True, **_rule(stage))

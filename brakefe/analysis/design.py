@@ -71,7 +71,7 @@ def _steps(model: ReducedModel, headline: dict, mu_max: float, family=None) -> l
     if family is not None and family.model_at is not None and not model.damped:
         for name in names:
             field = PARAMETERS[name].field
-            if field in family.basis.get("corrections", ()):
+            if field in family.basis["fields"]:
                 nominal = float(model.values[name])
                 derivatives[name] = family_onset_derivative(
                     model, lambda v, field=field: family.model_at({field: v}), mu_cr, f, nominal,
@@ -117,12 +117,14 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
         marked ``beyond_range`` (the estimate says the pair leaves the range, not where it goes).
     family
         The models of a study on the parametric basis (:class:`brakefe.analysis.verified.
-        StudyModels`), or None: the derivative of every parameter whose field the basis has
-        corrections for follows the basis (:func:`brakefe.analysis.sensitivity.
-        family_onset_derivative`: what separate runs at nearby values give, the whole brake's
-        coupled modes changing with k and the supports), marked ``"basis": "parametric"``; the
-        others (damping; every parameter of a damped model) are analytic on the nominal basis,
-        which does not depend on them or is kept (``"nominal"``).
+        StudyModels`: the run's lining-stiffness map), or None: the derivative of every
+        parameter the study varies (k) follows the basis (:func:`brakefe.analysis.sensitivity.
+        family_onset_derivative`: what separate runs at nearby values give; coarse brake, d mu_cr
+        / dk: 3.1e-4 of them, the nominal modes 6.4 % off), marked ``"basis": "parametric"``; the
+        others are analytic on the nominal basis (``"nominal"``): damping does not enter it, and
+        for the supports it is the closer of the two (0.2 % and 0.1 % of separate runs for k_h
+        and k_bz; along a basis with their corrections 1.0 % and 0.5 %: they barely move the
+        in-band modes, and what the family adds is the turning of the basis' top modes).
 
     Returns
     -------

@@ -124,8 +124,8 @@ class StudyModels:
     exact_at
         Re-solves one point exactly: index -> (model, top_hz); None where the models are exact.
     model_at
-        The model at any other values of the basis fields (``{field: value}``, the rest nominal)
-        on the same basis, or None (exact and separate runs).
+        The model at any other values of the study's fields (``{field: value}``, the rest
+        nominal) on the same basis, or None (exact and separate runs).
     """
 
     points: tuple
@@ -195,16 +195,13 @@ def _nominal_modes(st: ModelStage) -> tuple[np.ndarray, np.ndarray]:
 
 def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float | None = None,
                  min_gap: float | None = None, exact: bool = False, tol: float = TOL,
-                 cache: str | os.PathLike[str] | None = None, st: ModelStage | None = None,
-                 also: dict | None = None) -> StudyModels:
+                 cache: str | os.PathLike[str] | None = None, st: ModelStage | None = None) -> StudyModels:
     """The models of a study of ``case`` at ``points`` (case field, parameter name or alias ->
     value each), with the statement of their basis and its measured error (see the module notes).
 
     ``mu``, ``f_max``, ``min_gap``: the friction grid and the counting rule of the study (the
     same as its analysis), by which the check points are compared. ``st``: the nominal model
-    stage if at hand. ``also``: further basis fields (case field -> half range) whose
-    first-order corrections the parametric basis gets, for :attr:`StudyModels.model_at` (e.g.
-    the design direction's steps); the points do not vary them.
+    stage if at hand.
     """
     points = [{field_of(k): float(v) for k, v in p.items()} for p in points]
     fields = sorted({f for p in points for f in p})
@@ -222,7 +219,6 @@ def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float
         return StudyModels(tuple(points), models, (st.top_hz,) * len(points),
                            {"kind": "nominal", "fields": fields, "size": st.model.n,
                             "statement": "the nominal basis, exact: no varied field enters it"})
-    also = {f: h for f, h in (also or {}).items() if f not in basis_fields and f in VARIABLE_FIELDS}
     n = case.analysis.full_order_modes
     if exact:
         brake = _Brake(case, st, basis_fields)
@@ -230,8 +226,8 @@ def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float
         return StudyModels(tuple(points), tuple(r[0].model for r in out), tuple(float(r[1][-1]) for r in out),
                            {"kind": "exact", "fields": fields, "size": n,
                             "statement": f"every point re-solved on its own {n} coupled modes"})
-    return _parametric(case, st, _Brake(case, st, basis_fields + sorted(also)), points, cases, basis_fields, also,
-                       mu, f_max, min_gap, tol, cache)
+    return _parametric(case, st, _Brake(case, st, basis_fields), points, cases, basis_fields, mu, f_max, min_gap,
+                       tol, cache)
 
 
 def _separate_runs(case: Case, points, cases, cache, fields) -> StudyModels:
@@ -259,13 +255,12 @@ def _study_inputs(case: Case, points, basis_fields, halves, f_max, min_gap, mu, 
             "min_gap": min_gap, "mu": [float(mu[0]), float(mu[-1]), int(mu.size)], "tol": tol, "pod_tol": POD_TOL}
 
 
-def _parametric(case, st, brake: _Brake, points, cases, basis_fields, also, mu, f_max, min_gap, tol,
+def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max, min_gap, tol,
                 cache) -> StudyModels:
     say = _log.info
     nominal = {f: field_value(case, f) for f in basis_fields}
     values = {f: [p.get(f, nominal[f]) for p in points] for f in basis_fields}
     halves = {f: max(0.5 * (max(v) - min(v)), 1e-3 * abs(nominal[f]) or 1e-3) for f, v in values.items()}
-    halves.update(also)
     inputs = _study_inputs(case, points, basis_fields, halves, f_max, min_gap, mu, tol)
     stored: dict = {}
     n = case.analysis.full_order_modes
@@ -335,7 +330,7 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, also, mu, 
     last_round = max((c["round"] for c in record["checks"]), default=1)
     measured = max(final) if final else max(
         (c["max_mu_cr_relative_difference"] for c in record["checks"] if c["round"] == last_round), default=0.0)
-    basis = {"kind": "parametric", "fields": basis_fields, "corrections": sorted(halves), "size": record["size"],
+    basis = {"kind": "parametric", "fields": basis_fields, "size": record["size"],
              "directions_before_pod": record["directions"], "pod_tol": POD_TOL, "tolerance": tol,
              "snapshots": record["snapshots"], "checks": record["checks"],
              "final_checks": record["final_checks"], "max_mu_cr_relative_difference": measured,

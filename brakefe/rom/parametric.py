@@ -14,8 +14,7 @@ lining region as the sum over the nine entries D_ab of its (orthotropic, cylindr
 stiffness of D_ab times its stiffness at a unit entry -- the element stiffness is linear in D
 at every quadrature point --, the lining springs k_n = E_r A_n / h times r_lin = E_r / E_r0), and
 the nominal coupled modes X are enriched, for every field f a study varies, with their
-first-order corrections (K0 - sigma M)^-1 (dK / df) X (for a support, whose springs are of low
-rank, with a few Krylov blocks more: ``KRYLOV_DEPTH``), and with the exact modes of snapshot
+first-order corrections (K0 - sigma M)^-1 (dK / df) X, and with the exact modes of snapshot
 cases; each source's new directions are compressed by POD on its own scale (``POD_TOL``), and
 everything is projected once (:func:`parametric_basis`). A model at any case of the study is then
 Rayleigh-Ritz on that space: the lowest N Ritz vectors of K(case) at mu = 0, per half-turn class,
@@ -357,33 +356,6 @@ def _pod(directions: np.ndarray, x: np.ndarray, mc: sp.spmatrix, tol: float) -> 
 #: Merging the compressed directions of all sources, those within this of the others' span are
 #: dropped (numerical dependence).
 DEPENDENT_TOL = 1e-8
-#: A field whose corrections span at most this many directions (a support's springs: a few
-#: rows) gets KRYLOV_DEPTH blocks of them.
-LOW_RANK = 64
-#: Blocks of the corrections of a low-rank field: (K0 - sigma M)^-1 (M (K0 - sigma M)^-1)^j dK X
-#: for j < KRYLOV_DEPTH, outside the span of X. The exact change of mode i is (K0 - lambda_i
-#: M)^-1 dK x_i outside X, whose expansion in lambda_i converges with the ratio lambda_i /
-#: lambda_(N+1) (<= 1/4 in the trust band); the first block is its static part. Coarse brake,
-#: d mu_cr / dk_h of the headline pair against separate runs: 0.8 % with one block, 0.54 % with
-#: four (what remains is the change of the modes near the top of the basis, which no expansion
-#: about the nominal modes follows); costs a few solves (the supports have a few rows).
-KRYLOV_DEPTH = 4
-
-
-def _corrections(solve, rhs: np.ndarray, x: np.ndarray, mc: sp.spmatrix, tol: float) -> np.ndarray:
-    """The first-order corrections (K0 - sigma M)^-1 rhs of the modes ``x`` (rhs = dK x), and
-    for a low-rank dK their next KRYLOV_DEPTH - 1 Krylov blocks, outside the span of x,
-    compressed (POD to ``tol`` of the largest) and M-orthonormal."""
-    q = _pod(solve.matmat(rhs), x, mc, tol)
-    if q.shape[1] > LOW_RANK:
-        return q
-    blocks = [q]
-    for _ in range(KRYLOV_DEPTH - 1):
-        q = _pod(solve.matmat(mc @ q), np.column_stack([x, *blocks]), mc, tol)
-        blocks.append(q)
-    return np.column_stack(blocks)
-
-
 def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray, fields: dict,
                      snapshots: list[tuple[np.ndarray, np.ndarray]], systems: list[tuple[FullOrderSystem, int, sp.spmatrix | None]],
                      tol: float = POD_TOL) -> tuple[list[ProjectedBrake], dict]:
@@ -435,7 +407,7 @@ def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray,
         x = v @ y[:, :x.shape[1]]
         # every source of directions compressed on its own scale, then merged: only directions
         # that others already hold (to DEPENDENT_TOL) are dropped
-        dirs = [_corrections(solve, _reduce(d, t) @ x, x, mc, tol) for d in derivatives.values()]
+        dirs = [_pod(solve.matmat(_reduce(d, t) @ x), x, mc, tol) for d in derivatives.values()]
         for snap, snap_classes in snapshots:
             s = snap[:, snap_classes == sign] if t is not None else snap
             dirs.append(_pod(np.asarray(s if t is None else t.T @ s, dtype=float), x, mc, tol))
