@@ -39,7 +39,10 @@ def main() -> None:
     parser.add_argument("--cluster", action="store_true")
     args = parser.parse_args()
     case = Case() if args.nominal else with_overrides(Case(), COARSE)
-    study = Study(case, (parse_vary("lining_material.youngs_modulus_r=normal:2.1e8:1e7"),), args.samples, 1)
+    # --exact's path: every sample its own FE solve (the parametric basis would make them cheap,
+    # benchmarks/parametric_studies.py uq)
+    study = Study(case, (parse_vary("lining_material.youngs_modulus_r=normal:2.1e8:1e7"),), args.samples, 1,
+                  exact=True)
     print(f"{platform.machine()}, {os.cpu_count()} cores; {'nominal' if args.nominal else 'coarse'} case, "
           f"{args.samples} samples, each a new whole-brake FE solve")
     if args.cluster:

@@ -28,7 +28,7 @@ from brakefe.analysis.compatibility import PHASE_NAMES
 from brakefe.analysis.design import best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
-from brakefe.analysis.verified import StudyModels, study_models
+from brakefe.analysis.verified import StudyModels, point_case, study_models
 from brakefe.io import atomic_write_text, results_folder
 from brakefe.model_stage import ModelStage, model_stage
 from brakefe.params import Case, as_dict
@@ -58,13 +58,14 @@ def stability_stage(case: Case, model: ReducedModel) -> Stability:
 @dataclass(frozen=True, eq=False)
 class LiningMap:
     """The lining-stiffness map stage: the sweep, the basis it ran on (with its measured error),
-    the exact re-solve of the point it advises (None: no advice away from the nominal k, or that
-    point was already exact), and the study's models (:class:`brakefe.analysis.verified.
-    StudyModels`: the design direction's steps follow its basis)."""
+    the points re-solved exactly because they were to be advised (in order; the advice is the
+    best point after them, exact if it is not the nominal k), and the study's models
+    (:class:`brakefe.analysis.verified.StudyModels`: the design direction's steps follow its
+    basis)."""
 
     sweep: StiffnessSweep
     basis: dict
-    advised: dict | None
+    re_solved: list
     study: StudyModels
 
 
@@ -72,9 +73,10 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
     """mu_cr,min over the case's lining-stiffness range, counting what the trust rule counts
     (the trust band, the gap rule), on the models of :func:`brakefe.analysis.verified.study_models`
     (on the whole brake: its parametric basis, checked). The point the design direction would
-    advise (the largest mu_cr,min, :func:`brakefe.analysis.design.best_lining_index`) is re-solved
-    exactly before it is advised, and its value replaced by the exact one; if another point
-    is then the best, that one is re-solved in turn."""
+    advise (the largest mu_cr,min, :func:`brakefe.analysis.design.best_lining_index`) is
+    re-solved exactly before it is advised -- the model of a separate run there, cached as such --
+    and its value replaced by the exact one; if another point is then the best, that one is
+    re-solved in turn."""
     a = case.analysis
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
     mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
@@ -82,20 +84,20 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
     study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, **rule)
     models = list(study.models)
     sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
-    advised, exact = None, set()
-    while study.exact_at is not None:
+    re_solved: list[dict] = []
+    while study.basis["kind"] == "parametric":
         best = best_lining_index(sweep, a.lining_stiffness_scale)
         here = int(np.argmin(np.abs(ks - a.lining_stiffness_scale)))
-        if best == here or best in exact:
+        if best == here or any(r["k"] == float(ks[best]) for r in re_solved):
             break
         before = float(sweep.mu_cr_min[best])
-        models[best] = study.exact_at(best)[0]
-        exact.add(best)
+        # a separate run's model at that k (cached as one: a run there reuses it)
+        models[best] = model_stage(point_case(case, {"k": float(ks[best])}), cache).model
         sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
         after = float(sweep.mu_cr_min[best])
-        advised = {"k": float(ks[best]), "parametric_mu_cr_min": None if np.isnan(before) else before,
-                   "exact_mu_cr_min": None if np.isnan(after) else after}
-    return LiningMap(sweep, study.basis, advised, study)
+        re_solved.append({"k": float(ks[best]), "parametric_mu_cr_min": None if np.isnan(before) else before,
+                          "exact_mu_cr_min": None if np.isnan(after) else after})
+    return LiningMap(sweep, study.basis, re_solved, study)
 
 
 def without_damping(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> dict:
@@ -299,7 +301,7 @@ def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, lining
             "pairs": sweep.pairs.tolist(),
             "band_hz": list(st.band_hz),
             "basis": lining.basis,
-            "advised_point_re_solved": lining.advised,
+            "re_solved_for_advice": lining.re_solved,
         },
         "squeal_modes": files["squeal"],
         "brake_picture": files["brake_picture"],

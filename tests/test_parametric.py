@@ -226,7 +226,7 @@ def test_a_sweep_of_a_field_no_basis_depends_on_is_exact(whole_brake_cache):
     damped = with_overrides(CASE, ["damping.drum_modal_ratio=0.01"])
     st = model_stage(damped, whole_brake_cache)
     study = study_models(damped, [{"zeta_d": 0.0}, {"zeta_d": 0.02}], st=st, **_rule(st))
-    assert study.basis["kind"] == "nominal" and study.exact_at is None
+    assert study.basis["kind"] == "nominal" and study.model_at is None
     for model, zeta in zip(study.models, (0.0, 0.02)):
         expected = st.model.with_parameters(zeta_d=zeta)
         assert model.values == expected.values

@@ -126,8 +126,21 @@ def _common_outputs(out, s, n_modes):
     assert design["lining_map"]["parameter"] == "analysis.lining_stiffness_scale"
     assert design["lining_map"]["nominal_mu_cr_min"] == pytest.approx(
         s["lining_stiffness_map"]["mu_cr_min"][s["lining_stiffness_map"]["k"].index(design["lining_map"]["nominal"])])
+    # the map on the parametric basis (whole brake) or the nominal one (the paper's: exact), its
+    # advice re-solved exactly
+    lsm = s["lining_stiffness_map"]
+    assert lsm["basis"]["kind"] == ("parametric" if s["basis"] == "whole_brake" else "nominal")
+    if lsm["basis"]["kind"] == "parametric":
+        assert [c["index"] for c in lsm["basis"]["checks"] if c["round"] == 1] == [0, 1, 3]  # ends, middle
+        if design["lining_map"]["best"] != design["lining_map"]["nominal"]:  # the advice is exact
+            exact = [r for r in lsm["re_solved_for_advice"] if r["k"] == design["lining_map"]["best"]]
+            assert exact and exact[0]["exact_mu_cr_min"] == design["lining_map"]["best_mu_cr_min"]
+    else:
+        assert lsm["re_solved_for_advice"] == []
     steps = design["steps"]
     assert (steps == []) == (s["headline"] is None)
+    assert {x["basis"] for x in steps if x["parameter"] == "analysis.lining_stiffness_scale"} <= (
+        {"parametric"} if s["basis"] == "whole_brake" else {"nominal"})
     assert [x["mu_cr_change"] for x in steps] == sorted((x["mu_cr_change"] for x in steps), reverse=True)
     assert all(x["beyond_range"] == (s["headline"]["mu_cr"] + x["mu_cr_change"] > s["mu_range"][1]) for x in steps)
     html = (out / "report.html").read_text()

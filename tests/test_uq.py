@@ -287,3 +287,33 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
     assert proc.returncode == 130 and time.perf_counter() - t0 < 20
     done = len(list((out / "samples").glob("*.json")))
     assert 2 <= done < 40 and not (out / "samples.csv").exists()
+
+
+@pytest.mark.slow
+def test_a_study_of_the_lining_moduli_runs_on_the_parametric_basis_and_checks_it(tmp_path, cache, monkeypatch):
+    """Both lining moduli scattered: the samples run on the parametric basis (built once), two of
+    them are also evaluated on stages of their own, and their mu_cr,min agree within the
+    tolerance; --exact evaluates every sample on a stage of its own, with the same statistics
+    within that tolerance."""
+    from brakefe.analysis.verified import TOL
+
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(cache))
+    vary = ["--vary", "lining_material.youngs_modulus_r=normal:2.1e8:2.1e7",
+            "--vary", "lining_material.youngs_modulus_theta=normal:6e9:6e8"]
+    runs = {}
+    for name, extra in (("parametric", []), ("exact", ["--exact"])):
+        assert main(["uq", *BASE, *vary, "--samples", "4", "--seed", "1", "--workers", "1", *extra,
+                     "--out", str(tmp_path / name)]) == 0
+        runs[name] = json.loads((tmp_path / name / "uq.json").read_text())
+    b = runs["parametric"]["study_basis"]
+    assert b["kind"] == "parametric" and b["size"] > 60 and b["snapshots"] == []
+    assert len(b["checks"]) == 2 and b["within_tolerance"]
+    for c in b["checks"]:
+        assert c["mu_cr_relative_difference"] <= TOL  # measured 4.9e-6, 5.2e-5 (120 modes)
+    assert runs["exact"]["study_basis"]["kind"] == "exact"
+    rows = {n: [r.split(",")[3] for r in (tmp_path / n / "samples.csv").read_text().splitlines()[1:]] for n in runs}
+    for a, e in zip(rows["parametric"], rows["exact"]):
+        assert (a == "") == (e == "")
+        if a:
+            assert abs(float(a) / float(e) - 1) <= TOL
+    assert runs["parametric"]["probability_unstable"] == runs["exact"]["probability_unstable"]

@@ -121,8 +121,6 @@ class StudyModels:
     basis
         What the result files state (``kind``, ``fields``, ``size``, ``snapshots``, ``tolerance``,
         ``checks`` with the measured differences, ``max_mu_cr_relative_difference``).
-    exact_at
-        Re-solves one point exactly: index -> (model, top_hz); None where the models are exact.
     model_at
         The model at any other values of the study's fields (``{field: value}``, the rest
         nominal) on the same basis, or None (exact and separate runs).
@@ -132,7 +130,6 @@ class StudyModels:
     models: tuple
     top_hz: tuple
     basis: dict
-    exact_at: object = field(default=None, repr=False)
     model_at: object = field(default=None, repr=False)
 
 
@@ -343,14 +340,10 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
                            f"checked against exact re-solves at {len(record['checks'])} point(s): mu_cr within "
                            f"{measured:.1e} (tolerance {tol:g})")}
 
-    def exact_at(i: int):
-        red, freqs, *_ = brake.exact(cases[i])
-        return red.model, float(freqs[-1])
-
     def model_at(values: dict):
         return projected.reduction(case, point_case(case, values))[0].model
 
-    return StudyModels(tuple(points), tuple(models), tuple(tops), basis, exact_at, model_at)
+    return StudyModels(tuple(points), tuple(models), tuple(tops), basis, model_at)
 
 
 def _stage_inputs(case: Case, halves: dict, snapshots: list) -> dict:

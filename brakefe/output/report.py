@@ -88,12 +88,13 @@ def _checks_text(row: dict, trust: dict) -> str:
 def _map_basis(summary: dict) -> str:
     """How the lining-stiffness map's numbers were made, for the advice taken from it."""
     lsm = summary.get("lining_stiffness_map") or {}
-    basis, advised = lsm.get("basis") or {}, lsm.get("advised_point_re_solved")
+    basis, best = lsm.get("basis") or {}, (summary.get("design") or {}).get("lining_map", {}).get("best")
     if basis.get("kind") != "parametric":
         return ""
     text = (f" on the parametric basis, within {basis['max_mu_cr_relative_difference']:.1e} in mu_cr of exact "
             f"re-solves at {len(basis['checks'])} checked points")
-    return text + (f"; k = {advised['k']:g} itself re-solved exactly" if advised else "")
+    exact = any(r["k"] == best for r in lsm.get("re_solved_for_advice") or [])
+    return text + (f"; k = {best:g} itself re-solved exactly" if exact else "")
 
 
 def _how(step: dict) -> str:
