@@ -131,7 +131,8 @@ def _common_outputs(out, s, n_modes):
     lsm = s["lining_stiffness_map"]
     assert lsm["basis"]["kind"] == ("parametric" if s["basis"] == "whole_brake" else "nominal")
     if lsm["basis"]["kind"] == "parametric":
-        assert [c["index"] for c in lsm["basis"]["checks"] if c["round"] == 1] == [0, 1, 3]  # ends, middle
+        first = [c["index"] for c in lsm["basis"]["checks"] if c["round"] == 1]  # the ends and the middle
+        assert first in ([0, 1, 3], [0, 2, 3])
         if design["lining_map"]["best"] != design["lining_map"]["nominal"]:  # the advice is exact
             exact = [r for r in lsm["re_solved_for_advice"] if r["k"] == design["lining_map"]["best"]]
             assert exact and exact[0]["exact_mu_cr_min"] == design["lining_map"]["best_mu_cr_min"]

@@ -70,8 +70,9 @@ def field_of(name: str) -> str:
 
 
 def point_case(case: Case, point: dict) -> Case:
-    """``case`` with the point's field values (CaseError naming the field if one is not allowed)."""
-    return with_overrides(case, [f"{f}={v!r}" for f, v in point.items()])
+    """``case`` with the point's field values (case field, parameter name or alias -> value;
+    CaseError naming the field if one is not allowed)."""
+    return with_overrides(case, [f"{field_of(f)}={v!r}" for f, v in point.items()])
 
 
 def _counted(model: ReducedModel, mu: np.ndarray, f_max: float | None, min_gap: float | None) -> StabilityResult:

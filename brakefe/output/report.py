@@ -97,7 +97,7 @@ def _map_basis(summary: dict) -> str:
     return text + (f"; k = {best:g} itself re-solved exactly" if exact else "")
 
 
-def _how(step: dict) -> str:
+def _derivative_source(step: dict) -> str:
     """How a design step's derivative was made."""
     return ("on the parametric basis: the coupled modes follow the parameter, as in separate runs"
             if step.get("basis") == "parametric" else "analytic")
@@ -133,10 +133,10 @@ def _direction(summary: dict) -> str:
         if s.get("beyond_range"):  # the linear estimate leaves the range: say that, not a number
             out.append(f"locally, {step} {s['meaning']} ({s['parameter']}) moves the onset of this pair "
                        f"beyond mu = {summary['mu_range'][1]:g} by the linear estimate (d mu_cr / dp = "
-                       f"{s['d_mu_cr']:.3g}, {_how(s)}; the pair is that sensitive to it)")
+                       f"{s['d_mu_cr']:.3g}, {_derivative_source(s)}; the pair is that sensitive to it)")
         else:
             out.append(f"locally, {step} {s['meaning']} ({s['parameter']}) raises mu_cr of this pair by "
-                       f"{s['mu_cr_change']:.4f} (d mu_cr / dp = {s['d_mu_cr']:.3g}, {_how(s)})")
+                       f"{s['mu_cr_change']:.4f} (d mu_cr / dp = {s['d_mu_cr']:.3g}, {_derivative_source(s)})")
     return "; ".join(out) + "." if out else "nothing computed."
 
 
