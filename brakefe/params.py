@@ -47,6 +47,7 @@ __all__ = [
     "dump_case",
     "dumps_case",
     "with_overrides",
+    "field_value",
     "as_dict",
 ]
 
@@ -757,6 +758,12 @@ def as_dict(case: Case) -> dict[str, dict[str, Any]]:
         }
         for name in _SECTIONS
     }
+
+
+def field_value(case: Case, path: str) -> Any:
+    """The value of the case field ``section.key``."""
+    section, key = path.split(".")
+    return getattr(getattr(case, section), key)
 
 
 def with_overrides(case: Case, assignments: list[str] | tuple[str, ...]) -> Case:

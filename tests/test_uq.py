@@ -145,7 +145,7 @@ def test_affine_samples_reuse_the_base_stage_exactly():
     for mu in (0.0, 0.3):
         np.testing.assert_allclose(fast.stiffness(mu), own.stiffness(mu), rtol=0,
                                    atol=1e-9 * np.abs(own.stiffness(mu)).max())
-    assert set(uq_sample._FIELDS) >= {"analysis.lining_stiffness_scale", "supports.hydraulic_stiffness"}
+    assert set(uq_sample.FIELD_PARAMETERS) >= {"analysis.lining_stiffness_scale", "supports.hydraulic_stiffness"}
 
 
 #: A worker "preload" that breaks every evaluation the way a broken node would (not the sample's fault).

@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from brakefe.fe.measure import drum_areas, drum_volumes, shoe_areas, shoe_volumes
-from brakefe.params import Case, CaseError
+from brakefe.params import Case, CaseError, field_value
 
 if TYPE_CHECKING:
-    from brakefe.fe.mesh import ComponentMesh
+    from brakefe.fe.component_mesh import ComponentMesh
 
 __all__ = ["Component", "COMPONENTS", "component", "check_mesh_sizes", "estimated_elements", "MAX_ELEMENTS",
            "ELEMENTS_PER_H3", "MAX_SIZE_PER_WALL"]
@@ -34,11 +34,6 @@ ELEMENTS_PER_H3 = 6.0
 #: wall; gmsh returned inverted elements for the drum at 0.15 m (16 x its 9 mm cap) and the shoe
 #: at 0.05 m (13 x its 3.8 mm table), valid ones at 0.08 m and 0.03 m.
 MAX_SIZE_PER_WALL = 6.0
-
-
-def _field(case: Case, path: str) -> Any:
-    section, key = path.split(".")
-    return getattr(getattr(case, section), key)
 
 
 @dataclass(frozen=True)
@@ -86,11 +81,11 @@ class Component:
 
     def size(self, case: Case) -> float:
         """Its mesh size in ``case`` [m]."""
-        return float(_field(case, self.size_field))
+        return float(field_value(case, self.size_field))
 
     def n_modes(self, case: Case) -> int:
         """Its number of modes in ``case``."""
-        return int(_field(case, self.modes_field))
+        return int(field_value(case, self.modes_field))
 
     def sized(self, case: Case, size: float) -> Case:
         """``case`` with this component's mesh size set to ``size`` [m]."""
@@ -168,7 +163,7 @@ def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
     """
     for c in (COMPONENTS.values() if names is None else map(component, names)):
         size = c.size(case)
-        wall, thickness = min(((w, float(_field(case, w))) for w in c.walls), key=lambda kv: kv[1])
+        wall, thickness = min(((w, float(field_value(case, w))) for w in c.walls), key=lambda kv: kv[1])
         volume = sum(c.volumes(case).values())
         smallest = (ELEMENTS_PER_H3 * volume / MAX_ELEMENTS) ** (1 / 3)
         largest = MAX_SIZE_PER_WALL * thickness

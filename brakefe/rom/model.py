@@ -22,9 +22,9 @@ import numpy as np
 
 from brakefe.errors import BrakefeError
 from brakefe.io import atomic_savez
-from brakefe.params import Case
+from brakefe.params import Case, field_value
 from brakefe.rom.damping import DAMPING_FACTORS
-from brakefe.rom.operator import PARAMETERS, AffineOperator, Term, parameter_name
+from brakefe.rom.operator import FIELD_PARAMETERS, PARAMETERS, AffineOperator, Term, parameter_name
 
 __all__ = [
     "ModelError",
@@ -406,10 +406,6 @@ def case_values(case: Case) -> dict[str, float]:
     """The nominal value of every parameter that is a case field
     (:data:`brakefe.rom.operator.PARAMETERS`), read from ``case``; ``dphi_dv`` is the slope of
     the case's friction law per unit mu (the linear law's field, or the Stribeck curve's)."""
-    out = {}
-    for p in PARAMETERS.values():
-        if p.field is not None:
-            section, key = p.field.split(".")
-            out[p.name] = float(getattr(getattr(case, section), key))
+    out = {name: float(field_value(case, f)) for f, name in FIELD_PARAMETERS.items()}
     out["dphi_dv"] = case.damping.slope_per_mu()  # the case's friction law, linear or Stribeck
     return out

@@ -20,7 +20,7 @@ from typing import Iterable, Mapping, NamedTuple
 
 import numpy as np
 
-__all__ = ["Parameter", "PARAMETERS", "parameter_name", "Term", "coefficient", "AffineOperator"]
+__all__ = ["Parameter", "PARAMETERS", "FIELD_PARAMETERS", "parameter_name", "Term", "coefficient", "AffineOperator"]
 
 
 class Parameter(NamedTuple):
@@ -50,6 +50,10 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in (
               "friction-velocity slope per unit friction, phi'(V) = (d mu / d v) / mu"),
     Parameter("dmu_dv", "damping.friction_velocity_slope", "s/m", "absolute friction-velocity slope"),
 )}
+
+
+#: The parameter of each case field that is one (``"analysis.lining_stiffness_scale"`` -> ``"k"``).
+FIELD_PARAMETERS: dict[str, str] = {p.field: p.name for p in PARAMETERS.values() if p.field}
 
 
 def parameter_name(text: str) -> str:

@@ -35,7 +35,7 @@ from brakefe.model_stage import ModelStage, model_stage
 from brakefe.params import Case, CaseError, loads_case, with_overrides
 from brakefe.parallel import in_process
 from brakefe.rom.model import ModelError
-from brakefe.rom.operator import PARAMETERS
+from brakefe.rom.operator import FIELD_PARAMETERS
 from brakefe.rom.whole_brake import reference_inputs
 
 __all__ = ["Sample", "evaluate", "memory_estimate", "BYTES_PER_ELEMENT"]
@@ -46,7 +46,6 @@ BYTES_PER_ELEMENT = 150e3
 #: Memory of a sample besides (interpreter, libraries, a cached model) [bytes].
 BASE_BYTES = 0.5e9
 
-_FIELDS = {p.field: p.name for p in PARAMETERS.values() if p.field}
 
 
 @dataclass(frozen=True)
@@ -129,7 +128,7 @@ def _stage(case: Case, sample: Sample) -> ModelStage:
     if sample.basis:
         base_case, st = _base_stage(sample.base, sample.cache)
         return parametric_stage(base_case, st, _stage_bases(sample.base, sample.basis, sample.cache), case)
-    names = [_FIELDS.get(f) for f, _ in sample.values]
+    names = [FIELD_PARAMETERS.get(f) for f, _ in sample.values]
     if all(names):
         base_case, st = _base_stage(sample.base, sample.cache)
         same_fe = (st.reference is None and case.analysis.basis == "paper") or (
