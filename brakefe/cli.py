@@ -139,7 +139,7 @@ def _sizes(text: str) -> list[float]:
 def _cmd_coupled_convergence(args: argparse.Namespace, case: Case) -> int:
     import json
 
-    from brakefe.analysis.mesh_convergence import coupled_convergence
+    from brakefe.mesh_convergence import coupled_convergence
     from brakefe.io import atomic_write_text
 
     study = coupled_convergence(case, args.sizes)
@@ -382,7 +382,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         write_sweep_csv,
     )
     from brakefe.analysis.verified import study_models
-    from brakefe.rom.parametric import MATERIAL_FIELDS, SPRING_FIELDS, VARIABLE_FIELDS, field_value
+    from brakefe.params import field_value
+    from brakefe.rom.parametric import MATERIAL_FIELDS, SPRING_FIELDS, VARIABLE_FIELDS
 
     case = _resolve_case(args)
     values = args.values

@@ -40,7 +40,7 @@ import scipy.sparse as sp
 from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
 from brakefe.fe.solver import factorise
-from brakefe.params import Case
+from brakefe.params import Case, field_value, with_overrides
 from brakefe.rom.contact import ContactGrid, phase_correlation
 from brakefe.rom.damping import DampingBasis, damping_terms, friction_sums
 from brakefe.rom.full_order import FullOrderSystem, coupled_mode_model, coupled_modes, shoe_phases
@@ -50,7 +50,7 @@ from brakefe.rom.reductor import ContactModes, Reduction
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
 __all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "AffineBrake", "affine_brake",
-           "ProjectedBrake", "parametric_basis", "piece_coefficients", "spring_ratio", "exact_reduction", "field_value", "unsupported_fields"]
+           "ProjectedBrake", "parametric_basis", "piece_coefficients", "spring_ratio", "exact_reduction"]
 
 _log = logging.getLogger(__name__)
 
@@ -69,22 +69,12 @@ VARIABLE_FIELDS = (*SPRING_FIELDS, *MATERIAL_FIELDS)
 #: Relative POD tolerance of the enrichment directions (singular values below POD_TOL x the
 #: largest are dropped).
 POD_TOL = 1e-6
-#: The support term of each support parameter.
-_SUPPORT_TERMS = {"k_h": "hydraulic", "k_bz": "backing_z", "k_bt": "backing_theta"}
+#: The support term of each support parameter (``"k_h"`` -> ``"hydraulic"``).
+_SUPPORT_TERMS = {factors[0]: name for name, factors in TERM_FACTORS.items()
+                  if name in ("hydraulic", "backing_z", "backing_theta")}
 #: The Voigt entries an orthotropic (or isotropic) stiffness can have: the normal block and the
 #: three shears.
 _VOIGT = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2), (3, 3), (4, 4), (5, 5))
-
-
-def field_value(case: Case, field: str) -> float:
-    """The value of case field ``section.key``."""
-    section, key = field.split(".")
-    return float(getattr(getattr(case, section), key))
-
-
-def unsupported_fields(fields) -> list[str]:
-    """The fields of ``fields`` a parametric basis cannot vary (not in :data:`VARIABLE_FIELDS`)."""
-    return [f for f in fields if f not in VARIABLE_FIELDS]
 
 
 def _unit_entry(a: int, b: int) -> np.ndarray:
@@ -126,22 +116,21 @@ class AffineBrake:
         theta = self.coefficients(case)
         return sp.csc_matrix(sum(theta[n] * k for n, k in self.pieces.items()))
 
-    def system_at(self, case: Case, system: FullOrderSystem | None = None) -> FullOrderSystem:
-        """``system`` (default: the nominal one; e.g. its doubled contact grid) at ``case``."""
-        system = self.system if system is None else system
+    def system_at(self, case: Case) -> FullOrderSystem:
+        """The whole brake at ``case``."""
         r = self.spring_ratio(case)
-        return dataclasses.replace(system, structure=self.structure(case), a1=r * system.a1, b1=r * system.b1,
-                                   values=case_values(case))
+        return dataclasses.replace(self.system, structure=self.structure(case), a1=r * self.system.a1,
+                                   b1=r * self.system.b1, values=case_values(case))
 
-    def derivative(self, field: str, system: FullOrderSystem | None = None) -> sp.csc_matrix:
+    def derivative(self, field: str) -> sp.csc_matrix:
         """dK / d field at the nominal case and mu = 0 [N/m per unit of the field]."""
-        system = self.system if system is None else system
+        system = self.system
         if field in SPRING_FIELDS:
             name = SPRING_FIELDS[field]
             return sp.csc_matrix(system.a1 if name == "k" else system.supports[_SUPPORT_TERMS[name]])
-        nominal = field_value(self.nominal, field)
+        nominal = float(field_value(self.nominal, field))
         h = 1e-4 * abs(nominal)
-        up, down = (_with_field(self.nominal, field, nominal + s * h) for s in (1, -1))
+        up, down = (with_overrides(self.nominal, [f"{field}={nominal + s * h!r}"]) for s in (1, -1))
         theta_up, theta_down = self.coefficients(up), self.coefficients(down)
         out = sum(((theta_up[n] - theta_down[n]) / (2 * h)) * k for n, k in self.pieces.items())
         if field == "lining_material.youngs_modulus_r":
@@ -154,11 +143,9 @@ def piece_coefficients(names, nominal: Case, case: Case) -> dict[str, float]:
     out = {}
     for name in names:
         if name == "drum":
-            out[name] = (field_value(case, "drum_material.youngs_modulus")
-                         / field_value(nominal, "drum_material.youngs_modulus"))
+            out[name] = case.drum_material.youngs_modulus / nominal.drum_material.youngs_modulus
         elif name == "steel":
-            out[name] = (field_value(case, "shoe_material.youngs_modulus")
-                         / field_value(nominal, "shoe_material.youngs_modulus"))
+            out[name] = case.shoe_material.youngs_modulus / nominal.shoe_material.youngs_modulus
         elif name.startswith("lining_"):
             a, b = int(name[-2]), int(name[-1])
             out[name] = float(constitutive_for(case.lining_material).stiffness[a, b])
@@ -172,17 +159,13 @@ def spring_ratio(nominal: Case, case: Case) -> float:
     return case.lining_material.youngs_modulus_r / nominal.lining_material.youngs_modulus_r
 
 
-def _with_field(case: Case, field: str, value: float) -> Case:
-    section, key = field.split(".")
-    return dataclasses.replace(case, **{section: dataclasses.replace(getattr(case, section), **{key: value})})
-
-
 def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
     """The pieces of ``system`` (the whole brake of ``case``) that the ``fields`` need: the
     drum block always (the damping splits by component); the shoes' steel and the lining
     assembled on their own where a material field of the shoe varies."""
-    if unsupported_fields(fields):
-        raise ValueError(f"fields {unsupported_fields(fields)}: a parametric basis varies only {VARIABLE_FIELDS}")
+    other = [f for f in fields if f not in VARIABLE_FIELDS]
+    if other:
+        raise ValueError(f"fields {other}: a parametric basis varies only {VARIABLE_FIELDS}")
     nd = system.drum_free.size
     s = system.structure.tocsr()
     drum = sp.csc_matrix(sp.block_diag([s[:nd, :nd], sp.csr_matrix((system.n_dofs - nd,) * 2)]))
@@ -356,6 +339,8 @@ def _pod(directions: np.ndarray, x: np.ndarray, mc: sp.spmatrix, tol: float) -> 
 #: Merging the compressed directions of all sources, those within this of the others' span are
 #: dropped (numerical dependence).
 DEPENDENT_TOL = 1e-8
+
+
 def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray, fields: dict,
                      snapshots: list[tuple[np.ndarray, np.ndarray]], systems: list[tuple[FullOrderSystem, int, sp.spmatrix | None]],
                      tol: float = POD_TOL) -> tuple[list[ProjectedBrake], dict]:
@@ -427,56 +412,47 @@ def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray,
 
 def _project(brake: AffineBrake, system: FullOrderSystem, parts: list, n_keep: int) -> ProjectedBrake:
     """Project the pieces of ``brake`` with the lining of ``system`` on the class bases ``parts``
-    ((sign, T, V in class coordinates) each)."""
-    r = sum(v.shape[1] for _, _, v in parts)
+    ((sign, T, V in class coordinates) each). Every operator commutes with the half-turn, so
+    the projections are block-diagonal by class: each block from the class's vectors lifted
+    to the free DOFs (T V), the same vectors the contact rows are taken on."""
+    lifted = [v if t is None else t @ v for _, t, v in parts]
+    sizes = [v.shape[1] for v in lifted]
+    edges = np.cumsum([0] + sizes)
     nd = system.drum_free.size
     drum_mass = system.mass.tocsr()[:nd, :nd]
 
-    def blocks(a: sp.spmatrix) -> np.ndarray:
-        out = np.zeros((r, r))
-        start = 0
-        for _, t, v in parts:
-            sl = slice(start, start + v.shape[1])
-            out[sl, sl] = v.T @ (_reduce(a, t) @ v)
-            start += v.shape[1]
+    def blocks(apply) -> np.ndarray:
+        out = np.zeros((edges[-1],) * 2)
+        for v, lo, hi in zip(lifted, edges[:-1], edges[1:]):
+            out[lo:hi, lo:hi] = v.T @ apply(v)
         return out
 
     def sym(a: sp.spmatrix) -> np.ndarray:
-        p = blocks(a)
+        p = blocks(lambda v: a @ v)
         return 0.5 * (p + p.T)
 
-    rows = {n: [] for n in ("drum_radial", "shoe_radial", "tangential", "axial")}
-    dm = np.zeros((r, r))
-    start = 0
-    for _, t, v in parts:
-        lifted = v if t is None else t @ v
-        for name in rows:
-            rows[name].append(np.asarray(getattr(system, name) @ lifted))
-        xd = lifted[:nd]
-        sl = slice(start, start + v.shape[1])
-        dm[sl, sl] = xd.T @ (drum_mass @ xd)
-        start += v.shape[1]
-    # the drum's mass block does not mix the classes; its cross-class blocks vanish but for round-off
-    classes = np.concatenate([np.full(v.shape[1], sign) for sign, _, v in parts])
+    dm = blocks(lambda v: np.vstack([drum_mass @ v[:nd], np.zeros((v.shape[0] - nd, v.shape[1]))]))
+    rows = {n: np.column_stack([np.asarray(getattr(system, n) @ v) for v in lifted])
+            for n in ("drum_radial", "shoe_radial", "tangential", "axial")}
+    classes = np.concatenate([np.full(size, sign) for (sign, _, _), size in zip(parts, sizes)])
     return ProjectedBrake(
-        pieces={n: sym(k) for n, k in brake.pieces.items()}, a1=sym(system.a1), b1=blocks(system.b1),
+        pieces={n: sym(k) for n, k in brake.pieces.items()}, a1=sym(system.a1), b1=blocks(lambda v: system.b1 @ v),
         supports={n: sym(c) for n, c in system.supports.items()}, drum_mass=0.5 * (dm + dm.T),
-        **{n: np.column_stack(v) for n, v in rows.items()},
-        grid=system.grid, classes=classes, n_modes=n_keep)
+        **rows, grid=system.grid, classes=classes, n_modes=n_keep)
 
 
-def exact_reduction(brake: AffineBrake, case: Case, n_modes: int, system: FullOrderSystem | None = None,
+def exact_reduction(brake: AffineBrake, case: Case, n_modes: int
                     ) -> tuple[Reduction, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The model of ``case`` on its own ``n_modes`` coupled modes, solved anew (no meshing or
     assembly): what a separate run builds, for the ``--exact`` path and as the truth of the
     error control. Returns the reduction (contact data, no reconstruction), the frequencies [Hz],
     the shoe phases, and the modes (n_dofs, n) with their classes (snapshots)."""
-    at = brake.system_at(case, system)
+    at = brake.system_at(case)
     omega2, psi, info = coupled_modes(at, n_modes)
-    model = coupled_mode_model(at, psi, info["classes"])
+    model = coupled_mode_model(at, psi, info["classes"])  # its values: the case's (system_at)
     damping = damping_terms(case, at.damping_basis(psi, model.operator.term("structure").matrix))
-    model = dataclasses.replace(model, values=case_values(case),
-                                damping=AffineOperator(damping) if damping else None)
+    if damping:
+        model = dataclasses.replace(model, damping=AffineOperator(damping))
     contact = ContactModes(at.grid, np.asarray(at.drum_radial @ psi), np.asarray(at.shoe_radial @ psi))
     freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
     return Reduction(model, contact), freqs, shoe_phases(at, psi), psi, info["classes"]
