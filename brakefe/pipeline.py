@@ -82,8 +82,7 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
     mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
     rule = {"f_max": st.band_hz[1], "min_gap": GAP_RULE}
     study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, **rule)
-    models = list(study.models)
-    sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
+    sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=study.models, **rule)
     re_solved: list[dict] = []
     while study.basis["kind"] == "parametric":
         best = best_lining_index(sweep, a.lining_stiffness_scale)
@@ -92,8 +91,9 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
             break
         before = float(sweep.mu_cr_min[best])
         # a separate run's model at that k (cached as one: a run there reuses it)
-        models[best] = model_stage(point_case(case, {"k": float(ks[best])}), cache).model
-        sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=models, **rule)
+        model = model_stage(point_case(case, {"k": float(ks[best])}), cache).model
+        sweep = sweep.with_point(best, stiffness_sweep(None, "lining_stiffness", ks[best:best + 1], mu,
+                                                       workers=1, models=[model], **rule))
         after = float(sweep.mu_cr_min[best])
         re_solved.append({"k": float(ks[best]), "parametric_mu_cr_min": None if np.isnan(before) else before,
                           "exact_mu_cr_min": None if np.isnan(after) else after})

@@ -4,6 +4,7 @@ Fig. 9), the hydraulic stiffness k_h (Fig. 12), the backing-plate stiffnesses.""
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import Sequence
 
@@ -53,6 +54,17 @@ class StiffnessSweep:
     mu_cr_min: np.ndarray
     pairs: np.ndarray
     squeal_hz: np.ndarray
+
+    def with_point(self, i: int, other: "StiffnessSweep") -> "StiffnessSweep":
+        """This sweep with point ``i`` replaced by the one point of ``other`` (e.g. that point
+        on another model)."""
+        def put(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+            out = np.array(a, copy=True)
+            out[i] = b[0]
+            return out
+
+        return dataclasses.replace(self, **{f: put(getattr(self, f), getattr(other, f)) for f in
+                                            ("values", "static_frequencies_hz", "mu_cr_min", "pairs", "squeal_hz")})
 
 
 def stiffness_sweep(model: ReducedModel | None, parameter: str, values: np.ndarray,

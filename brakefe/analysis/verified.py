@@ -35,18 +35,20 @@ from brakefe.analysis.matching import closest
 from brakefe.analysis.stability import StabilityResult, stability_analysis
 from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, write_entry
 from brakefe.model_stage import ModelStage, model_stage
-from brakefe.params import Case, with_overrides
+from brakefe.params import Case, field_value, with_overrides
 from brakefe.rom.contact import contact_grid
 from brakefe.rom.full_order import full_order_system
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.operator import PARAMETERS, parameter_name
+from brakefe.rom.operator import FIELD_PARAMETERS, PARAMETERS, parameter_name
 from brakefe.rom.parametric import (
     POD_TOL, SPRING_FIELDS, VARIABLE_FIELDS, AffineBrake, ProjectedBrake, affine_brake, exact_reduction,
-    field_value, parametric_basis,
+    parametric_basis,
 )
+from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 from brakefe.rom.whole_brake import reference_inputs
 
-__all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "field_of", "point_case", "compare"]
+__all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "study_fields", "field_of", "point_case", "compare",
+           "stage_basis", "parametric_stage"]
 
 _log = logging.getLogger(__name__)
 
@@ -185,10 +187,24 @@ class _Brake:
         return out
 
 
+#: The half-turn class of a coupled-mode label.
+_CLASS_OF_LABEL = {label: sign for sign, label in COUPLED_CLASS_LABELS.items()}
+
+
 def _nominal_modes(st: ModelStage) -> tuple[np.ndarray, np.ndarray]:
+    """The coupled modes of a stage's reference (float32, as cached) and their classes."""
     ref = st.reference
-    classes = np.array([{"coupled_in_phase": 1, "coupled_anti_phase": -1}.get(c, 0) for c, _ in ref.model.labels])
-    return ref.reduction.reconstruction.modes, classes
+    return ref.reduction.reconstruction.modes, np.array([_CLASS_OF_LABEL[c] for c, _ in ref.model.labels])
+
+
+def study_fields(fields, basis: str) -> tuple[list[str], list[str], list[str]]:
+    """The case fields of a study on the model of ``analysis.basis`` = ``basis``, by what they
+    reach: the parametric basis (fields of the whole brake's coupled modes), the model only
+    (its parameters that no basis depends on: damping; the springs on the paper's component
+    modes), or anything else (a model stage of its own per point)."""
+    on_basis = [f for f in fields if f in VARIABLE_FIELDS and (basis == "whole_brake" or f not in SPRING_FIELDS)]
+    on_model = [f for f in fields if f in FIELD_PARAMETERS and f not in on_basis]
+    return on_basis, on_model, [f for f in fields if f not in on_basis and f not in on_model]
 
 
 def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float | None = None,
@@ -205,15 +221,11 @@ def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float
     fields = sorted({f for p in points for f in p})
     cases = [point_case(case, p) for p in points]
     st = model_stage(case, cache) if st is None else st
-    params = {f: name for name, p in PARAMETERS.items() if p.field for f in [p.field]}
-    basis_fields = [f for f in fields if f in VARIABLE_FIELDS and (
-        st.basis == "whole_brake" or f not in SPRING_FIELDS)]
-    model_fields = [f for f in fields if f in params and f not in basis_fields]
-    other = [f for f in fields if f not in basis_fields and f not in model_fields]
+    basis_fields, _, other = study_fields(fields, st.basis)
     if other or (basis_fields and st.basis != "whole_brake"):
         return _separate_runs(case, points, cases, cache, fields)
     if not basis_fields:
-        models = tuple(st.model.with_parameters(**{params[f]: v for f, v in p.items()}) for p in points)
+        models = tuple(st.model.with_parameters(**{FIELD_PARAMETERS[f]: v for f, v in p.items()}) for p in points)
         return StudyModels(tuple(points), models, (st.top_hz,) * len(points),
                            {"kind": "nominal", "fields": fields, "size": st.model.n,
                             "statement": "the nominal basis, exact: no varied field enters it"})
@@ -264,50 +276,46 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
     n = case.analysis.full_order_modes
     mu = np.asarray(mu, dtype=float)
 
-    def evaluate(projected: ProjectedBrake):
-        out = [projected.reduction(case, c) for c in cases]
-        return [r[0].model for r in out], [float(r[1][-1]) for r in out]
+    def counted(projected: ProjectedBrake, i: int) -> StabilityResult:
+        return _counted(projected.reduction(case, cases[i])[0].model, mu, f_max, min_gap)
 
     def build():
         t0 = time.perf_counter()
         modes, classes = _nominal_modes(st)
         b = brake.get()
-        snapshots, exact_results, checks = [], {}, []
+
+        def basis(snaps):
+            return parametric_basis(b, modes, classes, halves, snaps, [(b.system, n, None)])
+
+        snapshots, snapshot_points, truth, checks = [], [], {}, []
         x = _axes([{**nominal, **p} for p in points], basis_fields)
         pending = _first_checks(x)
-        checked: set[int] = set()
+        (projected,), facts = basis(snapshots)
         for round_ in range(1, MAX_ROUNDS + 1):
-            (projected,), facts = parametric_basis(b, modes, classes, halves, snapshots, [(b.system, n, None)])
-            models, tops = evaluate(projected)
             failed = []
             for i in pending:
-                red, freqs, _, psi, cls = brake.exact(cases[i])
-                exact_results[i] = (_counted(red.model, mu, f_max, min_gap), None)
-                diff = compare(_counted(models[i], mu, f_max, min_gap), exact_results[i][0], mu[-1])
+                red, _, _, psi, cls = brake.exact(cases[i])
+                truth[i] = _counted(red.model, mu, f_max, min_gap)
+                diff = compare(counted(projected, i), truth[i], mu[-1])
                 checks.append({"point": points[i], "index": i, "round": round_, "basis_size": projected.size,
                                **diff})
                 say(f"study: check at {points[i]}: mu_cr differs by {diff['max_mu_cr_relative_difference']:.2e}")
-                if diff["max_mu_cr_relative_difference"] > tol:
+                if diff["max_mu_cr_relative_difference"] > tol and round_ < MAX_ROUNDS:
                     failed.append(i)
-                    exact_results[i] = (exact_results[i][0], (psi, cls))  # a snapshot to be
+                    snapshots.append((psi, cls))  # only a failed check's modes are kept
+                    snapshot_points.append(points[i])
                 del psi
-            checked.update(pending)
-            if not failed or round_ == MAX_ROUNDS:
+            if not failed:
                 break
-            snapshots += [exact_results[i][1] for i in failed]
-            stored.setdefault("snapshot_points", []).extend(points[i] for i in failed)
-            pending = _next_checks(x, failed, checked)
-            if not pending:  # every point between is checked: the snapshots make the rest exact there
-                (projected,), facts = parametric_basis(b, modes, classes, halves, snapshots, [(b.system, n, None)])
+            (projected,), facts = basis(snapshots)
+            # next: halfway to the nearest checked point; none left: the snapshots make it exact there
+            pending = _next_checks(x, failed, set(truth))
+            if not pending:
                 break
         # the final basis against every exact result at hand (free: they are known)
-        final, _ = evaluate(projected)
-        final_checks = []
-        for i, (res, _) in exact_results.items():
-            d = compare(_counted(final[i], mu, f_max, min_gap), res, mu[-1])
-            final_checks.append({"point": points[i], "index": i,
-                                 "snapshot": points[i] in stored.get("snapshot_points", []), **d})
-        record = {"checks": checks, "final_checks": final_checks, "snapshots": stored.get("snapshot_points", []),
+        final_checks = [{"point": points[i], "index": i, "snapshot": points[i] in snapshot_points,
+                         **compare(counted(projected, i), res, mu[-1])} for i, res in truth.items()]
+        record = {"checks": checks, "final_checks": final_checks, "snapshots": snapshot_points,
                   "size": projected.size, "directions": facts["directions"], "seconds": time.perf_counter() - t0}
         stored.update(projected.arrays(""), record=np.array(json.dumps(record)))
         return projected, record
@@ -316,12 +324,10 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
         return _read_basis(path, inputs, lambda d: (ProjectedBrake.from_arrays(d, "", contact_grid(case)),
                                                     json.loads(str(d["record"]))))
 
-    def save(_, path: Path) -> None:
-        write_entry(path, {k: v for k, v in stored.items() if k != "snapshot_points"}, inputs)
-
     path = entry_path(cache, "study", inputs)
-    (projected, record), hit = cached(path, load, build, save)
-    models, tops = evaluate(projected)
+    (projected, record), hit = cached(path, load, build, lambda _, p: write_entry(p, stored, inputs))
+    out = [projected.reduction(case, c) for c in cases]
+    models, tops = [r[0].model for r in out], [float(r[1][-1]) for r in out]
     # the stated error: the final basis at the checked points it does not contain (their exact
     # results are known); if every checked point is a snapshot, the last round's measurement
     final = [c["max_mu_cr_relative_difference"] for c in record["final_checks"] if not c["snapshot"]]
@@ -388,8 +394,7 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
     def load(p: Path):
         return _read_basis(p, inputs, lambda d: (
             ProjectedBrake.from_arrays(d, "", contact_grid(case)),
-            ProjectedBrake.from_arrays({k[8:]: v for k, v in d.items() if k.startswith("doubled_")}, "",
-                                       contact_grid(doubled_case(case)))))
+            ProjectedBrake.from_arrays(d, "doubled_", contact_grid(doubled_case(case)))))
 
     (nominal, doubled), hit = cached(path, load, build, lambda _, p: write_entry(p, stored, inputs))
     return nominal, doubled, hit

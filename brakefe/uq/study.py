@@ -36,7 +36,7 @@ from brakefe.uq.distributions import Distribution
 from brakefe.uq.engine import cluster_client, run_tasks
 from brakefe.uq.sample import Sample
 from brakefe.uq.sampling import probabilities
-from brakefe.uq.statistics import summarise
+from brakefe.uq.statistics import running_probability, summarise
 
 __all__ = ["Study", "StudyStopped", "run_study", "BAND_WIDTH_HZ", "STOP_AFTER", "CHECKS_PER_ROUND"]
 
@@ -117,17 +117,15 @@ class Study:
         reaches the whole brake's coupled modes, if the study runs on a parametric basis: the
         whole-brake model, not ``exact``, every field either such a field or a damping parameter,
         and at least one of the first kind. Else None."""
-        from brakefe.rom.operator import PARAMETERS
-        from brakefe.rom.parametric import VARIABLE_FIELDS
+        from brakefe.analysis.verified import study_fields
 
         if self.exact or self.base.analysis.basis != "whole_brake":
             return None
-        damping = {p.field for p in PARAMETERS.values() if p.field and p.field.startswith("damping.")}
-        fields = [d.field for d in self.vary]
-        if not all(f in VARIABLE_FIELDS or f in damping for f in fields):
+        on_basis, _, other = study_fields([d.field for d in self.vary], "whole_brake")
+        if other:  # on the whole brake, what is neither on the basis nor damping
             return None
         halves = {d.field: 0.5 * abs(float(d.value(0.999)) - float(d.value(0.001)))
-                  for d in self.vary if d.field in VARIABLE_FIELDS}
+                  for d in self.vary if d.field in on_basis}
         return halves or None
 
 
@@ -316,7 +314,10 @@ def _write_results(study: Study, out: Path, records: list[dict], resumed: dict, 
 def _figures(records: list[dict], fields: list[str], stats: dict, out: Path) -> dict:
     from brakefe.output.plot import plot_uq
 
-    return {k: str(Path(v).relative_to(out)) for k, v in plot_uq(records, fields, stats, out / "figures").items()}
+    ok = sorted((r for r in records if r["status"] == "ok"), key=lambda r: r["sample"])
+    running = running_probability([r["mu_cr_min"] is not None for r in ok])
+    return {k: str(Path(v).relative_to(out))
+            for k, v in plot_uq(records, fields, stats, running, out / "figures").items()}
 
 
 def _page(summary: dict, out: Path) -> None:
