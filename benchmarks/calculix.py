@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.params import Case, LiningMaterial, Material
 
 #: gmsh tetra10 -> Abaqus/CalculiX C3D10 node order (mid-edge nodes 8 and 9 swapped).

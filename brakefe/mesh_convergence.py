@@ -19,7 +19,10 @@ import numpy as np
 from brakefe.analysis.matching import closest, record_phase
 
 from brakefe.analysis.stability import stability_analysis
+from brakefe.fe.components import COMPONENTS, check_mesh_sizes
+from brakefe.model_stage import model_stage
 from brakefe.params import Case, CaseError
+from brakefe.trust import checked_instabilities
 
 __all__ = ["CoupledConvergence", "coupled_convergence"]
 
@@ -89,10 +92,6 @@ class CoupledConvergence:
 
 def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None) -> CoupledConvergence:
     """The instabilities of ``case``'s whole-brake model at mesh sizes ``scale x`` the case's."""
-    from brakefe.fe.components import COMPONENTS, check_mesh_sizes
-    from brakefe.model_stage import model_stage
-    from brakefe.trust import checked_instabilities
-
     if case.analysis.basis != "whole_brake":
         raise CaseError("convergence --coupled: analysis.basis must be 'whole_brake'")
     scales = np.asarray(scales, dtype=float)

@@ -8,14 +8,13 @@ import numpy as np
 import pytest
 from conftest import CASES, component_mesh, skfem_mesh
 
+from brakefe.fe.components import component as describe
 from brakefe.fe.measure import (
-    analytic_areas,
-    analytic_volumes,
     mesh_areas,
     mesh_volumes,
     min_jacobian,
 )
-from brakefe.fe.mesh import ComponentMesh, MeshError
+from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.fe.gmsh_io import read_msh, write_mesh
 from brakefe.fe.skfem_adapter import to_skfem
 
@@ -27,7 +26,7 @@ COMPONENT_GROUPS = {
 
 @pytest.mark.parametrize("component", ["drum", "shoe"])
 def test_volumes_match_analytic_solids(case_name, component):
-    exact = analytic_volumes(CASES[case_name], component)
+    exact = describe(component).volumes(CASES[case_name])
     meshed = mesh_volumes(skfem_mesh(case_name, component))
     assert set(meshed) == set(exact)
     for name, volume in exact.items():
@@ -36,7 +35,7 @@ def test_volumes_match_analytic_solids(case_name, component):
 
 @pytest.mark.parametrize("component", ["drum", "shoe"])
 def test_group_areas_match_analytic_surfaces(case_name, component):
-    exact = analytic_areas(CASES[case_name], component)
+    exact = describe(component).areas(CASES[case_name])
     meshed = mesh_areas(skfem_mesh(case_name, component))
     assert set(meshed) == set(exact) == COMPONENT_GROUPS[component][1]
     for name, area in exact.items():

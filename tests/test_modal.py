@@ -193,11 +193,11 @@ def test_free_shoe_rigid_modes_span_translations_and_rotations():
 
 
 def test_shoe_mass_equals_steel_plus_lining():
-    from brakefe.fe.measure import analytic_volumes
+    from brakefe.fe.components import component as describe
 
     modes, _, _ = _coarse_modes("shoe")
     case = CASES["nominal"]
-    vol = analytic_volumes(case, "shoe")
+    vol = describe("shoe").volumes(case)
     expected = vol["steel"] * case.shoe_material.density + vol["lining"] * case.lining_material.density
     assert modes.mass == pytest.approx(expected, rel=1e-3)
 

@@ -11,7 +11,7 @@ import numpy as np
 from brakefe.fe.gmsh_io import (
     _add_physical, _extract, _on_cylinder, _set_mesh_options, _surface_points, _surfaces_where, gmsh_session,
 )
-from brakefe.fe.mesh import ComponentMesh, MeshError
+from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.params import DrumGeometry, LiningGeometry, ShoeGeometry
 
 __all__ = ["build_drum_mesh", "build_shoe_mesh", "build_ring_mesh", "build_box_mesh"]

@@ -20,7 +20,7 @@ from typing import Mapping
 import numpy as np
 import scipy.sparse as sp
 
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.params import LiningMaterial, Material
 
 __all__ = [

@@ -12,7 +12,7 @@ from typing import Iterator
 
 import numpy as np
 
-from brakefe.fe.mesh import ComponentMesh, MeshError
+from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.io import atomic_path
 
 __all__ = ["gmsh_session", "write_mesh", "read_msh"]

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import legendre
 
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.surface import cylindrical_rows, surface_interpolation
 from brakefe.params import Case
 

@@ -20,8 +20,6 @@ __all__ = [
     "shoe_volumes",
     "drum_areas",
     "shoe_areas",
-    "analytic_volumes",
-    "analytic_areas",
     "mesh_volumes",
     "mesh_areas",
     "min_jacobian",
@@ -68,20 +66,6 @@ def shoe_areas(case: Case) -> dict[str, float]:
     """Exact area [m^2] of the lining's friction face (on r = r_d)."""
     lin = case.lining
     return {"friction_surface": math.radians(lin.arc_deg) * case.drum.inner_radius * lin.width}
-
-
-def analytic_volumes(case: Case, component: str) -> dict[str, float]:
-    """Exact volumes [m^3] of the volume groups of ``component`` (its description's)."""
-    from brakefe.fe.components import component as describe
-
-    return describe(component).volumes(case)
-
-
-def analytic_areas(case: Case, component: str) -> dict[str, float]:
-    """Exact areas [m^2] of the surface groups of ``component`` (its description's)."""
-    from brakefe.fe.components import component as describe
-
-    return describe(component).areas(case)
 
 
 def _one(w: object) -> np.ndarray:

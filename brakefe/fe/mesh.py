@@ -1,4 +1,4 @@
-"""Second-order tetrahedral meshes of the drum and the shoe: the mesh type and the entry point.
+"""Second-order tetrahedral meshes of the drum and the shoe: the entry point.
 
 The geometry builders are :mod:`brakefe.fe.builders`, the gmsh session and mesh files
 :mod:`brakefe.fe.gmsh_io` (the only module that talks to gmsh), the scikit-fem adapter
@@ -26,94 +26,14 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
-from dataclasses import dataclass, field
-from typing import Mapping
-
-import numpy as np
-
-from brakefe.errors import BrakefeError
+from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.parallel import in_process_only
 from brakefe.params import Case
 
+#: ComponentMesh and MeshError live in :mod:`brakefe.fe.component_mesh` (a leaf, so that the
+#: builders and every stage can import them without this entry point); named here too, as before.
 __all__ = ["ComponentMesh", "MeshError", "mesh_component"]
 
-
-
-class MeshError(BrakefeError, RuntimeError):
-    """Meshing failed or produced an unusable mesh."""
-
-
-def _frozen(array: np.ndarray, dtype: type) -> np.ndarray:
-    out = np.ascontiguousarray(array, dtype=dtype)
-    out.flags.writeable = False
-    return out
-
-
-@dataclass(frozen=True, eq=False)
-class ComponentMesh:
-    """A tagged second-order tetrahedral mesh of one component.
-
-    Attributes
-    ----------
-    name
-        Component name (``"drum"`` or ``"shoe"``).
-    nodes
-        Node coordinates, shape (n_nodes, 3) [m].
-    elements
-        tetra10 connectivity in gmsh node order, shape (n_elements, 10).
-    regions
-        Volume physical group name -> indices into ``elements``.
-    surfaces
-        Surface physical group name -> triangle6 connectivity, shape (n_faces, 6).
-    """
-
-    name: str
-    nodes: np.ndarray
-    elements: np.ndarray
-    regions: Mapping[str, np.ndarray] = field(default_factory=dict)
-    surfaces: Mapping[str, np.ndarray] = field(default_factory=dict)
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "nodes", _frozen(self.nodes, np.float64))
-        object.__setattr__(self, "elements", _frozen(self.elements, np.int64))
-        object.__setattr__(
-            self, "regions", {k: _frozen(v, np.int64) for k, v in self.regions.items()}
-        )
-        object.__setattr__(
-            self, "surfaces", {k: _frozen(v, np.int64) for k, v in self.surfaces.items()}
-        )
-        if self.nodes.ndim != 2 or self.nodes.shape[1] != 3:
-            raise MeshError(f"{self.name}: nodes must have shape (n, 3), got {self.nodes.shape}")
-        if self.elements.ndim != 2 or self.elements.shape[1] != 10:
-            raise MeshError(f"{self.name}: elements must be tetra10, got {self.elements.shape}")
-
-    @property
-    def n_nodes(self) -> int:
-        """Number of nodes."""
-        return int(self.nodes.shape[0])
-
-    @property
-    def n_elements(self) -> int:
-        """Number of tetra10 elements."""
-        return int(self.elements.shape[0])
-
-    def region_ids(self) -> np.ndarray:
-        """1-based index of each element's volume group (in ``regions`` order), (n_elements,)."""
-        ids = np.zeros(self.n_elements, dtype=np.int32)
-        for i, members in enumerate(self.regions.values(), start=1):
-            ids[members] = i
-        return ids
-
-    def free_dofs(self, clamp: str | None) -> np.ndarray:
-        """DOFs (3 * node + component) not fixed by clamping the surface group ``clamp``
-        in all directions; all DOFs when ``clamp`` is None."""
-        free = np.ones(3 * self.n_nodes, dtype=bool)
-        if clamp is not None:
-            if clamp not in self.surfaces:
-                raise MeshError(f"{self.name}: no surface group {clamp!r} to clamp")
-            fixed = np.unique(self.surfaces[clamp])
-            free[(3 * fixed[:, None] + np.arange(3)).ravel()] = False
-        return np.flatnonzero(free)
 
 
 def mesh_component(case: Case, component: str) -> ComponentMesh:

@@ -22,7 +22,7 @@ import scipy.sparse.linalg as spla
 
 from brakefe.errors import BrakefeError
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.eigen import block_lanczos
 from brakefe.fe.solver import factorise
 from brakefe.params import Case

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from brakefe.fe.mesh import ComponentMesh, MeshError
+from brakefe.fe.component_mesh import ComponentMesh, MeshError
 
 if TYPE_CHECKING:
     import skfem

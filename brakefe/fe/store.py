@@ -36,7 +36,7 @@ from typing import Any, Callable, NamedTuple, TypeVar
 import numpy as np
 
 from brakefe.fe.components import component as describe
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.modal import ComponentModes
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case

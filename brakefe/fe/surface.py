@@ -14,7 +14,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 from brakefe.errors import BrakefeError
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 
 __all__ = ["ContactError", "surface_interpolation", "cylindrical_rows"]
 

@@ -183,12 +183,13 @@ def plot_stability_map(smap: "StabilityMap", path: str | os.PathLike[str],
     return _save(fig, path)
 
 
-def plot_uq(records: list[dict], fields: list[str], stats: dict, folder: str | os.PathLike[str]) -> dict:
+def plot_uq(records: list[dict], fields: list[str], stats: dict, running: np.ndarray,
+            folder: str | os.PathLike[str]) -> dict:
     """The figures of a robustness study (:mod:`brakefe.uq`) in ``folder``: the histogram of
     mu_cr,min (stable samples counted apart), squeal frequency against mu_cr,min coloured by the
-    most influential field, and the running estimate of P(unstable) with its 95 % interval."""
-    from brakefe.uq.statistics import wilson_interval
-
+    most influential field, and the running estimate of P(unstable) with its 95 % interval
+    (``running``: (n, 3) rows of estimate, low, high over the evaluated samples in order,
+    :func:`brakefe.uq.statistics.running_probability`)."""
     folder = Path(folder)
     ok = sorted((r for r in records if r["status"] == "ok"), key=lambda r: r["sample"])
     mu = np.array([np.nan if r["mu_cr_min"] is None else r["mu_cr_min"] for r in ok], dtype=float)
@@ -212,12 +213,10 @@ def plot_uq(records: list[dict], fields: list[str], stats: dict, folder: str | o
     ax.set_ylabel("squeal frequency [Hz]")
     out["frequency_vs_mu_cr"] = _save(fig, folder / "frequency_vs_mu_cr.png")
     fig, ax = _figure(figsize=(7, 4.5))
-    if ok:
-        n = np.arange(1, len(ok) + 1)
-        k = np.cumsum(np.isfinite(mu))
-        ci = np.array([wilson_interval(int(a), int(b)) for a, b in zip(k, n)])
-        ax.fill_between(n, ci[:, 0], ci[:, 1], color=PALETTE[0], alpha=0.25, label="95 % interval")
-        ax.plot(n, k / n, color=PALETTE[0], label="P(unstable)")
+    if len(running):
+        n = np.arange(1, len(running) + 1)
+        ax.fill_between(n, running[:, 1], running[:, 2], color=PALETTE[0], alpha=0.25, label="95 % interval")
+        ax.plot(n, running[:, 0], color=PALETTE[0], label="P(unstable)")
         ax.legend()
     ax.set_xlabel("samples")
     ax.set_ylabel("P(unstable)")

@@ -36,7 +36,7 @@ import scipy.sparse.linalg as spla
 from brakefe.fe import pardiso
 from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.elasticity import assemble
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.solver import factorise
 from brakefe.params import Case

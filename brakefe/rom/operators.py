@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 
-from brakefe.fe.mesh import ComponentMesh
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.surface import cylindrical_rows, surface_interpolation
 from brakefe.params import Case
 from brakefe.rom.contact import ContactGrid

@@ -37,7 +37,8 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.components import COMPONENTS
-from brakefe.fe.mesh import ComponentMesh, mesh_component
+from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import (
     cached, canonical_json, entry_path, mesh_arrays, mesh_from_arrays, modal_inputs, modal_key, read_npz,
     write_entry,

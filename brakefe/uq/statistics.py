@@ -22,7 +22,7 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["wilson_interval", "summarise", "QUANTILES"]
+__all__ = ["wilson_interval", "running_probability", "summarise", "QUANTILES"]
 
 #: Quantiles of mu_cr_min reported.
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
@@ -36,6 +36,14 @@ def wilson_interval(k: int, n: int, z: float = 1.959963984540054) -> tuple[float
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
     return max(0.0, centre - half), min(1.0, centre + half)
+
+
+def running_probability(unstable) -> np.ndarray:
+    """The running estimate of P(unstable) over the first n samples, n = 1.., with its 95 %
+    Wilson interval: (n, 3) rows of (estimate, low, high); ``unstable`` per sample in order."""
+    k = np.cumsum(np.asarray(unstable, dtype=bool))
+    n = np.arange(1, k.size + 1)
+    return np.array([(a / b, *wilson_interval(int(a), int(b))) for a, b in zip(k, n)]).reshape(-1, 3)
 
 
 def summarise(records: list[dict], fields: list[str], band_edges_hz: np.ndarray) -> dict:
