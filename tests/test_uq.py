@@ -317,3 +317,15 @@ def test_a_study_of_the_lining_moduli_runs_on_the_parametric_basis_and_checks_it
         if a:
             assert abs(float(a) / float(e) - 1) <= TOL
     assert runs["parametric"]["probability_unstable"] == runs["exact"]["probability_unstable"]
+
+
+def test_the_running_probability_is_the_wilson_estimate_of_each_prefix():
+    """Row n of the running estimate is k/n of the first n samples with the Wilson interval of
+    (k, n) -- the figure's band, computed by the study, not by the plot."""
+    from brakefe.uq.statistics import running_probability
+
+    rows = running_probability([True, False, True, True])
+    np.testing.assert_allclose(rows[:, 0], [1.0, 0.5, 2 / 3, 0.75])
+    for n, (k, row) in enumerate(zip((1, 1, 2, 3), rows), start=1):
+        np.testing.assert_allclose(row[1:], wilson_interval(k, n))
+    assert running_probability([]).shape == (0, 3)
