@@ -231,3 +231,22 @@ def test_a_sweep_of_a_field_no_basis_depends_on_is_exact(whole_brake_cache):
         expected = st.model.with_parameters(zeta_d=zeta)
         assert model.values == expected.values
         np.testing.assert_array_equal(model.damping_matrix(0.2), expected.damping_matrix(0.2))
+
+
+def test_a_check_compares_a_root_that_grows_at_zero_frequency():
+    """The damped analysis at its edges reports a root growing without oscillating (0 Hz, from
+    mu = 0): a check compares it by absolute differences instead of dividing by zero, and an
+    instability only one model has counts as an infinite difference."""
+    from brakefe.analysis.spectrum import Instability
+    from brakefe.analysis.stability import StabilityResult
+
+    def result(*found):
+        return StabilityResult(MU, np.zeros((MU.size, 2)), np.zeros(2), (), tuple(found))
+
+    still = Instability((1, 1), 0.0, 0.0)
+    d = compare(result(still), result(still), MU[-1])
+    assert d["max_mu_cr_relative_difference"] == 0.0 and d["instabilities"][0]["frequency_relative_difference"] == 0
+    moved = compare(result(Instability((1, 1), 0.01, 0.0)), result(still), MU[-1])
+    assert moved["max_mu_cr_relative_difference"] == pytest.approx(0.01)
+    pair = Instability((3, 4), 0.2, 2500.0)
+    assert compare(result(still), result(still, pair), MU[-1])["max_mu_cr_relative_difference"] == np.inf

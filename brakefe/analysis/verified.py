@@ -48,6 +48,7 @@ from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 from brakefe.rom.whole_brake import reference_inputs
 
 __all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "study_fields", "field_of", "point_case", "compare",
+           "relative_difference",
            "stage_basis", "parametric_stage"]
 
 _log = logging.getLogger(__name__)
@@ -81,6 +82,13 @@ def _counted(model: ReducedModel, mu: np.ndarray, f_max: float | None, min_gap: 
     return stability_analysis(model, mu, workers=1, f_max=f_max, min_gap=min_gap)
 
 
+def relative_difference(value: float, truth: float) -> float:
+    """|value - truth| / |truth|, or the absolute difference where the truth is 0 (an onset at
+    mu = 0, a root growing at 0 Hz)."""
+    diff = abs(value - truth)
+    return diff / abs(truth) if truth != 0 else diff
+
+
 def compare(approx: StabilityResult, exact: StabilityResult, mu_max: float) -> dict:
     """The differences of two analyses of one point: per instability of either (matched by
     :func:`brakefe.analysis.matching.closest`), the relative change of mu_cr and frequency; one
@@ -98,8 +106,9 @@ def compare(approx: StabilityResult, exact: StabilityResult, mu_max: float) -> d
                 worst = worst if edge else np.inf
             elif side == "exact":
                 y = theirs.instabilities[i]
-                d_mu = abs(y.mu_cr - x.mu_cr) / x.mu_cr if x.mu_cr > 0 else abs(y.mu_cr - x.mu_cr)
-                d_f = abs(y.frequency_hz - x.frequency_hz) / x.frequency_hz
+                d_mu = relative_difference(y.mu_cr, x.mu_cr)
+                d_f = relative_difference(y.frequency_hz, x.frequency_hz)  # 0 Hz: a mode that grows
+                # without oscillating (the damped analysis at its edges)
                 rows.append({"modes": list(x.modes), "mu_cr": x.mu_cr, "frequency_hz": x.frequency_hz,
                              "mu_cr_relative_difference": float(d_mu),
                              "frequency_relative_difference": float(d_f)})

@@ -223,10 +223,12 @@ def _spread(samples: list[Sample], taken: list[int], n: int) -> list[int]:
 
 def _difference(approx: dict, exact: dict) -> float:
     """Relative difference of two records' mu_cr,min (0 if both stable, inf if one only is)."""
+    from brakefe.analysis.verified import relative_difference
+
     a, e = approx["mu_cr_min"], exact["mu_cr_min"]
     if a is None or e is None:
         return 0.0 if a is None and e is None else float("inf")
-    return abs(a - e) / e if e > 0 else abs(a - e)
+    return relative_difference(a, e)
 
 
 def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path, workers, scheduler,
