@@ -24,8 +24,8 @@ from threadpoolctl import threadpool_limits
 
 from brakefe.analysis.damped import damped_roots, damped_stability
 from brakefe.analysis.stability import stability_analysis
-from brakefe.model_stage import model_stage
 from brakefe.params import Case, with_overrides
+from brakefe.study.stage import model_stage
 
 
 def main() -> None:

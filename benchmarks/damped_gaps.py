@@ -28,7 +28,7 @@ from test_damping import _counted_boundaries, _damped  # noqa: E402
 from test_stability import _random_model  # noqa: E402
 
 from brakefe.analysis.damped import damped_stability  # noqa: E402
-from brakefe.rom.operator import Term  # noqa: E402
+from brakefe.rom.affine import Term  # noqa: E402
 
 GRIDS = (201, 137, 173, 251, 101, 161, 301)
 

@@ -21,9 +21,9 @@ import time
 import numpy as np
 
 from brakefe.analysis.stability import stability_analysis
-from brakefe.model_stage import model_stage
 from brakefe.params import Case, with_overrides
-from brakefe.trust import GAP_RULE
+from brakefe.study.stage import model_stage
+from brakefe.study.trust import GAP_RULE
 
 ROWS = [
     ("undamped", []),

@@ -26,8 +26,8 @@ from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import get_modes
 from brakefe.params import Case, with_overrides
 from brakefe.rom.full_order import coupled_mode_model, coupled_modes, full_order_system
-from brakefe.trust import CUTOFF_RULE
 from brakefe.rom.reductor import reduce_components
+from brakefe.study.trust import CUTOFF_RULE
 
 
 def _table(name: str, res, f_max: float | None = None, phases=None) -> None:
@@ -57,7 +57,7 @@ def main() -> None:
           f"({', '.join(f'{k} {v:.0f} s' for k, v in info['timings'].items())})")
     for n in sizes:
         # nested: the first n of the coupled modes are the n-mode basis; its trust band ends at
-        # half its top frequency (brakefe.trust.CUTOFF_RULE)
+        # half its top frequency (brakefe.study.trust.CUTOFF_RULE)
         model = coupled_mode_model(system, psi[:, :n], info["classes"][:n])
         res = stability_analysis(model, mu)
         _table(f"full system on {n} coupled modes (to {f[n - 1]:.0f} Hz)", res,

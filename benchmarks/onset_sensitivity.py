@@ -19,9 +19,9 @@ import numpy as np
 
 from brakefe.analysis.sensitivity import onset_derivative
 from brakefe.analysis.stability import stability_analysis
-from brakefe.model_stage import model_stage
 from brakefe.params import Case
-from brakefe.trust import CUTOFF_RULE
+from brakefe.study.stage import model_stage
+from brakefe.study.trust import CUTOFF_RULE
 
 
 def main() -> None:

@@ -1,4 +1,4 @@
-"""Speed and accuracy of the parametric basis (:mod:`brakefe.analysis.verified`) on the default
+"""Speed and accuracy of the parametric basis (:mod:`brakefe.study.verified`) on the default
 model, against an exact re-solve at every point (not only the checked ones).
 
 Run:  python benchmarks/parametric_studies.py sweep [--coarse]     # the paper's Fig. 9: k 0.8-1.3, 26 points
@@ -24,10 +24,10 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.analysis.sweeps import map_points, stability_map, stiffness_sweep
-from brakefe.analysis.verified import study_models
-from brakefe.model_stage import model_stage
 from brakefe.params import Case, with_overrides
-from brakefe.trust import GAP_RULE
+from brakefe.study.stage import model_stage
+from brakefe.study.trust import GAP_RULE
+from brakefe.study.verified import study_models
 
 COARSE = ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=40", "contact.n_z=8",
           "analysis.full_order_modes=120"]

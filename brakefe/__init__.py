@@ -9,34 +9,30 @@ The top-level API::
     import brakefe
     case = brakefe.load_case("geometry/huang2006.toml")        # or brakefe.Case()
     summary = brakefe.run(case, "results")                      # the whole pipeline
+    ev = brakefe.evaluate(case)                                 # its model, stability, checks, headline
     model = brakefe.load_model("results/reduced_model.npz")     # a ReducedModel
     result = brakefe.stability_analysis(model, numpy.linspace(0, 0.5, 501))
 
 Everything but the case is imported on first use, so ``import brakefe`` stays light.
 """
 
+from brakefe.lazy import lazy_exports
 from brakefe.params import Case, CaseError, dump_case, load_case, with_overrides
 
 __version__ = "0.1.0"
 
 #: Public names imported on first use: name -> module.
 _LAZY = {
-    "run": "brakefe.pipeline",
-    "ReducedModel": "brakefe.rom.model",
-    "load_model": "brakefe.rom.model",
-    "AffineOperator": "brakefe.rom.operator",
-    "stability_analysis": "brakefe.analysis.stability",
-    "StabilityResult": "brakefe.analysis.stability",
-    "Instability": "brakefe.analysis.stability",
-    "BrakefeError": "brakefe.errors",
+    "run": "study.pipeline",
+    "evaluate": "study.evaluation",
+    "ReducedModel": "rom.model",
+    "load_model": "rom.model",
+    "AffineOperator": "rom.affine",
+    "stability_analysis": "analysis.stability",
+    "StabilityResult": "analysis.stability",
+    "Instability": "analysis.stability",
+    "BrakefeError": "errors",
 }
 
 __all__ = ["__version__", "Case", "CaseError", "load_case", "dump_case", "with_overrides", *_LAZY]
-
-
-def __getattr__(name: str):
-    if name in _LAZY:
-        import importlib
-
-        return getattr(importlib.import_module(_LAZY[name]), name)
-    raise AttributeError(f"module 'brakefe' has no attribute {name!r}")
+__getattr__, __dir__ = lazy_exports(__name__, _LAZY)

@@ -248,7 +248,7 @@ def test_top_level_api_is_small_and_light():
         "import sys, brakefe\n"
         "heavy = [m for m in ('scipy', 'skfem', 'gmsh', 'pyvista', 'matplotlib') if m in sys.modules]\n"
         "assert not heavy, heavy\n"
-        "from brakefe.pipeline import run\n"
+        "from brakefe.study.pipeline import run\n"
         "from brakefe.rom.model import ReducedModel, load_model\n"
         "from brakefe.analysis.stability import stability_analysis\n"
         "assert brakefe.run is run and brakefe.ReducedModel is ReducedModel\n"

@@ -10,11 +10,11 @@ import pytest
 
 from brakefe.analysis.damped import damped_roots, damped_stability
 from brakefe.analysis.stability import stability_analysis
+from brakefe.rom.affine import AffineOperator, Term
+from brakefe.rom.contact import contact_grid
 from brakefe.rom.coupling import Gaps
 from brakefe.rom.damping import DampingBasis, component_damping, damping_terms, friction_damping, modal_damping
-from brakefe.rom.contact import contact_grid
 from brakefe.rom.model import ModelError, ReducedModel, case_values, load_model
-from brakefe.rom.operator import AffineOperator, Term
 
 
 def _damped(model: ReducedModel, *terms: Term) -> ReducedModel:
@@ -463,7 +463,7 @@ def test_whole_brake_damping_on_component_modes_is_the_papers():
     from test_full_order import CASE, _component, _system
 
     from brakefe.params import with_overrides
-    from brakefe.rom.operators import coupling_operators
+    from brakefe.rom.spring_rows import coupling_operators
 
     case = with_overrides(CASE, DAMPED)
     system = _system()

@@ -11,7 +11,7 @@ import scipy.linalg as sla
 
 from brakefe.analysis.stability import stability_analysis, static_order
 from brakefe.fe.elasticity import assemble
-from brakefe.fe.interface_loads import interface_loads
+from brakefe.fe.load_patterns import interface_loads
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.modal import component_materials, component_modes
 from brakefe.params import Case, with_overrides

@@ -8,13 +8,13 @@ import functools
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
+from conftest import CASES, COARSE, coarse_mesh
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from brakefe.fe.elasticity import assemble, isotropic
 from brakefe.fe.builders import build_box_mesh, build_ring_mesh
+from brakefe.fe.elasticity import assemble, isotropic
 from brakefe.fe.modal import component_materials, component_modes, rigid_body_modes
-from conftest import CASES, COARSE, coarse_mesh
 
 STEEL = dict(youngs_modulus=2.1e11, poisson_ratio=0.3, density=7800.0)
 
@@ -209,7 +209,7 @@ def test_rigid_body_modes_are_m_orthonormal():
 
 
 def test_observed_rate_recovers_a_known_order():
-    from brakefe.fe.convergence import observed_rate
+    from brakefe.fe.modal_convergence import observed_rate
 
     h = [0.02, 0.013, 0.009]
     assert observed_rate(h, [100 * (1 + 3 * x**4) for x in h]) == pytest.approx(4.0, rel=1e-8)

@@ -18,13 +18,13 @@ import pytest
 from conftest import WHOLE_BRAKE
 
 from brakefe.analysis.stability import stability_analysis
-from brakefe.analysis.verified import TOL, _counted, compare, point_case, study_models
 from brakefe.fe.mesh import mesh_component
-from brakefe.model_stage import model_stage
 from brakefe.params import with_overrides
 from brakefe.rom.full_order import full_order_system
 from brakefe.rom.parametric import affine_brake, parametric_basis
-from brakefe.trust import GAP_RULE
+from brakefe.study.stage import model_stage
+from brakefe.study.trust import GAP_RULE
+from brakefe.study.verified import TOL, _counted, compare, point_case, study_models
 
 CASE = WHOLE_BRAKE
 MU = np.linspace(0.0, 0.5, 51)
@@ -73,7 +73,7 @@ def test_the_parametric_model_at_the_nominal_case_is_the_nominal_model(stage):
     """On the enriched basis (the cached float32 modes refined, their corrections for k and a
     lining modulus), the nominal case's Ritz model is the nominal coupled-mode model: the same
     spectrum with friction and the same instabilities (the nominal modes lie in the basis)."""
-    from brakefe.analysis.verified import _nominal_modes
+    from brakefe.study.verified import _nominal_modes
 
     brake = affine_brake(CASE, _system(), ["analysis.lining_stiffness_scale", "lining_material.youngs_modulus_r"])
     modes, classes = _nominal_modes(stage)

@@ -311,9 +311,9 @@ def test_studies_on_either_basis(tmp_path, monkeypatch, capsys):
 
 
 def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
-    from brakefe.analysis.stability import Instability, StabilityResult
     from brakefe.analysis.matching import Compared, find, unmatched
-    from brakefe.trust import BASIS_MU_TOL
+    from brakefe.analysis.stability import Instability, StabilityResult
+    from brakefe.study.trust import BASIS_MU_TOL
 
     def result(*pairs):
         return StabilityResult(np.zeros(1), np.zeros((1, 4)), np.zeros(4), (), tuple(pairs))
@@ -338,7 +338,7 @@ def test_check_models_on_every_fifth_friction_value_give_the_checks_of_the_full_
     """CHECK_STRIDE: the check models' onsets are refined by root finding, so tracking them on a
     5x coarser friction grid must give the same flags and the same mu_cr (to the root finder's
     1e-12, bound 1e-9) as on the run's own grid."""
-    import brakefe.trust as trust
+    import brakefe.study.trust as trust
 
     monkeypatch.setattr(trust, "CHECK_STRIDE", 1)
     full = json.loads((_run(tmp_path_factory, module_cache, WHOLE_RUN) / "summary.json").read_text())

@@ -39,8 +39,8 @@ def test_console_lines_bars_and_restored_loggers():
     before = root.level, root.propagate, PROGRESS.level, list(root.handlers)
     log_file, terminal = io.StringIO(), _Terminal()
     with to_console(log_file):
-        logging.getLogger("brakefe.pipeline").info("model: 1.0 s")
-        logging.getLogger("brakefe.pipeline").debug("not shown")
+        logging.getLogger("brakefe.study.pipeline").info("model: 1.0 s")
+        logging.getLogger("brakefe.study.pipeline").debug("not shown")
         for done in range(0, 101, 25):
             solves("drum", done, 100)
     lines = log_file.getvalue().splitlines()

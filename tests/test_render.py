@@ -83,9 +83,9 @@ def test_outputs_leave_global_state_alone(tmp_path):
 import sys
 import matplotlib, numpy as np, pyvista as pv
 backend, off = matplotlib.rcParams._get_backend_or_none(), pv.OFF_SCREEN
-import brakefe, brakefe.cli, brakefe.pipeline
+import brakefe, brakefe.cli, brakefe.study.pipeline
 from brakefe.output.plot import plot_convergence
-from brakefe.fe.convergence import ConvergenceStudy
+from brakefe.fe.modal_convergence import ConvergenceStudy
 from brakefe.output.views import BrakeViews
 from conftest import coarse_mesh
 study = ConvergenceStudy("drum", np.array([0.02, 0.01]), np.array([10, 80]),

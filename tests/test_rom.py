@@ -102,7 +102,7 @@ def test_a_c_symmetric_psd_b_zero_sum_and_static_spectrum_real():
     from scipy.linalg import null_space
 
     from brakefe.rom.coupling import Gaps, lining_matrices
-    from brakefe.rom.operators import coupling_operators
+    from brakefe.rom.spring_rows import coupling_operators
 
     grid = contact_grid(CASE)
     drum, shoe = _modes("drum", 20), _modes("shoe", 20)

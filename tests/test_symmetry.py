@@ -11,8 +11,8 @@ from test_rom import CASE, _model, _modes, _reduction
 
 import brakefe.analysis.stability as stability
 from brakefe.params import with_overrides
+from brakefe.rom.affine import AffineOperator
 from brakefe.rom.reductor import reduce_components
-from brakefe.rom.operator import AffineOperator
 from brakefe.rom.symmetry import half_turn_blocks
 
 SUPPORTED = ("supports.hydraulic_stiffness=1e6", "supports.backing_plate_stiffness_theta=1e5",

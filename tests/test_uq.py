@@ -295,7 +295,7 @@ def test_a_study_of_the_lining_moduli_runs_on_the_parametric_basis_and_checks_it
     them are also evaluated on stages of their own, and their mu_cr,min agree within the
     tolerance; --exact evaluates every sample on a stage of its own, with the same statistics
     within that tolerance."""
-    from brakefe.analysis.verified import TOL
+    from brakefe.study.verified import TOL
 
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(cache))
     vary = ["--vary", "lining_material.youngs_modulus_r=normal:2.1e8:2.1e7",

@@ -13,15 +13,18 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
-
 from conftest import WHOLE_BRAKE
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.modal import solve_modes
-from brakefe.params import Case, with_overrides
+from brakefe.params import with_overrides
 from brakefe.rom.full_order import (
-    REFERENCE_TOL, coupled_modes, full_order_eigenvalues, full_order_system, shoe_phases,
+    REFERENCE_TOL,
+    coupled_modes,
+    full_order_eigenvalues,
+    full_order_system,
+    shoe_phases,
 )
 from brakefe.rom.whole_brake import doubled_case, nested_size, reference_inputs, reference_model
 

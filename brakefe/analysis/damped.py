@@ -29,8 +29,8 @@ from threadpoolctl import threadpool_limits
 
 from brakefe.analysis.spectrum import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
 from brakefe.parallel import map_jobs
+from brakefe.rom.affine import parameter_name
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.operator import parameter_name
 from brakefe.rom.symmetry import half_turn_blocks
 
 __all__ = ["DampedStabilityResult", "damped_roots", "damped_stability", "selected", "complex_modes",

@@ -19,8 +19,8 @@ import numpy as np
 from brakefe.analysis.damped import damped_onset_derivatives
 from brakefe.analysis.sensitivity import family_onset_derivative, onset_derivative
 from brakefe.analysis.sweeps import StiffnessSweep
+from brakefe.rom.affine import PARAMETERS
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.operator import PARAMETERS
 
 __all__ = ["design_direction", "best_lining_index", "RELATIVE_STEP", "ZERO_STEPS"]
 
@@ -116,7 +116,7 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
         The end of the friction range: a step whose linear estimate moves the onset beyond it is
         marked ``beyond_range`` (the estimate says the pair leaves the range, not where it goes).
     family
-        The models of a study on the parametric basis (:class:`brakefe.analysis.verified.
+        The models of a study on the parametric basis (:class:`brakefe.study.verified.
         StudyModels`: the run's lining-stiffness map), or None: the derivative of every
         parameter the study varies (k) follows the basis (:func:`brakefe.analysis.sensitivity.
         family_onset_derivative`: what separate runs at nearby values give; coarse brake, d mu_cr

@@ -30,7 +30,13 @@ from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
 from brakefe.analysis.spectrum import (
-    COMPLEX_TOL, MAX_SUBDIVISIONS, ZERO_TOL, Instability, eigen, roots, static_order,
+    COMPLEX_TOL,
+    MAX_SUBDIVISIONS,
+    ZERO_TOL,
+    Instability,
+    eigen,
+    roots,
+    static_order,
 )
 from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
@@ -158,7 +164,7 @@ def stability_analysis(
     k, k_h
         Lining stiffness scale and hydraulic stiffness (default: the model's nominal values).
     parameters
-        Other nominal values by name (:data:`brakefe.rom.operator.PARAMETERS`: short name, case
+        Other nominal values by name (:data:`brakefe.rom.affine.PARAMETERS`: short name, case
         field or alias), e.g. ``{"supports.backing_plate_stiffness_z": 1e6}``.
     workers
         Processes for the two blocks of a half-turn symmetric model (None: one per core; 1: in
@@ -171,7 +177,7 @@ def stability_analysis(
         Only pairs merging at or below f_max [Hz] are reported (a trust band); None: all.
     min_gap
         Only pairs whose static frequencies differ by at least min_gap x their merging frequency
-        are reported (:data:`brakefe.trust.GAP_RULE`); None: all. With ``first_only`` the
+        are reported (:data:`brakefe.study.trust.GAP_RULE`); None: all. With ``first_only`` the
         nearly coincident pairs that merge first cost one refinement each, no second pass.
 
     Notes

@@ -1,5 +1,5 @@
 """Parameter sweeps of the reduced model that never touch the FE stages (the model is affine in
-its parameters, :mod:`brakefe.rom.operator`): any of them, e.g. the lining stiffness k (Eq. 12,
+its parameters, :mod:`brakefe.rom.affine`): any of them, e.g. the lining stiffness k (Eq. 12,
 Fig. 9), the hydraulic stiffness k_h (Fig. 12), the backing-plate stiffnesses."""
 
 from __future__ import annotations
@@ -12,8 +12,8 @@ import numpy as np
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.parallel import map_jobs
+from brakefe.rom.affine import parameter_name
 from brakefe.rom.model import ModelError, ReducedModel
-from brakefe.rom.operator import parameter_name
 
 __all__ = [
     "StiffnessSweep",
@@ -33,7 +33,7 @@ class StiffnessSweep:
     Attributes
     ----------
     parameter
-        The parameter as given (a short name of :data:`brakefe.rom.operator.PARAMETERS`, its case
+        The parameter as given (a short name of :data:`brakefe.rom.affine.PARAMETERS`, its case
         field or an alias: ``"lining_stiffness"`` = k of Eq. 12, ``"hydraulic_stiffness"`` = k_h
         [N/m], ...).
     values
@@ -93,10 +93,10 @@ def stiffness_sweep(model: ReducedModel | None, parameter: str, values: np.ndarr
         None: all.
     min_gap
         Only pairs whose static frequencies differ by >= min_gap x the squeal frequency count
-        (:data:`brakefe.trust.GAP_RULE`); None: all.
+        (:data:`brakefe.study.trust.GAP_RULE`); None: all.
     models
         The model of each value, e.g. a study's on a basis of its own per point
-        (:func:`brakefe.analysis.verified.study_models`); then ``model`` is not used and
+        (:func:`brakefe.study.verified.study_models`); then ``model`` is not used and
         ``parameter`` may be any case field. Default: ``model`` with the value set.
     """
     values = np.asarray(values, dtype=float)

@@ -35,8 +35,8 @@ from typing import Any, Callable, NamedTuple, TypeVar
 
 import numpy as np
 
-from brakefe.fe.components import component as describe
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.components import component as describe
 from brakefe.fe.modal import ComponentModes
 from brakefe.io import atomic_savez, atomic_write_text
 from brakefe.params import Case
@@ -379,7 +379,7 @@ def get_modes(
     Stage messages are logged (INFO), the Lanczos solves as progress records
     (:mod:`brakefe.progress`).
     """
-    from brakefe.fe.interface_loads import interface_loads
+    from brakefe.fe.load_patterns import interface_loads
     from brakefe.fe.mesh import mesh_component
     from brakefe.fe.modal import component_materials, component_modes, component_residuals
 

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from brakefe.fe.convergence import ConvergenceStudy
+from brakefe.fe.modal_convergence import ConvergenceStudy
 from brakefe.io import atomic_path
 
 if TYPE_CHECKING:

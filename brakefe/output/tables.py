@@ -5,11 +5,13 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
-
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from brakefe.analysis.compatibility import pair_compatibility
 from brakefe.analysis.stability import StabilityResult
+from brakefe.analysis.sweeps import squeal_propensity
 from brakefe.io import atomic_write_text
 
 if TYPE_CHECKING:
@@ -24,6 +26,8 @@ __all__ = [
     "write_stability_csv",
     "write_sweep_csv",
     "write_map_csv",
+    "sweep_record",
+    "map_record",
     "write_complex_modes_csv",
     "complex_modes_text",
 ]
@@ -148,6 +152,38 @@ def write_sweep_csv(sweep: "StiffnessSweep", path: str | os.PathLike[str]) -> Pa
         lines.append(",".join(cells + [f"{x:.4f}" for x in f0]))
     atomic_write_text(path, "\n".join(lines) + "\n")
     return Path(path)
+
+
+def _nan_none(values) -> list:
+    """Floats, None where NaN (JSON has no NaN)."""
+    return [None if v != v else float(v) for v in values]
+
+
+def sweep_record(sweep: "StiffnessSweep", basis: dict) -> dict:
+    """A parameter sweep as JSON (``sweep_PARAM.json``): values, mu_cr,min (None where stable),
+    the responsible pairs, squeal frequencies [Hz] and the basis of its models
+    (:class:`brakefe.study.verified.StudyModels`)."""
+    return {"parameter": sweep.parameter, "values": sweep.values.tolist(), "mu_cr_min": _nan_none(sweep.mu_cr_min),
+            "pairs": sweep.pairs.tolist(), "squeal_hz": _nan_none(sweep.squeal_hz), "basis": basis}
+
+
+def map_record(smap: "StabilityMap", basis: dict, mu_range: tuple[float, float]) -> dict:
+    """A stability map as JSON (``stability_map.json``): the axes, mu_cr,min (None where stable
+    over ``mu_range``), pairs, squeal frequencies [Hz], squeal propensity, the most stable point
+    and the basis of its models."""
+    best = np.unravel_index(np.argmax(np.nan_to_num(smap.mu_cr_min, nan=np.inf)), smap.mu_cr_min.shape)
+    top = smap.mu_cr_min[best]
+    return {
+        "k": smap.k.tolist(), "k_h": smap.k_h.tolist(),
+        "mu_cr_min": [_nan_none(row) for row in smap.mu_cr_min],
+        "pairs": smap.pairs.tolist(),
+        "squeal_hz": [_nan_none(row) for row in smap.squeal_hz],
+        "squeal_propensity": [[squeal_propensity(m, mu_range[1]) for m in row] for row in smap.mu_cr_min],
+        "most_stable": {"k": float(smap.k[best[0]]), "k_h": float(smap.k_h[best[1]]),
+                        "mu_cr_min": None if np.isnan(top) else float(top)},
+        "mu_range": list(mu_range),
+        "basis": basis,
+    }
 
 
 def write_map_csv(smap: "StabilityMap", path: str | os.PathLike[str]) -> Path:

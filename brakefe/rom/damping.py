@@ -1,7 +1,7 @@
 """Damping of the reduced model: modal (material) damping and the linearised friction law.
 
 The damped model is q'' + (D + mu D1) q' + K(mu) q = 0, D and D1 affine operators of named terms
-like K (:class:`~brakefe.rom.operator.AffineOperator`):
+like K (:class:`~brakefe.rom.affine.AffineOperator`):
 
 - ``drum_damping``, ``shoe_damping`` (factor zeta_d, zeta_s): viscous damping ratio zeta of each
   elastic mode of the component, the same definition on every basis (:func:`component_damping`):
@@ -52,8 +52,8 @@ import numpy as np
 import scipy.linalg as sla
 
 from brakefe.params import Case
+from brakefe.rom.affine import Term
 from brakefe.rom.coupling import Gaps
-from brakefe.rom.operator import Term
 
 __all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "damping_terms", "friction_damping",
            "friction_sums", "modal_damping"]

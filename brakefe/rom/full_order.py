@@ -2,7 +2,7 @@
 model (:mod:`brakefe.rom.whole_brake`) and the reference for the paper's reduced model.
 
 The component stiffness and mass matrices (drum clamped at its bolt holes, both shoes free) are
-stacked, and the lining, hydraulic and backing-plate springs of :mod:`brakefe.rom.operators` are
+stacked, and the lining, hydraulic and backing-plate springs of :mod:`brakefe.rom.spring_rows` are
 assembled on the nodal DOFs:
 
     M u'' + (K_s + k A1 + mu k B1 + k_h C1 + C0) u = 0.
@@ -34,17 +34,17 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from brakefe.fe import pardiso
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.elasticity import assemble
-from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.solver import factorise
 from brakefe.params import Case
+from brakefe.rom.affine import AffineOperator, Term, coefficient
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.rom.damping import DampingBasis, friction_sums
 from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
-from brakefe.rom.operator import AffineOperator, Term, coefficient
-from brakefe.rom.operators import coupling_operators
+from brakefe.rom.spring_rows import coupling_operators
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS, HalfTurnSplit, fe_half_turn_split
 
 __all__ = [
@@ -190,7 +190,7 @@ class FullOrderSystem:
 
 def lining_fe_matrices(case: Case, ops) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Lining springs at k = 1 (A1) and friction per unit mu (B1) on all FE DOFs of the
-    coupling operators ``ops`` (:func:`brakefe.rom.operators.coupling_operators`) [N/m]."""
+    coupling operators ``ops`` (:func:`brakefe.rom.spring_rows.coupling_operators`) [N/m]."""
     kr = sp.diags(ops.stiffness) @ ops.radial
     a1 = ops.radial.T @ kr
     b1 = -(ops.tangential.T @ kr) * (1.0 if case.placement.rotation == "ccw" else -1.0)

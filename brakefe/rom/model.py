@@ -5,7 +5,7 @@
 
 with A1, B1 the lining matrices at the nominal lining stiffness (Eq. 12: k = 1), C1 the hydraulic
 springs per unit k_h and C_z, C_theta the backing-plate springs per unit stiffness. K is an
-affine operator of named terms (:mod:`brakefe.rom.operator`), so a sweep of any of these
+affine operator of named terms (:mod:`brakefe.rom.affine`), so a sweep of any of these
 parameters never reassembles anything. How a model is made from FE modes (and mapped back to
 them) is its reductor's (:mod:`brakefe.rom.reductor`, :mod:`brakefe.rom.whole_brake`).
 """
@@ -23,8 +23,8 @@ import numpy as np
 from brakefe.errors import BrakefeError
 from brakefe.io import atomic_savez
 from brakefe.params import Case, field_value
+from brakefe.rom.affine import FIELD_PARAMETERS, AffineOperator, Term, parameter_name
 from brakefe.rom.damping import DAMPING_FACTORS
-from brakefe.rom.operator import FIELD_PARAMETERS, PARAMETERS, AffineOperator, Term, parameter_name
 
 __all__ = [
     "ModelError",
@@ -80,7 +80,7 @@ class ReducedModel:
     """The reduced model q'' + K(p) q = 0 of Eq. 10, K(p) an affine operator in named parameters.
 
     K(p) = [diag(omega^2) or the projected structure] + k A1 + mu k B1 + k_h C1 + k_bz C_z
-    + k_bt C_theta: each a :class:`~brakefe.rom.operator.Term` of ``operator`` (names in
+    + k_bt C_theta: each a :class:`~brakefe.rom.affine.Term` of ``operator`` (names in
     :data:`TERM_FACTORS`), [rad^2/s^2] per unit of their parameters.
 
     Attributes
@@ -240,7 +240,7 @@ class ReducedModel:
         return self.operator.assemble(at)
 
     def with_parameters(self, **values: float | None) -> "ReducedModel":
-        """A copy with other nominal values (names as :data:`~brakefe.rom.operator.PARAMETERS`,
+        """A copy with other nominal values (names as :data:`~brakefe.rom.affine.PARAMETERS`,
         case fields or aliases; None: unchanged).
 
         Raises
@@ -404,7 +404,7 @@ def support_terms(supports: Mapping[str, np.ndarray]) -> tuple[Term, ...]:
 
 def case_values(case: Case) -> dict[str, float]:
     """The nominal value of every parameter that is a case field
-    (:data:`brakefe.rom.operator.PARAMETERS`), read from ``case``; ``dphi_dv`` is the slope of
+    (:data:`brakefe.rom.affine.PARAMETERS`), read from ``case``; ``dphi_dv`` is the slope of
     the case's friction law per unit mu (the linear law's field, or the Stribeck curve's)."""
     out = {name: float(field_value(case, f)) for f, name in FIELD_PARAMETERS.items()}
     out["dphi_dv"] = case.damping.slope_per_mu()  # the case's friction law, linear or Stribeck

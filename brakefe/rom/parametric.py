@@ -20,7 +20,7 @@ everything is projected once (:func:`parametric_basis`). A model at any case of 
 Rayleigh-Ritz on that space: the lowest N Ritz vectors of K(case) at mu = 0, per half-turn class,
 and every term projected on them (:meth:`ProjectedBrake.reduction`) -- the same construction as
 a separate run's model (its own N lowest coupled modes, :func:`coupled_mode_model`), in a space
-that holds them to the accuracy that :mod:`brakefe.analysis.verified` measures and controls.
+that holds them to the accuracy that :mod:`brakefe.study.verified` measures and controls.
 
 :func:`exact_reduction` is that separate run's model without meshing or assembly: the coupled
 modes of K(case) solved anew (the ``--exact`` path, and the truth the error is measured
@@ -41,11 +41,11 @@ from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
 from brakefe.fe.solver import factorise
 from brakefe.params import Case, field_value, with_overrides
+from brakefe.rom.affine import AffineOperator, Term
 from brakefe.rom.contact import ContactGrid, phase_correlation
 from brakefe.rom.damping import DampingBasis, damping_terms, friction_sums
 from brakefe.rom.full_order import FullOrderSystem, coupled_mode_model, coupled_modes, shoe_phases
 from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
-from brakefe.rom.operator import AffineOperator, Term
 from brakefe.rom.reductor import ContactModes, Reduction
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 

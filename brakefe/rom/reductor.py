@@ -28,12 +28,12 @@ from brakefe.fe.components import COMPONENTS
 from brakefe.fe.modal import ComponentModes
 from brakefe.fe.store import get_modes
 from brakefe.params import Case
+from brakefe.rom.affine import AffineOperator, Term
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.rom.coupling import lining_matrices
 from brakefe.rom.damping import DampingBasis, damping_terms
 from brakefe.rom.model import ReducedModel, case_values, lining_terms, support_terms
-from brakefe.rom.operator import AffineOperator, Term
-from brakefe.rom.operators import coupling_operators, rotation_z
+from brakefe.rom.spring_rows import coupling_operators, rotation_z
 
 __all__ = [
     "Fields",

@@ -36,22 +36,34 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.fe.components import COMPONENTS
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.components import COMPONENTS
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import (
-    cached, canonical_json, entry_path, mesh_arrays, mesh_from_arrays, modal_inputs, modal_key, read_npz,
+    cached,
+    canonical_json,
+    entry_path,
+    mesh_arrays,
+    mesh_from_arrays,
+    modal_inputs,
+    modal_key,
+    read_npz,
     write_entry,
 )
 from brakefe.params import Case
+from brakefe.rom.affine import AffineOperator, Term
 from brakefe.rom.contact import contact_grid
-from brakefe.rom.full_order import (
-    coupled_mode_model, coupled_modes, enriched_modes, full_order_system, regridded, shoe_phases,
-)
 from brakefe.rom.damping import DampingBasis, damping_terms
+from brakefe.rom.full_order import (
+    coupled_mode_model,
+    coupled_modes,
+    enriched_modes,
+    full_order_system,
+    regridded,
+    shoe_phases,
+)
 from brakefe.rom.model import ReducedModel, case_values
 from brakefe.rom.reductor import ContactModes, Fields, Reduction, combine, placed_fields
-from brakefe.rom.operator import AffineOperator, Term
 
 __all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
            "nested_size", "NESTED_SHARE", "REFERENCE_FORMAT"]

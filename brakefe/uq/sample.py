@@ -3,16 +3,16 @@
 A sample is the base case with its varied fields set (``section.key=value``). In a study whose
 fields reach only the whole brake's stiffness (springs, moduli: :data:`brakefe.rom.parametric.
 VARIABLE_FIELDS`) and damping, its model stage is made on the study's parametric basis
-(:func:`brakefe.analysis.verified.parametric_stage`; the study checks it against exact samples).
+(:func:`brakefe.study.verified.parametric_stage`; the study checks it against exact samples).
 Otherwise its model comes
-from :func:`brakefe.model_stage.model_stage`, so FE work happens only where the sampled fields
+from :func:`brakefe.study.stage.model_stage`, so FE work happens only where the sampled fields
 reach a component or the whole brake (the cache serves the rest), except that a sample whose
-varied fields are all model parameters (:data:`brakefe.rom.operator.PARAMETERS`: k, support
+varied fields are all model parameters (:data:`brakefe.rom.affine.PARAMETERS`: k, support
 stiffnesses, damping) and leave the whole-brake model's inputs unchanged takes the base stage
-with those values (:meth:`~brakefe.model_stage.ModelStage.with_parameters`): one small
+with those values (:meth:`~brakefe.study.stage.ModelStage.with_parameters`): one small
 eigen-analysis, and equal to a new stage because none of its bases depends on them. Then the
-stability over the case's friction range, every instability checked by the trust rule, and the
-headline mu_cr,min (:mod:`brakefe.trust`) -- the number ``brakefe run`` would report.
+case is evaluated on that stage by :func:`brakefe.study.evaluation.evaluate`, as ``brakefe run``
+evaluates it: its headline mu_cr,min is the number ``brakefe run`` would report.
 
 A sample whose case is invalid, or whose evaluation fails, is a record with its reason.
 """
@@ -28,15 +28,15 @@ from dataclasses import dataclass
 from threadpoolctl import threadpool_limits
 
 from brakefe import __version__
-from brakefe.analysis.verified import parametric_stage, stage_basis
 from brakefe.errors import BrakefeError
 from brakefe.fe.components import check_mesh_sizes
-from brakefe.model_stage import ModelStage, model_stage
-from brakefe.params import Case, CaseError, loads_case, with_overrides
 from brakefe.parallel import in_process
+from brakefe.params import Case, CaseError, loads_case, with_overrides
+from brakefe.rom.affine import FIELD_PARAMETERS
 from brakefe.rom.model import ModelError
-from brakefe.rom.operator import FIELD_PARAMETERS
 from brakefe.rom.whole_brake import reference_inputs
+from brakefe.study.stage import ModelStage, model_stage
+from brakefe.study.verified import parametric_stage, stage_basis
 
 __all__ = ["Sample", "evaluate", "memory_estimate", "BYTES_PER_ELEMENT"]
 
@@ -67,7 +67,7 @@ class Sample:
         Cache folder of the workers (None: their default).
     basis
         The study's parametric basis (JSON: ``halves``, case field -> half range, and
-        ``snapshots``, :func:`brakefe.analysis.verified.stage_basis`) on which the sample's model
+        ``snapshots``, :func:`brakefe.study.verified.stage_basis`) on which the sample's model
         stage is made, or ``""``: a model stage of its own (an exact re-solve).
     """
 
@@ -145,17 +145,14 @@ def evaluate(sample: Sample) -> dict:
     """The record of one sample (:meth:`Sample.record`): status ``"ok"``, or ``"invalid: ..."``
     with the error naming the field for an invalid case, or ``"failed: ..."`` with the error and
     where it arose."""
-    from brakefe.pipeline import stability_stage
-    from brakefe.trust import checked_instabilities, headline
+    from brakefe.study.evaluation import evaluate
 
     try:
         case = sample.case()
         check_mesh_sizes(case)
         with threadpool_limits(limits=1), in_process():
-            st = _stage(case, sample)
-            stab = stability_stage(case, st.model)
-            rows = checked_instabilities(case, st, stab.result, stab.mu, sample.cache).rows
-        return sample.record("ok", headline(rows))
+            top = evaluate(case, _stage(case, sample), sample.cache).headline
+        return sample.record("ok", top)
     except (CaseError, BrakefeError) as exc:
         return sample.record(f"invalid: {exc}")
     except Exception as exc:  # noqa: BLE001 -- a failed sample is a result, the study goes on

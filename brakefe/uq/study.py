@@ -117,7 +117,7 @@ class Study:
         reaches the whole brake's coupled modes, if the study runs on a parametric basis: the
         whole-brake model, not ``exact``, every field either such a field or a damping parameter,
         and at least one of the first kind. Else None."""
-        from brakefe.analysis.verified import study_fields
+        from brakefe.study.verified import study_fields
 
         if self.exact or self.base.analysis.basis != "whole_brake":
             return None
@@ -149,9 +149,9 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
 
     A study on the parametric basis (:meth:`Study.half_ranges`) builds the basis once, here, and
     evaluates CHECKS_PER_ROUND of its samples also exactly (the draws farthest from each other and
-    from the middle); where one differs by more than :data:`brakefe.analysis.verified.TOL` in
+    from the middle); where one differs by more than :data:`brakefe.study.verified.TOL` in
     mu_cr,min, its exact modes join the basis as a snapshot, every sample is evaluated again on
-    it and new samples are checked, up to :data:`brakefe.analysis.verified.MAX_ROUNDS` rounds.
+    it and new samples are checked, up to :data:`brakefe.study.verified.MAX_ROUNDS` rounds.
     ``uq.json`` states the basis and every check (``basis``)."""
     out = check_results_folder(out, "uq")
     store = out / "samples"
@@ -223,7 +223,7 @@ def _spread(samples: list[Sample], taken: list[int], n: int) -> list[int]:
 
 def _difference(approx: dict, exact: dict) -> float:
     """Relative difference of two records' mu_cr,min (0 if both stable, inf if one only is)."""
-    from brakefe.analysis.verified import relative_difference
+    from brakefe.study.verified import relative_difference
 
     a, e = approx["mu_cr_min"], exact["mu_cr_min"]
     if a is None or e is None:
@@ -235,8 +235,8 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
                          cache: str | None) -> tuple[list[Sample], dict]:
     """The samples on the study's parametric basis, checked and enriched (see :func:`run_study`);
     returns them and the statement of the basis for ``uq.json``."""
-    from brakefe.analysis.verified import MAX_ROUNDS, TOL, stage_basis
-    from brakefe.model_stage import model_stage
+    from brakefe.study.stage import model_stage
+    from brakefe.study.verified import MAX_ROUNDS, TOL, stage_basis
 
     st = model_stage(study.base, cache)
     snapshots: list[dict] = []

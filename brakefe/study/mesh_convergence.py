@@ -17,12 +17,9 @@ from typing import Sequence
 import numpy as np
 
 from brakefe.analysis.matching import closest, record_phase
-
-from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.components import COMPONENTS, check_mesh_sizes
-from brakefe.model_stage import model_stage
 from brakefe.params import Case, CaseError
-from brakefe.trust import checked_instabilities
+from brakefe.study.evaluation import evaluate
 
 __all__ = ["CoupledConvergence", "coupled_convergence"]
 
@@ -99,8 +96,6 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None) -> C
         raise CaseError(f"--sizes {scales.tolist()}: give >= 2 positive mesh-size factors, decreasing "
                         "(coarse to fine), e.g. 1,0.8")
     say = _log.info
-    a = case.analysis
-    mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
     cases = []
     for s in scales:  # every component's mesh size times s
         level = case
@@ -113,12 +108,10 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None) -> C
     for s, level in zip(scales, cases):
         say(f"convergence: mesh sizes x {s:g} (drum {level.mesh.drum_size * 1e3:.2f} mm, "
             f"shoe {level.mesh.shoe_size * 1e3:.2f} mm)")
-        st = model_stage(level, cache)
-        result = stability_analysis(st.model, mu, workers=None)
-        rows = checked_instabilities(level, st, result, mu, cache).rows
+        ev = evaluate(level, cache=cache)
         sizes.append((level.mesh.drum_size, level.mesh.shoe_size))
-        dofs.append(int(st.reduction.reconstruction.modes.shape[0]))
-        levels.append(rows)
+        dofs.append(int(ev.stage.reduction.reconstruction.modes.shape[0]))
+        levels.append(ev.checks.rows)
     followed = []
     for row in (r for r in levels[0] if r["converged"]):
         phase = row["phases"][0]

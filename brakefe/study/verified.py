@@ -34,22 +34,28 @@ import numpy as np
 from brakefe.analysis.matching import closest
 from brakefe.analysis.stability import StabilityResult, stability_analysis
 from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, write_entry
-from brakefe.model_stage import ModelStage, model_stage
-from brakefe.params import Case, field_value, with_overrides
+from brakefe.params import Case, CaseError, field_value, with_overrides
+from brakefe.rom.affine import FIELD_PARAMETERS, PARAMETERS, parameter_name
 from brakefe.rom.contact import contact_grid
 from brakefe.rom.full_order import full_order_system
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.operator import FIELD_PARAMETERS, PARAMETERS, parameter_name
 from brakefe.rom.parametric import (
-    POD_TOL, SPRING_FIELDS, VARIABLE_FIELDS, AffineBrake, ProjectedBrake, affine_brake, exact_reduction,
+    MATERIAL_FIELDS,
+    POD_TOL,
+    SPRING_FIELDS,
+    VARIABLE_FIELDS,
+    AffineBrake,
+    ProjectedBrake,
+    affine_brake,
+    exact_reduction,
     parametric_basis,
 )
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 from brakefe.rom.whole_brake import reference_inputs
+from brakefe.study.stage import ModelStage, model_stage
 
-__all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "study_fields", "field_of", "point_case", "compare",
-           "relative_difference",
-           "stage_basis", "parametric_stage"]
+__all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
+           "point_case", "compare", "relative_difference", "stage_basis", "parametric_stage"]
 
 _log = logging.getLogger(__name__)
 
@@ -70,6 +76,38 @@ def field_of(name: str) -> str:
     if p.field is None:
         raise KeyError(f"{name!r} is not a case field")
     return p.field
+
+
+def sweep_parameter(case: Case, param: str, values: np.ndarray) -> str:
+    """The short name of the swept ``param`` (a model parameter by case field, short name or
+    alias, ``mu``, or a material field of the whole brake), its ``values`` checked against its
+    bounds.
+
+    Raises
+    ------
+    CaseError
+        Naming the parameter and what is allowed, for an unknown parameter, a value out of its
+        bounds, or a friction-law slope of another law than the case's.
+    """
+    if param in VARIABLE_FIELDS:
+        name = SPRING_FIELDS.get(param, param)
+    else:
+        try:
+            name = parameter_name(param)
+        except KeyError as exc:
+            raise CaseError(f"--param {exc.args[0]}; or a material field of the whole brake: "
+                            f"{', '.join(MATERIAL_FIELDS)}") from None
+    if name == "k" and values.min() <= 0:
+        raise CaseError("--values: lining stiffness scale k must be > 0")
+    if name in ("mu", "k_h", "k_bz", "k_bt") and values.min() < 0:
+        raise CaseError(f"--values: {param} must be >= 0")
+    if name in ("zeta_d", "zeta_s") and not (values.min() >= 0 and values.max() < 1):
+        raise CaseError(f"--values: {param} (a damping ratio) must lie in [0, 1)")
+    law = {"dphi_dv": "linear", "dmu_dv": "absolute_slope"}.get(name)
+    if law is not None and case.damping.friction_law != law:
+        raise CaseError(f"--param {param}: the slope of damping.friction_law = {law!r}, and the case's "
+                        f"law is {case.damping.friction_law!r}; set --set damping.friction_law={law}")
+    return name
 
 
 def point_case(case: Case, point: dict) -> Case:
@@ -412,7 +450,7 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
 def parametric_stage(case: Case, st: ModelStage, bases: tuple[ProjectedBrake, ProjectedBrake],
                      point: Case) -> ModelStage:
     """The model stage of ``point`` (a case of the study of ``case``, nominal stage ``st``) on the
-    study's parametric basis (:func:`stage_basis`): what :func:`brakefe.model_stage.model_stage`
+    study's parametric basis (:func:`stage_basis`): what :func:`brakefe.study.stage.model_stage`
     gives for it, its coupled modes and those of its doubled contact grid replaced by their Ritz
     approximations, so that the trust rule checks it as ``brakefe run`` would (no reconstruction:
     a study draws no mode shapes)."""

@@ -21,7 +21,7 @@ from brakefe.rom.whole_brake import Reference, doubled_case, reference_model
 
 #: A squeal frequency is trusted up to this fraction of the lowest top component frequency
 #: (the paper: the cut-off at least twice the squeal frequency). The trust band is the model
-#: stage's (:attr:`ModelStage.band_hz`); :mod:`brakefe.trust` applies it.
+#: stage's (:attr:`ModelStage.band_hz`); :mod:`brakefe.study.trust` applies it.
 CUTOFF_RULE = 0.5
 
 __all__ = ["CUTOFF_RULE", "ModelStage", "model_stage"]
@@ -74,7 +74,7 @@ class ModelStage:
         return 0.0, CUTOFF_RULE * self.top_hz
 
     def with_parameters(self, **values: float) -> "ModelStage":
-        """The stage with other nominal values of model parameters (:data:`brakefe.rom.operator.
+        """The stage with other nominal values of model parameters (:data:`brakefe.rom.affine.
         PARAMETERS`, short names or case fields) in every model it holds: the same bases, so
         equal to a new stage of the changed case only where its bases do not depend on them
         (component modes do not depend on k or a support stiffness; the whole brake's coupled

@@ -2,10 +2,10 @@
 
 A composition of named stages, each with a typed result:
 
-model (:mod:`brakefe.model_stage`: the whole FE brake on its coupled modes, cached -- the default
--- or the paper's component modes) -> stability (complex eigenvalue analysis over the friction
-range) -> checks (:mod:`brakefe.trust`: every instability checked, the headline) -> for a damped
-case, the same brake without damping, checked alike (the side-by-side of the report) -> lining
+model (:mod:`brakefe.study.stage`: the whole FE brake on its coupled modes, cached -- the
+default -- or the paper's component modes) -> stability and checks (:func:`brakefe.study.evaluation.
+evaluate`: the complex eigenvalue analysis over the friction range, every instability checked by
+the trust rule, the headline) -> for a damped case, the same brake without damping, checked alike (the side-by-side of the report) -> lining
 map (mu_cr,min over the lining stiffness, the same rule) -> outputs (figures, tables, squeal mode
 shapes) -> summary.json and report.html, written all-or-nothing into the results folder.
 """
@@ -26,33 +26,19 @@ import numpy as np
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES
 from brakefe.analysis.design import best_lining_index, design_direction
-from brakefe.analysis.stability import StabilityResult, eigen, stability_analysis
+from brakefe.analysis.stability import StabilityResult, eigen
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
-from brakefe.analysis.verified import StudyModels, point_case, study_models
 from brakefe.io import atomic_write_text, results_folder
-from brakefe.model_stage import ModelStage, model_stage
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
-from brakefe.trust import CUTOFF_RULE, GAP_RULE, Checks, checked_instabilities, headline, trust_summary
+from brakefe.study.evaluation import evaluate
+from brakefe.study.stage import ModelStage, model_stage
+from brakefe.study.trust import CUTOFF_RULE, GAP_RULE, Checks, headline, trust_summary
+from brakefe.study.verified import StudyModels, point_case, study_models
 
-__all__ = ["run", "Stability", "stability_stage", "LiningMap", "lining_map_stage", "without_damping"]
+__all__ = ["run", "LiningMap", "lining_map_stage", "without_damping"]
 
 _log = logging.getLogger(__name__)
-
-
-@dataclass(frozen=True, eq=False)
-class Stability:
-    """The stability stage: the friction grid [-] and the tracked spectrum on it."""
-
-    mu: np.ndarray
-    result: StabilityResult
-
-
-def stability_stage(case: Case, model: ReducedModel) -> Stability:
-    """The complex eigenvalue analysis of ``model`` over the case's friction range."""
-    a = case.analysis
-    mu = np.linspace(a.mu_min, a.mu_max, a.mu_steps)
-    return Stability(mu, stability_analysis(model, mu, workers=None))
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,7 +46,7 @@ class LiningMap:
     """The lining-stiffness map stage: the sweep, the basis it ran on (with its measured error),
     the points re-solved exactly because they were to be advised (in order; the advice is the
     best point after them, exact if it is not the nominal k), and the study's models
-    (:class:`brakefe.analysis.verified.StudyModels`: the design direction's steps follow its
+    (:class:`brakefe.study.verified.StudyModels`: the design direction's steps follow its
     basis)."""
 
     sweep: StiffnessSweep
@@ -71,7 +57,7 @@ class LiningMap:
 
 def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> LiningMap:
     """mu_cr,min over the case's lining-stiffness range, counting what the trust rule counts
-    (the trust band, the gap rule), on the models of :func:`brakefe.analysis.verified.study_models`
+    (the trust band, the gap rule), on the models of :func:`brakefe.study.verified.study_models`
     (on the whole brake: its parametric basis, checked). The point the design direction would
     advise (the largest mu_cr,min, :func:`brakefe.analysis.design.best_lining_index`) is
     re-solved exactly before it is advised -- the model of a separate run there, cached as such --
@@ -106,12 +92,8 @@ def without_damping(case: Case, st: ModelStage, cache: str | os.PathLike[str] | 
     operators, the same checks): its headline and every converged instability, as in
     ``summary.json`` (``without_damping``)."""
     plain = dataclasses.replace(case, damping=type(case.damping)())
-    st = st.undamped()
-    stab = stability_stage(plain, st.model)
-    rows = checked_instabilities(plain, st, stab.result, stab.mu, cache).rows
-    top = headline(rows)
-    return {"mu_cr_min": None if top is None else top["mu_cr"], "headline": top,
-            "converged": [r for r in rows if r["converged"]]}
+    ev = evaluate(plain, st.undamped(), cache)
+    return {"mu_cr_min": ev.mu_cr_min, "headline": ev.headline, "converged": ev.converged}
 
 
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
@@ -147,13 +129,14 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     with results_folder(out, "run", __version__) as tmp:
         st = timed("model", lambda: model_stage(case, cache))
         timed("model_files", lambda: _write_model_files(st, tmp, full_output))
-        stab = timed("cea", lambda: stability_stage(case, st.model))
-        checks = timed("checks", lambda: checked_instabilities(case, st, stab.result, stab.mu, cache))
+        ev = evaluate(case, st, cache)
+        timings.update(ev.seconds)
+        checks = ev.checks
         plain = timed("without_damping", lambda: without_damping(case, st, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
         lining = timed("lining_stiffness_map", lambda: lining_map_stage(case, st, cache))
-        files = timed("outputs", lambda: _outputs(case, st, stab, checks, lining.sweep, tmp, full_output))
-        summary = _summary(case, st, stab, checks, lining, files, timings, plain)
+        files = timed("outputs", lambda: _outputs(case, st, ev.result, checks, lining.sweep, tmp, full_output))
+        summary = _summary(case, st, ev.result, checks, lining, files, timings, plain)
         atomic_write_text(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
         report.write_report(summary, tmp)
     return summary
@@ -187,14 +170,14 @@ def _onset_vector(model: ReducedModel, mu_cr: float, s_pair: complex) -> np.ndar
     return v[:, pick]
 
 
-def _outputs(case: Case, st: ModelStage, stab: Stability, checks: Checks, sweep: StiffnessSweep,
+def _outputs(case: Case, st: ModelStage, result: StabilityResult, checks: Checks, sweep: StiffnessSweep,
              out: Path, full_output: bool) -> dict:
     """Figures, stability tables, squeal mode shapes and the brake picture; returns
     ``{"figures", "squeal", "render_notes", "brake_picture", "viewer"}`` for the summary."""
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.tables import write_stability_csv
 
-    result, band = stab.result, st.band_hz
+    band = st.band_hz
     figures = {
         "frequency_and_growth_vs_mu": plot_mu_sweep(result, out / "figures" / "frequency_and_growth_vs_mu.png",
                                                     _figure_band(result, band), trust_hz=band[1]),
@@ -270,10 +253,10 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
     return squeal, notes, brake, viewer
 
 
-def _summary(case: Case, st: ModelStage, stab: Stability, checks: Checks, lining: LiningMap,
+def _summary(case: Case, st: ModelStage, result: StabilityResult, checks: Checks, lining: LiningMap,
              files: dict, timings: dict, plain: dict | None) -> dict:
     """``summary.json`` (``plain``: :func:`without_damping` of a damped case, else None)."""
-    a, result, sweep = case.analysis, stab.result, lining.sweep
+    a, sweep = case.analysis, lining.sweep
     top = headline(checks.rows)
     return {
         "version": __version__,

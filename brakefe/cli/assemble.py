@@ -1,0 +1,33 @@
+"""``brakefe assemble``: the whole brake's matrices K, B, M and its DOF map."""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from brakefe.cli.arguments import case_arguments, folder, resolve_case
+
+
+def main(args: argparse.Namespace) -> int:
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.output.matrices import write_assembly
+    from brakefe.rom.full_order import full_order_system
+
+    case = resolve_case(args)
+    start = time.perf_counter()
+    drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
+    system = full_order_system(case, drum, shoe)
+    with folder(args) as tmp:
+        write_assembly(case, system, drum, shoe, tmp)
+    print(f"whole brake: {system.n_dofs} free DOFs; wrote {args.out}/K.npz, B.npz, M.npz, dofs.csv, "
+          f"drum.msh, shoe.msh, system.json in {time.perf_counter() - start:.1f} s")
+    return 0
+
+
+def add_parser(sub) -> None:
+    """Add the command to the subparsers ``sub``."""
+    assemble = sub.add_parser("assemble", help="the whole-brake matrices K, B, M (scipy .npz) and the DOF map")
+    case_arguments(assemble)
+    assemble.add_argument("--out", type=Path, default=Path("whole_brake"), help="output folder")
+    assemble.set_defaults(run=main)

@@ -1,0 +1,59 @@
+"""``brakefe uq``: a robustness study on Dask."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from brakefe.cli.arguments import basis_line, case_arguments, exact_argument, positive_int, resolve_case, vary
+from brakefe.params import CaseError
+
+
+def main(args: argparse.Namespace) -> int:
+    from brakefe.uq.study import Study, StudyStopped, run_study
+
+    case = resolve_case(args)
+    fields = [d.field for d in args.vary]
+    if len(set(fields)) != len(fields):
+        raise CaseError(f"--vary: each field once, got {fields}")
+    start = time.perf_counter()
+    try:
+        s = run_study(Study(case, tuple(args.vary), args.samples, args.seed, args.method, args.exact), args.out,
+                      workers=args.workers, scheduler=args.scheduler, resume=args.resume)
+    except StudyStopped as exc:  # not the input's fault: exit 1, the reason in one line
+        print(f"brakefe: error: {exc}", file=sys.stderr)
+        return 1
+    p, (lo, hi) = s["probability_unstable"], s["probability_unstable_95ci"]
+    print(f"{s['n_samples']} samples ({s['reused']} reused, {s['n_invalid']} invalid, {s['n_failed']} failed): " + (
+        "none evaluated" if p is None else f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f})")
+        + (f"; most influential {s['most_influential_field']}" if s["most_influential_field"] else ""))
+    print(basis_line(s["study_basis"]))
+    print(f"wrote {args.out}/ (samples.csv, uq.json, uq.html, figures) in {time.perf_counter() - start:.1f} s")
+    return 1 if args.strict and s["n_failed"] + s["n_invalid"] else 0
+
+
+def add_parser(sub) -> None:
+    """Add the command to the subparsers ``sub``."""
+    uq = sub.add_parser("uq", help="robustness study: probability of squeal under scatter, on Dask")
+    case_arguments(uq)
+    uq.add_argument("--vary", dest="vary", action="append", required=True, type=vary, metavar="SECTION.KEY=DIST",
+                    help="a varied real-valued field: DIST = uniform:LOW:HIGH, normal:MEAN:SD or "
+                         "lognormal:MEDIAN:SIGMA_LN (repeat for several fields)")
+    uq.add_argument("--samples", type=positive_int, required=True, help="number of samples N")
+    uq.add_argument("--seed", type=int, default=0, help="seed of the sample sequence (default 0)")
+    uq.add_argument("--method", choices=("mc", "lhs"), default="mc",
+                    help="mc (extends with --resume) or lhs (Latin hypercube of all N)")
+    where = uq.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=positive_int, default=None,
+                       help="processes of the local Dask cluster (default: one per core)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="an existing Dask cluster, e.g. tcp://HOST:8786")
+    uq.add_argument("--resume", action="store_true",
+                    help="reuse the finished and the invalid samples in --out; retry the failed ones")
+    uq.add_argument("--strict", action="store_true",
+                    help="exit code 1 if any sample failed or was invalid")
+    uq.add_argument("--out", type=Path, default=Path("uq"), help="study folder (default: uq)")
+    exact_argument(uq)
+    uq.set_defaults(run=main)
