@@ -8,7 +8,8 @@ DEBUG record of the ``brakefe.progress`` logger carrying ``record.brakefe_progre
 done, expected)``, which :class:`ConsoleHandler` draws as a bar.
 
 The command line installs :class:`ConsoleHandler` (:func:`to_console`): time-stamped stage lines
-on stderr and one bar per solve on a terminal (a line every 50 solves in a log file). The bar is
+on stderr and one bar per solve on a terminal (a line every 50 solves in a log file), each with
+an estimate of the time left from the rate of the solves so far. The bar is
 a dozen lines of our own: tqdm or rich would add a dependency for one bar and take over stderr.
 """
 
@@ -44,9 +45,21 @@ class ConsoleHandler(logging.Handler):
         Characters of the bar.
     """
 
+    #: Solves between two progress lines in a log file.
+    LOG_EVERY = 50
+
     def __init__(self, stream: IO[str] | None = None, width: int = 30) -> None:
         super().__init__(logging.DEBUG)
         self._stream, self.width = stream, width
+        self._tasks: dict[str, tuple[float, int, int]] = {}  # task -> (start [s], first done, last line)
+
+    def _left(self, name: str, done: int, expected: int, now: float) -> str:
+        """``, ~T s left`` from the rate since the task's first record (empty before a rate is
+        known or once the expected count is passed)."""
+        start, first, _ = self._tasks[name]
+        if done <= first or done >= expected or now <= start:
+            return ""
+        return f", ~{(expected - done) * (now - start) / (done - first):.0f} s left"
 
     @property
     def stream(self) -> IO[str]:
@@ -60,13 +73,19 @@ class ConsoleHandler(logging.Handler):
             if task is None:
                 stamp = time.strftime("%H:%M:%S", time.localtime(record.created))
                 out.write(f"[{stamp}] {record.getMessage()}\n")
-            elif out.isatty():
+            else:
                 name, done, expected = task
-                filled = min(self.width, self.width * done // max(expected, 1))
-                out.write(f"\r  {name} Lanczos [{'#' * filled}{'.' * (self.width - filled)}] "
-                          f"{done} solves (~{expected})" + ("\n" if done >= expected else ""))
-            elif task[1] % 50 == 0:
-                out.write(f"  {record.getMessage()}\n")
+                if name not in self._tasks or done < self._tasks[name][1]:  # a new solve of that task
+                    self._tasks[name] = (record.created, done, -1)
+                left = self._left(name, done, expected, record.created)
+                if out.isatty():
+                    filled = min(self.width, self.width * done // max(expected, 1))
+                    out.write(f"\r  {name} Lanczos [{'#' * filled}{'.' * (self.width - filled)}] "
+                              f"{done} solves (~{expected}{left})    " + ("\n" if done >= expected else ""))
+                elif done // self.LOG_EVERY > self._tasks[name][2]:
+                    start, first, _ = self._tasks[name]
+                    self._tasks[name] = (start, first, done // self.LOG_EVERY)
+                    out.write(f"  {record.getMessage()}{left}\n")
             out.flush()
         except Exception:  # a broken stream must not stop the analysis
             self.handleError(record)

@@ -4,9 +4,21 @@ from __future__ import annotations
 
 import functools
 
+import numpy as np
 import pytest
 
 from brakefe.params import Case, with_overrides
+
+
+def source_env(environ: dict) -> dict:
+    """``environ`` for a child Python that imports the brakefe under test (this checkout's,
+    ahead of any installed copy)."""
+    import os
+    from pathlib import Path
+
+    root = str(Path(__file__).resolve().parents[1])
+    return {**environ, "PYTHONPATH": os.pathsep.join([root, *filter(None, [environ.get("PYTHONPATH")])])}
+
 
 #: The nominal case and two perturbed cases (geometry changed in every group of fields).
 CASES = {
@@ -75,3 +87,153 @@ def coarse_mesh(component: str):
     from brakefe.fe.mesh import mesh_component
 
     return mesh_component(COARSE, component)
+
+
+# ------------------------------------------------------------------ the coarse models several files use
+
+#: The component-mode model of the reduced-model tests: coarse meshes, 48 x 8 contact elements.
+ROM_CASE = with_overrides(COARSE, ["contact.n_theta=48", "contact.n_z=8"])
+ROM_MODES = 20
+
+
+@functools.lru_cache(maxsize=None)
+def _rom_all_modes(component):
+    from brakefe.fe.modal import component_materials, component_modes
+
+    return component_modes(coarse_mesh(component), component_materials(ROM_CASE, component), ROM_MODES,
+                           clamp="clamp" if component == "drum" else None)
+
+
+def rom_modes(component, n):
+    """The first n coarse modes of ``component`` (nested: a smaller solve gives the same modes to
+    solver tolerance)."""
+    import dataclasses
+
+    full = _rom_all_modes(component)
+    return dataclasses.replace(full, omega2=full.omega2[:n], shapes=full.shapes[:, :n])
+
+
+@functools.lru_cache(maxsize=None)
+def rom_reduction(n=20, overrides=()):
+    """The paper's reduction of ROM_CASE (with ``overrides``) on n modes per component."""
+    from brakefe.rom.reductor import reduce_components
+
+    case = with_overrides(ROM_CASE, list(overrides)) if overrides else ROM_CASE
+    return reduce_components(case, rom_modes("drum", n), rom_modes("shoe", n))
+
+
+def rom_model(n=20, overrides=()):
+    """The reduced model of :func:`rom_reduction`."""
+    return rom_reduction(n, overrides).model
+
+
+@functools.lru_cache(maxsize=None)
+def whole_brake_mesh(component: str):
+    """The coarse whole brake's meshes (drum 0.03 m, shoe 0.02 m): WHOLE_BRAKE's and
+    FULL_ORDER's (the contact grid is no input of a mesh)."""
+    from brakefe.fe.mesh import mesh_component
+
+    return mesh_component(WHOLE_BRAKE, component)
+
+
+@functools.lru_cache(maxsize=None)
+def whole_brake_system(case=WHOLE_BRAKE):
+    """The FE system of ``case`` on the coarse whole brake's meshes."""
+    from brakefe.rom.full_order import full_order_system
+
+    assert (case.mesh.drum_size, case.mesh.shoe_size) == (WHOLE_BRAKE.mesh.drum_size, WHOLE_BRAKE.mesh.shoe_size)
+    return full_order_system(case, whole_brake_mesh("drum"), whole_brake_mesh("shoe"))
+
+
+#: The full-order tests' brake: the same meshes, the coarse 24 x 4 contact grid.
+FULL_ORDER = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=24",
+                                     "contact.n_z=4"])
+FULL_ORDER_RESIDUAL = with_overrides(FULL_ORDER, ["modal.residual_theta_order=8", "modal.residual_z_order=3"])
+
+
+def full_order_brake():
+    """The FE system of FULL_ORDER."""
+    return whole_brake_system(FULL_ORDER)
+
+
+@functools.lru_cache(maxsize=None)
+def full_order_coupled(n=80):
+    """The n lowest coupled modes of FULL_ORDER."""
+    from brakefe.rom.full_order import coupled_modes
+
+    return coupled_modes(full_order_brake(), n)
+
+
+@functools.lru_cache(maxsize=None)
+def full_order_component(component, n, residual=False):
+    """n component modes of FULL_ORDER (with its residual vectors if ``residual``)."""
+    from brakefe.fe.load_patterns import interface_loads
+    from brakefe.fe.modal import component_materials, component_modes
+
+    case = FULL_ORDER_RESIDUAL if residual else FULL_ORDER
+    mesh = whole_brake_mesh(component)
+    return component_modes(mesh, component_materials(case, component), n,
+                           clamp="clamp" if component == "drum" else None,
+                           loads=interface_loads(case, component, mesh))
+
+
+# ------------------------------------------------------------------ random models of the stability tests
+
+def random_model(n, seed):
+    """A random n-mode model with friction (frequencies 800-1400 Hz)."""
+    from brakefe.rom.model import ReducedModel
+
+
+    rng = np.random.default_rng(seed)
+    w = (2 * np.pi * np.sort(rng.uniform(800, 1400, n))) ** 2
+    g = rng.normal(size=(n, n)) * np.sqrt(w.mean()) * 0.2
+    b1 = rng.normal(size=(n, n)) * w.mean() * 0.3
+    z = np.zeros((n, n))
+    return ReducedModel.from_matrices(w, g @ g.T, b1, z, z, tuple(("q", i + 1) for i in range(n)))
+
+
+
+def interchangeable(earlier, mu):
+    """Mode number -> a representative of the modes it cannot be told from at ``mu``: the two
+    modes of a pair that split (restabilised) before are a conjugate pair at the split, so which of
+    them merges next with another mode is a labelling, not a physical fact."""
+    rep = {}
+
+    def find(m):
+        while rep.get(m, m) != m:
+            m = rep[m]
+        return m
+
+    for x in earlier:
+        if x.mu_end is not None and x.mu_end < mu:
+            a, b = (find(m) for m in x.modes)
+            rep[max(a, b)] = min(a, b)
+    return find
+
+
+# ------------------------------------------------------------------ the report in a browser
+
+
+@pytest.fixture(scope="session")
+def report_checker():
+    """scripts/check_report.py as a module (headless Chromium: pictures load, console clean)."""
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    spec = importlib.util.spec_from_file_location(
+        "check_report", Path(__file__).resolve().parents[1] / "scripts" / "check_report.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["check_report"] = module  # its dataclass looks itself up there
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="session")
+def chromium(report_checker):
+    """The headless Chromium of the page checks, or the test is skipped (``.ci/run`` installs it:
+    apt-get install chromium)."""
+    found = report_checker.chromium_path()
+    if found is None:
+        pytest.skip("headless Chromium is not installed (apt-get install chromium; .ci/run installs it)")
+    return found

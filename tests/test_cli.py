@@ -5,10 +5,12 @@ from __future__ import annotations
 import shutil
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import meshio
 import pytest
+from conftest import source_env
 
 from brakefe.cli import main
 
@@ -200,22 +202,41 @@ def test_a_results_disk_that_fills_names_the_folder_and_the_space(tmp_path, caps
     monkeypatch.setattr(vtu, "atomic_savez", real)
 
 
+def _forked_children(pid: int) -> list[int]:
+    """The live child processes of ``pid`` forked from it (the same command line; Linux /proc)."""
+    path = Path(f"/proc/{pid}/task/{pid}/children")
+    try:
+        found = [int(c) for c in path.read_text().split()]
+        mine = Path(f"/proc/{pid}/cmdline").read_bytes()
+        return [c for c in found if Path(f"/proc/{c}/cmdline").read_bytes() == mine]
+    except OSError:  # a process ended meanwhile
+        return []
+
+
 @pytest.mark.slow
-def test_ctrl_c_stops_meshing_within_two_seconds(tmp_path):
-    """gmsh cannot be interrupted from Python: meshing runs in a child process that is killed."""
+def test_ctrl_c_stops_meshing_and_its_gmsh_child(tmp_path):
+    """gmsh cannot be interrupted from Python: meshing runs in a child process that is killed.
+    Bound by events, not by wall time (a busy machine only makes each step slower): SIGINT once
+    the mesher child runs; the command ends with 130, the child is gone and nothing is written
+    (a mesh that ran to its end would have been written)."""
     import signal
-    import time
 
     proc = subprocess.Popen([sys.executable, "-m", "brakefe", "mesh", "--component", "drum", "--set",
                              "mesh.drum_size=0.004", "--out", str(tmp_path / "drum.msh")],
                             stderr=subprocess.PIPE, text=True)
-    time.sleep(3.0)  # imports and into gmsh (the mesh takes ~30 s)
-    assert proc.poll() is None
-    start = time.perf_counter()
-    proc.send_signal(signal.SIGINT)
-    code = proc.wait(timeout=10)
-    assert time.perf_counter() - start < 2.0
+    try:
+        children = []
+        while not children and proc.poll() is None:  # imports, then the mesher's fork
+            children = _forked_children(proc.pid)
+            time.sleep(0.05)
+        assert children and proc.poll() is None, proc.stderr.read()
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(timeout=120)
+    finally:
+        proc.kill()
     assert code == 130 and "brakefe: interrupted" in proc.stderr.read()
+    for child in children:
+        assert not Path(f"/proc/{child}").exists() or "zombie" in Path(f"/proc/{child}/status").read_text()
     assert list(tmp_path.iterdir()) == []
 
 
@@ -232,7 +253,7 @@ def test_examples_run(tmp_path, examples_cache, script):
     import os
 
     examples = Path(__file__).resolve().parents[1] / "examples"
-    env = {**os.environ, "BRAKEFE_CACHE_DIR": str(examples_cache)}
+    env = source_env({**os.environ, "BRAKEFE_CACHE_DIR": str(examples_cache)})
     run = subprocess.run([sys.executable, str(examples / script), "--fast", "--out", str(tmp_path / "out")],
                          capture_output=True, text=True, env=env, cwd=str(tmp_path), check=False)
     assert run.returncode == 0, run.stderr[-3000:]

@@ -183,7 +183,8 @@ def test_without_damping_the_damped_analysis_is_the_undamped_one(n, seed):
     """D = 0: every interval of flutter of the undamped analysis -- onset, end, frequency and pair
     -- from the damped one (the models of test_stability that merge, split and merge again;
     after a pair splits its two modes are interchangeable, the same rule as there)."""
-    from test_stability import _interchangeable, _random_model
+    from conftest import interchangeable as _interchangeable
+    from conftest import random_model as _random_model
 
     model = _random_model(n, seed)
     mu = np.linspace(0, 1.0, 201)
@@ -244,7 +245,7 @@ def test_boundaries_in_narrow_stable_gaps_are_those_of_an_independent_count(n, s
     counted independently on a fine grid, and every such change is reported: a pair that splits
     and a next one that merges within one friction step (gaps down to 3.5e-4) put no onset inside
     the stable gap, undamped or with 0.2 % modal damping, on grids that used to misplace one."""
-    from test_stability import _random_model
+    from conftest import random_model as _random_model
 
     rng = np.random.default_rng(seed)
     d = np.diag(rng.uniform(0.5, 1.5, n)) * damping * 2 * np.pi * 1000
@@ -325,7 +326,8 @@ def test_cea_reads_a_damped_model_and_tabulates_its_unstable_modes(tmp_path, cap
 def test_damped_brake_model_split_by_the_half_turn_equals_the_whole():
     """A damped component-mode model of the (half-turn symmetric) coarse brake: its damping
     commutes with the rotation, and the two blocks give the onsets of the whole model."""
-    from test_rom import CASE, _modes
+    from conftest import ROM_CASE as CASE
+    from conftest import rom_modes as _modes
 
     from brakefe.params import with_overrides
     from brakefe.rom.reductor import reduce_components
@@ -355,7 +357,8 @@ def test_damping_parameters_sweep_like_any_affine_parameter():
     """The friction law's slope (per unit mu, and the absolute one) and a modal damping ratio
     sweep without FE work: each point's mu_cr,min equals a separate damped analysis of the model
     built with that value."""
-    from test_rom import CASE, _modes
+    from conftest import ROM_CASE as CASE
+    from conftest import rom_modes as _modes
 
     from brakefe.analysis.sweeps import stiffness_sweep
     from brakefe.params import with_overrides
@@ -391,7 +394,8 @@ def test_damped_root_derivatives_equal_finite_differences():
     """d lambda / d p from left and right vectors of the quadratic problem, for mu, both modal
     ratios, the friction-velocity slope and the lining stiffness of a damped brake model,
     against central differences (roots well apart from their neighbours)."""
-    from test_rom import CASE, _modes
+    from conftest import ROM_CASE as CASE
+    from conftest import rom_modes as _modes
 
     from brakefe.analysis.damped import root_derivatives
     from brakefe.params import with_overrides
@@ -460,7 +464,9 @@ def test_whole_brake_damping_on_component_modes_is_the_papers():
     """The whole brake's damping (FE blocks of mass and stiffness, friction rows on the FE DOFs)
     on a basis of the component modes equals the paper's damping on those modes (modal
     damping, friction gaps projected component by component): one definition, two code paths."""
-    from test_full_order import CASE, _component, _system
+    from conftest import FULL_ORDER as CASE
+    from conftest import full_order_brake as _system
+    from conftest import full_order_component as _component
 
     from brakefe.params import with_overrides
     from brakefe.rom.spring_rows import coupling_operators
@@ -489,7 +495,9 @@ def test_damped_whole_brake_model_decays_at_zero_friction_within_its_ratios():
     """The whole brake on its coupled modes with modal damping only: at mu = 0 every elastic
     root decays with a damping ratio between 0 and the largest component ratio (the lining
     springs are not damped), and the drum's ratio alone reaches the modes where the drum moves."""
-    from test_full_order import CASE, _coupled, _system
+    from conftest import FULL_ORDER as CASE
+    from conftest import full_order_brake as _system
+    from conftest import full_order_coupled as _coupled
 
     from brakefe.params import with_overrides
 
@@ -542,7 +550,11 @@ def test_a_damped_whole_brake_run_end_to_end(tmp_path, monkeypatch):
     assert alone["without_damping"] is None and plain["mu_cr_min"] == alone["mu_cr_min"]
     assert plain["converged"] == [r for r in alone["instabilities"] if r["converged"]]
     page = (tmp_path / "out" / "report.html").read_text()
-    assert "<th>without damping</th>" in page and ("With and without damping" in page or "No converged" in page)
+    assert "<th>without damping</th>" in page
+    if plain["converged"] or any(r["converged"] for r in s["instabilities"]):
+        assert "<h3>With and without damping (converged instabilities)</h3>" in page
+    else:
+        assert "No converged instability with or without damping." in page
     model = load_model(tmp_path / "out" / "reduced_model.npz")
     assert model.damped and set(model.damping.parameters) == {"zeta_d", "zeta_s", "dphi_dv", "dmu_dv", "mu"}
     again = damped_stability(model, np.linspace(0, 0.5, 101))
@@ -600,15 +612,13 @@ EDGE_RUN = ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "modal.drum_modes=16",
 @pytest.mark.slow
 @pytest.mark.parametrize("basis", ["paper", "whole_brake"])
 def test_a_brake_unstable_without_friction_gets_a_report_with_its_verdict(tmp_path, monkeypatch, capsys,
-                                                                           brake_cache, basis):
+                                                                           brake_cache, basis, report_checker):
     """Onsets at mu = 0 on both bases: the run ends with its report (no division by zero, no
     warning from the derivatives), which says 'unstable without friction' and why there is no
     linear estimate; the command line names a mode growing alone 'mode N'."""
     import json
     import re
     import warnings
-
-    from test_uq import _check_report
 
     from brakefe.cli import main
 
@@ -626,18 +636,16 @@ def test_a_brake_unstable_without_friction_gets_a_report_with_its_verdict(tmp_pa
     assert not re.search(r"modes (\d+)/\1\b", out)
     assert s["design"]["steps"] == [] and "no linear estimate" in s["design"]["steps_note"]
     page = (tmp_path / "out" / "report.html").read_text()
-    assert _check_report()._verdict_problems(page, s) == []
+    assert report_checker._verdict_problems(page, s) == []
     assert "Squeal predicted" in page and "no linear estimate" in page and "+inf" not in page
     assert "absolute friction-velocity slope d mu / d v = -0.05 s/m at every mu, mu = 0 included" in s["trust"]["model"]
 
 
 @pytest.mark.slow
-def test_a_brake_with_no_onset_in_its_range_says_so(tmp_path, monkeypatch, capsys, brake_cache):
+def test_a_brake_with_no_onset_in_its_range_says_so(tmp_path, monkeypatch, capsys, brake_cache, report_checker):
     """No instability in the friction range: the command line, the summary and the report say
     so; the design direction has nothing to divide by."""
     import json
-
-    from test_uq import _check_report
 
     from brakefe.cli import main
 
@@ -650,4 +658,4 @@ def test_a_brake_with_no_onset_in_its_range_says_so(tmp_path, monkeypatch, capsy
     assert s["headline"] is None and s["mu_cr_min"] is None and s["squeal_propensity"] == 0.0
     assert s["design"]["steps"] == [] and s["design"]["steps_note"] is None
     page = (tmp_path / "out" / "report.html").read_text()
-    assert _check_report()._verdict_problems(page, s) == [] and "No squeal predicted" in page
+    assert report_checker._verdict_problems(page, s) == [] and "No squeal predicted" in page

@@ -33,21 +33,28 @@ def _drum():
 
 @needs_mkl
 def test_pardiso_solves_like_superlu(monkeypatch):
+    """Both solvers solve K x = b to round-off: compared normwise and by their residuals (two
+    factorisations sum in different orders, so single entries may differ at round-off on
+    another CPU)."""
     k, m = _drum()
     b = np.random.default_rng(1).standard_normal((k.shape[0], 5))
     x = pardiso.Pardiso(k).solve(b)
     monkeypatch.setenv("BRAKEFE_SOLVER", "superlu")
     op, name = factorise(k)
     assert name == "superlu-metis"
-    np.testing.assert_allclose(x, op.matmat(b), rtol=1e-8, atol=1e-12 * np.abs(x).max())
-    assert np.linalg.norm(k @ x[:, 0] - b[:, 0]) < 1e-9 * np.linalg.norm(b[:, 0])
-    # one vector and a block give the same answer
-    np.testing.assert_allclose(pardiso.Pardiso(k).solve(b[:, 2]), x[:, 2], rtol=1e-9,
-                               atol=1e-12 * np.abs(x[:, 2]).max())
+    y = op.matmat(b)
+    # both backward stable: residuals and the difference at round-off (measured 1.0e-12 relative
+    # difference, residuals <= 1.0e-12 of |b|)
+    assert np.linalg.norm(x - y) <= 1e-10 * np.linalg.norm(y)
+    for sol in (x, y):
+        assert np.linalg.norm(k @ sol - b, axis=0).max() <= 1e-10 * np.linalg.norm(b, axis=0).min()
+    # one vector and a block give the same answer (measured 1.4e-15)
+    one = pardiso.Pardiso(k).solve(b[:, 2])
+    assert np.linalg.norm(one - x[:, 2]) <= 1e-12 * np.linalg.norm(x[:, 2])
     # non-symmetric LU
     a = sp.csr_matrix(k + 0.3 * sp.triu(k, 1) - 0.2 * sp.tril(k, -1))
-    y = pardiso.Pardiso(a, symmetric=False).solve(b[:, 0])
-    assert np.linalg.norm(a @ y - b[:, 0]) < 1e-9 * np.linalg.norm(b[:, 0])
+    z = pardiso.Pardiso(a, symmetric=False).solve(b[:, 0])
+    assert np.linalg.norm(a @ z - b[:, 0]) < 1e-9 * np.linalg.norm(b[:, 0])
 
 
 @needs_mkl
@@ -64,7 +71,9 @@ def test_block_lanczos_matches_arpack():
     k, m = _drum()
     op, _ = factorise(k)
     res = block_lanczos(k, m, op.matmat, 0.0, 20, tol=1e-10)
-    ref = np.sort(spla.eigsh(k, k=20, M=m, sigma=0.0, which="LM", tol=1e-14,
+    # ARPACK's shift-invert on the same factorisation (scipy's own splu, COLAMD-ordered, costs 3x)
+    inverse = spla.LinearOperator(k.shape, matvec=lambda v: op.matmat(v.reshape(-1, 1)).ravel(), dtype=float)
+    ref = np.sort(spla.eigsh(k, k=20, M=m, sigma=0.0, which="LM", tol=1e-14, OPinv=inverse,
                              return_eigenvectors=False))
     np.testing.assert_allclose(res.eigenvalues, ref, rtol=1e-11)
     x = res.vectors

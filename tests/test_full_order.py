@@ -3,54 +3,32 @@ against it (very coarse meshes: 45k DOFs)."""
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pytest
 import scipy.linalg as sla
+from conftest import (
+    FULL_ORDER,
+    FULL_ORDER_RESIDUAL,
+    full_order_brake,
+    full_order_component,
+    full_order_coupled,
+    whole_brake_mesh,
+)
 
 from brakefe.analysis.stability import stability_analysis, static_order
 from brakefe.fe.elasticity import assemble
 from brakefe.fe.load_patterns import interface_loads
-from brakefe.fe.mesh import mesh_component
-from brakefe.fe.modal import component_materials, component_modes
-from brakefe.params import Case, with_overrides
+from brakefe.fe.modal import component_materials
+from brakefe.params import with_overrides
 from brakefe.rom.full_order import (
     coupled_mode_model,
-    coupled_modes,
     full_order_eigenvalues,
-    full_order_system,
 )
 from brakefe.rom.reductor import reduce_components
 from brakefe.rom.symmetry import half_turn_blocks
 
-CASE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=24",
-                               "contact.n_z=4"])
-RESIDUAL = with_overrides(CASE, ["modal.residual_theta_order=8", "modal.residual_z_order=3"])
-
-
-@functools.lru_cache(maxsize=None)
-def _mesh(component):
-    return mesh_component(CASE, component)
-
-
-@functools.lru_cache(maxsize=None)
-def _system():
-    return full_order_system(CASE, _mesh("drum"), _mesh("shoe"))
-
-
-@functools.lru_cache(maxsize=None)
-def _coupled(n=80):
-    return coupled_modes(_system(), n)
-
-
-@functools.lru_cache(maxsize=None)
-def _component(component, n, residual=False):
-    case = RESIDUAL if residual else CASE
-    mesh = _mesh(component)
-    return component_modes(mesh, component_materials(case, component), n,
-                           clamp="clamp" if component == "drum" else None,
-                           loads=interface_loads(case, component, mesh))
+CASE, RESIDUAL = FULL_ORDER, FULL_ORDER_RESIDUAL
+_system, _coupled, _component = full_order_brake, full_order_coupled, full_order_component
 
 
 def _component_model(n, residual=False):
@@ -158,7 +136,7 @@ def test_whole_brake_shoe_phases_are_the_half_turn_classes_of_its_modes():
 
     _, psi, _ = _coupled()
     system = _system()
-    ns = 3 * _mesh("shoe").n_nodes
+    ns = 3 * whole_brake_mesh("shoe").n_nodes
     nd = system.n_dofs - 2 * ns
     s1, s2 = psi[nd:nd + ns], psi[nd + ns:]
     corr = np.sum(s1 * s2, axis=0) / (np.linalg.norm(s1, axis=0) * np.linalg.norm(s2, axis=0))

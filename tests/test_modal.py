@@ -130,7 +130,8 @@ def _roller_box_error(size):
 
 def test_p2_eigenvalue_convergence_rate_is_close_to_four():
     # unstructured meshes: measure h by the node count, h ~ n_nodes^(-1/3)
-    errors, nodes = np.array([_roller_box_error(h) for h in (0.014, 0.01, 0.007, 0.005)]).T
+    # four levels over a factor 2.9 in h (measured rate 4.03; with 0.005 added 4.27, +34 s)
+    errors, nodes = np.array([_roller_box_error(h) for h in (0.02, 0.014, 0.01, 0.007)]).T
     rate = -3 * np.polyfit(np.log(nodes), np.log(errors), 1)[0]
     assert np.all(np.diff(errors) < 0)
     assert 3.5 < rate < 4.5, (rate, errors)

@@ -10,15 +10,13 @@ every point for the parametric one.
 
 from __future__ import annotations
 
-import functools
 import json
 
 import numpy as np
 import pytest
-from conftest import WHOLE_BRAKE
+from conftest import WHOLE_BRAKE, whole_brake_system
 
 from brakefe.analysis.stability import stability_analysis
-from brakefe.fe.mesh import mesh_component
 from brakefe.params import with_overrides
 from brakefe.rom.full_order import full_order_system
 from brakefe.rom.parametric import affine_brake, parametric_basis
@@ -30,9 +28,7 @@ CASE = WHOLE_BRAKE
 MU = np.linspace(0.0, 0.5, 51)
 
 
-@functools.lru_cache(maxsize=None)
-def _system():
-    return full_order_system(CASE, mesh_component(CASE, "drum"), mesh_component(CASE, "shoe"))
+_system = whole_brake_system  # built once per session (conftest)
 
 
 @pytest.fixture(scope="module")

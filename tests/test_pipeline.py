@@ -213,8 +213,19 @@ def test_paper_basis_is_kept_and_checked_against_the_whole_brake(paper_dir):
     assert s["trust"]["richer_basis_modes"] == 24 and s["trust"]["full_order_modes"] == 40
     assert s["trust"]["full_order_instabilities"]
     assert all({"richer_basis", "full_order"} <= set(row["checks"]) for row in s["instabilities"])
-    assert isinstance(s["trust"]["full_order_only"], list)
-    assert isinstance(s["trust"]["richer_basis_only"], list)
+    # what only the checks found: instabilities of theirs, in their band, that match none of the run's
+    from brakefe.analysis.matching import FREQ_TOL
+    from brakefe.study.trust import CUTOFF_RULE
+
+    full, t = s["trust"]["full_order_instabilities"], s["trust"]
+    for name, f_max in (("full_order_only", CUTOFF_RULE * t["full_order_top_frequency_hz"]),
+                        ("richer_basis_only", t["band_hz"][1])):
+        for x in t[name]:
+            assert x["frequency_hz"] <= f_max and {"modes", "mu_cr", "phases"} <= set(x)
+            assert not any(abs(x["frequency_hz"] - r["frequency_hz"]) <= FREQ_TOL * r["frequency_hz"]
+                           and x["phases"] == r["phases"] for r in s["instabilities"])
+    for x in t["full_order_only"]:
+        assert any(x["modes"] == y["modes"] and x["mu_cr"] == y["mu_cr"] for y in full)
     assert "whole_brake_frequency_and_growth_vs_mu" in s["figures"]
     whole = (paper_dir / "whole_brake_stability.csv").read_text().splitlines()
     assert len(whole) == 2 + 201 and whole[1].count("_hz") == 40
@@ -354,40 +365,11 @@ def test_check_models_on_every_fifth_friction_value_give_the_checks_of_the_full_
             assert x is None or y == pytest.approx(x, rel=1e-9)
 
 
-def _chromium() -> str:
-    """Headless Chromium for the report checks: Debian's, installed here where missing and
-    possible (root with apt-get and the Debian registry), else the test is skipped."""
-    import os
-    import shutil
-    import subprocess
-
-    found = shutil.which("chromium") or shutil.which("chromium-browser")
-    if found is None and shutil.which("apt-get") and os.geteuid() == 0:
-        for step in (["apt-get", "install", "-y", "-q", "chromium"], ["apt-get", "update", "-q"],
-                     ["apt-get", "install", "-y", "-q", "chromium"]):
-            subprocess.run(step, capture_output=True, timeout=900)
-            found = shutil.which("chromium")
-            if found:
-                break
-    if found is None:
-        pytest.skip("no chromium, and it could not be installed (apt-get install chromium)")
-    return found
-
-
-def test_the_report_reads_in_chromium_as_a_person_sees_it(run_dir, tmp_path):
+def test_the_report_reads_in_chromium_as_a_person_sees_it(run_dir, tmp_path, chromium, report_checker):
     """Rendered in headless Chromium: every picture and animation loads and is laid out, the
     console stays clean, the verdict box shows the numbers of summary.json; and a screenshot."""
-    import importlib.util
-    import sys
-    from pathlib import Path
-
-    spec = importlib.util.spec_from_file_location(
-        "check_report", Path(__file__).resolve().parents[1] / "scripts" / "check_report.py")
-    check_report = importlib.util.module_from_spec(spec)
-    sys.modules["check_report"] = check_report  # its dataclass looks itself up there
-    spec.loader.exec_module(check_report)
-    result = check_report.check(run_dir / "report.html", run_dir / "summary.json",
-                                tmp_path / "report.png", _chromium())
+    result = report_checker.check(run_dir / "report.html", run_dir / "summary.json", tmp_path / "report.png",
+                                  chromium)
     assert result.ok, result.problems
     s = json.loads((run_dir / "summary.json").read_text())
     pictures = 1 + len(s["figures"]) + sum(2 for sq in s["squeal_modes"] if sq["png"])

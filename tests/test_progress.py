@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import io
 import logging
+import re
 
 from conftest import COARSE
 
@@ -45,6 +46,7 @@ def test_console_lines_bars_and_restored_loggers():
             solves("drum", done, 100)
     lines = log_file.getvalue().splitlines()
     assert lines[0].endswith("] model: 1.0 s") and lines[0].startswith("[")
+    lines[1:] = [re.sub(r", ~\d+ s left$", "", line) for line in lines[1:]]  # instantaneous here
     assert lines[1:] == ["  drum Lanczos: 0 solves (~100 expected)", "  drum Lanczos: 50 solves (~100 expected)",
                          "  drum Lanczos: 100 solves (~100 expected)"]  # one line per 50 solves in a file
     assert (root.level, root.propagate, PROGRESS.level, list(root.handlers)) == before
@@ -57,6 +59,21 @@ def test_console_lines_bars_and_restored_loggers():
     finally:
         root.removeHandler(handler)
         PROGRESS.setLevel(before[2])
-    assert terminal.getvalue() == ("\r  shoe Lanczos [#####.....] 5 solves (~10)"
-                                   "\r  shoe Lanczos [##########] 10 solves (~10)\n")
+    assert terminal.getvalue() == ("\r  shoe Lanczos [#####.....] 5 solves (~10)    "
+                                   "\r  shoe Lanczos [##########] 10 solves (~10)    \n")
     solves("shoe", 1, 10)  # nobody listening: no record is made
+
+
+def test_the_time_left_follows_the_rate_of_the_solves():
+    """The estimate of the time left: the solves still expected at the rate since the task's
+    first record (5 solves/s here), in a log file one line per 50 solves."""
+    out = io.StringIO()
+    handler = ConsoleHandler(out)
+    for created, done in ((100.0, 10), (105.0, 35), (110.0, 60), (120.0, 110)):
+        record = logging.LogRecord("brakefe.progress", logging.DEBUG, __file__, 0,
+                                   "drum Lanczos: %d solves (~%d expected)", (done, 210), None)
+        record.brakefe_progress, record.created = ("drum", done, 210), created
+        handler.emit(record)
+    assert out.getvalue().splitlines() == ["  drum Lanczos: 10 solves (~210 expected)",
+                                           "  drum Lanczos: 60 solves (~210 expected), ~30 s left",
+                                           "  drum Lanczos: 110 solves (~210 expected), ~20 s left"]

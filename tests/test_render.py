@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import coarse_mesh
+from conftest import coarse_mesh, source_env
 
 from brakefe.output.render import boundary_triangles
 
@@ -103,7 +103,8 @@ assert "VTK_DEFAULT_OPENGL_WINDOW" not in os.environ, "environment changed"
     import ctypes.util
     import os
 
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "VTK_DEFAULT_OPENGL_WINDOW")}
+    env = source_env({k: v for k, v in os.environ.items()
+                      if k not in ("DISPLAY", "WAYLAND_DISPLAY", "VTK_DEFAULT_OPENGL_WINDOW")})
     run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env,
                          cwd=str(__import__("pathlib").Path(__file__).parent))
     assert run.returncode == 0, run.stderr[-2000:]

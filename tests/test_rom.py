@@ -3,15 +3,12 @@ cross-check (same springs assembled between FE nodes)."""
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pytest
-from conftest import COARSE, coarse_mesh
+from conftest import ROM_CASE, coarse_mesh, rom_model, rom_modes, rom_reduction
 
 from brakefe.analysis.stability import stability_analysis, static_order
-from brakefe.fe.modal import component_materials, component_modes
-from brakefe.params import with_overrides
+from brakefe.fe.modal import component_materials
 from brakefe.rom.contact import (
     ContactError,
     contact_grid,
@@ -20,33 +17,8 @@ from brakefe.rom.contact import (
 )
 from brakefe.rom.reductor import reduce_components
 
-CASE = with_overrides(COARSE, ["contact.n_theta=48", "contact.n_z=8"])
-N_MAX = 20
-
-
-@functools.lru_cache(maxsize=None)
-def _all_modes(component):
-    mesh = coarse_mesh(component)
-    return component_modes(mesh, component_materials(CASE, component), N_MAX,
-                           clamp="clamp" if component == "drum" else None)
-
-
-def _modes(component, n):
-    """The first n modes (nested: a smaller solve gives the same modes to solver tolerance)."""
-    import dataclasses
-
-    full = _all_modes(component)
-    return dataclasses.replace(full, omega2=full.omega2[:n], shapes=full.shapes[:, :n])
-
-
-def _model(n=20, overrides=()):
-    return _reduction(n, overrides).model
-
-
-@functools.lru_cache(maxsize=None)
-def _reduction(n=20, overrides=()):
-    case = with_overrides(CASE, list(overrides)) if overrides else CASE
-    return reduce_components(case, _modes("drum", n), _modes("shoe", n))
+CASE = ROM_CASE
+_modes, _model, _reduction = rom_modes, rom_model, rom_reduction
 
 
 def test_contact_grid_geometry():

@@ -219,7 +219,7 @@ def test_any_affine_case_parameter_sweeps_without_fe_work_and_equals_a_separate_
     """The backing-plate stiffness is a term of the model: a sweep over it gives at each point
     exactly the model a separate case with that value builds (same component modes), and the
     same mu_cr,min; the case field, short name and alias address the same parameter."""
-    from test_rom import CASE, _modes
+    from conftest import ROM_CASE as CASE, rom_modes as _modes
 
     from brakefe.analysis.sweeps import stiffness_sweep
     from brakefe.params import with_overrides
@@ -245,7 +245,7 @@ def test_onset_derivative_equals_finite_differences_of_the_onsets():
     """d mu_cr / d p from left and right eigenvectors at the merging point against central
     differences of refined onsets of separate analyses (measured 2026-12-15: within 1.6e-4 for k,
     4e-3 for k_h on a coarse model with k_h = 1 MN/m)."""
-    from test_rom import _model
+    from conftest import rom_model as _model
 
     from brakefe.analysis.sensitivity import onset_derivative
 
@@ -269,7 +269,7 @@ def test_the_family_derivative_of_a_fixed_basis_is_the_analytic_one():
     """Along a family whose basis does not change with p (the model with its value set), the
     finite-difference form of the onset derivative (central, and second-order forward from a
     zero stiffness) is the analytic one."""
-    from test_rom import _model
+    from conftest import rom_model as _model
 
     from brakefe.analysis.sensitivity import family_onset_derivative, onset_derivative
 

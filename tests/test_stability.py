@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from conftest import interchangeable, random_model
 
 from brakefe.analysis.stability import roots, stability_analysis
 from brakefe.rom.model import ModelError, ReducedModel, load_model
@@ -194,15 +195,6 @@ def test_pair_that_restabilises_reports_both_ends_in_closed_form():
     assert stability_analysis(model, np.linspace(0, 0.2, 21)).instabilities[0].mu_end is None
 
 
-def _random_model(n, seed):
-    rng = np.random.default_rng(seed)
-    w = (2 * np.pi * np.sort(rng.uniform(800, 1400, n))) ** 2
-    g = rng.normal(size=(n, n)) * np.sqrt(w.mean()) * 0.2
-    b1 = rng.normal(size=(n, n)) * w.mean() * 0.3
-    z = np.zeros((n, n))
-    return ReducedModel.from_matrices(w, g @ g.T, b1, z, z, tuple(("q", i + 1) for i in range(n)))
-
-
 def _count_transitions(model, mu):
     """Independent of any tracking: where the number of complex eigenvalues of K(mu) changes,
     by a fine scan and bisection on that count."""
@@ -221,24 +213,6 @@ def _count_transitions(model, mu):
     return np.array(out)
 
 
-def _interchangeable(earlier, mu):
-    """Mode number -> a representative of the modes it cannot be told from at ``mu``: the two
-    modes of a pair that split (restabilised) before are a conjugate pair at the split, so which of
-    them merges next with another mode is a labelling, not a physical fact."""
-    rep = {}
-
-    def find(m):
-        while rep.get(m, m) != m:
-            m = rep[m]
-        return m
-
-    for x in earlier:
-        if x.mu_end is not None and x.mu_end < mu:
-            a, b = (find(m) for m in x.modes)
-            rep[max(a, b)] = min(a, b)
-    return find
-
-
 @pytest.mark.parametrize("n, seed, expected", [
     (3, 57, [((2, 3), True), ((1, 3), False)]),          # mode 3 merges twice, with 2 then 1
     (6, 135, [((1, 2), True), ((1, 2), False), ((4, 5), True), ((5, 6), False), ((3, 4), False)]),
@@ -250,13 +224,13 @@ def test_every_onset_and_restabilisation_against_an_independent_count(n, seed, e
     onset and end equals a change of the number of complex eigenvalues, found without tracking,
     to 1e-7; on a grid 4x coarser the same events (the same pairs, up to the labels of modes that
     split from one pair: :func:`_interchangeable`)."""
-    model = _random_model(n, seed)
+    model = random_model(n, seed)
     truth = _count_transitions(model, np.linspace(0, 1, 4001))
     for steps in (51, 201):
         res = stability_analysis(model, np.linspace(0, 1, steps))
         assert len(res.instabilities) == len(expected), steps
         for i, (x, (modes, ends)) in enumerate(zip(res.instabilities, expected)):
-            same = _interchangeable(res.instabilities[:i], x.mu_cr)
+            same = interchangeable(res.instabilities[:i], x.mu_cr)
             assert {same(m) for m in x.modes} == {same(m) for m in modes}, (steps, x)
             assert (x.mu_end is not None) == ends, (steps, x)
         ends = sorted([x.mu_cr for x in res.instabilities]

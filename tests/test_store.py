@@ -90,9 +90,20 @@ def test_shoe_edit_recomputes_the_shoe_only(tmp_path, counted):
     assert modal_key(modal_inputs(edited, "shoe")) != modal_key(modal_inputs(SMALL, "shoe"))
 
 
+@pytest.fixture(scope="module")
+def sound_drum(tmp_path_factory):
+    """A cache folder with one sound drum entry, and its modes."""
+    folder = tmp_path_factory.mktemp("sound")
+    return folder, get_modes(SMALL, "drum", directory=folder)
+
+
 @pytest.mark.parametrize("damage", ["truncate", "flip", "garbage", "empty"])
-def test_corrupt_entry_is_detected_and_rebuilt(tmp_path, counted, damage):
-    good = get_modes(SMALL, "drum", directory=tmp_path)
+def test_corrupt_entry_is_detected_and_rebuilt(tmp_path, counted, damage, sound_drum):
+    import shutil
+
+    folder, good = sound_drum
+    for f in folder.iterdir():
+        shutil.copy(f, tmp_path / f.name)
     path = next(tmp_path.glob("drum-*.npz"))
     data = path.read_bytes()
     if damage == "truncate":
@@ -108,7 +119,7 @@ def test_corrupt_entry_is_detected_and_rebuilt(tmp_path, counted, damage):
         load_modes(path)
     with pytest.warns(CacheWarning, match="rebuilding corrupt cache entry"):
         rebuilt = get_modes(SMALL, "drum", directory=tmp_path)
-    assert counted == ["drum", "drum"]
+    assert counted == ["drum"]
     np.testing.assert_allclose(rebuilt.omega2, good.omega2, rtol=1e-10)
     load_modes(path)  # the rebuilt entry is sound
 

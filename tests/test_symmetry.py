@@ -7,7 +7,7 @@ import dataclasses
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from test_rom import CASE, _model, _modes, _reduction
+from conftest import ROM_CASE as CASE, rom_model as _model, rom_modes as _modes, rom_reduction as _reduction
 
 import brakefe.analysis.stability as stability
 from brakefe.params import with_overrides

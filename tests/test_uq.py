@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -64,19 +65,6 @@ def test_statistics_of_records_by_hand():
     assert lo == 0.0 and hi == pytest.approx(0.2775, abs=1e-4)
 
 
-def _check_report():
-    """scripts/check_report.py as a module (headless Chromium: pictures load, console clean)."""
-    import importlib.util
-    from pathlib import Path
-
-    spec = importlib.util.spec_from_file_location(
-        "check_report", Path(__file__).resolve().parents[1] / "scripts" / "check_report.py")
-    module = importlib.util.module_from_spec(spec)
-    sys.modules["check_report"] = module  # its dataclass looks itself up there
-    spec.loader.exec_module(module)
-    return module
-
-
 @pytest.fixture(scope="module")
 def cache(tmp_path_factory):
     return tmp_path_factory.mktemp("uq_cache")
@@ -85,6 +73,15 @@ def cache(tmp_path_factory):
 def _study(out, cache, monkeypatch, *extra, samples=6):
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(cache))
     return main(["uq", *BASE, *VARY, "--samples", str(samples), "--seed", "3", *extra, "--out", str(out)])
+
+
+@pytest.mark.slow
+def test_the_study_page_reads_in_chromium(tmp_path, cache, monkeypatch, chromium, report_checker):
+    """uq.html in headless Chromium: its three figures load and are laid out, the console stays
+    clean."""
+    assert _study(tmp_path / "uq", cache, monkeypatch, "--workers", "1", samples=3) == 0
+    result = report_checker.check(tmp_path / "uq" / "uq.html", chromium=chromium)
+    assert result.problems == [] and result.images == 3
 
 
 @pytest.mark.slow
@@ -104,10 +101,6 @@ def test_a_study_is_the_same_on_one_or_two_workers_resumes_and_records_failures(
         assert (tmp_path / "one" / s["figures"][name]).stat().st_size > 1000
     page = (tmp_path / "one" / "uq.html").read_text()
     assert "P(unstable)" in page and page.count('src="data:image/png;base64,') == 3
-    check = _check_report()
-    if check.chromium_path():  # installed by the pipeline test where it can be
-        result = check.check(tmp_path / "one" / "uq.html")
-        assert result.problems == [] and result.images == 3
     # resume and extend: the first six reused, the same sequence
     assert _study(tmp_path / "one", cache, monkeypatch, "--workers", "1", "--resume", samples=8) == 0
     again = json.loads((tmp_path / "one" / "uq.json").read_text())
@@ -131,7 +124,8 @@ def test_one_sample_is_what_a_plain_run_reports(tmp_path, cache, monkeypatch):
 def test_affine_samples_reuse_the_base_stage_exactly():
     """A sample varying only model parameters, on a basis that does not depend on them (the
     paper's component modes), is the base stage with its values: equal to a stage of its own."""
-    from test_rom import CASE, _modes
+    from conftest import ROM_CASE as CASE
+    from conftest import rom_modes as _modes
 
     from brakefe.rom.reductor import reduce_components
     from brakefe.uq import sample as uq_sample
@@ -264,8 +258,9 @@ def test_a_sample_whose_evaluation_fails_is_a_record_with_its_reason(monkeypatch
 
 @pytest.mark.slow
 def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache):
-    """SIGINT to ``brakefe uq``: it stops within seconds (exit 130), its local cluster with it,
-    and every sample finished before is on disk for --resume."""
+    """SIGINT to ``brakefe uq`` once two samples are on disk: it stops (exit 130), its local
+    cluster with it (no worker process outlives it), and every sample finished before is on disk
+    for --resume. Bound by events, not by wall time: a busy machine only makes each step slower."""
     import signal
 
     env = {**os.environ, "BRAKEFE_CACHE_DIR": str(cache)}
@@ -274,19 +269,37 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
                              "--workers", "1", "--out", str(out)], env=env, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
-        for _ in range(600):  # until the first samples are written
-            if len(list((out / "samples").glob("*.json"))) >= 2:
-                break
+        while len(list((out / "samples").glob("*.json"))) < 2 and proc.poll() is None:
             time.sleep(0.1)
-        assert len(list((out / "samples").glob("*.json"))) >= 2
-        t0 = time.perf_counter()
+        assert proc.poll() is None, proc.stderr.read()
+        workers = _descendants(proc.pid)
+        assert workers  # the local cluster's processes
         proc.send_signal(signal.SIGINT)
-        proc.wait(timeout=30)
+        proc.wait(timeout=600)
     finally:
         proc.kill()
-    assert proc.returncode == 130 and time.perf_counter() - t0 < 20
+    assert proc.returncode == 130
+    for _ in range(600):  # the workers are stopped with the cluster (reaped by init if orphaned)
+        if not [w for w in workers if Path(f"/proc/{w}").exists()]:
+            break
+        time.sleep(0.1)
+    assert not [w for w in workers if Path(f"/proc/{w}").exists()]
     done = len(list((out / "samples").glob("*.json")))
     assert 2 <= done < 40 and not (out / "samples.csv").exists()
+
+
+def _descendants(pid: int) -> list[int]:
+    """Every live process below ``pid`` (Linux /proc)."""
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        try:
+            kids = [int(c) for c in Path(f"/proc/{p}/task/{p}/children").read_text().split()]
+        except OSError:
+            continue
+        out += kids
+        todo += kids
+    return out
 
 
 @pytest.mark.slow

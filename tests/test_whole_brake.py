@@ -7,23 +7,19 @@ with friction.
 
 from __future__ import annotations
 
-import functools
-
 import numpy as np
 import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
-from conftest import WHOLE_BRAKE
+from conftest import WHOLE_BRAKE, whole_brake_system
 
 from brakefe.analysis.stability import stability_analysis
-from brakefe.fe.mesh import mesh_component
 from brakefe.fe.modal import solve_modes
 from brakefe.params import with_overrides
 from brakefe.rom.full_order import (
     REFERENCE_TOL,
     coupled_modes,
     full_order_eigenvalues,
-    full_order_system,
     shoe_phases,
 )
 from brakefe.rom.whole_brake import doubled_case, nested_size, reference_inputs, reference_model
@@ -32,9 +28,7 @@ CASE = WHOLE_BRAKE
 MU = np.linspace(0.0, 0.5, 201)
 
 
-@functools.lru_cache(maxsize=None)
-def _system(case=CASE):
-    return full_order_system(case, mesh_component(case, "drum"), mesh_component(case, "shoe"))
+_system = whole_brake_system  # built once per session (conftest)
 
 
 @pytest.fixture(scope="module")
@@ -94,7 +88,7 @@ def test_doubled_grid_ritz_basis_matches_its_own_eigen_solve(reference, cache):
         assert abs(y.mu_cr / x.mu_cr - 1) < 0.01  # measured 0.39 %, 0.53 % (first-order corrections)
 
 
-@pytest.mark.parametrize("mu", [0.15, 0.3])
+@pytest.mark.parametrize("mu", [pytest.param(0.15, marks=pytest.mark.slow), 0.3])
 def test_unstable_modes_of_the_model_are_those_of_the_whole_brake(reference, mu):
     """Both directions in the trust band: every growing mode of the whole FE brake (direct
     shift-invert Arnoldi on the non-symmetric system) is one of the model's, and no growing mode of

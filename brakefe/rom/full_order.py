@@ -40,6 +40,7 @@ from brakefe.fe.elasticity import assemble
 from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.solver import factorise
 from brakefe.params import Case
+from brakefe.progress import solves
 from brakefe.rom.affine import AffineOperator, Term, coefficient
 from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.rom.damping import DampingBasis, friction_sums
@@ -340,6 +341,9 @@ def _lowest_of_classes(found: list, n_modes: int, n_dofs: int) -> tuple[np.ndarr
 #: after the refinement step the frequencies agree with a 1e-8 solve to 1.1e-10 (nominal) and
 #: with the unsplit solve to 2.4e-9 in omega^2 (coarse test); 1e-6 costs ~18 % more solves.
 REFERENCE_TOL = 1e-4
+#: Lanczos solves per wanted coupled mode at REFERENCE_TOL, for the progress estimate (the coarse
+#: whole brake of the tests: 510 solves for 2 x 68 modes, 3.75 per mode).
+EXPECTED_SOLVES = 4
 
 
 def coupled_modes(system: FullOrderSystem, n_modes: int,
@@ -387,7 +391,9 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
             say(f"reference: {want} coupled modes of the {name.replace('_', '-')} class "
                 f"({kc.shape[0]} DOFs)")
             also = None if dk is None else (lambda solve, x, dk=dk: solve.matmat(dk @ x))
-            w, x, info = solve_modes(kc, mc, want, semidefinite=True, tol=REFERENCE_TOL, also=also)
+            task = f"{name.replace('_', '-')} class"
+            w, x, info = solve_modes(kc, mc, want, semidefinite=True, tol=REFERENCE_TOL, also=also,
+                                     on_solve=lambda n, task=task, want=want: solves(task, n, EXPECTED_SOLVES * want))
             if dk is not None:
                 corrections[sign] = info.pop("also")
             for stage, value in info["timings"].items():
