@@ -161,6 +161,24 @@ def test_two_dof_onset_is_the_routh_hurwitz_boundary(c1, c2):
     assert res.mu_cr_min == pytest.approx(_routh_hurwitz_mu_cr(w1, w2, beta, c1, c2), rel=1e-8)
 
 
+def test_both_analyses_answer_as_one_spectrum():
+    """stability_analysis of a damped model is its damped analysis; undamped or damped, the result
+    is a Spectrum (what checks, tables and figures read), with one mu_cr_min."""
+    from brakefe.analysis.damped import DampedStabilityResult
+    from brakefe.analysis.spectrum import Spectrum
+    from brakefe.analysis.stability import StabilityResult
+
+    w1, w2, beta = (2 * np.pi * 100) ** 2, (2 * np.pi * 110) ** 2, 4e5
+    mu = np.linspace(0, 2.0, 201)
+    plain = stability_analysis(_two_dof(w1, w2, beta), mu)
+    damped = stability_analysis(_damped(_two_dof(w1, w2, beta), Term("damping", np.diag([20.0, 20.0]))), mu)
+    assert isinstance(plain, StabilityResult) and isinstance(damped, DampedStabilityResult)
+    for r in (plain, damped):
+        assert isinstance(r, Spectrum)
+        assert r.frequencies_hz.shape == r.growth_rates.shape == r.damping_ratios.shape == (mu.size, 2)
+    assert plain.mu_cr_min < damped.mu_cr_min  # damping on both coordinates raises the onset
+
+
 def test_damping_on_one_coordinate_only_lowers_the_critical_friction():
     """The destabilisation paradox: undamped, the pair merges at |w1 - w2| / (2 beta) = 0.1036;
     a small damping concentrated on the first coordinate lowers mu_cr to 0.0205 (Routh-Hurwitz:

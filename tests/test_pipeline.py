@@ -29,8 +29,9 @@ PAPER_RUN = [*COARSE_RUN, "--set", "analysis.basis=paper"]
 
 
 @pytest.fixture(scope="module")
-def module_cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("cache")
+def module_cache(whole_brake_cache):
+    """The session's cache of the coarse whole brake: WHOLE_RUN's reference is WHOLE_BRAKE's."""
+    return whole_brake_cache
 
 
 def _run(tmp_path_factory, cache, argv):

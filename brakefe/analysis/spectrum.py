@@ -7,13 +7,14 @@ imports the other's internals."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 import scipy.linalg as sla
 
 from brakefe.rom.model import ReducedModel
 
-__all__ = ["COMPLEX_TOL", "ZERO_TOL", "MAX_SUBDIVISIONS", "Instability", "roots", "eigen", "static_order"]
+__all__ = ["COMPLEX_TOL", "ZERO_TOL", "MAX_SUBDIVISIONS", "Instability", "Spectrum", "roots", "eigen", "static_order"]
 
 #: |Im s| / |s| above which an eigenvalue counts as complex (merged).
 COMPLEX_TOL = 1e-7
@@ -58,6 +59,34 @@ class Instability:
         return {"modes": list(self.modes), "mu_cr": self.mu_cr, "frequency_hz": self.frequency_hz,
                 "mu_end": self.mu_end, "onset_refined": self.onset_refined,
                 "end_refined": self.end_refined}
+
+
+@runtime_checkable
+class Spectrum(Protocol):
+    """What every stability result offers, undamped (:class:`brakefe.analysis.stability.
+    StabilityResult`) or damped (:class:`brakefe.analysis.damped.DampedStabilityResult`): the
+    checks, tables, figures and the report read only these."""
+
+    mu: np.ndarray
+    static_frequencies_hz: np.ndarray
+    zero_modes: tuple[int, ...]
+    instabilities: tuple[Instability, ...]
+
+    @property
+    def frequencies_hz(self) -> np.ndarray:
+        """Frequencies [Hz] per mu and tracked root, shape (n_mu, n)."""
+
+    @property
+    def growth_rates(self) -> np.ndarray:
+        """Growth rates sigma [1/s] per mu and tracked root (> 0 unstable)."""
+
+    @property
+    def damping_ratios(self) -> np.ndarray:
+        """Damping ratios [-] per mu and tracked root (negative = unstable)."""
+
+    @property
+    def mu_cr_min(self) -> float | None:
+        """Smallest onset, None if stable over the range."""
 
 
 def roots(s: np.ndarray) -> np.ndarray:

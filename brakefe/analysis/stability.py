@@ -14,7 +14,7 @@ friction range in which a pair is merged is one event (:class:`Instability`): a 
 restabilise and merge again, a mode may merge with several partners in turn. Both ends of an
 interval are refined by root finding on the pair's discriminant d(mu) = Re(((s_i - s_j) / 2)^2)
 (> 0 while the two are real and distinct, < 0 once merged; for a two-mode model exactly the
-quadratic of DESIGN.md section 5), or, where a third mode nearby spoils that bracket, by
+discriminant of its characteristic quadratic), or, where a third mode nearby spoils that bracket, by
 bisection with the spectrum tracked; an end that neither can refine is flagged, never reported as
 a silent grid value.
 """
@@ -34,6 +34,7 @@ from brakefe.analysis.spectrum import (
     MAX_SUBDIVISIONS,
     ZERO_TOL,
     Instability,
+    Spectrum,
     eigen,
     roots,
     static_order,
@@ -151,7 +152,7 @@ def stability_analysis(
     first_only: bool = False,
     f_max: float | None = None,
     min_gap: float | None = None,
-) -> StabilityResult:
+) -> Spectrum:
     """Track the spectrum of K(mu) over ``mu`` (ascending, starting at 0 is recommended) and find
     every merging pair with its onset refined to ~1e-10 in mu.
 
@@ -179,6 +180,12 @@ def stability_analysis(
         Only pairs whose static frequencies differ by at least min_gap x their merging frequency
         are reported (:data:`brakefe.study.trust.GAP_RULE`); None: all. With ``first_only`` the
         nearly coincident pairs that merge first cost one refinement each, no second pass.
+
+    Returns
+    -------
+    A :class:`StabilityResult`, or for a damped model (``model.damped``) the
+    :class:`~brakefe.analysis.damped.DampedStabilityResult` of its damped analysis: both are a
+    :class:`~brakefe.analysis.spectrum.Spectrum`.
 
     Notes
     -----

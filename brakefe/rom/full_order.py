@@ -448,7 +448,8 @@ def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray,
 
 def shoe_phases(system: FullOrderSystem, vectors: np.ndarray) -> np.ndarray:
     """+1 (shoes in phase), -1 (anti-phase) or 0 (mixed) per column of ``vectors`` (n_dofs x n),
-    as :func:`brakefe.analysis.compatibility.mode_phases` does for a component-mode model; all 0
+    by the correlation of the two shoes' radial fields (:func:`brakefe.rom.contact.phase_correlation`, as
+    :meth:`brakefe.rom.reductor.Reduction.phases` reads them for a component-mode model); all 0
     unless there are two shoes."""
     if np.unique(system.contact_shoe).size != 2:
         return np.zeros(vectors.shape[1], dtype=int)

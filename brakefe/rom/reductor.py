@@ -129,7 +129,8 @@ class Reduction:
 
     def phases(self, vectors: np.ndarray, threshold: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
         """Shoe phase (+1 in phase, -1 anti-phase, 0 mixed) and correlation of each mode in
-        ``vectors`` (N x n, real or complex): :func:`brakefe.analysis.compatibility.mode_phases`."""
+        ``vectors`` (N x n, real or complex), by :func:`brakefe.rom.contact.phase_correlation` (the
+        rule of :mod:`brakefe.analysis.compatibility`)."""
         c = self.contact
         return phase_correlation(c.drum_radial, c.shoe_radial, c.grid.shoe, np.asarray(vectors), threshold)
 
