@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any, Callable, Mapping
 
 from brakefe.errors import BrakefeError
-from brakefe.io import atomic_write_text
+from brakefe.atomic import atomic_write_text
 
 __all__ = [
     "CaseError",

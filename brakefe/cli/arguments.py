@@ -11,7 +11,7 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.fe.components import check_mesh_sizes
-from brakefe.io import check_results_folder, results_folder
+from brakefe.atomic import check_results_folder, results_folder
 from brakefe.params import Case, CaseError, load_case, with_overrides
 
 #: --basis spellings -> analysis.basis
@@ -119,7 +119,7 @@ def resolve_case(args: argparse.Namespace) -> Case:
 
 
 def folder(args: argparse.Namespace):
-    """The command's results folder, written all-or-nothing (:func:`brakefe.io.results_folder`)."""
+    """The command's results folder, written all-or-nothing (:func:`brakefe.atomic.results_folder`)."""
     return results_folder(args.out, args.command, __version__)
 
 

@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from brakefe.cli.arguments import folder, mu_list, value_range
-from brakefe.io import check_results_folder
+from brakefe.atomic import check_results_folder
 
 
 def main(args: argparse.Namespace) -> int:

@@ -16,7 +16,7 @@ from brakefe.params import Case, CaseError
 def _coupled_convergence(args: argparse.Namespace, case: Case) -> int:
     import json
 
-    from brakefe.io import atomic_write_text
+    from brakefe.atomic import atomic_write_text
     from brakefe.study.mesh_convergence import coupled_convergence
 
     study = coupled_convergence(case, args.sizes)
@@ -39,7 +39,7 @@ def _coupled_convergence(args: argparse.Namespace, case: Case) -> int:
 
 def main(args: argparse.Namespace) -> int:
     from brakefe.fe.modal_convergence import convergence_study
-    from brakefe.io import atomic_write_text
+    from brakefe.atomic import atomic_write_text
     from brakefe.output.plot import plot_convergence
 
     case = resolve_case(args)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from brakefe.cli.arguments import case_arguments, resolve_case
 from brakefe.fe.components import COMPONENTS
-from brakefe.io import OutputError, unwritable_parent
+from brakefe.atomic import OutputError, unwritable_parent
 
 
 def main(args: argparse.Namespace) -> int:

@@ -24,7 +24,7 @@ from brakefe.params import CaseError
 
 def main(args: argparse.Namespace) -> int:
     from brakefe.analysis.sweeps import map_points, stability_map
-    from brakefe.io import atomic_write_text
+    from brakefe.atomic import atomic_write_text
     from brakefe.output.plot import plot_stability_map
     from brakefe.output.tables import map_record, write_map_csv
     from brakefe.study.trust import GAP_RULE

@@ -24,7 +24,7 @@ def main(args: argparse.Namespace) -> int:
     from brakefe.analysis.sensitivity import classify_near_approaches
     from brakefe.analysis.stability import stability_analysis
     from brakefe.analysis.sweeps import stiffness_sweep
-    from brakefe.io import atomic_write_text
+    from brakefe.atomic import atomic_write_text
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.tables import stability_dict, stability_text, sweep_record, write_stability_csv, write_sweep_csv
     from brakefe.params import field_value

@@ -13,7 +13,7 @@ from typing import Iterator
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
-from brakefe.io import atomic_path
+from brakefe.atomic import atomic_path
 
 __all__ = ["gmsh_session", "write_mesh", "read_msh"]
 

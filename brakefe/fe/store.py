@@ -38,7 +38,7 @@ import numpy as np
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.components import component as describe
 from brakefe.fe.modal import ComponentModes
-from brakefe.io import atomic_savez, atomic_write_text
+from brakefe.atomic import atomic_savez, atomic_write_text
 from brakefe.params import Case
 from brakefe.progress import solves
 

@@ -10,7 +10,7 @@ import scipy.sparse as sp
 
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.gmsh_io import write_mesh
-from brakefe.io import atomic_path, atomic_write_text
+from brakefe.atomic import atomic_path, atomic_write_text
 from brakefe.params import Case
 from brakefe.rom.full_order import FullOrderSystem
 

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from brakefe.fe.modal_convergence import ConvergenceStudy
-from brakefe.io import atomic_path
+from brakefe.atomic import atomic_path
 
 if TYPE_CHECKING:
     from brakefe.analysis.stability import StabilityResult

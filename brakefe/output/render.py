@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.io import atomic_write_vtu
+from brakefe.atomic import atomic_write_vtu
 
 __all__ = ["merge_fields", "write_shape_vtu", "boundary_triangles"]
 

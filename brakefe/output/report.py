@@ -14,7 +14,7 @@ import html
 from pathlib import Path
 
 from brakefe.analysis.matching import closest, record_phase
-from brakefe.io import atomic_write_text
+from brakefe.atomic import atomic_write_text
 from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
 
 __all__ = ["write_report"]

@@ -12,7 +12,7 @@ import numpy as np
 from brakefe.analysis.compatibility import pair_compatibility
 from brakefe.analysis.stability import StabilityResult
 from brakefe.analysis.sweeps import squeal_propensity
-from brakefe.io import atomic_write_text
+from brakefe.atomic import atomic_write_text
 
 if TYPE_CHECKING:
     from brakefe.analysis.sweeps import StabilityMap, StiffnessSweep

@@ -21,7 +21,7 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from brakefe.io import atomic_write_text
+from brakefe.atomic import atomic_write_text
 from brakefe.output.render import boundary_triangles
 
 __all__ = ["write_viewer"]

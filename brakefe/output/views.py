@@ -22,7 +22,7 @@ from typing import Mapping
 
 import numpy as np
 
-from brakefe.io import atomic_path
+from brakefe.atomic import atomic_path
 from brakefe.output.render import boundary_triangles
 
 __all__ = ["BrakeViews", "DRAWN_SHARE", "FRAMES", "ANIMATION_SCALE", "peak_phase"]

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.modal import ComponentModes
-from brakefe.io import atomic_savez, atomic_write_vtu
+from brakefe.atomic import atomic_savez, atomic_write_vtu
 
 __all__ = ["mode_field_names", "write_modes_vtu", "write_modes_npz"]
 

@@ -21,7 +21,7 @@ from typing import Mapping
 import numpy as np
 
 from brakefe.errors import BrakefeError
-from brakefe.io import atomic_savez
+from brakefe.atomic import atomic_savez
 from brakefe.params import Case, field_value
 from brakefe.rom.affine import FIELD_PARAMETERS, AffineOperator, Term, parameter_name
 from brakefe.rom.damping import DAMPING_FACTORS

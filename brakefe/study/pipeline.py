@@ -28,7 +28,7 @@ from brakefe.analysis.compatibility import PHASE_NAMES
 from brakefe.analysis.design import best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
-from brakefe.io import atomic_write_text, results_folder
+from brakefe.atomic import atomic_write_text, results_folder
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
 from brakefe.study.evaluation import evaluate
@@ -107,7 +107,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     ``drum/``, ``shoe/`` ``modes.npz`` and ``modes.vtu``) and the squeal modes of every
     instability in the trust band, converged or not, in float64.
 
-    The folder is written all-or-nothing (:func:`brakefe.io.results_folder`): an interrupted or
+    The folder is written all-or-nothing (:func:`brakefe.atomic.results_folder`): an interrupted or
     failed run leaves the folder as it was, a finished one replaces it as a whole.
 
     Returns

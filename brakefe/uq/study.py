@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe import __version__
-from brakefe.io import MARKER, atomic_write_text, check_results_folder
+from brakefe.atomic import MARKER, atomic_write_text, check_results_folder
 from brakefe.params import Case, dumps_case
 from brakefe.uq.distributions import Distribution
 from brakefe.uq.engine import cluster_client, run_tasks

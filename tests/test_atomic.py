@@ -7,7 +7,7 @@ import os
 
 import pytest
 
-from brakefe.io import MARKER, OutputError, check_results_folder, results_folder
+from brakefe.atomic import MARKER, OutputError, check_results_folder, results_folder
 
 
 def _files(path):
