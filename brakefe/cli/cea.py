@@ -10,7 +10,7 @@ from brakefe.atomic import check_results_folder
 
 
 def main(args: argparse.Namespace) -> int:
-    from brakefe.analysis.damped import complex_modes, damped_stability
+    from brakefe.analysis.damped import complex_modes
     from brakefe.analysis.stability import stability_analysis
     from brakefe.output.tables import (
         complex_modes_text,
@@ -23,7 +23,7 @@ def main(args: argparse.Namespace) -> int:
 
     check_results_folder(args.out, args.command)
     model = load_model(args.model)  # with the shoe phases of its modes, and D, D1 if saved
-    result = damped_stability(model, args.mu) if model.damped else stability_analysis(model, args.mu, workers=None)
+    result = stability_analysis(model, args.mu, workers=None)  # the damped analysis for a damped model
     table = complex_modes(model, args.at) if args.at is not None else None
     with folder(args) as tmp:
         write_stability_json(result, tmp / "stability.json", model.phases)
