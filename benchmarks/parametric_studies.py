@@ -2,7 +2,7 @@
 model, against an exact re-solve at every point (not only the checked ones).
 
 Run:  python benchmarks/parametric_studies.py sweep [--coarse]     # the paper's Fig. 9: k 0.8-1.3, 26 points
-      python benchmarks/parametric_studies.py map [--coarse] [--k 11] [--kh 13]  # k x k_h map
+      python benchmarks/parametric_studies.py map [--coarse] [--k 11] [--kh 13] [--workers 2]  # k x k_h map
       python benchmarks/parametric_studies.py uq [--coarse] [--samples 12]  # lining moduli, 10 % scatter
 
 For every point: mu_cr,min on the nominal coupled modes (what the studies used before), on the
@@ -25,8 +25,9 @@ import numpy as np
 
 from brakefe.analysis.sweeps import map_points, stability_map, stiffness_sweep
 from brakefe.params import Case, with_overrides
+from brakefe.study.evaluation import study_grid
 from brakefe.study.stage import model_stage
-from brakefe.study.trust import GAP_RULE
+from brakefe.study.trust import study_rule
 from brakefe.study.verified import study_models
 
 COARSE = ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=40", "contact.n_z=8",
@@ -47,14 +48,14 @@ def main() -> None:
     parser.add_argument("--coarse", action="store_true")
     parser.add_argument("--k", type=int, default=11, help="map: k values (0.8-1.3)")
     parser.add_argument("--kh", type=int, default=13, help="map: k_h values (0-3e6 N/m)")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="processes for the exact re-solves (one BLAS thread each)")
     args = parser.parse_args()
     case = with_overrides(Case(), COARSE) if args.coarse else Case()
     if args.study == "uq":
         return _uq(case, args)
-    a = case.analysis
     st = model_stage(case)
-    mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
-    rule = {"f_max": st.band_hz[1], "min_gap": GAP_RULE}
+    mu, rule = study_grid(case), study_rule(st)
     if args.study == "sweep":
         values = np.linspace(0.8, 1.3, 26)
         points = [{"k": float(v)} for v in values]
@@ -80,9 +81,9 @@ def main() -> None:
     parametric = analyse(par_study.models)
     t_par = time.perf_counter() - t0
     t0 = time.perf_counter()
-    ex_study = study_models(case, points, mu=mu, st=st, exact=True, **rule)
+    exact_models = _exact_models(case, points, mu, rule, args.workers, st)
     t_exact_models = time.perf_counter() - t0
-    exact = analyse(ex_study.models)
+    exact = analyse(exact_models)
     t_exact = time.perf_counter() - t0
     e_par, e_nom = _rel(parametric, exact), _rel(nominal, exact)
     n = len(points)
@@ -114,6 +115,28 @@ def main() -> None:
                                           "seconds_per_point")}, indent=2))
     print(f"basis: {par_study.basis['statement']}")
     print(f"wrote {path}")
+
+
+def _exact_chunk(case: Case, points: list[dict], mu: np.ndarray, rule: dict) -> tuple:
+    """The exact models of ``points`` in a process of its own (one BLAS thread)."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=1):
+        return study_models(case, points, mu=mu, exact=True, **rule).models
+
+
+def _exact_models(case: Case, points: list[dict], mu: np.ndarray, rule: dict, workers: int, st) -> tuple:
+    """Every point's exact model (its own coupled modes), the points split over ``workers``
+    processes (contiguous chunks); in this process if ``workers`` is 1."""
+    if workers <= 1:
+        return study_models(case, points, mu=mu, st=st, exact=True, **rule).models
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    chunks = [list(c) for c in np.array_split(np.array(points, dtype=object), workers)]
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        parts = list(pool.map(_exact_chunk, [case] * workers, chunks, [mu] * workers, [rule] * workers))
+    return tuple(m for part in parts for m in part)
 
 
 def _uq(case: Case, args) -> None:

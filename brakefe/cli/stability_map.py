@@ -27,20 +27,18 @@ def main(args: argparse.Namespace) -> int:
     from brakefe.atomic import atomic_write_text
     from brakefe.output.plot import plot_stability_map
     from brakefe.output.tables import map_record, write_map_csv
-    from brakefe.study.trust import GAP_RULE
+    from brakefe.study.evaluation import study_grid
+    from brakefe.study.trust import study_rule
     from brakefe.study.verified import study_models
 
     case = resolve_case(args)
     if args.k.min() <= 0:
         raise CaseError("--k: lining stiffness scale k must be > 0")
     case, st = study_stage(case, args.basis)
-    model, f_max = st.model, st.band_hz[1]
-    a = case.analysis
-    grid = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
+    model, rule, grid, a = st.model, study_rule(st), study_grid(case), case.analysis
     start = time.perf_counter()
-    study = study_models(case, map_points(args.k, args.k_h), mu=grid, f_max=f_max, min_gap=GAP_RULE,
-                         exact=args.exact, st=st)
-    smap = stability_map(None, args.k, args.k_h, grid, f_max=f_max, min_gap=GAP_RULE, models=study.models)
+    study = study_models(case, map_points(args.k, args.k_h), mu=grid, exact=args.exact, st=st, **rule)
+    smap = stability_map(None, args.k, args.k_h, grid, models=study.models, **rule)
     elapsed = time.perf_counter() - start
     with folder(args) as out:
         write_map_csv(smap, out / "stability_map.csv")

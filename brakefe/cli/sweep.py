@@ -6,7 +6,6 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
 
 from brakefe.cli.arguments import (
     basis_argument,
@@ -28,29 +27,27 @@ def main(args: argparse.Namespace) -> int:
     from brakefe.output.plot import plot_mu_sweep, plot_stiffness_map
     from brakefe.output.tables import stability_dict, stability_text, sweep_record, write_stability_csv, write_sweep_csv
     from brakefe.params import field_value
-    from brakefe.study.trust import GAP_RULE
+    from brakefe.study.evaluation import study_grid
+    from brakefe.study.trust import study_rule
     from brakefe.study.verified import study_models, sweep_parameter
 
     case = resolve_case(args)
     values = args.values
     name = sweep_parameter(case, args.param, values)
     case, st = study_stage(case, args.basis)
-    model, f_max = st.model, st.band_hz[1]
+    model, rule, grid = st.model, study_rule(st), study_grid(case)
     if name != "mu":
-        a = case.analysis
-        grid = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
-        study = study_models(case, [{args.param: float(v)} for v in values], mu=grid, f_max=f_max,
-                             min_gap=GAP_RULE, exact=args.exact, st=st)
+        study = study_models(case, [{args.param: float(v)} for v in values], mu=grid, exact=args.exact, st=st,
+                             **rule)
     with folder(args) as out:
         if name == "mu":
             result = stability_analysis(model, values, workers=None)
             write_stability_csv(result, out / "sweep_mu.csv")
             atomic_write_text(out / "sweep_mu.json", json.dumps(stability_dict(result), indent=2) + "\n")
-            plot_mu_sweep(result, out / "sweep_mu.png", trust_hz=f_max)
+            plot_mu_sweep(result, out / "sweep_mu.png", trust_hz=rule["f_max"])
             print(stability_text(result), end="")
         else:
-            sweep = stiffness_sweep(None, args.param, values, grid, f_max=f_max, min_gap=GAP_RULE,
-                                    models=study.models)
+            sweep = stiffness_sweep(None, args.param, values, grid, models=study.models, **rule)
             write_sweep_csv(sweep, out / f"sweep_{args.param}.csv")
             data = sweep_record(sweep, study.basis)
             if name == "k":

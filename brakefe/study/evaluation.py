@@ -19,7 +19,7 @@ from brakefe.params import Case
 from brakefe.study.stage import ModelStage, model_stage
 from brakefe.study.trust import Checks, checked_instabilities, headline
 
-__all__ = ["Evaluation", "evaluate", "friction_grid"]
+__all__ = ["Evaluation", "evaluate", "friction_grid", "study_grid"]
 
 _log = logging.getLogger(__name__)
 
@@ -29,6 +29,13 @@ def friction_grid(case: Case) -> np.ndarray:
     ``mu_max``, ``mu_steps``)."""
     a = case.analysis
     return np.linspace(a.mu_min, a.mu_max, a.mu_steps)
+
+
+def study_grid(case: Case) -> np.ndarray:
+    """The friction coefficients [-] of each point of a parameter study (``analysis.mu_min``,
+    ``mu_max``, ``sweep_mu_steps``: coarser than a run's, every onset refined by root finding)."""
+    a = case.analysis
+    return np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
 
 
 @dataclass(frozen=True, eq=False)

@@ -31,9 +31,9 @@ from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness
 from brakefe.atomic import atomic_write_text, results_folder
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
-from brakefe.study.evaluation import evaluate
+from brakefe.study.evaluation import evaluate, study_grid
 from brakefe.study.stage import ModelStage, model_stage
-from brakefe.study.trust import CUTOFF_RULE, GAP_RULE, Checks, headline, trust_summary
+from brakefe.study.trust import CUTOFF_RULE, Checks, headline, study_rule, trust_summary
 from brakefe.study.verified import StudyModels, point_case, study_models
 
 __all__ = ["run", "LiningMap", "lining_map_stage", "without_damping"]
@@ -65,8 +65,7 @@ def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] |
     re-solved in turn."""
     a = case.analysis
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
-    mu = np.linspace(a.mu_min, a.mu_max, a.sweep_mu_steps)
-    rule = {"f_max": st.band_hz[1], "min_gap": GAP_RULE}
+    mu, rule = study_grid(case), study_rule(st)
     study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, **rule)
     sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=study.models, **rule)
     re_solved: list[dict] = []

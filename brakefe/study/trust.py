@@ -26,7 +26,7 @@ from brakefe.rom.whole_brake import NESTED_SHARE, nested_size
 from brakefe.study.stage import CUTOFF_RULE, ModelStage
 
 __all__ = ["CONTACT_TOL", "BASIS_FREQ_TOL", "BASIS_MU_TOL", "GAP_RULE", "CHECK_STRIDE", "CUTOFF_RULE",
-           "Checks", "check_grid", "check_rows", "checked_instabilities", "headline", "trust_summary"]
+           "Checks", "check_grid", "check_rows", "checked_instabilities", "headline", "study_rule", "trust_summary"]
 
 #: Largest relative change of mu_cr when the contact grid is doubled, for a converged pair.
 CONTACT_TOL = 0.05
@@ -141,6 +141,13 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
     for row in rows:
         row.update(pair_compatibility(phase, row["modes"]))
     return Checks(rows, phase, others)
+
+
+def study_rule(st: ModelStage) -> dict:
+    """What a parameter study counts, as the trust rule counts it: instabilities in the stage's
+    trust band (``f_max`` [Hz]) of pairs at least GAP_RULE apart (``min_gap``) -- keyword
+    arguments of the sweeps, the maps and :func:`brakefe.study.verified.study_models`."""
+    return {"f_max": st.band_hz[1], "min_gap": GAP_RULE}
 
 
 def headline(instabilities: list[dict]) -> dict | None:
