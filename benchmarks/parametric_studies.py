@@ -4,6 +4,7 @@ model, against an exact re-solve at every point (not only the checked ones).
 Run:  python benchmarks/parametric_studies.py sweep [--coarse]     # the paper's Fig. 9: k 0.8-1.3, 26 points
       python benchmarks/parametric_studies.py map [--coarse] [--k 11] [--kh 13] [--workers 2]  # k x k_h map
       python benchmarks/parametric_studies.py uq [--coarse] [--samples 12]  # lining moduli, 10 % scatter
+      python benchmarks/parametric_studies.py uq-marginal [--coarse]  # after uq: per sample on its cached basis
 
 For every point: mu_cr,min on the nominal coupled modes (what the studies used before), on the
 parametric basis, and on the point's own coupled modes (exact); the relative differences; the
@@ -43,7 +44,7 @@ def _rel(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("study", choices=("sweep", "map", "uq"))
+    parser.add_argument("study", choices=("sweep", "map", "uq", "uq-marginal"))
     parser.add_argument("--samples", type=int, default=12, help="uq: samples (seed 1, 2 workers)")
     parser.add_argument("--coarse", action="store_true")
     parser.add_argument("--k", type=int, default=11, help="map: k values (0.8-1.3)")
@@ -54,6 +55,8 @@ def main() -> None:
     case = with_overrides(Case(), COARSE) if args.coarse else Case()
     if args.study == "uq":
         return _uq(case, args)
+    if args.study == "uq-marginal":
+        return _uq_marginal(case, args)
     st = model_stage(case)
     mu, rule = study_grid(case), study_rule(st)
     if args.study == "sweep":
@@ -139,16 +142,47 @@ def _exact_models(case: Case, points: list[dict], mu: np.ndarray, rule: dict, wo
     return tuple(m for part in parts for m in part)
 
 
+def _lining_moduli() -> tuple:
+    from brakefe.uq.distributions import parse_vary
+
+    return tuple(parse_vary(t) for t in ("lining_material.youngs_modulus_r=normal:2.1e8:2.1e7",
+                                         "lining_material.youngs_modulus_theta=normal:6e9:6e8"))
+
+
+def _uq_marginal(case: Case, args, n: int = 3) -> None:
+    """What one more sample costs on the study's basis once it is built and cached: the first
+    ``n`` samples of the ``uq`` run evaluated again in this process (one BLAS thread, as in a
+    worker) on its final basis, read from the cache; the first also loads the basis. Their
+    mu_cr,min equal the study's. Added to the ``uq`` results file as ``marginal``."""
+    from brakefe.uq import sample as uq_sample
+    from brakefe.uq.study import Study
+
+    path = Path(__file__).parent / "results" / f"parametric_uq_{'coarse' if args.coarse else 'nominal'}.json"
+    out = json.loads(path.read_text())
+    basis = out["parametric"]["basis"]
+    text = json.dumps({"halves": basis["half_ranges"], "snapshots": basis["snapshots"]}, sort_keys=True)
+    samples = Study(case, _lining_moduli(), out["samples"], 1, "mc", False).samples(None, text)[:n]
+    rows = []
+    for s in samples:
+        t0 = time.perf_counter()
+        record = uq_sample.evaluate(s)
+        rows.append({"sample": s.index, "seconds": time.perf_counter() - t0, "mu_cr_min": record["mu_cr_min"],
+                     "study_mu_cr_min": out["parametric"]["mu_cr_min"][s.index]})
+        print(rows[-1])
+    out["marginal"] = {"samples": rows, "first_s": rows[0]["seconds"],
+                       "next_median_s": float(np.median([r["seconds"] for r in rows[1:]]))}
+    path.write_text(json.dumps(out, indent=2) + "\n")
+    print(json.dumps(out["marginal"], indent=2))
+
+
 def _uq(case: Case, args) -> None:
     """The robustness study of the README (both lining moduli, 10 % normal scatter) on the
     parametric basis and with --exact, the same samples, 2 workers each."""
     import tempfile
 
-    from brakefe.uq.distributions import parse_vary
     from brakefe.uq.study import Study, run_study
 
-    vary = tuple(parse_vary(t) for t in ("lining_material.youngs_modulus_r=normal:2.1e8:2.1e7",
-                                         "lining_material.youngs_modulus_theta=normal:6e9:6e8"))
+    vary = _lining_moduli()
     out = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
            "case": "coarse" if args.coarse else "nominal", "samples": args.samples, "workers": 2}
     with tempfile.TemporaryDirectory() as tmp:

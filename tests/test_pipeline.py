@@ -163,25 +163,33 @@ def test_default_run_is_the_converged_whole_brake_model(run_dir):
     assert not (run_dir / "drum" / "modes.vtu").exists()
     assert s["trust"]["nested_basis_modes"] == 90
     assert all("nested_basis" in row["checks"] for row in s["instabilities"])
-    # every interval of flutter of this coarse case, pinned (measured 2026-12-15, 2-core x86_64,
-    # gmsh 4.15.2, 41,988 DOFs; mu_cr is refined to 1e-12, the tolerance is for solver round-off
-    # and BLAS): (modes, shoe phase, mu_cr, squeal Hz, converged). All stay merged to mu = 0.5.
-    # 31/33 is the only converged one: in the band (0-3337 Hz), 0.16 % apart at mu = 0, mu_cr
-    # changes 1.6 % with the contact grid doubled and not at all on the nested 90-mode basis;
-    # 40/41 is in the band but moves 35 % with the doubled grid; the others lie above the band.
-    pinned = [([66, 67], "anti-phase", 0.0584, 4206, False), ([58, 59], "in-phase", 0.1043, 3922, False),
-              ([40, 41], "in-phase", 0.1080, 3138, False), ([104, 105], "anti-phase", 0.1397, 5945, False),
-              ([60, 61], "anti-phase", 0.1788, 3985, False), ([31, 33], "anti-phase", 0.2036, 2436, True),
-              ([88, 89], "anti-phase", 0.2977, 5355, False)]
+    # every interval of flutter of this coarse case, pinned (measured 2026-12-17, 2-core x86_64,
+    # gmsh 4.15.2, drum 25,878 and shoe 9,687 DOFs): (modes, shoe phase, mu_cr, squeal Hz, converged). All stay merged
+    # to mu = 0.5. 31/33 is the only converged one: in the band (0-3337 Hz), 0.16 % apart at
+    # mu = 0, mu_cr changes 1.6 % with the contact grid doubled and not at all on the nested
+    # 90-mode basis; 40/41 is in the band but moves 35 % with the doubled grid; the others lie
+    # above the band. Onsets are refined to 1e-12 and the coupled modes to 1e-10 in frequency:
+    # on the same mesh the pins hold to 1e-6 (the margin is for other BLAS code paths); another
+    # gmsh meshes otherwise, and only the structure (pairs, phases, flags) is compared then.
+    pinned = [([66, 67], "anti-phase", 0.05844583928, 4206.341001, False),
+              ([58, 59], "in-phase", 0.1043087867726, 3922.159558, False),
+              ([40, 41], "in-phase", 0.1079828678314, 3137.901329, False),
+              ([104, 105], "anti-phase", 0.1396934734799, 5944.886677, False),
+              ([60, 61], "anti-phase", 0.1788028548674, 3985.005193, False),
+              ([31, 33], "anti-phase", 0.2036132120990, 2435.833372, True),
+              ([88, 89], "anti-phase", 0.2977421807229, 5354.520858, False)]
+    import gmsh
+
+    same_mesh = gmsh.__version__ == "4.15.2" and (s["components"]["drum"]["n_dofs"],
+                                                  s["components"]["shoe"]["n_dofs"]) == (25_878, 9_687)
     assert len(s["instabilities"]) == len(pinned)
     for row, (modes, phase, mu_cr, f, converged) in zip(s["instabilities"], pinned):
         assert row["modes"] == modes and row["phases"] == [phase, phase]
-        assert row["mu_cr"] == pytest.approx(mu_cr, abs=5e-4) and row["frequency_hz"] == pytest.approx(f, rel=2e-3)
         assert row["converged"] == converged and row["mu_end"] is None
+        if same_mesh:
+            assert row["mu_cr"] == pytest.approx(mu_cr, rel=1e-6) and row["frequency_hz"] == pytest.approx(f, rel=1e-6)
     top = s["headline"]
-    assert top is not None and top["phases"] == ["anti-phase", "anti-phase"]
-    assert top["mu_cr"] == pytest.approx(0.2036, abs=5e-4)
-    assert top["frequency_hz"] == pytest.approx(2436, rel=2e-3)
+    assert top is not None and top["phases"] == ["anti-phase", "anti-phase"] and top["modes"] == [31, 33]
     verdict = f"from mu = {top['mu_cr']:.4f} (modes {top['modes'][0]}/{top['modes'][1]})"
     assert html.index(verdict) < html.index("The case at a glance") < html.index("<h2>Components</h2>")
 

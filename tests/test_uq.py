@@ -321,6 +321,7 @@ def test_a_study_of_the_lining_moduli_runs_on_the_parametric_basis_and_checks_it
     b = runs["parametric"]["study_basis"]
     assert b["kind"] == "parametric" and b["size"] > 60 and b["snapshots"] == []
     assert len(b["checks"]) == 2 and b["within_tolerance"]
+    assert b["seconds"]["rounds"] == 1 and b["seconds"]["per_sample_median"] > 0 and b["seconds"]["per_check_median"] > 0
     for c in b["checks"]:
         assert c["mu_cr_relative_difference"] <= TOL  # measured 4.9e-6, 5.2e-5 (120 modes)
     assert runs["exact"]["study_basis"]["kind"] == "exact"

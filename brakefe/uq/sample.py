@@ -22,6 +22,7 @@ from __future__ import annotations
 import functools
 import hashlib
 import json
+import time
 import traceback
 from dataclasses import dataclass
 
@@ -91,13 +92,14 @@ class Sample:
         return with_overrides(loads_case(self.base, "the study's base case"),
                               [f"{k}={v!r}" for k, v in self.values])
 
-    def record(self, status: str, top: dict | None = None) -> dict:
+    def record(self, status: str, top: dict | None = None, seconds: float | None = None) -> dict:
         """Its record: ``sample``, ``key``, ``values``, ``mu_cr_min``, ``frequency_hz`` and
-        ``modes`` of the headline instability ``top`` (None if none), ``status``."""
+        ``modes`` of the headline instability ``top`` (None if none), ``status``, and the wall
+        time [s] its evaluation took in its worker (``seconds``; None where it was refused)."""
         return {"sample": self.index, "key": self.key, "values": dict(self.values),
                 "mu_cr_min": None if top is None else top["mu_cr"],
                 "frequency_hz": None if top is None else top["frequency_hz"],
-                "modes": None if top is None else top["modes"], "status": status}
+                "modes": None if top is None else top["modes"], "status": status, "seconds": seconds}
 
 
 def memory_estimate(case: Case) -> float:
@@ -147,14 +149,16 @@ def evaluate(sample: Sample) -> dict:
     where it arose."""
     from brakefe.study.evaluation import evaluate
 
+    start = time.perf_counter()
     try:
         case = sample.case()
         check_mesh_sizes(case)
         with threadpool_limits(limits=1), in_process():
             top = evaluate(case, _stage(case, sample), sample.cache).headline
-        return sample.record("ok", top)
+        return sample.record("ok", top, time.perf_counter() - start)
     except (CaseError, BrakefeError) as exc:
         return sample.record(f"invalid: {exc}")
     except Exception as exc:  # noqa: BLE001 -- a failed sample is a result, the study goes on
         last = traceback.extract_tb(exc.__traceback__)[-1]
-        return sample.record(f"failed: {type(exc).__name__}: {exc} ({last.filename}:{last.lineno})")
+        return sample.record(f"failed: {type(exc).__name__}: {exc} ({last.filename}:{last.lineno})",
+                             seconds=time.perf_counter() - start)

@@ -242,8 +242,11 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
     snapshots: list[dict] = []
     checks: list[dict] = []
     taken: list[int] = []
+    basis_s = 0.0
     for round_ in range(1, MAX_ROUNDS + 1):
+        t0 = time.perf_counter()
         nominal, _, _ = stage_basis(study.base, st, halves, tuple(snapshots), cache)  # once, before the workers
+        basis_s += time.perf_counter() - t0
         basis_text = json.dumps({"halves": halves, "snapshots": snapshots}, sort_keys=True)
         samples = study.samples(cache, basis_text)
         picks = _spread(samples, taken, CHECKS_PER_ROUND)
@@ -269,8 +272,15 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
     last = [c["mu_cr_relative_difference"] for c in checks if c["round"] == round_ and "mu_cr_relative_difference" in c]
     worst = max(last, default=None)
     n = study.base.analysis.full_order_modes
+    on_basis = [records[s.key]["seconds"] for s in samples if records[s.key].get("seconds") is not None
+                and status_kind(records[s.key]["status"]) == "ok"]
+    exact = [records[dataclasses.replace(samples[c["sample"]], basis="").key].get("seconds") for c in checks]
     basis = {"kind": "parametric", "fields": sorted(halves), "half_ranges": halves, "size": nominal.size,
              "snapshots": snapshots, "tolerance": TOL, "checks": checks,
+             "seconds": {"basis": basis_s, "rounds": round_,
+                         "per_sample_median": float(np.median(on_basis)) if on_basis else None,
+                         "per_check_median": float(np.median([x for x in exact if x is not None]))
+                         if any(x is not None for x in exact) else None},
              "max_mu_cr_relative_difference": worst, "within_tolerance": worst is not None and worst <= TOL,
              "statement": (f"the nominal {n} coupled modes enriched with their first-order corrections for "
                            f"{', '.join(sorted(halves))}" + (f" and {len(snapshots)} snapshot(s)" if snapshots else "")
