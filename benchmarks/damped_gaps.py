@@ -1,5 +1,5 @@
 """Onsets and ends of the damped analysis where a merged pair splits and the next merges within a
-narrow stable gap: random models (the suite's ``tests/test_stability.py::_random_model``) scanned
+narrow stable gap: random models (the suite's ``tests/conftest.py::random_model``) scanned
 for gaps below a width, each analysed on several friction grids and compared with an independent
 count of growing roots (the suite's ``tests/test_damping.py::_counted_boundaries``).
 
@@ -25,7 +25,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from test_damping import _counted_boundaries, _damped  # noqa: E402
-from test_stability import _random_model  # noqa: E402
+from conftest import random_model as _random_model  # noqa: E402
 
 from brakefe.analysis.damped import damped_stability  # noqa: E402
 from brakefe.rom.affine import Term  # noqa: E402

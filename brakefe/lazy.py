@@ -4,6 +4,7 @@ stays light and the flat namespace creates no import circle."""
 from __future__ import annotations
 
 import importlib
+import sys
 from typing import Callable
 
 
@@ -17,6 +18,6 @@ def lazy_exports(package: str, names: dict[str, str]) -> tuple[Callable[[str], o
         raise AttributeError(f"module {package!r} has no attribute {name!r}")
 
     def dir_() -> list[str]:
-        return sorted(names)
+        return sorted(set(names) | set(vars(sys.modules[package])))
 
     return getattr_, dir_

@@ -51,15 +51,7 @@ class ConsoleHandler(logging.Handler):
     def __init__(self, stream: IO[str] | None = None, width: int = 30) -> None:
         super().__init__(logging.DEBUG)
         self._stream, self.width = stream, width
-        self._tasks: dict[str, tuple[float, int, int]] = {}  # task -> (start [s], first done, last line)
-
-    def _left(self, name: str, done: int, expected: int, now: float) -> str:
-        """``, ~T s left`` from the rate since the task's first record (empty before a rate is
-        known or once the expected count is passed)."""
-        start, first, _ = self._tasks[name]
-        if done <= first or done >= expected or now <= start:
-            return ""
-        return f", ~{(expected - done) * (now - start) / (done - first):.0f} s left"
+        self._tasks: dict[str, _Solve] = {}
 
     @property
     def stream(self) -> IO[str]:
@@ -75,20 +67,38 @@ class ConsoleHandler(logging.Handler):
                 out.write(f"[{stamp}] {record.getMessage()}\n")
             else:
                 name, done, expected = task
-                if name not in self._tasks or done < self._tasks[name][1]:  # a new solve of that task
-                    self._tasks[name] = (record.created, done, -1)
-                left = self._left(name, done, expected, record.created)
+                solve = self._tasks.get(name)
+                if solve is None or done <= solve.last:  # the count restarts: a new solve of that task
+                    solve = self._tasks[name] = _Solve(record.created, done)
+                solve.last = done
+                left = solve.left(done, expected, record.created)
                 if out.isatty():
                     filled = min(self.width, self.width * done // max(expected, 1))
-                    out.write(f"\r  {name} Lanczos [{'#' * filled}{'.' * (self.width - filled)}] "
-                              f"{done} solves (~{expected}{left})    " + ("\n" if done >= expected else ""))
-                elif done // self.LOG_EVERY > self._tasks[name][2]:
-                    start, first, _ = self._tasks[name]
-                    self._tasks[name] = (start, first, done // self.LOG_EVERY)
+                    line = (f"  {name} Lanczos [{'#' * filled}{'.' * (self.width - filled)}] "
+                            f"{done} solves (~{expected}{left})")
+                    out.write("\r" + line.ljust(solve.drawn) + ("\n" if done >= expected else ""))
+                    solve.drawn = len(line)
+                elif done // self.LOG_EVERY > solve.line:
+                    solve.line = done // self.LOG_EVERY
                     out.write(f"  {record.getMessage()}{left}\n")
             out.flush()
         except Exception:  # a broken stream must not stop the analysis
             self.handleError(record)
+
+
+class _Solve:
+    """What the console knows of one solve under way: when and at which count it was first seen
+    (for the rate), its last count, its last log line (in LOG_EVERY solves), the width of its bar."""
+
+    def __init__(self, start: float, first: int) -> None:
+        self.start, self.first, self.last, self.line, self.drawn = start, first, first - 1, -1, 0
+
+    def left(self, done: int, expected: int, now: float) -> str:
+        """``, ~T s left`` at the rate since the first record (empty before a rate is known or
+        once the expected count is passed)."""
+        if done <= self.first or done >= expected or now <= self.start:
+            return ""
+        return f", ~{(expected - done) * (now - self.start) / (done - self.first):.0f} s left"
 
 
 @contextlib.contextmanager

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
 import sys
@@ -60,11 +61,12 @@ def test_console_script_and_module(tmp_path):
     out = tmp_path / "shoe.msh"
     run = subprocess.run(
         [exe, "mesh", "--component", "shoe", "--set", "mesh.shoe_size=0.015", "--out", str(out)],
-        capture_output=True, text=True, check=False,
+        capture_output=True, text=True, check=False, env=source_env(dict(os.environ)),
     )
     assert run.returncode == 0, run.stderr
     assert out.is_file()
-    run = subprocess.run([sys.executable, "-m", "brakefe", "--help"], capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-m", "brakefe", "--help"], capture_output=True, text=True,
+                         env=source_env(dict(os.environ)))
     assert run.returncode == 0 and "mesh" in run.stdout
 
 
@@ -223,7 +225,7 @@ def test_ctrl_c_stops_meshing_and_its_gmsh_child(tmp_path):
 
     proc = subprocess.Popen([sys.executable, "-m", "brakefe", "mesh", "--component", "drum", "--set",
                              "mesh.drum_size=0.004", "--out", str(tmp_path / "drum.msh")],
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, env=source_env(dict(os.environ)))
     try:
         children = []
         while not children and proc.poll() is None:  # imports, then the mesher's fork
@@ -276,5 +278,6 @@ def test_top_level_api_is_small_and_light():
         "assert brakefe.load_model is load_model and brakefe.stability_analysis is stability_analysis\n"
         "assert set(brakefe.__all__) >= {'Case', 'load_case', 'run', 'load_model', 'stability_analysis'}\n"
     )
-    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                         env=source_env(dict(os.environ)))
     assert run.returncode == 0, run.stderr

@@ -59,8 +59,8 @@ def test_console_lines_bars_and_restored_loggers():
     finally:
         root.removeHandler(handler)
         PROGRESS.setLevel(before[2])
-    assert terminal.getvalue() == ("\r  shoe Lanczos [#####.....] 5 solves (~10)    "
-                                   "\r  shoe Lanczos [##########] 10 solves (~10)    \n")
+    assert terminal.getvalue() == ("\r  shoe Lanczos [#####.....] 5 solves (~10)"
+                                   "\r  shoe Lanczos [##########] 10 solves (~10)\n")
     solves("shoe", 1, 10)  # nobody listening: no record is made
 
 
@@ -77,3 +77,22 @@ def test_the_time_left_follows_the_rate_of_the_solves():
     assert out.getvalue().splitlines() == ["  drum Lanczos: 10 solves (~210 expected)",
                                            "  drum Lanczos: 60 solves (~210 expected), ~30 s left",
                                            "  drum Lanczos: 110 solves (~210 expected), ~20 s left"]
+    # the same task solved again (a finer mesh, say): its count restarts, so does its rate
+    for created, done in ((200.0, 20), (204.0, 60)):
+        record = logging.LogRecord("brakefe.progress", logging.DEBUG, __file__, 0,
+                                   "drum Lanczos: %d solves (~%d expected)", (done, 120), None)
+        record.brakefe_progress, record.created = ("drum", done, 120), created
+        handler.emit(record)
+    assert out.getvalue().splitlines()[3:] == ["  drum Lanczos: 20 solves (~120 expected)",
+                                               "  drum Lanczos: 60 solves (~120 expected), ~6 s left"]
+    # on a terminal a shorter line clears what the longer one before it left
+    terminal = _Terminal()
+    bar = ConsoleHandler(terminal, width=4)
+    for created, done in ((0.0, 1), (1.0, 2), (2.0, 100)):
+        record = logging.LogRecord("brakefe.progress", logging.DEBUG, __file__, 0, "", (), None)
+        record.brakefe_progress, record.created = ("shoe", done, 100), created
+        bar.emit(record)
+    frames = terminal.getvalue().split("\r")[1:]
+    last = frames[2].rstrip("\n")
+    assert frames[1].endswith("2 solves (~100, ~98 s left)") and last.rstrip().endswith("100 solves (~100)")
+    assert len(last) == len(frames[1])

@@ -223,7 +223,7 @@ def test_every_onset_and_restabilisation_against_an_independent_count(n, seed, e
     """Random models whose spectra merge, split and merge again (seeds found by a search): each
     onset and end equals a change of the number of complex eigenvalues, found without tracking,
     to 1e-7; on a grid 4x coarser the same events (the same pairs, up to the labels of modes that
-    split from one pair: :func:`_interchangeable`)."""
+    split from one pair: :func:`interchangeable`)."""
     model = random_model(n, seed)
     truth = _count_transitions(model, np.linspace(0, 1, 4001))
     for steps in (51, 201):

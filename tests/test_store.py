@@ -10,7 +10,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import COARSE
+from conftest import COARSE, source_env
 
 import brakefe.fe.modal as modal
 from brakefe.fe.store import CacheWarning, cache_dir, get_modes, load_modes, modal_inputs, modal_key
@@ -221,7 +221,7 @@ def test_a_full_file_system_for_the_cache_loses_no_work(tmp_path):
     try:
         run = subprocess.run([sys.executable, "-m", "brakefe", "modes", "--component", "shoe", "--set",
                               "mesh.shoe_size=0.02", "--set", "modal.shoe_modes=10", "--out", str(tmp_path / "out")],
-                             env={**os.environ, "BRAKEFE_CACHE_DIR": str(small / "cache")},
+                             env=source_env({**os.environ, "BRAKEFE_CACHE_DIR": str(small / "cache")}),
                              capture_output=True, text=True)
         assert run.returncode == 0, run.stderr
         assert run.stderr.count("CacheWarning") == 1 and "No space left on device" in run.stderr

@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import source_env
 
 from brakefe.cli import main
 from brakefe.params import CaseError, with_overrides
@@ -164,7 +165,7 @@ def test_a_study_on_default_dask_workers_stops_on_a_broken_node_and_resumes(tmp_
     if not os.path.exists(dask):
         pytest.skip("no dask command beside this Python")
     home = tmp_path / "home"  # the workers' own default cache: $XDG_CACHE_HOME/brakefe, cold
-    env = {k: v for k, v in os.environ.items() if not k.startswith(("BRAKEFE_", "DASK_"))}
+    env = source_env({k: v for k, v in os.environ.items() if not k.startswith(("BRAKEFE_", "DASK_"))})
     env["XDG_CACHE_HOME"] = str(home)
     file = tmp_path / "scheduler.json"
     (tmp_path / "broken_node.py").write_text(BROKEN_NODE)
@@ -263,7 +264,7 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
     for --resume. Bound by events, not by wall time: a busy machine only makes each step slower."""
     import signal
 
-    env = {**os.environ, "BRAKEFE_CACHE_DIR": str(cache)}
+    env = source_env({**os.environ, "BRAKEFE_CACHE_DIR": str(cache)})
     out = tmp_path / "uq"
     proc = subprocess.Popen([sys.executable, "-m", "brakefe", "uq", *BASE, *VARY, "--samples", "40", "--seed", "5",
                              "--workers", "1", "--out", str(out)], env=env, stdout=subprocess.PIPE,
@@ -289,14 +290,17 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
 
 
 def _descendants(pid: int) -> list[int]:
-    """Every live process below ``pid`` (Linux /proc)."""
+    """Every live process below ``pid``, whichever of its threads started it (Linux /proc: Dask
+    starts its workers from a thread of its own)."""
     out, todo = [], [pid]
     while todo:
         p = todo.pop()
-        try:
-            kids = [int(c) for c in Path(f"/proc/{p}/task/{p}/children").read_text().split()]
-        except OSError:
-            continue
+        kids = []
+        for task in Path(f"/proc/{p}/task").glob("*"):
+            try:
+                kids += [int(c) for c in (task / "children").read_text().split()]
+            except OSError:  # the thread or the process ended meanwhile
+                continue
         out += kids
         todo += kids
     return out

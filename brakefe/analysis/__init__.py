@@ -64,6 +64,7 @@ _EXPORTS = {
     "ZERO_TOL": "spectrum",
     "MAX_SUBDIVISIONS": "spectrum",
     "Instability": "spectrum",
+    "Spectrum": "spectrum",
     "roots": "spectrum",
     "eigen": "spectrum",
     "static_order": "spectrum",

@@ -7,7 +7,6 @@ each reports is the number ``brakefe run`` would report for that case.
 
 from __future__ import annotations
 
-import logging
 import os
 import time
 from dataclasses import dataclass, field
@@ -20,9 +19,6 @@ from brakefe.study.stage import ModelStage, model_stage
 from brakefe.study.trust import Checks, checked_instabilities, headline
 
 __all__ = ["Evaluation", "evaluate", "friction_grid", "study_grid"]
-
-_log = logging.getLogger(__name__)
-
 
 def friction_grid(case: Case) -> np.ndarray:
     """The friction coefficients [-] at which a case is analysed (``analysis.mu_min``,
@@ -107,7 +103,6 @@ def evaluate(case: Case, stage: ModelStage | None = None, cache: str | os.PathLi
         start = time.perf_counter()
         value = work()
         seconds[name] = time.perf_counter() - start
-        _log.info(f"{name}: {seconds[name]:.1f} s")
         return value
 
     if stage is None:

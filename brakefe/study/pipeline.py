@@ -129,7 +129,9 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         st = timed("model", lambda: model_stage(case, cache))
         timed("model_files", lambda: _write_model_files(st, tmp, full_output))
         ev = evaluate(case, st, cache)
-        timings.update(ev.seconds)
+        for name, seconds in ev.seconds.items():
+            timings[name] = seconds
+            say(f"{name}: {seconds:.1f} s")
         checks = ev.checks
         plain = timed("without_damping", lambda: without_damping(case, st, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")

@@ -274,7 +274,8 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
     n = study.base.analysis.full_order_modes
     on_basis = [records[s.key]["seconds"] for s in samples if records[s.key].get("seconds") is not None
                 and status_kind(records[s.key]["status"]) == "ok"]
-    exact = [records[dataclasses.replace(samples[c["sample"]], basis="").key].get("seconds") for c in checks]
+    exact = [records[dataclasses.replace(samples[c["sample"]], basis="").key].get("seconds") for c in checks
+             if "mu_cr_relative_difference" in c]
     basis = {"kind": "parametric", "fields": sorted(halves), "half_ranges": halves, "size": nominal.size,
              "snapshots": snapshots, "tolerance": TOL, "checks": checks,
              "seconds": {"basis": basis_s, "rounds": round_,
