@@ -2,7 +2,7 @@
 model, against an exact re-solve at every point (not only the checked ones).
 
 Run:  python benchmarks/parametric_studies.py sweep [--coarse]     # the paper's Fig. 9: k 0.8-1.3, 26 points
-      python benchmarks/parametric_studies.py map [--coarse] [--k 11] [--kh 13] [--workers 2]  # k x k_h map
+      python benchmarks/parametric_studies.py map [--coarse] [--k 11] [--kh 13] [--workers 2] [--exact-only]
       python benchmarks/parametric_studies.py uq [--coarse] [--samples 12]  # lining moduli, 10 % scatter
       python benchmarks/parametric_studies.py uq-marginal [--coarse]  # after uq: per sample on its cached basis
 
@@ -51,6 +51,8 @@ def main() -> None:
     parser.add_argument("--kh", type=int, default=13, help="map: k_h values (0-3e6 N/m)")
     parser.add_argument("--workers", type=int, default=1,
                         help="processes for the exact re-solves (one BLAS thread each)")
+    parser.add_argument("--exact-only", action="store_true",
+                        help="sweep/map: only the exact re-solves, into their resumable store")
     args = parser.parse_args()
     case = with_overrides(Case(), COARSE) if args.coarse else Case()
     if args.study == "uq":
@@ -74,6 +76,10 @@ def main() -> None:
         def analyse(models=None):
             m = stability_map(None if models else st.model, k, k_h, mu, models=models, **rule)
             return m.mu_cr_min.ravel()
+    store = Path(__file__).parent / "results" / f"parametric_{args.study}_{'coarse' if args.coarse else 'nominal'}_exact"
+    if args.exact_only:
+        _exact_values(case, args.study, points, mu, rule, args.workers, store)
+        return
     t0 = time.perf_counter()
     nominal = analyse()
     t_nominal = time.perf_counter() - t0
@@ -83,11 +89,8 @@ def main() -> None:
     t0 = time.perf_counter()
     parametric = analyse(par_study.models)
     t_par = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    exact_models = _exact_models(case, points, mu, rule, args.workers, st)
-    t_exact_models = time.perf_counter() - t0
-    exact = analyse(exact_models)
-    t_exact = time.perf_counter() - t0
+    exact, exact_seconds = _exact_values(case, args.study, points, mu, rule, args.workers, store)
+    t_exact = float(np.sum(exact_seconds))
     e_par, e_nom = _rel(parametric, exact), _rel(nominal, exact)
     n = len(points)
     out = {
@@ -99,8 +102,8 @@ def main() -> None:
         "max_relative_difference": {"parametric": float(e_par.max()), "nominal_basis": float(e_nom.max())},
         "points_within_1e-3": int((e_par <= 1e-3).sum()),
         "seconds": {"nominal_basis": t_nominal, "parametric_basis_and_checks": t_basis,
-                    "parametric_points": t_par, "exact_all": t_exact, "exact_models": t_exact_models},
-        "seconds_per_point": {"parametric": (t_basis + t_par) / n, "exact": t_exact / n},
+                    "parametric_points": t_par, "exact_all_summed_over_workers": t_exact},
+        "seconds_per_point": {"parametric": (t_basis + t_par) / n, "exact_per_worker": t_exact / n},
         "rows": [{"point": p, "mu_cr_min": {"nominal_basis": None if np.isnan(x) else float(x),
                                              "parametric": None if np.isnan(y) else float(y),
                                              "exact": None if np.isnan(z) else float(z)},
@@ -120,26 +123,69 @@ def main() -> None:
     print(f"wrote {path}")
 
 
-def _exact_chunk(case: Case, points: list[dict], mu: np.ndarray, rule: dict) -> tuple:
-    """The exact models of ``points`` in a process of its own (one BLAS thread)."""
+_WORKER: dict = {}
+
+
+def _exact_setup(case: Case, fields: list) -> None:
+    """A worker's whole brake, assembled once (from the cached meshes) for all its points."""
     from threadpoolctl import threadpool_limits
 
-    with threadpool_limits(limits=1):
-        return study_models(case, points, mu=mu, exact=True, **rule).models
+    from brakefe.rom.contact import contact_grid
+    from brakefe.rom.full_order import full_order_system
+    from brakefe.rom.parametric import affine_brake
+
+    _WORKER["blas"] = threadpool_limits(limits=1)
+    rec = model_stage(case).reference.reduction.reconstruction
+    system = full_order_system(case, rec.drum_mesh, rec.shoe_mesh, contact_grid(case))
+    _WORKER["brake"] = affine_brake(case, system, fields)
 
 
-def _exact_models(case: Case, points: list[dict], mu: np.ndarray, rule: dict, workers: int, st) -> tuple:
-    """Every point's exact model (its own coupled modes), the points split over ``workers``
-    processes (contiguous chunks); in this process if ``workers`` is 1."""
-    if workers <= 1:
-        return study_models(case, points, mu=mu, st=st, exact=True, **rule).models
+def _exact_point(case: Case, study: str, point: dict, mu: np.ndarray, rule: dict, path: Path) -> dict:
+    """mu_cr,min of ``point`` on its own coupled modes (its exact re-solve), as the study counts
+    it; written to ``path`` (the resumable store) and returned."""
+    from brakefe.atomic import atomic_write_text
+    from brakefe.rom.parametric import exact_reduction
+    from brakefe.study.verified import point_case
+
+    t0 = time.perf_counter()
+    model = exact_reduction(_WORKER["brake"], point_case(case, point), case.analysis.full_order_modes)[0].model
+    if study == "sweep":
+        value = stiffness_sweep(None, "lining_stiffness", np.array([point["k"]]), mu, workers=1, models=[model],
+                                **rule).mu_cr_min[0]
+    else:
+        value = stability_map(None, np.array([point["k"]]), np.array([point["k_h"]]), mu, workers=1,
+                              models=[model], **rule).mu_cr_min[0, 0]
+    row = {"point": point, "mu_cr_min": None if np.isnan(value) else float(value), "seconds": time.perf_counter() - t0}
+    atomic_write_text(path, json.dumps(row) + "\n")
+    print(f"exact {point}: {row['mu_cr_min']} in {row['seconds']:.0f} s", flush=True)
+    return row
+
+
+def _exact_values(case: Case, study: str, points: list[dict], mu: np.ndarray, rule: dict, workers: int,
+                  store: Path) -> tuple[np.ndarray, list]:
+    """Every point's mu_cr,min on its own coupled modes and the seconds each took in its worker:
+    the points not yet in ``store`` (one JSON file per point, so an interrupted run resumes) are
+    re-solved over ``workers`` processes, each assembling the whole brake once."""
+    import hashlib
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    chunks = [list(c) for c in np.array_split(np.array(points, dtype=object), workers)]
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
-        parts = list(pool.map(_exact_chunk, [case] * workers, chunks, [mu] * workers, [rule] * workers))
-    return tuple(m for part in parts for m in part)
+    from brakefe.study.verified import field_of
+
+    store.mkdir(parents=True, exist_ok=True)
+    paths = [store / (hashlib.sha256(json.dumps(p, sort_keys=True).encode()).hexdigest()[:16] + ".json")
+             for p in points]
+    todo = [(p, path) for p, path in zip(points, paths) if not path.exists()]
+    print(f"exact: {len(points) - len(todo)} of {len(points)} points in {store}, {len(todo)} to re-solve", flush=True)
+    if todo:
+        fields = sorted({field_of(f) for p in points for f in p})
+        with ProcessPoolExecutor(max(1, workers), mp_context=multiprocessing.get_context("spawn"),
+                                 initializer=_exact_setup, initargs=(case, fields)) as pool:
+            for f in [pool.submit(_exact_point, case, study, p, mu, rule, path) for p, path in todo]:
+                f.result()
+    rows = [json.loads(path.read_text()) for path in paths]
+    return (np.array([np.nan if r["mu_cr_min"] is None else r["mu_cr_min"] for r in rows]),
+            [r["seconds"] for r in rows])
 
 
 def _lining_moduli() -> tuple:
