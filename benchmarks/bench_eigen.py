@@ -4,7 +4,7 @@ Run:  python benchmarks/bench_eigen.py [--modes 200] [--solver pardiso|superlu] 
 
 Builds the nominal whole brake at the default meshes (drum clamped, two free shoes, lining,
 hydraulic and backing-plate springs: 343,752 DOFs) and computes its lowest coupled modes at
-mu = 0 as ``brakefe run`` does (:func:`brakefe.rom.full_order.coupled_modes`: the two half-turn
+mu = 0 as ``brakefe run`` does (:func:`brakefe.rom.coupled_modes.coupled_modes`: the two half-turn
 classes, block Lanczos on each); ``--whole`` solves the unsplit system instead. Prints assembly,
 factorisation, Lanczos and refinement times, the number of solved right-hand sides and the peak
 resident memory. ``--arpack`` also runs scipy's single-vector ``eigsh`` on the unsplit system with
@@ -35,8 +35,9 @@ def main() -> None:
     from brakefe.fe.mesh import mesh_component
     from brakefe.fe.modal import solve_modes
     from brakefe.fe.solver import factorise
+    from brakefe.fom.system import full_order_system
     from brakefe.params import Case
-    from brakefe.rom.full_order import REFERENCE_TOL, coupled_modes, full_order_system
+    from brakefe.rom.coupled_modes import REFERENCE_TOL, coupled_modes
 
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     case = Case()

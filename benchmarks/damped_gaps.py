@@ -24,11 +24,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from test_damping import _counted_boundaries, _damped  # noqa: E402
 from conftest import random_model as _random_model  # noqa: E402
+from test_damping import _counted_boundaries, _damped  # noqa: E402
 
+from brakefe.affine import Term  # noqa: E402
 from brakefe.analysis.damped import damped_stability  # noqa: E402
-from brakefe.rom.affine import Term  # noqa: E402
 
 GRIDS = (201, 137, 173, 251, 101, 161, 301)
 

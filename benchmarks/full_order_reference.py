@@ -3,7 +3,7 @@
 Run:  python benchmarks/full_order_reference.py [--coupled 100,150,200,250,300] [--modes 50]
 
 The whole brake (drum + two shoes, lining and support springs on the FE nodes, the default
-meshes) is projected on its own lowest real coupled modes at mu = 0 (brakefe.rom.full_order):
+meshes) is projected on its own lowest real coupled modes at mu = 0 (brakefe.rom.coupled_modes):
 a basis that already satisfies the stiff lining coupling, so that it converges in the number of
 modes (the run shows it with two basis sizes). Its instabilities over mu in [0, 0.5] are the
 reference: the nested bases (the first n coupled modes) show how the default model converges with
@@ -24,8 +24,9 @@ from brakefe.analysis.compatibility import PHASE_NAMES
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import get_modes
+from brakefe.fom.system import full_order_system
 from brakefe.params import Case, with_overrides
-from brakefe.rom.full_order import coupled_mode_model, coupled_modes, full_order_system
+from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes
 from brakefe.rom.reductor import reduce_components
 from brakefe.study.trust import CUTOFF_RULE
 

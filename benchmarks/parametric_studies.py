@@ -130,8 +130,8 @@ def _exact_setup(case: Case, fields: list) -> None:
     """A worker's whole brake, assembled once (from the cached meshes) for all its points."""
     from threadpoolctl import threadpool_limits
 
-    from brakefe.rom.contact import contact_grid
-    from brakefe.rom.full_order import full_order_system
+    from brakefe.fom.contact import contact_grid
+    from brakefe.fom.system import full_order_system
     from brakefe.rom.parametric import affine_brake
 
     _WORKER["blas"] = threadpool_limits(limits=1)

@@ -27,7 +27,7 @@ _LAZY = {
     "evaluate": "study.evaluation",
     "ReducedModel": "rom.model",
     "load_model": "rom.model",
-    "AffineOperator": "rom.affine",
+    "AffineOperator": "affine",
     "stability_analysis": "analysis.stability",
     "StabilityResult": "analysis.stability",
     "Instability": "analysis.stability",

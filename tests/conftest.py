@@ -139,7 +139,7 @@ def whole_brake_mesh(component: str):
 @functools.lru_cache(maxsize=None)
 def whole_brake_system(case=WHOLE_BRAKE):
     """The FE system of ``case`` on the coarse whole brake's meshes."""
-    from brakefe.rom.full_order import full_order_system
+    from brakefe.fom.system import full_order_system
 
     assert (case.mesh.drum_size, case.mesh.shoe_size) == (WHOLE_BRAKE.mesh.drum_size, WHOLE_BRAKE.mesh.shoe_size)
     return full_order_system(case, whole_brake_mesh("drum"), whole_brake_mesh("shoe"))
@@ -159,7 +159,7 @@ def full_order_brake():
 @functools.lru_cache(maxsize=None)
 def full_order_coupled(n=80):
     """The n lowest coupled modes of FULL_ORDER."""
-    from brakefe.rom.full_order import coupled_modes
+    from brakefe.rom.coupled_modes import coupled_modes
 
     return coupled_modes(full_order_brake(), n)
 

@@ -8,13 +8,20 @@ import dataclasses
 import numpy as np
 import pytest
 
+from brakefe.affine import AffineOperator, Term, case_values
 from brakefe.analysis.damped import damped_roots, damped_stability
 from brakefe.analysis.stability import stability_analysis
-from brakefe.rom.affine import AffineOperator, Term
-from brakefe.rom.contact import contact_grid
-from brakefe.rom.coupling import Gaps
-from brakefe.rom.damping import DampingBasis, component_damping, damping_terms, friction_damping, modal_damping
-from brakefe.rom.model import ModelError, ReducedModel, case_values, load_model
+from brakefe.fom.contact import contact_grid
+from brakefe.fom.coupling import Gaps
+from brakefe.rom.damping import (
+    DampingBasis,
+    component_damping,
+    coupled_damping_basis,
+    damping_terms,
+    friction_damping,
+    modal_damping,
+)
+from brakefe.rom.model import ModelError, ReducedModel, load_model
 
 
 def _damped(model: ReducedModel, *terms: Term) -> ReducedModel:
@@ -486,8 +493,8 @@ def test_whole_brake_damping_on_component_modes_is_the_papers():
     from conftest import full_order_brake as _system
     from conftest import full_order_component as _component
 
+    from brakefe.fom.spring_rows import coupling_operators
     from brakefe.params import with_overrides
-    from brakefe.rom.spring_rows import coupling_operators
 
     case = with_overrides(CASE, DAMPED)
     system = _system()
@@ -498,7 +505,7 @@ def test_whole_brake_damping_on_component_modes_is_the_papers():
     basis[:nd, :drum.n_modes] = drum.shapes[system.drum_free]
     for i in range(n_shoes):
         basis[nd + i * ns: nd + (i + 1) * ns, drum.n_modes + i * shoe.n_modes:][:, :shoe.n_modes] = shoe.shapes
-    fe = damping_terms(case, system.damping_basis(basis))
+    fe = damping_terms(case, coupled_damping_basis(system, basis))
     gaps, _ = coupling_operators(case, contact_grid(case), drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
     paper = damping_terms(case, DampingBasis.of_component_modes(drum.omega2, shoe.omega2, n_shoes, gaps,
                                                                 contact_grid(case).area))
@@ -521,7 +528,7 @@ def test_damped_whole_brake_model_decays_at_zero_friction_within_its_ratios():
 
     system = _system()
     omega2, psi, _ = _coupled()
-    db = system.damping_basis(psi)
+    db = coupled_damping_basis(system, psi)
     share = np.einsum("ij,ji->i", psi[:system.drum_free.size].T,
                       system.mass[:system.drum_free.size, :system.drum_free.size] @ psi[:system.drum_free.size])
     for ratios, top in (((0.01, 0.004), 0.01), ((0.01, 0.0), 0.01)):

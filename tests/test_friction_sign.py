@@ -17,9 +17,9 @@ import numpy as np
 import pytest
 
 from brakefe.fe.mesh import mesh_component
+from brakefe.fom.contact import contact_grid
+from brakefe.fom.system import full_order_system
 from brakefe.params import Case, with_overrides
-from brakefe.rom.contact import contact_grid
-from brakefe.rom.full_order import full_order_system
 
 #: Coarse meshes; shoes not half a turn apart, and three bolt holes: no mirror symmetry.
 CASE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=24",

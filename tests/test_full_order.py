@@ -19,11 +19,9 @@ from brakefe.analysis.stability import stability_analysis, static_order
 from brakefe.fe.elasticity import assemble
 from brakefe.fe.load_patterns import interface_loads
 from brakefe.fe.modal import component_materials
+from brakefe.fom.system import full_order_eigenvalues
 from brakefe.params import with_overrides
-from brakefe.rom.full_order import (
-    coupled_mode_model,
-    full_order_eigenvalues,
-)
+from brakefe.rom.coupled_modes import coupled_mode_model
 from brakefe.rom.reductor import reduce_components
 from brakefe.rom.symmetry import half_turn_blocks
 
@@ -132,7 +130,7 @@ def test_whole_brake_shoe_phases_are_the_half_turn_classes_of_its_modes():
     """Independent truth for the phases read off the radial contact fields: the whole FE brake is
     half-turn symmetric, so in each coupled mode shoe 2 moves exactly as +- shoe 1 (each in its
     own frame); the sign is the mode's class."""
-    from brakefe.rom.full_order import shoe_phases
+    from brakefe.rom.coupled_modes import shoe_phases
 
     _, psi, _ = _coupled()
     system = _system()

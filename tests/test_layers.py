@@ -13,8 +13,9 @@ ROOT = Path(__file__).resolve().parents[1] / "brakefe"
 #: Bottom to top. A module may import from its own layer and the ones below.
 LAYERS = (
     ("brakefe.errors", "brakefe.lazy", "brakefe.progress", "brakefe.parallel", "brakefe.atomic", "brakefe.params",
-     "brakefe"),
+     "brakefe.affine", "brakefe"),
     ("brakefe.fe",),
+    ("brakefe.fom",),
     ("brakefe.rom",),
     ("brakefe.analysis",),
     ("brakefe.output",),
@@ -101,7 +102,7 @@ def test_no_circle():
     assert circles == []
 
 
-@pytest.mark.parametrize("package", ["brakefe.fe", "brakefe.rom", "brakefe.analysis", "brakefe.output",
+@pytest.mark.parametrize("package", ["brakefe.fe", "brakefe.fom", "brakefe.rom", "brakefe.analysis", "brakefe.output",
                                      "brakefe.study", "brakefe.uq"])
 def test_a_package_names_its_public_api(package):
     """``from brakefe.<package> import X`` for every name the package lists, so users need not

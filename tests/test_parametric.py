@@ -17,8 +17,8 @@ import pytest
 from conftest import WHOLE_BRAKE, whole_brake_system
 
 from brakefe.analysis.stability import stability_analysis
+from brakefe.fom.system import full_order_system
 from brakefe.params import with_overrides
-from brakefe.rom.full_order import full_order_system
 from brakefe.rom.parametric import affine_brake, parametric_basis
 from brakefe.study.stage import model_stage
 from brakefe.study.trust import GAP_RULE

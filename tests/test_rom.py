@@ -9,7 +9,7 @@ from conftest import ROM_CASE, coarse_mesh, rom_model, rom_modes, rom_reduction
 
 from brakefe.analysis.stability import stability_analysis, static_order
 from brakefe.fe.modal import component_materials
-from brakefe.rom.contact import (
+from brakefe.fom.contact import (
     ContactError,
     contact_grid,
     cylindrical_rows,
@@ -73,8 +73,8 @@ def test_a_c_symmetric_psd_b_zero_sum_and_static_spectrum_real():
     # motions), and a one-element model with R_d = R_s has A = B = 0.
     from scipy.linalg import null_space
 
-    from brakefe.rom.coupling import Gaps, lining_matrices
-    from brakefe.rom.spring_rows import coupling_operators
+    from brakefe.fom.coupling import Gaps, lining_matrices
+    from brakefe.fom.spring_rows import coupling_operators
 
     grid = contact_grid(CASE)
     drum, shoe = _modes("drum", 20), _modes("shoe", 20)
@@ -201,7 +201,7 @@ def test_support_springs_see_relative_motion_only():
     assert abs(together @ c1 @ together) < 1e-10 * scale
     # backing-plate theta springs: 3 pads per shoe, k each; a pad's theta motion under a unit spin
     # is the mean of r cos(theta_node - theta_pad) over its nodes (r = rib inner radius)
-    from brakefe.rom.supports import backing_pad_nodes
+    from brakefe.fom.supports import backing_pad_nodes
 
     arms = []
     for pad in backing_pad_nodes(CASE, nodes):

@@ -7,11 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 import scipy.linalg as sla
-from conftest import ROM_CASE as CASE, rom_model as _model, rom_modes as _modes, rom_reduction as _reduction
+from conftest import ROM_CASE as CASE
+from conftest import rom_model as _model
+from conftest import rom_modes as _modes
+from conftest import rom_reduction as _reduction
 
 import brakefe.analysis.stability as stability
+from brakefe.affine import AffineOperator
 from brakefe.params import with_overrides
-from brakefe.rom.affine import AffineOperator
 from brakefe.rom.reductor import reduce_components
 from brakefe.rom.symmetry import half_turn_blocks
 

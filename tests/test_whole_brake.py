@@ -15,13 +15,9 @@ from conftest import WHOLE_BRAKE, whole_brake_system
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.modal import solve_modes
+from brakefe.fom.system import full_order_eigenvalues
 from brakefe.params import with_overrides
-from brakefe.rom.full_order import (
-    REFERENCE_TOL,
-    coupled_modes,
-    full_order_eigenvalues,
-    shoe_phases,
-)
+from brakefe.rom.coupled_modes import REFERENCE_TOL, coupled_modes, shoe_phases
 from brakefe.rom.whole_brake import doubled_case, nested_size, reference_inputs, reference_model
 
 CASE = WHOLE_BRAKE

@@ -20,7 +20,7 @@ maps, the matching rule of the checks.
 * :mod:`~brakefe.analysis.stability` -- complex eigenvalue analysis of the reduced model (Eq. 11)
   versus the friction coefficient;
 * :mod:`~brakefe.analysis.sweeps` -- parameter sweeps of the reduced model that never touch the FE
-  stages (the model is affine in its parameters, :mod:`brakefe.rom.affine`): any of them, e.g. the
+  stages (the model is affine in its parameters, :mod:`brakefe.affine`): any of them, e.g. the
   lining stiffness k (Eq. 12, Fig. 9), the hydraulic stiffness k_h (Fig. 12), the backing-plate
   stiffnesses.
 

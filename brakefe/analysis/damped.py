@@ -27,9 +27,9 @@ import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
+from brakefe.affine import parameter_name
 from brakefe.analysis.spectrum import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
 from brakefe.parallel import map_jobs
-from brakefe.rom.affine import parameter_name
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.symmetry import half_turn_blocks
 

@@ -16,10 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from brakefe.affine import PARAMETERS
 from brakefe.analysis.damped import damped_onset_derivatives
 from brakefe.analysis.sensitivity import family_onset_derivative, onset_derivative
 from brakefe.analysis.sweeps import StiffnessSweep
-from brakefe.rom.affine import PARAMETERS
 from brakefe.rom.model import ReducedModel
 
 __all__ = ["design_direction", "best_lining_index", "RELATIVE_STEP", "ZERO_STEPS"]

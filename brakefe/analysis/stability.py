@@ -165,7 +165,7 @@ def stability_analysis(
     k, k_h
         Lining stiffness scale and hydraulic stiffness (default: the model's nominal values).
     parameters
-        Other nominal values by name (:data:`brakefe.rom.affine.PARAMETERS`: short name, case
+        Other nominal values by name (:data:`brakefe.affine.PARAMETERS`: short name, case
         field or alias), e.g. ``{"supports.backing_plate_stiffness_z": 1e6}``.
     workers
         Processes for the two blocks of a half-turn symmetric model (None: one per core; 1: in

@@ -1,5 +1,5 @@
 """Parameter sweeps of the reduced model that never touch the FE stages (the model is affine in
-its parameters, :mod:`brakefe.rom.affine`): any of them, e.g. the lining stiffness k (Eq. 12,
+its parameters, :mod:`brakefe.affine`): any of them, e.g. the lining stiffness k (Eq. 12,
 Fig. 9), the hydraulic stiffness k_h (Fig. 12), the backing-plate stiffnesses."""
 
 from __future__ import annotations
@@ -10,9 +10,9 @@ from typing import Sequence
 
 import numpy as np
 
+from brakefe.affine import parameter_name
 from brakefe.analysis.stability import stability_analysis
 from brakefe.parallel import map_jobs
-from brakefe.rom.affine import parameter_name
 from brakefe.rom.model import ModelError, ReducedModel
 
 __all__ = [
@@ -33,7 +33,7 @@ class StiffnessSweep:
     Attributes
     ----------
     parameter
-        The parameter as given (a short name of :data:`brakefe.rom.affine.PARAMETERS`, its case
+        The parameter as given (a short name of :data:`brakefe.affine.PARAMETERS`, its case
         field or an alias: ``"lining_stiffness"`` = k of Eq. 12, ``"hydraulic_stiffness"`` = k_h
         [N/m], ...).
     values

@@ -11,8 +11,8 @@ from brakefe.cli.arguments import case_arguments, folder, resolve_case
 
 def main(args: argparse.Namespace) -> int:
     from brakefe.fe.mesh import mesh_component
+    from brakefe.fom.system import full_order_system
     from brakefe.output.matrices import write_assembly
-    from brakefe.rom.full_order import full_order_system
 
     case = resolve_case(args)
     start = time.perf_counter()

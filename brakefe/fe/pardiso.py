@@ -12,7 +12,7 @@ arrays and passes blocks straight through.
 
 Only the phases a shift-invert eigen-solver needs are exposed: analysis + numerical
 factorisation (12), solve (33) and release (-1). The non-symmetric type serves the direct complex
-eigenvalues of the whole brake with friction (:func:`brakefe.rom.full_order.full_order_eigenvalues`).
+eigenvalues of the whole brake with friction (:func:`brakefe.fom.system.full_order_eigenvalues`).
 """
 
 from __future__ import annotations

@@ -88,7 +88,7 @@ class CacheWarning(UserWarning):
 
 
 #: The code whose results are cached (modes, the whole-brake model): any change to it is a new key.
-_CACHED_CODE = ("fe", "rom", "params.py")
+_CACHED_CODE = ("fe", "fom", "rom", "params.py", "affine.py")
 #: The libraries whose versions are part of every key.
 _LIBRARIES = ("numpy", "scipy", "scikit-fem", "gmsh")
 
@@ -96,8 +96,9 @@ _LIBRARIES = ("numpy", "scipy", "scikit-fem", "gmsh")
 @functools.lru_cache(maxsize=1)
 def software() -> dict[str, str]:
     """What computes a cache entry: brakefe's version, the sha256 of the source of its FE and
-    model packages and case definitions (``fe/``, ``rom/``, ``params.py``; any edit is a new
-    key, a development install included), and the versions of numpy, scipy, scikit-fem, gmsh."""
+    model packages and case definitions (``fe/``, ``fom/``, ``rom/``, ``params.py``, ``affine.py``;
+    any edit is a new key, a development install included), and the versions of numpy, scipy,
+    scikit-fem, gmsh."""
     from brakefe import __version__
 
     root = Path(__file__).resolve().parents[1]

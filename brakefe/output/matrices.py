@@ -8,11 +8,11 @@ from pathlib import Path
 
 import scipy.sparse as sp
 
+from brakefe.atomic import atomic_path, atomic_write_text
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.gmsh_io import write_mesh
-from brakefe.atomic import atomic_path, atomic_write_text
+from brakefe.fom.system import FullOrderSystem
 from brakefe.params import Case
-from brakefe.rom.full_order import FullOrderSystem
 
 __all__ = ["write_assembly"]
 

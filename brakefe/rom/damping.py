@@ -1,7 +1,7 @@
 """Damping of the reduced model: modal (material) damping and the linearised friction law.
 
 The damped model is q'' + (D + mu D1) q' + K(mu) q = 0, D and D1 affine operators of named terms
-like K (:class:`~brakefe.rom.affine.AffineOperator`):
+like K (:class:`~brakefe.affine.AffineOperator`):
 
 - ``drum_damping``, ``shoe_damping`` (factor zeta_d, zeta_s): viscous damping ratio zeta of each
   elastic mode of the component, the same definition on every basis (:func:`component_damping`):
@@ -50,13 +50,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
+import scipy.sparse as sp
 
+from brakefe.affine import Term
+from brakefe.fom.coupling import Gaps
+from brakefe.fom.system import FullOrderSystem
 from brakefe.params import Case
-from brakefe.rom.affine import Term
-from brakefe.rom.coupling import Gaps
 
-__all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "damping_terms", "friction_damping",
-           "friction_sums", "modal_damping"]
+__all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "coupled_damping_basis", "damping_terms",
+           "friction_damping", "friction_sums", "modal_damping"]
 
 #: Damping term names and their parameters; ``damping`` is a parameter-free matrix of models
 #: read from files (``D``).
@@ -174,3 +176,26 @@ def damping_terms(case: Case, basis: DampingBasis) -> tuple[Term, ...]:
             Term("velocity_slope", p * basis.slope, DAMPING_FACTORS["velocity_slope"]),
             Term("velocity_slope_absolute", p * basis.slope, DAMPING_FACTORS["velocity_slope_absolute"]),
             Term("slip", (p / d.sliding_speed) * basis.slip, DAMPING_FACTORS["slip"]))
+
+
+def coupled_damping_basis(system: FullOrderSystem, basis: np.ndarray,
+                          structure: np.ndarray | None = None) -> DampingBasis:
+    """What the damping terms of the assembled brake ``system`` on ``basis`` (M-orthonormal
+    columns, (n_dofs, N)) are made of: the drum's block of the mass and structural stiffness
+    projected on it, the shoes' the rest (the identity, and ``structure``: the projected
+    structural stiffness, computed here if not given), and the friction-damping sums of the
+    contact elements."""
+    nd = system.drum_free.size
+    x = basis[:nd]
+
+    def drum(a: sp.spmatrix) -> np.ndarray:
+        p = x.T @ (a[:nd, :nd] @ x)
+        return 0.5 * (p + p.T)
+
+    if structure is None:
+        structure = basis.T @ (system.structure @ basis)
+    structure = 0.5 * (structure + structure.T)
+    mass, stiffness = drum(system.mass), drum(system.structure)
+    slope, slip = friction_sums(np.asarray(system.tangential @ basis), np.asarray(system.axial @ basis),
+                                system.contact_area)
+    return DampingBasis(mass, stiffness, np.eye(basis.shape[1]) - mass, structure - stiffness, slope, slip)

@@ -5,7 +5,7 @@
 
 with A1, B1 the lining matrices at the nominal lining stiffness (Eq. 12: k = 1), C1 the hydraulic
 springs per unit k_h and C_z, C_theta the backing-plate springs per unit stiffness. K is an
-affine operator of named terms (:mod:`brakefe.rom.affine`), so a sweep of any of these
+affine operator of named terms (:mod:`brakefe.affine`), so a sweep of any of these
 parameters never reassembles anything. How a model is made from FE modes (and mapped back to
 them) is its reductor's (:mod:`brakefe.rom.reductor`, :mod:`brakefe.rom.whole_brake`).
 """
@@ -20,21 +20,18 @@ from typing import Mapping
 
 import numpy as np
 
-from brakefe.errors import BrakefeError
+from brakefe.affine import TERM_FACTORS, AffineOperator, Term, parameter_name
 from brakefe.atomic import atomic_savez
-from brakefe.params import Case, field_value
-from brakefe.rom.affine import FIELD_PARAMETERS, AffineOperator, Term, parameter_name
+from brakefe.errors import BrakefeError
 from brakefe.rom.damping import DAMPING_FACTORS
 
 __all__ = [
     "ModelError",
     "ReducedModel",
-    "TERM_FACTORS",
     "NPZ_KEYS",
     "load_model",
     "lining_terms",
     "support_terms",
-    "case_values",
 ]
 
 
@@ -59,14 +56,6 @@ def _check_matrix(name: str, m: np.ndarray, n: int, symmetric: bool) -> np.ndarr
     return m
 
 
-#: Term names of a reduced model and the parameters they are proportional to (the paper's Eq. 10
-#: split by physics). "modal" (diag omega^2) or "structure" (a full projected stiffness) carry
-#: no parameter; "supports" is a parameter-free support matrix of models read from files.
-TERM_FACTORS = {
-    "modal": (), "structure": (), "supports": (),
-    "lining": ("k",), "friction": ("mu", "k"), "hydraulic": ("k_h",),
-    "backing_z": ("k_bz",), "backing_theta": ("k_bt",),
-}
 #: Allowed nominal values of each parameter.
 _POSITIVE, _NON_NEGATIVE = {"k"}, {"k_h", "k_bz", "k_bt"}
 #: The documented keys of ``reduced_model.npz`` (see :meth:`ReducedModel.save`).
@@ -80,7 +69,7 @@ class ReducedModel:
     """The reduced model q'' + K(p) q = 0 of Eq. 10, K(p) an affine operator in named parameters.
 
     K(p) = [diag(omega^2) or the projected structure] + k A1 + mu k B1 + k_h C1 + k_bz C_z
-    + k_bt C_theta: each a :class:`~brakefe.rom.affine.Term` of ``operator`` (names in
+    + k_bt C_theta: each a :class:`~brakefe.affine.Term` of ``operator`` (names in
     :data:`TERM_FACTORS`), [rad^2/s^2] per unit of their parameters.
 
     Attributes
@@ -240,7 +229,7 @@ class ReducedModel:
         return self.operator.assemble(at)
 
     def with_parameters(self, **values: float | None) -> "ReducedModel":
-        """A copy with other nominal values (names as :data:`~brakefe.rom.affine.PARAMETERS`,
+        """A copy with other nominal values (names as :data:`~brakefe.affine.PARAMETERS`,
         case fields or aliases; None: unchanged).
 
         Raises
@@ -400,12 +389,3 @@ def support_terms(supports: Mapping[str, np.ndarray]) -> tuple[Term, ...]:
     """The support terms from matrices per unit stiffness by name (``hydraulic``,
     ``backing_z``, ``backing_theta``; :meth:`CouplingOperators.project`)."""
     return tuple(Term(name, m, TERM_FACTORS[name]) for name, m in supports.items())
-
-
-def case_values(case: Case) -> dict[str, float]:
-    """The nominal value of every parameter that is a case field
-    (:data:`brakefe.rom.affine.PARAMETERS`), read from ``case``; ``dphi_dv`` is the slope of
-    the case's friction law per unit mu (the linear law's field, or the Stribeck curve's)."""
-    out = {name: float(field_value(case, f)) for f, name in FIELD_PARAMETERS.items()}
-    out["dphi_dv"] = case.damping.slope_per_mu()  # the case's friction law, linear or Stribeck
-    return out

@@ -37,15 +37,16 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
+from brakefe.affine import TERM_FACTORS, AffineOperator, Term, case_values
 from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
 from brakefe.fe.solver import factorise
+from brakefe.fom.contact import ContactGrid, phase_correlation
+from brakefe.fom.system import FullOrderSystem
 from brakefe.params import Case, field_value, with_overrides
-from brakefe.rom.affine import AffineOperator, Term
-from brakefe.rom.contact import ContactGrid, phase_correlation
-from brakefe.rom.damping import DampingBasis, damping_terms, friction_sums
-from brakefe.rom.full_order import FullOrderSystem, coupled_mode_model, coupled_modes, shoe_phases
-from brakefe.rom.model import TERM_FACTORS, ReducedModel, case_values, lining_terms, support_terms
+from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, shoe_phases
+from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms, friction_sums
+from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 from brakefe.rom.reductor import ContactModes, Reduction
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
@@ -342,7 +343,8 @@ DEPENDENT_TOL = 1e-8
 
 
 def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray, fields: dict,
-                     snapshots: list[tuple[np.ndarray, np.ndarray]], systems: list[tuple[FullOrderSystem, int, sp.spmatrix | None]],
+                     snapshots: list[tuple[np.ndarray, np.ndarray]],
+                     systems: list[tuple[FullOrderSystem, int, sp.spmatrix | None]],
                      tol: float = POD_TOL) -> tuple[list[ProjectedBrake], dict]:
     """Enrich the nominal coupled modes for a study and project every system on the result.
 
@@ -450,7 +452,7 @@ def exact_reduction(brake: AffineBrake, case: Case, n_modes: int
     at = brake.system_at(case)
     omega2, psi, info = coupled_modes(at, n_modes)
     model = coupled_mode_model(at, psi, info["classes"])  # its values: the case's (system_at)
-    damping = damping_terms(case, at.damping_basis(psi, model.operator.term("structure").matrix))
+    damping = damping_terms(case, coupled_damping_basis(at, psi, model.operator.term("structure").matrix))
     if damping:
         model = dataclasses.replace(model, damping=AffineOperator(damping))
     contact = ContactModes(at.grid, np.asarray(at.drum_radial @ psi), np.asarray(at.shoe_radial @ psi))

@@ -24,16 +24,16 @@ from typing import Protocol
 
 import numpy as np
 
+from brakefe.affine import AffineOperator, Term, case_values
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.modal import ComponentModes
 from brakefe.fe.store import get_modes
+from brakefe.fom.contact import ContactGrid, contact_grid, phase_correlation
+from brakefe.fom.coupling import lining_matrices
+from brakefe.fom.spring_rows import coupling_operators, rotation_z
 from brakefe.params import Case
-from brakefe.rom.affine import AffineOperator, Term
-from brakefe.rom.contact import ContactGrid, contact_grid, phase_correlation
-from brakefe.rom.coupling import lining_matrices
 from brakefe.rom.damping import DampingBasis, damping_terms
-from brakefe.rom.model import ReducedModel, case_values, lining_terms, support_terms
-from brakefe.rom.spring_rows import coupling_operators, rotation_z
+from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 
 __all__ = [
     "Fields",
@@ -129,7 +129,7 @@ class Reduction:
 
     def phases(self, vectors: np.ndarray, threshold: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
         """Shoe phase (+1 in phase, -1 anti-phase, 0 mixed) and correlation of each mode in
-        ``vectors`` (N x n, real or complex), by :func:`brakefe.rom.contact.phase_correlation` (the
+        ``vectors`` (N x n, real or complex), by :func:`brakefe.fom.contact.phase_correlation` (the
         rule of :mod:`brakefe.analysis.compatibility`)."""
         c = self.contact
         return phase_correlation(c.drum_radial, c.shoe_radial, c.grid.shoe, np.asarray(vectors), threshold)

@@ -1,9 +1,9 @@
 """The default model of ``brakefe run``: the whole FE brake projected on its own coupled modes.
 
-The whole brake (:mod:`brakefe.rom.full_order`: drum clamped, both shoes free, every lining,
+The whole brake (:mod:`brakefe.rom.coupled_modes`: drum clamped, both shoes free, every lining,
 hydraulic and backing-plate spring on the FE nodes) is solved for its lowest
 ``analysis.full_order_modes`` real modes at mu = 0, by its two half-turn classes where the brake
-is symmetric (:func:`~brakefe.rom.full_order.coupled_modes`). The Galerkin projection on them is
+is symmetric (:func:`~brakefe.rom.coupled_modes.coupled_modes`). The Galerkin projection on them is
 a :class:`~brakefe.rom.model.ReducedModel` like the paper's, in a
 :class:`~brakefe.rom.reductor.Reduction` with what the analysis needs beside:
 
@@ -13,7 +13,7 @@ a :class:`~brakefe.rom.model.ReducedModel` like the paper's, in a
   lining springs of the doubled grid act at other points, to which the nominal coupled modes are
   not adapted, so it gets a basis of its own: Rayleigh-Ritz on the nominal modes and their
   first-order corrections for the doubled grid's stiffness change, computed with the nominal
-  factorisations during the coupled-mode solve (:func:`~brakefe.rom.full_order.enriched_modes`;
+  factorisations during the coupled-mode solve (:func:`~brakefe.rom.coupled_modes.enriched_modes`;
   validated against its own eigen-solve in the tests), ``NESTED_SHARE`` x N Ritz vectors;
 * a reconstruction of any reduced vector on the FE meshes (the coupled modes as float32: pictures
   and VTU files need no more).
@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from brakefe.affine import AffineOperator, Term, case_values
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.mesh import mesh_component
@@ -50,19 +51,12 @@ from brakefe.fe.store import (
     read_npz,
     write_entry,
 )
+from brakefe.fom.contact import contact_grid
+from brakefe.fom.system import full_order_system, regridded
 from brakefe.params import Case
-from brakefe.rom.affine import AffineOperator, Term
-from brakefe.rom.contact import contact_grid
-from brakefe.rom.damping import DampingBasis, damping_terms
-from brakefe.rom.full_order import (
-    coupled_mode_model,
-    coupled_modes,
-    enriched_modes,
-    full_order_system,
-    regridded,
-    shoe_phases,
-)
-from brakefe.rom.model import ReducedModel, case_values
+from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, enriched_modes, shoe_phases
+from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms
+from brakefe.rom.model import ReducedModel
 from brakefe.rom.reductor import ContactModes, Fields, Reduction, combine, placed_fields
 
 __all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
@@ -205,7 +199,7 @@ def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -
             prefix + "labels": np.array([c for c, _ in model.labels]),
             prefix + "drum_radial": np.asarray(system.drum_radial @ basis),
             prefix + "shoe_radial": np.asarray(system.shoe_radial @ basis),
-            **system.damping_basis(basis, model.operator.term("structure").matrix).arrays(prefix)}
+            **coupled_damping_basis(system, basis, model.operator.term("structure").matrix).arrays(prefix)}
 
 
 def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,

@@ -74,7 +74,7 @@ class ModelStage:
         return 0.0, CUTOFF_RULE * self.top_hz
 
     def with_parameters(self, **values: float) -> "ModelStage":
-        """The stage with other nominal values of model parameters (:data:`brakefe.rom.affine.
+        """The stage with other nominal values of model parameters (:data:`brakefe.affine.
         PARAMETERS`, short names or case fields) in every model it holds: the same bases, so
         equal to a new stage of the changed case only where its bases do not depend on them
         (component modes do not depend on k or a support stiffness; the whole brake's coupled

@@ -31,13 +31,13 @@ from pathlib import Path
 
 import numpy as np
 
+from brakefe.affine import FIELD_PARAMETERS, PARAMETERS, parameter_name
 from brakefe.analysis.matching import closest
 from brakefe.analysis.stability import StabilityResult, stability_analysis
 from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, write_entry
+from brakefe.fom.contact import contact_grid
+from brakefe.fom.system import full_order_system
 from brakefe.params import Case, CaseError, field_value, with_overrides
-from brakefe.rom.affine import FIELD_PARAMETERS, PARAMETERS, parameter_name
-from brakefe.rom.contact import contact_grid
-from brakefe.rom.full_order import full_order_system
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.parametric import (
     MATERIAL_FIELDS,
@@ -414,7 +414,7 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
     range of the study; ``snapshots``: cases (as ``{field: value}``) whose exact coupled modes
     (their cached reference models) join the basis. Returns both projections and whether they
     came from the cache."""
-    from brakefe.rom.full_order import regridded
+    from brakefe.fom.system import regridded
     from brakefe.rom.whole_brake import doubled_case, nested_size, reference_model
 
     inputs = _stage_inputs(case, halves, list(snapshots))

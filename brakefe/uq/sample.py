@@ -7,7 +7,7 @@ VARIABLE_FIELDS`) and damping, its model stage is made on the study's parametric
 Otherwise its model comes
 from :func:`brakefe.study.stage.model_stage`, so FE work happens only where the sampled fields
 reach a component or the whole brake (the cache serves the rest), except that a sample whose
-varied fields are all model parameters (:data:`brakefe.rom.affine.PARAMETERS`: k, support
+varied fields are all model parameters (:data:`brakefe.affine.PARAMETERS`: k, support
 stiffnesses, damping) and leave the whole-brake model's inputs unchanged takes the base stage
 with those values (:meth:`~brakefe.study.stage.ModelStage.with_parameters`): one small
 eigen-analysis, and equal to a new stage because none of its bases depends on them. Then the
@@ -29,11 +29,11 @@ from dataclasses import dataclass
 from threadpoolctl import threadpool_limits
 
 from brakefe import __version__
+from brakefe.affine import FIELD_PARAMETERS
 from brakefe.errors import BrakefeError
 from brakefe.fe.components import check_mesh_sizes
 from brakefe.parallel import in_process
 from brakefe.params import Case, CaseError, loads_case, with_overrides
-from brakefe.rom.affine import FIELD_PARAMETERS
 from brakefe.rom.model import ModelError
 from brakefe.rom.whole_brake import reference_inputs
 from brakefe.study.stage import ModelStage, model_stage

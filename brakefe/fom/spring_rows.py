@@ -10,7 +10,7 @@ frame, node-major x, y, z):
 * backing-plate pads: z and theta displacements of rib patches against the ground.
 
 :meth:`CouplingOperators.project` turns them into the modal gaps and support matrices of the
-reduced model (rows times the mode shapes); :mod:`brakefe.rom.full_order` uses them as they
+reduced model (rows times the mode shapes); :mod:`brakefe.fom.system` uses them as they
 are, on the full FE system. One definition serves both, so the two models differ only by the
 basis.
 """
@@ -24,10 +24,10 @@ import scipy.sparse as sp
 
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.surface import cylindrical_rows, surface_interpolation
+from brakefe.fom.contact import ContactGrid
+from brakefe.fom.coupling import Gaps, spring_matrix
+from brakefe.fom.supports import backing_pad_nodes, rib_end_face_nodes
 from brakefe.params import Case
-from brakefe.rom.contact import ContactGrid
-from brakefe.rom.coupling import Gaps, spring_matrix
-from brakefe.rom.supports import backing_pad_nodes, rib_end_face_nodes
 
 __all__ = ["CouplingOperators", "coupling_operators", "rotation_z"]
 
@@ -67,7 +67,7 @@ class CouplingOperators:
     axial: sp.csr_matrix
 
     def supports(self) -> dict[str, sp.csr_matrix]:
-        """Support spring elongations by term name (:data:`brakefe.rom.model.TERM_FACTORS`),
+        """Support spring elongations by term name (:data:`brakefe.affine.TERM_FACTORS`),
         each of unit stiffness."""
         return {"hydraulic": self.hydraulic, "backing_z": self.ground_z, "backing_theta": self.ground_theta}
 

@@ -20,7 +20,10 @@ from typing import Iterable, Mapping, NamedTuple
 
 import numpy as np
 
-__all__ = ["Parameter", "PARAMETERS", "FIELD_PARAMETERS", "parameter_name", "Term", "coefficient", "AffineOperator"]
+from brakefe.params import Case, field_value
+
+__all__ = ["Parameter", "PARAMETERS", "FIELD_PARAMETERS", "TERM_FACTORS", "parameter_name", "case_values", "Term",
+           "coefficient", "AffineOperator"]
 
 
 class Parameter(NamedTuple):
@@ -179,3 +182,22 @@ class AffineOperator:
     def matrices(self) -> Iterable[np.ndarray]:
         """Every K_i."""
         return (t.matrix for t in self.terms)
+
+
+#: Term names of a reduced model and the parameters they are proportional to (the paper's Eq. 10
+#: split by physics). "modal" (diag omega^2) or "structure" (a full projected stiffness) carry
+#: no parameter; "supports" is a parameter-free support matrix of models read from files.
+TERM_FACTORS = {
+    "modal": (), "structure": (), "supports": (),
+    "lining": ("k",), "friction": ("mu", "k"), "hydraulic": ("k_h",),
+    "backing_z": ("k_bz",), "backing_theta": ("k_bt",),
+}
+
+
+def case_values(case: Case) -> dict[str, float]:
+    """The nominal value of every parameter that is a case field
+    (:data:`brakefe.affine.PARAMETERS`), read from ``case``; ``dphi_dv`` is the slope of
+    the case's friction law per unit mu (the linear law's field, or the Stribeck curve's)."""
+    out = {name: float(field_value(case, f)) for f, name in FIELD_PARAMETERS.items()}
+    out["dphi_dv"] = case.damping.slope_per_mu()  # the case's friction law, linear or Stribeck
+    return out
