@@ -47,6 +47,7 @@ is tested for both (``tests/test_damping.py``).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sla
@@ -54,8 +55,10 @@ import scipy.sparse as sp
 
 from brakefe.affine import Term
 from brakefe.fom.coupling import Gaps
-from brakefe.fom.system import FullOrderSystem
 from brakefe.params import Case
+
+if TYPE_CHECKING:  # a saved model's damping terms load without the FE system's modules
+    from brakefe.fom.system import FullOrderSystem
 
 __all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "coupled_damping_basis", "damping_terms",
            "friction_damping", "friction_sums", "modal_damping"]
@@ -178,7 +181,7 @@ def damping_terms(case: Case, basis: DampingBasis) -> tuple[Term, ...]:
             Term("slip", (p / d.sliding_speed) * basis.slip, DAMPING_FACTORS["slip"]))
 
 
-def coupled_damping_basis(system: FullOrderSystem, basis: np.ndarray,
+def coupled_damping_basis(system: "FullOrderSystem", basis: np.ndarray,
                           structure: np.ndarray | None = None) -> DampingBasis:
     """What the damping terms of the assembled brake ``system`` on ``basis`` (M-orthonormal
     columns, (n_dofs, N)) are made of: the drum's block of the mass and structural stiffness
