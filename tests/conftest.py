@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,6 +19,23 @@ def source_env(environ: dict) -> dict:
 
     root = str(Path(__file__).resolve().parents[1])
     return {**environ, "PYTHONPATH": os.pathsep.join([root, *filter(None, [environ.get("PYTHONPATH")])])}
+
+
+def descendants(pid: int) -> list[int]:
+    """Every live process below ``pid``, whichever of its threads started it (Linux /proc: Dask
+    starts its workers from a thread of its own)."""
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        kids = []
+        for task in Path(f"/proc/{p}/task").glob("*"):
+            try:
+                kids += [int(c) for c in (task / "children").read_text().split()]
+            except OSError:  # the thread or the process ended meanwhile
+                continue
+        out += kids
+        todo += kids
+    return out
 
 
 #: The nominal case and two perturbed cases (geometry changed in every group of fields).

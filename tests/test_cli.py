@@ -11,7 +11,7 @@ from pathlib import Path
 
 import meshio
 import pytest
-from conftest import source_env
+from conftest import descendants, source_env
 
 from brakefe.cli import main
 
@@ -205,12 +205,10 @@ def test_a_results_disk_that_fills_names_the_folder_and_the_space(tmp_path, caps
 
 
 def _forked_children(pid: int) -> list[int]:
-    """The live child processes of ``pid`` forked from it (the same command line; Linux /proc)."""
-    path = Path(f"/proc/{pid}/task/{pid}/children")
+    """The live processes below ``pid`` forked from it (the same command line; Linux /proc)."""
     try:
-        found = [int(c) for c in path.read_text().split()]
         mine = Path(f"/proc/{pid}/cmdline").read_bytes()
-        return [c for c in found if Path(f"/proc/{c}/cmdline").read_bytes() == mine]
+        return [c for c in descendants(pid) if Path(f"/proc/{c}/cmdline").read_bytes() == mine]
     except OSError:  # a process ended meanwhile
         return []
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import source_env
+from conftest import descendants, source_env
 
 from brakefe.cli import main
 from brakefe.params import CaseError, with_overrides
@@ -273,7 +273,7 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
         while len(list((out / "samples").glob("*.json"))) < 2 and proc.poll() is None:
             time.sleep(0.1)
         assert proc.poll() is None, proc.stderr.read()
-        workers = _descendants(proc.pid)
+        workers = descendants(proc.pid)
         assert workers  # the local cluster's processes
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=600)
@@ -287,23 +287,6 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
     assert not [w for w in workers if Path(f"/proc/{w}").exists()]
     done = len(list((out / "samples").glob("*.json")))
     assert 2 <= done < 40 and not (out / "samples.csv").exists()
-
-
-def _descendants(pid: int) -> list[int]:
-    """Every live process below ``pid``, whichever of its threads started it (Linux /proc: Dask
-    starts its workers from a thread of its own)."""
-    out, todo = [], [pid]
-    while todo:
-        p = todo.pop()
-        kids = []
-        for task in Path(f"/proc/{p}/task").glob("*"):
-            try:
-                kids += [int(c) for c in (task / "children").read_text().split()]
-            except OSError:  # the thread or the process ended meanwhile
-                continue
-        out += kids
-        todo += kids
-    return out
 
 
 @pytest.mark.slow
