@@ -31,7 +31,8 @@ def main() -> None:
         case = with_overrides(Case(), [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
         t0 = time.perf_counter()
         reduction = component_reduction(case)
-        model, drum, shoe = reduction.model, reduction.reconstruction.drum, reduction.reconstruction.shoe
+        model = reduction.model
+        drum, shoe = (reduction.reconstruction.modes[c] for c in ("drum", "shoe"))
         res = stability_analysis(model, mu)
         f0 = res.static_frequencies_hz
         tables[n] = res

@@ -44,7 +44,7 @@ def main() -> None:
     t0 = time.perf_counter()
     drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
     t_mesh = time.perf_counter() - t0
-    system = full_order_system(case, drum, shoe)
+    system = full_order_system(case, {"drum": drum, "shoe": shoe})
     print(f"whole brake: {system.n_dofs} DOFs, mesh {t_mesh:.1f} s, assemble {system.timings['assemble']:.1f} s")
     t0 = time.perf_counter()
     if args.whole:

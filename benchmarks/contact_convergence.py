@@ -35,7 +35,7 @@ def main() -> None:
         nt, nz = (int(v) for v in grid.split("x"))
         case = with_overrides(base, [f"contact.n_theta={nt}", f"contact.n_z={nz}"])
         t0 = time.perf_counter()
-        model = reduce_components(case, drum, shoe).model
+        model = reduce_components(case, {"drum": drum, "shoe": shoe}).model
         t1 = time.perf_counter()
         res = stability_analysis(model, mu)
         t2 = time.perf_counter()

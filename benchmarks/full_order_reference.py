@@ -49,7 +49,7 @@ def main() -> None:
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     case = Case()
     mu = np.linspace(case.analysis.mu_min, case.analysis.mu_max, case.analysis.mu_steps)
-    system = full_order_system(case, mesh_component(case, "drum"), mesh_component(case, "shoe"))
+    system = full_order_system(case, {c: mesh_component(case, c) for c in ("drum", "shoe")})
     print(f"full system: {system.n_dofs} free DOFs, assembled in {system.timings['assemble']:.1f} s")
     t0 = time.perf_counter()
     omega2, psi, info = coupled_modes(system, max(sizes))
@@ -65,7 +65,7 @@ def main() -> None:
                min(args.f_max, CUTOFF_RULE * f[n - 1]), info["classes"][:n])
     for n in (int(v) for v in args.modes.split(",") if v):
         c = with_overrides(case, [f"modal.drum_modes={n}", f"modal.shoe_modes={n}"])
-        model = reduce_components(c, get_modes(c, "drum"), get_modes(c, "shoe")).model
+        model = reduce_components(c, {"drum": get_modes(c, "drum"), "shoe": get_modes(c, "shoe")}).model
         res = stability_analysis(model, mu)
         f0 = res.static_frequencies_hz
         band = (f0 > 100) & (f0 < args.f_max)

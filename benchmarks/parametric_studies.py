@@ -130,13 +130,12 @@ def _exact_setup(case: Case, fields: list) -> None:
     """A worker's whole brake, assembled once (from the cached meshes) for all its points."""
     from threadpoolctl import threadpool_limits
 
-    from brakefe.fom.contact import contact_grid
     from brakefe.fom.system import full_order_system
     from brakefe.rom.parametric import affine_brake
 
     _WORKER["blas"] = threadpool_limits(limits=1)
     rec = model_stage(case).reference.reduction.reconstruction
-    system = full_order_system(case, rec.drum_mesh, rec.shoe_mesh, contact_grid(case))
+    system = full_order_system(case, rec.meshes)
     _WORKER["brake"] = affine_brake(case, system, fields)
 
 

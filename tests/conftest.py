@@ -137,7 +137,7 @@ def rom_reduction(n=20, overrides=()):
     from brakefe.rom.reductor import reduce_components
 
     case = with_overrides(ROM_CASE, list(overrides)) if overrides else ROM_CASE
-    return reduce_components(case, rom_modes("drum", n), rom_modes("shoe", n))
+    return reduce_components(case, {"drum": rom_modes("drum", n), "shoe": rom_modes("shoe", n)})
 
 
 def rom_model(n=20, overrides=()):
@@ -160,7 +160,7 @@ def whole_brake_system(case=WHOLE_BRAKE):
     from brakefe.fom.system import full_order_system
 
     assert (case.mesh.drum_size, case.mesh.shoe_size) == (WHOLE_BRAKE.mesh.drum_size, WHOLE_BRAKE.mesh.shoe_size)
-    return full_order_system(case, whole_brake_mesh("drum"), whole_brake_mesh("shoe"))
+    return full_order_system(case, {c: whole_brake_mesh(c) for c in ("drum", "shoe")})
 
 
 #: The full-order tests' brake: the same meshes, the coarse 24 x 4 contact grid.

@@ -11,7 +11,6 @@ import pytest
 from brakefe.affine import AffineOperator, Term, case_values
 from brakefe.analysis.damped import damped_roots, damped_stability
 from brakefe.analysis.stability import stability_analysis
-from brakefe.fom.contact import contact_grid
 from brakefe.fom.coupling import Gaps
 from brakefe.rom.damping import (
     DampingBasis,
@@ -361,7 +360,7 @@ def test_damped_brake_model_split_by_the_half_turn_equals_the_whole():
     case = with_overrides(CASE, ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.001",
                                  "damping.friction_slope_per_mu=-0.1", "damping.lining_pressure=3e5",
                                  "damping.sliding_speed=5"])
-    model = reduce_components(case, _modes("drum", 20), _modes("shoe", 20)).model
+    model = reduce_components(case, {"drum": _modes("drum", 20), "shoe": _modes("shoe", 20)}).model
     assert model.damped and half_turn_blocks(model) is not None
     whole = dataclasses.replace(model, labels=tuple(("q", i + 1) for i in range(model.n)))
     assert half_turn_blocks(whole) is None
@@ -400,10 +399,10 @@ def test_damping_parameters_sweep_like_any_affine_parameter():
                                (["damping.friction_slope_per_mu=-0.005"], "damping.drum_modal_ratio",
                                 [0.0, 0.002, 0.01])):
         base = damped + law
-        model = reduce_components(with_overrides(CASE, base), drum, shoe).model
+        model = reduce_components(with_overrides(CASE, base), {"drum": drum, "shoe": shoe}).model
         sweep = stiffness_sweep(model, field, np.array(values), mu, workers=1)
         for v, found in zip(values, sweep.mu_cr_min):
-            separate = reduce_components(with_overrides(CASE, [*base, f"{field}={v!r}"]), drum, shoe).model
+            separate = reduce_components(with_overrides(CASE, [*base, f"{field}={v!r}"]), {"drum": drum, "shoe": shoe}).model
             expected = stability_analysis(separate, mu, first_only=True).mu_cr_min
             assert (np.isnan(found) and expected is None) or found == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
@@ -427,7 +426,7 @@ def test_damped_root_derivatives_equal_finite_differences():
     from brakefe.rom.reductor import reduce_components
 
     case = with_overrides(CASE, DAMPED)
-    model = reduce_components(case, _modes("drum", 20), _modes("shoe", 20)).model
+    model = reduce_components(case, {"drum": _modes("drum", 20), "shoe": _modes("shoe", 20)}).model
     mu = 0.3
     for name in ("mu", "zeta_d", "zeta_s", "dphi_dv", "k"):
         lam, d = root_derivatives(model, name, mu)
@@ -493,22 +492,23 @@ def test_whole_brake_damping_on_component_modes_is_the_papers():
     from conftest import full_order_brake as _system
     from conftest import full_order_component as _component
 
-    from brakefe.fom.spring_rows import coupling_operators
+    from brakefe.fom.spring_rows import brake_operators
     from brakefe.params import with_overrides
 
     case = with_overrides(CASE, DAMPED)
     system = _system()
-    drum, shoe = _component("drum", 16), _component("shoe", 16)
-    n_shoes = len(case.placement.shoe_angles_deg)
-    nd, ns = system.drum_free.size, 3 * shoe.mesh.n_nodes
-    basis = np.zeros((system.n_dofs, drum.n_modes + n_shoes * shoe.n_modes))
-    basis[:nd, :drum.n_modes] = drum.shapes[system.drum_free]
-    for i in range(n_shoes):
-        basis[nd + i * ns: nd + (i + 1) * ns, drum.n_modes + i * shoe.n_modes:][:, :shoe.n_modes] = shoe.shapes
+    modes = {"drum": _component("drum", 16), "shoe": _component("shoe", 16)}
+    parts = system.assembly.parts
+    sizes = [modes[p.component].n_modes for p in parts]
+    basis = np.zeros((system.n_dofs, sum(sizes)))
+    for i, (p, lo) in enumerate(zip(parts, np.cumsum([0] + sizes[:-1]))):
+        basis[system.part_dofs(i), lo:lo + sizes[i]] = modes[p.component].shapes[system.part_free[i]]
     fe = damping_terms(case, coupled_damping_basis(system, basis))
-    gaps, _ = coupling_operators(case, contact_grid(case), drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
-    paper = damping_terms(case, DampingBasis.of_component_modes(drum.omega2, shoe.omega2, n_shoes, gaps,
-                                                                contact_grid(case).area))
+    ops = brake_operators(case, {c: m.mesh for c, m in modes.items()})
+    gaps, _ = ops.project({c: m.shapes for c, m in modes.items()})
+    w2 = np.concatenate([modes[p.component].omega2 for p in parts])
+    drum = np.concatenate([np.full(n, p.component == "drum") for p, n in zip(parts, sizes)])
+    paper = damping_terms(case, DampingBasis.of_component_modes(w2, drum, gaps, system.contact_area))
     assert [t.name for t in fe] == [t.name for t in paper] == ["drum_damping", "shoe_damping", "velocity_slope",
                                                                "velocity_slope_absolute", "slip"]
     for a, b in zip(fe, paper):
@@ -529,8 +529,8 @@ def test_damped_whole_brake_model_decays_at_zero_friction_within_its_ratios():
     system = _system()
     omega2, psi, _ = _coupled()
     db = coupled_damping_basis(system, psi)
-    share = np.einsum("ij,ji->i", psi[:system.drum_free.size].T,
-                      system.mass[:system.drum_free.size, :system.drum_free.size] @ psi[:system.drum_free.size])
+    drum = system.part_dofs(0)
+    share = np.einsum("ij,ji->i", psi[drum].T, system.mass[drum, drum] @ psi[drum])
     for ratios, top in (((0.01, 0.004), 0.01), ((0.01, 0.0), 0.01)):
         case = with_overrides(CASE, [f"damping.drum_modal_ratio={ratios[0]}",
                                      f"damping.shoe_modal_ratio={ratios[1]}"])

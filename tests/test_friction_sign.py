@@ -18,6 +18,7 @@ import pytest
 
 from brakefe.fe.mesh import mesh_component
 from brakefe.fom.contact import contact_grid
+from brakefe.fom.brake import brake_assembly
 from brakefe.fom.system import full_order_system
 from brakefe.params import Case, with_overrides
 
@@ -31,7 +32,7 @@ MU, DELTA = 0.3, 1e-6
 @functools.lru_cache(maxsize=None)
 def _system(rotation):
     case = with_overrides(CASE, [f"placement.rotation={rotation}"])
-    return case, full_order_system(case, mesh_component(case, "drum"), mesh_component(case, "shoe"))
+    return case, full_order_system(case, {c: mesh_component(case, c) for c in ("drum", "shoe")})
 
 
 def _moments(case, system, shoe):
@@ -49,11 +50,11 @@ def _moments(case, system, shoe):
         f[node[pick], direction[pick]] = force[pick]
         return float(np.sum(nodes[:, 0] * f[:, 1] - nodes[:, 1] * f[:, 0]))
 
-    grid = contact_grid(case)
-    mine = grid.shoe == shoe
+    grid = contact_grid(brake_assembly(case))
+    mine = grid.interface == shoe
     k_n = system.k * grid.modulus[mine] * grid.area[mine] / grid.thickness[mine]
     expected = MU * grid.radius * np.sum(k_n * DELTA * np.cos(grid.local_theta[mine]))
-    return moment(shoe + 1, system.shoe_mesh.nodes), moment(0, system.drum_mesh.nodes), expected
+    return moment(shoe + 1, system.meshes["shoe"].nodes), moment(0, system.meshes["drum"].nodes), expected
 
 
 @pytest.mark.parametrize("rotation, sign", [("ccw", 1.0), ("cw", -1.0)])

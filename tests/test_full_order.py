@@ -31,7 +31,7 @@ _system, _coupled, _component = full_order_brake, full_order_coupled, full_order
 
 def _component_model(n, residual=False):
     case = RESIDUAL if residual else CASE
-    return reduce_components(case, _component("drum", n, residual), _component("shoe", n, residual)).model
+    return reduce_components(case, {"drum": _component("drum", n, residual), "shoe": _component("shoe", n, residual)}).model
 
 
 def _static_hz(model):

@@ -52,7 +52,7 @@ def test_the_affine_pieces_are_the_whole_brake_and_their_derivatives_exact():
     assert abs(brake.structure(CASE) - system.structure).max() < 1e-12 * scale
     moved = with_overrides(CASE, ["shoe_material.youngs_modulus=1.9e11", "lining_material.youngs_modulus_r=2.5e8",
                                   "lining_material.shear_modulus_rz=4e8"])
-    other = full_order_system(moved, system.drum_mesh, system.shoe_mesh)
+    other = full_order_system(moved, system.meshes)
     assert abs(brake.structure(moved) - other.structure).max() < 1e-12 * scale
     assert abs(brake.system_at(moved).a1 - other.a1).max() < 1e-12 * abs(other.a1).max()
     # the derivative of the region's stiffness (D = S^-1 of the moduli) and the springs: a central

@@ -9,6 +9,7 @@ from conftest import ROM_CASE, coarse_mesh, rom_model, rom_modes, rom_reduction
 
 from brakefe.analysis.stability import stability_analysis, static_order
 from brakefe.fe.modal import component_materials
+from brakefe.fom.brake import brake_assembly
 from brakefe.fom.contact import (
     ContactError,
     contact_grid,
@@ -22,7 +23,7 @@ _modes, _model, _reduction = rom_modes, rom_model, rom_reduction
 
 
 def test_contact_grid_geometry():
-    g = contact_grid(CASE)
+    g = contact_grid(brake_assembly(CASE))
     assert g.n_elements == 2 * 48 * 8
     total = np.radians(CASE.lining.arc_deg) * CASE.drum.inner_radius * CASE.lining.width
     assert g.area.sum() == pytest.approx(2 * total, rel=1e-12)
@@ -31,13 +32,13 @@ def test_contact_grid_geometry():
     np.testing.assert_allclose(np.einsum("ij,ij->i", g.normal, g.slip), 0, atol=1e-15)
     # shoe 2 is shoe 1 turned by 180 degrees
     c = g.centroids()
-    np.testing.assert_allclose(c[g.shoe == 1][:, :2], -c[g.shoe == 0][:, :2], atol=1e-12)
+    np.testing.assert_allclose(c[g.interface == 1][:, :2], -c[g.interface == 0][:, :2], atol=1e-12)
 
 
 @pytest.mark.parametrize("component", ["drum", "shoe"])
 def test_interpolation_reproduces_rigid_motions(component):
     mesh = coarse_mesh(component)
-    g = contact_grid(CASE)
+    g = contact_grid(brake_assembly(CASE))
     pts = g.centroids() if component == "drum" else g.local_points()
     t = surface_interpolation(mesh, "friction_surface", pts)
     for axis in range(3):
@@ -74,11 +75,12 @@ def test_a_c_symmetric_psd_b_zero_sum_and_static_spectrum_real():
     from scipy.linalg import null_space
 
     from brakefe.fom.coupling import Gaps, lining_matrices
-    from brakefe.fom.spring_rows import coupling_operators
+    from brakefe.fom.spring_rows import brake_operators
 
-    grid = contact_grid(CASE)
+    grid = contact_grid(brake_assembly(CASE))
     drum, shoe = _modes("drum", 20), _modes("shoe", 20)
-    gaps = coupling_operators(CASE, grid, drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)[0]
+    gaps = brake_operators(CASE, {"drum": drum.mesh, "shoe": shoe.mesh}, grid).project(
+        {"drum": drum.shapes, "shoe": shoe.shapes})[0]
     null = null_space(gaps.radial, rcond=1e-10)
     assert null.shape[1] == 4
     assert np.abs(b @ null).max() < 1e-10 * np.abs(b).max()
@@ -133,14 +135,14 @@ def test_non_uniform_lining_is_data():
     import dataclasses
 
     model = _model()
-    grid = contact_grid(CASE)
-    doubled = reduce_components(CASE, _modes("drum", 20), _modes("shoe", 20),
+    grid = contact_grid(brake_assembly(CASE))
+    doubled = reduce_components(CASE, {"drum": _modes("drum", 20), "shoe": _modes("shoe", 20)},
                                 dataclasses.replace(grid, modulus=2 * grid.modulus)).model
     np.testing.assert_allclose(doubled.stiffness(0.2), model.stiffness(0.2, k=2.0), rtol=1e-12,
                                atol=1e-9 * np.abs(model.a1).max())
     slots = grid.modulus.copy()
     slots[np.abs(grid.local_theta) < np.radians(5)] = 0.0  # a central segmentation slot
-    slotted = reduce_components(CASE, _modes("drum", 20), _modes("shoe", 20),
+    slotted = reduce_components(CASE, {"drum": _modes("drum", 20), "shoe": _modes("shoe", 20)},
                                 dataclasses.replace(grid, modulus=slots)).model
     assert np.trace(slotted.a1) < np.trace(model.a1)
 
@@ -201,10 +203,10 @@ def test_support_springs_see_relative_motion_only():
     assert abs(together @ c1 @ together) < 1e-10 * scale
     # backing-plate theta springs: 3 pads per shoe, k each; a pad's theta motion under a unit spin
     # is the mean of r cos(theta_node - theta_pad) over its nodes (r = rib inner radius)
-    from brakefe.fom.supports import backing_pad_nodes
+    from brakefe.fe.node_sets import shoe_node_sets
 
     arms = []
-    for pad in backing_pad_nodes(CASE, nodes):
+    for pad in (ids for name, ids in shoe_node_sets(CASE, nodes).items() if name.startswith("backing_pad_")):
         t = np.arctan2(nodes[pad, 1], nodes[pad, 0])
         t_pad = np.arctan2(nodes[pad, 1].mean(), nodes[pad, 0].mean())
         arms.append(np.mean(CASE.shoe.rib_inner_radius * np.cos(t - t_pad)))

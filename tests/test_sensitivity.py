@@ -226,7 +226,7 @@ def test_any_affine_case_parameter_sweeps_without_fe_work_and_equals_a_separate_
     from brakefe.rom.reductor import reduce_components
 
     case, drum, shoe = CASE, _modes("drum", 20), _modes("shoe", 20)
-    model = reduce_components(case, drum, shoe).model
+    model = reduce_components(case, {"drum": drum, "shoe": shoe}).model
     mu = np.linspace(0, 0.6, 61)
     values = np.array([0.0, 2e6, 2e7])
     sweep = stiffness_sweep(model, "supports.backing_plate_stiffness_theta", values, mu, workers=1)
@@ -234,8 +234,7 @@ def test_any_affine_case_parameter_sweeps_without_fe_work_and_equals_a_separate_
     np.testing.assert_array_equal(sweep.mu_cr_min, again.mu_cr_min)
     assert np.isfinite(sweep.mu_cr_min).all() and len(set(sweep.mu_cr_min)) == 3  # it matters
     for v, m_min in zip(values, sweep.mu_cr_min):
-        separate = reduce_components(
-            with_overrides(case, [f"supports.backing_plate_stiffness_theta={float(v)!r}"]), drum, shoe).model
+        separate = reduce_components(with_overrides(case, [f"supports.backing_plate_stiffness_theta={float(v)!r}"]), {"drum": drum, "shoe": shoe}).model
         np.testing.assert_allclose(model.with_parameters(k_bt=v).stiffness(0.3), separate.stiffness(0.3),
                                    rtol=1e-12, atol=1e-9 * np.abs(separate.stiffness(0.3)).max())
         assert m_min == pytest.approx(stability_analysis(separate, mu).mu_cr_min, rel=1e-9)

@@ -79,7 +79,7 @@ def test_split_analysis_equals_the_whole_matrix_analysis(monkeypatch):
 
 def test_asymmetric_brakes_are_analysed_whole():
     turned = with_overrides(CASE, ["placement.shoe_angles_deg=[0.0, 170.0]"])
-    model = reduce_components(turned, _modes("drum", 20), _modes("shoe", 20)).model
+    model = reduce_components(turned, {"drum": _modes("drum", 20), "shoe": _modes("shoe", 20)}).model
     assert half_turn_blocks(model) is None
     symmetric = _model()
     unlabelled = dataclasses.replace(symmetric, labels=tuple(("q", i + 1) for i in range(symmetric.n)))

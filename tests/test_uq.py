@@ -133,10 +133,10 @@ def test_affine_samples_reuse_the_base_stage_exactly():
 
     case = with_overrides(CASE, ["analysis.basis=paper", "analysis.full_order_modes=0"])
     drum, shoe = _modes("drum", 20), _modes("shoe", 20)
-    base = reduce_components(case, drum, shoe).model
+    base = reduce_components(case, {"drum": drum, "shoe": shoe}).model
     moved = with_overrides(case, ["analysis.lining_stiffness_scale=1.15", "supports.hydraulic_stiffness=2e6"])
     fast = base.with_parameters(k=1.15, k_h=2e6)
-    own = reduce_components(moved, drum, shoe).model
+    own = reduce_components(moved, {"drum": drum, "shoe": shoe}).model
     for mu in (0.0, 0.3):
         np.testing.assert_allclose(fast.stiffness(mu), own.stiffness(mu), rtol=0,
                                    atol=1e-9 * np.abs(own.stiffness(mu)).max())

@@ -146,9 +146,12 @@ def test_assemble_writes_the_whole_brake_for_other_solvers(tmp_path, capsys):
     assert abs(k - system.stiffness(0.0)).max() == 0 and abs(m - system.mass).max() == 0
     assert abs((k + 0.3 * b) - system.stiffness(0.3)).max() <= 1e-9 * abs(k).max()
     rows = (out / "dofs.csv").read_text().splitlines()
-    assert rows[0] == "dof,component,node,direction" and len(rows) == 1 + system.n_dofs
+    assert rows[0] == "dof,part,node,direction" and len(rows) == 1 + system.n_dofs
     info = json.loads((out / "system.json").read_text())
     assert info["n_dofs"] == system.n_dofs and info["half_turn_symmetric"]
+    assert [(p["name"], p["mesh"]) for p in info["parts"]] == [("drum", "drum.msh"), ("shoe1", "shoe.msh"),
+                                                                ("shoe2", "shoe.msh")]
+    assert [p["angle_deg"] for p in info["parts"]] == pytest.approx([0.0, *CASE.placement.shoe_angles_deg])
     drum_nodes = meshio.read(out / "drum.msh").points.shape[0]
     shoe_nodes = meshio.read(out / "shoe.msh").points.shape[0]
     comps = [r.split(",")[1] for r in rows[1:]]

@@ -11,17 +11,18 @@ from brakefe.cli.arguments import case_arguments, folder, resolve_case
 
 def main(args: argparse.Namespace) -> int:
     from brakefe.fe.mesh import mesh_component
+    from brakefe.fom.brake import brake_assembly
     from brakefe.fom.system import full_order_system
     from brakefe.output.matrices import write_assembly
 
     case = resolve_case(args)
     start = time.perf_counter()
-    drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
-    system = full_order_system(case, drum, shoe)
+    system = full_order_system(case, {c: mesh_component(case, c) for c in brake_assembly(case).components})
     with folder(args) as tmp:
-        write_assembly(case, system, drum, shoe, tmp)
+        write_assembly(system, tmp)
+    meshes = ", ".join(f"{c}.msh" for c in system.meshes)
     print(f"whole brake: {system.n_dofs} free DOFs; wrote {args.out}/K.npz, B.npz, M.npz, dofs.csv, "
-          f"drum.msh, shoe.msh, system.json in {time.perf_counter() - start:.1f} s")
+          f"{meshes}, system.json in {time.perf_counter() - start:.1f} s")
     return 0
 
 

@@ -23,6 +23,8 @@
   normalised modes;
 * :mod:`~brakefe.fe.modal_convergence` -- mesh-convergence study of component frequencies under
   h-refinement;
+* :mod:`~brakefe.fe.node_sets` -- named node sets of the built components: where the supports
+  hold them;
 * :mod:`~brakefe.fe.pardiso` -- intel MKL PARDISO for sparse systems (symmetric positive definite,
   or real non-symmetric), called directly through ctypes;
 * :mod:`~brakefe.fe.skfem_adapter` -- the scikit-fem view of a
@@ -91,6 +93,9 @@ _EXPORTS = {
     "ConvergenceStudy": "modal_convergence",
     "convergence_study": "modal_convergence",
     "observed_rate": "modal_convergence",
+    "shoe_node_sets": "node_sets",
+    "BACKING_PAD_HALF_WIDTH": "node_sets",
+    "BACKING_PAD_ANGLES": "node_sets",
     "PardisoError": "pardiso",
     "Pardiso": "pardiso",
     "available": "pardiso",

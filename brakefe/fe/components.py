@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any, Callable
 import numpy as np
 
 from brakefe.fe.measure import drum_areas, drum_volumes, shoe_areas, shoe_volumes
+from brakefe.fe.node_sets import shoe_node_sets
 from brakefe.params import Case, CaseError, field_value
 
 if TYPE_CHECKING:
@@ -65,6 +66,9 @@ class Component:
         Where the lining footprints lie on its friction surface, in its own frame:
         ``f(case) -> ((angle [rad], axial centre [m]), ...)`` (the interface loads of its
         residual-flexibility vectors; a shoe sees its own at (0, 0), the drum every shoe's).
+    node_sets
+        Its named node sets, where supports act: ``f(case, nodes) -> {name: node indices}``
+        (nodes in its own frame; :mod:`brakefe.fe.node_sets`).
     """
 
     name: str
@@ -78,6 +82,7 @@ class Component:
     volumes: Callable[[Case], dict]
     areas: Callable[[Case], dict]
     footprints: Callable[[Case], tuple]
+    node_sets: Callable[[Case, np.ndarray], dict]
 
     def size(self, case: Case) -> float:
         """Its mesh size in ``case`` [m]."""
@@ -121,12 +126,12 @@ def _every_shoe(case: Case) -> tuple[tuple[float, float], ...]:
 COMPONENTS: dict[str, Component] = {c.name: c for c in (
     Component("drum", ("drum", "drum_material"), {"drum": "drum_material"}, "clamp",
               "mesh.drum_size", "modal.drum_modes", ("drum.ring_thickness", "drum.cap_thickness"),
-              _build_drum, drum_volumes, drum_areas, _every_shoe),
+              _build_drum, drum_volumes, drum_areas, _every_shoe, lambda case, nodes: {}),
     Component("shoe", ("shoe", "lining", "shoe_material", "lining_material"),
               {"steel": "shoe_material", "lining": "lining_material"}, None,
               "mesh.shoe_size", "modal.shoe_modes",
               ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe,
-              shoe_volumes, shoe_areas, lambda case: ((0.0, 0.0),)),
+              shoe_volumes, shoe_areas, lambda case: ((0.0, 0.0),), shoe_node_sets),
 )}
 
 

@@ -1,16 +1,18 @@
-"""The assembled brake, at full order: the virtual contact grid and interpolation at it, the
-supports' node sets, every spring as sparse rows on the FE DOFs and the matrices springs give,
-the whole FE system and its half-turn classes.
+"""The assembled brake, at full order: the brake as data (parts, friction interfaces, supports),
+the virtual contact grid and interpolation at it, every spring as sparse rows on the FE DOFs and
+the matrices springs give, the whole FE system and its half-turn classes.
 
-* :mod:`~brakefe.fom.contact` -- the virtual contact mesh on the lining/drum interfaces and
+* :mod:`~brakefe.fom.assembly` -- the brake as data: parts (placed components), friction
+  interfaces with their contact surfaces, supports (springs at named node sets);
+* :mod:`~brakefe.fom.drum_brake` -- the paper's drum brake as an assembly;
+* :mod:`~brakefe.fom.brake` -- the assembly of a case;
+* :mod:`~brakefe.fom.contact` -- the virtual contact mesh on the friction interfaces and
   interpolation of FE fields at it;
 * :mod:`~brakefe.fom.coupling` -- coupling matrices of the reduced model: lining springs with
   friction (A, B, Eqs. 2-8) and supports (C, Eq. 9: hydraulic cylinders and backing plate);
 * :mod:`~brakefe.fom.spring_rows` -- the lining springs and supports as sparse operators on the FE
   degrees of freedom;
-* :mod:`~brakefe.fom.supports` -- where the hydraulic cylinders and the backing plate hold the shoes
-  (paper, section 2, Eq. 9);
-* :mod:`~brakefe.fom.symmetry` -- half-turn symmetry of the assembled two-shoe brake: the invariant
+* :mod:`~brakefe.fom.symmetry` -- half-turn symmetry of an assembled brake: the invariant
   subspaces of the rotation by pi on its FE DOFs, in which every matrix of a half-turn symmetric
   brake is block-diagonal (the reduced model's blocks: :mod:`brakefe.rom.symmetry`);
 * :mod:`~brakefe.fom.system` -- the assembled brake: the whole FE system without component-mode
@@ -24,6 +26,18 @@ from brakefe.lazy import lazy_exports
 
 #: Public name -> its module.
 _EXPORTS = {
+    "Part": "assembly",
+    "CylinderPatch": "assembly",
+    "Interface": "assembly",
+    "SpringEnd": "assembly",
+    "Spring": "assembly",
+    "Support": "assembly",
+    "Assembly": "assembly",
+    "rotation_z": "assembly",
+    "SPRING_DIRECTIONS": "assembly",
+    "drum_brake": "drum_brake",
+    "lining_surface": "drum_brake",
+    "brake_assembly": "brake",
     "phase_correlation": "contact",
     "ContactError": "contact",
     "ContactGrid": "contact",
@@ -35,10 +49,6 @@ _EXPORTS = {
     "spring_matrix": "coupling",
     "CouplingOperators": "spring_rows",
     "coupling_operators": "spring_rows",
-    "rotation_z": "spring_rows",
-    "rib_end_face_nodes": "supports",
-    "backing_pad_nodes": "supports",
-    "BACKING_PAD_HALF_WIDTH": "supports",
     "SYMMETRY_TOL": "symmetry",
     "HalfTurnSplit": "symmetry",
     "fe_half_turn_split": "symmetry",

@@ -1,13 +1,13 @@
 """The lining springs and supports as sparse operators on the FE degrees of freedom.
 
-Every coupling of the brake is a set of springs whose elongations are linear in the nodal
-displacements of the stacked components u = [drum, shoe 1, shoe 2, ...] (each shoe in its own
-frame, node-major x, y, z):
+Every coupling of a brake (:class:`~brakefe.fom.assembly.Assembly`) is a set of springs whose
+elongations are linear in the nodal displacements of the stacked parts u = [part 1, part 2, ...]
+(each part in its own frame, node-major x, y, z):
 
-* lining springs: radial and tangential gaps g = u_drum - u_shoe at the contact centroids,
-  interpolated on the friction surfaces (stiffness k_n, Eq. 2);
-* hydraulic cylinders: the chord elongation between facing rib end faces of neighbouring shoes;
-* backing-plate pads: z and theta displacements of rib patches against the ground.
+* lining springs: normal (radial) and tangential gaps g = u_rotor - u_stator at the contact
+  centroids, interpolated on the interface's surface group of both parts (stiffness k_n, Eq. 2);
+* supports: d . (u_2 - u_1) between the mean displacements of two node sets (a chord), or
+  d . u_1 of one node set to ground.
 
 :meth:`CouplingOperators.project` turns them into the modal gaps and support matrices of the
 reduced model (rows times the mode shapes); :mod:`brakefe.fom.system` uses them as they
@@ -23,71 +23,61 @@ import numpy as np
 import scipy.sparse as sp
 
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.components import component
 from brakefe.fe.surface import cylindrical_rows, surface_interpolation
-from brakefe.fom.contact import ContactGrid
+from brakefe.fom.assembly import Assembly, Spring
+from brakefe.fom.brake import brake_assembly
+from brakefe.fom.contact import ContactGrid, contact_grid
 from brakefe.fom.coupling import Gaps, spring_matrix
-from brakefe.fom.supports import backing_pad_nodes, rib_end_face_nodes
 from brakefe.params import Case
 
-__all__ = ["CouplingOperators", "coupling_operators", "rotation_z"]
-
-
-def rotation_z(angle: float) -> np.ndarray:
-    """Rotation matrix [3 x 3] by ``angle`` [rad] about +z."""
-    c, s = np.cos(angle), np.sin(angle)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+__all__ = ["CouplingOperators", "coupling_operators", "brake_operators"]
 
 
 @dataclass(frozen=True, eq=False)
 class CouplingOperators:
-    """Spring elongations per unit nodal displacement, on the stacked component DOFs.
+    """Spring elongations per unit nodal displacement, on the stacked parts' DOFs.
 
     Attributes
     ----------
     radial, tangential, axial
-        Lining gaps, drum minus shoe, at the contact centroids, shape (M, n_dofs) [-].
+        Lining gaps, rotor minus stator, at the contact centroids, shape (M, n_dofs) [-].
     stiffness
         Lining spring stiffnesses k_n [N/m], shape (M,).
-    hydraulic
-        Cylinder elongations, shape (n_cylinders, n_dofs) [-] (stiffness k_h each).
-    ground_z, ground_theta
-        Backing-plate spring elongations in z and theta, shape (n_pads x n_shoes, n_dofs) [-]
-        (stiffness k_bz, k_bt each).
+    supports
+        Support spring elongations by term name (:data:`brakefe.affine.TERM_FACTORS`), each of
+        unit stiffness, shape (n_springs, n_dofs) [-].
     blocks
-        DOF count of each component block: (drum, shoe, shoe, ...).
+        DOF count of each part's block, in the assembly's order.
+    components
+        The component of each part (whose mode shapes :meth:`project` uses for it).
     """
 
     radial: sp.csr_matrix
     tangential: sp.csr_matrix
-    stiffness: np.ndarray
-    hydraulic: sp.csr_matrix
-    ground_z: sp.csr_matrix
-    ground_theta: sp.csr_matrix
-    blocks: tuple[int, ...]
     axial: sp.csr_matrix
+    stiffness: np.ndarray
+    supports: dict[str, sp.csr_matrix]
+    blocks: tuple[int, ...]
+    components: tuple[str, ...]
 
-    def supports(self) -> dict[str, sp.csr_matrix]:
-        """Support spring elongations by term name (:data:`brakefe.affine.TERM_FACTORS`),
-        each of unit stiffness."""
-        return {"hydraulic": self.hydraulic, "backing_z": self.ground_z, "backing_theta": self.ground_theta}
-
-    def _modal(self, rows: sp.csr_matrix, drum: np.ndarray, shoe: np.ndarray) -> np.ndarray:
+    def _modal(self, rows: sp.csr_matrix, shapes: dict[str, np.ndarray]) -> np.ndarray:
         edges = np.concatenate([[0], np.cumsum(self.blocks)])
-        shapes = [drum] + [shoe] * (len(self.blocks) - 1)
-        return np.hstack([rows[:, a:b] @ phi for a, b, phi in zip(edges[:-1], edges[1:], shapes)])
+        return np.hstack([rows[:, a:b] @ shapes[c] for a, b, c in zip(edges[:-1], edges[1:], self.components)])
 
-    def project(self, drum: np.ndarray, shoe: np.ndarray) -> tuple[Gaps, dict[str, np.ndarray]]:
-        """Modal gaps and support matrices for drum and shoe bases (3 n_nodes x n each).
+    def project(self, shapes: dict[str, np.ndarray]) -> tuple[Gaps, dict[str, np.ndarray]]:
+        """Modal gaps and support matrices for a basis per component (``shapes[component]``:
+        3 n_nodes x n, in the component's frame; every part of a component uses its shapes).
 
         Returns
         -------
-        gaps, and the support matrices per unit stiffness by name (:meth:`supports`).
+        gaps, and the support matrices per unit stiffness by name.
         """
-        gaps = Gaps(self._modal(self.radial, drum, shoe), self._modal(self.tangential, drum, shoe),
-                    self.stiffness, self._modal(self.axial, drum, shoe))
+        gaps = Gaps(self._modal(self.radial, shapes), self._modal(self.tangential, shapes),
+                    self.stiffness, self._modal(self.axial, shapes))
         supports = {}
-        for name, rows in self.supports().items():
-            modal = self._modal(rows, drum, shoe)
+        for name, rows in self.supports.items():
+            modal = self._modal(rows, shapes)
             supports[name] = spring_matrix(modal, np.ones(len(modal)))
         return gaps, supports
 
@@ -102,46 +92,94 @@ def _node_rows(n_dofs: int, offset: int, nodes: np.ndarray, vectors: np.ndarray)
                          shape=(len(vectors), n_dofs))
 
 
-def coupling_operators(case: Case, grid: ContactGrid, drum: ComponentMesh,
-                       shoe: ComponentMesh) -> CouplingOperators:
-    """The lining, hydraulic and backing-plate springs of ``case`` on the stacked FE DOFs."""
-    angles = np.radians(case.placement.shoe_angles_deg)
-    nd, ns = 3 * drum.n_nodes, 3 * shoe.n_nodes
-    blocks = (nd,) + (ns,) * len(angles)
-    n = sum(blocks)
-    dr, dt, dz = cylindrical_rows(surface_interpolation(drum, "friction_surface", grid.centroids()),
-                                  grid.theta)
-    sr, st, sz = cylindrical_rows(surface_interpolation(shoe, "friction_surface", grid.local_points()),
-                                  grid.local_theta)
-    radial, tangential, axial = [dr], [dt], [dz]
-    for i in range(len(angles)):
-        mine = sp.diags((grid.shoe == i).astype(float))
-        radial.append(-(mine @ sr))
-        tangential.append(-(mine @ st))
-        axial.append(-(mine @ sz))
-    nodes = shoe.nodes
-    tips = {end: rib_end_face_nodes(case, nodes, end) for end in (-1, 1)}
-    tip_points = {end: nodes[ids].mean(axis=0) for end, ids in tips.items()}
-    order = np.argsort(np.mod(angles, 2 * np.pi))
-    # hydraulic cylinders: from the +end of each shoe to the -end of the next one (ccw)
-    cylinders = []
-    for a, b in zip(order, np.roll(order, -1)):
-        ra, rb = rotation_z(angles[a]), rotation_z(angles[b])
-        d = rb @ tip_points[-1] - ra @ tip_points[1]
+def _selection(rows: np.ndarray, n: int) -> sp.csr_matrix:
+    """The (n, len(rows)) matrix that puts row j of a block at row ``rows[j]``."""
+    return sp.csr_matrix((np.ones(rows.size), (rows, np.arange(rows.size))), shape=(n, rows.size))
+
+
+def _spring_rows(spring: Spring, assembly: Assembly, offsets: np.ndarray, meshes: dict[str, ComponentMesh],
+                 node_sets: dict[str, dict[str, np.ndarray]]) -> sp.csr_matrix:
+    """The elongation of one spring per unit nodal displacement, shape (1, n_dofs)."""
+    n = int(offsets[-1])
+    ends = []
+    for end in spring.ends:
+        i = assembly.index(end.part)
+        part = assembly.parts[i]
+        try:
+            ids = node_sets[part.component][end.node_set]
+        except KeyError:
+            raise ValueError(f"spring at part {end.part!r}: its component {part.component!r} has no node set "
+                             f"{end.node_set!r} ({sorted(node_sets.get(part.component, {}))})") from None
+        ends.append((int(offsets[i]), ids, meshes[part.component].nodes, part))
+    if spring.direction == "chord":
+        (o1, ids1, x1, p1), (o2, ids2, x2, p2) = ends
+        d = p2.rotation @ x2[ids2].mean(axis=0) - p1.rotation @ x1[ids1].mean(axis=0)
+        d[2] += p2.offset - p1.offset
         d /= np.linalg.norm(d)
-        cylinders.append(_node_rows(n, nd + a * ns, tips[1], -(d @ ra))
-                         + _node_rows(n, nd + b * ns, tips[-1], d @ rb))
-    # backing plate: z and theta springs to ground at three pads per shoe (shoe frame)
-    ground_z, ground_theta = [], []
-    for pad in backing_pad_nodes(case, nodes):
-        theta = np.arctan2(nodes[pad, 1].mean(), nodes[pad, 0].mean())
-        e_t = np.array([-np.sin(theta), np.cos(theta), 0.0])
-        for i in range(len(angles)):
-            ground_z.append(_node_rows(n, nd + i * ns, pad, np.array([0.0, 0.0, 1.0])))
-            ground_theta.append(_node_rows(n, nd + i * ns, pad, e_t))
-    return CouplingOperators(
-        radial=sp.hstack(radial).tocsr(), tangential=sp.hstack(tangential).tocsr(),
-        stiffness=grid.stiffness, hydraulic=sp.vstack(cylinders).tocsr(),
-        ground_z=sp.vstack(ground_z).tocsr(), ground_theta=sp.vstack(ground_theta).tocsr(), blocks=blocks,
-        axial=sp.hstack(axial).tocsr(),
-    )
+        return _node_rows(n, o1, ids1, -(d @ p1.rotation)) + _node_rows(n, o2, ids2, d @ p2.rotation)
+    ((o, ids, x, _),) = ends
+    if spring.direction == "axial":
+        return _node_rows(n, o, ids, np.array([0.0, 0.0, 1.0]))
+    theta = np.arctan2(x[ids, 1].mean(), x[ids, 0].mean())
+    return _node_rows(n, o, ids, np.array([-np.sin(theta), np.cos(theta), 0.0]))
+
+
+def coupling_operators(assembly: Assembly, grid: ContactGrid, meshes: dict[str, ComponentMesh],
+                       node_sets: dict[str, dict[str, np.ndarray]]) -> CouplingOperators:
+    """The lining springs and supports of ``assembly`` on the stacked FE DOFs of its parts.
+
+    Parameters
+    ----------
+    assembly
+        The brake.
+    grid
+        Its contact grid (:func:`brakefe.fom.contact.contact_grid`, or one with other moduli).
+    meshes
+        The mesh of each component (by component name; a part's mesh in its own frame).
+    node_sets
+        The named node sets of each component (by component name), where supports act.
+    """
+    blocks = tuple(3 * meshes[p.component].n_nodes for p in assembly.parts)
+    offsets = np.concatenate([[0], np.cumsum(blocks)])
+    m = grid.n_elements
+    rotor = np.array([assembly.index(f.rotor) for f in assembly.interfaces])[grid.interface]
+    stator = np.array([assembly.index(f.stator) for f in assembly.interfaces])[grid.interface]
+    groups = {f.group for f in assembly.interfaces}
+    if len(groups) != 1:
+        raise ValueError(f"interfaces on surface groups {sorted(groups)}: one group name is supported")
+    group = groups.pop()
+    brake_points, local_points = grid.centroids(), grid.local_points()
+    gaps: list[list[sp.csr_matrix]] = [[], [], []]
+    for i, part in enumerate(assembly.parts):
+        mesh = meshes[part.component]
+        block = None
+        for sign, mine in ((1.0, np.flatnonzero(rotor == i)), (-1.0, np.flatnonzero(stator == i))):
+            if mine.size == 0:
+                continue
+            if sign > 0:  # the rotor: the centroids taken back into its own frame
+                points = (brake_points[mine] - [0.0, 0.0, part.offset]) @ part.rotation
+                theta = grid.theta[mine] - part.angle
+            else:  # the stator carries the grid: its centroids are given in its frame
+                points, theta = local_points[mine], grid.local_theta[mine]
+            rows = cylindrical_rows(surface_interpolation(mesh, group, points), theta)
+            if mine.size < m:
+                rows = [_selection(mine, m) @ r for r in rows]
+            mine_rows = [sign * r for r in rows]
+            block = mine_rows if block is None else [b + r for b, r in zip(block, mine_rows)]
+        for out, b in zip(gaps, block or [sp.csr_matrix((m, blocks[i]))] * 3):
+            out.append(b)
+    supports = {s.term: sp.vstack([_spring_rows(spring, assembly, offsets, meshes, node_sets)
+                                   for spring in s.springs]).tocsr() for s in assembly.supports}
+    radial, tangential, axial = (sp.hstack(g).tocsr() for g in gaps)
+    return CouplingOperators(radial=radial, tangential=tangential, axial=axial, stiffness=grid.stiffness,
+                             supports=supports, blocks=blocks,
+                             components=tuple(p.component for p in assembly.parts))
+
+
+def brake_operators(case: Case, meshes: dict[str, ComponentMesh], grid: ContactGrid | None = None) -> CouplingOperators:
+    """:func:`coupling_operators` of the brake of ``case`` (:func:`brakefe.fom.brake.brake_assembly`)
+    on the component ``meshes`` (by name), its node sets found by each component's rule, on
+    ``grid`` (default: the case's uniform grid)."""
+    assembly = brake_assembly(case)
+    node_sets = {c: component(c).node_sets(case, meshes[c].nodes) for c in assembly.components}
+    return coupling_operators(assembly, contact_grid(assembly) if grid is None else grid, meshes, node_sets)

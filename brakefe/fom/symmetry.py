@@ -1,6 +1,7 @@
-"""Half-turn symmetry of the assembled two-shoe brake: the invariant subspaces of the rotation by
-pi on its FE DOFs, in which every matrix of a half-turn symmetric brake is block-diagonal (the
-reduced model's blocks: :mod:`brakefe.rom.symmetry`)."""
+"""Half-turn symmetry of an assembled brake: the invariant subspaces of the rotation by pi about
+its axis on its FE DOFs (for the drum brake: the drum turned, the two shoes swapped), in which
+every matrix of a half-turn symmetric brake is block-diagonal (the reduced model's blocks:
+:mod:`brakefe.rom.symmetry`)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+
+from brakefe.fom.assembly import Assembly
 
 __all__ = ["SYMMETRY_TOL", "HalfTurnSplit", "fe_half_turn_split"]
 
@@ -20,9 +23,9 @@ SYMMETRY_TOL = 1e-9
 class HalfTurnSplit:
     """The invariant subspaces of the half-turn rotation R on the FE DOFs of the whole brake.
 
-    R turns the drum by pi about its axis (node i -> node ``image[i]``, u_x, u_y -> -u_x, -u_y)
-    and swaps the two shoes (each in its own frame). ``in_phase`` and ``anti_phase`` are sparse
-    matrices with orthonormal columns spanning the +1 and -1 eigenspaces of R: any stiffness or
+    R turns a part that is its own image by pi about the axis (node i -> node ``image[i]``,
+    u_x, u_y -> -u_x, -u_y) and swaps parts half a turn apart (each in its own frame).
+    ``in_phase`` and ``anti_phase`` are sparse matrices with orthonormal columns spanning the +1 and -1 eigenspaces of R: any stiffness or
     mass matrix that commutes with R is block-diagonal in them, so the lowest modes of the whole
     brake are those of two half-size problems.
     """
@@ -61,38 +64,53 @@ def _signed_permutation(image: np.ndarray, sign: np.ndarray) -> tuple[sp.csr_mat
     return out[0], out[1]
 
 
-def fe_half_turn_split(drum_nodes: np.ndarray, drum_free: np.ndarray, n_shoe_dofs: int,
+def fe_half_turn_split(assembly: Assembly, meshes: dict, part_free: tuple,
                        matrices: tuple[sp.spmatrix, ...], tol: float = SYMMETRY_TOL) -> HalfTurnSplit | None:
-    """The half-turn split of a whole-brake system (drum free DOFs, then two shoes), or None.
+    """The half-turn split of a whole-brake system, or None.
 
     Parameters
     ----------
-    drum_nodes
-        Drum node coordinates [m], shape (n_nodes, 3), axis along z through the origin.
-    drum_free
-        The drum's free DOFs (3 * node + direction) in system order.
-    n_shoe_dofs
-        DOFs of one shoe (both shoes have the same mesh, each in its own frame).
+    assembly
+        The brake; the rotation by pi maps each part onto its image
+        (:meth:`~brakefe.fom.assembly.Assembly.half_turn`): a part of the same component half a
+        turn away (the same DOF in its own frame), else the part itself (its node at the
+        position turned by pi, u_x, u_y -> -u_x, -u_y).
+    meshes
+        The mesh of each component (by component name), axis along z through the origin.
+    part_free
+        Each part's free DOFs (3 * node + direction), in system order.
     matrices
         Every matrix of the system; each must commute with R to ``tol`` (relative to its largest
         entry), else None is returned (a brake that is not half-turn symmetric).
     """
     from scipy.spatial import cKDTree
 
-    scale = float(np.abs(drum_nodes).max())
-    dist, match = cKDTree(drum_nodes).query(drum_nodes * np.array([-1.0, -1.0, 1.0]),
-                                            distance_upper_bound=1e-9 * scale)
-    if not np.all(np.isfinite(dist)):
+    parts = assembly.half_turn()
+    if parts is None:
         return None
-    n_drum = 3 * drum_nodes.shape[0]
-    position = np.full(n_drum, -1)
-    position[drum_free] = np.arange(drum_free.size)
-    dof_image = (3 * match[:, None] + np.arange(3)).ravel()[drum_free]
-    if np.any(position[dof_image] < 0):
-        return None  # the clamp is not symmetric
-    image = np.concatenate([position[dof_image], drum_free.size + n_shoe_dofs + np.arange(n_shoe_dofs),
-                            drum_free.size + np.arange(n_shoe_dofs)])
-    sign = np.concatenate([np.array([-1.0, -1.0, 1.0])[drum_free % 3], np.ones(2 * n_shoe_dofs)])
+    edges = np.cumsum([0] + [f.size for f in part_free])
+    image, sign = [], []
+    for i, j in enumerate(parts):
+        free = part_free[i]
+        if j != i:
+            if not np.array_equal(free, part_free[j]):
+                return None
+            image.append(edges[j] + np.arange(free.size))
+            sign.append(np.ones(free.size))
+            continue
+        nodes = meshes[assembly.parts[i].component].nodes
+        scale = float(np.abs(nodes).max())
+        dist, match = cKDTree(nodes).query(nodes * np.array([-1.0, -1.0, 1.0]), distance_upper_bound=1e-9 * scale)
+        if not np.all(np.isfinite(dist)):
+            return None
+        position = np.full(3 * nodes.shape[0], -1)
+        position[free] = np.arange(free.size)
+        dof_image = (3 * match[:, None] + np.arange(3)).ravel()[free]
+        if np.any(position[dof_image] < 0):
+            return None  # the clamp is not symmetric
+        image.append(edges[i] + position[dof_image])
+        sign.append(np.array([-1.0, -1.0, 1.0])[free % 3])
+    image, sign = np.concatenate(image), np.concatenate(sign)
     n = image.size
     rot = sp.csr_matrix((sign, (image, np.arange(n))), shape=(n, n))
     for x in matrices:

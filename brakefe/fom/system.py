@@ -1,8 +1,8 @@
 """The assembled brake: the whole FE system without component-mode truncation.
 
-The component stiffness and mass matrices (drum clamped at its bolt holes, both shoes free) are
-stacked, and the lining, hydraulic and backing-plate springs of :mod:`brakefe.fom.spring_rows`
-are assembled on the nodal DOFs:
+The component stiffness and mass matrices of the assembly's parts (:mod:`brakefe.fom.assembly`:
+for the drum brake, the drum clamped at its bolt holes and both shoes free) are stacked, and the
+lining springs and supports of :mod:`brakefe.fom.spring_rows` are assembled on the nodal DOFs:
 
     M u'' + (K_s + k A1 + mu k B1 + k_h C1 + C0) u = 0.
 
@@ -32,9 +32,12 @@ from brakefe.affine import TERM_FACTORS, case_values, coefficient
 from brakefe.fe import pardiso
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.elasticity import assemble
+from brakefe.fe.components import component
 from brakefe.fe.modal import component_materials
+from brakefe.fom.assembly import Assembly
+from brakefe.fom.brake import brake_assembly
 from brakefe.fom.contact import ContactGrid, contact_grid
-from brakefe.fom.spring_rows import coupling_operators
+from brakefe.fom.spring_rows import CouplingOperators, coupling_operators
 from brakefe.fom.symmetry import HalfTurnSplit, fe_half_turn_split
 from brakefe.params import Case
 
@@ -43,7 +46,7 @@ __all__ = ["FullOrderSystem", "full_order_system", "full_order_eigenvalues", "li
 
 @dataclass(frozen=True, eq=False)
 class FullOrderSystem:
-    """Sparse matrices of the whole brake on its free DOFs (drum, shoe 1, shoe 2, ...).
+    """Sparse matrices of a whole brake on its free DOFs (its parts in the assembly's order).
 
     Attributes
     ----------
@@ -56,27 +59,32 @@ class FullOrderSystem:
         ``backing_theta``) [-].
     values
         The case's nominal parameter values (k; k_h, k_bz, k_bt [N/m]).
-    drum_radial, shoe_radial
-        Radial displacement of the drum surface and of each shoe's lining face at the contact
-        centroids, per free DOF, shape (M, n_dofs) (for the shoes' phases).
+    rotor_radial, stator_radial
+        Displacement across the interface of the rotor surface and of the lining face (outward
+        positive) at the contact centroids, per free DOF, shape (M, n_dofs) (for the phases).
     tangential, axial
-        Tangential and axial gaps (drum minus lining) at the contact centroids per free DOF,
+        Tangential and axial gaps (rotor minus lining) at the contact centroids per free DOF,
         shape (M, n_dofs) (for the friction damping).
     contact_area
         Contact element areas [m^2], shape (M,).
-    contact_shoe
-        Shoe index of each contact centroid, shape (M,).
+    contact_interface
+        Interface index of each contact centroid, shape (M,).
     grid
         The contact grid.
     split
         The half-turn symmetry classes of the DOFs (:func:`brakefe.fom.symmetry.fe_half_turn_split`),
         or None for a brake that is not half-turn symmetric.
-    drum_mesh, shoe_mesh
-        The component meshes (every shoe uses the shoe mesh in its own frame).
-    drum_free
-        The drum's free DOFs (3 * node + direction), the first ``drum_free.size`` system DOFs.
+    assembly
+        The brake: its parts, interfaces and supports.
+    meshes
+        The mesh of each component, by component name (each part uses its component's mesh in
+        its own frame).
+    part_free
+        Each part's free DOFs (3 * node + direction in its mesh), in system order.
+    node_sets
+        The named node sets of each component, by component name.
     masses
-        Component masses [kg] (``drum``, ``shoe``).
+        Component masses [kg], by component name.
     timings
         Wall time [s] of assembly.
     """
@@ -87,17 +95,18 @@ class FullOrderSystem:
     b1: sp.csc_matrix
     supports: dict
     values: dict
-    drum_radial: sp.csr_matrix
-    shoe_radial: sp.csr_matrix
+    rotor_radial: sp.csr_matrix
+    stator_radial: sp.csr_matrix
     tangential: sp.csr_matrix
     axial: sp.csr_matrix
     contact_area: np.ndarray
-    contact_shoe: np.ndarray
+    contact_interface: np.ndarray
     grid: ContactGrid
     split: HalfTurnSplit | None
-    drum_mesh: ComponentMesh
-    shoe_mesh: ComponentMesh
-    drum_free: np.ndarray
+    assembly: Assembly
+    meshes: dict
+    part_free: tuple
+    node_sets: dict
     masses: dict
     timings: dict
 
@@ -106,22 +115,28 @@ class FullOrderSystem:
         """Number of free DOFs."""
         return int(self.structure.shape[0])
 
+    def part_dofs(self, index: int) -> slice:
+        """The system DOFs of part ``index`` (a contiguous block)."""
+        edges = np.cumsum([0] + [f.size for f in self.part_free])
+        return slice(int(edges[index]), int(edges[index + 1]))
+
+    def component_dofs(self, component: str) -> np.ndarray:
+        """The system DOFs of every part of ``component``."""
+        return np.concatenate([np.arange(self.n_dofs)[self.part_dofs(i)]
+                               for i, p in enumerate(self.assembly.parts) if p.component == component])
+
     @property
     def free_fe_dofs(self) -> np.ndarray:
-        """Index of every free DOF among all FE DOFs (drum nodes, then each shoe's)."""
-        nd = 3 * self.drum_mesh.n_nodes
-        return np.concatenate([self.drum_free, nd + np.arange(self.n_dofs - self.drum_free.size)])
+        """Index of every free DOF among all FE DOFs (each part's nodes, in order)."""
+        sizes = [3 * self.meshes[p.component].n_nodes for p in self.assembly.parts]
+        return np.concatenate([o + f for o, f in zip(np.cumsum([0] + sizes[:-1]), self.part_free)])
 
     def dof_map(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Component (0 drum, 1.. shoe number), node (in that component's mesh) and direction
-        (0, 1, 2 = x, y, z: the drum frame for the drum, each shoe's own frame for a shoe) of
-        every free DOF, each shape (n_dofs,)."""
-        ns = 3 * self.shoe_mesh.n_nodes
-        n_shoes = (self.n_dofs - self.drum_free.size) // ns
-        local = np.concatenate([self.drum_free] + [np.arange(ns)] * n_shoes)
-        component = np.concatenate([np.zeros(self.drum_free.size, dtype=int)]
-                                   + [np.full(ns, i + 1) for i in range(n_shoes)])
-        return component, local // 3, local % 3
+        """Part (its index in the assembly), node (in that part's mesh) and direction (0, 1, 2 =
+        x, y, z in the part's own frame) of every free DOF, each shape (n_dofs,)."""
+        local = np.concatenate(self.part_free)
+        part = np.concatenate([np.full(f.size, i) for i, f in enumerate(self.part_free)])
+        return part, local // 3, local % 3
 
     @property
     def k(self) -> float:
@@ -147,30 +162,33 @@ class FullOrderSystem:
         return sp.csc_matrix(self.structure + k * self.a1 + (mu * k) * self.b1 + self.support_stiffness(k_h=k_h))
 
 
-
-def lining_fe_matrices(case: Case, ops) -> tuple[sp.csr_matrix, sp.csr_matrix]:
+def lining_fe_matrices(ops: CouplingOperators, rotation: str) -> tuple[sp.csr_matrix, sp.csr_matrix]:
     """Lining springs at k = 1 (A1) and friction per unit mu (B1) on all FE DOFs of the
-    coupling operators ``ops`` (:func:`brakefe.fom.spring_rows.coupling_operators`) [N/m]."""
+    coupling operators ``ops`` (:func:`brakefe.fom.spring_rows.coupling_operators`) [N/m], for
+    rotors turning ``rotation`` (``"ccw"`` or ``"cw"`` seen from +z)."""
     kr = sp.diags(ops.stiffness) @ ops.radial
     a1 = ops.radial.T @ kr
-    b1 = -(ops.tangential.T @ kr) * (1.0 if case.placement.rotation == "ccw" else -1.0)
+    b1 = -(ops.tangential.T @ kr) * (1.0 if rotation == "ccw" else -1.0)
     return sp.csr_matrix(a1), sp.csr_matrix(b1)
 
 
-def _radial_rows(ops, nd: int, free: np.ndarray) -> tuple[sp.csr_matrix, sp.csr_matrix]:
-    """Radial displacement of the drum surface and of the lining faces at the contact centroids
-    per free DOF (``nd``: the drum's DOFs, first in the FE numbering of ``ops``)."""
+def _contact_rows(ops: CouplingOperators, assembly: Assembly, grid: ContactGrid, free: np.ndarray) -> dict:
+    """The contact rows of a :class:`FullOrderSystem` on the free DOFs (``free``) of ``ops``:
+    the radial rows split into the rotors' columns and the stators' (sign turned: outward)."""
+    edges = np.cumsum([0] + list(ops.blocks))
+    rotors = {f.rotor for f in assembly.interfaces}
+    on_rotor = np.zeros(ops.radial.shape[1])
+    for i, p in enumerate(assembly.parts):
+        if p.name in rotors:
+            on_rotor[edges[i]:edges[i + 1]] = 1.0
     radial = ops.radial.tocsc()
-    drum = sp.hstack([radial[:, :nd], sp.csr_matrix((radial.shape[0], radial.shape[1] - nd))])
-    return sp.csr_matrix(drum)[:, free], sp.csr_matrix(drum - radial)[:, free]
-
-
-def _contact_rows(ops, grid: ContactGrid, free: np.ndarray) -> dict:
-    """The contact rows of a :class:`FullOrderSystem` on the free DOFs (``free``) of ``ops``."""
-    drum_radial, shoe_radial = _radial_rows(ops, ops.blocks[0], free)
-    return {"drum_radial": drum_radial, "shoe_radial": shoe_radial,
+    rotor = sp.csr_matrix(radial @ sp.diags(on_rotor))
+    stator = sp.csr_matrix(rotor - radial)
+    rotor.eliminate_zeros()
+    stator.eliminate_zeros()
+    return {"rotor_radial": rotor[:, free], "stator_radial": stator[:, free],
             "tangential": sp.csr_matrix(ops.tangential)[:, free], "axial": sp.csr_matrix(ops.axial)[:, free],
-            "contact_area": np.asarray(grid.area, dtype=float), "contact_shoe": grid.shoe, "grid": grid}
+            "contact_area": np.asarray(grid.area, dtype=float), "contact_interface": grid.interface, "grid": grid}
 
 
 def _mass(m: sp.spmatrix) -> float:
@@ -180,41 +198,51 @@ def _mass(m: sp.spmatrix) -> float:
     return float(ex @ (m @ ex))
 
 
-def full_order_system(case: Case, drum: ComponentMesh, shoe: ComponentMesh,
-                      grid: ContactGrid | None = None) -> FullOrderSystem:
-    """Assemble the whole brake of ``case`` on the given component meshes."""
+def full_order_system(case: Case, meshes: dict[str, ComponentMesh], grid: ContactGrid | None = None,
+                      assembly: Assembly | None = None) -> FullOrderSystem:
+    """Assemble the whole brake on the given component meshes (by component name).
+
+    Parameters
+    ----------
+    case
+        Materials, node-set rules of its components and nominal parameter values.
+    meshes
+        The mesh of every component of the assembly.
+    grid
+        The contact grid (default: the assembly's uniform grid).
+    assembly
+        The brake (default: the one ``case`` describes, :func:`brakefe.fom.brake.brake_assembly`).
+    """
     t0 = time.perf_counter()
-    grid = contact_grid(case) if grid is None else grid
-    # the two assemblies overlap in two threads (numpy releases the GIL in the element kernel):
-    # nominal meshes 9.1 -> 6.8 s
+    assembly = brake_assembly(case) if assembly is None else assembly
+    grid = contact_grid(assembly) if grid is None else grid
+    names = assembly.components
+    # the component assemblies overlap in two threads (numpy releases the GIL in the element
+    # kernel): nominal meshes 9.1 -> 6.8 s
     with ThreadPoolExecutor(max_workers=2) as pool:
-        jobs = [pool.submit(assemble, mesh, component_materials(case, name))
-                for mesh, name in ((drum, "drum"), (shoe, "shoe"))]
-        (kd, md), (ks, ms) = (job.result() for job in jobs)
-    n_shoes = len(case.placement.shoe_angles_deg)
-    ops = coupling_operators(case, grid, drum, shoe)
-    free = np.concatenate([drum.free_dofs("clamp"), kd.shape[0] + np.arange(n_shoes * ks.shape[0])])
+        jobs = [pool.submit(assemble, meshes[c], component_materials(case, c)) for c in names]
+        matrices = dict(zip(names, (job.result() for job in jobs)))
+    node_sets = {c: component(c).node_sets(case, meshes[c].nodes) for c in names}
+    ops = coupling_operators(assembly, grid, meshes, node_sets)
+    part_free = tuple(meshes[p.component].free_dofs(component(p.component).clamp) for p in assembly.parts)
+    offsets = np.cumsum([0] + list(ops.blocks[:-1]))
+    free = np.concatenate([o + f for o, f in zip(offsets, part_free)])
 
     def on_free(a: sp.spmatrix) -> sp.csc_matrix:
         return sp.csc_matrix(sp.csr_matrix(a)[free][:, free])
 
-    a1, b1 = lining_fe_matrices(case, ops)
-    supports = {name: on_free(rows.T @ rows) for name, rows in ops.supports().items()}
-    nd = kd.shape[0]
-    structure = on_free(sp.block_diag([kd] + [ks] * n_shoes))
-    mass = on_free(sp.block_diag([md] + [ms] * n_shoes))
+    a1, b1 = lining_fe_matrices(ops, assembly.rotation)
+    supports = {name: on_free(rows.T @ rows) for name, rows in ops.supports.items()}
+    structure = on_free(sp.block_diag([matrices[p.component][0] for p in assembly.parts]))
+    mass = on_free(sp.block_diag([matrices[p.component][1] for p in assembly.parts]))
     a1, b1 = on_free(a1), on_free(b1)
     t1 = time.perf_counter()
-    split = None
-    if n_shoes == 2:
-        split = fe_half_turn_split(drum.nodes, free[free < nd], ks.shape[0],
-                                   (structure, mass, a1, b1, *supports.values()))
+    split = fe_half_turn_split(assembly, meshes, part_free, (structure, mass, a1, b1, *supports.values()))
     return FullOrderSystem(
         structure=structure, mass=mass, a1=a1, b1=b1, supports=supports, values=case_values(case),
-        **_contact_rows(ops, grid, free),
-        split=split,
-        drum_mesh=drum, shoe_mesh=shoe, drum_free=free[free < nd],
-        masses={"drum": _mass(md), "shoe": _mass(ms)},
+        **_contact_rows(ops, assembly, grid, free),
+        split=split, assembly=assembly, meshes=dict(meshes), part_free=part_free, node_sets=node_sets,
+        masses={c: _mass(m) for c, (_, m) in matrices.items()},
         timings={"assemble": t1 - t0, "symmetry": time.perf_counter() - t1},
     )
 
@@ -223,15 +251,16 @@ def regridded(system: FullOrderSystem, case: Case) -> FullOrderSystem:
     """``system`` with the lining springs of ``case``'s contact grid (e.g. the doubled grid); the
     component matrices, supports and symmetry classes are kept (the classes only if the new lining
     matrices commute with the half-turn rotation as well)."""
-    grid = contact_grid(case)
-    ops = coupling_operators(case, grid, system.drum_mesh, system.shoe_mesh)
+    assembly = brake_assembly(case)
+    grid = contact_grid(assembly)
+    ops = coupling_operators(assembly, grid, system.meshes, system.node_sets)
     free = system.free_fe_dofs
-    a1, b1 = (sp.csc_matrix(x[free][:, free]) for x in lining_fe_matrices(case, ops))
+    a1, b1 = (sp.csc_matrix(x[free][:, free]) for x in lining_fe_matrices(ops, assembly.rotation))
     split = system.split
     if split is not None:
-        split = fe_half_turn_split(system.drum_mesh.nodes, system.drum_free,
-                                   (system.n_dofs - system.drum_free.size) // 2, (a1, b1))
-    return dataclasses.replace(system, a1=a1, b1=b1, **_contact_rows(ops, grid, free), split=split)
+        split = fe_half_turn_split(assembly, system.meshes, system.part_free, (a1, b1))
+    return dataclasses.replace(system, a1=a1, b1=b1, **_contact_rows(ops, assembly, grid, free), split=split,
+                               assembly=assembly)
 
 
 def full_order_eigenvalues(system: FullOrderSystem, mu: float, target_hz: float, n: int = 12,

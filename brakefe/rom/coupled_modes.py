@@ -210,6 +210,6 @@ def shoe_phases(system: FullOrderSystem, vectors: np.ndarray) -> np.ndarray:
     by the correlation of the two shoes' radial fields (:func:`brakefe.fom.contact.phase_correlation`, as
     :meth:`brakefe.rom.reductor.Reduction.phases` reads them for a component-mode model); all 0
     unless there are two shoes."""
-    if np.unique(system.contact_shoe).size != 2:
+    if np.unique(system.contact_interface).size != 2:
         return np.zeros(vectors.shape[1], dtype=int)
-    return phase_correlation(system.drum_radial, system.shoe_radial, system.contact_shoe, vectors)[0]
+    return phase_correlation(system.rotor_radial, system.stator_radial, system.contact_interface, vectors)[0]

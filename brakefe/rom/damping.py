@@ -60,8 +60,12 @@ from brakefe.params import Case
 if TYPE_CHECKING:  # a saved model's damping terms load without the FE system's modules
     from brakefe.fom.system import FullOrderSystem
 
-__all__ = ["DAMPING_FACTORS", "DampingBasis", "component_damping", "coupled_damping_basis", "damping_terms",
+__all__ = ["ZETA_D_COMPONENT", "DAMPING_FACTORS", "DampingBasis", "component_damping", "coupled_damping_basis", "damping_terms",
            "friction_damping", "friction_sums", "modal_damping"]
+
+#: The component whose modes take the damping ratio zeta_d (``damping.drum_modal_ratio``);
+#: every other component's take zeta_s (``damping.shoe_modal_ratio``).
+ZETA_D_COMPONENT = "drum"
 
 #: Damping term names and their parameters; ``damping`` is a parameter-free matrix of models
 #: read from files (``D``).
@@ -119,7 +123,8 @@ class DampingBasis:
     Attributes
     ----------
     drum_mass, shoe_mass
-        The drum's and the shoes' share of the (identity) mass [-].
+        The share of the (identity) mass [-] of the parts of :data:`ZETA_D_COMPONENT` (the
+        drum's) and of the others (the shoes').
     drum_stiffness, shoe_stiffness
         Their share of the structural stiffness [1/s^2] (without the lining springs and supports,
         which are not damped).
@@ -141,14 +146,10 @@ class DampingBasis:
     FIELDS = ("drum_mass", "drum_stiffness", "shoe_mass", "shoe_stiffness", "slope", "slip")
 
     @classmethod
-    def of_component_modes(cls, drum_omega2: np.ndarray, shoe_omega2: np.ndarray, n_shoes: int,
-                           gaps: Gaps, area: np.ndarray) -> "DampingBasis":
-        """The paper's basis: drum modes, then each shoe's, with the modal gaps ``gaps`` of the
-        contact elements of areas ``area`` [m^2]."""
-        nd, ns = drum_omega2.size, shoe_omega2.size
-        drum = np.zeros(nd + n_shoes * ns, dtype=bool)
-        drum[:nd] = True
-        w2 = np.concatenate([drum_omega2] + [shoe_omega2] * n_shoes)
+    def of_component_modes(cls, w2: np.ndarray, drum: np.ndarray, gaps: Gaps, area: np.ndarray) -> "DampingBasis":
+        """The paper's basis: each part's component modes, of eigenvalues ``w2`` [1/s^2] ((N,),
+        ``drum`` true on the coordinates of :data:`ZETA_D_COMPONENT`), with the modal gaps
+        ``gaps`` of the contact elements of areas ``area`` [m^2]."""
         slope, slip = friction_sums(gaps.tangential, gaps.axial, area)
         return cls(np.diag(drum * 1.0), np.diag(drum * w2), np.diag(~drum * 1.0), np.diag(~drum * w2),
                    slope, slip)
@@ -184,15 +185,15 @@ def damping_terms(case: Case, basis: DampingBasis) -> tuple[Term, ...]:
 def coupled_damping_basis(system: "FullOrderSystem", basis: np.ndarray,
                           structure: np.ndarray | None = None) -> DampingBasis:
     """What the damping terms of the assembled brake ``system`` on ``basis`` (M-orthonormal
-    columns, (n_dofs, N)) are made of: the drum's block of the mass and structural stiffness
-    projected on it, the shoes' the rest (the identity, and ``structure``: the projected
-    structural stiffness, computed here if not given), and the friction-damping sums of the
-    contact elements."""
-    nd = system.drum_free.size
-    x = basis[:nd]
+    columns, (n_dofs, N)) are made of: the block of the mass and structural stiffness of the
+    parts of :data:`ZETA_D_COMPONENT` projected on it, the other parts' the rest (the identity,
+    and ``structure``: the projected structural stiffness, computed here if not given), and the
+    friction-damping sums of the contact elements."""
+    own = system.component_dofs(ZETA_D_COMPONENT)
+    x = basis[own]
 
     def drum(a: sp.spmatrix) -> np.ndarray:
-        p = x.T @ (a[:nd, :nd] @ x)
+        p = x.T @ (a[own][:, own] @ x)
         return 0.5 * (p + p.T)
 
     if structure is None:

@@ -167,18 +167,24 @@ def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
     other = [f for f in fields if f not in VARIABLE_FIELDS]
     if other:
         raise ValueError(f"fields {other}: a parametric basis varies only {VARIABLE_FIELDS}")
-    nd = system.drum_free.size
+    parts = system.assembly.parts
     s = system.structure.tocsr()
-    drum = sp.csc_matrix(sp.block_diag([s[:nd, :nd], sp.csr_matrix((system.n_dofs - nd,) * 2)]))
+
+    def on_parts(name: str, block) -> sp.csc_matrix:
+        """``block(i)`` on the DOFs of every part i of component ``name``, zero elsewhere."""
+        return sp.csc_matrix(sp.block_diag([block(i) if p.component == name else
+                                            sp.csr_matrix((system.part_free[i].size,) * 2)
+                                            for i, p in enumerate(parts)]))
+
+    drum = on_parts("drum", lambda i: s[system.part_dofs(i), system.part_dofs(i)])
     if not any(f.startswith(("shoe_material.", "lining_material.")) for f in fields):
         return AffineBrake(system, {"drum": drum, "shoes": sp.csc_matrix(s - drum)}, case)
-    mesh, ns = system.shoe_mesh, 3 * system.shoe_mesh.n_nodes
-    n_shoes = (system.n_dofs - nd) // ns
+    mesh = system.meshes["shoe"]
 
     def on_shoes(region: str, material: Constitutive) -> sp.csc_matrix:
         part = dataclasses.replace(mesh, regions={region: mesh.regions[region]})
-        k, _ = assemble(part, {region: material})
-        return sp.csc_matrix(sp.block_diag([sp.csr_matrix((nd, nd))] + [k] * n_shoes))
+        k = sp.csr_matrix(assemble(part, {region: material})[0])
+        return on_parts("shoe", lambda i: k[system.part_free[i]][:, system.part_free[i]])
 
     pieces = {"drum": drum, "steel": on_shoes("steel", constitutive_for(case.shoe_material))}
     lining = constitutive_for(case.lining_material)
@@ -206,7 +212,7 @@ class ProjectedBrake:
         V^T C_s V per unit stiffness by name.
     drum_mass
         The drum's share of the mass, V^T M_drum V.
-    drum_radial, shoe_radial, tangential, axial
+    rotor_radial, stator_radial, tangential, axial
         Contact rows on V, (M, r).
     grid
         The contact grid.
@@ -221,8 +227,8 @@ class ProjectedBrake:
     b1: np.ndarray
     supports: dict
     drum_mass: np.ndarray
-    drum_radial: np.ndarray
-    shoe_radial: np.ndarray
+    rotor_radial: np.ndarray
+    stator_radial: np.ndarray
     tangential: np.ndarray
     axial: np.ndarray
     grid: ContactGrid
@@ -282,17 +288,18 @@ class ProjectedBrake:
         model = ReducedModel(AffineOperator(terms),
                              tuple((COUPLED_CLASS_LABELS[int(c)], i + 1) for i, c in enumerate(classes)),
                              values, damping=AffineOperator(damping) if damping else None)
-        contact = ContactModes(self.grid, self.drum_radial @ q, self.shoe_radial @ q)
+        contact = ContactModes(self.grid, self.rotor_radial @ q, self.stator_radial @ q)
         freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
-        phases = (np.zeros(q.shape[1], dtype=int) if np.unique(self.grid.shoe).size != 2 else
-                  phase_correlation(contact.drum_radial, contact.shoe_radial, self.grid.shoe, np.eye(q.shape[1]))[0])
+        phases = (np.zeros(q.shape[1], dtype=int) if np.unique(self.grid.interface).size != 2 else
+                  phase_correlation(contact.rotor_radial, contact.stator_radial, self.grid.interface,
+                                    np.eye(q.shape[1]))[0])
         return Reduction(model, contact), freqs, phases
 
     def arrays(self, prefix: str) -> dict:
         """Its arrays for the cache, named ``prefix + name``."""
         out = {f"{prefix}piece_{n}": p for n, p in self.pieces.items()}
         out.update({f"{prefix}support_{n}": c for n, c in self.supports.items()})
-        for name in ("a1", "b1", "drum_mass", "drum_radial", "shoe_radial", "tangential", "axial", "classes"):
+        for name in ("a1", "b1", "drum_mass", "rotor_radial", "stator_radial", "tangential", "axial", "classes"):
             out[prefix + name] = getattr(self, name)
         out[prefix + "n_modes"] = np.array(self.n_modes)
         return out
@@ -305,7 +312,7 @@ class ProjectedBrake:
         if "drum" not in pieces:
             raise KeyError("no drum piece")
         return cls(pieces, *(np.asarray(d[prefix + n]) for n in ("a1", "b1")), supports,
-                   *(np.asarray(d[prefix + n]) for n in ("drum_mass", "drum_radial", "shoe_radial", "tangential",
+                   *(np.asarray(d[prefix + n]) for n in ("drum_mass", "rotor_radial", "stator_radial", "tangential",
                                                           "axial")),
                    grid, np.asarray(d[prefix + "classes"], dtype=int), int(d[prefix + "n_modes"]))
 
@@ -420,8 +427,8 @@ def _project(brake: AffineBrake, system: FullOrderSystem, parts: list, n_keep: i
     lifted = [v if t is None else t @ v for _, t, v in parts]
     sizes = [v.shape[1] for v in lifted]
     edges = np.cumsum([0] + sizes)
-    nd = system.drum_free.size
-    drum_mass = system.mass.tocsr()[:nd, :nd]
+    own = system.component_dofs("drum")
+    drum_mass = system.mass.tocsr()[own][:, own]
 
     def blocks(apply) -> np.ndarray:
         out = np.zeros((edges[-1],) * 2)
@@ -433,9 +440,14 @@ def _project(brake: AffineBrake, system: FullOrderSystem, parts: list, n_keep: i
         p = blocks(lambda v: a @ v)
         return 0.5 * (p + p.T)
 
-    dm = blocks(lambda v: np.vstack([drum_mass @ v[:nd], np.zeros((v.shape[0] - nd, v.shape[1]))]))
+    def on_drum(v: np.ndarray) -> np.ndarray:
+        out = np.zeros_like(v)
+        out[own] = drum_mass @ v[own]
+        return out
+
+    dm = blocks(on_drum)
     rows = {n: np.column_stack([np.asarray(getattr(system, n) @ v) for v in lifted])
-            for n in ("drum_radial", "shoe_radial", "tangential", "axial")}
+            for n in ("rotor_radial", "stator_radial", "tangential", "axial")}
     classes = np.concatenate([np.full(size, sign) for (sign, _, _), size in zip(parts, sizes)])
     return ProjectedBrake(
         pieces={n: sym(k) for n, k in brake.pieces.items()}, a1=sym(system.a1), b1=blocks(lambda v: system.b1 @ v),
@@ -455,6 +467,6 @@ def exact_reduction(brake: AffineBrake, case: Case, n_modes: int
     damping = damping_terms(case, coupled_damping_basis(at, psi, model.operator.term("structure").matrix))
     if damping:
         model = dataclasses.replace(model, damping=AffineOperator(damping))
-    contact = ContactModes(at.grid, np.asarray(at.drum_radial @ psi), np.asarray(at.shoe_radial @ psi))
+    contact = ContactModes(at.grid, np.asarray(at.rotor_radial @ psi), np.asarray(at.stator_radial @ psi))
     freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
     return Reduction(model, contact), freqs, shoe_phases(at, psi), psi, info["classes"]

@@ -28,11 +28,13 @@ from brakefe.affine import AffineOperator, Term, case_values
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.modal import ComponentModes
 from brakefe.fe.store import get_modes
+from brakefe.fom.assembly import Assembly
+from brakefe.fom.brake import brake_assembly
 from brakefe.fom.contact import ContactGrid, contact_grid, phase_correlation
 from brakefe.fom.coupling import lining_matrices
-from brakefe.fom.spring_rows import coupling_operators, rotation_z
+from brakefe.fom.spring_rows import brake_operators
 from brakefe.params import Case
-from brakefe.rom.damping import DampingBasis, damping_terms
+from brakefe.rom.damping import ZETA_D_COMPONENT, DampingBasis, damping_terms
 from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 
 __all__ = [
@@ -59,43 +61,51 @@ class Reconstructs(Protocol):
 
 @dataclass(frozen=True, eq=False)
 class ContactModes:
-    """Radial modal displacements at the contact centroids, per generalised coordinate.
+    """Displacements across the friction interfaces at the contact centroids, per generalised
+    coordinate.
 
     Attributes
     ----------
     grid
         The contact elements.
-    drum_radial, shoe_radial
-        Shape (M, N): radial displacement of the drum surface and of the lining surface at each
-        centroid per unit q_j (outward positive).
+    rotor_radial, stator_radial
+        Shape (M, N): displacement of the rotor surface and of the lining surface across the
+        interface (outward positive) at each centroid per unit q_j.
     """
 
     grid: ContactGrid
-    drum_radial: np.ndarray
-    shoe_radial: np.ndarray
+    rotor_radial: np.ndarray
+    stator_radial: np.ndarray
 
     def restricted(self, index) -> "ContactModes":
         """The columns of the coordinates ``index`` (a selection or slice)."""
-        return ContactModes(self.grid, self.drum_radial[:, index], self.shoe_radial[:, index])
+        return ContactModes(self.grid, self.rotor_radial[:, index], self.stator_radial[:, index])
 
 
 @dataclass(frozen=True, eq=False)
 class Reconstruction:
-    """Component-mode coordinates back on the FE meshes (drum, then each shoe's modes)."""
+    """Component-mode coordinates back on the FE meshes (each part's modes, in the assembly's
+    order).
 
-    drum: ComponentModes
-    shoe: ComponentModes
-    shoe_angles: tuple[float, ...]
-    shoe_z: float
+    Attributes
+    ----------
+    assembly
+        The brake.
+    modes
+        The modes of each component, by component name (every part of a component has them).
+    """
+
+    assembly: Assembly
+    modes: dict
 
     def fields(self, r: np.ndarray) -> Fields:
         """Physical displacement fields of a reduced (complex) vector ``r`` (:data:`Fields`)."""
         r = np.asarray(r)
-        nd, ns = self.drum.n_modes, self.shoe.n_modes
-        shoes = [combine(self.shoe.shapes, r[nd + i * ns: nd + (i + 1) * ns])
-                 for i in range(len(self.shoe_angles))]
-        return placed_fields(self.drum.mesh.nodes, combine(self.drum.shapes, r[:nd]),
-                             self.shoe.mesh.nodes, shoes, self.shoe_angles, self.shoe_z)
+        sizes = [self.modes[p.component].n_modes for p in self.assembly.parts]
+        edges = np.cumsum([0] + sizes)
+        return placed_fields(self.assembly, {c: m.mesh for c, m in self.modes.items()},
+                             [combine(self.modes[p.component].shapes, r[a:b])
+                              for p, a, b in zip(self.assembly.parts, edges[:-1], edges[1:])])
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,8 +127,8 @@ class Reduction:
     reconstruction: Reconstructs | None = None
 
     def __post_init__(self) -> None:
-        if self.contact.drum_radial.shape[1] != self.model.n:
-            raise ValueError(f"contact data for {self.contact.drum_radial.shape[1]} coordinates, "
+        if self.contact.rotor_radial.shape[1] != self.model.n:
+            raise ValueError(f"contact data for {self.contact.rotor_radial.shape[1]} coordinates, "
                              f"the model has {self.model.n}")
 
     def fields(self, r: np.ndarray) -> Fields:
@@ -132,7 +142,7 @@ class Reduction:
         ``vectors`` (N x n, real or complex), by :func:`brakefe.fom.contact.phase_correlation` (the
         rule of :mod:`brakefe.analysis.compatibility`)."""
         c = self.contact
-        return phase_correlation(c.drum_radial, c.shoe_radial, c.grid.shoe, np.asarray(vectors), threshold)
+        return phase_correlation(c.rotor_radial, c.stator_radial, c.grid.interface, np.asarray(vectors), threshold)
 
     def restricted(self, index) -> "Reduction":
         """The reduction on the coordinates ``index`` (a selection or slice), without
@@ -149,55 +159,51 @@ def combine(shapes: np.ndarray, q: np.ndarray) -> np.ndarray:
     return (both[:, 0] + 1j * both[:, 1]).reshape(-1, 3)
 
 
-def placed_fields(drum_nodes: np.ndarray, drum_u: np.ndarray, shoe_nodes: np.ndarray,
-                  shoe_us: list[np.ndarray], shoe_angles: tuple[float, ...], shoe_z: float) -> Fields:
-    """Drum and shoe displacement fields in the drum frame: each shoe (nodes and field in its own
-    frame) turned to its angle [rad] and lifted to the lining mid-plane ``shoe_z`` [m]."""
-    out = {"drum": (drum_nodes, drum_u)}
-    for i, (angle, u) in enumerate(zip(shoe_angles, shoe_us)):
-        rot = rotation_z(angle)
-        out[f"shoe{i + 1}"] = (shoe_nodes @ rot.T + [0.0, 0.0, shoe_z], u @ rot.T)
-    return out
+def placed_fields(assembly: Assembly, meshes: dict, displacements: list[np.ndarray]) -> Fields:
+    """Each part's displacement field in the brake frame, by part name: the part's mesh
+    (``meshes[component]``) and its field ``displacements[i]`` ((n_nodes, 3), in its own frame),
+    turned and shifted to where the part sits."""
+    return {p.name: (p.placed(meshes[p.component].nodes), u if p.angle == 0.0 else u @ p.rotation.T)
+            for p, u in zip(assembly.parts, displacements)}
 
 
-def reduce_components(case: Case, drum: ComponentModes, shoe: ComponentModes,
-                      grid: ContactGrid | None = None) -> Reduction:
-    """The paper's reduction: couple the drum and the shoes of ``case`` through the lining springs
-    and supports on their component modes.
+def reduce_components(case: Case, modes: dict[str, ComponentModes], grid: ContactGrid | None = None) -> Reduction:
+    """The paper's reduction: couple the parts of the brake of ``case``
+    (:func:`brakefe.fom.brake.brake_assembly`) through the lining springs and supports on their
+    components' modes.
 
     Parameters
     ----------
     case
         Contact grid, lining, placement, supports and the nominal k, k_h.
-    drum, shoe
-        Component modes (the shoe in its own frame; every shoe uses the same modes, placed
-        rigidly at its angle), with their residual-flexibility vectors if any.
+    modes
+        Component modes by component name (each in its component's frame; every part of a
+        component uses the same modes, placed rigidly where it sits), with their
+        residual-flexibility vectors if any.
     grid
         Contact elements (default: the case's uniform grid). Non-uniform linings (pressure-
         dependent modulus, chamfers, slots with zero modulus) are grids with other ``modulus``
-        and ``thickness`` arrays, e.g. ``dataclasses.replace(contact_grid(case), modulus=...)``.
+        and ``thickness`` arrays, e.g. ``dataclasses.replace(contact_grid(brake_assembly(case)), modulus=...)``.
     """
-    grid = contact_grid(case) if grid is None else grid
-    drum, shoe = drum.augmented(), shoe.augmented()  # residual vectors act as further modes
-    gaps, supports = coupling_operators(case, grid, drum.mesh, shoe.mesh).project(drum.shapes, shoe.shapes)
-    drum_radial = np.zeros_like(gaps.radial)
-    drum_radial[:, :drum.n_modes] = gaps.radial[:, :drum.n_modes]
-    a1, b1 = lining_matrices(gaps, case.placement.rotation)
-    n_shoes = len(case.placement.shoe_angles_deg)
-    omega2 = np.concatenate([drum.omega2] + [shoe.omega2] * n_shoes)
-    labels = [("drum", i + 1) for i in range(drum.n_modes)]
-    for s in range(n_shoes):
-        labels += [(f"shoe{s + 1}", i + 1) for i in range(shoe.n_modes)]
+    assembly = brake_assembly(case)
+    grid = contact_grid(assembly) if grid is None else grid
+    modes = {c: modes[c].augmented() for c in assembly.components}  # residual vectors act as further modes
+    ops = brake_operators(case, {c: m.mesh for c, m in modes.items()}, grid)
+    gaps, supports = ops.project({c: m.shapes for c, m in modes.items()})
+    parts = assembly.parts
+    own = np.concatenate([np.full(modes[p.component].n_modes, i) for i, p in enumerate(parts)])
+    rotors = [i for i, p in enumerate(parts) if p.name in {f.rotor for f in assembly.interfaces}]
+    rotor_radial = np.where(np.isin(own, rotors)[None, :], gaps.radial, 0.0)
+    a1, b1 = lining_matrices(gaps, assembly.rotation)
+    omega2 = np.concatenate([modes[p.component].omega2 for p in parts])
+    labels = [(p.name, i + 1) for p in parts for i in range(modes[p.component].n_modes)]
     terms = (Term("modal", np.diag(omega2)), *lining_terms(a1, b1), *support_terms(supports))
-    damping = damping_terms(case, DampingBasis.of_component_modes(drum.omega2, shoe.omega2, n_shoes, gaps,
-                                                                  grid.area))
+    damped = np.array([parts[i].component == ZETA_D_COMPONENT for i in own])
+    damping = damping_terms(case, DampingBasis.of_component_modes(omega2, damped, gaps, grid.area))
     model = ReducedModel(AffineOperator(terms), tuple(labels), case_values(case),
                          damping=AffineOperator(damping) if damping else None)
-    return Reduction(
-        model, ContactModes(grid, drum_radial, drum_radial - gaps.radial),
-        Reconstruction(drum, shoe, tuple(np.radians(case.placement.shoe_angles_deg)),
-                       case.drum.ring_width / 2 + case.placement.axial_offset),
-    )
+    return Reduction(model, ContactModes(grid, rotor_radial, rotor_radial - gaps.radial),
+                     Reconstruction(assembly, modes))
 
 
 def component_reduction(
@@ -207,5 +213,4 @@ def component_reduction(
 ) -> Reduction:
     """:func:`reduce_components` on the (cached) component modes of ``case``
     (:func:`brakefe.fe.store.get_modes`, cache folder ``directory``)."""
-    drum, shoe = (get_modes(case, c, directory=directory) for c in COMPONENTS)
-    return reduce_components(case, drum, shoe)
+    return reduce_components(case, {c: get_modes(case, c, directory=directory) for c in COMPONENTS})

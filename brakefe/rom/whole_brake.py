@@ -37,7 +37,6 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.affine import AffineOperator, Term, case_values
-from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import (
@@ -51,6 +50,8 @@ from brakefe.fe.store import (
     read_npz,
     write_entry,
 )
+from brakefe.fom.assembly import Assembly
+from brakefe.fom.brake import brake_assembly
 from brakefe.fom.contact import contact_grid
 from brakefe.fom.system import full_order_system, regridded
 from brakefe.params import Case
@@ -75,8 +76,9 @@ def nested_size(n: int) -> int:
 
 #: Bump when the content or meaning of a cached reference changes (2: contact data,
 #: reconstruction, block Lanczos on the half-turn classes; 3: the model as named affine terms;
-#: 4: what the damping terms are made of, :class:`~brakefe.rom.damping.DampingBasis`).
-REFERENCE_FORMAT = 4
+#: 4: what the damping terms are made of, :class:`~brakefe.rom.damping.DampingBasis`; 5: parts,
+#: meshes and contact rows by the assembly's names).
+REFERENCE_FORMAT = 5
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,36 +87,32 @@ class CoupledReconstruction:
 
     Attributes
     ----------
-    drum_mesh, shoe_mesh
-        Component meshes.
-    drum_free
-        Free drum DOFs (the first rows of ``modes``).
+    assembly
+        The brake.
+    meshes
+        The mesh of each component, by component name.
+    part_free
+        Each part's free DOFs in its mesh, in system order (the rows of ``modes``).
     modes
-        Coupled modes on the free DOFs (drum, shoe 1, shoe 2, ...), float32, shape (n_dofs, N).
-    shoe_angles
-        Shoe angles [rad].
-    shoe_z
-        Axial position of the lining mid-plane [m].
+        Coupled modes on the free DOFs (the parts in order), float32, shape (n_dofs, N).
     """
 
-    drum_mesh: ComponentMesh
-    shoe_mesh: ComponentMesh
-    drum_free: np.ndarray
+    assembly: Assembly
+    meshes: dict
+    part_free: tuple
     modes: np.ndarray
-    shoe_angles: tuple[float, ...]
-    shoe_z: float
 
     def fields(self, r: np.ndarray) -> Fields:
         """Physical displacement fields of a reduced (complex) vector ``r``
         (:data:`brakefe.rom.reductor.Fields`)."""
         u = combine(self.modes, np.asarray(r)).reshape(-1)
-        nf = self.drum_free.size
-        drum = np.zeros(3 * self.drum_mesh.n_nodes, dtype=complex)
-        drum[self.drum_free] = u[:nf]
-        ns = 3 * self.shoe_mesh.n_nodes
-        shoes = [u[nf + i * ns: nf + (i + 1) * ns].reshape(-1, 3) for i in range(len(self.shoe_angles))]
-        return placed_fields(self.drum_mesh.nodes, drum.reshape(-1, 3), self.shoe_mesh.nodes, shoes,
-                             self.shoe_angles, self.shoe_z)
+        edges = np.cumsum([0] + [f.size for f in self.part_free])
+        out = []
+        for p, free, lo, hi in zip(self.assembly.parts, self.part_free, edges[:-1], edges[1:]):
+            field = np.zeros(3 * self.meshes[p.component].n_nodes, dtype=complex)
+            field[free] = u[lo:hi]
+            out.append(field.reshape(-1, 3))
+        return placed_fields(self.assembly, self.meshes, out)
 
 
 @dataclass(frozen=True, eq=False)
@@ -182,7 +180,7 @@ def _reduction(arrays: dict, prefix: str, case: Case, grid, reconstruction=None)
     ``prefix + key``: the stored terms, and the damping terms of the case (the cache holds what
     they are made of, so that it does not depend on the damping fields)."""
     labels = tuple((str(c), i + 1) for i, c in enumerate(arrays[prefix + "labels"]))
-    contact = ContactModes(grid, arrays[prefix + "drum_radial"], arrays[prefix + "shoe_radial"])
+    contact = ContactModes(grid, arrays[prefix + "rotor_radial"], arrays[prefix + "stator_radial"])
     meta = json.loads(str(arrays[prefix + "terms"]))
     terms = tuple(Term(m["name"], arrays[f"{prefix}term_{m['name']}"], tuple(m["factors"]), m["symmetric"])
                   for m in meta)
@@ -197,19 +195,17 @@ def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -
     return {prefix + "terms": np.array(json.dumps(meta)),
             **{f"{prefix}term_{t.name}": t.matrix for t in model.operator.terms},
             prefix + "labels": np.array([c for c, _ in model.labels]),
-            prefix + "drum_radial": np.asarray(system.drum_radial @ basis),
-            prefix + "shoe_radial": np.asarray(system.shoe_radial @ basis),
+            prefix + "rotor_radial": np.asarray(system.rotor_radial @ basis),
+            prefix + "stator_radial": np.asarray(system.stator_radial @ basis),
             **coupled_damping_basis(system, basis, model.operator.term("structure").matrix).arrays(prefix)}
 
 
-def _assemble(case: Case, arrays: dict, modes: np.ndarray, drum: ComponentMesh,
-              shoe: ComponentMesh, drum_free: np.ndarray) -> Reference:
+def _assemble(case: Case, arrays: dict, modes: np.ndarray, meshes: dict, part_free: tuple) -> Reference:
     """The Reference from its stored arrays (after a build or a cache load)."""
-    recon = CoupledReconstruction(drum, shoe, drum_free, modes,
-                                  tuple(np.radians(case.placement.shoe_angles_deg)),
-                                  case.drum.ring_width / 2 + case.placement.axial_offset)
-    reduction = _reduction(arrays, "", case, contact_grid(case), recon)
-    doubled = _reduction(arrays, "doubled_", case, contact_grid(doubled_case(case)))
+    assembly = brake_assembly(case)
+    recon = CoupledReconstruction(assembly, meshes, part_free, modes)
+    reduction = _reduction(arrays, "", case, contact_grid(assembly), recon)
+    doubled = _reduction(arrays, "doubled_", case, contact_grid(brake_assembly(doubled_case(case))))
     return Reference(reduction, arrays["frequencies_hz"], arrays["phases"], doubled,
                      json.loads(str(arrays["masses"])), json.loads(str(arrays["timings"])))
 
@@ -226,18 +222,20 @@ def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
         if str(d["inputs"]) != canonical_json(inputs) or str(d["key"]) != modal_key(inputs):
             raise ValueError("made from other inputs")
         n = int(inputs["n_modes"])
-        for name in ("frequencies_hz", "phases", "labels", "drum_radial", "terms", "doubled_terms", "values",
+        for name in ("frequencies_hz", "phases", "labels", "rotor_radial", "terms", "doubled_terms", "values",
                      *(f"{p}damping_{f}" for p in ("", "doubled_") for f in DampingBasis.FIELDS)):
             if name not in d:
                 raise ValueError(f"no {name!r}")
         for name in ("frequencies_hz", "phases", "labels"):
             if d[name].shape != (n,):
                 raise ValueError(f"{name} has shape {d[name].shape}, expected ({n},)")
-        drum, shoe = mesh_from_arrays(d, "drum_"), mesh_from_arrays(d, "shoe_")
+        assembly = brake_assembly(case)
+        meshes = {c: mesh_from_arrays(d, f"{c}_") for c in assembly.components}
+        part_free = tuple(np.asarray(d[f"free_{p.name}"]) for p in assembly.parts)
         modes = d["modes"]
-        if modes.shape[1] != n or not np.all(np.isfinite(modes)):
+        if modes.shape != (sum(f.size for f in part_free), n) or not np.all(np.isfinite(modes)):
             raise ValueError(f"coupled modes have shape {modes.shape}, expected (n_dofs, {n})")
-        return _assemble(case, d, modes, drum, shoe, d["drum_free"])
+        return _assemble(case, d, modes, meshes, part_free)
     except (KeyError, ValueError) as exc:  # ModelError is a ValueError
         raise ValueError(f"{path}: unusable reference model ({type(exc).__name__}: {exc})") from None
 
@@ -254,9 +252,9 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
 
     def build() -> Reference:
         t0 = time.perf_counter()
-        drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
+        meshes = {c: mesh_component(case, c) for c in brake_assembly(case).components}
         t_mesh = time.perf_counter() - t0
-        system = full_order_system(case, drum, shoe)
+        system = full_order_system(case, meshes)
         say(f"reference: whole brake meshed and assembled, {system.n_dofs} DOFs in "
             f"{t_mesh + sum(system.timings.values()):.1f} s; computing {n} coupled modes")
         # the doubled grid's lining, for the first-order corrections of its Ritz basis
@@ -274,7 +272,7 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
             "frequencies_hz": freqs,
             "phases": shoe_phases(system, psi),
             "masses": np.array(json.dumps(system.masses)),
-            "drum_free": system.drum_free,
+            **{f"free_{p.name}": f for p, f in zip(system.assembly.parts, system.part_free)},
         }
         t_project = time.perf_counter() - t0
         t0 = time.perf_counter()
@@ -286,9 +284,9 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         timings = {"mesh": t_mesh, **system.timings, **{f"eigen_{k}": v for k, v in info["timings"].items()},
                    "project": t_project, "doubled_grid": time.perf_counter() - t0}
         arrays["timings"] = np.array(json.dumps(timings))
-        stored.update(arrays, modes=psi.astype(np.float32), **mesh_arrays(drum, "drum_"),
-                      **mesh_arrays(shoe, "shoe_"))
-        return _assemble(case, arrays, stored["modes"], drum, shoe, system.drum_free)
+        stored.update(arrays, modes=psi.astype(np.float32),
+                      **{k: v for c, m in meshes.items() for k, v in mesh_arrays(m, f"{c}_").items()})
+        return _assemble(case, arrays, stored["modes"], meshes, system.part_free)
 
     def save(ref: Reference, path: Path) -> None:
         write_entry(path, stored, inputs)

@@ -29,6 +29,7 @@ from brakefe.analysis.design import best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.atomic import atomic_write_text, results_folder
+from brakefe.fom.brake import brake_assembly
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
 from brakefe.study.evaluation import evaluate, study_grid
@@ -211,16 +212,14 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
 
     model = st.model
     squeal, notes, shown = [], set(), []
-    elements = {"drum": st.meshes["drum"].elements}
-    for i in range(len(case.placement.shoe_angles_deg)):
-        elements[f"shoe{i + 1}"] = st.meshes["shoe"].elements
+    assembly = brake_assembly(case)
+    elements = {p.name: st.meshes[p.component].elements for p in assembly.parts}
     with BrakeViews(elements) as views:
         still = st.reduction.fields(np.zeros(model.n))
         grid = st.reduction.contact.grid
         centroids = np.column_stack([grid.radius * np.cos(grid.theta), grid.radius * np.sin(grid.theta), grid.z])
         note = views.brake(still, centroids, out / "figures" / "brake.png",
-                           f"drum, {len(case.placement.shoe_angles_deg)} shoes, {grid.n_elements} contact "
-                           "elements (orange)")
+                           f"{assembly.summary()}, {grid.n_elements} contact elements (orange)")
         brake = None if note else "figures/brake.png"
         notes.update([note] if note else [])
         for ins, row in zip(result.instabilities, rows):

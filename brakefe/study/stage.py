@@ -124,13 +124,13 @@ def model_stage(case: Case, cache: str | os.PathLike[str] | None = None) -> Mode
     if a.basis == "whole_brake":
         ref = reference_model(case, directory=cache)
         rec = ref.reduction.reconstruction
-        meshes = {"drum": rec.drum_mesh, "shoe": rec.shoe_mesh}
+        meshes = dict(rec.meshes)
         return ModelStage("whole_brake", ref.reduction, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
                           _components(meshes, ref.masses, None), None, ref)
     modes = {c: get_modes(case, c, directory=cache) for c in COMPONENTS}
-    reduction = reduce_components(case, modes["drum"], modes["shoe"])
-    doubled = reduce_components(doubled_case(case), modes["drum"], modes["shoe"])
-    top = min(modes["drum"].frequencies_hz[-1], modes["shoe"].frequencies_hz[-1])
+    reduction = reduce_components(case, modes)
+    doubled = reduce_components(doubled_case(case), modes)
+    top = min(m.frequencies_hz[-1] for m in modes.values())
     ref = reference_model(case, directory=cache) if a.full_order_modes else None
     meshes = {c: m.mesh for c, m in modes.items()}
     return ModelStage("paper", reduction, doubled, float(top), meshes,

@@ -36,6 +36,7 @@ from brakefe.analysis.matching import closest
 from brakefe.analysis.stability import StabilityResult, stability_analysis
 from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, write_entry
 from brakefe.fom.contact import contact_grid
+from brakefe.fom.brake import brake_assembly
 from brakefe.fom.system import full_order_system
 from brakefe.params import Case, CaseError, field_value, with_overrides
 from brakefe.rom.model import ReducedModel
@@ -222,7 +223,7 @@ class _Brake:
         if self._brake is None:
             rec = self.st.reference.reduction.reconstruction
             t0 = time.perf_counter()
-            system = full_order_system(self.case, rec.drum_mesh, rec.shoe_mesh, contact_grid(self.case))
+            system = full_order_system(self.case, rec.meshes)
             self._brake = affine_brake(self.case, system, self.fields)
             _log.info(f"study: whole brake assembled for its parametric basis in {time.perf_counter() - t0:.0f} s")
         return self._brake
@@ -368,7 +369,7 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
         return projected, record
 
     def load(path: Path):
-        return _read_basis(path, inputs, lambda d: (ProjectedBrake.from_arrays(d, "", contact_grid(case)),
+        return _read_basis(path, inputs, lambda d: (ProjectedBrake.from_arrays(d, "", contact_grid(brake_assembly(case))),
                                                     json.loads(str(d["record"]))))
 
     path = entry_path(cache, "study", inputs)
@@ -440,8 +441,8 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
 
     def load(p: Path):
         return _read_basis(p, inputs, lambda d: (
-            ProjectedBrake.from_arrays(d, "", contact_grid(case)),
-            ProjectedBrake.from_arrays(d, "doubled_", contact_grid(doubled_case(case)))))
+            ProjectedBrake.from_arrays(d, "", contact_grid(brake_assembly(case))),
+            ProjectedBrake.from_arrays(d, "doubled_", contact_grid(brake_assembly(doubled_case(case))))))
 
     (nominal, doubled), hit = cached(path, load, build, lambda _, p: write_entry(p, stored, inputs))
     return nominal, doubled, hit

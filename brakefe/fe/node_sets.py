@@ -1,0 +1,69 @@
+"""Named node sets of the built components: where the supports hold them.
+
+A support of the assembled brake (:mod:`brakefe.fom.assembly`) names the node sets it acts on;
+a component built from the case finds them here by geometry, in its own frame (an imported mesh
+brings its own). The shoe's (paper, section 2, Eq. 9; ASSUMED in ``geometry/README.md``):
+
+* ``rib_end_minus``, ``rib_end_plus``: the rib's end faces at shoe angles -gamma_s/2 and
+  +gamma_s/2, where the hydraulic cylinders push (a face moves as the mean of its nodes);
+* ``backing_pad_1..3``: the rib's inner edge within 3 degrees of the shoe angles -gamma_s/3, 0,
+  +gamma_s/3, where the shoe rests on the backing plate.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from brakefe.fe.component_mesh import MeshError
+from brakefe.params import Case
+
+__all__ = ["shoe_node_sets", "BACKING_PAD_HALF_WIDTH", "BACKING_PAD_ANGLES"]
+
+#: Half-width [rad] of the rib patch that forms one backing-plate pad.
+BACKING_PAD_HALF_WIDTH = np.radians(3.0)
+#: Angles of the backing-plate pads as fractions of the shoe arc gamma_s.
+BACKING_PAD_ANGLES = (-1 / 3, 0.0, 1 / 3)
+
+
+def _polar(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
+
+
+def _rib_end_face(case: Case, nodes: np.ndarray, end: int) -> np.ndarray:
+    """Nodes on the rib's end face at shoe angle ``end * gamma_s / 2`` (end = +-1)."""
+    s = case.shoe
+    r, t = _polar(nodes)
+    tip = end * np.radians(s.arc_deg) / 2
+    r_top = s.table_outer_radius - s.table_thickness
+    on = (
+        (np.abs(t - tip) < 1e-7)
+        & (r <= r_top + 1e-9)
+        & (r >= s.rib_inner_radius - 1e-9)
+        & (np.abs(nodes[:, 2]) <= s.rib_width / 2 + 1e-9)
+    )
+    found = np.flatnonzero(on)
+    if found.size < 3:
+        raise MeshError(f"shoe mesh: rib end face at {np.degrees(tip):.2f} deg has {found.size} nodes")
+    return found
+
+
+def _backing_pads(case: Case, nodes: np.ndarray) -> list[np.ndarray]:
+    """Node sets of the backing-plate pads on the rib's inner edge."""
+    s = case.shoe
+    r, t = _polar(nodes)
+    inner = np.abs(r - s.rib_inner_radius) < 1e-7
+    pads = []
+    for angle in np.radians(s.arc_deg) * np.array(BACKING_PAD_ANGLES):
+        found = np.flatnonzero(inner & (np.abs(t - angle) <= BACKING_PAD_HALF_WIDTH))
+        if found.size < 3:
+            raise MeshError(f"shoe mesh: backing pad at {np.degrees(angle):.1f} deg has {found.size} nodes")
+        pads.append(found)
+    return pads
+
+
+def shoe_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
+    """The shoe's named node sets (indices into ``nodes``, the shoe mesh in its own frame:
+    centred on +x, lining mid-plane z = 0)."""
+    out = {"rib_end_minus": _rib_end_face(case, nodes, -1), "rib_end_plus": _rib_end_face(case, nodes, 1)}
+    out.update({f"backing_pad_{i + 1}": pad for i, pad in enumerate(_backing_pads(case, nodes))})
+    return out

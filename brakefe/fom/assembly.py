@@ -1,0 +1,247 @@
+"""The brake as data: parts, friction interfaces and supports.
+
+An :class:`Assembly` is what the whole FE brake, the paper's reductor, the symmetry detection and
+the contact checks read; none of them knows what a drum or a shoe is:
+
+* **parts**: placed instances of a component (:mod:`brakefe.fe.components`: its mesh, materials,
+  boundary condition and modes), each turned about the brake axis z and shifted along it; parts
+  of one component share its mesh and its modes, each in its own frame;
+* **interfaces**: a rotor part rubbing on a stator part, with a virtual contact grid laid on a
+  parametrised surface carried by the stator (a cylinder patch for a drum lining), lining springs
+  k_n = E A_n / h along the surface normal and friction along the rotor's sliding direction;
+* **supports**: springs at named node sets of the parts (:attr:`Component.node_sets
+  <brakefe.fe.components.Component>`), between two parts or from one part to ground, grouped by
+  the affine term (:data:`brakefe.affine.TERM_FACTORS`) whose stiffness they share.
+
+The paper's drum brake is one assembly (:func:`brakefe.fom.drum_brake.drum_brake`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["Part", "CylinderPatch", "Interface", "SpringEnd", "Spring", "Support", "Assembly", "rotation_z",
+           "SPRING_DIRECTIONS"]
+
+#: How a spring's direction is given: ``chord`` (two ends: from the first end's centroid to the
+#: second's, in the brake frame), ``axial`` (+z), ``tangential`` (e_theta at the first end's
+#: centroid, in its part's frame).
+SPRING_DIRECTIONS = ("chord", "axial", "tangential")
+
+
+def rotation_z(angle: float) -> np.ndarray:
+    """Rotation matrix [3 x 3] by ``angle`` [rad] about +z."""
+    c, s = np.cos(angle), np.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+@dataclass(frozen=True)
+class Part:
+    """One placed instance of a component.
+
+    Attributes
+    ----------
+    name
+        Its name in results and fields (``"drum"``, ``"shoe1"``, ...), unique in the assembly.
+    component
+        The component it is an instance of (a key of :data:`brakefe.fe.components.COMPONENTS`).
+    angle
+        Rotation about the brake axis z from its own frame to the brake frame [rad].
+    offset
+        Shift along z after the rotation [m].
+    """
+
+    name: str
+    component: str
+    angle: float = 0.0
+    offset: float = 0.0
+
+    @property
+    def rotation(self) -> np.ndarray:
+        """Its rotation matrix (own frame -> brake frame)."""
+        return rotation_z(self.angle)
+
+    def placed(self, points: np.ndarray) -> np.ndarray:
+        """``points`` [m] (n, 3) of its own frame in the brake frame."""
+        if self.angle == 0.0 and self.offset == 0.0:
+            return np.asarray(points)
+        return np.asarray(points) @ self.rotation.T + [0.0, 0.0, self.offset]
+
+
+@dataclass(frozen=True)
+class CylinderPatch:
+    """A patch of the cylinder r = ``radius`` in a part's own frame: angles ``centre +- arc/2``,
+    axial positions ``z_centre +- width/2``, divided into ``n_theta x n_z`` contact elements.
+
+    Attributes
+    ----------
+    radius
+        Cylinder radius [m].
+    arc
+        Angular extent [rad].
+    width
+        Axial extent [m].
+    n_theta, n_z
+        Contact elements along the arc and across the width.
+    centre, z_centre
+        Centre angle [rad] and axial centre [m] in the part's frame.
+    """
+
+    radius: float
+    arc: float
+    width: float
+    n_theta: int
+    n_z: int
+    centre: float = 0.0
+    z_centre: float = 0.0
+
+    def elements(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Centroid angles [rad] and axial positions [m] (each (n_theta n_z,), theta-major) in the
+        part's frame, and the element areas [m^2]."""
+        dt, dz = self.arc / self.n_theta, self.width / self.n_z
+        t = -self.arc / 2 + dt * (np.arange(self.n_theta) + 0.5)
+        z = -self.width / 2 + dz * (np.arange(self.n_z) + 0.5)
+        tt, zz = np.meshgrid(t, z, indexing="ij")
+        return self.centre + tt.ravel(), self.z_centre + zz.ravel(), np.full(tt.size, self.radius * dt * dz)
+
+
+@dataclass(frozen=True)
+class Interface:
+    """A friction interface: the ``rotor`` part sliding on the lining of the ``stator`` part.
+
+    Attributes
+    ----------
+    name
+        Its name (``"lining1"``, ...).
+    rotor, stator
+        Names of the two parts.
+    surface
+        Where the contact grid lies, in the stator's frame.
+    modulus
+        Lining modulus across the interface E [Pa] (k_n = E A_n / h).
+    thickness
+        Lining thickness h [m].
+    group
+        The surface group, on both parts' meshes, on which the grid's points are found.
+    """
+
+    name: str
+    rotor: str
+    stator: str
+    surface: CylinderPatch
+    modulus: float
+    thickness: float
+    group: str = "friction_surface"
+
+
+@dataclass(frozen=True)
+class SpringEnd:
+    """Where a spring acts: the mean displacement of the node set ``node_set`` of ``part``."""
+
+    part: str
+    node_set: str
+
+
+@dataclass(frozen=True)
+class Spring:
+    """One spring: its elongation is d . (u_2 - u_1) between two ends, d . u_1 to ground.
+
+    Attributes
+    ----------
+    ends
+        One end (to ground) or two.
+    direction
+        One of :data:`SPRING_DIRECTIONS`.
+    """
+
+    ends: tuple[SpringEnd, ...]
+    direction: str
+
+    def __post_init__(self) -> None:
+        if self.direction not in SPRING_DIRECTIONS:
+            raise ValueError(f"spring direction = {self.direction!r}: must be one of {', '.join(SPRING_DIRECTIONS)}")
+        if len(self.ends) not in (1, 2) or (self.direction == "chord") != (len(self.ends) == 2):
+            raise ValueError(f"a {self.direction!r} spring has {len(self.ends)} ends: a chord has two, "
+                             "the others one (to ground)")
+
+
+@dataclass(frozen=True)
+class Support:
+    """Springs of one stiffness, named by their affine term (``hydraulic``, ``backing_z``, ...)."""
+
+    term: str
+    springs: tuple[Spring, ...]
+
+
+@dataclass(frozen=True)
+class Assembly:
+    """A brake: its parts, friction interfaces and supports.
+
+    Attributes
+    ----------
+    parts
+        In the order of the stacked FE degrees of freedom (and of the reduced coordinates).
+    interfaces
+        The friction interfaces, in the order of the contact grid's elements.
+    supports
+        The support springs.
+    rotation
+        Sense of the rotors' rotation seen from +z, ``"ccw"`` or ``"cw"`` (the friction's sign).
+    """
+
+    parts: tuple[Part, ...]
+    interfaces: tuple[Interface, ...]
+    supports: tuple[Support, ...]
+    rotation: str = "ccw"
+
+    def __post_init__(self) -> None:
+        names = [p.name for p in self.parts]
+        if len(set(names)) != len(names):
+            raise ValueError(f"assembly parts {names}: names must be unique")
+        for i in self.interfaces:
+            for role in ("rotor", "stator"):
+                if getattr(i, role) not in names:
+                    raise ValueError(f"interface {i.name!r}: {role} {getattr(i, role)!r} is not a part ({names})")
+        for s in self.supports:
+            for spring in s.springs:
+                for end in spring.ends:
+                    if end.part not in names:
+                        raise ValueError(f"support {s.term!r}: part {end.part!r} is not a part ({names})")
+        if self.rotation not in ("ccw", "cw"):
+            raise ValueError(f"rotation = {self.rotation!r}: must be 'ccw' or 'cw'")
+
+    @property
+    def components(self) -> tuple[str, ...]:
+        """The components of its parts, each once, in order of first appearance."""
+        return tuple(dict.fromkeys(p.component for p in self.parts))
+
+    def summary(self) -> str:
+        """Its parts in words, e.g. ``"drum, 2 x shoe"``."""
+        counts = [(c, sum(p.component == c for p in self.parts)) for c in self.components]
+        return ", ".join(c if n == 1 else f"{n} x {c}" for c, n in counts)
+
+    def index(self, name: str) -> int:
+        """Position of the part ``name`` in :attr:`parts`."""
+        return [p.name for p in self.parts].index(name)
+
+    def part(self, name: str) -> Part:
+        """The part ``name``."""
+        return self.parts[self.index(name)]
+
+    def half_turn(self, tol: float = 1e-9) -> tuple[int, ...] | None:
+        """The parts' images under the rotation by pi about z: part i -> ``image[i]``, the part of
+        the same component at its angle + pi and its offset, else the part itself (then its mesh
+        must be half-turn symmetric: :mod:`brakefe.fom.symmetry` checks the FE DOFs); None where the
+        images are not a permutation."""
+        image = []
+        for i, p in enumerate(self.parts):
+            match = [j for j, q in enumerate(self.parts)
+                     if j != i and q.component == p.component
+                     and abs(q.offset - p.offset) <= tol * max(1.0, abs(p.offset))
+                     and abs(np.angle(np.exp(1j * (q.angle - p.angle - np.pi)))) <= tol]
+            if len(match) > 1:
+                return None
+            image.append(match[0] if match else i)
+        return tuple(image) if sorted(image) == list(range(len(self.parts))) else None
