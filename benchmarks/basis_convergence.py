@@ -17,7 +17,7 @@ import numpy as np
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.params import Case, with_overrides
-from brakefe.rom.reductor import component_reduction
+from brakefe.rom.reductors.component_modes import component_reduction
 
 
 def main() -> None:

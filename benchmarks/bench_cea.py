@@ -20,7 +20,7 @@ from threadpoolctl import threadpool_limits
 from brakefe.analysis.stability import _track, eigen, stability_analysis, static_order
 from brakefe.analysis.sweeps import stiffness_sweep
 from brakefe.params import Case
-from brakefe.rom.reductor import component_reduction
+from brakefe.rom.reductors.component_modes import component_reduction
 from brakefe.rom.symmetry import half_turn_blocks
 
 

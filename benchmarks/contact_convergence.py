@@ -18,7 +18,7 @@ import numpy as np
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.store import get_modes
 from brakefe.params import Case, with_overrides
-from brakefe.rom.reductor import reduce_components
+from brakefe.rom.reductors.component_modes import reduce_components
 
 
 def main() -> None:

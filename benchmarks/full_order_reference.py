@@ -27,7 +27,7 @@ from brakefe.fe.store import get_modes
 from brakefe.fom.system import full_order_system
 from brakefe.params import Case, with_overrides
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes
-from brakefe.rom.reductor import reduce_components
+from brakefe.rom.reductors.component_modes import reduce_components
 from brakefe.study.trust import CUTOFF_RULE
 
 

@@ -131,7 +131,7 @@ def _exact_setup(case: Case, fields: list) -> None:
     from threadpoolctl import threadpool_limits
 
     from brakefe.fom.system import full_order_system
-    from brakefe.rom.parametric import affine_brake
+    from brakefe.rom.reductors.parametric import affine_brake
 
     _WORKER["blas"] = threadpool_limits(limits=1)
     rec = model_stage(case).reference.reduction.reconstruction
@@ -143,7 +143,7 @@ def _exact_point(case: Case, study: str, point: dict, mu: np.ndarray, rule: dict
     """mu_cr,min of ``point`` on its own coupled modes (its exact re-solve), as the study counts
     it; written to ``path`` (the resumable store) and returned."""
     from brakefe.atomic import atomic_write_text
-    from brakefe.rom.parametric import exact_reduction
+    from brakefe.rom.reductors.parametric import exact_reduction
     from brakefe.study.verified import point_case
 
     t0 = time.perf_counter()

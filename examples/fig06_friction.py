@@ -10,7 +10,7 @@ from common import case, parser
 from brakefe.analysis.stability import stability_analysis
 from brakefe.output.plot import plot_mu_sweep
 from brakefe.output.tables import stability_text
-from brakefe.rom.reductor import component_reduction
+from brakefe.rom.reductors.component_modes import component_reduction
 
 args = parser(__doc__.splitlines()[0]).parse_args()
 model = component_reduction(case(args)).model

@@ -9,7 +9,7 @@ from common import case, parser
 
 from brakefe.analysis.sweeps import stiffness_sweep
 from brakefe.output.plot import plot_stiffness_map
-from brakefe.rom.reductor import component_reduction
+from brakefe.rom.reductors.component_modes import component_reduction
 
 p = parser(__doc__.splitlines()[0])
 p.add_argument("--kh", type=float, default=0.0, help="hydraulic cylinder stiffness [N/m]")

@@ -11,7 +11,7 @@ from matplotlib.figure import Figure
 
 from brakefe.analysis.sensitivity import classify_near_approaches, eigenvector_sensitivity
 from brakefe.analysis.stability import static_order
-from brakefe.rom.reductor import component_reduction
+from brakefe.rom.reductors.component_modes import component_reduction
 
 args = parser(__doc__.splitlines()[0]).parse_args()
 model = component_reduction(case(args)).model

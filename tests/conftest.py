@@ -134,7 +134,7 @@ def rom_modes(component, n):
 @functools.lru_cache(maxsize=None)
 def rom_reduction(n=20, overrides=()):
     """The paper's reduction of ROM_CASE (with ``overrides``) on n modes per component."""
-    from brakefe.rom.reductor import reduce_components
+    from brakefe.rom.reductors.component_modes import reduce_components
 
     case = with_overrides(ROM_CASE, list(overrides)) if overrides else ROM_CASE
     return reduce_components(case, {"drum": rom_modes("drum", n), "shoe": rom_modes("shoe", n)})

@@ -354,7 +354,7 @@ def test_damped_brake_model_split_by_the_half_turn_equals_the_whole():
     from conftest import rom_modes as _modes
 
     from brakefe.params import with_overrides
-    from brakefe.rom.reductor import reduce_components
+    from brakefe.rom.reductors.component_modes import reduce_components
     from brakefe.rom.symmetry import half_turn_blocks
 
     case = with_overrides(CASE, ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.001",
@@ -386,7 +386,7 @@ def test_damping_parameters_sweep_like_any_affine_parameter():
 
     from brakefe.analysis.sweeps import stiffness_sweep
     from brakefe.params import with_overrides
-    from brakefe.rom.reductor import reduce_components
+    from brakefe.rom.reductors.component_modes import reduce_components
 
     damped = ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002", "damping.lining_pressure=3e5",
               "damping.sliding_speed=5"]
@@ -423,7 +423,7 @@ def test_damped_root_derivatives_equal_finite_differences():
 
     from brakefe.analysis.damped import root_derivatives
     from brakefe.params import with_overrides
-    from brakefe.rom.reductor import reduce_components
+    from brakefe.rom.reductors.component_modes import reduce_components
 
     case = with_overrides(CASE, DAMPED)
     model = reduce_components(case, {"drum": _modes("drum", 20), "shoe": _modes("shoe", 20)}).model

@@ -22,7 +22,7 @@ from brakefe.fe.modal import component_materials
 from brakefe.fom.system import full_order_eigenvalues
 from brakefe.params import with_overrides
 from brakefe.rom.coupled_modes import coupled_mode_model
-from brakefe.rom.reductor import reduce_components
+from brakefe.rom.reductors.component_modes import reduce_components
 from brakefe.rom.symmetry import half_turn_blocks
 
 CASE, RESIDUAL = FULL_ORDER, FULL_ORDER_RESIDUAL

@@ -19,7 +19,7 @@ from conftest import WHOLE_BRAKE, whole_brake_system
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fom.system import full_order_system
 from brakefe.params import with_overrides
-from brakefe.rom.parametric import affine_brake, parametric_basis
+from brakefe.rom.reductors.parametric import affine_brake, parametric_basis
 from brakefe.study.stage import model_stage
 from brakefe.study.trust import GAP_RULE
 from brakefe.study.verified import TOL, _counted, compare, point_case, study_models

@@ -16,7 +16,7 @@ from brakefe.fom.contact import (
     cylindrical_rows,
     surface_interpolation,
 )
-from brakefe.rom.reductor import reduce_components
+from brakefe.rom.reductors.component_modes import reduce_components
 
 CASE = ROM_CASE
 _modes, _model, _reduction = rom_modes, rom_model, rom_reduction

@@ -223,7 +223,7 @@ def test_any_affine_case_parameter_sweeps_without_fe_work_and_equals_a_separate_
 
     from brakefe.analysis.sweeps import stiffness_sweep
     from brakefe.params import with_overrides
-    from brakefe.rom.reductor import reduce_components
+    from brakefe.rom.reductors.component_modes import reduce_components
 
     case, drum, shoe = CASE, _modes("drum", 20), _modes("shoe", 20)
     model = reduce_components(case, {"drum": drum, "shoe": shoe}).model

@@ -15,7 +15,7 @@ from conftest import rom_reduction as _reduction
 import brakefe.analysis.stability as stability
 from brakefe.affine import AffineOperator
 from brakefe.params import with_overrides
-from brakefe.rom.reductor import reduce_components
+from brakefe.rom.reductors.component_modes import reduce_components
 from brakefe.rom.symmetry import half_turn_blocks
 
 SUPPORTED = ("supports.hydraulic_stiffness=1e6", "supports.backing_plate_stiffness_theta=1e5",

@@ -128,7 +128,7 @@ def test_affine_samples_reuse_the_base_stage_exactly():
     from conftest import ROM_CASE as CASE
     from conftest import rom_modes as _modes
 
-    from brakefe.rom.reductor import reduce_components
+    from brakefe.rom.reductors.component_modes import reduce_components
     from brakefe.uq import sample as uq_sample
 
     case = with_overrides(CASE, ["analysis.basis=paper", "analysis.full_order_modes=0"])

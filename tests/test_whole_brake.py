@@ -18,7 +18,7 @@ from brakefe.fe.modal import solve_modes
 from brakefe.fom.system import full_order_eigenvalues
 from brakefe.params import with_overrides
 from brakefe.rom.coupled_modes import REFERENCE_TOL, coupled_modes, shoe_phases
-from brakefe.rom.whole_brake import doubled_case, nested_size, reference_inputs, reference_model
+from brakefe.rom.reductors.whole_brake import doubled_case, nested_size, reference_inputs, reference_model
 
 CASE = WHOLE_BRAKE
 MU = np.linspace(0.0, 0.5, 201)

@@ -7,7 +7,7 @@ of the mode is the sign of the correlation of the two shoes' fields: +1 "in phas
 move outward together, e.g. the paper's modes 29 and 32), -1 "anti-phase" (one outward, one
 inward: modes 30 and 31), 0 where the correlation is weak (|c| < 0.5) or the shoes do not move.
 Compatible pairs share a phase; only compatible pairs can merge. The phases are read by
-:meth:`brakefe.rom.reductor.Reduction.phases` (a saved model carries those of its static modes).
+:meth:`brakefe.rom.reduction.Reduction.phases` (a saved model carries those of its static modes).
 """
 
 from __future__ import annotations

@@ -1,21 +1,19 @@
-"""The brake's reduced models: the reductors (component modes, coupled modes, parametric basis),
-the reduced model they make with its damping terms and its half-turn blocks.
+"""The brake's reduced models: the reduced model with its damping terms and half-turn blocks, the
+one interface every reductor returns, and the reductors (component modes, the whole brake's
+coupled modes, the parametric basis of a study).
 
-* :mod:`~brakefe.rom.coupled_modes` -- the whole brake's coupled modes and the reduced model on
-  them: the default model's basis (:mod:`brakefe.rom.whole_brake`) and the reference for the paper's
-  reduced model;
-* :mod:`~brakefe.rom.damping` -- damping of the reduced model: modal (material) damping and the
-  linearised friction law;
 * :mod:`~brakefe.rom.model` -- the reduced, friction-coupled modal model of the brake (Eq. 10), its
   checks and its file;
-* :mod:`~brakefe.rom.parametric` -- a parametric basis: the whole brake's coupled modes made valid
-  away from the nominal case;
-* :mod:`~brakefe.rom.reductor` -- the reductor: everything a reduced model was made from, kept apart
-  from the model itself;
+* :mod:`~brakefe.rom.damping` -- damping of the reduced model: modal (material) damping and the
+  linearised friction law;
 * :mod:`~brakefe.rom.symmetry` -- half-turn symmetry of a two-shoe brake: the reduced model splits
   into two exact blocks;
-* :mod:`~brakefe.rom.whole_brake` -- the default model of ``brakefe run``: the whole FE brake
-  projected on its own coupled modes.
+* :mod:`~brakefe.rom.coupled_modes` -- the whole brake's coupled modes and the reduced model on
+  them (the basis of :mod:`brakefe.rom.reductors.whole_brake` and of the paper's reference);
+* :mod:`~brakefe.rom.reduction` -- a reduced model with the data of its reduction: the one
+  interface every reductor returns (the model, its contact shapes, its reconstruction);
+* :mod:`~brakefe.rom.reductors` -- the reductors: ``component_modes`` (the paper's),
+  ``whole_brake`` (the default of ``brakefe run``), ``parametric`` (a study's basis).
 
 Every public name of the modules is importable from the package itself (imported on first
 use), e.g. ``from brakefe.rom import coupled_modes``.
@@ -44,37 +42,38 @@ _EXPORTS = {
     "load_model": "model",
     "lining_terms": "model",
     "support_terms": "model",
-    "SPRING_FIELDS": "parametric",
-    "MATERIAL_FIELDS": "parametric",
-    "VARIABLE_FIELDS": "parametric",
-    "POD_TOL": "parametric",
-    "AffineBrake": "parametric",
-    "affine_brake": "parametric",
-    "ProjectedBrake": "parametric",
-    "parametric_basis": "parametric",
-    "piece_coefficients": "parametric",
-    "spring_ratio": "parametric",
-    "exact_reduction": "parametric",
-    "Fields": "reductor",
-    "ContactModes": "reductor",
-    "Reconstruction": "reductor",
-    "Reduction": "reductor",
-    "reduce_components": "reductor",
-    "component_reduction": "reductor",
-    "combine": "reductor",
-    "placed_fields": "reductor",
+    "SPRING_FIELDS": "reductors.parametric",
+    "MATERIAL_FIELDS": "reductors.parametric",
+    "VARIABLE_FIELDS": "reductors.parametric",
+    "POD_TOL": "reductors.parametric",
+    "AffineBrake": "reductors.parametric",
+    "affine_brake": "reductors.parametric",
+    "ProjectedBrake": "reductors.parametric",
+    "parametric_basis": "reductors.parametric",
+    "piece_coefficients": "reductors.parametric",
+    "spring_ratio": "reductors.parametric",
+    "exact_reduction": "reductors.parametric",
+    "Fields": "reduction",
+    "Reconstructs": "reduction",
+    "ContactModes": "reduction",
+    "Reconstruction": "reductors.component_modes",
+    "Reduction": "reduction",
+    "reduce_components": "reductors.component_modes",
+    "component_reduction": "reductors.component_modes",
+    "combine": "reduction",
+    "placed_fields": "reduction",
     "SymmetryBlock": "symmetry",
     "half_turn_blocks": "symmetry",
     "SYMMETRY_TOL": "symmetry",
     "COUPLED_CLASS_LABELS": "symmetry",
-    "CoupledReconstruction": "whole_brake",
-    "Reference": "whole_brake",
-    "reference_inputs": "whole_brake",
-    "reference_model": "whole_brake",
-    "doubled_case": "whole_brake",
-    "nested_size": "whole_brake",
-    "NESTED_SHARE": "whole_brake",
-    "REFERENCE_FORMAT": "whole_brake",
+    "CoupledReconstruction": "reductors.whole_brake",
+    "Reference": "reductors.whole_brake",
+    "reference_inputs": "reductors.whole_brake",
+    "reference_model": "reductors.whole_brake",
+    "doubled_case": "reductors.whole_brake",
+    "nested_size": "reductors.whole_brake",
+    "NESTED_SHARE": "reductors.whole_brake",
+    "REFERENCE_FORMAT": "reductors.whole_brake",
 }
 
 __all__ = list(_EXPORTS)

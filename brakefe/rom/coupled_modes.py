@@ -1,5 +1,5 @@
 """The whole brake's coupled modes and the reduced model on them: the default model's basis
-(:mod:`brakefe.rom.whole_brake`) and the reference for the paper's reduced model.
+(:mod:`brakefe.rom.reductors.whole_brake`) and the reference for the paper's reduced model.
 
 * :func:`coupled_modes` computes the lowest real modes of the assembled brake
   (:class:`brakefe.fom.system.FullOrderSystem`) at mu = 0 (block Lanczos on each half-turn class)
@@ -208,7 +208,7 @@ def coupled_mode_model(system: FullOrderSystem, basis: np.ndarray,
 def shoe_phases(system: FullOrderSystem, vectors: np.ndarray) -> np.ndarray:
     """+1 (shoes in phase), -1 (anti-phase) or 0 (mixed) per column of ``vectors`` (n_dofs x n),
     by the correlation of the two shoes' radial fields (:func:`brakefe.fom.contact.phase_correlation`, as
-    :meth:`brakefe.rom.reductor.Reduction.phases` reads them for a component-mode model); all 0
+    :meth:`brakefe.rom.reduction.Reduction.phases` reads them for a component-mode model); all 0
     unless there are two shoes."""
     if np.unique(system.contact_interface).size != 2:
         return np.zeros(vectors.shape[1], dtype=int)

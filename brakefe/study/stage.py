@@ -2,7 +2,7 @@
 and outputs need (meshes, component sizes, the doubled-grid model, the whole-brake reference).
 
 ``analysis.basis = "whole_brake"`` (the default): the whole FE brake on its coupled modes,
-cached (:mod:`brakefe.rom.whole_brake`); ``"paper"``: the paper's component modes
+cached (:mod:`brakefe.rom.reductors.whole_brake`); ``"paper"``: the paper's component modes
 (:mod:`brakefe.rom.model`), checked against the whole brake when ``analysis.full_order_modes``.
 """
 
@@ -16,8 +16,9 @@ from brakefe.fe.components import COMPONENTS
 from brakefe.fe.store import get_modes
 from brakefe.params import Case
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.reductor import Reduction, reduce_components
-from brakefe.rom.whole_brake import Reference, doubled_case, reference_model
+from brakefe.rom.reduction import Reduction
+from brakefe.rom.reductors.component_modes import reduce_components
+from brakefe.rom.reductors.whole_brake import Reference, doubled_case, reference_model
 
 #: A squeal frequency is trusted up to this fraction of the lowest top component frequency
 #: (the paper: the cut-off at least twice the squeal frequency). The trust band is the model

@@ -21,8 +21,9 @@ from brakefe.analysis.compatibility import PHASE_NAMES, pair_compatibility
 from brakefe.analysis.matching import FREQ_TOL, Compared, find, pair_phase, unmatched
 from brakefe.analysis.stability import StabilityResult, stability_analysis, static_order
 from brakefe.params import Case
-from brakefe.rom.reductor import Reduction, component_reduction
-from brakefe.rom.whole_brake import NESTED_SHARE, nested_size
+from brakefe.rom.reduction import Reduction
+from brakefe.rom.reductors.component_modes import component_reduction
+from brakefe.rom.reductors.whole_brake import NESTED_SHARE, nested_size
 from brakefe.study.stage import CUTOFF_RULE, ModelStage
 
 __all__ = ["CONTACT_TOL", "BASIS_FREQ_TOL", "BASIS_MU_TOL", "GAP_RULE", "CHECK_STRIDE", "CUTOFF_RULE",

@@ -5,8 +5,8 @@ field values. Its models come from the cheapest source that is exact or whose er
 
 * fields that no basis depends on (damping, and on the paper's component modes the springs):
   the nominal model with new parameter values -- exact (``"nominal"``);
-* on the whole brake, fields that reach its coupled modes (:data:`brakefe.rom.parametric.
-  VARIABLE_FIELDS`): the parametric basis (:mod:`brakefe.rom.parametric`), whose error is
+* on the whole brake, fields that reach its coupled modes (:data:`brakefe.rom.reductors.parametric.
+  VARIABLE_FIELDS`): the parametric basis (:mod:`brakefe.rom.reductors.parametric`), whose error is
   measured against exact re-solves at check points -- the ends and the middle of every swept
   range -- and controlled: where a check differs by more than ``tol`` (relative, in mu_cr of any
   counted instability), the exact modes there join the basis as a snapshot and the points
@@ -40,7 +40,7 @@ from brakefe.fom.brake import brake_assembly
 from brakefe.fom.system import full_order_system
 from brakefe.params import Case, CaseError, field_value, with_overrides
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.parametric import (
+from brakefe.rom.reductors.parametric import (
     MATERIAL_FIELDS,
     POD_TOL,
     SPRING_FIELDS,
@@ -52,7 +52,7 @@ from brakefe.rom.parametric import (
     parametric_basis,
 )
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
-from brakefe.rom.whole_brake import reference_inputs
+from brakefe.rom.reductors.whole_brake import reference_inputs
 from brakefe.study.stage import ModelStage, model_stage
 
 __all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
@@ -411,12 +411,12 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
     """The parametric basis of a study of ``case`` whose every model stage needs it (a robustness
     study): projected on the nominal contact grid and on the doubled one (the contact check;
     with the first-order corrections of the doubled grid's lining as in
-    :func:`brakefe.rom.whole_brake.reference_model`), cached. ``halves``: case field -> half
+    :func:`brakefe.rom.reductors.whole_brake.reference_model`), cached. ``halves``: case field -> half
     range of the study; ``snapshots``: cases (as ``{field: value}``) whose exact coupled modes
     (their cached reference models) join the basis. Returns both projections and whether they
     came from the cache."""
     from brakefe.fom.system import regridded
-    from brakefe.rom.whole_brake import doubled_case, nested_size, reference_model
+    from brakefe.rom.reductors.whole_brake import doubled_case, nested_size, reference_model
 
     inputs = _stage_inputs(case, halves, list(snapshots))
     path = entry_path(cache, "stage-basis", inputs)
@@ -455,7 +455,7 @@ def parametric_stage(case: Case, st: ModelStage, bases: tuple[ProjectedBrake, Pr
     gives for it, its coupled modes and those of its doubled contact grid replaced by their Ritz
     approximations, so that the trust rule checks it as ``brakefe run`` would (no reconstruction:
     a study draws no mode shapes)."""
-    from brakefe.rom.whole_brake import Reference
+    from brakefe.rom.reductors.whole_brake import Reference
 
     red, freqs, phases = bases[0].reduction(case, point)
     doubled, _, _ = bases[1].reduction(case, point)

@@ -1,7 +1,7 @@
 """One sample of a robustness study, evaluated as ``brakefe run`` evaluates its case.
 
 A sample is the base case with its varied fields set (``section.key=value``). In a study whose
-fields reach only the whole brake's stiffness (springs, moduli: :data:`brakefe.rom.parametric.
+fields reach only the whole brake's stiffness (springs, moduli: :data:`brakefe.rom.reductors.parametric.
 VARIABLE_FIELDS`) and damping, its model stage is made on the study's parametric basis
 (:func:`brakefe.study.verified.parametric_stage`; the study checks it against exact samples).
 Otherwise its model comes
@@ -35,7 +35,7 @@ from brakefe.fe.components import check_mesh_sizes
 from brakefe.parallel import in_process
 from brakefe.params import Case, CaseError, loads_case, with_overrides
 from brakefe.rom.model import ModelError
-from brakefe.rom.whole_brake import reference_inputs
+from brakefe.rom.reductors.whole_brake import reference_inputs
 from brakefe.study.stage import ModelStage, model_stage
 from brakefe.study.verified import parametric_stage, stage_basis
 

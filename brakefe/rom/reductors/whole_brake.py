@@ -5,7 +5,7 @@ hydraulic and backing-plate spring on the FE nodes) is solved for its lowest
 ``analysis.full_order_modes`` real modes at mu = 0, by its two half-turn classes where the brake
 is symmetric (:func:`~brakefe.rom.coupled_modes.coupled_modes`). The Galerkin projection on them is
 a :class:`~brakefe.rom.model.ReducedModel` like the paper's, in a
-:class:`~brakefe.rom.reductor.Reduction` with what the analysis needs beside:
+:class:`~brakefe.rom.reduction.Reduction` with what the analysis needs beside:
 
 * contact data in coupled coordinates (radial drum and lining displacements at the contact
   centroids), so shoe phases come from the same correlation as for the paper's basis;
@@ -58,7 +58,7 @@ from brakefe.params import Case
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, enriched_modes, shoe_phases
 from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.reductor import ContactModes, Fields, Reduction, combine, placed_fields
+from brakefe.rom.reduction import ContactModes, Fields, Reduction, combine, placed_fields
 
 __all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
            "nested_size", "NESTED_SHARE", "REFERENCE_FORMAT"]
@@ -104,7 +104,7 @@ class CoupledReconstruction:
 
     def fields(self, r: np.ndarray) -> Fields:
         """Physical displacement fields of a reduced (complex) vector ``r``
-        (:data:`brakefe.rom.reductor.Fields`)."""
+        (:data:`brakefe.rom.reduction.Fields`)."""
         u = combine(self.modes, np.asarray(r)).reshape(-1)
         edges = np.cumsum([0] + [f.size for f in self.part_free])
         out = []

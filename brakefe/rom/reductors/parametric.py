@@ -1,6 +1,6 @@
 """A parametric basis: the whole brake's coupled modes made valid away from the nominal case.
 
-The coupled modes of the default model (:mod:`brakefe.rom.whole_brake`) depend on every case
+The coupled modes of the default model (:mod:`brakefe.rom.reductors.whole_brake`) depend on every case
 field that reaches the whole brake's stiffness: the lining stiffness k, the support springs, the
 Young's moduli of drum and shoe, every elastic constant of the lining. A study that varies such a
 field on the nominal modes analyses another model than a separate run at that point would (the
@@ -47,7 +47,7 @@ from brakefe.params import Case, field_value, with_overrides
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, shoe_phases
 from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms, friction_sums
 from brakefe.rom.model import ReducedModel, lining_terms, support_terms
-from brakefe.rom.reductor import ContactModes, Reduction
+from brakefe.rom.reduction import ContactModes, Reduction
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
 __all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "AffineBrake", "affine_brake",
