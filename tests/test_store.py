@@ -229,3 +229,17 @@ def test_a_full_file_system_for_the_cache_loses_no_work(tmp_path):
         assert not list((small / "cache").glob("*.npz"))
     finally:
         subprocess.run(["umount", str(small)], check=False)
+
+
+def test_every_module_of_the_cached_packages_is_in_the_key():
+    """The key's code digest reads every module of fe/, fom/ and rom/, those of their
+    subpackages (rom/reductors/) too: an edit anywhere there is a new key."""
+    from pathlib import Path
+
+    import brakefe
+    from brakefe.fe.store import cached_code_files
+
+    root = Path(brakefe.__file__).parent
+    hashed = {f.relative_to(root).as_posix() for f in cached_code_files()}
+    expected = {f.relative_to(root).as_posix() for part in ("fe", "fom", "rom") for f in (root / part).rglob("*.py")}
+    assert expected <= hashed and {"params.py", "affine.py", "rom/reductors/whole_brake.py"} <= hashed

@@ -105,6 +105,7 @@ _EXPORTS = {
     "FORMAT_VERSION": "store",
     "CacheWarning": "store",
     "cache_dir": "store",
+    "cached_code_files": "store",
     "modal_inputs": "store",
     "modal_key": "store",
     "canonical_json": "store",

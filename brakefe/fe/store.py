@@ -46,6 +46,7 @@ __all__ = [
     "FORMAT_VERSION",
     "CacheWarning",
     "cache_dir",
+    "cached_code_files",
     "modal_inputs",
     "modal_key",
     "canonical_json",
@@ -93,6 +94,14 @@ _CACHED_CODE = ("fe", "fom", "rom", "params.py", "affine.py")
 _LIBRARIES = ("numpy", "scipy", "scikit-fem", "gmsh")
 
 
+def cached_code_files() -> list[Path]:
+    """The source files whose bytes are part of every cache key: every module of ``fe/``,
+    ``fom/`` and ``rom/`` (their subpackages too) and ``params.py``, ``affine.py``."""
+    root = Path(__file__).resolve().parents[1]
+    return [f for part in _CACHED_CODE
+            for f in ([root / part] if part.endswith(".py") else sorted((root / part).rglob("*.py")))]
+
+
 @functools.lru_cache(maxsize=1)
 def software() -> dict[str, str]:
     """What computes a cache entry: brakefe's version, the sha256 of the source of its FE and
@@ -103,10 +112,8 @@ def software() -> dict[str, str]:
 
     root = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    for part in _CACHED_CODE:
-        files = [root / part] if part.endswith(".py") else sorted((root / part).glob("*.py"))
-        for f in files:
-            digest.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    for f in cached_code_files():
+        digest.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
     out = {"brakefe": __version__, "code_sha256": digest.hexdigest()}
     for name in _LIBRARIES:
         try:
