@@ -72,7 +72,7 @@ def test_a_missing_node_set_is_named():
         _operators(a)
 
 
-def _rigid(assembly: Assembly, ops, motion) -> np.ndarray:
+def _rigid(assembly: Assembly, motion) -> np.ndarray:
     """Nodal displacements (each part in its own frame) of one rigid motion of the whole brake,
     ``motion(points) -> displacement`` in the brake frame."""
     u = []
@@ -91,12 +91,12 @@ def test_a_rigid_motion_of_the_whole_brake_strains_no_lining_and_no_cylinder():
     a = brake_assembly(CASE)
     ops = _operators(a)
     for direction in ([1.0, 0.0, 0.0], [0.3, -0.7, 0.5]):
-        u = _rigid(a, ops, lambda x: np.tile(direction, (len(x), 1)))
+        u = _rigid(a, lambda x: np.tile(direction, (len(x), 1)))
         for name in ("radial", "tangential", "axial"):
             assert np.abs(getattr(ops, name) @ u).max() < 1e-12, name
         assert np.abs(ops.supports["hydraulic"] @ u).max() < 1e-12
-    spin = _rigid(a, ops, lambda x: np.column_stack([-x[:, 1], x[:, 0], np.zeros(len(x))]))
-    mismatch = ops.radial @ _rigid(a, ops, lambda x: x)
+    spin = _rigid(a, lambda x: np.column_stack([-x[:, 1], x[:, 0], np.zeros(len(x))]))
+    mismatch = ops.radial @ _rigid(a, lambda x: x)
     np.testing.assert_allclose(ops.tangential @ spin, mismatch, rtol=0, atol=1e-12)
     assert 0 < np.abs(mismatch).max() < 1e-5 * CASE.drum.inner_radius
     assert np.abs(ops.axial @ spin).max() < 1e-12 and np.abs(ops.supports["hydraulic"] @ spin).max() < 1e-12

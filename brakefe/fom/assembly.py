@@ -217,6 +217,12 @@ class Assembly:
         """The components of its parts, each once, in order of first appearance."""
         return tuple(dict.fromkeys(p.component for p in self.parts))
 
+    @property
+    def rotors(self) -> frozenset[str]:
+        """Names of the parts that are the rotor of some interface (their surface moves under the
+        lining: the rotor side of every gap)."""
+        return frozenset(f.rotor for f in self.interfaces)
+
     def summary(self) -> str:
         """Its parts in words, e.g. ``"drum, 2 x shoe"``."""
         counts = [(c, sum(p.component == c for p in self.parts)) for c in self.components]

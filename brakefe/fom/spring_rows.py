@@ -31,7 +31,7 @@ from brakefe.fom.contact import ContactGrid, contact_grid
 from brakefe.fom.coupling import Gaps, spring_matrix
 from brakefe.params import Case
 
-__all__ = ["CouplingOperators", "coupling_operators", "brake_operators"]
+__all__ = ["CouplingOperators", "coupling_operators", "brake_operators", "component_node_sets"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -181,5 +181,11 @@ def brake_operators(case: Case, meshes: dict[str, ComponentMesh], grid: ContactG
     on the component ``meshes`` (by name), its node sets found by each component's rule, on
     ``grid`` (default: the case's uniform grid)."""
     assembly = brake_assembly(case)
-    node_sets = {c: component(c).node_sets(case, meshes[c].nodes) for c in assembly.components}
-    return coupling_operators(assembly, contact_grid(assembly) if grid is None else grid, meshes, node_sets)
+    return coupling_operators(assembly, contact_grid(assembly) if grid is None else grid, meshes,
+                              component_node_sets(case, assembly, meshes))
+
+
+def component_node_sets(case: Case, assembly: Assembly, meshes: dict[str, ComponentMesh]) -> dict:
+    """The named node sets of every component of ``assembly`` (by component name), found on its
+    mesh by the component's rule (:attr:`brakefe.fe.components.Component.node_sets`)."""
+    return {c: component(c).node_sets(case, meshes[c].nodes) for c in assembly.components}

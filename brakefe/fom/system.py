@@ -37,7 +37,7 @@ from brakefe.fe.modal import component_materials
 from brakefe.fom.assembly import Assembly
 from brakefe.fom.brake import brake_assembly
 from brakefe.fom.contact import ContactGrid, contact_grid
-from brakefe.fom.spring_rows import CouplingOperators, coupling_operators
+from brakefe.fom.spring_rows import CouplingOperators, component_node_sets, coupling_operators
 from brakefe.fom.symmetry import HalfTurnSplit, fe_half_turn_split
 from brakefe.params import Case
 
@@ -122,8 +122,8 @@ class FullOrderSystem:
 
     def component_dofs(self, component: str) -> np.ndarray:
         """The system DOFs of every part of ``component``."""
-        return np.concatenate([np.arange(self.n_dofs)[self.part_dofs(i)]
-                               for i, p in enumerate(self.assembly.parts) if p.component == component])
+        blocks = [self.part_dofs(i) for i, p in enumerate(self.assembly.parts) if p.component == component]
+        return np.concatenate([np.arange(b.start, b.stop) for b in blocks])
 
     @property
     def free_fe_dofs(self) -> np.ndarray:
@@ -176,10 +176,9 @@ def _contact_rows(ops: CouplingOperators, assembly: Assembly, grid: ContactGrid,
     """The contact rows of a :class:`FullOrderSystem` on the free DOFs (``free``) of ``ops``:
     the radial rows split into the rotors' columns and the stators' (sign turned: outward)."""
     edges = np.cumsum([0] + list(ops.blocks))
-    rotors = {f.rotor for f in assembly.interfaces}
     on_rotor = np.zeros(ops.radial.shape[1])
     for i, p in enumerate(assembly.parts):
-        if p.name in rotors:
+        if p.name in assembly.rotors:
             on_rotor[edges[i]:edges[i + 1]] = 1.0
     radial = ops.radial.tocsc()
     rotor = sp.csr_matrix(radial @ sp.diags(on_rotor))
@@ -222,7 +221,7 @@ def full_order_system(case: Case, meshes: dict[str, ComponentMesh], grid: Contac
     with ThreadPoolExecutor(max_workers=2) as pool:
         jobs = [pool.submit(assemble, meshes[c], component_materials(case, c)) for c in names]
         matrices = dict(zip(names, (job.result() for job in jobs)))
-    node_sets = {c: component(c).node_sets(case, meshes[c].nodes) for c in names}
+    node_sets = component_node_sets(case, assembly, meshes)
     ops = coupling_operators(assembly, grid, meshes, node_sets)
     part_free = tuple(meshes[p.component].free_dofs(component(p.component).clamp) for p in assembly.parts)
     offsets = np.cumsum([0] + list(ops.blocks[:-1]))

@@ -82,7 +82,7 @@ def reduce_components(case: Case, modes: dict[str, ComponentModes], grid: Contac
     gaps, supports = ops.project({c: m.shapes for c, m in modes.items()})
     parts = assembly.parts
     own = np.concatenate([np.full(modes[p.component].n_modes, i) for i, p in enumerate(parts)])
-    rotors = [i for i, p in enumerate(parts) if p.name in {f.rotor for f in assembly.interfaces}]
+    rotors = [i for i, p in enumerate(parts) if p.name in assembly.rotors]
     rotor_radial = np.where(np.isin(own, rotors)[None, :], gaps.radial, 0.0)
     a1, b1 = lining_matrices(gaps, assembly.rotation)
     omega2 = np.concatenate([modes[p.component].omega2 for p in parts])

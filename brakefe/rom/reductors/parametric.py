@@ -45,7 +45,7 @@ from brakefe.fom.contact import ContactGrid, phase_correlation
 from brakefe.fom.system import FullOrderSystem
 from brakefe.params import Case, field_value, with_overrides
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, shoe_phases
-from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms, friction_sums
+from brakefe.rom.damping import ZETA_D_COMPONENT, DampingBasis, coupled_damping_basis, damping_terms, friction_sums
 from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 from brakefe.rom.reduction import ContactModes, Reduction
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
@@ -427,7 +427,7 @@ def _project(brake: AffineBrake, system: FullOrderSystem, parts: list, n_keep: i
     lifted = [v if t is None else t @ v for _, t, v in parts]
     sizes = [v.shape[1] for v in lifted]
     edges = np.cumsum([0] + sizes)
-    own = system.component_dofs("drum")
+    own = system.component_dofs(ZETA_D_COMPONENT)  # the damping basis' share, as rom.damping takes it
     drum_mass = system.mass.tocsr()[own][:, own]
 
     def blocks(apply) -> np.ndarray:
