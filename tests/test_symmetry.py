@@ -45,6 +45,27 @@ def test_blocks_are_orthonormal_and_split_k_exactly():
         np.testing.assert_allclose(s_split, s_whole, atol=1e-9 * np.abs(s_whole).max())
 
 
+def test_the_split_reads_the_parts_from_the_labels_not_their_names():
+    """Parts renamed and their coordinates reordered: the same two blocks (the twin parts are
+    the two that carry the same modes, whatever they are called)."""
+    model = _model(overrides=SUPPORTED)
+    names = {"drum": "rotor", "shoe1": "stator_a", "shoe2": "stator_b"}
+    part = np.array([c for c, _ in model.labels])
+    order = np.concatenate([np.flatnonzero(part == "shoe2"), np.flatnonzero(part == "drum"),
+                            np.flatnonzero(part == "shoe1")])
+    t = np.eye(model.n)[:, order]
+    renamed = dataclasses.replace(model, operator=model.operator.transformed(t),
+                                  labels=tuple((names[model.labels[i][0]], model.labels[i][1]) for i in order))
+    blocks, reference = half_turn_blocks(renamed), half_turn_blocks(model)
+    assert blocks is not None
+    assert [b.model.n for b in blocks] == [b.model.n for b in reference]
+    assert {c for b in blocks for c, _ in b.model.labels} == {"rotor", "stator_a+stator_b_in_phase",
+                                                              "stator_a+stator_b_anti_phase"}
+    for b, r in zip(blocks, reference):
+        s, s_ref = (np.sort_complex(sla.eigvals(x.model.stiffness(0.3, 1.0, 1e6))) for x in (b, r))
+        np.testing.assert_allclose(s, s_ref, atol=1e-9 * np.abs(s_ref).max())
+
+
 def test_block_names_are_the_shoe_phases_of_fig_8():
     model = _model()
     for b in half_turn_blocks(model):

@@ -1,26 +1,31 @@
-"""Half-turn symmetry of a two-shoe brake: the reduced model splits into two exact blocks.
+"""Half-turn symmetry of a brake: the reduced model splits into two exact blocks.
 
-With the two shoes at 180 degrees to each other (the same shoe modes, turned by pi) and a drum
-mesh that is itself half-turn symmetric, the rotation R by pi about the drum axis maps the brake
-onto itself and the friction direction onto itself. In modal coordinates R is the involution
+Where the brake's parts are images of each other under the rotation R by pi about its axis
+(the paper's two shoes at 180 degrees: the same shoe modes, turned by pi) and every other part is
+its own image (a drum mesh that is itself half-turn symmetric), R maps the brake and the
+friction direction onto themselves. In modal coordinates R is the involution
 
-    P q = (p * q_drum, q_shoe2, q_shoe1),   p_i = +1 or -1 (drum mode i even or odd under R),
+    P q = (p * q_own, q_b, q_a),   p_i = +1 or -1 (mode i of a part that is its own image even or
+                                   odd under R; (a, b) each pair of twin parts),
 
 and every part of K (A1, B1, C1, C0, diag(omega2)) commutes with P. In the orthonormal basis of
 the +1 and -1 eigenspaces of P, K(mu, k, k_h) is block-diagonal for every parameter value:
 
-* ``in_phase``: even drum modes and (q_shoe1 + q_shoe2) / sqrt 2 -- both shoes move alike in their
-  own frames, so their radial displacements are in phase;
-* ``anti_phase``: odd drum modes and (q_shoe1 - q_shoe2) / sqrt 2.
+* ``in_phase``: even modes of the parts that are their own images and (q_a + q_b) / sqrt 2 --
+  both twins (the shoes) move alike in their own frames, so their radial displacements are in
+  phase;
+* ``anti_phase``: odd modes and (q_a - q_b) / sqrt 2.
 
 Modes of different blocks cannot couple at any mu: they cross instead of merging, which is the
 paper's mode-compatibility rule (section 3.1, Fig. 8) as an exact property. Two 75 x 75 eigen-
 solves cost about a quarter of one 150 x 150 solve.
 
-The drum parities are read off the lining matrix (drum-shoe coupling rows of the two shoes are
-equal or opposite), then the commutation is verified on every matrix; a model that is not
-symmetric to ``tol`` (other shoe angles, an odd number of bolt holes, a saved model without
-labels) is analysed whole.
+The model says which parts are twins by its labels (two parts carrying the same modes); the
+parities are read off the lining matrix (the coupling rows to the two twins are equal or
+opposite), then the commutation is verified on every matrix: a model that is not symmetric to
+``tol`` (other shoe angles, an odd number of bolt holes, a saved model without labels) is
+analysed whole. The whole-brake coupled modes carry their class in their labels
+(:data:`COUPLED_CLASS_LABELS`, from the assembly's half turn on the FE DOFs).
 """
 
 from __future__ import annotations
@@ -42,7 +47,7 @@ class SymmetryBlock:
     Attributes
     ----------
     name
-        ``"in_phase"`` or ``"anti_phase"`` (the shoes' radial motion).
+        ``"in_phase"`` or ``"anti_phase"`` (the twin parts' radial motion).
     basis
         Orthonormal columns T, shape (N, n_block): q = T q_block.
     model
@@ -54,15 +59,27 @@ class SymmetryBlock:
     model: ReducedModel
 
 
-def _shoe_slices(model: ReducedModel) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-    comp = np.array([c for c, _ in model.labels])
-    drum, s1, s2 = (np.flatnonzero(comp == c) for c in ("drum", "shoe1", "shoe2"))
-    if s1.size == 0 or s1.size != s2.size or drum.size + 2 * s1.size != model.n:
-        return None
+def _part_coordinates(model: ReducedModel) -> tuple[np.ndarray, list[tuple[np.ndarray, np.ndarray]]] | None:
+    """The model's coordinates as the half turn moves them, read from its labels: the
+    coordinates of the parts that map onto themselves, and the (a, b) coordinates of each pair
+    of twin parts (two parts carrying the same modes: mode numbers and omega^2; a, b in the order
+    of their names), which swap.
+    None where no part has a twin, or more than two parts share their modes (which of them swap
+    is then not in the labels: the model is analysed whole)."""
+    parts: dict[str, list[int]] = {}
+    for i, (name, _) in enumerate(model.labels):
+        parts.setdefault(name, []).append(i)
     num = np.array([i for _, i in model.labels])
-    if not np.array_equal(num[s1], num[s2]) or not np.array_equal(model.omega2[s1], model.omega2[s2]):
+    twins: dict[tuple, list[str]] = {}
+    for name, idx in parts.items():
+        twins.setdefault((tuple(num[idx]), tuple(model.omega2[idx])), []).append(name)
+    if any(len(names) > 2 for names in twins.values()):
         return None
-    return drum, s1, s2
+    pairs = [tuple(np.array(parts[n]) for n in sorted(names)) for names in twins.values() if len(names) == 2]
+    if not pairs:
+        return None
+    own = np.array(sorted(i for names in twins.values() if len(names) == 1 for i in parts[names[0]]), dtype=int)
+    return own, pairs
 
 
 def _matrices(model: ReducedModel):
@@ -108,35 +125,38 @@ def half_turn_blocks(model: ReducedModel, tol: float = SYMMETRY_TOL) -> tuple[Sy
     Parameters
     ----------
     model
-        A reduced model whose labels name ``drum``, ``shoe1`` and ``shoe2`` coordinates, or
-        coupled modes labelled by class (:data:`COUPLED_CLASS_LABELS`).
+        A reduced model whose labels name each coordinate's part (twin parts carry the same
+        modes), or coupled modes labelled by class (:data:`COUPLED_CLASS_LABELS`).
     tol
         Accepted relative commutation error of every matrix with the rotation.
     """
     by_class = _coupled_blocks(model, tol)
     if by_class is not None:
         return by_class
-    parts = _shoe_slices(model)
-    if parts is None:
+    found = _part_coordinates(model)
+    if found is None:
         return None
-    drum, s1, s2 = parts
-    coupling = model.a1[np.ix_(drum, s1)], model.a1[np.ix_(drum, s2)]
+    own, pairs = found
+    a, b = (np.concatenate(side) for side in zip(*pairs))
+    coupling = model.a1[np.ix_(own, a)], model.a1[np.ix_(own, b)]
     parity = np.where(np.sum(coupling[0] * coupling[1], axis=1) < 0, -1.0, 1.0)
     p = np.zeros((model.n, model.n))
-    p[drum, drum] = parity
-    p[s1, s2] = p[s2, s1] = 1.0
+    p[own, own] = parity
+    p[a, b] = p[b, a] = 1.0
     if max(_violation(p, m) for m in _matrices(model)) > tol:
         return None
+    pair_names = [f"{model.labels[x[0]][0]}+{model.labels[y[0]][0]}" for x, y in pairs]
+    pair_of = np.concatenate([np.full(x.size, k) for k, (x, _) in enumerate(pairs)])
     blocks = []
     for name, sign in (("in_phase", 1.0), ("anti_phase", -1.0)):
-        own = drum[parity == sign]
-        t = np.zeros((model.n, own.size + s1.size))
-        t[own, np.arange(own.size)] = 1.0
-        cols = own.size + np.arange(s1.size)
-        t[s1, cols] = 1.0 / np.sqrt(2.0)
-        t[s2, cols] = sign / np.sqrt(2.0)
-        labels = tuple(model.labels[i] for i in own) + tuple(
-            (f"shoes_{name}", i) for _, i in (model.labels[j] for j in s1))
+        mine = own[parity == sign]
+        t = np.zeros((model.n, mine.size + a.size))
+        t[mine, np.arange(mine.size)] = 1.0
+        cols = mine.size + np.arange(a.size)
+        t[a, cols] = 1.0 / np.sqrt(2.0)
+        t[b, cols] = sign / np.sqrt(2.0)
+        labels = tuple(model.labels[i] for i in mine) + tuple(
+            (f"{pair_names[k]}_{name}", model.labels[j][1]) for k, j in zip(pair_of, a))
         sub = ReducedModel(model.operator.transformed(t), labels, model.values,
                            damping=None if model.damping is None else model.damping.transformed(t))
         blocks.append(SymmetryBlock(name, t, sub))
