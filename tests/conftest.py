@@ -3,7 +3,16 @@
 from __future__ import annotations
 
 import functools
+import os
 from pathlib import Path
+
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    # Each of the suite's pytest-xdist workers (pyproject.toml) on one core: with threaded BLAS and
+    # PARDISO in two workers on two cores the threads contend (the suite took 195 s, against 121 s
+    # single-threaded; the small dense problems of most tests gain nothing from a second thread).
+    # Set before numpy loads its BLAS; a subprocess a test starts inherits it.
+    for _var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+        os.environ.setdefault(_var, "1")
 
 import numpy as np
 import pytest
