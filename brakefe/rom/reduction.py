@@ -19,7 +19,7 @@ parametric basis of a study.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -27,7 +27,10 @@ from brakefe.fom.assembly import Assembly
 from brakefe.fom.contact import ContactGrid, phase_correlation
 from brakefe.rom.model import ReducedModel
 
-__all__ = ["Fields", "Reconstructs", "ContactModes", "Reduction", "combine", "placed_fields"]
+if TYPE_CHECKING:  # a saved model loads without the FE system's modules
+    from brakefe.fom.system import FullOrderSystem
+
+__all__ = ["Fields", "Reconstructs", "ContactModes", "Reduction", "combine", "placed_fields", "contact_modes"]
 
 
 #: Displacement fields by part name (``drum``, ``shoe1``, ...): (nodes (n, 3) [m] in the brake
@@ -53,15 +56,29 @@ class ContactModes:
     rotor_radial, stator_radial
         Shape (M, N): displacement of the rotor surface and of the lining surface across the
         interface (outward positive) at each centroid per unit q_j.
+    tangential, axial
+        Shape (M, N): rotor minus lining displacement along the sliding direction (e_theta,
+        counter-clockwise positive) and along the axis at each centroid per unit q_j (the
+        nonlinear contact forces of :mod:`brakefe.analysis.transient`); None where a reductor
+        keeps them not (the doubled-grid check models).
     """
 
     grid: ContactGrid
     rotor_radial: np.ndarray
     stator_radial: np.ndarray
+    tangential: np.ndarray | None = None
+    axial: np.ndarray | None = None
+
+    @property
+    def gap(self) -> np.ndarray:
+        """Rotor minus lining radial displacement (M, N): the opening of each contact element per
+        unit q_j."""
+        return self.rotor_radial - self.stator_radial
 
     def restricted(self, index) -> "ContactModes":
         """The columns of the coordinates ``index`` (a selection or slice)."""
-        return ContactModes(self.grid, self.rotor_radial[:, index], self.stator_radial[:, index])
+        return ContactModes(self.grid, *(None if a is None else a[:, index] for a in
+                                         (self.rotor_radial, self.stator_radial, self.tangential, self.axial)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -104,6 +121,13 @@ class Reduction:
         """The reduction on the coordinates ``index`` (a selection or slice), without
         reconstruction."""
         return Reduction(self.model.restricted(index), self.contact.restricted(index))
+
+
+def contact_modes(system: "FullOrderSystem", basis: np.ndarray) -> ContactModes:
+    """The contact rows of the assembled brake ``system`` on the columns of ``basis``
+    ((n_dofs, N)): radial on both sides, tangential and axial."""
+    return ContactModes(system.grid, *(np.asarray(rows @ basis) for rows in (
+        system.rotor_radial, system.stator_radial, system.tangential, system.axial)))
 
 
 def combine(shapes: np.ndarray, q: np.ndarray) -> np.ndarray:

@@ -92,7 +92,7 @@ def reduce_components(case: Case, modes: dict[str, ComponentModes], grid: Contac
     damping = damping_terms(case, DampingBasis.of_component_modes(omega2, damped, gaps, grid.area))
     model = ReducedModel(AffineOperator(terms), tuple(labels), case_values(case),
                          damping=AffineOperator(damping) if damping else None)
-    return Reduction(model, ContactModes(grid, rotor_radial, rotor_radial - gaps.radial),
+    return Reduction(model, ContactModes(grid, rotor_radial, rotor_radial - gaps.radial, gaps.tangential, gaps.axial),
                      Reconstruction(assembly, modes))
 
 

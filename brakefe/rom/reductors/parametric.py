@@ -47,7 +47,7 @@ from brakefe.params import Case, field_value, with_overrides
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, shoe_phases
 from brakefe.rom.damping import ZETA_D_COMPONENT, DampingBasis, coupled_damping_basis, damping_terms, friction_sums
 from brakefe.rom.model import ReducedModel, lining_terms, support_terms
-from brakefe.rom.reduction import ContactModes, Reduction
+from brakefe.rom.reduction import ContactModes, Reduction, contact_modes
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
 __all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "AffineBrake", "affine_brake",
@@ -288,7 +288,7 @@ class ProjectedBrake:
         model = ReducedModel(AffineOperator(terms),
                              tuple((COUPLED_CLASS_LABELS[int(c)], i + 1) for i, c in enumerate(classes)),
                              values, damping=AffineOperator(damping) if damping else None)
-        contact = ContactModes(self.grid, self.rotor_radial @ q, self.stator_radial @ q)
+        contact = ContactModes(self.grid, self.rotor_radial @ q, self.stator_radial @ q, tangential, axial)
         freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
         phases = (np.zeros(q.shape[1], dtype=int) if np.unique(self.grid.interface).size != 2 else
                   phase_correlation(contact.rotor_radial, contact.stator_radial, self.grid.interface,
@@ -467,6 +467,6 @@ def exact_reduction(brake: AffineBrake, case: Case, n_modes: int
     damping = damping_terms(case, coupled_damping_basis(at, psi, model.operator.term("structure").matrix))
     if damping:
         model = dataclasses.replace(model, damping=AffineOperator(damping))
-    contact = ContactModes(at.grid, np.asarray(at.rotor_radial @ psi), np.asarray(at.stator_radial @ psi))
+    contact = contact_modes(at, psi)
     freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
     return Reduction(model, contact), freqs, shoe_phases(at, psi), psi, info["classes"]

@@ -58,7 +58,7 @@ from brakefe.params import Case
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, enriched_modes, shoe_phases
 from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms
 from brakefe.rom.model import ReducedModel
-from brakefe.rom.reduction import ContactModes, Fields, Reduction, combine, placed_fields
+from brakefe.rom.reduction import ContactModes, Fields, Reduction, combine, contact_modes, placed_fields
 
 __all__ = ["CoupledReconstruction", "Reference", "reference_inputs", "reference_model", "doubled_case",
            "nested_size", "NESTED_SHARE", "REFERENCE_FORMAT"]
@@ -77,8 +77,9 @@ def nested_size(n: int) -> int:
 #: Bump when the content or meaning of a cached reference changes (2: contact data,
 #: reconstruction, block Lanczos on the half-turn classes; 3: the model as named affine terms;
 #: 4: what the damping terms are made of, :class:`~brakefe.rom.damping.DampingBasis`; 5: parts,
-#: meshes and contact rows by the assembly's names).
-REFERENCE_FORMAT = 5
+#: meshes and contact rows by the assembly's names; 6: the model's tangential and axial contact
+#: rows, for the transient's contact forces).
+REFERENCE_FORMAT = 6
 
 
 @dataclass(frozen=True, eq=False)
@@ -180,7 +181,8 @@ def _reduction(arrays: dict, prefix: str, case: Case, grid, reconstruction=None)
     ``prefix + key``: the stored terms, and the damping terms of the case (the cache holds what
     they are made of, so that it does not depend on the damping fields)."""
     labels = tuple((str(c), i + 1) for i, c in enumerate(arrays[prefix + "labels"]))
-    contact = ContactModes(grid, arrays[prefix + "rotor_radial"], arrays[prefix + "stator_radial"])
+    contact = ContactModes(grid, *(arrays.get(prefix + n) for n in ("rotor_radial", "stator_radial", "tangential",
+                                                                    "axial")))
     meta = json.loads(str(arrays[prefix + "terms"]))
     terms = tuple(Term(m["name"], arrays[f"{prefix}term_{m['name']}"], tuple(m["factors"]), m["symmetric"])
                   for m in meta)
@@ -190,13 +192,16 @@ def _reduction(arrays: dict, prefix: str, case: Case, grid, reconstruction=None)
                      contact, reconstruction)
 
 
-def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str) -> dict:
+def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str, sliding: bool = True) -> dict:
+    """The arrays of a coupled-mode model for the cache, its tangential and axial contact rows
+    only where ``sliding`` (the transient's contact forces; the check models need none)."""
     meta = [{"name": t.name, "factors": list(t.factors), "symmetric": t.symmetric} for t in model.operator.terms]
+    contact = contact_modes(system, basis)
+    rows = ("rotor_radial", "stator_radial", *(("tangential", "axial") if sliding else ()))
     return {prefix + "terms": np.array(json.dumps(meta)),
             **{f"{prefix}term_{t.name}": t.matrix for t in model.operator.terms},
             prefix + "labels": np.array([c for c, _ in model.labels]),
-            prefix + "rotor_radial": np.asarray(system.rotor_radial @ basis),
-            prefix + "stator_radial": np.asarray(system.stator_radial @ basis),
+            **{prefix + n: getattr(contact, n) for n in rows},
             **coupled_damping_basis(system, basis, model.operator.term("structure").matrix).arrays(prefix)}
 
 
@@ -222,7 +227,8 @@ def _load_reference(path: Path, case: Case, inputs: dict) -> Reference:
         if str(d["inputs"]) != canonical_json(inputs) or str(d["key"]) != modal_key(inputs):
             raise ValueError("made from other inputs")
         n = int(inputs["n_modes"])
-        for name in ("frequencies_hz", "phases", "labels", "rotor_radial", "terms", "doubled_terms", "values",
+        for name in ("frequencies_hz", "phases", "labels", "rotor_radial", "tangential", "axial", "terms",
+                     "doubled_terms", "values",
                      *(f"{p}damping_{f}" for p in ("", "doubled_") for f in DampingBasis.FIELDS)):
             if name not in d:
                 raise ValueError(f"no {name!r}")
@@ -278,7 +284,8 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         t0 = time.perf_counter()
         _, basis, classes = enriched_modes(finer, psi, info["classes"], nested_size(n),
                                            corrections=info.pop("corrections"))
-        arrays.update(_model_arrays(coupled_mode_model(finer, basis, classes), finer, basis, "doubled_"))
+        arrays.update(_model_arrays(coupled_mode_model(finer, basis, classes), finer, basis, "doubled_",
+                                     sliding=False))
         say(f"reference: doubled contact grid on {basis.shape[1]} Ritz vectors in "
             f"{time.perf_counter() - t0:.0f} s")
         timings = {"mesh": t_mesh, **system.timings, **{f"eigen_{k}": v for k, v in info["timings"].items()},
