@@ -30,6 +30,15 @@ def source_env(environ: dict) -> dict:
     return {**environ, "PYTHONPATH": os.pathsep.join([root, *filter(None, [environ.get("PYTHONPATH")])])}
 
 
+def interruptible() -> None:
+    """``preexec_fn`` of a child a test interrupts with SIGINT: the child's SIGINT back to its
+    default action, whatever the suite inherited (a shell without job control starts background
+    jobs with SIGINT ignored, and a Python started so never raises KeyboardInterrupt)."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def descendants(pid: int) -> list[int]:
     """Every live process below ``pid``, whichever of its threads started it (Linux /proc: Dask
     starts its workers from a thread of its own)."""

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import meshio
 import pytest
-from conftest import descendants, source_env
+from conftest import descendants, interruptible, source_env
 
 from brakefe.cli import main
 
@@ -141,6 +141,11 @@ BAD_INPUTS = [
      "damping.friction_velocity_slope = -0.05: used by damping.friction_law = 'absolute_slope' only"),
     (["run", "garbage.toml"], "garbage.toml: not a case file: a case is TOML text in UTF-8, and byte 0 is not UTF-8"),
     (["sweep", "garbage.toml", "--param", "mu", "--values", "0:0.5:11"], "garbage.toml: not a case file"),
+    (["transient", "--mu", "0.3"], "damping.lining_pressure = 0.0: a transient needs the brake pressure"),
+    (["transient", "--mu", "0.3", "--duration", "0"], "'0': expected a number > 0"),
+    (["transient", "--mu", "-0.3"], "friction values must be finite and >= 0"),
+    (["transient", "--mu", "0.3", "--set", "damping.lining_pressure=5e5", "--out", "old_run"],
+     "holds the results of 'brakefe run', which 'brakefe transient' would replace"),
 ]
 
 
@@ -223,7 +228,8 @@ def test_ctrl_c_stops_meshing_and_its_gmsh_child(tmp_path):
 
     proc = subprocess.Popen([sys.executable, "-m", "brakefe", "mesh", "--component", "drum", "--set",
                              "mesh.drum_size=0.004", "--out", str(tmp_path / "drum.msh")],
-                            stderr=subprocess.PIPE, text=True, env=source_env(dict(os.environ)))
+                            stderr=subprocess.PIPE, text=True, env=source_env(dict(os.environ)),
+                            preexec_fn=interruptible)
     try:
         children = []
         while not children and proc.poll() is None:  # imports, then the mesher's fork

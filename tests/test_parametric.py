@@ -103,8 +103,11 @@ def test_exact_points_equal_separate_runs(stage, whole_brake_cache):
         assert len(a.instabilities) == len(b.instabilities) >= 2
         for x, y in zip(a.instabilities, b.instabilities):
             assert x.modes == y.modes
-            assert abs(x.mu_cr / y.mu_cr - 1) < 1e-9  # measured 8.6e-11 (lining), 0 (a spring)
-            assert abs(x.frequency_hz / y.frequency_hz - 1) < 1e-9
+            # two solves of the same eigenproblem, equal to the coupled modes' accuracy (REFERENCE_TOL:
+            # omega^2 to ~2.4e-9, brakefe.rom.coupled_modes), not to round-off: measured 8.6e-11
+            # (lining) and 0 (a spring) with threaded BLAS, 1.07e-9 single-threaded
+            assert abs(x.mu_cr / y.mu_cr - 1) < 1e-8
+            assert abs(x.frequency_hz / y.frequency_hz - 1) < 1e-8
 
 
 @pytest.mark.slow

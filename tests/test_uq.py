@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import descendants, source_env
+from conftest import descendants, interruptible, source_env
 
 from brakefe.cli import main
 from brakefe.params import CaseError, with_overrides
@@ -268,7 +268,7 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
     out = tmp_path / "uq"
     proc = subprocess.Popen([sys.executable, "-m", "brakefe", "uq", *BASE, *VARY, "--samples", "40", "--seed", "5",
                              "--workers", "1", "--out", str(out)], env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True)
+                            stderr=subprocess.PIPE, text=True, preexec_fn=interruptible)
     try:
         while len(list((out / "samples").glob("*.json"))) < 2 and proc.poll() is None:
             time.sleep(0.1)
