@@ -189,3 +189,29 @@ def test_coupled_mesh_convergence_follows_the_converged_pairs(tmp_path, monkeypa
     assert lines[0].startswith("pair,phase,mu_cr@1,") and len(lines) == 1 + len(data["followed"])
     assert main(["convergence", "--sizes", "1,0.8", "--out", str(tmp_path / "x")]) == 2
     assert "either --component drum|shoe or --coupled" in capsys.readouterr().err
+
+
+def test_the_transient_on_the_coupled_modes_starts_from_the_linear_model(cache):
+    """The whole brake's contact rows (radial, tangential, axial: stored with the reference)
+    make the transient's forces: at the steady state their Jacobian is the damped model's
+    K(mu) and D(mu), as on the paper's basis (tests/test_transient.py), and the rows are those
+    of the FE system on the coupled modes."""
+    import dataclasses
+
+    from brakefe.analysis.transient import contact_model
+    from brakefe.study.stage import model_stage
+
+    case = with_overrides(CASE, ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002",
+                                 "damping.friction_slope_per_mu=-0.005", "damping.lining_pressure=5e5",
+                                 "damping.sliding_speed=8"])
+    st = model_stage(case, cache)
+    red, m = st.reduction, st.model
+    cm = dataclasses.replace(contact_model(red, case, 0.3, smoothing=1e-6), contact_smoothing=0.0)
+    j, n = cm.linear_first_order(), m.n
+    k, d = m.stiffness(0.3), m.damping_matrix(0.3)
+    assert np.abs(j[n:, :n] + k).max() < 1e-9 * np.abs(k).max()
+    assert np.abs(j[n:, n:] + d).max() < 1e-9 * np.abs(d).max()
+    system, psi = _system(), st.reference.reduction.reconstruction.modes
+    for rows, mine in ((system.tangential, red.contact.tangential), (system.axial, red.contact.axial)):
+        full = np.asarray(rows @ psi.astype(float))
+        assert np.abs(full - mine).max() < 1e-6 * np.abs(full).max()

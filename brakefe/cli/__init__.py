@@ -11,7 +11,7 @@ import sys
 from typing import Sequence
 
 from brakefe import __version__
-from brakefe.cli import assemble, cache, cea, convergence, mesh, modes, run, stability_map, sweep, uq
+from brakefe.cli import assemble, cache, cea, convergence, mesh, modes, run, stability_map, sweep, transient, uq
 from brakefe.errors import BrakefeError
 from brakefe.progress import to_console
 
@@ -33,7 +33,7 @@ def _parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"brakefe {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for command in (mesh, modes, convergence, run, assemble, sweep, uq, stability_map, cache, cea):
+    for command in (mesh, modes, convergence, run, assemble, sweep, uq, stability_map, cache, cea, transient):
         command.add_parser(sub)
     return parser
 

@@ -13,9 +13,12 @@ from brakefe.atomic import atomic_path
 
 if TYPE_CHECKING:
     from brakefe.analysis.stability import StabilityResult
+    from brakefe.analysis.transient import TransientSummary
+    from brakefe.fom.contact import ContactGrid
     from brakefe.analysis.sweeps import StabilityMap, StiffnessSweep
 
-__all__ = ["PALETTE", "plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map", "plot_uq"]
+__all__ = ["PALETTE", "plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map", "plot_uq",
+           "plot_transient"]
 
 
 def _figure(nrows: int = 1, ncols: int = 1, figsize=(8, 6), sharex: bool = False):
@@ -223,3 +226,50 @@ def plot_uq(records: list[dict], fields: list[str], stats: dict, running: np.nda
     ax.set_ylim(0, 1)
     out["probability_convergence"] = _save(fig, folder / "probability_convergence.png")
     return out
+
+
+#: A transient's state in words (:class:`brakefe.analysis.transient.TransientSummary`).
+STATE_WORDS = {"decays": "decays", "limit_cycle": "limit cycle",
+               "irregular": "saturated by contact loss, irregular (several roots share the motion)",
+               "grows": "still growing at the end"}
+
+
+def plot_transient(summary: "TransientSummary", grid: "ContactGrid", path: str | os.PathLike[str]) -> Path:
+    """A transient at one mu in three panels: the RMS opening's envelope (relative to lift-off)
+    against time with the CEA's fastest growth rate drawn from its start; the spectrum of the
+    most-opening element over the last quarter with the CEA's unstable frequencies marked; the
+    fraction of that time each contact element is open, on the friction surfaces (angle about
+    the brake axis, axial position)."""
+    fig, (ax1, ax2, ax3) = _figure(3, 1, figsize=(8, 11))
+    t, env = summary.envelope_time, summary.envelope
+    ax1.semilogy(t, env, color=PALETTE[0], lw=1.4, label="RMS opening / lift-off opening")
+    if summary.modes and env.size:
+        fastest = max(summary.modes, key=lambda m: m["cea_growth_rate"])
+        ax1.semilogy(t, env[0] * np.exp(fastest["cea_growth_rate"] * (t - t[0])), color=PALETTE[1], ls="--",
+                     lw=1.0, label=f"CEA growth {fastest['cea_growth_rate']:.1f} 1/s "
+                                   f"({fastest['frequency_hz']:.0f} Hz)")
+        ax1.set_ylim(0.3 * env.min(), 3 * max(env.max(), 1.0))
+    ax1.axhline(1.0, color="k", lw=0.6, ls=":")
+    ax1.set_xlabel("time [s]")
+    ax1.set_ylabel("opening / lift-off opening")
+    ax1.set_title(f"mu = {summary.mu:g}: {STATE_WORDS[summary.state]}")
+    ax1.legend(fontsize=8, loc="lower right")
+    ax2.semilogy(summary.spectrum_hz[1:], np.maximum(summary.spectrum[1:], 1e-300), color=PALETTE[0], lw=1.0)
+    for n, m in enumerate(summary.modes):
+        ax2.axvline(m["frequency_hz"], color=PALETTE[(n + 1) % len(PALETTE)], ls="--", lw=0.9,
+                    label=f"CEA {m['frequency_hz']:.0f} Hz")
+    if summary.modes:
+        ax2.set_xlim(0, 2 * max(m["frequency_hz"] for m in summary.modes))
+        ax2.legend(fontsize=8)
+    ax2.set_xlabel("frequency [Hz]")
+    ax2.set_ylabel("opening amplitude [m]")
+    ax2.set_title(f"spectrum over the last quarter: dominant {summary.dominant_frequency_hz:.0f} Hz")
+    art = ax3.scatter(np.degrees(grid.theta), grid.z * 1e3, c=summary.open_fraction, s=6, marker="s",
+                      cmap="viridis", vmin=0.0, vmax=max(float(summary.open_fraction.max()), 1e-3))
+    fig.colorbar(art, ax=ax3, label="fraction of time open")
+    ax3.set_xlabel("angle about the brake axis [deg]")
+    ax3.set_ylabel("axial position [mm]")
+    ax3.set_title("contact elements open over the last quarter")
+    for ax in (ax1, ax2, ax3):
+        ax.grid(True, alpha=0.3)
+    return _save(fig, path)

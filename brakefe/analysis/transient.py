@@ -1,0 +1,534 @@
+"""Does it really squeal? The reduced brake in time, with contact loss and nonlinear friction.
+
+The complex eigenvalue analysis linearises two things about the steady sliding state: every
+lining spring carries tension as well as compression, and the friction force is mu(V) times a
+normal force that may become negative. Here each virtual contact element n (the grid of the
+linear matrices, the same modal rows) carries
+
+    N_n = max(N0_n - k k_n g_n, 0)                       (compression only about the preload,
+                                                          smoothed over delta N0)
+    F_n = mu(|v_n|) N_n v_n / sqrt(|v_n|^2 + eps^2)      (friction on the lining, regularised)
+
+with g_n = r_n q the opening of the element (rotor minus lining, radial), N0_n = p A_n the
+steady normal force of the brake pressure p (``damping.lining_pressure``), k_n = E_r A_n / h_n
+its spring and k the lining scale of Eq. 12, v_n = (s V + t_n q') e_theta + (z_n q') e_z the
+rotor's velocity relative to the lining (s = +1 counter-clockwise), mu(v) the friction law of the
+case (:class:`FrictionLaw`) and eps the smoothing speed. The generalised forces of the steady
+state (N0 and its friction) are balanced by the actuation and taken out, so q = 0 is the steady
+sliding state and
+
+    q'' + D_m q' + K_s q = R^T (N - N0) - T^T (F_t - F_t0) - Z^T F_z,
+
+K_s every stiffness term of the reduced model but the lining springs and friction (modes or
+projected structure, supports), D_m its modal damping (``drum_damping``, ``shoe_damping``).
+For small motion (every element closed, eps << V) the right-hand side is -(k A1 + mu k B1) q
+- (D_slope + mu D1) q' of the linear model (:mod:`brakefe.rom.damping`), exactly up to
+(eps / V)^2: tested on the Jacobian at q = 0 (:meth:`ContactModel.jacobian`).
+
+Time integration (:func:`integrate`): scipy's explicit Runge-Kutta pair RK45 (Dormand-Prince)
+by default, LSODA (ODEPACK) with this module's analytic Jacobian on request. While every element
+slides the system is not stiff (the modes of the basis, a few kHz): on the coarse brake at
+mu = 0.3, 0.05 s into its limit cycle, RK45 at rtol 1e-5 took 24,146 right-hand sides (2.6 s),
+LSODA 117,722 (14.9 s), DOP853 at 1e-6 123,725, Radau at 1e-6 213,807 with 24,420 LU
+decompositions (61.9 s), for the same growth rates (to 1e-4) and contact statistics (open
+fraction 0.342-0.353; the motion past saturation is not periodic there, so its spectrum is not
+comparable between integrators). An element that sticks (|v| ~ eps, at low sliding speeds) makes
+the regularised friction stiff (d F / d v = mu N / eps): LSODA then switches to BDF by itself,
+where an explicit pair would crawl. Lift-off is a corner of the force, smoothed over delta N0
+(:data:`CONTACT_SMOOTHING`): with the corner itself every lift-off and touch-down of every element
+restarts the adaptive step (LSODA at rtol 1e-7: 461,848 right-hand sides for the same run with
+the corner, 254,164 smoothed).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.integrate as si
+import scipy.linalg as sla
+
+from brakefe.params import Case, Damping
+from brakefe.rom.reduction import Reduction
+
+__all__ = ["FrictionLaw", "ContactModel", "contact_model", "Transient", "integrate", "TransientSummary",
+           "summarise", "linear_roots", "start_state", "TransientJob", "run_transient", "transient_study", "SMOOTHING_SPEED", "CONTACT_SMOOTHING", "STRUCTURAL_DAMPING", "LINEARISED_FRICTION"]
+
+#: Default smoothing speed eps of the friction direction [m/s] (the regularisation of the sign of
+#: the sliding velocity: |F| = mu N |v| / sqrt(|v|^2 + eps^2)).
+SMOOTHING_SPEED = 1e-3
+#: Damping terms of the reduced model kept as they are (material damping).
+STRUCTURAL_DAMPING = ("drum_damping", "shoe_damping", "damping")
+#: Damping and stiffness terms the contact forces replace (their linearisation).
+LINEARISED_FRICTION = ("velocity_slope", "velocity_slope_absolute", "slip")
+_CONTACT_TERMS = ("lining", "friction")
+#: Default delta of the lift-off: N = (x + sqrt(x^2 + (delta N0)^2)) / 2 for the linear force
+#: x = N0 - k k_n g, a transition over 1 % of the lift-off opening (the linearisation's spring
+#: is k k_n (1 + 1 / sqrt(1 + delta^2)) / 2, 2.5e-5 below k k_n). The kink itself (delta = 0)
+#: is a corner in the force at every lift-off and touch-down of every element, where an adaptive
+#: method keeps restarting (module docstring).
+CONTACT_SMOOTHING = 1e-2
+
+
+@dataclass(frozen=True)
+class FrictionLaw:
+    """mu(v) of the case's law at the friction value mu, for sliding speeds v >= 0 [m/s].
+
+    ``linear``: mu (1 + c (v - V)); ``stribeck``: mu (1 + (r - 1) exp(-(v / v_s)^delta)) /
+    (1 + (r - 1) exp(-(V / v_s)^delta)); ``absolute_slope``: mu + (d mu / d v)(v - V). A law that
+    would fall below zero far from V is cut at zero (friction does not push).
+    """
+
+    kind: str
+    mu: float
+    speed: float
+    slope: float = 0.0
+    ratio: float = 1.0
+    stribeck_speed: float = 1.0
+    exponent: float = 1.0
+
+    @classmethod
+    def of_case(cls, damping: Damping, mu: float) -> "FrictionLaw":
+        """The law of ``case.damping`` at mu."""
+        d = damping
+        slope = d.friction_velocity_slope if d.friction_law == "absolute_slope" else d.friction_slope_per_mu
+        return cls(d.friction_law, float(mu), d.sliding_speed, slope, d.static_to_kinetic_ratio,
+                   d.stribeck_speed, d.stribeck_exponent)
+
+    def _shape(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        e = (self.ratio - 1.0) * np.exp(-(v / self.stribeck_speed) ** self.exponent)
+        de = -e * self.exponent * (v / self.stribeck_speed) ** self.exponent / np.maximum(v, 1e-300)
+        return 1.0 + e, de
+
+    def __call__(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """mu(v) and d mu / d v at the speeds ``v`` (arrays)."""
+        v = np.asarray(v, dtype=float)
+        if self.kind == "linear":
+            value, slope = self.mu * (1.0 + self.slope * (v - self.speed)), np.full_like(v, self.mu * self.slope)
+        elif self.kind == "absolute_slope":
+            value, slope = self.mu + self.slope * (v - self.speed), np.full_like(v, self.slope)
+        else:
+            shape, dshape = self._shape(v)
+            at_v = self._shape(np.array(self.speed))[0]
+            value, slope = self.mu * shape / at_v, self.mu * dshape / at_v
+        cut = value < 0.0
+        return np.where(cut, 0.0, value), np.where(cut, 0.0, slope)
+
+
+@dataclass(frozen=True, eq=False)
+class ContactModel:
+    """The reduced brake with compression-only lining springs and the friction law at each
+    contact element (module docstring).
+
+    Attributes
+    ----------
+    stiffness
+        K_s (N, N) [1/s^2]: the model's stiffness without the lining springs and friction.
+    damping
+        D_m (N, N) [1/s]: its material damping.
+    rows
+        (3, M, N): opening r, tangential t and axial z rows of the contact elements [m per unit q].
+    rotor
+        (M, N): the rotor's radial displacement at the elements [m per unit q] (its surface
+        velocity, the sound estimate).
+    spring
+        k k_n (M,) [N/m] (per unit modal mass: q is mass-normalised).
+    preload
+        N0_n = p A_n (M,) [N].
+    law
+        The friction law at the model's mu.
+    sense
+        s = +1 (counter-clockwise rotation) or -1.
+    smoothing
+        eps [m/s].
+    contact_smoothing
+        delta: the lift-off kink max(x, 0) of the normal force smoothed over delta N0 (0: the
+        kink itself).
+    """
+
+    stiffness: np.ndarray
+    damping: np.ndarray
+    rows: np.ndarray
+    rotor: np.ndarray
+    spring: np.ndarray
+    preload: np.ndarray
+    law: FrictionLaw
+    sense: float
+    smoothing: float = SMOOTHING_SPEED
+    contact_smoothing: float = CONTACT_SMOOTHING
+
+    @property
+    def n(self) -> int:
+        """N: the number of modal coordinates."""
+        return int(self.stiffness.shape[0])
+
+    @property
+    def opening(self) -> np.ndarray:
+        """g at which each element lifts off, N0 / (k k_n) (M,) [m]."""
+        return self.preload / self.spring
+
+    def _normal(self, linear: np.ndarray, shape=(-1,)) -> tuple[np.ndarray, np.ndarray]:
+        """N and dN / d(linear) of the compression-only spring, from the linear force
+        N0 - k k_n g: max(x, 0), smoothed as (x + sqrt(x^2 + (delta N0)^2)) / 2."""
+        d = self.contact_smoothing * self.preload.reshape(shape)
+        if self.contact_smoothing == 0:
+            return np.maximum(linear, 0.0), (linear >= 0.0) * 1.0
+        root = np.sqrt(linear ** 2 + d ** 2)
+        return 0.5 * (linear + root), 0.5 * (1.0 + linear / root)
+
+    def _steady(self) -> float:
+        v = self.law.speed
+        return float(self.law(np.array(v))[0]) * v / math.hypot(v, self.smoothing)
+
+    def contact(self, q: np.ndarray, qd: np.ndarray) -> dict[str, np.ndarray]:
+        """Per element: opening g, normal force N, relative velocities v_t, v_z and friction
+        forces F_t, F_z (each (M,), or (M, K) for K states)."""
+        g = self.rows[0] @ q
+        vt = self.sense * self.law.speed + self.rows[1] @ qd
+        vz = self.rows[2] @ qd
+        shape = (-1,) + (1,) * (g.ndim - 1)
+        normal = self._normal(self.preload.reshape(shape) - self.spring.reshape(shape) * g, shape)[0]
+        speed = np.hypot(vt, vz)
+        mu, _ = self.law(speed)
+        scale = mu * normal / np.sqrt(speed ** 2 + self.smoothing ** 2)
+        return {"g": g, "normal": normal, "vt": vt, "vz": vz, "ft": scale * vt, "fz": scale * vz}
+
+    def force(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+        """The generalised contact force (N,): R^T (N - N0) - T^T (F_t - F_t0) - Z^T F_z."""
+        c = self.contact(q, qd)
+        n0 = self._normal(self.preload)[0]
+        ft0 = self.sense * self._steady() * n0
+        r, t, z = self.rows
+        return r.T @ (c["normal"] - n0) - t.T @ (c["ft"] - ft0) - z.T @ c["fz"]
+
+    def rhs(self, time: float, y: np.ndarray) -> np.ndarray:
+        """d/dt (q, q') of the state y = (q, q')."""
+        n = self.n
+        q, qd = y[:n], y[n:]
+        return np.concatenate([qd, self.force(q, qd) - self.stiffness @ q - self.damping @ qd])
+
+    def jacobian(self, time: float, y: np.ndarray) -> np.ndarray:
+        """d rhs / d y (2N, 2N), analytic (the kink of a lifting element taken on its closed side
+        at g = N0 / (k k_n) exactly)."""
+        n = self.n
+        q, qd = y[:n], y[n:]
+        r, t, z = self.rows
+        c = self.contact(q, qd)
+        dn_dg = -self.spring * self._normal(self.preload - self.spring * c["g"])[1]
+        speed = np.hypot(c["vt"], c["vz"])
+        mu, dmu = self.law(speed)
+        w = np.sqrt(speed ** 2 + self.smoothing ** 2)
+        # F_a = h N v_a with h = mu(|v|) / w, w = sqrt(|v|^2 + eps^2): d h / d v_b = dh v_b,
+        # dh = (d h / d|v|) / |v| = dmu / (|v| w) - mu / w^3
+        h = mu / w
+        dh = dmu / (np.maximum(speed, 1e-300) * w) - mu / w ** 3
+        normal = c["normal"]
+        dft_dvt = normal * (h + dh * c["vt"] ** 2)
+        dft_dvz = normal * dh * c["vt"] * c["vz"]
+        dfz_dvz = normal * (h + dh * c["vz"] ** 2)
+        # d / dq: through N only
+        dq = r.T @ (dn_dg[:, None] * r) - t.T @ ((h * c["vt"] * dn_dg)[:, None] * r) \
+            - z.T @ ((h * c["vz"] * dn_dg)[:, None] * r)
+        dqd = -(t.T @ (dft_dvt[:, None] * t + dft_dvz[:, None] * z) + z.T @ (dft_dvz[:, None] * t + dfz_dvz[:, None] * z))
+        jac = np.zeros((2 * n, 2 * n))
+        jac[:n, n:] = np.eye(n)
+        jac[n:, :n] = dq - self.stiffness
+        jac[n:, n:] = dqd - self.damping
+        return jac
+
+    def energy(self, y: np.ndarray) -> float:
+        """The mechanical energy of a state (q is mass-normalised): kinetic, K_s and the
+        compression-only springs' [J] (zero-friction, undamped motion conserves it)."""
+        n = self.n
+        q, qd = y[:n], y[n:]
+        g = self.rows[0] @ q
+        # U(g) = -int_0^g (N - N(0)) dg' = (P(x) - P(x0)) / (k k_n) + N(0) g, x = N0 - k k_n g,
+        # P the antiderivative of N(x)
+        x0 = self.preload
+        x = x0 - self.spring * g
+        springs = (self._antiderivative(x) - self._antiderivative(x0)) / self.spring + self._normal(x0)[0] * g
+        return float(0.5 * qd @ qd + 0.5 * q @ (self.stiffness @ q) + springs.sum())
+
+    def _antiderivative(self, x: np.ndarray) -> np.ndarray:
+        d = self.contact_smoothing * self.preload
+        if self.contact_smoothing == 0:
+            return 0.5 * np.maximum(x, 0.0) ** 2
+        return 0.25 * x ** 2 + 0.25 * (x * np.sqrt(x ** 2 + d ** 2) + d ** 2 * np.arcsinh(x / d))
+
+    def linear_first_order(self) -> np.ndarray:
+        """The first-order matrix of the linearisation at q = 0 (2N, 2N)."""
+        return self.jacobian(0.0, np.zeros(2 * self.n))
+
+
+def contact_model(reduction: Reduction, case: Case, mu: float, smoothing: float = SMOOTHING_SPEED) -> ContactModel:
+    """The nonlinear reduced brake of ``reduction`` (either basis, the damping terms of ``case``)
+    at the friction value ``mu`` (the law of ``case.damping``, the preload of its brake pressure).
+
+    Raises
+    ------
+    ValueError
+        Without a brake pressure (``damping.lining_pressure`` = 0: no preload to lose), or a
+        reduction without tangential and axial contact rows.
+    """
+    p = case.damping.lining_pressure
+    if not p > 0:
+        raise ValueError(f"damping.lining_pressure = {p!r}: a transient needs the brake pressure (> 0 Pa) that "
+                         "holds the lining on the drum (each contact element carries N0 = p A_n)")
+    contact = reduction.contact
+    if contact.tangential is None or contact.axial is None:
+        raise ValueError("this reduction keeps no tangential and axial contact rows")
+    if not smoothing > 0:
+        raise ValueError(f"smoothing = {smoothing!r}: must be > 0 m/s")
+    model = reduction.model
+    values = {**model.values, "mu": float(mu)}
+    stiffness = sum((t.coefficient(values) * t.matrix for t in model.operator.terms if t.name not in _CONTACT_TERMS),
+                    np.zeros((model.n, model.n)))
+    damping = np.zeros((model.n, model.n))
+    if model.damping is not None:
+        damping = sum((t.coefficient(values) * t.matrix for t in model.damping.terms
+                       if t.name in STRUCTURAL_DAMPING), damping)
+    grid = contact.grid
+    spring = values["k"] * grid.modulus * grid.area / grid.thickness
+    rows = np.stack([contact.gap, contact.tangential, contact.axial])
+    sense = 1.0 if case.placement.rotation == "ccw" else -1.0
+    return ContactModel(stiffness, damping, rows, contact.rotor_radial, spring, p * grid.area,
+                        FrictionLaw.of_case(case.damping, mu), sense, smoothing)
+
+
+@dataclass(frozen=True, eq=False)
+class Transient:
+    """A time history of the nonlinear reduced brake.
+
+    Attributes
+    ----------
+    time
+        Output times (K,) [s].
+    states
+        (2N, K): q and q' at those times.
+    mu
+        Friction value.
+    stats
+        Integrator statistics (right-hand side and Jacobian evaluations, LU decompositions).
+    """
+
+    time: np.ndarray
+    states: np.ndarray
+    mu: float
+    stats: dict = field(default_factory=dict)
+
+
+def integrate(model: ContactModel, y0: np.ndarray, duration: float, sample_rate: float,
+              rtol: float = 1e-5, atol: float | None = None, method: str = "RK45") -> Transient:
+    """Integrate the model from the state ``y0`` over ``duration`` [s], output at ``sample_rate``
+    [Hz], by ``method`` of :func:`scipy.integrate.solve_ivp` (module docstring: RK45 while every
+    element slides, LSODA where elements stick).
+
+    ``atol`` defaults to 1e-9 of the largest opening threshold for the displacements, scaled by
+    the highest modal frequency for the velocities (per unit modal mass).
+    """
+    if not duration > 0 or not sample_rate > 0:
+        raise ValueError(f"duration = {duration!r} s, sample_rate = {sample_rate!r} Hz: both must be > 0")
+    n = model.n
+    times = np.arange(0.0, duration * (1 + 1e-12), 1.0 / sample_rate)
+    if atol is None:
+        scale = float(np.max(model.opening) / max(np.abs(model.rows[0]).max(), 1e-300))
+        w = math.sqrt(max(float(np.max(np.diag(model.stiffness))), 1.0))
+        atol = np.concatenate([np.full(n, 1e-9 * scale), np.full(n, 1e-9 * scale * w)])
+    implicit = method in ("LSODA", "Radau", "BDF")
+    out = si.solve_ivp(model.rhs, (0.0, times[-1]), y0, method=method, t_eval=times, rtol=rtol, atol=atol,
+                       **({"jac": model.jacobian} if implicit else {}))
+    if out.status < 0:
+        raise RuntimeError(f"time integration failed at t = {out.t[-1] if out.t.size else 0.0:.6g} s: {out.message}")
+    return Transient(out.t, out.y, model.law.mu, {"nfev": int(out.nfev), "njev": int(out.njev), "nlu": int(out.nlu)})
+
+
+@dataclass(frozen=True)
+class TransientSummary:
+    """What a transient says about the instabilities of the linear analysis at its mu.
+
+    Attributes
+    ----------
+    mu
+        Friction value.
+    state
+        ``"decays"``, ``"limit_cycle"``, ``"irregular"`` (saturated by contact loss: its envelope
+        neither grows nor settles within :data:`SATURATION_TOL`, several roots share the motion)
+        or ``"grows"`` (still growing at the end: a longer run is needed).
+    decays, limit_cycle
+        The motion dies out (its RMS opening over windows falls, on a least-squares trend too);
+        the motion saturates with contact loss (that envelope within :data:`SATURATION_TOL` over
+        the last quarter).
+    dominant_frequency_hz
+        The strongest line of the opening spectrum over the last quarter [Hz].
+    modes
+        Per unstable root of the linear model (growth rate > 0, frequency above
+        :data:`MIN_FREQUENCY_HZ`): ``frequency_hz``,
+        ``cea_growth_rate`` (Re lambda [1/s]), ``linear_growth_rate`` (fitted to its modal
+        amplitude over the second half of the linear regime, :data:`LINEAR_REGIME` [1/s]; NaN if
+        that is shorter than two of its periods) and
+        ``energy_share`` (of the modal energy over the last quarter), ranked by energy.
+    max_opening, open_fraction
+        Largest opening over the last quarter relative to the lift-off opening; the fraction of
+        time each element is open there (M,).
+    rms_rotor_velocity
+        RMS radial velocity of the rotor's friction surface over the last quarter [m/s].
+    sound_power_level_db
+        An estimate, not a prediction: 10 log10(W / 1e-12 W), W = rho c S sigma <v^2> with S the
+        area the contact grid samples of the rotor's friction surface (the lining footprints),
+        air (rho c = 413 Pa s/m) and radiation efficiency sigma = 1 (an upper bound above the
+        coincidence frequency).
+    envelope_time, envelope
+        The RMS opening over all elements per window (relative to the lift-off opening) and the
+        windows' mid times [s].
+    spectrum_hz, spectrum
+        The amplitude spectrum (Hann window) of the opening of the element that opens most, over
+        the last quarter [Hz, m].
+    """
+
+    mu: float
+    state: str
+    decays: bool
+    limit_cycle: bool
+    dominant_frequency_hz: float
+    modes: list
+    max_opening: float
+    open_fraction: np.ndarray
+    rms_rotor_velocity: float
+    sound_power_level_db: float
+    envelope_time: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    envelope: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    spectrum_hz: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+    spectrum: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+
+    def record(self) -> dict:
+        """As JSON (``transient.json``)."""
+        return {"mu": self.mu, "state": self.state, "decays": self.decays, "limit_cycle": self.limit_cycle,
+                "dominant_frequency_hz": self.dominant_frequency_hz, "modes": self.modes,
+                "max_opening_over_lift_off": self.max_opening,
+                "open_fraction": {"mean": float(self.open_fraction.mean()), "max": float(self.open_fraction.max()),
+                                  "elements_ever_open": int(np.count_nonzero(self.open_fraction))},
+                "rms_rotor_velocity_m_s": self.rms_rotor_velocity,
+                "sound_power_level_db_estimate": self.sound_power_level_db}
+
+
+#: rho c of air at 20 C [Pa s/m].
+AIR_IMPEDANCE = 413.0
+#: Roots below this frequency [Hz] are not squeal (a growing real root is a divergence).
+MIN_FREQUENCY_HZ = 1.0
+#: The linear regime of a transient ends where an element's opening first reaches this share of
+#: its lift-off opening (the growth rates are fitted before).
+LINEAR_REGIME = 0.1
+#: Envelope change over the last quarter below which the motion counts as saturated.
+SATURATION_TOL = 0.05
+
+
+def _envelope(x: np.ndarray, window: int) -> np.ndarray:
+    """RMS over consecutive windows of ``window`` samples."""
+    k = x.size // window
+    return np.sqrt(np.mean(x[:k * window].reshape(k, window) ** 2, axis=-1))
+
+
+def linear_roots(model: ContactModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eigenvalues, right and left eigenvectors (columns) of the linearisation at q = 0."""
+    lam, vl, vr = sla.eig(model.linear_first_order(), left=True, right=True)
+    return lam, vr, vl
+
+
+def summarise(model: ContactModel, run: Transient, area: np.ndarray, window_periods: float = 10.0) -> TransientSummary:
+    """The :class:`TransientSummary` of ``run`` on ``model`` (contact element areas ``area``
+    [m^2]; envelopes over windows of ``window_periods`` periods of the fastest unstable root)."""
+    n = model.n
+    t, y = run.time, run.states
+    dt = float(t[1] - t[0])
+    lam, vr, vl = linear_roots(model)
+    unstable = np.flatnonzero((lam.real > 0) & (lam.imag > 2 * math.pi * MIN_FREQUENCY_HZ))
+    g = model.rows[0] @ y[:n]
+    rel = g / model.opening[:, None]
+    tail = slice(int(0.75 * t.size), None)
+    opened = rel > 1.0
+    # the linear regime: until an element has closed LINEAR_REGIME of its lift-off opening
+    beyond = np.abs(rel).max(axis=0) > LINEAR_REGIME
+    linear_end = int(np.argmax(beyond)) if beyond.any() else t.size
+    # the modal amplitude of root j, eta_j = w_j^H y / (w_j^H v_j): exact for the linear model
+    amp = (vl[:, unstable].conj().T @ y) / np.einsum("ij,ij->j", vl[:, unstable].conj(), vr[:, unstable])[:, None]
+    energy = np.mean(np.abs(amp[:, tail]) ** 2, axis=1) * np.abs(lam[unstable]) ** 2
+    total = float(energy.sum())
+    modes = []
+    for i, j in enumerate(unstable):
+        rate = math.nan
+        if linear_end * dt > 2 * 2 * math.pi / lam[j].imag:  # two periods at least
+            tt, a = t[:linear_end], np.log(np.maximum(np.abs(amp[i, :linear_end]), 1e-300))
+            keep = tt >= 0.5 * tt[-1]
+            rate = float(np.polyfit(tt[keep], a[keep], 1)[0])
+        modes.append({"frequency_hz": float(lam[j].imag / (2 * math.pi)), "cea_growth_rate": float(lam[j].real),
+                      "linear_growth_rate": rate, "energy_share": float(energy[i] / total) if total > 0 else 0.0})
+    modes.sort(key=lambda m: -m["energy_share"])
+    fastest = max([m["frequency_hz"] for m in modes], default=0.0)
+    window = max(int(round(window_periods / (fastest * dt))) if fastest > 0 else t.size // 20, 4)
+    env = _envelope(np.sqrt(np.mean(rel ** 2, axis=0)), window)
+    last = env[int(0.75 * env.size):]
+    trend = np.polyfit(np.arange(env.size), np.log(np.maximum(env, 1e-300)), 1)[0] if env.size >= 2 else 0.0
+    decays = bool(env.size >= 2 and env[-1] < env[0] and trend < 0)
+    limit = bool(not decays and last.size >= 2 and np.ptp(last) <= SATURATION_TOL * last.mean() and opened.any())
+    state = ("decays" if decays else "limit_cycle" if limit else
+             "irregular" if opened.any() and last.size >= 2 and last[-1] < (1 + 4 * SATURATION_TOL) * last[0]
+             else "grows")
+    loudest = g[int(np.argmax(np.abs(g[:, tail]).max(axis=1))), tail]
+    hann = np.hanning(loudest.size)
+    spec = 2.0 * np.abs(np.fft.rfft((loudest - loudest.mean()) * hann)) / hann.sum()
+    freqs = np.fft.rfftfreq(loudest.size, dt)
+    dominant = float(freqs[int(np.argmax(spec[1:])) + 1]) if spec.size > 1 else math.nan
+    v_rotor = model.rotor @ y[n:, tail]
+    mean_square = float(np.sum(area[:, None] * v_rotor ** 2) / (area.sum() * v_rotor.shape[1]))
+    power = AIR_IMPEDANCE * float(area.sum()) * mean_square
+    level = 10.0 * math.log10(power / 1e-12) if power > 0 else -math.inf
+    return TransientSummary(run.mu, state, decays, limit, dominant, modes, float(rel[:, tail].max()),
+                            opened[:, tail].mean(axis=1), math.sqrt(mean_square), level,
+                            t[0] + (np.arange(env.size) + 0.5) * window * dt, env, freqs, spec)
+
+
+def start_state(model: ContactModel, amplitude: float, seed: int = 0) -> np.ndarray:
+    """The perturbation a transient starts from: a seeded random displacement of every modal
+    coordinate (standard normal), scaled so that its largest element opening is ``amplitude``
+    times that element's lift-off opening, at rest."""
+    if not amplitude > 0:
+        raise ValueError(f"amplitude = {amplitude!r}: must be > 0 (a share of the lift-off opening; < 1 starts "
+                         "in the linear regime)")
+    q = np.random.default_rng(seed).standard_normal(model.n)
+    q *= amplitude / np.abs((model.rows[0] @ q) / model.opening).max()
+    return np.concatenate([q, np.zeros(model.n)])
+
+
+@dataclass(frozen=True)
+class TransientJob:
+    """One transient of a study: the model at its mu and how to run it."""
+
+    model: ContactModel
+    area: np.ndarray
+    duration: float
+    sample_rate: float
+    amplitude: float
+    seed: int
+    rtol: float
+    method: str
+
+
+def run_transient(job: TransientJob) -> tuple[Transient, TransientSummary]:
+    """Integrate and summarise one :class:`TransientJob` (a module-level function: the process
+    pool's job)."""
+    run = integrate(job.model, start_state(job.model, job.amplitude, job.seed), job.duration, job.sample_rate,
+                    rtol=job.rtol, method=job.method)
+    return run, summarise(job.model, run, job.area)
+
+
+def transient_study(reduction: Reduction, case: Case, mus, duration: float, sample_rate: float,
+                    amplitude: float = 1e-3, seed: int = 0, rtol: float = 1e-5, method: str = "RK45",
+                    workers: int | None = None) -> list[tuple[Transient, TransientSummary]]:
+    """Transients of the reduced brake at each friction value of ``mus``, one per core on the
+    process pool (:func:`brakefe.parallel.map_jobs`), each from the same seeded perturbation."""
+    from brakefe.parallel import map_jobs
+
+    jobs = [TransientJob(contact_model(reduction, case, float(mu)), reduction.contact.grid.area, duration,
+                         sample_rate, amplitude, seed, rtol, method) for mu in mus]
+    return map_jobs(run_transient, jobs, workers)

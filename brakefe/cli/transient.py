@@ -1,0 +1,99 @@
+"""``brakefe transient``: which predicted instability really squeals (contact loss, nonlinear friction)."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from brakefe.cli.arguments import basis_argument, case_arguments, folder, mu_list, positive_int, resolve_case, study_stage
+from brakefe.params import CaseError
+
+#: Integrators offered (:func:`brakefe.analysis.transient.integrate`).
+METHODS = ("RK45", "DOP853", "LSODA", "Radau")
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0")
+    return value
+
+
+def main(args: argparse.Namespace) -> int:
+    from brakefe.analysis.transient import transient_study
+    from brakefe.atomic import atomic_savez, atomic_write_text
+    from brakefe.output.plot import STATE_WORDS, plot_transient
+
+    case = resolve_case(args)
+    if not case.damping.lining_pressure > 0:
+        raise CaseError(f"damping.lining_pressure = {case.damping.lining_pressure!r}: a transient needs the brake "
+                        "pressure (> 0 Pa, e.g. --set damping.lining_pressure=5e5) that holds the lining on the "
+                        "drum: each contact element carries N0 = p A_n and lifts off when its spring has "
+                        "given it back")
+    case, st = study_stage(case, args.basis)
+    rate = args.sample_rate or 4.0 * st.top_hz  # every mode of the basis resolved, twice over Nyquist
+    reduction = st.reduction
+    found = transient_study(reduction, case, args.mu, args.duration, rate, args.amplitude, args.seed, args.rtol,
+                            args.method, args.workers)
+    grid = reduction.contact.grid
+    records = []
+    with folder(args) as out:
+        for run, summary in found:
+            tag = f"mu{summary.mu:.4f}"
+            n = run.states.shape[0] // 2
+            q = run.states[:n]
+            gap = reduction.contact.gap @ q
+            loudest = int(np.argmax(np.abs(gap).max(axis=1)))
+            atomic_savez(out / f"history_{tag}.npz", time=run.time, q=q.astype(np.float32),
+                         qdot=run.states[n:].astype(np.float32), loudest_element=np.array(loudest),
+                         opening_at_loudest=gap[loudest], rotor_velocity_at_loudest=
+                         reduction.contact.rotor_radial[loudest] @ run.states[n:])
+            plot_transient(summary, grid, out / f"transient_{tag}.png")
+            records.append({**summary.record(), "integrator": run.stats, "history": f"history_{tag}.npz",
+                            "figure": f"transient_{tag}.png"})
+            verdict = STATE_WORDS[summary.state]
+            top = summary.modes[0] if summary.modes else None
+            print(f"mu = {summary.mu:.4f}: {verdict}, dominant {summary.dominant_frequency_hz:.0f} Hz, "
+                  f"opening up to {summary.max_opening:.2f} x lift-off, "
+                  f"{100 * float(summary.open_fraction.mean()):.1f} % of contact open"
+                  + (f"; strongest CEA root {top['frequency_hz']:.0f} Hz (growth {top['cea_growth_rate']:.1f} 1/s, "
+                     f"{100 * top['energy_share']:.0f} % of the energy)" if top else ""))
+        settings = {"basis": case.analysis.basis, "duration_s": args.duration, "sample_rate_hz": rate,
+                    "amplitude": args.amplitude, "seed": args.seed, "rtol": args.rtol, "method": args.method,
+                    "lining_pressure_pa": case.damping.lining_pressure, "sliding_speed_m_s": case.damping.sliding_speed,
+                    "friction_law": case.damping.friction_law}
+        atomic_write_text(out / "transient.json", json.dumps({"settings": settings, "results": records}, indent=2)
+                          + "\n")
+    print(f"wrote {args.out}/transient.json, history_*.npz, transient_*.png")
+    return 0
+
+
+def add_parser(sub) -> None:
+    """Add the command to the subparsers ``sub``."""
+    p = sub.add_parser("transient", help="time integration of the reduced brake with contact loss and nonlinear "
+                                         "friction: which instability grows into a limit cycle")
+    case_arguments(p)
+    basis_argument(p)
+    p.add_argument("--mu", type=mu_list, required=True, metavar="MU[,MU...]",
+                   help="friction values, one transient each (in parallel over the cores)")
+    p.add_argument("--duration", type=_positive, default=0.2, help="simulated time [s] (default 0.2)")
+    p.add_argument("--sample-rate", type=_positive, default=None,
+                   help="output samples per second [Hz] (default: 4 x the highest frequency of the basis)")
+    p.add_argument("--amplitude", type=_positive, default=1e-3,
+                   help="start: a seeded random displacement whose largest element opening is this share "
+                        "of the lift-off opening (default 1e-3, in the linear regime)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the start (default 0)")
+    p.add_argument("--method", choices=METHODS, default="RK45",
+                   help="integrator (default RK45, explicit: every element slides; LSODA switches to a "
+                        "stiff method where elements stick)")
+    p.add_argument("--rtol", type=_positive, default=1e-5, help="relative tolerance of the integrator (default 1e-5)")
+    p.add_argument("--workers", type=positive_int, default=None, help="processes (default: one per core)")
+    p.add_argument("--out", type=Path, default=Path("transient"), help="output folder (default: transient)")
+    p.set_defaults(run=main)
