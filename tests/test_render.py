@@ -40,7 +40,7 @@ def test_views_draw_each_shape_in_two_views_and_animate_one_period(tmp_path):
 
     elements, nodes = _placed()
     notes = []
-    with BrakeViews(elements, window_size=(480, 240)) as views:
+    with BrakeViews(elements, {"drum"}, window_size=(480, 240)) as views:
         notes.append(views.brake({k: (x, 0 * x) for k, x in nodes.items()}, nodes["drum"][:20],
                                  tmp_path / "brake.png", "the brake"))
         for axis in range(3):
@@ -93,7 +93,7 @@ study = ConvergenceStudy("drum", np.array([0.02, 0.01]), np.array([10, 80]),
 plot_convergence(study, {str(tmp_path / 'c.png')!r})
 assert "matplotlib.pyplot" not in sys.modules, "pyplot loaded"  # (pyvista's colormaps load it)
 mesh = coarse_mesh("shoe")
-with BrakeViews({{"shoe1": mesh.elements}}, window_size=(64, 48)) as r:
+with BrakeViews({{"shoe1": mesh.elements}}, (), window_size=(64, 48)) as r:
     r.mode({{"shoe1": (mesh.nodes, mesh.nodes + 0j)}}, {str(tmp_path / 's.png')!r})
 assert matplotlib.rcParams._get_backend_or_none() == backend, "backend switched"
 assert pv.OFF_SCREEN == off, "pyvista OFF_SCREEN flipped"

@@ -17,7 +17,7 @@ import html
 import json
 import os
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Collection, Mapping, Sequence
 
 import numpy as np
 
@@ -38,7 +38,7 @@ def _viridis(n: int = 16) -> list[float]:
 
 
 def write_viewer(elements: Mapping[str, np.ndarray], modes: Sequence[dict],
-                 path: str | os.PathLike[str], drawn_share: float = 0.04) -> Path:
+                 path: str | os.PathLike[str], rotors: Collection[str], drawn_share: float = 0.04) -> Path:
     """Write the viewer of ``modes`` to ``path`` (atomic).
 
     Parameters
@@ -48,6 +48,9 @@ def write_viewer(elements: Mapping[str, np.ndarray], modes: Sequence[dict],
     modes
         One dict per mode: ``label`` (text) and ``fields`` (part -> (nodes (n, 3) [m], complex
         displacement (n, 3)), the same nodes for every mode).
+    rotors
+        The parts that are rotors (:attr:`brakefe.fom.assembly.Assembly.rotors`): the page cuts
+        them open and colours them apart.
     drawn_share
         Largest displacement drawn at amplitude 1, as a share of the brake's size.
     """
@@ -61,7 +64,7 @@ def write_viewer(elements: Mapping[str, np.ndarray], modes: Sequence[dict],
         points, inverse = np.unique(tri, return_inverse=True)
         keep[name] = points
         pos.append(modes[0]["fields"][name][0][points])
-        part_id.append(np.full(points.size, 0.0 if name == "drum" else 1.0 + k))
+        part_id.append(np.full(points.size, 0.0 if name in rotors else 1.0 + k))
         index.append(inverse.reshape(tri.shape) + offset)
         offset += points.size
     x = np.vstack(pos)

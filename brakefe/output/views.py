@@ -18,7 +18,7 @@ from __future__ import annotations
 import contextlib
 import os
 from pathlib import Path
-from typing import Mapping
+from typing import Collection, Mapping
 
 import numpy as np
 
@@ -35,8 +35,9 @@ FRAMES = 16
 #: 1200 x 540 frame of the nominal brake in 0.14 s on 2 cores with 8 x multi-sampling, the
 #: still's; the frames are drawn without it, 3 x faster).
 ANIMATION_SCALE = 0.8
-#: Part colours of the brake picture (drum, shoes, contact points): colour-blind safe (Okabe-Ito).
-_PART_COLOURS = {"drum": "#bbbbbb", "shoe": "#0072b2", "contact": "#e69f00"}
+#: Part colours of the brake picture (rotors: the drum; stators: the shoes; contact points):
+#: colour-blind safe (Okabe-Ito).
+_PART_COLOURS = {"rotor": "#bbbbbb", "stator": "#0072b2", "contact": "#e69f00"}
 _BAR = {"title": "rel. displ.", "n_labels": 3, "fmt": "%.1f", "vertical": True,
         "position_x": 0.8, "position_y": 0.25, "width": 0.05, "height": 0.5,
         "title_font_size": 12, "label_font_size": 11}
@@ -90,12 +91,15 @@ def _palette(frame):
 
 
 class BrakeViews:
-    """Off-screen pictures of the placed drum and shoes.
+    """Off-screen pictures of the placed parts of a brake.
 
     Parameters
     ----------
     elements
         Tetra10 connectivity of each part (``drum``, ``shoe1``, ...), as in the fields drawn.
+    rotors
+        The parts that are rotors (:attr:`brakefe.fom.assembly.Assembly.rotors`): drawn grey and
+        cut open in the oblique view; the others in the stators' colour.
     window_size
         Pixels of a picture (both views).
 
@@ -103,8 +107,10 @@ class BrakeViews:
     Use as a context manager.
     """
 
-    def __init__(self, elements: Mapping[str, np.ndarray], window_size: tuple[int, int] = (1200, 540)):
+    def __init__(self, elements: Mapping[str, np.ndarray], rotors: Collection[str],
+                 window_size: tuple[int, int] = (1200, 540)):
         self._window_size = window_size
+        self._rotors = frozenset(rotors)
         cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._surfaces = {}
         for name, conn in elements.items():
@@ -137,12 +143,12 @@ class BrakeViews:
 
     def _shells(self, fields: Mapping[str, tuple[np.ndarray, np.ndarray]], view: int):
         """(part, points (p, 3) undeformed, displacement (p, 3) complex, faces) per part; the
-        drum's front half (y > 0) is left out of the oblique view."""
+        rotors' front half (y > 0) is left out of the oblique view."""
         out = []
         for name, (nodes, u) in fields.items():
             points, tri = self._surfaces[name]
             x = nodes[points]
-            if view == 0 and name == "drum":
+            if view == 0 and name in self._rotors:
                 tri = tri[x[tri].mean(axis=1)[:, 1] < 0.0]
             out.append((name, x, np.asarray(u)[points], tri))
         return out
@@ -182,7 +188,7 @@ class BrakeViews:
             for view in range(2):
                 plotter.subplot(0, view)
                 for name, x, _, tri in self._shells(fields, view):
-                    colour = _PART_COLOURS["drum" if name == "drum" else "shoe"]
+                    colour = _PART_COLOURS["rotor" if name in self._rotors else "stator"]
                     plotter.add_mesh(self._polydata(x, tri), color=colour, render=False, **_SURFACE)
                 plotter.add_points(np.asarray(contact, dtype=float), color=_PART_COLOURS["contact"],
                                    point_size=4, render_points_as_spheres=True, render=False)

@@ -214,7 +214,7 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
     squeal, notes, shown = [], set(), []
     assembly = brake_assembly(case)
     elements = {p.name: st.meshes[p.component].elements for p in assembly.parts}
-    with BrakeViews(elements) as views:
+    with BrakeViews(elements, assembly.rotors) as views:
         still = st.reduction.fields(np.zeros(model.n))
         grid = st.reduction.contact.grid
         centroids = np.column_stack([grid.radius * np.cos(grid.theta), grid.radius * np.sin(grid.theta), grid.z])
@@ -249,7 +249,7 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
                            "vtu": str(vtu.relative_to(out)), **pictures})
     viewer = None
     if shown:  # every converged squeal mode in one offline 3-D page
-        viewer = str(write_viewer(elements, shown, out / "squeal" / "viewer.html", DRAWN_SHARE).relative_to(out))
+        viewer = str(write_viewer(elements, shown, out / "squeal" / "viewer.html", assembly.rotors, DRAWN_SHARE).relative_to(out))
     return squeal, notes, brake, viewer
 
 
