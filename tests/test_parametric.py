@@ -47,7 +47,9 @@ def test_the_affine_pieces_are_the_whole_brake_and_their_derivatives_exact():
     system = _system()
     fields = ["shoe_material.youngs_modulus", "lining_material.youngs_modulus_r", "lining_material.shear_modulus_rz"]
     brake = affine_brake(CASE, system, fields)
-    assert {"drum", "steel"} <= set(brake.pieces) and sum(n.startswith("lining_") for n in brake.pieces) == 9
+    assert {"drum", "shoe.steel"} <= set(brake.pieces) and sum(n.startswith("shoe.lining.") for n in brake.pieces) == 9
+    assert "rest" not in brake.pieces  # the drum's block and the shoes' groups cover the brake
+    assert set(affine_brake(CASE, system, ["analysis.lining_stiffness_scale"]).pieces) == {"drum", "rest"}
     scale = abs(system.structure).max()
     assert abs(brake.structure(CASE) - system.structure).max() < 1e-12 * scale
     moved = with_overrides(CASE, ["shoe_material.youngs_modulus=1.9e11", "lining_material.youngs_modulus_r=2.5e8",

@@ -39,6 +39,7 @@ import scipy.sparse as sp
 
 from brakefe.affine import TERM_FACTORS, AffineOperator, Term, case_values
 from brakefe.fe.eigen import m_orthonormalise
+from brakefe.fe.components import COMPONENTS
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
 from brakefe.fe.solver import factorise
 from brakefe.fom.contact import ContactGrid, phase_correlation
@@ -50,7 +51,7 @@ from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 from brakefe.rom.reduction import ContactModes, Reduction, contact_modes
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
-__all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "AffineBrake", "affine_brake",
+__all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "REST", "AffineBrake", "affine_brake",
            "ProjectedBrake", "parametric_basis", "piece_coefficients", "spring_ratio", "exact_reduction"]
 
 _log = logging.getLogger(__name__)
@@ -93,9 +94,9 @@ class AffineBrake:
     system
         The nominal whole brake (its ``structure`` is the sum of the pieces at the nominal case).
     pieces
-        Structural pieces on the free DOFs by name [N/m per unit coefficient]: ``drum``, and
-        either ``shoes`` (every shoe, fixed) or ``steel`` with ``lining`` (fixed) or the nine
-        ``lining_ab`` (unit Voigt entry ab of the lining's stiffness).
+        Structural pieces on the free DOFs by name [N/m per unit coefficient] (:func:`affine_brake`):
+        the drum's block ``drum``; where a shoe material varies ``shoe.steel`` and ``shoe.lining``,
+        or the nine ``shoe.lining.ab`` (unit Voigt entry ab of the lining's stiffness); ``rest``.
     nominal
         The nominal case.
     """
@@ -139,18 +140,37 @@ class AffineBrake:
         return sp.csc_matrix(out)
 
 
+#: The piece of every structural stiffness no varied field reaches (coefficient 1).
+REST = "rest"
+
+
+def _material(case: Case, name: str):
+    """The material section of a piece ``component.group[.ab]`` (or of the single group of a
+    component piece ``component``), or None for :data:`REST`."""
+    if name == REST:
+        return None
+    component, _, rest = name.partition(".")
+    materials = COMPONENTS[component].materials
+    group = rest.partition(".")[0] if rest else next(iter(materials))
+    return getattr(case, materials[group])
+
+
 def piece_coefficients(names, nominal: Case, case: Case) -> dict[str, float]:
-    """theta_i of the structural pieces ``names`` (:class:`AffineBrake`) at ``case``."""
+    """theta_i of the structural pieces ``names`` (:class:`AffineBrake`) at ``case``: E / E0 of
+    an isotropic material's piece, the Voigt entry D_ab of an orthotropic one's unit piece
+    ``component.group.ab``, 1 for :data:`REST` and for an orthotropic material's whole piece
+    (assembled as it is: no field of it varies)."""
     out = {}
     for name in names:
-        if name == "drum":
-            out[name] = case.drum_material.youngs_modulus / nominal.drum_material.youngs_modulus
-        elif name == "steel":
-            out[name] = case.shoe_material.youngs_modulus / nominal.shoe_material.youngs_modulus
-        elif name.startswith("lining_"):
+        material = _material(case, name)
+        if material is None:
+            out[name] = 1.0
+        elif name.count(".") == 2:
             a, b = int(name[-2]), int(name[-1])
-            out[name] = float(constitutive_for(case.lining_material).stiffness[a, b])
-        else:
+            out[name] = float(constitutive_for(material).stiffness[a, b])
+        elif hasattr(material, "youngs_modulus"):
+            out[name] = material.youngs_modulus / _material(nominal, name).youngs_modulus
+        else:  # an orthotropic material no field varies: assembled as it is
             out[name] = 1.0
     return out
 
@@ -161,14 +181,18 @@ def spring_ratio(nominal: Case, case: Case) -> float:
 
 
 def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
-    """The pieces of ``system`` (the whole brake of ``case``) that the ``fields`` need: the
-    drum block always (the damping splits by component); the shoes' steel and the lining
-    assembled on their own where a material field of the shoe varies."""
+    """The pieces of ``system`` (the whole brake of ``case``) that the ``fields`` need: the block
+    of :data:`~brakefe.rom.damping.ZETA_D_COMPONENT` always (the damping splits by component;
+    named by the component, its one material's E / E0 its coefficient), each volume group of a
+    component whose material a field varies assembled on its own (``component.group``, or the
+    nine unit Voigt entries ``component.group.ab`` of an orthotropic material a field varies),
+    and the rest (:data:`REST`) where those do not cover the brake."""
     other = [f for f in fields if f not in VARIABLE_FIELDS]
     if other:
         raise ValueError(f"fields {other}: a parametric basis varies only {VARIABLE_FIELDS}")
     parts = system.assembly.parts
     s = system.structure.tocsr()
+    varied = {f.partition(".")[0] for f in fields if f in MATERIAL_FIELDS}
 
     def on_parts(name: str, block) -> sp.csc_matrix:
         """``block(i)`` on the DOFs of every part i of component ``name``, zero elsewhere."""
@@ -176,24 +200,28 @@ def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
                                             sp.csr_matrix((system.part_free[i].size,) * 2)
                                             for i, p in enumerate(parts)]))
 
-    drum = on_parts("drum", lambda i: s[system.part_dofs(i), system.part_dofs(i)])
-    if not any(f.startswith(("shoe_material.", "lining_material.")) for f in fields):
-        return AffineBrake(system, {"drum": drum, "shoes": sp.csc_matrix(s - drum)}, case)
-    mesh = system.meshes["shoe"]
+    def on_group(component: str, group: str, material: Constitutive) -> sp.csc_matrix:
+        mesh = system.meshes[component]
+        region = dataclasses.replace(mesh, regions={group: mesh.regions[group]})
+        k = sp.csr_matrix(assemble(region, {group: material})[0])
+        return on_parts(component, lambda i: k[system.part_free[i]][:, system.part_free[i]])
 
-    def on_shoes(region: str, material: Constitutive) -> sp.csc_matrix:
-        part = dataclasses.replace(mesh, regions={region: mesh.regions[region]})
-        k = sp.csr_matrix(assemble(part, {region: material})[0])
-        return on_parts("shoe", lambda i: k[system.part_free[i]][:, system.part_free[i]])
-
-    pieces = {"drum": drum, "steel": on_shoes("steel", constitutive_for(case.shoe_material))}
-    lining = constitutive_for(case.lining_material)
-    if any(f.startswith("lining_material.") for f in fields):
-        for a, b in _VOIGT:
-            pieces[f"lining_{a}{b}"] = on_shoes("lining", Constitutive(lining.density, _unit_entry(a, b),
-                                                                       lining.cylindrical))
-    else:
-        pieces["lining"] = on_shoes("lining", lining)
+    pieces = {ZETA_D_COMPONENT: on_parts(ZETA_D_COMPONENT, lambda i: s[system.part_dofs(i), system.part_dofs(i)])}
+    for component in system.assembly.components:
+        materials = COMPONENTS[component].materials
+        if component == ZETA_D_COMPONENT or not varied & set(materials.values()):
+            continue
+        for group, section in materials.items():
+            material = constitutive_for(getattr(case, section))
+            if section in varied and material.cylindrical:
+                for a, b in _VOIGT:
+                    pieces[f"{component}.{group}.{a}{b}"] = on_group(
+                        component, group, Constitutive(material.density, _unit_entry(a, b), True))
+            else:
+                pieces[f"{component}.{group}"] = on_group(component, group, material)
+    covered = {n.partition(".")[0] for n in pieces}
+    if covered != set(system.assembly.components):
+        pieces[REST] = sp.csc_matrix(s - sum(pieces.values()))
     return AffineBrake(system, pieces, case)
 
 
@@ -280,7 +308,7 @@ class ProjectedBrake:
         structure = on(sum(theta[n] * p for n, p in self.pieces.items()))
         terms = (Term("structure", structure), *lining_terms(on(ratio * self.a1), q.T @ (ratio * self.b1) @ q),
                  *support_terms({name: on(c) for name, c in self.supports.items()}))
-        drum_mass, drum_stiffness = on(self.drum_mass), on(theta["drum"] * self.pieces["drum"])
+        drum_mass, drum_stiffness = on(self.drum_mass), on(theta[ZETA_D_COMPONENT] * self.pieces[ZETA_D_COMPONENT])
         tangential, axial = self.tangential @ q, self.axial @ q
         slope, slip = friction_sums(tangential, axial, self.grid.area)
         damping = damping_terms(case, DampingBasis(drum_mass, drum_stiffness, np.eye(q.shape[1]) - drum_mass,
@@ -309,8 +337,8 @@ class ProjectedBrake:
         """The inverse of :meth:`arrays` (KeyError if an array is missing)."""
         pieces = {k[len(prefix) + 6:]: np.asarray(d[k]) for k in d if k.startswith(prefix + "piece_")}
         supports = {k[len(prefix) + 8:]: np.asarray(d[k]) for k in d if k.startswith(prefix + "support_")}
-        if "drum" not in pieces:
-            raise KeyError("no drum piece")
+        if ZETA_D_COMPONENT not in pieces:
+            raise KeyError(f"no {ZETA_D_COMPONENT} piece")
         return cls(pieces, *(np.asarray(d[prefix + n]) for n in ("a1", "b1")), supports,
                    *(np.asarray(d[prefix + n]) for n in ("drum_mass", "rotor_radial", "stator_radial", "tangential",
                                                           "axial")),
