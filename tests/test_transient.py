@@ -237,3 +237,6 @@ def test_the_command_writes_what_it_found(tmp_path, monkeypatch, capsys):
         assert a["cea_growth_rate"] == pytest.approx(b["cea_growth_rate"], rel=1e-9)
         assert a["linear_growth_rate"] == pytest.approx(a["cea_growth_rate"], rel=0.01)
     assert "mu = 0.3000" in capsys.readouterr().out
+    page = (out / "transient.html").read_text()
+    assert page.index("<div class='verdict'>") < page.index("<h2>mu = 0.05</h2>")  # the verdict first
+    assert "<b>mu = 0.3</b>: " in page and page.count("<img") == 2

@@ -30,6 +30,7 @@ def main(args: argparse.Namespace) -> int:
     from brakefe.analysis.transient import transient_study
     from brakefe.atomic import atomic_savez, atomic_write_text
     from brakefe.output.plot import STATE_WORDS, plot_transient
+    from brakefe.output.report import write_transient_report
 
     case = resolve_case(args)
     if not case.damping.lining_pressure > 0:
@@ -69,9 +70,10 @@ def main(args: argparse.Namespace) -> int:
                     "amplitude": args.amplitude, "seed": args.seed, "rtol": args.rtol, "method": args.method,
                     "lining_pressure_pa": case.damping.lining_pressure, "sliding_speed_m_s": case.damping.sliding_speed,
                     "friction_law": case.damping.friction_law}
-        atomic_write_text(out / "transient.json", json.dumps({"settings": settings, "results": records}, indent=2)
-                          + "\n")
-    print(f"wrote {args.out}/transient.json, history_*.npz, transient_*.png")
+        data = {"settings": settings, "results": records}
+        atomic_write_text(out / "transient.json", json.dumps(data, indent=2) + "\n")
+        write_transient_report(data, out)
+    print(f"wrote {args.out}/transient.json, transient.html, history_*.npz, transient_*.png")
     return 0
 
 

@@ -17,7 +17,7 @@ from brakefe.analysis.matching import closest, record_phase
 from brakefe.atomic import atomic_write_text
 from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
 
-__all__ = ["write_report"]
+__all__ = ["write_report", "write_transient_report"]
 
 
 _MIME = {".png": "image/png", ".gif": "image/gif"}
@@ -421,4 +421,59 @@ def write_report(summary: dict, out: Path) -> Path:
     parts.append("</body></html>")
     path = out / "report.html"
     atomic_write_text(path, "\n".join(parts))
+    return path
+
+
+#: A transient's state in the report's words.
+_TRANSIENT_STATES = {"decays": "decays: no squeal", "limit_cycle": "grows into a limit cycle: squeal",
+                     "irregular": "saturates by contact loss, irregular: squeal, several modes at once",
+                     "grows": "still growing at the end of the run: run longer"}
+
+
+def write_transient_report(data: dict, out: Path) -> Path:
+    """Write ``out/transient.html`` from ``transient.json``'s ``data`` and its figures: the
+    verdict first (what each friction value's motion reached, which CEA root dominates it), then
+    per mu the CEA's unstable roots with their fitted and predicted growth and energy shares."""
+    runs, st = data["results"], data["settings"]
+    lines = []
+    for r in runs:
+        top = r["modes"][0] if r["modes"] else None
+        lines.append(f"<li><b>mu = {r['mu']:g}</b>: {html.escape(_TRANSIENT_STATES[r['state']])}"
+                     + (f"; dominant line {r['dominant_frequency_hz']:.0f} Hz, openings up to "
+                        f"{r['max_opening_over_lift_off']:.1f} x lift-off, {100 * r['open_fraction']['mean']:.0f} % "
+                        f"of the contact open, most energy in the CEA root at {top['frequency_hz']:.0f} Hz "
+                        f"({100 * top['energy_share']:.0f} %)" if top and r["state"] != "decays" else "")
+                     + "</li>")
+    parts = ["<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+             f"<title>brakefe transient</title><style>{_STYLE}</style></head><body>",
+             "<h1>Does it really squeal? Transients of the reduced brake</h1>",
+             "<div class='verdict'><ul>" + "".join(lines) + "</ul></div>",
+             f"<p>Each run: {st['duration_s']:g} s from a seeded perturbation ({st['amplitude']:g} of the lift-off "
+             f"opening, seed {st['seed']}), brake pressure {st['lining_pressure_pa']:g} Pa, sliding speed "
+             f"{st['sliding_speed_m_s']:g} m/s, friction law '{html.escape(st['friction_law'])}', integrator "
+             f"{html.escape(st['method'])} (rtol {st['rtol']:g}), {html.escape(st['basis'])} basis. The lining "
+             "springs act only in compression about the preload; the growth rates are fitted to each CEA "
+             "root's modal amplitude while the motion is linear, the energy shares late in the run. The sound "
+             "power is an estimate with radiation efficiency 1 (an upper bound).</p>"]
+    for r in runs:
+        parts += [f"<h2>mu = {r['mu']:g}</h2>",
+                  _table(["state", "dominant [Hz]", "largest opening / lift-off", "contact open (mean, max)",
+                          "rotor surface velocity RMS [m/s]", "sound power [dB re 1 pW], estimate"],
+                         [[_TRANSIENT_STATES[r["state"]], f"{r['dominant_frequency_hz']:.0f}",
+                           f"{r['max_opening_over_lift_off']:.3g}",
+                           f"{100 * r['open_fraction']['mean']:.1f} %, {100 * r['open_fraction']['max']:.1f} %",
+                           f"{r['rms_rotor_velocity_m_s']:.3g}", f"{r['sound_power_level_db_estimate']:.0f}"]])]
+        if r["modes"]:
+            parts.append(_table(["CEA root [Hz]", "CEA growth Re(lambda) [1/s]", "fitted growth [1/s]",
+                                 "energy share"],
+                                [[f"{m['frequency_hz']:.1f}", f"{m['cea_growth_rate']:.2f}",
+                                  "-" if m["linear_growth_rate"] != m["linear_growth_rate"]
+                                  else f"{m['linear_growth_rate']:.2f}", f"{100 * m['energy_share']:.1f} %"]
+                                 for m in r["modes"]]))
+        parts.append(_img(out / r["figure"], f"transient at mu = {r['mu']:g}",
+                          "envelope against the CEA growth; spectrum against the CEA frequencies; the share of "
+                          "time each contact element is open"))
+    parts.append("</body></html>")
+    path = out / "transient.html"
+    atomic_write_text(path, "\n".join(parts) + "\n")
     return path
