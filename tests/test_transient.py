@@ -177,11 +177,11 @@ def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration()
 
     k, d, kc, n0, v = cm.stiffness, cm.damping, cm.spring[0], cm.preload[0], cm.law.speed
 
-    def rhs(t, y):  # the oscillator by hand: N = max(N0 - kc y, 0) smoothed as the model does
+    def rhs(t, y):  # the oscillator by hand: N = max(N0 - kc y, 0), its corner rounded as the model's
         x, yy, xd, yd = y
-        lin = n0 - kc * yy
-        normal = 0.5 * (lin + math.sqrt(lin ** 2 + (cm.contact_smoothing * n0) ** 2))
-        n_0 = 0.5 * (n0 + math.sqrt(n0 ** 2 + (cm.contact_smoothing * n0) ** 2))
+        lin, r = n0 - kc * yy, cm.contact_smoothing * n0
+        normal = lin if lin >= r else 0.0 if lin <= -r else (lin + r) ** 2 / (4 * r)
+        n_0 = n0
         vt = v - xd
         mu_v = max(mu * (1.0 + cm.law.slope * (abs(vt) - v)), 0.0)
         ft = mu_v * normal * vt / math.sqrt(vt ** 2 + cm.smoothing ** 2)

@@ -6,7 +6,7 @@ normal force that may become negative. Here each virtual contact element n (the 
 linear matrices, the same modal rows) carries
 
     N_n = max(N0_n - k k_n g_n, 0)                       (compression only about the preload,
-                                                          smoothed over delta N0)
+                                                          its corner rounded over delta N0)
     F_n = mu(|v_n|) N_n v_n / sqrt(|v_n|^2 + eps^2)      (friction on the lining, regularised)
 
 with g_n = r_n q the opening of the element (rotor minus lining, radial), N0_n = p A_n the
@@ -23,21 +23,21 @@ K_s every stiffness term of the reduced model but the lining springs and frictio
 projected structure, supports), D_m its modal damping (``drum_damping``, ``shoe_damping``).
 For small motion (every element closed, eps << V) the right-hand side is -(k A1 + mu k B1) q
 - (D_slope + mu D1) q' of the linear model (:mod:`brakefe.rom.damping`), exactly up to
-(eps / V)^2: tested on the Jacobian at q = 0 (:meth:`ContactModel.jacobian`).
+(eps / V)^2 (the rounded corner of the lift-off does not reach the steady state): tested on the
+Jacobian at q = 0 (:meth:`ContactModel.jacobian`).
 
 Time integration (:func:`integrate`): scipy's explicit Runge-Kutta pair RK45 (Dormand-Prince)
 by default, LSODA (ODEPACK) with this module's analytic Jacobian on request. While every element
-slides the system is not stiff (the modes of the basis, a few kHz): on the coarse brake at
-mu = 0.3, 0.05 s into its limit cycle, RK45 at rtol 1e-5 took 24,146 right-hand sides (2.6 s),
-LSODA 117,722 (14.9 s), DOP853 at 1e-6 123,725, Radau at 1e-6 213,807 with 24,420 LU
-decompositions (61.9 s), for the same growth rates (to 1e-4) and contact statistics (open
-fraction 0.342-0.353; the motion past saturation is not periodic there, so its spectrum is not
-comparable between integrators). An element that sticks (|v| ~ eps, at low sliding speeds) makes
-the regularised friction stiff (d F / d v = mu N / eps): LSODA then switches to BDF by itself,
-where an explicit pair would crawl. Lift-off is a corner of the force, smoothed over delta N0
-(:data:`CONTACT_SMOOTHING`): with the corner itself every lift-off and touch-down of every element
-restarts the adaptive step (LSODA at rtol 1e-7: 461,848 right-hand sides for the same run with
-the corner, 254,164 smoothed).
+slides the system is not stiff (the modes of the basis, a few kHz). Measured on the coarse brake
+at mu = 0.3, 0.05 s from the start into saturation (this machine, other jobs running): RK45 at
+rtol 1e-5 21,902 right-hand sides (4.2 s), LSODA at 1e-5 81,430 with 2,971 Jacobians (47.3 s),
+DOP853 at 1e-6 77,537 (18.5 s), Radau at 1e-6 144,906 with 13,546 LU decompositions (82.9 s),
+for the same growth rates (to 1e-4) and contact statistics (open fraction 0.329-0.344; the
+motion past saturation is not periodic there, so its details differ between integrators). An
+element that sticks (|v| ~ eps, at low sliding speeds) makes the regularised friction stiff
+(d F / d v = mu N / eps): LSODA then switches to BDF by itself, where an explicit pair would
+crawl. Lift-off is a corner of the force, rounded over delta N0 (:data:`CONTACT_SMOOTHING`);
+with the corner itself RK45 took 23,858 and LSODA 129,646 right-hand sides for the same run.
 """
 
 from __future__ import annotations
@@ -63,12 +63,12 @@ STRUCTURAL_DAMPING = ("drum_damping", "shoe_damping", "damping")
 #: Damping and stiffness terms the contact forces replace (their linearisation).
 LINEARISED_FRICTION = ("velocity_slope", "velocity_slope_absolute", "slip")
 _CONTACT_TERMS = ("lining", "friction")
-#: Default delta of the lift-off: N = (x + sqrt(x^2 + (delta N0)^2)) / 2 for the linear force
-#: x = N0 - k k_n g, a transition over 1 % of the lift-off opening (the linearisation's spring
-#: is k k_n (1 + 1 / sqrt(1 + delta^2)) / 2, 2.5e-5 below k k_n). The kink itself (delta = 0)
-#: is a corner in the force at every lift-off and touch-down of every element, where an adaptive
-#: method keeps restarting (module docstring).
-CONTACT_SMOOTHING = 1e-2
+#: Default delta of the lift-off: the corner of max(x, 0), x = N0 - k k_n g the linear force,
+#: rounded by a parabola over |x| <= delta N0, a transition over 2 delta of the lift-off opening;
+#: N = x exactly elsewhere, so the steady state's linearisation is the linear model's whatever
+#: delta. The corner itself (delta = 0) stops an adaptive method at every lift-off and
+#: touch-down of every element (module docstring).
+CONTACT_SMOOTHING = 0.05
 
 
 @dataclass(frozen=True)
@@ -143,8 +143,8 @@ class ContactModel:
     smoothing
         eps [m/s].
     contact_smoothing
-        delta: the lift-off kink max(x, 0) of the normal force smoothed over delta N0 (0: the
-        kink itself).
+        delta: the lift-off corner of max(x, 0) of the normal force rounded over |x| <= delta N0
+        (0: the corner itself; < 1, so that the steady state, x = N0, is on the linear branch).
     """
 
     stiffness: np.ndarray
@@ -169,13 +169,17 @@ class ContactModel:
         return self.preload / self.spring
 
     def _normal(self, linear: np.ndarray, shape=(-1,)) -> tuple[np.ndarray, np.ndarray]:
-        """N and dN / d(linear) of the compression-only spring, from the linear force
-        N0 - k k_n g: max(x, 0), smoothed as (x + sqrt(x^2 + (delta N0)^2)) / 2."""
+        """N and dN / d(linear) of the compression-only spring from the linear force
+        x = N0 - k k_n g: max(x, 0) with its corner rounded over |x| <= d = delta N0 by the
+        parabola (x + d)^2 / (4 d) (continuous slope; N = x exactly for x >= d)."""
         d = self.contact_smoothing * self.preload.reshape(shape)
         if self.contact_smoothing == 0:
             return np.maximum(linear, 0.0), (linear >= 0.0) * 1.0
-        root = np.sqrt(linear ** 2 + d ** 2)
-        return 0.5 * (linear + root), 0.5 * (1.0 + linear / root)
+        blend = np.clip(linear + d, 0.0, 2.0 * d)
+        inside = np.abs(linear) <= d
+        normal = np.where(inside, blend ** 2 / (4.0 * d), np.maximum(linear, 0.0))
+        slope = np.where(inside, blend / (2.0 * d), (linear > 0.0) * 1.0)
+        return normal, slope
 
     def _steady(self) -> float:
         v = self.law.speed
@@ -251,10 +255,12 @@ class ContactModel:
         return float(0.5 * qd @ qd + 0.5 * q @ (self.stiffness @ q) + springs.sum())
 
     def _antiderivative(self, x: np.ndarray) -> np.ndarray:
+        """P(x) = int_{-inf}^x N(x') dx' of :meth:`_normal`."""
         d = self.contact_smoothing * self.preload
         if self.contact_smoothing == 0:
             return 0.5 * np.maximum(x, 0.0) ** 2
-        return 0.25 * x ** 2 + 0.25 * (x * np.sqrt(x ** 2 + d ** 2) + d ** 2 * np.arcsinh(x / d))
+        blend = np.clip(x + d, 0.0, 2.0 * d)
+        return np.where(x > d, 0.5 * x ** 2 + d ** 2 / 6.0, blend ** 3 / (12.0 * d))
 
     def linear_first_order(self) -> np.ndarray:
         """The first-order matrix of the linearisation at q = 0 (2N, 2N)."""
