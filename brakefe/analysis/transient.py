@@ -358,9 +358,10 @@ class TransientSummary:
     mu
         Friction value.
     state
-        ``"decays"``, ``"limit_cycle"``, ``"irregular"`` (saturated by contact loss: its envelope
-        neither grows nor settles within :data:`SATURATION_TOL`, several roots share the motion)
-        or ``"grows"`` (still growing at the end: a longer run is needed).
+        ``"decays"``, ``"limit_cycle"``, ``"irregular"`` (saturated by contact loss: the mean
+        envelope of the last quarter within 4 :data:`SATURATION_TOL` of the third's, but not
+        steady within :data:`SATURATION_TOL`; several roots share the motion) or ``"grows"``
+        (still growing at the end: a longer run is needed).
     decays, limit_cycle
         The motion dies out (its RMS opening over windows falls, on a least-squares trend too);
         the motion saturates with contact loss (that envelope within :data:`SATURATION_TOL` over
@@ -477,9 +478,10 @@ def summarise(model: ContactModel, run: Transient, area: np.ndarray, window_peri
     trend = np.polyfit(np.arange(env.size), np.log(np.maximum(env, 1e-300)), 1)[0] if env.size >= 2 else 0.0
     decays = bool(env.size >= 2 and env[-1] < env[0] and trend < 0)
     limit = bool(not decays and last.size >= 2 and np.ptp(last) <= SATURATION_TOL * last.mean() and opened.any())
+    third = env[int(0.5 * env.size):int(0.75 * env.size)]
+    bounded = last.size >= 1 and third.size >= 1 and last.mean() < (1 + 4 * SATURATION_TOL) * third.mean()
     state = ("decays" if decays else "limit_cycle" if limit else
-             "irregular" if opened.any() and last.size >= 2 and last[-1] < (1 + 4 * SATURATION_TOL) * last[0]
-             else "grows")
+             "irregular" if opened.any() and bounded else "grows")
     loudest = g[int(np.argmax(np.abs(g[:, tail]).max(axis=1))), tail]
     hann = np.hanning(loudest.size)
     spec = 2.0 * np.abs(np.fft.rfft((loudest - loudest.mean()) * hann)) / hann.sum()
