@@ -4,26 +4,24 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from pathlib import Path
 
 import numpy as np
 
-from brakefe.cli.arguments import basis_argument, case_arguments, folder, mu_list, positive_int, resolve_case, study_stage
+from brakefe.cli.arguments import (
+    basis_argument,
+    case_arguments,
+    folder,
+    mu_list,
+    positive_float,
+    positive_int,
+    resolve_case,
+    study_stage,
+)
 from brakefe.params import CaseError
 
 #: Integrators offered (:func:`brakefe.analysis.transient.integrate`).
 METHODS = ("RK45", "DOP853", "LSODA", "Radau")
-
-
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"{text!r}: expected a number > 0")
-    return value
 
 
 def main(args: argparse.Namespace) -> int:
@@ -85,17 +83,17 @@ def add_parser(sub) -> None:
     basis_argument(p)
     p.add_argument("--mu", type=mu_list, required=True, metavar="MU[,MU...]",
                    help="friction values, one transient each (in parallel over the cores)")
-    p.add_argument("--duration", type=_positive, default=0.2, help="simulated time [s] (default 0.2)")
-    p.add_argument("--sample-rate", type=_positive, default=None,
+    p.add_argument("--duration", type=positive_float, default=0.2, help="simulated time [s] (default 0.2)")
+    p.add_argument("--sample-rate", type=positive_float, default=None,
                    help="output samples per second [Hz] (default: 4 x the highest frequency of the basis)")
-    p.add_argument("--amplitude", type=_positive, default=1e-3,
+    p.add_argument("--amplitude", type=positive_float, default=1e-3,
                    help="start: a seeded random displacement whose largest element opening is this share "
                         "of the lift-off opening (default 1e-3, in the linear regime)")
     p.add_argument("--seed", type=int, default=0, help="seed of the start (default 0)")
     p.add_argument("--method", choices=METHODS, default="RK45",
                    help="integrator (default RK45, explicit: every element slides; LSODA switches to a "
                         "stiff method where elements stick)")
-    p.add_argument("--rtol", type=_positive, default=1e-5, help="relative tolerance of the integrator (default 1e-5)")
+    p.add_argument("--rtol", type=positive_float, default=1e-5, help="relative tolerance of the integrator (default 1e-5)")
     p.add_argument("--workers", type=positive_int, default=None, help="processes (default: one per core)")
     p.add_argument("--out", type=Path, default=Path("transient"), help="output folder (default: transient)")
     p.set_defaults(run=main)
