@@ -1,0 +1,142 @@
+"""Models from other FE codes: the model file, every matrix format, the coefficient expressions,
+and each bad input refused naming the term and the file."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import scipy.io as sio
+import scipy.sparse as sp
+
+from brakefe.fom.foreign import Coefficient, ForeignModelError, load_foreign_model
+
+N = 6
+
+
+def _matrices() -> dict[str, np.ndarray]:
+    """A small squeal model: SPD mass and stiffness, a skew-symmetric gyroscopic damping, a
+    symmetric damping and a non-symmetric friction stiffness."""
+    r = np.random.default_rng(3)
+    a = r.standard_normal((N, N))
+    g = r.standard_normal((N, N))
+    return {"M": np.eye(N) + 0.1 * (a @ a.T) / N, "K1": 1e6 * (np.eye(N) + a @ a.T / N), "D1": 0.5 * np.eye(N),
+            "DG": g - g.T, "KF": 1e5 * r.standard_normal((N, N))}
+
+
+def _abaqus(path, a: np.ndarray, lower: bool) -> None:
+    """Abaqus' matrix output: node = dof // 3 + 1, its DOF = dof % 3 + 1; a symmetric matrix as
+    its lower triangle."""
+    lines = [f"{i // 3 + 1}, {i % 3 + 1}, {j // 3 + 1}, {j % 3 + 1}, {float(a[i, j])!r}"
+             for i in range(N) for j in range(N) if a[i, j] != 0 and (not lower or i >= j)]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def _write(tmp_path, kind: str) -> dict[str, str]:
+    """The matrices in one format; the model file's term for each."""
+    m = _matrices()
+    files = {}
+    for name, a in m.items():
+        if kind == "mtx":
+            sio.mmwrite(str(tmp_path / f"{name}.mtx"), sp.coo_matrix(a), precision=17)
+            files[name] = f'"{name}.mtx"'
+        elif kind == "npz":
+            if name in ("M", "K1"):
+                sp.save_npz(tmp_path / f"{name}.npz", sp.csr_matrix(a))
+            else:
+                np.savez(tmp_path / f"{name}.npz", a)
+            files[name] = f'"{name}.npz"'
+        elif kind == "hb":
+            sio.hb_write(str(tmp_path / f"{name}.rb"), sp.csc_matrix(a))
+            files[name] = f'"{name}.rb"'
+        elif kind == "abaqus":
+            _abaqus(tmp_path / f"{name}.mtx", a, lower=name in ("M", "K1", "D1"))
+            files[name] = f'"{name}.mtx"'
+    if kind == "mat":
+        sio.savemat(str(tmp_path / "all.mat"), m)
+        files = {name: f'{{ file = "all.mat", variable = "{name}" }}' for name in m}
+    return files
+
+
+def _model_text(files: dict[str, str]) -> str:
+    def term(name, coefficient=None):
+        spec = files[name]
+        if coefficient is None:
+            return spec
+        if spec.startswith("{"):
+            return spec[:-1] + f', coefficient = "{coefficient}" }}'
+        return f'{{ file = {spec}, coefficient = "{coefficient}" }}'
+
+    return (f"[parameters]\nomega = 12.5\n[mass]\nM = {term('M')}\n"
+            f"[damping]\nD1 = {term('D1')}\nDG = {term('DG', 'omega')}\n"
+            f"[stiffness]\nK1 = {term('K1')}\nKF = {term('KF', 'omega**2 / 100 - 1')}\n")
+
+
+@pytest.mark.parametrize("kind", ["mtx", "mat", "npz", "hb", "abaqus"])
+def test_every_format_reads_the_same_model(tmp_path, kind):
+    """The same matrices written in each format read back the same (to the format's own
+    precision: Harwell-Boeing writes 16 significant digits), of any symmetry; C(p), K(p) are
+    the coefficient-weighted sums."""
+    (tmp_path / "model.toml").write_text(_model_text(_write(tmp_path, kind)))
+    model = load_foreign_model(tmp_path / "model.toml")
+    m = _matrices()
+    assert model.n == N and model.parameters == {"omega": 12.5}
+    rtol = 1e-15 if kind != "hb" else 1e-14
+    for section, names in (("mass", ["M"]), ("damping", ["D1", "DG"]), ("stiffness", ["K1", "KF"])):
+        terms = getattr(model, section)
+        assert [t.name for t in terms] == names
+        for t in terms:
+            np.testing.assert_allclose(t.matrix.toarray(), m[t.name], rtol=0, atol=rtol * np.abs(m[t.name]).max())
+    omega = 20.0
+    k = model.matrix("stiffness", model.values(omega=omega)).toarray()
+    np.testing.assert_allclose(k, m["K1"] + (omega ** 2 / 100 - 1) * m["KF"], rtol=0, atol=1e-13 * np.abs(k).max())
+    c = model.matrix("damping").toarray()
+    np.testing.assert_allclose(c, m["D1"] + 12.5 * m["DG"], rtol=0, atol=1e-13 * np.abs(c).max())
+    assert np.abs(model.damping[1].matrix + model.damping[1].matrix.T).max() < 1e-12  # skew as written
+
+
+def test_coefficients_are_arithmetic_only():
+    values = {"omega": 4.0}
+    for text, expected in (("omega**2 - 1", 15.0), ("1/omega - 1", -0.75), ("sqrt(omega) * pi", 2 * math.pi),
+                           ("exp(-omega)", math.exp(-4.0)), ("-(omega + 2) / 3", -2.0), ("1", 1.0)):
+        c = Coefficient(text)
+        assert c(values) == pytest.approx(expected, rel=1e-15)
+    assert Coefficient("omega**2 - 1").parameters == ("omega",) and Coefficient("2 * pi").parameters == ()
+    for bad in ("__import__('os').system('true')", "omega.real", "(lambda: 1)()", "omega if 1 else 2",
+                "[1][0]", "abs(omega)", "sqrt(omega, 2)", "True", "'1'", "omega +"):
+        with pytest.raises(ValueError):
+            Coefficient(bad)
+
+
+def _good(tmp_path) -> dict[str, str]:
+    return _write(tmp_path, "mtx")
+
+
+@pytest.mark.parametrize("change, message", [
+    (lambda d, t: t.replace('K1 = "K1.mtx"', 'K1 = "gone.mtx"'), "[stiffness] K1: "),
+    (lambda d, t: t.replace('coefficient = "omega"', 'coefficient = "speed"'), "[damping] DG: coefficient 'speed' uses"),
+    (lambda d, t: t.replace('coefficient = "omega"', 'coefficient = "omega."'), "[damping] DG: coefficient"),
+    (lambda d, t: (sio.mmwrite(str(d / "K1.mtx"), sp.coo_matrix(np.ones((N, N + 1)))), t)[1], "not square (6 x 7)"),
+    (lambda d, t: (sio.mmwrite(str(d / "KF.mtx"), sp.coo_matrix(np.ones((N + 1, N + 1)))), t)[1],
+     "[stiffness] KF"),
+    (lambda d, t: (sio.mmwrite(str(d / "D1.mtx"), sp.coo_matrix(np.full((N, N), np.nan))), t)[1],
+     "NaN or infinite entries"),
+    (lambda d, t: t.replace("[mass]\nM = \"M.mtx\"\n", "[mass]\n"), "no [mass] term"),
+    (lambda d, t: t.replace("omega = 12.5", 'omega = "fast"'), "[parameters] omega = 'fast'"),
+    (lambda d, t: t + "[loads]\nF = \"f.mtx\"\n", "unknown sections ['loads']"),
+    (lambda d, t: t.replace('coefficient = "omega"', 'coefficient = "omega", scale = 2'), "unknown keys ['scale']"),
+])
+def test_bad_model_files_are_refused_naming_the_term_and_the_file(tmp_path, change, message):
+    text = change(tmp_path, _model_text(_good(tmp_path)))
+    (tmp_path / "model.toml").write_text(text)
+    with pytest.raises(ForeignModelError) as info:
+        load_foreign_model(tmp_path / "model.toml")
+    assert message in str(info.value)
+
+
+def test_a_matlab_file_of_several_matrices_needs_the_variable(tmp_path):
+    sio.savemat(str(tmp_path / "all.mat"), _matrices())
+    (tmp_path / "model.toml").write_text('[mass]\nM = "all.mat"\n')
+    with pytest.raises(ForeignModelError, match=r"\[mass\] M .*all.mat.*name one as variable"):
+        load_foreign_model(tmp_path / "model.toml")
