@@ -140,3 +140,50 @@ def test_a_matlab_file_of_several_matrices_needs_the_variable(tmp_path):
     (tmp_path / "model.toml").write_text('[mass]\nM = "all.mat"\n')
     with pytest.raises(ForeignModelError, match=r"\[mass\] M .*all.mat.*name one as variable"):
         load_foreign_model(tmp_path / "model.toml")
+
+
+def _rotor(tmp_path) -> None:
+    """A symmetric rotor in rotating coordinates: q'' + 2 omega J q' + (k - omega^2) q = 0,
+    J = [[0, -1], [1, 0]], unit mass: its eigenvalues are +-i (sqrt k +- omega), split by the
+    speed (the gyroscopic closed form)."""
+    sio.mmwrite(str(tmp_path / "eye.mtx"), sp.coo_matrix(np.eye(2)))
+    sio.mmwrite(str(tmp_path / "j.mtx"), sp.coo_matrix(np.array([[0.0, -1.0], [1.0, 0.0]])), field="real",
+                symmetry="skew-symmetric")
+    (tmp_path / "rotor.toml").write_text(
+        "[parameters]\nomega = 50.0\nk = 4.0e6\n[mass]\nM = \"eye.mtx\"\n"
+        "[damping]\nG = { file = \"j.mtx\", coefficient = \"2 * omega\" }\n"
+        "[stiffness]\nK = { file = \"eye.mtx\", coefficient = \"k - omega**2\" }\n")
+
+
+def test_a_gyroscopic_rotor_splits_as_the_closed_form_says(tmp_path):
+    from brakefe.analysis.quadratic import quadratic_roots
+
+    _rotor(tmp_path)
+    model = load_foreign_model(tmp_path / "rotor.toml")
+    for omega in (0.0, 50.0, 700.0):
+        roots = quadratic_roots(model, model.values(omega=omega))
+        expected = np.sort(np.abs(np.array([2000.0 + omega, 2000.0 - omega])))
+        np.testing.assert_allclose(np.sort(roots.eigenvalues.imag), expected, rtol=1e-10)
+        assert np.abs(roots.eigenvalues.real).max() < 1e-10 * expected.max()
+        assert roots.residuals.max() < 1e-12
+
+
+def test_the_cea_command_tabulates_a_model_file(tmp_path, capsys):
+    """``brakefe cea MODEL.toml --at ... --band ...``: one row per eigenvalue in the band, with
+    the parameter values, frequency, real part, damping ratio, stability and residual; a bad
+    --at is refused."""
+    from brakefe.cli import main
+
+    _rotor(tmp_path)
+    out = tmp_path / "out"
+    assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "omega=100", "--at", "omega=300,k=1e6",
+                 "--band", "0:400", "--out", str(out)]) == 0
+    rows = (out / "complex_modes.csv").read_text().splitlines()
+    assert rows[0] == "k,omega,frequency_hz,real_part,damping_ratio,unstable,residual"
+    freqs = sorted(float(r.split(",")[2]) for r in rows[1:])
+    expected = sorted(f / (2 * math.pi) for f in (2000 - 100, 2000 + 100, 1000 - 300, 1000 + 300)
+                      if f / (2 * math.pi) <= 400)
+    np.testing.assert_allclose(freqs, expected, rtol=1e-10)
+    assert "0 unstable" in capsys.readouterr().out
+    assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "speed=1", "--out", str(tmp_path / "o2")]) == 2
+    assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "omega", "--out", str(tmp_path / "o3")]) == 2

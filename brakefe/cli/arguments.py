@@ -67,6 +67,17 @@ def value_range(example: str, minimum: float | None = None):
     return parse
 
 
+def interval(text: str) -> tuple[float, float]:
+    """``LOW:HIGH`` with 0 <= LOW < HIGH, finite."""
+    try:
+        low, high = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected LOW:HIGH, e.g. 0:3000") from None
+    if not (np.isfinite(low) and np.isfinite(high) and 0 <= low < high):
+        raise argparse.ArgumentTypeError(f"{text!r}: need finite 0 <= LOW < HIGH")
+    return low, high
+
+
 def mu_list(text: str) -> np.ndarray:
     """MU[,MU...] as an array of non-negative values."""
     try:

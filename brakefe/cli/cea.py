@@ -3,13 +3,71 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
-from brakefe.cli.arguments import folder, mu_list, value_range
+import numpy as np
+
+from brakefe.cli.arguments import folder, interval, mu_list, value_range
 from brakefe.atomic import check_results_folder
+from brakefe.errors import BrakefeError
+
+
+def _mu_list(text: str) -> np.ndarray:
+    try:
+        return mu_list(text)
+    except argparse.ArgumentTypeError as exc:
+        raise BrakefeError(f"--at {exc}") from None
+
+
+def _assignments(text: str) -> dict[str, float]:
+    """``NAME=VALUE[,NAME=VALUE...]`` as a dict (a foreign model's parameter values)."""
+    out = {}
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        name, eq, value = part.partition("=")
+        try:
+            out[name.strip()] = float(value)
+        except ValueError:
+            eq = ""
+        if not eq or not name.strip() or not np.isfinite(out[name.strip()]):
+            raise BrakefeError(f"--at {text!r}: expected NAME=VALUE[,NAME=VALUE...] with finite values, e.g. "
+                               "omega=12.566")
+    return out
+
+
+def _foreign(args: argparse.Namespace) -> int:
+    """``brakefe cea MODEL.toml``: the eigenvalues of a model from another FE code in a band."""
+    from brakefe.analysis.quadratic import quadratic_roots
+    from brakefe.atomic import atomic_write_text
+    from brakefe.fom.foreign import load_foreign_model
+
+    check_results_folder(args.out, args.command)
+    model = load_foreign_model(args.model)
+    points = [model.values(**_assignments(a)) for a in (args.at or [""])]
+    band = (0.0, math.inf) if args.band is None else args.band
+    found = [quadratic_roots(model, v, band) for v in points]
+    names = sorted(model.parameters)
+    rows = [",".join([*names, "frequency_hz", "real_part", "damping_ratio", "unstable", "residual"])]
+    for roots in found:
+        for lam, f, zeta, res in zip(roots.eigenvalues, roots.frequencies_hz, roots.damping_ratios, roots.residuals):
+            rows.append(",".join([*(repr(roots.values[p]) for p in names), repr(float(f)), repr(float(lam.real)),
+                                  repr(float(zeta)), "1" if lam.real > 0 else "0", f"{res:.3e}"]))
+    with folder(args) as tmp:
+        atomic_write_text(tmp / "complex_modes.csv", "\n".join(rows) + "\n")
+    for roots in found:
+        unstable = roots.eigenvalues.real > 0
+        at = ", ".join(f"{p} = {roots.values[p]:g}" for p in names)
+        print(f"{at}: {roots.eigenvalues.size} eigenvalues in {band[0]:g}-{band[1]:g} Hz, {int(unstable.sum())} "
+              f"unstable, largest residual {roots.residuals.max(initial=0.0):.1e}")
+        for lam, f in zip(roots.eigenvalues[unstable], roots.frequencies_hz[unstable]):
+            print(f"  unstable: {f:.2f} Hz, real part {lam.real:.4g} 1/s")
+    print(f"wrote {args.out}/complex_modes.csv")
+    return 0
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.model.suffix.lower() == ".toml":
+        return _foreign(args)
     from brakefe.analysis.damped import complex_modes
     from brakefe.analysis.stability import stability_analysis
     from brakefe.output.tables import (
@@ -22,9 +80,10 @@ def main(args: argparse.Namespace) -> int:
     from brakefe.rom.model import load_model
 
     check_results_folder(args.out, args.command)
+    at = None if args.at is None else np.concatenate([_mu_list(a) for a in args.at])
     model = load_model(args.model)  # with the shoe phases of its modes, and D, D1 if saved
     result = stability_analysis(model, args.mu, workers=None)  # the damped analysis for a damped model
-    table = complex_modes(model, args.at) if args.at is not None else None
+    table = complex_modes(model, at) if at is not None else None
     with folder(args) as tmp:
         write_stability_json(result, tmp / "stability.json", model.phases)
         write_stability_csv(result, tmp / "stability.csv")
@@ -39,12 +98,18 @@ def main(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     """Add the command to the subparsers ``sub``."""
-    cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz")
-    cea.add_argument("model", type=Path, help="reduced model .npz (omega2, A, B, C[, labels, D, D1])")
+    cea = sub.add_parser("cea", help="complex eigenvalue analysis of a reduced model .npz, or of a model from "
+                                     "another FE code (a model file .toml)")
+    cea.add_argument("model", type=Path, help="reduced model .npz (omega2, A, B, C[, labels, D, D1]), or a model "
+                                              "file .toml naming mass, damping and stiffness matrices "
+                                              "(brakefe.fom.foreign)")
     cea.add_argument("--mu", type=value_range("0:0.5:501", 0.0), default=value_range("0:0.5:501", 0.0)("0:0.5:501"),
                      help="friction range START:STOP:N (default 0:0.5:501)")
-    cea.add_argument("--at", type=mu_list, default=None, metavar="MU[,MU...]",
-                     help="also tabulate the unstable complex modes at these friction values "
-                          "(frequency, real part, damping ratio: complex_modes.csv)")
+    cea.add_argument("--at", action="append", default=None, metavar="MU[,MU...] | NAME=VALUE[,...]",
+                     help="a reduced model: also tabulate its unstable complex modes at these friction values "
+                          "(frequency, real part, damping ratio: complex_modes.csv); a model file: the "
+                          "parameter values to solve at (repeatable; default: its nominal values)")
+    cea.add_argument("--band", type=interval, default=None, metavar="F0:F1",
+                     help="a model file: the frequency band [Hz] of the eigenvalues tabulated (default: all)")
     cea.add_argument("--out", type=Path, default=Path("cea"), help="output folder (default: cea)")
     cea.set_defaults(run=main)
