@@ -187,3 +187,37 @@ def test_the_cea_command_tabulates_a_model_file(tmp_path, capsys):
     assert "0 unstable" in capsys.readouterr().out
     assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "speed=1", "--out", str(tmp_path / "o2")]) == 2
     assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "omega", "--out", str(tmp_path / "o3")]) == 2
+
+
+def test_brakefes_own_damped_model_read_back_as_a_foreign_model(tmp_path):
+    """The coarse damped reduced model written as MatrixMarket terms (K(mu) = K0 + mu K1,
+    D(mu) = D0 + mu D1: the model is affine in mu) and read back: its eigenvalues at mu = 0.3 are
+    the damped analysis' roots (1e-9)."""
+    from conftest import ROM_CASE, rom_modes
+
+    from brakefe.analysis.damped import damped_roots
+    from brakefe.analysis.quadratic import quadratic_roots
+    from brakefe.params import with_overrides
+    from brakefe.rom.reductors.component_modes import reduce_components
+
+    case = with_overrides(ROM_CASE, ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002",
+                                     "damping.friction_slope_per_mu=-0.005", "damping.lining_pressure=5e5",
+                                     "damping.sliding_speed=8"])
+    model = reduce_components(case, {"drum": rom_modes("drum", 20), "shoe": rom_modes("shoe", 20)}).model
+    k0, d0 = model.stiffness(0.0), model.damping_matrix(0.0)
+    terms = {"M": np.eye(model.n), "K0": k0, "K1": model.stiffness(1.0) - k0, "D0": d0,
+             "D1": model.damping_matrix(1.0) - d0}
+    for name, a in terms.items():
+        sio.mmwrite(str(tmp_path / f"{name}.mtx"), sp.coo_matrix(a), precision=17)
+    (tmp_path / "brake.toml").write_text(
+        "[parameters]\nmu = 0.0\n[mass]\nM = \"M.mtx\"\n[damping]\nD0 = \"D0.mtx\"\n"
+        "D1 = { file = \"D1.mtx\", coefficient = \"mu\" }\n[stiffness]\nK0 = \"K0.mtx\"\n"
+        "K1 = { file = \"K1.mtx\", coefficient = \"mu\" }\n")
+    foreign = load_foreign_model(tmp_path / "brake.toml")
+    roots = quadratic_roots(foreign, foreign.values(mu=0.3))
+    lam = damped_roots(model, 0.3)
+    lam = np.sort_complex(lam[lam.imag > 2 * np.pi])  # above 1 Hz: the near-zero roots of the free
+    mine = np.sort_complex(roots.eigenvalues[roots.eigenvalues.imag > 2 * np.pi])  # shoes' motion aside
+    assert mine.size == lam.size and np.any(lam.real > 0)
+    np.testing.assert_allclose(mine, lam, rtol=0, atol=1e-9 * np.abs(lam).max())
+    assert roots.residuals.max() < 1e-12

@@ -7,8 +7,9 @@ range, each with its eigenvector and its relative residual
     ||(lambda^2 M + lambda C + K) x|| / ((|lambda|^2 ||M|| + |lambda| ||C|| + ||K||) ||x||)
 
 (Frobenius norms of the matrices, 2-norm of x). This module solves the first-order
-linearisation [[0, I], [-K, -C]] z = lambda [[I, 0], [0, M]] z densely (LAPACK's QZ), which is
-exact and robust for models up to :data:`DENSE_LIMIT` DOFs; the sparse shift-invert solver for
+linearisation [[0, I], [-K, -C]] z = lambda [[I, 0], [0, M]] z densely (LAPACK's QZ, after the
+scaling of Fan, Lin & Van Dooren 2004, SIAM J. Matrix Anal. Appl. 26), for models up to
+:data:`DENSE_LIMIT` DOFs; the sparse shift-invert solver for
 full FE models (10^5-10^6 DOFs) is not part of brakefe yet, and a larger model is refused with
 that said.
 """
@@ -80,10 +81,16 @@ def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
                            "model in its FE code (e.g. to modal coordinates) first")
     at = model.parameters if values is None else values
     m, c, k = (model.matrix(s, at).toarray() for s in ("mass", "damping", "stiffness"))
+    norms = [np.linalg.norm(a) for a in (m, c, k)]
+    # Fan, Lin & Van Dooren's scaling (lambda = gamma mu): the linearisation's backward error
+    # becomes the quadratic's when the three norms differ by orders (here omega^2 ~ 1e8)
+    gamma = math.sqrt(norms[2] / norms[0]) if norms[0] > 0 and norms[2] > 0 else 1.0
+    delta = 2.0 / max(norms[2] + norms[1] * gamma, 1e-300)
+    ms, cs, ks = (gamma ** 2 * delta) * m, (gamma * delta) * c, delta * k
     eye, zero = np.eye(n), np.zeros((n, n))
-    lam, z = sla.eig(np.block([[zero, eye], [-k, -c]]), np.block([[eye, zero], [zero, m]]))
-    finite = np.isfinite(lam)
-    lam, z = lam[finite], z[:, finite]
+    mu, z = sla.eig(np.block([[zero, eye], [-ks, -cs]]), np.block([[eye, zero], [zero, ms]]))
+    finite = np.isfinite(mu)
+    lam, z = gamma * mu[finite], z[:, finite]
     f = lam.imag / (2 * math.pi)
     keep = ((lam.imag >= 0) & (f >= band_hz[0]) & (f <= band_hz[1])
             & (lam.real >= real_range[0]) & (lam.real <= real_range[1]))
@@ -91,7 +98,6 @@ def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
     order = np.argsort(lam.imag, kind="stable")
     lam, x = lam[order], x[:, order]
     x = x / np.maximum(np.linalg.norm(x, axis=0), 1e-300)
-    norms = [np.linalg.norm(a) for a in (m, c, k)]
     r = np.array([np.linalg.norm((l * l) * (m @ v) + l * (c @ v) + k @ v)
                   / (abs(l) ** 2 * norms[0] + abs(l) * norms[1] + norms[2]) for l, v in zip(lam, x.T)])
     return QuadraticRoots(dict(at), lam, x, r)

@@ -51,7 +51,7 @@ def _foreign(args: argparse.Namespace) -> int:
     for roots in found:
         for lam, f, zeta, res in zip(roots.eigenvalues, roots.frequencies_hz, roots.damping_ratios, roots.residuals):
             rows.append(",".join([*(repr(roots.values[p]) for p in names), repr(float(f)), repr(float(lam.real)),
-                                  repr(float(zeta)), "1" if lam.real > 0 else "0", f"{res:.3e}"]))
+                                  repr(float(zeta) + 0.0), "1" if lam.real > 0 else "0", f"{res:.3e}"]))
     with folder(args) as tmp:
         atomic_write_text(tmp / "complex_modes.csv", "\n".join(rows) + "\n")
     for roots in found:
