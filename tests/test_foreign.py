@@ -221,3 +221,42 @@ def test_brakefes_own_damped_model_read_back_as_a_foreign_model(tmp_path):
     assert mine.size == lam.size and np.any(lam.real > 0)
     np.testing.assert_allclose(mine, lam, rtol=0, atol=1e-9 * np.abs(lam).max())
     assert roots.residuals.max() < 1e-12
+
+
+def test_the_sparse_solver_finds_what_the_dense_one_finds(tmp_path, monkeypatch):
+    """A 400-DOF sparse model (200 pairs of close modes, 20-320 Hz, on a weak chain, each pair
+    coupled by a circulatory friction-like term, gyroscopic and light viscous damping) solved by
+    the shift-invert walk up the band (the dense limit set below it) and by QZ: the same
+    eigenvalues in 20-300 Hz, unstable ones among them (1e-9 of the largest), residuals below
+    1e-10."""
+    import brakefe.analysis.quadratic as quadratic
+
+    n = 400
+    r = np.random.default_rng(7)
+    w2 = (2 * np.pi * np.sort(r.uniform(20, 320, n // 2))) ** 2
+    k = (sp.diags(np.repeat(w2, 2) * (1 + 0.002 * np.tile([0, 1], n // 2)))
+         + sp.diags([np.full(n - 1, -1.0), np.full(n, 2.0), np.full(n - 1, -1.0)], [-1, 0, 1]) * 2e3)
+    rows = np.arange(0, n, 2)
+    kf = (sp.coo_matrix((np.sqrt(w2) * 20.0, (rows, rows + 1)), shape=(n, n))
+          - sp.coo_matrix((np.sqrt(w2) * 20.0, (rows + 1, rows)), shape=(n, n)))
+    g = sp.diags([np.ones(n - 1)], [1]) * 0.5
+    files = {"M": sp.identity(n), "K": k, "KF": kf, "G": g - g.T, "D": 1e-6 * k}
+    for name, a in files.items():
+        sp.save_npz(tmp_path / f"{name}.npz", sp.csr_matrix(a))
+    (tmp_path / "chain.toml").write_text(
+        "[parameters]\nmu = 0.4\n[mass]\nM = \"M.npz\"\n[damping]\nG = \"G.npz\"\nD = \"D.npz\"\n"
+        "[stiffness]\nK = \"K.npz\"\nKF = { file = \"KF.npz\", coefficient = \"mu\" }\n")
+    model = load_foreign_model(tmp_path / "chain.toml")
+    band = (20.0, 300.0)
+    dense = quadratic.quadratic_roots(model, band_hz=band)
+    monkeypatch.setattr(quadratic, "DENSE_LIMIT", 100)
+    walked = quadratic.quadratic_roots(model, band_hz=band)
+    assert dense.coverage == math.inf and walked.coverage < math.inf
+    assert dense.eigenvalues.size > 2 * quadratic.PER_SHIFT  # several shifts were needed
+    assert np.any(dense.eigenvalues.real > 0)
+    assert walked.eigenvalues.size == dense.eigenvalues.size
+    np.testing.assert_allclose(walked.eigenvalues, dense.eigenvalues, rtol=0,
+                               atol=1e-9 * np.abs(dense.eigenvalues).max())
+    assert walked.residuals.max() < 1e-10 and dense.residuals.max() < 1e-10
+    with pytest.raises(ForeignModelError.__mro__[1], match="give the frequency band"):
+        quadratic.quadratic_roots(model)

@@ -215,3 +215,30 @@ def test_the_transient_on_the_coupled_modes_starts_from_the_linear_model(cache):
     for rows, mine in ((system.tangential, red.contact.tangential), (system.axial, red.contact.axial)):
         full = np.asarray(rows @ psi.astype(float))
         assert np.abs(full - mine).max() < 1e-6 * np.abs(full).max()
+
+
+@pytest.mark.slow
+def test_the_assembled_brake_read_back_as_a_foreign_model_flutters_where_the_brake_does(tmp_path):
+    """brakefe assemble's model.toml (M, K + mu B of the coarse whole brake, 42k DOFs) through the
+    foreign-model solver (complex shift-invert walked up a band around the growing roots): the
+    growing roots at mu = 0.3 are those of the direct real shift-invert of M^-1 K(mu) (measured
+    2435 and 3137 Hz), frequencies and growth rates to 1e-6, residuals below 1e-8."""
+    from brakefe.analysis.quadratic import quadratic_roots
+    from brakefe.cli import main
+    from brakefe.fom.foreign import load_foreign_model
+
+    out = tmp_path / "whole"
+    assert main(["assemble", "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set",
+                 "contact.n_theta=40", "--set", "contact.n_z=8", "--out", str(out)]) == 0
+    model = load_foreign_model(out / "model.toml")
+    s = full_order_eigenvalues(_system(), 0.3, 2800.0, n=40)
+    growing = s[s.imag < -1e-6 * np.abs(s)]
+    lam_ref = 1j * np.sqrt(growing)  # s = -lambda^2: the growing root of each merged pair
+    lam_ref = np.where(lam_ref.real > 0, lam_ref, -np.conj(lam_ref))
+    f_ref = np.sort(lam_ref.imag) / (2 * np.pi)
+    assert f_ref.size >= 2
+    roots = quadratic_roots(model, model.values(mu=0.3), band_hz=(0.95 * f_ref[0], 1.05 * f_ref[-1]))
+    mine = roots.eigenvalues[roots.eigenvalues.real > 1e-6 * np.abs(roots.eigenvalues)]
+    assert mine.size == f_ref.size
+    np.testing.assert_allclose(np.sort_complex(mine), np.sort_complex(lam_ref), rtol=1e-6)
+    assert roots.residuals.max() < 1e-8

@@ -20,7 +20,9 @@ def write_assembly(system: FullOrderSystem, out: str | os.PathLike[str]) -> None
     """Write the whole brake ``system`` into the folder ``out``: ``K.npz`` (at mu = 0, nominal k
     and supports [N/m]), ``B.npz`` (friction per unit mu [N/m]), ``M.npz`` [kg] (scipy sparse),
     ``dofs.csv`` (part, node, direction of every free DOF), each component's mesh
-    (``<component>.msh``) and ``system.json`` (the equation, units, parts and frames)."""
+    (``<component>.msh``), ``system.json`` (the equation, units, parts and frames) and
+    ``model.toml``, the same matrices as a model file of :mod:`brakefe.fom.foreign` (parameter
+    mu; ``brakefe cea model.toml --at mu=0.3 --band 0:5000``)."""
     out = Path(out)
 
     k, k_h = system.k, system.k_h
@@ -46,3 +48,7 @@ def write_assembly(system: FullOrderSystem, out: str | os.PathLike[str]) -> None
         "half_turn_symmetric": system.split is not None,
     }
     atomic_write_text(out / "system.json", json.dumps(info, indent=2) + "\n")
+    atomic_write_text(out / "model.toml",
+                      "# the whole brake, M u'' + (K + mu B) u = 0 (brakefe assemble; brakefe.fom.foreign)\n"
+                      "[parameters]\nmu = 0.0\n[mass]\nM = \"M.npz\"\n[stiffness]\nK = \"K.npz\"\n"
+                      "B = { file = \"B.npz\", coefficient = \"mu\" }\n")
