@@ -1,4 +1,4 @@
-"""``brakefe cea``: the complex eigenvalue analysis of a saved reduced model."""
+"""``brakefe cea``: the complex eigenvalue analysis of a saved reduced model, or of a model from another FE code."""
 
 from __future__ import annotations
 
