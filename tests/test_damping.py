@@ -684,3 +684,22 @@ def test_a_brake_with_no_onset_in_its_range_says_so(tmp_path, monkeypatch, capsy
     assert s["design"]["steps"] == [] and s["design"]["steps_note"] is None
     page = (tmp_path / "out" / "report.html").read_text()
     assert report_checker._verdict_problems(page, s) == [] and "No squeal predicted" in page
+
+
+def test_a_rigid_motion_that_round_off_left_oscillating_is_no_squeal():
+    """A free shoe motion whose omega^2 came out +5e-5 (round-off around zero, against
+    (2 pi 9.3 kHz)^2 at the top) under a falling friction law: its ~0.001 Hz pair grows at any
+    mu > 0, and is rigid-body motion, not flutter -- no instability, no complex mode (the nominal
+    damped lining-stiffness map counted one at 25 of 26 k before the rigid threshold was the
+    undamped analysis')."""
+    from brakefe.analysis.damped import complex_modes
+
+    w2 = np.array([5e-5, (2 * np.pi * 2000.0) ** 2, (2 * np.pi * 2100.0) ** 2, (2 * np.pi * 9300.0) ** 2])
+    model = ReducedModel(AffineOperator((Term("modal", np.diag(w2)),)), tuple(("q", i + 1) for i in range(4)), {})
+    slope = Term("velocity_slope", np.diag([1.0, 0.0, 0.0, 0.0]), ("mu", "dphi_dv"))
+    modal = Term("drum_damping", np.diag(2 * np.sqrt(w2)), ("zeta_d",))
+    damped = dataclasses.replace(_damped(model, modal, slope), values={"zeta_d": 1e-3, "dphi_dv": -0.005})
+    lam = damped_roots(damped, 0.3)
+    assert np.any((lam.real > 0) & (lam.imag > 0))  # the rigid pair does grow
+    assert damped_stability(damped, np.linspace(0.0, 0.5, 11), workers=1).instabilities == ()
+    assert complex_modes(damped, [0.3]) == []

@@ -20,6 +20,7 @@ Rigid-body roots (|lambda| below 1e-7 of the largest) are neutral and left out.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -28,7 +29,7 @@ from scipy.optimize import brentq, linear_sum_assignment
 from threadpoolctl import threadpool_limits
 
 from brakefe.affine import parameter_name
-from brakefe.analysis.spectrum import COMPLEX_TOL, MAX_SUBDIVISIONS, Instability, static_order
+from brakefe.analysis.spectrum import COMPLEX_TOL, MAX_SUBDIVISIONS, ZERO_TOL, Instability, static_order
 from brakefe.parallel import map_jobs
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.symmetry import half_turn_blocks
@@ -41,8 +42,13 @@ PAIR_TOL = 1e-3
 #: A root grows when its growth rate exceeds this share of |lambda| (round-off of the neutral
 #: roots of an undamped model lies far below it; a boundary is refined to where it is crossed).
 GROWTH_TOL = 1e-9
-#: Roots smaller than this share of the largest are rigid-body motion (neutral).
-_ZERO = 1e-7
+#: Roots and static frequencies below this share of the largest are rigid-body motion: the
+#: undamped analysis' rigid threshold on omega^2 (ZERO_TOL = 1e-9) in frequency, 3.2e-5 (0.29 Hz
+#: on the nominal brake, whose top mode is 9.3 kHz). At 1e-7 the threshold sat at the round-off
+#: of the shoes' unrestrained rigid motions (omega^2 = +-1e-5, |lambda| ~ 6e-3 1/s against 1e-7 x
+#: 5.8e4): where round-off made one a complex pair of ~0.001 Hz, a falling friction law made it
+#: "flutter" at mu ~ 2e-5 (the damped lining-stiffness map at 25 of 26 k on the nominal brake).
+_ZERO = math.sqrt(ZERO_TOL)
 
 
 @dataclass(frozen=True)
