@@ -42,6 +42,7 @@ with the corner itself RK45 took 23,858 and LSODA 129,646 right-hand sides for t
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -49,11 +50,11 @@ import numpy as np
 import scipy.integrate as si
 import scipy.linalg as sla
 
-from brakefe.params import Case, Damping
+from brakefe.params import Case, CaseError, Damping
 from brakefe.rom.reduction import Reduction
 
 __all__ = ["FrictionLaw", "ContactModel", "contact_model", "Transient", "integrate", "TransientSummary",
-           "summarise", "linear_roots", "start_state", "TransientJob", "run_transient", "transient_study", "SMOOTHING_SPEED", "CONTACT_SMOOTHING", "STRUCTURAL_DAMPING", "LINEARISED_FRICTION"]
+           "summarise", "linear_roots", "check_preload", "start_state", "TransientJob", "run_transient", "transient_study", "SMOOTHING_SPEED", "CONTACT_SMOOTHING", "STRUCTURAL_DAMPING", "LINEARISED_FRICTION"]
 
 #: Default smoothing speed eps of the friction direction [m/s] (the regularisation of the sign of
 #: the sliding velocity: |F| = mu N |v| / sqrt(|v|^2 + eps^2)).
@@ -136,6 +137,8 @@ class ContactModel:
         k k_n (M,) [N/m] (per unit modal mass: q is mass-normalised).
     preload
         N0_n = p A_n (M,) [N].
+    area
+        A_n (M,) [m^2] (the sound estimate's surface).
     law
         The friction law at the model's mu.
     sense
@@ -153,6 +156,7 @@ class ContactModel:
     rotor: np.ndarray
     spring: np.ndarray
     preload: np.ndarray
+    area: np.ndarray
     law: FrictionLaw
     sense: float
     smoothing: float = SMOOTHING_SPEED
@@ -181,9 +185,12 @@ class ContactModel:
         slope = np.where(inside, blend / (2.0 * d), (linear > 0.0) * 1.0)
         return normal, slope
 
-    def _steady(self) -> float:
+    @functools.cached_property
+    def _steady(self) -> tuple[np.ndarray, np.ndarray]:
+        """N(0) and F_t(0) (M,) of the steady sliding state: taken out of every force."""
         v = self.law.speed
-        return float(self.law(np.array(v))[0]) * v / math.hypot(v, self.smoothing)
+        n0 = self._normal(self.preload)[0]
+        return n0, self.sense * float(self.law(np.array(v))[0]) * v / math.hypot(v, self.smoothing) * n0
 
     def contact(self, q: np.ndarray, qd: np.ndarray) -> dict[str, np.ndarray]:
         """Per element: opening g, normal force N, relative velocities v_t, v_z and friction
@@ -201,8 +208,7 @@ class ContactModel:
     def force(self, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
         """The generalised contact force (N,): R^T (N - N0) - T^T (F_t - F_t0) - Z^T F_z."""
         c = self.contact(q, qd)
-        n0 = self._normal(self.preload)[0]
-        ft0 = self.sense * self._steady() * n0
+        n0, ft0 = self._steady
         r, t, z = self.rows
         return r.T @ (c["normal"] - n0) - t.T @ (c["ft"] - ft0) - z.T @ c["fz"]
 
@@ -251,7 +257,7 @@ class ContactModel:
         # P the antiderivative of N(x)
         x0 = self.preload
         x = x0 - self.spring * g
-        springs = (self._antiderivative(x) - self._antiderivative(x0)) / self.spring + self._normal(x0)[0] * g
+        springs = (self._antiderivative(x) - self._antiderivative(x0)) / self.spring + self._steady[0] * g
         return float(0.5 * qd @ qd + 0.5 * q @ (self.stiffness @ q) + springs.sum())
 
     def _antiderivative(self, x: np.ndarray) -> np.ndarray:
@@ -267,26 +273,46 @@ class ContactModel:
         return self.jacobian(0.0, np.zeros(2 * self.n))
 
 
+def check_preload(case: Case) -> None:
+    """Refuse a case without the brake pressure a transient needs (before any FE work).
+
+    Raises
+    ------
+    CaseError
+        ``damping.lining_pressure`` is not > 0: there is no preload to lose.
+    """
+    p = case.damping.lining_pressure
+    if not p > 0:
+        raise CaseError(f"damping.lining_pressure = {p!r}: a transient needs the brake pressure (> 0 Pa, e.g. --set "
+                        "damping.lining_pressure=5e5) that holds the lining on the drum: each contact element "
+                        "carries N0 = p A_n and lifts off when its spring has given it back")
+
+
 def contact_model(reduction: Reduction, case: Case, mu: float, smoothing: float = SMOOTHING_SPEED) -> ContactModel:
     """The nonlinear reduced brake of ``reduction`` (either basis, the damping terms of ``case``)
     at the friction value ``mu`` (the law of ``case.damping``, the preload of its brake pressure).
 
     Raises
     ------
+    CaseError
+        Without a brake pressure (:func:`check_preload`).
     ValueError
-        Without a brake pressure (``damping.lining_pressure`` = 0: no preload to lose), or a
-        reduction without tangential and axial contact rows.
+        A reduction without tangential and axial contact rows, or damping terms of unknown
+        kind.
     """
+    check_preload(case)
     p = case.damping.lining_pressure
-    if not p > 0:
-        raise ValueError(f"damping.lining_pressure = {p!r}: a transient needs the brake pressure (> 0 Pa) that "
-                         "holds the lining on the drum (each contact element carries N0 = p A_n)")
     contact = reduction.contact
     if contact.tangential is None or contact.axial is None:
         raise ValueError("this reduction keeps no tangential and axial contact rows")
     if not smoothing > 0:
         raise ValueError(f"smoothing = {smoothing!r}: must be > 0 m/s")
     model = reduction.model
+    unknown = [t.name for t in (() if model.damping is None else model.damping.terms)
+               if t.name not in STRUCTURAL_DAMPING + LINEARISED_FRICTION]
+    if unknown:
+        raise ValueError(f"damping terms {unknown}: neither material damping {STRUCTURAL_DAMPING} nor the friction "
+                         f"law's linearisation {LINEARISED_FRICTION}, which the contact forces replace")
     values = {**model.values, "mu": float(mu)}
     stiffness = sum((t.coefficient(values) * t.matrix for t in model.operator.terms if t.name not in _CONTACT_TERMS),
                     np.zeros((model.n, model.n)))
@@ -295,11 +321,10 @@ def contact_model(reduction: Reduction, case: Case, mu: float, smoothing: float 
         damping = sum((t.coefficient(values) * t.matrix for t in model.damping.terms
                        if t.name in STRUCTURAL_DAMPING), damping)
     grid = contact.grid
-    spring = values["k"] * grid.modulus * grid.area / grid.thickness
     rows = np.stack([contact.gap, contact.tangential, contact.axial])
     sense = 1.0 if case.placement.rotation == "ccw" else -1.0
-    return ContactModel(stiffness, damping, rows, contact.rotor_radial, spring, p * grid.area,
-                        FrictionLaw.of_case(case.damping, mu), sense, smoothing)
+    return ContactModel(stiffness, damping, rows, contact.rotor_radial, values["k"] * grid.stiffness, p * grid.area,
+                        grid.area, FrictionLaw.of_case(case.damping, mu), sense, smoothing)
 
 
 @dataclass(frozen=True, eq=False)
@@ -361,11 +386,10 @@ class TransientSummary:
         ``"decays"``, ``"limit_cycle"``, ``"irregular"`` (saturated by contact loss: the mean
         envelope of the last quarter within 4 :data:`SATURATION_TOL` of the third's, but not
         steady within :data:`SATURATION_TOL`; several roots share the motion) or ``"grows"``
-        (still growing at the end: a longer run is needed).
-    decays, limit_cycle
-        The motion dies out (its RMS opening over windows falls, on a least-squares trend too);
-        the motion saturates with contact loss (that envelope within :data:`SATURATION_TOL` over
-        the last quarter).
+        (still growing at the end: a longer run is needed). ``"decays"``: the RMS opening over
+        windows falls, its least-squares trend by more than :data:`SATURATION_TOL` over the run; ``"limit_cycle"``: it saturates with contact
+        loss, steady within :data:`SATURATION_TOL` over the last quarter (:attr:`decays`,
+        :attr:`limit_cycle`).
     dominant_frequency_hz
         The strongest line of the opening spectrum over the last quarter [Hz].
     modes
@@ -378,6 +402,9 @@ class TransientSummary:
     max_opening, open_fraction
         Largest opening over the last quarter relative to the lift-off opening; the fraction of
         time each element is open there (M,).
+    loudest
+        The element that opens most over the last quarter (its opening's spectrum is the one
+        analysed).
     rms_rotor_velocity
         RMS radial velocity of the rotor's friction surface over the last quarter [m/s].
     sound_power_level_db
@@ -395,18 +422,27 @@ class TransientSummary:
 
     mu: float
     state: str
-    decays: bool
-    limit_cycle: bool
     dominant_frequency_hz: float
     modes: list
     max_opening: float
     open_fraction: np.ndarray
+    loudest: int
     rms_rotor_velocity: float
     sound_power_level_db: float
     envelope_time: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     envelope: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     spectrum_hz: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
     spectrum: np.ndarray = field(repr=False, default_factory=lambda: np.zeros(0))
+
+    @property
+    def decays(self) -> bool:
+        """The motion dies out."""
+        return self.state == "decays"
+
+    @property
+    def limit_cycle(self) -> bool:
+        """The motion saturates into a steady envelope with contact loss."""
+        return self.state == "limit_cycle"
 
     def record(self) -> dict:
         """As JSON (``transient.json``)."""
@@ -442,9 +478,9 @@ def linear_roots(model: ContactModel) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return lam, vr, vl
 
 
-def summarise(model: ContactModel, run: Transient, area: np.ndarray, window_periods: float = 10.0) -> TransientSummary:
-    """The :class:`TransientSummary` of ``run`` on ``model`` (contact element areas ``area``
-    [m^2]; envelopes over windows of ``window_periods`` periods of the fastest unstable root)."""
+def summarise(model: ContactModel, run: Transient, window_periods: float = 10.0) -> TransientSummary:
+    """The :class:`TransientSummary` of ``run`` on ``model`` (envelopes over windows of
+    ``window_periods`` periods of the fastest unstable root)."""
     n = model.n
     t, y = run.time, run.states
     dt = float(t[1] - t[0])
@@ -476,23 +512,27 @@ def summarise(model: ContactModel, run: Transient, area: np.ndarray, window_peri
     env = _envelope(np.sqrt(np.mean(rel ** 2, axis=0)), window)
     last = env[int(0.75 * env.size):]
     trend = np.polyfit(np.arange(env.size), np.log(np.maximum(env, 1e-300)), 1)[0] if env.size >= 2 else 0.0
-    decays = bool(env.size >= 2 and env[-1] < env[0] and trend < 0)
+    # decays: its least-squares trend loses more than SATURATION_TOL over the run (a steady
+    # envelope, sampled over windows that are no whole number of periods, wobbles either way)
+    decays = bool(env.size >= 2 and env[-1] < env[0] and trend * (env.size - 1) < math.log(1 - SATURATION_TOL))
     limit = bool(not decays and last.size >= 2 and np.ptp(last) <= SATURATION_TOL * last.mean() and opened.any())
     third = env[int(0.5 * env.size):int(0.75 * env.size)]
     bounded = last.size >= 1 and third.size >= 1 and last.mean() < (1 + 4 * SATURATION_TOL) * third.mean()
     state = ("decays" if decays else "limit_cycle" if limit else
              "irregular" if opened.any() and bounded else "grows")
-    loudest = g[int(np.argmax(np.abs(g[:, tail]).max(axis=1))), tail]
-    hann = np.hanning(loudest.size)
-    spec = 2.0 * np.abs(np.fft.rfft((loudest - loudest.mean()) * hann)) / hann.sum()
-    freqs = np.fft.rfftfreq(loudest.size, dt)
+    loudest = int(np.argmax(np.abs(g[:, tail]).max(axis=1)))
+    opening = g[loudest, tail]
+    hann = np.hanning(opening.size)
+    spec = 2.0 * np.abs(np.fft.rfft((opening - opening.mean()) * hann)) / hann.sum()
+    freqs = np.fft.rfftfreq(opening.size, dt)
     dominant = float(freqs[int(np.argmax(spec[1:])) + 1]) if spec.size > 1 else math.nan
     v_rotor = model.rotor @ y[n:, tail]
+    area = model.area
     mean_square = float(np.sum(area[:, None] * v_rotor ** 2) / (area.sum() * v_rotor.shape[1]))
     power = AIR_IMPEDANCE * float(area.sum()) * mean_square
     level = 10.0 * math.log10(power / 1e-12) if power > 0 else -math.inf
-    return TransientSummary(run.mu, state, decays, limit, dominant, modes, float(rel[:, tail].max()),
-                            opened[:, tail].mean(axis=1), math.sqrt(mean_square), level,
+    return TransientSummary(run.mu, state, dominant, modes, float(rel[:, tail].max()),
+                            opened[:, tail].mean(axis=1), loudest, math.sqrt(mean_square), level,
                             t[0] + (np.arange(env.size) + 0.5) * window * dt, env, freqs, spec)
 
 
@@ -513,7 +553,6 @@ class TransientJob:
     """One transient of a study: the model at its mu and how to run it."""
 
     model: ContactModel
-    area: np.ndarray
     duration: float
     sample_rate: float
     amplitude: float
@@ -527,7 +566,7 @@ def run_transient(job: TransientJob) -> tuple[Transient, TransientSummary]:
     pool's job)."""
     run = integrate(job.model, start_state(job.model, job.amplitude, job.seed), job.duration, job.sample_rate,
                     rtol=job.rtol, method=job.method)
-    return run, summarise(job.model, run, job.area)
+    return run, summarise(job.model, run)
 
 
 def transient_study(reduction: Reduction, case: Case, mus, duration: float, sample_rate: float,
@@ -537,6 +576,6 @@ def transient_study(reduction: Reduction, case: Case, mus, duration: float, samp
     process pool (:func:`brakefe.parallel.map_jobs`), each from the same seeded perturbation."""
     from brakefe.parallel import map_jobs
 
-    jobs = [TransientJob(contact_model(reduction, case, float(mu)), reduction.contact.grid.area, duration,
-                         sample_rate, amplitude, seed, rtol, method) for mu in mus]
+    jobs = [TransientJob(contact_model(reduction, case, float(mu)), duration, sample_rate, amplitude, seed, rtol,
+                         method) for mu in mus]
     return map_jobs(run_transient, jobs, workers)
