@@ -38,8 +38,8 @@ def _assignments(text: str) -> dict[str, float]:
 def _foreign(args: argparse.Namespace) -> int:
     """``brakefe cea MODEL.toml``: the eigenvalues of a model from another FE code in a band."""
     from brakefe.analysis.quadratic import quadratic_roots
-    from brakefe.atomic import atomic_write_text
     from brakefe.fom.foreign import load_foreign_model
+    from brakefe.output.tables import write_quadratic_roots_csv
 
     check_results_folder(args.out, args.command)
     model = load_foreign_model(args.model)
@@ -47,13 +47,8 @@ def _foreign(args: argparse.Namespace) -> int:
     band = (0.0, math.inf) if args.band is None else args.band
     found = [quadratic_roots(model, v, band) for v in points]
     names = sorted(model.parameters)
-    rows = [",".join([*names, "frequency_hz", "real_part", "damping_ratio", "unstable", "residual"])]
-    for roots in found:
-        for lam, f, zeta, res in zip(roots.eigenvalues, roots.frequencies_hz, roots.damping_ratios, roots.residuals):
-            rows.append(",".join([*(repr(roots.values[p]) for p in names), repr(float(f)), repr(float(lam.real)),
-                                  repr(float(zeta) + 0.0), "1" if lam.real > 0 else "0", f"{res:.3e}"]))
     with folder(args) as tmp:
-        atomic_write_text(tmp / "complex_modes.csv", "\n".join(rows) + "\n")
+        write_quadratic_roots_csv(found, tmp / "complex_modes.csv")
     for roots in found:
         unstable = roots.eigenvalues.real > 0
         at = ", ".join(f"{p} = {roots.values[p]:g}" for p in names)

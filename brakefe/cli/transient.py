@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
-
-import numpy as np
 
 from brakefe.cli.arguments import (
     basis_argument,
@@ -18,59 +15,35 @@ from brakefe.cli.arguments import (
     resolve_case,
     study_stage,
 )
-from brakefe.params import CaseError
 
 #: Integrators offered (:func:`brakefe.analysis.transient.integrate`).
 METHODS = ("RK45", "DOP853", "LSODA", "Radau")
 
 
 def main(args: argparse.Namespace) -> int:
-    from brakefe.analysis.transient import transient_study
-    from brakefe.atomic import atomic_savez, atomic_write_text
-    from brakefe.output.plot import STATE_WORDS, plot_transient
-    from brakefe.output.report import write_transient_report
+    from brakefe.analysis.transient import check_preload, transient_study
+    from brakefe.output.plot import STATE_WORDS
+    from brakefe.output.transient import write_transient
 
     case = resolve_case(args)
-    if not case.damping.lining_pressure > 0:
-        raise CaseError(f"damping.lining_pressure = {case.damping.lining_pressure!r}: a transient needs the brake "
-                        "pressure (> 0 Pa, e.g. --set damping.lining_pressure=5e5) that holds the lining on the "
-                        "drum: each contact element carries N0 = p A_n and lifts off when its spring has "
-                        "given it back")
+    check_preload(case)  # before any FE work
     case, st = study_stage(case, args.basis)
     rate = args.sample_rate or 4.0 * st.top_hz  # every mode of the basis resolved, twice over Nyquist
-    reduction = st.reduction
-    found = transient_study(reduction, case, args.mu, args.duration, rate, args.amplitude, args.seed, args.rtol,
+    found = transient_study(st.reduction, case, args.mu, args.duration, rate, args.amplitude, args.seed, args.rtol,
                             args.method, args.workers)
-    grid = reduction.contact.grid
-    records = []
+    settings = {"basis": case.analysis.basis, "duration_s": args.duration, "sample_rate_hz": rate,
+                "amplitude": args.amplitude, "seed": args.seed, "rtol": args.rtol, "method": args.method,
+                "lining_pressure_pa": case.damping.lining_pressure, "sliding_speed_m_s": case.damping.sliding_speed,
+                "friction_law": case.damping.friction_law}
     with folder(args) as out:
-        for run, summary in found:
-            tag = f"mu{summary.mu:.4f}"
-            n = run.states.shape[0] // 2
-            q = run.states[:n]
-            gap = reduction.contact.gap @ q
-            loudest = int(np.argmax(np.abs(gap).max(axis=1)))
-            atomic_savez(out / f"history_{tag}.npz", time=run.time, q=q.astype(np.float32),
-                         qdot=run.states[n:].astype(np.float32), loudest_element=np.array(loudest),
-                         opening_at_loudest=gap[loudest], rotor_velocity_at_loudest=
-                         reduction.contact.rotor_radial[loudest] @ run.states[n:])
-            plot_transient(summary, grid, out / f"transient_{tag}.png")
-            records.append({**summary.record(), "integrator": run.stats, "history": f"history_{tag}.npz",
-                            "figure": f"transient_{tag}.png"})
-            verdict = STATE_WORDS[summary.state]
-            top = summary.modes[0] if summary.modes else None
-            print(f"mu = {summary.mu:.4f}: {verdict}, dominant {summary.dominant_frequency_hz:.0f} Hz, "
-                  f"opening up to {summary.max_opening:.2f} x lift-off, "
-                  f"{100 * float(summary.open_fraction.mean()):.1f} % of contact open"
-                  + (f"; strongest CEA root {top['frequency_hz']:.0f} Hz (growth {top['cea_growth_rate']:.1f} 1/s, "
-                     f"{100 * top['energy_share']:.0f} % of the energy)" if top else ""))
-        settings = {"basis": case.analysis.basis, "duration_s": args.duration, "sample_rate_hz": rate,
-                    "amplitude": args.amplitude, "seed": args.seed, "rtol": args.rtol, "method": args.method,
-                    "lining_pressure_pa": case.damping.lining_pressure, "sliding_speed_m_s": case.damping.sliding_speed,
-                    "friction_law": case.damping.friction_law}
-        data = {"settings": settings, "results": records}
-        atomic_write_text(out / "transient.json", json.dumps(data, indent=2) + "\n")
-        write_transient_report(data, out)
+        write_transient(found, st.reduction.contact, settings, out)
+    for _, summary in found:
+        top = summary.modes[0] if summary.modes else None
+        print(f"mu = {summary.mu:.4f}: {STATE_WORDS[summary.state]}, dominant {summary.dominant_frequency_hz:.0f} Hz, "
+              f"opening up to {summary.max_opening:.2f} x lift-off, "
+              f"{100 * float(summary.open_fraction.mean()):.1f} % of contact open"
+              + (f"; strongest CEA root {top['frequency_hz']:.0f} Hz (growth {top['cea_growth_rate']:.1f} 1/s, "
+                 f"{100 * top['energy_share']:.0f} % of the energy)" if top else ""))
     print(f"wrote {args.out}/transient.json, transient.html, history_*.npz, transient_*.png")
     return 0
 

@@ -220,3 +220,18 @@ def complex_modes_text(rows: list[dict]) -> str:
     lines += [f"{r['mu']:8.4f} {r['frequency_hz']:15.2f} {r['real_part_per_s']:16.4f} {r['damping_ratio']:14.3e}"
               for r in rows]
     return "\n".join(lines) + "\n"
+
+
+def write_quadratic_roots_csv(found: list, path: str | os.PathLike[str]) -> Path:
+    """The eigenvalues of a foreign model at each set of parameter values
+    (:class:`brakefe.analysis.quadratic.QuadraticRoots`) as CSV (atomic): the parameters (sorted
+    by name), ``frequency_hz``, ``real_part`` [1/s], ``damping_ratio``, ``unstable`` (1: growing),
+    ``residual``."""
+    names = sorted(found[0].values) if found else []
+    lines = [",".join([*names, "frequency_hz", "real_part", "damping_ratio", "unstable", "residual"])]
+    for roots in found:
+        for lam, f, zeta, res in zip(roots.eigenvalues, roots.frequencies_hz, roots.damping_ratios, roots.residuals):
+            lines.append(",".join([*(repr(roots.values[p]) for p in names), repr(float(f)), repr(float(lam.real)),
+                                   repr(float(zeta) + 0.0), "1" if lam.real > 0 else "0", f"{res:.3e}"]))
+    atomic_write_text(path, "\n".join(lines) + "\n")
+    return Path(path)
