@@ -80,11 +80,13 @@ class Coefficient:
 
     text: str
     parameters: tuple[str, ...] = field(init=False)
+    _tree_: ast.expr = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        names = sorted({n.id for n in ast.walk(self._tree()) if isinstance(n, ast.Name)} - set(_CONSTANTS)
-                       - set(_FUNCTIONS))
+        tree = self._tree()
+        names = sorted({n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - set(_CONSTANTS) - set(_FUNCTIONS))
         object.__setattr__(self, "parameters", tuple(names))
+        object.__setattr__(self, "_tree_", tree)  # checked once, evaluated at every call
 
     def _tree(self) -> ast.expr:
         try:
@@ -116,7 +118,7 @@ class Coefficient:
                 return _UNARY[type(node.op)](ev(node.operand))
             return _FUNCTIONS[node.func.id](ev(node.args[0]))  # an ast.Call, checked in _tree
 
-        return float(ev(self._tree()))
+        return float(ev(self._tree_))
 
 
 @dataclass(frozen=True, eq=False)
