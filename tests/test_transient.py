@@ -74,7 +74,7 @@ def test_without_contact_loss_it_integrates_the_linear_model():
     red = _reduction()
     cm = dataclasses.replace(contact_model(red, CASE, 0.2, smoothing=1e-6), contact_smoothing=0.0)
     y0 = start_state(cm, 1e-4)
-    run = integrate(cm, y0, 0.005, 20e3, rtol=1e-11, atol=1e-16 * np.abs(y0).max() + 0 * y0)
+    run = integrate(cm, y0, 0.005, 20e3, rtol=1e-11, atol=np.full_like(y0, 1e-16 * np.abs(y0).max()))
     a = cm.linear_first_order()
     for k in (10, 50, run.time.size - 1):
         exact = sla.expm(a * run.time[k]) @ y0
@@ -90,11 +90,11 @@ def test_below_the_onset_it_decays_above_it_grows_at_the_cea_rates():
 
     onset = min(x.mu_cr for x in damped_stability(red.model, np.linspace(0, 0.5, 51), workers=1).instabilities)
     low = contact_model(red, CASE, 0.5 * onset)
-    quiet = summarise(low, integrate(low, start_state(low, 0.5), 0.01, 40e3), red.contact.grid.area)
+    quiet = summarise(low, integrate(low, start_state(low, 0.5), 0.01, 40e3))
     assert quiet.decays and not quiet.limit_cycle and not quiet.modes
     cm = contact_model(red, CASE, 0.3)
     run = integrate(cm, start_state(cm, 1e-3), 0.05, 40e3)
-    s = summarise(cm, run, red.contact.grid.area)
+    s = summarise(cm, run)
     assert len(s.modes) >= 2 and not s.decays
     for mode in s.modes:
         assert mode["linear_growth_rate"] == pytest.approx(mode["cea_growth_rate"], rel=0.01)
@@ -113,7 +113,7 @@ def test_frictionless_undamped_motion_with_contact_loss_keeps_its_energy():
     cm = contact_model(red, case, 0.0)
     assert not cm.damping.any()
     y0 = start_state(cm, 5.0)
-    run = integrate(cm, y0, 0.004, 100e3, rtol=1e-10, atol=1e-14 * np.abs(y0).max() + 0 * y0)
+    run = integrate(cm, y0, 0.004, 100e3, rtol=1e-10, atol=np.full_like(y0, 1e-14 * np.abs(y0).max()))
     e = np.array([cm.energy(run.states[:, k]) for k in range(run.time.size)])
     opened = (cm.rows[0] @ run.states[:cm.n] > cm.opening[:, None]).mean()
     assert 0.01 < opened < 0.99  # contact is lost and regained
@@ -139,7 +139,7 @@ def _oscillator(mu: float, pressure: float = 100.0) -> ContactModel:
     friction drags the mass along +x; light viscous damping."""
     rows = np.array([[[0.0, 1.0]], [[-1.0, 0.0]], [[0.0, 0.0]]])  # g = y, t = -x, z = 0
     return ContactModel(_K, 0.01 * (2 * math.pi * 100.0) * np.eye(2), rows, rows[0], np.array([_KC]),
-                        np.array([pressure]), FrictionLaw("linear", mu, 5.0), 1.0)
+                        np.array([pressure]), np.array([1.0]), FrictionLaw("linear", mu, 5.0), 1.0)
 
 
 def _onset() -> float:
@@ -172,7 +172,7 @@ def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration()
     cm = _oscillator(mu)
     y0 = np.array([0.0, 1e-3 * cm.opening[0], 0.0, 0.0])
     run = integrate(cm, y0, 4.0, 4000.0, rtol=1e-8)
-    s = summarise(cm, run, np.array([1.0]), window_periods=20)
+    s = summarise(cm, run, window_periods=20)
     assert s.limit_cycle and s.max_opening > 1.0
 
     k, d, kc, n0, v = cm.stiffness, cm.damping, cm.spring[0], cm.preload[0], cm.law.speed
@@ -198,6 +198,28 @@ def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration()
     spec = np.abs(np.fft.rfft(ref.y[1, tail] - ref.y[1, tail].mean()))
     f_ref = np.fft.rfftfreq(ref.y[1, tail].size, run.time[1] - run.time[0])[np.argmax(spec[1:]) + 1]
     assert s.dominant_frequency_hz == pytest.approx(f_ref, rel=0.01)
+
+
+def test_the_summary_of_a_known_motion_is_its_closed_form():
+    """A motion given in closed form, y = a sin(2 pi f t) with a = 2 lift-off openings, summarised:
+    a limit cycle at f, largest opening 2, open a third of the time (sin > 1/2: 1/2 - asin(1/2) /
+    pi), RMS surface velocity a 2 pi f / sqrt 2, sound power rho c A <v^2> (radiation efficiency
+    1), each to the sampling's resolution."""
+    from brakefe.analysis.transient import AIR_IMPEDANCE, Transient
+
+    cm = _oscillator(1.5 * _onset())
+    f, a, rate = 120.0, 2.0 * cm.opening[0], 24000.0
+    t = np.arange(0.0, 1.0, 1.0 / rate)
+    w = 2 * math.pi * f
+    states = np.vstack([np.zeros_like(t), a * np.sin(w * t), np.zeros_like(t), a * w * np.cos(w * t)])
+    s = summarise(cm, Transient(t, states, cm.law.mu), window_periods=20)
+    assert s.state == "limit_cycle" and s.limit_cycle and not s.decays
+    assert s.dominant_frequency_hz == pytest.approx(f, abs=rate / t.size)
+    assert s.max_opening == pytest.approx(2.0, rel=1e-3)
+    assert s.open_fraction[0] == pytest.approx(1 / 3, abs=2 * f / rate)
+    v_rms = a * w / math.sqrt(2)
+    assert s.rms_rotor_velocity == pytest.approx(v_rms, rel=1e-3)
+    assert s.sound_power_level_db == pytest.approx(10 * math.log10(AIR_IMPEDANCE * 1.0 * v_rms ** 2 / 1e-12), abs=0.01)
 
 
 def test_a_transient_needs_the_brake_pressure():
@@ -231,8 +253,7 @@ def test_the_command_writes_what_it_found(tmp_path, monkeypatch, capsys):
     assert low["mu"] == 0.05 and high["mu"] == 0.3 and len(high["modes"]) >= 2
     red = _reduction()
     cm = contact_model(red, CASE, 0.3)
-    ref = summarise(cm, integrate(cm, start_state(cm, 1e-3, 0), 0.03,
-                                  data["settings"]["sample_rate_hz"]), red.contact.grid.area)
+    ref = summarise(cm, integrate(cm, start_state(cm, 1e-3, 0), 0.03, data["settings"]["sample_rate_hz"]))
     for a, b in zip(high["modes"], ref.modes):
         assert a["cea_growth_rate"] == pytest.approx(b["cea_growth_rate"], rel=1e-9)
         assert a["linear_growth_rate"] == pytest.approx(a["cea_growth_rate"], rel=0.01)
