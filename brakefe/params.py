@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable, Mapping
 
+import numpy as np
+
 from brakefe.errors import BrakefeError
 from brakefe.atomic import atomic_write_text
 
@@ -509,17 +511,31 @@ class Damping(_Section):
                     f"at V = {self.sliding_speed:g} m/s")
         return f"d mu / d v = {self.friction_slope_per_mu:g} mu s/m (linear law, zero without friction)"
 
-    def phi(self, v: float) -> float:
-        """phi(v) = mu(v) / mu(V) of the friction law (the absolute slope: not a ratio, NaN)."""
+    def phi(self, v):
+        """phi(v) = mu(v) / mu(V) of the friction law at the speeds ``v`` [m/s] (a number or an
+        array; the absolute slope: not a ratio, NaN)."""
+        return self._phi(v)[0]
+
+    def phi_slope(self, v):
+        """phi'(v) [s/m] at the speeds ``v`` (a number or an array; the absolute slope: NaN);
+        at V it is :meth:`slope_per_mu`."""
+        return self._phi(v)[1]
+
+    def _phi(self, v):
+        v = np.asarray(v, dtype=float)
         if self.friction_law == "linear":
-            return 1.0 + self.friction_slope_per_mu * (v - self.sliding_speed)
+            return 1.0 + self.friction_slope_per_mu * (v - self.sliding_speed), np.full_like(v, self.friction_slope_per_mu)
         if self.friction_law == "absolute_slope":
-            return math.nan
+            return np.full_like(v, np.nan), np.full_like(v, np.nan)
 
-        def shape(u: float) -> float:
-            return 1.0 + (self.static_to_kinetic_ratio - 1.0) * math.exp(-(u / self.stribeck_speed) ** self.stribeck_exponent)
+        def shape(u):
+            x = (u / self.stribeck_speed) ** self.stribeck_exponent
+            e = (self.static_to_kinetic_ratio - 1.0) * np.exp(-x)
+            return 1.0 + e, -e * self.stribeck_exponent * x / np.maximum(u, 1e-300)
 
-        return shape(v) / shape(self.sliding_speed)
+        at_v = shape(np.asarray(self.sliding_speed, dtype=float))[0]
+        value, slope = shape(v)
+        return value / at_v, slope / at_v
 
 
 @dataclass(frozen=True)

@@ -27,7 +27,7 @@ from brakefe.analysis.transient import (
     start_state,
     summarise,
 )
-from brakefe.params import with_overrides
+from brakefe.params import Damping, with_overrides
 from brakefe.rom.reductors.component_modes import reduce_components
 
 DAMPED = ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002", "damping.friction_slope_per_mu=-0.005",
@@ -139,7 +139,7 @@ def _oscillator(mu: float, pressure: float = 100.0) -> ContactModel:
     friction drags the mass along +x; light viscous damping."""
     rows = np.array([[[0.0, 1.0]], [[-1.0, 0.0]], [[0.0, 0.0]]])  # g = y, t = -x, z = 0
     return ContactModel(_K, 0.01 * (2 * math.pi * 100.0) * np.eye(2), rows, rows[0], np.array([_KC]),
-                        np.array([pressure]), np.array([1.0]), FrictionLaw("linear", mu, 5.0), 1.0)
+                        np.array([pressure]), np.array([1.0]), FrictionLaw(Damping(sliding_speed=5.0), mu), 1.0)
 
 
 def _onset() -> float:
@@ -183,7 +183,7 @@ def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration()
         normal = lin if lin >= r else 0.0 if lin <= -r else (lin + r) ** 2 / (4 * r)
         n_0 = n0
         vt = v - xd
-        mu_v = max(mu * (1.0 + cm.law.slope * (abs(vt) - v)), 0.0)
+        mu_v = max(mu * (1.0 + cm.law.damping.friction_slope_per_mu * (abs(vt) - v)), 0.0)
         ft = mu_v * normal * vt / math.sqrt(vt ** 2 + cm.smoothing ** 2)
         ft0 = mu * n_0 * v / math.sqrt(v ** 2 + cm.smoothing ** 2)
         force = np.array([ft - ft0, normal - n_0])
@@ -198,6 +198,22 @@ def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration()
     spec = np.abs(np.fft.rfft(ref.y[1, tail] - ref.y[1, tail].mean()))
     f_ref = np.fft.rfftfreq(ref.y[1, tail].size, run.time[1] - run.time[0])[np.argmax(spec[1:]) + 1]
     assert s.dominant_frequency_hz == pytest.approx(f_ref, rel=0.01)
+
+
+def test_the_friction_law_at_the_sliding_speed_is_the_damped_models():
+    """mu(V) = mu and d mu / d v at V = mu phi'(V) of the damped analysis (the closed-form
+    slope_per_mu), for the linear and the Stribeck law; the Stribeck slope elsewhere is the
+    central difference of mu(v)."""
+    for law in (Damping(friction_slope_per_mu=-0.02, sliding_speed=8.0),
+                Damping(friction_law="stribeck", static_to_kinetic_ratio=1.4, stribeck_speed=2.0,
+                        stribeck_exponent=1.5, sliding_speed=3.0)):
+        f = FrictionLaw(law, 0.3)
+        value, slope = f(np.array([law.sliding_speed]))
+        assert value[0] == pytest.approx(0.3, rel=1e-15)
+        assert slope[0] == pytest.approx(0.3 * law.slope_per_mu(), rel=1e-12)
+        v, h = np.array([0.7, 5.0]), 1e-6
+        fd = (f(v + h)[0] - f(v - h)[0]) / (2 * h)
+        np.testing.assert_allclose(f(v)[1], fd, rtol=1e-7)
 
 
 def test_the_summary_of_a_known_motion_is_its_closed_form():

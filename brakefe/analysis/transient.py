@@ -74,45 +74,36 @@ CONTACT_SMOOTHING = 0.05
 
 @dataclass(frozen=True)
 class FrictionLaw:
-    """mu(v) of the case's law at the friction value mu, for sliding speeds v >= 0 [m/s].
+    """mu(v) of the case's law at the friction value mu, for sliding speeds v >= 0 [m/s]:
+    mu phi(v) (``linear``, ``stribeck``: :meth:`brakefe.params.Damping.phi`), or
+    mu + (d mu / d v)(v - V) (``absolute_slope``). A law that would fall below zero far from V is
+    cut at zero (friction does not push).
 
-    ``linear``: mu (1 + c (v - V)); ``stribeck``: mu (1 + (r - 1) exp(-(v / v_s)^delta)) /
-    (1 + (r - 1) exp(-(V / v_s)^delta)); ``absolute_slope``: mu + (d mu / d v)(v - V). A law that
-    would fall below zero far from V is cut at zero (friction does not push).
+    Attributes
+    ----------
+    damping
+        The case's ``[damping]`` section (the law, its constants, the sliding speed V).
+    mu
+        The friction value at V.
     """
 
-    kind: str
+    damping: Damping
     mu: float
-    speed: float
-    slope: float = 0.0
-    ratio: float = 1.0
-    stribeck_speed: float = 1.0
-    exponent: float = 1.0
 
-    @classmethod
-    def of_case(cls, damping: Damping, mu: float) -> "FrictionLaw":
-        """The law of ``case.damping`` at mu."""
-        d = damping
-        slope = d.friction_velocity_slope if d.friction_law == "absolute_slope" else d.friction_slope_per_mu
-        return cls(d.friction_law, float(mu), d.sliding_speed, slope, d.static_to_kinetic_ratio,
-                   d.stribeck_speed, d.stribeck_exponent)
-
-    def _shape(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        e = (self.ratio - 1.0) * np.exp(-(v / self.stribeck_speed) ** self.exponent)
-        de = -e * self.exponent * (v / self.stribeck_speed) ** self.exponent / np.maximum(v, 1e-300)
-        return 1.0 + e, de
+    @property
+    def speed(self) -> float:
+        """V, the sliding speed [m/s]."""
+        return self.damping.sliding_speed
 
     def __call__(self, v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """mu(v) and d mu / d v at the speeds ``v`` (arrays)."""
         v = np.asarray(v, dtype=float)
-        if self.kind == "linear":
-            value, slope = self.mu * (1.0 + self.slope * (v - self.speed)), np.full_like(v, self.mu * self.slope)
-        elif self.kind == "absolute_slope":
-            value, slope = self.mu + self.slope * (v - self.speed), np.full_like(v, self.slope)
+        d = self.damping
+        if d.friction_law == "absolute_slope":
+            value, slope = self.mu + d.friction_velocity_slope * (v - d.sliding_speed), \
+                np.full_like(v, d.friction_velocity_slope)
         else:
-            shape, dshape = self._shape(v)
-            at_v = self._shape(np.array(self.speed))[0]
-            value, slope = self.mu * shape / at_v, self.mu * dshape / at_v
+            value, slope = self.mu * d.phi(v), self.mu * d.phi_slope(v)
         cut = value < 0.0
         return np.where(cut, 0.0, value), np.where(cut, 0.0, slope)
 
@@ -324,7 +315,7 @@ def contact_model(reduction: Reduction, case: Case, mu: float, smoothing: float 
     rows = np.stack([contact.gap, contact.tangential, contact.axial])
     sense = 1.0 if case.placement.rotation == "ccw" else -1.0
     return ContactModel(stiffness, damping, rows, contact.rotor_radial, values["k"] * grid.stiffness, p * grid.area,
-                        grid.area, FrictionLaw.of_case(case.damping, mu), sense, smoothing)
+                        grid.area, FrictionLaw(case.damping, float(mu)), sense, smoothing)
 
 
 @dataclass(frozen=True, eq=False)
