@@ -1,6 +1,7 @@
 """Which predicted instabilities really squeal: transients of the reduced brake (issue 27).
 
 Run:  python benchmarks/transient.py [--coarse] [--mu 0.3,0.45] [--duration 0.2] [--basis paper]
+             [--method ETD4] [--step S] [--check-step] [--workers K] [--tag NAME]
 
 The damped nominal brake (brake pressure 0.5 MPa, sliding speed 8 m/s, modal ratios 0.2 %,
 falling friction -0.005 mu s/m: the README's damping example) at each friction value, from a
@@ -20,7 +21,7 @@ import platform
 import time
 from pathlib import Path
 
-from brakefe.analysis.transient import transient_study
+from brakefe.analysis.transient import METHODS, transient_study
 from brakefe.atomic import atomic_write_text
 from brakefe.params import Case, with_overrides
 from brakefe.study.stage import model_stage
@@ -31,13 +32,24 @@ COARSE = ["mesh.drum_size=0.02", "mesh.shoe_size=0.012", "modal.drum_modes=20", 
           "contact.n_theta=48", "contact.n_z=8", "analysis.basis=paper", "analysis.full_order_modes=0"]
 
 
+def _line(s) -> str:
+    return (f"{s.state}, dominant {s.dominant_frequency_hz:.0f} Hz, opening up to {s.max_opening:.2f} x lift-off, "
+            f"{100 * s.open_fraction.mean():.1f} % open, rotor {s.rms_rotor_velocity:.4f} m/s RMS, "
+            f"~{s.sound_power_level_db:.1f} dB (estimate)")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--coarse", action="store_true", help="the suite's coarse paper model")
     parser.add_argument("--basis", choices=("whole_brake", "paper"), default="whole_brake")
     parser.add_argument("--mu", default="0.3,0.45", help="friction values MU[,MU...]")
     parser.add_argument("--duration", type=float, default=0.2, help="simulated time [s]")
+    parser.add_argument("--method", choices=METHODS, default="ETD4")
+    parser.add_argument("--step", type=float, default=None, help="ETD4's step [s] (default: the output interval)")
+    parser.add_argument("--check-step", action="store_true",
+                        help="run each mu again at half the step and print what changes (the step's error)")
     parser.add_argument("--workers", type=int, default=None)
+    parser.add_argument("--tag", default="", help="suffix of the results file")
     args = parser.parse_args()
     mus = [float(v) for v in args.mu.split(",")]
     extra = COARSE if args.coarse else ([] if args.basis == "whole_brake" else ["analysis.basis=paper"])
@@ -47,28 +59,41 @@ def main() -> None:
     t_model = time.perf_counter() - t0
     rate = 4.0 * st.top_hz
     t0 = time.perf_counter()
-    found = transient_study(st.reduction, case, mus, args.duration, rate, workers=args.workers)
+    found = transient_study(st.reduction, case, mus, args.duration, rate, method=args.method, workers=args.workers,
+                            step=args.step)
     t_runs = time.perf_counter() - t0
     machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     print(f"{machine}; {st.basis} basis, {st.model.n} coordinates, {st.reduction.contact.grid.area.size} contact "
-          f"elements; model {t_model:.1f} s (cache), {len(mus)} transients of {args.duration} s in {t_runs:.1f} s")
+          f"elements; model {t_model:.1f} s (cache), {len(mus)} transients of {args.duration} s in {t_runs:.1f} s "
+          f"({args.method})")
     out = []
     for run, s in found:
-        print(f"mu = {s.mu}: {s.state}, dominant {s.dominant_frequency_hz:.0f} Hz, opening up to "
-              f"{s.max_opening:.2f} x lift-off, {100 * s.open_fraction.mean():.1f} % open, "
-              f"~{s.sound_power_level_db:.0f} dB (estimate), {run.stats['nfev']} right-hand sides")
+        print(f"mu = {s.mu}: {_line(s)}, {run.stats['nfev']} right-hand sides"
+              + (f", step {1e6 * run.stats['step_s']:.2f} us" if "step_s" in run.stats else ""))
         for m in s.modes:
             print(f"    CEA {m['frequency_hz']:7.1f} Hz  growth {m['cea_growth_rate']:8.2f} 1/s  fitted "
                   f"{m['linear_growth_rate']:8.2f}  energy {100 * m['energy_share']:5.1f} %")
         out.append({**s.record(), "integrator": run.stats})
-    name = "transient_coarse.json" if args.coarse else f"transient_{st.basis}.json"
+    checks = None
+    if args.check_step:
+        steps = [run.stats.get("step_s", 1.0 / rate) for run, _ in found]
+        t0 = time.perf_counter()
+        halved = [transient_study(st.reduction, case, [mu], args.duration, rate, method="ETD4", step=0.5 * h,
+                                  workers=1)[0] for mu, h in zip(mus, steps)]
+        t_half = time.perf_counter() - t0
+        print(f"at half the step ({t_half:.1f} s):")
+        checks = []
+        for (_, s), (run, half) in zip(found, halved):
+            print(f"mu = {half.mu}: {_line(half)}, step {1e6 * run.stats['step_s']:.2f} us")
+            checks.append({**half.record(), "integrator": run.stats})
+    name = ("transient_coarse" if args.coarse else f"transient_{st.basis}") + args.tag + ".json"
     path = Path(__file__).resolve().parent / "results" / name
     path.parent.mkdir(exist_ok=True)
     atomic_write_text(path, json.dumps({"machine": machine, "basis": st.basis, "n": st.model.n,
                                         "elements": int(st.reduction.contact.grid.area.size),
-                                        "duration_s": args.duration, "sample_rate_hz": rate,
+                                        "duration_s": args.duration, "sample_rate_hz": rate, "method": args.method,
                                         "seconds_model": t_model, "seconds_transients": t_runs,
-                                        "results": out}, indent=2) + "\n")
+                                        "results": out, "half_step": checks}, indent=2) + "\n")
     print(f"wrote {path}")
 
 

@@ -18,6 +18,7 @@ import scipy.integrate as si
 import scipy.linalg as sla
 from conftest import ROM_CASE, rom_modes
 
+from brakefe.analysis.exponential import phi_functions
 from brakefe.analysis.transient import (
     ContactModel,
     FrictionLaw,
@@ -68,13 +69,15 @@ def test_at_the_steady_state_it_is_the_linear_model(law):
     assert np.abs(fd - jac).max() < 1e-6 * np.abs(jac).max()
 
 
-def test_without_contact_loss_it_integrates_the_linear_model():
+@pytest.mark.parametrize("method", ["RK45", "ETD4"])
+def test_without_contact_loss_it_integrates_the_linear_model(method):
     """Small motion with the lift-off corner (delta = 0) never reached: the response equals
-    expm(A t) y0 of the linearisation to 1e-6, normwise."""
+    expm(A t) y0 of the linearisation to 1e-6, normwise (ETD4 at its default step, the output
+    interval, 50 us: the linear part is its exponential, the remainder O(|y|^2))."""
     red = _reduction()
     cm = dataclasses.replace(contact_model(red, CASE, 0.2, smoothing=1e-6), contact_smoothing=0.0)
     y0 = start_state(cm, 1e-4)
-    run = integrate(cm, y0, 0.005, 20e3, rtol=1e-11, atol=np.full_like(y0, 1e-16 * np.abs(y0).max()))
+    run = integrate(cm, y0, 0.005, 20e3, rtol=1e-11, atol=np.full_like(y0, 1e-16 * np.abs(y0).max()), method=method)
     a = cm.linear_first_order()
     for k in (10, 50, run.time.size - 1):
         exact = sla.expm(a * run.time[k]) @ y0
@@ -93,7 +96,9 @@ def test_below_the_onset_it_decays_above_it_grows_at_the_cea_rates():
     quiet = summarise(low, integrate(low, start_state(low, 0.5), 0.01, 40e3))
     assert quiet.decays and not quiet.limit_cycle and not quiet.modes
     cm = contact_model(red, CASE, 0.3)
-    run = integrate(cm, start_state(cm, 1e-3), 0.05, 40e3)
+    # at 6.25 us the energy shares at the end (growth meeting saturation) are DOP853's at rtol 1e-9
+    # (0.61 against 0.60 for the fastest root); at the default 25 us the two fastest trade places
+    run = integrate(cm, start_state(cm, 1e-3), 0.05, 40e3, step=6.25e-6)
     s = summarise(cm, run)
     assert len(s.modes) >= 2 and not s.decays
     for mode in s.modes:
@@ -104,22 +109,64 @@ def test_below_the_onset_it_decays_above_it_grows_at_the_cea_rates():
     assert np.isfinite(s.sound_power_level_db) and s.rms_rotor_velocity > 0
 
 
-def test_frictionless_undamped_motion_with_contact_loss_keeps_its_energy():
+@pytest.mark.parametrize("method", ["RK45", "ETD4"])
+def test_frictionless_undamped_motion_with_contact_loss_keeps_its_energy(method):
     """mu = 0, no damping, elements lifting off and touching down: the energy (kinetic, modal and
     the compression-only springs' potential) is conserved to 1e-6 of itself per period of the
-    lowest elastic mode."""
+    lowest elastic mode (RK45 at rtol 1e-10, ETD4 at 1.25 us: 3e-6 at 2.5 us, a fourth-order method that is not symplectic)."""
     case = with_overrides(ROM_CASE, ["damping.lining_pressure=5e5", "damping.sliding_speed=8"])
     red = _reduction(case)
     cm = contact_model(red, case, 0.0)
     assert not cm.damping.any()
     y0 = start_state(cm, 5.0)
-    run = integrate(cm, y0, 0.004, 100e3, rtol=1e-10, atol=np.full_like(y0, 1e-14 * np.abs(y0).max()))
+    run = integrate(cm, y0, 0.004, 100e3, rtol=1e-10, atol=np.full_like(y0, 1e-14 * np.abs(y0).max()),
+                    method=method, step=1.25e-6)
     e = np.array([cm.energy(run.states[:, k]) for k in range(run.time.size)])
     opened = (cm.rows[0] @ run.states[:cm.n] > cm.opening[:, None]).mean()
     assert 0.01 < opened < 0.99  # contact is lost and regained
     w = np.sqrt(np.maximum(np.linalg.eigvalsh(0.5 * (red.model.stiffness(0.0) + red.model.stiffness(0.0).T)), 0.0))
     period = 2 * math.pi / w[w > 1.0].min()
     assert np.abs(e - e[0]).max() < 1e-6 * e[0] * max(run.time[-1] / period, 1.0)
+
+
+def test_phi_functions_are_their_closed_forms():
+    """phi_k of a diagonalisable real matrix are the scalar functions phi_1(z) = (e^z - 1) / z,
+    phi_2(z) = (e^z - 1 - z) / z^2, phi_3(z) = (e^z - 1 - z - z^2 / 2) / z^3 on its eigenvalues
+    (to 1e-12; z = -10, -0.5 +- 3i, 0.2, 2: the closed forms cancel as z -> 0, by eps / z^3 for phi_3)."""
+    block = np.zeros((5, 5))
+    block[0, 0], block[3, 3], block[4, 4] = -10.0, 0.2, 2.0
+    block[1:3, 1:3] = [[-0.5, 3.0], [-3.0, -0.5]]
+    v = np.random.default_rng(0).standard_normal((5, 5)) + 5 * np.eye(5)
+    a = v @ block @ np.linalg.inv(v)
+    z, w = np.linalg.eig(a)
+    closed = [np.exp(z), (np.exp(z) - 1) / z, (np.exp(z) - 1 - z) / z ** 2, (np.exp(z) - 1 - z - z ** 2 / 2) / z ** 3]
+    for k, phi in enumerate(phi_functions(a)):
+        expected = w @ np.diag(closed[k]) @ np.linalg.inv(w)
+        assert np.abs(expected.imag).max() < 1e-12 * np.abs(expected).max()
+        assert np.abs(phi - expected.real).max() < 1e-12 * max(np.abs(expected).max(), 1.0)
+
+
+def test_etd4_converges_through_contact_loss():
+    """From a state with a fifth of the contact open at mu = 0.3, over 2 ms: ETD4's error against
+    DOP853 at rtol 1e-11 falls by more than 2^1.5 per halving of the step from 20 us (measured
+    4.7 and 3.4: the lift-off corner, rounded to a continuous slope only, leaves about second
+    order of the fourth on smooth motion) and is < 5e-5 of the motion at 5 us."""
+    red = _reduction()
+    cm = contact_model(red, CASE, 0.3)
+    y0 = start_state(cm, 3.0)
+    assert 0.05 < np.mean(cm.rows[0] @ y0[:cm.n] > cm.opening) < 0.5
+    ref = integrate(cm, y0, 0.002, 50e3, rtol=1e-11, atol=np.full_like(y0, 1e-15 * np.abs(y0).max()), method="DOP853")
+    scale = np.linalg.norm(ref.states)
+    errors = [np.linalg.norm(integrate(cm, y0, 0.002, 50e3, step=h).states - ref.states) / scale
+              for h in (20e-6, 10e-6, 5e-6)]
+    assert errors[0] / errors[1] > 2 ** 1.5 and errors[1] / errors[2] > 2 ** 1.5 and errors[2] < 5e-5, errors
+
+
+def test_the_command_offers_the_integrators_of_the_library():
+    from brakefe.analysis.transient import METHODS
+    from brakefe.cli.transient import METHODS as OFFERED
+
+    assert OFFERED == METHODS
 
 
 # ------------------------------------------------------------------ a two-DOF friction oscillator
@@ -171,7 +218,7 @@ def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration()
     mu = 1.5 * _onset()
     cm = _oscillator(mu)
     y0 = np.array([0.0, 1e-3 * cm.opening[0], 0.0, 0.0])
-    run = integrate(cm, y0, 4.0, 4000.0, rtol=1e-8)
+    run = integrate(cm, y0, 4.0, 4000.0, rtol=1e-8, method="RK45")
     s = summarise(cm, run, window_periods=20)
     assert s.limit_cycle and s.max_opening > 1.0
 
@@ -259,7 +306,8 @@ def test_the_command_writes_what_it_found(tmp_path, monkeypatch, capsys):
     assert main(argv) == 0
     out = tmp_path / "out"
     data = json.loads((out / "transient.json").read_text())
-    assert data["settings"]["method"] == "RK45" and data["settings"]["sample_rate_hz"] > 0
+    assert data["settings"]["method"] == "ETD4" and data["settings"]["sample_rate_hz"] > 0
+    assert data["settings"]["step_s"] == pytest.approx(1.0 / data["settings"]["sample_rate_hz"])
     low, high = data["results"]
     for r in (low, high):
         assert {"mu", "state", "decays", "limit_cycle", "dominant_frequency_hz", "modes"} <= set(r)

@@ -50,11 +50,12 @@ import numpy as np
 import scipy.integrate as si
 import scipy.linalg as sla
 
+from brakefe.analysis.exponential import etdrk4
 from brakefe.params import Case, CaseError, Damping
 from brakefe.rom.reduction import Reduction
 
 __all__ = ["FrictionLaw", "ContactModel", "contact_model", "Transient", "integrate", "TransientSummary",
-           "summarise", "linear_roots", "check_preload", "start_state", "TransientJob", "run_transient", "transient_study", "SMOOTHING_SPEED", "CONTACT_SMOOTHING", "STRUCTURAL_DAMPING", "LINEARISED_FRICTION"]
+           "summarise", "linear_roots", "check_preload", "start_state", "TransientJob", "run_transient", "transient_study", "METHODS", "SMOOTHING_SPEED", "CONTACT_SMOOTHING", "STRUCTURAL_DAMPING", "LINEARISED_FRICTION"]
 
 #: Default smoothing speed eps of the friction direction [m/s] (the regularisation of the sign of
 #: the sliding velocity: |F| = mu N |v| / sqrt(|v|^2 + eps^2)).
@@ -259,9 +260,18 @@ class ContactModel:
         blend = np.clip(x + d, 0.0, 2.0 * d)
         return np.where(x > d, 0.5 * x ** 2 + d ** 2 / 6.0, blend ** 3 / (12.0 * d))
 
-    def linear_first_order(self) -> np.ndarray:
-        """The first-order matrix of the linearisation at q = 0 (2N, 2N)."""
+    @functools.cached_property
+    def _linear(self) -> np.ndarray:
         return self.jacobian(0.0, np.zeros(2 * self.n))
+
+    def linear_first_order(self) -> np.ndarray:
+        """The first-order matrix L of the linearisation at q = 0 (2N, 2N)."""
+        return self._linear.copy()
+
+    def remainder(self, y: np.ndarray) -> np.ndarray:
+        """N(y) = rhs(y) - L y: what the contact loss and the friction law add to the
+        linearisation (O(|y|^2) at the steady state)."""
+        return self.rhs(0.0, y) - self._linear @ y
 
 
 def check_preload(case: Case) -> None:
@@ -340,19 +350,42 @@ class Transient:
     stats: dict = field(default_factory=dict)
 
 
+#: Integrators of :func:`integrate`: exponential time differencing at a fixed step, and the
+#: adaptive methods of :func:`scipy.integrate.solve_ivp` (module docstring).
+METHODS = ("ETD4", "RK45", "DOP853", "LSODA", "Radau")
+
+
 def integrate(model: ContactModel, y0: np.ndarray, duration: float, sample_rate: float,
-              rtol: float = 1e-5, atol: float | None = None, method: str = "RK45") -> Transient:
+              rtol: float = 1e-5, atol: float | None = None, method: str = "ETD4",
+              step: float | None = None) -> Transient:
     """Integrate the model from the state ``y0`` over ``duration`` [s], output at ``sample_rate``
-    [Hz], by ``method`` of :func:`scipy.integrate.solve_ivp` (module docstring: RK45 while every
-    element slides, LSODA where elements stick).
+    [Hz], by ``method`` (module docstring): ``"ETD4"``, exponential time differencing
+    (:mod:`brakefe.analysis.exponential`: the linearisation exact, the remainder to fourth order)
+    at the largest step <= ``step`` [s] that divides the output interval (default: the output
+    interval), or an adaptive method of :func:`scipy.integrate.solve_ivp` at ``rtol`` and
+    ``atol`` (RK45 while every element slides, LSODA where elements stick).
 
     ``atol`` defaults to 1e-9 of the largest opening threshold for the displacements, scaled by
     the highest modal frequency for the velocities (per unit modal mass).
     """
     if not duration > 0 or not sample_rate > 0:
         raise ValueError(f"duration = {duration!r} s, sample_rate = {sample_rate!r} Hz: both must be > 0")
+    if method not in METHODS:
+        raise ValueError(f"method = {method!r}: one of {METHODS}")
     n = model.n
     times = np.arange(0.0, duration * (1 + 1e-12), 1.0 / sample_rate)
+    if method == "ETD4":
+        interval = 1.0 / sample_rate
+        if step is not None and not step > 0:
+            raise ValueError(f"step = {step!r}: must be > 0 s")
+        every = 1 if step is None else max(1, math.ceil(interval / step * (1 - 1e-12)))
+        try:
+            states = etdrk4(model.linear_first_order(), model.remainder, y0, interval / every, times.size - 1, every)
+        except FloatingPointError as err:
+            raise RuntimeError(f"time integration failed: {err}; take a smaller step") from None
+        steps = (times.size - 1) * every
+        return Transient(times, states, model.law.mu, {"nfev": 4 * steps, "njev": 1, "nlu": 0, "steps": steps,
+                                                        "step_s": interval / every})
     if atol is None:
         scale = float(np.max(model.opening) / max(np.abs(model.rows[0]).max(), 1e-300))
         w = math.sqrt(max(float(np.max(np.diag(model.stiffness))), 1.0))
@@ -550,23 +583,30 @@ class TransientJob:
     seed: int
     rtol: float
     method: str
+    step: float | None = None
 
 
 def run_transient(job: TransientJob) -> tuple[Transient, TransientSummary]:
     """Integrate and summarise one :class:`TransientJob` (a module-level function: the process
     pool's job)."""
     run = integrate(job.model, start_state(job.model, job.amplitude, job.seed), job.duration, job.sample_rate,
-                    rtol=job.rtol, method=job.method)
+                    rtol=job.rtol, method=job.method, step=job.step)
     return run, summarise(job.model, run)
 
 
 def transient_study(reduction: Reduction, case: Case, mus, duration: float, sample_rate: float,
-                    amplitude: float = 1e-3, seed: int = 0, rtol: float = 1e-5, method: str = "RK45",
-                    workers: int | None = None) -> list[tuple[Transient, TransientSummary]]:
+                    amplitude: float = 1e-3, seed: int = 0, rtol: float = 1e-5, method: str = "ETD4",
+                    workers: int | None = None, step: float | None = None) -> list[tuple[Transient, TransientSummary]]:
     """Transients of the reduced brake at each friction value of ``mus``, one per core on the
-    process pool (:func:`brakefe.parallel.map_jobs`), each from the same seeded perturbation."""
+    process pool (:func:`brakefe.parallel.map_jobs`), each from the same seeded perturbation.
+    On one worker they run here one after the other with BLAS's threads (the contact rows'
+    products, M x N per evaluation, gain from them; the pool's workers have one each)."""
+    import os
+
     from brakefe.parallel import map_jobs
 
     jobs = [TransientJob(contact_model(reduction, case, float(mu)), duration, sample_rate, amplitude, seed, rtol,
-                         method) for mu in mus]
+                         method, step) for mu in mus]
+    if min((os.cpu_count() or 1) if workers is None else workers, len(jobs)) <= 1:
+        return [run_transient(job) for job in jobs]
     return map_jobs(run_transient, jobs, workers)

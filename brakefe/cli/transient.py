@@ -16,8 +16,9 @@ from brakefe.cli.arguments import (
     study_stage,
 )
 
-#: Integrators offered (:func:`brakefe.analysis.transient.integrate`).
-METHODS = ("RK45", "DOP853", "LSODA", "Radau")
+#: Integrators offered: :data:`brakefe.analysis.transient.METHODS` (spelled out here so that the
+#: parser is built without loading scipy; a test keeps the two equal).
+METHODS = ("ETD4", "RK45", "DOP853", "LSODA", "Radau")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -30,9 +31,10 @@ def main(args: argparse.Namespace) -> int:
     case, st = study_stage(case, args.basis)
     rate = args.sample_rate or 4.0 * st.top_hz  # every mode of the basis resolved, twice over Nyquist
     found = transient_study(st.reduction, case, args.mu, args.duration, rate, args.amplitude, args.seed, args.rtol,
-                            args.method, args.workers)
+                            args.method, args.workers, args.step)
     settings = {"basis": case.analysis.basis, "duration_s": args.duration, "sample_rate_hz": rate,
                 "amplitude": args.amplitude, "seed": args.seed, "rtol": args.rtol, "method": args.method,
+                "step_s": found[0][0].stats.get("step_s") if found else None,
                 "lining_pressure_pa": case.damping.lining_pressure, "sliding_speed_m_s": case.damping.sliding_speed,
                 "friction_law": case.damping.friction_law}
     with folder(args) as out:
@@ -63,10 +65,16 @@ def add_parser(sub) -> None:
                    help="start: a seeded random displacement whose largest element opening is this share "
                         "of the lift-off opening (default 1e-3, in the linear regime)")
     p.add_argument("--seed", type=int, default=0, help="seed of the start (default 0)")
-    p.add_argument("--method", choices=METHODS, default="RK45",
-                   help="integrator (default RK45, explicit: every element slides; LSODA switches to a "
-                        "stiff method where elements stick)")
-    p.add_argument("--rtol", type=positive_float, default=1e-5, help="relative tolerance of the integrator (default 1e-5)")
+    p.add_argument("--method", choices=METHODS, default="ETD4",
+                   help="integrator (default ETD4: exponential time differencing, every mode of the basis "
+                        "exact, the contact loss and friction to fourth order at a fixed step; RK45 and "
+                        "DOP853: adaptive explicit, their steps held down by the basis' highest mode; "
+                        "LSODA switches to a stiff method where elements stick)")
+    p.add_argument("--step", type=positive_float, default=None,
+                   help="ETD4: the largest time step [s] (default: the output interval, 1 / sample rate); "
+                        "halve it to see the step's effect on the results")
+    p.add_argument("--rtol", type=positive_float, default=1e-5,
+                   help="relative tolerance of the adaptive integrators (default 1e-5)")
     p.add_argument("--workers", type=positive_int, default=None, help="processes (default: one per core)")
     p.add_argument("--out", type=Path, default=Path("transient"), help="output folder (default: transient)")
     p.set_defaults(run=main)
