@@ -129,6 +129,21 @@ def test_frictionless_undamped_motion_with_contact_loss_keeps_its_energy(method)
     assert np.abs(e - e[0]).max() < 1e-6 * e[0] * max(run.time[-1] / period, 1.0)
 
 
+def test_the_remainder_is_the_model_less_its_linearisation():
+    """ETD4's remainder N(y), formed per element and projected in single precision, is
+    rhs(y) - L y to 1e-6 of itself with a fifth of the contact open, and second order at the
+    steady state (halving a small state quarters it, to 2 %)."""
+    cm = contact_model(_reduction(), CASE, 0.3)
+    lin = cm.linear_first_order()
+    y = start_state(cm, 3.0)
+    y[cm.n:] = np.random.default_rng(1).standard_normal(cm.n) * 1e3 * np.abs(y[:cm.n]).max()
+    exact = cm.rhs(0.0, y) - lin @ y
+    assert np.linalg.norm(cm.remainder(y) - exact) < 1e-6 * np.linalg.norm(exact)
+    small = 1e-3 * y
+    ratio = np.linalg.norm(cm.remainder(small)) / np.linalg.norm(cm.remainder(0.5 * small))
+    assert ratio == pytest.approx(4.0, rel=0.02)
+
+
 def test_phi_functions_are_their_closed_forms():
     """phi_k of a diagonalisable real matrix are the scalar functions phi_1(z) = (e^z - 1) / z,
     phi_2(z) = (e^z - 1 - z) / z^2, phi_3(z) = (e^z - 1 - z - z^2 / 2) / z^3 on its eigenvalues

@@ -26,18 +26,32 @@ For small motion (every element closed, eps << V) the right-hand side is -(k A1 
 (eps / V)^2 (the rounded corner of the lift-off does not reach the steady state): tested on the
 Jacobian at q = 0 (:meth:`ContactModel.jacobian`).
 
-Time integration (:func:`integrate`): scipy's explicit Runge-Kutta pair RK45 (Dormand-Prince)
-by default, LSODA (ODEPACK) with this module's analytic Jacobian on request. While every element
-slides the system is not stiff (the modes of the basis, a few kHz). Measured on the coarse brake
-at mu = 0.3, 0.05 s from the start into saturation (this machine, other jobs running): RK45 at
-rtol 1e-5 21,902 right-hand sides (4.2 s), LSODA at 1e-5 81,430 with 2,971 Jacobians (47.3 s),
-DOP853 at 1e-6 77,537 (18.5 s), Radau at 1e-6 144,906 with 13,546 LU decompositions (82.9 s),
-for the same growth rates (to 1e-4) and contact statistics (open fraction 0.329-0.344; the
-motion past saturation is not periodic there, so its details differ between integrators). An
-element that sticks (|v| ~ eps, at low sliding speeds) makes the regularised friction stiff
-(d F / d v = mu N / eps): LSODA then switches to BDF by itself, where an explicit pair would
-crawl. Lift-off is a corner of the force, rounded over delta N0 (:data:`CONTACT_SMOOTHING`);
-with the corner itself RK45 took 23,858 and LSODA 129,646 right-hand sides for the same run.
+Time integration (:func:`integrate`): by default exponential time differencing, ETDRK4 of Cox &
+Matthews (:mod:`brakefe.analysis.exponential`) on y' = L y + N(y), L the linearisation at the
+steady state (every mode of the basis, integrated exactly by its exponential) and N the
+remainder (:meth:`ContactModel.remainder`: contact loss, friction beyond its linearisation), at a
+fixed step, by default the output interval. Why: the explicit pairs of scipy are held to the
+basis' highest mode (9.3 kHz on the nominal 200 coupled modes: ~11 steps a period at rtol
+1e-5 while every element slides) and, through contact loss, to the lift-off corner (DOP853 at
+rtol 1e-5: 14,477 right-hand sides per 5 ms of saturated motion on the nominal brake, ETDRK4 at
+25 us 800); implicit methods pay a dense Jacobian (M N^2) and a Newton iteration (Radau at 1e-6
+on the coarse brake: 144,906 right-hand sides and 13,546 LU decompositions for 0.05 s, 83 s,
+against RK45's 21,902 in 4.2 s). Measured error of ETDRK4 against DOP853 at rtol 1e-11 over 2 ms
+from a fifth of the contact open (coarse brake, mu = 0.3): 3.9e-4, 8.4e-5, 2.5e-5 of the motion
+at 20, 10, 5 us (about second order: the lift-off corner is rounded to a continuous slope only);
+over 5 ms of the nominal brake's saturated motion (openings to 3.5 x lift-off) 6.7e-4, 6.0e-5,
+6.8e-6 at 25, 12.5, 6.25 us (near fourth order). The nominal limit cycles at the default step
+(26.8 us) and at half of it agree to 0.6 % (mu = 0.3) and 2.5 % (mu = 0.45) in the largest
+opening, 1 % in the surface velocity, 0.1 dB (``benchmarks/transient.py --check-step``). Past
+saturation the coarse brake's motion is irregular: the statistics of a run (open fraction,
+surface velocity) then differ between integrators and steps by ~20 % (0.25-0.36 open, 121-123 dB
+at mu = 0.3 for ETDRK4 at 25, 12.5, 6.25 us, RK45 at 1e-5 and DOP853 at 1e-8), the spread of a
+finite window of chaotic motion, not of the step.
+The adaptive methods of :func:`scipy.integrate.solve_ivp` remain (``method``): RK45 and DOP853,
+and LSODA with this module's analytic Jacobian, which switches to BDF where an element sticks
+(|v| ~ eps, at low sliding speeds: d F / d v = mu N / eps). Lift-off is a corner of the force,
+rounded over delta N0 (:data:`CONTACT_SMOOTHING`); with the corner itself RK45 took 23,858 and
+LSODA 129,646 right-hand sides for 0.05 s of the coarse brake, against 21,902 and 81,430.
 """
 
 from __future__ import annotations
@@ -187,9 +201,10 @@ class ContactModel:
     def contact(self, q: np.ndarray, qd: np.ndarray) -> dict[str, np.ndarray]:
         """Per element: opening g, normal force N, relative velocities v_t, v_z and friction
         forces F_t, F_z (each (M,), or (M, K) for K states)."""
-        g = self.rows[0] @ q
-        vt = self.sense * self.law.speed + self.rows[1] @ qd
-        vz = self.rows[2] @ qd
+        return self._elements(self.rows[0] @ q, self.sense * self.law.speed + self.rows[1] @ qd, self.rows[2] @ qd)
+
+    def _elements(self, g: np.ndarray, vt: np.ndarray, vz: np.ndarray) -> dict[str, np.ndarray]:
+        """:meth:`contact` from the openings and relative velocities."""
         shape = (-1,) + (1,) * (g.ndim - 1)
         normal = self._normal(self.preload.reshape(shape) - self.spring.reshape(shape) * g, shape)[0]
         speed = np.hypot(vt, vz)
@@ -210,13 +225,9 @@ class ContactModel:
         q, qd = y[:n], y[n:]
         return np.concatenate([qd, self.force(q, qd) - self.stiffness @ q - self.damping @ qd])
 
-    def jacobian(self, time: float, y: np.ndarray) -> np.ndarray:
-        """d rhs / d y (2N, 2N), analytic (the kink of a lifting element taken on its closed side
-        at g = N0 / (k k_n) exactly)."""
-        n = self.n
-        q, qd = y[:n], y[n:]
-        r, t, z = self.rows
-        c = self.contact(q, qd)
+    def _derivatives(self, c: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """Per element, the derivatives of N, F_t, F_z by g, v_t, v_z at the state ``c`` of
+        :meth:`contact` (the kink of a lifting element taken on its closed side)."""
         dn_dg = -self.spring * self._normal(self.preload - self.spring * c["g"])[1]
         speed = np.hypot(c["vt"], c["vz"])
         mu, dmu = self.law(speed)
@@ -226,13 +237,18 @@ class ContactModel:
         h = mu / w
         dh = dmu / (np.maximum(speed, 1e-300) * w) - mu / w ** 3
         normal = c["normal"]
-        dft_dvt = normal * (h + dh * c["vt"] ** 2)
-        dft_dvz = normal * dh * c["vt"] * c["vz"]
-        dfz_dvz = normal * (h + dh * c["vz"] ** 2)
-        # d / dq: through N only
-        dq = r.T @ (dn_dg[:, None] * r) - t.T @ ((h * c["vt"] * dn_dg)[:, None] * r) \
-            - z.T @ ((h * c["vz"] * dn_dg)[:, None] * r)
-        dqd = -(t.T @ (dft_dvt[:, None] * t + dft_dvz[:, None] * z) + z.T @ (dft_dvz[:, None] * t + dfz_dvz[:, None] * z))
+        return {"n_g": dn_dg, "t_g": h * c["vt"] * dn_dg, "z_g": h * c["vz"] * dn_dg,  # through N only
+                "t_t": normal * (h + dh * c["vt"] ** 2), "t_z": normal * dh * c["vt"] * c["vz"],
+                "z_z": normal * (h + dh * c["vz"] ** 2)}
+
+    def jacobian(self, time: float, y: np.ndarray) -> np.ndarray:
+        """d rhs / d y (2N, 2N), analytic (the kink of a lifting element taken on its closed side
+        at g = N0 / (k k_n) exactly)."""
+        n = self.n
+        r, t, z = self.rows
+        d = self._derivatives(self.contact(y[:n], y[n:]))
+        dq = r.T @ (d["n_g"][:, None] * r) - t.T @ (d["t_g"][:, None] * r) - z.T @ (d["z_g"][:, None] * r)
+        dqd = -(t.T @ (d["t_t"][:, None] * t + d["t_z"][:, None] * z) + z.T @ (d["t_z"][:, None] * t + d["z_z"][:, None] * z))
         jac = np.zeros((2 * n, 2 * n))
         jac[:n, n:] = np.eye(n)
         jac[n:, :n] = dq - self.stiffness
@@ -260,18 +276,36 @@ class ContactModel:
         blend = np.clip(x + d, 0.0, 2.0 * d)
         return np.where(x > d, 0.5 * x ** 2 + d ** 2 / 6.0, blend ** 3 / (12.0 * d))
 
-    @functools.cached_property
-    def _linear(self) -> np.ndarray:
-        return self.jacobian(0.0, np.zeros(2 * self.n))
-
     def linear_first_order(self) -> np.ndarray:
         """The first-order matrix L of the linearisation at q = 0 (2N, 2N)."""
-        return self._linear.copy()
+        return self.jacobian(0.0, np.zeros(2 * self.n))
+
+    @functools.cached_property
+    def _single(self) -> tuple[np.ndarray, np.ndarray, dict[str, np.ndarray]]:
+        """The contact rows in single precision, (3, M, N) and their transpose (N, 3M) C-ordered,
+        and the elements' derivatives at the steady state."""
+        rows = self.rows.astype(np.float32)
+        return rows, np.ascontiguousarray(rows.reshape(-1, self.n).T), \
+            self._derivatives(self.contact(np.zeros(self.n), np.zeros(self.n)))
 
     def remainder(self, y: np.ndarray) -> np.ndarray:
         """N(y) = rhs(y) - L y: what the contact loss and the friction law add to the
-        linearisation (O(|y|^2) at the steady state)."""
-        return self.rhs(0.0, y) - self._linear @ y
+        linearisation (O(|y|^2) at the steady state), formed element by element (each element's
+        forces less their linearisation) and projected in single precision: its error is of the
+        order of 1e-6 of the remainder itself (whose linear part, the motion's bulk, L carries in
+        double), half the memory traffic of the two products with the M x N rows."""
+        n = self.n
+        rows, projection, d = self._single
+        g = (rows[0] @ y[:n].astype(np.float32)).astype(float)
+        vt, vz = (rows[1:].reshape(-1, n) @ y[n:].astype(np.float32)).astype(float).reshape(2, -1)
+        c = self._elements(g, self.sense * self.law.speed + vt, vz)
+        n0, ft0 = self._steady
+        rn = c["normal"] - n0 - d["n_g"] * g
+        rt = c["ft"] - ft0 - (d["t_g"] * g + d["t_t"] * vt + d["t_z"] * vz)
+        rz = c["fz"] - (d["z_g"] * g + d["t_z"] * vt + d["z_z"] * vz)
+        out = np.zeros(2 * n)
+        out[n:] = projection @ np.concatenate([rn, -rt, -rz]).astype(np.float32)
+        return out
 
 
 def check_preload(case: Case) -> None:
