@@ -12,13 +12,14 @@ from brakefe.fe.modal_convergence import ConvergenceStudy
 from brakefe.atomic import atomic_path
 
 if TYPE_CHECKING:
+    from brakefe.analysis.quadratic_sweep import QuadraticSweep
     from brakefe.analysis.stability import StabilityResult
     from brakefe.analysis.transient import TransientSummary
     from brakefe.fom.contact import ContactGrid
     from brakefe.analysis.sweeps import StabilityMap, StiffnessSweep
 
 __all__ = ["PALETTE", "plot_convergence", "plot_mu_sweep", "plot_stiffness_map", "plot_stability_map", "plot_uq",
-           "plot_transient"]
+           "plot_transient", "plot_quadratic_sweep"]
 
 
 def _figure(nrows: int = 1, ncols: int = 1, figsize=(8, 6), sharex: bool = False):
@@ -273,3 +274,31 @@ def plot_transient(summary: "TransientSummary", grid: "ContactGrid", path: str |
     for ax in (ax1, ax2, ax3):
         ax.grid(True, alpha=0.3)
     return _save(fig, path)
+
+
+def plot_quadratic_sweep(sweep: "QuadraticSweep", path: str | os.PathLike[str], title: str = "") -> Path:
+    """A foreign model's eigenvalues along its parameter: frequency and real part of each tracked
+    branch, growing stretches in red, onsets and ends marked."""
+    import math
+
+    fig, (top, bottom) = _figure(2, 1, figsize=(8, 7), sharex=True)
+    p = sweep.values
+    for b in range(sweep.branches.shape[1]):
+        lam = sweep.branches[:, b]
+        f, re = lam.imag / (2 * math.pi), lam.real
+        top.plot(p, f, color="0.6", lw=0.8)
+        bottom.plot(p, re, color="0.6", lw=0.8)
+        growing = np.where(re > 0, f, np.nan)
+        top.plot(p, growing, color="tab:red", lw=1.6)
+        bottom.plot(p, np.where(re > 0, re, np.nan), color="tab:red", lw=1.6)
+    for c in sweep.crossings:
+        top.plot([c.value], [c.frequency_hz], "v" if c.kind == "onset" else "^", color="k", ms=6)
+        bottom.axvline(c.value, color="k", lw=0.5, ls=":")
+    bottom.axhline(0.0, color="k", lw=0.6)
+    top.set_ylabel("frequency [Hz]")
+    bottom.set_ylabel("real part [1/s]")
+    bottom.set_xlabel(sweep.parameter)
+    top.set_title(title or f"eigenvalues in {sweep.band_hz[0]:g}-{sweep.band_hz[1]:g} Hz along {sweep.parameter} "
+                           f"({sum(c.kind == 'onset' for c in sweep.crossings)} onsets; red: growing)")
+    return _save(fig, path)
+

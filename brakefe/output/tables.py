@@ -30,6 +30,7 @@ __all__ = [
     "map_record",
     "write_complex_modes_csv",
     "complex_modes_text",
+    "write_quadratic_sweep_json",
 ]
 
 
@@ -235,3 +236,19 @@ def write_quadratic_roots_csv(found: list, path: str | os.PathLike[str]) -> Path
                                    repr(float(zeta) + 0.0), "1" if lam.real > 0 else "0", f"{res:.3e}"]))
     atomic_write_text(path, "\n".join(lines) + "\n")
     return Path(path)
+
+
+def write_quadratic_sweep_json(sweep, reduction, model_record: dict, path: str | os.PathLike[str]) -> Path:
+    """``stability.json`` of a foreign model's sweep along a parameter
+    (:class:`brakefe.analysis.quadratic_sweep.QuadraticSweep`, atomic): every onset and end of
+    instability (the parameter's value, refined, and the frequency there), the number of unstable
+    eigenvalues at each value, the model (``model_record``) and, on a reduced model, the
+    reduction with its measured error (``reduction``: a
+    :class:`~brakefe.analysis.quadratic_sweep.ReducedForeign`, or None for the full model)."""
+    import json
+
+    data = {"model": model_record, **sweep.record(),
+            "reduction": None if reduction is None else reduction.record()}
+    atomic_write_text(path, json.dumps(data, indent=2) + "\n")
+    return Path(path)
+

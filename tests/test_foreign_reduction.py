@@ -1,0 +1,156 @@
+"""Foreign models along a parameter: the eigenvalues tracked, onsets refined, and the modal and POD
+reductions with their measured error.
+
+Independent truths: the first-order companion matrix of the quadratic, formed here and solved by
+numpy (the onsets), the full model's eigenvalues (the reductions), and the convergence of the POD
+with its snapshots.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+import scipy.io as sio
+import scipy.sparse as sp
+
+from brakefe.analysis.quadratic import quadratic_roots
+from brakefe.analysis.quadratic_sweep import eigenvalue_error, growth, reduce_foreign, sweep_quadratic
+from brakefe.fom.foreign import Coefficient, ForeignModel, ForeignModelError, MatrixTerm
+
+BAND = (0.0, 160.0)
+
+
+def _matrices(n: int, seed: int = 0) -> dict[str, sp.csr_matrix]:
+    """A chain of n unit masses on springs to ground (100-141 Hz) and to their neighbours, light
+    Rayleigh damping and a circulatory (skew-symmetric, friction-like) coupling B of random pairs:
+    the lowest modes merge and flutter as mu grows."""
+    rng = np.random.default_rng(seed)
+    ground = (2 * math.pi * 100) ** 2 * (1 + rng.random(n))
+    kc = (2 * math.pi * 300) ** 2
+    k = sp.diags(ground + 2 * kc) - kc * sp.eye(n, k=1) - kc * sp.eye(n, k=-1)
+    r = sp.random(n, n, density=0.05, random_state=seed)
+    return {"M": sp.eye(n), "C": 2e-6 * k + 0.5 * sp.eye(n), "K": k, "B": 0.05 * kc * (r - r.T)}
+
+
+def _model(n: int) -> ForeignModel:
+    mats = _matrices(n)
+
+    def term(name, coefficient="1"):
+        return MatrixTerm(name, sp.csr_matrix(mats[name]), Coefficient(coefficient), Path(f"{name}.mtx"))
+
+    return ForeignModel({"mu": 0.3}, (term("M"),), (term("C"),), (term("K"), term("B", "mu")), Path("chain.toml"))
+
+
+def _companion_roots(n: int, mu: float) -> np.ndarray:
+    """The eigenvalues of [[0, I], [-K - mu B, -C]] (M = I), by numpy, in the band."""
+    mats = {k: v.toarray() for k, v in _matrices(n).items()}
+    a = np.block([[np.zeros((n, n)), np.eye(n)], [-(mats["K"] + mu * mats["B"]), -mats["C"]]])
+    lam = np.linalg.eigvals(a)
+    f = lam.imag / (2 * math.pi)
+    return lam[(f >= BAND[0]) & (f <= BAND[1])]
+
+
+def test_pod_converges_with_its_snapshots_and_the_modal_basis_does_not():
+    """The POD basis' eigenvalue error (the relative metric, at the midpoints between snapshots)
+    falls with the snapshots to < 1e-9 at five; the classical modal basis of the same dimension
+    stays > 1e-4 (the non-symmetric problem's eigenvectors are not near its real modes); at a
+    value of mu neither the snapshots nor the checks saw, the POD model's eigenvalues in the band
+    are the full model's within 1e-6, and its basis holds their eigenvectors (subspace angle)."""
+    m = _model(80)
+    pods = [reduce_foreign(m, "pod", BAND, "mu", (0.0, 1.0), snapshots=k) for k in (2, 3, 5)]
+    errors = [p.error for p in pods]
+    assert errors[0] > errors[1] > errors[2] and errors[2] < 1e-9, errors
+    assert all(c.subspace_angle < 1e-5 for c in pods[2].checks)
+    dim = pods[2].basis.shape[1]
+    assert dim < m.n
+    modal = reduce_foreign(m, "modal", BAND, "mu", (0.0, 1.0), modes=dim)
+    assert modal.error > 1e-4 > 1e5 * errors[2]
+    at = m.values(mu=0.37)
+    full = quadratic_roots(m, at, BAND).eigenvalues
+    assert full.size >= 5
+    assert eigenvalue_error(full, quadratic_roots(pods[2].model, at).eigenvalues) < 1e-6
+    # the coefficient functions are kept: the same terms, r x r
+    assert [t.name for t in pods[2].model.stiffness] == ["K", "B"]
+    assert pods[2].model.stiffness[1].coefficient.text == "mu" and pods[2].model.n == dim
+
+
+def test_the_sweep_refines_every_onset_and_the_reduced_model_finds_the_same():
+    """Along mu the full model's onsets are refined: just below each the branch's root (numpy's,
+    on the companion matrix) is not growing, just above it is, and the frequency there is that
+    root's; the POD-reduced model's sweep finds the same onsets to 1e-8."""
+    n = 60
+    m = _model(n)
+    values = np.linspace(0.0, 1.0, 11)
+    full = sweep_quadratic(m, "mu", values, BAND)
+    onsets = [c for c in full.crossings if c.kind == "onset"]
+    assert len(onsets) >= 2
+    for c in onsets:
+        below, above = (_companion_roots(n, c.value + d) for d in (-1e-6, 1e-6))
+        near = [r[np.argmin(np.abs(r.imag / (2 * math.pi) - c.frequency_hz))] for r in (below, above)]
+        assert growth(near[0]) < 0 < growth(near[1])
+        assert near[1].imag / (2 * math.pi) == pytest.approx(c.frequency_hz, rel=1e-6)
+    record = full.record()
+    assert record["unstable_at_each_value"][0] == 0 and max(record["unstable_at_each_value"]) >= 2
+    red = reduce_foreign(m, "pod", BAND, "mu", (0.0, 1.0), snapshots=5)
+    reduced = sweep_quadratic(red.model, "mu", values, BAND)
+    assert [c.kind for c in reduced.crossings] == [c.kind for c in full.crossings]
+    np.testing.assert_allclose([c.value for c in reduced.crossings], [c.value for c in full.crossings], rtol=1e-8)
+
+
+def test_a_neutral_gyroscopic_rotor_has_no_onset():
+    """An undamped rotor's roots are imaginary up to round-off at every speed: the sweep finds no
+    onset (a real part of 1e-13 is not growth)."""
+    eye, j = sp.eye(2, format="csr"), sp.csr_matrix(np.array([[0.0, -1.0], [1.0, 0.0]]))
+    m = ForeignModel({"omega": 50.0}, (MatrixTerm("M", eye, Coefficient("1"), Path("eye")),),
+                     (MatrixTerm("G", j, Coefficient("2 * omega"), Path("j")),),
+                     (MatrixTerm("K", eye, Coefficient("4e6 - omega**2"), Path("eye")),), Path("rotor.toml"))
+    sweep = sweep_quadratic(m, "omega", np.linspace(0.0, 1500.0, 16), (0.0, 1000.0))
+    assert sweep.crossings == () and not any(sweep.record()["unstable_at_each_value"])
+
+
+def _write(tmp_path: Path, n: int) -> Path:
+    for name, a in _matrices(n).items():
+        sio.mmwrite(str(tmp_path / f"{name}.mtx"), sp.coo_matrix(a))
+    (tmp_path / "chain.toml").write_text('[parameters]\nmu = 0.3\n[mass]\nM = "M.mtx"\n[damping]\nC = "C.mtx"\n'
+                                         '[stiffness]\nK = "K.mtx"\nB = { file = "B.mtx", coefficient = "mu" }\n')
+    return tmp_path / "chain.toml"
+
+
+def test_the_cea_command_sweeps_a_reduced_model(tmp_path, capsys):
+    """``brakefe cea MODEL.toml --sweep mu=0:1:11 --reduce pod``: stability.json with the onsets of
+    the full model's sweep (to 1e-8), the reduction and its measured error, the figure; bad sweeps
+    are refused with exit 2 and nothing written."""
+    from brakefe.cli import main
+
+    path = _write(tmp_path, 60)
+    out = tmp_path / "out"
+    assert main(["cea", str(path), "--sweep", "mu=0:1:11", "--reduce", "pod", "--snapshots", "5",
+                 "--band", "0:160", "--out", str(out)]) == 0
+    data = json.loads((out / "stability.json").read_text())
+    full = sweep_quadratic(_model(60), "mu", np.linspace(0.0, 1.0, 11), BAND)
+    assert [c["kind"] for c in data["crossings"]] == [c.kind for c in full.crossings]
+    np.testing.assert_allclose([c["mu"] for c in data["crossings"]], [c.value for c in full.crossings], rtol=1e-8)
+    assert data["reduction"]["kind"] == "pod" and data["reduction"]["error"] < 1e-9
+    assert data["reduction"]["dimension"] < data["model"]["dofs"] == 60
+    assert (out / "stability.png").stat().st_size > 10_000
+    printed = capsys.readouterr().out
+    assert "pod basis:" in printed and "onset of instability at mu = " in printed
+    for bad in (["--sweep", "mu=1:0:5"], ["--sweep", "speed=0:1:3"], ["--reduce", "pod"],
+                ["--sweep", "mu=0:1:3", "--reduce", "pod", "--snapshots", "1"]):
+        target = tmp_path / "bad"
+        assert main(["cea", str(path), *bad, "--band", "0:160", "--out", str(target)]) == 2
+        assert not target.exists()
+
+
+def test_a_pod_needs_a_span_and_two_snapshots():
+    m = _model(20)
+    with pytest.raises(ForeignModelError, match="at least two snapshots"):
+        reduce_foreign(m, "pod", BAND, "mu", (0.0, 1.0), snapshots=1)
+    with pytest.raises(ForeignModelError, match="no parameter 'speed'"):
+        reduce_foreign(m, "pod", BAND, "speed", (0.0, 1.0))
+    with pytest.raises(ForeignModelError, match="one of"):
+        reduce_foreign(m, "qr", BAND)
