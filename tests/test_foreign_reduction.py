@@ -8,13 +8,13 @@ with its snapshots.
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
-import scipy.io as sio
 import scipy.sparse as sp
 
 from brakefe.analysis.quadratic import quadratic_roots
@@ -24,16 +24,16 @@ from brakefe.fom.foreign import Coefficient, ForeignModel, ForeignModelError, Ma
 BAND = (0.0, 160.0)
 
 
-def _matrices(n: int, seed: int = 0) -> dict[str, sp.csr_matrix]:
-    """A chain of n unit masses on springs to ground (100-141 Hz) and to their neighbours, light
-    Rayleigh damping and a circulatory (skew-symmetric, friction-like) coupling B of random pairs:
-    the lowest modes merge and flutter as mu grows."""
-    rng = np.random.default_rng(seed)
-    ground = (2 * math.pi * 100) ** 2 * (1 + rng.random(n))
-    kc = (2 * math.pi * 300) ** 2
-    k = sp.diags(ground + 2 * kc) - kc * sp.eye(n, k=1) - kc * sp.eye(n, k=-1)
-    r = sp.random(n, n, density=0.05, random_state=seed)
-    return {"M": sp.eye(n), "C": 2e-6 * k + 0.5 * sp.eye(n), "K": k, "B": 0.05 * kc * (r - r.T)}
+def _load_chain():
+    spec = importlib.util.spec_from_file_location("chain", Path(__file__).parents[1] / "examples/foreign_chain/chain.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+#: The example's chain: n unit masses, a circulatory coupling whose lowest modes flutter with mu.
+CHAIN = _load_chain()
+_matrices = CHAIN.chain_matrices
 
 
 def _model(n: int) -> ForeignModel:
@@ -112,21 +112,13 @@ def test_a_neutral_gyroscopic_rotor_has_no_onset():
     assert sweep.crossings == () and not any(sweep.record()["unstable_at_each_value"])
 
 
-def _write(tmp_path: Path, n: int) -> Path:
-    for name, a in _matrices(n).items():
-        sio.mmwrite(str(tmp_path / f"{name}.mtx"), sp.coo_matrix(a))
-    (tmp_path / "chain.toml").write_text('[parameters]\nmu = 0.3\n[mass]\nM = "M.mtx"\n[damping]\nC = "C.mtx"\n'
-                                         '[stiffness]\nK = "K.mtx"\nB = { file = "B.mtx", coefficient = "mu" }\n')
-    return tmp_path / "chain.toml"
-
-
 def test_the_cea_command_sweeps_a_reduced_model(tmp_path, capsys):
     """``brakefe cea MODEL.toml --sweep mu=0:1:11 --reduce pod``: stability.json with the onsets of
     the full model's sweep (to 1e-8), the reduction and its measured error, the figure; bad sweeps
     are refused with exit 2 and nothing written."""
     from brakefe.cli import main
 
-    path = _write(tmp_path, 60)
+    path = CHAIN.write_chain(tmp_path, 60)
     out = tmp_path / "out"
     assert main(["cea", str(path), "--sweep", "mu=0:1:11", "--reduce", "pod", "--snapshots", "5",
                  "--band", "0:160", "--out", str(out)]) == 0
@@ -137,6 +129,10 @@ def test_the_cea_command_sweeps_a_reduced_model(tmp_path, capsys):
     assert data["reduction"]["kind"] == "pod" and data["reduction"]["error"] < 1e-9
     assert data["reduction"]["dimension"] < data["model"]["dofs"] == 60
     assert (out / "stability.png").stat().st_size > 10_000
+    page = (out / "report.html").read_text()
+    first = min(full.crossings, key=lambda c: c.value)
+    assert page.index("<div class='verdict'>") < page.index("pod basis of")  # the verdict first
+    assert f"the first at <b>mu = {first.value:.6g}</b>" in page and "<img" in page
     printed = capsys.readouterr().out
     assert "pod basis:" in printed and "onset of instability at mu = " in printed
     for bad in (["--sweep", "mu=1:0:5"], ["--sweep", "speed=0:1:3"], ["--reduce", "pod"],

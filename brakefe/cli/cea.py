@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import math
 from pathlib import Path
 
@@ -76,7 +77,7 @@ def _foreign(args: argparse.Namespace) -> int:
               f"unstable, largest residual {roots.residuals.max(initial=0.0):.1e}")
         for lam, f in zip(roots.eigenvalues[unstable], roots.frequencies_hz[unstable]):
             print(f"  unstable: {f:.2f} Hz, real part {lam.real:.4g} 1/s")
-    print(f"wrote {args.out}/complex_modes.csv" + (", stability.json, stability.png" if sweep is not None else ""))
+    print(f"wrote {args.out}/complex_modes.csv" + (", stability.json, stability.png, report.html" if sweep is not None else ""))
     return 0
 
 
@@ -86,6 +87,7 @@ def _write_sweep(model, sweep: tuple[str, np.ndarray], band: tuple[float, float]
     and stability.png in ``out``, and what it found printed."""
     from brakefe.analysis.quadratic_sweep import reduce_foreign, sweep_quadratic
     from brakefe.output.plot import plot_quadratic_sweep
+    from brakefe.output.report import write_sweep_report
     from brakefe.output.tables import write_quadratic_sweep_json
 
     name, values = sweep
@@ -99,6 +101,7 @@ def _write_sweep(model, sweep: tuple[str, np.ndarray], band: tuple[float, float]
     record = {"file": str(model.path), "dofs": model.n, "parameters": dict(model.parameters)}
     write_quadratic_sweep_json(result, reduced, record, out / "stability.json")
     plot_quadratic_sweep(result, out / "stability.png")
+    write_sweep_report(json.loads((out / "stability.json").read_text()), out)
     for c in result.crossings:
         print(f"  {c.kind} of instability at {name} = {c.value:.10g}, {c.frequency_hz:.2f} Hz")
     if not result.crossings:

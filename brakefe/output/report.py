@@ -451,7 +451,9 @@ def write_transient_report(data: dict, out: Path) -> Path:
              f"<p>Each run: {st['duration_s']:g} s from a seeded perturbation ({st['amplitude']:g} of the lift-off "
              f"opening, seed {st['seed']}), brake pressure {st['lining_pressure_pa']:g} Pa, sliding speed "
              f"{st['sliding_speed_m_s']:g} m/s, friction law '{html.escape(st['friction_law'])}', integrator "
-             f"{html.escape(st['method'])} (rtol {st['rtol']:g}), {html.escape(st['basis'])} basis. The lining "
+             + (f"ETD4 (exponential time differencing, the linearisation exact, step {1e6 * st['step_s']:.2f} us)"
+                if st["method"] == "ETD4" and st.get("step_s") else f"{html.escape(st['method'])} (rtol {st['rtol']:g})")
+             + f", {html.escape(st['basis'])} basis. The lining "
              "springs act only in compression about the preload; the growth rates are fitted to each CEA "
              "root's modal amplitude while the motion is linear, the energy shares late in the run. The sound "
              "power is an estimate with radiation efficiency 1 (an upper bound).</p>"]
@@ -477,3 +479,48 @@ def write_transient_report(data: dict, out: Path) -> Path:
     path = out / "transient.html"
     atomic_write_text(path, "\n".join(parts) + "\n")
     return path
+
+
+def write_sweep_report(data: dict, out: Path) -> Path:
+    """Write ``out/report.html`` for a foreign model's sweep along a parameter from
+    ``stability.json``'s ``data`` and ``stability.png``: the verdict first (the onsets of
+    instability, the lowest named), then the model reduction with its measured error, the table
+    of every onset and end, the figure."""
+    name, values = data["parameter"], data["values"]
+    crossings = data["crossings"]
+    onsets = [c for c in crossings if c["kind"] == "onset"]
+    unstable_start = data["unstable_at_each_value"][0]
+    span = f"{name} = {values[0]:g} to {values[-1]:g}"
+    if onsets:
+        low = min(onsets, key=lambda c: c[name])
+        verdict = (f"<b>Unstable</b>: {len(onsets)} onset{'s' if len(onsets) > 1 else ''} of instability over {span} "
+                   f"in {data['band_hz'][0]:g}-{data['band_hz'][1]:g} Hz; the first at <b>{name} = {low[name]:.6g}"
+                   f"</b>, {low['frequency_hz']:.1f} Hz.")
+    else:
+        verdict = f"No onset of instability over {span} in {data['band_hz'][0]:g}-{data['band_hz'][1]:g} Hz."
+    if unstable_start:
+        verdict += f" {unstable_start} eigenvalue{'s are' if unstable_start > 1 else ' is'} already growing at {name} = {values[0]:g}."
+    red = data["reduction"]
+    if red is None:
+        basis = f"<p>Solved on the full model ({data['model']['dofs']} DOFs) at every value.</p>"
+    else:
+        checks = ", ".join(f"{c['eigenvalue_error']:.1e} at {name} = {c['values'][name]:.6g}" for c in red["checks"])
+        basis = (f"<p>Solved on a {html.escape(red['kind'])} basis of {red['dimension']} of {red['full_dimension']} DOFs"
+                 + (f" (eigenvectors at {len(red['snapshot_values'])} values of {name})" if red["snapshot_values"] else "")
+                 + f". Its error, against full solves (max_i min_j |lambda_i - lambda_j^r| / max_i |lambda_i|): "
+                 f"<b>{red['error']:.1e}</b> ({checks}); largest subspace angle "
+                 f"{max(c['subspace_angle_rad'] for c in red['checks']):.1e} rad.</p>")
+    parts = ["<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>",
+             f"<title>brakefe sweep</title><style>{_STYLE}</style></head><body>",
+             f"<h1>Stability of {html.escape(Path(data['model']['file']).name)} along {html.escape(name)}</h1>",
+             f"<div class='verdict'><p>{verdict}</p></div>", basis,
+             _table(["", name, "frequency [Hz]"], [[c["kind"], f"{c[name]:.10g}", f"{c['frequency_hz']:.2f}"]
+                                                 for c in crossings]) if crossings else "",
+             _img(out / "stability.png", "eigenvalues along the parameter",
+                  "frequency and real part of every tracked eigenvalue in the band (red: growing); the onsets "
+                  "(down) and ends (up) refined to 1e-9 of the span"),
+             "</body></html>"]
+    path = out / "report.html"
+    atomic_write_text(path, "\n".join(parts) + "\n")
+    return path
+
