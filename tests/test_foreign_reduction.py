@@ -150,3 +150,18 @@ def test_a_pod_needs_a_span_and_two_snapshots():
         reduce_foreign(m, "pod", BAND, "speed", (0.0, 1.0))
     with pytest.raises(ForeignModelError, match="one of"):
         reduce_foreign(m, "qr", BAND)
+
+
+def test_the_sparse_modal_basis_spans_the_dense_one(monkeypatch):
+    """Above the dense limit the real modes come from shift-invert Lanczos: the same subspace as
+    the dense symmetric solver's (largest principal angle < 1e-8)."""
+    import scipy.linalg as sla
+
+    from brakefe.rom.reductors import projection
+
+    m = _model(120)
+    dense = projection.modal_basis(m, 12)
+    monkeypatch.setattr(projection, "MODAL_DENSE_LIMIT", 50)
+    sparse = projection.modal_basis(m, 12)
+    assert np.max(sla.subspace_angles(dense, sparse)) < 1e-8
+    np.testing.assert_allclose(sparse.T @ sparse, np.eye(12), atol=1e-12)
