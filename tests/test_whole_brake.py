@@ -242,3 +242,32 @@ def test_the_assembled_brake_read_back_as_a_foreign_model_flutters_where_the_bra
     assert mine.size == f_ref.size
     np.testing.assert_allclose(np.sort_complex(mine), np.sort_complex(lam_ref), rtol=1e-6)
     assert roots.residuals.max() < 1e-8
+
+
+@pytest.mark.slow
+def test_the_assembled_brake_swept_on_a_pod_basis_has_the_runs_onsets(tmp_path, cache):
+    """brakefe assemble's model.toml of the coarse whole brake (41,988 DOFs) reduced on a POD of
+    its eigenvectors in 2300-3300 Hz at four values of mu (52 DOFs, measured), its error stated
+    at mu = 0.25 against a full sparse solve (< 1e-6; measured 9.4e-8), then swept over mu: the
+    onsets of the run's instabilities in the band (40/41 at 3138 Hz, 31/33 at 2436 Hz, on the
+    whole-brake basis) to 1 % in mu (measured -0.44 % and +0.23 %) and 0.1 % in frequency."""
+    from brakefe.analysis.quadratic_sweep import reduce_foreign, sweep_quadratic
+    from brakefe.cli import main
+    from brakefe.fom.foreign import load_foreign_model
+
+    band = (2300.0, 3300.0)
+    run = stability_analysis(reference_model(WHOLE_BRAKE, directory=cache).model, np.linspace(0.0, 0.5, 201))
+    expected = sorted((i.mu_cr, i.frequency_hz) for i in run.instabilities if band[0] <= i.frequency_hz <= band[1])
+    assert len(expected) == 2
+    out = tmp_path / "whole"
+    assert main(["assemble", "--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set",
+                 "contact.n_theta=40", "--set", "contact.n_z=8", "--out", str(out)]) == 0
+    model = load_foreign_model(out / "model.toml")
+    red = reduce_foreign(model, "pod", band, "mu", (0.0, 0.5), snapshots=4, checks=[model.values(mu=0.25)])
+    assert red.error < 1e-6 and red.basis.shape[1] < 100
+    sweep = sweep_quadratic(red.model, "mu", np.linspace(0.0, 0.5, 26), band)
+    onsets = sorted((c.value, c.frequency_hz) for c in sweep.crossings if c.kind == "onset")
+    assert len(onsets) == len(expected)
+    for (mu, f), (mu_run, f_run) in zip(onsets, expected):
+        assert mu == pytest.approx(mu_run, rel=0.01)
+        assert f == pytest.approx(f_run, rel=1e-3)
