@@ -223,10 +223,12 @@ def test_brakefes_own_damped_model_read_back_as_a_foreign_model(tmp_path):
     assert roots.residuals.max() < 1e-12
 
 
-def test_the_sparse_solver_finds_what_the_dense_one_finds(tmp_path, monkeypatch):
+@pytest.mark.parametrize("lu", ["pardiso", "superlu"])
+def test_the_sparse_solver_finds_what_the_dense_one_finds(tmp_path, monkeypatch, lu):
     """A 400-DOF sparse model (200 pairs of close modes, 20-320 Hz, on a weak chain, each pair
     coupled by a circulatory friction-like term, gyroscopic and light viscous damping) solved by
-    the shift-invert walk up the band (the dense limit set below it) and by QZ: the same
+    the shift-invert walk up the band (the dense limit set below it; each shift's complex LU by
+    PARDISO and by SuperLU) and by QZ: the same
     eigenvalues in 20-300 Hz, unstable ones among them (1e-9 of the largest), residuals below
     1e-10."""
     import brakefe.analysis.quadratic as quadratic
@@ -250,6 +252,10 @@ def test_the_sparse_solver_finds_what_the_dense_one_finds(tmp_path, monkeypatch)
     band = (20.0, 300.0)
     dense = quadratic.quadratic_roots(model, band_hz=band)
     monkeypatch.setattr(quadratic, "DENSE_LIMIT", 100)
+    if lu == "superlu":
+        monkeypatch.setattr(quadratic.pardiso, "available", lambda: False)
+    elif not quadratic.pardiso.available():
+        pytest.skip("MKL PARDISO is not in this environment")
     walked = quadratic.quadratic_roots(model, band_hz=band)
     assert dense.coverage == math.inf and walked.coverage < math.inf
     assert dense.eigenvalues.size > 2 * quadratic.PER_SHIFT  # several shifts were needed

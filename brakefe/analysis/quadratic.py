@@ -13,7 +13,7 @@ range, each with its eigenvector and its relative residual
   Dooren 2004, SIAM J. Matrix Anal. Appl. 26): every eigenvalue;
 - above, by shift-invert Arnoldi (ARPACK) with complex shifts sigma_j = i omega_j walked up the
   band: (A - sigma B)^-1 B costs one sparse complex LU of Q(sigma) = sigma^2 M + sigma C + K
-  (n x n, the sparsity of K; SuperLU) per shift; each shift's :data:`PER_SHIFT` nearest
+  (n x n, the sparsity of K; MKL PARDISO where present, SuperLU otherwise) per shift; each shift's :data:`PER_SHIFT` nearest
   eigenvalues are trusted inside the disk they fill (radius: the farthest of them), the next
   shift is placed at 0.8 of that radius above, until the band's top is inside a disk; each
   eigenvalue is taken from the shift nearest it. The box's
@@ -32,6 +32,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from brakefe.errors import BrakefeError
+from brakefe.fe import pardiso
 from brakefe.fom.foreign import ForeignModel
 
 __all__ = ["DENSE_LIMIT", "QuadraticRoots", "quadratic_roots"]
@@ -94,16 +95,25 @@ def _dense(m, c, k) -> tuple[np.ndarray, np.ndarray]:
     return gamma * mu[finite], z[:n, finite]
 
 
+def _factor(q: sp.csr_matrix):
+    """The solve of a complex sparse LU of ``q``: MKL PARDISO's (complex non-symmetric, METIS
+    nested dissection) where MKL is present, else SuperLU's. On the nominal whole brake's shifted
+    quadratic (343,752 DOFs) SuperLU's COLAMD ordering had filled 21.6 GB after 15 min, unfinished."""
+    if pardiso.available():
+        return pardiso.Pardiso(q, symmetric=False).solve
+    return spla.splu(sp.csc_matrix(q)).solve
+
+
 def _near(m, c, k, sigma: complex, count: int) -> tuple[np.ndarray, np.ndarray]:
     """The ``count`` eigenpairs nearest ``sigma``: shift-invert Arnoldi on the linearisation,
     (A - sigma B)^-1 B [z1; z2] = [x1; z1 + sigma x1], x1 = -Q(sigma)^-1 (M z2 + (C + sigma M) z1)."""
     n = m.shape[0]
-    lu = spla.splu(sp.csc_matrix(sigma * sigma * m + sigma * c + k, dtype=complex))
+    solve = _factor(sp.csr_matrix(sigma * sigma * m + sigma * c + k, dtype=complex))
     csm = sp.csr_matrix(c + sigma * m, dtype=complex)
 
     def op(z: np.ndarray) -> np.ndarray:
         z1, z2 = z[:n], z[n:]
-        x1 = -lu.solve(m @ z2 + csm @ z1)
+        x1 = -solve(m @ z2 + csm @ z1)
         return np.concatenate([x1, z1 + sigma * x1])
 
     nu, v = spla.eigs(spla.LinearOperator((2 * n, 2 * n), matvec=op, dtype=complex), k=count, which="LM",

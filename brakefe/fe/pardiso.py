@@ -1,5 +1,5 @@
-"""Intel MKL PARDISO for sparse systems (symmetric positive definite, or real non-symmetric),
-called directly through ctypes.
+"""Intel MKL PARDISO for sparse systems (symmetric positive definite, or non-symmetric, real or
+complex), called directly through ctypes.
 
 Why PARDISO and why our own binding: on the nominal whole brake (343,752 DOFs, 25.5 M non-zeros,
 2-core x86_64; ``benchmarks/bench_eigen.py``) PARDISO's parallel supernodal Cholesky factorises in
@@ -29,7 +29,7 @@ import scipy.sparse as sp
 
 __all__ = ["PardisoError", "Pardiso", "available"]
 
-_SPD, _NONSYMMETRIC = 2, 11  # PARDISO's matrix types
+_SPD, _NONSYMMETRIC, _COMPLEX_NONSYMMETRIC = 2, 11, 13  # PARDISO's matrix types
 
 _ERRORS = {
     -1: "input inconsistent", -2: "not enough memory", -3: "reordering problem",
@@ -77,7 +77,8 @@ class Pardiso:
     ----------
     a
         Sparse matrix: symmetric positive definite (only its upper triangle is read), or any
-        real non-singular matrix with ``symmetric=False``.
+        non-singular matrix with ``symmetric=False``, real or complex (complex: PARDISO's complex
+        non-symmetric LU, the shifted quadratic of :mod:`brakefe.analysis.quadratic`).
     symmetric
         Whether ``a`` is symmetric positive definite.
 
@@ -95,11 +96,14 @@ class Pardiso:
             raise PardisoError("MKL PARDISO is not available (no libmkl_rt in this environment)")
         self._lib = lib
         self._lock = threading.Lock()
-        self._mtype = _SPD if symmetric else _NONSYMMETRIC
+        self._dtype = np.complex128 if np.iscomplexobj(a.data if sp.issparse(a) else a) else np.float64
+        if symmetric and self._dtype is np.complex128:
+            raise ValueError("a complex matrix is factorised as non-symmetric (symmetric=False)")
+        self._mtype = _SPD if symmetric else _COMPLEX_NONSYMMETRIC if self._dtype is np.complex128 else _NONSYMMETRIC
         stored = sp.triu(sp.csr_matrix(a), format="csr") if symmetric else sp.csr_matrix(a, copy=True)
         stored.sort_indices()
         self.n = int(stored.shape[0])
-        self._data = np.ascontiguousarray(stored.data, dtype=np.float64)
+        self._data = np.ascontiguousarray(stored.data, dtype=self._dtype)
         self._ia = (stored.indptr + 1).astype(np.int32)
         self._ja = (stored.indices + 1).astype(np.int32)
         self._pt = np.zeros(64, dtype=np.int64)
@@ -112,7 +116,7 @@ class Pardiso:
         self._iparm[24] = 2  # parallel forward/backward substitution
         self._iparm[34] = 0  # one-based indices
         self._perm = np.zeros(self.n, dtype=np.int32)
-        self._call(12, np.zeros((1, self.n)))
+        self._call(12, np.zeros((1, self.n), dtype=self._dtype))
         self.factor_nonzeros = int(self._iparm[17])
         self.peak_memory_bytes = 1024 * int(max(self._iparm[14], self._iparm[15] + self._iparm[16]))
 
@@ -137,7 +141,7 @@ class Pardiso:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         """x = A^{-1} b for b of shape (n,) or (n, nrhs)."""
-        b = np.asarray(b, dtype=np.float64)
+        b = np.asarray(b, dtype=self._dtype)
         if b.shape[0] != self.n:
             raise ValueError(f"right-hand side has {b.shape[0]} rows, the matrix {self.n}")
         if b.ndim == 1:
@@ -147,7 +151,7 @@ class Pardiso:
     def release(self) -> None:
         """Free PARDISO's memory (also done when the object is collected)."""
         if getattr(self, "_pt", None) is not None and self._pt.any():
-            self._call(-1, np.zeros((1, self.n)))
+            self._call(-1, np.zeros((1, self.n), dtype=self._dtype))
             self._pt[:] = 0
 
     def __del__(self):
