@@ -61,13 +61,6 @@ def eigenvalue_error(full: np.ndarray, reduced: np.ndarray) -> float:
     return float(np.abs(full[:, None] - reduced[None, :]).min(axis=1).max() / np.abs(full).max())
 
 
-def _span(vectors: np.ndarray) -> np.ndarray:
-    """An orthonormal basis of the real and imaginary parts of complex vectors."""
-    cols = np.hstack([vectors.real, vectors.imag])
-    u, s, _ = np.linalg.svd(cols, full_matrices=False)
-    return u[:, s > 1e-10 * s[0]] if s.size and s[0] > 0 else u[:, :0]
-
-
 @dataclass(frozen=True)
 class ReductionCheck:
     """A reduced model against the full one at one set of parameter values.
@@ -136,8 +129,8 @@ def check_reduction(model: ForeignModel, basis: np.ndarray, reduced: ForeignMode
     """The :class:`ReductionCheck` of ``reduced`` (on ``basis``) at ``values``."""
     full = quadratic_roots(model, values, band_hz)
     lam_r = quadratic_roots(reduced, values).eigenvalues
-    span = _span(full.vectors)
-    angle = float(np.max(sla.subspace_angles(basis, span))) if span.shape[1] else 0.0
+    # the span of the full eigenvectors' real and imaginary parts: the POD of one snapshot
+    angle = float(np.max(sla.subspace_angles(basis, pod_basis([full.vectors])[0]))) if full.eigenvalues.size else 0.0
     return ReductionCheck(dict(values), eigenvalue_error(full.eigenvalues, lam_r), angle, int(full.eigenvalues.size))
 
 

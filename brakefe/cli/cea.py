@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 from pathlib import Path
 
@@ -99,9 +98,9 @@ def _write_sweep(model, sweep: tuple[str, np.ndarray], band: tuple[float, float]
               f"{reduced.error:.2e} at {len(reduced.checks)} check values of {name} (against the full model)")
     result = sweep_quadratic(model if reduced is None else reduced.model, name, values, band)
     record = {"file": str(model.path), "dofs": model.n, "parameters": dict(model.parameters)}
-    write_quadratic_sweep_json(result, reduced, record, out / "stability.json")
+    data = write_quadratic_sweep_json(result, reduced, record, out / "stability.json")
     plot_quadratic_sweep(result, out / "stability.png")
-    write_sweep_report(json.loads((out / "stability.json").read_text()), out)
+    write_sweep_report(data, out)
     for c in result.crossings:
         print(f"  {c.kind} of instability at {name} = {c.value:.10g}, {c.frequency_hz:.2f} Hz")
     if not result.crossings:

@@ -238,17 +238,18 @@ def write_quadratic_roots_csv(found: list, path: str | os.PathLike[str]) -> Path
     return Path(path)
 
 
-def write_quadratic_sweep_json(sweep, reduction, model_record: dict, path: str | os.PathLike[str]) -> Path:
+def write_quadratic_sweep_json(sweep, reduction, model_record: dict, path: str | os.PathLike[str]) -> dict:
     """``stability.json`` of a foreign model's sweep along a parameter
     (:class:`brakefe.analysis.quadratic_sweep.QuadraticSweep`, atomic): every onset and end of
     instability (the parameter's value, refined, and the frequency there), the number of unstable
     eigenvalues at each value, the model (``model_record``) and, on a reduced model, the
     reduction with its measured error (``reduction``: a
-    :class:`~brakefe.analysis.quadratic_sweep.ReducedForeign`, or None for the full model)."""
+    :class:`~brakefe.analysis.quadratic_sweep.ReducedForeign`, or None for the full model).
+    Returns the record written (the report's input: not read back from the file)."""
     import json
 
     data = {"model": model_record, **sweep.record(),
             "reduction": None if reduction is None else reduction.record()}
     atomic_write_text(path, json.dumps(data, indent=2) + "\n")
-    return Path(path)
+    return data
 
