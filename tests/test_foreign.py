@@ -179,11 +179,19 @@ def test_the_cea_command_tabulates_a_model_file(tmp_path, capsys):
     assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "omega=100", "--at", "omega=300,k=1e6",
                  "--band", "0:400", "--out", str(out)]) == 0
     rows = (out / "complex_modes.csv").read_text().splitlines()
-    assert rows[0] == "k,omega,frequency_hz,real_part,damping_ratio,unstable,residual"
-    freqs = sorted(float(r.split(",")[2]) for r in rows[1:])
+    assert rows[0] == ("k,omega,frequency_hz,real_part,damping_ratio,unstable,residual,d_real_part_d_k,"
+                       "d_frequency_hz_d_k,d_real_part_d_omega,d_frequency_hz_d_omega")
+    table = np.array([[float(v) for v in r.split(",")] for r in rows[1:]])
+    freqs = sorted(table[:, 2])
     expected = sorted(f / (2 * math.pi) for f in (2000 - 100, 2000 + 100, 1000 - 300, 1000 + 300)
                       if f / (2 * math.pi) <= 400)
     np.testing.assert_allclose(freqs, expected, rtol=1e-10)
+    # 2 pi f = sqrt(k) +- omega: df/dk = 1 / (4 pi sqrt(k)), df/domega = +-1 / (2 pi), no growth
+    k, omega, f = table[:, 0], table[:, 1], table[:, 2]
+    sign = np.sign(2 * math.pi * f - np.sqrt(k))
+    np.testing.assert_allclose(table[:, 8], 1 / (4 * math.pi * np.sqrt(k)), rtol=1e-10)
+    np.testing.assert_allclose(table[:, 10], sign / (2 * math.pi), rtol=1e-10)
+    assert np.abs(table[:, [7, 9]]).max() < 1e-10
     assert "0 unstable" in capsys.readouterr().out
     assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "speed=1", "--out", str(tmp_path / "o2")]) == 2
     assert main(["cea", str(tmp_path / "rotor.toml"), "--at", "omega", "--out", str(tmp_path / "o3")]) == 2

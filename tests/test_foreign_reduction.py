@@ -165,3 +165,27 @@ def test_the_sparse_modal_basis_spans_the_dense_one(monkeypatch):
     sparse = projection.modal_basis(m, 12)
     assert np.max(sla.subspace_angles(dense, sparse)) < 1e-8
     np.testing.assert_allclose(sparse.T @ sparse, np.eye(12), atol=1e-12)
+
+
+def test_the_eigenvalue_sensitivities_are_the_slopes_of_the_eigenvalues():
+    """d lambda / d p of the dense solver (left and right eigenvectors, the terms' coefficient
+    derivatives by the complex step) against central differences of the eigenvalues themselves,
+    for a parameter in the friction stiffness (mu) and one in the mass and the damping through
+    sqrt and exp (s): 1e-6 of the largest slope, every eigenvalue of the 40-DOF chain."""
+    mats = _matrices(40)
+
+    def term(name, coefficient="1"):
+        return MatrixTerm(name, sp.csr_matrix(mats[name]), Coefficient(coefficient), Path(f"{name}.mtx"))
+
+    model = ForeignModel({"mu": 0.3, "s": 0.5}, (term("M", "1 + 0.1 * sqrt(s)"),), (term("C", "exp(-s)"),),
+                         (term("K"), term("B", "mu")), Path("chain.toml"))
+    roots = quadratic_roots(model)
+    assert roots.eigenvalues.size == 40 and set(roots.sensitivities) == {"mu", "s"}
+    for p, h in (("mu", 1e-5), ("s", 1e-5)):
+        up, down = (quadratic_roots(model, model.values(**{p: model.parameters[p] + d})).eigenvalues
+                    for d in (h, -h))
+        lam = roots.eigenvalues[:, None]
+        slope = (up[np.argmin(np.abs(up - lam), axis=1)] - down[np.argmin(np.abs(down - lam), axis=1)]) / (2 * h)
+        exact = roots.sensitivities[p]
+        assert np.abs(exact).max() > 1.0
+        assert np.abs(slope - exact).max() < 1e-6 * np.abs(exact).max(), (p, np.abs(slope - exact).max())

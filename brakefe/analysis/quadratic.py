@@ -13,18 +13,20 @@ range, each with its eigenvector and its relative residual
   Dooren 2004, SIAM J. Matrix Anal. Appl. 26): every eigenvalue;
 - above, by shift-invert Arnoldi (ARPACK) with complex shifts sigma_j = i omega_j walked up the
   band: (A - sigma B)^-1 B costs one sparse complex LU of Q(sigma) = sigma^2 M + sigma C + K
-  (n x n, the sparsity of K; MKL PARDISO where present, SuperLU otherwise) per shift; each shift's :data:`PER_SHIFT` nearest
-  eigenvalues are trusted inside the disk they fill (radius: the farthest of them), the next
-  shift is placed at 0.8 of that radius above, until the band's top is inside a disk; each
-  eigenvalue is taken from the shift nearest it. The box's
-  real parts must lie within the disks (a root outside every disk is not found; the disks'
-  smallest radius is reported as ``coverage``).
+  (n x n, the sparsity of K; MKL PARDISO where present, SuperLU otherwise) per shift; each
+  shift's :data:`PER_SHIFT` nearest eigenvalues are trusted inside the disk they fill (radius:
+  the farthest of them, every eigenvalue inside it is among them). The next shift is placed
+  :data:`ADVANCE` radii above and kept if the two disks' union is at least :data:`OVERLAP` of the
+  smaller radius wide between their centres (else a shift goes between them), until the band's
+  top is near a centre. An eigenvalue two disks hold is taken from the one it lies deepest in.
+  The box's real parts must lie within the disks' union: its least half-width over the band is
+  reported as ``coverage`` (a root with |Re lambda| beyond it may be missed).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
@@ -35,12 +37,17 @@ from brakefe.errors import BrakefeError
 from brakefe.fe import pardiso
 from brakefe.fom.foreign import ForeignModel
 
-__all__ = ["DENSE_LIMIT", "QuadraticRoots", "quadratic_roots"]
+__all__ = ["DENSE_LIMIT", "QuadraticRoots", "quadratic_roots", "sensitivities"]
 
 #: Largest model the dense solver takes [DOFs] (a 2n x 2n QZ: ~1 min at 2000 on two cores).
 DENSE_LIMIT = 2000
 #: Eigenvalues sought per shift of the sparse solver.
 PER_SHIFT = 24
+#: The next shift is placed this many radii of the last one's disk above it ...
+ADVANCE = 1.5
+#: ... and accepted if the two disks' union is at least this fraction of the smaller radius wide
+#: (in real part) everywhere between their centres; else a shift is placed between them.
+OVERLAP = 0.5
 
 
 @dataclass(frozen=True, eq=False)
@@ -58,8 +65,11 @@ class QuadraticRoots:
     residuals
         Relative residual of each pair (module docstring).
     coverage
-        The sparse solver: the radius [1/s] of the smallest disk its shifts resolved (roots with
-        |Re lambda| beyond it may be missed); inf for the dense solver.
+        The sparse solver: the least half-width in real part [1/s] of its disks' union over the
+        band (roots with |Re lambda| beyond it may be missed); inf for the dense solver.
+    sensitivities
+        The dense solver: parameter name -> d lambda / d p of each eigenvalue (k,) [1/s per unit
+        of p] (:func:`sensitivities`); empty for the sparse solver (it finds no left vectors).
     """
 
     values: dict
@@ -67,6 +77,7 @@ class QuadraticRoots:
     vectors: np.ndarray
     residuals: np.ndarray
     coverage: float = math.inf
+    sensitivities: dict = field(default_factory=dict)
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -79,8 +90,10 @@ class QuadraticRoots:
         return -self.eigenvalues.real / np.maximum(np.abs(self.eigenvalues), 1e-300)
 
 
-def _dense(m, c, k) -> tuple[np.ndarray, np.ndarray]:
-    """Every eigenpair (lambda, x) of the quadratic by QZ on the scaled linearisation."""
+def _dense(m, c, k) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every eigentriple (lambda, x, y) of the quadratic by QZ on the scaled linearisation: the
+    right eigenvectors x and the left ones y, y^H (lambda^2 M + lambda C + K) = 0 (the lower
+    half of the linearisation's left eigenvector)."""
     n = m.shape[0]
     m, c, k = (a.toarray() for a in (m, c, k))
     norms = [np.linalg.norm(a) for a in (m, c, k)]
@@ -90,9 +103,32 @@ def _dense(m, c, k) -> tuple[np.ndarray, np.ndarray]:
     delta = 2.0 / max(norms[2] + norms[1] * gamma, 1e-300)
     ms, cs, ks = (gamma ** 2 * delta) * m, (gamma * delta) * c, delta * k
     eye, zero = np.eye(n), np.zeros((n, n))
-    mu, z = sla.eig(np.block([[zero, eye], [-ks, -cs]]), np.block([[eye, zero], [zero, ms]]))
+    mu, w, z = sla.eig(np.block([[zero, eye], [-ks, -cs]]), np.block([[eye, zero], [zero, ms]]), left=True)
     finite = np.isfinite(mu)
-    return gamma * mu[finite], z[:n, finite]
+    return gamma * mu[finite], z[:n, finite], w[n:, finite]
+
+
+def sensitivities(model: ForeignModel, values: dict[str, float], eigenvalues: np.ndarray, right: np.ndarray,
+                  left: np.ndarray) -> dict[str, np.ndarray]:
+    """d lambda / d p of simple eigenvalues, for every parameter p of ``model``:
+
+        d lambda / d p = -y^H (lambda^2 M_p + lambda C_p + K_p) x / y^H (2 lambda M + C) x
+
+    (M_p = dM/dp from the terms' coefficient derivatives), x, y the right and left eigenvectors
+    (columns of ``right``, ``left``) [1/s per unit of p]. A defective (merging) eigenvalue, where
+    y^H (2 lambda M + C) x vanishes, has none: inf there."""
+    m, c = model.matrix("mass", values), model.matrix("damping", values)
+    lam = np.asarray(eigenvalues)
+    yh = left.conj()
+    den = np.einsum("ij,ij->j", yh, (m @ right) * (2 * lam) + c @ right)
+    scale = np.linalg.norm(left, axis=0) * np.linalg.norm((m @ right) * np.abs(2 * lam) + c @ right, axis=0)
+    out = {}
+    for p in sorted(model.parameters):
+        mp, cp, kp = (model.matrix(s, values, derivative=p) for s in ("mass", "damping", "stiffness"))
+        num = np.einsum("ij,ij->j", yh, (mp @ right) * lam ** 2 + (cp @ right) * lam + kp @ right)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out[p] = np.where(np.abs(den) > 1e-12 * scale, -num / den, np.inf)
+    return out
 
 
 def _factor(q: sp.csr_matrix):
@@ -121,29 +157,62 @@ def _near(m, c, k, sigma: complex, count: int) -> tuple[np.ndarray, np.ndarray]:
     return sigma + 1.0 / nu, v[:n]
 
 
+@dataclass(frozen=True, eq=False)
+class _Disk:
+    """One shift of the walk: the roots it resolved, inside the disk of its farthest one."""
+
+    omega: float
+    radius: float
+    eigenvalues: np.ndarray
+    vectors: np.ndarray
+
+
+def _disk(m, c, k, omega: float, count: int) -> _Disk:
+    lam, x = _near(m, c, k, 1j * omega, count)
+    radius = float(np.abs(lam - 1j * omega).max())
+    inside = np.abs(lam - 1j * omega) < radius * (1 - 1e-9)
+    return _Disk(omega, radius, lam[inside], x[:, inside])
+
+
+def _half_width(disks: list[_Disk], t: np.ndarray) -> np.ndarray:
+    """The half-width in real part [1/s] of the disks' union at the frequencies ``t`` [rad/s]."""
+    w = [np.sqrt(np.maximum(d.radius ** 2 - (t - d.omega) ** 2, 0.0)) for d in disks]
+    return np.max(w, axis=0)
+
+
+def _joined(a: _Disk, b: _Disk) -> bool:
+    """Whether two consecutive disks overlap by :data:`OVERLAP` of the smaller radius (the
+    union's half-width between their centres)."""
+    t = np.linspace(a.omega, b.omega, 257)
+    return float(_half_width([a, b], t).min()) >= OVERLAP * min(a.radius, b.radius)
+
+
 def _sparse(m, c, k, band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray, float]:
-    """The eigenpairs in the band (upper half plane) by shifts walked up the imaginary axis; an
-    eigenvalue is taken from the shift nearest it (a root two disks hold is kept once)."""
-    top = 2 * math.pi * band[1]
-    omega, shifts, found, radii = 2 * math.pi * band[0], [], [], []
+    """The eigenpairs in the band (upper half plane) by shifts walked up the imaginary axis
+    (module docstring); an eigenvalue two disks hold is taken from the one it lies deepest in
+    (the least distance to the centre over the radius)."""
+    bottom, top = 2 * math.pi * band[0], 2 * math.pi * band[1]
     count = min(PER_SHIFT, 2 * m.shape[0] - 2)
-    while True:
-        lam, x = _near(m, c, k, 1j * omega, count)
-        radius = float(np.abs(lam - 1j * omega).max())
-        inside = np.abs(lam - 1j * omega) < radius * (1 - 1e-9)
-        shifts.append(1j * omega)
-        found.append((lam[inside], x[:, inside]))
-        radii.append(radius)
-        if omega + radius >= top or not math.isfinite(radius):
-            break
-        omega += 0.8 * radius
-    centres = np.array(shifts)
+    disks = [_disk(m, c, k, bottom, count)]
+    while disks[-1].omega + (1 - OVERLAP) * disks[-1].radius < top and math.isfinite(disks[-1].radius):
+        last = disks[-1]
+        following = [_disk(m, c, k, last.omega + ADVANCE * last.radius, count)]
+        while not _joined(last, following[0]):  # the spectrum thickened: a shift between them
+            if following[0].omega - last.omega < 1e-9 * top:
+                raise BrakefeError(f"the shifts at {last.omega / (2 * math.pi):.6g} Hz do not resolve the "
+                                   "spectrum (every shift's roots coincide)")
+            following.insert(0, _disk(m, c, k, 0.5 * (last.omega + following[0].omega), count))
+        disks.extend(following)
+    disks.sort(key=lambda d: d.omega)
+    centres = np.array([1j * d.omega for d in disks])
+    radii = np.array([d.radius for d in disks])
     lams, vecs = [], []
-    for j, (lam, x) in enumerate(found):
-        own = np.argmin(np.abs(lam[:, None] - centres[None, :]), axis=1) == j
-        lams.append(lam[own])
-        vecs.append(x[:, own])
-    return np.concatenate(lams), np.hstack(vecs), float(min(radii))
+    for j, d in enumerate(disks):
+        own = np.argmin(np.abs(d.eigenvalues[:, None] - centres[None, :]) / radii[None, :], axis=1) == j
+        lams.append(d.eigenvalues[own])
+        vecs.append(d.vectors[:, own])
+    coverage = float(_half_width(disks, np.linspace(bottom, top, 4097)).min())
+    return np.concatenate(lams), np.hstack(vecs), coverage
 
 
 def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
@@ -160,9 +229,9 @@ def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
     n = model.n
     at = model.parameters if values is None else values
     m, c, k = (model.matrix(s, at) for s in ("mass", "damping", "stiffness"))
-    coverage = math.inf
+    coverage, y = math.inf, None
     if n <= DENSE_LIMIT:
-        lam, x = _dense(m, c, k)
+        lam, x, y = _dense(m, c, k)
     elif not math.isfinite(band_hz[1]):
         raise BrakefeError(f"{model.path}: {n} DOFs: give the frequency band (--band F0:F1) whose eigenvalues "
                            f"to find (above {DENSE_LIMIT} DOFs the solver walks shifts up the band)")
@@ -171,11 +240,11 @@ def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
     f = lam.imag / (2 * math.pi)
     keep = ((lam.imag >= 0) & (f >= band_hz[0]) & (f <= band_hz[1])
             & (lam.real >= real_range[0]) & (lam.real <= real_range[1]))
-    lam, x = lam[keep], x[:, keep]
-    order = np.argsort(lam.imag, kind="stable")
-    lam, x = lam[order], x[:, order]
+    order = np.argsort(lam.imag[keep], kind="stable")
+    lam, x = lam[keep][order], x[:, keep][:, order]
     x = x / np.maximum(np.linalg.norm(x, axis=0), 1e-300)
     norms = [spla.norm(a) for a in (m, c, k)]
     r = np.array([np.linalg.norm((l * l) * (m @ v) + l * (c @ v) + k @ v)
                   / (abs(l) ** 2 * norms[0] + abs(l) * norms[1] + norms[2]) for l, v in zip(lam, x.T)])
-    return QuadraticRoots(dict(at), lam, x, r, coverage)
+    slopes = {} if y is None else sensitivities(model, at, lam, x, y[:, keep][:, order])
+    return QuadraticRoots(dict(at), lam, x, r, coverage, slopes)

@@ -37,6 +37,7 @@ square, sizes that disagree, NaN or infinite entries, a bad expression -- is a
 from __future__ import annotations
 
 import ast
+import cmath
 import math
 import operator
 import tomllib
@@ -50,13 +51,14 @@ import scipy.sparse as sp
 from brakefe.errors import BrakefeError
 
 __all__ = ["ForeignModelError", "Coefficient", "MatrixTerm", "ForeignModel", "load_foreign_model", "read_matrix",
-           "SECTIONS"]
+           "is_model_file", "SECTIONS"]
 
 #: The model file's matrix sections.
 SECTIONS = ("mass", "damping", "stiffness")
 #: Names an expression may use besides the parameters.
 _CONSTANTS = {"pi": math.pi}
 _FUNCTIONS = {"sqrt": math.sqrt, "exp": math.exp}
+_COMPLEX_FUNCTIONS = {"sqrt": cmath.sqrt, "exp": cmath.exp}
 _BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
            ast.Pow: operator.pow}
 _UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
@@ -104,21 +106,36 @@ class Coefficient:
                                  f"and exp are allowed ({ast.dump(node)[:40]}...)")
         return tree
 
-    def __call__(self, values: dict[str, float]) -> float:
-        """The coefficient at the parameter ``values``."""
+    def _value(self, values: dict[str, complex], functions: dict) -> complex:
+        """The expression at ``values`` (real or complex), with ``functions`` for sqrt and exp."""
 
-        def ev(node: ast.expr) -> float:
+        def ev(node: ast.expr):
             if isinstance(node, ast.Constant):
                 return float(node.value)
             if isinstance(node, ast.Name):
-                return _CONSTANTS[node.id] if node.id in _CONSTANTS else float(values[node.id])
+                return _CONSTANTS[node.id] if node.id in _CONSTANTS else values[node.id]
             if isinstance(node, ast.BinOp):
                 return _BINARY[type(node.op)](ev(node.left), ev(node.right))
             if isinstance(node, ast.UnaryOp):
                 return _UNARY[type(node.op)](ev(node.operand))
-            return _FUNCTIONS[node.func.id](ev(node.args[0]))  # an ast.Call, checked in _tree
+            return functions[node.func.id](ev(node.args[0]))  # an ast.Call, checked in _tree
 
-        return float(ev(self._tree_))
+        return ev(self._tree_)
+
+    def __call__(self, values: dict[str, float]) -> float:
+        """The coefficient at the parameter ``values``."""
+        return float(self._value({k: float(v) for k, v in values.items()}, _FUNCTIONS))
+
+    def derivative(self, values: dict[str, float], name: str) -> float:
+        """d coefficient / d ``name`` at ``values``, by the complex step (Squire & Trapp 1998,
+        SIAM Rev. 40): Im c(p + i h) / h with h = 1e-30 max(1, |p|), exact to round-off for these
+        analytic expressions (no difference is taken); 0 for a parameter it does not use."""
+        if name not in self.parameters:
+            return 0.0
+        h = 1e-30 * max(1.0, abs(float(values[name])))
+        at = {k: complex(v) for k, v in values.items()}
+        at[name] += 1j * h
+        return float(complex(self._value(at, _COMPLEX_FUNCTIONS)).imag / h)
 
 
 @dataclass(frozen=True, eq=False)
@@ -176,12 +193,17 @@ class ForeignModel:
             raise ForeignModelError(f"{self.path}: no parameter {unknown}; the model's are {sorted(self.parameters)}")
         return {**self.parameters, **{k: float(v) for k, v in changes.items()}}
 
-    def matrix(self, section: str, values: dict[str, float] | None = None) -> sp.csr_matrix:
-        """The sum of ``section``'s terms at ``values`` (default: the nominal ones)."""
+    def matrix(self, section: str, values: dict[str, float] | None = None,
+               derivative: str | None = None) -> sp.csr_matrix:
+        """The sum of ``section``'s terms at ``values`` (default: the nominal ones), or with
+        ``derivative`` its derivative with respect to that parameter (per unit of it)."""
         at = self.parameters if values is None else values
         out = sp.csr_matrix((self.n, self.n))
         for t in getattr(self, section):
-            out = out + t.coefficient(at) * t.matrix
+            if derivative is None:
+                out = out + t.coefficient(at) * t.matrix
+            elif derivative in t.coefficient.parameters:
+                out = out + t.coefficient.derivative(at, derivative) * t.matrix
         return sp.csr_matrix(out)
 
 
@@ -261,6 +283,17 @@ def _term_spec(section: str, name: str, spec, base: Path) -> tuple[Path, str | N
         raise ForeignModelError(f"{where}: unknown keys {extra} (allowed: file, variable, coefficient, symmetric)")
     return (base / str(spec["file"]), spec.get("variable"), str(spec.get("coefficient", "1")),
             bool(spec.get("symmetric", True)))
+
+
+def is_model_file(path: str | Path) -> bool:
+    """Whether ``path`` is a model file (a TOML with a ``[mass]`` table) rather than a case file."""
+    path = Path(path)
+    if path.suffix.lower() != ".toml":
+        return False
+    try:
+        return isinstance(tomllib.loads(path.read_text(encoding="utf-8")).get("mass"), dict)
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
+        return False
 
 
 def load_foreign_model(path: str | Path) -> ForeignModel:
