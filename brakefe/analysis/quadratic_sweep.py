@@ -23,6 +23,7 @@ parts) and the basis.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -30,11 +31,11 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 
-from brakefe.analysis.quadratic import quadratic_roots
+from brakefe.analysis.quadratic import QuadraticRoots, quadratic_roots
 from brakefe.fom.foreign import ForeignModel, ForeignModelError
 from brakefe.rom.reductors.projection import modal_basis, pod_basis, project
 
-__all__ = ["REFINE_TOL", "ReductionCheck", "ReducedForeign", "eigenvalue_error", "reduce_foreign", "Crossing",
+__all__ = ["REFINE_TOL", "ReductionCheck", "ReducedForeign", "eigenvalue_error", "reduce_foreign", "pod_at", "Crossing",
            "QuadraticSweep", "sweep_quadratic", "REDUCTIONS", "NEUTRAL_TOL", "growth"]
 
 
@@ -98,7 +99,8 @@ class ReducedForeign:
     checks
         The error at the check values.
     snapshot_values
-        POD: the parameter values of the snapshots.
+        POD: the snapshots' values of the swept parameter (:func:`reduce_foreign`), or their
+        parameter values (dicts, :func:`pod_at`).
     singular_values
         POD: every singular value of the snapshots, relative to the largest.
     """
@@ -125,9 +127,10 @@ class ReducedForeign:
 
 
 def check_reduction(model: ForeignModel, basis: np.ndarray, reduced: ForeignModel, values: dict,
-                    band_hz: tuple[float, float]) -> ReductionCheck:
-    """The :class:`ReductionCheck` of ``reduced`` (on ``basis``) at ``values``."""
-    full = quadratic_roots(model, values, band_hz)
+                    band_hz: tuple[float, float], full: QuadraticRoots | None = None) -> ReductionCheck:
+    """The :class:`ReductionCheck` of ``reduced`` (on ``basis``) at ``values``, against ``full``,
+    the full model's eigenvalues in the band there (default: solved here)."""
+    full = quadratic_roots(model, values, band_hz) if full is None else full
     lam_r = quadratic_roots(reduced, values).eigenvalues
     # the span of the full eigenvectors' real and imaginary parts: the POD of one snapshot
     angle = float(np.max(sla.subspace_angles(basis, pod_basis([full.vectors])[0]))) if full.eigenvalues.size else 0.0
@@ -153,8 +156,6 @@ def reduce_foreign(model: ForeignModel, kind: str, band_hz: tuple[float, float],
     if parameter is not None and parameter not in model.parameters:
         raise ForeignModelError(f"{model.path}: no parameter {parameter!r}; the model's are {sorted(model.parameters)}")
     grid = np.linspace(*span, snapshots) if span is not None else None
-    taken: tuple = ()
-    singular = np.zeros(0)
     if kind == "modal":
         basis = modal_basis(model, modes)
         if checks is None:
@@ -163,14 +164,24 @@ def reduce_foreign(model: ForeignModel, kind: str, band_hz: tuple[float, float],
     else:
         if parameter is None or grid is None or snapshots < 2:
             raise ForeignModelError("a POD basis needs the parameter, its span and at least two snapshots")
-        taken = tuple(float(p) for p in grid)
-        vectors = [quadratic_roots(model, model.values(**{parameter: p}), band_hz).vectors for p in taken]
-        basis, singular = pod_basis(vectors, tol)
         if checks is None:
             checks = [model.values(**{parameter: float(p)}) for p in 0.5 * (grid[1:] + grid[:-1])]
+        pod = pod_at(model, band_hz, [model.values(**{parameter: float(p)}) for p in grid], tol, checks)
+        return dataclasses.replace(pod, snapshot_values=tuple(float(p) for p in grid))
+    reduced = project(model, basis)
+    return ReducedForeign(kind, basis, reduced, tuple(check_reduction(model, basis, reduced, v, band_hz)
+                                                      for v in checks))
+
+
+def pod_at(model: ForeignModel, band_hz: tuple[float, float], points: list[dict], tol: float = 1e-10,
+           checks: list[dict] = ()) -> ReducedForeign:
+    """The POD reduction of the eigenvectors in the band at the parameter values ``points``
+    (any number of parameters varied), compressed to ``tol``, with its error at ``checks``."""
+    vectors = [quadratic_roots(model, p, band_hz).vectors for p in points]
+    basis, singular = pod_basis(vectors, tol)
     reduced = project(model, basis)
     found = tuple(check_reduction(model, basis, reduced, v, band_hz) for v in checks)
-    return ReducedForeign(kind, basis, reduced, found, taken, singular)
+    return ReducedForeign("pod", basis, reduced, found, tuple(dict(p) for p in points), singular)
 
 
 @dataclass(frozen=True)
