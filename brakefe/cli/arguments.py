@@ -12,7 +12,7 @@ import numpy as np
 from brakefe import __version__
 from brakefe.fe.components import check_mesh_sizes
 from brakefe.atomic import check_results_folder, results_folder
-from brakefe.params import Case, CaseError, load_case, with_overrides
+from brakefe.params import Case, load_case, with_overrides
 
 #: --basis spellings -> analysis.basis
 BASES = {"whole-brake": "whole_brake", "component": "paper", "paper": "paper"}
@@ -117,16 +117,6 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"{text!r}: expected a whole number >= 1")
     return value
-
-
-def vary(text: str):
-    """``SECTION.KEY=DIST`` (:func:`brakefe.uq.distributions.parse_vary`)."""
-    from brakefe.uq.distributions import parse_vary
-
-    try:
-        return parse_vary(text)
-    except CaseError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def resolve_case(args: argparse.Namespace) -> Case:

@@ -216,6 +216,12 @@ def plot_uq(records: list[dict], fields: list[str], stats: dict, running: np.nda
     ax.set_xlabel("mu_cr,min")
     ax.set_ylabel("squeal frequency [Hz]")
     out["frequency_vs_mu_cr"] = _save(fig, folder / "frequency_vs_mu_cr.png")
+    out["probability_convergence"] = _probability_convergence(running, folder / "probability_convergence.png")
+    return out
+
+
+def _probability_convergence(running: np.ndarray, path: Path) -> Path:
+    """The running estimate of P(unstable) with its 95 % interval over the samples."""
     fig, ax = _figure(figsize=(7, 4.5))
     if len(running):
         n = np.arange(1, len(running) + 1)
@@ -225,8 +231,25 @@ def plot_uq(records: list[dict], fields: list[str], stats: dict, running: np.nda
     ax.set_xlabel("samples")
     ax.set_ylabel("P(unstable)")
     ax.set_ylim(0, 1)
-    out["probability_convergence"] = _save(fig, folder / "probability_convergence.png")
-    return out
+    return _save(fig, path)
+
+
+def plot_foreign_uq(ok: list[dict], parameter: str, running: np.ndarray, folder: str | os.PathLike[str]) -> dict:
+    """The figures of a foreign model's robustness study (:mod:`brakefe.uq.foreign`) in
+    ``folder``: each evaluated sample's largest real part in the band [1/s] against ``parameter``
+    (coloured by that root's frequency, zero drawn), and the running estimate of P(unstable)."""
+    folder = Path(folder)
+    fig, ax = _figure(figsize=(7, 4.5))
+    rated = [r for r in ok if r["growth_rate"] is not None]
+    if rated:
+        sc = ax.scatter([r["values"][parameter] for r in rated], [r["growth_rate"] for r in rated],
+                        c=[r["frequency_hz"] for r in rated], cmap="viridis", s=18)
+        fig.colorbar(sc, ax=ax, label="frequency of that root [Hz]")
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.set_xlabel(parameter)
+    ax.set_ylabel("largest real part in the band [1/s]")
+    return {"growth_vs_parameter": _save(fig, folder / "growth_vs_parameter.png"),
+            "probability_convergence": _probability_convergence(running, folder / "probability_convergence.png")}
 
 
 #: A transient's state in words (:class:`brakefe.analysis.transient.TransientSummary`).

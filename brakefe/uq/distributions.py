@@ -21,7 +21,7 @@ from scipy import stats
 
 from brakefe.params import Case, CaseError
 
-__all__ = ["Distribution", "parse_vary", "KINDS"]
+__all__ = ["Distribution", "parse_vary", "parse_distribution", "parse_parameter_vary", "KINDS"]
 
 #: The distribution kinds and the meaning of their two numbers.
 KINDS = {"uniform": ("LOW", "HIGH"), "normal": ("MEAN", "SD"), "lognormal": ("MEDIAN", "SIGMA_LN")}
@@ -81,6 +81,18 @@ def parse_vary(text: str) -> Distribution:
         raise CaseError(f"--vary {text!r}: unknown key {section}.{key}")
     if not isinstance(getattr(getattr(case, section), key), float):
         raise CaseError(f"--vary {text!r}: {section}.{key} is not a real-valued field (only those vary)")
+    return parse_distribution(f"{section}.{key}", spec, text)
+
+
+def parse_distribution(target: str, spec: str, text: str) -> Distribution:
+    """The distribution ``spec`` (``KIND:A:B``) of ``target`` (as written in ``text``, for the
+    message).
+
+    Raises
+    ------
+    CaseError
+        Naming the part that is wrong and what is allowed.
+    """
     parts = spec.split(":")
     if len(parts) != 3 or parts[0] not in KINDS:
         allowed = ", ".join(f"{k}:{a}:{b}" for k, (a, b) in KINDS.items())
@@ -98,4 +110,20 @@ def parse_vary(text: str) -> Distribution:
         raise CaseError(f"--vary {text!r}: SD must be > 0")
     if kind == "lognormal" and not (a > 0 and b > 0):
         raise CaseError(f"--vary {text!r}: MEDIAN and SIGMA_LN must be > 0")
-    return Distribution(f"{section}.{key}", kind, a, b)
+    return Distribution(target, kind, a, b)
+
+
+def parse_parameter_vary(text: str) -> Distribution:
+    """A distribution of a model file's parameter from ``NAME=KIND:A:B`` (the name is checked
+    against the model by the study, :mod:`brakefe.uq.foreign`).
+
+    Raises
+    ------
+    CaseError
+        Naming the part that is wrong and what is allowed.
+    """
+    name, sep, spec = text.partition("=")
+    if not sep or not name.strip() or not name.strip().isidentifier():
+        raise CaseError(f"--vary {text!r}: expected NAME=DIST with NAME a parameter of the model file, e.g. "
+                        "omega=normal:12.566:0.5")
+    return parse_distribution(name.strip(), spec, text)

@@ -70,27 +70,33 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None,
         cluster.close()
 
 
-def run_tasks(client, samples: Sequence[Sample], on_result: Callable[[dict], None]) -> None:
-    """Evaluate ``samples`` on ``client``'s cluster, calling ``on_result(record)`` for each as it
-    finishes (in the order they finish). A task that fails even after its retries (its worker
-    died each time) gives a record with status ``failed``. When ``on_result`` raises (the study
-    stops early) or on KeyboardInterrupt, every task not yet finished is cancelled and the
-    exception raised."""
+def _case_memory(sample: Sample) -> float:
+    """The memory a case's sample asks for (:func:`~brakefe.uq.sample.memory_estimate`)."""
+    try:
+        case = sample.case()
+    except CaseError:  # an invalid sample is recorded at once, with next to no memory
+        return 0.0
+    return memory_estimate(case)
+
+
+def run_tasks(client, samples: Sequence, on_result: Callable[[dict], None], task: Callable = evaluate,
+              memory: Callable | None = _case_memory) -> None:
+    """Evaluate ``samples`` on ``client``'s cluster by ``task`` (default: a case's sample,
+    :func:`~brakefe.uq.sample.evaluate`; any function of a sample with ``key`` and ``record``
+    returning its record), calling ``on_result(record)`` for each as it finishes (in the order
+    they finish); ``memory(sample)`` [bytes] is what each asks of workers that declare theirs
+    (None: nothing asked). A task that fails even after its retries (its worker died each time)
+    gives a record with status ``failed``. When ``on_result`` raises (the study stops early) or on
+    KeyboardInterrupt, every task not yet finished is cancelled and the exception raised."""
     from dask.distributed import as_completed
 
     held = [w.get("resources", {}).get("memory") for w in client.scheduler_info()["workers"].values()]
     largest = min(held) if held and all(held) else None  # every worker declares its memory
 
-    def asks(s: Sample) -> dict | None:
-        if largest is None:
-            return None
-        try:
-            case = s.case()
-        except CaseError:  # an invalid sample is recorded at once, with next to no memory
-            return {"memory": 0.0}
-        return {"memory": min(memory_estimate(case), largest)}
+    def asks(s) -> dict | None:
+        return None if largest is None or memory is None else {"memory": min(memory(s), largest)}
 
-    futures = {client.submit(evaluate, s, key=f"brakefe-sample-{s.key}", pure=False,
+    futures = {client.submit(task, s, key=f"brakefe-sample-{s.key}", pure=False,
                              retries=RETRIES, resources=asks(s)): s for s in samples}
     try:
         for future in as_completed(futures):

@@ -22,7 +22,8 @@ import math
 import numpy as np
 from scipy import stats
 
-__all__ = ["wilson_interval", "running_probability", "summarise", "QUANTILES"]
+__all__ = ["wilson_interval", "running_probability", "summarise", "band_probabilities", "rank_sensitivity",
+           "QUANTILES"]
 
 #: Quantiles of mu_cr_min reported.
 QUANTILES = (0.05, 0.25, 0.5, 0.75, 0.95)
@@ -69,26 +70,38 @@ def summarise(records: list[dict], fields: list[str], band_edges_hz: np.ndarray)
         v = float(np.quantile(mu, q, method="inverted_cdf")) if n else math.inf
         quantiles[f"{q:g}"] = v if math.isfinite(v) else None
     freqs = np.array([r["frequency_hz"] for r in ok if r["mu_cr_min"] is not None], dtype=float)
-    bands = [{"band_hz": [float(a), float(b)],
-              "probability": (int(((freqs >= a) & (freqs < b)).sum()) / n) if n else None}
-             for a, b in zip(band_edges_hz[:-1], band_edges_hz[1:])]
-    sensitivity = {}
-    for f in fields:
-        x = np.array([r["values"][f] for r in ok])
-        if n < 3 or np.unique(x).size < 2 or np.unique(mu).size < 2:  # no ranks to correlate
-            sensitivity[f] = {"spearman_rho": None, "p_value": None}
-            continue
-        rho, p = stats.spearmanr(x, mu)  # a stable sample (inf) ranks above every unstable one
-        sensitivity[f] = {"spearman_rho": float(rho), "p_value": float(p)}
-    ranked = [f for f in fields if sensitivity[f]["spearman_rho"] is not None]
-    top = max(ranked, key=lambda f: abs(sensitivity[f]["spearman_rho"]), default=None)
+    sensitivity, top = rank_sensitivity(ok, fields, mu)  # a stable sample (inf) ranks above every unstable one
     return {
         "n_evaluated": n,
         "n_unstable": k,
         "probability_unstable": (k / n) if n else None,
         "probability_unstable_95ci": [lo, hi],
         "mu_cr_min_quantiles": quantiles,
-        "squeal_probability_by_band": bands,
+        "squeal_probability_by_band": band_probabilities(freqs, n, band_edges_hz),
         "sensitivity": sensitivity,
         "most_influential_field": top,
     }
+
+
+def band_probabilities(frequencies_hz: np.ndarray, n: int, band_edges_hz: np.ndarray) -> list[dict]:
+    """The fraction of ``n`` samples whose squeal frequency (``frequencies_hz``, of the unstable
+    ones) falls in each band [Hz) between consecutive edges."""
+    return [{"band_hz": [float(a), float(b)],
+             "probability": (int(((frequencies_hz >= a) & (frequencies_hz < b)).sum()) / n) if n else None}
+            for a, b in zip(band_edges_hz[:-1], band_edges_hz[1:])]
+
+
+def rank_sensitivity(ok: list[dict], fields: list[str], y: np.ndarray) -> tuple[dict, str | None]:
+    """Spearman's rank correlation of each varied field's values in the records ``ok`` (sorted
+    by sample) with ``y`` (one value per record), and the field of the largest |rho| (None if no
+    field has ranks to correlate)."""
+    sensitivity = {}
+    for f in fields:
+        x = np.array([r["values"][f] for r in ok])
+        if len(ok) < 3 or np.unique(x).size < 2 or np.unique(y).size < 2:  # no ranks to correlate
+            sensitivity[f] = {"spearman_rho": None, "p_value": None}
+            continue
+        rho, p = stats.spearmanr(x, y)
+        sensitivity[f] = {"spearman_rho": float(rho), "p_value": float(p)}
+    ranked = [f for f in fields if sensitivity[f]["spearman_rho"] is not None]
+    return sensitivity, max(ranked, key=lambda f: abs(sensitivity[f]["spearman_rho"]), default=None)

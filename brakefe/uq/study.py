@@ -129,7 +129,7 @@ class Study:
         return halves or None
 
 
-def _records(folder: Path) -> dict[str, dict]:
+def read_records(folder: Path) -> dict[str, dict]:
     """The finished records in ``folder`` by key (unreadable ones are ignored: recomputed)."""
     out = {}
     for path in folder.glob("*.json"):
@@ -159,13 +159,13 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
         shutil.rmtree(store)
     store.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
-    records = _records(store)
+    records = read_records(store)
     before = {k: status_kind(r["status"]) for k, r in records.items()}
     start = time.perf_counter()
     halves = study.half_ranges()
     if halves is None:
         samples = study.samples(cache)
-        _evaluate(samples, records, store, workers, scheduler)
+        evaluate_samples(samples, records, store, workers, scheduler)
         basis = {"kind": "exact" if study.exact else "separate runs",
                  "statement": "every sample on a model stage of its own"}
     else:
@@ -177,10 +177,11 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
     return _write_results(study, out, ordered, resumed, wall, workers, scheduler, basis)
 
 
-def _evaluate(samples: list[Sample], records: dict, store: Path, workers: int | None,
-              scheduler: str | None) -> None:
+def evaluate_samples(samples: list, records: dict, store: Path, workers: int | None,
+              scheduler: str | None, **task) -> None:
     """Evaluate the samples without a usable record (none, or failed) into ``records`` and the
-    store (each record written as it arrives); the first STOP_AFTER failing alike stop it."""
+    store (each record written as it arrives); the first STOP_AFTER failing alike stop it.
+    ``task``: :func:`~brakefe.uq.engine.run_tasks`' ``task`` and ``memory`` (default: a case's)."""
     todo = [s for s in samples if s.key not in records or status_kind(records[s.key]["status"]) == "failed"]
     _log.info(f"uq: {len(samples)} samples, {len(samples) - len(todo)} reused, {len(todo)} to evaluate")
     if not todo:
@@ -190,8 +191,7 @@ def _evaluate(samples: list[Sample], records: dict, store: Path, workers: int | 
     def keep(record: dict) -> None:
         atomic_write_text(store / f"{record['key']}.json", json.dumps(record) + "\n")
         records[record["key"]] = record
-        _log.info(f"uq: sample {record['sample']} {record['status'][:60]}, mu_cr_min "
-                  f"{record['mu_cr_min']} ({len(evaluated) + 1}/{len(todo)})")
+        _log.info(f"uq: sample {record['sample']} {record['status'][:60]} ({len(evaluated) + 1}/{len(todo)})")
         if status_kind(record["status"]) != "invalid":
             evaluated.append(record["status"])
         if len(evaluated) == STOP_AFTER and all(status_kind(e) == "failed" for e in evaluated) \
@@ -201,10 +201,10 @@ def _evaluate(samples: list[Sample], records: dict, store: Path, workers: int | 
                                "fix the cause and rerun with --resume")
 
     with cluster_client(workers, scheduler) as client:
-        run_tasks(client, todo, keep)
+        run_tasks(client, todo, keep, **task)
 
 
-def _spread(samples: list[Sample], taken: list[int], n: int) -> list[int]:
+def spread(samples: list[Sample], taken: list[int], n: int) -> list[int]:
     """``n`` more samples, each the farthest (in the varied fields scaled to their range) from the
     middle and from those already ``taken``."""
     x = np.array([[v for _, v in s.values] for s in samples], dtype=float)
@@ -249,10 +249,10 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
         basis_s += time.perf_counter() - t0
         basis_text = json.dumps({"halves": halves, "snapshots": snapshots}, sort_keys=True)
         samples = study.samples(cache, basis_text)
-        picks = _spread(samples, taken, CHECKS_PER_ROUND)
+        picks = spread(samples, taken, CHECKS_PER_ROUND)
         taken += picks
         twins = [dataclasses.replace(samples[i], basis="") for i in picks]
-        _evaluate(samples + twins, records, store, workers, scheduler)
+        evaluate_samples(samples + twins, records, store, workers, scheduler)
         failed = []
         for i, twin in zip(picks, twins):
             mine, truth = records[samples[i].key], records[twin.key]
@@ -335,8 +335,6 @@ def _figures(records: list[dict], fields: list[str], stats: dict, out: Path) -> 
 
 def _page(summary: dict, out: Path) -> None:
     """``uq.html``: the verdict of the study first, then its figures (embedded) and failures."""
-    import base64
-
     p, (lo, hi) = summary["probability_unstable"], summary["probability_unstable_95ci"]
     top = summary["most_influential_field"]
     rho = None if top is None else summary["sensitivity"][top]["spearman_rho"]
@@ -352,16 +350,26 @@ def _page(summary: dict, out: Path) -> None:
                                          for b in summary["squeal_probability_by_band"] if b["probability"])),
             ("model", f"{summary['basis']} basis, each sample checked by the trust rule of brakefe run"),
             ("basis of the samples", summary["study_basis"]["statement"])]
+    write_page(out, head, rows, summary["figures"], CAPTIONS, summary["failed"])
+
+
+def write_page(out: Path, head: str, rows: list[tuple[str, str]], figures: dict, captions: dict,
+               failed: list[dict]) -> None:
+    """``uq.html`` in ``out``: the verdict ``head`` and its table ``rows`` first, then the
+    ``figures`` (name -> PNG path relative to ``out``, embedded, with their ``captions``) and the
+    samples not evaluated (``failed``: records with ``sample`` and ``status``)."""
+    import base64
+
     body = "".join(f"<tr><th>{html.escape(k)}</th><td>{html.escape(v)}</td></tr>" for k, v in rows)
     imgs = "".join(
         f'<figure><img alt="{html.escape(k)}" src="data:image/png;base64,'
         f'{base64.b64encode((out / v).read_bytes()).decode()}">'
-        f'<figcaption>{html.escape(CAPTIONS.get(k, k))}</figcaption></figure>'
-        for k, v in summary["figures"].items())
-    failed = "".join(f"<li>sample {f['sample']}: {html.escape(f['status'])}</li>" for f in summary["failed"])
+        f'<figcaption>{html.escape(captions.get(k, k))}</figcaption></figure>'
+        for k, v in figures.items())
+    lost = "".join(f"<li>sample {f['sample']}: {html.escape(f['status'])}</li>" for f in failed)
     page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>brakefe robustness study</title>"
             "<style>body{font-family:sans-serif;max-width:70em}th{text-align:left;padding-right:1em}"
             "img{max-width:100%}</style></head><body><h1>Robustness study</h1>"
             f"<section id='verdict'><h2>{html.escape(head)}</h2><table>{body}</table></section>{imgs}"
-            + (f"<h2>Samples not evaluated</h2><ul>{failed}</ul>" if failed else "") + "</body></html>")
+            + (f"<h2>Samples not evaluated</h2><ul>{lost}</ul>" if lost else "") + "</body></html>")
     atomic_write_text(out / "uq.html", page)
