@@ -25,7 +25,9 @@ range, each with its eigenvector and its relative residual
 
 from __future__ import annotations
 
+import logging
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,10 +39,19 @@ from brakefe.errors import BrakefeError
 from brakefe.fe import pardiso
 from brakefe.fom.foreign import ForeignModel
 
-__all__ = ["DENSE_LIMIT", "QuadraticRoots", "quadratic_roots", "sensitivities"]
+_log = logging.getLogger(__name__)
+
+__all__ = ["DENSE_LIMIT", "NEUTRAL_TOL", "RESIDUAL_MARGIN", "QuadraticRoots", "quadratic_roots", "sensitivities"]
 
 #: Largest model the dense solver takes [DOFs] (a 2n x 2n QZ: ~1 min at 2000 on two cores).
 DENSE_LIMIT = 2000
+#: A root with |Re lambda| <= NEUTRAL_TOL |lambda| is neutral, not growing (an undamped
+#: gyroscopic or conservative root, whose real part is round-off).
+NEUTRAL_TOL = 1e-9
+#: ... nor one whose real part is within this many times its relative residual of |lambda| (the
+#: sparse walk's roots are accurate to their residual: up to 1e-8 on the nominal brake, where
+#: neutral roots show real parts up to 3.5e-8 |lambda|).
+RESIDUAL_MARGIN = 10.0
 #: Eigenvalues sought per shift of the sparse solver.
 PER_SHIFT = 24
 #: The next shift is placed this many radii of the last one's disk above it ...
@@ -83,6 +94,13 @@ class QuadraticRoots:
     def frequencies_hz(self) -> np.ndarray:
         """Im(lambda) / 2 pi [Hz]."""
         return self.eigenvalues.imag / (2 * math.pi)
+
+    @property
+    def unstable(self) -> np.ndarray:
+        """Which roots grow: Re lambda above max(:data:`NEUTRAL_TOL`, :data:`RESIDUAL_MARGIN` x
+        residual) x |lambda| (below it, a neutral root's real part is round-off)."""
+        lam = self.eigenvalues
+        return lam.real > np.maximum(NEUTRAL_TOL, RESIDUAL_MARGIN * self.residuals) * np.abs(lam)
 
     @property
     def damping_ratios(self) -> np.ndarray:
@@ -168,9 +186,12 @@ class _Disk:
 
 
 def _disk(m, c, k, omega: float, count: int) -> _Disk:
+    start = time.perf_counter()
     lam, x = _near(m, c, k, 1j * omega, count)
     radius = float(np.abs(lam - 1j * omega).max())
     inside = np.abs(lam - 1j * omega) < radius * (1 - 1e-9)
+    _log.info(f"shift at {omega / (2 * math.pi):.1f} Hz: {int(inside.sum())} roots in a disk of "
+              f"{radius / (2 * math.pi):.1f} Hz ({time.perf_counter() - start:.1f} s)")
     return _Disk(omega, radius, lam[inside], x[:, inside])
 
 

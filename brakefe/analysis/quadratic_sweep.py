@@ -31,7 +31,7 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.optimize import brentq, linear_sum_assignment
 
-from brakefe.analysis.quadratic import QuadraticRoots, quadratic_roots
+from brakefe.analysis.quadratic import NEUTRAL_TOL, QuadraticRoots, quadratic_roots
 from brakefe.fom.foreign import ForeignModel, ForeignModelError
 from brakefe.rom.reductors.projection import modal_basis, pod_basis, project
 
@@ -45,9 +45,6 @@ def growth(lam: np.ndarray | complex) -> np.ndarray | float:
 
 #: Onsets and ends are refined to this share of the sweep's span.
 REFINE_TOL = 1e-9
-#: A root with |Re lambda| <= NEUTRAL_TOL |lambda| is neutral, not growing (an undamped
-#: gyroscopic or conservative root, whose real part is round-off).
-NEUTRAL_TOL = 1e-9
 #: Bases offered.
 REDUCTIONS = ("modal", "pod")
 

@@ -70,7 +70,7 @@ def _foreign(args: argparse.Namespace) -> int:
         if sweep is not None:
             _write_sweep(model, sweep, band, args, tmp)
     for roots in found:
-        unstable = roots.eigenvalues.real > 0
+        unstable = roots.unstable
         at = ", ".join(f"{p} = {roots.values[p]:g}" for p in names)
         print(f"{at}: {roots.eigenvalues.size} eigenvalues in {band[0]:g}-{band[1]:g} Hz, {int(unstable.sum())} "
               f"unstable, largest residual {roots.residuals.max(initial=0.0):.1e}")

@@ -227,19 +227,20 @@ def complex_modes_text(rows: list[dict]) -> str:
 def write_quadratic_roots_csv(found: list, path: str | os.PathLike[str]) -> Path:
     """The eigenvalues of a foreign model at each set of parameter values
     (:class:`brakefe.analysis.quadratic.QuadraticRoots`) as CSV (atomic): the parameters (sorted
-    by name), ``frequency_hz``, ``real_part`` [1/s], ``damping_ratio``, ``unstable`` (1: growing),
-    ``residual``, and where every set has them (the dense solver) each eigenvalue's sensitivities
+    by name), ``frequency_hz``, ``real_part`` [1/s], ``damping_ratio``, ``unstable`` (1: growing
+    beyond round-off, :attr:`~brakefe.analysis.quadratic.QuadraticRoots.unstable`), ``residual``,
+    and where every set has them (the dense solver) each eigenvalue's sensitivities
     ``d_real_part_d_<p>`` [1/s per unit of p] and ``d_frequency_hz_d_<p>`` [Hz per unit of p]."""
     names = sorted(found[0].values) if found else []
     slopes = names if found and all(r.sensitivities for r in found) else []
     lines = [",".join([*names, "frequency_hz", "real_part", "damping_ratio", "unstable", "residual",
                        *(f"d_{q}_d_{p}" for p in slopes for q in ("real_part", "frequency_hz"))])]
     for roots in found:
-        for i, (lam, f, zeta, res) in enumerate(zip(roots.eigenvalues, roots.frequencies_hz, roots.damping_ratios,
-                                                    roots.residuals)):
+        for i, (lam, f, zeta, grows, res) in enumerate(zip(roots.eigenvalues, roots.frequencies_hz,
+                                                           roots.damping_ratios, roots.unstable, roots.residuals)):
             d = [roots.sensitivities[p][i] for p in slopes]
             lines.append(",".join([*(repr(roots.values[p]) for p in names), repr(float(f)), repr(float(lam.real)),
-                                   repr(float(zeta) + 0.0), "1" if lam.real > 0 else "0", f"{res:.3e}",
+                                   repr(float(zeta) + 0.0), "1" if grows else "0", f"{res:.3e}",
                                    *(repr(float(v)) for g in d for v in (g.real, g.imag / (2 * math.pi)))]))
     atomic_write_text(path, "\n".join(lines) + "\n")
     return Path(path)

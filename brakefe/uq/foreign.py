@@ -40,6 +40,7 @@ from threadpoolctl import threadpool_limits
 
 from brakefe import __version__
 from brakefe.atomic import MARKER, atomic_write_text, check_results_folder
+from brakefe.analysis.quadratic import QuadraticRoots
 from brakefe.errors import BrakefeError
 from brakefe.fom.foreign import ForeignModel, ForeignModelError, load_foreign_model
 from brakefe.uq.distributions import Distribution
@@ -100,17 +101,18 @@ class ForeignSample:
                 "version": __version__}
         return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:32]
 
-    def record(self, status: str, eigenvalues: np.ndarray | None = None, seconds: float | None = None) -> dict:
+    def record(self, status: str, roots: QuadraticRoots | None = None, seconds: float | None = None) -> dict:
         """Its record: ``sample``, ``key``, ``values``, ``on`` (full / reduced), ``status``, and
-        from the eigenvalues in the band: ``unstable``, ``unstable_count``, ``growth_rate`` (the
-        largest real part [1/s]) and ``frequency_hz`` (of that root), ``roots`` ([real, imag]
-        [1/s]); ``seconds`` of its evaluation."""
-        lam = np.zeros(0, complex) if eigenvalues is None else np.asarray(eigenvalues)
+        from its eigenvalues in the band (``roots``): ``unstable`` (any growing beyond
+        round-off, :attr:`~brakefe.analysis.quadratic.QuadraticRoots.unstable`),
+        ``unstable_count``, ``growth_rate`` (the largest real part [1/s]) and ``frequency_hz``
+        (of that root), ``roots`` ([real, imag] [1/s]); ``seconds`` of its evaluation."""
+        lam = np.zeros(0, complex) if roots is None else roots.eigenvalues
         top = int(np.argmax(lam.real)) if lam.size else None
         return {"sample": self.index, "key": self.key, "values": dict(self.values),
                 "on": "full" if self.reduced is None else "reduced", "status": status,
-                "unstable": None if eigenvalues is None else bool(np.any(lam.real > 0)),
-                "unstable_count": None if eigenvalues is None else int(np.sum(lam.real > 0)),
+                "unstable": None if roots is None else bool(np.any(roots.unstable)),
+                "unstable_count": None if roots is None else int(np.sum(roots.unstable)),
                 "growth_rate": None if top is None else float(lam[top].real),
                 "frequency_hz": None if top is None else float(lam[top].imag / (2 * np.pi)),
                 "roots": [[float(v.real), float(v.imag)] for v in lam], "seconds": seconds}
@@ -144,7 +146,7 @@ def evaluate_foreign(sample: ForeignSample) -> dict:
         with threadpool_limits(limits=1):
             model = sample.reduced if sample.reduced is not None else _full_model(sample.model, sample.digest)
             roots = quadratic_roots(model, model.values(**dict(sample.values)), sample.band)
-        return sample.record("ok", roots.eigenvalues, time.perf_counter() - start)
+        return sample.record("ok", roots, time.perf_counter() - start)
     except BrakefeError as exc:
         return sample.record(f"invalid: {exc}")
     except Exception as exc:  # noqa: BLE001 -- a failed sample is a result, the study goes on
