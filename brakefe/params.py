@@ -103,6 +103,19 @@ def _one_of(*allowed: str) -> Callable[[str], str | None]:
     return check
 
 
+class Groups(tuple):
+    """A component's roles -> the names of their groups in its mesh file: in TOML an inline table
+    (``groups = { clamp = "BOLT_HOLES" }``), kept as (role, name) pairs sorted by role."""
+
+    def as_dict(self) -> dict[str, str]:
+        """Role -> group name."""
+        return dict(self)
+
+
+#: Length units an imported mesh may be in -> metres.
+UNITS = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254}
+
+
 def _param(default: Any, check: Callable[[Any], str | None] | None, unit: str, doc: str) -> Any:
     """A dataclass field with its check, unit and one-line meaning as metadata."""
     return field(default=default, metadata={"check": check, "unit": unit, "doc": doc})
@@ -152,6 +165,14 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
     elif kind is str:
         if isinstance(value, str):
             return value
+    elif kind is Groups:
+        pairs = value.items() if isinstance(value, Mapping) else value if isinstance(value, (list, tuple)) else None
+        try:
+            pairs = sorted((k, v) for k, v in pairs)
+        except (TypeError, ValueError):
+            pairs = None
+        if pairs is not None and all(isinstance(k, str) and isinstance(v, str) for k, v in pairs):
+            return Groups(pairs)
     elif kind is tuple:
         if isinstance(value, (list, tuple)) and value:
             return tuple(_coerce(name, v, default[0]) for v in value)
@@ -159,6 +180,8 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
 
 
 def _kind_name(default: Any) -> str:
+    if isinstance(default, Groups):
+        return 'a table of role = "group name in the mesh file"'
     if isinstance(default, tuple):
         return f"a non-empty list of {_kind_name(default[0])}s"
     return {bool: "true/false", int: "an integer", float: "a number", str: "a string"}[type(default)]
@@ -166,6 +189,28 @@ def _kind_name(default: Any) -> str:
 
 # --------------------------------------------------------------------------------------------
 # sections
+
+
+def _check_imported(section: str, mesh: str, units: str, groups: Groups, roles: tuple[str, ...]) -> None:
+    """The fields of a component given as a mesh file: the file exists, its units are known, its
+    groups name exactly the component's roles; without a file, no units or groups."""
+    if not mesh:
+        if groups:
+            raise CaseError(f"{section}.groups = {dict(groups)!r}: only with {section}.mesh (the mesh file whose "
+                            "groups they name)")
+        return
+    if not Path(mesh).is_file():
+        raise CaseError(f"{section}.mesh = {mesh!r}: no such file (a relative path is taken from the case "
+                        "file's folder)")
+    if units not in UNITS:
+        raise CaseError(f"{section}.units = {units!r}: must be one of {', '.join(map(repr, UNITS))}")
+    given = dict(groups)
+    unknown = sorted(set(given) - set(roles))
+    missing = [r for r in roles if r not in given]
+    if unknown or missing:
+        raise CaseError(f"{section}.groups = {given!r}: " + (f"unknown roles {unknown}; " if unknown else "")
+                        + (f"missing roles {missing}; " if missing else "")
+                        + f"a {section} mesh names the groups of {', '.join(roles)}")
 
 
 @dataclass(frozen=True)
@@ -194,6 +239,13 @@ class DrumGeometry(_Section):
     bolt_hole_phase_deg: float = _param(
         0.0, None, "deg", "angle of the first bolt hole from +x, ASSUMED"
     )
+    mesh: str = _param("", None, "", "a mesh file of the drum instead of the builder (meshio: .inp, .bdf, .msh, "
+                                     ".vtu, .med; drum axis z, friction surface inside the ring); empty: built")
+    units: str = _param("m", None, "", "length unit of the mesh file (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names in the mesh file: clamp, friction_surface")
+
+    #: The roles an imported drum mesh names.
+    ROLES = ("clamp", "friction_surface")
 
     @property
     def outer_radius(self) -> float:
@@ -201,6 +253,9 @@ class DrumGeometry(_Section):
         return self.inner_radius + self.ring_thickness
 
     def _check_section(self) -> None:
+        _check_imported(self.section, self.mesh, self.units, self.groups, self.ROLES)
+        if self.mesh:
+            return  # the mesh decides the geometry
         if self.cap_inner_radius >= self.cap_outer_radius:
             raise CaseError(
                 f"drum.cap_inner_radius = {self.cap_inner_radius!r} [m]: must be smaller than "
@@ -259,6 +314,14 @@ class ShoeGeometry(_Section):
     table_outer_radius: float = _param(
         0.149, _positive, "m", "outer radius of the table, ASSUMED r_d - h_lin (lining in contact)"
     )
+    mesh: str = _param("", None, "", "a mesh file of the shoe with its lining instead of the builder, in the "
+                                     "frame brakefe mesh --component shoe writes; empty: built")
+    units: str = _param("m", None, "", "length unit of the mesh file (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names in the mesh file: steel, lining, "
+                                                "friction_surface")
+
+    #: The roles an imported shoe mesh names.
+    ROLES = ("steel", "lining", "friction_surface")
 
     @property
     def rib_inner_radius(self) -> float:
@@ -266,6 +329,9 @@ class ShoeGeometry(_Section):
         return self.table_outer_radius - self.table_thickness - self.rib_height
 
     def _check_section(self) -> None:
+        _check_imported(self.section, self.mesh, self.units, self.groups, self.ROLES)
+        if self.mesh:
+            return  # the mesh decides the geometry
         if self.rib_width > self.table_width:
             raise CaseError(
                 f"shoe.rib_width = {self.rib_width!r} [m]: must not exceed "
@@ -637,18 +703,26 @@ class Case:
 
     def _check_assembly(self) -> None:
         drum, shoe, lining, place = self.drum, self.shoe, self.lining, self.placement
-        if lining.arc_deg > shoe.arc_deg:
+        angles = sorted(a % 360.0 for a in place.shoe_angles_deg)
+        if len(angles) != 2:
+            raise CaseError(
+                f"placement.shoe_angles_deg = {list(place.shoe_angles_deg)!r}: exactly two shoes "
+                "are supported"
+            )
+        # what a mesh decides is checked on the mesh (brakefe.fe.friction_geometry)
+        built_shoe, built = not shoe.mesh, not (drum.mesh or shoe.mesh)
+        if built_shoe and lining.arc_deg > shoe.arc_deg:
             raise CaseError(
                 f"lining.arc_deg = {lining.arc_deg!r} [deg]: must not exceed "
                 f"shoe.arc_deg = {shoe.arc_deg!r}"
             )
-        if lining.width > shoe.table_width:
+        if built_shoe and lining.width > shoe.table_width:
             raise CaseError(
                 f"lining.width = {lining.width!r} [m]: must not exceed "
                 f"shoe.table_width = {shoe.table_width!r}"
             )
         outer = shoe.table_outer_radius + lining.thickness
-        if abs(outer - drum.inner_radius) > GEOMETRY_TOL:
+        if built and abs(outer - drum.inner_radius) > GEOMETRY_TOL:
             what = "a gap to" if outer < drum.inner_radius else "an overlap with"
             raise CaseError(
                 f"lining outer radius shoe.table_outer_radius + lining.thickness = {outer:.9g} m "
@@ -657,20 +731,14 @@ class Case:
                 f"{drum.inner_radius - lining.thickness:.9g}"
             )
         half_span = abs(place.axial_offset) + max(lining.width, shoe.table_width) / 2
-        if half_span > drum.ring_width / 2 + GEOMETRY_TOL:
+        if built and half_span > drum.ring_width / 2 + GEOMETRY_TOL:
             raise CaseError(
                 f"placement.axial_offset = {place.axial_offset!r} [m]: the shoe leaves the drum "
                 f"ring; allowed |axial_offset| <= (drum.ring_width - shoe.table_width) / 2 = "
                 f"{(drum.ring_width - max(lining.width, shoe.table_width)) / 2:.6g}"
             )
-        angles = sorted(a % 360.0 for a in place.shoe_angles_deg)
-        if len(angles) != 2:
-            raise CaseError(
-                f"placement.shoe_angles_deg = {list(place.shoe_angles_deg)!r}: exactly two shoes "
-                "are supported"
-            )
         gap = min(angles[1] - angles[0], 360.0 - (angles[1] - angles[0]))
-        if gap < shoe.arc_deg:
+        if built_shoe and gap < shoe.arc_deg:
             raise CaseError(
                 f"placement.shoe_angles_deg = {list(place.shoe_angles_deg)!r}: the shoes overlap "
                 f"(centres {gap:.6g} deg apart, shoe.arc_deg = {shoe.arc_deg!r}); allowed: "
@@ -704,12 +772,22 @@ def _suggest(word: str, choices: Any) -> str:
     return f" (did you mean {close[0]!r}?)" if close else f"; allowed: {', '.join(sorted(choices))}"
 
 
-def loads_case(text: str, source: str = "<string>") -> Case:
-    """Parse a case from TOML text. Missing keys take the nominal defaults."""
+#: The sections whose ``mesh`` file a case may name.
+MESH_SECTIONS = ("drum", "shoe")
+
+
+def loads_case(text: str, source: str = "<string>", base: str | os.PathLike[str] | None = None) -> Case:
+    """Parse a case from TOML text. Missing keys take the nominal defaults; a relative ``mesh``
+    path is taken from the folder ``base`` (the case file's; default: the working folder) and
+    kept absolute."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise CaseError(f"{source}: TOML syntax error: {exc}") from None
+    for name in MESH_SECTIONS:
+        table = data.get(name)
+        if isinstance(table, dict) and isinstance(table.get("mesh"), str) and table["mesh"]:
+            table["mesh"] = str((Path(base or ".") / table["mesh"]).resolve())
     try:
         return _from_mapping(data, source)
     except CaseError as exc:
@@ -727,10 +805,12 @@ def load_case(path: str | os.PathLike[str]) -> Case:
     except UnicodeDecodeError as exc:
         raise CaseError(f"{path}: not a case file: a case is TOML text in UTF-8, and byte "
                         f"{exc.start} is not UTF-8 (0x{exc.object[exc.start]:02x})") from None
-    return loads_case(text, source=str(path))
+    return loads_case(text, source=str(path), base=path.parent)
 
 
 def _toml_value(value: Any) -> str:
+    if isinstance(value, Groups):
+        return "{" + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value) + "}"
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):

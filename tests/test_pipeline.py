@@ -384,3 +384,59 @@ def test_the_report_reads_in_chromium_as_a_person_sees_it(run_dir, tmp_path, chr
     pictures = 1 + len(s["figures"]) + sum(2 for sq in s["squeal_modes"] if sq["png"])
     assert result.images == pictures >= 3
     assert (tmp_path / "report.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _close(a, b, rel: float = 1e-6) -> bool:
+    """Equal records, their real numbers to ``rel`` (check statistics that differ at round-off)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_close(a[k], b[k], rel) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_close(x, y, rel) for x, y in zip(a, b))
+    if isinstance(a, float) and isinstance(b, float):
+        return a == pytest.approx(b, rel=rel, abs=1e-12)
+    return a == b
+
+
+def test_a_brake_of_imported_meshes_gives_the_built_runs_results(run_dir, tmp_path, monkeypatch):
+    """The run's own meshes written as an Abaqus drum (named sets, mm) and a Nastran shoe
+    (property IDs, mm, 11 significant digits) and named in a case file: ``brakefe run`` on it
+    (its own cache: the imported components' keys are their files' content) gives the built
+    run's coupled frequencies (1e-9) and instabilities -- pairs, shoe phases, convergence, every
+    check (its numbers to 1e-6) -- with mu_cr and the squeal frequencies to 1e-6 (the margin of
+    the pinned run: the coupled modes are converged to 1e-10 in frequency, which moves an onset
+    between close modes by ~1e-8; measured 1.1e-8), the same headline, and the report says which
+    geometry fields the meshes decided."""
+    from brakefe.fe.imported import write_component_mesh
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.params import Case, dumps_case, with_overrides
+
+    overrides = [a for a in WHOLE_RUN if a != "--set"]
+    case = with_overrides(Case(), overrides)
+    write_component_mesh(mesh_component(case, "drum"), tmp_path / "drum.inp", units="mm")
+    write_component_mesh(mesh_component(case, "shoe"), tmp_path / "shoe.bdf", units="mm")
+    text = dumps_case(Case())
+    for section, file, groups in (("drum", "drum.inp", '{ clamp = "clamp", friction_surface = "friction_surface" }'),
+                                  ("shoe", "shoe.bdf", '{ steel = "1", lining = "2", friction_surface = "3" }')):
+        head, sep, rest = text.partition(f"[{section}]\n")
+        body, nxt, tail = rest.partition("\n\n")
+        body = (body.replace('mesh = ""', f'mesh = "{file}"').replace('units = "m"', 'units = "mm"')
+                .replace("groups = {}", f"groups = {groups}"))
+        text = head + sep + body + nxt + tail
+    (tmp_path / "brake.toml").write_text(text)
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    assert main(["run", str(tmp_path / "brake.toml"), *WHOLE_RUN, "--out", str(tmp_path / "out")]) == 0
+    built = json.loads((run_dir / "summary.json").read_text())
+    imported = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert len(imported["instabilities"]) == len(built["instabilities"])
+    for a, b in zip(imported["instabilities"], built["instabilities"]):
+        assert (a["modes"], a["phases"], a["converged"], a["mu_end"]) == (b["modes"], b["phases"], b["converged"],
+                                                                          b["mu_end"])
+        assert _close(a["checks"], b["checks"]), (a["checks"], b["checks"])
+        assert a["mu_cr"] == pytest.approx(b["mu_cr"], rel=1e-6)
+        assert a["frequency_hz"] == pytest.approx(b["frequency_hz"], rel=1e-6)
+    np.testing.assert_allclose(imported["coupled"]["static_frequencies_hz"][6:],
+                               built["coupled"]["static_frequencies_hz"][6:], rtol=1e-9)
+    assert imported["headline"]["modes"] == built["headline"]["modes"]
+    assert imported["headline"]["mu_cr"] == pytest.approx(built["headline"]["mu_cr"], rel=1e-6)
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert "shoe.bdf" in page and "drum.inp" in page and "not used" in page

@@ -1,4 +1,5 @@
-"""``brakefe mesh``: mesh one component and write it (.msh with its physical groups, or .vtu)."""
+"""``brakefe mesh``: mesh one component and write it (.msh with its physical groups, .vtu, or another
+FE code's format -- Abaqus .inp, Nastran .bdf -- with its groups, as brakefe reads it back)."""
 
 from __future__ import annotations
 
@@ -9,24 +10,33 @@ from pathlib import Path
 from brakefe.cli.arguments import case_arguments, resolve_case
 from brakefe.fe.components import COMPONENTS
 from brakefe.atomic import OutputError, unwritable_parent
+from brakefe.params import UNITS
+
+#: The files it writes.
+SUFFIXES = (".msh", ".vtu", ".inp", ".bdf")
 
 
 def main(args: argparse.Namespace) -> int:
     from brakefe.fe.gmsh_io import write_mesh
     from brakefe.fe.mesh import mesh_component
 
+    from brakefe.fe.imported import write_component_mesh
+
     case = resolve_case(args)
     out = args.out or Path(f"{args.component}.msh")
-    if out.suffix.lower() not in (".msh", ".vtu"):
-        raise OutputError(f"--out {str(out)!r}: extension must be .msh or .vtu")
+    if out.suffix.lower() not in SUFFIXES:
+        raise OutputError(f"--out {str(out)!r}: extension must be one of {', '.join(SUFFIXES)}")
     if out.is_dir():
-        raise OutputError(f"--out {str(out)!r}: is a folder; give a .msh or .vtu file")
+        raise OutputError(f"--out {str(out)!r}: is a folder; give a file ({', '.join(SUFFIXES)})")
     parent = unwritable_parent(out)
     if parent is not None:
         raise OutputError(f"--out {str(out)!r}: cannot write in {str(parent)!r} (permission denied)")
     start = time.perf_counter()
     mesh = mesh_component(case, args.component)
-    write_mesh(mesh, out)
+    if out.suffix.lower() in (".msh", ".vtu"):
+        write_mesh(mesh, out)
+    else:  # other codes' formats: the groups as sets (Abaqus) or property IDs (Nastran), in --units
+        write_component_mesh(mesh, out, units=args.units)
     groups = ", ".join(
         [f"{k} ({len(v)} tets)" for k, v in mesh.regions.items()]
         + [f"{k} ({len(v)} faces)" for k, v in mesh.surfaces.items()]
@@ -40,11 +50,13 @@ def main(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     """Add the command to the subparsers ``sub``."""
-    mesh = sub.add_parser("mesh", help="mesh the drum or the shoe and write .msh or .vtu")
+    mesh = sub.add_parser("mesh", help="mesh the drum or the shoe and write .msh, .vtu, .inp or .bdf")
     case_arguments(mesh)
     mesh.add_argument("--component", choices=tuple(COMPONENTS), required=True)
     mesh.add_argument(
         "--out", type=Path, default=None,
-        help="output file, .msh (gmsh 4.1 with physical groups) or .vtu; default COMPONENT.msh",
+        help="output file: .msh (gmsh 4.1 with physical groups), .vtu, .inp (Abaqus: groups as *NSET/*ELSET) or "
+             ".bdf (Nastran: volume groups as property IDs 1.., surface groups after them); default COMPONENT.msh",
     )
+    mesh.add_argument("--units", choices=tuple(UNITS), default="m", help=".inp, .bdf: length unit (default m)")
     mesh.set_defaults(run=main)

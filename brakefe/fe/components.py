@@ -17,7 +17,7 @@ import numpy as np
 
 from brakefe.fe.measure import drum_areas, drum_volumes, shoe_areas, shoe_volumes
 from brakefe.fe.node_sets import shoe_node_sets
-from brakefe.params import Case, CaseError, field_value
+from brakefe.params import Case, CaseError, as_dict, field_value
 
 if TYPE_CHECKING:
     from brakefe.fe.component_mesh import ComponentMesh
@@ -69,6 +69,8 @@ class Component:
     node_sets
         Its named node sets, where supports act: ``f(case, nodes) -> {name: node indices}``
         (nodes in its own frame; :mod:`brakefe.fe.node_sets`).
+    geometry
+        The sections of ``sections`` an imported mesh decides (not used then).
     """
 
     name: str
@@ -83,6 +85,7 @@ class Component:
     areas: Callable[[Case], dict]
     footprints: Callable[[Case], tuple]
     node_sets: Callable[[Case, np.ndarray], dict]
+    geometry: tuple[str, ...] = ()
 
     def size(self, case: Case) -> float:
         """Its mesh size in ``case`` [m]."""
@@ -97,12 +100,26 @@ class Component:
         section, key = self.size_field.split(".")
         return dataclasses.replace(case, **{section: dataclasses.replace(getattr(case, section), **{key: size})})
 
+    def imported(self, case: Case) -> bool:
+        """Whether ``case`` gives this component as a mesh file (its section's ``mesh``)."""
+        return bool(getattr(getattr(case, self.name), "mesh", ""))
+
     def fe_inputs(self, case: Case) -> dict[str, Any]:
         """The case values its modes depend on (geometry, materials, mesh size, mode count,
-        boundary condition)."""
-        return {**{s: dataclasses.asdict(getattr(case, s)) for s in self.sections},
-                "mesh_size": self.size(case), "n_modes": self.n_modes(case),
-                "boundary": "free" if self.clamp is None else self.clamp}
+        boundary condition); for an imported mesh, the file's content (sha256), units and groups
+        instead of the geometry sections and the mesh size (a moved file keeps its modes)."""
+        if not self.imported(case):
+            plain = as_dict(case)  # JSON's types: what a cache entry's inputs read back as
+            sections = {s: plain[s] for s in self.sections}
+            return {**sections, "mesh_size": self.size(case), "n_modes": self.n_modes(case),
+                    "boundary": "free" if self.clamp is None else self.clamp}
+        from brakefe.fe.imported import file_sha256
+
+        section, plain = getattr(case, self.name), as_dict(case)
+        return {**{s: plain[s] for s in self.sections if s not in self.geometry},
+                "mesh_file": {"sha256": file_sha256(section.mesh), "units": section.units,
+                              "groups": section.groups.as_dict()},
+                "n_modes": self.n_modes(case), "boundary": "free" if self.clamp is None else self.clamp}
 
 
 def _build_drum(case: Case) -> "ComponentMesh":
@@ -118,7 +135,9 @@ def _build_shoe(case: Case) -> "ComponentMesh":
 
 
 def _every_shoe(case: Case) -> tuple[tuple[float, float], ...]:
-    z_mid = case.drum.ring_width / 2 + case.placement.axial_offset
+    from brakefe.fe.friction_geometry import friction_geometry
+
+    z_mid = friction_geometry(case).band_centre + case.placement.axial_offset
     return tuple((float(a), z_mid) for a in np.radians(case.placement.shoe_angles_deg))
 
 
@@ -126,12 +145,12 @@ def _every_shoe(case: Case) -> tuple[tuple[float, float], ...]:
 COMPONENTS: dict[str, Component] = {c.name: c for c in (
     Component("drum", ("drum", "drum_material"), {"drum": "drum_material"}, "clamp",
               "mesh.drum_size", "modal.drum_modes", ("drum.ring_thickness", "drum.cap_thickness"),
-              _build_drum, drum_volumes, drum_areas, _every_shoe, lambda case, nodes: {}),
+              _build_drum, drum_volumes, drum_areas, _every_shoe, lambda case, nodes: {}, ("drum",)),
     Component("shoe", ("shoe", "lining", "shoe_material", "lining_material"),
               {"steel": "shoe_material", "lining": "lining_material"}, None,
               "mesh.shoe_size", "modal.shoe_modes",
               ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe,
-              shoe_volumes, shoe_areas, lambda case: ((0.0, 0.0),), shoe_node_sets),
+              shoe_volumes, shoe_areas, lambda case: ((0.0, 0.0),), shoe_node_sets, ("shoe", "lining")),
 )}
 
 
@@ -151,8 +170,13 @@ def component(name: str) -> Component:
 
 def estimated_elements(case: Case, name: str) -> float:
     """The element count gmsh is expected to make for component ``name`` of ``case``
-    (ELEMENTS_PER_H3 x volume / size^3; the nominal meshes have 1.4-1.5 x this)."""
+    (ELEMENTS_PER_H3 x volume / size^3; the nominal meshes have 1.4-1.5 x this); an imported
+    mesh's own count."""
     c = component(name)
+    if c.imported(case):
+        from brakefe.fe.friction_geometry import imported_mesh
+
+        return float(imported_mesh(case, name).n_elements)
     return ELEMENTS_PER_H3 * sum(c.volumes(case).values()) / c.size(case) ** 3
 
 
@@ -167,6 +191,12 @@ def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
         Naming the field (``mesh.drum_size`` or ``mesh.shoe_size``) and the sizes allowed.
     """
     for c in (COMPONENTS.values() if names is None else map(component, names)):
+        if c.imported(case):  # its sizes are the file's: only its element count is bounded
+            count = estimated_elements(case, c.name)
+            if count > MAX_ELEMENTS:
+                raise CaseError(f"{c.name}.mesh = {getattr(case, c.name).mesh!r}: {count:,.0f} elements, more than "
+                                f"the limit of {MAX_ELEMENTS:,} (the whole-brake eigen-solve outgrows 24 GiB)")
+            continue
         size = c.size(case)
         wall, thickness = min(((w, float(field_value(case, w))) for w in c.walls), key=lambda kv: kv[1])
         volume = sum(c.volumes(case).values())

@@ -22,6 +22,7 @@ import numpy as np
 from numpy.polynomial import legendre
 
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.surface import cylindrical_rows, surface_interpolation
 from brakefe.params import Case
 
@@ -41,7 +42,8 @@ def footprint_patterns(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
         r_d [m], as a 0-d array.
     """
     m_t, m_z = case.modal.residual_theta_order, case.modal.residual_z_order
-    arc, width, radius = np.radians(case.lining.arc_deg), case.lining.width, case.drum.inner_radius
+    g = friction_geometry(case)
+    arc, width, radius = np.radians(g.arc_deg), g.width, g.radius
     xt, wt = legendre.leggauss(2 * m_t + 4)
     xz, wz = legendre.leggauss(2 * m_z + 4)
     tt, zz = np.meshgrid(xt, xz, indexing="ij")

@@ -37,7 +37,8 @@ __all__ = ["ComponentMesh", "MeshError", "mesh_component"]
 
 
 def mesh_component(case: Case, component: str) -> ComponentMesh:
-    """Mesh ``component`` (``"drum"`` or ``"shoe"``) of ``case`` at the case's mesh size.
+    """Mesh ``component`` (``"drum"`` or ``"shoe"``) of ``case`` at the case's mesh size, or read
+    it from the mesh file the case names (:mod:`brakefe.fe.imported`).
 
     gmsh runs in a child process: a call into gmsh cannot be interrupted from Python, so on
     Ctrl-C (KeyboardInterrupt) the child is killed at once and the interrupt goes on; gmsh's
@@ -48,8 +49,13 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
     """
     from brakefe.fe.components import check_mesh_sizes, component as describe
 
+    from brakefe.fe.friction_geometry import friction_geometry, imported_mesh
+
     described = describe(component)
     check_mesh_sizes(case, (component,))
+    if described.imported(case):  # read from its file (meshio: interruptible, no child needed)
+        friction_geometry(case)  # the friction surfaces fit, before any FE work
+        return imported_mesh(case, component)
     if in_process_only():
         return described.build(case)
     mesh = _in_child(described.build, case)

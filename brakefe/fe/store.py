@@ -36,6 +36,7 @@ from typing import Any, Callable, NamedTuple, TypeVar
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.components import component as describe
 from brakefe.fe.modal import ComponentModes
 from brakefe.atomic import atomic_savez, atomic_write_text
@@ -146,12 +147,13 @@ def residual_inputs(case: Case, component: str) -> dict[str, Any] | None:
     recomputes these vectors only (one factorisation), never the drum's modes."""
     if case.modal.residual_theta_order == 0 or case.modal.residual_z_order == 0:
         return None
+    g = friction_geometry(case)
     residual: dict[str, Any] = {
         "theta_order": case.modal.residual_theta_order,
         "z_order": case.modal.residual_z_order,
-        "lining_arc_deg": case.lining.arc_deg,
-        "lining_width": case.lining.width,
-        "radius": case.drum.inner_radius,
+        "lining_arc_deg": g.arc_deg,
+        "lining_width": g.width,
+        "radius": g.radius,
     }
     # where the loads act: for the drum every shoe's footprint, so the placement
     residual["footprints"] = [list(f) for f in describe(component).footprints(case)]

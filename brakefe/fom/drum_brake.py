@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.node_sets import BACKING_PAD_ANGLES
 from brakefe.fom.assembly import Assembly, CylinderPatch, Interface, Part, Spring, SpringEnd, Support
 from brakefe.params import Case
@@ -30,20 +31,22 @@ __all__ = ["drum_brake", "lining_surface"]
 
 
 def lining_surface(case: Case) -> CylinderPatch:
-    """The contact grid of one lining on the drum's inner cylinder, in its shoe's frame."""
-    return CylinderPatch(case.drum.inner_radius, float(np.radians(case.lining.arc_deg)), case.lining.width,
-                         case.contact.n_theta, case.contact.n_z)
+    """The contact grid of one lining on the drum's inner cylinder, in its shoe's frame (the
+    interface's geometry: :func:`brakefe.fe.friction_geometry.friction_geometry`)."""
+    g = friction_geometry(case)
+    return CylinderPatch(g.radius, g.arc, g.width, case.contact.n_theta, case.contact.n_z)
 
 
 def drum_brake(case: Case) -> Assembly:
     """The drum brake of ``case``: parts ``drum``, ``shoe1``, ``shoe2``, ...; interfaces
     ``lining1``, ...; supports ``hydraulic``, ``backing_z``, ``backing_theta``."""
     angles = np.radians(case.placement.shoe_angles_deg)
-    z_mid = case.drum.ring_width / 2 + case.placement.axial_offset
+    g = friction_geometry(case)
+    z_mid = g.band_centre + case.placement.axial_offset
     shoes = [Part(f"shoe{i + 1}", "shoe", float(a), z_mid) for i, a in enumerate(angles)]
     surface = lining_surface(case)
     interfaces = tuple(Interface(f"lining{i + 1}", "drum", s.name, surface, case.lining_material.youngs_modulus_r,
-                                 case.lining.thickness) for i, s in enumerate(shoes))
+                                 g.thickness) for i, s in enumerate(shoes))
     order = np.argsort(np.mod(angles, 2 * np.pi))
     hydraulic = tuple(Spring((SpringEnd(shoes[a].name, "rib_end_plus"), SpringEnd(shoes[b].name, "rib_end_minus")),
                              "chord") for a, b in zip(order, np.roll(order, -1)))

@@ -262,6 +262,25 @@ def _field(section: str, key: str):
     return next(f for f in dataclasses.fields(getattr(Case(), section)) if f.name == key)
 
 
+def _imported(summary: dict) -> dict | None:
+    """The components read from mesh files: the sections whose geometry fields their meshes
+    decide, and a paragraph naming the files and the friction interface fitted on them."""
+    case, interface = summary["case"], summary.get("interface") or {}
+    decided = {"drum": ("drum",), "shoe": ("shoe", "lining")}
+    files = [(c, case[c]["mesh"], case[c]["units"]) for c in decided if case.get(c, {}).get("mesh")]
+    if not files:
+        return None
+    sections = [s for c, _, _ in files for s in decided[c]]
+    named = "; ".join(f"{c} from {Path(f).name} ({u}; groups {', '.join(f'{k} = {v}' for k, v in case[c]['groups'])})"
+                      for c, f, u in files)
+    text = (f"<p>Imported meshes: {html.escape(named)}. The geometry fields of [{'], ['.join(sections)}] are not "
+            "used: the meshes decide them. The friction interface fitted on the meshes: radius "
+            f"{interface.get('radius', float('nan')) * 1e3:.4f} mm, lining arc {interface.get('arc_deg', float('nan')):.4f} deg, "
+            f"width {interface.get('width', float('nan')) * 1e3:.4f} mm, thickness "
+            f"{interface.get('thickness', float('nan')) * 1e3:.4f} mm.</p>")
+    return {"sections": sections, "text": text}
+
+
 def _glance(summary: dict, out: Path) -> list[str]:
     """Key inputs (units, ASSUMED marked), meshes and model, and the picture of the brake."""
     from brakefe.params import Case
@@ -276,6 +295,10 @@ def _glance(summary: dict, out: Path) -> list[str]:
         meta = _field(section, key).metadata
         rows.append([name, case[section][key], meta.get("unit") or "-", meta.get("doc", ""),
                      "ASSUMED" if "ASSUMED" in meta.get("doc", "") else ""])
+    imported = _imported(summary)
+    if imported:  # the fields an imported mesh decides are not used: shown as such
+        unused = {f"{s}.{k}" for s in imported["sections"] for k in case[s] if k not in ("mesh", "units", "groups")}
+        rows = [[r[0], "not used: from the mesh" if r[0] in unused else r[1], *r[2:]] for r in rows]
     comp = summary["components"]
     meshes = "; ".join(f"{n}: {c['n_nodes']:,} nodes, {c['n_elements']:,} tetra10, {c['n_dofs']:,} DOFs, "
                        f"{c['mass_kg']:.2f} kg" for n, c in comp.items())
@@ -285,6 +308,7 @@ def _glance(summary: dict, out: Path) -> list[str]:
              f"({summary['coupled']['n_modes']} coordinates); trusted frequencies {lo:.0f}-{hi:.0f} Hz. "
              f"{assumed} inputs are not given by the paper and ASSUMED (marked; all in the full case "
              "at the end).</p>",
+             *([imported["text"]] if imported else []),
              _table(["input", "value", "unit", "meaning", ""], rows, "inputs")]
     if summary.get("brake_picture"):
         parts.append(_img(out / summary["brake_picture"], "the brake as analysed",

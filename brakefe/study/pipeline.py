@@ -29,6 +29,7 @@ from brakefe.analysis.design import best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.atomic import atomic_write_text, results_folder
+from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fom.brake import brake_assembly
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
@@ -261,6 +262,7 @@ def _summary(case: Case, st: ModelStage, result: StabilityResult, checks: Checks
     return {
         "version": __version__,
         "case": as_dict(case),
+        "interface": friction_geometry(case).record(),
         "basis": st.basis,
         "components": st.components,
         "coupled": {

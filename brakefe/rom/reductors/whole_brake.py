@@ -38,6 +38,7 @@ import numpy as np
 
 from brakefe.affine import AffineOperator, Term, case_values
 from brakefe.fe.components import COMPONENTS
+from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import (
     cached,
@@ -170,7 +171,7 @@ def reference_inputs(case: Case) -> dict:
         "contact": dataclasses.asdict(case.contact), "placement": dataclasses.asdict(case.placement),
         "supports": dataclasses.asdict(case.supports),
         "lining_modulus_r": case.lining_material.youngs_modulus_r,
-        "lining_thickness": case.lining.thickness,
+        "lining_thickness": friction_geometry(case).thickness,
         "k": case.analysis.lining_stiffness_scale,
         "n_modes": case.analysis.full_order_modes,
     }

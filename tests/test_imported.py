@@ -1,0 +1,206 @@
+"""Component meshes read from other FE codes' files (brakefe.fe.imported) and the friction
+interface fitted on them (brakefe.fe.friction_geometry).
+
+Independent truths: the built meshes themselves (written by meshio in each format and read
+back), the case's tables (the fitted interface), and closed checks on bad files.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import meshio
+import numpy as np
+import pytest
+from conftest import ROM_CASE, coarse_mesh
+
+from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.friction_geometry import friction_geometry
+from brakefe.fe.imported import ImportedMeshError, MeshSource, read_component_mesh, write_component_mesh
+from brakefe.fe.store import modal_inputs
+from brakefe.params import CaseError, dumps_case, load_case, loads_case
+
+#: Each format's groups as the file holds them: named sets (Abaqus), tags (Nastran), names (gmsh).
+FORMATS = {".inp": "names", ".bdf": "tags", ".msh": "names", ".vtu": "tags"}
+ROLES = {"drum": ((None), ("clamp", "friction_surface")), "shoe": (("steel", "lining"), ("friction_surface",))}
+
+
+def _source(path, component, kind, units="mm"):
+    mesh = coarse_mesh(component)
+    volumes, surfaces = ROLES[component]
+    if kind == "names":
+        return MeshSource(path, units, None if volumes is None else {v: v for v in volumes}, {s: s for s in surfaces})
+    tag = {name: str(i) for i, name in enumerate([*mesh.regions, *mesh.surfaces], start=1)}
+    return MeshSource(path, units, None if volumes is None else {v: tag[v] for v in volumes},
+                      {s: tag[s] for s in surfaces})
+
+
+@pytest.mark.parametrize("component", ["drum", "shoe"])
+@pytest.mark.parametrize("suffix", list(FORMATS))
+def test_a_built_mesh_written_and_read_back_is_the_same_mesh(tmp_path, component, suffix):
+    """The coarse drum and shoe written in mm by meshio as Abaqus, Nastran, gmsh and VTK files and
+    read back: the same nodes (1e-15 m; Nastran's 11 significant digits: 1e-11 m), the same
+    tetra10 connectivity in the same node order, the same volume and surface groups."""
+    built = coarse_mesh(component)
+    path = write_component_mesh(built, tmp_path / f"{component}{suffix}", units="mm")
+    read = read_component_mesh(component, _source(path, component, FORMATS[suffix]))
+    assert np.abs(read.nodes - built.nodes).max() < (1e-11 if suffix == ".bdf" else 1e-15)
+    assert np.array_equal(read.elements, built.elements)
+    assert {k: v.tolist() for k, v in read.regions.items()} == {k: v.tolist() for k, v in built.regions.items()}
+    for name, faces in built.surfaces.items():
+        assert np.array_equal(np.unique(np.sort(read.surfaces[name][:, :3], axis=1), axis=0),
+                              np.unique(np.sort(faces[:, :3], axis=1), axis=0)), name
+        assert np.array_equal(np.unique(read.surfaces[name]), np.unique(faces)), name  # mid nodes too
+
+
+def _imported_case(tmp_path, drum_suffix=".inp", shoe_suffix=".bdf", base=ROM_CASE):
+    """``base`` with its coarse drum and shoe imported from files, written beside a case file
+    that names them by relative paths."""
+    write_component_mesh(coarse_mesh("drum"), tmp_path / f"drum{drum_suffix}", units="mm")
+    write_component_mesh(coarse_mesh("shoe"), tmp_path / f"shoe{shoe_suffix}", units="mm")
+    groups = {}
+    for component, suffix in (("drum", drum_suffix), ("shoe", shoe_suffix)):
+        s = _source(tmp_path, component, FORMATS[suffix])
+        g = {**(s.volumes or {}), **s.surfaces}
+        groups[component] = "{ " + ", ".join(f'{k} = "{v}"' for k, v in g.items()) + " }"
+    text = dumps_case(base)
+    for component, suffix in (("drum", drum_suffix), ("shoe", shoe_suffix)):
+        head, sep, rest = text.partition(f"[{component}]\n")
+        body, nxt, tail = rest.partition("\n\n")
+        body = (body.replace('mesh = ""', f'mesh = "{component}{suffix}"').replace('units = "m"', 'units = "mm"')
+                .replace("groups = {}", f"groups = {groups[component]}"))
+        text = head + sep + body + nxt + tail
+    (tmp_path / "case.toml").write_text(text)
+    return load_case(tmp_path / "case.toml")
+
+
+def test_the_interface_is_fitted_on_the_imported_meshes(tmp_path):
+    """A case whose drum (Abaqus) and shoe (Nastran) are files named relative to the case file:
+    the paths resolve against it, and the friction interface fitted on the meshes is the
+    tables' (radius, width, lining thickness, band centre to 5e-11 m, arc to 1e-8 deg: the
+    Nastran file's 11 significant digits); the cache key is the files' content, not their
+    place."""
+    case = _imported_case(tmp_path)
+    assert case.drum.mesh == str(tmp_path / "drum.inp")
+    fitted, tables = friction_geometry(case), friction_geometry(ROM_CASE)
+    assert fitted.fitted == ("drum", "shoe") and tables.fitted == ()
+    for name in ("radius", "width", "thickness", "band_centre"):
+        assert getattr(fitted, name) == pytest.approx(getattr(tables, name), rel=0, abs=5e-11), name
+    assert fitted.arc_deg == pytest.approx(tables.arc_deg, rel=0, abs=1e-8)
+    key = modal_inputs(case, "drum")
+    moved = tmp_path / "elsewhere"
+    moved.mkdir()
+    (moved / "drum.inp").write_bytes((tmp_path / "drum.inp").read_bytes())
+    text = (tmp_path / "case.toml").read_text().replace('mesh = "drum.inp"', 'mesh = "elsewhere/drum.inp"')
+    assert modal_inputs(loads_case(text, base=tmp_path), "drum") == key
+    assert "drum" not in key and "mesh_size" not in key  # the mesh decides the geometry and the sizes
+
+
+def test_a_first_order_mesh_is_made_quadratic_with_a_warning(tmp_path):
+    """tetra4 (the coarse drum's corners): mid-edge nodes added at the straight edges' midpoints,
+    shared between elements, with a warning that says the curved surfaces stay faceted."""
+    built = coarse_mesh("drum")
+    corners = np.unique(built.elements[:, :4])
+    renumber = np.full(built.n_nodes, -1)
+    renumber[corners] = np.arange(corners.size)
+    tri = np.vstack(list(built.surfaces.values()))[:, :3]
+    tags = np.concatenate([np.full(len(v), i) for i, v in enumerate(built.surfaces.values(), start=2)])
+    meshio.write(tmp_path / "drum4.vtu", meshio.Mesh(
+        built.nodes[corners] * 1e3, [("tetra", renumber[built.elements[:, :4]]), ("triangle", renumber[tri])],
+        cell_data={"cell_tags": [np.ones(built.n_elements, int), tags]}))
+    with pytest.warns(ImportWarning, match="first-order tetrahedra"):
+        mesh = read_component_mesh("drum", MeshSource(tmp_path / "drum4.vtu", "mm", None,
+                                                      {"clamp": "2", "friction_surface": "3"}))
+    assert mesh.n_elements == built.n_elements
+    edges = mesh.elements[:, [0, 1]]
+    np.testing.assert_allclose(mesh.nodes[mesh.elements[:, 4]], mesh.nodes[edges].mean(axis=1), atol=1e-15)
+    assert mesh.n_nodes == corners.size + np.unique(np.sort(mesh.elements[:, 4:], axis=None)).size
+
+
+def _write(path, points, cells, **sets):
+    meshio.write(path, meshio.Mesh(points, cells, **sets))
+    return path
+
+
+def test_bad_mesh_files_are_refused_naming_the_file_the_group_and_the_numbers(tmp_path):
+    """Before any FE work: a missing group (the file's groups listed), an empty one, mixed
+    orientation, a degenerate element, units that make the drum 344 m across, solid elements
+    other than tetrahedra; and in the case file a missing file, an unknown or a missing role."""
+    good = write_component_mesh(coarse_mesh("drum"), tmp_path / "drum.inp", units="mm")
+    ok = {"clamp": "clamp", "friction_surface": "friction_surface"}
+    with pytest.raises(ImportedMeshError, match=r"groups\.clamp = 'BOLTS': no such .*the file has: .*clamp"):
+        read_component_mesh("drum", MeshSource(good, "mm", None, {**ok, "clamp": "BOLTS"}))
+    with pytest.raises(ImportedMeshError, match=r"make the drum 344 m across"):
+        read_component_mesh("drum", MeshSource(good, "m", None, ok))
+    built = coarse_mesh("drum")
+    vtk = built.elements[:, [0, 1, 2, 3, 4, 5, 6, 7, 9, 8]]
+    flipped = vtk.copy()
+    flipped[7] = flipped[7][[0, 2, 1, 3, 6, 5, 4, 7, 9, 8]]
+    bad = _write(tmp_path / "inverted.vtu", built.nodes, [("tetra10", flipped)])
+    with pytest.raises(ImportedMeshError, match=r"1 of 7958 elements are inverted .* element 7"):
+        read_component_mesh("drum", MeshSource(bad, "m", None, {}))
+    flat = built.nodes.copy()
+    flat[built.elements[3, 3]] = flat[built.elements[3, :3]].mean(axis=0)
+    bad = _write(tmp_path / "flat.vtu", flat, [("tetra10", vtk)])
+    with pytest.raises(ImportedMeshError, match=r"degenerate element"):
+        read_component_mesh("drum", MeshSource(bad, "m", None, {}))
+    hexa = _write(tmp_path / "hex.vtu", np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1],
+                                                  [1, 1, 1], [0, 1, 1]], float) * 0.1,
+                  [("hexahedron", np.arange(8)[None, :])])
+    with pytest.raises(ImportedMeshError, match=r"no tetrahedra \(element types \['hexahedron'\]"):
+        read_component_mesh("drum", MeshSource(hexa, "m", None, {}))
+    surface_only = _write(tmp_path / "empty.inp", built.nodes * 1e3, [("tetra10", vtk)],
+                          point_sets={"clamp": np.array([0]), "rub": np.unique(built.surfaces["friction_surface"])})
+    with pytest.raises(ImportedMeshError, match=r"groups\.clamp = 'clamp': no boundary face of the solid lies in it"):
+        read_component_mesh("drum", MeshSource(surface_only, "mm", None, {"clamp": "clamp", "friction_surface": "rub"}))
+    text = dumps_case(ROM_CASE)
+    with pytest.raises(CaseError, match=r"drum\.mesh = .*nowhere\.inp.*: no such file"):
+        loads_case(text.replace('mesh = ""', 'mesh = "nowhere.inp"', 1), base=tmp_path)
+    drum = '[drum]\nmesh = "drum.inp"\nunits = "mm"\ngroups = { clamp = "c", rubbing = "r" }\n'
+    with pytest.raises(CaseError, match=r"drum\.groups = .*unknown roles \['rubbing'\]; missing roles "
+                                        r"\['friction_surface'\]"):
+        loads_case(drum, base=tmp_path)
+    with pytest.raises(CaseError, match=r"drum\.units = 'ft': must be one of"):
+        loads_case(drum.replace('"mm"', '"ft"'), base=tmp_path)
+
+
+def test_a_lining_that_does_not_sit_on_the_drum_is_refused(tmp_path):
+    """The imported shoe scaled by 1.01 about the drum axis: its friction face 1.6 mm off the
+    drum's radius (the tolerance is 1e-3 of it): refused by the first meshing, naming the file
+    and both radii; the imported shoe off +x: refused, naming its centre."""
+    from brakefe.fe.mesh import mesh_component
+
+    shoe = coarse_mesh("shoe")
+    big = ComponentMesh("shoe", shoe.nodes * [1.01, 1.01, 1.0], shoe.elements, shoe.regions, shoe.surfaces)
+    case = _imported_case(tmp_path)
+    write_component_mesh(big, tmp_path / "shoe.bdf", units="mm")
+    with pytest.raises(ImportedMeshError, match=r"shoe\.bdf: the lining's face is at radius 0\.1616 m, the drum's "
+                                                r"friction surface at 0\.16 m"):
+        mesh_component(case, "drum")
+    turned = ComponentMesh("shoe", shoe.nodes @ np.array([[0.0, 1, 0], [-1, 0, 0], [0, 0, 1]]), shoe.elements,
+                           shoe.regions, shoe.surfaces)
+    write_component_mesh(turned, tmp_path / "shoe.bdf", units="mm")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        with pytest.raises(ImportedMeshError, match=r"centred at 90 deg"):
+            mesh_component(case, "shoe")
+
+
+def test_the_nastran_drum_has_the_built_drums_modes(tmp_path):
+    """The coarse drum through Nastran's 11-digit fields (the lossiest format) and back: its 20
+    clamped modes' frequencies within 1e-10 of the built drum's, and each shape within 1e-7 of
+    the built modes' span (mass-weighted projection; the top doublet, cut at 20, left out)."""
+    from conftest import ROM_MODES, rom_modes
+
+    from brakefe.fe.elasticity import assemble
+    from brakefe.fe.modal import component_materials, component_modes
+
+    built = rom_modes("drum", ROM_MODES)
+    path = write_component_mesh(coarse_mesh("drum"), tmp_path / "drum.bdf", units="mm")
+    mesh = read_component_mesh("drum", _source(path, "drum", "tags"))
+    read = component_modes(mesh, component_materials(ROM_CASE, "drum"), ROM_MODES, clamp="clamp")
+    np.testing.assert_allclose(np.sqrt(read.omega2), np.sqrt(built.omega2), rtol=1e-10)
+    _, m = assemble(mesh, component_materials(ROM_CASE, "drum"))
+    projection = built.shapes.T @ (m @ read.shapes)
+    kept = 18
+    assert np.abs(np.linalg.norm(projection[:, :kept], axis=0) - 1).max() < 1e-7
