@@ -7,7 +7,7 @@ back), the case's tables (the fitted interface), and closed checks on bad files.
 
 from __future__ import annotations
 
-import warnings
+import re
 
 import meshio
 import numpy as np
@@ -164,26 +164,26 @@ def test_bad_mesh_files_are_refused_naming_the_file_the_group_and_the_numbers(tm
         loads_case(drum.replace('"mm"', '"ft"'), base=tmp_path)
 
 
-def test_a_lining_that_does_not_sit_on_the_drum_is_refused(tmp_path):
+def test_a_lining_that_does_not_sit_on_the_drum_is_refused(tmp_path, capsys):
     """The imported shoe scaled by 1.01 about the drum axis: its friction face 1.6 mm off the
-    drum's radius (the tolerance is 1e-3 of it): refused by the first meshing, naming the file
-    and both radii; the imported shoe off +x: refused, naming its centre."""
-    from brakefe.fe.mesh import mesh_component
+    drum's radius (the tolerance is 1e-3 of it): ``brakefe run`` refuses it before any FE work
+    (exit 2), naming the file and both radii; the imported shoe off +x: refused, naming its
+    centre."""
+    from brakefe.cli import main
 
     shoe = coarse_mesh("shoe")
     big = ComponentMesh("shoe", shoe.nodes * [1.01, 1.01, 1.0], shoe.elements, shoe.regions, shoe.surfaces)
-    case = _imported_case(tmp_path)
+    _imported_case(tmp_path)
     write_component_mesh(big, tmp_path / "shoe.bdf", units="mm")
-    with pytest.raises(ImportedMeshError, match=r"shoe\.bdf: the lining's face is at radius 0\.1616 m, the drum's "
-                                                r"friction surface at 0\.16 m"):
-        mesh_component(case, "drum")
+    assert main(["run", str(tmp_path / "case.toml"), "--out", str(tmp_path / "out")]) == 2
+    assert re.search(r"shoe\.bdf: the lining's face is at radius 0\.1616 m, the drum's friction surface at 0\.16 m",
+                     capsys.readouterr().err)
+    assert not (tmp_path / "out").exists()
     turned = ComponentMesh("shoe", shoe.nodes @ np.array([[0.0, 1, 0], [-1, 0, 0], [0, 0, 1]]), shoe.elements,
                            shoe.regions, shoe.surfaces)
     write_component_mesh(turned, tmp_path / "shoe.bdf", units="mm")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        with pytest.raises(ImportedMeshError, match=r"centred at 90 deg"):
-            mesh_component(case, "shoe")
+    with pytest.raises(ImportedMeshError, match=r"centred at 90 deg"):
+        friction_geometry(load_case(tmp_path / "case.toml"))
 
 
 def test_the_nastran_drum_has_the_built_drums_modes(tmp_path):

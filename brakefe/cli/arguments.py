@@ -120,11 +120,14 @@ def positive_int(text: str) -> int:
 
 
 def resolve_case(args: argparse.Namespace) -> Case:
-    """The case of the command line, every field checked (mesh sizes included), and its
-    ``--out`` checked, before any work."""
+    """The case of the command line, every field checked (mesh sizes included; imported meshes
+    read and their friction surfaces fitted), and its ``--out`` checked, before any FE work."""
+    from brakefe.fe.friction_geometry import friction_geometry
+
     case = Case() if args.case is None else load_case(args.case)
     case = with_overrides(case, args.overrides)
     check_mesh_sizes(case)
+    friction_geometry(case)
     if args.command != "mesh":
         check_results_folder(args.out, args.command)
     return case

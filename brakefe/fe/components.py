@@ -174,9 +174,9 @@ def estimated_elements(case: Case, name: str) -> float:
     mesh's own count."""
     c = component(name)
     if c.imported(case):
-        from brakefe.fe.friction_geometry import imported_mesh
+        from brakefe.fe.imported import mesh_source, read_cached
 
-        return float(imported_mesh(case, name).n_elements)
+        return float(read_cached(name, mesh_source(case, name)).n_elements)
     return ELEMENTS_PER_H3 * sum(c.volumes(case).values()) / c.size(case) ** 3
 
 

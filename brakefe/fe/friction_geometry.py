@@ -25,11 +25,11 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh
-from brakefe.fe.imported import ImportedMeshError, MeshSource, file_sha256, read_component_mesh
+from brakefe.fe.imported import ImportedMeshError, file_sha256
+from brakefe.fe.mesh import mesh_component, source_path
 from brakefe.params import Case
 
-__all__ = ["FrictionGeometry", "CylinderFit", "friction_geometry", "fit_cylinder", "imported_mesh", "mesh_source",
-           "RADIUS_TOL", "TILT_TOL"]
+__all__ = ["FrictionGeometry", "CylinderFit", "friction_geometry", "fit_cylinder", "RADIUS_TOL", "TILT_TOL"]
 
 #: Largest relative departure of a fitted friction surface from its cylinder, of its axis from
 #: the origin, and of the lining's radius from the drum's (0.16 mm on the paper's drum: the sag of
@@ -97,35 +97,6 @@ def fit_cylinder(points: np.ndarray) -> CylinderFit:
                        (float(z.min()), float(z.max())))
 
 
-def mesh_source(case: Case, name: str) -> MeshSource | None:
-    """Where component ``name``'s mesh file is (its case section's ``mesh``), or None if built.
-    The shoe's ``steel`` and ``lining`` roles are its volume groups."""
-    section = getattr(case, name, None)
-    if section is None or not getattr(section, "mesh", ""):
-        return None
-    groups = section.groups.as_dict()
-    volumes = {r: groups[r] for r in ("steel", "lining")} if name == "shoe" else None
-    surfaces = {r: g for r, g in groups.items() if r not in (volumes or {})}
-    return MeshSource(Path(section.mesh), section.units, volumes, surfaces)
-
-
-@functools.lru_cache(maxsize=8)
-def _read(name: str, path: str, sha256: str, units: str, volumes: tuple | None, surfaces: tuple) -> ComponentMesh:
-    return read_component_mesh(name, MeshSource(Path(path), units, None if volumes is None else dict(volumes),
-                                                dict(surfaces)))
-
-
-def imported_mesh(case: Case, name: str) -> ComponentMesh | None:
-    """Component ``name``'s mesh read from its file (once per process and file content), or
-    None if it is built."""
-    source = mesh_source(case, name)
-    if source is None:
-        return None
-    return _read(name, str(source.path), file_sha256(source.path), source.units,
-                 None if source.volumes is None else tuple(sorted(source.volumes.items())),
-                 tuple(sorted(source.surfaces.items())))
-
-
 @dataclass(frozen=True)
 class FrictionGeometry:
     """The friction interface of a case.
@@ -166,8 +137,7 @@ class FrictionGeometry:
 
 
 def _surface_fit(case: Case, name: str) -> tuple[CylinderFit, ComponentMesh, Path]:
-    mesh = imported_mesh(case, name)
-    path = mesh_source(case, name).path
+    mesh, path = mesh_component(case, name), source_path(case, name)
     faces = mesh.surfaces["friction_surface"]
     fit = fit_cylinder(mesh.nodes[np.unique(faces)])
     tol = RADIUS_TOL * fit.radius
@@ -185,14 +155,14 @@ def _imported_geometry(case: Case, contents: tuple[str, ...]) -> FrictionGeometr
     radius, band, arc, width, thickness = (case.drum.inner_radius, case.drum.ring_width / 2,
                                            case.lining.arc_deg, case.lining.width, case.lining.thickness)
     fitted = []
-    if case.drum.mesh:
+    if source_path(case, "drum"):
         drum, _, _ = _surface_fit(case, "drum")
         radius, band = drum.radius, 0.5 * (drum.z[0] + drum.z[1])
         band_width = drum.z[1] - drum.z[0]
         fitted.append("drum")
     else:
         band_width = case.drum.ring_width
-    if case.shoe.mesh:
+    if source_path(case, "shoe"):
         shoe, mesh, path = _surface_fit(case, "shoe")
         tol = RADIUS_TOL * shoe.radius
         centre = 0.5 * (shoe.angles[0] + shoe.angles[1]) + shoe.mean_angle
@@ -212,7 +182,7 @@ def _imported_geometry(case: Case, contents: tuple[str, ...]) -> FrictionGeometr
         fitted.append("shoe")
     else:
         outer, shoe_arc, path = case.shoe.table_outer_radius + case.lining.thickness, math.radians(case.shoe.arc_deg), None
-    where = path or mesh_source(case, "drum").path
+    where = path or source_path(case, "drum")
     if abs(outer - radius) > RADIUS_TOL * radius:
         raise ImportedMeshError(
             f"{where}: the lining's face is at radius {outer:.6g} m, the drum's friction surface at {radius:.6g} m: "
@@ -238,8 +208,8 @@ def friction_geometry(case: Case) -> FrictionGeometry:
     ImportedMeshError
         An imported mesh whose friction surface or lining does not fit (module docstring).
     """
-    if not (case.drum.mesh or case.shoe.mesh):
+    files = [source_path(case, n) for n in ("drum", "shoe")]
+    if not any(files):
         return FrictionGeometry(case.drum.inner_radius, case.lining.arc_deg, case.lining.width,
                                 case.lining.thickness, case.drum.ring_width / 2)
-    return _imported_geometry(case, tuple(file_sha256(getattr(case, n).mesh) for n in ("drum", "shoe")
-                                          if getattr(case, n).mesh))
+    return _imported_geometry(case, tuple(file_sha256(f) for f in files if f))

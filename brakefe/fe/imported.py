@@ -24,6 +24,7 @@ and units that make the component smaller than 1 cm or larger than 10 m.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import warnings
 from dataclasses import dataclass
@@ -33,10 +34,10 @@ import numpy as np
 
 from brakefe.atomic import atomic_path
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
-from brakefe.params import UNITS
+from brakefe.params import UNITS, Case
 
-__all__ = ["ImportedMeshError", "UNITS", "SOLID", "MeshSource", "read_component_mesh", "write_component_mesh",
-           "file_sha256", "boundary_faces"]
+__all__ = ["ImportedMeshError", "UNITS", "SOLID", "MeshSource", "mesh_source", "read_component_mesh", "read_cached",
+           "write_component_mesh", "file_sha256", "boundary_faces"]
 
 #: The solid element types read (meshio names).
 SOLID = ("tetra10", "tetra")
@@ -75,6 +76,31 @@ class MeshSource:
     units: str
     volumes: dict | None
     surfaces: dict
+
+
+def mesh_source(case: Case, name: str, key: str = "mesh") -> MeshSource | None:
+    """Where component ``name``'s file is (its case section's ``key``: ``mesh`` or ``cad``), or
+    None if it has none. The shoe's ``steel`` and ``lining`` roles are its volume groups."""
+    section = getattr(case, name, None)
+    if section is None or not getattr(section, key, ""):
+        return None
+    groups = section.groups.as_dict()
+    volumes = {r: groups[r] for r in ("steel", "lining")} if name == "shoe" else None
+    surfaces = {r: g for r, g in groups.items() if r not in (volumes or {})}
+    return MeshSource(Path(getattr(section, key)), section.units, volumes, surfaces)
+
+
+@functools.lru_cache(maxsize=8)
+def _read_once(name: str, path: str, sha256: str, units: str, volumes: tuple | None, surfaces: tuple) -> ComponentMesh:
+    return read_component_mesh(name, MeshSource(Path(path), units, None if volumes is None else dict(volumes),
+                                                dict(surfaces)))
+
+
+def read_cached(name: str, source: MeshSource) -> ComponentMesh:
+    """:func:`read_component_mesh`, once per process and file content (its sha256)."""
+    return _read_once(name, str(source.path), file_sha256(source.path), source.units,
+                 None if source.volumes is None else tuple(sorted(source.volumes.items())),
+                 tuple(sorted(source.surfaces.items())))
 
 
 def file_sha256(path: str | Path) -> str:

@@ -26,13 +26,14 @@ from __future__ import annotations
 
 import multiprocessing
 import signal
+from pathlib import Path
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.parallel import in_process_only
 from brakefe.params import Case
 
 #: ComponentMesh and MeshError live in :mod:`brakefe.fe.component_mesh` (a leaf, so that the
 #: builders and every stage can import them without this entry point); named here too, as before.
-__all__ = ["ComponentMesh", "MeshError", "mesh_component"]
+__all__ = ["ComponentMesh", "MeshError", "mesh_component", "source_path"]
 
 
 
@@ -49,18 +50,26 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
     """
     from brakefe.fe.components import check_mesh_sizes, component as describe
 
-    from brakefe.fe.friction_geometry import friction_geometry, imported_mesh
+    from brakefe.fe.imported import mesh_source, read_cached
 
     described = describe(component)
     check_mesh_sizes(case, (component,))
-    if described.imported(case):  # read from its file (meshio: interruptible, no child needed)
-        friction_geometry(case)  # the friction surfaces fit, before any FE work
-        return imported_mesh(case, component)
+    source = mesh_source(case, component)
+    if source is not None:  # read from its file (meshio: interruptible, no child needed)
+        return read_cached(component, source)
     if in_process_only():
         return described.build(case)
     mesh = _in_child(described.build, case)
     # unpickled arrays are writeable again: rebuild to freeze them
     return ComponentMesh(mesh.name, mesh.nodes, mesh.elements, mesh.regions, mesh.surfaces)
+
+
+def source_path(case: Case, component: str) -> Path | None:
+    """The file ``component`` of ``case`` is made from (its section's ``mesh`` or ``cad``), or
+    None if it is built from the case's tables."""
+    section = getattr(case, component, None)
+    name = next((getattr(section, k) for k in ("mesh", "cad") if getattr(section, k, "")), "")
+    return Path(name) if name else None
 
 
 def _child_main(conn, fn, args) -> None:
