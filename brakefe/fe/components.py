@@ -64,8 +64,9 @@ class Component:
         ``f(case) -> {group: value}`` (mesh checks, the element-count bound).
     footprints
         Where the lining footprints lie on its friction surface, in its own frame:
-        ``f(case) -> ((angle [rad], axial centre [m]), ...)`` (the interface loads of its
-        residual-flexibility vectors; a shoe sees its own at (0, 0), the drum every shoe's).
+        ``f(case, band_centre) -> ((angle [rad], axial centre [m]), ...)``, ``band_centre`` the z
+        of the drum's friction band [m] (the interface loads of its residual-flexibility
+        vectors; a shoe sees its own at (0, 0), the drum every shoe's).
     node_sets
         Its named node sets, where supports act: ``f(case, nodes) -> {name: node indices}``
         (nodes in its own frame; :mod:`brakefe.fe.node_sets`).
@@ -83,7 +84,7 @@ class Component:
     build: Callable[[Case], "ComponentMesh"]
     volumes: Callable[[Case], dict]
     areas: Callable[[Case], dict]
-    footprints: Callable[[Case], tuple]
+    footprints: Callable[[Case, float], tuple]
     node_sets: Callable[[Case, np.ndarray], dict]
     geometry: tuple[str, ...] = ()
 
@@ -134,10 +135,8 @@ def _build_shoe(case: Case) -> "ComponentMesh":
     return build_shoe_mesh(case.shoe, case.lining, case.mesh.shoe_size)
 
 
-def _every_shoe(case: Case) -> tuple[tuple[float, float], ...]:
-    from brakefe.fe.friction_geometry import friction_geometry
-
-    z_mid = friction_geometry(case).band_centre + case.placement.axial_offset
+def _every_shoe(case: Case, band_centre: float) -> tuple[tuple[float, float], ...]:
+    z_mid = band_centre + case.placement.axial_offset
     return tuple((float(a), z_mid) for a in np.radians(case.placement.shoe_angles_deg))
 
 
@@ -150,7 +149,7 @@ COMPONENTS: dict[str, Component] = {c.name: c for c in (
               {"steel": "shoe_material", "lining": "lining_material"}, None,
               "mesh.shoe_size", "modal.shoe_modes",
               ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe,
-              shoe_volumes, shoe_areas, lambda case: ((0.0, 0.0),), shoe_node_sets, ("shoe", "lining")),
+              shoe_volumes, shoe_areas, lambda case, band_centre: ((0.0, 0.0),), shoe_node_sets, ("shoe", "lining")),
 )}
 
 

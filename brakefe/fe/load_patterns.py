@@ -73,7 +73,7 @@ def interface_loads(case: Case, component: str, mesh: ComponentMesh) -> list[np.
     if case.modal.residual_theta_order == 0 or case.modal.residual_z_order == 0:
         return []
     theta, z, weights, radius = footprint_patterns(case)
-    places = describe(component).footprints(case)
+    places = describe(component).footprints(case, friction_geometry(case).band_centre)
     each = [_footprint_loads(mesh, a + theta, z_mid + z, float(radius), weights) for a, z_mid in places]
     if len(places) == 2 and np.isclose(np.mod(places[1][0] - places[0][0], 2 * np.pi), np.pi):
         return [each[0] + each[1], each[0] - each[1]]

@@ -156,7 +156,7 @@ def residual_inputs(case: Case, component: str) -> dict[str, Any] | None:
         "radius": g.radius,
     }
     # where the loads act: for the drum every shoe's footprint, so the placement
-    residual["footprints"] = [list(f) for f in describe(component).footprints(case)]
+    residual["footprints"] = [list(f) for f in describe(component).footprints(case, g.band_centre)]
     return {"format": FORMAT_VERSION, "component": component,
             "modes_key": modal_key(modal_inputs(case, component)), "residual": residual,
             "software": software()}
