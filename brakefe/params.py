@@ -191,17 +191,27 @@ def _kind_name(default: Any) -> str:
 # sections
 
 
-def _check_imported(section: str, mesh: str, units: str, groups: Groups, roles: tuple[str, ...]) -> None:
-    """The fields of a component given as a mesh file: the file exists, its units are known, its
-    groups name exactly the component's roles; without a file, no units or groups."""
-    if not mesh:
+#: The CAD files a component may be meshed from.
+CAD_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".brep")
+
+
+def _check_imported(section: str, mesh: str, cad: str, units: str, groups: Groups, roles: tuple[str, ...]) -> None:
+    """The fields of a component given as a mesh or a CAD file: one of them, the file exists,
+    its units are known, its groups name exactly the component's roles; without a file, no
+    groups."""
+    if mesh and cad:
+        raise CaseError(f"{section}.mesh = {mesh!r} and {section}.cad = {cad!r}: give one of them")
+    key, name = ("mesh", mesh) if mesh else ("cad", cad)
+    if not name:
         if groups:
-            raise CaseError(f"{section}.groups = {dict(groups)!r}: only with {section}.mesh (the mesh file whose "
-                            "groups they name)")
+            raise CaseError(f"{section}.groups = {dict(groups)!r}: only with {section}.mesh or {section}.cad (the "
+                            "file whose groups they name)")
         return
-    if not Path(mesh).is_file():
-        raise CaseError(f"{section}.mesh = {mesh!r}: no such file (a relative path is taken from the case "
+    if not Path(name).is_file():
+        raise CaseError(f"{section}.{key} = {name!r}: no such file (a relative path is taken from the case "
                         "file's folder)")
+    if cad and Path(cad).suffix.lower() not in CAD_SUFFIXES:
+        raise CaseError(f"{section}.cad = {cad!r}: a CAD file is one of {', '.join(CAD_SUFFIXES)}")
     if units not in UNITS:
         raise CaseError(f"{section}.units = {units!r}: must be one of {', '.join(map(repr, UNITS))}")
     given = dict(groups)
@@ -210,7 +220,7 @@ def _check_imported(section: str, mesh: str, units: str, groups: Groups, roles: 
     if unknown or missing:
         raise CaseError(f"{section}.groups = {given!r}: " + (f"unknown roles {unknown}; " if unknown else "")
                         + (f"missing roles {missing}; " if missing else "")
-                        + f"a {section} mesh names the groups of {', '.join(roles)}")
+                        + f"a {section} file names the groups of {', '.join(roles)}")
 
 
 @dataclass(frozen=True)
@@ -241,8 +251,11 @@ class DrumGeometry(_Section):
     )
     mesh: str = _param("", None, "", "a mesh file of the drum instead of the builder (meshio: .inp, .bdf, .msh, "
                                      ".vtu, .med; drum axis z, friction surface inside the ring); empty: built")
-    units: str = _param("m", None, "", "length unit of the mesh file (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names in the mesh file: clamp, friction_surface")
+    cad: str = _param("", None, "", "a CAD file of the drum (STEP, IGES, BREP) meshed at mesh.drum_size instead of "
+                                    "the builder's geometry; empty: built")
+    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: clamp, "
+                                                "friction_surface")
 
     #: The roles an imported drum mesh names.
     ROLES = ("clamp", "friction_surface")
@@ -253,9 +266,9 @@ class DrumGeometry(_Section):
         return self.inner_radius + self.ring_thickness
 
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.units, self.groups, self.ROLES)
-        if self.mesh:
-            return  # the mesh decides the geometry
+        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES)
+        if self.mesh or self.cad:
+            return  # the file decides the geometry
         if self.cap_inner_radius >= self.cap_outer_radius:
             raise CaseError(
                 f"drum.cap_inner_radius = {self.cap_inner_radius!r} [m]: must be smaller than "
@@ -316,8 +329,10 @@ class ShoeGeometry(_Section):
     )
     mesh: str = _param("", None, "", "a mesh file of the shoe with its lining instead of the builder, in the "
                                      "frame brakefe mesh --component shoe writes; empty: built")
-    units: str = _param("m", None, "", "length unit of the mesh file (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names in the mesh file: steel, lining, "
+    cad: str = _param("", None, "", "a CAD file of the shoe and its lining (STEP, IGES, BREP) meshed at "
+                                    "mesh.shoe_size, in the same frame; empty: built")
+    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: steel, lining, "
                                                 "friction_surface")
 
     #: The roles an imported shoe mesh names.
@@ -329,9 +344,9 @@ class ShoeGeometry(_Section):
         return self.table_outer_radius - self.table_thickness - self.rib_height
 
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.units, self.groups, self.ROLES)
-        if self.mesh:
-            return  # the mesh decides the geometry
+        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES)
+        if self.mesh or self.cad:
+            return  # the file decides the geometry
         if self.rib_width > self.table_width:
             raise CaseError(
                 f"shoe.rib_width = {self.rib_width!r} [m]: must not exceed "
@@ -710,7 +725,8 @@ class Case:
                 "are supported"
             )
         # what a mesh decides is checked on the mesh (brakefe.fe.friction_geometry)
-        built_shoe, built = not shoe.mesh, not (drum.mesh or shoe.mesh)
+        built_shoe = not (shoe.mesh or shoe.cad)
+        built = built_shoe and not (drum.mesh or drum.cad)
         if built_shoe and lining.arc_deg > shoe.arc_deg:
             raise CaseError(
                 f"lining.arc_deg = {lining.arc_deg!r} [deg]: must not exceed "
@@ -772,13 +788,13 @@ def _suggest(word: str, choices: Any) -> str:
     return f" (did you mean {close[0]!r}?)" if close else f"; allowed: {', '.join(sorted(choices))}"
 
 
-#: The sections whose ``mesh`` file a case may name.
+#: The sections whose ``mesh`` or ``cad`` file a case may name.
 MESH_SECTIONS = ("drum", "shoe")
 
 
 def loads_case(text: str, source: str = "<string>", base: str | os.PathLike[str] | None = None) -> Case:
     """Parse a case from TOML text. Missing keys take the nominal defaults; a relative ``mesh``
-    path is taken from the folder ``base`` (the case file's; default: the working folder) and
+    or ``cad`` path is taken from the folder ``base`` (the case file's; default: the working folder) and
     kept absolute."""
     try:
         data = tomllib.loads(text)
@@ -786,8 +802,9 @@ def loads_case(text: str, source: str = "<string>", base: str | os.PathLike[str]
         raise CaseError(f"{source}: TOML syntax error: {exc}") from None
     for name in MESH_SECTIONS:
         table = data.get(name)
-        if isinstance(table, dict) and isinstance(table.get("mesh"), str) and table["mesh"]:
-            table["mesh"] = str((Path(base or ".") / table["mesh"]).resolve())
+        for key in ("mesh", "cad"):
+            if isinstance(table, dict) and isinstance(table.get(key), str) and table[key]:
+                table[key] = str((Path(base or ".") / table[key]).resolve())
     try:
         return _from_mapping(data, source)
     except CaseError as exc:

@@ -37,7 +37,7 @@ def test_mesh_command_writes_vtu_for_a_case_file(tmp_path):
     [
         (["--set", "drum.bolt_hole_count=0"], "drum.bolt_hole_count = 0: must be an integer >= 1"),
         (["--set", "drum.bolt_hole_cont=4"], "did you mean 'bolt_hole_count'"),
-        (["--out", "x.stl"], "extension must be one of .msh, .vtu, .inp, .bdf"),
+        (["--out", "x.stl"], "extension must be one of .msh, .vtu, .inp, .bdf, .step, .brep"),
         (["missing.toml"], "cannot read case file"),
     ],
 )
@@ -129,7 +129,7 @@ BAD_INPUTS = [
     (["convergence", "--coupled", "--sizes", "1,0.01"], "mesh.drum_size = 0.0001 [m]: about"),
     (["cea", "missing.npz"], "unreadable reduced model"),
     (["cea", "a_file"], "unreadable reduced model"),
-    (["mesh", "--component", "drum", "--out", "others"], "extension must be one of .msh, .vtu, .inp, .bdf"),
+    (["mesh", "--component", "drum", "--out", "others"], "extension must be one of .msh, .vtu, .inp, .bdf, .step, .brep"),
     (["mesh", "--component", "drum", "--out", "a_file/drum.msh"], "cannot write in"),
     (["run", "--set", "placement.shoe_angles_deg=[0, 90]"], "the shoes overlap"),
     (["run", "--set", "damping.drum_modal_ratio=1.5"], "damping.drum_modal_ratio = 1.5: must lie in [0, 1)"),

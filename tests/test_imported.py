@@ -204,3 +204,78 @@ def test_the_nastran_drum_has_the_built_drums_modes(tmp_path):
     projection = built.shapes.T @ (m @ read.shapes)
     kept = 18
     assert np.abs(np.linalg.norm(projection[:, :kept], axis=0) - 1).max() < 1e-7
+
+
+def _cad_case(tmp_path, base=ROM_CASE, drum_groups=None, shoe_groups=None):
+    """``base`` with its drum and shoe meshed from STEP files of their built geometry (written by
+    gmsh), their roles by rule."""
+    from brakefe.fe.builders import write_cad
+
+    write_cad(base, "drum", tmp_path / "drum.step")
+    write_cad(base, "shoe", tmp_path / "shoe.step")
+    drum = drum_groups or '{ clamp = "cylinder:0.008", friction_surface = "cylinder:0.16" }'
+    shoe = shoe_groups or ('{ steel = "box:0.04,-0.15,-0.052,0.15,0.15,0.052", '
+                           'lining = "box:0.07,-0.15,-0.051,0.161,0.15,0.051", friction_surface = "cylinder:0.16" }')
+    text = dumps_case(base)
+    for section, groups in (("drum", drum), ("shoe", shoe)):
+        head, sep, rest = text.partition(f"[{section}]\n")
+        body, nxt, tail = rest.partition("\n\n")
+        body = "\n".join(f'cad = "{section}.step"' if line.startswith("cad = ") else
+                         f"groups = {groups}" if line.startswith("groups = ") else line for line in body.split("\n"))
+        text = head + sep + body + nxt + tail
+    (tmp_path / "case.toml").write_text(text)
+    return load_case(tmp_path / "case.toml")
+
+
+def test_step_files_are_meshed_with_their_roles_found_by_rule(tmp_path):
+    """The built drum and shoe written as STEP by gmsh (in mm: the file's unit is read) and meshed
+    from it at the case's sizes: the bolt holes and the friction surfaces found by
+    cylinder:R, steel and lining by box; the meshed volumes within 1e-4 of the analytic solids,
+    the fitted interface the tables' (1e-9 m, 1e-9 deg); the cache key is the file's content
+    and the mesh size."""
+    from brakefe.fe.measure import drum_volumes, mesh_volumes, shoe_volumes
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.fe.skfem_adapter import to_skfem
+
+    case = _cad_case(tmp_path)
+    assert "ISO-10303-21" in (tmp_path / "drum.step").read_text()[:40]
+    drum, shoe = mesh_component(case, "drum"), mesh_component(case, "shoe")
+    assert set(drum.surfaces) == {"clamp", "friction_surface"} and set(shoe.regions) == {"steel", "lining"}
+    holes = np.unique(drum.surfaces["clamp"])
+    r = np.hypot(*drum.nodes[holes, :2].T)
+    assert np.all(np.abs(r - case.drum.bolt_hole_pitch_radius) <= case.drum.bolt_hole_diameter / 2 + 1e-9)
+    for mesh, exact in ((drum, drum_volumes(ROM_CASE)), (shoe, shoe_volumes(ROM_CASE))):
+        measured = mesh_volumes(to_skfem(mesh))
+        for group, volume in exact.items():
+            assert measured[group] == pytest.approx(volume, rel=1e-4), group
+    fitted, tables = friction_geometry(case), friction_geometry(ROM_CASE)
+    for name in ("radius", "width", "thickness", "band_centre"):
+        assert getattr(fitted, name) == pytest.approx(getattr(tables, name), rel=0, abs=1e-9), name
+    assert fitted.arc_deg == pytest.approx(tables.arc_deg, rel=0, abs=1e-9)
+    key = modal_inputs(case, "drum")
+    assert "cad_file" in key and key["mesh_size"] == ROM_CASE.mesh.drum_size and "drum" not in key
+
+
+def test_bad_cad_input_is_refused_naming_the_rule_and_the_file(tmp_path):
+    """A rule that selects nothing (the file's entities listed), a malformed rule, solids in no
+    volume role, a mesh and a CAD file at once, a CAD file of another kind."""
+    from brakefe.fe.mesh import mesh_component
+
+    case = _cad_case(tmp_path, drum_groups='{ clamp = "cylinder:0.009", friction_surface = "cylinder:0.16" }')
+    with pytest.raises(ImportedMeshError, match=r"drum\.step: groups\.clamp = 'cylinder:0\.009' selects no surface"):
+        mesh_component(case, "drum")
+    case = _cad_case(tmp_path, drum_groups='{ clamp = "box:1,2", friction_surface = "cylinder:0.16" }')
+    with pytest.raises(ImportedMeshError, match=r"expected cylinder:R or box:X0,Y0,Z0,X1,Y1,Z1"):
+        mesh_component(case, "drum")
+    case = _cad_case(tmp_path, shoe_groups='{ steel = "box:0,0,0,0,0,0", lining = "box:0.07,-0.15,-0.051,0.161,0.15,'
+                                           '0.051", friction_surface = "cylinder:0.16" }')
+    with pytest.raises(ImportedMeshError, match=r"groups\.steel = 'box:0,0,0,0,0,0' selects no solid \(the file's "
+                                                r"solids: \d+ "):
+        mesh_component(case, "shoe")
+    (tmp_path / "drum.igs").write_text("x")
+    base = '[drum]\ngroups = { clamp = "c", friction_surface = "f" }\n'
+    with pytest.raises(CaseError, match=r"drum\.mesh = .* and drum\.cad = .*: give one of them"):
+        loads_case(base + 'mesh = "drum.step"\ncad = "drum.step"\n', base=tmp_path)
+    (tmp_path / "drum.stl").write_text("x")
+    with pytest.raises(CaseError, match=r"drum\.cad = .*drum\.stl.*: a CAD file is one of \.step"):
+        loads_case(base + 'cad = "drum.stl"\n', base=tmp_path)

@@ -1,5 +1,6 @@
 """``brakefe mesh``: mesh one component and write it (.msh with its physical groups, .vtu, or another
-FE code's format -- Abaqus .inp, Nastran .bdf -- with its groups, as brakefe reads it back)."""
+FE code's format -- Abaqus .inp, Nastran .bdf -- with its groups, as brakefe reads it back), or
+write its built geometry as CAD (.step, .brep)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,8 @@ from brakefe.fe.components import COMPONENTS
 from brakefe.atomic import OutputError, unwritable_parent
 from brakefe.params import UNITS
 
-#: The files it writes.
-SUFFIXES = (".msh", ".vtu", ".inp", ".bdf")
+#: The files it writes: meshes, and the built geometry as CAD.
+SUFFIXES = (".msh", ".vtu", ".inp", ".bdf", ".step", ".brep")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -32,6 +33,13 @@ def main(args: argparse.Namespace) -> int:
     if parent is not None:
         raise OutputError(f"--out {str(out)!r}: cannot write in {str(parent)!r} (permission denied)")
     start = time.perf_counter()
+    if out.suffix.lower() in (".step", ".brep"):  # the built geometry, to edit in a CAD program
+        from brakefe.fe.builders import write_cad
+
+        write_cad(case, args.component, out)
+        unit = "a STEP states its unit" if out.suffix.lower() == ".step" else "in metres"
+        print(f"{args.component}: wrote the built geometry to {out} ({unit}) in {time.perf_counter() - start:.1f} s")
+        return 0
     mesh = mesh_component(case, args.component)
     if out.suffix.lower() in (".msh", ".vtu"):
         write_mesh(mesh, out)
@@ -50,13 +58,15 @@ def main(args: argparse.Namespace) -> int:
 
 def add_parser(sub) -> None:
     """Add the command to the subparsers ``sub``."""
-    mesh = sub.add_parser("mesh", help="mesh the drum or the shoe and write .msh, .vtu, .inp or .bdf")
+    mesh = sub.add_parser("mesh", help="mesh the drum or the shoe and write .msh, .vtu, .inp or .bdf (or its "
+                                       "geometry as .step, .brep)")
     case_arguments(mesh)
     mesh.add_argument("--component", choices=tuple(COMPONENTS), required=True)
     mesh.add_argument(
         "--out", type=Path, default=None,
         help="output file: .msh (gmsh 4.1 with physical groups), .vtu, .inp (Abaqus: groups as *NSET/*ELSET) or "
-             ".bdf (Nastran: volume groups as property IDs 1.., surface groups after them); default COMPONENT.msh",
+             ".bdf (Nastran: volume groups as property IDs 1.., surface groups after them), or the built geometry "
+             "as CAD: .step, .brep; default COMPONENT.msh",
     )
     mesh.add_argument("--units", choices=tuple(UNITS), default="m", help=".inp, .bdf: length unit (default m)")
     mesh.set_defaults(run=main)

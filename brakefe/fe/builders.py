@@ -4,17 +4,23 @@ gmsh into second-order tetrahedra with their physical groups (frames and groups:
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+from pathlib import Path
+from typing import Iterator
 
 import numpy as np
 
 from brakefe.fe.gmsh_io import (
     _add_physical, _extract, _on_cylinder, _set_mesh_options, _surface_points, _surfaces_where, gmsh_session,
 )
+from brakefe.atomic import atomic_path
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
-from brakefe.params import DrumGeometry, LiningGeometry, ShoeGeometry
+from brakefe.params import Case, DrumGeometry, LiningGeometry, ShoeGeometry
 
-__all__ = ["build_drum_mesh", "build_shoe_mesh", "build_ring_mesh", "build_box_mesh"]
+__all__ = ["build_drum_mesh", "build_shoe_mesh", "build_ring_mesh", "build_box_mesh", "write_cad"]
 
 
 def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
@@ -41,18 +47,8 @@ def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
     with gmsh_session("drum") as gmsh:
         occ = gmsh.model.occ
         rd, wd, hc = drum.inner_radius, drum.ring_width, drum.cap_thickness
-        ring = occ.cut(
-            [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, drum.outer_radius))],
-            [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, rd))],
-        )[0]
-        holes = [(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_inner_radius))]
+        body = _drum_solid(occ, drum)
         centres = _bolt_hole_centres(drum)
-        for cx, cy in centres:
-            holes.append((3, occ.addCylinder(cx, cy, -hc, 0, 0, hc, drum.bolt_hole_diameter / 2)))
-        cap = occ.cut([(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_outer_radius))], holes)[0]
-        body, _ = occ.fuse(ring, cap)
-        if len(body) != 1:
-            raise MeshError(f"drum: ring and cap did not fuse into one solid ({len(body)} solids)")
         if symmetric:
             # keep theta in [cut, cut + pi], the cut midway between two bolt holes
             cut = math.radians(drum.bolt_hole_phase_deg) + math.pi / drum.bolt_hole_count
@@ -75,6 +71,69 @@ def build_drum_mesh(drum: DrumGeometry, size: float) -> ComponentMesh:
         gmsh.model.mesh.generate(3)
         mesh = _extract(gmsh, "drum")
     return _half_turn_copy(mesh) if symmetric else mesh
+
+
+def _drum_solid(occ: object, drum: DrumGeometry) -> list:
+    """The drum (ring fused to the cap with its bolt holes) as OCC volume dim-tags."""
+    rd, wd, hc = drum.inner_radius, drum.ring_width, drum.cap_thickness
+    ring = occ.cut(  # type: ignore[attr-defined]
+        [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, drum.outer_radius))],  # type: ignore[attr-defined]
+        [(3, occ.addCylinder(0, 0, 0, 0, 0, wd, rd))],  # type: ignore[attr-defined]
+    )[0]
+    holes = [(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_inner_radius))]  # type: ignore[attr-defined]
+    for cx, cy in _bolt_hole_centres(drum):
+        holes.append((3, occ.addCylinder(cx, cy, -hc, 0, 0, hc, drum.bolt_hole_diameter / 2)))  # type: ignore[attr-defined]
+    cap = occ.cut([(3, occ.addCylinder(0, 0, -hc, 0, 0, hc, drum.cap_outer_radius))], holes)[0]  # type: ignore[attr-defined]
+    body, _ = occ.fuse(ring, cap)  # type: ignore[attr-defined]
+    if len(body) != 1:
+        raise MeshError(f"drum: ring and cap did not fuse into one solid ({len(body)} solids)")
+    return body
+
+
+def _shoe_solids(occ: object, shoe: ShoeGeometry, lining: LiningGeometry) -> tuple[list, list, list]:
+    """The shoe's table, rib and lining as OCC volume dim-tags (not yet fragmented)."""
+    r_table = shoe.table_outer_radius
+    r_rib = r_table - shoe.table_thickness
+    table = _sector(occ, r_rib, r_table, -shoe.table_width / 2, shoe.table_width, shoe.arc_deg)
+    rib = _sector(occ, shoe.rib_inner_radius, r_rib, -shoe.rib_width / 2, shoe.rib_width, shoe.arc_deg)
+    pad = _sector(occ, r_table, r_table + lining.thickness, -lining.width / 2, lining.width, lining.arc_deg)
+    return table, rib, pad
+
+
+def write_cad(case: Case, component: str, path: str | os.PathLike[str]) -> Path:
+    """The built ``component``'s solid(s) as a CAD file (STEP or BREP, by extension: gmsh's
+    OpenCASCADE writer; STEP in metres), in the frame :func:`build_drum_mesh` /
+    :func:`build_shoe_mesh` mesh it (the shoe's steel and lining as two solids, fragmented so
+    that they share their interface). Written atomically; returns the path."""
+    path = Path(path)
+    with gmsh_session(component) as gmsh:
+        occ = gmsh.model.occ
+        if component == "drum":
+            _drum_solid(occ, case.drum)
+        else:
+            table, rib, pad = _shoe_solids(occ, case.shoe, case.lining)
+            steel, _ = occ.fuse(table, rib)
+            occ.fragment(steel + pad, [])
+        occ.synchronize()
+        gmsh.option.setString("Geometry.OCCTargetUnit", "M")
+        with atomic_path(path) as tmp, _quiet_stdout():
+            gmsh.write(str(tmp))
+    return path
+
+
+@contextlib.contextmanager
+def _quiet_stdout() -> Iterator[None]:
+    """The process' standard output (file descriptor 1) silenced: OpenCASCADE's STEP writer prints
+    its transfer statistics there, past gmsh's own verbosity."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as null:
+            os.dup2(null.fileno(), 1)
+            yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
 
 
 def _periodic_cut_faces(gmsh: object, cut: float) -> None:
@@ -167,23 +226,12 @@ def build_shoe_mesh(shoe: ShoeGeometry, lining: LiningGeometry, size: float) -> 
     """
     with gmsh_session("shoe") as gmsh:
         occ = gmsh.model.occ
-        r_table = shoe.table_outer_radius
-        r_rib = r_table - shoe.table_thickness
-        table = _sector(
-            occ, r_rib, r_table, -shoe.table_width / 2, shoe.table_width, shoe.arc_deg
-        )
-        rib = _sector(
-            occ, shoe.rib_inner_radius, r_rib, -shoe.rib_width / 2, shoe.rib_width, shoe.arc_deg
-        )
-        pad = _sector(
-            occ, r_table, r_table + lining.thickness, -lining.width / 2, lining.width,
-            lining.arc_deg,
-        )
+        table, rib, pad = _shoe_solids(occ, shoe, lining)
         _, parts = occ.fragment(table + rib + pad, [])
         occ.synchronize()
         steel = [tag for _, tag in parts[0] + parts[1]]
         lining_volumes = [tag for _, tag in parts[2]]
-        r_out = r_table + lining.thickness
+        r_out = shoe.table_outer_radius + lining.thickness
         friction = _surfaces_where(
             gmsh,
             lambda p: _on_cylinder(p, (0.0, 0.0), r_out, (-lining.width / 2, lining.width / 2)),

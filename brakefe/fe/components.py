@@ -105,22 +105,26 @@ class Component:
         """Whether ``case`` gives this component as a mesh file (its section's ``mesh``)."""
         return bool(getattr(getattr(case, self.name), "mesh", ""))
 
+    def from_cad(self, case: Case) -> bool:
+        """Whether ``case`` gives this component as a CAD file (its section's ``cad``)."""
+        return bool(getattr(getattr(case, self.name), "cad", ""))
+
     def fe_inputs(self, case: Case) -> dict[str, Any]:
         """The case values its modes depend on (geometry, materials, mesh size, mode count,
         boundary condition); for an imported mesh, the file's content (sha256), units and groups
         instead of the geometry sections and the mesh size (a moved file keeps its modes)."""
-        if not self.imported(case):
-            plain = as_dict(case)  # JSON's types: what a cache entry's inputs read back as
-            sections = {s: plain[s] for s in self.sections}
-            return {**sections, "mesh_size": self.size(case), "n_modes": self.n_modes(case),
-                    "boundary": "free" if self.clamp is None else self.clamp}
+        plain = as_dict(case)  # JSON's types: what a cache entry's inputs read back as
+        boundary = {"n_modes": self.n_modes(case), "boundary": "free" if self.clamp is None else self.clamp}
+        if not (self.imported(case) or self.from_cad(case)):
+            return {**{s: plain[s] for s in self.sections}, "mesh_size": self.size(case), **boundary}
         from brakefe.fe.imported import file_sha256
 
-        section, plain = getattr(case, self.name), as_dict(case)
-        return {**{s: plain[s] for s in self.sections if s not in self.geometry},
-                "mesh_file": {"sha256": file_sha256(section.mesh), "units": section.units,
-                              "groups": section.groups.as_dict()},
-                "n_modes": self.n_modes(case), "boundary": "free" if self.clamp is None else self.clamp}
+        section = getattr(case, self.name)
+        key = "mesh" if self.imported(case) else "cad"
+        inputs = {**{s: plain[s] for s in self.sections if s not in self.geometry},
+                  f"{key}_file": {"sha256": file_sha256(getattr(section, key)), "units": section.units,
+                                  "groups": section.groups.as_dict()}, **boundary}
+        return inputs if key == "mesh" else {**inputs, "mesh_size": self.size(case)}
 
 
 def _build_drum(case: Case) -> "ComponentMesh":
@@ -176,6 +180,11 @@ def estimated_elements(case: Case, name: str) -> float:
         from brakefe.fe.imported import mesh_source, read_cached
 
         return float(read_cached(name, mesh_source(case, name)).n_elements)
+    if c.from_cad(case):
+        from brakefe.fe.cad import cad_volume
+        from brakefe.fe.imported import mesh_source
+
+        return ELEMENTS_PER_H3 * cad_volume(mesh_source(case, name, "cad")) / c.size(case) ** 3
     return ELEMENTS_PER_H3 * sum(c.volumes(case).values()) / c.size(case) ** 3
 
 
@@ -195,6 +204,12 @@ def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
             if count > MAX_ELEMENTS:
                 raise CaseError(f"{c.name}.mesh = {getattr(case, c.name).mesh!r}: {count:,.0f} elements, more than "
                                 f"the limit of {MAX_ELEMENTS:,} (the whole-brake eigen-solve outgrows 24 GiB)")
+            continue
+        if c.from_cad(case):  # its walls are the CAD's: the element count bounds the mesh size
+            count = estimated_elements(case, c.name)
+            if count > MAX_ELEMENTS:
+                raise CaseError(f"{c.size_field} = {c.size(case)!r} [m]: about {count:,.0f} elements of "
+                                f"{c.name}.cad, more than the limit of {MAX_ELEMENTS:,}: a coarser size")
             continue
         size = c.size(case)
         wall, thickness = min(((w, float(field_value(case, w))) for w in c.walls), key=lambda kv: kv[1])

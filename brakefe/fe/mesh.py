@@ -24,6 +24,7 @@ boundaries); connectivity is stored in gmsh's node order.
 
 from __future__ import annotations
 
+import functools
 import multiprocessing
 import signal
 from pathlib import Path
@@ -38,8 +39,9 @@ __all__ = ["ComponentMesh", "MeshError", "mesh_component", "source_path"]
 
 
 def mesh_component(case: Case, component: str) -> ComponentMesh:
-    """Mesh ``component`` (``"drum"`` or ``"shoe"``) of ``case`` at the case's mesh size, or read
-    it from the mesh file the case names (:mod:`brakefe.fe.imported`).
+    """Mesh ``component`` (``"drum"`` or ``"shoe"``) of ``case`` at the case's mesh size (from its
+    tables, or from the CAD file the case names: :mod:`brakefe.fe.cad`), or read it from the mesh
+    file the case names (:mod:`brakefe.fe.imported`).
 
     gmsh runs in a child process: a call into gmsh cannot be interrupted from Python, so on
     Ctrl-C (KeyboardInterrupt) the child is killed at once and the interrupt goes on; gmsh's
@@ -50,17 +52,36 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
     """
     from brakefe.fe.components import check_mesh_sizes, component as describe
 
-    from brakefe.fe.imported import mesh_source, read_cached
+    from brakefe.fe.imported import file_sha256, mesh_source, read_cached
 
     described = describe(component)
     check_mesh_sizes(case, (component,))
     source = mesh_source(case, component)
     if source is not None:  # read from its file (meshio: interruptible, no child needed)
         return read_cached(component, source)
+    cad = mesh_source(case, component, "cad")
+    if cad is not None:
+        return _cad_once(component, str(cad.path), file_sha256(cad.path), cad.units,
+                         None if cad.volumes is None else tuple(sorted(cad.volumes.items())),
+                         tuple(sorted(cad.surfaces.items())), described.size(case))
     if in_process_only():
         return described.build(case)
     mesh = _in_child(described.build, case)
     # unpickled arrays are writeable again: rebuild to freeze them
+    return ComponentMesh(mesh.name, mesh.nodes, mesh.elements, mesh.regions, mesh.surfaces)
+
+
+@functools.lru_cache(maxsize=4)
+def _cad_once(component: str, path: str, sha256: str, units: str, volumes: tuple | None, surfaces: tuple,
+              size: float) -> ComponentMesh:
+    """A CAD file meshed once per process, file content and size (gmsh in a child, as the builders)."""
+    from brakefe.fe.cad import mesh_cad
+    from brakefe.fe.components import ELEMENTS_PER_H3, MAX_ELEMENTS
+    from brakefe.fe.imported import MeshSource
+
+    source = MeshSource(Path(path), units, None if volumes is None else dict(volumes), dict(surfaces))
+    args = (component, source, size, MAX_ELEMENTS, ELEMENTS_PER_H3)
+    mesh = mesh_cad(*args) if in_process_only() else _in_child(mesh_cad, *args)
     return ComponentMesh(mesh.name, mesh.nodes, mesh.elements, mesh.regions, mesh.surfaces)
 
 

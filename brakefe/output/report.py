@@ -267,14 +267,15 @@ def _imported(summary: dict) -> dict | None:
     decide, and a paragraph naming the files and the friction interface fitted on them."""
     case, interface = summary["case"], summary.get("interface") or {}
     decided = {"drum": ("drum",), "shoe": ("shoe", "lining")}
-    files = [(c, case[c]["mesh"], case[c]["units"]) for c in decided if case.get(c, {}).get("mesh")]
+    files = [(c, case[c].get("mesh") or case[c].get("cad"), case[c]["units"]) for c in decided
+             if case.get(c, {}).get("mesh") or case.get(c, {}).get("cad")]
     if not files:
         return None
     sections = [s for c, _, _ in files for s in decided[c]]
     named = "; ".join(f"{c} from {Path(f).name} ({u}; groups {', '.join(f'{k} = {v}' for k, v in case[c]['groups'])})"
                       for c, f, u in files)
-    text = (f"<p>Imported meshes: {html.escape(named)}. The geometry fields of [{'], ['.join(sections)}] are not "
-            "used: the meshes decide them. The friction interface fitted on the meshes: radius "
+    text = (f"<p>Imported meshes or CAD: {html.escape(named)}. The geometry fields of [{'], ['.join(sections)}] are "
+            "not used: the files decide them. The friction interface fitted on the meshes: radius "
             f"{interface.get('radius', float('nan')) * 1e3:.4f} mm, lining arc {interface.get('arc_deg', float('nan')):.4f} deg, "
             f"width {interface.get('width', float('nan')) * 1e3:.4f} mm, thickness "
             f"{interface.get('thickness', float('nan')) * 1e3:.4f} mm.</p>")
@@ -297,7 +298,7 @@ def _glance(summary: dict, out: Path) -> list[str]:
                      "ASSUMED" if "ASSUMED" in meta.get("doc", "") else ""])
     imported = _imported(summary)
     if imported:  # the fields an imported mesh decides are not used: shown as such
-        unused = {f"{s}.{k}" for s in imported["sections"] for k in case[s] if k not in ("mesh", "units", "groups")}
+        unused = {f"{s}.{k}" for s in imported["sections"] for k in case[s] if k not in ("mesh", "cad", "units", "groups")}
         rows = [[r[0], "not used: from the mesh" if r[0] in unused else r[1], *r[2:]] for r in rows]
     comp = summary["components"]
     meshes = "; ".join(f"{n}: {c['n_nodes']:,} nodes, {c['n_elements']:,} tetra10, {c['n_dofs']:,} DOFs, "
