@@ -81,6 +81,10 @@ def _ratio(value: float) -> str | None:
     return None if 0.0 <= value < 1.0 else "must lie in [0, 1)"
 
 
+def _acute(value: float) -> str | None:
+    return None if 0.0 < value < 90.0 else "must be in (0, 90)"
+
+
 def _poisson(value: float) -> str | None:
     return None if -1.0 < value < 0.5 else "must lie in (-1, 0.5)"
 
@@ -368,6 +372,33 @@ class LiningGeometry(_Section):
     arc_deg: float = _param(120.0, _open_angle, "deg", "arc length of lining gamma_lin (Table 1)")
     width: float = _param(0.1, _positive, "m", "width of lining w_lin (Table 1)")
     thickness: float = _param(0.011, _positive, "m", "thickness of lining h_lin (Table 1)")
+    chamfer_length: float = _param(0.0, _nonnegative, "m", "chamfer at both ends of the lining, along its friction "
+                                                          "face (0: none); not in contact, and cut from the FE lining")
+    chamfer_angle_deg: float = _param(25.0, _acute, "deg", "angle of the chamfer to the friction face (its depth at "
+                                                            "the end: chamfer_length x tan(angle))")
+    slot_width: float = _param(0.0, _nonnegative, "m", "width of a slot across the lining, through its thickness, "
+                                                      "radial sides, along the friction face (0: none)")
+    slot_angle_deg: float = _param(0.0, None, "deg", "angle of the slot's centre from the lining's centre")
+    modulus_map: str = _param("", None, "", "factor on the lining modulus across the interface, an expression in "
+                                           "theta [rad, from the lining centre] and z [m, from its mid-plane], e.g. "
+                                           "1 - 0.3 * (theta / 1.047)**2 (a worn lining); empty: uniform")
+
+    def _check_section(self) -> None:
+        depth = self.chamfer_length * math.tan(math.radians(self.chamfer_angle_deg))
+        if depth > self.thickness:
+            raise CaseError(f"lining.chamfer_length = {self.chamfer_length!r} [m] at lining.chamfer_angle_deg = "
+                            f"{self.chamfer_angle_deg!r}: {depth:.4g} m deep, more than lining.thickness = "
+                            f"{self.thickness!r}; allowed chamfer_length <= {self.thickness / math.tan(math.radians(self.chamfer_angle_deg)):.4g} m")
+        if self.modulus_map:
+            from brakefe.expressions import Expression
+
+            try:
+                names = Expression(self.modulus_map).parameters
+            except ValueError as exc:
+                raise CaseError(f"lining.modulus_map = {self.modulus_map!r}: {exc}") from None
+            if set(names) - {"theta", "z"}:
+                raise CaseError(f"lining.modulus_map = {self.modulus_map!r}: uses {sorted(set(names) - {'theta', 'z'})}; "
+                                "only theta [rad] and z [m] are allowed")
 
 
 @dataclass(frozen=True)
@@ -738,6 +769,16 @@ class Case:
                 f"shoe.table_width = {shoe.table_width!r}"
             )
         outer = shoe.table_outer_radius + lining.thickness
+        face = drum.inner_radius * math.radians(lining.arc_deg)  # the lining's length along its face
+        slot_edge = abs(drum.inner_radius * math.radians(lining.slot_angle_deg)) + lining.slot_width / 2
+        if built_shoe and 2 * lining.chamfer_length + lining.slot_width >= face:
+            raise CaseError(f"lining.chamfer_length = {lining.chamfer_length!r} and lining.slot_width = "
+                            f"{lining.slot_width!r} [m]: they leave no friction face on the lining ({face:.4g} m "
+                            "long)")
+        if built_shoe and lining.slot_width and slot_edge > face / 2 - lining.chamfer_length:
+            raise CaseError(f"lining.slot_angle_deg = {lining.slot_angle_deg!r}: the slot ({lining.slot_width!r} m wide) "
+                            f"leaves the lining's face or enters a chamfer (allowed |angle| <= "
+                            f"{math.degrees((face / 2 - lining.chamfer_length - lining.slot_width / 2) / drum.inner_radius):.4g} deg)")
         if built and abs(outer - drum.inner_radius) > GEOMETRY_TOL:
             what = "a gap to" if outer < drum.inner_radius else "an overlap with"
             raise CaseError(

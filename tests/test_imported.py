@@ -279,3 +279,27 @@ def test_bad_cad_input_is_refused_naming_the_rule_and_the_file(tmp_path):
     (tmp_path / "drum.stl").write_text("x")
     with pytest.raises(CaseError, match=r"drum\.cad = .*drum\.stl.*: a CAD file is one of \.step"):
         loads_case(base + 'cad = "drum.stl"\n', base=tmp_path)
+
+
+@pytest.mark.slow
+def test_a_cad_drum_has_the_built_drums_modes_within_the_mesh_error(tmp_path):
+    """The coarse drum meshed from its STEP (a mesh of its own, not the built one's half-turn
+    copy): each of its 20 clamped frequencies differs from the built mesh's by less than the
+    built mesh changes them under one refinement (0.03 -> 0.02 m), i.e. within the mesh error."""
+    from conftest import ROM_MODES, rom_modes
+
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.fe.modal import component_materials, component_modes
+    from brakefe.params import with_overrides
+
+    case = _cad_case(tmp_path)
+    materials = component_materials(ROM_CASE, "drum")
+    cad = component_modes(mesh_component(case, "drum"), materials, ROM_MODES, clamp="clamp")
+    built = rom_modes("drum", ROM_MODES)
+    coarser = component_modes(mesh_component(with_overrides(ROM_CASE, ["mesh.drum_size=0.03"]), "drum"), materials,
+                              ROM_MODES, clamp="clamp")
+    f_cad, f_built, f_coarse = (np.sqrt(m.omega2) for m in (cad, built, coarser))
+    difference = np.abs(f_cad / f_built - 1)
+    refinement = np.abs(f_coarse / f_built - 1)
+    assert difference.max() < refinement.max() and np.median(difference) < np.median(refinement), \
+        (difference.max(), refinement.max())

@@ -91,13 +91,49 @@ def _drum_solid(occ: object, drum: DrumGeometry) -> list:
 
 
 def _shoe_solids(occ: object, shoe: ShoeGeometry, lining: LiningGeometry) -> tuple[list, list, list]:
-    """The shoe's table, rib and lining as OCC volume dim-tags (not yet fragmented)."""
+    """The shoe's table, rib and lining as OCC volume dim-tags (not yet fragmented), the lining
+    with its chamfers and slot cut away."""
     r_table = shoe.table_outer_radius
     r_rib = r_table - shoe.table_thickness
+    r_out = r_table + lining.thickness
     table = _sector(occ, r_rib, r_table, -shoe.table_width / 2, shoe.table_width, shoe.arc_deg)
     rib = _sector(occ, shoe.rib_inner_radius, r_rib, -shoe.rib_width / 2, shoe.rib_width, shoe.arc_deg)
-    pad = _sector(occ, r_table, r_table + lining.thickness, -lining.width / 2, lining.width, lining.arc_deg)
+    pad = _sector(occ, r_table, r_out, -lining.width / 2, lining.width, lining.arc_deg)
+    cuts = []
+    if lining.chamfer_length > 0:
+        depth = lining.chamfer_length * math.tan(math.radians(lining.chamfer_angle_deg))
+        for side in (1.0, -1.0):
+            cuts.append(_chamfer_prism(occ, r_out, depth, side * math.radians(lining.arc_deg) / 2,
+                                       -side * lining.chamfer_length / r_out, lining.width))
+    if lining.slot_width > 0:
+        arc = math.degrees(lining.slot_width / r_out)
+        margin = 1e-3 * lining.thickness
+        slot = _sector(occ, r_table - margin, r_out + margin, -lining.width, 2 * lining.width, arc)
+        occ.rotate(slot, 0, 0, 0, 0, 0, 1, math.radians(lining.slot_angle_deg))  # type: ignore[attr-defined]
+        cuts.append(slot)
+    if cuts:
+        pad = occ.cut(pad, [c for cut in cuts for c in cut])[0]  # type: ignore[attr-defined]
     return table, rib, pad
+
+
+def _chamfer_prism(occ: object, r_out: float, depth: float, end: float, back: float, width: float) -> list:
+    """The prism a chamfer cuts from a lining: beyond the chord from the friction face at angle
+    ``end + back`` [rad] to the end face ``end`` at depth ``depth`` [m], over the lining's width
+    (with a margin)."""
+    p1 = r_out * np.array([math.cos(end + back), math.sin(end + back)])
+    p2 = (r_out - depth) * np.array([math.cos(end), math.sin(end)])
+    u = (p2 - p1) / np.linalg.norm(p2 - p1)
+    corner = r_out * np.array([math.cos(end), math.sin(end)])
+    n = np.array([-u[1], u[0]])
+    n = n if np.dot(corner - p1, n) > 0 else -n  # toward the corner the chamfer removes
+    eps, big = 1e-3 * np.linalg.norm(p2 - p1), 2 * (depth + np.linalg.norm(p2 - p1))
+    quad = [p1 - eps * u, p2 + eps * u, p2 + eps * u + big * n, p1 - eps * u + big * n]
+    z0 = -width
+    points = [occ.addPoint(x, y, z0) for x, y in quad]  # type: ignore[attr-defined]
+    lines = [occ.addLine(points[i], points[(i + 1) % 4]) for i in range(4)]  # type: ignore[attr-defined]
+    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])  # type: ignore[attr-defined]
+    out = occ.extrude([(2, face)], 0, 0, 2 * width)  # type: ignore[attr-defined]
+    return [d for d in out if d[0] == 3]
 
 
 def write_cad(case: Case, component: str, path: str | os.PathLike[str]) -> Path:
@@ -229,8 +265,9 @@ def build_shoe_mesh(shoe: ShoeGeometry, lining: LiningGeometry, size: float) -> 
         table, rib, pad = _shoe_solids(occ, shoe, lining)
         _, parts = occ.fragment(table + rib + pad, [])
         occ.synchronize()
-        steel = [tag for _, tag in parts[0] + parts[1]]
-        lining_volumes = [tag for _, tag in parts[2]]
+        n_steel = len(table) + len(rib)  # a slot leaves the lining in pieces
+        steel = [tag for part in parts[:n_steel] for _, tag in part]
+        lining_volumes = [tag for part in parts[n_steel:] for _, tag in part]
         r_out = shoe.table_outer_radius + lining.thickness
         friction = _surfaces_where(
             gmsh,

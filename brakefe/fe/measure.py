@@ -40,16 +40,20 @@ def drum_volumes(case: Case) -> dict[str, float]:
 
 
 def shoe_volumes(case: Case) -> dict[str, float]:
-    """Exact volumes [m^3] of the shoe's steel (table + rib) and lining."""
+    """Exact volumes [m^3] of the shoe's steel (table + rib) and lining (less its chamfers and
+    slot)."""
     s, lin = case.shoe, case.lining
     r_rib = s.table_outer_radius - s.table_thickness
     sector = math.radians(s.arc_deg) / (2 * math.pi)
     table = sector * _annulus(r_rib, s.table_outer_radius) * s.table_width
     rib = sector * _annulus(s.rib_inner_radius, r_rib) * s.rib_width
-    pad = (
-        math.radians(lin.arc_deg) / (2 * math.pi)
-        * _annulus(s.table_outer_radius, s.table_outer_radius + lin.thickness) * lin.width
-    )
+    r_out = s.table_outer_radius + lin.thickness
+    pad = math.radians(lin.arc_deg) / (2 * math.pi) * _annulus(s.table_outer_radius, r_out) * lin.width
+    if lin.chamfer_length > 0:  # per end: the sector to the chord, less the triangle under it
+        angle, depth = lin.chamfer_length / r_out, lin.chamfer_length * math.tan(math.radians(lin.chamfer_angle_deg))
+        pad -= 2 * lin.width * 0.5 * (r_out ** 2 * angle - r_out * (r_out - depth) * math.sin(angle))
+    if lin.slot_width > 0:  # radial sides, through the thickness
+        pad -= (lin.slot_width / r_out) / (2 * math.pi) * _annulus(s.table_outer_radius, r_out) * lin.width
     return {"steel": table + rib, "lining": pad}
 
 

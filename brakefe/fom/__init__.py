@@ -28,6 +28,7 @@ from brakefe.lazy import lazy_exports
 _EXPORTS = {
     "Part": "assembly",
     "CylinderPatch": "assembly",
+    "LiningProfile": "assembly",
     "Interface": "assembly",
     "SpringEnd": "assembly",
     "Spring": "assembly",

@@ -22,7 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Part", "CylinderPatch", "Interface", "SpringEnd", "Spring", "Support", "Assembly", "rotation_z",
+from brakefe.expressions import Expression
+
+__all__ = ["Part", "LiningProfile", "CylinderPatch", "Interface", "SpringEnd", "Spring", "Support", "Assembly", "rotation_z",
            "SPRING_DIRECTIONS"]
 
 #: How a spring's direction is given: ``chord`` (two ends: from the first end's centroid to the
@@ -71,6 +73,37 @@ class Part:
 
 
 @dataclass(frozen=True)
+class LiningProfile:
+    """Where a lining touches the rotor and how stiffly, over its patch.
+
+    Attributes
+    ----------
+    chamfer
+        Angle [rad] at each end of the patch that a chamfer takes out of contact.
+    slot_centre, slot_arc
+        Centre angle [rad] (from the patch's centre) and angular width [rad] of a slot out of
+        contact (0: none).
+    modulus
+        Factor on the lining modulus as a function of the angle ``theta`` [rad] from the patch's
+        centre and the axial position ``z`` [m] from its mid-plane (None: uniform).
+    """
+
+    chamfer: float = 0.0
+    slot_centre: float = 0.0
+    slot_arc: float = 0.0
+    modulus: Expression | None = None
+
+    def gaps(self, arc: float) -> list[tuple[float, float]]:
+        """The angle intervals out of contact, from the patch's centre [rad]."""
+        out = []
+        if self.chamfer > 0:
+            out += [(-arc / 2, -arc / 2 + self.chamfer), (arc / 2 - self.chamfer, arc / 2)]
+        if self.slot_arc > 0:
+            out.append((self.slot_centre - self.slot_arc / 2, self.slot_centre + self.slot_arc / 2))
+        return out
+
+
+@dataclass(frozen=True)
 class CylinderPatch:
     """A patch of the cylinder r = ``radius`` in a part's own frame: angles ``centre +- arc/2``,
     axial positions ``z_centre +- width/2``, divided into ``n_theta x n_z`` contact elements.
@@ -87,6 +120,9 @@ class CylinderPatch:
         Contact elements along the arc and across the width.
     centre, z_centre
         Centre angle [rad] and axial centre [m] in the part's frame.
+    profile
+        Chamfers, slot and modulus map of the lining on it (None: uniform, in contact
+        everywhere).
     """
 
     radius: float
@@ -96,15 +132,39 @@ class CylinderPatch:
     n_z: int
     centre: float = 0.0
     z_centre: float = 0.0
+    profile: LiningProfile | None = None
 
-    def elements(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Centroid angles [rad] and axial positions [m] (each (n_theta n_z,), theta-major) in the
-        part's frame, and the element areas [m^2]."""
+    def elements(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The contact elements in the part's frame (theta-major): centroid angles [rad] and axial
+        positions [m], areas [m^2] and modulus factors. An element that a chamfer or a slot takes
+        out of contact in part has the area and the centroid of its part in contact; one taken
+        out wholly is left out."""
         dt, dz = self.arc / self.n_theta, self.width / self.n_z
-        t = -self.arc / 2 + dt * (np.arange(self.n_theta) + 0.5)
+        lo = -self.arc / 2 + dt * np.arange(self.n_theta)
+        cover, mid = np.full(self.n_theta, dt), lo + dt / 2
+        if self.profile is not None and self.profile.gaps(self.arc):
+            cover, mid = _covered(lo, lo + dt, self.profile.gaps(self.arc))
         z = -self.width / 2 + dz * (np.arange(self.n_z) + 0.5)
-        tt, zz = np.meshgrid(t, z, indexing="ij")
-        return self.centre + tt.ravel(), self.z_centre + zz.ravel(), np.full(tt.size, self.radius * dt * dz)
+        keep = cover > 1e-12 * dt
+        tt, zz = np.meshgrid(mid[keep], z, indexing="ij")
+        area = np.repeat(self.radius * cover[keep] * dz, self.n_z)
+        factor = np.ones(tt.size)
+        if self.profile is not None and self.profile.modulus is not None:
+            factor = self.profile.modulus.array({"theta": tt.ravel(), "z": zz.ravel()}, (tt.size,))
+        return self.centre + tt.ravel(), self.z_centre + zz.ravel(), area, factor
+
+
+def _covered(lo: np.ndarray, hi: np.ndarray, gaps: list[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """Of each interval [lo, hi], the length outside the ``gaps`` and that part's midpoint (its
+    centroid along the arc; the interval's midpoint where nothing is left)."""
+    length, moment = hi - lo, 0.5 * (hi ** 2 - lo ** 2)
+    for a, b in gaps:
+        s, e = np.maximum(lo, a), np.minimum(hi, b)
+        cut = e > s
+        length = length - np.where(cut, e - s, 0.0)
+        moment = moment - np.where(cut, 0.5 * (e ** 2 - s ** 2), 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.maximum(length, 0.0), np.where(length > 0, moment / np.where(length > 0, length, 1.0), 0.5 * (lo + hi))
 
 
 @dataclass(frozen=True)

@@ -97,8 +97,10 @@ class ContactGrid:
 
 
 def contact_grid(assembly: Assembly) -> ContactGrid:
-    """The uniform contact grid of every interface of ``assembly`` (its lining's modulus and
-    thickness on every element), interface by interface.
+    """The contact grid of every interface of ``assembly`` (its lining's modulus, times its
+    modulus map, and thickness on every element; no element where a chamfer or a slot takes
+    the lining out of contact: :meth:`~brakefe.fom.assembly.CylinderPatch.elements`), interface
+    by interface.
 
     Raises
     ------
@@ -111,14 +113,14 @@ def contact_grid(assembly: Assembly) -> ContactGrid:
     index, theta, z, lt, lz, area, modulus, thickness = ([] for _ in range(8))
     for n, face in enumerate(assembly.interfaces):
         stator = assembly.part(face.stator)
-        t, zz, a = face.surface.elements()
+        t, zz, a, factor = face.surface.elements()
         index.append(np.full(t.size, n))
         theta.append(stator.angle + t)
         z.append(stator.offset + zz)
         lt.append(t)
         lz.append(zz)
         area.append(a)
-        modulus.append(np.full(t.size, face.modulus))
+        modulus.append(face.modulus * factor)
         thickness.append(np.full(t.size, face.thickness))
     return ContactGrid(*(np.concatenate(x) for x in (index, theta, z, lt, lz)), radius=radii.pop(),
                        area=np.concatenate(area), modulus=np.concatenate(modulus),

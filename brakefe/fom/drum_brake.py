@@ -24,7 +24,8 @@ import numpy as np
 
 from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.node_sets import BACKING_PAD_ANGLES
-from brakefe.fom.assembly import Assembly, CylinderPatch, Interface, Part, Spring, SpringEnd, Support
+from brakefe.expressions import Expression
+from brakefe.fom.assembly import Assembly, CylinderPatch, Interface, LiningProfile, Part, Spring, SpringEnd, Support
 from brakefe.params import Case
 
 __all__ = ["drum_brake", "lining_surface"]
@@ -32,9 +33,15 @@ __all__ = ["drum_brake", "lining_surface"]
 
 def lining_surface(case: Case) -> CylinderPatch:
     """The contact grid of one lining on the drum's inner cylinder, in its shoe's frame (the
-    interface's geometry: :func:`brakefe.fe.friction_geometry.friction_geometry`)."""
-    g = friction_geometry(case)
-    return CylinderPatch(g.radius, g.arc, g.width, case.contact.n_theta, case.contact.n_z)
+    interface's geometry: :func:`brakefe.fe.friction_geometry.friction_geometry`), with the
+    lining's chamfers, slot and modulus map (``[lining]``)."""
+    g, lining = friction_geometry(case), case.lining
+    profile = None
+    if lining.chamfer_length or lining.slot_width or lining.modulus_map:
+        profile = LiningProfile(lining.chamfer_length / g.radius, float(np.radians(lining.slot_angle_deg)),
+                                lining.slot_width / g.radius,
+                                Expression(lining.modulus_map) if lining.modulus_map else None)
+    return CylinderPatch(g.radius, g.arc, g.width, case.contact.n_theta, case.contact.n_z, profile=profile)
 
 
 def drum_brake(case: Case) -> Assembly:

@@ -17,7 +17,8 @@ matrix::
 
 A term is a file (coefficient 1) or a table with ``file``, optional ``variable`` (for a MATLAB
 file with several) and ``coefficient``, an expression in the parameters: numbers, ``+ - * / **``,
-parentheses, ``pi``, ``sqrt``, ``exp`` (parsed, never evaluated as Python: :class:`Coefficient`).
+parentheses, ``pi``, ``sqrt``, ``exp`` (parsed, never evaluated as Python:
+:class:`brakefe.expressions.Expression`, here ``Coefficient``).
 Relative paths resolve against the model file.
 
 Formats, by extension: MatrixMarket ``.mtx`` (:func:`scipy.io.mmread`) or, detected by its
@@ -36,12 +37,9 @@ square, sizes that disagree, NaN or infinite entries, a bad expression -- is a
 
 from __future__ import annotations
 
-import ast
-import cmath
 import math
-import operator
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -49,93 +47,15 @@ import scipy.io as sio
 import scipy.sparse as sp
 
 from brakefe.errors import BrakefeError
+from brakefe.expressions import Expression as Coefficient
 
 __all__ = ["ForeignModelError", "Coefficient", "MatrixTerm", "ForeignModel", "load_foreign_model", "read_matrix",
            "is_model_file", "SECTIONS"]
 
 #: The model file's matrix sections.
 SECTIONS = ("mass", "damping", "stiffness")
-#: Names an expression may use besides the parameters.
-_CONSTANTS = {"pi": math.pi}
-_FUNCTIONS = {"sqrt": math.sqrt, "exp": math.exp}
-_COMPLEX_FUNCTIONS = {"sqrt": cmath.sqrt, "exp": cmath.exp}
-_BINARY = {ast.Add: operator.add, ast.Sub: operator.sub, ast.Mult: operator.mul, ast.Div: operator.truediv,
-           ast.Pow: operator.pow}
-_UNARY = {ast.UAdd: operator.pos, ast.USub: operator.neg}
-
-
 class ForeignModelError(BrakefeError, ValueError):
     """A model file, or a matrix it names, that cannot be used; the message names which."""
-
-
-@dataclass(frozen=True)
-class Coefficient:
-    """A term's coefficient: an arithmetic expression in named parameters.
-
-    Attributes
-    ----------
-    text
-        The expression as written (``"omega**2 - 1"``; ``"1"`` for a plain term).
-    parameters
-        The parameter names it uses, sorted.
-    """
-
-    text: str
-    parameters: tuple[str, ...] = field(init=False)
-    _tree_: ast.expr = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        tree = self._tree()
-        names = sorted({n.id for n in ast.walk(tree) if isinstance(n, ast.Name)} - set(_CONSTANTS) - set(_FUNCTIONS))
-        object.__setattr__(self, "parameters", tuple(names))
-        object.__setattr__(self, "_tree_", tree)  # checked once, evaluated at every call
-
-    def _tree(self) -> ast.expr:
-        try:
-            tree = ast.parse(self.text, mode="eval").body
-        except SyntaxError as exc:
-            raise ValueError(f"{self.text!r}: not an expression ({exc.msg})") from None
-        for node in ast.walk(tree):
-            ok = isinstance(node, (ast.BinOp, ast.UnaryOp, ast.Name, ast.Load, *_BINARY, *_UNARY)) or (
-                isinstance(node, ast.Constant) and isinstance(node.value, (int, float))
-                and not isinstance(node.value, bool)) or (
-                isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id in _FUNCTIONS
-                and len(node.args) == 1 and not node.keywords)
-            if not ok:
-                raise ValueError(f"{self.text!r}: only numbers, parameters, + - * / **, parentheses, pi, sqrt "
-                                 f"and exp are allowed ({ast.dump(node)[:40]}...)")
-        return tree
-
-    def _value(self, values: dict[str, complex], functions: dict) -> complex:
-        """The expression at ``values`` (real or complex), with ``functions`` for sqrt and exp."""
-
-        def ev(node: ast.expr):
-            if isinstance(node, ast.Constant):
-                return float(node.value)
-            if isinstance(node, ast.Name):
-                return _CONSTANTS[node.id] if node.id in _CONSTANTS else values[node.id]
-            if isinstance(node, ast.BinOp):
-                return _BINARY[type(node.op)](ev(node.left), ev(node.right))
-            if isinstance(node, ast.UnaryOp):
-                return _UNARY[type(node.op)](ev(node.operand))
-            return functions[node.func.id](ev(node.args[0]))  # an ast.Call, checked in _tree
-
-        return ev(self._tree_)
-
-    def __call__(self, values: dict[str, float]) -> float:
-        """The coefficient at the parameter ``values``."""
-        return float(self._value({k: float(v) for k, v in values.items()}, _FUNCTIONS))
-
-    def derivative(self, values: dict[str, float], name: str) -> float:
-        """d coefficient / d ``name`` at ``values``, by the complex step (Squire & Trapp 1998,
-        SIAM Rev. 40): Im c(p + i h) / h with h = 1e-30 max(1, |p|), exact to round-off for these
-        analytic expressions (no difference is taken); 0 for a parameter it does not use."""
-        if name not in self.parameters:
-            return 0.0
-        h = 1e-30 * max(1.0, abs(float(values[name])))
-        at = {k: complex(v) for k, v in values.items()}
-        at[name] += 1j * h
-        return float(complex(self._value(at, _COMPLEX_FUNCTIONS)).imag / h)
 
 
 @dataclass(frozen=True, eq=False)
