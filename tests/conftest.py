@@ -273,3 +273,25 @@ def chromium(report_checker):
     if found is None:
         pytest.skip("headless Chromium is not installed (apt-get install chromium; .ci/run installs it)")
     return found
+
+
+def example_module(path: str):
+    """A module of the repository's examples (e.g. ``"examples/foreign_chain/chain.py"``), loaded
+    from its file."""
+    import importlib.util
+
+    file = Path(__file__).resolve().parents[1] / path
+    spec = importlib.util.spec_from_file_location(file.stem, file)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def with_fields(text: str, section: str, fields: dict[str, str]) -> str:
+    """The case TOML ``text`` (:func:`brakefe.params.dumps_case`'s, one line per key) with the
+    keys ``fields`` of ``[section]`` set to the given TOML values."""
+    head, sep, rest = text.partition(f"[{section}]\n")
+    body, nxt, tail = rest.partition("\n\n")
+    lines = [f"{line.split(' = ')[0]} = {fields[line.split(' = ')[0]]}" if line.split(" = ")[0] in fields else line
+             for line in body.split("\n")]
+    return head + sep + "\n".join(lines) + nxt + tail

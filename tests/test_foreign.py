@@ -187,7 +187,7 @@ def test_the_cea_command_tabulates_a_model_file(tmp_path, capsys):
                       if f / (2 * math.pi) <= 400)
     np.testing.assert_allclose(freqs, expected, rtol=1e-10)
     # 2 pi f = sqrt(k) +- omega: df/dk = 1 / (4 pi sqrt(k)), df/domega = +-1 / (2 pi), no growth
-    k, omega, f = table[:, 0], table[:, 1], table[:, 2]
+    k, f = table[:, 0], table[:, 2]
     sign = np.sign(2 * math.pi * f - np.sqrt(k))
     np.testing.assert_allclose(table[:, 8], 1 / (4 * math.pi * np.sqrt(k)), rtol=1e-10)
     np.testing.assert_allclose(table[:, 10], sign / (2 * math.pi), rtol=1e-10)

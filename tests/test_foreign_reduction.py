@@ -8,7 +8,6 @@ with its snapshots.
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import math
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from conftest import example_module
 
 from brakefe.analysis.quadratic import quadratic_roots
 from brakefe.analysis.quadratic_sweep import eigenvalue_error, growth, reduce_foreign, sweep_quadratic
@@ -24,15 +24,8 @@ from brakefe.fom.foreign import Coefficient, ForeignModel, ForeignModelError, Ma
 BAND = (0.0, 160.0)
 
 
-def _load_chain():
-    spec = importlib.util.spec_from_file_location("chain", Path(__file__).parents[1] / "examples/foreign_chain/chain.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
 #: The example's chain: n unit masses, a circulatory coupling whose lowest modes flutter with mu.
-CHAIN = _load_chain()
+CHAIN = example_module("examples/foreign_chain/chain.py")
 _matrices = CHAIN.chain_matrices
 
 

@@ -6,26 +6,19 @@ study against the full one with its stated error, and bad input refused before a
 from __future__ import annotations
 
 import csv
-import importlib.util
 import json
 import math
 from pathlib import Path
 
 import numpy as np
+from conftest import example_module
 
 from brakefe.cli import main
 
 BAND = (0.0, 160.0)
 
 
-def _chain():
-    spec = importlib.util.spec_from_file_location("chain", Path(__file__).parents[1] / "examples/foreign_chain/chain.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-CHAIN = _chain()
+CHAIN = example_module("examples/foreign_chain/chain.py")
 
 
 def _largest_real_part(n: int, mu: float) -> float:

@@ -12,7 +12,7 @@ import re
 import meshio
 import numpy as np
 import pytest
-from conftest import ROM_CASE, coarse_mesh
+from conftest import ROM_CASE, coarse_mesh, with_fields
 
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.friction_geometry import friction_geometry
@@ -65,11 +65,8 @@ def _imported_case(tmp_path, drum_suffix=".inp", shoe_suffix=".bdf", base=ROM_CA
         groups[component] = "{ " + ", ".join(f'{k} = "{v}"' for k, v in g.items()) + " }"
     text = dumps_case(base)
     for component, suffix in (("drum", drum_suffix), ("shoe", shoe_suffix)):
-        head, sep, rest = text.partition(f"[{component}]\n")
-        body, nxt, tail = rest.partition("\n\n")
-        body = (body.replace('mesh = ""', f'mesh = "{component}{suffix}"').replace('units = "m"', 'units = "mm"')
-                .replace("groups = {}", f"groups = {groups[component]}"))
-        text = head + sep + body + nxt + tail
+        text = with_fields(text, component, {"mesh": f'"{component}{suffix}"', "units": '"mm"',
+                                             "groups": groups[component]})
     (tmp_path / "case.toml").write_text(text)
     return load_case(tmp_path / "case.toml")
 
@@ -218,11 +215,7 @@ def _cad_case(tmp_path, base=ROM_CASE, drum_groups=None, shoe_groups=None):
                            'lining = "box:0.07,-0.15,-0.051,0.161,0.15,0.051", friction_surface = "cylinder:0.16" }')
     text = dumps_case(base)
     for section, groups in (("drum", drum), ("shoe", shoe)):
-        head, sep, rest = text.partition(f"[{section}]\n")
-        body, nxt, tail = rest.partition("\n\n")
-        body = "\n".join(f'cad = "{section}.step"' if line.startswith("cad = ") else
-                         f"groups = {groups}" if line.startswith("groups = ") else line for line in body.split("\n"))
-        text = head + sep + body + nxt + tail
+        text = with_fields(text, section, {"cad": f'"{section}.step"', "groups": groups})
     (tmp_path / "case.toml").write_text(text)
     return load_case(tmp_path / "case.toml")
 

@@ -414,14 +414,12 @@ def test_a_brake_of_imported_meshes_gives_the_built_runs_results(run_dir, tmp_pa
     case = with_overrides(Case(), overrides)
     write_component_mesh(mesh_component(case, "drum"), tmp_path / "drum.inp", units="mm")
     write_component_mesh(mesh_component(case, "shoe"), tmp_path / "shoe.bdf", units="mm")
+    from conftest import with_fields
+
     text = dumps_case(Case())
     for section, file, groups in (("drum", "drum.inp", '{ clamp = "clamp", friction_surface = "friction_surface" }'),
                                   ("shoe", "shoe.bdf", '{ steel = "1", lining = "2", friction_surface = "3" }')):
-        head, sep, rest = text.partition(f"[{section}]\n")
-        body, nxt, tail = rest.partition("\n\n")
-        body = (body.replace('mesh = ""', f'mesh = "{file}"').replace('units = "m"', 'units = "mm"')
-                .replace("groups = {}", f"groups = {groups}"))
-        text = head + sep + body + nxt + tail
+        text = with_fields(text, section, {"mesh": f'"{file}"', "units": '"mm"', "groups": groups})
     (tmp_path / "brake.toml").write_text(text)
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
     assert main(["run", str(tmp_path / "brake.toml"), *WHOLE_RUN, "--out", str(tmp_path / "out")]) == 0

@@ -16,7 +16,6 @@ def _foreign(args: argparse.Namespace) -> int:
     """``brakefe uq MODEL.toml``: a robustness study of a model from another FE code."""
     from brakefe.uq.distributions import parse_parameter_vary
     from brakefe.uq.foreign import ForeignStudy, run_foreign_study
-    from brakefe.uq.study import StudyStopped
 
     if args.overrides or args.exact:
         raise CaseError("--set and --exact are for a case file; a model file's study varies its parameters (--vary)")
@@ -24,17 +23,29 @@ def _foreign(args: argparse.Namespace) -> int:
         raise CaseError("--band F0:F1: a model file's study judges the eigenvalues in a frequency band [Hz]")
     study = ForeignStudy(args.case, tuple(parse_parameter_vary(v) for v in args.vary), args.samples, args.seed,
                          args.band, args.method, args.reduce, args.snapshots, args.pod_tol)
+    return _run(args, lambda: run_foreign_study(study, args.out, workers=args.workers, scheduler=args.scheduler,
+                                                resume=args.resume),
+                lambda s: f"model of the samples: {s['study_basis']['statement']}")
+
+
+def _run(args: argparse.Namespace, study, basis) -> int:
+    """Run ``study()`` and print what it found (``basis(summary)``: the line on the samples'
+    model); exit 1 if it stopped (not the input's fault: the reason in one line) or, with
+    --strict, if a sample failed or was invalid."""
+    from brakefe.uq.study import StudyStopped
+
     start = time.perf_counter()
     try:
-        s = run_foreign_study(study, args.out, workers=args.workers, scheduler=args.scheduler, resume=args.resume)
+        s = study()
     except StudyStopped as exc:
         print(f"brakefe: error: {exc}", file=sys.stderr)
         return 1
     p, (lo, hi) = s["probability_unstable"], s["probability_unstable_95ci"]
-    print(f"{s['n_samples']} samples ({s['n_invalid']} invalid, {s['n_failed']} failed): " + (
+    reused = f"{s['reused']} reused, " if "reused" in s else ""
+    print(f"{s['n_samples']} samples ({reused}{s['n_invalid']} invalid, {s['n_failed']} failed): " + (
         "none evaluated" if p is None else f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f})")
         + (f"; most influential {s['most_influential_field']}" if s["most_influential_field"] else ""))
-    print(f"model of the samples: {s['study_basis']['statement']}")
+    print(basis(s))
     print(f"wrote {args.out}/ (samples.csv, uq.json, uq.html, figures) in {time.perf_counter() - start:.1f} s")
     return 1 if args.strict and s["n_failed"] + s["n_invalid"] else 0
 
@@ -42,7 +53,7 @@ def _foreign(args: argparse.Namespace) -> int:
 def main(args: argparse.Namespace) -> int:
     from brakefe.fom.foreign import is_model_file
     from brakefe.uq.distributions import parse_vary
-    from brakefe.uq.study import Study, StudyStopped, run_study
+    from brakefe.uq.study import Study, run_study
 
     if args.case is not None and is_model_file(args.case):
         return _foreign(args)
@@ -54,20 +65,9 @@ def main(args: argparse.Namespace) -> int:
     fields = [d.field for d in args.vary]
     if len(set(fields)) != len(fields):
         raise CaseError(f"--vary: each field once, got {fields}")
-    start = time.perf_counter()
-    try:
-        s = run_study(Study(case, tuple(args.vary), args.samples, args.seed, args.method, args.exact), args.out,
-                      workers=args.workers, scheduler=args.scheduler, resume=args.resume)
-    except StudyStopped as exc:  # not the input's fault: exit 1, the reason in one line
-        print(f"brakefe: error: {exc}", file=sys.stderr)
-        return 1
-    p, (lo, hi) = s["probability_unstable"], s["probability_unstable_95ci"]
-    print(f"{s['n_samples']} samples ({s['reused']} reused, {s['n_invalid']} invalid, {s['n_failed']} failed): " + (
-        "none evaluated" if p is None else f"P(unstable) = {p:.3f} (95 % interval {lo:.3f}-{hi:.3f})")
-        + (f"; most influential {s['most_influential_field']}" if s["most_influential_field"] else ""))
-    print(basis_line(s["study_basis"]))
-    print(f"wrote {args.out}/ (samples.csv, uq.json, uq.html, figures) in {time.perf_counter() - start:.1f} s")
-    return 1 if args.strict and s["n_failed"] + s["n_invalid"] else 0
+    study = Study(case, tuple(args.vary), args.samples, args.seed, args.method, args.exact)
+    return _run(args, lambda: run_study(study, args.out, workers=args.workers, scheduler=args.scheduler,
+                                        resume=args.resume), lambda s: basis_line(s["study_basis"]))
 
 
 def add_parser(sub) -> None:

@@ -28,7 +28,6 @@ import functools
 import hashlib
 import json
 import os
-import shutil
 import time
 import traceback
 from dataclasses import dataclass, field
@@ -39,15 +38,15 @@ from scipy.stats import qmc
 from threadpoolctl import threadpool_limits
 
 from brakefe import __version__
-from brakefe.atomic import MARKER, atomic_write_text, check_results_folder
+from brakefe.atomic import atomic_write_text
 from brakefe.analysis.quadratic import QuadraticRoots
 from brakefe.errors import BrakefeError
 from brakefe.fom.foreign import ForeignModel, ForeignModelError, load_foreign_model
 from brakefe.uq.distributions import Distribution
 from brakefe.uq.sampling import probabilities
 from brakefe.uq.statistics import band_probabilities, rank_sensitivity, running_probability, wilson_interval
-from brakefe.uq.study import (BAND_WIDTH_HZ, CHECKS_PER_ROUND, evaluate_samples, read_records, spread, status_kind,
-                              write_page)
+from brakefe.uq.study import (BAND_WIDTH_HZ, CHECKS_PER_ROUND, evaluate_samples, open_study_folder, spread,
+                              status_kind, write_page)
 
 __all__ = ["ForeignSample", "ForeignStudy", "evaluate_foreign", "run_foreign_study", "REDUCTIONS"]
 
@@ -228,13 +227,7 @@ def run_foreign_study(study: ForeignStudy, out: str | os.PathLike[str], *, worke
     """
     model = load_foreign_model(study.model)
     _check_study(study, model)
-    out = check_results_folder(out, "uq")
-    store = out / "samples"
-    if store.exists() and not resume:
-        shutil.rmtree(store)
-    store.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
-    records = read_records(store)
+    out, store, records = open_study_folder(out, resume)
     start = time.perf_counter()
     digest = model_digest(Path(study.model))
     path = str(Path(study.model).resolve())

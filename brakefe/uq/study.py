@@ -142,6 +142,18 @@ def read_records(folder: Path) -> dict[str, dict]:
     return out
 
 
+def open_study_folder(out: str | os.PathLike[str], resume: bool) -> tuple[Path, Path, dict[str, dict]]:
+    """The study folder ``out`` (checked as the ``uq`` command's, marked), its record store
+    ``samples/`` (emptied unless ``resume``) and the finished records in it by key."""
+    out = check_results_folder(out, "uq")
+    store = out / "samples"
+    if store.exists() and not resume:
+        shutil.rmtree(store)
+    store.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
+    return out, store, read_records(store)
+
+
 def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, cache: str | None = None) -> dict:
     """Run ``study`` into the folder ``out`` on a local cluster of ``workers`` processes or the
@@ -153,13 +165,7 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
     mu_cr,min, its exact modes join the basis as a snapshot, every sample is evaluated again on
     it and new samples are checked, up to :data:`brakefe.study.verified.MAX_ROUNDS` rounds.
     ``uq.json`` states the basis and every check (``basis``)."""
-    out = check_results_folder(out, "uq")
-    store = out / "samples"
-    if store.exists() and not resume:
-        shutil.rmtree(store)
-    store.mkdir(parents=True, exist_ok=True)
-    atomic_write_text(out / MARKER, json.dumps({"command": "uq", "version": __version__}) + "\n")
-    records = read_records(store)
+    out, store, records = open_study_folder(out, resume)
     before = {k: status_kind(r["status"]) for k, r in records.items()}
     start = time.perf_counter()
     halves = study.half_ranges()
