@@ -261,8 +261,10 @@ class DrumGeometry(_Section):
     groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: clamp, "
                                                 "friction_surface")
 
-    #: The roles an imported drum mesh names.
+    #: The roles an imported drum mesh names, and those of them that are volumes (none: the drum
+    #: is one volume).
     ROLES = ("clamp", "friction_surface")
+    VOLUME_ROLES = ()
 
     @property
     def outer_radius(self) -> float:
@@ -339,8 +341,9 @@ class ShoeGeometry(_Section):
     groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: steel, lining, "
                                                 "friction_surface")
 
-    #: The roles an imported shoe mesh names.
+    #: The roles an imported shoe mesh names, and those of them that are volumes.
     ROLES = ("steel", "lining", "friction_surface")
+    VOLUME_ROLES = ("steel", "lining")
 
     @property
     def rib_inner_radius(self) -> float:

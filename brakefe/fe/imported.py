@@ -80,13 +80,13 @@ class MeshSource:
 
 def mesh_source(case: Case, name: str, key: str = "mesh") -> MeshSource | None:
     """Where component ``name``'s file is (its case section's ``key``: ``mesh`` or ``cad``), or
-    None if it has none. The shoe's ``steel`` and ``lining`` roles are its volume groups."""
+    None if it has none; its section's ``VOLUME_ROLES`` are its volume groups."""
     section = getattr(case, name, None)
     if section is None or not getattr(section, key, ""):
         return None
     groups = section.groups.as_dict()
-    volumes = {r: groups[r] for r in ("steel", "lining")} if name == "shoe" else None
-    surfaces = {r: g for r, g in groups.items() if r not in (volumes or {})}
+    volumes = {r: groups[r] for r in section.VOLUME_ROLES} or None  # None: one volume, the component
+    surfaces = {r: g for r, g in groups.items() if r not in section.VOLUME_ROLES}
     return MeshSource(Path(getattr(section, key)), section.units, volumes, surfaces)
 
 
