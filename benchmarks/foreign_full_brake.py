@@ -5,7 +5,7 @@ Run:  python benchmarks/foreign_full_brake.py [--model DIR/model.toml] [--mu 0.3
                                               [--pod-band 2000:3500] [--snapshots 4] [--new-mu 0.3]
 
 Without ``--model`` it first writes the nominal case's matrices with ``brakefe assemble``
-(``geometry/paper_brake.toml``, 343,752 free DOFs; the cache serves the meshes) to
+(``geometry/huang2006.toml``, 343,752 free DOFs; the cache serves the meshes) to
 ``benchmarks/results/assembled_nominal``. Then:
 
 1. the full model's eigenvalues in ``--band`` at ``--mu`` (the shift-invert walk, each shift's
@@ -70,7 +70,7 @@ def main() -> None:
 
         folder = RESULTS / "assembled_nominal"
         if not (folder / "model.toml").is_file():
-            assert cli(["assemble", str(Path(__file__).parents[1] / "geometry" / "paper_brake.toml"),
+            assert cli(["assemble", str(Path(__file__).parents[1] / "geometry" / "huang2006.toml"),
                         "--out", str(folder)]) == 0
         args.model = folder / "model.toml"
     model = load_foreign_model(args.model)

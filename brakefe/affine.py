@@ -47,6 +47,8 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in (
     Parameter("k_bz", "supports.backing_plate_stiffness_z", "N/m", "backing-plate pad stiffness, z"),
     Parameter("k_bt", "supports.backing_plate_stiffness_theta", "N/m",
               "backing-plate pad stiffness, theta"),
+    Parameter("k_a", "supports.anchor_stiffness", "N/m", "anchor (abutment) stiffness of a shoe end"),
+    Parameter("k_adj", "supports.adjuster_stiffness", "N/m", "adjuster link stiffness of a duo-servo brake"),
     Parameter("zeta_d", "damping.drum_modal_ratio", "-", "modal damping ratio of the drum"),
     Parameter("zeta_s", "damping.shoe_modal_ratio", "-", "modal damping ratio of the shoes"),
     Parameter("dphi_dv", "damping.friction_slope_per_mu", "s/m",
@@ -190,7 +192,7 @@ class AffineOperator:
 TERM_FACTORS = {
     "modal": (), "structure": (), "supports": (),
     "lining": ("k",), "friction": ("mu", "k"), "hydraulic": ("k_h",),
-    "backing_z": ("k_bz",), "backing_theta": ("k_bt",),
+    "backing_z": ("k_bz",), "backing_theta": ("k_bt",), "anchor": ("k_a",), "adjuster": ("k_adj",),
 }
 
 

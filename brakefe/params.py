@@ -116,6 +116,9 @@ class Groups(tuple):
         return dict(self)
 
 
+#: The shoe arrangements (:func:`brakefe.fom.drum_brake.drum_brake`).
+ARRANGEMENTS = ("duo-duplex", "leading-trailing", "duplex", "duo-servo")
+
 #: Length units an imported mesh may be in -> metres.
 UNITS = {"m": 1.0, "mm": 1e-3, "cm": 1e-2, "in": 0.0254}
 
@@ -498,6 +501,14 @@ class Placement(_Section):
     rotation: str = _param(
         "ccw", _one_of("ccw", "cw"), "", "drum rotation seen from +z; cw is the same as mu -> -mu"
     )
+    arrangement: str = _param(
+        "duo-duplex", _one_of(*ARRANGEMENTS), "", "the shoes' supports: duo-duplex (the paper's: a cylinder "
+        "between each pair of facing ends), leading-trailing, duplex, duo-servo"
+    )
+    cylinder_angle_deg: float = _param(
+        90.0, None, "deg", "leading-trailing, duo-servo: the facing ends nearest this angle hold the cylinder "
+        "(and a duo-servo's anchor pin), the others the anchor (the adjuster)"
+    )
 
 
 @dataclass(frozen=True)
@@ -544,6 +555,10 @@ class Supports(_Section):
     backing_plate_stiffness_theta: float = _param(
         0.0, _nonnegative, "N/m", "shoe-to-ground, theta"
     )
+    anchor_stiffness: float = _param(0.0, _nonnegative, "N/m", "each anchor (abutment) spring of a shoe end to "
+                                                               "ground, tangential and radial (placement.arrangement)")
+    adjuster_stiffness: float = _param(0.0, _nonnegative, "N/m", "the adjuster link between the shoes of a duo-servo "
+                                                                 "brake (placement.arrangement)")
 
 
 @dataclass(frozen=True)

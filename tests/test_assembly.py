@@ -59,8 +59,8 @@ def test_an_assembly_that_does_not_hold_together_is_refused_by_name(bad, message
 
 def test_a_spring_states_its_direction_and_ends():
     end = SpringEnd("shoe1", "rib_end_plus")
-    with pytest.raises(ValueError, match="spring direction = 'radial': must be one of chord, axial, tangential"):
-        Spring((end,), "radial")
+    with pytest.raises(ValueError, match="spring direction = 'normal': must be one of chord, axial, tangential, radial"):
+        Spring((end,), "normal")
     with pytest.raises(ValueError, match="a 'chord' spring has 1 ends"):
         Spring((end,), "chord")
 

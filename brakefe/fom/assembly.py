@@ -30,7 +30,7 @@ __all__ = ["Part", "LiningProfile", "CylinderPatch", "Interface", "SpringEnd", "
 #: How a spring's direction is given: ``chord`` (two ends: from the first end's centroid to the
 #: second's, in the brake frame), ``axial`` (+z), ``tangential`` (e_theta at the first end's
 #: centroid, in its part's frame).
-SPRING_DIRECTIONS = ("chord", "axial", "tangential")
+SPRING_DIRECTIONS = ("chord", "axial", "tangential", "radial")
 
 
 def rotation_z(angle: float) -> np.ndarray:

@@ -46,7 +46,8 @@ def lining_surface(case: Case) -> CylinderPatch:
 
 def drum_brake(case: Case) -> Assembly:
     """The drum brake of ``case``: parts ``drum``, ``shoe1``, ``shoe2``, ...; interfaces
-    ``lining1``, ...; supports ``hydraulic``, ``backing_z``, ``backing_theta``."""
+    ``lining1``, ...; supports ``hydraulic`` (and ``anchor``, ``adjuster`` as the arrangement
+    has them: :func:`_arrangement`), ``backing_z``, ``backing_theta``."""
     angles = np.radians(case.placement.shoe_angles_deg)
     g = friction_geometry(case)
     z_mid = g.band_centre + case.placement.axial_offset
@@ -54,16 +55,57 @@ def drum_brake(case: Case) -> Assembly:
     surface = lining_surface(case)
     interfaces = tuple(Interface(f"lining{i + 1}", "drum", s.name, surface, case.lining_material.youngs_modulus_r,
                                  g.thickness) for i, s in enumerate(shoes))
-    order = np.argsort(np.mod(angles, 2 * np.pi))
-    hydraulic = tuple(Spring((SpringEnd(shoes[a].name, "rib_end_plus"), SpringEnd(shoes[b].name, "rib_end_minus")),
-                             "chord") for a, b in zip(order, np.roll(order, -1)))
     pads = [f"backing_pad_{k + 1}" for k in range(len(BACKING_PAD_ANGLES))]
     backing = {direction: tuple(Spring((SpringEnd(s.name, pad),), direction) for pad in pads for s in shoes)
                for direction in ("axial", "tangential")}
     return Assembly(
         parts=(Part("drum", "drum"), *shoes),
         interfaces=interfaces,
-        supports=(Support("hydraulic", hydraulic), Support("backing_z", backing["axial"]),
+        supports=(*_arrangement(case, shoes, angles), Support("backing_z", backing["axial"]),
                   Support("backing_theta", backing["tangential"])),
         rotation=case.placement.rotation,
     )
+
+
+def _anchored(end: SpringEnd) -> tuple[Spring, Spring]:
+    """An end held by an anchor pin or abutment: springs to ground, tangential and radial."""
+    return Spring((end,), "tangential"), Spring((end,), "radial")
+
+
+def _arrangement(case: Case, shoes: list[Part], angles: np.ndarray) -> tuple[Support, ...]:
+    """The supports of the shoes' ends by ``placement.arrangement`` (ASSUMED layouts, the usual
+    ones): the facing ends of neighbouring shoes (shoe a's rib_end_plus, shoe b's rib_end_minus)
+    form a pair between their angles.
+
+    * duo-duplex (the paper's): a cylinder (``hydraulic``, a chord) between every pair;
+    * leading-trailing: the cylinder between the pair nearest ``placement.cylinder_angle_deg``,
+      the other ends on anchors (``anchor``: tangential and radial springs to ground);
+    * duplex: both shoes leading in the rotation: each its own cylinder (to ground, tangential)
+      at its toe and an anchor at its heel, the end the friction drags it towards
+      (rib_end_plus for ccw);
+    * duo-servo: an anchor pin at the pair nearest ``cylinder_angle_deg`` holding both ends,
+      with the cylinder between them, and the adjuster link (``adjuster``, a chord) between the
+      other pair.
+    """
+    order = np.argsort(np.mod(angles, 2 * np.pi))
+    # each pair sits midway between the two shoes' centres, counter-clockwise from a to b
+    pairs = [(SpringEnd(shoes[a].name, "rib_end_plus"), SpringEnd(shoes[b].name, "rib_end_minus"),
+              float(angles[a] + 0.5 * np.mod(angles[b] - angles[a], 2 * np.pi)))
+             for a, b in zip(order, np.roll(order, -1))]
+    kind = case.placement.arrangement
+    if kind == "duo-duplex":
+        return (Support("hydraulic", tuple(Spring((p, m), "chord") for p, m, _ in pairs)),)
+    target = np.radians(case.placement.cylinder_angle_deg)
+    near = int(np.argmin([abs(np.angle(np.exp(1j * (c - target)))) for _, _, c in pairs]))
+    if kind == "leading-trailing":
+        anchors = [s for i, (p, m, _) in enumerate(pairs) if i != near for e in (p, m) for s in _anchored(e)]
+        return (Support("hydraulic", (Spring(pairs[near][:2], "chord"),)), Support("anchor", tuple(anchors)))
+    if kind == "duplex":
+        heel, toe = ("rib_end_plus", "rib_end_minus") if case.placement.rotation == "ccw" else \
+            ("rib_end_minus", "rib_end_plus")
+        return (Support("hydraulic", tuple(Spring((SpringEnd(s.name, toe),), "tangential") for s in shoes)),
+                Support("anchor", tuple(x for s in shoes for x in _anchored(SpringEnd(s.name, heel)))))
+    top, rest = pairs[near], [p for i, p in enumerate(pairs) if i != near]  # duo-servo
+    return (Support("hydraulic", (Spring(top[:2], "chord"),)),
+            Support("anchor", tuple(x for e in top[:2] for x in _anchored(e))),
+            Support("adjuster", tuple(Spring((p, m), "chord") for p, m, _ in rest)))

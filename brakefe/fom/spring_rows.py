@@ -121,6 +121,8 @@ def _spring_rows(spring: Spring, assembly: Assembly, offsets: np.ndarray, meshes
     if spring.direction == "axial":
         return _node_rows(n, o, ids, np.array([0.0, 0.0, 1.0]))
     theta = np.arctan2(x[ids, 1].mean(), x[ids, 0].mean())
+    if spring.direction == "radial":
+        return _node_rows(n, o, ids, np.array([np.cos(theta), np.sin(theta), 0.0]))
     return _node_rows(n, o, ids, np.array([-np.sin(theta), np.cos(theta), 0.0]))
 
 

@@ -251,7 +251,7 @@ KEY_INPUTS = ("drum.inner_radius", "drum.ring_width", "drum.ring_thickness", "dr
               "shoe.arc_deg", "lining.arc_deg", "lining.width", "lining.thickness",
               "drum_material.youngs_modulus", "shoe_material.youngs_modulus",
               "lining_material.youngs_modulus_r", "lining_material.youngs_modulus_theta",
-              "placement.shoe_angles_deg", "placement.rotation", "supports.hydraulic_stiffness",
+              "placement.shoe_angles_deg", "placement.rotation", "placement.arrangement", "supports.hydraulic_stiffness",
               "analysis.lining_stiffness_scale", "contact.n_theta", "contact.n_z", "mesh.drum_size",
               "mesh.shoe_size")
 

@@ -129,9 +129,11 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
     # the coupled brake may keep zero modes (the shoes' axial slide and spin without backing
     # plate): shift below zero, as for a free body
     k = system.stiffness(0.0)
-    if system.split is None:
-        omega2, psi, info = solve_modes(k, system.mass, n_modes, semidefinite=True, tol=REFERENCE_TOL)
-        return omega2, psi, {**info, "classes": np.zeros(n_modes, dtype=int)}
+    if system.split is None:  # one class, 0: the corrections of the whole system's modes
+        also = None if perturbation is None else (lambda solve, x: solve.matmat(sp.csr_matrix(perturbation) @ x))
+        omega2, psi, info = solve_modes(k, system.mass, n_modes, semidefinite=True, tol=REFERENCE_TOL, also=also)
+        corrections = {} if perturbation is None else {0: info.pop("also")}
+        return omega2, psi, {**info, "classes": np.zeros(n_modes, dtype=int), "corrections": corrections}
     parts = []
     corrections = {}
     for (name, t), sign in zip(system.split.blocks(), (1, -1)):

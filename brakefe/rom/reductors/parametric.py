@@ -59,7 +59,8 @@ _log = logging.getLogger(__name__)
 #: Spring fields (case field -> model parameter): they scale a term of the model.
 SPRING_FIELDS = {"analysis.lining_stiffness_scale": "k", "supports.hydraulic_stiffness": "k_h",
                  "supports.backing_plate_stiffness_z": "k_bz",
-                 "supports.backing_plate_stiffness_theta": "k_bt"}
+                 "supports.backing_plate_stiffness_theta": "k_bt", "supports.anchor_stiffness": "k_a",
+                 "supports.adjuster_stiffness": "k_adj"}
 #: Material fields: they change a component's stiffness (the lining's radial modulus also the springs).
 MATERIAL_FIELDS = ("drum_material.youngs_modulus", "shoe_material.youngs_modulus",
                    *(f"lining_material.{f}" for f in (
@@ -73,7 +74,7 @@ VARIABLE_FIELDS = (*SPRING_FIELDS, *MATERIAL_FIELDS)
 POD_TOL = 1e-6
 #: The support term of each support parameter (``"k_h"`` -> ``"hydraulic"``).
 _SUPPORT_TERMS = {factors[0]: name for name, factors in TERM_FACTORS.items()
-                  if name in ("hydraulic", "backing_z", "backing_theta")}
+                  if name in ("hydraulic", "backing_z", "backing_theta", "anchor", "adjuster")}
 #: The Voigt entries an orthotropic (or isotropic) stiffness can have: the normal block and the
 #: three shears.
 _VOIGT = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2), (3, 3), (4, 4), (5, 5))
