@@ -16,7 +16,9 @@ Without ``--model`` it first writes the nominal case's matrices with ``brakefe a
    model's: times, their ratio, the eigenvalue error (max_i min_j |lambda_i - lambda^r_j| /
    max_i |lambda_i|) and the largest subspace angle.
 
-Prints, and writes ``benchmarks/results/foreign_full_brake.json``. Peak memory is the largest
+``--skip-pod`` stops after the first (e.g. ``--band 0:2100 --skip-pod``: another walk of the low band,
+whose shifts differ from the 0-5 kHz walk's, to compare the neutral roots' real parts). Prints,
+and writes ``benchmarks/results/foreign_full_brake.json``. Peak memory is the largest
 shift's LU (7.8 GB at 2500 Hz).
 """
 
@@ -64,6 +66,7 @@ def main() -> None:
     parser.add_argument("--snapshots", type=int, default=4, help="POD snapshots over mu = 0-0.5")
     parser.add_argument("--new-mu", type=float, default=0.3, help="friction of the POD check (not a snapshot)")
     parser.add_argument("--skip-full", action="store_true", help="only the POD part")
+    parser.add_argument("--skip-pod", action="store_true", help="only the full solve")
     args = parser.parse_args()
     if args.model is None:
         from brakefe.cli import main as cli
@@ -82,6 +85,10 @@ def main() -> None:
         full = quadratic_roots(model, model.values(mu=args.mu), args.band)
         record["full"] = {"mu": args.mu, "band_hz": list(args.band), **_summary(full, time.perf_counter() - t0)}
         print(f"full, mu = {args.mu:g}, {args.band[0]:g}-{args.band[1]:g} Hz: {json.dumps(record['full'])}", flush=True)
+    if args.skip_pod:
+        RESULTS.mkdir(exist_ok=True)
+        atomic_write_text(RESULTS / "foreign_full_brake.json", json.dumps(record, indent=2) + "\n")
+        return
     t0 = time.perf_counter()
     new = model.values(mu=args.new_mu)
     red = reduce_foreign(model, "pod", args.pod_band, "mu", (0.0, 0.5), snapshots=args.snapshots, checks=[])

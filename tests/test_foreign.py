@@ -274,3 +274,17 @@ def test_the_sparse_solver_finds_what_the_dense_one_finds(tmp_path, monkeypatch,
     assert walked.residuals.max() < 1e-10 and dense.residuals.max() < 1e-10
     with pytest.raises(ForeignModelError.__mro__[1], match="give the frequency band"):
         quadratic.quadratic_roots(model)
+
+
+def test_growth_beyond_round_off_is_what_makes_a_root_unstable():
+    """A root grows when its real part exceeds the solver's neutral tolerance (1e-9 |lambda| for
+    QZ, 1e-6 for the sparse walk) and ten times its residual; a zero mode (|lambda| below the
+    rigid bound) never does."""
+    from brakefe.analysis.quadratic import SPARSE_NEUTRAL_TOL, QuadraticRoots
+
+    lam = np.array([0.01 + 0.0j, 5e-7 * 1000 + 1000j, 2e-6 * 1000 + 1000j, 1e-8 * 1000 + 1000j])
+    res = np.array([1e-17, 1e-12, 1e-12, 1e-8])
+    dense = QuadraticRoots({}, lam, np.zeros((1, 4)), res, rigid_below=1.0)
+    sparse = QuadraticRoots({}, lam, np.zeros((1, 4)), res, neutral=SPARSE_NEUTRAL_TOL, rigid_below=1.0)
+    assert dense.unstable.tolist() == [False, True, True, False]
+    assert sparse.unstable.tolist() == [False, False, True, False]

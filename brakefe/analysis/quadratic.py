@@ -41,17 +41,23 @@ from brakefe.fom.foreign import ForeignModel
 
 _log = logging.getLogger(__name__)
 
-__all__ = ["DENSE_LIMIT", "NEUTRAL_TOL", "RESIDUAL_MARGIN", "QuadraticRoots", "quadratic_roots", "sensitivities"]
+__all__ = ["DENSE_LIMIT", "NEUTRAL_TOL", "RESIDUAL_MARGIN", "SPARSE_NEUTRAL_TOL", "RIGID_TOL", "QuadraticRoots", "quadratic_roots", "sensitivities"]
 
 #: Largest model the dense solver takes [DOFs] (a 2n x 2n QZ: ~1 min at 2000 on two cores).
 DENSE_LIMIT = 2000
 #: A root with |Re lambda| <= NEUTRAL_TOL |lambda| is neutral, not growing (an undamped
 #: gyroscopic or conservative root, whose real part is round-off).
 NEUTRAL_TOL = 1e-9
-#: ... nor one whose real part is within this many times its relative residual of |lambda| (the
-#: sparse walk's roots are accurate to their residual: up to 1e-8 on the nominal brake, where
-#: neutral roots show real parts up to 3.5e-8 |lambda|).
+#: ... nor one whose real part is within this many times its relative residual of |lambda|.
 RESIDUAL_MARGIN = 10.0
+#: The sparse walk's neutral tolerance instead of NEUTRAL_TOL: on the nominal whole brake at
+#: mu = 0.3 two walks with other shifts (0-5 kHz, 0-2.1 kHz) gave the same neutral roots real
+#: parts of either sign up to 1.7e-7 |lambda| (close pairs amplify the Arnoldi residual, up to
+#: 1e-8); a growth below 1e-6 of the frequency is also below any structural damping.
+SPARSE_NEUTRAL_TOL = 1e-6
+#: A root with |lambda|^2 below RIGID_TOL ||K|| / ||M|| is a zero mode (an unsupported rigid
+#: motion), neither growing nor decaying: its real part is round-off (the damped analysis' rule).
+RIGID_TOL = 1e-9
 #: Eigenvalues sought per shift of the sparse solver.
 PER_SHIFT = 24
 #: The next shift is placed this many radii of the last one's disk above it ...
@@ -81,6 +87,11 @@ class QuadraticRoots:
     sensitivities
         The dense solver: parameter name -> d lambda / d p of each eigenvalue (k,) [1/s per unit
         of p] (:func:`sensitivities`); empty for the sparse solver (it finds no left vectors).
+    neutral
+        The relative real part below which a root is neutral (:data:`NEUTRAL_TOL`, the sparse
+        walk's :data:`SPARSE_NEUTRAL_TOL`).
+    rigid_below
+        |lambda| [1/s] below which a root is a zero mode (:data:`RIGID_TOL`).
     """
 
     values: dict
@@ -89,6 +100,8 @@ class QuadraticRoots:
     residuals: np.ndarray
     coverage: float = math.inf
     sensitivities: dict = field(default_factory=dict)
+    neutral: float = NEUTRAL_TOL
+    rigid_below: float = 0.0
 
     @property
     def frequencies_hz(self) -> np.ndarray:
@@ -97,10 +110,12 @@ class QuadraticRoots:
 
     @property
     def unstable(self) -> np.ndarray:
-        """Which roots grow: Re lambda above max(:data:`NEUTRAL_TOL`, :data:`RESIDUAL_MARGIN` x
-        residual) x |lambda| (below it, a neutral root's real part is round-off)."""
+        """Which roots grow: Re lambda above max(:attr:`neutral`, :data:`RESIDUAL_MARGIN` x
+        residual) x |lambda| (below it, a neutral root's real part is round-off), zero modes
+        (|lambda| below :attr:`rigid_below`) aside."""
         lam = self.eigenvalues
-        return lam.real > np.maximum(NEUTRAL_TOL, RESIDUAL_MARGIN * self.residuals) * np.abs(lam)
+        return ((lam.real > np.maximum(self.neutral, RESIDUAL_MARGIN * self.residuals) * np.abs(lam))
+                & (np.abs(lam) > self.rigid_below))
 
     @property
     def damping_ratios(self) -> np.ndarray:
@@ -268,4 +283,6 @@ def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
     r = np.array([np.linalg.norm((l * l) * (m @ v) + l * (c @ v) + k @ v)
                   / (abs(l) ** 2 * norms[0] + abs(l) * norms[1] + norms[2]) for l, v in zip(lam, x.T)])
     slopes = {} if y is None else sensitivities(model, at, lam, x, y[:, keep][:, order])
-    return QuadraticRoots(dict(at), lam, x, r, coverage, slopes)
+    rigid = math.sqrt(RIGID_TOL * norms[2] / norms[0]) if norms[0] > 0 else 0.0
+    return QuadraticRoots(dict(at), lam, x, r, coverage, slopes, NEUTRAL_TOL if y is not None else SPARSE_NEUTRAL_TOL,
+                          rigid)
