@@ -232,13 +232,18 @@ def _sparse(m, c, k, band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray,
     disks = [_disk(m, c, k, bottom, count)]
     while disks[-1].omega + (1 - OVERLAP) * disks[-1].radius < top and math.isfinite(disks[-1].radius):
         last = disks[-1]
-        following = [_disk(m, c, k, last.omega + ADVANCE * last.radius, count)]
-        while not _joined(last, following[0]):  # the spectrum thickened: a shift between them
-            if following[0].omega - last.omega < 1e-9 * top:
-                raise BrakefeError(f"the shifts at {last.omega / (2 * math.pi):.6g} Hz do not resolve the "
+        chain = [last, _disk(m, c, k, last.omega + ADVANCE * last.radius, count)]
+        i = 0
+        while i < len(chain) - 1:  # every consecutive pair joined; where the spectrum thickened,
+            a, b = chain[i], chain[i + 1]  # a shift between them
+            if _joined(a, b):
+                i += 1
+                continue
+            if b.omega - a.omega < 1e-9 * top:
+                raise BrakefeError(f"the shifts at {a.omega / (2 * math.pi):.6g} Hz do not resolve the "
                                    "spectrum (every shift's roots coincide)")
-            following.insert(0, _disk(m, c, k, 0.5 * (last.omega + following[0].omega), count))
-        disks.extend(following)
+            chain.insert(i + 1, _disk(m, c, k, 0.5 * (a.omega + b.omega), count))
+        disks.extend(chain[1:])
     disks.sort(key=lambda d: d.omega)
     centres = np.array([1j * d.omega for d in disks])
     radii = np.array([d.radius for d in disks])
@@ -253,9 +258,11 @@ def _sparse(m, c, k, band: tuple[float, float]) -> tuple[np.ndarray, np.ndarray,
 
 def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
                     band_hz: tuple[float, float] = (0.0, math.inf),
-                    real_range: tuple[float, float] = (-math.inf, math.inf)) -> QuadraticRoots:
+                    real_range: tuple[float, float] = (-math.inf, math.inf),
+                    with_sensitivities: bool = True) -> QuadraticRoots:
     """Every eigenvalue of ``model`` at ``values`` (default: nominal) with frequency in
-    ``band_hz`` [Hz] and real part in ``real_range`` [1/s] (module docstring for the solvers).
+    ``band_hz`` [Hz] and real part in ``real_range`` [1/s] (module docstring for the solvers); the
+    dense solver's sensitivities unless ``with_sensitivities`` is False.
 
     Raises
     ------
@@ -282,7 +289,7 @@ def quadratic_roots(model: ForeignModel, values: dict[str, float] | None = None,
     norms = [spla.norm(a) for a in (m, c, k)]
     r = np.array([np.linalg.norm((l * l) * (m @ v) + l * (c @ v) + k @ v)
                   / (abs(l) ** 2 * norms[0] + abs(l) * norms[1] + norms[2]) for l, v in zip(lam, x.T)])
-    slopes = {} if y is None else sensitivities(model, at, lam, x, y[:, keep][:, order])
+    slopes = {} if y is None or not with_sensitivities else sensitivities(model, at, lam, x, y[:, keep][:, order])
     rigid = math.sqrt(RIGID_TOL * norms[2] / norms[0]) if norms[0] > 0 else 0.0
     return QuadraticRoots(dict(at), lam, x, r, coverage, slopes, NEUTRAL_TOL if y is not None else SPARSE_NEUTRAL_TOL,
                           rigid)

@@ -28,6 +28,7 @@ import numpy as np
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.gmsh_io import _add_physical, _extract, _set_mesh_options, _surface_points, gmsh_session
 from brakefe.fe.imported import ImportedMeshError, MeshSource
+from brakefe.fe.measure import fit_circle
 from brakefe.params import CAD_SUFFIXES, UNITS
 
 __all__ = ["mesh_cad", "cad_volume"]
@@ -65,10 +66,9 @@ def cad_volume(source: MeshSource) -> float:
 
 
 def _on_cylinder(points: np.ndarray, radius: float) -> bool:
-    xy = points[:, :2]
-    a = np.column_stack([2 * xy, np.ones(len(xy))])
-    (cx, cy, c), *_ = np.linalg.lstsq(a, (xy ** 2).sum(axis=1), rcond=None)
-    r = np.hypot(xy[:, 0] - cx, xy[:, 1] - cy)
+    """Whether ``points`` lie on a z-parallel cylinder of ``radius`` [m], about any axis."""
+    cx, cy, _ = fit_circle(points[:, :2])
+    r = np.hypot(points[:, 0] - cx, points[:, 1] - cy)
     return bool(np.all(np.abs(r - radius) < _CYLINDER_TOL * radius)) and math.isfinite(radius)
 
 

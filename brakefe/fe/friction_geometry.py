@@ -26,6 +26,7 @@ import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.imported import ImportedMeshError, file_sha256
+from brakefe.fe.measure import fit_circle
 from brakefe.fe.mesh import mesh_component, source_path
 from brakefe.params import Case
 
@@ -71,23 +72,16 @@ class CylinderFit:
     z: tuple[float, float]
 
 
-def _circle(xy: np.ndarray) -> tuple[float, float, float]:
-    """The circle of least squares (Kasa) through the points ``xy``: centre x, y and radius."""
-    a = np.column_stack([2 * xy[:, 0], 2 * xy[:, 1], np.ones(len(xy))])
-    (cx, cy, c), *_ = np.linalg.lstsq(a, (xy ** 2).sum(axis=1), rcond=None)
-    return float(cx), float(cy), float(math.sqrt(c + cx * cx + cy * cy))
-
-
 def fit_cylinder(points: np.ndarray) -> CylinderFit:
     """The cylinder about z through ``points`` (n, 3) [m] (module docstring)."""
-    cx, cy, r = _circle(points[:, :2])
+    cx, cy, r = fit_circle(points[:, :2])
     z = points[:, 2]
     lo, hi = np.quantile(z, [0.2, 0.8])
     low, high = points[z <= lo], points[z >= hi]
     tilt = 0.0
     dz = float(high[:, 2].mean() - low[:, 2].mean()) if len(low) >= 3 and len(high) >= 3 else 0.0
     if dz > 1e-6 * r:
-        c0, c1 = _circle(low[:, :2]), _circle(high[:, :2])
+        c0, c1 = fit_circle(low[:, :2]), fit_circle(high[:, :2])
         tilt = math.atan2(math.hypot(c1[0] - c0[0], c1[1] - c0[1]), dz)
     deviation = float(np.abs(np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r).max())
     theta = np.arctan2(points[:, 1], points[:, 0])

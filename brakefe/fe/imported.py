@@ -104,7 +104,15 @@ def read_cached(name: str, source: MeshSource) -> ComponentMesh:
 
 
 def file_sha256(path: str | Path) -> str:
-    """sha256 of a file's bytes (an imported mesh's cache identity)."""
+    """sha256 of a file's bytes (an imported mesh's cache identity), read once per state of
+    the file (its size and modification time): the interface, the keys and the reader ask for
+    it many times in a run."""
+    st = Path(path).stat()
+    return _sha256(str(Path(path).resolve()), st.st_size, st.st_mtime_ns)
+
+
+@functools.lru_cache(maxsize=32)
+def _sha256(path: str, size: int, mtime_ns: int) -> str:
     h = hashlib.sha256()
     with open(path, "rb") as f:
         for block in iter(lambda: f.read(1 << 20), b""):

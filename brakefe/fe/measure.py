@@ -111,3 +111,12 @@ def min_jacobian(mesh: "skfem.MeshTet2", intorder: int = 4) -> float:
     nodes = ElementTetP2().doflocs.T
     X = np.hstack([X, nodes])
     return float(mesh.mapping().detDF(X).min())
+
+
+def fit_circle(xy: np.ndarray) -> tuple[float, float, float]:
+    """The circle of least squares (Kasa's algebraic fit) through the points ``xy`` (n, 2) [m]:
+    centre x, y and radius [m]."""
+    a = np.column_stack([2 * xy[:, 0], 2 * xy[:, 1], np.ones(len(xy))])
+    (cx, cy, c), *_ = np.linalg.lstsq(a, (xy ** 2).sum(axis=1), rcond=None)
+    return float(cx), float(cy), float(math.sqrt(c + cx * cx + cy * cy))
+

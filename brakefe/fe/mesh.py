@@ -55,7 +55,8 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
     from brakefe.fe.imported import file_sha256, mesh_source, read_cached
 
     described = describe(component)
-    check_mesh_sizes(case, (component,))
+    if not getattr(getattr(case, component), "cad", ""):  # mesh_cad bounds a CAD mesh itself, from
+        check_mesh_sizes(case, (component,))  # the volume it imports (no second gmsh session here)
     source = mesh_source(case, component)
     if source is not None:  # read from its file (meshio: interruptible, no child needed)
         return read_cached(component, source)

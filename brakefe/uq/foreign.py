@@ -117,9 +117,9 @@ class ForeignSample:
                 "roots": [[float(v.real), float(v.imag)] for v in lam], "seconds": seconds}
 
 
-def model_digest(path: Path) -> str:
+def model_digest(model: ForeignModel) -> str:
     """sha256 of a model file's bytes and of every matrix file it names (sorted by path)."""
-    model = load_foreign_model(path)
+    path = Path(model.path)
     files = sorted({path.resolve(), *(t.source.resolve() for s in ("mass", "damping", "stiffness")
                                       for t in getattr(model, s))})
     h = hashlib.sha256()
@@ -144,7 +144,7 @@ def evaluate_foreign(sample: ForeignSample) -> dict:
     try:
         with threadpool_limits(limits=1):
             model = sample.reduced if sample.reduced is not None else _full_model(sample.model, sample.digest)
-            roots = quadratic_roots(model, model.values(**dict(sample.values)), sample.band)
+            roots = quadratic_roots(model, model.values(**dict(sample.values)), sample.band, with_sensitivities=False)
         return sample.record("ok", roots, time.perf_counter() - start)
     except BrakefeError as exc:
         return sample.record(f"invalid: {exc}")
@@ -229,7 +229,7 @@ def run_foreign_study(study: ForeignStudy, out: str | os.PathLike[str], *, worke
     _check_study(study, model)
     out, store, records = open_study_folder(out, resume)
     start = time.perf_counter()
-    digest = model_digest(Path(study.model))
+    digest = model_digest(model)
     path = str(Path(study.model).resolve())
     full = [ForeignSample(i, path, digest, v, study.band) for i, v in enumerate(study.draws())]
     reduction = {"kind": "full", "statement": f"every sample on the full model ({model.n} DOFs)"}
@@ -279,6 +279,11 @@ def _checks(samples: list[ForeignSample], twins: list[ForeignSample], records: d
     return {"checks": checks, "max_eigenvalue_error": worst, "verdicts_agree": agree, "statement": statement}
 
 
+def _finite(value: float) -> float | None:
+    """A number for JSON: None for a sample without a root in the band (-inf)."""
+    return float(value) if np.isfinite(value) else None
+
+
 def _write(study: ForeignStudy, out: Path, records: list[dict], reduction: dict, wall: float,
            workers: int | None, scheduler: str | None) -> dict:
     import csv
@@ -310,7 +315,7 @@ def _write(study: ForeignStudy, out: Path, records: list[dict], reduction: dict,
         "failed": [{"sample": r["sample"], "status": r["status"]} for r in records if r["status"] != "ok"],
         "n_unstable": k, "probability_unstable": (k / n) if n else None,
         "probability_unstable_95ci": list(wilson_interval(k, n)),
-        "growth_rate_quantiles": {f"{q:g}": float(np.quantile(growth, q, method="inverted_cdf")) if n else None
+        "growth_rate_quantiles": {f"{q:g}": _finite(np.quantile(growth, q, method="inverted_cdf")) if n else None
                                   for q in QUANTILES},
         "squeal_probability_by_band": band_probabilities(freqs, n, edges),
         "sensitivity": sensitivity, "most_influential_field": top, "study_basis": reduction,
