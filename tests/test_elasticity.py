@@ -15,8 +15,8 @@ from brakefe.fe.elasticity import (
     constitutive_for,
     cylindrical_orthotropic,
     isotropic,
-    shape_functions,
 )
+from brakefe.fe.elements import element
 from brakefe.params import LiningMaterial
 
 
@@ -62,10 +62,10 @@ def test_shape_functions_partition_of_unity_and_nodal():
     ref = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], dtype=float)
     edges = [(0, 1), (1, 2), (0, 2), (0, 3), (2, 3), (1, 3)]
     nodes = np.vstack([ref, [(ref[i] + ref[j]) / 2 for i, j in edges]])
-    n, dn = shape_functions(nodes)
+    n, dn = element("tetra10").shape(nodes)
     np.testing.assert_allclose(n, np.eye(10), atol=1e-14)
     x = np.random.default_rng(0).random((7, 3)) / 3
-    n, dn = shape_functions(x)
+    n, dn = element("tetra10").shape(x)
     np.testing.assert_allclose(n.sum(1), 1, atol=1e-14)
     np.testing.assert_allclose(dn.sum(1), 0, atol=1e-13)
 

@@ -122,7 +122,7 @@ def _write(path, points, cells, **sets):
 def test_bad_mesh_files_are_refused_naming_the_file_the_group_and_the_numbers(tmp_path):
     """Before any FE work: a missing group (the file's groups listed), an empty one, mixed
     orientation, a degenerate element, units that make the drum 344 m across, solid elements
-    other than tetrahedra; and in the case file a missing file, an unknown or a missing role."""
+    other than tetrahedra and hexahedra; and in the case file a missing file, an unknown or a missing role."""
     good = write_component_mesh(coarse_mesh("drum"), tmp_path / "drum.inp", units="mm")
     ok = {"clamp": "clamp", "friction_surface": "friction_surface"}
     with pytest.raises(ImportedMeshError, match=r"groups\.clamp = 'BOLTS': no such .*the file has: .*clamp"):
@@ -141,11 +141,10 @@ def test_bad_mesh_files_are_refused_naming_the_file_the_group_and_the_numbers(tm
     bad = _write(tmp_path / "flat.vtu", flat, [("tetra10", vtk)])
     with pytest.raises(ImportedMeshError, match=r"degenerate element"):
         read_component_mesh("drum", MeshSource(bad, "m", None, {}))
-    hexa = _write(tmp_path / "hex.vtu", np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1],
-                                                  [1, 1, 1], [0, 1, 1]], float) * 0.1,
-                  [("hexahedron", np.arange(8)[None, :])])
-    with pytest.raises(ImportedMeshError, match=r"no tetrahedra \(element types \['hexahedron'\]"):
-        read_component_mesh("drum", MeshSource(hexa, "m", None, {}))
+    wedge = _write(tmp_path / "wedge.vtu", np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1],
+                                                     [0, 1, 1]], float) * 0.1, [("wedge", np.arange(6)[None, :])])
+    with pytest.raises(ImportedMeshError, match=r"no solid elements \(element types \['wedge'\]"):
+        read_component_mesh("drum", MeshSource(wedge, "m", None, {}))
     surface_only = _write(tmp_path / "empty.inp", built.nodes * 1e3, [("tetra10", vtk)],
                           point_sets={"clamp": np.array([0]), "rub": np.unique(built.surfaces["friction_surface"])})
     with pytest.raises(ImportedMeshError, match=r"groups\.clamp = 'clamp': no boundary face of the solid lies in it"):

@@ -162,14 +162,20 @@ def test_phi_functions_are_their_closed_forms():
 
 
 def test_etd4_converges_through_contact_loss():
-    """From a state with a fifth of the contact open at mu = 0.3, over 2 ms: ETD4's error against
+    """From a state with 5-50 % of the contact open at mu = 0.3, over 2 ms: ETD4's error against
     DOP853 at rtol 1e-11 falls by more than 2^1.5 per halving of the step from 20 us (measured
     4.7 and 3.4: the lift-off corner, rounded to a continuous slope only, leaves about second
     order of the fourth on smooth motion) and is < 5e-5 of the motion at 5 us."""
     red = _reduction()
     cm = contact_model(red, CASE, 0.3)
-    y0 = start_state(cm, 3.0)
-    assert 0.05 < np.mean(cm.rows[0] @ y0[:cm.n] > cm.opening) < 0.5
+    # the open share of a random start depends on the modes' signs (the eigensolver's, arbitrary):
+    # the smallest amplitude of the seeded start that opens between 5 % and 50 % of the contact
+    for amplitude in (2.0, 3.0, 4.5, 7.0, 10.0):
+        y0 = start_state(cm, amplitude)
+        if 0.05 < np.mean(cm.rows[0] @ y0[:cm.n] > cm.opening) < 0.5:
+            break
+    else:
+        raise AssertionError("no seeded start opens 5-50 % of the contact")
     ref = integrate(cm, y0, 0.002, 50e3, rtol=1e-11, atol=np.full_like(y0, 1e-15 * np.abs(y0).max()), method="DOP853")
     scale = np.linalg.norm(ref.states)
     errors = [np.linalg.norm(integrate(cm, y0, 0.002, 50e3, step=h).states - ref.states) / scale

@@ -41,16 +41,20 @@ def main(args: argparse.Namespace) -> int:
         print(f"{args.component}: wrote the built geometry to {out} ({unit}) in {time.perf_counter() - start:.1f} s")
         return 0
     mesh = mesh_component(case, args.component)
-    if out.suffix.lower() in (".msh", ".vtu"):
+    if args.element != "tetra10":  # the tetrahedra subdivided: bricks to try an imported-hexahedra workflow on
+        from brakefe.fe.hexahedra import subdivide
+
+        mesh = subdivide(mesh, args.element)
+    if out.suffix.lower() in (".msh", ".vtu") and args.element == "tetra10":
         write_mesh(mesh, out)
     else:  # other codes' formats: the groups as sets (Abaqus) or property IDs (Nastran), in --units
         write_component_mesh(mesh, out, units=args.units)
     groups = ", ".join(
-        [f"{k} ({len(v)} tets)" for k, v in mesh.regions.items()]
+        [f"{k} ({len(v)} elements)" for k, v in mesh.regions.items()]
         + [f"{k} ({len(v)} faces)" for k, v in mesh.surfaces.items()]
     )
     print(
-        f"{args.component}: {mesh.n_nodes} nodes, {mesh.n_elements} tetra10 elements; "
+        f"{args.component}: {mesh.n_nodes} nodes, {mesh.n_elements} {mesh.element.name} elements; "
         f"groups: {groups}; wrote {out} in {time.perf_counter() - start:.1f} s"
     )
     return 0
@@ -69,4 +73,8 @@ def add_parser(sub) -> None:
              "as CAD: .step, .brep; default COMPONENT.msh",
     )
     mesh.add_argument("--units", choices=tuple(UNITS), default="m", help=".inp, .bdf: length unit (default m)")
+    mesh.add_argument("--element", choices=("tetra10", "hexahedron", "hexahedron20", "hexahedron27"),
+                      default="tetra10",
+                      help="element type written: the built tetra10 mesh (default), or its tetrahedra subdivided "
+                           "into hexahedra, four each (hexahedron27: .msh or .vtu only)")
     mesh.set_defaults(run=main)

@@ -4,12 +4,14 @@
   solids: ring, box), meshed with gmsh into second-order tetrahedra with their physical groups
   (frames and groups: :mod:`brakefe.fe.mesh`);
 * :mod:`~brakefe.fe.component_mesh` -- the mesh of one component: :class:`ComponentMesh` (tagged
-  tetra10) and :class:`MeshError`;
+  solid elements) and :class:`MeshError`;
 * :mod:`~brakefe.fe.components` -- one description of each brake component: everything the FE stages
   need to know about it;
 * :mod:`~brakefe.fe.eigen` -- lowest eigenpairs of K x = lambda M x by block shift-invert Lanczos;
-* :mod:`~brakefe.fe.elasticity` -- 3-D linear elasticity on tetra10 meshes: constitutive matrices,
-  stiffness K and consistent mass M;
+* :mod:`~brakefe.fe.elasticity` -- 3-D linear elasticity: constitutive matrices, stiffness K and
+  consistent mass M;
+* :mod:`~brakefe.fe.elements` -- the finite elements (tetra10, hexahedra of 8, 20 and 27 nodes,
+  their faces): reference cells, node orders, shape functions, quadrature rules;
 * :mod:`~brakefe.fe.gmsh_io` -- gmsh: the session, mesh extraction into
   :class:`~brakefe.fe.mesh.ComponentMesh`, and mesh files (``.msh`` gmsh 4.1 with physical groups,
   ``.vtu``). The only module that talks to gmsh;
@@ -67,7 +69,14 @@ _EXPORTS = {
     "cylindrical_orthotropic": "elasticity",
     "constitutive_for": "elasticity",
     "assemble": "elasticity",
-    "shape_functions": "elasticity",
+    "ReferenceElement": "elements",
+    "element": "elements",
+    "element_for_nodes": "elements",
+    "jacobians": "elements",
+    "simplex_rule": "elements",
+    "vtk_order": "elements",
+    "SOLIDS": "elements",
+    "FACES": "elements",
     "gmsh_session": "gmsh_io",
     "write_mesh": "gmsh_io",
     "read_msh": "gmsh_io",

@@ -1,4 +1,4 @@
-"""The mesh of one component: :class:`ComponentMesh` (tagged tetra10) and :class:`MeshError`.
+"""The mesh of one component: :class:`ComponentMesh` (tagged solid elements) and :class:`MeshError`.
 
 A leaf of :mod:`brakefe.fe`: every stage that reads a mesh imports it from here; making one is
 :func:`brakefe.fe.mesh.mesh_component`'s (frames and physical groups: :mod:`brakefe.fe.mesh`).
@@ -12,6 +12,7 @@ from typing import Mapping
 import numpy as np
 
 from brakefe.errors import BrakefeError
+from brakefe.fe.elements import ReferenceElement, element_for_nodes
 
 __all__ = ["ComponentMesh", "MeshError"]
 
@@ -28,7 +29,7 @@ def _frozen(array: np.ndarray, dtype: type) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class ComponentMesh:
-    """A tagged second-order tetrahedral mesh of one component.
+    """A tagged solid mesh of one component, of one element type.
 
     Attributes
     ----------
@@ -37,11 +38,13 @@ class ComponentMesh:
     nodes
         Node coordinates, shape (n_nodes, 3) [m].
     elements
-        tetra10 connectivity in gmsh node order, shape (n_elements, 10).
+        Connectivity, shape (n_elements, k): tetra10 (k = 10, gmsh's node order, the built
+        meshes'), or hexahedra of 8, 20 or 27 nodes (VTK's order): :mod:`brakefe.fe.elements`.
     regions
         Volume physical group name -> indices into ``elements``.
     surfaces
-        Surface physical group name -> triangle6 connectivity, shape (n_faces, 6).
+        Surface physical group name -> face connectivity, shape (n_faces, face nodes): triangle6
+        for tetra10, quad, quad8, quad9 for the hexahedra.
     """
 
     name: str
@@ -61,8 +64,22 @@ class ComponentMesh:
         )
         if self.nodes.ndim != 2 or self.nodes.shape[1] != 3:
             raise MeshError(f"{self.name}: nodes must have shape (n, 3), got {self.nodes.shape}")
-        if self.elements.ndim != 2 or self.elements.shape[1] != 10:
-            raise MeshError(f"{self.name}: elements must be tetra10, got {self.elements.shape}")
+        if self.elements.ndim != 2:
+            raise MeshError(f"{self.name}: elements must have shape (n, nodes per element), got {self.elements.shape}")
+        try:
+            kind = element_for_nodes(self.elements.shape[1])
+        except KeyError as exc:
+            raise MeshError(f"{self.name}: {exc.args[0]}") from None
+        width = kind.faces.shape[1]
+        for group, faces in self.surfaces.items():
+            if faces.ndim != 2 or faces.shape[1] != width:
+                raise MeshError(f"{self.name}: surface {group!r} must be {kind.face} faces ({width} nodes) "
+                                f"of its {kind.name} elements, got shape {faces.shape}")
+
+    @property
+    def element(self) -> ReferenceElement:
+        """The element type (:mod:`brakefe.fe.elements`)."""
+        return element_for_nodes(self.elements.shape[1])
 
     @property
     def n_nodes(self) -> int:
@@ -71,7 +88,7 @@ class ComponentMesh:
 
     @property
     def n_elements(self) -> int:
-        """Number of tetra10 elements."""
+        """Number of elements."""
         return int(self.elements.shape[0])
 
     def region_ids(self) -> np.ndarray:

@@ -1,11 +1,11 @@
-"""3-D linear elasticity on tetra10 meshes: constitutive matrices, stiffness K and consistent mass M.
+"""3-D linear elasticity: constitutive matrices, stiffness K and consistent mass M.
 
-The element kernel is vectorised numpy over blocks of elements (the same quadrature rules as
-scikit-fem, whose generic assembly it reproduces to round-off, see ``tests/test_elasticity.py``):
-
-* stiffness: the 4-point rule (degree 2, exact for straight-edged P2 elements, the rule of
-  CalculiX's C3D10);
-* mass: the 14-point rule (degree 5, positive weights, exact for straight-edged P2 elements).
+The element kernel is vectorised numpy over blocks of elements of any of brakefe's solid
+elements (:mod:`brakefe.fe.elements`: tetra10, hexahedron, hexahedron20, hexahedron27) with
+their quadrature rules; it reproduces scikit-fem's generic assembly of the same elements and
+rules to round-off (``tests/test_elasticity.py``, ``tests/test_hexahedra.py``). tetra10's
+stiffness rule is 4 points (degree 2, the rule of CalculiX's C3D10), its mass rule 14 points
+(degree 5), both exact for straight-edged elements.
 
 DOFs are node-major, ``dof = 3 * node + component`` (x, y, z), in the node numbering of
 :class:`~brakefe.fe.mesh.ComponentMesh`. Voigt order is (xx, yy, zz, yz, xz, xy) with engineering
@@ -21,6 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.elements import simplex_rule
 from brakefe.params import LiningMaterial, Material
 
 __all__ = [
@@ -29,11 +30,11 @@ __all__ = [
     "cylindrical_orthotropic",
     "constitutive_for",
     "assemble",
-    "shape_functions",
 ]
 
-#: Elements per vectorised block (bounds the working memory to ~100 MB).
-_BLOCK = 4000
+#: Element x quadrature point x element DOF products per vectorised block (4000 tetra10 with
+#: their 14 mass points: bounds the working memory to ~100 MB).
+_BLOCK = 4000 * 14 * 30
 
 
 @dataclass(frozen=True)
@@ -91,36 +92,6 @@ def constitutive_for(material: Material | LiningMaterial) -> Constitutive:
     return isotropic(material.youngs_modulus, material.poisson_ratio, material.density)
 
 
-def shape_functions(xi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """tetra10 shape functions in gmsh node order at reference points ``xi`` (n, 3).
-
-    Returns
-    -------
-    N : (n, 10) values, dN : (n, 10, 3) derivatives with respect to the reference coordinates.
-    """
-    xi = np.atleast_2d(xi)
-    lam = np.column_stack([1 - xi.sum(axis=1), xi])  # barycentric (n, 4)
-    dlam = np.array([[-1.0, -1.0, -1.0], [1, 0, 0], [0, 1, 0], [0, 0, 1]])  # (4, 3)
-    edges = [(0, 1), (1, 2), (0, 2), (0, 3), (2, 3), (1, 3)]  # gmsh tetra10 nodes 4..9
-    n = np.empty((xi.shape[0], 10))
-    dn = np.empty((xi.shape[0], 10, 3))
-    for i in range(4):
-        n[:, i] = lam[:, i] * (2 * lam[:, i] - 1)
-        dn[:, i] = (4 * lam[:, i] - 1)[:, None] * dlam[i]
-    for k, (i, j) in enumerate(edges, start=4):
-        n[:, k] = 4 * lam[:, i] * lam[:, j]
-        dn[:, k] = 4 * (lam[:, i, None] * dlam[j] + lam[:, j, None] * dlam[i])
-    return n, dn
-
-
-def _quadrature(order: int) -> tuple[np.ndarray, np.ndarray]:
-    from skfem.quadrature import get_quadrature
-    from skfem.refdom import RefTet
-
-    x, w = get_quadrature(RefTet, order)
-    return x.T, w
-
-
 def _strain_rotation(theta: np.ndarray) -> np.ndarray:
     """Voigt strain transformation global -> cylindrical for rotations by ``theta`` about z.
 
@@ -139,7 +110,7 @@ def _strain_rotation(theta: np.ndarray) -> np.ndarray:
 
 
 def _geometry(xe: np.ndarray, dn: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Jacobian determinants (e, q) and physical shape-function gradients (e, q, 10, 3)."""
+    """Jacobian determinants (e, q) and physical shape-function gradients (e, q, n, 3)."""
     jac = np.einsum("eni,qnj->eqij", xe, dn)
     det = np.linalg.det(jac)
     if np.any(det <= 0):
@@ -153,7 +124,8 @@ def _stiffness_block(xe: np.ndarray, mat: Constitutive, dn: np.ndarray, w: np.nd
                      xq_n: np.ndarray) -> np.ndarray:
     det, g = _geometry(xe, dn)
     ne, nq = det.shape
-    b = np.zeros((ne, nq, 6, 30))
+    nd = 3 * xe.shape[1]
+    b = np.zeros((ne, nq, 6, nd))
     gx, gy, gz = g[..., 0], g[..., 1], g[..., 2]
     b[:, :, 0, 0::3], b[:, :, 1, 1::3], b[:, :, 2, 2::3] = gx, gy, gz
     b[:, :, 3, 1::3], b[:, :, 3, 2::3] = gz, gy
@@ -166,8 +138,8 @@ def _stiffness_block(xe: np.ndarray, mat: Constitutive, dn: np.ndarray, w: np.nd
     else:
         d = mat.stiffness
     # sum_q w_q det_q B_q^T D_q B_q as one batched matmul over (q, Voigt) (5x faster than einsum)
-    db = (d @ b).reshape(ne, nq * 6, 30)
-    bw = (b * (det * w)[..., None, None]).reshape(ne, nq * 6, 30)
+    db = (d @ b).reshape(ne, nq * 6, nd)
+    bw = (b * (det * w)[..., None, None]).reshape(ne, nq * 6, nd)
     return np.swapaxes(bw, 1, 2) @ db
 
 
@@ -175,7 +147,8 @@ def _mass_block(xe: np.ndarray, density: float, n: np.ndarray, dn: np.ndarray,
                 w: np.ndarray) -> np.ndarray:
     det, _ = _geometry(xe, dn)
     m = np.swapaxes((density * det * w)[:, :, None] * n, 1, 2) @ n
-    out = np.zeros((len(xe), 30, 30))
+    nd = 3 * xe.shape[1]
+    out = np.zeros((len(xe), nd, nd))
     for i in range(3):
         out[:, i::3, i::3] = m
     return out
@@ -189,12 +162,13 @@ def assemble(
     Parameters
     ----------
     mesh
-        tetra10 mesh whose volume groups are keys of ``materials``.
+        Mesh whose volume groups are keys of ``materials``.
     materials
         Volume group name -> material.
     mass_order
-        Polynomial degree of the mass quadrature: 5 (14 points, the default: exact for
-        straight-edged P2) or 2 (4 points, CalculiX's C3D10 rule, for like-for-like comparisons).
+        tetra10 only: polynomial degree of the mass quadrature, 5 (14 points, the default: exact
+        for straight-edged P2) or 2 (4 points, CalculiX's C3D10 rule, for like-for-like
+        comparisons). The hexahedra's rules are their elements' (:mod:`brakefe.fe.elements`).
 
     Returns
     -------
@@ -204,26 +178,29 @@ def assemble(
     missing = set(mesh.regions) - set(materials)
     if missing:
         raise ValueError(f"{mesh.name}: no material for volume group(s) {sorted(missing)}")
-    xk, wk = _quadrature(2)
-    xm, wm = _quadrature(mass_order)
-    nk, dnk = shape_functions(xk)
-    nm, dnm = shape_functions(xm)
+    kind = mesh.element
+    xk, wk = kind.stiffness_points
+    xm, wm = kind.mass_points if kind.name != "tetra10" or mass_order == 5 else simplex_rule(mass_order)
+    nk, dnk = kind.shape(xk)
+    nm, dnm = kind.shape(xm)
     ndof = 3 * mesh.n_nodes
+    nd = 3 * kind.n_nodes
+    block = max(16, _BLOCK // (max(len(wk), len(wm)) * nd))
     rows, cols, vals = [], [], []
     local = np.arange(3)
     for name, ids in mesh.regions.items():
         mat = materials[name]
-        for start in range(0, len(ids), _BLOCK):
-            conn = mesh.elements[ids[start:start + _BLOCK]]
+        for start in range(0, len(ids), block):
+            conn = mesh.elements[ids[start:start + block]]
             xe = mesh.nodes[conn]
-            dofs = (3 * conn[:, :, None] + local).reshape(len(conn), 30)
+            dofs = (3 * conn[:, :, None] + local).reshape(len(conn), nd)
             ke = _stiffness_block(xe, mat, dnk, wk, nk)
             # exactly symmetric element matrices make exactly symmetric K and M
             ke = 0.5 * (ke + np.swapaxes(ke, 1, 2))
             # K and M share their sparsity: assemble them as one complex matrix K + iM
             vals.append((ke + 1j * _mass_block(xe, mat.density, nm, dnm, wm)).ravel())
-            rows.append(np.repeat(dofs, 30, axis=1).ravel())
-            cols.append(np.tile(dofs, (1, 30)).ravel())
+            rows.append(np.repeat(dofs, nd, axis=1).ravel())
+            cols.append(np.tile(dofs, (1, nd)).ravel())
     both = sp.csr_matrix(
         (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(ndof, ndof)
     )

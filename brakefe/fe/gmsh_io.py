@@ -13,6 +13,7 @@ from typing import Iterator
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.elements import vtk_order
 from brakefe.atomic import atomic_path
 
 __all__ = ["gmsh_session", "write_mesh", "read_msh"]
@@ -208,7 +209,7 @@ def _write_vtu(mesh: ComponentMesh, path: Path) -> None:
 
     meshio.Mesh(
         mesh.nodes,
-        [("tetra10", mesh.elements)],
+        [(mesh.element.name, vtk_order(mesh.elements))],
         cell_data={"region": [mesh.region_ids()]},
         field_data={name: np.array([i, 3]) for i, name in enumerate(mesh.regions, start=1)},
     ).write(str(path), file_format="vtu", binary=True, compression=None)  # see io.atomic_write_vtu

@@ -10,11 +10,14 @@ tag, medit reference: the file's integer cell data). A volume role (the shoe's `
 surface role (``clamp``, ``friction_surface``) takes the surface cells of a cell set, or the
 boundary faces whose six nodes all lie in a node set.
 
-Elements: ``tetra10`` as they are (their mid-edge nodes matched to the edges by position, so any
-of the formats' node orders is read right) and ``tetra`` (4 nodes), to which mid-edge nodes are
-added on the straight edges, with a :class:`ImportWarning` that says what it costs: the geometry
-stays the file's facets (their sag from the fitted friction cylinder is stated). Other solid
-elements are refused, naming them.
+Elements (one type per component): ``tetra10``, ``hexahedron20`` and ``hexahedron27`` as they
+are (their mid-edge, mid-face and centre nodes matched to the edges, faces and centre by
+position, so any format's node order reads right), ``hexahedron`` (8 nodes) as the trilinear
+element with an :class:`ImportWarning` that says what it costs (it locks in bending: the thin
+ring's bending frequencies come out high, ``tests/test_hexahedra.py``), and ``tetra`` (4 nodes),
+to which mid-edge nodes are added on the straight edges, with a warning: the geometry stays the
+file's facets (their sag from the fitted friction cylinder is stated). Wedges, pyramids and
+other solids are refused, naming them.
 
 Refused before any FE work (:class:`ImportedMeshError`, naming the file, the group and the
 numbers): an unreadable file, no solid elements, a role without its group or with an empty one,
@@ -34,19 +37,24 @@ import numpy as np
 
 from brakefe.atomic import atomic_path
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.elements import ReferenceElement, element, jacobians, vtk_order
 from brakefe.params import UNITS, Case
 
 __all__ = ["ImportedMeshError", "UNITS", "SOLID", "MeshSource", "mesh_source", "read_component_mesh", "read_cached",
            "write_component_mesh", "file_sha256", "boundary_faces"]
 
 #: The solid element types read (meshio names).
-SOLID = ("tetra10", "tetra")
+SOLID = ("tetra10", "tetra", "hexahedron", "hexahedron20", "hexahedron27")
+#: What first-order hexahedra cost (measured, ``tests/test_hexahedra.py``: a free ring of radius
+#: 0.1 m, 4 x 10 mm section, its in-plane n = 2 bending frequency against the closed form).
+HEX8_LOCKING = ("a thin ring's bending frequency comes out 51 % high with 96 x 1 x 1 elements, 15 % with "
+                "192 x 2 x 2, 4 % with 384 x 4 x 4 (second-order hexahedra: 0.015 % with 96 x 1 x 1)")
+#: The surface cell types a file's surface groups may hold, per solid element type.
+_SURFACE_CELLS = {"tetra": ("triangle", "triangle6"), "hexahedron": ("quad", "quad8", "quad9")}
 #: Size bounds [m] of a component's largest extent (beyond them the units are wrong).
 EXTENT = (0.01, 10.0)
 #: The corner pairs of tetra10's mid-edge nodes 4..9 in gmsh's order (ComponentMesh's).
 _EDGES = np.array([[0, 1], [1, 2], [0, 2], [0, 3], [2, 3], [1, 3]])
-#: The four faces of a tetra10 as triangle6 (corners, then the mid-edge nodes ab, bc, ca).
-_FACES = np.array([[0, 1, 2, 4, 5, 6], [0, 1, 3, 4, 9, 7], [0, 2, 3, 6, 8, 7], [1, 2, 3, 5, 8, 9]])
 #: Integer cell data that tag cells (Nastran property, gmsh physical group, medit reference).
 _TAGS = ("nastran:ref", "gmsh:physical", "medit:ref", "cell_tags", "CellEntityIds")
 
@@ -133,24 +141,29 @@ def _read(path: Path):
         raise ImportedMeshError(f"{path}: not a mesh meshio can read ({type(exc).__name__}: {exc})") from None
 
 
-def _mid_nodes(points: np.ndarray, tets: np.ndarray, path: Path) -> np.ndarray:
-    """tetra10 connectivity in gmsh's order, each mid-edge node matched to the edge whose
-    midpoint it is nearest (the formats order them differently)."""
-    corners = points[tets[:, :4]]
-    mids = points[tets[:, 4:]]
-    centres = 0.5 * (corners[:, _EDGES[:, 0]] + corners[:, _EDGES[:, 1]])  # (n, 6, 3)
-    d = np.linalg.norm(mids[:, :, None, :] - centres[:, None, :, :], axis=3)  # mid node i vs edge j
-    owner = np.argmin(d, axis=1)  # for edge j, the mid node nearest its midpoint
-    if np.any(np.sort(owner, axis=1) != np.arange(6)):
-        bad = int(np.flatnonzero(np.any(np.sort(owner, axis=1) != np.arange(6), axis=1))[0])
-        raise ImportedMeshError(f"{path}: element {bad}: its mid-edge nodes do not lie near its edges' midpoints "
-                                "(not a tetra10 this reader understands)")
-    length = np.linalg.norm(corners[:, _EDGES[:, 0]] - corners[:, _EDGES[:, 1]], axis=2)
-    far = np.take_along_axis(d, owner[:, None, :], axis=1)[:, 0, :] / length
+def _high_order_nodes(points: np.ndarray, conn: np.ndarray, kind: ReferenceElement, path: Path) -> np.ndarray:
+    """Connectivity in ``kind``'s node order: each node past the corners matched to the edge,
+    face or centre whose straight position (the corners' map) it is nearest (the formats order
+    them differently)."""
+    c = kind.n_corners
+    if kind.n_nodes == c:
+        return conn
+    corners = points[conn[:, :c]]
+    given = points[conn[:, c:]]
+    straight = np.einsum("nc,eci->eni", kind.corners.shape(kind.nodes[c:])[0], corners)  # (e, m, 3)
+    d = np.linalg.norm(given[:, :, None, :] - straight[:, None, :, :], axis=3)  # given node i vs place j
+    owner = np.argmin(d, axis=1)  # for place j, the given node nearest it
+    wrong = np.any(np.sort(owner, axis=1) != np.arange(kind.n_nodes - c), axis=1)
+    if np.any(wrong):
+        raise ImportedMeshError(f"{path}: element {int(np.flatnonzero(wrong)[0])}: its higher-order nodes do not lie "
+                                f"near its edges' (faces') centres (not a {kind.name} this reader understands)")
+    edges = corners[:, :, None, :] - corners[:, None, :, :]
+    length = np.linalg.norm(edges, axis=3).max(axis=(1, 2))
+    far = np.take_along_axis(d, owner[:, None, :], axis=1)[:, 0, :] / length[:, None]
     if far.max() > 0.25:
-        raise ImportedMeshError(f"{path}: element {int(np.argmax(far.max(axis=1)))}: a mid-edge node lies "
-                                f"{far.max():.2f} edge lengths from its edge's midpoint (at most 0.25 allowed)")
-    return np.hstack([tets[:, :4], np.take_along_axis(tets[:, 4:], owner, axis=1)])
+        raise ImportedMeshError(f"{path}: element {int(np.argmax(far.max(axis=1)))}: a higher-order node lies "
+                                f"{far.max():.2f} element sizes from its straight place (at most 0.25 allowed)")
+    return np.hstack([conn[:, :c], np.take_along_axis(conn[:, c:], owner, axis=1)])
 
 
 def _quadratic(points: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -162,11 +175,12 @@ def _quadratic(points: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.nda
     return np.vstack([points, mids]), np.hstack([tets, ids])
 
 
-def _volumes(points: np.ndarray, corners: np.ndarray, path: Path) -> np.ndarray:
-    """Six times each element's signed corner volume; degenerate elements are refused."""
-    c = points[corners]
-    det = np.einsum("ij,ij->i", np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]), c[:, 3] - c[:, 0])
-    scale = np.max(np.linalg.norm(c[:, _EDGES[:, 0]] - c[:, _EDGES[:, 1]], axis=2), axis=1) ** 3
+def _volumes(points: np.ndarray, conn: np.ndarray, kind: ReferenceElement, path: Path) -> np.ndarray:
+    """Each element's corner-map Jacobian at its reference centre (its orientation); degenerate
+    elements are refused."""
+    c = points[conn[:, :kind.n_corners]]
+    det = jacobians(kind.corners, c, kind.corners.nodes.mean(axis=0, keepdims=True))[:, 0]
+    scale = np.max(np.linalg.norm(c[:, :, None] - c[:, None], axis=3), axis=(1, 2)) ** 3
     flat = np.abs(det) < 1e-9 * scale
     if np.any(flat):
         raise ImportedMeshError(f"{path}: {int(flat.sum())} degenerate element(s) (volume below 1e-9 of the "
@@ -174,23 +188,24 @@ def _volumes(points: np.ndarray, corners: np.ndarray, path: Path) -> np.ndarray:
     return det
 
 
-def _oriented(points: np.ndarray, tets: np.ndarray, path: Path) -> np.ndarray:
-    """The elements with positive volume: all as given, or all reversed (a file whose
+def _oriented(points: np.ndarray, conn: np.ndarray, kind: ReferenceElement, path: Path) -> np.ndarray:
+    """The elements with positive volume: all as given, or all reflected (a file whose
     convention is the other one); mixed signs are refused."""
-    negative = _volumes(points, tets[:, :4], path) < 0
+    negative = _volumes(points, conn, kind, path) < 0
     if negative.any() and not negative.all():
-        raise ImportedMeshError(f"{path}: {int(negative.sum())} of {tets.shape[0]} elements are inverted "
+        raise ImportedMeshError(f"{path}: {int(negative.sum())} of {conn.shape[0]} elements are inverted "
                                 f"(negative volume, the rest positive), e.g. element {int(np.flatnonzero(negative)[0])}")
-    if negative.all():  # swap corners 1 and 2: edges (0,1)<->(0,2), (2,3)<->(1,3), (1,2) stays
-        tets = tets[:, [0, 2, 1, 3, 6, 5, 4, 7, 9, 8]]
-    return tets
+    return conn[:, kind.mirror()] if negative.all() else conn
 
 
 def boundary_faces(elements: np.ndarray) -> np.ndarray:
-    """The faces of tetra10 ``elements`` (gmsh order) that belong to one element only, as
-    triangle6 (n, 6)."""
-    faces = elements[:, _FACES].reshape(-1, 6)
-    key = np.sort(faces[:, :3], axis=1)
+    """The faces of ``elements`` (any of :data:`brakefe.fe.elements.SOLIDS`, by their node
+    count) that belong to one element only, in the face element's order (n, face nodes)."""
+    from brakefe.fe.elements import element_for_nodes
+
+    kind = element_for_nodes(elements.shape[1])
+    faces = elements[:, kind.faces].reshape(-1, kind.faces.shape[1])
+    key = np.sort(faces[:, :element(kind.face).n_corners], axis=1)
     _, first, count = np.unique(key, axis=0, return_index=True, return_counts=True)
     return faces[np.sort(first[count == 1])]
 
@@ -239,59 +254,65 @@ def read_component_mesh(name: str, source: MeshSource) -> ComponentMesh:
     kinds = {b.type for b in mesh.cells}
     solid = [i for i, b in enumerate(mesh.cells) if b.type in SOLID]
     if not solid:
-        raise ImportedMeshError(f"{path}: no tetrahedra (element types {sorted(kinds)}; read: {', '.join(SOLID)})")
-    other = sorted(k for k in kinds if k not in SOLID and k not in ("triangle", "triangle6", "line", "line3", "vertex",
-                                                                     "quad", "quad8", "quad9"))
+        raise ImportedMeshError(f"{path}: no solid elements (element types {sorted(kinds)}; read: {', '.join(SOLID)})")
+    faces_read = sum(_SURFACE_CELLS.values(), ())
+    other = sorted(k for k in kinds if k not in SOLID and k not in faces_read + ("line", "line3", "vertex"))
     if other:
         raise ImportedMeshError(f"{path}: element types {other} are not read (solid elements read: "
-                                f"{', '.join(SOLID)}); mesh the component with tetrahedra")
+                                f"{', '.join(SOLID)}); mesh the component with tetrahedra or hexahedra")
+    types = sorted({mesh.cells[i].type for i in solid})
+    if len(types) > 1:
+        raise ImportedMeshError(f"{path}: mixes element types {types}; a component is one type (of {', '.join(SOLID)})")
     points = np.asarray(mesh.points, dtype=float)[:, :3] * UNITS[source.units]
     extent = float(np.max(points.max(axis=0) - points.min(axis=0)))
     if not EXTENT[0] <= extent <= EXTENT[1]:
         raise ImportedMeshError(f"{path}: units = {source.units!r} make the {name} {extent:.4g} m across; a brake "
                                 f"component is {EXTENT[0]:g}-{EXTENT[1]:g} m: are the units right?")
-    linear = [i for i in solid if mesh.cells[i].type == "tetra"]
-    if linear and len(linear) != len(solid):
-        raise ImportedMeshError(f"{path}: mixes tetra and tetra10 elements; give one order")
+    linear = types[0] == "tetra"
+    kind = element("tetra10" if linear else types[0])
     blocks = [np.asarray(mesh.cells[i].data, dtype=np.int64) for i in solid]
-    tets = np.vstack(blocks)
-    _volumes(points, tets[:, :4], path)  # degenerate corners first: their mid nodes cannot be matched
+    conn = np.vstack(blocks)
+    _volumes(points, conn, kind, path)  # degenerate corners first: their other nodes cannot be matched
     if linear:
-        points, tets = _quadratic(points, tets)
+        points, conn = _quadratic(points, conn)
     else:
-        tets = _mid_nodes(points, tets, path)
-    tets = _oriented(points, tets, path)
+        conn = _high_order_nodes(points, conn, kind, path)
+    conn = _oriented(points, conn, kind, path)
     offsets = np.cumsum([0] + [b.shape[0] for b in blocks])
-    regions = _volume_groups(mesh, source, name, tets, offsets, solid, path)
-    faces = boundary_faces(tets)
-    surfaces = {role: _surface_group(mesh, group, faces, points, path, role)
+    regions = _volume_groups(mesh, source, name, conn, kind, offsets, solid, path)
+    faces = boundary_faces(conn)
+    surfaces = {role: _surface_group(mesh, group, faces, kind, points, path, role)
                 for role, group in source.surfaces.items()}
-    used = np.unique(tets)
+    used = np.unique(conn)
     if used.size < points.shape[0]:  # nodes no element uses (e.g. of a dropped surface mesh)
         renumber = np.full(points.shape[0], -1, dtype=np.int64)
         renumber[used] = np.arange(used.size)
-        points, tets = points[used], renumber[tets]
+        points, conn = points[used], renumber[conn]
         surfaces = {k: renumber[v] for k, v in surfaces.items()}
-    out = ComponentMesh(name, points, tets, regions, surfaces)
+    out = ComponentMesh(name, points, conn, regions, surfaces)
     _check_jacobian(out, path)
     if linear:
         warnings.warn(f"{path}: first-order tetrahedra: brakefe's elements are quadratic; mid-edge nodes were "
                       "added on the straight edges, so curved surfaces keep the file's facets (their sag is "
                       "stated with the fitted friction surface). A tetra10 mesh of the CAD is more accurate.",
                       ImportWarning, stacklevel=2)
+    elif kind.name == "hexahedron":
+        warnings.warn(f"{path}: first-order hexahedra: the trilinear element locks in bending (shear locking); "
+                      f"{HEX8_LOCKING}. A hexahedron20 or hexahedron27 mesh (second order) is more accurate.",
+                      ImportWarning, stacklevel=2)
     return out
 
 
-def _volume_groups(mesh, source: MeshSource, name: str, tets: np.ndarray, offsets: np.ndarray, solid: list[int],
-                   path: Path) -> dict:
+def _volume_groups(mesh, source: MeshSource, name: str, conn: np.ndarray, kind: ReferenceElement,
+                   offsets: np.ndarray, solid: list[int], path: Path) -> dict:
     if source.volumes is None:
-        return {name: np.arange(tets.shape[0])}
+        return {name: np.arange(conn.shape[0])}
     regions = {}
     for role, group in source.volumes.items():
         if group in mesh.point_sets:
             members = np.zeros(mesh.points.shape[0], dtype=bool)
             members[np.asarray(mesh.point_sets[group], dtype=np.int64)] = True
-            idx = np.flatnonzero(members[tets[:, :4]].all(axis=1))
+            idx = np.flatnonzero(members[conn[:, :kind.n_corners]].all(axis=1))
         else:
             cells = _cell_members(mesh, group, tuple(mesh.cells[i].type for i in solid))
             if cells is None:
@@ -304,34 +325,36 @@ def _volume_groups(mesh, source: MeshSource, name: str, tets: np.ndarray, offset
     both = np.intersect1d(*regions.values()) if len(regions) == 2 else np.zeros(0)
     if both.size:
         raise ImportedMeshError(f"{path}: {both.size} element(s) in both {' and '.join(regions)}")
-    covered = np.zeros(tets.shape[0], dtype=bool)
+    covered = np.zeros(conn.shape[0], dtype=bool)
     for v in regions.values():
         covered[v] = True
     if not covered.all():
-        raise ImportedMeshError(f"{path}: {int((~covered).sum())} of {tets.shape[0]} elements in none of the groups "
+        raise ImportedMeshError(f"{path}: {int((~covered).sum())} of {conn.shape[0]} elements in none of the groups "
                                 f"{', '.join(f'{r} = {g!r}' for r, g in source.volumes.items())}")
     return regions
 
 
-def _surface_group(mesh, group: str, faces: np.ndarray, points: np.ndarray, path: Path, role: str) -> np.ndarray:
+def _surface_group(mesh, group: str, faces: np.ndarray, kind: ReferenceElement, points: np.ndarray, path: Path,
+                   role: str) -> np.ndarray:
     if group in mesh.point_sets:
         members = np.zeros(points.shape[0], dtype=bool)
         members[np.asarray(mesh.point_sets[group], dtype=np.int64)] = True
         out = faces[members[faces].all(axis=1)]
     else:
-        kinds = ("triangle6", "triangle")
+        kinds = _SURFACE_CELLS[kind.corners.name]
+        c = element(kind.face).n_corners
         cells = _cell_members(mesh, group, kinds)
         if cells is None:
             raise ImportedMeshError(f"{path}: groups.{role} = {group!r}: no such node set, surface set or tag "
                                     f"(the file has: {_names(mesh)})")
         tri = [np.asarray(b.data, dtype=np.int64)[c] for b, c in
                zip([b for b in mesh.cells if b.type in kinds], cells)]
-        tri = [t[:, :3] for t in tri if t.size]
+        tri = [t[:, :c] for t in tri if t.size]
         if not tri:
-            out = np.zeros((0, 6), np.int64)
+            out = np.zeros((0, faces.shape[1]), np.int64)
         else:  # the boundary faces with these corners (their mid nodes: the solid's, whatever the file's)
             wanted = {tuple(r) for r in np.sort(np.vstack(tri), axis=1)}
-            keys = np.sort(faces[:, :3], axis=1)
+            keys = np.sort(faces[:, :c], axis=1)
             out = faces[np.array([tuple(k) in wanted for k in keys], dtype=bool)]
             if out.shape[0] < len(wanted):
                 raise ImportedMeshError(f"{path}: groups.{role} = {group!r}: {len(wanted) - out.shape[0]} of its "
@@ -343,21 +366,18 @@ def _surface_group(mesh, group: str, faces: np.ndarray, points: np.ndarray, path
 
 def _check_jacobian(mesh: ComponentMesh, path: Path) -> None:
     """Refuse curved elements whose map folds (Jacobian <= 0 at a quadrature or node point)."""
-    from brakefe.fe.measure import min_jacobian
-    from brakefe.fe.skfem_adapter import to_skfem
-
-    try:
-        smallest = min_jacobian(to_skfem(ComponentMesh(mesh.name, mesh.nodes, mesh.elements)))
-    except MeshError as exc:
-        raise ImportedMeshError(f"{path}: {exc}") from None
+    kind = mesh.element
+    points = np.vstack([kind.stiffness_points[0], kind.mass_points[0], kind.nodes])
+    smallest = min(float(jacobians(kind, mesh.nodes[mesh.elements[i:i + 20000]], points).min())
+                   for i in range(0, mesh.n_elements, 20000))
     if smallest <= 0:
         raise ImportedMeshError(f"{path}: curved elements fold (smallest Jacobian {smallest:.3g} m^3): their "
-                                "mid-edge nodes are too far from the straight edges")
+                                "higher-order nodes are too far from their straight places")
 
 
 def write_component_mesh(mesh: ComponentMesh, path: str | Path, units: str = "m") -> Path:
-    """``mesh`` as a file meshio writes (format by extension), in ``units``: its tetra10 and,
-    as triangle6 cells, its surface groups; its groups as node sets (every format that keeps
+    """``mesh`` as a file meshio writes (format by extension), in ``units``: its solid elements
+    and, as face cells (triangle6, quad, quad8, quad9), its surface groups; its groups as node sets (every format that keeps
     them: Abaqus ``*NSET``) and element sets (``*ELSET``), and as integer tags where the format
     keeps only those (Nastran property IDs, gmsh physical groups with their names: volume groups
     1.., surface groups after them, in the order of ``regions`` then ``surfaces``). Nastran's
@@ -366,9 +386,13 @@ def write_component_mesh(mesh: ComponentMesh, path: str | Path, units: str = "m"
     import meshio
 
     path = Path(path)
-    vtk = mesh.elements[:, [0, 1, 2, 3, 4, 5, 6, 7, 9, 8]]  # meshio's (VTK's) tetra10 order
+    kind = mesh.element
+    suffix = path.suffix.lower()
+    if kind.name == "hexahedron27" and suffix in (".inp", ".bdf", ".nas"):
+        raise ImportedMeshError(f"{path}: meshio writes no 27-node hexahedra in Abaqus or Nastran files; "
+                                "write .msh or .vtu (or hexahedron20)")
     tri = [mesh.surfaces[k] for k in mesh.surfaces]
-    cells = [("tetra10", vtk)] + ([("triangle6", np.vstack(tri))] if tri else [])
+    cells = [(kind.name, vtk_order(mesh.elements))] + ([(kind.face, np.vstack(tri))] if tri else [])
     tags = np.zeros(mesh.n_elements, dtype=np.int64)
     for i, members in enumerate(mesh.regions.values(), start=1):
         tags[members] = i
@@ -383,7 +407,6 @@ def write_component_mesh(mesh: ComponentMesh, path: str | Path, units: str = "m"
     point_sets = {**{k: np.unique(mesh.elements[v]) for k, v in mesh.regions.items()},
                   **{k: np.unique(v) for k, v in mesh.surfaces.items()}}
     points = mesh.nodes / UNITS[units]
-    suffix = path.suffix.lower()
     if suffix in (".bdf", ".nas"):  # Nastran's 16-character fields: 11 significant digits, one exponent digit
         points = np.array([[float(f"{v:.10e}") if abs(v) >= 1e-9 else 0.0 for v in row] for row in points])
     all_tags = [tags] + ([face_tags] if tri else [])

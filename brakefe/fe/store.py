@@ -79,8 +79,8 @@ FORMAT_VERSION = 2
 
 #: Element and solver settings that are part of every key.
 _FE_SETTINGS = {
-    "element": "tetra10",
-    "quadrature": {"stiffness": "tet-4pt", "mass": "tet-14pt"},
+    "element": "tetra10 | hexahedron 8/20/27",
+    "quadrature": {"stiffness": "tet-4pt | gauss-2^3/3^3", "mass": "tet-14pt | gauss-2^3/3^3"},
     "eigensolver": {"method": "block-lanczos-shift-invert+rayleigh-ritz", "tol": 1e-10},
 }
 
@@ -403,7 +403,7 @@ def get_modes(
         start = time.perf_counter()
         mesh = mesh_component(case, component)
         mesh_time = time.perf_counter() - start
-        say(f"{component}: meshed, {mesh.n_nodes} nodes, {mesh.n_elements} tetra10 in {mesh_time:.1f} s")
+        say(f"{component}: meshed, {mesh.n_nodes} nodes, {mesh.n_elements} {mesh.element.name} in {mesh_time:.1f} s")
         n_modes = inputs["n_modes"]
         modes = component_modes(
             mesh, component_materials(case, component), n_modes, clamp=described.clamp, inputs=inputs,

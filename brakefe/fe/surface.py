@@ -1,9 +1,10 @@
 """Interpolation of FE fields at points on a cylindrical surface group of a component mesh.
 
-Points are located on the triangle6 facets of the group: the facet is found in the surface's
-(r theta, z) parameter plane, then the reference coordinates are refined by Gauss-Newton on the
-curved P2 facet, and the displacement is interpolated with the facet's P2 shape functions (the
-trace of the tetra10 field). Every point must be found. Used by the virtual contact mesh and by
+Points are located on the facets of the group (triangle6 of tetra10 meshes; quad, quad8, quad9
+of hexahedral ones): the facet is found in the surface's (r theta, z) parameter plane on its
+corners (a quadrilateral as two triangles), then the reference coordinates are refined by
+Gauss-Newton on the curved facet, and the displacement is interpolated with the facet's shape
+functions (the trace of the solid's field). Every point must be found. Used by the virtual contact mesh and by
 the interface loads of the residual-flexibility vectors.
 """
 
@@ -15,6 +16,7 @@ from scipy.spatial import cKDTree
 
 from brakefe.errors import BrakefeError
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.elements import element
 
 __all__ = ["ContactError", "surface_interpolation", "cylindrical_rows"]
 
@@ -27,16 +29,6 @@ class ContactError(BrakefeError, RuntimeError):
     """A point could not be located on its surface."""
 
 
-
-
-def _tri6(xi: np.ndarray, eta: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """gmsh triangle6 shape functions and their derivatives at (xi, eta), each shape (n, 6)."""
-    l0 = 1 - xi - eta
-    n = np.column_stack([l0 * (2 * l0 - 1), xi * (2 * xi - 1), eta * (2 * eta - 1),
-                         4 * l0 * xi, 4 * xi * eta, 4 * eta * l0])
-    dxi = np.column_stack([1 - 4 * l0, 4 * xi - 1, 0 * xi, 4 * (l0 - xi), 4 * eta, -4 * eta])
-    deta = np.column_stack([1 - 4 * l0, 0 * xi, 4 * eta - 1, -4 * xi, 4 * xi, 4 * (l0 - eta)])
-    return n, dxi, deta
 
 
 def _barycentric(tri: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -123,8 +115,13 @@ def surface_interpolation(
         If any point lies outside the surface group.
     """
     faces = mesh.surfaces[group]
-    x = mesh.nodes[faces]  # (F, 6, 3)
+    face = element(mesh.element.face)
+    x = mesh.nodes[faces]  # (F, k, 3)
     radius = float(np.median(np.hypot(x[..., 0], x[..., 1])))
+    # the corners as plane triangles (a quadrilateral's two), each with its reference corners
+    split = np.array([[0, 1, 2]] if face.n_corners == 3 else [[0, 1, 2], [0, 2, 3]])
+    triangles = x[:, split].reshape(-1, 3, 3)
+    tri_ref = np.tile(face.nodes[split], (len(faces), 1, 1))  # (F S, 3, 2)
     p = np.asarray(points, dtype=float)
     face_of = np.full(len(p), -1)
     ref_xy = np.zeros((len(p), 2))
@@ -134,9 +131,11 @@ def surface_interpolation(
         todo = np.flatnonzero(face_of < 0)
         if todo.size == 0:
             break
-        found, lam = _locate_in_plane(x, p[todo], radius, cut)
+        found, lam = _locate_in_plane(triangles, p[todo], radius, cut)
         ok = found >= 0
-        face_of[todo[ok]], ref_xy[todo[ok]] = found[ok], lam[ok]
+        r = tri_ref[found[ok]]
+        face_of[todo[ok]] = found[ok] // len(split)
+        ref_xy[todo[ok]] = r[:, 0] + lam[ok, :1] * (r[:, 1] - r[:, 0]) + lam[ok, 1:] * (r[:, 2] - r[:, 0])
     missing = np.flatnonzero(face_of < 0)
     if missing.size:
         raise ContactError(
@@ -145,20 +144,20 @@ def surface_interpolation(
         )
     # Gauss-Newton on the curved facet: x(xi, eta) closest to the point
     xf = x[face_of]
-    xi, eta = ref_xy[:, 0].copy(), ref_xy[:, 1].copy()
+    ref = ref_xy.copy()
     for _ in range(8):
-        n, dxi, deta = _tri6(xi, eta)
+        n, dn = face.shape(ref)
         pos = np.einsum("pk,pki->pi", n, xf)
-        jac = np.stack([np.einsum("pk,pki->pi", dxi, xf), np.einsum("pk,pki->pi", deta, xf)], axis=-1)
+        jac = np.einsum("pka,pki->pia", dn, xf)
         jtj = np.einsum("pia,pib->pab", jac, jac)
         rhs = np.einsum("pia,pi->pa", jac, p - pos)
         d = np.linalg.solve(jtj, rhs[..., None])[..., 0]
-        xi, eta = xi + d[:, 0], eta + d[:, 1]
+        ref = ref + d
         if np.abs(d).max() < 1e-14:
             break
-    n, dxi, deta = _tri6(xi, eta)
+    n, dn = face.shape(ref)
     pos = np.einsum("pk,pki->pi", n, xf)
-    jac = np.stack([np.einsum("pk,pki->pi", dxi, xf), np.einsum("pk,pki->pi", deta, xf)], axis=-1)
+    jac = np.einsum("pka,pki->pia", dn, xf)
     normal = np.cross(jac[..., 0], jac[..., 1])
     normal /= np.linalg.norm(normal, axis=1, keepdims=True)
     gap = p - pos
@@ -169,8 +168,8 @@ def surface_interpolation(
             f"{mesh.name}: point {p[worst].tolist()} not resolved on surface {group!r} "
             f"(tangential residual {np.linalg.norm(tangential[worst]):.3e} m)"
         )
-    nodes = faces[face_of]  # (P, 6)
-    rows = (3 * np.arange(len(p))[:, None, None] + np.arange(3)[None, None, :]).repeat(6, axis=1)
+    nodes = faces[face_of]  # (P, k)
+    rows = (3 * np.arange(len(p))[:, None, None] + np.arange(3)[None, None, :]).repeat(face.n_nodes, axis=1)
     cols = 3 * nodes[:, :, None] + np.arange(3)[None, None, :]
     vals = np.repeat(n[:, :, None], 3, axis=2)
     return sp.csr_matrix(

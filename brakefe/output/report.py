@@ -301,7 +301,7 @@ def _glance(summary: dict, out: Path) -> list[str]:
         unused = {f"{s}.{k}" for s in imported["sections"] for k in case[s] if k not in ("mesh", "cad", "units", "groups")}
         rows = [[r[0], "not used: from the mesh" if r[0] in unused else r[1], *r[2:]] for r in rows]
     comp = summary["components"]
-    meshes = "; ".join(f"{n}: {c['n_nodes']:,} nodes, {c['n_elements']:,} tetra10, {c['n_dofs']:,} DOFs, "
+    meshes = "; ".join(f"{n}: {c['n_nodes']:,} nodes, {c['n_elements']:,} {c.get('element', 'tetra10')}, {c['n_dofs']:,} DOFs, "
                        f"{c['mass_kg']:.2f} kg" for n, c in comp.items())
     lo, hi = summary["trust"]["band_hz"]
     parts = ["<h2>The case at a glance</h2>",

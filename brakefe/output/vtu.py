@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.modal import ComponentModes
+from brakefe.fe.elements import vtk_order
 from brakefe.atomic import atomic_savez, atomic_write_vtu
 
 __all__ = ["mode_field_names", "write_modes_vtu", "write_modes_npz"]
@@ -28,7 +29,7 @@ def write_modes_vtu(modes: ComponentModes, path: str | os.PathLike[str]) -> Path
         name: modes.displacement(i) for i, name in enumerate(mode_field_names(modes))
     }
     return atomic_write_vtu(path, meshio.Mesh(
-        mesh.nodes, [("tetra10", mesh.elements)], point_data=point_data,
+        mesh.nodes, [(mesh.element.name, vtk_order(mesh.elements))], point_data=point_data,
         cell_data={"region": [mesh.region_ids()]},
     ))
 

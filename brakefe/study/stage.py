@@ -108,7 +108,8 @@ class ModelStage:
 def _components(meshes: dict, masses: dict, modes: dict | None) -> dict:
     out = {}
     for name, mesh in meshes.items():
-        row = {"n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "n_dofs": 3 * mesh.n_nodes,
+        row = {"n_nodes": mesh.n_nodes, "n_elements": mesh.n_elements, "element": mesh.element.name,
+               "n_dofs": 3 * mesh.n_nodes,
                "mass_kg": float(masses[name])}
         if modes is not None:
             row["frequencies_hz"] = modes[name].frequencies_hz.tolist()
