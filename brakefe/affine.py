@@ -188,11 +188,13 @@ class AffineOperator:
 
 #: Term names of a reduced model and the parameters they are proportional to (the paper's Eq. 10
 #: split by physics). "modal" (diag omega^2) or "structure" (a full projected stiffness) carry
-#: no parameter; "supports" is a parameter-free support matrix of models read from files.
+#: no parameter; "supports" is a parameter-free support matrix of models read from files,
+#: "springs" the case's own springs (``supports.springs``, each with its stiffness).
 TERM_FACTORS = {
     "modal": (), "structure": (), "supports": (),
     "lining": ("k",), "friction": ("mu", "k"), "hydraulic": ("k_h",),
     "backing_z": ("k_bz",), "backing_theta": ("k_bt",), "anchor": ("k_a",), "adjuster": ("k_adj",),
+    "springs": (),
 }
 
 

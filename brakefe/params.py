@@ -116,6 +116,100 @@ class Groups(tuple):
         return dict(self)
 
 
+#: How a spring of ``supports.springs`` acts (:data:`brakefe.fom.assembly.SPRING_DIRECTIONS`):
+#: along the line between its two ends, the brake axis, the tangent or the radius at its first end.
+SPRING_DIRECTIONS = ("chord", "axial", "tangential", "radial")
+
+
+@dataclass(frozen=True)
+class SpringSpec:
+    """One spring of ``supports.springs`` (a TOML inline table).
+
+    Attributes
+    ----------
+    at
+        Its first end, ``"part:set"``: a part of the brake (``drum``, ``shoe1``, ``shoe2``, ...)
+        and a node set of its component (:mod:`brakefe.fe.node_sets`: a set of its mesh file, a
+        built set such as ``rib_end_minus``, or ``box:X0,Y0,Z0,X1,Y1,Z1`` in the component's
+        frame [m]); the end moves as the mean of the set's nodes.
+    to
+        ``"ground"`` or the other end, ``"part:set"``.
+    directions
+        One spring per direction, each of :data:`SPRING_DIRECTIONS` (``chord`` needs two ends).
+    stiffness
+        Of each of them [N/m], > 0.
+    """
+
+    at: str
+    to: str = "ground"
+    directions: tuple[str, ...] = ("chord",)
+    stiffness: float = 0.0
+
+    def __post_init__(self) -> None:
+        for key, end in (("at", self.at), ("to", self.to)):
+            if key == "to" and end == "ground":
+                continue
+            part, colon, name = end.partition(":") if isinstance(end, str) else ("", "", "")
+            if not (part and colon and name):
+                raise ValueError(f"{key} = {end!r}: expected \"part:set\", e.g. \"shoe1:rib_end_minus\""
+                                 + (' or "ground"' if key == "to" else ""))
+            if name.startswith("box:"):
+                parse_box(name)
+        if not (math.isfinite(self.stiffness) and self.stiffness > 0):
+            raise ValueError(f"stiffness = {self.stiffness!r} [N/m]: must be a finite number > 0")
+        if not self.directions or any(d not in SPRING_DIRECTIONS for d in self.directions):
+            raise ValueError(f"directions = {list(self.directions)!r}: each one of {', '.join(SPRING_DIRECTIONS)}")
+        if "chord" in self.directions and self.to == "ground":
+            raise ValueError('directions = ["chord"] (the default): a chord runs between two ends; give to = '
+                             '"part:set", or directions to ground (axial, tangential, radial)')
+
+
+def parse_box(rule: str) -> tuple[np.ndarray, np.ndarray]:
+    """The corners (lo, hi) [m] of a ``box:X0,Y0,Z0,X1,Y1,Z1`` rule; ValueError if it is none."""
+    kind, _, spec = rule.partition(":")
+    values = [float(v) for v in spec.split(",")] if kind == "box" else []
+    if len(values) != 6:
+        raise ValueError(f"{rule!r}: expected box:X0,Y0,Z0,X1,Y1,Z1 (six numbers, metres)")
+    lo, hi = np.array(values[:3]), np.array(values[3:])
+    if np.any(lo > hi):
+        raise ValueError(f"{rule!r}: each of X0, Y0, Z0 must not exceed X1, Y1, Z1")
+    return lo, hi
+
+
+class Springs(tuple):
+    """The springs of ``supports.springs``: a TOML list of inline tables, each a
+    :class:`SpringSpec` (``{ at = "shoe1:HEEL", to = "ground", directions = ["tangential",
+    "radial"], stiffness = 5e7 }``)."""
+
+
+def _springs(name: str, value: Any) -> Springs | None:
+    """``value`` (a list of tables or of :class:`SpringSpec`) as :class:`Springs`, or None if it is
+    no list of tables; a bad spring raises :class:`CaseError` naming it."""
+    if not isinstance(value, (list, tuple)):
+        return None
+    out = []
+    for i, item in enumerate(value):
+        if isinstance(item, SpringSpec):
+            out.append(item)
+            continue
+        if not isinstance(item, Mapping):
+            return None
+        unknown = sorted(set(item) - {"at", "to", "directions", "stiffness"})
+        if unknown or "at" not in item or "stiffness" not in item:
+            raise CaseError(f"{name}[{i}] = {dict(item)!r}: keys at, stiffness (required), to, directions"
+                            + (f"; unknown {unknown}" if unknown else ""))
+        directions = item.get("directions", ("chord",))
+        directions = (directions,) if isinstance(directions, str) else tuple(directions)
+        stiffness = item["stiffness"]
+        try:
+            if isinstance(stiffness, bool) or not isinstance(stiffness, (int, float)):
+                raise ValueError(f"stiffness = {stiffness!r} [N/m]: must be a number")
+            out.append(SpringSpec(item["at"], item.get("to", "ground"), directions, float(stiffness)))
+        except ValueError as exc:
+            raise CaseError(f"{name}[{i}]: {exc}") from None
+    return Springs(out)
+
+
 #: The shoe arrangements (:func:`brakefe.fom.drum_brake.drum_brake`).
 ARRANGEMENTS = ("duo-duplex", "leading-trailing", "duplex", "duo-servo")
 
@@ -180,6 +274,10 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
             pairs = None
         if pairs is not None and all(isinstance(k, str) and isinstance(v, str) for k, v in pairs):
             return Groups(pairs)
+    elif kind is Springs:
+        springs = _springs(name, value)
+        if springs is not None:
+            return springs
     elif kind is tuple:
         if isinstance(value, (list, tuple)) and value:
             return tuple(_coerce(name, v, default[0]) for v in value)
@@ -187,6 +285,8 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
 
 
 def _kind_name(default: Any) -> str:
+    if isinstance(default, Springs):
+        return 'a list of tables { at = "part:set", to = "ground" or "part:set", directions = [...], stiffness = N/m }'
     if isinstance(default, Groups):
         return 'a table of role = "group name in the mesh file"'
     if isinstance(default, tuple):
@@ -202,10 +302,12 @@ def _kind_name(default: Any) -> str:
 CAD_SUFFIXES = (".step", ".stp", ".iges", ".igs", ".brep")
 
 
-def _check_imported(section: str, mesh: str, cad: str, units: str, groups: Groups, roles: tuple[str, ...]) -> None:
+def _check_imported(section: str, mesh: str, cad: str, units: str, groups: Groups, roles: tuple[str, ...],
+                    node_set_roles: tuple[str, ...] = ()) -> None:
     """The fields of a component given as a mesh or a CAD file: one of them, the file exists,
-    its units are known, its groups name exactly the component's roles; without a file, no
-    groups."""
+    its units are known, its groups name exactly the component's roles (and, a mesh file, any
+    of its node-set roles: where the supports act, instead of the built shape's rule); without
+    a file, no groups."""
     if mesh and cad:
         raise CaseError(f"{section}.mesh = {mesh!r} and {section}.cad = {cad!r}: give one of them")
     key, name = ("mesh", mesh) if mesh else ("cad", cad)
@@ -222,12 +324,17 @@ def _check_imported(section: str, mesh: str, cad: str, units: str, groups: Group
     if units not in UNITS:
         raise CaseError(f"{section}.units = {units!r}: must be one of {', '.join(map(repr, UNITS))}")
     given = dict(groups)
-    unknown = sorted(set(given) - set(roles))
+    unknown = sorted(set(given) - set(roles) - set(node_set_roles))
     missing = [r for r in roles if r not in given]
     if unknown or missing:
         raise CaseError(f"{section}.groups = {given!r}: " + (f"unknown roles {unknown}; " if unknown else "")
                         + (f"missing roles {missing}; " if missing else "")
-                        + f"a {section} file names the groups of {', '.join(roles)}")
+                        + f"a {section} file names the groups of {', '.join(roles)}"
+                        + (f" (and may name the node sets {', '.join(node_set_roles)})" if node_set_roles else ""))
+    sets = sorted(set(given) & set(node_set_roles))
+    if cad and sets:
+        raise CaseError(f"{section}.groups: node-set roles {sets} name node sets of a mesh file; a CAD file has "
+                        "none (give supports.springs a box: rule instead)")
 
 
 @dataclass(frozen=True)
@@ -268,6 +375,7 @@ class DrumGeometry(_Section):
     #: is one volume).
     ROLES = ("clamp", "friction_surface")
     VOLUME_ROLES = ()
+    NODE_SET_ROLES = ()
 
     @property
     def outer_radius(self) -> float:
@@ -347,6 +455,9 @@ class ShoeGeometry(_Section):
     #: The roles an imported shoe mesh names, and those of them that are volumes.
     ROLES = ("steel", "lining", "friction_surface")
     VOLUME_ROLES = ("steel", "lining")
+    #: The node sets where the arrangement's supports act (:mod:`brakefe.fe.node_sets`): an
+    #: imported shoe may name them in ``groups``, else they are found on it as on the built shoe.
+    NODE_SET_ROLES = ("rib_end_minus", "rib_end_plus", "backing_pad_1", "backing_pad_2", "backing_pad_3")
 
     @property
     def rib_inner_radius(self) -> float:
@@ -354,7 +465,7 @@ class ShoeGeometry(_Section):
         return self.table_outer_radius - self.table_thickness - self.rib_height
 
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES)
+        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES, self.NODE_SET_ROLES)
         if self.mesh or self.cad:
             return  # the file decides the geometry
         if self.rib_width > self.table_width:
@@ -559,6 +670,9 @@ class Supports(_Section):
                                                                "ground, tangential and radial (placement.arrangement)")
     adjuster_stiffness: float = _param(0.0, _nonnegative, "N/m", "the adjuster link between the shoes of a duo-servo "
                                                                  "brake (placement.arrangement)")
+    springs: Springs = _param(Springs(), None, "", "springs of their own stiffness between node sets of the parts "
+                                                   "or to ground, besides the arrangement's: [{ at = \"shoe1:SET\", "
+                                                   "to = \"ground\", directions = [\"radial\"], stiffness = 1e7 }]")
 
 
 @dataclass(frozen=True)
@@ -885,6 +999,9 @@ def load_case(path: str | os.PathLike[str]) -> Case:
 
 
 def _toml_value(value: Any) -> str:
+    if isinstance(value, SpringSpec):
+        return "{" + ", ".join(f"{f.name} = {_toml_value(getattr(value, f.name))}"
+                               for f in dataclasses.fields(value)) + "}"
     if isinstance(value, Groups):
         return "{" + ", ".join(f"{k} = {_toml_value(v)}" for k, v in value) + "}"
     if isinstance(value, bool):

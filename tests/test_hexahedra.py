@@ -241,3 +241,34 @@ def test_contact_rows_on_quadrilateral_faces(kind):
     # the facets sag from the cylinder (quadratic arcs: ~1e-7 m here; chords for hexahedron)
     sag = radius * (1 - math.cos(math.pi / 24)) if kind == "hexahedron" else 2e-7
     assert abs(got - field(points)).max() < 2 * sag
+
+
+def test_brakefe_mesh_writes_the_built_shoe_as_hexahedra(tmp_path, capsys):
+    """``brakefe mesh --element hexahedron20 --out shoe.inp``: the coarse shoe's tetrahedra
+    subdivided, read back as a shoe of hexahedron20 with its three roles and the mass of the
+    tetra10 shoe (the subdivision keeps the solid: 1e-4)."""
+    from brakefe.cli import main
+    from brakefe.fe.modal import component_materials
+    from brakefe.params import Case, with_overrides
+
+    args = ["--set", "mesh.shoe_size=0.02"]
+    assert main(["mesh", "--component", "shoe", *args, "--element", "hexahedron20", "--units", "mm",
+                 "--out", str(tmp_path / "shoe.inp")]) == 0
+    assert "hexahedron20 elements" in capsys.readouterr().out
+    groups = {"friction_surface": "friction_surface"}
+    back = read_component_mesh("shoe", MeshSource(tmp_path / "shoe.inp", "mm", {"steel": "steel", "lining": "lining"},
+                                                  groups))
+    assert back.element.name == "hexahedron20"
+    case = with_overrides(Case(), ["mesh.shoe_size=0.02"])
+    from brakefe.fe.mesh import mesh_component
+
+    tet = mesh_component(case, "shoe")
+    materials = component_materials(case, "shoe")
+
+    def mass(mesh):
+        _, m = assemble(mesh, materials)
+        one = np.zeros(m.shape[0])
+        one[0::3] = 1.0
+        return one @ (m @ one)
+
+    assert mass(back) == pytest.approx(mass(tet), rel=1e-4)

@@ -438,3 +438,39 @@ def test_a_brake_of_imported_meshes_gives_the_built_runs_results(run_dir, tmp_pa
     assert imported["headline"]["mu_cr"] == pytest.approx(built["headline"]["mu_cr"], rel=1e-6)
     page = (tmp_path / "out" / "report.html").read_text()
     assert "shoe.bdf" in page and "drum.inp" in page and "not used" in page
+
+
+def test_a_brake_with_a_hexahedral_drum(run_dir, tmp_path, monkeypatch):
+    """The run's tetra10 drum subdivided into hexahedron20 (four per tetrahedron: 2.9 times the
+    DOFs, a finer mesh of the same solid), written as Abaqus C3D20 in mm and run with the built
+    shoes: the trusted report of a brick drum. Its coupled frequencies lie below the built run's
+    by the coarse tetrahedra's discretisation error (0-7 %: hexahedron20 of the 30 mm tetrahedra
+    is within 0.1-1.9 % of 15 mm tetrahedra, which are 0.2-4.4 % below 30 mm;
+    benchmarks/hexahedra.py), and its headline is the built run's instability to that error:
+    the anti-phase pair near 2.4 kHz, converged (measured 2420.0 vs 2435.8 Hz, mu_cr 0.2100 vs
+    0.2036)."""
+    from brakefe.fe.hexahedra import subdivide
+    from brakefe.fe.imported import write_component_mesh
+    from brakefe.fe.mesh import mesh_component
+    from brakefe.params import Case, dumps_case, with_overrides
+    from conftest import with_fields
+
+    case = with_overrides(Case(), [a for a in WHOLE_RUN if a != "--set"])
+    write_component_mesh(subdivide(mesh_component(case, "drum"), "hexahedron20"), tmp_path / "drum.inp", units="mm")
+    text = with_fields(dumps_case(Case()), "drum", {"mesh": '"drum.inp"', "units": '"mm"',
+                                                    "groups": '{ clamp = "clamp", friction_surface = "friction_surface" }'})
+    (tmp_path / "brake.toml").write_text(text)
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    assert main(["run", str(tmp_path / "brake.toml"), *WHOLE_RUN, "--out", str(tmp_path / "out")]) == 0
+    built = json.loads((run_dir / "summary.json").read_text())
+    bricks = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert bricks["components"]["drum"]["element"] == "hexahedron20"
+    coupled = (np.array(bricks["coupled"]["static_frequencies_hz"][6:60])
+               / np.array(built["coupled"]["static_frequencies_hz"][6:60]))
+    assert np.all((coupled > 0.93) & (coupled < 1.001)), coupled
+    ours, theirs = bricks["headline"], built["headline"]
+    assert ours["frequency_hz"] == pytest.approx(theirs["frequency_hz"], rel=0.02)
+    assert ours["mu_cr"] == pytest.approx(theirs["mu_cr"], rel=0.1)
+    assert ours["phases"] == theirs["phases"] and ours["converged"]
+    page = (tmp_path / "out" / "report.html").read_text()
+    assert "hexahedron20" in page and "drum.inp" in page

@@ -41,8 +41,13 @@ def test_views_draw_each_shape_in_two_views_and_animate_one_period(tmp_path):
     elements, nodes = _placed()
     notes = []
     with BrakeViews(elements, {"drum"}, window_size=(480, 240)) as views:
-        notes.append(views.brake({k: (x, 0 * x) for k, x in nodes.items()}, nodes["drum"][:20],
-                                 tmp_path / "brake.png", "the brake"))
+        still = {k: (x, 0 * x) for k, x in nodes.items()}
+        notes.append(views.brake(still, nodes["drum"][:20], tmp_path / "brake.png", "the brake"))
+        # the supports drawn: a chord between two points and a spring to ground, in their colours
+        shoe = nodes["shoe1"]
+        supports = [("hydraulic", shoe[[0, -1]], np.array([1.0, 0.0, 0.0])),
+                    ("anchor", shoe[[len(shoe) // 2]], np.array([0.0, 1.0, 0.0]))]
+        notes.append(views.brake(still, nodes["drum"][:20], tmp_path / "supported.png", "the brake", supports))
         for axis in range(3):
             fields = {}
             for k, x in nodes.items():
@@ -54,7 +59,16 @@ def test_views_draw_each_shape_in_two_views_and_animate_one_period(tmp_path):
     if notes[0] is not None:  # no OpenGL here: every picture says why, none is half-written
         assert all(n for n in notes) and not list(tmp_path.iterdir())
         pytest.skip(f"no off-screen rendering on this machine: {notes[0]}")
-    assert notes == [None] * 4
+    assert notes == [None] * 5
+    with Image.open(tmp_path / "brake.png") as bare, Image.open(tmp_path / "supported.png") as drawn:
+        from brakefe.output.views import SUPPORT_COLOURS
+
+        vermilion = tuple(int(SUPPORT_COLOURS["hydraulic"][0][i:i + 2], 16) for i in (1, 3, 5))
+        def count(img):
+            rgb = np.asarray(img.convert("RGB")).astype(int)
+            return int((np.abs(rgb - vermilion).sum(axis=2) < 40).sum())
+        assert count(bare) == 0 < count(drawn)  # the cylinder is drawn, in its colour
+    (tmp_path / "supported.png").unlink()
     pictures = [(tmp_path / f"{axis}.png").read_bytes() for axis in range(3)]
     assert all(p[:8] == b"\x89PNG\r\n\x1a\n" for p in pictures)
     assert len(set(pictures)) == 3  # each picture shows its own shape

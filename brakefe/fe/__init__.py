@@ -12,6 +12,8 @@
   consistent mass M;
 * :mod:`~brakefe.fe.elements` -- the finite elements (tetra10, hexahedra of 8, 20 and 27 nodes,
   their faces): reference cells, node orders, shape functions, quadrature rules;
+* :mod:`~brakefe.fe.hexahedra` -- hexahedral meshes: a structured ring and tetra10 meshes
+  subdivided into hexahedra;
 * :mod:`~brakefe.fe.gmsh_io` -- gmsh: the session, mesh extraction into
   :class:`~brakefe.fe.mesh.ComponentMesh`, and mesh files (``.msh`` gmsh 4.1 with physical groups,
   ``.vtu``). The only module that talks to gmsh;
@@ -25,8 +27,8 @@
   normalised modes;
 * :mod:`~brakefe.fe.modal_convergence` -- mesh-convergence study of component frequencies under
   h-refinement;
-* :mod:`~brakefe.fe.node_sets` -- named node sets of the built components: where the supports
-  hold them;
+* :mod:`~brakefe.fe.node_sets` -- named node sets of the components (a mesh's own, box rules, the
+  built shapes'): where the supports hold them;
 * :mod:`~brakefe.fe.pardiso` -- intel MKL PARDISO for sparse systems (symmetric positive definite,
   or real non-symmetric), called directly through ctypes;
 * :mod:`~brakefe.fe.skfem_adapter` -- the scikit-fem view of a
@@ -75,6 +77,7 @@ _EXPORTS = {
     "jacobians": "elements",
     "simplex_rule": "elements",
     "vtk_order": "elements",
+    "boundary_faces": "elements",
     "SOLIDS": "elements",
     "FACES": "elements",
     "gmsh_session": "gmsh_io",
@@ -103,6 +106,9 @@ _EXPORTS = {
     "convergence_study": "modal_convergence",
     "observed_rate": "modal_convergence",
     "shoe_node_sets": "node_sets",
+    "NodeSets": "node_sets",
+    "ring_mesh": "hexahedra",
+    "subdivide": "hexahedra",
     "BACKING_PAD_HALF_WIDTH": "node_sets",
     "BACKING_PAD_ANGLES": "node_sets",
     "PardisoError": "pardiso",

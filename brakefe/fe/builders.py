@@ -17,6 +17,7 @@ from brakefe.fe.gmsh_io import (
     _add_physical, _extract, _on_cylinder, _set_mesh_options, _surface_points, _surfaces_where, gmsh_session,
 )
 from brakefe.atomic import atomic_path
+from brakefe.fe.elements import boundary_faces
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.params import Case, DrumGeometry, LiningGeometry, ShoeGeometry
 
@@ -208,12 +209,7 @@ def _half_turn_copy(half: ComponentMesh) -> ComponentMesh:
     whole = ComponentMesh(half.name, nodes, elements, regions, surfaces)
     # conformity: the cut faces of the two halves must pair up, i.e. the joined boundary is
     # twice the half's boundary without its cut faces
-    def boundary_faces(conn: np.ndarray) -> np.ndarray:
-        faces = np.sort(conn[:, [[0, 1, 2], [0, 1, 3], [0, 2, 3], [1, 2, 3]]].reshape(-1, 3), axis=1)
-        uniq, counts = np.unique(faces, axis=0, return_counts=True)
-        return uniq[counts == 1]
-
-    half_faces = boundary_faces(half.elements)
+    half_faces = boundary_faces(half.elements)[:, :3]
     cut_faces = np.all(shared[half_faces], axis=1).sum()
     if len(boundary_faces(whole.elements)) != 2 * (len(half_faces) - cut_faces):
         raise MeshError("drum: the two halves do not join conformingly")

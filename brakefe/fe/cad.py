@@ -29,7 +29,7 @@ from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.gmsh_io import _add_physical, _extract, _set_mesh_options, _surface_points, gmsh_session
 from brakefe.fe.imported import ImportedMeshError, MeshSource
 from brakefe.fe.measure import fit_circle
-from brakefe.params import CAD_SUFFIXES, UNITS
+from brakefe.params import CAD_SUFFIXES, UNITS, parse_box
 
 __all__ = ["mesh_cad", "cad_volume"]
 #: Relative tolerance of the cylinder rule (CAD surfaces are exact).
@@ -82,10 +82,7 @@ def _find(gmsh, dim: int, rule: str, path: Path, role: str) -> list[int]:
             radius = float(spec)
             return [t for t in tags if _on_cylinder(_surface_points(gmsh, t), radius)]
         if kind == "box":
-            lo_hi = [float(v) for v in spec.split(",")]
-            if len(lo_hi) != 6:
-                raise ValueError
-            lo, hi = np.array(lo_hi[:3]), np.array(lo_hi[3:])
+            lo, hi = parse_box(rule)
             return [t for t in tags if np.all(np.array(model.getBoundingBox(dim, t)[:3]) >= lo)
                     and np.all(np.array(model.getBoundingBox(dim, t)[3:]) <= hi)]
     except ValueError:

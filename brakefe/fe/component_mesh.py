@@ -45,6 +45,10 @@ class ComponentMesh:
     surfaces
         Surface physical group name -> face connectivity, shape (n_faces, face nodes): triangle6
         for tetra10, quad, quad8, quad9 for the hexahedra.
+    node_sets
+        Named node sets a mesh file brings (its node sets, element sets and physical groups,
+        and the roles of its case section that name them), where supports act -> node indices.
+        Built meshes have none: their sets are found by geometry (:mod:`brakefe.fe.node_sets`).
     """
 
     name: str
@@ -52,6 +56,7 @@ class ComponentMesh:
     elements: np.ndarray
     regions: Mapping[str, np.ndarray] = field(default_factory=dict)
     surfaces: Mapping[str, np.ndarray] = field(default_factory=dict)
+    node_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "nodes", _frozen(self.nodes, np.float64))
@@ -61,6 +66,9 @@ class ComponentMesh:
         )
         object.__setattr__(
             self, "surfaces", {k: _frozen(v, np.int64) for k, v in self.surfaces.items()}
+        )
+        object.__setattr__(
+            self, "node_sets", {k: _frozen(v, np.int64) for k, v in self.node_sets.items()}
         )
         if self.nodes.ndim != 2 or self.nodes.shape[1] != 3:
             raise MeshError(f"{self.name}: nodes must have shape (n, 3), got {self.nodes.shape}")

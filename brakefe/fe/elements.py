@@ -35,7 +35,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ReferenceElement", "element", "SOLIDS", "FACES", "element_for_nodes", "jacobians", "simplex_rule", "vtk_order"]
+__all__ = ["ReferenceElement", "element", "SOLIDS", "FACES", "element_for_nodes", "jacobians", "simplex_rule", "vtk_order",
+           "boundary_faces"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -248,6 +249,17 @@ def vtk_order(conn: np.ndarray) -> np.ndarray:
     """Connectivity of a solid mesh (any of :data:`SOLIDS`) in meshio's (VTK's) node order, for
     files: tetra10's mid-edge nodes of edges 23 and 13 swap, the hexahedra are VTK's already."""
     return conn[:, [0, 1, 2, 3, 4, 5, 6, 7, 9, 8]] if conn.shape[1] == 10 else conn
+
+
+def boundary_faces(elements: np.ndarray) -> np.ndarray:
+    """The faces of ``elements`` (any of :data:`SOLIDS`, by their node count) that belong to one
+    element only, in the face element's order (n, face nodes), corners counter-clockwise seen
+    from outside."""
+    kind = element_for_nodes(elements.shape[1])
+    faces = elements[:, kind.faces].reshape(-1, kind.faces.shape[1])
+    key = np.sort(faces[:, :element(kind.face).n_corners], axis=1)
+    _, first, count = np.unique(key, axis=0, return_index=True, return_counts=True)
+    return faces[np.sort(first[count == 1])]
 
 
 def jacobians(kind: ReferenceElement, xe: np.ndarray, points: np.ndarray) -> np.ndarray:

@@ -161,7 +161,8 @@ def _add_physical(gmsh: object, dim: int, tags: list[int], name: str, component:
 
 
 def write_mesh(mesh: ComponentMesh, path: str | os.PathLike[str]) -> Path:
-    """Write ``mesh`` atomically: ``.msh`` (gmsh 4.1 binary, physical groups kept) or ``.vtu``.
+    """Write ``mesh`` atomically: ``.msh`` (gmsh 4.1 binary, physical groups kept; hexahedral
+    meshes gmsh 2.2 through meshio) or ``.vtu``.
 
     Returns
     -------
@@ -172,6 +173,10 @@ def write_mesh(mesh: ComponentMesh, path: str | os.PathLike[str]) -> Path:
     suffix = path.suffix.lower()
     if suffix not in (".msh", ".vtu"):
         raise ValueError(f"mesh file {str(path)!r}: extension must be .msh or .vtu")
+    if suffix == ".msh" and mesh.element.name != "tetra10":  # gmsh 2.2 by meshio, which orders the hexahedra
+        from brakefe.fe.imported import write_component_mesh
+
+        return write_component_mesh(mesh, path)
     with atomic_path(path) as tmp:
         if suffix == ".msh":
             _write_msh(mesh, tmp)

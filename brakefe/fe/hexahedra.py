@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
-from brakefe.fe.elements import SOLIDS, element
+from brakefe.fe.elements import SOLIDS, boundary_faces, element
 
 __all__ = ["ring_mesh", "subdivide"]
 
@@ -57,8 +57,6 @@ def ring_mesh(kind: str, inner_radius: float, outer_radius: float, width: float,
     renumber = np.full(len(nodes), -1, dtype=np.int64)
     renumber[used] = np.arange(used.size)
     nodes, conn = nodes[used], renumber[conn]
-    from brakefe.fe.imported import boundary_faces
-
     faces = boundary_faces(conn)
     centre = nodes[faces[:, :4]].mean(axis=1)
     radius = np.hypot(centre[:, 0], centre[:, 1])
@@ -102,8 +100,6 @@ def subdivide(mesh: ComponentMesh, kind: str = "hexahedron20") -> ComponentMesh:
     regions = {g: (4 * members[:, None] + np.arange(4)).ravel() for g, members in mesh.regions.items()}
     surfaces = {}
     if mesh.surfaces:
-        from brakefe.fe.imported import boundary_faces
-
         faces = boundary_faces(conn)
         support = key[first][:, :4]  # each node's corner ids (-1 padded)
         # the union of a boundary quad's corners' supports: the three corners of the tet face it lies on

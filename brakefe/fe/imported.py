@@ -27,6 +27,7 @@ and units that make the component smaller than 1 cm or larger than 10 m.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import warnings
@@ -37,11 +38,11 @@ import numpy as np
 
 from brakefe.atomic import atomic_path
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
-from brakefe.fe.elements import ReferenceElement, element, jacobians, vtk_order
+from brakefe.fe.elements import ReferenceElement, boundary_faces, element, jacobians, vtk_order
 from brakefe.params import UNITS, Case
 
 __all__ = ["ImportedMeshError", "UNITS", "SOLID", "MeshSource", "mesh_source", "read_component_mesh", "read_cached",
-           "write_component_mesh", "file_sha256", "boundary_faces"]
+           "write_component_mesh", "file_sha256"]
 
 #: The solid element types read (meshio names).
 SOLID = ("tetra10", "tetra", "hexahedron", "hexahedron20", "hexahedron27")
@@ -78,12 +79,15 @@ class MeshSource:
         all solid elements).
     surfaces
         Surface role -> the name of its group in the file.
+    node_sets
+        Node-set role (where a support acts) -> the name of its group in the file.
     """
 
     path: Path
     units: str
     volumes: dict | None
     surfaces: dict
+    node_sets: dict = dataclasses.field(default_factory=dict)
 
 
 def mesh_source(case: Case, name: str, key: str = "mesh") -> MeshSource | None:
@@ -94,21 +98,23 @@ def mesh_source(case: Case, name: str, key: str = "mesh") -> MeshSource | None:
         return None
     groups = section.groups.as_dict()
     volumes = {r: groups[r] for r in section.VOLUME_ROLES} or None  # None: one volume, the component
-    surfaces = {r: g for r, g in groups.items() if r not in section.VOLUME_ROLES}
-    return MeshSource(Path(getattr(section, key)), section.units, volumes, surfaces)
+    sets = {r: g for r, g in groups.items() if r in section.NODE_SET_ROLES}
+    surfaces = {r: g for r, g in groups.items() if r not in section.VOLUME_ROLES and r not in sets}
+    return MeshSource(Path(getattr(section, key)), section.units, volumes, surfaces, sets)
 
 
 @functools.lru_cache(maxsize=8)
-def _read_once(name: str, path: str, sha256: str, units: str, volumes: tuple | None, surfaces: tuple) -> ComponentMesh:
+def _read_once(name: str, path: str, sha256: str, units: str, volumes: tuple | None, surfaces: tuple,
+               node_sets: tuple) -> ComponentMesh:
     return read_component_mesh(name, MeshSource(Path(path), units, None if volumes is None else dict(volumes),
-                                                dict(surfaces)))
+                                                dict(surfaces), dict(node_sets)))
 
 
 def read_cached(name: str, source: MeshSource) -> ComponentMesh:
     """:func:`read_component_mesh`, once per process and file content (its sha256)."""
     return _read_once(name, str(source.path), file_sha256(source.path), source.units,
-                 None if source.volumes is None else tuple(sorted(source.volumes.items())),
-                 tuple(sorted(source.surfaces.items())))
+                      None if source.volumes is None else tuple(sorted(source.volumes.items())),
+                      tuple(sorted(source.surfaces.items())), tuple(sorted(source.node_sets.items())))
 
 
 def file_sha256(path: str | Path) -> str:
@@ -198,18 +204,6 @@ def _oriented(points: np.ndarray, conn: np.ndarray, kind: ReferenceElement, path
     return conn[:, kind.mirror()] if negative.all() else conn
 
 
-def boundary_faces(elements: np.ndarray) -> np.ndarray:
-    """The faces of ``elements`` (any of :data:`brakefe.fe.elements.SOLIDS`, by their node
-    count) that belong to one element only, in the face element's order (n, face nodes)."""
-    from brakefe.fe.elements import element_for_nodes
-
-    kind = element_for_nodes(elements.shape[1])
-    faces = elements[:, kind.faces].reshape(-1, kind.faces.shape[1])
-    key = np.sort(faces[:, :element(kind.face).n_corners], axis=1)
-    _, first, count = np.unique(key, axis=0, return_index=True, return_counts=True)
-    return faces[np.sort(first[count == 1])]
-
-
 def _cell_members(mesh, name: str, kinds: tuple[str, ...]) -> list[np.ndarray] | None:
     """Per cell block of a kind in ``kinds``: the indices of its cells in the group ``name``
     (a cell set, a gmsh physical name, or an integer tag), or None if the file has no such group."""
@@ -283,13 +277,18 @@ def read_component_mesh(name: str, source: MeshSource) -> ComponentMesh:
     faces = boundary_faces(conn)
     surfaces = {role: _surface_group(mesh, group, faces, kind, points, path, role)
                 for role, group in source.surfaces.items()}
+    node_sets = _node_sets(mesh, source, path)
     used = np.unique(conn)
     if used.size < points.shape[0]:  # nodes no element uses (e.g. of a dropped surface mesh)
         renumber = np.full(points.shape[0], -1, dtype=np.int64)
         renumber[used] = np.arange(used.size)
         points, conn = points[used], renumber[conn]
         surfaces = {k: renumber[v] for k, v in surfaces.items()}
-    out = ComponentMesh(name, points, conn, regions, surfaces)
+        node_sets = {k: renumber[v][renumber[v] >= 0] for k, v in node_sets.items()}
+    empty = sorted(r for r in source.node_sets if node_sets[r].size == 0)
+    if empty:
+        raise ImportedMeshError(f"{path}: groups.{empty[0]} = {source.node_sets[empty[0]]!r}: no node of the solid in it")
+    out = ComponentMesh(name, points, conn, regions, surfaces, {k: v for k, v in node_sets.items() if v.size})
     _check_jacobian(out, path)
     if linear:
         warnings.warn(f"{path}: first-order tetrahedra: brakefe's elements are quadratic; mid-edge nodes were "
@@ -300,6 +299,35 @@ def read_component_mesh(name: str, source: MeshSource) -> ComponentMesh:
         warnings.warn(f"{path}: first-order hexahedra: the trilinear element locks in bending (shear locking); "
                       f"{HEX8_LOCKING}. A hexahedron20 or hexahedron27 mesh (second order) is more accurate.",
                       ImportWarning, stacklevel=2)
+    return out
+
+
+def _group_nodes(mesh, name: str) -> np.ndarray | None:
+    """The nodes (file numbering) of the group ``name``: a node set, or the nodes of the cells of
+    a cell set, a gmsh physical name or an integer tag; None if the file has no such group."""
+    if name in mesh.point_sets:
+        return np.unique(np.asarray(mesh.point_sets[name], dtype=np.int64))
+    cells = _cell_members(mesh, name, tuple({b.type for b in mesh.cells}))
+    if cells is None:
+        return None
+    nodes = [np.asarray(b.data, dtype=np.int64)[c].ravel() for b, c in zip(mesh.cells, cells) if c.size]
+    return np.unique(np.concatenate(nodes)) if nodes else np.zeros(0, np.int64)
+
+
+def _node_sets(mesh, source: MeshSource, path: Path) -> dict[str, np.ndarray]:
+    """Every named group of the file as a node set (its node sets, element sets, gmsh physical
+    names), and the case's node-set roles as the groups they name."""
+    out = {}
+    for name in [*mesh.point_sets, *mesh.cell_sets, *mesh.field_data]:
+        nodes = _group_nodes(mesh, name)
+        if nodes is not None and nodes.size:
+            out[str(name)] = nodes
+    for role, group in source.node_sets.items():
+        nodes = _group_nodes(mesh, group)
+        if nodes is None:
+            raise ImportedMeshError(f"{path}: groups.{role} = {group!r}: no such node set, element set or tag "
+                                    f"(the file has: {_names(mesh)})")
+        out[role] = nodes
     return out
 
 

@@ -1,8 +1,12 @@
-"""Named node sets of the built components: where the supports hold them.
+"""Named node sets of the components: where the supports hold them.
 
 A support of the assembled brake (:mod:`brakefe.fom.assembly`) names the node sets it acts on;
-a component built from the case finds them here by geometry, in its own frame (an imported mesh
-brings its own). The shoe's (paper, section 2, Eq. 9; ASSUMED in ``geometry/README.md``):
+:class:`NodeSets` finds a name on a component's mesh, in this order: the sets the mesh brings
+(an imported file's node sets, element sets and physical groups, and the case roles that name
+them: ``[shoe] groups = { rib_end_minus = "HEEL" }``), a ``box:X0,Y0,Z0,X1,Y1,Z1`` rule (the
+nodes inside that box [m], in the component's own frame), and the component's rule for its
+built shape, found here by geometry. The shoe's (paper, section 2, Eq. 9; ASSUMED in
+``geometry/README.md``):
 
 * ``rib_end_minus``, ``rib_end_plus``: the rib's end faces at shoe angles -gamma_s/2 and
   +gamma_s/2, where the hydraulic cylinders push (a face moves as the mean of its nodes);
@@ -12,12 +16,14 @@ brings its own). The shoe's (paper, section 2, Eq. 9; ASSUMED in ``geometry/READ
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator, Mapping
+
 import numpy as np
 
-from brakefe.fe.component_mesh import MeshError
-from brakefe.params import Case
+from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.params import Case, parse_box
 
-__all__ = ["shoe_node_sets", "BACKING_PAD_HALF_WIDTH", "BACKING_PAD_ANGLES"]
+__all__ = ["shoe_node_sets", "NodeSets", "BACKING_PAD_HALF_WIDTH", "BACKING_PAD_ANGLES"]
 
 #: Half-width [rad] of the rib patch that forms one backing-plate pad.
 BACKING_PAD_HALF_WIDTH = np.radians(3.0)
@@ -67,3 +73,58 @@ def shoe_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
     out = {"rib_end_minus": _rib_end_face(case, nodes, -1), "rib_end_plus": _rib_end_face(case, nodes, 1)}
     out.update({f"backing_pad_{i + 1}": pad for i, pad in enumerate(_backing_pads(case, nodes))})
     return out
+
+
+class NodeSets(Mapping):
+    """The named node sets of one component's mesh (module docstring for the order a name is
+    looked up in). A built shape's rule runs once, on the first name it is asked for.
+
+    Parameters
+    ----------
+    case
+        The case (the built shape's dimensions).
+    mesh
+        The component's mesh, in its own frame.
+    rule
+        The built shape's rule ``rule(case, nodes) -> {name: node indices}``
+        (:attr:`brakefe.fe.components.Component.node_sets`).
+    section
+        The component's case section (for messages: where to name a set).
+    """
+
+    def __init__(self, case: Case, mesh: ComponentMesh, rule: Callable[[Case, np.ndarray], dict], section: str):
+        self._case, self._mesh, self._rule, self._section = case, mesh, rule, section
+        self._built: dict | MeshError | None = None
+
+    def _rule_sets(self) -> dict:
+        if self._built is None:
+            try:
+                self._built = self._rule(self._case, self._mesh.nodes)
+            except MeshError as exc:
+                self._built = exc
+        if isinstance(self._built, MeshError):
+            raise MeshError(f"{self._built} (the {self._section}'s built shape; an imported {self._section} names "
+                            f"its sets in [{self._section}] groups, or a spring gives a box: rule)")
+        return self._built
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        if name in self._mesh.node_sets:
+            return self._mesh.node_sets[name]
+        if name.startswith("box:"):
+            lo, hi = parse_box(name)
+            inside = np.flatnonzero(np.all((self._mesh.nodes >= lo) & (self._mesh.nodes <= hi), axis=1))
+            if inside.size == 0:
+                raise MeshError(f"{self._section} mesh: no node inside {name}")
+            return inside
+        return self._rule_sets()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        names = list(self._mesh.node_sets)
+        try:
+            names += [n for n in self._rule_sets() if n not in names]
+        except MeshError:
+            pass  # the built shape's sets are not on this mesh: only its own
+        return iter(names)
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)

@@ -228,11 +228,14 @@ def mesh_arrays(mesh: ComponentMesh, prefix: str = "") -> dict[str, np.ndarray]:
         f"{prefix}elements": mesh.elements,
         f"{prefix}region_names": np.array(list(mesh.regions), dtype=str),
         f"{prefix}surface_names": np.array(list(mesh.surfaces), dtype=str),
+        f"{prefix}node_set_names": np.array(list(mesh.node_sets), dtype=str),
     }
     for i, ids in enumerate(mesh.regions.values()):
         arrays[f"{prefix}region_{i}"] = ids
     for i, faces in enumerate(mesh.surfaces.values()):
         arrays[f"{prefix}surface_{i}"] = faces
+    for i, nodes in enumerate(mesh.node_sets.values()):
+        arrays[f"{prefix}node_set_{i}"] = nodes
     return arrays
 
 
@@ -241,8 +244,10 @@ def mesh_from_arrays(arrays: dict[str, np.ndarray], prefix: str = "") -> Compone
     regions = {str(n): arrays[f"{prefix}region_{i}"] for i, n in enumerate(arrays[f"{prefix}region_names"])}
     surfaces = {str(n): arrays[f"{prefix}surface_{i}"]
                 for i, n in enumerate(arrays[f"{prefix}surface_names"])}
+    node_sets = {str(n): arrays[f"{prefix}node_set_{i}"]
+                 for i, n in enumerate(arrays[f"{prefix}node_set_names"])}
     return ComponentMesh(str(arrays[f"{prefix}name"]), arrays[f"{prefix}nodes"],
-                         arrays[f"{prefix}elements"], regions, surfaces)
+                         arrays[f"{prefix}elements"], regions, surfaces, node_sets)
 
 
 def write_entry(path: Path, arrays: dict[str, Any], inputs: dict[str, Any]) -> Path | None:

@@ -213,18 +213,25 @@ class Spring:
     ends
         One end (to ground) or two.
     direction
-        One of :data:`SPRING_DIRECTIONS`.
+        One of :data:`SPRING_DIRECTIONS` (a chord has two ends; the axis, tangent and radius are
+        taken at the first end, in the brake frame).
+    stiffness
+        Its stiffness [N/m] when it is one of its own (the case's ``supports.springs``); 1 for
+        the springs of a support whose stiffness is a parameter (the term's factor).
     """
 
     ends: tuple[SpringEnd, ...]
     direction: str
+    stiffness: float = 1.0
 
     def __post_init__(self) -> None:
         if self.direction not in SPRING_DIRECTIONS:
             raise ValueError(f"spring direction = {self.direction!r}: must be one of {', '.join(SPRING_DIRECTIONS)}")
-        if len(self.ends) not in (1, 2) or (self.direction == "chord") != (len(self.ends) == 2):
+        if len(self.ends) not in (1, 2) or (self.direction == "chord" and len(self.ends) != 2):
             raise ValueError(f"a {self.direction!r} spring has {len(self.ends)} ends: a chord has two, "
-                             "the others one (to ground)")
+                             "the others one (to ground) or two")
+        if not self.stiffness > 0:
+            raise ValueError(f"spring stiffness = {self.stiffness!r} [N/m]: must be > 0")
 
 
 @dataclass(frozen=True)

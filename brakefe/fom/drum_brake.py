@@ -26,7 +26,7 @@ from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.node_sets import BACKING_PAD_ANGLES
 from brakefe.expressions import Expression
 from brakefe.fom.assembly import Assembly, CylinderPatch, Interface, LiningProfile, Part, Spring, SpringEnd, Support
-from brakefe.params import Case
+from brakefe.params import Case, CaseError
 
 __all__ = ["drum_brake", "lining_surface"]
 
@@ -47,7 +47,8 @@ def lining_surface(case: Case) -> CylinderPatch:
 def drum_brake(case: Case) -> Assembly:
     """The drum brake of ``case``: parts ``drum``, ``shoe1``, ``shoe2``, ...; interfaces
     ``lining1``, ...; supports ``hydraulic`` (and ``anchor``, ``adjuster`` as the arrangement
-    has them: :func:`_arrangement`), ``backing_z``, ``backing_theta``."""
+    has them: :func:`_arrangement`), ``backing_z``, ``backing_theta`` and, if the case has
+    its own (``supports.springs``), ``springs``."""
     angles = np.radians(case.placement.shoe_angles_deg)
     g = friction_geometry(case)
     z_mid = g.band_centre + case.placement.axial_offset
@@ -58,13 +59,35 @@ def drum_brake(case: Case) -> Assembly:
     pads = [f"backing_pad_{k + 1}" for k in range(len(BACKING_PAD_ANGLES))]
     backing = {direction: tuple(Spring((SpringEnd(s.name, pad),), direction) for pad in pads for s in shoes)
                for direction in ("axial", "tangential")}
+    parts = (Part("drum", "drum"), *shoes)
+    own = (Support("springs", _springs(case, parts)),) if case.supports.springs else ()
     return Assembly(
-        parts=(Part("drum", "drum"), *shoes),
+        parts=parts,
         interfaces=interfaces,
         supports=(*_arrangement(case, shoes, angles), Support("backing_z", backing["axial"]),
-                  Support("backing_theta", backing["tangential"])),
+                  Support("backing_theta", backing["tangential"]), *own),
         rotation=case.placement.rotation,
     )
+
+
+def _springs(case: Case, parts: tuple[Part, ...]) -> tuple[Spring, ...]:
+    """The case's own springs (``supports.springs``), one per direction; an end naming no part
+    of this brake is refused, naming the parts."""
+    names = [p.name for p in parts]
+    out = []
+    for i, spec in enumerate(case.supports.springs):
+        ends = []
+        for key in ("at", "to"):
+            value = getattr(spec, key)
+            if value == "ground":
+                continue
+            part, _, node_set = value.partition(":")
+            if part not in names:
+                raise CaseError(f"supports.springs[{i}].{key} = {value!r}: no part {part!r} in this brake "
+                                f"(its parts: {', '.join(names)})")
+            ends.append(SpringEnd(part, node_set))
+        out.extend(Spring(tuple(ends), d, spec.stiffness) for d in spec.directions)
+    return tuple(out)
 
 
 def _anchored(end: SpringEnd) -> tuple[Spring, Spring]:

@@ -24,6 +24,7 @@ import scipy.sparse as sp
 
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.components import component
+from brakefe.fe.node_sets import NodeSets
 from brakefe.fe.surface import cylindrical_rows, surface_interpolation
 from brakefe.fom.assembly import Assembly, Spring
 from brakefe.fom.brake import brake_assembly
@@ -31,7 +32,8 @@ from brakefe.fom.contact import ContactGrid, contact_grid
 from brakefe.fom.coupling import Gaps, spring_matrix
 from brakefe.params import Case
 
-__all__ = ["CouplingOperators", "coupling_operators", "brake_operators", "component_node_sets"]
+__all__ = ["CouplingOperators", "coupling_operators", "brake_operators", "component_node_sets", "SpringGeometry",
+           "support_geometry"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,7 +48,8 @@ class CouplingOperators:
         Lining spring stiffnesses k_n [N/m], shape (M,).
     supports
         Support spring elongations by term name (:data:`brakefe.affine.TERM_FACTORS`), each of
-        unit stiffness, shape (n_springs, n_dofs) [-].
+        unit stiffness (a spring of its own stiffness k: sqrt(k) times its elongation, so that
+        rows^T rows is its stiffness matrix), shape (n_springs, n_dofs) [-].
     blocks
         DOF count of each part's block, in the assembly's order.
     components
@@ -97,33 +100,72 @@ def _selection(rows: np.ndarray, n: int) -> sp.csr_matrix:
     return sp.csr_matrix((np.ones(rows.size), (rows, np.arange(rows.size))), shape=(n, rows.size))
 
 
-def _spring_rows(spring: Spring, assembly: Assembly, offsets: np.ndarray, meshes: dict[str, ComponentMesh],
-                 node_sets: dict[str, dict[str, np.ndarray]]) -> sp.csr_matrix:
-    """The elongation of one spring per unit nodal displacement, shape (1, n_dofs)."""
-    n = int(offsets[-1])
-    ends = []
+@dataclass(frozen=True)
+class SpringGeometry:
+    """Where one spring acts, in the brake frame (also what the picture of the brake draws).
+
+    Attributes
+    ----------
+    term
+        Its support's term (``hydraulic``, ``anchor``, ``springs``, ...).
+    ends
+        The centroid of each end's node set [m], shape (1 or 2, 3): one end is to ground.
+    direction
+        The unit vector d of its elongation d . (u_2 - u_1) (d . u_1 to ground), shape (3,).
+    """
+
+    term: str
+    ends: np.ndarray
+    direction: np.ndarray
+
+
+def _ends(spring: Spring, assembly: Assembly, node_sets: dict) -> list[tuple[int, np.ndarray]]:
+    """(part index, node indices) of each end."""
+    out = []
     for end in spring.ends:
         i = assembly.index(end.part)
-        part = assembly.parts[i]
+        component = assembly.parts[i].component
         try:
-            ids = node_sets[part.component][end.node_set]
+            out.append((i, node_sets[component][end.node_set]))
         except KeyError:
-            raise ValueError(f"spring at part {end.part!r}: its component {part.component!r} has no node set "
-                             f"{end.node_set!r} ({sorted(node_sets.get(part.component, {}))})") from None
-        ends.append((int(offsets[i]), ids, meshes[part.component].nodes, part))
+            raise ValueError(f"spring at part {end.part!r}: its component {component!r} has no node set "
+                             f"{end.node_set!r} ({sorted(node_sets.get(component, {}))})") from None
+    return out
+
+
+def _geometry(term: str, spring: Spring, assembly: Assembly, meshes: dict[str, ComponentMesh],
+              ends: list[tuple[int, np.ndarray]]) -> SpringGeometry:
+    parts = [assembly.parts[i] for i, _ in ends]
+    centroids = np.array([p.placed(meshes[p.component].nodes[ids].mean(axis=0, keepdims=True))[0]
+                          for p, (_, ids) in zip(parts, ends)])
     if spring.direction == "chord":
-        (o1, ids1, x1, p1), (o2, ids2, x2, p2) = ends
-        d = p2.rotation @ x2[ids2].mean(axis=0) - p1.rotation @ x1[ids1].mean(axis=0)
-        d[2] += p2.offset - p1.offset
+        d = centroids[1] - centroids[0]
         d /= np.linalg.norm(d)
-        return _node_rows(n, o1, ids1, -(d @ p1.rotation)) + _node_rows(n, o2, ids2, d @ p2.rotation)
-    ((o, ids, x, _),) = ends
-    if spring.direction == "axial":
-        return _node_rows(n, o, ids, np.array([0.0, 0.0, 1.0]))
-    theta = np.arctan2(x[ids, 1].mean(), x[ids, 0].mean())
-    if spring.direction == "radial":
-        return _node_rows(n, o, ids, np.array([np.cos(theta), np.sin(theta), 0.0]))
-    return _node_rows(n, o, ids, np.array([-np.sin(theta), np.cos(theta), 0.0]))
+    elif spring.direction == "axial":
+        d = np.array([0.0, 0.0, 1.0])
+    else:  # at the first end's centroid
+        theta = np.arctan2(centroids[0, 1], centroids[0, 0])
+        d = (np.array([np.cos(theta), np.sin(theta), 0.0]) if spring.direction == "radial"
+             else np.array([-np.sin(theta), np.cos(theta), 0.0]))
+    return SpringGeometry(term, centroids, d)
+
+
+def _spring_rows(spring: Spring, geometry: SpringGeometry, assembly: Assembly, offsets: np.ndarray,
+                 ends: list[tuple[int, np.ndarray]]) -> sp.csr_matrix:
+    """The elongation of one spring per unit nodal displacement, shape (1, n_dofs): d . (u_2 -
+    u_1) (or d . u_1 to ground), each end's displacement in its part's frame."""
+    n = int(offsets[-1])
+    row = sp.csr_matrix((1, n))
+    for k, (i, ids) in enumerate(ends):
+        sign = -1.0 if len(ends) == 2 and k == 0 else 1.0
+        row = row + _node_rows(n, int(offsets[i]), ids, sign * (geometry.direction @ assembly.parts[i].rotation))
+    return np.sqrt(spring.stiffness) * row
+
+
+def support_geometry(assembly: Assembly, meshes: dict[str, ComponentMesh], node_sets: dict) -> list[SpringGeometry]:
+    """Every support spring of ``assembly`` where it acts (:class:`SpringGeometry`)."""
+    return [_geometry(s.term, spring, assembly, meshes, _ends(spring, assembly, node_sets))
+            for s in assembly.supports for spring in s.springs]
 
 
 def coupling_operators(assembly: Assembly, grid: ContactGrid, meshes: dict[str, ComponentMesh],
@@ -170,8 +212,14 @@ def coupling_operators(assembly: Assembly, grid: ContactGrid, meshes: dict[str, 
             block = mine_rows if block is None else [b + r for b, r in zip(block, mine_rows)]
         for out, b in zip(gaps, block or [sp.csr_matrix((m, blocks[i]))] * 3):
             out.append(b)
-    supports = {s.term: sp.vstack([_spring_rows(spring, assembly, offsets, meshes, node_sets)
-                                   for spring in s.springs]).tocsr() for s in assembly.supports}
+    supports = {}
+    for s in assembly.supports:
+        rows = []
+        for spring in s.springs:
+            ends = _ends(spring, assembly, node_sets)
+            rows.append(_spring_rows(spring, _geometry(s.term, spring, assembly, meshes, ends), assembly, offsets,
+                                     ends))
+        supports[s.term] = sp.vstack(rows).tocsr()
     radial, tangential, axial = (sp.hstack(g).tocsr() for g in gaps)
     return CouplingOperators(radial=radial, tangential=tangential, axial=axial, stiffness=grid.stiffness,
                              supports=supports, blocks=blocks,
@@ -188,6 +236,7 @@ def brake_operators(case: Case, meshes: dict[str, ComponentMesh], grid: ContactG
 
 
 def component_node_sets(case: Case, assembly: Assembly, meshes: dict[str, ComponentMesh]) -> dict:
-    """The named node sets of every component of ``assembly`` (by component name), found on its
-    mesh by the component's rule (:attr:`brakefe.fe.components.Component.node_sets`)."""
-    return {c: component(c).node_sets(case, meshes[c].nodes) for c in assembly.components}
+    """The named node sets of every component of ``assembly`` (by component name) on its mesh:
+    :class:`brakefe.fe.node_sets.NodeSets` (the mesh's own sets, box rules, the component's rule
+    for its built shape: :attr:`brakefe.fe.components.Component.node_sets`)."""
+    return {c: NodeSets(case, meshes[c], component(c).node_sets, component(c).sections[0]) for c in assembly.components}

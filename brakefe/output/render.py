@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.atomic import atomic_write_vtu
-from brakefe.fe.elements import element, element_for_nodes, vtk_order
+from brakefe.fe.elements import boundary_faces, element, element_for_nodes, vtk_order
 
 __all__ = ["merge_fields", "write_shape_vtu", "boundary_triangles"]
 
@@ -60,8 +60,6 @@ def boundary_triangles(elements: np.ndarray) -> np.ndarray:
 
     The surface is the same for every mode shape of a mesh: compute it once, render many.
     """
-    from brakefe.fe.imported import boundary_faces
-
     elements = np.asarray(elements)
     faces = boundary_faces(elements)[:, :element(element_for_nodes(elements.shape[1]).face).n_corners]
     if faces.shape[1] == 3:

@@ -313,9 +313,12 @@ def _glance(summary: dict, out: Path) -> list[str]:
              _table(["input", "value", "unit", "meaning", ""], rows, "inputs")]
     if summary.get("brake_picture"):
         parts.append(_img(out / summary["brake_picture"], "the brake as analysed",
-                          "The brake as analysed: drum (grey; left, its front half cut away), both shoes "
-                          "with their linings (blue) and the centroids of the virtual contact elements "
-                          "(orange), where the lining springs and friction act."))
+                          "The brake as analysed: drum (grey; left, its front half cut away), the shoes "
+                          "with their linings (blue), the centroids of the virtual contact elements "
+                          "(orange), where the lining springs and friction act, and the supports of "
+                          "non-zero stiffness in the colours the picture names: a spring between two "
+                          "node sets as the line joining their centroids, a spring to ground as a short "
+                          "line along its direction ending in a cube."))
     return parts
 
 

@@ -18,7 +18,7 @@ from __future__ import annotations
 import contextlib
 import os
 from pathlib import Path
-from typing import Collection, Mapping
+from typing import Collection, Mapping, Sequence
 
 import numpy as np
 
@@ -38,6 +38,13 @@ ANIMATION_SCALE = 0.8
 #: Part colours of the brake picture (rotors: the drum; stators: the shoes; contact points):
 #: colour-blind safe (Okabe-Ito).
 _PART_COLOURS = {"rotor": "#bbbbbb", "stator": "#0072b2", "contact": "#e69f00"}
+#: Colours of the supports by term, and their words in the legend (colour-blind safe, as the
+#: parts'); a term not listed: black.
+SUPPORT_COLOURS = {"hydraulic": ("#d55e00", "vermilion"), "anchor": ("#000000", "black"),
+                   "adjuster": ("#cc79a7", "pink"), "backing_z": ("#009e73", "green"),
+                   "backing_theta": ("#56b4e9", "sky blue"), "springs": ("#f0e442", "yellow")}
+#: Length of a spring to ground as drawn, as a share of the brake's size.
+GROUND_SPRING_SHARE = 0.06
 _BAR = {"title": "rel. displ.", "n_labels": 3, "fmt": "%.1f", "vertical": True,
         "position_x": 0.8, "position_y": 0.25, "width": 0.05, "height": 0.5,
         "title_font_size": 12, "label_font_size": 11}
@@ -178,13 +185,21 @@ class BrakeViews:
 
     # -- pictures --------------------------------------------------------------------------
     def brake(self, fields: Mapping[str, tuple[np.ndarray, np.ndarray]], contact: np.ndarray,
-              path: str | os.PathLike[str], title: str = "") -> str | None:
-        """The brake as analysed (undeformed): drum, shoes, and the contact centroids
-        ``contact`` (m, 3) [m]; returns None, or why the picture was skipped."""
+              path: str | os.PathLike[str], title: str = "",
+              supports: Sequence[tuple[str, np.ndarray, np.ndarray]] = ()) -> str | None:
+        """The brake as analysed (undeformed): drum, shoes, the contact centroids ``contact``
+        (m, 3) [m] and the supports ``(term, ends (1 or 2, 3) [m], direction (3,))`` in the
+        colours of :data:`SUPPORT_COLOURS` -- a spring between two ends as the line joining
+        them, one to ground as a line along its direction ending in a cube; returns None, or why
+        the picture was skipped."""
         try:
+            import pyvista as pv
+
             plotter = self._start()
             allx = np.vstack([x for x, _ in fields.values()])
             centre, size = 0.5 * (allx.min(0) + allx.max(0)), float(np.ptp(allx, axis=0).max())
+            terms = list(dict.fromkeys(t for t, _, _ in supports))
+            legend = ", ".join(f"{t} ({SUPPORT_COLOURS.get(t, ('', 'black'))[1]})" for t in terms)
             for view in range(2):
                 plotter.subplot(0, view)
                 for name, x, _, tri in self._shells(fields, view):
@@ -192,8 +207,17 @@ class BrakeViews:
                     plotter.add_mesh(self._polydata(x, tri), color=colour, render=False, **_SURFACE)
                 plotter.add_points(np.asarray(contact, dtype=float), color=_PART_COLOURS["contact"],
                                    point_size=4, render_points_as_spheres=True, render=False)
-                plotter.add_text((title + "\n" if view == 0 and title else "") + _VIEWS[view],
-                                 font_size=9, render=False)
+                for term, ends, direction in supports:
+                    colour = SUPPORT_COLOURS.get(term, ("#000000",))[0]
+                    far = ends[1] if len(ends) == 2 else ends[0] + GROUND_SPRING_SHARE * size * np.asarray(direction)
+                    plotter.add_mesh(pv.Line(ends[0], far), color=colour, line_width=4, render=False)
+                    plotter.add_points(np.asarray(ends, dtype=float), color=colour, point_size=11,
+                                       render_points_as_spheres=True, render=False)
+                    if len(ends) == 1:
+                        plotter.add_mesh(pv.Cube(far, *(3 * [0.012 * size])), color=colour, render=False)
+                text = (title + "\n" if view == 0 and title else "") + (
+                    f"supports: {legend}\n" if view == 0 and legend else "") + _VIEWS[view]
+                plotter.add_text(text, font_size=9, render=False)
                 self._camera(plotter, view, centre, size)
             self._screenshot(Path(path))
             return None

@@ -207,6 +207,8 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
     and an animation of one period (:mod:`brakefe.output.views`); also the picture of the brake
     as analysed (``figures/brake.png``) and the 3-D viewer of the converged ones
     (``squeal/viewer.html``, :mod:`brakefe.output.viewer`)."""
+    from brakefe.affine import TERM_FACTORS, case_values
+    from brakefe.fom.spring_rows import component_node_sets, support_geometry
     from brakefe.output.render import merge_fields, write_shape_vtu
     from brakefe.output.viewer import write_viewer
     from brakefe.output.views import DRAWN_SHARE, BrakeViews
@@ -219,8 +221,12 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
         still = st.reduction.fields(np.zeros(model.n))
         grid = st.reduction.contact.grid
         centroids = np.column_stack([grid.radius * np.cos(grid.theta), grid.radius * np.sin(grid.theta), grid.z])
+        values = case_values(case)  # the supports that act: a term whose stiffness is zero is not drawn
+        supports = [(g.term, g.ends, g.direction) for g in
+                    support_geometry(assembly, st.meshes, component_node_sets(case, assembly, st.meshes))
+                    if all(values[f] != 0 for f in TERM_FACTORS[g.term])]
         note = views.brake(still, centroids, out / "figures" / "brake.png",
-                           f"{assembly.summary()}, {grid.n_elements} contact elements (orange)")
+                           f"{assembly.summary()}, {grid.n_elements} contact elements (orange)", supports)
         brake = None if note else "figures/brake.png"
         notes.update([note] if note else [])
         for ins, row in zip(result.instabilities, rows):
