@@ -64,7 +64,7 @@ class ImportedMeshError(MeshError, ValueError):
     """A mesh file that cannot be used; the message names the file, the group and the numbers."""
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MeshSource:
     """Where an imported component mesh comes from.
 
@@ -89,6 +89,18 @@ class MeshSource:
     surfaces: dict
     node_sets: dict = dataclasses.field(default_factory=dict)
 
+    def _key(self) -> tuple:
+        def pairs(d: dict | None) -> tuple | None:
+            return None if d is None else tuple(sorted(d.items()))
+
+        return str(self.path), self.units, pairs(self.volumes), pairs(self.surfaces), pairs(self.node_sets)
+
+    def __hash__(self) -> int:  # a key of the per-process caches of read and meshed files
+        return hash(self._key())
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, MeshSource) and self._key() == other._key()
+
 
 def mesh_source(case: Case, name: str, key: str = "mesh") -> MeshSource | None:
     """Where component ``name``'s file is (its case section's ``key``: ``mesh`` or ``cad``), or
@@ -104,17 +116,13 @@ def mesh_source(case: Case, name: str, key: str = "mesh") -> MeshSource | None:
 
 
 @functools.lru_cache(maxsize=8)
-def _read_once(name: str, path: str, sha256: str, units: str, volumes: tuple | None, surfaces: tuple,
-               node_sets: tuple) -> ComponentMesh:
-    return read_component_mesh(name, MeshSource(Path(path), units, None if volumes is None else dict(volumes),
-                                                dict(surfaces), dict(node_sets)))
+def _read_once(name: str, source: MeshSource, sha256: str) -> ComponentMesh:
+    return read_component_mesh(name, source)
 
 
 def read_cached(name: str, source: MeshSource) -> ComponentMesh:
     """:func:`read_component_mesh`, once per process and file content (its sha256)."""
-    return _read_once(name, str(source.path), file_sha256(source.path), source.units,
-                      None if source.volumes is None else tuple(sorted(source.volumes.items())),
-                      tuple(sorted(source.surfaces.items())), tuple(sorted(source.node_sets.items())))
+    return _read_once(name, source, file_sha256(source.path))
 
 
 def file_sha256(path: str | Path) -> str:

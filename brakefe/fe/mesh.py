@@ -28,9 +28,14 @@ import functools
 import multiprocessing
 import signal
 from pathlib import Path
+from typing import TYPE_CHECKING
+
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.parallel import in_process_only
 from brakefe.params import Case
+
+if TYPE_CHECKING:
+    from brakefe.fe.imported import MeshSource
 
 #: ComponentMesh and MeshError live in :mod:`brakefe.fe.component_mesh` (a leaf, so that the
 #: builders and every stage can import them without this entry point); named here too, as before.
@@ -62,9 +67,7 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
         return read_cached(component, source)
     cad = mesh_source(case, component, "cad")
     if cad is not None:
-        return _cad_once(component, str(cad.path), file_sha256(cad.path), cad.units,
-                         None if cad.volumes is None else tuple(sorted(cad.volumes.items())),
-                         tuple(sorted(cad.surfaces.items())), described.size(case))
+        return _cad_once(component, cad, file_sha256(cad.path), described.size(case))
     if in_process_only():
         return described.build(case)
     mesh = _in_child(described.build, case)
@@ -73,14 +76,11 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
 
 
 @functools.lru_cache(maxsize=4)
-def _cad_once(component: str, path: str, sha256: str, units: str, volumes: tuple | None, surfaces: tuple,
-              size: float) -> ComponentMesh:
+def _cad_once(component: str, source: "MeshSource", sha256: str, size: float) -> ComponentMesh:
     """A CAD file meshed once per process, file content and size (gmsh in a child, as the builders)."""
     from brakefe.fe.cad import mesh_cad
     from brakefe.fe.components import ELEMENTS_PER_H3, MAX_ELEMENTS
-    from brakefe.fe.imported import MeshSource
 
-    source = MeshSource(Path(path), units, None if volumes is None else dict(volumes), dict(surfaces))
     args = (component, source, size, MAX_ELEMENTS, ELEMENTS_PER_H3)
     mesh = mesh_cad(*args) if in_process_only() else _in_child(mesh_cad, *args)
     return ComponentMesh(mesh.name, mesh.nodes, mesh.elements, mesh.regions, mesh.surfaces)

@@ -214,7 +214,9 @@ class BrakeViews:
                     plotter.add_points(np.asarray(ends, dtype=float), color=colour, point_size=11,
                                        render_points_as_spheres=True, render=False)
                     if len(ends) == 1:
-                        plotter.add_mesh(pv.Cube(far, *(3 * [0.012 * size])), color=colour, render=False)
+                        edge = 0.012 * size
+                        plotter.add_mesh(pv.Cube(center=far, x_length=edge, y_length=edge, z_length=edge),
+                                         color=colour, render=False)
                 text = (title + "\n" if view == 0 and title else "") + (
                     f"supports: {legend}\n" if view == 0 and legend else "") + _VIEWS[view]
                 plotter.add_text(text, font_size=9, render=False)
