@@ -516,6 +516,17 @@ class LiningGeometry(_Section):
             if set(names) - {"theta", "z"}:
                 raise CaseError(f"lining.modulus_map = {self.modulus_map!r}: uses {sorted(set(names) - {'theta', 'z'})}; "
                                 "only theta [rad] and z [m] are allowed")
+            # a factor on a modulus: finite and > 0 over the lining (checked on a 41 x 11 grid)
+            half = math.radians(self.arc_deg) / 2
+            theta, z = np.meshgrid(np.linspace(-half, half, 41), np.linspace(-self.width / 2, self.width / 2, 11))
+            factor = Expression(self.modulus_map).array({"theta": theta.ravel(), "z": z.ravel()}, (theta.size,))
+            bad = np.flatnonzero(~(np.isfinite(factor) & (factor > 0)))
+            if bad.size:
+                i = int(bad[0])
+                raise CaseError(f"lining.modulus_map = {self.modulus_map!r}: {float(factor[i]):.4g} at theta = "
+                                f"{theta.ravel()[i]:.4g} rad, z = {z.ravel()[i]:.4g} m; a factor on the lining modulus "
+                                "must be finite and > 0 over the lining (theta within +-lining.arc_deg / 2, z within "
+                                "+-lining.width / 2)")
 
 
 @dataclass(frozen=True)

@@ -94,6 +94,25 @@ def test_the_sweep_refines_every_onset_and_the_reduced_model_finds_the_same():
     np.testing.assert_allclose([c.value for c in reduced.crossings], [c.value for c in full.crossings], rtol=1e-8)
 
 
+def test_a_sweep_by_the_sparse_walk_holds_roots_neutral_to_its_own_tolerance(monkeypatch):
+    """The chain swept with the sparse walk (the dense limit lowered below its size): the sweep
+    takes the walk's neutral tolerance (1e-6 |lambda|, not QZ's 1e-9) and finds the dense sweep's
+    onsets and ends; an onset is where the growth leaves the neutral band, so the walk's come
+    later by the band's width over the growth's slope (measured 1.9e-5 relative; < 1e-4)."""
+    from brakefe.analysis import quadratic
+    from brakefe.analysis.quadratic import NEUTRAL_TOL, SPARSE_NEUTRAL_TOL
+
+    m = _model(60)
+    values = np.linspace(0.0, 1.0, 6)
+    dense = sweep_quadratic(m, "mu", values, BAND)
+    monkeypatch.setattr(quadratic, "DENSE_LIMIT", 50)
+    walked = sweep_quadratic(m, "mu", values, BAND)
+    assert dense.neutral == NEUTRAL_TOL and walked.neutral == SPARSE_NEUTRAL_TOL
+    assert [c.kind for c in walked.crossings] == [c.kind for c in dense.crossings] and dense.crossings
+    for w, d in zip(walked.crossings, dense.crossings):
+        assert (w.value >= d.value) == (w.kind == "onset") and w.value == pytest.approx(d.value, rel=1e-4)
+
+
 def test_a_neutral_gyroscopic_rotor_has_no_onset():
     """An undamped rotor's roots are imaginary up to round-off at every speed: the sweep finds no
     onset (a real part of 1e-13 is not growth)."""

@@ -78,6 +78,11 @@ def test_bad_profiles_are_refused_naming_the_field():
         with_overrides(Case(), ["lining.chamfer_length=0.03"])
     with pytest.raises(CaseError, match=r"lining\.modulus_map = '1 \+ r': uses \['r'\]"):
         with_overrides(Case(), ["lining.modulus_map=1 + r"])
+    # a factor on the modulus is finite and > 0 over the lining (the arc's ends at +-66.4 deg)
+    with pytest.raises(CaseError, match=r"lining\.modulus_map = '1 - theta': -0\.0\d+ at theta = 1\.047 rad"):
+        with_overrides(Case(), ["lining.modulus_map=1 - theta"])
+    with pytest.raises(CaseError, match=r"'1 / z': -20 at .* must be finite and > 0"):
+        with_overrides(Case(), ["lining.modulus_map=1 / z"])
     with pytest.raises(CaseError, match=r"lining\.slot_angle_deg = 58\.0: the slot"):
         with_overrides(Case(), ["lining.chamfer_length=0.02", "lining.slot_width=0.01", "lining.slot_angle_deg=58"])
     with pytest.raises(CaseError, match=r"lining\.chamfer_angle_deg = 90\.0 \[deg\]: must be in \(0, 90\)"):

@@ -7,8 +7,9 @@ the assignment of least total distance |lambda_i - lambda_j| (:func:`scipy.optim
 linear_sum_assignment`), an eigenvalue left unpaired starts a branch of its own. A branch whose
 real part changes sign between two points has an onset (to > 0) or an end (to <= 0) there, refined
 by Brent's method on Re lambda(p), lambda(p) the model's eigenvalue nearest the branch's
-interpolation at p, to :data:`REFINE_TOL` of the sweep's span (a real part within
-:data:`NEUTRAL_TOL` of |lambda| is neutral: round-off does not make an onset).
+interpolation at p, to :data:`REFINE_TOL` of the sweep's span (a real part within the solver's
+neutral tolerance of |lambda| -- QZ's :data:`NEUTRAL_TOL`, the sparse walk's larger one -- is
+neutral: round-off does not make an onset).
 
 Reduction (:func:`reduce_foreign`): the classical modal basis or a POD basis of eigenvector
 snapshots at a few values of the parameter (:mod:`brakefe.rom.reductors.projection`); its error is
@@ -39,9 +40,12 @@ __all__ = ["REFINE_TOL", "ReductionCheck", "ReducedForeign", "eigenvalue_error",
            "QuadraticSweep", "sweep_quadratic", "REDUCTIONS", "NEUTRAL_TOL", "growth"]
 
 
-def growth(lam: np.ndarray | complex) -> np.ndarray | float:
-    """Re lambda - NEUTRAL_TOL |lambda|: > 0 for a growing root (NaN stays NaN)."""
-    return np.real(lam) - NEUTRAL_TOL * np.abs(lam)
+def growth(lam: np.ndarray | complex, neutral: float = NEUTRAL_TOL) -> np.ndarray | float:
+    """Re lambda - neutral |lambda|: > 0 for a growing root (NaN stays NaN); ``neutral`` the
+    solver's (:attr:`brakefe.analysis.quadratic.QuadraticRoots.neutral`: QZ's
+    :data:`NEUTRAL_TOL`, the sparse walk's larger one), the continuous form of
+    :attr:`~brakefe.analysis.quadratic.QuadraticRoots.unstable` that onsets are refined on."""
+    return np.real(lam) - neutral * np.abs(lam)
 
 #: Onsets and ends are refined to this share of the sweep's span.
 REFINE_TOL = 1e-9
@@ -219,6 +223,9 @@ class QuadraticSweep:
         Every onset and end, by value.
     band_hz
         The band.
+    neutral
+        The relative real part below which a root is neutral (the solver's:
+        :func:`growth`).
     """
 
     parameter: str
@@ -226,10 +233,11 @@ class QuadraticSweep:
     branches: np.ndarray
     crossings: tuple[Crossing, ...]
     band_hz: tuple[float, float]
+    neutral: float = NEUTRAL_TOL
 
     def record(self) -> dict:
         """As JSON (``stability.json``)."""
-        unstable = np.nan_to_num(growth(self.branches), nan=-math.inf) > 0
+        unstable = np.nan_to_num(growth(self.branches, self.neutral), nan=-math.inf) > 0
         return {"parameter": self.parameter, "values": self.values.tolist(), "band_hz": list(self.band_hz),
                 "crossings": [{"kind": c.kind, self.parameter: c.value, "frequency_hz": c.frequency_hz,
                                "branch": c.branch} for c in self.crossings],
@@ -267,17 +275,20 @@ def sweep_quadratic(model: ForeignModel, parameter: str, values: np.ndarray, ban
     values = np.asarray(values, dtype=float)
     base = model.values(**(fixed or {}))
 
+    solved = [quadratic_roots(model, {**base, parameter: float(p)}, band_hz) for p in values]
+    neutral = max(r.neutral for r in solved)  # one solver for one model: QZ's or the sparse walk's
+
     def roots(p: float) -> np.ndarray:
         return quadratic_roots(model, {**base, parameter: float(p)}, band_hz).eigenvalues
 
-    branches = _track([roots(p) for p in values])
+    branches = _track([r.eigenvalues for r in solved])
     xtol = REFINE_TOL * max(float(np.ptp(values)), 1e-300)
     crossings = []
     for b in range(branches.shape[1]):
         lam = branches[:, b]
         for i in range(values.size - 1):
             a, c = lam[i], lam[i + 1]
-            ga, gc = growth(a), growth(c)
+            ga, gc = growth(a, neutral), growth(c, neutral)
             if not (np.isfinite(a) and np.isfinite(c)) or (ga > 0) == (gc > 0):
                 continue
             p0, p1 = values[i], values[i + 1]
@@ -288,10 +299,10 @@ def sweep_quadratic(model: ForeignModel, parameter: str, values: np.ndarray, ban
                 return complex(found[np.argmin(np.abs(found - guess))]) if found.size else complex(guess)
 
             def rate(p: float) -> float:  # the tracked values at the bracket's ends
-                return ga if p == p0 else gc if p == p1 else float(growth(nearest(p)))
+                return ga if p == p0 else gc if p == p1 else float(growth(nearest(p), neutral))
 
             p = brentq(rate, p0, p1, xtol=xtol) if ga != 0 and gc != 0 else (p0 if ga == 0 else p1)
             crossings.append(Crossing("onset" if gc > 0 else "end", float(p),
                                       float(nearest(p).imag / (2 * math.pi)), b))
     crossings.sort(key=lambda x: (x.value, x.frequency_hz))
-    return QuadraticSweep(parameter, values, branches, tuple(crossings), tuple(band_hz))
+    return QuadraticSweep(parameter, values, branches, tuple(crossings), tuple(band_hz), neutral)

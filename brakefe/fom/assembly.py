@@ -151,6 +151,10 @@ class CylinderPatch:
         factor = np.ones(tt.size)
         if self.profile is not None and self.profile.modulus is not None:
             factor = self.profile.modulus.array({"theta": tt.ravel(), "z": zz.ravel()}, (tt.size,))
+            if not np.all(np.isfinite(factor) & (factor > 0)):
+                i = int(np.flatnonzero(~(np.isfinite(factor) & (factor > 0)))[0])
+                raise ValueError(f"lining modulus map {self.profile.modulus.text!r}: {float(factor[i]):.4g} at theta = "
+                                 f"{tt.ravel()[i]:.4g} rad, z = {zz.ravel()[i]:.4g} m (must be finite and > 0)")
         return self.centre + tt.ravel(), self.z_centre + zz.ravel(), area, factor
 
 
