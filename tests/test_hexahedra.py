@@ -244,31 +244,24 @@ def test_contact_rows_on_quadrilateral_faces(kind):
 
 
 def test_brakefe_mesh_writes_the_built_shoe_as_hexahedra(tmp_path, capsys):
-    """``brakefe mesh --element hexahedron20 --out shoe.inp``: the coarse shoe's tetrahedra
-    subdivided, read back as a shoe of hexahedron20 with its three roles and the mass of the
-    tetra10 shoe (the subdivision keeps the solid: 1e-4)."""
+    """``brakefe mesh --element hexahedron20 --out shoe.vtu``: the coarse shoe's tetrahedra
+    subdivided, read back as a shoe of hexahedron20 with its three roles and the analytic
+    volumes of its steel and lining (the subdivision keeps the P2 solid: 1e-3)."""
     from brakefe.cli import main
-    from brakefe.fe.modal import component_materials
+    from brakefe.fe.components import component
     from brakefe.params import Case, with_overrides
 
     args = ["--set", "mesh.shoe_size=0.02"]
-    assert main(["mesh", "--component", "shoe", *args, "--element", "hexahedron20", "--units", "mm",
-                 "--out", str(tmp_path / "shoe.inp")]) == 0
+    assert main(["mesh", "--component", "shoe", *args, "--element", "hexahedron20",
+                 "--out", str(tmp_path / "shoe.vtu")]) == 0
     assert "hexahedron20 elements" in capsys.readouterr().out
-    groups = {"friction_surface": "friction_surface"}
-    back = read_component_mesh("shoe", MeshSource(tmp_path / "shoe.inp", "mm", {"steel": "steel", "lining": "lining"},
-                                                  groups))
-    assert back.element.name == "hexahedron20"
-    case = with_overrides(Case(), ["mesh.shoe_size=0.02"])
-    from brakefe.fe.mesh import mesh_component
-
-    tet = mesh_component(case, "shoe")
-    materials = component_materials(case, "shoe")
-
-    def mass(mesh):
-        _, m = assemble(mesh, materials)
+    back = read_component_mesh("shoe", MeshSource(tmp_path / "shoe.vtu", "m", {"steel": "1", "lining": "2"},
+                                                  {"friction_surface": "3"}))  # volume groups, then surfaces
+    assert back.element.name == "hexahedron20" and len(back.surfaces["friction_surface"]) > 0
+    exact = component("shoe").volumes(with_overrides(Case(), args[1:]))
+    for group, volume in exact.items():
+        _, m = assemble(type(back)("shoe", back.nodes, back.elements, {group: back.regions[group]}),
+                        {group: isotropic(E, NU, 1.0)})
         one = np.zeros(m.shape[0])
         one[0::3] = 1.0
-        return one @ (m @ one)
-
-    assert mass(back) == pytest.approx(mass(tet), rel=1e-4)
+        assert one @ (m @ one) == pytest.approx(volume, rel=1e-3), group

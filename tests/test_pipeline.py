@@ -111,6 +111,9 @@ def _common_outputs(out, s, n_modes):
     for sq in s["squeal_modes"]:
         m = meshio.read(out / sq["vtu"])
         assert {"real", "imag"} <= set(m.point_data)
+        k, share = sq["nodal_diameters"]["drum"]  # the drum's order in the squeal mode, named in the report
+        assert 0 <= k <= 24 and 0 < share <= 1
+        assert f"drum {k} nodal diameter" in (out / "report.html").read_text() or not sq["png"]
         assert (sq["png"] is not None) == (sq["converged"] and not s["renders_skipped"])
         if sq["png"]:
             assert (out / sq["png"]).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

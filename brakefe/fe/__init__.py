@@ -27,6 +27,8 @@
   normalised modes;
 * :mod:`~brakefe.fe.modal_convergence` -- mesh-convergence study of component frequencies under
   h-refinement;
+* :mod:`~brakefe.fe.nodal_diameters` -- the nodal diameters of a rotor's mode shape (its motion's
+  share in each circumferential order);
 * :mod:`~brakefe.fe.node_sets` -- named node sets of the components (a mesh's own, box rules, the
   built shapes'): where the supports hold them;
 * :mod:`~brakefe.fe.pardiso` -- intel MKL PARDISO for sparse systems (symmetric positive definite,
@@ -107,6 +109,8 @@ _EXPORTS = {
     "observed_rate": "modal_convergence",
     "shoe_node_sets": "node_sets",
     "NodeSets": "node_sets",
+    "harmonic_shares": "nodal_diameters",
+    "nodal_diameters": "nodal_diameters",
     "ring_mesh": "hexahedra",
     "subdivide": "hexahedra",
     "BACKING_PAD_HALF_WIDTH": "node_sets",

@@ -16,9 +16,9 @@ in cyclic order (counter-clockwise seen from outside the element), then their mi
 the same order, then (quad9) the centre.
 
 Shape functions are the unique interpolants of each element's polynomial space at its nodes
-(a Vandermonde inverse: the serendipity space of hexahedron20 is the 20 monomials of degree at
-most 2 in each variable and at most 3 with no more than one square). Quadrature, exact for
-elements with straight edges (affine maps):
+(a Vandermonde inverse; the serendipity space of hexahedron20 is the 20 monomials
+x^a y^b z^c with a, b, c <= 2, at most one of them 2). Quadrature, exact for elements with
+straight edges (affine maps):
 
 * tetra10: stiffness 4 points (degree 2), mass 14 points (degree 5);
 * hexahedron: stiffness and mass 2 x 2 x 2 Gauss points (full integration: exact for the
@@ -203,7 +203,7 @@ def element(name: str) -> ReferenceElement:
                                 simplex_rule(2), simplex_rule(5))
     if name == "tetra":  # the corner map of tetra10 (a file's first-order tetrahedra become tetra10)
         exps = np.array([e for e in itertools.product(range(2), repeat=3) if sum(e) <= 1])
-        return ReferenceElement(name, _TET_CORNERS, exps, 4, np.zeros((0, 0), int), "triangle",
+        return ReferenceElement(name, _TET_CORNERS, exps, 4, np.zeros((0, 0), int), None,
                                 simplex_rule(1), simplex_rule(2))
     if name == "triangle6":
         corners = np.array([[0, 0], [1, 0], [0, 1]], dtype=float)

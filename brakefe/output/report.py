@@ -372,8 +372,10 @@ def _squeal_section(summary: dict, out: Path) -> list[str]:
                      f"({html.escape(summary['viewer'])}: one self-contained page, works offline in "
                      "any browser with WebGL 2; drag to turn, wheel to zoom).</p>")
     for s in shots:
+        rotors = "".join(f", {name} {k} nodal diameter{'s' if k != 1 else ''} ({100 * share:.0f} % of its motion)"
+                         for name, (k, share) in s.get("nodal_diameters", {}).items())
         label = (f"{modes_text(s['modes'])}: mu_cr = {s['mu_cr']:.4f}, "
-                 f"{s['frequency_hz']:.0f} Hz, shoes {' / '.join(sorted(set(s['phases'])))}")
+                 f"{s['frequency_hz']:.0f} Hz, shoes {' / '.join(sorted(set(s['phases'])))}{rotors}")
         parts.append(f"<h3>{html.escape(label)}</h3>")
         parts.append(_img(out / s["png"], label, f"{label}: at the instant of largest displacement."))
         if s.get("gif"):

@@ -208,6 +208,7 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
     as analysed (``figures/brake.png``) and the 3-D viewer of the converged ones
     (``squeal/viewer.html``, :mod:`brakefe.output.viewer`)."""
     from brakefe.affine import TERM_FACTORS, case_values
+    from brakefe.fe.nodal_diameters import nodal_diameters
     from brakefe.fom.spring_rows import component_node_sets, support_geometry
     from brakefe.output.render import merge_fields, write_shape_vtu
     from brakefe.output.viewer import write_viewer
@@ -251,9 +252,10 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
                     notes.add(note)
                 else:
                     pictures = {k: str(v.relative_to(out)) for k, v in paths.items()}
+            diameters = {name: list(nodal_diameters(*fields[name])) for name in sorted(assembly.rotors)}
             squeal.append({"modes": [i, j], "mu_cr": ins.mu_cr, "frequency_hz": ins.frequency_hz,
                            "phases": row["phases"], "converged": row["converged"],
-                           "vtu": str(vtu.relative_to(out)), **pictures})
+                           "nodal_diameters": diameters, "vtu": str(vtu.relative_to(out)), **pictures})
     viewer = None
     if shown:  # every converged squeal mode in one offline 3-D page
         viewer = str(write_viewer(elements, shown, out / "squeal" / "viewer.html", assembly.rotors, DRAWN_SHARE).relative_to(out))
