@@ -662,7 +662,8 @@ def test_a_brake_unstable_without_friction_gets_a_report_with_its_verdict(tmp_pa
     assert s["design"]["steps"] == [] and "no linear estimate" in s["design"]["steps_note"]
     page = (tmp_path / "out" / "report.html").read_text()
     assert report_checker._verdict_problems(page, s) == []
-    assert "Squeal predicted" in page and "no linear estimate" in page and "+inf" not in page
+    text = re.sub(r"data:[^'\"]+", "", page)  # the words, not the embedded pictures' base64 (which may hold "+inf")
+    assert "Squeal predicted" in text and "no linear estimate" in text and "+inf" not in text
     assert "absolute friction-velocity slope d mu / d v = -0.05 s/m at every mu, mu = 0 included" in s["trust"]["model"]
 
 
