@@ -148,3 +148,37 @@ def test_an_imported_shoe_names_its_own_support_node_sets(tmp_path):
     with pytest.raises(CaseError, match=r"unknown roles \['heel'\].*may name the node sets rib_end_minus"):
         loads_case(with_fields(dumps_case(SIMPLEX), "shoe", {"mesh": f'"{path}"', "groups": roles.replace(
             "rib_end_minus", "heel")}))
+
+
+@pytest.mark.slow
+def test_a_run_with_its_own_springs_is_the_run_with_the_arrangements_anchors(tmp_path, monkeypatch):
+    """The coarse leading-trailing brake run end to end twice: its anchors as the arrangement's
+    (supports.anchor_stiffness) and as supports.springs of the same stiffness at the same sets.
+    Every stage -- the whole-brake basis, the checks, the lining-stiffness map on the parametric
+    basis -- sees the same brake: the same instabilities (pairs, convergence; mu_cr and the
+    frequencies to 1e-6), and the picture of the brake draws the springs."""
+    import json
+
+    from brakefe.cli import main
+    from brakefe.params import dump_case
+
+    run = ["--set", "mesh.drum_size=0.03", "--set", "mesh.shoe_size=0.02", "--set", "contact.n_theta=24",
+           "--set", "contact.n_z=4", "--set", "analysis.full_order_modes=60", "--set", "analysis.mu_steps=101",
+           "--set", "analysis.k_sweep_steps=3", "--set", "analysis.sweep_mu_steps=11"]
+    base = with_overrides(Case(), ["placement.arrangement=leading-trailing", "supports.hydraulic_stiffness=1e6"])
+    anchors = with_overrides(base, [f"supports.anchor_stiffness={K}"])
+    springs = _with_springs(base, '[{ at = "shoe1:rib_end_minus", directions = ["tangential", "radial"], '
+                                  f'stiffness = {K} }}, {{ at = "shoe2:rib_end_plus", directions = '
+                                  f'["tangential", "radial"], stiffness = {K} }}]')
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    out = {}
+    for name, case in (("anchors", anchors), ("springs", springs)):
+        dump_case(case, tmp_path / f"{name}.toml")
+        assert main(["run", str(tmp_path / f"{name}.toml"), *run, "--out", str(tmp_path / name)]) == 0
+        out[name] = json.loads((tmp_path / name / "summary.json").read_text())
+    a, b = out["anchors"]["instabilities"], out["springs"]["instabilities"]
+    assert a and [(r["modes"], r["converged"]) for r in a] == [(r["modes"], r["converged"]) for r in b]
+    for x, y in zip(a, b):
+        assert x["mu_cr"] == pytest.approx(y["mu_cr"], rel=1e-6)
+        assert x["frequency_hz"] == pytest.approx(y["frequency_hz"], rel=1e-6)
+    assert out["springs"]["brake_picture"] and (tmp_path / "springs" / out["springs"]["brake_picture"]).is_file()

@@ -37,7 +37,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from brakefe.affine import TERM_FACTORS, AffineOperator, Term, case_values
+from brakefe.affine import TERM_FACTORS, AffineOperator, Term, case_values, coefficient
 from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
@@ -274,7 +274,7 @@ class ProjectedBrake:
         their classes, for piece coefficients ``theta``, spring ratio and parameter values."""
         k = sum(theta[n] * p for n, p in self.pieces.items()) + (ratio * values["k"]) * self.a1
         for name, c in self.supports.items():
-            k = k + values[TERM_FACTORS[name][0]] * c
+            k = k + coefficient(TERM_FACTORS[name], values) * c  # the case's own springs: a factor of 1
         found = []
         for sign in np.unique(self.classes):
             idx = np.flatnonzero(self.classes == sign)
