@@ -85,8 +85,15 @@ def test_modes_command_writes_npz_msh_vtu(tmp_path, monkeypatch, capsys):
     m = meshio.read(out / "modes.vtu")
     assert len([k for k in m.point_data if k.startswith("mode_")]) == 10
     assert {"steel", "lining", "friction_surface"} <= set(meshio.read(out / "mesh.msh").field_data)
+    assert (out / "modes.csv").read_text().splitlines()[0] == "mode,frequency_hz"  # a stator: no diameters
     assert main(argv) == 0  # second run from the cache
     assert "from cache" in capsys.readouterr().err
+    drum = tmp_path / "drum"
+    assert main(["modes", "--component", "drum", "--set", "mesh.drum_size=0.03", "--set", "modal.drum_modes=6",
+                 "--out", str(drum)]) == 0
+    assert "nodal diameters of modes 1..: 2 2 1 1 0" in capsys.readouterr().out  # the coarse drum's doublets
+    lines = (drum / "modes.csv").read_text().splitlines()
+    assert lines[0] == "mode,frequency_hz,nodal_diameters,share" and len(lines) == 7
 
 
 @pytest.mark.slow
