@@ -116,8 +116,9 @@ class Groups(tuple):
         return dict(self)
 
 
-#: How a spring of ``supports.springs`` acts (:data:`brakefe.fom.assembly.SPRING_DIRECTIONS`):
-#: along the line between its two ends, the brake axis, the tangent or the radius at its first end.
+#: How a spring acts (``supports.springs`` and every support of :mod:`brakefe.fom.assembly`):
+#: ``chord`` along the line between its two ends' centroids, ``axial`` along the brake axis,
+#: ``tangential`` and ``radial`` along e_theta and e_r at its first end's centroid.
 SPRING_DIRECTIONS = ("chord", "axial", "tangential", "radial")
 
 

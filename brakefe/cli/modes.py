@@ -21,8 +21,8 @@ def main(args: argparse.Namespace) -> int:
     case = resolve_case(args)
     modes = get_modes(case, args.component)
     f = modes.frequencies_hz
-    rotor = any(p.component == args.component and p.name in brake_assembly(case).rotors
-                for p in brake_assembly(case).parts)
+    assembly = brake_assembly(case)
+    rotor = any(p.component == args.component and p.name in assembly.rotors for p in assembly.parts)
     rows = ["mode,frequency_hz" + (",nodal_diameters,share" if rotor else "")]
     orders = []
     for i in range(modes.n_modes):

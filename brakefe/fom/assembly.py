@@ -23,14 +23,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from brakefe.expressions import Expression
+from brakefe.params import SPRING_DIRECTIONS
 
 __all__ = ["Part", "LiningProfile", "CylinderPatch", "Interface", "SpringEnd", "Spring", "Support", "Assembly", "rotation_z",
            "SPRING_DIRECTIONS"]
-
-#: How a spring's direction is given: ``chord`` (two ends: from the first end's centroid to the
-#: second's, in the brake frame), ``axial`` (+z), ``tangential`` (e_theta at the first end's
-#: centroid, in its part's frame).
-SPRING_DIRECTIONS = ("chord", "axial", "tangential", "radial")
 
 
 def rotation_z(angle: float) -> np.ndarray:
