@@ -49,6 +49,9 @@ PARAMETERS: dict[str, Parameter] = {p.name: p for p in (
               "backing-plate pad stiffness, theta"),
     Parameter("k_a", "supports.anchor_stiffness", "N/m", "anchor (abutment) stiffness of a shoe end"),
     Parameter("k_adj", "supports.adjuster_stiffness", "N/m", "adjuster link stiffness of a duo-servo brake"),
+    Parameter("k_p", "caliper.piston_stiffness", "N/m", "a disc brake's piston on the inboard pad, axial"),
+    Parameter("k_f", "caliper.finger_stiffness", "N/m", "a disc brake's caliper fingers on the outboard pad, axial"),
+    Parameter("k_ab", "caliper.abutment_stiffness", "N/m", "each pad ear on its abutment, tangential and radial"),
     Parameter("zeta_d", "damping.drum_modal_ratio", "-", "modal damping ratio of the drum"),
     Parameter("zeta_s", "damping.shoe_modal_ratio", "-", "modal damping ratio of the shoes"),
     Parameter("dphi_dv", "damping.friction_slope_per_mu", "s/m",
@@ -194,6 +197,7 @@ TERM_FACTORS = {
     "modal": (), "structure": (), "supports": (),
     "lining": ("k",), "friction": ("mu", "k"), "hydraulic": ("k_h",),
     "backing_z": ("k_bz",), "backing_theta": ("k_bt",), "anchor": ("k_a",), "adjuster": ("k_adj",),
+    "piston": ("k_p",), "finger": ("k_f",), "abutment": ("k_ab",),
     "springs": (),
 }
 

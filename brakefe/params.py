@@ -30,6 +30,14 @@ from brakefe.atomic import atomic_write_text
 
 __all__ = [
     "CaseError",
+    "BRAKE_KINDS",
+    "BrakeSettings",
+    "DiscGeometry",
+    "PadGeometry",
+    "DiscMaterial",
+    "PadMaterial",
+    "FrictionMaterial",
+    "Caliper",
     "DrumGeometry",
     "ShoeGeometry",
     "LiningGeometry",
@@ -597,7 +605,7 @@ class LiningMaterial(_Section):
         for key, (nu, ei, ej) in pairs.items():
             if abs(nu) >= math.sqrt(ei / ej):
                 raise CaseError(
-                    f"lining_material.{key} = {nu!r}: the compliance is not positive definite; "
+                    f"{self.section}.{key} = {nu!r}: the compliance is not positive definite; "
                     f"allowed |nu| < sqrt(E_i/E_j) = {math.sqrt(ei / ej):.6g}"
                 )
         nrt, nrz, ntz = self.poisson_ratio_rtheta, self.poisson_ratio_rz, self.poisson_ratio_thetaz
@@ -605,9 +613,30 @@ class LiningMaterial(_Section):
         det = 1 - nrt * ntr - nrz * nzr - ntz * nzt - 2 * ntr * nzt * nrz
         if det <= 0:
             raise CaseError(
-                "lining_material.poisson_ratio_*: the orthotropic compliance is not positive "
+                f"{self.section}.poisson_ratio_*: the orthotropic compliance is not positive "
                 f"definite (1 - sum nu_ij nu_ji - 2 nu_tr nu_zt nu_rz = {det:.6g} <= 0)"
             )
+
+
+@dataclass(frozen=True)
+class FrictionMaterial(LiningMaterial):
+    """A pad's friction material, orthotropic in the disc's cylindrical (r, theta, z) frame: soft
+    across the pad (``youngs_modulus_z``, the modulus of the contact springs k_n = E_z A_n /
+    h_pad), stiffer in its plane. Every value ASSUMED (typical of organic pads: through-thickness
+    compressive modulus of some 0.3-1 GPa, in-plane several GPa)."""
+
+    section = "friction_material"
+    density: float = _param(2500.0, _positive, "kg/m^3", "density of the friction material, ASSUMED")
+    youngs_modulus_r: float = _param(5.0e9, _positive, "Pa", "radial (in-plane) modulus, ASSUMED")
+    youngs_modulus_theta: float = _param(5.0e9, _positive, "Pa", "tangential (in-plane) modulus, ASSUMED")
+    youngs_modulus_z: float = _param(5.0e8, _positive, "Pa", "modulus across the pad E_pad (the contact springs), "
+                                                             "ASSUMED")
+    shear_modulus_rtheta: float = _param(2.0e9, _positive, "Pa", "in-plane shear modulus G_rt, ASSUMED")
+    shear_modulus_rz: float = _param(3.0e8, _positive, "Pa", "shear modulus G_rz, ASSUMED")
+    shear_modulus_thetaz: float = _param(3.0e8, _positive, "Pa", "shear modulus G_tz, ASSUMED")
+    poisson_ratio_rtheta: float = _param(0.25, _poisson, "", "Poisson ratio nu_rt, ASSUMED")
+    poisson_ratio_rz: float = _param(0.1, _poisson, "", "Poisson ratio nu_rz, ASSUMED")
+    poisson_ratio_thetaz: float = _param(0.1, _poisson, "", "Poisson ratio nu_tz, ASSUMED")
 
 
 @dataclass(frozen=True)
@@ -641,6 +670,8 @@ class MeshSettings(_Section):
     section = "mesh"
     drum_size: float = _param(0.010, _positive, "m", "target element size of the drum mesh")
     shoe_size: float = _param(0.006, _positive, "m", "target element size of the shoe mesh")
+    disc_size: float = _param(0.008, _positive, "m", "target element size of the disc mesh")
+    pad_size: float = _param(0.006, _positive, "m", "target element size of the pad mesh")
 
 
 @dataclass(frozen=True)
@@ -650,6 +681,8 @@ class ModalSettings(_Section):
     section = "modal"
     drum_modes: int = _param(50, _count(1), "", "number of drum modes")
     shoe_modes: int = _param(50, _count(7), "", "number of shoe modes, six rigid-body included")
+    disc_modes: int = _param(50, _count(1), "", "number of disc modes (brake.kind = disc)")
+    pad_modes: int = _param(30, _count(7), "", "number of pad modes, six rigid-body included (brake.kind = disc)")
     residual_theta_order: int = _param(
         0, _count(0), "", "interface load patterns along the lining arc for residual-flexibility "
         "vectors (Legendre orders; 0 = modes only, as in the paper)"
@@ -666,6 +699,8 @@ class ContactSettings(_Section):
     section = "contact"
     n_theta: int = _param(160, _count(1), "", "contact elements along the arc per shoe")
     n_z: int = _param(32, _count(1), "", "contact elements across the width per shoe")
+    n_r: int = _param(12, _count(1), "", "contact elements across a pad's radial width (brake.kind = disc; "
+                                         "n_theta along its arc)")
 
 
 @dataclass(frozen=True)
@@ -840,6 +875,144 @@ class AnalysisSettings(_Section):
             )
 
 
+# --------------------------------------------------------------------------------------------
+# disc brakes (``brake.kind = "disc"``): every value ASSUMED, a solid passenger-car disc
+
+
+#: The kinds of brake a case may describe, each with its components (:mod:`brakefe.fe.components`).
+BRAKE_KINDS = ("drum", "disc")
+
+
+@dataclass(frozen=True)
+class BrakeSettings(_Section):
+    """Which brake the case describes."""
+
+    section = "brake"
+    kind: str = _param("drum", _one_of(*BRAKE_KINDS), "", "drum (the paper's: [drum], [shoe], [lining], ...) or "
+                                                          "disc ([disc], [pad], [caliper], ...)")
+
+
+@dataclass(frozen=True)
+class DiscGeometry(_Section):
+    """A solid disc (rotor plate) with its hat, clamped at the bolt holes of the hat's top.
+
+    The plate is the annulus ``hat_radius - hat_wall <= r <= outer_radius``,
+    ``-thickness/2 <= z <= thickness/2``; the hat's wall ``hat_radius - hat_wall <= r <=
+    hat_radius`` rises from the plate's outboard face (+z) by ``hat_height``; its top, of
+    thickness ``hat_top_thickness``, closes it down to the bore ``bore_radius`` and carries
+    ``bolt_hole_count`` holes on the bolt circle. The friction faces are the plate's two faces
+    (outboard z = +thickness/2 outside the hat, inboard z = -thickness/2).
+    """
+
+    section = "disc"
+    outer_radius: float = _param(0.140, _positive, "m", "outer radius of the disc, ASSUMED (280 mm disc)")
+    thickness: float = _param(0.012, _positive, "m", "thickness of the plate (solid disc), ASSUMED")
+    hat_radius: float = _param(0.085, _positive, "m", "outer radius of the hat's wall, ASSUMED")
+    hat_wall: float = _param(0.006, _positive, "m", "thickness of the hat's wall, ASSUMED")
+    hat_height: float = _param(0.040, _positive, "m", "height of the hat above the plate's outboard face, ASSUMED")
+    hat_top_thickness: float = _param(0.007, _positive, "m", "thickness of the hat's top, ASSUMED")
+    bore_radius: float = _param(0.033, _positive, "m", "radius of the centre bore in the hat's top, ASSUMED")
+    bolt_hole_count: int = _param(5, _count(1), "", "bolt holes in the hat's top, ASSUMED")
+    bolt_hole_diameter: float = _param(0.014, _positive, "m", "bolt hole diameter, ASSUMED")
+    bolt_hole_pitch_radius: float = _param(0.0555, _positive, "m", "radius of the bolt circle, ASSUMED (111 mm PCD)")
+    bolt_hole_phase_deg: float = _param(0.0, None, "deg", "angle of the first bolt hole from +x, ASSUMED")
+
+    @property
+    def hat_inner_radius(self) -> float:
+        """Inner radius of the hat's wall (and of the plate) [m]."""
+        return self.hat_radius - self.hat_wall
+
+    def _check_section(self) -> None:
+        if not self.bore_radius < self.hat_inner_radius < self.hat_radius < self.outer_radius:
+            raise CaseError(f"disc.bore_radius < disc.hat_radius - disc.hat_wall < disc.hat_radius < "
+                            f"disc.outer_radius must hold: {self.bore_radius!r} < {self.hat_inner_radius:.6g} < "
+                            f"{self.hat_radius!r} < {self.outer_radius!r} [m]")
+        if self.hat_top_thickness >= self.hat_height:
+            raise CaseError(f"disc.hat_top_thickness = {self.hat_top_thickness!r} [m]: must be smaller than "
+                            f"disc.hat_height = {self.hat_height!r}")
+        hole = self.bolt_hole_diameter / 2
+        if not self.bore_radius + hole < self.bolt_hole_pitch_radius < self.hat_inner_radius - hole:
+            raise CaseError(f"disc.bolt_hole_pitch_radius = {self.bolt_hole_pitch_radius!r} [m] with "
+                            f"disc.bolt_hole_diameter = {self.bolt_hole_diameter!r}: the holes leave the hat's top; "
+                            f"allowed ({self.bore_radius + hole:.6g}, {self.hat_inner_radius - hole:.6g})")
+        if self.bolt_hole_count > 1 and 2 * self.bolt_hole_pitch_radius * math.sin(
+                math.pi / self.bolt_hole_count) <= self.bolt_hole_diameter:
+            raise CaseError(f"disc.bolt_hole_count = {self.bolt_hole_count}: holes of diameter "
+                            f"{self.bolt_hole_diameter!r} m overlap on the {self.bolt_hole_pitch_radius!r} m bolt circle")
+
+
+@dataclass(frozen=True)
+class PadGeometry(_Section):
+    """A brake pad: friction material on a steel backing plate, both annular sectors.
+
+    In its own frame the pad's friction face is the plane z = 0 (the disc below it), centred on
+    +x; the friction material fills ``inner_radius <= r <= outer_radius``, |theta| <=
+    ``arc_deg / 2``, ``0 <= z <= thickness``; the backing plate the same radii over
+    ``backing_arc_deg`` (its ends are the ears on the abutments), ``thickness <= z <= thickness +
+    backing_thickness``. The outboard pad sits on the disc's +z face, the inboard pad is its
+    image turned by half a turn about the pads' centre line.
+    """
+
+    section = "pad"
+    inner_radius: float = _param(0.097, _positive, "m", "inner radius of the friction material, ASSUMED")
+    outer_radius: float = _param(0.137, _positive, "m", "outer radius of the friction material, ASSUMED")
+    arc_deg: float = _param(50.0, _open_angle, "deg", "angle the friction material spans, ASSUMED")
+    thickness: float = _param(0.010, _positive, "m", "thickness of the friction material h_pad, ASSUMED")
+    backing_arc_deg: float = _param(58.0, _open_angle, "deg", "angle the backing plate spans (its ends: the "
+                                                               "ears), ASSUMED")
+    backing_thickness: float = _param(0.005, _positive, "m", "thickness of the backing plate, ASSUMED")
+    angle_deg: float = _param(0.0, None, "deg", "angle of the pads' centre line from +x")
+    piston_radius: float = _param(0.024, _positive, "m", "radius of the piston's (and of the fingers') contact "
+                                                          "circle on the backing plate's back, centred on the "
+                                                          "pad's centroid, ASSUMED")
+
+    def _check_section(self) -> None:
+        if self.inner_radius >= self.outer_radius:
+            raise CaseError(f"pad.inner_radius = {self.inner_radius!r} [m]: must be smaller than "
+                            f"pad.outer_radius = {self.outer_radius!r}")
+        if self.backing_arc_deg < self.arc_deg:
+            raise CaseError(f"pad.backing_arc_deg = {self.backing_arc_deg!r} [deg]: must not be smaller than "
+                            f"pad.arc_deg = {self.arc_deg!r}")
+        if self.arc_deg >= 180.0:
+            raise CaseError(f"pad.arc_deg = {self.arc_deg!r} [deg]: a pad spans less than 180 deg")
+        if self.piston_radius > (self.outer_radius - self.inner_radius):
+            raise CaseError(f"pad.piston_radius = {self.piston_radius!r} [m]: larger than the pad's radial width "
+                            f"{self.outer_radius - self.inner_radius:.6g} m")
+
+
+@dataclass(frozen=True)
+class DiscMaterial(Material):
+    """Disc material: grey cast iron (ASSUMED, the drum's)."""
+
+    section = "disc_material"
+    density: float = _param(7250.0, _positive, "kg/m^3", "density of the disc, ASSUMED (grey cast iron)")
+    youngs_modulus: float = _param(1.1e11, _positive, "Pa", "Young's modulus of the disc, ASSUMED")
+    poisson_ratio: float = _param(0.26, _poisson, "", "Poisson ratio, ASSUMED")
+
+
+@dataclass(frozen=True)
+class PadMaterial(Material):
+    """Backing plate material: steel (ASSUMED)."""
+
+    section = "pad_material"
+    density: float = _param(7850.0, _positive, "kg/m^3", "density of the backing plate, ASSUMED (steel)")
+    youngs_modulus: float = _param(2.1e11, _positive, "Pa", "Young's modulus of the backing plate, ASSUMED")
+    poisson_ratio: float = _param(0.29, _poisson, "", "Poisson ratio, ASSUMED")
+
+
+@dataclass(frozen=True)
+class Caliper(_Section):
+    """The caliper as supports of the pads (springs to ground, each a rigid piston on its node set)."""
+
+    section = "caliper"
+    piston_stiffness: float = _param(1.0e8, _nonnegative, "N/m", "the piston on the inboard pad's back, axial, "
+                                                                  "ASSUMED")
+    finger_stiffness: float = _param(1.0e8, _nonnegative, "N/m", "the caliper's fingers on the outboard pad's "
+                                                                  "back, axial, ASSUMED")
+    abutment_stiffness: float = _param(2.0e7, _nonnegative, "N/m", "each ear of each pad on its abutment, "
+                                                                    "tangential and radial, ASSUMED")
+
+
 _SECTIONS: dict[str, type[_Section]] = {
     "drum": DrumGeometry,
     "shoe": ShoeGeometry,
@@ -854,6 +1027,13 @@ _SECTIONS: dict[str, type[_Section]] = {
     "supports": Supports,
     "damping": Damping,
     "analysis": AnalysisSettings,
+    "brake": BrakeSettings,
+    "disc": DiscGeometry,
+    "pad": PadGeometry,
+    "disc_material": DiscMaterial,
+    "pad_material": PadMaterial,
+    "friction_material": FrictionMaterial,
+    "caliper": Caliper,
 }
 
 
@@ -874,22 +1054,46 @@ class Case:
     supports: Supports = field(default_factory=Supports)
     damping: Damping = field(default_factory=Damping)
     analysis: AnalysisSettings = field(default_factory=AnalysisSettings)
+    brake: BrakeSettings = field(default_factory=BrakeSettings)
+    disc: DiscGeometry = field(default_factory=DiscGeometry)
+    pad: PadGeometry = field(default_factory=PadGeometry)
+    disc_material: DiscMaterial = field(default_factory=DiscMaterial)
+    pad_material: PadMaterial = field(default_factory=PadMaterial)
+    friction_material: FrictionMaterial = field(default_factory=lambda: FrictionMaterial())
+    caliper: Caliper = field(default_factory=Caliper)
 
     def __post_init__(self) -> None:
         for name, kind in _SECTIONS.items():
             if not isinstance(getattr(self, name), kind):
                 raise CaseError(f"{name}: expected a {kind.__name__}")
-        self._check_assembly()
+        if self.brake.kind == "disc":
+            self._check_disc_brake()
+        else:
+            self._check_assembly()
         self._check_analysis()
 
     def _check_analysis(self) -> None:
         a, m = self.analysis, self.modal
-        if a.basis_check_modes and a.basis_check_modes <= max(m.drum_modes, m.shoe_modes):
+        counts = ("disc_modes", "pad_modes") if self.brake.kind == "disc" else ("drum_modes", "shoe_modes")
+        if a.basis_check_modes and a.basis_check_modes <= max(getattr(m, c) for c in counts):
             raise CaseError(
                 f"analysis.basis_check_modes = {a.basis_check_modes!r}: must exceed the basis it checks "
-                f"(modal.drum_modes = {m.drum_modes}, modal.shoe_modes = {m.shoe_modes}), or be 0 "
+                f"({', '.join(f'modal.{c} = {getattr(m, c)}' for c in counts)}), or be 0 "
                 "(no richer-basis check)"
             )
+
+    def _check_disc_brake(self) -> None:
+        disc, pad = self.disc, self.pad
+        if pad.outer_radius > disc.outer_radius + GEOMETRY_TOL:
+            raise CaseError(f"pad.outer_radius = {pad.outer_radius!r} [m]: the pad overhangs the disc "
+                            f"(disc.outer_radius = {disc.outer_radius!r})")
+        if pad.inner_radius < disc.hat_radius - GEOMETRY_TOL:
+            raise CaseError(f"pad.inner_radius = {pad.inner_radius!r} [m]: the outboard pad meets the hat "
+                            f"(disc.hat_radius = {disc.hat_radius!r}); allowed >= {disc.hat_radius!r}")
+        m = self.modal
+        if m.residual_theta_order and m.residual_z_order:
+            raise CaseError(f"modal.residual_theta_order = {m.residual_theta_order!r}: residual-flexibility vectors "
+                            "are built for drum linings only; 0 for a disc brake")
 
     def _check_assembly(self) -> None:
         drum, shoe, lining, place = self.drum, self.shoe, self.lining, self.placement

@@ -53,7 +53,7 @@ def _moments(case, system, shoe):
     grid = contact_grid(brake_assembly(case))
     mine = grid.interface == shoe
     k_n = system.k * grid.modulus[mine] * grid.area[mine] / grid.thickness[mine]
-    expected = MU * grid.radius * np.sum(k_n * DELTA * np.cos(grid.local_theta[mine]))
+    expected = MU * CASE.drum.inner_radius * np.sum(k_n * DELTA * np.cos(grid.local_theta[mine]))
     return moment(shoe + 1, system.meshes["shoe"].nodes), moment(0, system.meshes["drum"].nodes), expected
 
 

@@ -190,13 +190,15 @@ def test_one_description_per_component_drives_meshing_materials_and_the_cache_ke
     """Every component is one description (brakefe.fe.components): its FE inputs are exactly its
     sections, mesh size, mode count and boundary condition, and a description with another
     mesh-size field changes only that field."""
-    from brakefe.fe.components import COMPONENTS, component
+    from brakefe.fe.components import COMPONENTS, case_components, component
     from brakefe.fe.modal import component_materials
     from brakefe.fe.store import modal_inputs
 
     case = CASES["nominal"]
-    assert set(COMPONENTS) == {"drum", "shoe"}
-    for c in COMPONENTS.values():
+    assert set(COMPONENTS) == {"drum", "shoe", "disc", "pad"}
+    drum_brake = [component(n) for n in case_components(case)]
+    assert [c.name for c in drum_brake] == ["drum", "shoe"]
+    for c in drum_brake:
         inputs = modal_inputs(case, c.name)
         assert set(c.sections) | {"mesh_size", "n_modes", "boundary"} <= set(inputs)
         assert inputs["mesh_size"] == c.size(case) and inputs["n_modes"] == c.n_modes(case)
@@ -204,11 +206,11 @@ def test_one_description_per_component_drives_meshing_materials_and_the_cache_ke
         assert set(component_mesh("nominal", c.name).regions) == set(c.materials)
         finer = c.sized(case, 0.5 * c.size(case))
         assert c.size(finer) == 0.5 * c.size(case)
-        others = [o for o in COMPONENTS.values() if o is not c]
+        others = [o for o in drum_brake if o is not c]
         assert all(o.size(finer) == o.size(case) for o in others)
     assert component("drum").clamp == "clamp" and component("shoe").clamp is None
-    with pytest.raises(ValueError, match="must be one of drum, shoe"):
-        component("pad")
+    with pytest.raises(ValueError, match="must be one of drum, shoe, disc, pad"):
+        component("caliper")
 
 
 @pytest.mark.skipif(not Path("/proc/self/status").exists(), reason="reads the signal mask from /proc")

@@ -31,7 +31,7 @@ def test_contact_grid_geometry():
     assert g.stiffness.sum() == pytest.approx(2 * k_total, rel=1e-12)
     np.testing.assert_allclose(np.einsum("ij,ij->i", g.normal, g.slip), 0, atol=1e-15)
     # shoe 2 is shoe 1 turned by 180 degrees
-    c = g.centroids()
+    c = g.points
     np.testing.assert_allclose(c[g.interface == 1][:, :2], -c[g.interface == 0][:, :2], atol=1e-12)
 
 
@@ -39,7 +39,7 @@ def test_contact_grid_geometry():
 def test_interpolation_reproduces_rigid_motions(component):
     mesh = coarse_mesh(component)
     g = contact_grid(brake_assembly(CASE))
-    pts = g.centroids() if component == "drum" else g.local_points()
+    pts = g.points if component == "drum" else g.local_points
     t = surface_interpolation(mesh, "friction_surface", pts)
     for axis in range(3):
         move = np.zeros(3)

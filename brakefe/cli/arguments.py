@@ -10,9 +10,9 @@ from pathlib import Path
 import numpy as np
 
 from brakefe import __version__
-from brakefe.fe.components import check_mesh_sizes
+from brakefe.fe.components import case_components, check_mesh_sizes
 from brakefe.atomic import check_results_folder, results_folder
-from brakefe.params import Case, load_case, with_overrides
+from brakefe.params import Case, CaseError, load_case, with_overrides
 
 #: --basis spellings -> analysis.basis
 BASES = {"whole-brake": "whole_brake", "component": "paper", "paper": "paper"}
@@ -126,8 +126,13 @@ def resolve_case(args: argparse.Namespace) -> Case:
 
     case = Case() if args.case is None else load_case(args.case)
     case = with_overrides(case, args.overrides)
+    chosen, present = getattr(args, "component", None), case_components(case)
+    if chosen is not None and chosen not in present:
+        raise CaseError(f"--component {chosen!r}: not a component of this {case.brake.kind} brake (brake.kind); "
+                        f"its components: {', '.join(present)}")
     check_mesh_sizes(case)
-    friction_geometry(case)
+    if case.brake.kind == "drum":
+        friction_geometry(case)  # an imported drum's or shoe's friction surfaces fitted and checked
     if args.command != "mesh":
         check_results_folder(args.out, args.command)
     return case

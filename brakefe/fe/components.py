@@ -22,7 +22,7 @@ from brakefe.params import Case, CaseError, as_dict, field_value
 if TYPE_CHECKING:
     from brakefe.fe.component_mesh import ComponentMesh
 
-__all__ = ["Component", "COMPONENTS", "component", "check_mesh_sizes", "estimated_elements", "MAX_ELEMENTS",
+__all__ = ["Component", "COMPONENTS", "KIND_COMPONENTS", "case_components", "component", "check_mesh_sizes", "estimated_elements", "MAX_ELEMENTS",
            "ELEMENTS_PER_H3", "MAX_SIZE_PER_WALL"]
 
 #: Largest estimated number of tetra10 elements per component (about 1.5 M DOFs): beyond it the
@@ -139,12 +139,43 @@ def _build_shoe(case: Case) -> "ComponentMesh":
     return build_shoe_mesh(case.shoe, case.lining, case.mesh.shoe_size)
 
 
+def _build_disc(case: Case) -> "ComponentMesh":
+    from brakefe.fe.disc_builders import build_disc_mesh
+
+    return build_disc_mesh(case.disc, case.mesh.disc_size)
+
+
+def _build_pad(case: Case) -> "ComponentMesh":
+    from brakefe.fe.disc_builders import build_pad_mesh
+
+    return build_pad_mesh(case.pad, case.mesh.pad_size)
+
+
+def _pad_node_sets(case: Case, nodes: np.ndarray) -> dict:
+    from brakefe.fe.disc_builders import pad_node_sets
+
+    return pad_node_sets(case, nodes)
+
+
+def _measure(name: str) -> Callable[[Case], dict]:
+    """The disc builders' exact measure ``name`` (imported when asked: gmsh-free callers)."""
+    def measure(case: Case) -> dict:
+        from brakefe.fe import disc_builders
+
+        return getattr(disc_builders, name)(case)
+    return measure
+
+
+def _no_footprints(case: Case, band_centre: float) -> tuple:
+    return ()
+
+
 def _every_shoe(case: Case, band_centre: float) -> tuple[tuple[float, float], ...]:
     z_mid = band_centre + case.placement.axial_offset
     return tuple((float(a), z_mid) for a in np.radians(case.placement.shoe_angles_deg))
 
 
-#: The components of a drum brake.
+#: Every component brakefe builds: the drum brake's and the disc brake's.
 COMPONENTS: dict[str, Component] = {c.name: c for c in (
     Component("drum", ("drum", "drum_material"), {"drum": "drum_material"}, "clamp",
               "mesh.drum_size", "modal.drum_modes", ("drum.ring_thickness", "drum.cap_thickness"),
@@ -154,7 +185,22 @@ COMPONENTS: dict[str, Component] = {c.name: c for c in (
               "mesh.shoe_size", "modal.shoe_modes",
               ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe,
               shoe_volumes, shoe_areas, lambda case, band_centre: ((0.0, 0.0),), shoe_node_sets, ("shoe", "lining")),
+    Component("disc", ("disc", "disc_material"), {"disc": "disc_material"}, "clamp", "mesh.disc_size",
+              "modal.disc_modes", ("disc.thickness", "disc.hat_wall", "disc.hat_top_thickness"), _build_disc,
+              _measure("disc_volumes"), _measure("disc_areas"), _no_footprints, lambda case, nodes: {}),
+    Component("pad", ("pad", "pad_material", "friction_material"),
+              {"steel": "pad_material", "lining": "friction_material"}, None, "mesh.pad_size", "modal.pad_modes",
+              ("pad.thickness", "pad.backing_thickness"), _build_pad, _measure("pad_volumes"),
+              _measure("pad_areas"), _no_footprints, _pad_node_sets),
 )}
+
+#: The components of each kind of brake (``brake.kind``), rotor first.
+KIND_COMPONENTS: dict[str, tuple[str, ...]] = {"drum": ("drum", "shoe"), "disc": ("disc", "pad")}
+
+
+def case_components(case: Case) -> tuple[str, ...]:
+    """The components of the brake ``case`` describes (by its ``brake.kind``), rotor first."""
+    return KIND_COMPONENTS[case.brake.kind]
 
 
 def component(name: str) -> Component:
@@ -196,9 +242,9 @@ def check_mesh_sizes(case: Case, names: tuple[str, ...] | None = None) -> None:
     Raises
     ------
     CaseError
-        Naming the field (``mesh.drum_size`` or ``mesh.shoe_size``) and the sizes allowed.
+        Naming the field (e.g. ``mesh.drum_size``) and the sizes allowed.
     """
-    for c in (COMPONENTS.values() if names is None else map(component, names)):
+    for c in map(component, case_components(case) if names is None else names):
         if c.imported(case):  # its sizes are the file's: only its element count is bounded
             count = estimated_elements(case, c.name)
             if count > MAX_ELEMENTS:

@@ -1,7 +1,9 @@
-"""Interpolation of FE fields at points on a cylindrical surface group of a component mesh.
+"""Interpolation of FE fields at points on a surface group of a component mesh: a cylinder about
+the z axis (a drum's friction surface) or a plane normal to it (a disc's face, a pad's).
 
 Points are located on the facets of the group (triangle6 of tetra10 meshes; quad, quad8, quad9
-of hexahedral ones): the facet is found in the surface's (r theta, z) parameter plane on its
+of hexahedral ones): the facet is found in the surface's parameter plane ((r theta, z) on a
+cylinder, (x, y) on a plane) on its
 corners (a quadrilateral as two triangles), then the reference coordinates are refined by
 Gauss-Newton on the curved facet, and the displacement is interpolated with the facet's shape
 functions (the trace of the solid's field). Every point must be found. Used by the virtual contact mesh and by
@@ -18,7 +20,7 @@ from brakefe.errors import BrakefeError
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.elements import element
 
-__all__ = ["ContactError", "surface_interpolation", "cylindrical_rows"]
+__all__ = ["ContactError", "surface_interpolation", "cylindrical_rows", "directional_rows"]
 
 #: Facets (nearest centroids in the parameter plane) tested for each point before the
 #: bounding-box search.
@@ -41,18 +43,22 @@ def _barycentric(tri: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 def _locate_in_plane(
-    x: np.ndarray, p: np.ndarray, radius: float, cut: float
+    x: np.ndarray, p: np.ndarray, radius: float | None, cut: float
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Facet index (or -1) and linear reference coordinates of each point in the (r theta, z)
-    plane, the angle measured from ``cut + pi`` so that the cut lies at ``cut``."""
+    """Facet index (or -1) and linear reference coordinates of each point in the surface's
+    parameter plane: (x, y) for a plane z = const (``radius`` None), else (r theta, z) with the
+    angle measured from ``cut + pi`` so that the cut lies at ``cut``."""
+    if radius is None:
+        corners, ps = x[:, :3, :2], p[:, :2]
+    else:
+        def unwrap(xy: np.ndarray) -> np.ndarray:
+            return radius * np.angle(np.exp(1j * (np.arctan2(xy[..., 1], xy[..., 0]) - cut - np.pi)))
 
-    def unwrap(xy: np.ndarray) -> np.ndarray:
-        return radius * np.angle(np.exp(1j * (np.arctan2(xy[..., 1], xy[..., 0]) - cut - np.pi)))
-
-    corners = np.stack([unwrap(x[:, :3, :2]), x[:, :3, 2]], axis=-1)  # (F, 3, 2)
-    ps = np.column_stack([unwrap(p[:, :2]), p[:, 2]])
+        corners = np.stack([unwrap(x[:, :3, :2]), x[:, :3, 2]], axis=-1)  # (F, 3, 2)
+        ps = np.column_stack([unwrap(p[:, :2]), p[:, 2]])
     lo, hi = corners.min(axis=1), corners.max(axis=1)
-    usable = (hi[:, 0] - lo[:, 0]) < 0.5 * np.pi * radius  # not straddling the cut
+    usable = np.ones(len(corners), dtype=bool) if radius is None else \
+        (hi[:, 0] - lo[:, 0]) < 0.5 * np.pi * radius  # not straddling the cut
     idx = np.flatnonzero(usable)
     lo, hi, corners = lo[idx], hi[idx], corners[idx]
     face_of = np.full(len(ps), -1)
@@ -92,12 +98,14 @@ def _locate_in_plane(
 def surface_interpolation(
     mesh: ComponentMesh, group: str, points: np.ndarray, tol: float = 1e-9
 ) -> sp.csr_matrix:
-    """Sparse map from nodal displacements to displacements at ``points`` on a z-axis cylinder.
+    """Sparse map from nodal displacements to displacements at ``points`` on a z-axis cylinder
+    or on a plane z = const.
 
     Parameters
     ----------
     mesh
-        Component mesh whose surface ``group`` is part of a cylinder about the z axis.
+        Component mesh whose surface ``group`` is part of a cylinder about the z axis or of a
+        plane normal to it.
     group
         Surface group name (e.g. ``friction_surface``).
     points
@@ -117,7 +125,9 @@ def surface_interpolation(
     faces = mesh.surfaces[group]
     face = element(mesh.element.face)
     x = mesh.nodes[faces]  # (F, k, 3)
-    radius = float(np.median(np.hypot(x[..., 0], x[..., 1])))
+    extent = float(np.ptp(x.reshape(-1, 3), axis=0).max())
+    planar = float(np.ptp(x[..., 2])) <= 1e-9 * max(extent, 1e-3)  # a plane z = const
+    radius = None if planar else float(np.median(np.hypot(x[..., 0], x[..., 1])))
     # the corners as plane triangles (a quadrilateral's two), each with its reference corners
     split = np.array([[0, 1, 2]] if face.n_corners == 3 else [[0, 1, 2], [0, 2, 3]])
     triangles = x[:, split].reshape(-1, 3, 3)
@@ -127,7 +137,7 @@ def surface_interpolation(
     ref_xy = np.zeros((len(p), 2))
     # locate in the parameter plane (r theta, z); a second pass with the angle cut turned by
     # pi finds the points near the first cut (facets straddling a cut are skipped)
-    for cut in (0.0, np.pi):
+    for cut in ((0.0,) if planar else (0.0, np.pi)):
         todo = np.flatnonzero(face_of < 0)
         if todo.size == 0:
             break
@@ -185,3 +195,10 @@ def cylindrical_rows(t: sp.csr_matrix, theta: np.ndarray) -> tuple[sp.csr_matrix
     tx, ty, tz = t[0::3], t[1::3], t[2::3]
     c, s = sp.diags(np.cos(theta)), sp.diags(np.sin(theta))
     return (c @ tx + s @ ty).tocsr(), (-s @ tx + c @ ty).tocsr(), tz.tocsr()
+
+
+def directional_rows(t: sp.csr_matrix, directions: np.ndarray) -> sp.csr_matrix:
+    """Rows d_p . u(x_p) from an x, y, z point map ``t`` (3 P x ndof) and one unit vector per
+    point, ``directions`` (P, 3) in the frame of ``t``: shape (P, ndof)."""
+    d = np.asarray(directions, dtype=float)
+    return (sp.diags(d[:, 0]) @ t[0::3] + sp.diags(d[:, 1]) @ t[1::3] + sp.diags(d[:, 2]) @ t[2::3]).tocsr()

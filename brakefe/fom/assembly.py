@@ -7,7 +7,8 @@ the contact checks read; none of them knows what a drum or a shoe is:
   boundary condition and modes), each turned about the brake axis z and shifted along it; parts
   of one component share its mesh and its modes, each in its own frame;
 * **interfaces**: a rotor part rubbing on a stator part, with a virtual contact grid laid on a
-  parametrised surface carried by the stator (a cylinder patch for a drum lining), lining springs
+  parametrised surface carried by the stator (a cylinder patch for a drum lining, an annulus
+  sector for a disc pad), lining springs
   k_n = E A_n / h along the surface normal and friction along the rotor's sliding direction;
 * **supports**: springs at named node sets of the parts (:attr:`Component.node_sets
   <brakefe.fe.components.Component>`), between two parts or from one part to ground, grouped by
@@ -25,7 +26,7 @@ import numpy as np
 from brakefe.expressions import Expression
 from brakefe.params import SPRING_DIRECTIONS
 
-__all__ = ["Part", "LiningProfile", "CylinderPatch", "Interface", "SpringEnd", "Spring", "Support", "Assembly", "rotation_z",
+__all__ = ["Part", "FLIP", "LiningProfile", "CylinderPatch", "AnnulusPatch", "PatchGrid", "Interface", "SpringEnd", "Spring", "Support", "Assembly", "rotation_z",
            "SPRING_DIRECTIONS"]
 
 
@@ -35,6 +36,10 @@ def rotation_z(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+#: The half turn about x (y -> -y, z -> -z) that a flipped part is turned by before its angle.
+FLIP = np.diag([1.0, -1.0, -1.0])
+
+
 @dataclass(frozen=True)
 class Part:
     """One placed instance of a component.
@@ -42,30 +47,39 @@ class Part:
     Attributes
     ----------
     name
-        Its name in results and fields (``"drum"``, ``"shoe1"``, ...), unique in the assembly.
+        Its name in results and fields (``"drum"``, ``"shoe1"``, ``"pad1"``, ...), unique in the
+        assembly.
     component
         The component it is an instance of (a key of :data:`brakefe.fe.components.COMPONENTS`).
     angle
         Rotation about the brake axis z from its own frame to the brake frame [rad].
     offset
         Shift along z after the rotation [m].
+    flip
+        Whether it is first turned by half a turn about its own x axis (the inboard pad of a disc
+        brake: the outboard pad's mesh and modes, facing the other way).
     """
 
     name: str
     component: str
     angle: float = 0.0
     offset: float = 0.0
+    flip: bool = False
 
     @property
     def rotation(self) -> np.ndarray:
         """Its rotation matrix (own frame -> brake frame)."""
-        return rotation_z(self.angle)
+        return rotation_z(self.angle) @ FLIP if self.flip else rotation_z(self.angle)
 
     def placed(self, points: np.ndarray) -> np.ndarray:
         """``points`` [m] (n, 3) of its own frame in the brake frame."""
-        if self.angle == 0.0 and self.offset == 0.0:
+        if self.angle == 0.0 and self.offset == 0.0 and not self.flip:
             return np.asarray(points)
         return np.asarray(points) @ self.rotation.T + [0.0, 0.0, self.offset]
+
+    def local(self, points: np.ndarray) -> np.ndarray:
+        """``points`` [m] (n, 3) of the brake frame in its own frame (the inverse of :meth:`placed`)."""
+        return (np.asarray(points) - [0.0, 0.0, self.offset]) @ self.rotation
 
 
 @dataclass(frozen=True)
@@ -153,6 +167,89 @@ class CylinderPatch:
                                  f"{tt.ravel()[i]:.4g} rad, z = {zz.ravel()[i]:.4g} m (must be finite and > 0)")
         return self.centre + tt.ravel(), self.z_centre + zz.ravel(), area, factor
 
+    def local_grid(self) -> "PatchGrid":
+        """The contact elements as a :class:`PatchGrid` in the part's frame: normal e_r (from
+        the lining to the drum outside it), across the sliding e_z, mapped in (theta, z)."""
+        t, z, area, factor = self.elements()
+        c, s = np.cos(t), np.sin(t)
+        zero = np.zeros_like(t)
+        return PatchGrid(np.column_stack([self.radius * c, self.radius * s, z]), area, factor,
+                         np.column_stack([c, s, zero]), np.column_stack([zero, zero, np.ones_like(t)]),
+                         np.column_stack([np.degrees(t), 1e3 * z]), ("theta [deg]", "z [mm]"), "normal")
+
+
+@dataclass(frozen=True, eq=False)
+class PatchGrid:
+    """The contact elements of one patch in its part's frame.
+
+    Attributes
+    ----------
+    points
+        Centroids [m], shape (P, 3).
+    area
+        Areas A_n [m^2], shape (P,).
+    factor
+        Modulus factors (the lining's modulus map), shape (P,).
+    normal
+        Unit normals from the lining toward the rotor, shape (P, 3).
+    cross
+        Unit vectors in the surface across the sliding direction, shape (P, 3).
+    map, map_labels
+        Coordinates of each element on a flat map of the patch (P, 2), and their labels.
+    phase
+        What the stators' phase compares: ``"normal"`` (their motion across the interface: the
+        drum's shoes) or ``"axial"`` (along the brake axis: a disc's pads).
+    """
+
+    points: np.ndarray
+    area: np.ndarray
+    factor: np.ndarray
+    normal: np.ndarray
+    cross: np.ndarray
+    map: np.ndarray
+    map_labels: tuple[str, str]
+    phase: str
+
+
+@dataclass(frozen=True)
+class AnnulusPatch:
+    """A sector of the plane z = 0 of a part's own frame (a pad's friction face): radii
+    ``inner_radius .. outer_radius``, angles ``+- arc/2``, divided into ``n_r x n_theta`` contact
+    elements; the rotor (the disc) lies below it, at z < 0.
+
+    Attributes
+    ----------
+    inner_radius, outer_radius
+        [m].
+    arc
+        Angular extent [rad].
+    n_r, n_theta
+        Contact elements across the radii and along the arc.
+    """
+
+    inner_radius: float
+    outer_radius: float
+    arc: float
+    n_r: int
+    n_theta: int
+
+    def local_grid(self) -> PatchGrid:
+        """The contact elements (theta-major; module docstring of :class:`PatchGrid`): centroids
+        and areas of the annular sectors exactly, normal -e_z, across the sliding e_r, mapped in
+        (theta, r)."""
+        r = np.linspace(self.inner_radius, self.outer_radius, self.n_r + 1)
+        dt = self.arc / self.n_theta
+        t = -self.arc / 2 + dt * (np.arange(self.n_theta) + 0.5)
+        # a sector's centroid: 2/3 (r1^3 - r0^3)/(r1^2 - r0^2) sin(dt/2)/(dt/2) along its mid-angle
+        rc = 2 / 3 * (r[1:] ** 3 - r[:-1] ** 3) / (r[1:] ** 2 - r[:-1] ** 2) * np.sin(dt / 2) / (dt / 2)
+        tt, rr = np.meshgrid(t, rc, indexing="ij")
+        area = np.tile(0.5 * dt * (r[1:] ** 2 - r[:-1] ** 2), self.n_theta)
+        tt, rr = tt.ravel(), rr.ravel()
+        c, s, zero = np.cos(tt), np.sin(tt), np.zeros(tt.size)
+        return PatchGrid(np.column_stack([rr * c, rr * s, zero]), area, np.ones(tt.size),
+                         np.column_stack([zero, zero, -np.ones(tt.size)]), np.column_stack([c, s, zero]),
+                         np.column_stack([np.degrees(tt), 1e3 * rr]), ("theta [deg]", "r [mm]"), "axial")
+
 
 def _covered(lo: np.ndarray, hi: np.ndarray, gaps: list[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
     """Of each interval [lo, hi], the length outside the ``gaps`` and that part's midpoint (its
@@ -184,16 +281,24 @@ class Interface:
     thickness
         Lining thickness h [m].
     group
-        The surface group, on both parts' meshes, on which the grid's points are found.
+        The surface group of the stator's mesh on which the grid's points are found.
+    rotor_group
+        The rotor's surface group under it (None: ``group``).
     """
 
     name: str
     rotor: str
     stator: str
-    surface: CylinderPatch
+    surface: CylinderPatch | AnnulusPatch
     modulus: float
     thickness: float
     group: str = "friction_surface"
+    rotor_group: str | None = None
+
+    @property
+    def groups(self) -> tuple[str, str]:
+        """The surface groups of (rotor, stator)."""
+        return (self.group if self.rotor_group is None else self.rotor_group), self.group
 
 
 @dataclass(frozen=True)
@@ -311,7 +416,7 @@ class Assembly:
         image = []
         for i, p in enumerate(self.parts):
             match = [j for j, q in enumerate(self.parts)
-                     if j != i and q.component == p.component
+                     if j != i and q.component == p.component and q.flip == p.flip
                      and abs(q.offset - p.offset) <= tol * max(1.0, abs(p.offset))
                      and abs(np.angle(np.exp(1j * (q.angle - p.angle - np.pi)))) <= tol]
             if len(match) > 1:

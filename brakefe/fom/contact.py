@@ -1,10 +1,11 @@
 """The virtual contact mesh on the friction interfaces and interpolation of FE fields at it.
 
 Each interface's surface (for a drum lining: arc ``gamma_lin`` x width ``w_lin`` on the cylinder
-``r = r_d``) is divided into ``n_theta x n_z`` two-dimensional contact elements, independent of
+``r = r_d``, divided into ``n_theta x n_z``; for a disc pad: its friction face, an annulus sector,
+divided into ``n_theta x n_r``) is divided into two-dimensional contact elements, independent of
 both FE meshes (paper, section 2, Fig. 4). A lining spring sits at each element centroid.
 
-Points are located on the triangle6 facets of a component's ``friction_surface`` group by
+Points are located on the facets of a component's friction surface group by
 :func:`brakefe.fe.surface.surface_interpolation` (re-exported here). Every point must be found.
 """
 
@@ -14,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from brakefe.fe.surface import ContactError, cylindrical_rows, surface_interpolation
+from brakefe.fe.surface import ContactError, cylindrical_rows, directional_rows, surface_interpolation
 from brakefe.fom.assembly import Assembly
 
 __all__ = [
@@ -24,6 +25,7 @@ __all__ = [
     "contact_grid",
     "surface_interpolation",
     "cylindrical_rows",
+    "directional_rows",
 ]
 
 
@@ -31,36 +33,51 @@ __all__ = [
 class ContactGrid:
     """Contact elements of all interfaces, in the brake frame (z along the brake axis).
 
+    Each element's gaps are measured along three unit vectors at its centroid: the normal (from
+    the lining toward the rotor: e_r for a drum lining, -+e_z for a disc pad), the sliding
+    direction of the rotor under it (e_theta, the rotation ``ccw`` seen from +z; ``cw`` turns the
+    friction's sign) and the direction across the sliding in the surface (e_z for a drum, e_r
+    for a disc). The gap rows keep the drum's names: radial = normal, tangential = sliding,
+    axial = across.
+
     Attributes
     ----------
     interface
         Index of the interface (:attr:`Assembly.interfaces <brakefe.fom.assembly.Assembly>`) of
         each element, shape (M,).
-    theta
-        Centroid angle [rad] in the brake frame, shape (M,).
-    z
-        Centroid axial position [m] in the brake frame, shape (M,).
-    local_theta, local_z
+    points
+        Centroids [m] in the brake frame, shape (M, 3).
+    local_points
         The same centroids in the frame of the interface's stator (the part carrying the lining).
-    radius
-        Interface radius [m].
+    normal, slip, cross
+        The three unit vectors in the brake frame, shape (M, 3) each.
     area
         Element areas A_n [m^2], shape (M,).
     modulus
         Lining modulus across the interface E_lin per element [Pa] (zero = a segmentation slot).
     thickness
         Lining thickness h_lin per element [m].
+    phase_sign
+        +1, or -1 where the stators' phase is measured along the brake axis and the normal points
+        down it (the outboard pad of a disc), shape (M,): the normal gap times it is the motion
+        the stators' phase compares (:func:`phase_correlation`).
+    map, map_labels
+        Each element on a flat map of its patch (theta and z, or theta and r), shape (M, 2), and
+        the two coordinates' labels.
     """
 
     interface: np.ndarray
-    theta: np.ndarray
-    z: np.ndarray
-    local_theta: np.ndarray
-    local_z: np.ndarray
-    radius: float
+    points: np.ndarray
+    local_points: np.ndarray
+    normal: np.ndarray
+    slip: np.ndarray
+    cross: np.ndarray
     area: np.ndarray
     modulus: np.ndarray
     thickness: np.ndarray
+    phase_sign: np.ndarray
+    map: np.ndarray
+    map_labels: tuple[str, str]
 
     @property
     def n_elements(self) -> int:
@@ -73,73 +90,70 @@ class ContactGrid:
         return self.modulus * self.area / self.thickness
 
     @property
-    def normal(self) -> np.ndarray:
-        """Outward radial unit vectors e_r at the centroids (brake frame), shape (M, 3)."""
-        return np.column_stack([np.cos(self.theta), np.sin(self.theta), np.zeros_like(self.theta)])
+    def theta(self) -> np.ndarray:
+        """Centroid angles about z [rad] in the brake frame, shape (M,)."""
+        return np.arctan2(self.points[:, 1], self.points[:, 0])
 
     @property
-    def slip(self) -> np.ndarray:
-        """Tangential unit vectors e_theta at the centroids (brake frame), shape (M, 3)."""
-        return np.column_stack([-np.sin(self.theta), np.cos(self.theta), np.zeros_like(self.theta)])
+    def radius(self) -> np.ndarray:
+        """Centroid distances from the brake axis [m], shape (M,)."""
+        return np.hypot(self.points[:, 0], self.points[:, 1])
 
-    def centroids(self) -> np.ndarray:
-        """Centroids in the brake frame [m], shape (M, 3)."""
-        return np.column_stack(
-            [self.radius * np.cos(self.theta), self.radius * np.sin(self.theta), self.z]
-        )
-
-    def local_points(self) -> np.ndarray:
-        """Centroids in their stator's frame [m], shape (M, 3)."""
-        return np.column_stack(
-            [self.radius * np.cos(self.local_theta), self.radius * np.sin(self.local_theta),
-             self.local_z]
-        )
+    @property
+    def local_theta(self) -> np.ndarray:
+        """Centroid angles in their stator's frame [rad], shape (M,)."""
+        return np.arctan2(self.local_points[:, 1], self.local_points[:, 0])
 
 
 def contact_grid(assembly: Assembly) -> ContactGrid:
     """The contact grid of every interface of ``assembly`` (its lining's modulus, times its
     modulus map, and thickness on every element; no element where a chamfer or a slot takes
     the lining out of contact: :meth:`~brakefe.fom.assembly.CylinderPatch.elements`), interface
-    by interface.
-
-    Raises
-    ------
-    ValueError
-        When the interfaces do not lie on one cylinder.
-    """
-    radii = {i.surface.radius for i in assembly.interfaces}
-    if len(radii) != 1:
-        raise ValueError(f"contact interfaces on radii {sorted(radii)}: one cylinder is supported")
-    index, theta, z, lt, lz, area, modulus, thickness = ([] for _ in range(8))
+    by interface: each patch's elements (:meth:`~brakefe.fom.assembly.CylinderPatch.local_grid`)
+    placed with their stator."""
+    parts: dict[str, list] = {k: [] for k in ("interface", "points", "local", "normal", "cross", "area", "modulus",
+                                              "thickness", "sign", "map")}
+    labels = set()
     for n, face in enumerate(assembly.interfaces):
         stator = assembly.part(face.stator)
-        t, zz, a, factor = face.surface.elements()
-        index.append(np.full(t.size, n))
-        theta.append(stator.angle + t)
-        z.append(stator.offset + zz)
-        lt.append(t)
-        lz.append(zz)
-        area.append(a)
-        modulus.append(face.modulus * factor)
-        thickness.append(np.full(t.size, face.thickness))
-    return ContactGrid(*(np.concatenate(x) for x in (index, theta, z, lt, lz)), radius=radii.pop(),
-                       area=np.concatenate(area), modulus=np.concatenate(modulus),
-                       thickness=np.concatenate(thickness))
+        g = face.surface.local_grid()
+        normal = g.normal @ stator.rotation.T
+        parts["interface"].append(np.full(g.area.size, n))
+        parts["points"].append(stator.placed(g.points))
+        parts["local"].append(g.points)
+        parts["normal"].append(normal)
+        parts["cross"].append(g.cross @ stator.rotation.T)
+        parts["area"].append(g.area)
+        parts["modulus"].append(face.modulus * g.factor)
+        parts["thickness"].append(np.full(g.area.size, face.thickness))
+        parts["sign"].append(np.sign(normal[:, 2]) if g.phase == "axial" else np.ones(g.area.size))
+        parts["map"].append(g.map)
+        labels.add(g.map_labels)
+    if len(labels) != 1:
+        raise ValueError(f"contact interfaces of different kinds ({sorted(labels)}): one kind per brake is supported")
+    points = np.concatenate(parts["points"])
+    theta = np.arctan2(points[:, 1], points[:, 0])
+    slip = np.column_stack([-np.sin(theta), np.cos(theta), np.zeros_like(theta)])
+    return ContactGrid(np.concatenate(parts["interface"]), points, np.concatenate(parts["local"]),
+                       np.concatenate(parts["normal"]), slip, np.concatenate(parts["cross"]),
+                       *(np.concatenate(parts[k]) for k in ("area", "modulus", "thickness", "sign", "map")),
+                       map_labels=labels.pop())
 
 
-def phase_correlation(rotor_radial, stator_radial, interface_of: np.ndarray, vectors: np.ndarray,
+def phase_correlation(rotor_radial, stator_radial, grid: ContactGrid, vectors: np.ndarray,
                       threshold: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
-    """Phase of each column of ``vectors`` between two interfaces: do the two stators (the shoes),
-    and the rotor under them, move across the interface in phase (+1) or in anti-phase (-1)?
+    """Phase of each column of ``vectors`` between two interfaces: do the two stators (the shoes
+    across the interface, the pads along the brake axis: :attr:`ContactGrid.phase_sign`), and the
+    rotor under them, move in phase (+1) or in anti-phase (-1)?
 
     Parameters
     ----------
     rotor_radial, stator_radial
         Displacement of the rotor surface and of the lining face across the interface (outward
         positive) at the contact centroids per coordinate, (M, N) dense or sparse.
-    interface_of
-        Interface index of each centroid, shape (M,); both interfaces have the same centroids in
-        their stators' frames.
+    grid
+        The contact grid: its interface index of each centroid (both interfaces have the same
+        centroids in their stators' frames) and its phase signs.
     vectors
         Coordinate vectors (N, n), real or complex.
     threshold
@@ -154,14 +168,15 @@ def phase_correlation(rotor_radial, stator_radial, interface_of: np.ndarray, vec
     ValueError
         Unless there are exactly two interfaces.
     """
+    interface_of, sign = grid.interface, grid.phase_sign[:, None]
     faces = np.unique(interface_of)
     if faces.size != 2:
         raise ValueError(f"phases are defined between two friction interfaces, not {faces.size}")
     vectors = np.asarray(vectors)
     if np.iscomplexobj(vectors) and not np.any(vectors.imag):
         vectors = vectors.real  # real modes stored as complex: a real product, no complex copies
-    a, b = (np.vstack([rotor_radial[interface_of == f] @ vectors, stator_radial[interface_of == f] @ vectors])
-            for f in faces)
+    a, b = (np.vstack([sign[interface_of == f] * (rotor_radial[interface_of == f] @ vectors),
+                       sign[interface_of == f] * (stator_radial[interface_of == f] @ vectors)]) for f in faces)
     num = np.real(np.sum(a * np.conj(b), axis=0))
     den = np.linalg.norm(a, axis=0) * np.linalg.norm(b, axis=0)
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -28,7 +28,7 @@ from brakefe.expressions import Expression
 from brakefe.fom.assembly import Assembly, CylinderPatch, Interface, LiningProfile, Part, Spring, SpringEnd, Support
 from brakefe.params import Case, CaseError
 
-__all__ = ["drum_brake", "lining_surface"]
+__all__ = ["drum_brake", "lining_surface", "own_springs"]
 
 
 def lining_surface(case: Case) -> CylinderPatch:
@@ -60,7 +60,7 @@ def drum_brake(case: Case) -> Assembly:
     backing = {direction: tuple(Spring((SpringEnd(s.name, pad),), direction) for pad in pads for s in shoes)
                for direction in ("axial", "tangential")}
     parts = (Part("drum", "drum"), *shoes)
-    own = (Support("springs", _springs(case, parts)),) if case.supports.springs else ()
+    own = (Support("springs", own_springs(case, parts)),) if case.supports.springs else ()
     return Assembly(
         parts=parts,
         interfaces=interfaces,
@@ -70,7 +70,7 @@ def drum_brake(case: Case) -> Assembly:
     )
 
 
-def _springs(case: Case, parts: tuple[Part, ...]) -> tuple[Spring, ...]:
+def own_springs(case: Case, parts: tuple[Part, ...]) -> tuple[Spring, ...]:
     """The case's own springs (``supports.springs``), one per direction; an end naming no part
     of this brake is refused, naming the parts."""
     names = [p.name for p in parts]

@@ -4,8 +4,10 @@ Every coupling of a brake (:class:`~brakefe.fom.assembly.Assembly`) is a set of 
 elongations are linear in the nodal displacements of the stacked parts u = [part 1, part 2, ...]
 (each part in its own frame, node-major x, y, z):
 
-* lining springs: normal (radial) and tangential gaps g = u_rotor - u_stator at the contact
-  centroids, interpolated on the interface's surface group of both parts (stiffness k_n, Eq. 2);
+* lining springs: normal (radial for a drum), sliding (tangential) and across gaps g = u_rotor -
+  u_stator at the contact centroids, along the grid's directions
+  (:class:`~brakefe.fom.contact.ContactGrid`), interpolated on the interface's surface groups of
+  both parts (stiffness k_n, Eq. 2);
 * supports: d . (u_2 - u_1) between the mean displacements of two node sets (a chord), or
   d . u_1 of one node set to ground.
 
@@ -25,7 +27,7 @@ import scipy.sparse as sp
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.components import component
 from brakefe.fe.node_sets import NodeSets
-from brakefe.fe.surface import cylindrical_rows, surface_interpolation
+from brakefe.fe.surface import directional_rows, surface_interpolation
 from brakefe.fom.assembly import Assembly, Spring
 from brakefe.fom.brake import brake_assembly
 from brakefe.fom.contact import ContactGrid, contact_grid
@@ -186,31 +188,27 @@ def coupling_operators(assembly: Assembly, grid: ContactGrid, meshes: dict[str, 
     blocks = tuple(3 * meshes[p.component].n_nodes for p in assembly.parts)
     offsets = np.concatenate([[0], np.cumsum(blocks)])
     m = grid.n_elements
-    rotor = np.array([assembly.index(f.rotor) for f in assembly.interfaces])[grid.interface]
-    stator = np.array([assembly.index(f.stator) for f in assembly.interfaces])[grid.interface]
-    groups = {f.group for f in assembly.interfaces}
-    if len(groups) != 1:
-        raise ValueError(f"interfaces on surface groups {sorted(groups)}: one group name is supported")
-    group = groups.pop()
-    brake_points, local_points = grid.centroids(), grid.local_points()
+    directions = (grid.normal, grid.slip, grid.cross)
     gaps: list[list[sp.csr_matrix]] = [[], [], []]
     for i, part in enumerate(assembly.parts):
         mesh = meshes[part.component]
-        block = None
-        for sign, mine in ((1.0, np.flatnonzero(rotor == i)), (-1.0, np.flatnonzero(stator == i))):
-            if mine.size == 0:
-                continue
-            if sign > 0:  # the rotor: the centroids taken back into its own frame
-                points = (brake_points[mine] - [0.0, 0.0, part.offset]) @ part.rotation
-                theta = grid.theta[mine] - part.angle
-            else:  # the stator carries the grid: its centroids are given in its frame
-                points, theta = local_points[mine], grid.local_theta[mine]
-            rows = cylindrical_rows(surface_interpolation(mesh, group, points), theta)
+        block = [sp.csr_matrix((m, blocks[i])) for _ in directions]
+        # the rotor's side of each interface it turns in (+), the stator's (-), one surface group at a time
+        sides: dict[tuple[float, str], list[int]] = {}
+        for n, face in enumerate(assembly.interfaces):
+            for sign, role, group in ((1.0, face.rotor, face.groups[0]), (-1.0, face.stator, face.groups[1])):
+                if role == part.name:
+                    sides.setdefault((sign, group), []).append(n)
+        for (sign, group), faces in sides.items():
+            mine = np.flatnonzero(np.isin(grid.interface, faces))
+            # the stator carries the grid: its centroids are given in its frame
+            points = grid.local_points[mine] if sign < 0 else part.local(grid.points[mine])
+            t = surface_interpolation(mesh, group, points)
+            rows = [directional_rows(t, d[mine] @ part.rotation) for d in directions]  # R^T d: its own frame
             if mine.size < m:
                 rows = [_selection(mine, m) @ r for r in rows]
-            mine_rows = [sign * r for r in rows]
-            block = mine_rows if block is None else [b + r for b, r in zip(block, mine_rows)]
-        for out, b in zip(gaps, block or [sp.csr_matrix((m, blocks[i]))] * 3):
+            block = [b + sign * r for b, r in zip(block, rows)]
+        for out, b in zip(gaps, block):
             out.append(b)
     supports = {}
     for s in assembly.supports:

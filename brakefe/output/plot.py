@@ -258,6 +258,18 @@ STATE_WORDS = {"decays": "decays", "limit_cycle": "limit cycle",
                "grows": "still growing at the end"}
 
 
+def _side_by_side(angle: np.ndarray, interface: np.ndarray) -> np.ndarray:
+    """Angles [deg] of contact elements with each interface moved clear of the ones before it
+    (a disc's two pads sit at one angle): a gap of 10 deg between them."""
+    out, right = np.array(angle, dtype=float), None
+    for f in np.unique(interface):
+        mine = interface == f
+        if right is not None and out[mine].min() < right:
+            out[mine] += right + 10.0 - out[mine].min()
+        right = out[mine].max() if right is None else max(right, out[mine].max())
+    return out
+
+
 def plot_transient(summary: "TransientSummary", grid: "ContactGrid", path: str | os.PathLike[str]) -> Path:
     """A transient at one mu in three panels: the RMS opening's envelope (relative to lift-off)
     against time with the CEA's fastest growth rate drawn from its start; the spectrum of the
@@ -288,11 +300,13 @@ def plot_transient(summary: "TransientSummary", grid: "ContactGrid", path: str |
     ax2.set_xlabel("frequency [Hz]")
     ax2.set_ylabel("opening amplitude [m]")
     ax2.set_title(f"spectrum over the last quarter: dominant {summary.dominant_frequency_hz:.0f} Hz")
-    art = ax3.scatter(np.degrees(grid.theta), grid.z * 1e3, c=summary.open_fraction, s=6, marker="s",
+    angle = _side_by_side(np.degrees(grid.theta), grid.interface)
+    art = ax3.scatter(angle, grid.map[:, 1], c=summary.open_fraction, s=6, marker="s",
                       cmap="viridis", vmin=0.0, vmax=max(float(summary.open_fraction.max()), 1e-3))
     fig.colorbar(art, ax=ax3, label="fraction of time open")
-    ax3.set_xlabel("angle about the brake axis [deg]")
-    ax3.set_ylabel("axial position [mm]")
+    ax3.set_xlabel("angle about the brake axis [deg]" + (" (interfaces side by side)"
+                                                         if np.any(angle != np.degrees(grid.theta)) else ""))
+    ax3.set_ylabel(grid.map_labels[1])
     ax3.set_title("contact elements open over the last quarter")
     for ax in (ax1, ax2, ax3):
         ax.grid(True, alpha=0.3)

@@ -214,4 +214,4 @@ def shoe_phases(system: FullOrderSystem, vectors: np.ndarray) -> np.ndarray:
     unless there are two shoes."""
     if np.unique(system.contact_interface).size != 2:
         return np.zeros(vectors.shape[1], dtype=int)
-    return phase_correlation(system.rotor_radial, system.stator_radial, system.contact_interface, vectors)[0]
+    return phase_correlation(system.rotor_radial, system.stator_radial, system.grid, vectors)[0]

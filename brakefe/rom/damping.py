@@ -58,14 +58,25 @@ from brakefe.fom.coupling import Gaps
 from brakefe.params import Case
 
 if TYPE_CHECKING:  # a saved model's damping terms load without the FE system's modules
+    from brakefe.fom.assembly import Assembly
     from brakefe.fom.system import FullOrderSystem
 
-__all__ = ["ZETA_D_COMPONENT", "DAMPING_FACTORS", "DampingBasis", "component_damping", "coupled_damping_basis", "damping_terms",
+__all__ = ["rotor_component", "DAMPING_FACTORS", "DampingBasis", "component_damping", "coupled_damping_basis", "damping_terms",
            "friction_damping", "friction_sums", "modal_damping"]
 
-#: The component whose modes take the damping ratio zeta_d (``damping.drum_modal_ratio``);
-#: every other component's take zeta_s (``damping.shoe_modal_ratio``).
-ZETA_D_COMPONENT = "drum"
+def rotor_component(assembly: "Assembly") -> str:
+    """The component whose modes take the damping ratio zeta_d (``damping.drum_modal_ratio``): the
+    rotors' (the drum, a disc); every other component's take zeta_s (``damping.shoe_modal_ratio``).
+
+    Raises
+    ------
+    ValueError
+        Unless the brake's rotors are parts of one component.
+    """
+    names = {p.component for p in assembly.parts if p.name in assembly.rotors}
+    if len(names) != 1:
+        raise ValueError(f"rotors of components {sorted(names)}: the modal damping takes one rotor component")
+    return names.pop()
 
 #: Damping term names and their parameters; ``damping`` is a parameter-free matrix of models
 #: read from files (``D``).
@@ -123,7 +134,7 @@ class DampingBasis:
     Attributes
     ----------
     drum_mass, shoe_mass
-        The share of the (identity) mass [-] of the parts of :data:`ZETA_D_COMPONENT` (the
+        The share of the (identity) mass [-] of the parts of the rotor component (:func:`rotor_component`; the
         drum's) and of the others (the shoes').
     drum_stiffness, shoe_stiffness
         Their share of the structural stiffness [1/s^2] (without the lining springs and supports,
@@ -148,7 +159,7 @@ class DampingBasis:
     @classmethod
     def of_component_modes(cls, w2: np.ndarray, drum: np.ndarray, gaps: Gaps, area: np.ndarray) -> "DampingBasis":
         """The paper's basis: each part's component modes, of eigenvalues ``w2`` [1/s^2] ((N,),
-        ``drum`` true on the coordinates of :data:`ZETA_D_COMPONENT`), with the modal gaps
+        ``drum`` true on the coordinates of the rotor component), with the modal gaps
         ``gaps`` of the contact elements of areas ``area`` [m^2]."""
         slope, slip = friction_sums(gaps.tangential, gaps.axial, area)
         return cls(np.diag(drum * 1.0), np.diag(drum * w2), np.diag(~drum * 1.0), np.diag(~drum * w2),
@@ -186,10 +197,10 @@ def coupled_damping_basis(system: "FullOrderSystem", basis: np.ndarray,
                           structure: np.ndarray | None = None) -> DampingBasis:
     """What the damping terms of the assembled brake ``system`` on ``basis`` (M-orthonormal
     columns, (n_dofs, N)) are made of: the block of the mass and structural stiffness of the
-    parts of :data:`ZETA_D_COMPONENT` projected on it, the other parts' the rest (the identity,
+    parts of the rotor component (:func:`rotor_component`) projected on it, the other parts' the rest (the identity,
     and ``structure``: the projected structural stiffness, computed here if not given), and the
     friction-damping sums of the contact elements."""
-    own = system.component_dofs(ZETA_D_COMPONENT)
+    own = system.component_dofs(rotor_component(system.assembly))
     x = basis[own]
 
     def drum(a: sp.spmatrix) -> np.ndarray:

@@ -115,7 +115,7 @@ class Reduction:
         ``vectors`` (N x n, real or complex), by :func:`brakefe.fom.contact.phase_correlation` (the
         rule of :mod:`brakefe.analysis.compatibility`)."""
         c = self.contact
-        return phase_correlation(c.rotor_radial, c.stator_radial, c.grid.interface, np.asarray(vectors), threshold)
+        return phase_correlation(c.rotor_radial, c.stator_radial, c.grid, np.asarray(vectors), threshold)
 
     def restricted(self, index) -> "Reduction":
         """The reduction on the coordinates ``index`` (a selection or slice), without

@@ -17,7 +17,7 @@ from typing import Sequence
 import numpy as np
 
 from brakefe.analysis.matching import closest, record_phase
-from brakefe.fe.components import COMPONENTS, check_mesh_sizes
+from brakefe.fe.components import case_components, check_mesh_sizes, component
 from brakefe.params import Case, CaseError
 from brakefe.study.evaluation import evaluate
 
@@ -35,7 +35,7 @@ class CoupledConvergence:
     scales
         Mesh-size factors, coarse to fine (1 = the case's sizes).
     mesh_sizes
-        (drum, shoe) element sizes [m] per level.
+        Element sizes [m] of the brake's components (rotor, stator) per level.
     n_dofs
         Free DOFs of the whole brake per level.
     levels
@@ -99,17 +99,17 @@ def coupled_convergence(case: Case, scales: Sequence[float], *, cache=None) -> C
     cases = []
     for s in scales:  # every component's mesh size times s
         level = case
-        for c in COMPONENTS.values():
+        for c in map(component, case_components(case)):
             level = c.sized(level, float(c.size(case) * s))
         cases.append(level)
     for level in cases:  # every level refused before any work
         check_mesh_sizes(level)
     sizes, dofs, levels = [], [], []
     for s, level in zip(scales, cases):
-        say(f"convergence: mesh sizes x {s:g} (drum {level.mesh.drum_size * 1e3:.2f} mm, "
-            f"shoe {level.mesh.shoe_size * 1e3:.2f} mm)")
+        say(f"convergence: mesh sizes x {s:g} (" + ", ".join(
+            f"{c} {component(c).size(level) * 1e3:.2f} mm" for c in case_components(case)) + ")")
         ev = evaluate(level, cache=cache)
-        sizes.append((level.mesh.drum_size, level.mesh.shoe_size))
+        sizes.append(tuple(component(c).size(level) for c in case_components(case)))
         dofs.append(int(ev.stage.reduction.reconstruction.modes.shape[0]))
         levels.append(ev.checks.rows)
     followed = []

@@ -29,8 +29,7 @@ from brakefe.analysis.design import best_lining_index, design_direction
 from brakefe.analysis.stability import StabilityResult, eigen
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.atomic import atomic_write_text, results_folder
-from brakefe.fe.friction_geometry import friction_geometry
-from brakefe.fom.brake import brake_assembly
+from brakefe.fom.brake import brake_assembly, interface_record
 from brakefe.params import Case, as_dict
 from brakefe.rom.model import ReducedModel
 from brakefe.study.evaluation import evaluate, study_grid
@@ -221,7 +220,7 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
     with BrakeViews(elements, assembly.rotors) as views:
         still = st.reduction.fields(np.zeros(model.n))
         grid = st.reduction.contact.grid
-        centroids = np.column_stack([grid.radius * np.cos(grid.theta), grid.radius * np.sin(grid.theta), grid.z])
+        centroids = grid.points
         values = case_values(case)  # the supports that act: a term whose stiffness is zero is not drawn
         supports = [(g.term, g.ends, g.direction) for g in
                     support_geometry(assembly, st.meshes, component_node_sets(case, assembly, st.meshes))
@@ -270,7 +269,7 @@ def _summary(case: Case, st: ModelStage, result: StabilityResult, checks: Checks
     return {
         "version": __version__,
         "case": as_dict(case),
-        "interface": friction_geometry(case).record(),
+        "interface": interface_record(case),
         "basis": st.basis,
         "components": st.components,
         "coupled": {

@@ -12,7 +12,7 @@ import dataclasses
 import os
 from dataclasses import dataclass
 
-from brakefe.fe.components import COMPONENTS
+from brakefe.fe.components import COMPONENTS, case_components
 from brakefe.fe.store import get_modes
 from brakefe.params import Case
 from brakefe.rom.model import ReducedModel
@@ -129,7 +129,7 @@ def model_stage(case: Case, cache: str | os.PathLike[str] | None = None) -> Mode
         meshes = dict(rec.meshes)
         return ModelStage("whole_brake", ref.reduction, ref.doubled, float(ref.frequencies_hz[-1]), meshes,
                           _components(meshes, ref.masses, None), None, ref)
-    modes = {c: get_modes(case, c, directory=cache) for c in COMPONENTS}
+    modes = {c: get_modes(case, c, directory=cache) for c in case_components(case)}
     reduction = reduce_components(case, modes)
     doubled = reduce_components(doubled_case(case), modes)
     top = min(m.frequencies_hz[-1] for m in modes.values())

@@ -105,9 +105,9 @@ class Sample:
 def memory_estimate(case: Case) -> float:
     """Peak memory [bytes] a sample of ``case`` may need (an FE solve of its meshes), for the
     Dask scheduler (:func:`brakefe.uq.engine.run_tasks`)."""
-    from brakefe.fe.components import COMPONENTS, estimated_elements
+    from brakefe.fe.components import case_components, estimated_elements
 
-    return BASE_BYTES + BYTES_PER_ELEMENT * sum(estimated_elements(case, c) for c in COMPONENTS)
+    return BASE_BYTES + BYTES_PER_ELEMENT * sum(estimated_elements(case, c) for c in case_components(case))
 
 
 @functools.lru_cache(maxsize=4)

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from brakefe.affine import AffineOperator, Term, case_values
-from brakefe.fe.components import COMPONENTS
+from brakefe.fe.components import case_components
 from brakefe.fe.modal import ComponentModes
 from brakefe.fe.store import get_modes
 from brakefe.fom.assembly import Assembly
@@ -24,7 +24,7 @@ from brakefe.fom.contact import ContactGrid, contact_grid
 from brakefe.fom.coupling import lining_matrices
 from brakefe.fom.spring_rows import brake_operators
 from brakefe.params import Case
-from brakefe.rom.damping import ZETA_D_COMPONENT, DampingBasis, damping_terms
+from brakefe.rom.damping import DampingBasis, damping_terms, rotor_component
 from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 from brakefe.rom.reduction import ContactModes, Fields, Reduction, combine, placed_fields
 
@@ -88,7 +88,7 @@ def reduce_components(case: Case, modes: dict[str, ComponentModes], grid: Contac
     omega2 = np.concatenate([modes[p.component].omega2 for p in parts])
     labels = [(p.name, i + 1) for p in parts for i in range(modes[p.component].n_modes)]
     terms = (Term("modal", np.diag(omega2)), *lining_terms(a1, b1), *support_terms(supports))
-    damped = np.array([parts[i].component == ZETA_D_COMPONENT for i in own])
+    damped = np.array([parts[i].component == rotor_component(assembly) for i in own])
     damping = damping_terms(case, DampingBasis.of_component_modes(omega2, damped, gaps, grid.area))
     model = ReducedModel(AffineOperator(terms), tuple(labels), case_values(case),
                          damping=AffineOperator(damping) if damping else None)
@@ -103,4 +103,4 @@ def component_reduction(
 ) -> Reduction:
     """:func:`reduce_components` on the (cached) component modes of ``case``
     (:func:`brakefe.fe.store.get_modes`, cache folder ``directory``)."""
-    return reduce_components(case, {c: get_modes(case, c, directory=directory) for c in COMPONENTS})
+    return reduce_components(case, {c: get_modes(case, c, directory=directory) for c in case_components(case)})

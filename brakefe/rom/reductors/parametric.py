@@ -46,7 +46,7 @@ from brakefe.fom.contact import ContactGrid, phase_correlation
 from brakefe.fom.system import FullOrderSystem
 from brakefe.params import Case, field_value, with_overrides
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, shoe_phases
-from brakefe.rom.damping import ZETA_D_COMPONENT, DampingBasis, coupled_damping_basis, damping_terms, friction_sums
+from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms, friction_sums, rotor_component
 from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 from brakefe.rom.reduction import ContactModes, Reduction, contact_modes
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
@@ -183,7 +183,7 @@ def spring_ratio(nominal: Case, case: Case) -> float:
 
 def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
     """The pieces of ``system`` (the whole brake of ``case``) that the ``fields`` need: the block
-    of :data:`~brakefe.rom.damping.ZETA_D_COMPONENT` always (the damping splits by component;
+    of the rotor component (:func:`~brakefe.rom.damping.rotor_component`) always (the damping splits by component;
     named by the component, its one material's E / E0 its coefficient), each volume group of a
     component whose material a field varies assembled on its own (``component.group``, or the
     nine unit Voigt entries ``component.group.ab`` of an orthotropic material a field varies),
@@ -207,10 +207,11 @@ def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
         k = sp.csr_matrix(assemble(region, {group: material})[0])
         return on_parts(component, lambda i: k[system.part_free[i]][:, system.part_free[i]])
 
-    pieces = {ZETA_D_COMPONENT: on_parts(ZETA_D_COMPONENT, lambda i: s[system.part_dofs(i), system.part_dofs(i)])}
+    rotor = rotor_component(system.assembly)
+    pieces = {rotor: on_parts(rotor, lambda i: s[system.part_dofs(i), system.part_dofs(i)])}
     for component in system.assembly.components:
         materials = COMPONENTS[component].materials
-        if component == ZETA_D_COMPONENT or not varied & set(materials.values()):
+        if component == rotor or not varied & set(materials.values()):
             continue
         for group, section in materials.items():
             material = constitutive_for(getattr(case, section))
@@ -269,6 +270,11 @@ class ProjectedBrake:
         """r: the dimension of the basis."""
         return int(self.classes.size)
 
+    @property
+    def rotor(self) -> str:
+        """The rotor component's piece (the one whole component: :func:`affine_brake`)."""
+        return next(n for n in self.pieces if "." not in n and n != REST)
+
     def ritz(self, theta: dict, ratio: float, values: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The lowest ``n_modes`` Ritz pairs at mu = 0: omega^2 (n,), coordinates Q (r, n) and
         their classes, for piece coefficients ``theta``, spring ratio and parameter values."""
@@ -309,7 +315,7 @@ class ProjectedBrake:
         structure = on(sum(theta[n] * p for n, p in self.pieces.items()))
         terms = (Term("structure", structure), *lining_terms(on(ratio * self.a1), q.T @ (ratio * self.b1) @ q),
                  *support_terms({name: on(c) for name, c in self.supports.items()}))
-        drum_mass, drum_stiffness = on(self.drum_mass), on(theta[ZETA_D_COMPONENT] * self.pieces[ZETA_D_COMPONENT])
+        drum_mass, drum_stiffness = on(self.drum_mass), on(theta[self.rotor] * self.pieces[self.rotor])
         tangential, axial = self.tangential @ q, self.axial @ q
         slope, slip = friction_sums(tangential, axial, self.grid.area)
         damping = damping_terms(case, DampingBasis(drum_mass, drum_stiffness, np.eye(q.shape[1]) - drum_mass,
@@ -320,7 +326,7 @@ class ProjectedBrake:
         contact = ContactModes(self.grid, self.rotor_radial @ q, self.stator_radial @ q, tangential, axial)
         freqs = np.sqrt(np.maximum(omega2, 0.0)) / (2 * np.pi)
         phases = (np.zeros(q.shape[1], dtype=int) if np.unique(self.grid.interface).size != 2 else
-                  phase_correlation(contact.rotor_radial, contact.stator_radial, self.grid.interface,
+                  phase_correlation(contact.rotor_radial, contact.stator_radial, self.grid,
                                     np.eye(q.shape[1]))[0])
         return Reduction(model, contact), freqs, phases
 
@@ -338,8 +344,8 @@ class ProjectedBrake:
         """The inverse of :meth:`arrays` (KeyError if an array is missing)."""
         pieces = {k[len(prefix) + 6:]: np.asarray(d[k]) for k in d if k.startswith(prefix + "piece_")}
         supports = {k[len(prefix) + 8:]: np.asarray(d[k]) for k in d if k.startswith(prefix + "support_")}
-        if ZETA_D_COMPONENT not in pieces:
-            raise KeyError(f"no {ZETA_D_COMPONENT} piece")
+        if not any("." not in n and n != REST for n in pieces):
+            raise KeyError("no rotor piece")
         return cls(pieces, *(np.asarray(d[prefix + n]) for n in ("a1", "b1")), supports,
                    *(np.asarray(d[prefix + n]) for n in ("drum_mass", "rotor_radial", "stator_radial", "tangential",
                                                           "axial")),
@@ -456,7 +462,7 @@ def _project(brake: AffineBrake, system: FullOrderSystem, parts: list, n_keep: i
     lifted = [v if t is None else t @ v for _, t, v in parts]
     sizes = [v.shape[1] for v in lifted]
     edges = np.cumsum([0] + sizes)
-    own = system.component_dofs(ZETA_D_COMPONENT)  # the damping basis' share, as rom.damping takes it
+    own = system.component_dofs(rotor_component(system.assembly))  # the damping basis' share, as rom.damping takes it
     drum_mass = system.mass.tocsr()[own][:, own]
 
     def blocks(apply) -> np.ndarray:

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.affine import AffineOperator, Term, case_values
-from brakefe.fe.components import COMPONENTS
+from brakefe.fe.components import case_components
 from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import (
@@ -161,7 +161,7 @@ def reference_inputs(case: Case) -> dict:
     components' FE inputs (without their mode counts), the lining springs, placement, supports,
     the nominal k, the number of coupled modes, and the software (:func:`brakefe.fe.store.software`)."""
     comps = {}
-    for c in COMPONENTS:
+    for c in case_components(case):
         inputs = modal_inputs(case, c)
         inputs.pop("n_modes")
         made_by = inputs.pop("software")
@@ -170,8 +170,9 @@ def reference_inputs(case: Case) -> dict:
         "kind": "coupled-mode reference", "reference_format": REFERENCE_FORMAT, "software": made_by, **comps,
         "contact": dataclasses.asdict(case.contact), "placement": dataclasses.asdict(case.placement),
         "supports": dataclasses.asdict(case.supports),
-        "lining_modulus_r": case.lining_material.youngs_modulus_r,
-        "lining_thickness": friction_geometry(case).thickness,
+        **({"caliper": dataclasses.asdict(case.caliper)} if case.brake.kind == "disc" else
+           {"lining_modulus_r": case.lining_material.youngs_modulus_r,
+            "lining_thickness": friction_geometry(case).thickness}),
         "k": case.analysis.lining_stiffness_scale,
         "n_modes": case.analysis.full_order_modes,
     }

@@ -1,0 +1,174 @@
+"""Parametric geometry of a disc brake's disc and pads (``brake.kind = "disc"``), meshed with gmsh
+into second-order tetrahedra with their physical groups, and the exact measures and node sets of
+the shapes built.
+
+Frames (both about the brake axis z):
+
+* the disc: its plate's mid-plane z = 0, the hat rising on the outboard side (+z); volume
+  ``disc``, surfaces ``clamp`` (the bolt holes' walls), ``friction_outboard`` (z = +t/2
+  outside the hat) and ``friction_inboard`` (z = -t/2);
+* a pad: its friction face on z = 0 with the pad above it (z > 0), centred on +x; volumes
+  ``steel`` (the backing plate) and ``lining`` (the friction material), surface
+  ``friction_surface`` (the friction face). Node sets (:func:`pad_node_sets`): ``piston`` (the
+  back of the backing plate within ``pad.piston_radius`` of the friction face's centroid, where
+  the piston or the caliper's fingers push) and ``ear_minus`` / ``ear_plus`` (the backing plate's
+  end faces at -/+ ``backing_arc_deg / 2``, on the abutments).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.gmsh_io import _add_physical, _extract, _on_cylinder, _set_mesh_options, _surfaces_where, gmsh_session
+from brakefe.params import Case, DiscGeometry, PadGeometry
+
+__all__ = ["build_disc_mesh", "build_pad_mesh", "disc_volumes", "disc_areas", "pad_volumes", "pad_areas",
+           "pad_node_sets", "pad_centroid"]
+
+
+def _faces_on_plane(gmsh: object, z: float, r_max: float) -> list[int]:
+    """The surfaces on the plane z = ``z`` whose extent reaches the radius ``r_max`` [m] (by their
+    bounding boxes, which OpenCASCADE widens by its tolerance: a trimmed plane's parameter grid
+    runs past its holes)."""
+    tol = 1e-6 * r_max
+    out = []
+    for _, tag in gmsh.model.getEntities(2):  # type: ignore[attr-defined]
+        x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(2, tag)  # type: ignore[attr-defined]
+        if abs(z0 - z) < tol and abs(z1 - z) < tol and max(abs(x0), abs(x1), abs(y0), abs(y1)) > r_max - 1e-6 * r_max:
+            out.append(tag)
+    return out
+
+
+def _annulus(occ: object, r0: float, r1: float, z0: float, height: float) -> list:
+    add = occ.addCylinder  # type: ignore[attr-defined]
+    return occ.cut([(3, add(0, 0, z0, 0, 0, height, r1))], [(3, add(0, 0, z0, 0, 0, height, r0))])[0]  # type: ignore[attr-defined]
+
+
+def bolt_hole_centres(disc: DiscGeometry) -> list[tuple[float, float]]:
+    """Centres (x, y) [m] of the hat's bolt holes."""
+    phase, n = math.radians(disc.bolt_hole_phase_deg), disc.bolt_hole_count
+    return [(disc.bolt_hole_pitch_radius * math.cos(phase + 2 * math.pi * i / n),
+             disc.bolt_hole_pitch_radius * math.sin(phase + 2 * math.pi * i / n)) for i in range(n)]
+
+
+def build_disc_mesh(disc: DiscGeometry, size: float) -> ComponentMesh:
+    """Mesh the disc (plate, hat wall and hat top with its bore and bolt holes) with tetra10
+    elements of target size ``size`` [m] (groups: module docstring)."""
+    t, ri = disc.thickness, disc.hat_inner_radius
+    top = t / 2 + disc.hat_height
+    with gmsh_session("disc") as gmsh:
+        occ = gmsh.model.occ
+        plate = _annulus(occ, ri, disc.outer_radius, -t / 2, t)
+        wall = _annulus(occ, ri, disc.hat_radius, t / 2, disc.hat_height)
+        cap = [(3, occ.addCylinder(0, 0, top - disc.hat_top_thickness, 0, 0, disc.hat_top_thickness, ri))]
+        holes = [(3, occ.addCylinder(0, 0, top - 2 * disc.hat_top_thickness, 0, 0, 3 * disc.hat_top_thickness,
+                                     disc.bore_radius))]
+        holes += [(3, occ.addCylinder(cx, cy, top - 2 * disc.hat_top_thickness, 0, 0, 3 * disc.hat_top_thickness,
+                                      disc.bolt_hole_diameter / 2)) for cx, cy in bolt_hole_centres(disc)]
+        cap = occ.cut(cap, holes)[0]
+        body, _ = occ.fuse(plate, wall + cap)
+        if len(body) != 1:
+            raise MeshError(f"disc: plate, hat and top did not fuse into one solid ({len(body)} solids)")
+        occ.synchronize()
+        radius = disc.bolt_hole_diameter / 2
+        span = (top - disc.hat_top_thickness, top)
+        clamp = _surfaces_where(gmsh, lambda p: any(_on_cylinder(p, c, radius, span) for c in bolt_hole_centres(disc)))
+        outboard, inboard = (_faces_on_plane(gmsh, z, disc.outer_radius) for z in (t / 2, -t / 2))
+        _add_physical(gmsh, 3, [body[0][1]], "disc", "disc")
+        _add_physical(gmsh, 2, clamp, "clamp", "disc")
+        _add_physical(gmsh, 2, outboard, "friction_outboard", "disc")
+        _add_physical(gmsh, 2, inboard, "friction_inboard", "disc")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "disc")
+
+
+def _sector(occ: object, r0: float, r1: float, z0: float, height: float, arc: float) -> list:
+    """Annular sector r0..r1, z0..z0+height, |theta| <= arc/2 [rad], as OCC volume dim-tags."""
+    add = occ.addCylinder  # type: ignore[attr-defined]
+    body = occ.cut([(3, add(0, 0, z0, 0, 0, height, r1, angle=arc))],  # type: ignore[attr-defined]
+                   [(3, add(0, 0, z0, 0, 0, height, r0, angle=arc))])[0]
+    occ.rotate(body, 0, 0, 0, 0, 0, 1, -arc / 2)  # type: ignore[attr-defined]
+    return body
+
+
+def build_pad_mesh(pad: PadGeometry, size: float) -> ComponentMesh:
+    """Mesh a pad (friction material on its backing plate) as one conforming tetra10 mesh of
+    target size ``size`` [m], in the pad's frame (module docstring)."""
+    with gmsh_session("pad") as gmsh:
+        occ = gmsh.model.occ
+        friction = _sector(occ, pad.inner_radius, pad.outer_radius, 0.0, pad.thickness, math.radians(pad.arc_deg))
+        backing = _sector(occ, pad.inner_radius, pad.outer_radius, pad.thickness, pad.backing_thickness,
+                          math.radians(pad.backing_arc_deg))
+        _, parts = occ.fragment(backing + friction, [])
+        occ.synchronize()
+        steel = [tag for part in parts[:len(backing)] for _, tag in part]
+        lining = [tag for part in parts[len(backing):] for _, tag in part]
+        face = _faces_on_plane(gmsh, 0.0, pad.outer_radius * math.cos(math.radians(pad.arc_deg) / 2))
+        _add_physical(gmsh, 3, steel, "steel", "pad")
+        _add_physical(gmsh, 3, lining, "lining", "pad")
+        _add_physical(gmsh, 2, face, "friction_surface", "pad")
+        _set_mesh_options(gmsh, size)
+        gmsh.model.mesh.generate(3)
+        return _extract(gmsh, "pad")
+
+
+def disc_volumes(case: Case) -> dict[str, float]:
+    """Exact volume [m^3] of the disc (plate + hat wall + hat top - bore - bolt holes)."""
+    d = case.disc
+    ri = d.hat_inner_radius
+    plate = math.pi * (d.outer_radius ** 2 - ri ** 2) * d.thickness
+    wall = math.pi * (d.hat_radius ** 2 - ri ** 2) * d.hat_height
+    top = math.pi * (ri ** 2 - d.bore_radius ** 2 - d.bolt_hole_count * (d.bolt_hole_diameter / 2) ** 2) \
+        * d.hat_top_thickness
+    return {"disc": plate + wall + top}
+
+
+def disc_areas(case: Case) -> dict[str, float]:
+    """Exact areas [m^2] of the disc's clamp and friction faces."""
+    d = case.disc
+    return {"clamp": d.bolt_hole_count * math.pi * d.bolt_hole_diameter * d.hat_top_thickness,
+            "friction_outboard": math.pi * (d.outer_radius ** 2 - d.hat_radius ** 2),
+            "friction_inboard": math.pi * (d.outer_radius ** 2 - d.hat_inner_radius ** 2)}
+
+
+def _sector_area(pad: PadGeometry, arc_deg: float) -> float:
+    return 0.5 * math.radians(arc_deg) * (pad.outer_radius ** 2 - pad.inner_radius ** 2)
+
+
+def pad_volumes(case: Case) -> dict[str, float]:
+    """Exact volumes [m^3] of a pad's backing plate (``steel``) and friction material (``lining``)."""
+    p = case.pad
+    return {"steel": _sector_area(p, p.backing_arc_deg) * p.backing_thickness,
+            "lining": _sector_area(p, p.arc_deg) * p.thickness}
+
+
+def pad_areas(case: Case) -> dict[str, float]:
+    """Exact area [m^2] of a pad's friction face."""
+    return {"friction_surface": _sector_area(case.pad, case.pad.arc_deg)}
+
+
+def pad_centroid(pad: PadGeometry) -> float:
+    """Radius [m] of the friction face's centroid (on +x): 2/3 (r1^3 - r0^3) / (r1^2 - r0^2)
+    sin(a/2) / (a/2) for the sector of angle a."""
+    half = math.radians(pad.arc_deg) / 2
+    r0, r1 = pad.inner_radius, pad.outer_radius
+    return 2 / 3 * (r1 ** 3 - r0 ** 3) / (r1 ** 2 - r0 ** 2) * math.sin(half) / half
+
+
+def pad_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
+    """A pad's named node sets (module docstring; indices into ``nodes``, the pad's own frame)."""
+    p = case.pad
+    r, t = np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
+    back = np.abs(nodes[:, 2] - (p.thickness + p.backing_thickness)) < 1e-9
+    out = {"piston": np.flatnonzero(back & (np.hypot(nodes[:, 0] - pad_centroid(p), nodes[:, 1]) <= p.piston_radius))}
+    in_backing = (nodes[:, 2] >= p.thickness - 1e-9) & (r >= p.inner_radius - 1e-9) & (r <= p.outer_radius + 1e-9)
+    for name, end in (("ear_minus", -1), ("ear_plus", 1)):
+        out[name] = np.flatnonzero(in_backing & (np.abs(t - end * math.radians(p.backing_arc_deg) / 2) < 1e-7))
+    for name, found in out.items():
+        if found.size < 3:
+            raise MeshError(f"pad mesh: node set {name!r} has {found.size} nodes")
+    return out

@@ -1,0 +1,68 @@
+"""A disc brake as an assembly: the disc clamped at its hat's bolt holes, two pads on its faces,
+the caliper as supports (``brake.kind = "disc"``; geometry: :mod:`brakefe.fe.disc_builders`).
+
+Parts ``disc``; ``pad1``, the outboard pad on the disc's +z face (the hat's side), at
+``pad.angle_deg``; ``pad2``, the inboard pad on its -z face, the same pad mesh turned by half a
+turn about its centre line (:attr:`~brakefe.fom.assembly.Part.flip`). Interfaces ``outboard`` and
+``inboard``: each pad's friction face (an :class:`~brakefe.fom.assembly.AnnulusPatch` of
+``contact.n_theta x contact.n_r`` elements) on the disc's face under it, springs k_n = E_pad A_n /
+h_pad with E_pad the friction material's modulus across the pad
+(``friction_material.youngs_modulus_z``), friction along the disc's sliding direction e_theta.
+The caliper (a floating caliper; ASSUMED, ``geometry/README.md``):
+
+* ``piston``: an axial spring to ground on the inboard pad's back (node set ``piston``, the
+  piston's contact circle; a rigid piston);
+* ``finger``: an axial spring to ground on the outboard pad's back, over the same circle;
+* ``abutment``: each pad's two ears (``ear_minus``, ``ear_plus``) on the carrier's abutments,
+  tangential and radial springs to ground.
+
+The case's own springs (``supports.springs``, naming these parts) are added as for a drum brake.
+"""
+
+from __future__ import annotations
+
+import math
+
+from brakefe.fom.assembly import AnnulusPatch, Assembly, Interface, Part, Spring, SpringEnd, Support
+from brakefe.fom.drum_brake import own_springs
+from brakefe.params import Case
+
+__all__ = ["disc_brake", "pad_surface", "disc_interface"]
+
+
+def pad_surface(case: Case) -> AnnulusPatch:
+    """The contact grid of one pad's friction face, in the pad's frame."""
+    p = case.pad
+    return AnnulusPatch(p.inner_radius, p.outer_radius, math.radians(p.arc_deg), case.contact.n_r,
+                        case.contact.n_theta)
+
+
+def disc_interface(case: Case) -> dict:
+    """The friction interface in numbers (``summary.json``'s ``interface``): the pads' radii [m],
+    arc [deg], thickness [m], the modulus across them [Pa], the disc's faces [m]."""
+    p = case.pad
+    return {"kind": "annulus", "inner_radius": p.inner_radius, "outer_radius": p.outer_radius, "arc_deg": p.arc_deg,
+            "thickness": p.thickness, "modulus": case.friction_material.youngs_modulus_z,
+            "faces_z": [case.disc.thickness / 2, -case.disc.thickness / 2], "fitted": []}
+
+
+def disc_brake(case: Case) -> Assembly:
+    """The disc brake of ``case`` (module docstring)."""
+    angle, half = math.radians(case.pad.angle_deg), case.disc.thickness / 2
+    pads = (Part("pad1", "pad", angle, half), Part("pad2", "pad", angle, -half, flip=True))
+    surface, modulus = pad_surface(case), case.friction_material.youngs_modulus_z
+    interfaces = tuple(Interface(name, "disc", pad.name, surface, modulus, case.pad.thickness,
+                                 rotor_group=f"friction_{name}")
+                       for name, pad in zip(("outboard", "inboard"), pads))
+    parts = (Part("disc", "disc"), *pads)
+    abutments = tuple(Spring((SpringEnd(pad.name, ear),), d) for pad in pads for ear in ("ear_minus", "ear_plus")
+                      for d in ("tangential", "radial"))
+    own = (Support("springs", own_springs(case, parts)),) if case.supports.springs else ()
+    return Assembly(
+        parts=parts,
+        interfaces=interfaces,
+        supports=(Support("piston", (Spring((SpringEnd("pad2", "piston"),), "axial"),)),
+                  Support("finger", (Spring((SpringEnd("pad1", "piston"),), "axial"),)),
+                  Support("abutment", abutments), *own),
+        rotation=case.placement.rotation,
+    )
