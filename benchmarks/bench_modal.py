@@ -1,6 +1,6 @@
 """Component modal analysis at the default meshes: time per stage, peak memory, and CalculiX.
 
-Run:  python benchmarks/bench_modal.py [--components drum,shoe] [--no-ccx]
+Run:  python benchmarks/bench_modal.py [--case geometry/disc_brake.toml] [--components disc,pad] [--no-ccx]
 
 For each component: mesh, assemble, factorise, Lanczos, with wall times and the process's peak
 resident memory; then the identical mesh is solved by CalculiX (ccx, C3D10, *FREQUENCY) and the
@@ -29,7 +29,8 @@ from calculix import run_ccx  # noqa: E402
 from brakefe.fe.elasticity import assemble  # noqa: E402
 from brakefe.fe.mesh import mesh_component  # noqa: E402
 from brakefe.fe.modal import component_materials, rigid_body_modes, solve_modes  # noqa: E402
-from brakefe.params import Case  # noqa: E402
+from brakefe.fe.components import case_components, component as describe  # noqa: E402
+from brakefe.params import Case, load_case  # noqa: E402
 
 
 def _peak_mb() -> float:
@@ -37,8 +38,7 @@ def _peak_mb() -> float:
 
 
 def bench(component: str, case: Case, ccx: bool) -> dict:
-    n_modes = case.modal.drum_modes if component == "drum" else case.modal.shoe_modes
-    clamp = "clamp" if component == "drum" else None
+    n_modes, clamp = describe(component).n_modes(case), describe(component).clamp
     out: dict = {"component": component}
     t = time.perf_counter()
     mesh = mesh_component(case, component)
@@ -76,14 +76,15 @@ def bench(component: str, case: Case, ccx: bool) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser()
-    parser.add_argument("--components", default="drum,shoe")
+    parser.add_argument("--case", type=Path, default=None, help="case file (default: the paper's nominal case)")
+    parser.add_argument("--components", default=None, help="comma-separated (default: the case's)")
     parser.add_argument("--no-ccx", action="store_true")
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()
-    case = Case()
+    case = Case() if args.case is None else load_case(args.case)
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}")
     rows = []
-    for component in args.components.split(","):
+    for component in (args.components.split(",") if args.components else case_components(case)):
         r = bench(component, case, not args.no_ccx)
         rows.append(r)
         print(f"\n{component}: {r['n_nodes']} nodes, {r['n_dofs']} DOFs ({r['solver']})")

@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh
+from brakefe.fe.components import component
 from brakefe.params import Case, LiningMaterial, Material
 
 #: gmsh tetra10 -> Abaqus/CalculiX C3D10 node order (mid-edge nodes 8 and 9 swapped).
@@ -46,11 +47,7 @@ def write_inp(mesh: ComponentMesh, case: Case, path: Path, n_modes: int, clamp: 
     lines = ["*HEADING", f"brakefe {mesh.name}", "*NODE"]
     # ccx reads at most 20 characters per number: 14 significant digits
     lines += [f"{i + 1}, {x:.13e}, {y:.13e}, {z:.13e}" for i, (x, y, z) in enumerate(mesh.nodes)]
-    materials = (
-        {"drum": case.drum_material}
-        if mesh.name == "drum"
-        else {"steel": case.shoe_material, "lining": case.lining_material}
-    )
+    materials = {group: getattr(case, section) for group, section in component(mesh.name).materials.items()}
     for group, ids in mesh.regions.items():
         lines.append(f"*ELEMENT, TYPE=C3D10, ELSET={group.upper()}")
         conn = mesh.elements[ids][:, GMSH_TO_C3D10] + 1

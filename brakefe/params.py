@@ -31,6 +31,8 @@ from brakefe.atomic import atomic_write_text
 __all__ = [
     "CaseError",
     "BRAKE_KINDS",
+    "KIND_ONLY_SECTIONS",
+    "kind_sections",
     "BrakeSettings",
     "DiscGeometry",
     "PadGeometry",
@@ -697,7 +699,7 @@ class ContactSettings(_Section):
     """Virtual contact mesh on each lining/drum interface: n_theta x n_z elements per shoe."""
 
     section = "contact"
-    n_theta: int = _param(160, _count(1), "", "contact elements along the arc per shoe")
+    n_theta: int = _param(160, _count(1), "", "contact elements along the arc per shoe (or pad)")
     n_z: int = _param(32, _count(1), "", "contact elements across the width per shoe")
     n_r: int = _param(12, _count(1), "", "contact elements across a pad's radial width (brake.kind = disc; "
                                          "n_theta along its arc)")
@@ -1035,6 +1037,17 @@ _SECTIONS: dict[str, type[_Section]] = {
     "friction_material": FrictionMaterial,
     "caliper": Caliper,
 }
+
+
+#: The sections only one kind of brake reads (``brake.kind``); the others are every kind's.
+KIND_ONLY_SECTIONS = {"drum": ("drum", "shoe", "lining", "drum_material", "shoe_material", "lining_material"),
+                      "disc": ("disc", "pad", "disc_material", "pad_material", "friction_material", "caliper")}
+
+
+def kind_sections(kind: str) -> tuple[str, ...]:
+    """The case sections a ``kind`` of brake reads (its own and every kind's), in file order."""
+    other = {s for k, sections in KIND_ONLY_SECTIONS.items() if k != kind for s in sections}
+    return tuple(s for s in _SECTIONS if s not in other)
 
 
 @dataclass(frozen=True)

@@ -13,7 +13,7 @@ ROOT = Path(__file__).resolve().parents[1] / "brakefe"
 #: Bottom to top. A module may import from its own layer and the ones below.
 LAYERS = (
     ("brakefe.errors", "brakefe.lazy", "brakefe.expressions", "brakefe.progress", "brakefe.parallel", "brakefe.atomic",
-     "brakefe.params",
+     "brakefe.params", "brakefe.wording",
      "brakefe.affine", "brakefe"),
     ("brakefe.fe",),
     ("brakefe.fom",),

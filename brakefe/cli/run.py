@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 
 from brakefe.cli.arguments import case_arguments, resolve_case
+from brakefe.wording import stators
 
 
 def main(args: argparse.Namespace) -> int:
@@ -22,7 +23,7 @@ def main(args: argparse.Namespace) -> int:
     print(f"{len(rows)} interval(s) of flutter for mu <= {case.analysis.mu_max:g}; " + (
         "no converged instability in the trusted band" if top is None else
         f"mu_cr,min = {onset_text(top, 4)} ({modes_text(top['modes'])}, "
-        f"{top['frequency_hz']:.0f} Hz, shoes {top['phases'][0]}, converged)"))
+        f"{top['frequency_hz']:.0f} Hz, {stators(case.brake.kind)} {top['phases'][0]}, converged)"))
     plain = summary["without_damping"]
     if plain is not None:
         base = plain["headline"]

@@ -4,6 +4,9 @@ the shapes built.
 
 Frames (both about the brake axis z):
 
+Both are meshed on y >= 0 and mirrored (:func:`mirror_copy`): symmetric meshes of symmetric
+shapes (the bolt pattern has a hole at ``bolt_hole_phase_deg``; the pads are centred on +x).
+
 * the disc: its plate's mid-plane z = 0, the hat rising on the outboard side (+z); volume
   ``disc``, surfaces ``clamp`` (the bolt holes' walls), ``friction_outboard`` (z = +t/2
   outside the hat) and ``friction_inboard`` (z = -t/2);
@@ -22,10 +25,11 @@ import math
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.elements import boundary_faces, element
 from brakefe.fe.gmsh_io import _add_physical, _extract, _on_cylinder, _set_mesh_options, _surfaces_where, gmsh_session
 from brakefe.params import Case, DiscGeometry, PadGeometry
 
-__all__ = ["build_disc_mesh", "build_pad_mesh", "disc_volumes", "disc_areas", "pad_volumes", "pad_areas",
+__all__ = ["build_disc_mesh", "build_pad_mesh", "mirror_copy", "disc_volumes", "disc_areas", "pad_volumes", "pad_areas",
            "pad_node_sets", "pad_centroid"]
 
 
@@ -33,7 +37,7 @@ def _faces_on_plane(gmsh: object, z: float, r_max: float) -> list[int]:
     """The surfaces on the plane z = ``z`` whose extent reaches the radius ``r_max`` [m] (by their
     bounding boxes, which OpenCASCADE widens by its tolerance: a trimmed plane's parameter grid
     runs past its holes)."""
-    tol = 1e-6 * r_max
+    tol = 1e-6 + 1e-6 * r_max  # [m]: OpenCASCADE widens a box by some 1e-7 m
     out = []
     for _, tag in gmsh.model.getEntities(2):  # type: ignore[attr-defined]
         x0, y0, z0, x1, y1, z1 = gmsh.model.getBoundingBox(2, tag)  # type: ignore[attr-defined]
@@ -45,6 +49,46 @@ def _faces_on_plane(gmsh: object, z: float, r_max: float) -> list[int]:
 def _annulus(occ: object, r0: float, r1: float, z0: float, height: float) -> list:
     add = occ.addCylinder  # type: ignore[attr-defined]
     return occ.cut([(3, add(0, 0, z0, 0, 0, height, r1))], [(3, add(0, 0, z0, 0, 0, height, r0))])[0]  # type: ignore[attr-defined]
+
+
+def _half(occ: object, volumes: list, radius: float, z: tuple[float, float]) -> list:
+    """The part y >= 0 of ``volumes`` (OCC dim-tags within ``radius`` of the axis and the z range)."""
+    box = occ.addBox(-2 * radius, 0.0, z[0], 4 * radius, 2 * radius, z[1] - z[0])  # type: ignore[attr-defined]
+    return occ.intersect(volumes, [(3, box)])[0]  # type: ignore[attr-defined]
+
+
+#: The node order of a triangle6 facet seen from its other side (gmsh's: corners, then the mid-edge
+#: nodes of edges 01, 12, 20).
+_TRIANGLE6_FLIPPED = [0, 2, 1, 5, 4, 3]
+
+
+def mirror_copy(half: ComponentMesh) -> ComponentMesh:
+    """Join ``half`` (a mesh of y >= 0) and its mirror image in the plane y = 0, sharing the nodes
+    on the plane: a mesh that the reflection y -> -y maps onto itself, so that a brake symmetric
+    in that plane (the disc and its pads about the pads' centre line) is so to round-off, and its
+    two senses of rotation give the same spectrum.
+
+    Raises
+    ------
+    MeshError
+        If the two halves do not join conformingly.
+    """
+    scale = float(np.abs(half.nodes).max())
+    nodes = half.nodes.copy()
+    plane = np.abs(nodes[:, 1]) <= 1e-9 * scale
+    nodes[plane, 1] = 0.0
+    new = np.flatnonzero(~plane)
+    image = np.arange(half.n_nodes)
+    image[new] = half.n_nodes + np.arange(new.size)
+    turned = element(half.element.name).mirror()
+    elements = np.vstack([half.elements, image[half.elements][:, turned]])
+    whole = ComponentMesh(half.name, np.vstack([nodes, nodes[new] * [1.0, -1.0, 1.0]]), elements,
+                          {k: np.concatenate([v, v + half.n_elements]) for k, v in half.regions.items()},
+                          {k: np.vstack([v, image[v][:, _TRIANGLE6_FLIPPED]]) for k, v in half.surfaces.items()})
+    cut = np.all(plane[boundary_faces(half.elements)[:, :3]], axis=1).sum()
+    if len(boundary_faces(whole.elements)) != 2 * (len(boundary_faces(half.elements)) - cut):
+        raise MeshError(f"{half.name}: the two mirrored halves do not join conformingly")
+    return whole
 
 
 def bolt_hole_centres(disc: DiscGeometry) -> list[tuple[float, float]]:
@@ -72,6 +116,7 @@ def build_disc_mesh(disc: DiscGeometry, size: float) -> ComponentMesh:
         body, _ = occ.fuse(plate, wall + cap)
         if len(body) != 1:
             raise MeshError(f"disc: plate, hat and top did not fuse into one solid ({len(body)} solids)")
+        body = _half(occ, body, disc.outer_radius, (-t, top + t))
         occ.synchronize()
         radius = disc.bolt_hole_diameter / 2
         span = (top - disc.hat_top_thickness, top)
@@ -83,7 +128,7 @@ def build_disc_mesh(disc: DiscGeometry, size: float) -> ComponentMesh:
         _add_physical(gmsh, 2, inboard, "friction_inboard", "disc")
         _set_mesh_options(gmsh, size)
         gmsh.model.mesh.generate(3)
-        return _extract(gmsh, "disc")
+        return mirror_copy(_extract(gmsh, "disc"))
 
 
 def _sector(occ: object, r0: float, r1: float, z0: float, height: float, arc: float) -> list:
@@ -103,6 +148,8 @@ def build_pad_mesh(pad: PadGeometry, size: float) -> ComponentMesh:
         friction = _sector(occ, pad.inner_radius, pad.outer_radius, 0.0, pad.thickness, math.radians(pad.arc_deg))
         backing = _sector(occ, pad.inner_radius, pad.outer_radius, pad.thickness, pad.backing_thickness,
                           math.radians(pad.backing_arc_deg))
+        backing, friction = (_half(occ, v, pad.outer_radius, (-pad.thickness, 3 * pad.thickness + pad.backing_thickness))
+                             for v in (backing, friction))
         _, parts = occ.fragment(backing + friction, [])
         occ.synchronize()
         steel = [tag for part in parts[:len(backing)] for _, tag in part]
@@ -113,7 +160,7 @@ def build_pad_mesh(pad: PadGeometry, size: float) -> ComponentMesh:
         _add_physical(gmsh, 2, face, "friction_surface", "pad")
         _set_mesh_options(gmsh, size)
         gmsh.model.mesh.generate(3)
-        return _extract(gmsh, "pad")
+        return mirror_copy(_extract(gmsh, "pad"))
 
 
 def disc_volumes(case: Case) -> dict[str, float]:

@@ -16,6 +16,8 @@ from pathlib import Path
 from brakefe.analysis.matching import closest, record_phase
 from brakefe.atomic import atomic_write_text
 from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
+from brakefe.params import kind_sections
+from brakefe.wording import phase_words, stators
 
 __all__ = ["write_report", "write_transient_report"]
 
@@ -65,11 +67,6 @@ def _missing(pairs: list | None, text: str) -> list[str]:
 
 
 #: Shoe phase names, in words.
-_PHASE_WORDS = {"in-phase": "in phase (both shoes move outward together)",
-                "anti-phase": "in anti-phase (one shoe moves outward as the other moves inward)",
-                "mixed": "mixed (no clear phase between the shoes)"}
-
-
 def _checks_text(row: dict, trust: dict) -> str:
     """The convergence status of a row in words, with the checks' numbers."""
     c = row["checks"]
@@ -145,6 +142,7 @@ def _verdict(summary: dict) -> list[str]:
     trust, top = summary["trust"], summary.get("headline")
     plain = summary.get("without_damping")
     damped = plain is not None
+    kind = brake_kind(summary)
     lo, hi = trust["band_hz"]
     mu0, mu1 = summary["mu_range"]
     if top is None:
@@ -161,7 +159,7 @@ def _verdict(summary: dict) -> list[str]:
             ("critical friction mu_cr,min", f"{onset_text(top, 4)}, {_how(top, damped)} ({until})"
              + ("" if top["onset_refined"] else "; onset within one friction step below")),
             ("squeal frequency", f"{top['frequency_hz']:.0f} Hz"),
-            ("shoe phase", _PHASE_WORDS.get(phase, phase)),
+            (f"{stators(kind)[:-1]} phase", phase_words(kind, phase)),
             ("convergence", _checks_text(top, trust)),
         ]
         attrs = (f"data-mu-cr='{top['mu_cr']!r}' data-frequency-hz='{top['frequency_hz']!r}' "
@@ -246,7 +244,18 @@ def _side_by_side(damped_rows: list[dict], plain: dict) -> list[str]:
             _table(["damped: modes", "mu_cr", "Hz", "undamped: modes", "mu_cr", "Hz"], rows, "sbs")]
 
 
-#: The inputs shown in "the case at a glance".
+def brake_kind(summary: dict) -> str:
+    """The kind of brake of a ``summary.json`` (``brake.kind``; a drum for summaries before it)."""
+    return summary["case"].get("brake", {}).get("kind", "drum")
+
+
+#: The inputs shown in "the case at a glance", by kind of brake.
+DISC_KEY_INPUTS = ("disc.outer_radius", "disc.thickness", "disc.hat_radius", "disc.hat_height", "disc.bolt_hole_count",
+                   "pad.inner_radius", "pad.outer_radius", "pad.arc_deg", "pad.thickness", "pad.backing_thickness",
+                   "disc_material.youngs_modulus", "friction_material.youngs_modulus_z",
+                   "friction_material.youngs_modulus_r", "caliper.piston_stiffness", "caliper.finger_stiffness",
+                   "caliper.abutment_stiffness", "placement.rotation", "analysis.lining_stiffness_scale",
+                   "contact.n_theta", "contact.n_r", "mesh.disc_size", "mesh.pad_size")
 KEY_INPUTS = ("drum.inner_radius", "drum.ring_width", "drum.ring_thickness", "drum.bolt_hole_count",
               "shoe.arc_deg", "lining.arc_deg", "lining.width", "lining.thickness",
               "drum_material.youngs_modulus", "shoe_material.youngs_modulus",
@@ -287,11 +296,12 @@ def _glance(summary: dict, out: Path) -> list[str]:
     from brakefe.params import Case
 
     case, rows, assumed = summary["case"], [], 0
-    for section in case:
+    for section in (s for s in kind_sections(brake_kind(summary)) if s in case):
         for f in dataclasses.fields(getattr(Case(), section)):
             assumed += "ASSUMED" in f.metadata.get("doc", "")
     damped = summary.get("without_damping") is not None
-    for name in KEY_INPUTS + (tuple(f"damping.{k}" for k in case["damping"]) if damped else ()):
+    key_inputs = DISC_KEY_INPUTS if brake_kind(summary) == "disc" else KEY_INPUTS
+    for name in key_inputs + (tuple(f"damping.{k}" for k in case["damping"]) if damped else ()):
         section, key = name.split(".")
         meta = _field(section, key).metadata
         rows.append([name, case[section][key], meta.get("unit") or "-", meta.get("doc", ""),
@@ -312,16 +322,31 @@ def _glance(summary: dict, out: Path) -> list[str]:
              *([imported["text"]] if imported else []),
              _table(["input", "value", "unit", "meaning", ""], rows, "inputs")]
     if summary.get("brake_picture"):
-        parts.append(_img(out / summary["brake_picture"], "the brake as analysed",
-                          "The brake as analysed: drum (grey; left, its front half cut away), the shoes "
-                          "with their linings (blue), the centroids of the virtual contact elements "
-                          "(orange), where the lining springs and friction act, and the supports of "
-                          "non-zero stiffness in the colours the picture names: a spring between two "
-                          "node sets as the line joining their centroids, a spring to ground as a short "
-                          "line along its direction ending in a cube."))
+        parts.append(_img(out / summary["brake_picture"], "the brake as analysed", PICTURE_CAPTIONS[brake_kind(summary)]
+                          + " The centroids of the virtual contact elements (orange) are where the lining springs and "
+                          "friction act; the supports of non-zero stiffness are drawn in the colours the picture "
+                          "names: a spring between two node sets as the line joining their centroids, a spring to "
+                          "ground as a short line along its direction ending in a cube."))
     return parts
 
 
+#: What the picture of the brake shows, by kind of brake.
+PICTURE_CAPTIONS = {
+    "drum": "The brake as analysed: drum (grey; left, its front half cut away), the shoes with their linings (blue).",
+    "disc": "The brake as analysed: disc (grey; left, its front half cut away), the outboard and inboard pads (blue), "
+            "each its friction material on its backing plate.",
+}
+#: How the squeal modes are drawn, by kind of brake.
+SQUEAL_CAPTIONS = {
+    "drum": "drum and both shoes deformed (largest displacement drawn as 4 % of the drum diameter: a mode's "
+            "amplitude is arbitrary), coloured by the displacement relative to its largest. Left: oblique view with "
+            "the front half of the drum cut away; right: along the drum axis from the open side, where the shoes' "
+            "radial motion shows their phase.",
+    "disc": "disc and both pads deformed (largest displacement drawn as 4 % of the disc diameter: a mode's amplitude "
+            "is arbitrary), coloured by the displacement relative to its largest. Left: oblique view with the front "
+            "half of the disc cut away; right: along the disc axis from the hat's side; the pads' phase is their "
+            "motion along the axis.",
+}
 #: What to read from each figure.
 CAPTIONS = {
     "frequency_and_growth_vs_mu": (
@@ -360,13 +385,10 @@ def _squeal_section(summary: dict, out: Path) -> list[str]:
     shots = [s for s in summary["squeal_modes"] if s.get("png")]
     if not shots:
         return []
+    kind = brake_kind(summary)
     parts = ["<h2>Squeal modes</h2>",
-             "<p>Each trusted unstable mode at its onset, drum and both shoes deformed (largest "
-             "displacement drawn as 4 % of the drum diameter: a mode's amplitude is arbitrary), "
-             "coloured by the displacement relative to its largest. Left: oblique view with the "
-             "front half of the drum cut away; right: along the drum axis from the open side, where "
-             "the shoes' radial motion shows their phase. The animation is one period of the complex "
-             "mode, Re(v) cos wt - Im(v) sin wt.</p>"]
+             f"<p>Each trusted unstable mode at its onset, {SQUEAL_CAPTIONS[kind]} The animation is one period "
+             "of the complex mode, Re(v) cos wt - Im(v) sin wt.</p>"]
     if summary.get("viewer"):
         parts.append(f"<p><b><a href='{html.escape(summary['viewer'])}'>Turn them in 3-D</a></b> "
                      f"({html.escape(summary['viewer'])}: one self-contained page, works offline in "
@@ -375,7 +397,7 @@ def _squeal_section(summary: dict, out: Path) -> list[str]:
         rotors = "".join(f", {name} {k} nodal diameter{'s' if k != 1 else ''} ({100 * share:.0f} % of its motion)"
                          for name, (k, share) in s.get("nodal_diameters", {}).items())
         label = (f"{modes_text(s['modes'])}: mu_cr = {s['mu_cr']:.4f}, "
-                 f"{s['frequency_hz']:.0f} Hz, shoes {' / '.join(sorted(set(s['phases'])))}{rotors}")
+                 f"{s['frequency_hz']:.0f} Hz, {stators(kind)} {' / '.join(sorted(set(s['phases'])))}{rotors}")
         parts.append(f"<h3>{html.escape(label)}</h3>")
         parts.append(_img(out / s["png"], label, f"{label}: at the instant of largest displacement."))
         if s.get("gif"):
@@ -445,7 +467,8 @@ def write_report(summary: dict, out: Path) -> Path:
         "&amp; Bajaj (2006).</p>",
         "<h2>The whole case</h2>",
     ]
-    for section, values in summary["case"].items():
+    for section in kind_sections(brake_kind(summary)):  # the sections this kind of brake reads
+        values = summary["case"].get(section, {})
         parts.append(f"<h3>[{html.escape(section)}]</h3>")
         parts.append(_table(["key", "value"], [[k, v] for k, v in values.items()]))
     parts.append("</body></html>")

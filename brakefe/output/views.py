@@ -51,7 +51,7 @@ _BAR = {"title": "rel. displ.", "n_labels": 3, "fmt": "%.1f", "vertical": True,
 #: Surface look: shaded by the light (a uniform colour still shows the parts' shapes).
 _SURFACE = {"smooth_shading": True, "split_sharp_edges": True, "ambient": 0.15, "diffuse": 0.75,
             "specular": 0.2}
-_VIEWS = ("oblique view, front half of the drum cut away", "along the axis, from the open side")
+_VIEWS = ("oblique view, front half of the rotor cut away", "along the axis, from +z (a drum's open side, a disc's hat)")
 
 
 @contextlib.contextmanager
@@ -254,7 +254,7 @@ class BrakeViews:
                     shells.append((poly, x, u))
                 text = (title + "\n" if view == 0 and title else "") + _VIEWS[view]
                 if view == 1:
-                    text += f"\nlargest displacement drawn as {DRAWN_SHARE:.0%} of the drum diameter"
+                    text += f"\nlargest displacement drawn as {DRAWN_SHARE:.0%} of the rotor diameter"
                 plotter.add_text(text, font_size=9, render=False)
                 self._camera(plotter, view, centre, size)
             self._screenshot(Path(png))

@@ -31,6 +31,7 @@ from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness
 from brakefe.atomic import atomic_write_text, results_folder
 from brakefe.fom.brake import brake_assembly, interface_record
 from brakefe.params import Case, as_dict
+from brakefe.wording import stators
 from brakefe.rom.model import ReducedModel
 from brakefe.study.evaluation import evaluate, study_grid
 from brakefe.study.stage import ModelStage, model_stage
@@ -246,7 +247,7 @@ def _squeal_shapes(case: Case, st: ModelStage, result: StabilityResult, rows: li
                 paths = {"png": out / "squeal" / f"{stem}.png", "gif": out / "squeal" / f"{stem}.gif"}
                 note = views.mode(fields, paths["png"], paths["gif"],
                                   f"modes {i}/{j}: mu_cr = {ins.mu_cr:.4f}, {ins.frequency_hz:.0f} Hz, "
-                                  f"shoes {' / '.join(sorted(set(row['phases'])))}")
+                                  f"{stators(case.brake.kind)} {' / '.join(sorted(set(row['phases'])))}")
                 if note:
                     notes.add(note)
                 else:

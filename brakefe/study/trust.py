@@ -20,7 +20,10 @@ import numpy as np
 from brakefe.analysis.compatibility import PHASE_NAMES, pair_compatibility
 from brakefe.analysis.matching import FREQ_TOL, Compared, find, pair_phase, unmatched
 from brakefe.analysis.stability import StabilityResult, stability_analysis, static_order
+from brakefe.fe.components import case_components, component
+from brakefe.fom.brake import brake_assembly
 from brakefe.params import Case
+from brakefe.wording import ROTOR, stators
 from brakefe.rom.reduction import Reduction
 from brakefe.rom.reductors.component_modes import component_reduction
 from brakefe.rom.reductors.whole_brake import NESTED_SHARE, nested_size
@@ -167,20 +170,24 @@ def trust_summary(st: ModelStage, case: Case, checks: Checks, result: StabilityR
                       f"(to {st.top_hz:.0f} Hz)")
         basis_rule = (f"the pair reappears on the first {int(round(NESTED_SHARE * 100))} % of the coupled "
                       f"modes within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in "
-                      "mu_cr, with the same shoe phase")
+                      f"mu_cr, with the same phase of the {stators(case.brake.kind)}")
     else:
-        model_text = (f"{case.modal.drum_modes} drum + {len(case.placement.shoe_angles_deg)} x "
-                      f"{case.modal.shoe_modes} shoe free-interface modes (the paper's basis)")
+        rotor, stator = (component(c) for c in case_components(case))
+        n_stators = sum(p.component == stator.name for p in brake_assembly(case).parts)
+        model_text = (f"{rotor.n_modes(case)} {rotor.name} + {n_stators} x {stator.n_modes(case)} {stator.name} "
+                      "free-interface modes (the paper's basis)")
         basis_rule = "; ".join(
             ([f"the pair reappears with {a.basis_check_modes} modes per component"] if rich else [])
             + ([f"the pair reappears in the whole FE brake on its {a.full_order_modes} coupled modes"]
                if full else [])) or "the modal basis was not checked"
         if rich or full:
             basis_rule += (f" (within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in "
-                           "mu_cr, with the same shoe phase)")
+                           f"mu_cr, with the same phase of the {stators(case.brake.kind)})")
     if st.model.damped:
         d = case.damping
-        model_text += (f", damped (modal damping ratio {d.drum_modal_ratio:g} drum, {d.shoe_modal_ratio:g} shoes; "
+        kind = case.brake.kind
+        model_text += (f", damped (modal damping ratio {d.drum_modal_ratio:g} {ROTOR[kind]}, {d.shoe_modal_ratio:g} "
+                       f"{stators(kind)}; "
                        f"{d.law_text()}, contact pressure {d.lining_pressure:g} Pa, "
                        f"sliding speed {d.sliding_speed:g} m/s)")
     return {

@@ -1,0 +1,321 @@
+"""The disc brake (``brake.kind = "disc"``) against independent truths: its builders against the
+analytic solids, the pads' placement and contact grid against the annular sectors they cover, the
+gaps against rigid motions, the friction's direction and size against Coulomb's law by hand, the
+pads' phase along the disc axis, and the stability analysis against the two-mode discriminant."""
+
+from __future__ import annotations
+
+import functools
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from brakefe.fe.disc_builders import disc_areas, disc_volumes, pad_areas, pad_centroid, pad_volumes
+from brakefe.fe.measure import mesh_areas, mesh_volumes
+from brakefe.fe.mesh import mesh_component
+from brakefe.fe.skfem_adapter import to_skfem
+from brakefe.fom.brake import brake_assembly
+from brakefe.fom.contact import contact_grid, phase_correlation
+from brakefe.fom.spring_rows import brake_operators
+from brakefe.fom.system import full_order_system
+from brakefe.params import CaseError, load_case, with_overrides
+
+GEOMETRY = Path(__file__).resolve().parents[1] / "geometry"
+
+#: The example disc brake on coarse meshes and a coarse contact grid.
+DISC = with_overrides(load_case(GEOMETRY / "disc_brake.toml"),
+                      ["mesh.disc_size=0.015", "mesh.pad_size=0.01", "contact.n_theta=12", "contact.n_r=4",
+                       "analysis.full_order_modes=40"])
+MU, DELTA = 0.3, 1e-6
+
+
+@functools.lru_cache(maxsize=None)
+def _meshes(case=DISC):
+    return {c: mesh_component(case, c) for c in ("disc", "pad")}
+
+
+@functools.lru_cache(maxsize=None)
+def _system(rotation="ccw"):
+    case = with_overrides(DISC, [f"placement.rotation={rotation}"])
+    return case, full_order_system(case, _meshes())
+
+
+@pytest.mark.parametrize("component, volumes, areas", [("disc", disc_volumes, disc_areas),
+                                                       ("pad", pad_volumes, pad_areas)])
+def test_disc_and_pad_meshes_match_the_analytic_solids(component, volumes, areas):
+    sk = to_skfem(_meshes()[component])
+    for exact, meshed in ((volumes(DISC), mesh_volumes(sk)), (areas(DISC), mesh_areas(sk))):
+        assert set(meshed) == set(exact)
+        for name, value in exact.items():
+            assert meshed[name] == pytest.approx(value, rel=1e-4), name  # measured <= 2.4e-5 (the bolt holes)
+
+
+def test_the_pads_sit_on_the_disc_faces_the_inboard_one_turned_over():
+    assembly = brake_assembly(DISC)
+    assert [(p.name, p.component, p.flip) for p in assembly.parts] == [
+        ("disc", "disc", False), ("pad1", "pad", False), ("pad2", "pad", True)]
+    pad, half = _meshes()["pad"], DISC.disc.thickness / 2
+    face = np.unique(pad.surfaces["friction_surface"])
+    for part, side in ((assembly.part("pad1"), 1.0), (assembly.part("pad2"), -1.0)):
+        placed = part.placed(pad.nodes)
+        np.testing.assert_allclose(placed[face, 2], side * half, atol=1e-12)  # on the disc's face
+        assert np.all(side * placed[:, 2] >= half - 1e-12)  # the pad outside the disc
+        np.testing.assert_allclose(part.local(placed), pad.nodes, atol=1e-15)
+    disc = _meshes()["disc"]
+    for group, z in (("friction_outboard", half), ("friction_inboard", -half)):
+        np.testing.assert_allclose(disc.nodes[np.unique(disc.surfaces[group]), 2], z, atol=1e-12)
+
+
+def test_disc_and_pad_meshes_are_their_own_mirror_images():
+    """Meshed on y >= 0 and mirrored: the reflection y -> -y maps every node onto a node (so a
+    brake symmetric in that plane is so to round-off) and every element is positive."""
+    from scipy.spatial import cKDTree
+
+    from brakefe.fe.elements import jacobians
+
+    for mesh in _meshes().values():
+        dist, _ = cKDTree(mesh.nodes).query(mesh.nodes * [1.0, -1.0, 1.0])
+        assert dist.max() < 1e-12
+        points = np.vstack([mesh.element.stiffness_points[0], mesh.element.nodes])
+        assert jacobians(mesh.element, mesh.nodes[mesh.elements], points).min() > 0
+
+
+def test_both_senses_of_rotation_are_mirror_images():
+    """A brake symmetric in the plane of the pads' centre line and the axis: turning the other way
+    (mu -> -mu) is its mirror image. On the FE DOFs, Q K(mu) Q^T = K(-mu) to round-off (Q: every
+    node to its mirror node, u_y -> -u_y, in each part's own frame); the coupled-mode model then
+    has one spectrum at +-mu, in its trusted band to the coupled modes' own tolerance."""
+    import scipy.linalg as sla
+    import scipy.sparse as sp
+    from scipy.spatial import cKDTree
+
+    from brakefe.rom.reductors.whole_brake import reference_model
+
+    _, system = _system()
+    part, node, direction = system.dof_map()
+    target = np.empty(system.n_dofs, dtype=np.int64)
+    for i, p in enumerate(system.assembly.parts):
+        nodes = system.meshes[p.component].nodes
+        _, image = cKDTree(nodes).query(nodes * [1.0, -1.0, 1.0])
+        mine = np.flatnonzero(part == i)
+        where = {(n, d): k for k, n, d in zip(mine, node[mine], direction[mine])}
+        target[mine] = [where[image[n], d] for n, d in zip(node[mine], direction[mine])]
+    q = sp.csr_matrix((np.where(direction == 1, -1.0, 1.0), (target, np.arange(system.n_dofs))))
+    for mu in (0.3, -0.7):
+        k = system.stiffness(mu)
+        assert sp.linalg.norm(q @ k @ q.T - system.stiffness(-mu)) < 1e-12 * sp.linalg.norm(k)
+    assert sp.linalg.norm(q @ system.mass @ q.T - system.mass) < 1e-12 * sp.linalg.norm(system.mass)
+    model = reference_model(DISC).reduction.model
+    top = 0.25 * np.diag(model.stiffness(0.0)).max()  # (half the top coupled frequency)^2: the trusted band
+    for mu in (0.2, 0.5):
+        a, b = (np.sort_complex(sla.eigvals(model.stiffness(m))) for m in (mu, -mu))
+        band = np.abs(a) <= top
+        assert np.abs(a[band] - b[band]).max() < 1e-8 * np.abs(a).max()  # measured 5e-9
+
+
+def test_contact_grid_covers_each_pad_face_exactly():
+    g, p = contact_grid(brake_assembly(DISC)), DISC.pad
+    sector = 0.5 * math.radians(p.arc_deg) * (p.outer_radius ** 2 - p.inner_radius ** 2)
+    assert g.n_elements == 2 * DISC.contact.n_theta * DISC.contact.n_r
+    for face, normal, sign in ((0, [0, 0, -1.0], -1.0), (1, [0, 0, 1.0], 1.0)):
+        mine = g.interface == face
+        assert g.area[mine].sum() == pytest.approx(sector, rel=1e-12)
+        # the area-weighted centroids: the sector's centroid on the pads' centre line
+        centre = (g.area[mine, None] * g.points[mine]).sum(axis=0) / g.area[mine].sum()
+        np.testing.assert_allclose(centre[:2], [pad_centroid(p), 0.0], atol=1e-12)
+        np.testing.assert_allclose(g.normal[mine], np.tile(normal, (mine.sum(), 1)))
+        np.testing.assert_array_equal(g.phase_sign[mine], sign)
+    theta = np.arctan2(g.points[:, 1], g.points[:, 0])
+    np.testing.assert_allclose(g.slip, np.column_stack([-np.sin(theta), np.cos(theta), 0 * theta]), atol=1e-15)
+    np.testing.assert_allclose(np.einsum("ij,ij->i", g.cross, g.normal), 0.0, atol=1e-15)
+    k_total = DISC.friction_material.youngs_modulus_z * 2 * sector / p.thickness
+    assert g.stiffness.sum() == pytest.approx(k_total, rel=1e-12)
+
+
+def _field(assembly, meshes, motion):
+    """Stacked FE displacements (each part in its own frame) of ``motion(part name, brake-frame
+    points) -> brake-frame displacements``."""
+    return np.concatenate([(motion(p.name, p.placed(meshes[p.component].nodes)) @ p.rotation).ravel()
+                           for p in assembly.parts])
+
+
+def test_gaps_vanish_under_rigid_motions_and_measure_relative_ones():
+    assembly, meshes = brake_assembly(DISC), _meshes()
+    ops, g = brake_operators(DISC, meshes), contact_grid(assembly)
+    rows = (ops.radial, ops.tangential, ops.axial)
+    for axis in range(3):
+        e = np.eye(3)[axis]
+        for motion in (lambda name, x: np.tile(e, (len(x), 1)), lambda name, x: np.cross(e, x)):
+            u = _field(assembly, meshes, motion)
+            for r in rows:
+                assert np.abs(r @ u).max() < 1e-12
+    # the outboard pad lifted off the disc by DELTA: its normal gap opens by DELTA, the other stays
+    u = _field(assembly, meshes, lambda name, x: np.tile([0, 0, DELTA * (name == "pad1")], (len(x), 1)))
+    np.testing.assert_allclose(ops.radial @ u, np.where(g.interface == 0, DELTA, 0.0), atol=1e-18)
+    # the disc turned by DELTA rad: both pads see it slide by DELTA r, along e_theta
+    u = _field(assembly, meshes, lambda name, x: (name == "disc") * DELTA * np.cross([0, 0, 1.0], x))
+    np.testing.assert_allclose(ops.tangential @ u, DELTA * g.radius, rtol=1e-9)
+    np.testing.assert_allclose(ops.radial @ u, 0.0, atol=1e-18)
+
+
+def _moments(system, pushed: str):
+    """Friction moments about z [N m] on the pad ``pushed`` into the disc by DELTA and on the
+    disc, from the FE operator, and the hand-derived moment mu sum k_n DELTA r_n on the pad."""
+    assembly = system.assembly
+    part, node, direction = system.dof_map()
+    index = assembly.index(pushed)
+    u = np.zeros(system.n_dofs)
+    into = assembly.part(pushed).rotation.T @ [0.0, 0.0, -np.sign(assembly.part(pushed).offset) * DELTA]
+    for d in range(3):
+        u[(part == index) & (direction == d)] = into[d]
+    force = -((system.stiffness(MU) - system.stiffness(0.0)) @ u)  # -mu k B1 u [N]
+
+    def moment(i):
+        p = assembly.parts[i]
+        f = np.zeros((system.meshes[p.component].n_nodes, 3))
+        pick = part == i
+        f[node[pick], direction[pick]] = force[pick]
+        x, fb = p.placed(system.meshes[p.component].nodes), f @ p.rotation.T
+        return float(np.sum(x[:, 0] * fb[:, 1] - x[:, 1] * fb[:, 0]))
+
+    g = system.grid
+    mine = g.interface == index - 1
+    expected = MU * system.k * np.sum(g.stiffness[mine] * DELTA * g.radius[mine])
+    return moment(index), moment(0), expected
+
+
+@pytest.mark.parametrize("rotation, sign", [("ccw", 1.0), ("cw", -1.0)])
+@pytest.mark.parametrize("pad", ["pad1", "pad2"])
+def test_friction_drags_each_pad_with_the_disc(rotation, sign, pad):
+    _, system = _system(rotation)
+    on_pad, on_disc, expected = _moments(system, pad)
+    assert expected > 0
+    # the facets of a plane are flat and the shape functions reproduce x: exact to round-off
+    assert on_pad == pytest.approx(sign * expected, rel=1e-9)
+    assert on_disc == pytest.approx(-on_pad, rel=1e-9)  # action and reaction
+
+
+def test_pad_phase_is_their_motion_along_the_disc_axis():
+    case, system = _system()
+    assembly = system.assembly
+    part, _, direction = system.dof_map()
+    vectors = np.zeros((system.n_dofs, 2))
+    for i, (p, q) in enumerate(((1.0, 1.0), (1.0, -1.0))):  # both pads +z; pad1 +z and pad2 -z (a squeeze)
+        for name, along in (("pad1", p), ("pad2", q)):
+            local = assembly.part(name).rotation.T @ [0.0, 0.0, along * DELTA]
+            for d in range(3):
+                vectors[(part == assembly.index(name)) & (direction == d), i] = local[d]
+    phase, corr = phase_correlation(system.rotor_radial, system.stator_radial, system.grid, vectors)
+    assert phase.tolist() == [1, -1]
+    np.testing.assert_allclose(np.abs(corr), 1.0, rtol=1e-12)
+
+
+def test_two_mode_model_merges_where_the_discriminant_vanishes():
+    """Of the coupled-mode model, each pair of neighbouring modes alone: K(mu) = K0 + mu K1 with K0
+    diagonal, its discriminant ((K11 - K22)/2)^2 + K12 K21 quadratic in mu; the stability analysis
+    of the pair with the smallest positive root finds its onset there, at sqrt((K11 + K22)/2)."""
+    from brakefe.analysis.stability import stability_analysis
+    from brakefe.rom.reductors.whole_brake import reference_model
+
+    model = reference_model(DISC).reduction.model
+    k0, k1 = model.stiffness(0.0), model.stiffness(1.0) - model.stiffness(0.0)
+    best = None
+    for i in range(model.n - 1):
+        if k0[i, i] < (2 * np.pi * 100) ** 2:
+            continue  # rigid and near-rigid modes
+        j = [i, i + 1]
+        a0, a1 = (k0[j[0], j[0]] - k0[j[1], j[1]]) / 2, (k1[j[0], j[0]] - k1[j[1], j[1]]) / 2
+        roots = np.roots([a1 ** 2 + k1[j[0], j[1]] * k1[j[1], j[0]], 2 * a0 * a1, a0 ** 2])
+        real = [r.real for r in roots if abs(r.imag) < 1e-12 * abs(r) and r.real > 0]
+        if real and (best is None or min(real) < best[0]):
+            best = (min(real), j)
+    assert best is not None and best[0] < 5.0
+    mu_star, j = best
+    pair = model.restricted(j)
+    result = stability_analysis(pair, np.linspace(0.0, 1.5 * mu_star, 61))
+    onset = result.instabilities[0]
+    assert onset.mu_cr == pytest.approx(mu_star, rel=1e-8)
+    kk = pair.stiffness(mu_star)
+    assert onset.frequency_hz == pytest.approx(math.sqrt((kk[0, 0] + kk[1, 1]) / 2) / (2 * math.pi), rel=1e-8)
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["pad.outer_radius=0.15"], r"pad\.outer_radius = 0\.15 \[m\]: the pad overhangs the disc"),
+    (["pad.inner_radius=0.08"], r"pad\.inner_radius = 0\.08 \[m\]: the outboard pad meets the hat"),
+    (["pad.backing_arc_deg=40"], r"pad\.backing_arc_deg = 40\.0 \[deg\]: must not be smaller than pad\.arc_deg"),
+    (["disc.hat_top_thickness=0.05"], r"disc\.hat_top_thickness = 0\.05 \[m\]: must be smaller than disc\.hat_height"),
+    (["disc.bolt_hole_pitch_radius=0.078"], r"disc\.bolt_hole_pitch_radius = 0\.078 .*the holes leave the hat's top"),
+    (["disc.hat_radius=0.2"], r"disc\.bore_radius < disc\.hat_radius - disc\.hat_wall < disc\.hat_radius < "
+                              r"disc\.outer_radius must hold"),
+    (["modal.residual_theta_order=2"], r"modal\.residual_theta_order = 2: residual-flexibility vectors are built "
+                                       r"for drum linings only"),
+    (["brake.kind=rim"], r"brake\.kind = 'rim'"),
+])
+def test_bad_disc_brakes_are_refused_naming_the_field(overrides, message):
+    with pytest.raises(CaseError, match=message):
+        with_overrides(DISC, overrides)
+
+
+def test_a_component_of_the_other_kind_of_brake_is_refused(tmp_path, capsys):
+    from brakefe.cli import main
+
+    assert main(["mesh", str(GEOMETRY / "disc_brake.toml"), "--component", "shoe",
+                 "--out", str(tmp_path / "x.msh")]) == 2
+    assert "--component 'shoe': not a component of this disc brake (brake.kind); its components: disc, pad" \
+        in capsys.readouterr().err
+    assert not (tmp_path / "x.msh").exists()
+
+
+#: The example disc brake as the end-to-end test runs it (one converged instability, measured:
+#: modes 21/22, mu_cr 0.3423, 2899 Hz, pads anti-phase; 60 s on 2 cores).
+RUN = ["--set", "mesh.disc_size=0.012", "--set", "mesh.pad_size=0.008", "--set", "contact.n_theta=24",
+       "--set", "contact.n_r=8", "--set", "analysis.full_order_modes=80", "--set", "analysis.k_sweep_steps=5"]
+
+
+@pytest.mark.slow
+def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_solves_instabilities(tmp_path):
+    """``brakefe run geometry/disc_brake.toml``: the trusted report of a disc brake (pads' phases,
+    the disc's nodal diameters, the squeal mode's pictures); every instability in the trusted band
+    is one of the whole FE brake solved directly (sparse shift-invert of M^-1 K(mu), 38k DOFs)
+    inside its interval, in either sense of rotation (mu -> -mu), to the modal truncation error."""
+    import json
+
+    import scipy.linalg as sla
+
+    from brakefe.cli import main
+    from brakefe.fom.system import full_order_eigenvalues
+    from brakefe.rom.reductors.whole_brake import reference_model
+
+    out = tmp_path / "disc"
+    assert main(["run", str(GEOMETRY / "disc_brake.toml"), *RUN, "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["case"]["brake"]["kind"] == "disc" and summary["interface"]["kind"] == "annulus"
+    assert set(summary["components"]) == {"disc", "pad"}
+    top = summary["headline"]
+    assert top is not None and top["converged"]
+    report = (out / "report.html").read_text()
+    assert "Squeal predicted" in report and "pad phase" in report
+    assert "shoes" not in report and "[shoe]" not in report  # the disc's words and sections, not the drum's
+    squeal = [s for s in summary["squeal_modes"] if s["modes"] == top["modes"]]
+    assert squeal and squeal[0]["png"] and set(squeal[0]["nodal_diameters"]) == {"disc"}
+    assert (out / squeal[0]["png"]).stat().st_size > 0
+
+    case = with_overrides(load_case(GEOMETRY / "disc_brake.toml"), [a for a in RUN if a != "--set"])
+    model = reference_model(case).reduction.model
+    system = full_order_system(case, {c: mesh_component(case, c) for c in ("disc", "pad")})
+    band = [r for r in summary["instabilities"] if r["checks"]["in_trust_band"]]
+    assert band
+    for row in band:
+        end = row["mu_end"] if row["mu_end"] is not None else summary["mu_range"][1]
+        mu = 0.5 * (row["mu_cr"] + end)
+        for sense in (1.0, -1.0):  # cw is ccw with mu -> -mu
+            ref = full_order_eigenvalues(system, sense * mu, row["frequency_hz"], n=10)
+            merged = ref[np.abs(ref.imag) > 1e-6 * np.abs(ref)]
+            assert merged.size == 2  # the pair, merged, nearest its squeal frequency
+            s = sla.eigvals(model.stiffness(sense * mu))
+            near = np.array([s[np.argmin(np.abs(s - r))] for r in merged])
+            # normwise, the modal truncation error of 80 coupled modes (measured 1.5e-4 in s = omega^2,
+            # 7e-5 in frequency; the drum's: 7e-5 at 80 modes)
+            assert np.abs(near - merged).max() < 3e-4 * np.abs(merged).max()
