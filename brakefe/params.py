@@ -967,6 +967,10 @@ class PadGeometry(_Section):
     piston_radius: float = _param(0.024, _positive, "m", "radius of the piston's (and of the fingers') contact "
                                                           "circle on the backing plate's back, centred on the "
                                                           "pad's centroid, ASSUMED")
+    chamfer_length: float = _param(0.0, _nonnegative, "m", "width of the chamfer of each end of the friction "
+                                                           "material, on its face, from the end's radial edge "
+                                                           "(0: none)")
+    chamfer_angle_deg: float = _param(25.0, _acute, "deg", "angle of the chamfers from the friction face")
 
     def _check_section(self) -> None:
         if self.inner_radius >= self.outer_radius:
@@ -977,6 +981,14 @@ class PadGeometry(_Section):
                             f"pad.arc_deg = {self.arc_deg!r}")
         if self.arc_deg >= 180.0:
             raise CaseError(f"pad.arc_deg = {self.arc_deg!r} [deg]: a pad spans less than 180 deg")
+        if self.chamfer_length and self.chamfer_length >= self.inner_radius * math.sin(math.radians(self.arc_deg) / 2):
+            raise CaseError(f"pad.chamfer_length = {self.chamfer_length!r} [m]: the two chamfers meet on the friction "
+                            f"face; allowed < {self.inner_radius * math.sin(math.radians(self.arc_deg) / 2):.6g} m "
+                            "(inner_radius sin(arc_deg / 2))")
+        depth = self.chamfer_length * math.tan(math.radians(self.chamfer_angle_deg))
+        if depth >= self.thickness:
+            raise CaseError(f"pad.chamfer_angle_deg = {self.chamfer_angle_deg!r}: the chamfer ({depth:.4g} m deep) "
+                            f"cuts through the friction material (pad.thickness = {self.thickness!r} m)")
         if self.piston_radius > (self.outer_radius - self.inner_radius):
             raise CaseError(f"pad.piston_radius = {self.piston_radius!r} [m]: larger than the pad's radial width "
                             f"{self.outer_radius - self.inner_radius:.6g} m")

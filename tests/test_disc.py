@@ -134,6 +134,35 @@ def test_contact_grid_covers_each_pad_face_exactly():
     assert g.stiffness.sum() == pytest.approx(k_total, rel=1e-12)
 
 
+def test_pad_chamfers_take_their_strips_out_of_the_mesh_and_the_contact():
+    """A chamfer of width L at each end: the strip of the face closer than L to the end's radial
+    edge leaves the contact. The mesh's volume and face against their closed forms, the contact
+    grid's area and first moment against the integrals over the radii, int 2 r (a/2 -
+    asin(L/r)) dr and int 2 r^2 sin(a/2 - asin(L/r)) dr (scipy's quad)."""
+    from scipy.integrate import quad
+
+    chamfered = with_overrides(DISC, ["pad.chamfer_length=0.008", "pad.chamfer_angle_deg=30"])
+    sk = to_skfem(mesh_component(chamfered, "pad"))
+    for exact, meshed in ((pad_volumes(chamfered), mesh_volumes(sk)), (pad_areas(chamfered), mesh_areas(sk))):
+        for name, value in exact.items():
+            assert meshed[name] == pytest.approx(value, rel=1e-4), name  # measured 1e-9 at 4 mm
+    p, length = chamfered.pad, 0.008
+    half = math.radians(p.arc_deg) / 2
+    area = quad(lambda r: 2 * r * (half - math.asin(length / r)), p.inner_radius, p.outer_radius,
+                epsabs=0, epsrel=1e-13)[0]
+    moment = quad(lambda r: 2 * r * r * math.sin(half - math.asin(length / r)), p.inner_radius, p.outer_radius,
+                  epsabs=0, epsrel=1e-13)[0]
+    assert area == pytest.approx(pad_areas(chamfered)["friction_surface"], rel=1e-12)
+    g = contact_grid(brake_assembly(chamfered))
+    for face in (0, 1):
+        mine = g.interface == face
+        assert g.area[mine].sum() == pytest.approx(area, rel=1e-12)
+        np.testing.assert_allclose((g.area[mine, None] * g.points[mine, :2]).sum(axis=0), [moment, 0.0],
+                                   rtol=1e-12, atol=1e-12 * moment)
+    plain = contact_grid(brake_assembly(DISC))
+    assert g.n_elements < plain.n_elements  # the elements wholly in a chamfer left out
+
+
 def _field(assembly, meshes, motion):
     """Stacked FE displacements (each part in its own frame) of ``motion(part name, brake-frame
     points) -> brake-frame displacements``."""
@@ -252,6 +281,9 @@ def test_two_mode_model_merges_where_the_discriminant_vanishes():
     (["modal.residual_theta_order=2"], r"modal\.residual_theta_order = 2: residual-flexibility vectors are built "
                                        r"for drum linings only"),
     (["brake.kind=rim"], r"brake\.kind = 'rim'"),
+    (["pad.chamfer_length=0.05"], r"pad\.chamfer_length = 0\.05 \[m\]: the two chamfers meet on the friction face"),
+    (["pad.chamfer_length=0.02", "pad.chamfer_angle_deg=40"], r"pad\.chamfer_angle_deg = 40\.0: the chamfer .* cuts "
+                                                              r"through the friction material"),
 ])
 def test_bad_disc_brakes_are_refused_naming_the_field(overrides, message):
     with pytest.raises(CaseError, match=message):

@@ -140,12 +140,38 @@ def _sector(occ: object, r0: float, r1: float, z0: float, height: float, arc: fl
     return body
 
 
+def _chamfer_prism(occ: object, pad: PadGeometry, end: float) -> list:
+    """The prism a chamfer cuts from the friction material at its end ``end`` (+-1): in the plane
+    across the end's radial edge, the triangle from the face at ``chamfer_length`` inside the edge
+    to the end face at depth ``chamfer_length tan(chamfer_angle_deg)`` (widened beyond the
+    corner), swept along the edge past both radii."""
+    phi = end * math.radians(pad.arc_deg) / 2
+    along = np.array([math.cos(phi), math.sin(phi), 0.0])
+    inward = -end * np.array([-math.sin(phi), math.cos(phi), 0.0])  # into the pad, across the edge
+    length = pad.chamfer_length
+    depth = length * math.tan(math.radians(pad.chamfer_angle_deg))
+    p1, p2 = np.array([length, 0.0]), np.array([0.0, depth])  # (across the edge, z)
+    u = (p2 - p1) / np.linalg.norm(p2 - p1)
+    n = np.array([-u[1], u[0]])
+    n = n if np.dot(-p1, n) > 0 else -n  # toward the corner the chamfer removes
+    eps, big = 1e-3 * np.linalg.norm(p2 - p1), 2 * (length + depth)
+    start = pad.inner_radius * math.cos(math.radians(pad.arc_deg) / 2) - big
+    corners = [p1 - eps * u, p2 + eps * u, p2 + eps * u + big * n, p1 - eps * u + big * n]
+    points = [occ.addPoint(*(start * along + a * inward + [0.0, 0.0, z])) for a, z in corners]  # type: ignore[attr-defined]
+    lines = [occ.addLine(points[i], points[(i + 1) % 4]) for i in range(4)]  # type: ignore[attr-defined]
+    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])  # type: ignore[attr-defined]
+    sweep = (pad.outer_radius - start + big) * along
+    return [d for d in occ.extrude([(2, face)], *sweep) if d[0] == 3]  # type: ignore[attr-defined]
+
+
 def build_pad_mesh(pad: PadGeometry, size: float) -> ComponentMesh:
     """Mesh a pad (friction material on its backing plate) as one conforming tetra10 mesh of
     target size ``size`` [m], in the pad's frame (module docstring)."""
     with gmsh_session("pad") as gmsh:
         occ = gmsh.model.occ
         friction = _sector(occ, pad.inner_radius, pad.outer_radius, 0.0, pad.thickness, math.radians(pad.arc_deg))
+        if pad.chamfer_length > 0:
+            friction = occ.cut(friction, [d for end in (-1.0, 1.0) for d in _chamfer_prism(occ, pad, end)])[0]
         backing = _sector(occ, pad.inner_radius, pad.outer_radius, pad.thickness, pad.backing_thickness,
                           math.radians(pad.backing_arc_deg))
         backing, friction = (_half(occ, v, pad.outer_radius, (-pad.thickness, 3 * pad.thickness + pad.backing_thickness))
@@ -186,16 +212,38 @@ def _sector_area(pad: PadGeometry, arc_deg: float) -> float:
     return 0.5 * math.radians(arc_deg) * (pad.outer_radius ** 2 - pad.inner_radius ** 2)
 
 
+def _chamfer_measures(pad: PadGeometry) -> tuple[float, float]:
+    """The area [m^2] of the face strip one chamfer takes out of contact, {d < L}, and the volume
+    [m^3] it cuts, the integral of h (1 - d / L) over the strip (d the distance from the end's
+    radial edge, L the chamfer's width, h its depth), in closed form over the radii:
+    int r asin(L/r) dr = r^2/2 asin(L/r) + L/2 sqrt(r^2 - L^2), and the strip's height integral
+    int r (asin(L/r) - r/L + sqrt(r^2 - L^2)/L) dr."""
+    length = pad.chamfer_length
+    if length == 0:
+        return 0.0, 0.0
+    depth = length * math.tan(math.radians(pad.chamfer_angle_deg))
+
+    def strip(r: float) -> float:
+        return r * r / 2 * math.asin(length / r) + length / 2 * math.sqrt(r * r - length * length)
+
+    def wedge(r: float) -> float:
+        return strip(r) - r ** 3 / (3 * length) + (r * r - length * length) ** 1.5 / (3 * length)
+
+    r0, r1 = pad.inner_radius, pad.outer_radius
+    return strip(r1) - strip(r0), depth * (wedge(r1) - wedge(r0))
+
+
 def pad_volumes(case: Case) -> dict[str, float]:
-    """Exact volumes [m^3] of a pad's backing plate (``steel``) and friction material (``lining``)."""
+    """Exact volumes [m^3] of a pad's backing plate (``steel``) and friction material (``lining``,
+    less its chamfers)."""
     p = case.pad
     return {"steel": _sector_area(p, p.backing_arc_deg) * p.backing_thickness,
-            "lining": _sector_area(p, p.arc_deg) * p.thickness}
+            "lining": _sector_area(p, p.arc_deg) * p.thickness - 2 * _chamfer_measures(p)[1]}
 
 
 def pad_areas(case: Case) -> dict[str, float]:
-    """Exact area [m^2] of a pad's friction face."""
-    return {"friction_surface": _sector_area(case.pad, case.pad.arc_deg)}
+    """Exact area [m^2] of a pad's friction face (less the strips its chamfers take)."""
+    return {"friction_surface": _sector_area(case.pad, case.pad.arc_deg) - 2 * _chamfer_measures(case.pad)[0]}
 
 
 def pad_centroid(pad: PadGeometry) -> float:

@@ -225,6 +225,9 @@ class AnnulusPatch:
         Angular extent [rad].
     n_r, n_theta
         Contact elements across the radii and along the arc.
+    chamfer
+        Width [m] of the chamfer of each end: the strip of the face closer than this to the end's
+        radial edge is out of contact (0: none).
     """
 
     inner_radius: float
@@ -232,23 +235,53 @@ class AnnulusPatch:
     arc: float
     n_r: int
     n_theta: int
+    chamfer: float = 0.0
 
     def local_grid(self) -> PatchGrid:
         """The contact elements (theta-major; module docstring of :class:`PatchGrid`): centroids
-        and areas of the annular sectors exactly, normal -e_z, across the sliding e_r, mapped in
-        (theta, r)."""
+        and areas of the annular sectors exactly (with a chamfer, of their parts in contact, by
+        Gauss quadrature in r between the radii where the chamfer's edge crosses an element's
+        sides, exact to round-off; elements wholly in a chamfer left out), normal -e_z, across
+        the sliding e_r, mapped in (theta, r)."""
         r = np.linspace(self.inner_radius, self.outer_radius, self.n_r + 1)
         dt = self.arc / self.n_theta
-        t = -self.arc / 2 + dt * (np.arange(self.n_theta) + 0.5)
-        # a sector's centroid: 2/3 (r1^3 - r0^3)/(r1^2 - r0^2) sin(dt/2)/(dt/2) along its mid-angle
-        rc = 2 / 3 * (r[1:] ** 3 - r[:-1] ** 3) / (r[1:] ** 2 - r[:-1] ** 2) * np.sin(dt / 2) / (dt / 2)
-        tt, rr = np.meshgrid(t, rc, indexing="ij")
-        area = np.tile(0.5 * dt * (r[1:] ** 2 - r[:-1] ** 2), self.n_theta)
-        tt, rr = tt.ravel(), rr.ravel()
+        lo = -self.arc / 2 + dt * np.arange(self.n_theta)
+        if self.chamfer > 0:
+            area, mx, my = self._chamfered(r, lo, lo + dt)
+        else:  # an annular sector: area dt (r1^2 - r0^2) / 2, centroid on its mid-angle
+            area = np.outer(np.full(self.n_theta, 0.5 * dt), r[1:] ** 2 - r[:-1] ** 2)
+            mid = lo + dt / 2
+            first = np.outer(np.full(self.n_theta, 2 * np.sin(dt / 2)), (r[1:] ** 3 - r[:-1] ** 3) / 3)
+            mx, my = first * np.cos(mid)[:, None], first * np.sin(mid)[:, None]
+        keep = (area > 1e-12 * area.max()).ravel()
+        area, mx, my = (a.ravel()[keep] for a in (area, mx, my))
+        x, y = mx / area, my / area
+        tt, rr = np.arctan2(y, x), np.hypot(x, y)
         c, s, zero = np.cos(tt), np.sin(tt), np.zeros(tt.size)
-        return PatchGrid(np.column_stack([rr * c, rr * s, zero]), area, np.ones(tt.size),
+        return PatchGrid(np.column_stack([x, y, zero]), area, np.ones(tt.size),
                          np.column_stack([zero, zero, -np.ones(tt.size)]), np.column_stack([c, s, zero]),
                          np.column_stack([np.degrees(tt), 1e3 * rr]), ("theta [deg]", "r [mm]"), "axial")
+
+    def _chamfered(self, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
+        """Area and first moments (x, y) of each element's part in contact, shape (n_theta, n_r):
+        at radius rho the face is in contact for |theta| <= arc/2 - asin(chamfer / rho)."""
+        half, width = self.arc / 2, self.chamfer
+        nodes, weights = np.polynomial.legendre.leggauss(8)
+        out = [np.zeros((lo.size, r.size - 1)) for _ in range(3)]
+        for j in range(r.size - 1):
+            for i in range(lo.size):
+                # the radii where the chamfer's edge crosses the element's sides: the integrand's kinks
+                cuts = [width / np.sin(half - abs(t)) for t in (lo[i], hi[i]) if abs(t) < half]
+                edges = np.unique(np.clip([r[j], r[j + 1], *cuts], r[j], r[j + 1]))
+                for a, b in zip(edges[:-1], edges[1:]):
+                    rho = 0.5 * (a + b) + 0.5 * (b - a) * nodes
+                    edge = half - np.arcsin(np.minimum(width / rho, 1.0))
+                    t0, t1 = np.maximum(lo[i], -edge), np.minimum(hi[i], edge)
+                    w = 0.5 * (b - a) * weights * (t1 > t0)
+                    out[0][i, j] += np.sum(w * rho * (t1 - t0))
+                    out[1][i, j] += np.sum(w * rho ** 2 * (np.sin(t1) - np.sin(t0)))
+                    out[2][i, j] += np.sum(w * rho ** 2 * (np.cos(t0) - np.cos(t1)))
+        return tuple(out)
 
 
 def _covered(lo: np.ndarray, hi: np.ndarray, gaps: list[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:

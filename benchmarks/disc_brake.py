@@ -1,0 +1,69 @@
+"""The disc brake's trusted critical friction against the pad's modulus and the meshes (issue 26).
+
+Run:  python benchmarks/disc_brake.py [--moduli 0.5,0.75,1,1.5,2] [--sizes 1,0.8] [--chamfers ...]
+
+Each variant is ``geometry/disc_brake.toml`` with the friction material's modulus across the pad
+(``friction_material.youngs_modulus_z``: the pad's FE stiffness across it and its contact springs
+k_n = E_pad A_n / h_pad) times a factor, with both mesh sizes times a factor (the nominal pad
+modulus), or with a chamfer of the pads' leading and trailing edges, evaluated as ``brakefe
+run`` evaluates a case (:func:`brakefe.study.evaluation.evaluate`: the whole brake on its coupled
+modes, every instability checked): its headline mu_cr,min, the pair, the squeal frequency, the
+pads' phase and the number of converged instabilities. Prints, and writes
+``benchmarks/results/disc_brake.json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import time
+from pathlib import Path
+
+from brakefe.atomic import atomic_write_text
+from brakefe.params import load_case, with_overrides
+from brakefe.study.evaluation import evaluate
+from brakefe.study.stage import model_stage
+
+RESULTS = Path(__file__).parent / "results"
+CASE = Path(__file__).resolve().parents[1] / "geometry" / "disc_brake.toml"
+
+
+def _values(text: str) -> list[float]:
+    return [float(v) for v in text.split(",") if v.strip()]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--moduli", type=_values, default=[0.5, 0.75, 1.0, 1.5, 2.0],
+                        help="factors on friction_material.youngs_modulus_z")
+    parser.add_argument("--sizes", type=_values, default=[0.8], help="factors on both mesh sizes")
+    parser.add_argument("--chamfers", type=_values, default=[], help="pad chamfer lengths [m]")
+    args = parser.parse_args()
+    base = load_case(CASE)
+    e0, (d0, p0) = base.friction_material.youngs_modulus_z, (base.mesh.disc_size, base.mesh.pad_size)
+    variants = [(f"E_pad x {f:g}", [f"friction_material.youngs_modulus_z={f * e0!r}"]) for f in args.moduli]
+    variants += [(f"meshes x {s:g}", [f"mesh.disc_size={s * d0!r}", f"mesh.pad_size={s * p0!r}"]) for s in args.sizes]
+    variants += [(f"chamfer {c * 1e3:g} mm", [f"pad.chamfer_length={c!r}"]) for c in args.chamfers]
+    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
+    print(machine, flush=True)
+    rows = []
+    for name, overrides in variants:
+        case = with_overrides(base, overrides)
+        t0 = time.perf_counter()
+        result = evaluate(case, model_stage(case))
+        top = result.headline
+        rows.append({"variant": name, "overrides": overrides, "mu_cr_min": None if top is None else top["mu_cr"],
+                     "modes": None if top is None else top["modes"],
+                     "frequency_hz": None if top is None else top["frequency_hz"],
+                     "phases": None if top is None else top["phases"],
+                     "converged": [{k: r[k] for k in ("modes", "mu_cr", "frequency_hz")} for r in result.converged],
+                     "seconds": time.perf_counter() - t0})
+        print(json.dumps(rows[-1]), flush=True)
+    RESULTS.mkdir(exist_ok=True)
+    atomic_write_text(RESULTS / "disc_brake.json", json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
