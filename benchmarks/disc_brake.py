@@ -1,6 +1,7 @@
 """The disc brake's trusted critical friction against the pad's modulus and the meshes (issue 26).
 
-Run:  python benchmarks/disc_brake.py [--moduli 0.5,0.75,1,1.5,2] [--sizes 1,0.8] [--chamfers ...]
+Run:  python benchmarks/disc_brake.py [--moduli 0.5,0.75,1,1.5,2] [--sizes 0.8] [--chamfers 0.004,0.008]
+                                     [--set SECTION.KEY=VALUE] [--json NAME]
 
 Each variant is ``geometry/disc_brake.toml`` with the friction material's modulus across the pad
 (``friction_material.youngs_modulus_z``: the pad's FE stiffness across it and its contact springs
@@ -16,15 +17,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
-import time
 from pathlib import Path
 
 from brakefe.atomic import atomic_write_text
 from brakefe.params import load_case, with_overrides
-from brakefe.study.evaluation import evaluate
-from brakefe.study.stage import model_stage
+from variants import evaluate_variants, machine
 
 RESULTS = Path(__file__).parent / "results"
 CASE = Path(__file__).resolve().parents[1] / "geometry" / "disc_brake.toml"
@@ -40,29 +37,21 @@ def main() -> None:
                         help="factors on friction_material.youngs_modulus_z")
     parser.add_argument("--sizes", type=_values, default=[0.8], help="factors on both mesh sizes")
     parser.add_argument("--chamfers", type=_values, default=[], help="pad chamfer lengths [m]")
+    parser.add_argument("--set", dest="overrides", action="append", default=[], metavar="SECTION.KEY=VALUE",
+                        help="a field of the base case, e.g. friction_material.youngs_modulus_z=7.5e8")
+    parser.add_argument("--json", default="disc_brake.json", help="file name under benchmarks/results")
     args = parser.parse_args()
-    base = load_case(CASE)
+    base = with_overrides(load_case(CASE), args.overrides)
     e0, (d0, p0) = base.friction_material.youngs_modulus_z, (base.mesh.disc_size, base.mesh.pad_size)
     variants = [(f"E_pad x {f:g}", [f"friction_material.youngs_modulus_z={f * e0!r}"]) for f in args.moduli]
     variants += [(f"meshes x {s:g}", [f"mesh.disc_size={s * d0!r}", f"mesh.pad_size={s * p0!r}"]) for s in args.sizes]
     variants += [(f"chamfer {c * 1e3:g} mm", [f"pad.chamfer_length={c!r}"]) for c in args.chamfers]
-    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
-    print(machine, flush=True)
-    rows = []
-    for name, overrides in variants:
-        case = with_overrides(base, overrides)
-        t0 = time.perf_counter()
-        result = evaluate(case, model_stage(case))
-        top = result.headline
-        rows.append({"variant": name, "overrides": overrides, "mu_cr_min": None if top is None else top["mu_cr"],
-                     "modes": None if top is None else top["modes"],
-                     "frequency_hz": None if top is None else top["frequency_hz"],
-                     "phases": None if top is None else top["phases"],
-                     "converged": [{k: r[k] for k in ("modes", "mu_cr", "frequency_hz")} for r in result.converged],
-                     "seconds": time.perf_counter() - t0})
-        print(json.dumps(rows[-1]), flush=True)
+    machine_text = machine()
+    print(machine_text, flush=True)
+    rows = evaluate_variants(base, variants)
     RESULTS.mkdir(exist_ok=True)
-    atomic_write_text(RESULTS / "disc_brake.json", json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
+    atomic_write_text(RESULTS / args.json, json.dumps({"machine": machine_text, "base": args.overrides, "rows": rows},
+                                                    indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -17,15 +17,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
-import time
 from pathlib import Path
 
 from brakefe.atomic import atomic_write_text
 from brakefe.params import Case, with_overrides
-from brakefe.study.evaluation import evaluate
-from brakefe.study.stage import model_stage
+from variants import evaluate_variants, machine
 
 RESULTS = Path(__file__).parent / "results"
 #: The slow tests' coarse whole brake (tests/test_pipeline.py WHOLE_RUN).
@@ -50,22 +46,12 @@ def main() -> None:
     variants = [(f"chamfer {c * 1e3:g} mm", [f"lining.chamfer_length={c!r}", f"lining.chamfer_angle_deg={args.angle!r}"])
                 for c in args.chamfers]
     variants += [(f"slot {w * 1e3:g} mm", [f"lining.slot_width={w!r}"]) for w in args.slots]
-    machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
-    print(machine, "coarse" if args.coarse else "nominal", flush=True)
-    rows = []
-    for name, overrides in variants:
-        case = with_overrides(base, overrides)
-        t0 = time.perf_counter()
-        result = evaluate(case, model_stage(case))
-        top = result.headline
-        rows.append({"variant": name, "overrides": overrides, "mu_cr_min": None if top is None else top["mu_cr"],
-                     "modes": None if top is None else top["modes"],
-                     "frequency_hz": None if top is None else top["frequency_hz"],
-                     "converged": len(result.converged), "seconds": time.perf_counter() - t0})
-        print(json.dumps(rows[-1]), flush=True)
+    machine_text = machine()
+    print(machine_text, "coarse" if args.coarse else "nominal", flush=True)
+    rows = evaluate_variants(base, variants)
     RESULTS.mkdir(exist_ok=True)
     name = "lining_profiles_coarse.json" if args.coarse else "lining_profiles.json"
-    atomic_write_text(RESULTS / name, json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
+    atomic_write_text(RESULTS / name, json.dumps({"machine": machine_text, "rows": rows}, indent=2) + "\n")
 
 
 if __name__ == "__main__":

@@ -918,6 +918,11 @@ class DiscGeometry(_Section):
     bolt_hole_diameter: float = _param(0.014, _positive, "m", "bolt hole diameter, ASSUMED")
     bolt_hole_pitch_radius: float = _param(0.0555, _positive, "m", "radius of the bolt circle, ASSUMED (111 mm PCD)")
     bolt_hole_phase_deg: float = _param(0.0, None, "deg", "angle of the first bolt hole from +x, ASSUMED")
+    vane_count: int = _param(0, _count(0), "", "radial vanes of a ventilated disc (0: a solid disc), the first on "
+                                              "+x, evenly spaced")
+    vent_height: float = _param(0.010, _positive, "m", "ventilated disc: the gap between its two cheeks (the vanes' "
+                                                        "height), centred on the mid-plane")
+    vane_width: float = _param(0.006, _positive, "m", "ventilated disc: each vane's width across its radial line")
 
     @property
     def hat_inner_radius(self) -> float:
@@ -937,6 +942,12 @@ class DiscGeometry(_Section):
             raise CaseError(f"disc.bolt_hole_pitch_radius = {self.bolt_hole_pitch_radius!r} [m] with "
                             f"disc.bolt_hole_diameter = {self.bolt_hole_diameter!r}: the holes leave the hat's top; "
                             f"allowed ({self.bore_radius + hole:.6g}, {self.hat_inner_radius - hole:.6g})")
+        if self.vane_count and self.vent_height >= self.thickness:
+            raise CaseError(f"disc.vent_height = {self.vent_height!r} [m]: leaves no cheeks; must be smaller than "
+                            f"disc.thickness = {self.thickness!r}")
+        if self.vane_count > 1 and 2 * self.hat_inner_radius * math.sin(math.pi / self.vane_count) <= self.vane_width:
+            raise CaseError(f"disc.vane_count = {self.vane_count}: vanes {self.vane_width!r} m wide overlap at the "
+                            f"vents' inner radius {self.hat_inner_radius:.6g} m")
         if self.bolt_hole_count > 1 and 2 * self.bolt_hole_pitch_radius * math.sin(
                 math.pi / self.bolt_hole_count) <= self.bolt_hole_diameter:
             raise CaseError(f"disc.bolt_hole_count = {self.bolt_hole_count}: holes of diameter "

@@ -281,6 +281,8 @@ def test_two_mode_model_merges_where_the_discriminant_vanishes():
     (["modal.residual_theta_order=2"], r"modal\.residual_theta_order = 2: residual-flexibility vectors are built "
                                        r"for drum linings only"),
     (["brake.kind=rim"], r"brake\.kind = 'rim'"),
+    (["disc.vane_count=36", "disc.vent_height=0.012"], r"disc\.vent_height = 0\.012 \[m\]: leaves no cheeks"),
+    (["disc.vane_count=60", "disc.vane_width=0.01"], r"disc\.vane_count = 60: vanes 0\.01 m wide overlap"),
     (["pad.chamfer_length=0.05"], r"pad\.chamfer_length = 0\.05 \[m\]: the two chamfers meet on the friction face"),
     (["pad.chamfer_length=0.02", "pad.chamfer_angle_deg=40"], r"pad\.chamfer_angle_deg = 40\.0: the chamfer .* cuts "
                                                               r"through the friction material"),
@@ -351,3 +353,68 @@ def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_s
             # normwise, the modal truncation error of 80 coupled modes (measured 1.5e-4 in s = omega^2,
             # 7e-5 in frequency; the drum's: 7e-5 at 80 modes)
             assert np.abs(near - merged).max() < 3e-4 * np.abs(merged).max()
+
+
+@pytest.mark.parametrize("component, volumes", [("disc", disc_volumes), ("pad", pad_volumes)])
+def test_brakefe_mesh_writes_the_disc_and_the_pad_as_step(tmp_path, component, volumes):
+    """``brakefe mesh --out x.step`` of the disc brake's components: the solids read back by
+    OpenCASCADE have the analytic volumes (the chamfered pad's too)."""
+    from brakefe.cli import main
+    from brakefe.fe.gmsh_io import gmsh_session
+
+    out = tmp_path / f"{component}.step"
+    assert main(["mesh", str(GEOMETRY / "disc_brake.toml"), "--component", component,
+                 "--set", "pad.chamfer_length=0.006", "--out", str(out)]) == 0
+    with gmsh_session("read") as gmsh:
+        gmsh.option.setString("Geometry.OCCTargetUnit", "M")
+        shapes = gmsh.model.occ.importShapes(str(out))
+        gmsh.model.occ.synchronize()
+        total = sum(gmsh.model.occ.getMass(3, t) for d, t in shapes if d == 3)
+    exact = sum(volumes(with_overrides(DISC, ["pad.chamfer_length=0.006"])).values())
+    assert total == pytest.approx(exact, rel=1e-6)
+
+
+@pytest.mark.slow
+def test_a_sweep_of_the_caliper_runs_on_the_parametric_basis_within_its_stated_error(tmp_path):
+    """``brakefe sweep --param caliper.abutment_stiffness`` on the end-to-end test's disc brake:
+    on the parametric basis (the caliper's stiffnesses are spring fields), checked against exact
+    re-solves within its tolerance (measured 3.1e-4 in mu_cr; 53 s)."""
+    import json
+
+    from brakefe.cli import main
+
+    out = tmp_path / "sweep"
+    assert main(["sweep", str(GEOMETRY / "disc_brake.toml"), *RUN, "--param", "caliper.abutment_stiffness",
+                 "--values", "1e7:4e7:3", "--out", str(out)]) == 0
+    data = json.loads((out / "sweep_caliper.abutment_stiffness.json").read_text())
+    basis = data["basis"]
+    assert basis["kind"] == "parametric" and basis["within_tolerance"]
+    assert basis["max_mu_cr_relative_difference"] <= basis["tolerance"]
+    assert all(m is not None for m in data["mu_cr_min"])
+
+
+@pytest.mark.slow
+def test_a_ventilated_disc_brake_runs_end_to_end(tmp_path):
+    """``geometry/disc_brake_vented.toml`` (two cheeks, 36 radial vanes) on coarse meshes: the
+    disc's volume and faces against the analytic solid, a mirror-symmetric mesh, and ``brakefe
+    run`` gives its report."""
+    import json
+
+    from scipy.spatial import cKDTree
+
+    from brakefe.cli import main
+
+    vented = with_overrides(load_case(GEOMETRY / "disc_brake_vented.toml"), ["mesh.disc_size=0.01"])
+    mesh = mesh_component(vented, "disc")
+    sk = to_skfem(mesh)
+    for exact, meshed in ((disc_volumes(vented), mesh_volumes(sk)), (disc_areas(vented), mesh_areas(sk))):
+        for name, value in exact.items():
+            assert meshed[name] == pytest.approx(value, rel=1e-4), name  # measured 4e-7, the holes 2.4e-5
+    assert cKDTree(mesh.nodes).query(mesh.nodes * [1.0, -1.0, 1.0])[0].max() < 1e-12
+    out = tmp_path / "vented"
+    assert main(["run", str(GEOMETRY / "disc_brake_vented.toml"), "--set", "mesh.disc_size=0.01",
+                 "--set", "mesh.pad_size=0.008", "--set", "contact.n_theta=24", "--set", "contact.n_r=8",
+                 "--set", "analysis.full_order_modes=60", "--set", "analysis.k_sweep_steps=3", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["case"]["disc"]["vane_count"] == 36 and summary["components"]["disc"]["n_nodes"] == mesh.n_nodes
+    assert (out / "report.html").exists()

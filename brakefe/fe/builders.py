@@ -19,6 +19,7 @@ from brakefe.fe.gmsh_io import (
 from brakefe.atomic import atomic_path
 from brakefe.fe.elements import boundary_faces
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.disc_builders import disc_solid, pad_solids
 from brakefe.params import Case, DrumGeometry, LiningGeometry, ShoeGeometry
 
 __all__ = ["build_drum_mesh", "build_shoe_mesh", "build_ring_mesh", "build_box_mesh", "write_cad"]
@@ -139,18 +140,24 @@ def _chamfer_prism(occ: object, r_out: float, depth: float, end: float, back: fl
 
 def write_cad(case: Case, component: str, path: str | os.PathLike[str]) -> Path:
     """The built ``component``'s solid(s) as a CAD file (STEP or BREP, by extension: gmsh's
-    OpenCASCADE writer; STEP in metres), in the frame :func:`build_drum_mesh` /
-    :func:`build_shoe_mesh` mesh it (the shoe's steel and lining as two solids, fragmented so
+    OpenCASCADE writer; STEP in metres), in the frame its builder meshes it in
+    (:func:`build_drum_mesh`, :func:`build_shoe_mesh`, :mod:`brakefe.fe.disc_builders`; the shoe's
+    steel and lining, the pad's backing plate and friction material as two solids, fragmented so
     that they share their interface). Written atomically; returns the path."""
     path = Path(path)
     with gmsh_session(component) as gmsh:
         occ = gmsh.model.occ
         if component == "drum":
             _drum_solid(occ, case.drum)
-        else:
+        elif component == "shoe":
             table, rib, pad = _shoe_solids(occ, case.shoe, case.lining)
             steel, _ = occ.fuse(table, rib)
             occ.fragment(steel + pad, [])
+        elif component == "disc":
+            disc_solid(occ, case.disc)
+        else:  # a pad: its backing plate and friction material, sharing their interface
+            backing, friction = pad_solids(occ, case.pad)
+            occ.fragment(backing + friction, [])
         occ.synchronize()
         gmsh.option.setString("Geometry.OCCTargetUnit", "M")
         with atomic_path(path) as tmp, _quiet_stdout():

@@ -29,7 +29,7 @@ from brakefe.fe.elements import boundary_faces, element
 from brakefe.fe.gmsh_io import _add_physical, _extract, _on_cylinder, _set_mesh_options, _surfaces_where, gmsh_session
 from brakefe.params import Case, DiscGeometry, PadGeometry
 
-__all__ = ["build_disc_mesh", "build_pad_mesh", "mirror_copy", "disc_volumes", "disc_areas", "pad_volumes", "pad_areas",
+__all__ = ["build_disc_mesh", "build_pad_mesh", "disc_solid", "pad_solids", "mirror_copy", "disc_volumes", "disc_areas", "pad_volumes", "pad_areas",
            "pad_node_sets", "pad_centroid"]
 
 
@@ -55,6 +55,13 @@ def _half(occ: object, volumes: list, radius: float, z: tuple[float, float]) -> 
     """The part y >= 0 of ``volumes`` (OCC dim-tags within ``radius`` of the axis and the z range)."""
     box = occ.addBox(-2 * radius, 0.0, z[0], 4 * radius, 2 * radius, z[1] - z[0])  # type: ignore[attr-defined]
     return occ.intersect(volumes, [(3, box)])[0]  # type: ignore[attr-defined]
+
+
+def _mirrored_mesh(gmsh: object, size: float, name: str) -> ComponentMesh:
+    """The half on y >= 0 of the current model meshed at ``size`` [m] and mirrored (:func:`mirror_copy`)."""
+    _set_mesh_options(gmsh, size)
+    gmsh.model.mesh.generate(3)  # type: ignore[attr-defined]
+    return mirror_copy(_extract(gmsh, name))
 
 
 #: The node order of a triangle6 facet seen from its other side (gmsh's: corners, then the mid-edge
@@ -98,25 +105,47 @@ def bolt_hole_centres(disc: DiscGeometry) -> list[tuple[float, float]]:
              disc.bolt_hole_pitch_radius * math.sin(phase + 2 * math.pi * i / n)) for i in range(n)]
 
 
+def disc_solid(occ: object, disc: DiscGeometry) -> list:
+    """The whole disc (plate fused to the hat's wall and top, less the bore and the bolt holes)
+    as OCC volume dim-tags."""
+    t, ri = disc.thickness, disc.hat_inner_radius
+    top = t / 2 + disc.hat_height
+    add = occ.addCylinder  # type: ignore[attr-defined]
+    plate = _annulus(occ, ri, disc.outer_radius, -t / 2, t) if not disc.vane_count else _vented_plate(occ, disc)
+    wall = _annulus(occ, ri, disc.hat_radius, t / 2, disc.hat_height)
+    cap = [(3, add(0, 0, top - disc.hat_top_thickness, 0, 0, disc.hat_top_thickness, ri))]
+    below, through = top - 2 * disc.hat_top_thickness, 3 * disc.hat_top_thickness
+    holes = [(3, add(0, 0, below, 0, 0, through, disc.bore_radius))]
+    holes += [(3, add(cx, cy, below, 0, 0, through, disc.bolt_hole_diameter / 2)) for cx, cy in bolt_hole_centres(disc)]
+    cap = occ.cut(cap, holes)[0]  # type: ignore[attr-defined]
+    body, _ = occ.fuse(plate, wall + cap)  # type: ignore[attr-defined]
+    if len(body) != 1:
+        raise MeshError(f"disc: plate, hat and top did not fuse into one solid ({len(body)} solids)")
+    return body
+
+
+def _vented_plate(occ: object, disc: DiscGeometry) -> list:
+    """A ventilated disc's plate: two cheeks joined by ``vane_count`` radial vanes (blocks of
+    ``vane_width`` across their radial line, ``vent_height`` high, between the plate's radii)."""
+    t, h, ri, ro = disc.thickness, disc.vent_height, disc.hat_inner_radius, disc.outer_radius
+    cheeks = _annulus(occ, ri, ro, h / 2, (t - h) / 2) + _annulus(occ, ri, ro, -t / 2, (t - h) / 2)
+    vanes = []
+    for k in range(disc.vane_count):
+        block = [(3, occ.addBox(0.0, -disc.vane_width / 2, -h / 2, 2 * ro, disc.vane_width, h))]  # type: ignore[attr-defined]
+        occ.rotate(block, 0, 0, 0, 0, 0, 1, 2 * math.pi * k / disc.vane_count)  # type: ignore[attr-defined]
+        vanes += block
+    vanes = occ.intersect(vanes, _annulus(occ, ri, ro, -h / 2, h))[0]  # type: ignore[attr-defined]
+    return occ.fuse(cheeks, vanes)[0]  # type: ignore[attr-defined]
+
+
 def build_disc_mesh(disc: DiscGeometry, size: float) -> ComponentMesh:
     """Mesh the disc (plate, hat wall and hat top with its bore and bolt holes) with tetra10
     elements of target size ``size`` [m] (groups: module docstring)."""
-    t, ri = disc.thickness, disc.hat_inner_radius
+    t = disc.thickness
     top = t / 2 + disc.hat_height
     with gmsh_session("disc") as gmsh:
         occ = gmsh.model.occ
-        plate = _annulus(occ, ri, disc.outer_radius, -t / 2, t)
-        wall = _annulus(occ, ri, disc.hat_radius, t / 2, disc.hat_height)
-        cap = [(3, occ.addCylinder(0, 0, top - disc.hat_top_thickness, 0, 0, disc.hat_top_thickness, ri))]
-        holes = [(3, occ.addCylinder(0, 0, top - 2 * disc.hat_top_thickness, 0, 0, 3 * disc.hat_top_thickness,
-                                     disc.bore_radius))]
-        holes += [(3, occ.addCylinder(cx, cy, top - 2 * disc.hat_top_thickness, 0, 0, 3 * disc.hat_top_thickness,
-                                      disc.bolt_hole_diameter / 2)) for cx, cy in bolt_hole_centres(disc)]
-        cap = occ.cut(cap, holes)[0]
-        body, _ = occ.fuse(plate, wall + cap)
-        if len(body) != 1:
-            raise MeshError(f"disc: plate, hat and top did not fuse into one solid ({len(body)} solids)")
-        body = _half(occ, body, disc.outer_radius, (-t, top + t))
+        body = _half(occ, disc_solid(occ, disc), disc.outer_radius, (-t, top + t))
         occ.synchronize()
         radius = disc.bolt_hole_diameter / 2
         span = (top - disc.hat_top_thickness, top)
@@ -126,9 +155,7 @@ def build_disc_mesh(disc: DiscGeometry, size: float) -> ComponentMesh:
         _add_physical(gmsh, 2, clamp, "clamp", "disc")
         _add_physical(gmsh, 2, outboard, "friction_outboard", "disc")
         _add_physical(gmsh, 2, inboard, "friction_inboard", "disc")
-        _set_mesh_options(gmsh, size)
-        gmsh.model.mesh.generate(3)
-        return mirror_copy(_extract(gmsh, "disc"))
+        return _mirrored_mesh(gmsh, size, "disc")
 
 
 def _sector(occ: object, r0: float, r1: float, z0: float, height: float, arc: float) -> list:
@@ -164,18 +191,24 @@ def _chamfer_prism(occ: object, pad: PadGeometry, end: float) -> list:
     return [d for d in occ.extrude([(2, face)], *sweep) if d[0] == 3]  # type: ignore[attr-defined]
 
 
+def pad_solids(occ: object, pad: PadGeometry) -> tuple[list, list]:
+    """The pad's backing plate and friction material (less its chamfers) as OCC volume dim-tags,
+    not yet fragmented."""
+    friction = _sector(occ, pad.inner_radius, pad.outer_radius, 0.0, pad.thickness, math.radians(pad.arc_deg))
+    if pad.chamfer_length > 0:
+        friction = occ.cut(friction, [d for end in (-1.0, 1.0) for d in _chamfer_prism(occ, pad, end)])[0]  # type: ignore[attr-defined]
+    backing = _sector(occ, pad.inner_radius, pad.outer_radius, pad.thickness, pad.backing_thickness,
+                      math.radians(pad.backing_arc_deg))
+    return backing, friction
+
+
 def build_pad_mesh(pad: PadGeometry, size: float) -> ComponentMesh:
     """Mesh a pad (friction material on its backing plate) as one conforming tetra10 mesh of
     target size ``size`` [m], in the pad's frame (module docstring)."""
     with gmsh_session("pad") as gmsh:
         occ = gmsh.model.occ
-        friction = _sector(occ, pad.inner_radius, pad.outer_radius, 0.0, pad.thickness, math.radians(pad.arc_deg))
-        if pad.chamfer_length > 0:
-            friction = occ.cut(friction, [d for end in (-1.0, 1.0) for d in _chamfer_prism(occ, pad, end)])[0]
-        backing = _sector(occ, pad.inner_radius, pad.outer_radius, pad.thickness, pad.backing_thickness,
-                          math.radians(pad.backing_arc_deg))
         backing, friction = (_half(occ, v, pad.outer_radius, (-pad.thickness, 3 * pad.thickness + pad.backing_thickness))
-                             for v in (backing, friction))
+                             for v in pad_solids(occ, pad))
         _, parts = occ.fragment(backing + friction, [])
         occ.synchronize()
         steel = [tag for part in parts[:len(backing)] for _, tag in part]
@@ -184,9 +217,7 @@ def build_pad_mesh(pad: PadGeometry, size: float) -> ComponentMesh:
         _add_physical(gmsh, 3, steel, "steel", "pad")
         _add_physical(gmsh, 3, lining, "lining", "pad")
         _add_physical(gmsh, 2, face, "friction_surface", "pad")
-        _set_mesh_options(gmsh, size)
-        gmsh.model.mesh.generate(3)
-        return mirror_copy(_extract(gmsh, "pad"))
+        return _mirrored_mesh(gmsh, size, "pad")
 
 
 def disc_volumes(case: Case) -> dict[str, float]:
@@ -194,6 +225,12 @@ def disc_volumes(case: Case) -> dict[str, float]:
     d = case.disc
     ri = d.hat_inner_radius
     plate = math.pi * (d.outer_radius ** 2 - ri ** 2) * d.thickness
+    if d.vane_count:  # two cheeks and the vanes: each the strip |y| <= w/2, x > 0 between the radii
+        def strip(r: float) -> float:
+            return d.vane_width / 2 * math.sqrt(r * r - d.vane_width ** 2 / 4) + r * r * math.asin(d.vane_width / (2 * r))
+
+        plate = math.pi * (d.outer_radius ** 2 - ri ** 2) * (d.thickness - d.vent_height) \
+            + d.vane_count * d.vent_height * (strip(d.outer_radius) - strip(ri))
     wall = math.pi * (d.hat_radius ** 2 - ri ** 2) * d.hat_height
     top = math.pi * (ri ** 2 - d.bore_radius ** 2 - d.bolt_hole_count * (d.bolt_hole_diameter / 2) ** 2) \
         * d.hat_top_thickness

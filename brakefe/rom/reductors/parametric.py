@@ -60,7 +60,8 @@ _log = logging.getLogger(__name__)
 SPRING_FIELDS = {"analysis.lining_stiffness_scale": "k", "supports.hydraulic_stiffness": "k_h",
                  "supports.backing_plate_stiffness_z": "k_bz",
                  "supports.backing_plate_stiffness_theta": "k_bt", "supports.anchor_stiffness": "k_a",
-                 "supports.adjuster_stiffness": "k_adj"}
+                 "supports.adjuster_stiffness": "k_adj", "caliper.piston_stiffness": "k_p",
+                 "caliper.finger_stiffness": "k_f", "caliper.abutment_stiffness": "k_ab"}
 #: Material fields: they change a component's stiffness (the lining's radial modulus also the springs).
 MATERIAL_FIELDS = ("drum_material.youngs_modulus", "shoe_material.youngs_modulus",
                    *(f"lining_material.{f}" for f in (
@@ -74,7 +75,8 @@ VARIABLE_FIELDS = (*SPRING_FIELDS, *MATERIAL_FIELDS)
 POD_TOL = 1e-6
 #: The support term of each support parameter (``"k_h"`` -> ``"hydraulic"``).
 _SUPPORT_TERMS = {factors[0]: name for name, factors in TERM_FACTORS.items()
-                  if name in ("hydraulic", "backing_z", "backing_theta", "anchor", "adjuster")}
+                  if name in ("hydraulic", "backing_z", "backing_theta", "anchor", "adjuster", "piston", "finger",
+                              "abutment")}
 #: The Voigt entries an orthotropic (or isotropic) stiffness can have: the normal block and the
 #: three shears.
 _VOIGT = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2), (3, 3), (4, 4), (5, 5))
