@@ -84,14 +84,11 @@ def test_disc_and_pad_meshes_are_their_own_mirror_images():
 
 def test_both_senses_of_rotation_are_mirror_images():
     """A brake symmetric in the plane of the pads' centre line and the axis: turning the other way
-    (mu -> -mu) is its mirror image. On the FE DOFs, Q K(mu) Q^T = K(-mu) to round-off (Q: every
-    node to its mirror node, u_y -> -u_y, in each part's own frame); the coupled-mode model then
-    has one spectrum at +-mu, in its trusted band to the coupled modes' own tolerance."""
-    import scipy.linalg as sla
+    (mu -> -mu) is its mirror image. On the FE DOFs, Q K(mu) Q^T = K(-mu) and Q M Q^T = M to
+    round-off (Q: every node to its mirror node, u_y -> -u_y, in each part's own frame): the two
+    senses have one spectrum (the slow test solves both)."""
     import scipy.sparse as sp
     from scipy.spatial import cKDTree
-
-    from brakefe.rom.reductors.whole_brake import reference_model
 
     _, system = _system()
     part, node, direction = system.dof_map()
@@ -107,12 +104,6 @@ def test_both_senses_of_rotation_are_mirror_images():
         k = system.stiffness(mu)
         assert sp.linalg.norm(q @ k @ q.T - system.stiffness(-mu)) < 1e-12 * sp.linalg.norm(k)
     assert sp.linalg.norm(q @ system.mass @ q.T - system.mass) < 1e-12 * sp.linalg.norm(system.mass)
-    model = reference_model(DISC).reduction.model
-    top = 0.25 * np.diag(model.stiffness(0.0)).max()  # (half the top coupled frequency)^2: the trusted band
-    for mu in (0.2, 0.5):
-        a, b = (np.sort_complex(sla.eigvals(model.stiffness(m))) for m in (mu, -mu))
-        band = np.abs(a) <= top
-        assert np.abs(a[band] - b[band]).max() < 1e-8 * np.abs(a).max()  # measured 5e-9
 
 
 def test_contact_grid_covers_each_pad_face_exactly():
@@ -242,27 +233,31 @@ def test_pad_phase_is_their_motion_along_the_disc_axis():
 
 
 def test_two_mode_model_merges_where_the_discriminant_vanishes():
-    """Of the coupled-mode model, each pair of neighbouring modes alone: K(mu) = K0 + mu K1 with K0
-    diagonal, its discriminant ((K11 - K22)/2)^2 + K12 K21 quadratic in mu; the stability analysis
-    of the pair with the smallest positive root finds its onset there, at sqrt((K11 + K22)/2)."""
+    """Of the disc brake's component-mode model (the paper's basis), each pair of coordinates
+    alone: K(mu) = K0 + mu K1, its discriminant ((K11 - K22)/2)^2 + K12 K21 quadratic in mu; the
+    stability analysis of the pair with the smallest positive root finds its onset there, at
+    sqrt((K11 + K22)/2)."""
     from brakefe.analysis.stability import stability_analysis
-    from brakefe.rom.reductors.whole_brake import reference_model
+    from brakefe.fe.store import get_modes
+    from brakefe.rom.reductors.component_modes import reduce_components
 
-    model = reference_model(DISC).reduction.model
+    case = with_overrides(DISC, ["modal.disc_modes=12", "modal.pad_modes=10"])
+    model = reduce_components(case, {c: get_modes(case, c) for c in ("disc", "pad")}).model
     k0, k1 = model.stiffness(0.0), model.stiffness(1.0) - model.stiffness(0.0)
     best = None
-    for i in range(model.n - 1):
-        if k0[i, i] < (2 * np.pi * 100) ** 2:
-            continue  # rigid and near-rigid modes
-        j = [i, i + 1]
-        a0, a1 = (k0[j[0], j[0]] - k0[j[1], j[1]]) / 2, (k1[j[0], j[0]] - k1[j[1], j[1]]) / 2
-        roots = np.roots([a1 ** 2 + k1[j[0], j[1]] * k1[j[1], j[0]], 2 * a0 * a1, a0 ** 2])
-        real = [r.real for r in roots if abs(r.imag) < 1e-12 * abs(r) and r.real > 0]
-        if real and (best is None or min(real) < best[0]):
-            best = (min(real), j)
+    for i in range(model.n):
+        for j in range(i + 1, model.n):
+            if min(k0[i, i], k0[j, j]) < (2 * np.pi * 100) ** 2:
+                continue  # the pads' rigid-body coordinates
+            a0, a1 = (k0[i, i] - k0[j, j]) / 2, (k1[i, i] - k1[j, j]) / 2
+            roots = np.roots([a1 ** 2 + k1[i, j] * k1[j, i], 2 * a0 * a1 + k0[i, j] * k1[j, i] + k1[i, j] * k0[j, i],
+                              a0 ** 2 + k0[i, j] * k0[j, i]])
+            real = [r.real for r in roots if abs(r.imag) < 1e-12 * abs(r) and r.real > 0]
+            if real and (best is None or min(real) < best[0]):
+                best = (min(real), [i, j])
     assert best is not None and best[0] < 5.0
-    mu_star, j = best
-    pair = model.restricted(j)
+    mu_star, pair_index = best
+    pair = model.restricted(pair_index)
     result = stability_analysis(pair, np.linspace(0.0, 1.5 * mu_star, 61))
     onset = result.instabilities[0]
     assert onset.mu_cr == pytest.approx(mu_star, rel=1e-8)
