@@ -32,7 +32,10 @@ __all__ = [
     "CaseError",
     "BRAKE_KINDS",
     "KIND_ONLY_SECTIONS",
+    "KIND_ONLY_FIELDS",
     "kind_sections",
+    "read_by",
+    "check_read",
     "BrakeSettings",
     "DiscGeometry",
     "PadGeometry",
@@ -1065,6 +1068,39 @@ _SECTIONS: dict[str, type[_Section]] = {
 #: The sections only one kind of brake reads (``brake.kind``); the others are every kind's.
 KIND_ONLY_SECTIONS = {"drum": ("drum", "shoe", "lining", "drum_material", "shoe_material", "lining_material"),
                       "disc": ("disc", "pad", "disc_material", "pad_material", "friction_material", "caliper")}
+
+
+#: The fields of every kind's sections that only one kind of brake reads.
+KIND_ONLY_FIELDS = {
+    "drum": ("placement.shoe_angles_deg", "placement.axial_offset", "placement.arrangement",
+             "placement.cylinder_angle_deg", "mesh.drum_size", "mesh.shoe_size", "modal.drum_modes", "modal.shoe_modes",
+             "modal.residual_theta_order", "modal.residual_z_order", "contact.n_z", "supports.hydraulic_stiffness",
+             "supports.backing_plate_stiffness_z", "supports.backing_plate_stiffness_theta", "supports.anchor_stiffness",
+             "supports.adjuster_stiffness"),
+    "disc": ("mesh.disc_size", "mesh.pad_size", "modal.disc_modes", "modal.pad_modes", "contact.n_r"),
+}
+
+
+def read_by(kind: str, field: str) -> bool:
+    """Whether a ``kind`` of brake reads the case field ``section.key`` (a field of another kind's
+    own sections, or of another kind in a shared section, changes nothing of it)."""
+    section = field.partition(".")[0]
+    return not any(section in KIND_ONLY_SECTIONS[k] or field in KIND_ONLY_FIELDS[k]
+                   for k in KIND_ONLY_SECTIONS if k != kind)
+
+
+def check_read(case: "Case", field: str, what: str) -> None:
+    """Refuse a ``field`` the brake of ``case`` does not read, where a study would vary it
+    (``what``: the option, e.g. ``"--vary"``).
+
+    Raises
+    ------
+    CaseError
+        Naming the field and the kind of brake.
+    """
+    if not read_by(case.brake.kind, field):
+        raise CaseError(f"{what} {field}: a {case.brake.kind} brake does not read this field (brake.kind); "
+                        "varying it would change nothing")
 
 
 def kind_sections(kind: str) -> tuple[str, ...]:

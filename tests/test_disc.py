@@ -134,9 +134,12 @@ def test_pad_chamfers_take_their_strips_out_of_the_mesh_and_the_contact():
 
     chamfered = with_overrides(DISC, ["pad.chamfer_length=0.008", "pad.chamfer_angle_deg=30"])
     sk = to_skfem(mesh_component(chamfered, "pad"))
+    plain = pad_volumes(DISC)["lining"]
     for exact, meshed in ((pad_volumes(chamfered), mesh_volumes(sk)), (pad_areas(chamfered), mesh_areas(sk))):
         for name, value in exact.items():
-            assert meshed[name] == pytest.approx(value, rel=1e-4), name  # measured 1e-9 at 4 mm
+            assert meshed[name] == pytest.approx(value, rel=1e-6), name  # measured <= 4e-8 at 10 mm, 1e-9 at 4 mm
+    cut = plain - pad_volumes(chamfered)["lining"]  # the chamfers' own volume, 4 % of the lining's
+    assert plain - mesh_volumes(sk)["lining"] == pytest.approx(cut, rel=1e-4)
     p, length = chamfered.pad, 0.008
     half = math.radians(p.arc_deg) / 2
     area = quad(lambda r: 2 * r * (half - math.asin(length / r)), p.inner_radius, p.outer_radius,
@@ -152,6 +155,28 @@ def test_pad_chamfers_take_their_strips_out_of_the_mesh_and_the_contact():
                                    rtol=1e-12, atol=1e-12 * moment)
     plain = contact_grid(brake_assembly(DISC))
     assert g.n_elements < plain.n_elements  # the elements wholly in a chamfer left out
+    # element by element: area and first moment of its part in contact, by quad over its radii
+    n_r, n_theta = DISC.contact.n_r, DISC.contact.n_theta
+    r, t = np.linspace(p.inner_radius, p.outer_radius, n_r + 1), np.linspace(-half, half, n_theta + 1)
+    mine = g.interface == 0
+    for i in (0, 1, n_theta // 2):  # the end column (partly out), its neighbour, a middle one
+        for j in (0, n_r - 1):
+            def covered(rho, k=None):
+                edge = half - math.asin(length / rho)
+                t0, t1 = max(t[i], -edge), min(t[i + 1], edge)
+                if t1 <= t0:
+                    return 0.0
+                if k is None:
+                    return rho * (t1 - t0)
+                return rho * rho * (math.sin(t1) - math.sin(t0) if k == "x" else math.cos(t0) - math.cos(t1))
+            a, mx, my = (quad(lambda rho: covered(rho, k), r[j], r[j + 1], epsabs=0, epsrel=1e-12, limit=200)[0]
+                         for k in (None, "x", "y"))
+            if a == 0:
+                continue
+            found = mine & np.isclose(g.area, a, rtol=1e-9, atol=0)
+            found &= np.all(np.isclose(g.points[:, :2], [mx / a, my / a], rtol=1e-9, atol=1e-12), axis=1)
+            assert found.sum() == 1, (i, j)  # the element with this area and centroid
+
 
 
 def _field(assembly, meshes, motion):
@@ -220,16 +245,23 @@ def test_friction_drags_each_pad_with_the_disc(rotation, sign, pad):
 def test_pad_phase_is_their_motion_along_the_disc_axis():
     case, system = _system()
     assembly = system.assembly
-    part, _, direction = system.dof_map()
-    vectors = np.zeros((system.n_dofs, 2))
-    for i, (p, q) in enumerate(((1.0, 1.0), (1.0, -1.0))):  # both pads +z; pad1 +z and pad2 -z (a squeeze)
+    part, node, direction = system.dof_map()
+    vectors = np.zeros((system.n_dofs, 4))
+    # both pads +z; pad1 +z and pad2 -z (a squeeze); both rocking the same way along the arc (u_z = y
+    # in the brake frame: in phase, though the inboard pad's mesh is the outboard's turned over);
+    # rocking opposite ways
+    motions = [(1.0, 1.0, False), (1.0, -1.0, False), (1.0, 1.0, True), (1.0, -1.0, True)]
+    for i, (p, q, rocking) in enumerate(motions):
         for name, along in (("pad1", p), ("pad2", q)):
-            local = assembly.part(name).rotation.T @ [0.0, 0.0, along * DELTA]
-            for d in range(3):
-                vectors[(part == assembly.index(name)) & (direction == d), i] = local[d]
+            rotation = assembly.part(name).rotation
+            nodes = assembly.part(name).placed(system.meshes["pad"].nodes)
+            lift = along * DELTA * (nodes[:, 1] / 0.05 if rocking else np.ones(len(nodes)))
+            local = np.column_stack([0 * lift, 0 * lift, lift]) @ rotation  # brake -> own frame
+            mine = part == assembly.index(name)
+            vectors[mine, i] = local[node[mine], direction[mine]]
     phase, corr = phase_correlation(system.rotor_radial, system.stator_radial, system.grid, vectors)
-    assert phase.tolist() == [1, -1]
-    np.testing.assert_allclose(np.abs(corr), 1.0, rtol=1e-12)
+    assert phase.tolist() == [1, -1, 1, -1]
+    np.testing.assert_allclose(np.abs(corr), 1.0, rtol=1e-9)
 
 
 def test_two_mode_model_merges_where_the_discriminant_vanishes():
@@ -413,3 +445,30 @@ def test_a_ventilated_disc_brake_runs_end_to_end(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["case"]["disc"]["vane_count"] == 36 and summary["components"]["disc"]["n_nodes"] == mesh.n_nodes
     assert (out / "report.html").exists()
+
+
+@pytest.mark.slow
+def test_the_disc_brake_damped_and_its_robustness_study(tmp_path):
+    """The end-to-end test's disc brake with modal damping (zeta on the disc, the rotor component,
+    and on the pads) gives its damped report beside the undamped one (checked alike: the undamped
+    headline is the undamped run's), and ``brakefe uq`` over the abutments' stiffness and the pad's
+    modulus evaluates every sample (separate runs)."""
+    import json
+
+    from brakefe.cli import main
+
+    out = tmp_path / "damped"
+    assert main(["run", str(GEOMETRY / "disc_brake.toml"), *RUN, "--set", "damping.drum_modal_ratio=0.0005",
+                 "--set", "damping.shoe_modal_ratio=0.002", "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert "0.0005 disc, 0.002 pads" in summary["trust"]["model"]
+    plain = summary["without_damping"]["headline"]
+    assert plain["modes"] == [21, 22] and plain["mu_cr"] == pytest.approx(0.3423, abs=5e-4)  # the undamped run's
+    uq = tmp_path / "uq"
+    assert main(["uq", str(GEOMETRY / "disc_brake.toml"), *RUN, "--vary", "caliper.abutment_stiffness=uniform:1e7:4e7",
+                 "--vary", "friction_material.youngs_modulus_z=uniform:4e8:6e8", "--samples", "3", "--workers", "2",
+                 "--out", str(uq)]) == 0
+    result = json.loads((uq / "uq.json").read_text())
+    assert result["n_evaluated"] == 3 and result["n_failed"] == 0 and result["n_invalid"] == 0
+    rows = (uq / "samples.csv").read_text().splitlines()[1:]
+    assert len(rows) == 3 and all(r.endswith(",ok") for r in rows)

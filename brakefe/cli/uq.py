@@ -9,7 +9,7 @@ from pathlib import Path
 
 from brakefe.cli.arguments import (basis_line, case_arguments, exact_argument, interval, positive_float, positive_int,
                                    resolve_case)
-from brakefe.params import CaseError
+from brakefe.params import CaseError, check_read
 
 
 def _foreign(args: argparse.Namespace) -> int:
@@ -65,6 +65,8 @@ def main(args: argparse.Namespace) -> int:
     fields = [d.field for d in args.vary]
     if len(set(fields)) != len(fields):
         raise CaseError(f"--vary: each field once, got {fields}")
+    for field in fields:
+        check_read(case, field, "--vary")
     study = Study(case, tuple(args.vary), args.samples, args.seed, args.method, args.exact)
     return _run(args, lambda: run_study(study, args.out, workers=args.workers, scheduler=args.scheduler,
                                         resume=args.resume), lambda s: basis_line(s["study_basis"]))

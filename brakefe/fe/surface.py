@@ -109,7 +109,7 @@ def surface_interpolation(
     group
         Surface group name (e.g. ``friction_surface``).
     points
-        Points on that cylinder [m], shape (P, 3).
+        Points on that surface [m], shape (P, 3).
     tol
         Largest allowed distance [m] between a point and the located facet point, tangentially.
 

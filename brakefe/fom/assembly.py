@@ -169,13 +169,12 @@ class CylinderPatch:
 
     def local_grid(self) -> "PatchGrid":
         """The contact elements as a :class:`PatchGrid` in the part's frame: normal e_r (from
-        the lining to the drum outside it), across the sliding e_z, mapped in (theta, z)."""
+        the lining to the drum outside it), across the sliding e_z."""
         t, z, area, factor = self.elements()
         c, s = np.cos(t), np.sin(t)
         zero = np.zeros_like(t)
         return PatchGrid(np.column_stack([self.radius * c, self.radius * s, z]), area, factor,
-                         np.column_stack([c, s, zero]), np.column_stack([zero, zero, np.ones_like(t)]),
-                         np.column_stack([np.degrees(t), 1e3 * z]), ("theta [deg]", "z [mm]"), "normal")
+                         np.column_stack([c, s, zero]), np.column_stack([zero, zero, np.ones_like(t)]), "normal")
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,8 +193,6 @@ class PatchGrid:
         Unit normals from the lining toward the rotor, shape (P, 3).
     cross
         Unit vectors in the surface across the sliding direction, shape (P, 3).
-    map, map_labels
-        Coordinates of each element on a flat map of the patch (P, 2), and their labels.
     phase
         What the stators' phase compares: ``"normal"`` (their motion across the interface: the
         drum's shoes) or ``"axial"`` (along the brake axis: a disc's pads).
@@ -206,9 +203,16 @@ class PatchGrid:
     factor: np.ndarray
     normal: np.ndarray
     cross: np.ndarray
-    map: np.ndarray
-    map_labels: tuple[str, str]
     phase: str
+
+    def mirrored(self) -> "PatchGrid":
+        """The same elements in the order of their mirror images in the plane y = 0 (theta -> -theta
+        at each radius): on a flipped part, element k then lies where element k of an unflipped one
+        does, seen in the brake frame (the stators' phase compares them one by one)."""
+        theta = np.round(np.arctan2(self.points[:, 1], self.points[:, 0]), 12)
+        order = np.lexsort((np.round(np.hypot(self.points[:, 0], self.points[:, 1]), 12), -theta))
+        return PatchGrid(self.points[order], self.area[order], self.factor[order], self.normal[order],
+                         self.cross[order], self.phase)
 
 
 @dataclass(frozen=True)
@@ -242,7 +246,7 @@ class AnnulusPatch:
         and areas of the annular sectors exactly (with a chamfer, of their parts in contact, by
         Gauss quadrature in r between the radii where the chamfer's edge crosses an element's
         sides, exact to round-off; elements wholly in a chamfer left out), normal -e_z, across
-        the sliding e_r, mapped in (theta, r)."""
+        the sliding e_r."""
         r = np.linspace(self.inner_radius, self.outer_radius, self.n_r + 1)
         dt = self.arc / self.n_theta
         lo = -self.arc / 2 + dt * np.arange(self.n_theta)
@@ -256,11 +260,10 @@ class AnnulusPatch:
         keep = (area > 1e-12 * area.max()).ravel()
         area, mx, my = (a.ravel()[keep] for a in (area, mx, my))
         x, y = mx / area, my / area
-        tt, rr = np.arctan2(y, x), np.hypot(x, y)
+        tt = np.arctan2(y, x)
         c, s, zero = np.cos(tt), np.sin(tt), np.zeros(tt.size)
         return PatchGrid(np.column_stack([x, y, zero]), area, np.ones(tt.size),
-                         np.column_stack([zero, zero, -np.ones(tt.size)]), np.column_stack([c, s, zero]),
-                         np.column_stack([np.degrees(tt), 1e3 * rr]), ("theta [deg]", "r [mm]"), "axial")
+                         np.column_stack([zero, zero, -np.ones(tt.size)]), np.column_stack([c, s, zero]), "axial")
 
     def _chamfered(self, r: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> tuple[np.ndarray, ...]:
         """Area and first moments (x, y) of each element's part in contact, shape (n_theta, n_r):

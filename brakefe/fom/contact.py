@@ -61,9 +61,6 @@ class ContactGrid:
         +1, or -1 where the stators' phase is measured along the brake axis and the normal points
         down it (the outboard pad of a disc), shape (M,): the normal gap times it is the motion
         the stators' phase compares (:func:`phase_correlation`).
-    map, map_labels
-        Each element on a flat map of its patch (theta and z, or theta and r), shape (M, 2), and
-        the two coordinates' labels.
     """
 
     interface: np.ndarray
@@ -76,8 +73,6 @@ class ContactGrid:
     modulus: np.ndarray
     thickness: np.ndarray
     phase_sign: np.ndarray
-    map: np.ndarray
-    map_labels: tuple[str, str]
 
     @property
     def n_elements(self) -> int:
@@ -110,13 +105,15 @@ def contact_grid(assembly: Assembly) -> ContactGrid:
     modulus map, and thickness on every element; no element where a chamfer or a slot takes
     the lining out of contact: :meth:`~brakefe.fom.assembly.CylinderPatch.elements`), interface
     by interface: each patch's elements (:meth:`~brakefe.fom.assembly.CylinderPatch.local_grid`)
-    placed with their stator."""
+    placed with their stator, a flipped stator's in their mirror images' order
+    (:meth:`~brakefe.fom.assembly.PatchGrid.mirrored`: element k of every interface at one place
+    relative to its stator's centre line, seen in the brake frame)."""
     parts: dict[str, list] = {k: [] for k in ("interface", "points", "local", "normal", "cross", "area", "modulus",
-                                              "thickness", "sign", "map")}
-    labels = set()
+                                              "thickness", "sign")}
     for n, face in enumerate(assembly.interfaces):
         stator = assembly.part(face.stator)
         g = face.surface.local_grid()
+        g = g.mirrored() if stator.flip else g
         normal = g.normal @ stator.rotation.T
         parts["interface"].append(np.full(g.area.size, n))
         parts["points"].append(stator.placed(g.points))
@@ -127,17 +124,12 @@ def contact_grid(assembly: Assembly) -> ContactGrid:
         parts["modulus"].append(face.modulus * g.factor)
         parts["thickness"].append(np.full(g.area.size, face.thickness))
         parts["sign"].append(np.sign(normal[:, 2]) if g.phase == "axial" else np.ones(g.area.size))
-        parts["map"].append(g.map)
-        labels.add(g.map_labels)
-    if len(labels) != 1:
-        raise ValueError(f"contact interfaces of different kinds ({sorted(labels)}): one kind per brake is supported")
     points = np.concatenate(parts["points"])
     theta = np.arctan2(points[:, 1], points[:, 0])
     slip = np.column_stack([-np.sin(theta), np.cos(theta), np.zeros_like(theta)])
     return ContactGrid(np.concatenate(parts["interface"]), points, np.concatenate(parts["local"]),
                        np.concatenate(parts["normal"]), slip, np.concatenate(parts["cross"]),
-                       *(np.concatenate(parts[k]) for k in ("area", "modulus", "thickness", "sign", "map")),
-                       map_labels=labels.pop())
+                       *(np.concatenate(parts[k]) for k in ("area", "modulus", "thickness", "sign")))
 
 
 def phase_correlation(rotor_radial, stator_radial, grid: ContactGrid, vectors: np.ndarray,
@@ -152,8 +144,9 @@ def phase_correlation(rotor_radial, stator_radial, grid: ContactGrid, vectors: n
         Displacement of the rotor surface and of the lining face across the interface (outward
         positive) at the contact centroids per coordinate, (M, N) dense or sparse.
     grid
-        The contact grid: its interface index of each centroid (both interfaces have the same
-        centroids in their stators' frames) and its phase signs.
+        The contact grid: its interface index of each centroid (element k of both interfaces at
+        one place relative to its stator's centre line, seen in the brake frame:
+        :func:`contact_grid`) and its phase signs.
     vectors
         Coordinate vectors (N, n), real or complex.
     threshold

@@ -31,7 +31,8 @@ __all__ = ["disc_brake", "pad_surface", "disc_interface"]
 
 
 def pad_surface(case: Case) -> AnnulusPatch:
-    """The contact grid of one pad's friction face, in the pad's frame, without its chamfers."""
+    """The contact grid of one pad's friction face (its chamfers' strips out of contact), in the
+    pad's frame."""
     p = case.pad
     return AnnulusPatch(p.inner_radius, p.outer_radius, math.radians(p.arc_deg), case.contact.n_r,
                         case.contact.n_theta, p.chamfer_length)

@@ -258,16 +258,20 @@ STATE_WORDS = {"decays": "decays", "limit_cycle": "limit cycle",
                "grows": "still growing at the end"}
 
 
-def _side_by_side(angle: np.ndarray, interface: np.ndarray) -> np.ndarray:
-    """Angles [deg] of contact elements with each interface moved clear of the ones before it
-    (a disc's two pads sit at one angle): a gap of 10 deg between them."""
-    out, right = np.array(angle, dtype=float), None
+def _side_by_side(theta: np.ndarray, interface: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Angles [deg] of contact elements, each interface's unwrapped about its mean direction (a
+    shoe at 180 deg is not cut in two) and moved clear of the ones before it by 10 deg where they
+    overlap (a disc's two pads sit at one angle); and whether any was moved."""
+    out, right, moved = np.degrees(theta), None, False
     for f in np.unique(interface):
         mine = interface == f
+        centre = np.angle(np.exp(1j * theta[mine]).sum())
+        out[mine] = np.degrees(centre + np.angle(np.exp(1j * (theta[mine] - centre))))
         if right is not None and out[mine].min() < right:
             out[mine] += right + 10.0 - out[mine].min()
+            moved = True
         right = out[mine].max() if right is None else max(right, out[mine].max())
-    return out
+    return out, moved
 
 
 def plot_transient(summary: "TransientSummary", grid: "ContactGrid", path: str | os.PathLike[str]) -> Path:
@@ -300,13 +304,13 @@ def plot_transient(summary: "TransientSummary", grid: "ContactGrid", path: str |
     ax2.set_xlabel("frequency [Hz]")
     ax2.set_ylabel("opening amplitude [m]")
     ax2.set_title(f"spectrum over the last quarter: dominant {summary.dominant_frequency_hz:.0f} Hz")
-    angle = _side_by_side(np.degrees(grid.theta), grid.interface)
-    art = ax3.scatter(angle, grid.map[:, 1], c=summary.open_fraction, s=6, marker="s",
-                      cmap="viridis", vmin=0.0, vmax=max(float(summary.open_fraction.max()), 1e-3))
+    angle, moved = _side_by_side(grid.theta, grid.interface)
+    axial = np.abs(grid.normal[:, 2]).max() > 0.5  # a disc's pads: the elements by radius, else along the axis
+    art = ax3.scatter(angle, 1e3 * (grid.radius if axial else grid.points[:, 2]), c=summary.open_fraction, s=6,
+                      marker="s", cmap="viridis", vmin=0.0, vmax=max(float(summary.open_fraction.max()), 1e-3))
     fig.colorbar(art, ax=ax3, label="fraction of time open")
-    ax3.set_xlabel("angle about the brake axis [deg]" + (" (interfaces side by side)"
-                                                         if np.any(angle != np.degrees(grid.theta)) else ""))
-    ax3.set_ylabel(grid.map_labels[1])
+    ax3.set_xlabel("angle about the brake axis [deg]" + (" (interfaces side by side)" if moved else ""))
+    ax3.set_ylabel("radius [mm]" if axial else "axial position [mm]")
     ax3.set_title("contact elements open over the last quarter")
     for ax in (ax1, ax2, ax3):
         ax.grid(True, alpha=0.3)

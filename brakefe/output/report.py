@@ -16,7 +16,7 @@ from pathlib import Path
 from brakefe.analysis.matching import closest, record_phase
 from brakefe.atomic import atomic_write_text
 from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
-from brakefe.params import kind_sections
+from brakefe.params import kind_sections, read_by
 from brakefe.wording import phase_words, stators
 
 __all__ = ["write_report", "write_transient_report"]
@@ -66,7 +66,6 @@ def _missing(pairs: list | None, text: str) -> list[str]:
                      f"{x['frequency_hz']:.1f}"] for x in pairs])]
 
 
-#: Shoe phase names, in words.
 def _checks_text(row: dict, trust: dict) -> str:
     """The convergence status of a row in words, with the checks' numbers."""
     c = row["checks"]
@@ -296,9 +295,10 @@ def _glance(summary: dict, out: Path) -> list[str]:
     from brakefe.params import Case
 
     case, rows, assumed = summary["case"], [], 0
-    for section in (s for s in kind_sections(brake_kind(summary)) if s in case):
+    kind = brake_kind(summary)
+    for section in (s for s in kind_sections(kind) if s in case):
         for f in dataclasses.fields(getattr(Case(), section)):
-            assumed += "ASSUMED" in f.metadata.get("doc", "")
+            assumed += "ASSUMED" in f.metadata.get("doc", "") and read_by(kind, f"{section}.{f.name}")
     damped = summary.get("without_damping") is not None
     key_inputs = DISC_KEY_INPUTS if brake_kind(summary) == "disc" else KEY_INPUTS
     for name in key_inputs + (tuple(f"damping.{k}" for k in case["damping"]) if damped else ()):
@@ -467,10 +467,11 @@ def write_report(summary: dict, out: Path) -> Path:
         "&amp; Bajaj (2006).</p>",
         "<h2>The whole case</h2>",
     ]
-    for section in kind_sections(brake_kind(summary)):  # the sections this kind of brake reads
+    kind = brake_kind(summary)
+    for section in kind_sections(kind):  # the sections and fields this kind of brake reads
         values = summary["case"].get(section, {})
         parts.append(f"<h3>[{html.escape(section)}]</h3>")
-        parts.append(_table(["key", "value"], [[k, v] for k, v in values.items()]))
+        parts.append(_table(["key", "value"], [[k, v] for k, v in values.items() if read_by(kind, f"{section}.{k}")]))
     parts.append("</body></html>")
     path = out / "report.html"
     atomic_write_text(path, "\n".join(parts))

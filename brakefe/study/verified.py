@@ -38,7 +38,7 @@ from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, write
 from brakefe.fom.contact import contact_grid
 from brakefe.fom.brake import brake_assembly
 from brakefe.fom.system import full_order_system
-from brakefe.params import Case, CaseError, field_value, with_overrides
+from brakefe.params import Case, CaseError, check_read, field_value, with_overrides
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.reductors.parametric import (
     MATERIAL_FIELDS,
@@ -98,6 +98,8 @@ def sweep_parameter(case: Case, param: str, values: np.ndarray) -> str:
         except KeyError as exc:
             raise CaseError(f"--param {exc.args[0]}; or a material field of the whole brake: "
                             f"{', '.join(MATERIAL_FIELDS)}") from None
+    if name != "mu":
+        check_read(case, field_of(param), "--param")
     if name == "k" and values.min() <= 0:
         raise CaseError("--values: lining stiffness scale k must be > 0")
     if name in ("mu", "k_h", "k_bz", "k_bt") and values.min() < 0:

@@ -88,7 +88,8 @@ def reduce_components(case: Case, modes: dict[str, ComponentModes], grid: Contac
     omega2 = np.concatenate([modes[p.component].omega2 for p in parts])
     labels = [(p.name, i + 1) for p in parts for i in range(modes[p.component].n_modes)]
     terms = (Term("modal", np.diag(omega2)), *lining_terms(a1, b1), *support_terms(supports))
-    damped = np.array([parts[i].component == rotor_component(assembly) for i in own])
+    rotor = rotor_component(assembly)
+    damped = np.array([parts[i].component == rotor for i in own])
     damping = damping_terms(case, DampingBasis.of_component_modes(omega2, damped, gaps, grid.area))
     model = ReducedModel(AffineOperator(terms), tuple(labels), case_values(case),
                          damping=AffineOperator(damping) if damping else None)
