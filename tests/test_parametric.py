@@ -93,6 +93,18 @@ def test_the_parametric_model_at_the_nominal_case_is_the_nominal_model(stage):
     assert d["instabilities"] and d["max_mu_cr_relative_difference"] < 1e-7
 
 
+def _merged_classes(result, mu: float, modes: tuple[int, int]) -> tuple[frozenset, ...]:
+    """The modes of a pair, each as the set of modes it has merged with below ``mu`` (transitively)."""
+    classes = {m: {m} for i in result.instabilities for m in i.modes}
+    for i in sorted(result.instabilities, key=lambda i: i.mu_cr):
+        if i.mu_cr >= mu:
+            break
+        joined = classes[i.modes[0]] | classes[i.modes[1]]
+        for m in joined:
+            classes[m] = joined
+    return tuple(sorted((frozenset(classes.get(m, {m})) for m in modes), key=min))
+
+
 @pytest.mark.slow
 def test_exact_points_equal_separate_runs(stage, whole_brake_cache):
     """--exact (the coupled modes re-solved on the affine system) is a separate run: a new
@@ -104,7 +116,10 @@ def test_exact_points_equal_separate_runs(stage, whole_brake_cache):
         a, b = (stability_analysis(m, MU) for m in (exact.models[0], separate))
         assert len(a.instabilities) == len(b.instabilities) >= 2
         for x, y in zip(a.instabilities, b.instabilities):
-            assert x.modes == y.modes
+            # a mode's number after it has merged with another and split again is either's: modes
+            # of a pair merged at a lower mu are one (measured: 33/34 merge at 0.013, and the pair at
+            # 0.259 is 31/33 in one solve, 31/34 in the other, single-threaded BLAS)
+            assert _merged_classes(a, x.mu_cr, x.modes) == _merged_classes(b, y.mu_cr, y.modes)
             # two solves of the same eigenproblem, equal to the coupled modes' accuracy (REFERENCE_TOL:
             # omega^2 to ~2.4e-9, brakefe.rom.coupled_modes), not to round-off: measured 8.6e-11
             # (lining) and 0 (a spring) with threaded BLAS, 1.07e-9 single-threaded
