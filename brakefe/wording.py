@@ -4,12 +4,12 @@ it: a drum's shoes across the interface, a disc's pads along the disc axis)."""
 
 from __future__ import annotations
 
-__all__ = ["ROTOR", "STATORS", "PHASE_WORDS", "stators", "phase_words"]
+__all__ = ["ROTOR", "STATORS", "PHASE_WORDS", "stator", "stators", "phase_words"]
 
 #: The rotor of each kind.
 ROTOR = {"drum": "drum", "disc": "disc"}
-#: Its stators, in the plural.
-STATORS = {"drum": "shoes", "disc": "pads"}
+#: Its stators, singular and plural.
+STATORS = {"drum": ("shoe", "shoes"), "disc": ("pad", "pads")}
 #: The stators' phases in words.
 PHASE_WORDS = {
     "drum": {"in-phase": "in phase (both shoes move outward together)",
@@ -21,9 +21,14 @@ PHASE_WORDS = {
 }
 
 
+def stator(kind: str) -> str:
+    """A stator of a ``kind`` of brake (``"shoe"``, ``"pad"``)."""
+    return STATORS[kind][0]
+
+
 def stators(kind: str) -> str:
     """The stators of a ``kind`` of brake (``"shoes"``, ``"pads"``)."""
-    return STATORS[kind]
+    return STATORS[kind][1]
 
 
 def phase_words(kind: str, phase: str) -> str:

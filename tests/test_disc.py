@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from brakefe.fe.disc_builders import disc_areas, disc_volumes, pad_areas, pad_centroid, pad_volumes
+from brakefe.fe.measure import disc_areas, disc_volumes, pad_areas, pad_centroid, pad_volumes
 from brakefe.fe.measure import mesh_areas, mesh_volumes
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.skfem_adapter import to_skfem

@@ -14,7 +14,7 @@ from typing import Iterator
 import numpy as np
 
 from brakefe.fe.gmsh_io import (
-    _add_physical, _extract, _on_cylinder, _set_mesh_options, _surface_points, _surfaces_where, gmsh_session,
+    _add_physical, _extract, _on_cylinder, _sector, _set_mesh_options, _surface_points, _surfaces_where, gmsh_session,
 )
 from brakefe.atomic import atomic_path
 from brakefe.fe.elements import boundary_faces
@@ -233,18 +233,6 @@ def _bolt_hole_centres(drum: DrumGeometry) -> list[tuple[float, float]]:
         )
         for i in range(n)
     ]
-
-
-def _sector(occ: object, r0: float, r1: float, z0: float, width: float, arc_deg: float) -> list:
-    """Annular sector r0..r1, z0..z0+width, centred on +x, as OCC volume dim-tags."""
-    arc = math.radians(arc_deg)
-    add = occ.addCylinder  # type: ignore[attr-defined]
-    body = occ.cut(  # type: ignore[attr-defined]
-        [(3, add(0, 0, z0, 0, 0, width, r1, angle=arc))],
-        [(3, add(0, 0, z0, 0, 0, width, r0, angle=arc))],
-    )[0]
-    occ.rotate(body, 0, 0, 0, 0, 0, 1, -arc / 2)  # type: ignore[attr-defined]
-    return body
 
 
 def build_shoe_mesh(shoe: ShoeGeometry, lining: LiningGeometry, size: float) -> ComponentMesh:

@@ -15,8 +15,9 @@ from typing import TYPE_CHECKING, Any, Callable
 
 import numpy as np
 
-from brakefe.fe.measure import drum_areas, drum_volumes, shoe_areas, shoe_volumes
-from brakefe.fe.node_sets import shoe_node_sets
+from brakefe.fe.measure import (disc_areas, disc_volumes, drum_areas, drum_volumes, pad_areas, pad_volumes,
+                                shoe_areas, shoe_volumes)
+from brakefe.fe.node_sets import pad_node_sets, shoe_node_sets
 from brakefe.params import Case, CaseError, as_dict, field_value
 
 if TYPE_CHECKING:
@@ -151,21 +152,6 @@ def _build_pad(case: Case) -> "ComponentMesh":
     return build_pad_mesh(case.pad, case.mesh.pad_size)
 
 
-def _pad_node_sets(case: Case, nodes: np.ndarray) -> dict:
-    from brakefe.fe.disc_builders import pad_node_sets
-
-    return pad_node_sets(case, nodes)
-
-
-def _measure(name: str) -> Callable[[Case], dict]:
-    """The disc builders' exact measure ``name`` (imported when asked: gmsh-free callers)."""
-    def measure(case: Case) -> dict:
-        from brakefe.fe import disc_builders
-
-        return getattr(disc_builders, name)(case)
-    return measure
-
-
 def _no_footprints(case: Case, band_centre: float) -> tuple:
     return ()
 
@@ -187,11 +173,11 @@ COMPONENTS: dict[str, Component] = {c.name: c for c in (
               shoe_volumes, shoe_areas, lambda case, band_centre: ((0.0, 0.0),), shoe_node_sets, ("shoe", "lining")),
     Component("disc", ("disc", "disc_material"), {"disc": "disc_material"}, "clamp", "mesh.disc_size",
               "modal.disc_modes", ("disc.thickness", "disc.hat_wall", "disc.hat_top_thickness"), _build_disc,
-              _measure("disc_volumes"), _measure("disc_areas"), _no_footprints, lambda case, nodes: {}),
+              disc_volumes, disc_areas, _no_footprints, lambda case, nodes: {}),
     Component("pad", ("pad", "pad_material", "friction_material"),
               {"steel": "pad_material", "lining": "friction_material"}, None, "mesh.pad_size", "modal.pad_modes",
-              ("pad.thickness", "pad.backing_thickness"), _build_pad, _measure("pad_volumes"),
-              _measure("pad_areas"), _no_footprints, _pad_node_sets),
+              ("pad.thickness", "pad.backing_thickness"), _build_pad, pad_volumes, pad_areas, _no_footprints,
+              pad_node_sets),
 )}
 
 #: The components of each kind of brake (``brake.kind``), rotor first.

@@ -1,6 +1,6 @@
 """Parametric geometry of a disc brake's disc and pads (``brake.kind = "disc"``), meshed with gmsh
-into second-order tetrahedra with their physical groups, and the exact measures and node sets of
-the shapes built.
+into second-order tetrahedra with their physical groups (their exact measures:
+:mod:`brakefe.fe.measure`; the pad's node sets: :func:`brakefe.fe.node_sets.pad_node_sets`).
 
 Frames (both about the brake axis z):
 
@@ -12,7 +12,7 @@ shapes (the bolt pattern has a hole at ``bolt_hole_phase_deg``; the pads are cen
   outside the hat) and ``friction_inboard`` (z = -t/2);
 * a pad: its friction face on z = 0 with the pad above it (z > 0), centred on +x; volumes
   ``steel`` (the backing plate) and ``lining`` (the friction material), surface
-  ``friction_surface`` (the friction face). Node sets (:func:`pad_node_sets`): ``piston`` (the
+  ``friction_surface`` (the friction face). Node sets (:func:`brakefe.fe.node_sets.pad_node_sets`): ``piston`` (the
   back of the backing plate within ``pad.piston_radius`` of the friction face's centroid, where
   the piston or the caliper's fingers push) and ``ear_minus`` / ``ear_plus`` (the backing plate's
   end faces at -/+ ``backing_arc_deg / 2``, on the abutments).
@@ -26,11 +26,11 @@ import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.fe.elements import boundary_faces, element
-from brakefe.fe.gmsh_io import _add_physical, _extract, _on_cylinder, _set_mesh_options, _surfaces_where, gmsh_session
-from brakefe.params import Case, DiscGeometry, PadGeometry
+from brakefe.fe.gmsh_io import (_add_physical, _extract, _on_cylinder, _sector, _set_mesh_options, _surfaces_where,
+                                gmsh_session)
+from brakefe.params import DiscGeometry, PadGeometry
 
-__all__ = ["build_disc_mesh", "build_pad_mesh", "disc_solid", "pad_solids", "mirror_copy", "disc_volumes", "disc_areas", "pad_volumes", "pad_areas",
-           "pad_node_sets", "pad_centroid"]
+__all__ = ["build_disc_mesh", "build_pad_mesh", "disc_solid", "pad_solids", "mirror_copy", "bolt_hole_centres"]
 
 
 def _faces_on_plane(gmsh: object, z: float, r_max: float) -> list[int]:
@@ -158,15 +158,6 @@ def build_disc_mesh(disc: DiscGeometry, size: float) -> ComponentMesh:
         return _mirrored_mesh(gmsh, size, "disc")
 
 
-def _sector(occ: object, r0: float, r1: float, z0: float, height: float, arc: float) -> list:
-    """Annular sector r0..r1, z0..z0+height, |theta| <= arc/2 [rad], as OCC volume dim-tags."""
-    add = occ.addCylinder  # type: ignore[attr-defined]
-    body = occ.cut([(3, add(0, 0, z0, 0, 0, height, r1, angle=arc))],  # type: ignore[attr-defined]
-                   [(3, add(0, 0, z0, 0, 0, height, r0, angle=arc))])[0]
-    occ.rotate(body, 0, 0, 0, 0, 0, 1, -arc / 2)  # type: ignore[attr-defined]
-    return body
-
-
 def _chamfer_prism(occ: object, pad: PadGeometry, end: float) -> list:
     """The prism a chamfer cuts from the friction material at its end ``end`` (+-1): in the plane
     across the end's radial edge, the triangle from the face at ``chamfer_length`` inside the edge
@@ -194,11 +185,11 @@ def _chamfer_prism(occ: object, pad: PadGeometry, end: float) -> list:
 def pad_solids(occ: object, pad: PadGeometry) -> tuple[list, list]:
     """The pad's backing plate and friction material (less its chamfers) as OCC volume dim-tags,
     not yet fragmented."""
-    friction = _sector(occ, pad.inner_radius, pad.outer_radius, 0.0, pad.thickness, math.radians(pad.arc_deg))
+    friction = _sector(occ, pad.inner_radius, pad.outer_radius, 0.0, pad.thickness, pad.arc_deg)
     if pad.chamfer_length > 0:
         friction = occ.cut(friction, [d for end in (-1.0, 1.0) for d in _chamfer_prism(occ, pad, end)])[0]  # type: ignore[attr-defined]
     backing = _sector(occ, pad.inner_radius, pad.outer_radius, pad.thickness, pad.backing_thickness,
-                      math.radians(pad.backing_arc_deg))
+                      pad.backing_arc_deg)
     return backing, friction
 
 
@@ -218,89 +209,3 @@ def build_pad_mesh(pad: PadGeometry, size: float) -> ComponentMesh:
         _add_physical(gmsh, 3, lining, "lining", "pad")
         _add_physical(gmsh, 2, face, "friction_surface", "pad")
         return _mirrored_mesh(gmsh, size, "pad")
-
-
-def disc_volumes(case: Case) -> dict[str, float]:
-    """Exact volume [m^3] of the disc (plate + hat wall + hat top - bore - bolt holes)."""
-    d = case.disc
-    ri = d.hat_inner_radius
-    plate = math.pi * (d.outer_radius ** 2 - ri ** 2) * d.thickness
-    if d.vane_count:  # two cheeks and the vanes: each the strip |y| <= w/2, x > 0 between the radii
-        def strip(r: float) -> float:
-            return d.vane_width / 2 * math.sqrt(r * r - d.vane_width ** 2 / 4) + r * r * math.asin(d.vane_width / (2 * r))
-
-        plate = math.pi * (d.outer_radius ** 2 - ri ** 2) * (d.thickness - d.vent_height) \
-            + d.vane_count * d.vent_height * (strip(d.outer_radius) - strip(ri))
-    wall = math.pi * (d.hat_radius ** 2 - ri ** 2) * d.hat_height
-    top = math.pi * (ri ** 2 - d.bore_radius ** 2 - d.bolt_hole_count * (d.bolt_hole_diameter / 2) ** 2) \
-        * d.hat_top_thickness
-    return {"disc": plate + wall + top}
-
-
-def disc_areas(case: Case) -> dict[str, float]:
-    """Exact areas [m^2] of the disc's clamp and friction faces."""
-    d = case.disc
-    return {"clamp": d.bolt_hole_count * math.pi * d.bolt_hole_diameter * d.hat_top_thickness,
-            "friction_outboard": math.pi * (d.outer_radius ** 2 - d.hat_radius ** 2),
-            "friction_inboard": math.pi * (d.outer_radius ** 2 - d.hat_inner_radius ** 2)}
-
-
-def _sector_area(pad: PadGeometry, arc_deg: float) -> float:
-    return 0.5 * math.radians(arc_deg) * (pad.outer_radius ** 2 - pad.inner_radius ** 2)
-
-
-def _chamfer_measures(pad: PadGeometry) -> tuple[float, float]:
-    """The area [m^2] of the face strip one chamfer takes out of contact, {d < L}, and the volume
-    [m^3] it cuts, the integral of h (1 - d / L) over the strip (d the distance from the end's
-    radial edge, L the chamfer's width, h its depth), in closed form over the radii:
-    int r asin(L/r) dr = r^2/2 asin(L/r) + L/2 sqrt(r^2 - L^2), and the strip's height integral
-    int r (asin(L/r) - r/L + sqrt(r^2 - L^2)/L) dr."""
-    length = pad.chamfer_length
-    if length == 0:
-        return 0.0, 0.0
-    depth = length * math.tan(math.radians(pad.chamfer_angle_deg))
-
-    def strip(r: float) -> float:
-        return r * r / 2 * math.asin(length / r) + length / 2 * math.sqrt(r * r - length * length)
-
-    def wedge(r: float) -> float:
-        return strip(r) - r ** 3 / (3 * length) + (r * r - length * length) ** 1.5 / (3 * length)
-
-    r0, r1 = pad.inner_radius, pad.outer_radius
-    return strip(r1) - strip(r0), depth * (wedge(r1) - wedge(r0))
-
-
-def pad_volumes(case: Case) -> dict[str, float]:
-    """Exact volumes [m^3] of a pad's backing plate (``steel``) and friction material (``lining``,
-    less its chamfers)."""
-    p = case.pad
-    return {"steel": _sector_area(p, p.backing_arc_deg) * p.backing_thickness,
-            "lining": _sector_area(p, p.arc_deg) * p.thickness - 2 * _chamfer_measures(p)[1]}
-
-
-def pad_areas(case: Case) -> dict[str, float]:
-    """Exact area [m^2] of a pad's friction face (less the strips its chamfers take)."""
-    return {"friction_surface": _sector_area(case.pad, case.pad.arc_deg) - 2 * _chamfer_measures(case.pad)[0]}
-
-
-def pad_centroid(pad: PadGeometry) -> float:
-    """Radius [m] of the friction face's centroid (on +x): 2/3 (r1^3 - r0^3) / (r1^2 - r0^2)
-    sin(a/2) / (a/2) for the sector of angle a."""
-    half = math.radians(pad.arc_deg) / 2
-    r0, r1 = pad.inner_radius, pad.outer_radius
-    return 2 / 3 * (r1 ** 3 - r0 ** 3) / (r1 ** 2 - r0 ** 2) * math.sin(half) / half
-
-
-def pad_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
-    """A pad's named node sets (module docstring; indices into ``nodes``, the pad's own frame)."""
-    p = case.pad
-    r, t = np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
-    back = np.abs(nodes[:, 2] - (p.thickness + p.backing_thickness)) < 1e-9
-    out = {"piston": np.flatnonzero(back & (np.hypot(nodes[:, 0] - pad_centroid(p), nodes[:, 1]) <= p.piston_radius))}
-    in_backing = (nodes[:, 2] >= p.thickness - 1e-9) & (r >= p.inner_radius - 1e-9) & (r <= p.outer_radius + 1e-9)
-    for name, end in (("ear_minus", -1), ("ear_plus", 1)):
-        out[name] = np.flatnonzero(in_backing & (np.abs(t - end * math.radians(p.backing_arc_deg) / 2) < 1e-7))
-    for name, found in out.items():
-        if found.size < 3:
-            raise MeshError(f"pad mesh: node set {name!r} has {found.size} nodes")
-    return out

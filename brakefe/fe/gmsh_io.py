@@ -4,6 +4,7 @@ files (``.msh`` gmsh 4.1 with physical groups, ``.vtu``). The only module that t
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import signal
 import threading
@@ -98,6 +99,18 @@ def _on_cylinder(
         and np.all(z > z_range[0] - tol)
         and np.all(z < z_range[1] + tol)
     )
+
+
+def _sector(occ: object, r0: float, r1: float, z0: float, width: float, arc_deg: float) -> list:
+    """Annular sector r0..r1, z0..z0+width, centred on +x, as OCC volume dim-tags."""
+    arc = math.radians(arc_deg)
+    add = occ.addCylinder  # type: ignore[attr-defined]
+    body = occ.cut(  # type: ignore[attr-defined]
+        [(3, add(0, 0, z0, 0, 0, width, r1, angle=arc))],
+        [(3, add(0, 0, z0, 0, 0, width, r0, angle=arc))],
+    )[0]
+    occ.rotate(body, 0, 0, 0, 0, 0, 1, -arc / 2)  # type: ignore[attr-defined]
+    return body
 
 
 def _surfaces_where(gmsh: object, predicate: object) -> list[int]:

@@ -15,11 +15,18 @@ from brakefe.params import Case
 if TYPE_CHECKING:
     import skfem
 
+    from brakefe.params import PadGeometry
+
 __all__ = [
     "drum_volumes",
     "shoe_volumes",
     "drum_areas",
     "shoe_areas",
+    "disc_volumes",
+    "disc_areas",
+    "pad_volumes",
+    "pad_areas",
+    "pad_centroid",
     "mesh_volumes",
     "mesh_areas",
     "min_jacobian",
@@ -70,6 +77,78 @@ def shoe_areas(case: Case) -> dict[str, float]:
     """Exact area [m^2] of the lining's friction face (on r = r_d)."""
     lin = case.lining
     return {"friction_surface": math.radians(lin.arc_deg) * case.drum.inner_radius * lin.width}
+
+
+def disc_volumes(case: Case) -> dict[str, float]:
+    """Exact volume [m^3] of the disc (plate + hat wall + hat top - bore - bolt holes)."""
+    d = case.disc
+    ri = d.hat_inner_radius
+    plate = math.pi * (d.outer_radius ** 2 - ri ** 2) * d.thickness
+    if d.vane_count:  # two cheeks and the vanes: each the strip |y| <= w/2, x > 0 between the radii
+        def strip(r: float) -> float:
+            return d.vane_width / 2 * math.sqrt(r * r - d.vane_width ** 2 / 4) + r * r * math.asin(d.vane_width / (2 * r))
+
+        plate = math.pi * (d.outer_radius ** 2 - ri ** 2) * (d.thickness - d.vent_height) \
+            + d.vane_count * d.vent_height * (strip(d.outer_radius) - strip(ri))
+    wall = math.pi * (d.hat_radius ** 2 - ri ** 2) * d.hat_height
+    top = math.pi * (ri ** 2 - d.bore_radius ** 2 - d.bolt_hole_count * (d.bolt_hole_diameter / 2) ** 2) \
+        * d.hat_top_thickness
+    return {"disc": plate + wall + top}
+
+
+def disc_areas(case: Case) -> dict[str, float]:
+    """Exact areas [m^2] of the disc's clamp and friction faces."""
+    d = case.disc
+    return {"clamp": d.bolt_hole_count * math.pi * d.bolt_hole_diameter * d.hat_top_thickness,
+            "friction_outboard": math.pi * (d.outer_radius ** 2 - d.hat_radius ** 2),
+            "friction_inboard": math.pi * (d.outer_radius ** 2 - d.hat_inner_radius ** 2)}
+
+
+def _sector_area(pad: "PadGeometry", arc_deg: float) -> float:
+    return 0.5 * math.radians(arc_deg) * (pad.outer_radius ** 2 - pad.inner_radius ** 2)
+
+
+def _chamfer_measures(pad: "PadGeometry") -> tuple[float, float]:
+    """The area [m^2] of the face strip one chamfer takes out of contact, {d < L}, and the volume
+    [m^3] it cuts, the integral of h (1 - d / L) over the strip (d the distance from the end's
+    radial edge, L the chamfer's width, h its depth), in closed form over the radii:
+    int r asin(L/r) dr = r^2/2 asin(L/r) + L/2 sqrt(r^2 - L^2), and the strip's height integral
+    int r (asin(L/r) - r/L + sqrt(r^2 - L^2)/L) dr."""
+    length = pad.chamfer_length
+    if length == 0:
+        return 0.0, 0.0
+    depth = length * math.tan(math.radians(pad.chamfer_angle_deg))
+
+    def strip(r: float) -> float:
+        return r * r / 2 * math.asin(length / r) + length / 2 * math.sqrt(r * r - length * length)
+
+    def wedge(r: float) -> float:
+        return strip(r) - r ** 3 / (3 * length) + (r * r - length * length) ** 1.5 / (3 * length)
+
+    r0, r1 = pad.inner_radius, pad.outer_radius
+    return strip(r1) - strip(r0), depth * (wedge(r1) - wedge(r0))
+
+
+def pad_volumes(case: Case) -> dict[str, float]:
+    """Exact volumes [m^3] of a pad's backing plate (``steel``) and friction material (``lining``,
+    less its chamfers)."""
+    p = case.pad
+    return {"steel": _sector_area(p, p.backing_arc_deg) * p.backing_thickness,
+            "lining": _sector_area(p, p.arc_deg) * p.thickness - 2 * _chamfer_measures(p)[1]}
+
+
+def pad_areas(case: Case) -> dict[str, float]:
+    """Exact area [m^2] of a pad's friction face (less the strips its chamfers take)."""
+    return {"friction_surface": _sector_area(case.pad, case.pad.arc_deg) - 2 * _chamfer_measures(case.pad)[0]}
+
+
+def pad_centroid(pad: "PadGeometry") -> float:
+    """Radius [m] of the friction face's centroid (on +x): 2/3 (r1^3 - r0^3) / (r1^2 - r0^2)
+    sin(a/2) / (a/2) for the sector of angle a."""
+    half = math.radians(pad.arc_deg) / 2
+    r0, r1 = pad.inner_radius, pad.outer_radius
+    return 2 / 3 * (r1 ** 3 - r0 ** 3) / (r1 ** 2 - r0 ** 2) * math.sin(half) / half
+
 
 
 def _one(w: object) -> np.ndarray:

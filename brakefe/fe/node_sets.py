@@ -12,18 +12,24 @@ built shape, found here by geometry. The shoe's (paper, section 2, Eq. 9; ASSUME
   +gamma_s/2, where the hydraulic cylinders push (a face moves as the mean of its nodes);
 * ``backing_pad_1..3``: the rib's inner edge within 3 degrees of the shoe angles -gamma_s/3, 0,
   +gamma_s/3, where the shoe rests on the backing plate.
+
+A disc brake's pad's (:func:`pad_node_sets`): ``piston`` (the back of the backing plate within
+``pad.piston_radius`` of the friction face's centroid) and ``ear_minus``, ``ear_plus`` (the
+backing plate's end faces, on the abutments).
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator, Mapping
 
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.measure import pad_centroid
 from brakefe.params import Case, parse_box
 
-__all__ = ["shoe_node_sets", "NodeSets", "BACKING_PAD_HALF_WIDTH", "BACKING_PAD_ANGLES"]
+__all__ = ["shoe_node_sets", "pad_node_sets", "NodeSets", "BACKING_PAD_HALF_WIDTH", "BACKING_PAD_ANGLES"]
 
 #: Half-width [rad] of the rib patch that forms one backing-plate pad.
 BACKING_PAD_HALF_WIDTH = np.radians(3.0)
@@ -72,6 +78,21 @@ def shoe_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
     centred on +x, lining mid-plane z = 0)."""
     out = {"rib_end_minus": _rib_end_face(case, nodes, -1), "rib_end_plus": _rib_end_face(case, nodes, 1)}
     out.update({f"backing_pad_{i + 1}": pad for i, pad in enumerate(_backing_pads(case, nodes))})
+    return out
+
+
+def pad_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
+    """A pad's named node sets (module docstring; indices into ``nodes``, the pad's own frame)."""
+    p = case.pad
+    r, t = np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
+    back = np.abs(nodes[:, 2] - (p.thickness + p.backing_thickness)) < 1e-9
+    out = {"piston": np.flatnonzero(back & (np.hypot(nodes[:, 0] - pad_centroid(p), nodes[:, 1]) <= p.piston_radius))}
+    in_backing = (nodes[:, 2] >= p.thickness - 1e-9) & (r >= p.inner_radius - 1e-9) & (r <= p.outer_radius + 1e-9)
+    for name, end in (("ear_minus", -1), ("ear_plus", 1)):
+        out[name] = np.flatnonzero(in_backing & (np.abs(t - end * math.radians(p.backing_arc_deg) / 2) < 1e-7))
+    for name, found in out.items():
+        if found.size < 3:
+            raise MeshError(f"pad mesh: node set {name!r} has {found.size} nodes")
     return out
 
 

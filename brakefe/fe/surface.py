@@ -192,9 +192,9 @@ def cylindrical_rows(t: sp.csr_matrix, theta: np.ndarray) -> tuple[sp.csr_matrix
 
     ``theta`` are the point angles [rad] in the frame of ``t``. Returns three (P x ndof) maps.
     """
-    tx, ty, tz = t[0::3], t[1::3], t[2::3]
-    c, s = sp.diags(np.cos(theta)), sp.diags(np.sin(theta))
-    return (c @ tx + s @ ty).tocsr(), (-s @ tx + c @ ty).tocsr(), tz.tocsr()
+    c, s, zero = np.cos(theta), np.sin(theta), np.zeros(np.shape(theta))
+    return (directional_rows(t, np.column_stack([c, s, zero])), directional_rows(t, np.column_stack([-s, c, zero])),
+            t[2::3].tocsr())
 
 
 def directional_rows(t: sp.csr_matrix, directions: np.ndarray) -> sp.csr_matrix:

@@ -17,7 +17,7 @@ from brakefe.analysis.matching import closest, record_phase
 from brakefe.atomic import atomic_write_text
 from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
 from brakefe.params import kind_sections, read_by
-from brakefe.wording import phase_words, stators
+from brakefe.wording import phase_words, stator, stators
 
 __all__ = ["write_report", "write_transient_report"]
 
@@ -158,7 +158,7 @@ def _verdict(summary: dict) -> list[str]:
             ("critical friction mu_cr,min", f"{onset_text(top, 4)}, {_how(top, damped)} ({until})"
              + ("" if top["onset_refined"] else "; onset within one friction step below")),
             ("squeal frequency", f"{top['frequency_hz']:.0f} Hz"),
-            (f"{stators(kind)[:-1]} phase", phase_words(kind, phase)),
+            (f"{stator(kind)} phase", phase_words(kind, phase)),
             ("convergence", _checks_text(top, trust)),
         ]
         attrs = (f"data-mu-cr='{top['mu_cr']!r}' data-frequency-hz='{top['frequency_hz']!r}' "
@@ -249,19 +249,18 @@ def brake_kind(summary: dict) -> str:
 
 
 #: The inputs shown in "the case at a glance", by kind of brake.
-DISC_KEY_INPUTS = ("disc.outer_radius", "disc.thickness", "disc.hat_radius", "disc.hat_height", "disc.bolt_hole_count",
-                   "pad.inner_radius", "pad.outer_radius", "pad.arc_deg", "pad.thickness", "pad.backing_thickness",
-                   "disc_material.youngs_modulus", "friction_material.youngs_modulus_z",
-                   "friction_material.youngs_modulus_r", "caliper.piston_stiffness", "caliper.finger_stiffness",
-                   "caliper.abutment_stiffness", "placement.rotation", "analysis.lining_stiffness_scale",
-                   "contact.n_theta", "contact.n_r", "mesh.disc_size", "mesh.pad_size")
-KEY_INPUTS = ("drum.inner_radius", "drum.ring_width", "drum.ring_thickness", "drum.bolt_hole_count",
-              "shoe.arc_deg", "lining.arc_deg", "lining.width", "lining.thickness",
-              "drum_material.youngs_modulus", "shoe_material.youngs_modulus",
-              "lining_material.youngs_modulus_r", "lining_material.youngs_modulus_theta",
-              "placement.shoe_angles_deg", "placement.rotation", "placement.arrangement", "supports.hydraulic_stiffness",
-              "analysis.lining_stiffness_scale", "contact.n_theta", "contact.n_z", "mesh.drum_size",
-              "mesh.shoe_size")
+KEY_INPUTS = {
+    "drum": ("drum.inner_radius", "drum.ring_width", "drum.ring_thickness", "drum.bolt_hole_count", "shoe.arc_deg",
+             "lining.arc_deg", "lining.width", "lining.thickness", "drum_material.youngs_modulus",
+             "shoe_material.youngs_modulus", "lining_material.youngs_modulus_r", "lining_material.youngs_modulus_theta",
+             "placement.shoe_angles_deg", "placement.rotation", "placement.arrangement", "supports.hydraulic_stiffness",
+             "analysis.lining_stiffness_scale", "contact.n_theta", "contact.n_z", "mesh.drum_size", "mesh.shoe_size"),
+    "disc": ("disc.outer_radius", "disc.thickness", "disc.hat_radius", "disc.hat_height", "disc.bolt_hole_count",
+             "pad.inner_radius", "pad.outer_radius", "pad.arc_deg", "pad.thickness", "pad.backing_thickness",
+             "disc_material.youngs_modulus", "friction_material.youngs_modulus_z", "friction_material.youngs_modulus_r",
+             "caliper.piston_stiffness", "caliper.finger_stiffness", "caliper.abutment_stiffness", "placement.rotation",
+             "analysis.lining_stiffness_scale", "contact.n_theta", "contact.n_r", "mesh.disc_size", "mesh.pad_size"),
+}
 
 
 def _field(section: str, key: str):
@@ -300,8 +299,7 @@ def _glance(summary: dict, out: Path) -> list[str]:
         for f in dataclasses.fields(getattr(Case(), section)):
             assumed += "ASSUMED" in f.metadata.get("doc", "") and read_by(kind, f"{section}.{f.name}")
     damped = summary.get("without_damping") is not None
-    key_inputs = DISC_KEY_INPUTS if brake_kind(summary) == "disc" else KEY_INPUTS
-    for name in key_inputs + (tuple(f"damping.{k}" for k in case["damping"]) if damped else ()):
+    for name in KEY_INPUTS[kind] + (tuple(f"damping.{k}" for k in case["damping"]) if damped else ()):
         section, key = name.split(".")
         meta = _field(section, key).metadata
         rows.append([name, case[section][key], meta.get("unit") or "-", meta.get("doc", ""),
@@ -322,7 +320,7 @@ def _glance(summary: dict, out: Path) -> list[str]:
              *([imported["text"]] if imported else []),
              _table(["input", "value", "unit", "meaning", ""], rows, "inputs")]
     if summary.get("brake_picture"):
-        parts.append(_img(out / summary["brake_picture"], "the brake as analysed", PICTURE_CAPTIONS[brake_kind(summary)]
+        parts.append(_img(out / summary["brake_picture"], "the brake as analysed", PICTURE_CAPTIONS[kind]
                           + " The centroids of the virtual contact elements (orange) are where the lining springs and "
                           "friction act; the supports of non-zero stiffness are drawn in the colours the picture "
                           "names: a spring between two node sets as the line joining their centroids, a spring to "

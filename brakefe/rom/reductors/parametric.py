@@ -37,7 +37,7 @@ import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 
-from brakefe.affine import TERM_FACTORS, AffineOperator, Term, case_values, coefficient
+from brakefe.affine import PARAMETERS, TERM_FACTORS, AffineOperator, Term, case_values, coefficient
 from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
@@ -56,12 +56,13 @@ __all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "RE
 
 _log = logging.getLogger(__name__)
 
-#: Spring fields (case field -> model parameter): they scale a term of the model.
-SPRING_FIELDS = {"analysis.lining_stiffness_scale": "k", "supports.hydraulic_stiffness": "k_h",
-                 "supports.backing_plate_stiffness_z": "k_bz",
-                 "supports.backing_plate_stiffness_theta": "k_bt", "supports.anchor_stiffness": "k_a",
-                 "supports.adjuster_stiffness": "k_adj", "caliper.piston_stiffness": "k_p",
-                 "caliper.finger_stiffness": "k_f", "caliper.abutment_stiffness": "k_ab"}
+#: The support term of each support parameter (``"k_h"`` -> ``"hydraulic"``): every term scaled by
+#: one stiffness parameter of a case field (:data:`brakefe.affine.TERM_FACTORS`).
+_SUPPORT_TERMS = {factors[0]: name for name, factors in TERM_FACTORS.items()
+                  if len(factors) == 1 and factors[0] != "k" and PARAMETERS[factors[0]].field}
+#: Spring fields (case field -> model parameter): they scale a term of the model (the lining's k
+#: and each support's stiffness).
+SPRING_FIELDS = {PARAMETERS[name].field: name for name in ("k", *_SUPPORT_TERMS)}
 #: Material fields: they change a component's stiffness (the lining's radial modulus also the springs).
 MATERIAL_FIELDS = ("drum_material.youngs_modulus", "shoe_material.youngs_modulus",
                    *(f"lining_material.{f}" for f in (
@@ -73,10 +74,6 @@ VARIABLE_FIELDS = (*SPRING_FIELDS, *MATERIAL_FIELDS)
 #: Relative POD tolerance of the enrichment directions (singular values below POD_TOL x the
 #: largest are dropped).
 POD_TOL = 1e-6
-#: The support term of each support parameter (``"k_h"`` -> ``"hydraulic"``).
-_SUPPORT_TERMS = {factors[0]: name for name, factors in TERM_FACTORS.items()
-                  if name in ("hydraulic", "backing_z", "backing_theta", "anchor", "adjuster", "piston", "finger",
-                              "abutment")}
 #: The Voigt entries an orthotropic (or isotropic) stiffness can have: the normal block and the
 #: three shears.
 _VOIGT = ((0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2), (3, 3), (4, 4), (5, 5))
