@@ -14,7 +14,8 @@ from typing import Iterator
 import numpy as np
 
 from brakefe.fe.gmsh_io import (
-    _add_physical, _extract, _on_cylinder, _sector, _set_mesh_options, _surface_points, _surfaces_where, gmsh_session,
+    _add_physical, _extract, _on_cylinder, _prism_beyond_chord, _sector, _set_mesh_options, _surface_points,
+    _surfaces_where, gmsh_session,
 )
 from brakefe.atomic import atomic_path
 from brakefe.fe.elements import boundary_faces
@@ -124,18 +125,10 @@ def _chamfer_prism(occ: object, r_out: float, depth: float, end: float, back: fl
     (with a margin)."""
     p1 = r_out * np.array([math.cos(end + back), math.sin(end + back)])
     p2 = (r_out - depth) * np.array([math.cos(end), math.sin(end)])
-    u = (p2 - p1) / np.linalg.norm(p2 - p1)
     corner = r_out * np.array([math.cos(end), math.sin(end)])
-    n = np.array([-u[1], u[0]])
-    n = n if np.dot(corner - p1, n) > 0 else -n  # toward the corner the chamfer removes
-    eps, big = 1e-3 * np.linalg.norm(p2 - p1), 2 * (depth + np.linalg.norm(p2 - p1))
-    quad = [p1 - eps * u, p2 + eps * u, p2 + eps * u + big * n, p1 - eps * u + big * n]
-    z0 = -width
-    points = [occ.addPoint(x, y, z0) for x, y in quad]  # type: ignore[attr-defined]
-    lines = [occ.addLine(points[i], points[(i + 1) % 4]) for i in range(4)]  # type: ignore[attr-defined]
-    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])  # type: ignore[attr-defined]
-    out = occ.extrude([(2, face)], 0, 0, 2 * width)  # type: ignore[attr-defined]
-    return [d for d in out if d[0] == 3]
+    big = 2 * (depth + np.linalg.norm(p2 - p1))
+    return _prism_beyond_chord(occ, p1, p2, corner, big, np.array([0.0, 0.0, -width]), np.eye(3)[:2],
+                               np.array([0.0, 0.0, 2 * width]))
 
 
 def write_cad(case: Case, component: str, path: str | os.PathLike[str]) -> Path:

@@ -26,8 +26,8 @@ import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
 from brakefe.fe.elements import boundary_faces, element
-from brakefe.fe.gmsh_io import (_add_physical, _extract, _on_cylinder, _sector, _set_mesh_options, _surfaces_where,
-                                gmsh_session)
+from brakefe.fe.gmsh_io import (_add_physical, _extract, _on_cylinder, _prism_beyond_chord, _sector,
+                                _set_mesh_options, _surfaces_where, gmsh_session)
 from brakefe.params import DiscGeometry, PadGeometry
 
 __all__ = ["build_disc_mesh", "build_pad_mesh", "disc_solid", "pad_solids", "mirror_copy", "bolt_hole_centres"]
@@ -168,18 +168,10 @@ def _chamfer_prism(occ: object, pad: PadGeometry, end: float) -> list:
     inward = -end * np.array([-math.sin(phi), math.cos(phi), 0.0])  # into the pad, across the edge
     length = pad.chamfer_length
     depth = length * math.tan(math.radians(pad.chamfer_angle_deg))
-    p1, p2 = np.array([length, 0.0]), np.array([0.0, depth])  # (across the edge, z)
-    u = (p2 - p1) / np.linalg.norm(p2 - p1)
-    n = np.array([-u[1], u[0]])
-    n = n if np.dot(-p1, n) > 0 else -n  # toward the corner the chamfer removes
-    eps, big = 1e-3 * np.linalg.norm(p2 - p1), 2 * (length + depth)
-    start = pad.inner_radius * math.cos(math.radians(pad.arc_deg) / 2) - big
-    corners = [p1 - eps * u, p2 + eps * u, p2 + eps * u + big * n, p1 - eps * u + big * n]
-    points = [occ.addPoint(*(start * along + a * inward + [0.0, 0.0, z])) for a, z in corners]  # type: ignore[attr-defined]
-    lines = [occ.addLine(points[i], points[(i + 1) % 4]) for i in range(4)]  # type: ignore[attr-defined]
-    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])  # type: ignore[attr-defined]
-    sweep = (pad.outer_radius - start + big) * along
-    return [d for d in occ.extrude([(2, face)], *sweep) if d[0] == 3]  # type: ignore[attr-defined]
+    big = 2 * (length + depth)
+    start = pad.inner_radius * math.cos(math.radians(pad.arc_deg) / 2) - big  # along the edge, past both radii
+    return _prism_beyond_chord(occ, np.array([length, 0.0]), np.array([0.0, depth]), np.zeros(2), big, start * along,
+                               np.array([inward, [0.0, 0.0, 1.0]]), (pad.outer_radius - start + big) * along)
 
 
 def pad_solids(occ: object, pad: PadGeometry) -> tuple[list, list]:

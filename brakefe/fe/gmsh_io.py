@@ -113,6 +113,23 @@ def _sector(occ: object, r0: float, r1: float, z0: float, width: float, arc_deg:
     return body
 
 
+def _prism_beyond_chord(occ: object, p1: np.ndarray, p2: np.ndarray, corner: np.ndarray, big: float,
+                        origin: np.ndarray, axes: np.ndarray, sweep: np.ndarray) -> list:
+    """The prism a chamfer from ``p1`` to ``p2`` cuts from a solid's ``corner`` (2-D coordinates
+    [m] in the plane ``origin + a axes[0] + b axes[1]``): the quadrilateral beyond the chord on
+    the corner's side, ``big`` [m] deep and widened by 1e-3 of the chord at both ends, swept along
+    ``sweep`` [m], as OCC volume dim-tags."""
+    u = (p2 - p1) / np.linalg.norm(p2 - p1)
+    n = np.array([-u[1], u[0]])
+    n = n if np.dot(corner - p1, n) > 0 else -n  # toward the corner the chamfer removes
+    eps = 1e-3 * np.linalg.norm(p2 - p1)
+    quad = [p1 - eps * u, p2 + eps * u, p2 + eps * u + big * n, p1 - eps * u + big * n]
+    points = [occ.addPoint(*(origin + a * axes[0] + b * axes[1])) for a, b in quad]  # type: ignore[attr-defined]
+    lines = [occ.addLine(points[i], points[(i + 1) % 4]) for i in range(4)]  # type: ignore[attr-defined]
+    face = occ.addPlaneSurface([occ.addCurveLoop(lines)])  # type: ignore[attr-defined]
+    return [d for d in occ.extrude([(2, face)], *sweep) if d[0] == 3]  # type: ignore[attr-defined]
+
+
 def _surfaces_where(gmsh: object, predicate: object) -> list[int]:
     model = gmsh.model  # type: ignore[attr-defined]
     return [tag for _, tag in model.getEntities(2) if predicate(_surface_points(gmsh, tag))]
