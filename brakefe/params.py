@@ -496,6 +496,53 @@ class ShoeGeometry(_Section):
 
 
 @dataclass(frozen=True)
+class ShoeInPlace(_Section):
+    """One shoe given as its own file, meshed in place: the shoe and its lining where they sit in
+    the brake (the drum's frame: axis z, the drum's friction band where its mesh or tables put
+    it), so the shoes need not be alike. Both ``[shoe1]`` and ``[shoe2]`` or neither; with them,
+    ``[shoe]`` and ``placement.shoe_angles_deg``, ``placement.axial_offset`` are not used (each
+    shoe's place is read from its file: :mod:`brakefe.fe.in_place`)."""
+
+    mesh: str = _param("", None, "", "a mesh file of this shoe with its lining, in place in the brake "
+                                     "(meshio: .inp, .bdf, .msh, .vtu, .med); empty: the shoes of [shoe] and [placement]")
+    cad: str = _param("", None, "", "a CAD file of this shoe and its lining (STEP, IGES, BREP), in place, meshed at "
+                                    "mesh.shoe_size; empty: the shoes of [shoe] and [placement]")
+    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: steel, lining, "
+                                                "friction_surface (and node sets rib_end_minus, ...)")
+
+    ROLES = ShoeGeometry.ROLES
+    VOLUME_ROLES = ShoeGeometry.VOLUME_ROLES
+    NODE_SET_ROLES = ShoeGeometry.NODE_SET_ROLES
+
+    @property
+    def given(self) -> bool:
+        """Whether this shoe is given as a file."""
+        return bool(self.mesh or self.cad)
+
+    def _check_section(self) -> None:
+        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES, self.NODE_SET_ROLES)
+
+
+@dataclass(frozen=True)
+class Shoe1InPlace(ShoeInPlace):
+    """The first shoe in place (part ``shoe1``)."""
+
+    section = "shoe1"
+
+
+@dataclass(frozen=True)
+class Shoe2InPlace(ShoeInPlace):
+    """The second shoe in place (part ``shoe2``)."""
+
+    section = "shoe2"
+
+
+#: The sections of the shoes given in place, one per shoe (part ``shoe1``, ``shoe2``).
+IN_PLACE_SHOES = ("shoe1", "shoe2")
+
+
+@dataclass(frozen=True)
 class LiningGeometry(_Section):
     """Lining block bonded to the shoe table, centred on the shoe (Table 1, rows 11-13)."""
 
@@ -1044,6 +1091,8 @@ class Caliper(_Section):
 _SECTIONS: dict[str, type[_Section]] = {
     "drum": DrumGeometry,
     "shoe": ShoeGeometry,
+    "shoe1": Shoe1InPlace,
+    "shoe2": Shoe2InPlace,
     "lining": LiningGeometry,
     "drum_material": DrumMaterial,
     "shoe_material": ShoeMaterial,
@@ -1066,7 +1115,7 @@ _SECTIONS: dict[str, type[_Section]] = {
 
 
 #: The sections only one kind of brake reads (``brake.kind``); the others are every kind's.
-KIND_ONLY_SECTIONS = {"drum": ("drum", "shoe", "lining", "drum_material", "shoe_material", "lining_material"),
+KIND_ONLY_SECTIONS = {"drum": ("drum", "shoe", "shoe1", "shoe2", "lining", "drum_material", "shoe_material", "lining_material"),
                       "disc": ("disc", "pad", "disc_material", "pad_material", "friction_material", "caliper")}
 
 
@@ -1115,6 +1164,8 @@ class Case:
 
     drum: DrumGeometry = field(default_factory=DrumGeometry)
     shoe: ShoeGeometry = field(default_factory=ShoeGeometry)
+    shoe1: Shoe1InPlace = field(default_factory=Shoe1InPlace)
+    shoe2: Shoe2InPlace = field(default_factory=Shoe2InPlace)
     lining: LiningGeometry = field(default_factory=LiningGeometry)
     drum_material: DrumMaterial = field(default_factory=DrumMaterial)
     shoe_material: ShoeMaterial = field(default_factory=ShoeMaterial)
@@ -1133,6 +1184,11 @@ class Case:
     pad_material: PadMaterial = field(default_factory=PadMaterial)
     friction_material: FrictionMaterial = field(default_factory=lambda: FrictionMaterial())
     caliper: Caliper = field(default_factory=Caliper)
+
+    @property
+    def shoes_in_place(self) -> bool:
+        """Whether each shoe is given as its own file, in place (``[shoe1]``, ``[shoe2]``)."""
+        return self.brake.kind == "drum" and self.shoe1.given
 
     def __post_init__(self) -> None:
         for name, kind in _SECTIONS.items():
@@ -1175,8 +1231,17 @@ class Case:
                 f"placement.shoe_angles_deg = {list(place.shoe_angles_deg)!r}: exactly two shoes "
                 "are supported"
             )
+        given = [s for s in IN_PLACE_SHOES if getattr(self, s).given]
+        if given and len(given) < len(IN_PLACE_SHOES):
+            missing = [s for s in IN_PLACE_SHOES if s not in given]
+            raise CaseError(f"[{given[0]}] gives a shoe in place without [{'], ['.join(missing)}]: shoes in place are "
+                            f"given all or none (each of {', '.join(IN_PLACE_SHOES)} its own file)")
+        if given and (shoe.mesh or shoe.cad):
+            key = "mesh" if shoe.mesh else "cad"
+            raise CaseError(f"shoe.{key} = {getattr(shoe, key)!r} with shoes in place ([{'], ['.join(given)}]): give "
+                            "the shoes one way, one file for both (placed by [placement]) or one file each, in place")
         # what a mesh decides is checked on the mesh (brakefe.fe.friction_geometry)
-        built_shoe = not (shoe.mesh or shoe.cad)
+        built_shoe = not (shoe.mesh or shoe.cad or given)
         built = built_shoe and not (drum.mesh or drum.cad)
         if built_shoe and lining.arc_deg > shoe.arc_deg:
             raise CaseError(
@@ -1250,7 +1315,7 @@ def _suggest(word: str, choices: Any) -> str:
 
 
 #: The sections whose ``mesh`` or ``cad`` file a case may name.
-MESH_SECTIONS = ("drum", "shoe")
+MESH_SECTIONS = ("drum", "shoe", *IN_PLACE_SHOES)
 
 
 def loads_case(text: str, source: str = "<string>", base: str | os.PathLike[str] | None = None) -> Case:

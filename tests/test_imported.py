@@ -71,6 +71,19 @@ def _imported_case(tmp_path, drum_suffix=".inp", shoe_suffix=".bdf", base=ROM_CA
     return load_case(tmp_path / "case.toml")
 
 
+def _same_interface(fitted, tables, length, degrees):
+    """Two friction interfaces agree: radius, band centre and each lining's width, thickness and
+    place to ``length`` [m], its arc and angle to ``degrees``."""
+    for name in ("radius", "band_centre"):
+        assert getattr(fitted, name) == pytest.approx(getattr(tables, name), rel=0, abs=length), name
+    assert len(fitted.linings) == len(tables.linings)
+    for a, b in zip(fitted.linings, tables.linings):
+        for name in ("width", "thickness", "offset"):
+            assert getattr(a, name) == pytest.approx(getattr(b, name), rel=0, abs=length), name
+        assert a.arc_deg == pytest.approx(b.arc_deg, rel=0, abs=degrees)
+        assert np.degrees(np.angle(np.exp(1j * (a.angle - b.angle)))) == pytest.approx(0.0, abs=degrees)
+
+
 def test_the_interface_is_fitted_on_the_imported_meshes(tmp_path):
     """A case whose drum (Abaqus) and shoe (Nastran) are files named relative to the case file:
     the paths resolve against it, and the friction interface fitted on the meshes is the
@@ -81,9 +94,7 @@ def test_the_interface_is_fitted_on_the_imported_meshes(tmp_path):
     assert case.drum.mesh == str(tmp_path / "drum.inp")
     fitted, tables = friction_geometry(case), friction_geometry(ROM_CASE)
     assert fitted.fitted == ("drum", "shoe") and tables.fitted == ()
-    for name in ("radius", "width", "thickness", "band_centre"):
-        assert getattr(fitted, name) == pytest.approx(getattr(tables, name), rel=0, abs=5e-11), name
-    assert fitted.arc_deg == pytest.approx(tables.arc_deg, rel=0, abs=1e-8)
+    _same_interface(fitted, tables, 5e-11, 1e-8)
     key = modal_inputs(case, "drum")
     moved = tmp_path / "elsewhere"
     moved.mkdir()
@@ -241,9 +252,7 @@ def test_step_files_are_meshed_with_their_roles_found_by_rule(tmp_path):
         for group, volume in exact.items():
             assert measured[group] == pytest.approx(volume, rel=1e-4), group
     fitted, tables = friction_geometry(case), friction_geometry(ROM_CASE)
-    for name in ("radius", "width", "thickness", "band_centre"):
-        assert getattr(fitted, name) == pytest.approx(getattr(tables, name), rel=0, abs=1e-9), name
-    assert fitted.arc_deg == pytest.approx(tables.arc_deg, rel=0, abs=1e-9)
+    _same_interface(fitted, tables, 1e-9, 1e-9)
     key = modal_inputs(case, "drum")
     assert "cad_file" in key and key["mesh_size"] == ROM_CASE.mesh.drum_size and "drum" not in key
 

@@ -19,6 +19,7 @@ from brakefe.fe.measure import mesh_areas, mesh_volumes, shoe_volumes
 from brakefe.fe.skfem_adapter import to_skfem
 from brakefe.fe.surface import surface_interpolation
 from brakefe.fom.assembly import CylinderPatch, LiningProfile
+from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fom.drum_brake import lining_surface
 from brakefe.params import Case, CaseError, with_overrides
 
@@ -32,7 +33,7 @@ def test_chamfers_and_a_slot_take_their_share_of_the_contact_and_the_map_its_mod
     its centroid in a chamfer or the slot, a partly covered element's centroid is its covered
     part's (closed form), and each element's modulus factor is the map at its centroid."""
     case = with_overrides(Case(), PROFILE + ["contact.n_theta=24", "contact.n_z=4"])
-    patch = lining_surface(case)
+    patch = lining_surface(case, friction_geometry(case).linings[0])
     t, z, area, factor = patch.elements()
     r, arc, width = 0.16, math.radians(120), 0.1
     assert area.sum() == pytest.approx(width * (r * arc - 2 * 0.02 - 0.008), rel=1e-14)
@@ -67,7 +68,7 @@ def test_the_shoe_mesh_is_cut_as_the_contact_and_every_contact_point_lies_on_it(
     volumes = mesh_volumes(sk)
     for group in exact:
         assert volumes[group] == pytest.approx(exact[group], rel=1e-4), group
-    t, z, area, _ = lining_surface(case).elements()
+    t, z, area, _ = lining_surface(case, friction_geometry(case).linings[0]).elements()
     assert mesh_areas(sk)["friction_surface"] == pytest.approx(area.sum(), rel=1e-6)
     points = np.column_stack([0.16 * np.cos(t), 0.16 * np.sin(t), z])
     surface_interpolation(mesh, "friction_surface", points)  # raises if a point is off the face

@@ -195,7 +195,7 @@ def test_one_description_per_component_drives_meshing_materials_and_the_cache_ke
     from brakefe.fe.store import modal_inputs
 
     case = CASES["nominal"]
-    assert set(COMPONENTS) == {"drum", "shoe", "disc", "pad"}
+    assert set(COMPONENTS) == {"drum", "shoe", "shoe1", "shoe2", "disc", "pad"}
     drum_brake = [component(n) for n in case_components(case)]
     assert [c.name for c in drum_brake] == ["drum", "shoe"]
     for c in drum_brake:
@@ -209,7 +209,8 @@ def test_one_description_per_component_drives_meshing_materials_and_the_cache_ke
         others = [o for o in drum_brake if o is not c]
         assert all(o.size(finer) == o.size(case) for o in others)
     assert component("drum").clamp == "clamp" and component("shoe").clamp is None
-    with pytest.raises(ValueError, match="must be one of drum, shoe, disc, pad"):
+    assert component("shoe1").in_place and component("shoe2").materials == component("shoe").materials
+    with pytest.raises(ValueError, match="must be one of drum, shoe, shoe1, shoe2, disc, pad"):
         component("caliper")
 
 

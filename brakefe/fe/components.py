@@ -18,7 +18,7 @@ import numpy as np
 from brakefe.fe.measure import (disc_areas, disc_volumes, drum_areas, drum_volumes, pad_areas, pad_volumes,
                                 shoe_areas, shoe_volumes)
 from brakefe.fe.node_sets import pad_node_sets, shoe_node_sets
-from brakefe.params import Case, CaseError, as_dict, field_value
+from brakefe.params import IN_PLACE_SHOES, Case, CaseError, as_dict, field_value
 
 if TYPE_CHECKING:
     from brakefe.fe.component_mesh import ComponentMesh
@@ -45,7 +45,7 @@ class Component:
     Attributes
     ----------
     name
-        ``"drum"``, ``"shoe"``.
+        ``"drum"``, ``"shoe"`` (``"shoe1"``, ``"shoe2"`` in place), ``"disc"``, ``"pad"``.
     sections
         Case sections its FE result depends on (geometry and materials; with the mesh size and
         mode count, its cache key).
@@ -64,15 +64,19 @@ class Component:
         Exact volumes [m^3] of its volume groups and areas [m^2] of its surface groups,
         ``f(case) -> {group: value}`` (mesh checks, the element-count bound).
     footprints
-        Where the lining footprints lie on its friction surface, in its own frame:
-        ``f(case, band_centre) -> ((angle [rad], axial centre [m]), ...)``, ``band_centre`` the z
-        of the drum's friction band [m] (the interface loads of its residual-flexibility
-        vectors; a shoe sees its own at (0, 0), the drum every shoe's).
+        The linings on its friction surface, in its own frame:
+        ``f(case, geometry) -> (Lining, ...)`` (:class:`brakefe.fe.friction_geometry.Lining`,
+        ``geometry`` the case's :class:`~brakefe.fe.friction_geometry.FrictionGeometry`): the
+        interface loads of its residual-flexibility vectors; a shoe sees its own lining at its
+        frame's origin, the drum every shoe's where it sits.
     node_sets
         Its named node sets, where supports act: ``f(case, nodes) -> {name: node indices}``
         (nodes in its own frame; :mod:`brakefe.fe.node_sets`).
     geometry
         The sections of ``sections`` an imported mesh decides (not used then).
+    in_place
+        Whether it is one shoe given in place (``[shoe1]``, ``[shoe2]``: its file in the brake
+        frame, kept in its own frame, :mod:`brakefe.fe.in_place`).
     """
 
     name: str
@@ -85,9 +89,10 @@ class Component:
     build: Callable[[Case], "ComponentMesh"]
     volumes: Callable[[Case], dict]
     areas: Callable[[Case], dict]
-    footprints: Callable[[Case, float], tuple]
+    footprints: Callable[[Case, Any], tuple]
     node_sets: Callable[[Case, np.ndarray], dict]
     geometry: tuple[str, ...] = ()
+    in_place: bool = False
 
     def size(self, case: Case) -> float:
         """Its mesh size in ``case`` [m]."""
@@ -152,16 +157,27 @@ def _build_pad(case: Case) -> "ComponentMesh":
     return build_pad_mesh(case.pad, case.mesh.pad_size)
 
 
-def _no_footprints(case: Case, band_centre: float) -> tuple:
+def _in_place_only(case: Case) -> "ComponentMesh":
+    raise CaseError("a shoe in place is made from its own file ([shoe1], [shoe2]: mesh or cad), not built")
+
+
+def _no_footprints(case: Case, geometry: Any) -> tuple:
     return ()
 
 
-def _every_shoe(case: Case, band_centre: float) -> tuple[tuple[float, float], ...]:
-    z_mid = band_centre + case.placement.axial_offset
-    return tuple((float(a), z_mid) for a in np.radians(case.placement.shoe_angles_deg))
+def _every_shoe(case: Case, geometry: Any) -> tuple:
+    return geometry.linings
 
 
-#: Every component brakefe builds: the drum brake's and the disc brake's.
+def _own_lining(index: int) -> Callable[[Case, Any], tuple]:
+    def footprints(case: Case, geometry: Any) -> tuple:
+        return (geometry.linings[index].at_origin(),)
+
+    return footprints
+
+
+#: Every component brakefe builds or reads: the drum brake's (its shoes one component, or one
+#: per shoe given in place) and the disc brake's.
 COMPONENTS: dict[str, Component] = {c.name: c for c in (
     Component("drum", ("drum", "drum_material"), {"drum": "drum_material"}, "clamp",
               "mesh.drum_size", "modal.drum_modes", ("drum.ring_thickness", "drum.cap_thickness"),
@@ -170,7 +186,12 @@ COMPONENTS: dict[str, Component] = {c.name: c for c in (
               {"steel": "shoe_material", "lining": "lining_material"}, None,
               "mesh.shoe_size", "modal.shoe_modes",
               ("shoe.table_thickness", "shoe.rib_width", "lining.thickness"), _build_shoe,
-              shoe_volumes, shoe_areas, lambda case, band_centre: ((0.0, 0.0),), shoe_node_sets, ("shoe", "lining")),
+              shoe_volumes, shoe_areas, _own_lining(0), shoe_node_sets, ("shoe", "lining")),
+    *(Component(name, (name, "lining", "shoe_material", "lining_material"),
+                {"steel": "shoe_material", "lining": "lining_material"}, None, "mesh.shoe_size", "modal.shoe_modes",
+                (), _in_place_only, _in_place_only, _in_place_only,
+                _own_lining(i), shoe_node_sets, (name, "lining"), in_place=True)
+      for i, name in enumerate(IN_PLACE_SHOES)),
     Component("disc", ("disc", "disc_material"), {"disc": "disc_material"}, "clamp", "mesh.disc_size",
               "modal.disc_modes", ("disc.thickness", "disc.hat_wall", "disc.hat_top_thickness"), _build_disc,
               disc_volumes, disc_areas, _no_footprints, lambda case, nodes: {}),
@@ -185,7 +206,10 @@ KIND_COMPONENTS: dict[str, tuple[str, ...]] = {"drum": ("drum", "shoe"), "disc":
 
 
 def case_components(case: Case) -> tuple[str, ...]:
-    """The components of the brake ``case`` describes (by its ``brake.kind``), rotor first."""
+    """The components of the brake ``case`` describes (by its ``brake.kind``), rotor first; a
+    drum brake whose shoes are given in place has one component per shoe."""
+    if case.shoes_in_place:
+        return ("drum", *IN_PLACE_SHOES)
     return KIND_COMPONENTS[case.brake.kind]
 
 

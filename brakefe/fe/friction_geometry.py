@@ -1,24 +1,28 @@
 """The geometry of the lining/drum friction interface: from the case's tables for built
 components, fitted on the meshes for imported ones (:mod:`brakefe.fe.imported`).
 
-:func:`friction_geometry` is the one source of the interface's radius, the lining's arc, width
-and thickness, and the axial centre of the drum's friction band: the virtual contact grid, the
-shoes' placement, the residual-flexibility footprints and the cache keys read it.
+:func:`friction_geometry` is the one source of the interface's radius, the axial centre of the
+drum's friction band, and of each shoe's lining (its arc, width and thickness) and place (its
+angle and axial shift): the virtual contact grid, the shoes' parts, the residual-flexibility
+footprints and the cache keys read it. The shoes of ``[shoe]`` are alike, placed by
+``[placement]``; shoes given in place (``[shoe1]``, ``[shoe2]``) each have their own lining and
+the place their file gives (:mod:`brakefe.fe.in_place`).
 
-An imported friction surface is fitted by a cylinder (:func:`fit_cylinder`: the circle of least
+An imported friction surface is fitted by a cylinder (:func:`brakefe.fe.measure.fit_cylinder`: the circle of least
 squares through its nodes in x, y, with the tilt of its axis from the circles of its lowest and
 highest fifth in z). Refused before any FE work (:class:`~brakefe.fe.imported.ImportedMeshError`,
 naming the file and the numbers): a friction surface that is not a cylinder about z (axis off
 the origin, tilted, or nodes off the cylinder by more than :data:`RADIUS_TOL` of its radius), a
-shoe whose friction face is not centred on +x and z = 0, a lining whose radius differs from the
-drum's by more than :data:`RADIUS_TOL`, a lining wider than the drum's band, and shoes that
-overlap.
+shoe file for ``[shoe]`` whose friction face is not centred on +x and z = 0, a lining whose
+radius differs from the drum's by more than :data:`RADIUS_TOL`, a lining that leaves the drum's
+band, and shoes that overlap.
 """
 
 from __future__ import annotations
 
 import functools
 import math
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,11 +30,11 @@ import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.imported import ImportedMeshError, file_sha256
-from brakefe.fe.measure import fit_circle
-from brakefe.fe.mesh import mesh_component, source_path
-from brakefe.params import Case
+from brakefe.fe.measure import CylinderFit, fit_cylinder
+from brakefe.fe.mesh import mesh_component, shoe_place, source_path
+from brakefe.params import IN_PLACE_SHOES, Case
 
-__all__ = ["FrictionGeometry", "CylinderFit", "friction_geometry", "fit_cylinder", "RADIUS_TOL", "TILT_TOL"]
+__all__ = ["FrictionGeometry", "Lining", "friction_geometry", "RADIUS_TOL", "TILT_TOL"]
 
 #: Largest relative departure of a fitted friction surface from its cylinder, of its axis from
 #: the origin, and of the lining's radius from the drum's (0.16 mm on the paper's drum: the sag of
@@ -41,54 +45,43 @@ TILT_TOL = 1e-3
 
 
 @dataclass(frozen=True)
-class CylinderFit:
-    """A cylinder about z fitted to surface nodes.
+class Lining:
+    """One shoe's lining on the drum, and where its shoe sits in the brake.
 
     Attributes
     ----------
-    radius
-        [m].
-    centre
-        (x, y) of the axis [m].
-    tilt
-        Angle of the axis from z [rad].
-    deviation
-        Largest |distance from the axis - radius| of a node [m].
-    angles
-        Smallest and largest angle of a node about z [rad], measured from the nodes' mean
-        direction (so a patch across -x is not split).
-    mean_angle
-        The nodes' mean direction [rad].
-    z
-        Smallest and largest z of a node [m].
+    angle
+        The shoe's angle about z in the brake [rad] (its part's rotation; the lining is centred
+        on it).
+    offset
+        z of the lining's mid-plane in the drum's frame [m] (its part's shift).
+    arc_deg
+        The lining's arc [deg] (:attr:`arc` in radians).
+    width
+        The lining's width [m].
+    thickness
+        The lining's thickness h_lin [m] (the springs' k_n = E A / h).
     """
 
-    radius: float
-    centre: tuple[float, float]
-    tilt: float
-    deviation: float
-    angles: tuple[float, float]
-    mean_angle: float
-    z: tuple[float, float]
+    angle: float
+    offset: float
+    arc_deg: float
+    width: float
+    thickness: float
 
+    @property
+    def arc(self) -> float:
+        """The lining's arc [rad]."""
+        return float(np.radians(self.arc_deg))
 
-def fit_cylinder(points: np.ndarray) -> CylinderFit:
-    """The cylinder about z through ``points`` (n, 3) [m] (module docstring)."""
-    cx, cy, r = fit_circle(points[:, :2])
-    z = points[:, 2]
-    lo, hi = np.quantile(z, [0.2, 0.8])
-    low, high = points[z <= lo], points[z >= hi]
-    tilt = 0.0
-    dz = float(high[:, 2].mean() - low[:, 2].mean()) if len(low) >= 3 and len(high) >= 3 else 0.0
-    if dz > 1e-6 * r:
-        c0, c1 = fit_circle(low[:, :2]), fit_circle(high[:, :2])
-        tilt = math.atan2(math.hypot(c1[0] - c0[0], c1[1] - c0[1]), dz)
-    deviation = float(np.abs(np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r).max())
-    theta = np.arctan2(points[:, 1], points[:, 0])
-    mean = math.atan2(np.sin(theta).mean(), np.cos(theta).mean())
-    rel = np.angle(np.exp(1j * (theta - mean)))
-    return CylinderFit(r, (cx, cy), tilt, deviation, (float(rel.min()), float(rel.max())), float(mean),
-                       (float(z.min()), float(z.max())))
+    def at_origin(self) -> "Lining":
+        """This lining in its shoe's own frame (centred on +x at z = 0)."""
+        return dataclasses.replace(self, angle=0.0, offset=0.0)
+
+    def record(self) -> dict:
+        """As JSON (angles in degrees)."""
+        return {"angle_deg": math.degrees(self.angle), "offset": self.offset, "arc_deg": self.arc_deg,
+                "width": self.width, "thickness": self.thickness}
 
 
 @dataclass(frozen=True)
@@ -99,35 +92,24 @@ class FrictionGeometry:
     ----------
     radius
         The drum's friction radius r_d [m].
-    arc_deg
-        The lining's arc [deg] (:attr:`arc` in radians).
-    width
-        The lining's width [m].
-    thickness
-        The lining's thickness h_lin [m] (the springs' k_n = E A / h).
     band_centre
-        z of the middle of the drum's friction band, in the drum's frame [m] (the shoes sit at
-        it plus ``placement.axial_offset``).
+        z of the middle of the drum's friction band, in the drum's frame [m] (shoes placed by
+        ``[placement]`` sit at it plus ``placement.axial_offset``).
+    linings
+        Each shoe's lining and place, in the order of the parts ``shoe1``, ``shoe2``, ...
     fitted
         Which components' meshes it was read from (``()``: the case's tables).
     """
 
     radius: float
-    arc_deg: float
-    width: float
-    thickness: float
     band_centre: float
+    linings: tuple[Lining, ...]
     fitted: tuple[str, ...] = ()
-
-    @property
-    def arc(self) -> float:
-        """The lining's arc [rad]."""
-        return float(np.radians(self.arc_deg))
 
     def record(self) -> dict:
         """As JSON (the report's)."""
-        return {"radius": self.radius, "arc_deg": self.arc_deg, "width": self.width, "thickness": self.thickness,
-                "band_centre": self.band_centre, "fitted": list(self.fitted)}
+        return {"radius": self.radius, "band_centre": self.band_centre,
+                "linings": [lin.record() for lin in self.linings], "fitted": list(self.fitted)}
 
 
 def _surface_fit(case: Case, name: str) -> tuple[CylinderFit, ComponentMesh, Path]:
@@ -143,11 +125,47 @@ def _surface_fit(case: Case, name: str) -> tuple[CylinderFit, ComponentMesh, Pat
     return fit, mesh, path
 
 
+@dataclass(frozen=True)
+class _ShoeFit:
+    """What a shoe's mesh says of its lining (in its own frame) and of its own arc."""
+
+    arc_deg: float
+    width: float
+    thickness: float
+    outer: float
+    shoe_arc: float
+    path: Path | None
+
+
+def _fitted_shoe(case: Case, name: str) -> _ShoeFit:
+    """The lining of the shoe mesh of ``name`` (``"shoe"``, ``"shoe1"``, ...), in its own frame."""
+    shoe, mesh, path = _surface_fit(case, name)
+    tol = RADIUS_TOL * shoe.radius
+    centre = 0.5 * (shoe.angles[0] + shoe.angles[1]) + shoe.mean_angle
+    if abs(centre) > TILT_TOL or abs(0.5 * (shoe.z[0] + shoe.z[1])) > tol:
+        raise ImportedMeshError(
+            f"{path}: the shoe's friction face is centred at {math.degrees(centre):.4g} deg, z = "
+            f"{0.5 * (shoe.z[0] + shoe.z[1]):.4g} m: an imported shoe is given centred on +x at z = 0, the "
+            "frame brakefe mesh --component shoe writes (placement.shoe_angles_deg places it; or give each "
+            "shoe in place: [shoe1], [shoe2])")
+    lining = mesh.nodes[np.unique(mesh.elements[mesh.regions["lining"]])]
+    r = np.hypot(lining[:, 0], lining[:, 1])
+    steel = mesh.nodes[np.unique(mesh.elements[mesh.regions["steel"]])]
+    theta = np.angle(np.exp(1j * np.arctan2(steel[:, 1], steel[:, 0])))
+    return _ShoeFit(math.degrees(shoe.angles[1] - shoe.angles[0]), shoe.z[1] - shoe.z[0], float(r.max() - r.min()),
+                    shoe.radius, float(theta.max() - theta.min()), path)
+
+
+def _table_shoe(case: Case) -> _ShoeFit:
+    lining = case.lining
+    return _ShoeFit(lining.arc_deg, lining.width, lining.thickness, case.shoe.table_outer_radius + lining.thickness,
+                    math.radians(case.shoe.arc_deg), None)
+
+
 @functools.lru_cache(maxsize=16)
 def _imported_geometry(case: Case, contents: tuple[str, ...]) -> FrictionGeometry:
     """(``contents``: the imported files' sha256, so that a changed file is fitted again.)"""
-    radius, band, arc, width, thickness = (case.drum.inner_radius, case.drum.ring_width / 2,
-                                           case.lining.arc_deg, case.lining.width, case.lining.thickness)
+    radius, band = case.drum.inner_radius, case.drum.ring_width / 2
     fitted = []
     if source_path(case, "drum"):
         drum, _, _ = _surface_fit(case, "drum")
@@ -156,42 +174,39 @@ def _imported_geometry(case: Case, contents: tuple[str, ...]) -> FrictionGeometr
         fitted.append("drum")
     else:
         band_width = case.drum.ring_width
-    if source_path(case, "shoe"):
-        shoe, mesh, path = _surface_fit(case, "shoe")
-        tol = RADIUS_TOL * shoe.radius
-        centre = 0.5 * (shoe.angles[0] + shoe.angles[1]) + shoe.mean_angle
-        if abs(centre) > TILT_TOL or abs(0.5 * (shoe.z[0] + shoe.z[1])) > tol:
-            raise ImportedMeshError(
-                f"{path}: the shoe's friction face is centred at {math.degrees(centre):.4g} deg, z = "
-                f"{0.5 * (shoe.z[0] + shoe.z[1]):.4g} m: an imported shoe is given centred on +x at z = 0, the "
-                "frame brakefe mesh --component shoe writes (placement.shoe_angles_deg places it)")
-        arc, width = math.degrees(shoe.angles[1] - shoe.angles[0]), shoe.z[1] - shoe.z[0]
-        lining = mesh.nodes[np.unique(mesh.elements[mesh.regions["lining"]])]
-        r = np.hypot(lining[:, 0], lining[:, 1])
-        thickness = float(r.max() - r.min())
-        outer = shoe.radius
-        steel = mesh.nodes[np.unique(mesh.elements[mesh.regions["steel"]])]
-        theta = np.angle(np.exp(1j * np.arctan2(steel[:, 1], steel[:, 0])))
-        shoe_arc = float(theta.max() - theta.min())
-        fitted.append("shoe")
+    if case.shoes_in_place:
+        shoes = [_fitted_shoe(case, name) for name in IN_PLACE_SHOES]
+        places = [shoe_place(case, name) for name in IN_PLACE_SHOES]
+        angles, offsets = [p.angle for p in places], [p.offset for p in places]
+        fitted += IN_PLACE_SHOES
     else:
-        outer, shoe_arc, path = case.shoe.table_outer_radius + case.lining.thickness, math.radians(case.shoe.arc_deg), None
-    where = path or source_path(case, "drum")
-    if abs(outer - radius) > RADIUS_TOL * radius:
+        one = _fitted_shoe(case, "shoe") if source_path(case, "shoe") else _table_shoe(case)
+        fitted += ["shoe"] if one.path else []
+        angles = [float(a) for a in np.radians(case.placement.shoe_angles_deg)]
+        shoes, offsets = [one] * len(angles), [band + case.placement.axial_offset] * len(angles)
+
+    def where(shoe: _ShoeFit) -> Path | None:  # the file a message names
+        return shoe.path or source_path(case, "drum")
+
+    for shoe, offset in zip(shoes, offsets):
+        if abs(shoe.outer - radius) > RADIUS_TOL * radius:
+            raise ImportedMeshError(
+                f"{where(shoe)}: the lining's face is at radius {shoe.outer:.6g} m, the drum's friction surface at "
+                f"{radius:.6g} m: the lining does not sit on the drum (allowed: {RADIUS_TOL * radius:.3g} m apart)")
+        if abs(offset - band) + shoe.width / 2 > band_width / 2 * (1 + RADIUS_TOL):
+            raise ImportedMeshError(
+                f"{where(shoe)}: the lining ({shoe.width:.4g} m wide, its mid-plane {offset - band:+.4g} m from the "
+                f"band's) leaves the drum's friction band ({band_width:.4g} m wide)")
+    gap = abs(float(np.angle(np.exp(1j * (angles[1] - angles[0])))))
+    if gap < 0.5 * (shoes[0].shoe_arc + shoes[1].shoe_arc):
+        placed = ("the files [shoe1], [shoe2] place them " + ", ".join(f"{math.degrees(a):.4g}" for a in angles)
+                  + " deg apart" if case.shoes_in_place else
+                  f"placement.shoe_angles_deg = {list(case.placement.shoe_angles_deg)}")
         raise ImportedMeshError(
-            f"{where}: the lining's face is at radius {outer:.6g} m, the drum's friction surface at {radius:.6g} m: "
-            f"the lining does not sit on the drum (allowed: {RADIUS_TOL * radius:.3g} m apart)")
-    if abs(case.placement.axial_offset) + width / 2 > band_width / 2 * (1 + RADIUS_TOL):
-        raise ImportedMeshError(
-            f"{where}: the lining ({width:.4g} m wide, placement.axial_offset = {case.placement.axial_offset:g} m) "
-            f"leaves the drum's friction band ({band_width:.4g} m wide)")
-    angles = sorted(a % 360.0 for a in case.placement.shoe_angles_deg)
-    gap = math.radians(min(angles[1] - angles[0], 360.0 - (angles[1] - angles[0])))
-    if gap < shoe_arc:
-        raise ImportedMeshError(
-            f"{where}: placement.shoe_angles_deg = {list(case.placement.shoe_angles_deg)}: the shoes "
-            f"({math.degrees(shoe_arc):.4g} deg each) overlap")
-    return FrictionGeometry(radius, arc, width, thickness, band, tuple(fitted))
+            f"{where(shoes[1])}: {placed}: the shoes ({', '.join(f'{math.degrees(s.shoe_arc):.4g}' for s in shoes)} "
+            "deg each) overlap")
+    linings = tuple(Lining(a, z, s.arc_deg, s.width, s.thickness) for s, a, z in zip(shoes, angles, offsets))
+    return FrictionGeometry(radius, band, linings, tuple(fitted))
 
 
 def friction_geometry(case: Case) -> FrictionGeometry:
@@ -202,8 +217,11 @@ def friction_geometry(case: Case) -> FrictionGeometry:
     ImportedMeshError
         An imported mesh whose friction surface or lining does not fit (module docstring).
     """
-    files = [source_path(case, n) for n in ("drum", "shoe")]
-    if not any(files):
-        return FrictionGeometry(case.drum.inner_radius, case.lining.arc_deg, case.lining.width,
-                                case.lining.thickness, case.drum.ring_width / 2)
-    return _imported_geometry(case, tuple(file_sha256(f) for f in files if f))
+    names = ("drum", "shoe", *IN_PLACE_SHOES)
+    files = [f for f in (source_path(case, n) for n in names) if f]
+    if not files:
+        lining, band = case.lining, case.drum.ring_width / 2
+        return FrictionGeometry(case.drum.inner_radius, band, tuple(
+            Lining(float(a), band + case.placement.axial_offset, lining.arc_deg, lining.width, lining.thickness)
+            for a in np.radians(case.placement.shoe_angles_deg)))
+    return _imported_geometry(case, tuple(file_sha256(f) for f in files))

@@ -22,28 +22,27 @@ import numpy as np
 from numpy.polynomial import legendre
 
 from brakefe.fe.component_mesh import ComponentMesh
-from brakefe.fe.friction_geometry import friction_geometry
+from brakefe.fe.friction_geometry import Lining, friction_geometry
 from brakefe.fe.surface import cylindrical_rows, surface_interpolation
 from brakefe.params import Case
 
 __all__ = ["interface_loads", "footprint_patterns"]
 
 
-def footprint_patterns(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Quadrature points and pattern weights on one footprint, in the shoe frame.
+def footprint_patterns(case: Case, lining: Lining,
+                       radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Quadrature points and pattern weights on the footprint of ``lining`` on the cylinder of
+    ``radius`` [m], about its centre.
 
     Returns
     -------
     theta, z
-        Local angle [rad] and axial position [m] of the points, shape (P,).
+        Angle [rad] and axial position [m] of the points from the footprint's centre, shape (P,).
     weights
         Pattern values times quadrature weight times area [m^2], shape (P, n_patterns).
-    radius
-        r_d [m], as a 0-d array.
     """
     m_t, m_z = case.modal.residual_theta_order, case.modal.residual_z_order
-    g = friction_geometry(case)
-    arc, width, radius = np.radians(g.arc_deg), g.width, g.radius
+    arc, width = lining.arc, lining.width
     xt, wt = legendre.leggauss(2 * m_t + 4)
     xz, wz = legendre.leggauss(2 * m_z + 4)
     tt, zz = np.meshgrid(xt, xz, indexing="ij")
@@ -51,7 +50,7 @@ def footprint_patterns(case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     pt = legendre.legvander(tt.ravel(), m_t - 1)  # (P, m_t)
     pz = legendre.legvander(zz.ravel(), m_z - 1)
     weights = (pt[:, :, None] * pz[:, None, :]).reshape(tt.size, -1) * area[:, None]
-    return tt.ravel() * arc / 2, zz.ravel() * width / 2, weights, np.asarray(radius)
+    return tt.ravel() * arc / 2, zz.ravel() * width / 2, weights
 
 
 def _footprint_loads(mesh: ComponentMesh, theta: np.ndarray, z: np.ndarray, radius: float,
@@ -65,16 +64,20 @@ def interface_loads(case: Case, component: str, mesh: ComponentMesh) -> list[np.
     """Groups of interface load matrices (3 n_nodes x n) for ``component`` (empty if the case
     asks for no residual vectors): radial and tangential patterns on each lining footprint of
     its description (:attr:`brakefe.fe.components.Component.footprints`). One footprint (a shoe
-    in its own frame) or several: one group; two half a turn apart (the drum under two shoes):
-    two groups, even and odd.
+    in its own frame) or several: one group; two alike half a turn apart (the drum under two
+    shoes): two groups, even and odd.
     """
     from brakefe.fe.components import component as describe
 
     if case.modal.residual_theta_order == 0 or case.modal.residual_z_order == 0:
         return []
-    theta, z, weights, radius = footprint_patterns(case)
-    places = describe(component).footprints(case, friction_geometry(case).band_centre)
-    each = [_footprint_loads(mesh, a + theta, z_mid + z, float(radius), weights) for a, z_mid in places]
-    if len(places) == 2 and np.isclose(np.mod(places[1][0] - places[0][0], 2 * np.pi), np.pi):
+    g = friction_geometry(case)
+    places = describe(component).footprints(case, g)
+    each = []
+    for lining in places:
+        theta, z, weights = footprint_patterns(case, lining, g.radius)
+        each.append(_footprint_loads(mesh, lining.angle + theta, lining.offset + z, g.radius, weights))
+    if (len(places) == 2 and np.isclose(np.mod(places[1].angle - places[0].angle, 2 * np.pi), np.pi)
+            and places[0].at_origin() == places[1].at_origin()):
         return [each[0] + each[1], each[0] - each[1]]
     return [np.hstack(each)]

@@ -6,6 +6,7 @@ Used to check meshes against the geometry they were built from (tests, ``brakefe
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -18,6 +19,8 @@ if TYPE_CHECKING:
     from brakefe.params import PadGeometry
 
 __all__ = [
+    "CylinderFit",
+    "fit_cylinder",
     "drum_volumes",
     "shoe_volumes",
     "drum_areas",
@@ -199,3 +202,53 @@ def fit_circle(xy: np.ndarray) -> tuple[float, float, float]:
     (cx, cy, c), *_ = np.linalg.lstsq(a, (xy ** 2).sum(axis=1), rcond=None)
     return float(cx), float(cy), float(math.sqrt(c + cx * cx + cy * cy))
 
+
+@dataclass(frozen=True)
+class CylinderFit:
+    """A cylinder about z fitted to surface nodes.
+
+    Attributes
+    ----------
+    radius
+        [m].
+    centre
+        (x, y) of the axis [m].
+    tilt
+        Angle of the axis from z [rad].
+    deviation
+        Largest |distance from the axis - radius| of a node [m].
+    angles
+        Smallest and largest angle of a node about z [rad], measured from the nodes' mean
+        direction (so a patch across -x is not split).
+    mean_angle
+        The nodes' mean direction [rad].
+    z
+        Smallest and largest z of a node [m].
+    """
+
+    radius: float
+    centre: tuple[float, float]
+    tilt: float
+    deviation: float
+    angles: tuple[float, float]
+    mean_angle: float
+    z: tuple[float, float]
+
+
+def fit_cylinder(points: np.ndarray) -> CylinderFit:
+    """The cylinder about z through ``points`` (n, 3) [m] (module docstring)."""
+    cx, cy, r = fit_circle(points[:, :2])
+    z = points[:, 2]
+    lo, hi = np.quantile(z, [0.2, 0.8])
+    low, high = points[z <= lo], points[z >= hi]
+    tilt = 0.0
+    dz = float(high[:, 2].mean() - low[:, 2].mean()) if len(low) >= 3 and len(high) >= 3 else 0.0
+    if dz > 1e-6 * r:
+        c0, c1 = fit_circle(low[:, :2]), fit_circle(high[:, :2])
+        tilt = math.atan2(math.hypot(c1[0] - c0[0], c1[1] - c0[1]), dz)
+    deviation = float(np.abs(np.hypot(points[:, 0] - cx, points[:, 1] - cy) - r).max())
+    theta = np.arctan2(points[:, 1], points[:, 0])
+    mean = math.atan2(np.sin(theta).mean(), np.cos(theta).mean())
+    rel = np.angle(np.exp(1j * (theta - mean)))
+    return CylinderFit(r, (cx, cy), tilt, deviation, (float(rel.min()), float(rel.max())), float(mean),
+                       (float(z.min()), float(z.max())))

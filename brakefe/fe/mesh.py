@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.in_place import Place, file_place, own_frame
 from brakefe.parallel import in_process_only
 from brakefe.params import Case
 
@@ -39,14 +40,15 @@ if TYPE_CHECKING:
 
 #: ComponentMesh and MeshError live in :mod:`brakefe.fe.component_mesh` (a leaf, so that the
 #: builders and every stage can import them without this entry point); named here too, as before.
-__all__ = ["ComponentMesh", "MeshError", "mesh_component", "source_path"]
+__all__ = ["ComponentMesh", "MeshError", "mesh_component", "shoe_place", "source_path"]
 
 
 
 def mesh_component(case: Case, component: str) -> ComponentMesh:
-    """Mesh ``component`` (``"drum"`` or ``"shoe"``) of ``case`` at the case's mesh size (from its
-    tables, or from the CAD file the case names: :mod:`brakefe.fe.cad`), or read it from the mesh
-    file the case names (:mod:`brakefe.fe.imported`).
+    """Mesh ``component`` (``"drum"``, ``"shoe"``, ...) of ``case`` at the case's mesh size (from
+    its tables, or from the CAD file the case names: :mod:`brakefe.fe.cad`), or read it from the
+    mesh file the case names (:mod:`brakefe.fe.imported`); a shoe given in place in its own
+    frame (:mod:`brakefe.fe.in_place`).
 
     gmsh runs in a child process: a call into gmsh cannot be interrupted from Python, so on
     Ctrl-C (KeyboardInterrupt) the child is killed at once and the interrupt goes on; gmsh's
@@ -55,19 +57,38 @@ def mesh_component(case: Case, component: str) -> ComponentMesh:
     (:func:`brakefe.parallel.in_process`), which its engine cancels and restarts itself -- gmsh
     runs here.
     """
-    from brakefe.fe.components import check_mesh_sizes, component as describe
-
-    from brakefe.fe.imported import file_sha256, mesh_source, read_cached
+    from brakefe.fe.components import component as describe
 
     described = describe(component)
-    if not getattr(getattr(case, component), "cad", ""):  # mesh_cad bounds a CAD mesh itself, from
-        check_mesh_sizes(case, (component,))  # the volume it imports (no second gmsh session here)
+    if described.in_place:  # its file is in the brake frame: kept in its own
+        return own_frame(_from_file(case, component), shoe_place(case, component))
+    return _from_file(case, component) if source_path(case, component) else _built(case, described)
+
+
+def shoe_place(case: Case, component: str) -> Place:
+    """Where shoe ``component`` given in place (``"shoe1"``, ``"shoe2"``) sits in the brake, read
+    from its file (:func:`brakefe.fe.in_place.file_place`)."""
+    return file_place(_from_file(case, component))
+
+
+def _from_file(case: Case, component: str) -> ComponentMesh:
+    """``component``'s mesh as its mesh or CAD file gives it (read once per process and file)."""
+    from brakefe.fe.components import check_mesh_sizes, component as describe
+    from brakefe.fe.imported import file_sha256, mesh_source, read_cached
+
     source = mesh_source(case, component)
     if source is not None:  # read from its file (meshio: interruptible, no child needed)
+        check_mesh_sizes(case, (component,))
         return read_cached(component, source)
-    cad = mesh_source(case, component, "cad")
-    if cad is not None:
-        return _cad_once(component, cad, file_sha256(cad.path), described.size(case))
+    cad = mesh_source(case, component, "cad")  # mesh_cad bounds a CAD mesh itself, from the
+    return _cad_once(component, cad, file_sha256(cad.path), describe(component).size(case))  # volume it imports
+
+
+def _built(case: Case, described) -> ComponentMesh:
+    """The component of ``case`` meshed by its builder (gmsh in a child process)."""
+    from brakefe.fe.components import check_mesh_sizes
+
+    check_mesh_sizes(case, (described.name,))
     if in_process_only():
         return described.build(case)
     mesh = _in_child(described.build, case)

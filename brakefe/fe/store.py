@@ -151,12 +151,10 @@ def residual_inputs(case: Case, component: str) -> dict[str, Any] | None:
     residual: dict[str, Any] = {
         "theta_order": case.modal.residual_theta_order,
         "z_order": case.modal.residual_z_order,
-        "lining_arc_deg": g.arc_deg,
-        "lining_width": g.width,
         "radius": g.radius,
+        # where the loads act (for the drum every shoe's footprint, so the placement) and how large
+        "footprints": [f.record() for f in describe(component).footprints(case, g)],
     }
-    # where the loads act: for the drum every shoe's footprint, so the placement
-    residual["footprints"] = [list(f) for f in describe(component).footprints(case, g.band_centre)]
     return {"format": FORMAT_VERSION, "component": component,
             "modes_key": modal_key(modal_inputs(case, component)), "residual": residual,
             "software": software()}

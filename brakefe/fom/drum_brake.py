@@ -1,9 +1,9 @@
 """The paper's drum brake as an assembly (Huang, Krousgrill & Bajaj 2006, section 2).
 
 One drum (clamped at its bolt holes) and ``len(placement.shoe_angles_deg)`` identical shoes
-turned to their angles and lifted to the lining mid-plane z = ring_width / 2 + axial_offset; a
-lining interface per shoe (the drum's inner cylinder over the lining's arc and width); and the
-supports of Eq. 9. The paper says only that the cylinders' axial compliance is modelled by
+turned to their angles and lifted to the lining mid-plane z = ring_width / 2 + axial_offset (or
+two shoes given in place, each where its file puts it); a lining interface per shoe (the drum's
+inner cylinder over that lining's arc and width); and the supports of Eq. 9. The paper says only that the cylinders' axial compliance is modelled by
 springs between the shoe ends and that springs in z and theta connect the shoes to the ground at
 their rest points on the backing plate. ASSUMED here (and in ``geometry/README.md``):
 
@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from brakefe.fe.friction_geometry import friction_geometry
+from brakefe.fe.friction_geometry import Lining, friction_geometry
 from brakefe.fe.node_sets import BACKING_PAD_ANGLES
 from brakefe.expressions import Expression
 from brakefe.fom.assembly import Assembly, CylinderPatch, Interface, LiningProfile, Part, Spring, SpringEnd, Support
@@ -31,31 +31,31 @@ from brakefe.params import Case, CaseError
 __all__ = ["drum_brake", "lining_surface", "own_springs"]
 
 
-def lining_surface(case: Case) -> CylinderPatch:
-    """The contact grid of one lining on the drum's inner cylinder, in its shoe's frame (the
+def lining_surface(case: Case, lining: Lining) -> CylinderPatch:
+    """The contact grid of ``lining`` on the drum's inner cylinder, in its shoe's frame (the
     interface's geometry: :func:`brakefe.fe.friction_geometry.friction_geometry`), with the
     lining's chamfers, slot and modulus map (``[lining]``)."""
-    g, lining = friction_geometry(case), case.lining
+    radius, profile_of = friction_geometry(case).radius, case.lining
     profile = None
-    if lining.chamfer_length or lining.slot_width or lining.modulus_map:
-        profile = LiningProfile(lining.chamfer_length / g.radius, float(np.radians(lining.slot_angle_deg)),
-                                lining.slot_width / g.radius,
-                                Expression(lining.modulus_map) if lining.modulus_map else None)
-    return CylinderPatch(g.radius, g.arc, g.width, case.contact.n_theta, case.contact.n_z, profile=profile)
+    if profile_of.chamfer_length or profile_of.slot_width or profile_of.modulus_map:
+        profile = LiningProfile(profile_of.chamfer_length / radius, float(np.radians(profile_of.slot_angle_deg)),
+                                profile_of.slot_width / radius,
+                                Expression(profile_of.modulus_map) if profile_of.modulus_map else None)
+    return CylinderPatch(radius, lining.arc, lining.width, case.contact.n_theta, case.contact.n_z, profile=profile)
 
 
 def drum_brake(case: Case) -> Assembly:
-    """The drum brake of ``case``: parts ``drum``, ``shoe1``, ``shoe2``, ...; interfaces
-    ``lining1``, ...; supports ``hydraulic`` (and ``anchor``, ``adjuster`` as the arrangement
-    has them: :func:`_arrangement`), ``backing_z``, ``backing_theta`` and, if the case has
-    its own (``supports.springs``), ``springs``."""
-    angles = np.radians(case.placement.shoe_angles_deg)
-    g = friction_geometry(case)
-    z_mid = g.band_centre + case.placement.axial_offset
-    shoes = [Part(f"shoe{i + 1}", "shoe", float(a), z_mid) for i, a in enumerate(angles)]
-    surface = lining_surface(case)
-    interfaces = tuple(Interface(f"lining{i + 1}", "drum", s.name, surface, case.lining_material.youngs_modulus_r,
-                                 g.thickness) for i, s in enumerate(shoes))
+    """The drum brake of ``case``: parts ``drum``, ``shoe1``, ``shoe2``, ... (instances of the
+    component ``shoe``, or each its own component given in place); interfaces ``lining1``, ...;
+    supports ``hydraulic`` (and ``anchor``, ``adjuster`` as the arrangement has them:
+    :func:`_arrangement`), ``backing_z``, ``backing_theta`` and, if the case has its own
+    (``supports.springs``), ``springs``."""
+    linings = friction_geometry(case).linings
+    shoes = [Part(f"shoe{i + 1}", f"shoe{i + 1}" if case.shoes_in_place else "shoe", lin.angle, lin.offset)
+             for i, lin in enumerate(linings)]
+    interfaces = tuple(Interface(f"lining{i + 1}", "drum", s.name, lining_surface(case, lin),
+                                 case.lining_material.youngs_modulus_r, lin.thickness)
+                       for i, (s, lin) in enumerate(zip(shoes, linings)))
     pads = [f"backing_pad_{k + 1}" for k in range(len(BACKING_PAD_ANGLES))]
     backing = {direction: tuple(Spring((SpringEnd(s.name, pad),), direction) for pad in pads for s in shoes)
                for direction in ("axial", "tangential")}
@@ -64,7 +64,7 @@ def drum_brake(case: Case) -> Assembly:
     return Assembly(
         parts=parts,
         interfaces=interfaces,
-        supports=(*_arrangement(case, shoes, angles), Support("backing_z", backing["axial"]),
+        supports=(*_arrangement(case, shoes, np.array([s.angle for s in shoes])), Support("backing_z", backing["axial"]),
                   Support("backing_theta", backing["tangential"]), *own),
         rotation=case.placement.rotation,
     )

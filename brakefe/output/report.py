@@ -270,23 +270,32 @@ def _field(section: str, key: str):
 
 
 def _imported(summary: dict) -> dict | None:
-    """The components read from mesh files: the sections whose geometry fields their meshes
-    decide, and a paragraph naming the files and the friction interface fitted on them."""
+    """The components read from mesh files: the sections and fields their meshes decide, and a
+    paragraph naming the files and the friction interface fitted on them."""
     case, interface = summary["case"], summary.get("interface") or {}
-    decided = {"drum": ("drum",), "shoe": ("shoe", "lining")}
+    shoe = ("shoe.*", "lining.arc_deg", "lining.width", "lining.thickness")  # the lining's profile is the case's
+    decided = {"drum": ("drum.*",), "shoe": shoe,
+               **{c: (*shoe, "placement.shoe_angles_deg", "placement.axial_offset") for c in ("shoe1", "shoe2")}}
     files = [(c, case[c].get("mesh") or case[c].get("cad"), case[c]["units"]) for c in decided
              if case.get(c, {}).get("mesh") or case.get(c, {}).get("cad")]
     if not files:
         return None
-    sections = [s for c, _, _ in files for s in decided[c]]
+    own = ("mesh", "cad", "units", "groups")
+    fields = list(dict.fromkeys(f"{s}.{k}" for c, _, _ in files for d in decided[c] for s, _, k in [d.partition(".")]
+                                for k in (case[s] if k == "*" else (k,)) if k not in own))
     named = "; ".join(f"{c} from {Path(f).name} ({u}; groups {', '.join(f'{k} = {v}' for k, v in case[c]['groups'])})"
                       for c, f, u in files)
-    text = (f"<p>Imported meshes or CAD: {html.escape(named)}. The geometry fields of [{'], ['.join(sections)}] are "
-            "not used: the files decide them. The friction interface fitted on the meshes: radius "
-            f"{interface.get('radius', float('nan')) * 1e3:.4f} mm, lining arc {interface.get('arc_deg', float('nan')):.4f} deg, "
-            f"width {interface.get('width', float('nan')) * 1e3:.4f} mm, thickness "
-            f"{interface.get('thickness', float('nan')) * 1e3:.4f} mm.</p>")
-    return {"sections": sections, "text": text}
+    linings = interface.get("linings") or []
+    shoes = "; ".join(f"shoe {i + 1} at {lin['angle_deg']:.4f} deg, z = {lin['offset'] * 1e3:.4f} mm: lining arc "
+                      f"{lin['arc_deg']:.4f} deg, width {lin['width'] * 1e3:.4f} mm, thickness "
+                      f"{lin['thickness'] * 1e3:.4f} mm" for i, lin in enumerate(linings))
+    sections = list(dict.fromkeys(d.partition(".")[0] for c, _, _ in files for d in decided[c] if d.endswith("*")))
+    unused = [f"the geometry fields of [{s}]" for s in sections] + [f for f in fields if f.partition(".")[0] not in sections]
+    text = (f"<p>Imported meshes or CAD: {html.escape(named)}. {', '.join(unused).capitalize()} are not used: the files "
+            f"decide them{' (each shoe in place where its file puts it)' if 'placement.axial_offset' in fields else ''}. "
+            f"The friction interface fitted on the meshes: radius {interface.get('radius', float('nan')) * 1e3:.4f} mm; "
+            f"{shoes}.</p>")
+    return {"fields": fields, "text": text}
 
 
 def _glance(summary: dict, out: Path) -> list[str]:
@@ -306,7 +315,7 @@ def _glance(summary: dict, out: Path) -> list[str]:
                      "ASSUMED" if "ASSUMED" in meta.get("doc", "") else ""])
     imported = _imported(summary)
     if imported:  # the fields an imported mesh decides are not used: shown as such
-        unused = {f"{s}.{k}" for s in imported["sections"] for k in case[s] if k not in ("mesh", "cad", "units", "groups")}
+        unused = set(imported["fields"])
         rows = [[r[0], "not used: from the mesh" if r[0] in unused else r[1], *r[2:]] for r in rows]
     comp = summary["components"]
     meshes = "; ".join(f"{n}: {c['n_nodes']:,} nodes, {c['n_elements']:,} {c.get('element', 'tetra10')}, {c['n_dofs']:,} DOFs, "

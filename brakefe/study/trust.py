@@ -172,10 +172,11 @@ def trust_summary(st: ModelStage, case: Case, checks: Checks, result: StabilityR
                       f"modes within {BASIS_FREQ_TOL:.0%} in frequency and {BASIS_MU_TOL:.0%} in "
                       f"mu_cr, with the same phase of the {stators(case.brake.kind)}")
     else:
-        rotor, stator = (component(c) for c in case_components(case))
-        n_stators = sum(p.component == stator.name for p in brake_assembly(case).parts)
-        model_text = (f"{rotor.n_modes(case)} {rotor.name} + {n_stators} x {stator.n_modes(case)} {stator.name} "
-                      "free-interface modes (the paper's basis)")
+        rotor, *others = (component(c) for c in case_components(case))
+        parts = brake_assembly(case).parts
+        model_text = (f"{rotor.n_modes(case)} {rotor.name} + " + " + ".join(
+            f"{sum(p.component == c.name for p in parts)} x {c.n_modes(case)} {c.name}" for c in others)
+            + " free-interface modes (the paper's basis)")
         basis_rule = "; ".join(
             ([f"the pair reappears with {a.basis_check_modes} modes per component"] if rich else [])
             + ([f"the pair reappears in the whole FE brake on its {a.full_order_modes} coupled modes"]

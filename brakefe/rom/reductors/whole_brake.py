@@ -172,7 +172,7 @@ def reference_inputs(case: Case) -> dict:
         "supports": dataclasses.asdict(case.supports),
         **({"caliper": dataclasses.asdict(case.caliper)} if case.brake.kind == "disc" else
            {"lining_modulus_r": case.lining_material.youngs_modulus_r,
-            "lining_thickness": friction_geometry(case).thickness}),
+            "lining_thickness": [lin.thickness for lin in friction_geometry(case).linings]}),
         "k": case.analysis.lining_stiffness_scale,
         "n_modes": case.analysis.full_order_modes,
     }
