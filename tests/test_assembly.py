@@ -25,7 +25,7 @@ def _meshes():
 
 def _operators(assembly: Assembly):
     meshes = _meshes()
-    sets = {c: component(c).node_sets(CASE, m.nodes) for c, m in meshes.items()}
+    sets = {c: component(c).node_sets(CASE, m) for c, m in meshes.items()}
     return coupling_operators(assembly, contact_grid(assembly), meshes, sets)
 
 

@@ -206,7 +206,7 @@ def test_support_springs_see_relative_motion_only():
     from brakefe.fe.node_sets import shoe_node_sets
 
     arms = []
-    for pad in (ids for name, ids in shoe_node_sets(CASE, nodes).items() if name.startswith("backing_pad_")):
+    for pad in (ids for name, ids in shoe_node_sets(CASE, shoe.mesh).items() if name.startswith("backing_pad_")):
         t = np.arctan2(nodes[pad, 1], nodes[pad, 0])
         t_pad = np.arctan2(nodes[pad, 1].mean(), nodes[pad, 0].mean())
         arms.append(np.mean(CASE.shoe.rib_inner_radius * np.cos(t - t_pad)))

@@ -70,7 +70,7 @@ def test_a_spring_between_two_parts_stretches_by_their_relative_motion():
     assert abs(row @ moved({p.name: t for p in parts})) < 1e-12 * np.linalg.norm(row) * 1e-3
     from brakefe.fe.node_sets import shoe_node_sets
 
-    centroid = coarse_mesh("shoe").nodes[shoe_node_sets(COARSE, coarse_mesh("shoe").nodes)["backing_pad_2"]].mean(0)
+    centroid = coarse_mesh("shoe").nodes[shoe_node_sets(COARSE, coarse_mesh("shoe"))["backing_pad_2"]].mean(0)
     theta = np.arctan2(centroid[1], centroid[0])
     d = parts[1].rotation @ np.array([np.cos(theta), np.sin(theta), 0.0])  # e_r at shoe1's pad 2, brake frame
     assert row @ moved({"shoe2": 1e-3 * d}) == pytest.approx(np.sqrt(4e6) * 1e-3, rel=1e-9)
@@ -119,7 +119,7 @@ def test_an_imported_shoe_names_its_own_support_node_sets(tmp_path):
     from brakefe.fe.node_sets import shoe_node_sets
 
     shoe = coarse_mesh("shoe")
-    sets = shoe_node_sets(COARSE, shoe.nodes)
+    sets = shoe_node_sets(COARSE, shoe)
     path = write_component_mesh(shoe, tmp_path / "shoe.inp")
     data = meshio.read(str(path))
     data.point_sets.update({"HEEL": sets["rib_end_minus"], "TOE": sets["rib_end_plus"],

@@ -11,7 +11,7 @@ from pathlib import Path
 from brakefe.cli.arguments import case_arguments, resolve_case
 from brakefe.fe.components import COMPONENTS
 from brakefe.atomic import OutputError, unwritable_parent
-from brakefe.params import UNITS
+from brakefe.params import UNITS, CaseError
 
 #: The files it writes: meshes, and the built geometry as CAD.
 SUFFIXES = (".msh", ".vtu", ".inp", ".bdf", ".step", ".brep")
@@ -33,6 +33,9 @@ def main(args: argparse.Namespace) -> int:
     if parent is not None:
         raise OutputError(f"--out {str(out)!r}: cannot write in {str(parent)!r} (permission denied)")
     start = time.perf_counter()
+    if out.suffix.lower() in (".step", ".brep") and args.part:
+        raise OutputError(f"--out {str(out)!r} with --part: a part in place is written as a mesh "
+                          f"({', '.join(s for s in SUFFIXES if s not in ('.step', '.brep'))})")
     if out.suffix.lower() in (".step", ".brep"):  # the built geometry, to edit in a CAD program
         from brakefe.fe.builders import write_cad
 
@@ -40,7 +43,15 @@ def main(args: argparse.Namespace) -> int:
         unit = "a STEP states its unit" if out.suffix.lower() == ".step" else "in metres"
         print(f"{args.component}: wrote the built geometry to {out} ({unit}) in {time.perf_counter() - start:.1f} s")
         return 0
-    mesh = mesh_component(case, args.component)
+    if args.part:  # where the part sits in the brake (a shoe's file in place)
+        from brakefe.fom.brake import brake_assembly, placed_mesh
+
+        of = {p.name: p.component for p in brake_assembly(case).parts}.get(args.part)
+        if of is not None and of != args.component:
+            raise CaseError(f"--part {args.part!r}: a part of component {of!r}, not of --component {args.component!r}")
+        mesh = placed_mesh(case, args.part)
+    else:
+        mesh = mesh_component(case, args.component)
     if args.element != "tetra10":  # the tetrahedra subdivided: bricks to try an imported-hexahedra workflow on
         from brakefe.fe.hexahedra import subdivide
 
@@ -72,6 +83,9 @@ def add_parser(sub) -> None:
              ".bdf (Nastran: volume groups as property IDs 1.., surface groups after them), or the built geometry "
              "as CAD: .step, .brep; default COMPONENT.msh",
     )
+    mesh.add_argument("--part", default=None,
+                      help="write the mesh where this part sits in the brake (brake frame), e.g. shoe2: the file of "
+                           "a shoe in place ([shoe1], [shoe2]); default: the component in its own frame")
     mesh.add_argument("--units", choices=tuple(UNITS), default="m", help=".inp, .bdf: length unit (default m)")
     mesh.add_argument("--element", choices=("tetra10", "hexahedron", "hexahedron20", "hexahedron27"),
                       default="tetra10",

@@ -199,12 +199,12 @@ def _imported_geometry(case: Case, contents: tuple[str, ...]) -> FrictionGeometr
                 f"band's) leaves the drum's friction band ({band_width:.4g} m wide)")
     gap = abs(float(np.angle(np.exp(1j * (angles[1] - angles[0])))))
     if gap < 0.5 * (shoes[0].shoe_arc + shoes[1].shoe_arc):
-        placed = ("the files [shoe1], [shoe2] place them " + ", ".join(f"{math.degrees(a):.4g}" for a in angles)
-                  + " deg apart" if case.shoes_in_place else
+        placed = (f"the files of [shoe1], [shoe2] place the shoes at {math.degrees(angles[0]):.2f} and "
+                  f"{math.degrees(angles[1]):.2f} deg" if case.shoes_in_place else
                   f"placement.shoe_angles_deg = {list(case.placement.shoe_angles_deg)}")
         raise ImportedMeshError(
-            f"{where(shoes[1])}: {placed}: the shoes ({', '.join(f'{math.degrees(s.shoe_arc):.4g}' for s in shoes)} "
-            "deg each) overlap")
+            f"{where(shoes[1])}: {placed}, {math.degrees(gap):.2f} deg apart: the shoes "
+            f"({' and '.join(f'{math.degrees(s.shoe_arc):.4g}' for s in shoes)} deg) overlap")
     linings = tuple(Lining(a, z, s.arc_deg, s.width, s.thickness) for s, a, z in zip(shoes, angles, offsets))
     return FrictionGeometry(radius, band, linings, tuple(fitted))
 

@@ -5,8 +5,10 @@ A support of the assembled brake (:mod:`brakefe.fom.assembly`) names the node se
 (an imported file's node sets, element sets and physical groups, and the case roles that name
 them: ``[shoe] groups = { rib_end_minus = "HEEL" }``), a ``box:X0,Y0,Z0,X1,Y1,Z1`` rule (the
 nodes inside that box [m], in the component's own frame), and the component's rule for its
-built shape, found here by geometry. The shoe's (paper, section 2, Eq. 9; ASSUMED in
-``geometry/README.md``):
+shape, found here by geometry. The shoe's (paper, section 2, Eq. 9; ASSUMED in
+``geometry/README.md``), read on the steel's nodes of any T-section shoe, built or imported
+(the arc gamma_s is the steel's angular extent, the rib's width its inner edge's, the table
+begins where the end face widens):
 
 * ``rib_end_minus``, ``rib_end_plus``: the rib's end faces at shoe angles -gamma_s/2 and
   +gamma_s/2, where the hydraulic cylinders push (a face moves as the mean of its nodes);
@@ -41,49 +43,46 @@ def _polar(nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
 
 
-def _rib_end_face(case: Case, nodes: np.ndarray, end: int) -> np.ndarray:
-    """Nodes on the rib's end face at shoe angle ``end * gamma_s / 2`` (end = +-1)."""
-    s = case.shoe
-    r, t = _polar(nodes)
-    tip = end * np.radians(s.arc_deg) / 2
-    r_top = s.table_outer_radius - s.table_thickness
-    on = (
-        (np.abs(t - tip) < 1e-7)
-        & (r <= r_top + 1e-9)
-        & (r >= s.rib_inner_radius - 1e-9)
-        & (np.abs(nodes[:, 2]) <= s.rib_width / 2 + 1e-9)
-    )
-    found = np.flatnonzero(on)
+def _rib_end_face(steel: np.ndarray, r: np.ndarray, t: np.ndarray, z: np.ndarray, tip: float) -> np.ndarray:
+    """The steel nodes (indices ``steel``) of the rib's end face at shoe angle ``tip``: of the
+    nodes on the end plane, those no wider than the rib's inner edge and below the table (the
+    smallest radius at which the end face is wider)."""
+    face = steel[np.abs(t[steel] - tip) < 1e-7]
+    if face.size < 3:
+        raise MeshError(f"shoe mesh: the end face at {np.degrees(tip):.2f} deg has {face.size} nodes")
+    edge = face[np.abs(r[face] - r[face].min()) < 1e-9]
+    half = np.abs(z[edge]).max()  # the rib's half-width, at its inner edge
+    table = face[np.abs(z[face]) > half + 1e-9]
+    r_top = r[table].min() if table.size else r[face].max()
+    found = face[(r[face] <= r_top + 1e-9) & (np.abs(z[face]) <= half + 1e-9)]
     if found.size < 3:
         raise MeshError(f"shoe mesh: rib end face at {np.degrees(tip):.2f} deg has {found.size} nodes")
     return found
 
 
-def _backing_pads(case: Case, nodes: np.ndarray) -> list[np.ndarray]:
-    """Node sets of the backing-plate pads on the rib's inner edge."""
-    s = case.shoe
-    r, t = _polar(nodes)
-    inner = np.abs(r - s.rib_inner_radius) < 1e-7
-    pads = []
-    for angle in np.radians(s.arc_deg) * np.array(BACKING_PAD_ANGLES):
-        found = np.flatnonzero(inner & (np.abs(t - angle) <= BACKING_PAD_HALF_WIDTH))
+def shoe_node_sets(case: Case, mesh: ComponentMesh) -> dict[str, np.ndarray]:
+    """The shoe's named node sets (indices into its nodes; the shoe in its own frame: centred
+    on +x, lining mid-plane z = 0), found on the steel's nodes as the shape gives them (a built
+    shoe's or an imported one's): its arc is the steel's angular extent, the backing pads lie
+    on its smallest radius (the rib's inner edge)."""
+    r, t = _polar(mesh.nodes)
+    z = mesh.nodes[:, 2]
+    steel = np.unique(mesh.elements[mesh.regions["steel"]])
+    lo, hi = t[steel].min(), t[steel].max()
+    out = {"rib_end_minus": _rib_end_face(steel, r, t, z, lo), "rib_end_plus": _rib_end_face(steel, r, t, z, hi)}
+    inner = steel[np.abs(r[steel] - r[steel].min()) < 1e-7]
+    for i, fraction in enumerate(BACKING_PAD_ANGLES):
+        angle = 0.5 * (lo + hi) + fraction * (hi - lo)
+        found = inner[np.abs(t[inner] - angle) <= BACKING_PAD_HALF_WIDTH]
         if found.size < 3:
             raise MeshError(f"shoe mesh: backing pad at {np.degrees(angle):.1f} deg has {found.size} nodes")
-        pads.append(found)
-    return pads
-
-
-def shoe_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
-    """The shoe's named node sets (indices into ``nodes``, the shoe mesh in its own frame:
-    centred on +x, lining mid-plane z = 0)."""
-    out = {"rib_end_minus": _rib_end_face(case, nodes, -1), "rib_end_plus": _rib_end_face(case, nodes, 1)}
-    out.update({f"backing_pad_{i + 1}": pad for i, pad in enumerate(_backing_pads(case, nodes))})
+        out[f"backing_pad_{i + 1}"] = np.sort(found)
     return out
 
 
-def pad_node_sets(case: Case, nodes: np.ndarray) -> dict[str, np.ndarray]:
-    """A pad's named node sets (module docstring; indices into ``nodes``, the pad's own frame)."""
-    p = case.pad
+def pad_node_sets(case: Case, mesh: ComponentMesh) -> dict[str, np.ndarray]:
+    """A pad's named node sets (module docstring; indices into its nodes, the pad's own frame)."""
+    p, nodes = case.pad, mesh.nodes
     r, t = np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
     back = np.abs(nodes[:, 2] - (p.thickness + p.backing_thickness)) < 1e-9
     out = {"piston": np.flatnonzero(back & (np.hypot(nodes[:, 0] - pad_centroid(p), nodes[:, 1]) <= p.piston_radius))}
@@ -107,20 +106,20 @@ class NodeSets(Mapping):
     mesh
         The component's mesh, in its own frame.
     rule
-        The built shape's rule ``rule(case, nodes) -> {name: node indices}``
+        The built shape's rule ``rule(case, mesh) -> {name: node indices}``
         (:attr:`brakefe.fe.components.Component.node_sets`).
     section
         The component's case section (for messages: where to name a set).
     """
 
-    def __init__(self, case: Case, mesh: ComponentMesh, rule: Callable[[Case, np.ndarray], dict], section: str):
+    def __init__(self, case: Case, mesh: ComponentMesh, rule: Callable[[Case, ComponentMesh], dict], section: str):
         self._case, self._mesh, self._rule, self._section = case, mesh, rule, section
         self._built: dict | MeshError | None = None
 
     def _rule_sets(self) -> dict:
         if self._built is None:
             try:
-                self._built = self._rule(self._case, self._mesh.nodes)
+                self._built = self._rule(self._case, self._mesh)
             except MeshError as exc:
                 self._built = exc
         if isinstance(self._built, MeshError):

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.friction_geometry import friction_geometry
+from brakefe.fe.mesh import mesh_component
 from brakefe.fom.assembly import Assembly
 from brakefe.fom.disc_brake import disc_brake, disc_interface
 from brakefe.fom.drum_brake import drum_brake
-from brakefe.params import Case
+from brakefe.params import Case, CaseError
 
-__all__ = ["brake_assembly", "interface_record"]
+__all__ = ["brake_assembly", "interface_record", "placed_mesh"]
 
 
 def brake_assembly(case: Case) -> Assembly:
@@ -23,3 +25,21 @@ def interface_record(case: Case) -> dict:
     (:meth:`brakefe.fe.friction_geometry.FrictionGeometry.record`, fitted on imported meshes) or
     a disc's pads (:func:`brakefe.fom.disc_brake.disc_interface`)."""
     return disc_interface(case) if case.brake.kind == "disc" else friction_geometry(case).record()
+
+
+def placed_mesh(case: Case, part: str) -> ComponentMesh:
+    """The mesh of ``part`` of the brake of ``case`` where the part sits, in the brake frame (its
+    component's mesh turned and shifted as the assembly places it): e.g. the file of a shoe in
+    place (``[shoe1]``, ``[shoe2]``).
+
+    Raises
+    ------
+    CaseError
+        For a part the brake does not have, naming its parts.
+    """
+    parts = {p.name: p for p in brake_assembly(case).parts}
+    if part not in parts:
+        raise CaseError(f"part = {part!r}: not a part of this {case.brake.kind} brake; its parts: {', '.join(parts)}")
+    p = parts[part]
+    mesh = mesh_component(case, p.component)
+    return ComponentMesh(part, p.placed(mesh.nodes), mesh.elements, mesh.regions, mesh.surfaces, mesh.node_sets)
