@@ -973,6 +973,18 @@ class DiscGeometry(_Section):
     vent_height: float = _param(0.010, _positive, "m", "ventilated disc: the gap between its two cheeks (the vanes' "
                                                         "height), centred on the mid-plane")
     vane_width: float = _param(0.006, _positive, "m", "ventilated disc: each vane's width across its radial line")
+    mesh: str = _param("", None, "", "a mesh file of the disc instead of the builder (meshio: .inp, .bdf, .msh, "
+                                     ".vtu, .med; axis z, the friction faces planes z = const); empty: built")
+    cad: str = _param("", None, "", "a CAD file of the disc (STEP, IGES, BREP) meshed at mesh.disc_size instead of "
+                                    "the builder's geometry; empty: built")
+    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: clamp, "
+                                                "friction_outboard, friction_inboard")
+
+    #: The roles an imported disc names (the disc is one volume).
+    ROLES = ("clamp", "friction_outboard", "friction_inboard")
+    VOLUME_ROLES = ()
+    NODE_SET_ROLES = ()
 
     @property
     def hat_inner_radius(self) -> float:
@@ -980,6 +992,9 @@ class DiscGeometry(_Section):
         return self.hat_radius - self.hat_wall
 
     def _check_section(self) -> None:
+        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES)
+        if self.mesh or self.cad:
+            return  # the file decides the geometry
         if not self.bore_radius < self.hat_inner_radius < self.hat_radius < self.outer_radius:
             raise CaseError(f"disc.bore_radius < disc.hat_radius - disc.hat_wall < disc.hat_radius < "
                             f"disc.outer_radius must hold: {self.bore_radius!r} < {self.hat_inner_radius:.6g} < "
@@ -1032,8 +1047,26 @@ class PadGeometry(_Section):
                                                            "material, on its face, from the end's radial edge "
                                                            "(0: none)")
     chamfer_angle_deg: float = _param(25.0, _acute, "deg", "angle of the chamfers from the friction face")
+    mesh: str = _param("", None, "", "a mesh file of the pad (friction material and backing plate) instead of the "
+                                     "builder, in the frame brakefe mesh --component pad writes; empty: built")
+    cad: str = _param("", None, "", "a CAD file of the pad (STEP, IGES, BREP) meshed at mesh.pad_size, in the same "
+                                    "frame; empty: built")
+    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: steel (the backing "
+                                                "plate), lining (the friction material), friction_surface")
+
+    #: The roles an imported pad names, those of them that are volumes, and the node sets where
+    #: the caliper acts (found on the pad's shape if not named).
+    ROLES = ("steel", "lining", "friction_surface")
+    VOLUME_ROLES = ("steel", "lining")
+    NODE_SET_ROLES = ("piston", "ear_minus", "ear_plus")
+    #: The fields an imported pad's mesh decides (read on it: :func:`brakefe.fe.measure.fitted_pad`).
+    SHAPE_FIELDS = ("inner_radius", "outer_radius", "arc_deg", "thickness", "backing_arc_deg", "backing_thickness")
 
     def _check_section(self) -> None:
+        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES, self.NODE_SET_ROLES)
+        if self.mesh or self.cad:
+            return  # the file decides the geometry (the chamfer is checked against it)
         if self.inner_radius >= self.outer_radius:
             raise CaseError(f"pad.inner_radius = {self.inner_radius!r} [m]: must be smaller than "
                             f"pad.outer_radius = {self.outer_radius!r}")
@@ -1212,10 +1245,11 @@ class Case:
 
     def _check_disc_brake(self) -> None:
         disc, pad = self.disc, self.pad
-        if pad.outer_radius > disc.outer_radius + GEOMETRY_TOL:
+        built = not (disc.mesh or disc.cad or pad.mesh or pad.cad)  # else checked on the meshes (fe.pad_geometry)
+        if built and pad.outer_radius > disc.outer_radius + GEOMETRY_TOL:
             raise CaseError(f"pad.outer_radius = {pad.outer_radius!r} [m]: the pad overhangs the disc "
                             f"(disc.outer_radius = {disc.outer_radius!r})")
-        if pad.inner_radius < disc.hat_radius - GEOMETRY_TOL:
+        if built and pad.inner_radius < disc.hat_radius - GEOMETRY_TOL:
             raise CaseError(f"pad.inner_radius = {pad.inner_radius!r} [m]: the outboard pad meets the hat "
                             f"(disc.hat_radius = {disc.hat_radius!r}); allowed >= {disc.hat_radius!r}")
         m = self.modal
@@ -1315,7 +1349,7 @@ def _suggest(word: str, choices: Any) -> str:
 
 
 #: The sections whose ``mesh`` or ``cad`` file a case may name.
-MESH_SECTIONS = ("drum", "shoe", *IN_PLACE_SHOES)
+MESH_SECTIONS = ("drum", "shoe", *IN_PLACE_SHOES, "disc", "pad")
 
 
 def loads_case(text: str, source: str = "<string>", base: str | os.PathLike[str] | None = None) -> Case:

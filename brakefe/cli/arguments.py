@@ -122,7 +122,7 @@ def positive_int(text: str) -> int:
 def resolve_case(args: argparse.Namespace) -> Case:
     """The case of the command line, every field checked (mesh sizes included; imported meshes
     read and their friction surfaces fitted), and its ``--out`` checked, before any FE work."""
-    from brakefe.fe.friction_geometry import friction_geometry
+    from brakefe.fom.brake import interface_record
 
     case = Case() if args.case is None else load_case(args.case)
     case = with_overrides(case, args.overrides)
@@ -131,8 +131,7 @@ def resolve_case(args: argparse.Namespace) -> Case:
         raise CaseError(f"--component {chosen!r}: not a component of this {case.brake.kind} brake (brake.kind); "
                         f"its components: {', '.join(present)}")
     check_mesh_sizes(case)
-    if case.brake.kind == "drum":
-        friction_geometry(case)  # an imported drum's or shoe's friction surfaces fitted and checked
+    interface_record(case)  # imported meshes' friction faces read and checked
     if args.command != "mesh":
         check_results_folder(args.out, args.command)
     return case

@@ -181,7 +181,7 @@ def _own_lining(index: int) -> Callable[[Case, Any], tuple]:
 COMPONENTS: dict[str, Component] = {c.name: c for c in (
     Component("drum", ("drum", "drum_material"), {"drum": "drum_material"}, "clamp",
               "mesh.drum_size", "modal.drum_modes", ("drum.ring_thickness", "drum.cap_thickness"),
-              _build_drum, drum_volumes, drum_areas, _every_shoe, lambda case, nodes: {}, ("drum",)),
+              _build_drum, drum_volumes, drum_areas, _every_shoe, lambda case, mesh: {}, ("drum",)),
     Component("shoe", ("shoe", "lining", "shoe_material", "lining_material"),
               {"steel": "shoe_material", "lining": "lining_material"}, None,
               "mesh.shoe_size", "modal.shoe_modes",
@@ -194,11 +194,11 @@ COMPONENTS: dict[str, Component] = {c.name: c for c in (
       for i, name in enumerate(IN_PLACE_SHOES)),
     Component("disc", ("disc", "disc_material"), {"disc": "disc_material"}, "clamp", "mesh.disc_size",
               "modal.disc_modes", ("disc.thickness", "disc.hat_wall", "disc.hat_top_thickness"), _build_disc,
-              disc_volumes, disc_areas, _no_footprints, lambda case, nodes: {}),
+              disc_volumes, disc_areas, _no_footprints, lambda case, mesh: {}, ("disc",)),
     Component("pad", ("pad", "pad_material", "friction_material"),
               {"steel": "pad_material", "lining": "friction_material"}, None, "mesh.pad_size", "modal.pad_modes",
               ("pad.thickness", "pad.backing_thickness"), _build_pad, pad_volumes, pad_areas, _no_footprints,
-              pad_node_sets),
+              pad_node_sets, ("pad",)),
 )}
 
 #: The components of each kind of brake (``brake.kind``), rotor first.

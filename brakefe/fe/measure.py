@@ -30,6 +30,8 @@ __all__ = [
     "pad_volumes",
     "pad_areas",
     "pad_centroid",
+    "pad_dimensions",
+    "fitted_pad",
     "mesh_volumes",
     "mesh_areas",
     "min_jacobian",
@@ -252,3 +254,41 @@ def fit_cylinder(points: np.ndarray) -> CylinderFit:
     rel = np.angle(np.exp(1j * (theta - mean)))
     return CylinderFit(r, (cx, cy), tilt, deviation, (float(rel.min()), float(rel.max())), float(mean),
                        (float(z.min()), float(z.max())))
+
+
+def pad_dimensions(nodes: np.ndarray, steel: np.ndarray, lining: np.ndarray) -> dict[str, float]:
+    """A pad's dimensions read on its mesh in its own frame (:class:`~brakefe.params.PadGeometry`'s
+    fields, and where its friction face lies), from the nodes [m] (n, 3) and the node indices of
+    its backing plate (``steel``) and friction material (``lining``).
+
+    Returns
+    -------
+    dict
+        ``inner_radius``, ``outer_radius``, ``thickness`` [m] and ``arc_deg`` of the friction
+        material (its radial, axial and angular extents), ``backing_arc_deg`` and
+        ``backing_thickness`` of the backing plate, ``centre_deg`` (the friction material's
+        angular middle, 0 for a pad centred on +x), ``face_z`` and ``backing_z`` (the lowest z of
+        the friction material and of the backing plate) [m].
+    """
+    def extents(ids: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        p = nodes[ids]
+        return np.hypot(p[:, 0], p[:, 1]), np.arctan2(p[:, 1], p[:, 0]), p[:, 2]
+
+    r, t, z = extents(lining)
+    _, ts, zs = extents(steel)
+    return {"inner_radius": float(r.min()), "outer_radius": float(r.max()), "thickness": float(z.max() - z.min()),
+            "arc_deg": math.degrees(t.max() - t.min()), "backing_arc_deg": math.degrees(ts.max() - ts.min()),
+            "backing_thickness": float(zs.max() - zs.min()), "centre_deg": math.degrees(0.5 * (t.max() + t.min())),
+            "face_z": float(z.min()), "backing_z": float(zs.min())}
+
+
+def fitted_pad(pad: "PadGeometry", nodes: np.ndarray, steel: np.ndarray, lining: np.ndarray) -> "PadGeometry":
+    """``pad`` (an imported pad's section) with the fields its mesh decides (``pad.SHAPE_FIELDS``)
+    read on the mesh (:func:`pad_dimensions`): the parametric pad the contact grid, the caliper's node sets and the
+    report read. Its checks run on the values read (a CaseError names them)."""
+    import dataclasses
+
+    from brakefe.params import Groups
+
+    dims = pad_dimensions(nodes, steel, lining)
+    return dataclasses.replace(pad, **{k: dims[k] for k in pad.SHAPE_FIELDS}, mesh="", cad="", units="m", groups=Groups())

@@ -15,9 +15,9 @@ begins where the end face widens):
 * ``backing_pad_1..3``: the rib's inner edge within 3 degrees of the shoe angles -gamma_s/3, 0,
   +gamma_s/3, where the shoe rests on the backing plate.
 
-A disc brake's pad's (:func:`pad_node_sets`): ``piston`` (the back of the backing plate within
-``pad.piston_radius`` of the friction face's centroid) and ``ear_minus``, ``ear_plus`` (the
-backing plate's end faces, on the abutments).
+A disc brake's pad's (:func:`pad_node_sets`; an imported pad's dimensions read on its mesh):
+``piston`` (the back of the backing plate within ``pad.piston_radius`` of the friction face's
+centroid) and ``ear_minus``, ``ear_plus`` (the backing plate's end faces, on the abutments).
 """
 
 from __future__ import annotations
@@ -28,7 +28,7 @@ from collections.abc import Callable, Iterator, Mapping
 import numpy as np
 
 from brakefe.fe.component_mesh import ComponentMesh, MeshError
-from brakefe.fe.measure import pad_centroid
+from brakefe.fe.measure import fitted_pad, pad_centroid
 from brakefe.params import Case, parse_box
 
 __all__ = ["shoe_node_sets", "pad_node_sets", "NodeSets", "BACKING_PAD_HALF_WIDTH", "BACKING_PAD_ANGLES"]
@@ -83,6 +83,9 @@ def shoe_node_sets(case: Case, mesh: ComponentMesh) -> dict[str, np.ndarray]:
 def pad_node_sets(case: Case, mesh: ComponentMesh) -> dict[str, np.ndarray]:
     """A pad's named node sets (module docstring; indices into its nodes, the pad's own frame)."""
     p, nodes = case.pad, mesh.nodes
+    if p.mesh or p.cad:  # an imported pad: its dimensions read on its mesh
+        p = fitted_pad(p, nodes, np.unique(mesh.elements[mesh.regions["steel"]]),
+                       np.unique(mesh.elements[mesh.regions["lining"]]))
     r, t = np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
     back = np.abs(nodes[:, 2] - (p.thickness + p.backing_thickness)) < 1e-9
     out = {"piston": np.flatnonzero(back & (np.hypot(nodes[:, 0] - pad_centroid(p), nodes[:, 1]) <= p.piston_radius))}

@@ -2,7 +2,8 @@
 the caliper as supports (``brake.kind = "disc"``; geometry: :mod:`brakefe.fe.disc_builders`).
 
 Parts ``disc``; ``pad1``, the outboard pad on the disc's +z face (the hat's side), at
-``pad.angle_deg``; ``pad2``, the inboard pad on its -z face, the same pad mesh turned by half a
+``pad.angle_deg`` (faces and pads: the case's tables, or read on imported meshes,
+:mod:`brakefe.fe.pad_geometry`); ``pad2``, the inboard pad on its -z face, the same pad mesh turned by half a
 turn about its centre line (:attr:`~brakefe.fom.assembly.Part.flip`). Interfaces ``outboard`` and
 ``inboard``: each pad's friction face (an :class:`~brakefe.fom.assembly.AnnulusPatch` of
 ``contact.n_theta x contact.n_r`` elements) on the disc's face under it, springs k_n = E_pad A_n /
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import math
 
+from brakefe.fe.pad_geometry import pad_geometry
 from brakefe.fom.assembly import AnnulusPatch, Assembly, Interface, Part, Spring, SpringEnd, Support
 from brakefe.fom.drum_brake import own_springs
 from brakefe.params import Case
@@ -32,27 +34,26 @@ __all__ = ["disc_brake", "pad_surface", "disc_interface"]
 
 def pad_surface(case: Case) -> AnnulusPatch:
     """The contact grid of one pad's friction face (its chamfers' strips out of contact), in the
-    pad's frame."""
-    p = case.pad
+    pad's frame (the pad's shape: :func:`brakefe.fe.pad_geometry.pad_geometry`)."""
+    p = pad_geometry(case).pad
     return AnnulusPatch(p.inner_radius, p.outer_radius, math.radians(p.arc_deg), case.contact.n_r,
                         case.contact.n_theta, p.chamfer_length)
 
 
 def disc_interface(case: Case) -> dict:
     """The friction interface in numbers (``summary.json``'s ``interface``): the pads' radii [m],
-    arc [deg], thickness [m], the modulus across them [Pa], the disc's faces [m]."""
-    p = case.pad
-    return {"kind": "annulus", "inner_radius": p.inner_radius, "outer_radius": p.outer_radius, "arc_deg": p.arc_deg,
-            "thickness": p.thickness, "modulus": case.friction_material.youngs_modulus_z,
-            "faces_z": [case.disc.thickness / 2, -case.disc.thickness / 2], "fitted": []}
+    arc [deg], thickness [m], the modulus across them [Pa], the disc's faces [m], and which
+    components' meshes they were read from."""
+    return pad_geometry(case).record(case.friction_material.youngs_modulus_z)
 
 
 def disc_brake(case: Case) -> Assembly:
     """The disc brake of ``case`` (module docstring)."""
-    angle, half = math.radians(case.pad.angle_deg), case.disc.thickness / 2
-    pads = (Part("pad1", "pad", angle, half), Part("pad2", "pad", angle, -half, flip=True))
+    g = pad_geometry(case)
+    angle = math.radians(case.pad.angle_deg)
+    pads = (Part("pad1", "pad", angle, g.faces_z[0]), Part("pad2", "pad", angle, g.faces_z[1], flip=True))
     surface, modulus = pad_surface(case), case.friction_material.youngs_modulus_z
-    interfaces = tuple(Interface(name, "disc", pad.name, surface, modulus, case.pad.thickness,
+    interfaces = tuple(Interface(name, "disc", pad.name, surface, modulus, g.pad.thickness,
                                  rotor_group=f"friction_{name}")
                        for name, pad in zip(("outboard", "inboard"), pads))
     parts = (Part("disc", "disc"), *pads)

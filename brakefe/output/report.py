@@ -16,7 +16,7 @@ from pathlib import Path
 from brakefe.analysis.matching import closest, record_phase
 from brakefe.atomic import atomic_write_text
 from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
-from brakefe.params import kind_sections, read_by
+from brakefe.params import PadGeometry, kind_sections, read_by
 from brakefe.wording import phase_words, stator, stators
 
 __all__ = ["write_report", "write_transient_report"]
@@ -275,7 +275,8 @@ def _imported(summary: dict) -> dict | None:
     case, interface = summary["case"], summary.get("interface") or {}
     shoe = ("shoe.*", "lining.arc_deg", "lining.width", "lining.thickness")  # the lining's profile is the case's
     decided = {"drum": ("drum.*",), "shoe": shoe,
-               **{c: (*shoe, "placement.shoe_angles_deg", "placement.axial_offset") for c in ("shoe1", "shoe2")}}
+               **{c: (*shoe, "placement.shoe_angles_deg", "placement.axial_offset") for c in ("shoe1", "shoe2")},
+               "disc": ("disc.*",), "pad": tuple(f"pad.{k}" for k in PadGeometry.SHAPE_FIELDS)}
     files = [(c, case[c].get("mesh") or case[c].get("cad"), case[c]["units"]) for c in decided
              if case.get(c, {}).get("mesh") or case.get(c, {}).get("cad")]
     if not files:
@@ -286,7 +287,11 @@ def _imported(summary: dict) -> dict | None:
     named = "; ".join(f"{c} from {Path(f).name} ({u}; groups {', '.join(f'{k} = {v}' for k, v in case[c]['groups'])})"
                       for c, f, u in files)
     linings = interface.get("linings") or []
-    shoes = "; ".join(f"shoe {i + 1} at {lin['angle_deg']:.4f} deg, z = {lin['offset'] * 1e3:.4f} mm: lining arc "
+    pads = (f"the pads' friction material {interface['inner_radius'] * 1e3:.4f}-{interface['outer_radius'] * 1e3:.4f} mm, "
+            f"arc {interface['arc_deg']:.4f} deg, thickness {interface['thickness'] * 1e3:.4f} mm, on the disc's faces "
+            f"z = {', '.join(f'{z * 1e3:.4f}' for z in interface['faces_z'])} mm" if interface.get("kind") == "annulus"
+            else "")
+    shoes = pads or "; ".join(f"shoe {i + 1} at {lin['angle_deg']:.4f} deg, z = {lin['offset'] * 1e3:.4f} mm: lining arc "
                       f"{lin['arc_deg']:.4f} deg, width {lin['width'] * 1e3:.4f} mm, thickness "
                       f"{lin['thickness'] * 1e3:.4f} mm" for i, lin in enumerate(linings))
     sections = list(dict.fromkeys(d.partition(".")[0] for c, _, _ in files for d in decided[c] if d.endswith("*")))
