@@ -185,9 +185,9 @@ def test_inverted_and_mixed_hexahedra_are_refused(tmp_path):
     meshio.write(str(tmp_path / "mixed.vtu"), meshio.Mesh(mesh.nodes, [("hexahedron20", mixed)]))
     with pytest.raises(ImportedMeshError, match="3 of 24 elements are inverted"):
         read_component_mesh("ring", MeshSource(tmp_path / "mixed.vtu", "m", None, {}))
-    both = meshio.Mesh(mesh.nodes, [("hexahedron20", mesh.elements), ("tetra10", np.array([[0, 1, 2, 3, 4, 5, 6, 7, 8, 9]]))])
-    meshio.write(str(tmp_path / "both.vtu"), both)
-    with pytest.raises(ImportedMeshError, match="mixes element types"):
+    both = meshio.Mesh(mesh.nodes, [("hexahedron20", mesh.elements[1:]), ("hexahedron", mesh.elements[:1, :8])])
+    meshio.write(str(tmp_path / "both.vtu"), both)  # types may mix (tests/test_wedges.py), orders not
+    with pytest.raises(ImportedMeshError, match=r"mixes first- and second-order elements \(hexahedron, hexahedron20\)"):
         read_component_mesh("ring", MeshSource(tmp_path / "both.vtu", "m", None, {}))
     with pytest.raises(ImportedMeshError, match="27-node"):
         write_component_mesh(ring_mesh("hexahedron27", 0.09, 0.11, 0.01, 12, 1, 1), tmp_path / "ring.inp")

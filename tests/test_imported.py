@@ -152,10 +152,10 @@ def test_bad_mesh_files_are_refused_naming_the_file_the_group_and_the_numbers(tm
     bad = _write(tmp_path / "flat.vtu", flat, [("tetra10", vtk)])
     with pytest.raises(ImportedMeshError, match=r"degenerate element"):
         read_component_mesh("drum", MeshSource(bad, "m", None, {}))
-    wedge = _write(tmp_path / "wedge.vtu", np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1], [1, 0, 1],
-                                                     [0, 1, 1]], float) * 0.1, [("wedge", np.arange(6)[None, :])])
-    with pytest.raises(ImportedMeshError, match=r"no solid elements \(element types \['wedge'\]"):
-        read_component_mesh("drum", MeshSource(wedge, "m", None, {}))
+    pyramid = _write(tmp_path / "pyramid.vtu", np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0], [0.5, 0.5, 1]],
+                                                        float) * 0.1, [("pyramid", np.arange(5)[None, :])])
+    with pytest.raises(ImportedMeshError, match=r"no solid elements \(element types \['pyramid'\]; read: tetra10, .*wedge15"):
+        read_component_mesh("drum", MeshSource(pyramid, "m", None, {}))
     surface_only = _write(tmp_path / "empty.inp", built.nodes * 1e3, [("tetra10", vtk)],
                           point_sets={"clamp": np.array([0]), "rub": np.unique(built.surfaces["friction_surface"])})
     with pytest.raises(ImportedMeshError, match=r"groups\.clamp = 'clamp': no boundary face of the solid lies in it"):

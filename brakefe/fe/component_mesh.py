@@ -14,11 +14,16 @@ import numpy as np
 from brakefe.errors import BrakefeError
 from brakefe.fe.elements import ReferenceElement, element_for_nodes
 
-__all__ = ["ComponentMesh", "MeshError"]
+__all__ = ["ComponentMesh", "MeshError", "ImportedMeshError"]
 
 
 class MeshError(BrakefeError, RuntimeError):
     """Meshing failed or produced an unusable mesh."""
+
+
+class ImportedMeshError(MeshError, ValueError):
+    """A mesh file that cannot be used; the message names the file, the group and the numbers
+    (raised by :mod:`brakefe.fe.imported` and the modules it reads with)."""
 
 
 def _frozen(array: np.ndarray, dtype: type) -> np.ndarray:

@@ -11,6 +11,9 @@ Solid elements (meshio's names; node orders those of :class:`~brakefe.fe.compone
   the faces at xi = -1, +1, eta = -1, +1, zeta = -1, +1; the centre), which is also Abaqus' and
   Nastran's order for C3D8/C3D20 and CHEXA.
 
+The wedges (``wedge``, ``wedge15``: the reference triangle times [-1, 1], VTK's order) are here
+for their maps only: a file's wedges are split into tetra10 (:mod:`brakefe.fe.tetrahedralise`).
+
 Faces: ``triangle6`` (tetra10) and ``quad``, ``quad8``, ``quad9`` (the hexahedra), their corners
 in cyclic order (counter-clockwise seen from outside the element), then their mid-edge nodes in
 the same order, then (quad9) the centre.
@@ -35,7 +38,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["ReferenceElement", "element", "SOLIDS", "FACES", "element_for_nodes", "jacobians", "simplex_rule", "vtk_order",
+__all__ = ["ReferenceElement", "element", "SOLIDS", "FACES", "WEDGE_FACES", "HEX_FACES", "element_for_nodes", "jacobians", "simplex_rule", "vtk_order",
            "boundary_faces"]
 
 
@@ -99,7 +102,7 @@ class ReferenceElement:
     def corners(self) -> "ReferenceElement":
         """The first-order element of the same cell (tetra, hexahedron): its map of the corners
         places the other nodes straight, on the edges' and faces' centres."""
-        return element("tetra" if self.name.startswith("tetra") else "hexahedron")
+        return element(next(c for c in ("tetra", "wedge", "hexahedron") if self.name.startswith(c)))
 
     def mirror(self) -> np.ndarray:
         """The node permutation that turns an element inside out (a reflection of the reference
@@ -177,7 +180,13 @@ _HEX_CORNERS = np.array([[-1, -1, -1], [1, -1, -1], [1, 1, -1], [-1, 1, -1],
 _HEX_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5), (2, 6), (3, 7)]
 #: Faces at xi = -1, +1, eta = -1, +1, zeta = -1, +1 (VTK's order of hexahedron27's face nodes),
 #: corners counter-clockwise seen from outside.
-_HEX_FACES = [(0, 4, 7, 3), (1, 2, 6, 5), (0, 1, 5, 4), (3, 7, 6, 2), (0, 3, 2, 1), (4, 5, 6, 7)]
+HEX_FACES = [(0, 4, 7, 3), (1, 2, 6, 5), (0, 1, 5, 4), (3, 7, 6, 2), (0, 3, 2, 1), (4, 5, 6, 7)]
+#: The wedge (prism) on the reference triangle times [-1, 1]: corners 0-2 at zeta = -1, 3-5 above
+#: them; mid-edge nodes of edges 01, 12, 20, 34, 45, 53, 03, 14, 25 (VTK's order); its faces, the
+#: two triangles and three quadrilaterals, corners counter-clockwise seen from outside.
+_WEDGE_CORNERS = np.array([[0, 0, -1], [1, 0, -1], [0, 1, -1], [0, 0, 1], [1, 0, 1], [0, 1, 1]], dtype=float)
+_WEDGE_EDGES = [(0, 1), (1, 2), (2, 0), (3, 4), (4, 5), (5, 3), (0, 3), (1, 4), (2, 5)]
+WEDGE_FACES = ((0, 2, 1), (3, 4, 5), (0, 1, 4, 3), (1, 2, 5, 4), (2, 0, 3, 5))
 _QUAD_CORNERS = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=float)
 _QUAD_EDGES = [(0, 1), (1, 2), (2, 3), (3, 0)]
 
@@ -213,13 +222,21 @@ def element(name: str) -> ReferenceElement:
     if name.startswith("hexahedron"):
         order = {"hexahedron": 1, "hexahedron20": 2, "hexahedron27": 2}[name]
         entities = [] if order == 1 else _HEX_EDGES + ([] if name == "hexahedron20" else
-                                                        _HEX_FACES + [tuple(range(8))])
+                                                        HEX_FACES + [tuple(range(8))])
         nodes = _entity_nodes(_HEX_CORNERS, entities)
         exps = _exponents(3, order, _serendipity if name == "hexahedron20" else (lambda e: True))
         face = {"hexahedron": "quad", "hexahedron20": "quad8", "hexahedron27": "quad9"}[name]
-        faces = _faces(nodes, _HEX_FACES, name == "hexahedron27")
+        faces = _faces(nodes, HEX_FACES, name == "hexahedron27")
         rule = _gauss(order + 1, 3)
         return ReferenceElement(name, nodes, exps, 8, faces, face, rule, rule)
+    if name.startswith("wedge"):  # the split's element maps only (brakefe.fe.tetrahedralise): no faces, no rules
+        entities = [] if name == "wedge" else _WEDGE_EDGES
+        nodes = _entity_nodes(_WEDGE_CORNERS, entities)
+        triangle = [e for e in itertools.product(range(3), repeat=2) if sum(e) <= (1 if name == "wedge" else 2)]
+        exps = [(a, b, c) for a, b in triangle for c in range(2)]
+        if name == "wedge15":
+            exps += [(a, b, 2) for a, b in triangle if a + b <= 1]
+        return ReferenceElement(name, nodes, np.array(exps), 6, np.zeros((0, 0), int), None, _NONE, _NONE)
     if name.startswith("quad"):
         order = 1 if name == "quad" else 2
         entities = [] if order == 1 else _QUAD_EDGES + ([] if name == "quad8" else [(0, 1, 2, 3)])

@@ -10,14 +10,15 @@ tag, medit reference: the file's integer cell data). A volume role (the shoe's `
 surface role (``clamp``, ``friction_surface``) takes the surface cells of a cell set, or the
 boundary faces whose six nodes all lie in a node set.
 
-Elements (one type per component): ``tetra10``, ``hexahedron20`` and ``hexahedron27`` as they
+Elements (a component is one type): ``tetra10``, ``hexahedron20`` and ``hexahedron27`` as they
 are (their mid-edge, mid-face and centre nodes matched to the edges, faces and centre by
 position, so any format's node order reads right), ``hexahedron`` (8 nodes) as the trilinear
 element with an :class:`ImportWarning` that says what it costs (it locks in bending: the thin
 ring's bending frequencies come out high, ``tests/test_hexahedra.py``), and ``tetra`` (4 nodes),
 to which mid-edge nodes are added on the straight edges, with a warning: the geometry stays the
-file's facets (their sag from the fitted friction cylinder is stated). Wedges, pyramids and
-other solids are refused, naming them.
+file's facets (their sag from the fitted friction cylinder is stated). Wedges (6 and 15 nodes)
+and files that mix element types are split into tetra10 on their own geometry, with a warning
+(:mod:`brakefe.fe.tetrahedralise`); pyramids and other solids are refused, naming them.
 
 Refused before any FE work (:class:`ImportedMeshError`, naming the file, the group and the
 numbers): an unreadable file, no solid elements, a role without its group or with an empty one,
@@ -37,8 +38,10 @@ from pathlib import Path
 import numpy as np
 
 from brakefe.atomic import atomic_path
-from brakefe.fe.component_mesh import ComponentMesh, MeshError
+from brakefe.fe.component_mesh import ComponentMesh, ImportedMeshError
 from brakefe.fe.elements import ReferenceElement, boundary_faces, element, jacobians, vtk_order
+from brakefe.fe.node_order import high_order_nodes
+from brakefe.fe.tetrahedralise import SPLIT, needs_split, split_mesh
 from brakefe.params import UNITS, Case
 
 __all__ = ["ImportedMeshError", "UNITS", "SOLID", "MeshSource", "mesh_source", "read_component_mesh", "read_cached",
@@ -58,10 +61,6 @@ EXTENT = (0.01, 10.0)
 _EDGES = np.array([[0, 1], [1, 2], [0, 2], [0, 3], [2, 3], [1, 3]])
 #: Integer cell data that tag cells (Nastran property, gmsh physical group, medit reference).
 _TAGS = ("nastran:ref", "gmsh:physical", "medit:ref", "cell_tags", "CellEntityIds")
-
-
-class ImportedMeshError(MeshError, ValueError):
-    """A mesh file that cannot be used; the message names the file, the group and the numbers."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -144,6 +143,12 @@ def _sha256(path: str, size: int, mtime_ns: int) -> str:
 
 def _read(path: Path):
     import meshio
+    from meshio import _mesh
+
+    # meshio 5.3.5 names Abaqus C3D15, Nastran CPENTA15 and VTK's quadratic wedge "wedge15" but
+    # cannot make a mesh of them (KeyError: its table of cell dimensions lacks the type; meshio
+    # issues #1247, #1505, open pull request #1334): the entry it is missing
+    _mesh.topological_dimension.setdefault("wedge15", 3)
 
     if not path.is_file():
         raise ImportedMeshError(f"{path}: no such mesh file")
@@ -153,31 +158,6 @@ def _read(path: Path):
             return meshio.read(str(path))
     except Exception as exc:  # noqa: BLE001 -- meshio raises many kinds; the user needs the file and why
         raise ImportedMeshError(f"{path}: not a mesh meshio can read ({type(exc).__name__}: {exc})") from None
-
-
-def _high_order_nodes(points: np.ndarray, conn: np.ndarray, kind: ReferenceElement, path: Path) -> np.ndarray:
-    """Connectivity in ``kind``'s node order: each node past the corners matched to the edge,
-    face or centre whose straight position (the corners' map) it is nearest (the formats order
-    them differently)."""
-    c = kind.n_corners
-    if kind.n_nodes == c:
-        return conn
-    corners = points[conn[:, :c]]
-    given = points[conn[:, c:]]
-    straight = np.einsum("nc,eci->eni", kind.corners.shape(kind.nodes[c:])[0], corners)  # (e, m, 3)
-    d = np.linalg.norm(given[:, :, None, :] - straight[:, None, :, :], axis=3)  # given node i vs place j
-    owner = np.argmin(d, axis=1)  # for place j, the given node nearest it
-    wrong = np.any(np.sort(owner, axis=1) != np.arange(kind.n_nodes - c), axis=1)
-    if np.any(wrong):
-        raise ImportedMeshError(f"{path}: element {int(np.flatnonzero(wrong)[0])}: its higher-order nodes do not lie "
-                                f"near its edges' (faces') centres (not a {kind.name} this reader understands)")
-    edges = corners[:, :, None, :] - corners[:, None, :, :]
-    length = np.linalg.norm(edges, axis=3).max(axis=(1, 2))
-    far = np.take_along_axis(d, owner[:, None, :], axis=1)[:, 0, :] / length[:, None]
-    if far.max() > 0.25:
-        raise ImportedMeshError(f"{path}: element {int(np.argmax(far.max(axis=1)))}: a higher-order node lies "
-                                f"{far.max():.2f} element sizes from its straight place (at most 0.25 allowed)")
-    return np.hstack([conn[:, :c], np.take_along_axis(conn[:, c:], owner, axis=1)])
 
 
 def _quadratic(points: np.ndarray, tets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -253,10 +233,15 @@ def read_component_mesh(name: str, source: MeshSource) -> ComponentMesh:
     if source.units not in UNITS:
         raise ImportedMeshError(f"{path}: units = {source.units!r}: one of {', '.join(UNITS)}")
     mesh = _read(path)
+    given = {b.type for b in mesh.cells if b.type in SOLID or b.type in SPLIT}
+    split = needs_split(given)
+    if split:  # wedges, or several types: tetra10 on the elements' geometry
+        mesh, n_split, n_tets = split_mesh(mesh, path)
     kinds = {b.type for b in mesh.cells}
     solid = [i for i, b in enumerate(mesh.cells) if b.type in SOLID]
     if not solid:
-        raise ImportedMeshError(f"{path}: no solid elements (element types {sorted(kinds)}; read: {', '.join(SOLID)})")
+        raise ImportedMeshError(f"{path}: no solid elements (element types {sorted(kinds)}; read: "
+                                f"{', '.join([*SOLID, *(t for t in SPLIT if t not in SOLID)])})")
     faces_read = sum(_SURFACE_CELLS.values(), ())
     other = sorted(k for k in kinds if k not in SOLID and k not in faces_read + ("line", "line3", "vertex"))
     if other:
@@ -278,7 +263,7 @@ def read_component_mesh(name: str, source: MeshSource) -> ComponentMesh:
     if linear:
         points, conn = _quadratic(points, conn)
     else:
-        conn = _high_order_nodes(points, conn, kind, path)
+        conn = high_order_nodes(points, conn, kind, path)
     conn = _oriented(points, conn, kind, path)
     offsets = np.cumsum([0] + [b.shape[0] for b in blocks])
     regions = _volume_groups(mesh, source, name, conn, kind, offsets, solid, path)
@@ -298,6 +283,12 @@ def read_component_mesh(name: str, source: MeshSource) -> ComponentMesh:
         raise ImportedMeshError(f"{path}: groups.{empty[0]} = {source.node_sets[empty[0]]!r}: no node of the solid in it")
     out = ComponentMesh(name, points, conn, regions, surfaces, {k: v for k, v in node_sets.items() if v.size})
     _check_jacobian(out, path)
+    if split:
+        warnings.warn(f"{path}: {', '.join(sorted(given))}: a component is one element type, so its {n_split} "
+                      f"elements were split into {n_tets} tetra10 on their own geometry (each quadrilateral face at "
+                      "its centre, each wedge and hexahedron into the tetrahedra on its faces and its centre): "
+                      "brakefe's quadratic tetrahedra on the file's solid, not its elements", ImportWarning,
+                      stacklevel=2)
     if linear:
         warnings.warn(f"{path}: first-order tetrahedra: brakefe's elements are quadratic; mid-edge nodes were "
                       "added on the straight edges, so curved surfaces keep the file's facets (their sag is "
