@@ -70,20 +70,21 @@ def _in_plane_n2(mesh) -> float:
 
 def test_a_wedge_ring_converges_to_the_closed_form_at_the_quadratic_rate(tmp_path):
     """The thin ring of quadratic wedges (two per hexahedron of the structured ring; 48, 96, 192
-    around), each split into 14 tetra10 on its geometry: its n = 2 in-plane frequency converges
-    at rate 3.7 (eigenvalue errors O(h^4), measured; hexahedron20: 3.8) to within 5e-4 of the
-    closed form (measured +0.36 %, -0.017 %, -0.045 %: the 3-D ring sits 0.04 % below thin-ring
-    theory, as the hexahedra's), the volume to 1e-7 (measured 3.8e-8), and the reader says what
-    it did, with the counts."""
+    around), each split into three tetra10 on its geometry (no face inside the split): its n = 2
+    in-plane frequency converges at rate 3.2 (measured, pre-asymptotic; O(h^4) in the eigenvalue
+    is 4; hexahedron20: 3.8) to within 5e-4 of the closed form (measured +0.54 %, +0.037 %,
+    -0.017 %; the converged 3-D ring sits 0.04 % below thin-ring theory), the volume to 1e-7,
+    and the reader says what it did, with the counts."""
     f = []
     for n in (48, 96, 192):
         mesh, said = _read(_ring_file(tmp_path / f"ring{n}.vtu", n))
-        assert mesh.element.name == "tetra10" and mesh.n_elements == 2 * n * 14
-        assert any(f"its {2 * n} elements were split into {28 * n} tetra10" in s for s in said)
+        assert mesh.element.name == "tetra10" and mesh.n_elements == 2 * n * 3
+        assert any(f"its {2 * n} elements were split into {6 * n} tetra10" in s for s in said)
+        assert boundary_faces(mesh.elements).shape[0] == 8 * n  # 2 per quadrilateral, 1 per triangle: none inside
         f.append(_in_plane_n2(mesh))
     assert mesh_volumes(to_skfem(mesh))["ring"] == pytest.approx(VOLUME, rel=1e-7)
     rate = math.log2((f[0] - f[1]) / (f[1] - f[2]))
-    assert 3.3 < rate < 4.5, (f, rate)
+    assert 3.0 < rate < 4.5, (f, rate)
     assert abs(f[2] / _ring_closed_form(2) - 1) < 5e-4, f
 
 

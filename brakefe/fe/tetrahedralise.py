@@ -4,14 +4,21 @@ tetrahedra (tetra10), conformingly, on its own geometry.
 A :class:`~brakefe.fe.component_mesh.ComponentMesh` is one element type; a file of wedges
 (Abaqus C3D6 / C3D15, Nastran CPENTA, gmsh prisms: the sweeps of discs and rings) or of several
 types (hexahedra beside wedges, tetrahedra beside wedges) is split here before it is read
-(:func:`split_mesh`, a meshio mesh in, a meshio mesh of ``tetra10`` out). The split is the
-canonical one, the same from both sides of every face whatever the element beyond it: a
-quadrilateral face is cut into four triangles at its centre, a wedge or hexahedron into the
-tetrahedra that join each of its (cut) faces to its centre (wedge: 2 + 3 x 4 = 14, hexahedron
-6 x 4 = 24); a tetrahedron stays whole. The nodes of the element are kept; the new corners
-(face and element centres) and the new mid-edge nodes lie on the element's own map (its
-quadratic geometry, or its straight one: a first-order element's edges), so the tetrahedra fill
-exactly the element's solid. What the file's groups name follows: a solid element's cell sets
+(:func:`split_mesh`, a meshio mesh in, a meshio mesh of ``tetra10`` out). The split cuts every
+shared face the same way from both sides, whatever the element beyond it; a tetrahedron stays
+whole:
+
+* wedges (beside tetrahedra or alone): three tetrahedra each, every quadrilateral face cut on
+  its diagonal through its smallest node number (Dompierre, Labbe, Vallet & Camarero, "How to
+  subdivide pyramids, prisms and hexahedra into tetrahedra", 1999: a wedge so cut always splits
+  into three);
+* with hexahedra in the mesh (which that rule cannot always split without a new point): every
+  quadrilateral face cut into four triangles at its centre, each wedge or hexahedron into the
+  tetrahedra that join its (cut) faces to its centre (wedge 2 + 3 x 4 = 14, hexahedron 24).
+
+The nodes of the element are kept; the new corners (face and element centres) and the new
+mid-edge nodes lie on the element's own map (its quadratic geometry, or its straight one: a
+first-order element's edges), so the tetrahedra fill exactly the element's solid. What the file's groups name follows: a solid element's cell sets
 and tags pass to its tetrahedra, a surface cell's to its triangles, and a node set takes the new
 nodes whose parents are all in it.
 
@@ -78,9 +85,10 @@ class _Nodes:
         return out
 
 
-def _template(kind: ReferenceElement, faces: tuple) -> tuple[np.ndarray, list[tuple[int, ...]], np.ndarray]:
-    """The element's local points (corners, the centres of its quadrilateral faces, its own
-    centre if it has any), their reference coordinates and its tetrahedra (4 local points each)."""
+def _centre_template(kind: ReferenceElement, faces: tuple) -> tuple[np.ndarray, list[tuple[int, ...]], np.ndarray]:
+    """The centre split: the element's local points (corners, the centres of its quadrilateral
+    faces, its own centre if it has any), their reference coordinates and its tetrahedra (4
+    local points each)."""
     corners = kind.nodes[:kind.n_corners]
     quads = [f for f in faces if len(f) == 4]
     if not faces:  # a tetrahedron stays whole
@@ -97,45 +105,77 @@ def _template(kind: ReferenceElement, faces: tuple) -> tuple[np.ndarray, list[tu
     return ref, quads, np.array(tets)
 
 
+#: The wedge's symmetries, each taking one corner to corner 0 (turns of the triangle, and the
+#: two triangles swapped): row v maps the reference corners to the element's, with v first.
+_WEDGE_TURNS = np.array([[v, (v + 1) % 3, (v + 2) % 3, v + 3, (v + 1) % 3 + 3, (v + 2) % 3 + 3] for v in range(3)]
+                        + [[v + 3, (v + 1) % 3 + 3, (v + 2) % 3 + 3, v, (v + 1) % 3, (v + 2) % 3] for v in range(3)])
+#: A wedge with corner 0 its smallest, as three tetrahedra (Dompierre, Labbe, Vallet & Camarero
+#: 1999): the faces at corner 0 cut on the diagonals from it, the third face on 1-5 or on 2-4.
+_WEDGE_THREE = {True: np.array([[0, 1, 2, 5], [0, 1, 5, 4], [0, 4, 5, 3]]),
+                False: np.array([[0, 1, 2, 4], [0, 4, 2, 5], [0, 4, 5, 3]])}
+
+
+def _diagonal_tets(conn: np.ndarray) -> np.ndarray:
+    """Each wedge's three tetrahedra (local corner indices, (e, 3, 4)), every quadrilateral face
+    cut on the diagonal through its smallest node (so neighbours cut a shared face alike)."""
+    corners = conn[:, :6]
+    turn = _WEDGE_TURNS[np.argmin(corners, axis=1)]  # (e, 6)
+    g = np.take_along_axis(corners, turn, axis=1)
+    first = np.minimum(g[:, 1], g[:, 5]) < np.minimum(g[:, 2], g[:, 4])
+    local = np.where(first[:, None, None], _WEDGE_THREE[True], _WEDGE_THREE[False])  # in turned corners
+    return np.take_along_axis(turn[:, None, :].repeat(3, axis=1), local, axis=2)
+
+
 #: A tetrahedron's edges in meshio's (VTK's) tetra10 order.
 _TET_EDGES = ((0, 1), (1, 2), (0, 2), (0, 3), (1, 3), (2, 3))
 
 
-def _split_block(kind: ReferenceElement, faces: tuple, conn: np.ndarray, points: np.ndarray,
-                 nodes: _Nodes) -> np.ndarray:
-    """The tetra10 (VTK's order) of one block's elements, (e, k, 10) for k tetrahedra each."""
-    ref, quads, tets = _template(kind, faces)
+def _split_block(kind: ReferenceElement, faces: tuple, conn: np.ndarray, points: np.ndarray, nodes: _Nodes,
+                 centred: bool) -> np.ndarray:
+    """The tetra10 (VTK's order) of one block's elements, (e, k, 10) for k tetrahedra each: by
+    the centre split (``centred``), or a wedge into three on its faces' diagonals."""
     e = conn.shape[0]
     x = points[conn]  # (e, n, 3)
+    if centred or not kind.name.startswith("wedge"):
+        ref, quads, tets = _centre_template(kind, faces)
+        tets = np.broadcast_to(tets, (e, *tets.shape))
+    else:
+        ref, quads, tets = kind.nodes[:kind.n_corners], [], _diagonal_tets(conn)
     shape = kind.shape(ref)[0]  # (p, n)
     gids = [conn[:, :kind.n_corners]]
-    sorted_quads = [np.sort(conn[:, list(q)], axis=1) for q in quads]
     for j, q in enumerate(quads):
-        keys = np.column_stack([np.full(e, -1), sorted_quads[j]])  # -1: a face centre
+        keys = np.column_stack([np.full(e, -1), np.sort(conn[:, list(q)], axis=1)])  # -1: a face centre
         gids.append(nodes.add(keys, np.einsum("n,eni->ei", shape[kind.n_corners + j], x), conn[:, list(q)])[:, None])
     if quads:
         keys = np.column_stack([np.full(e, -2), np.sort(conn[:, :kind.n_corners], axis=1)])  # -2: an element centre
         gids.append(nodes.add(keys, np.einsum("n,eni->ei", shape[-1], x), conn[:, :kind.n_corners])[:, None])
     local = np.hstack(gids)  # (e, p) global ids of the local points
-    mids = {}  # the element's own mid-edge nodes, by corner pair
+    p = ref.shape[0]
+    own = np.full((p, p), -1)  # the element's own mid-edge node of local points a, b
     for i in range(kind.n_corners, kind.n_nodes):
         for a in range(kind.n_corners):
-            for b in range(a + 1, kind.n_corners):
-                if np.allclose(kind.nodes[i], 0.5 * (kind.nodes[a] + kind.nodes[b])):
-                    mids[(a, b)] = i
-    out = np.empty((e, len(tets), 10), dtype=np.int64)
-    for t, tet in enumerate(tets):
-        out[:, t, :4] = local[:, list(tet)]
+            for b in range(kind.n_corners):
+                if a != b and np.allclose(kind.nodes[i], 0.5 * (kind.nodes[a] + kind.nodes[b])):
+                    own[a, b] = i
+    mids = kind.shape((0.5 * (ref[:, None] + ref[None, :])).reshape(-1, 3))[0].reshape(p, p, -1)  # (p, p, n)
+    rows = np.arange(e)
+    out = np.empty((e, tets.shape[1], 10), dtype=np.int64)
+    for t in range(tets.shape[1]):
+        out[:, t, :4] = np.take_along_axis(local, tets[:, t], axis=1)
         for m, (a, b) in enumerate(_TET_EDGES):
-            pa, pb = sorted((int(tet[a]), int(tet[b])))
-            ends = np.sort(local[:, [pa, pb]], axis=1)
+            pa, pb = tets[:, t, a], tets[:, t, b]
+            ends = np.sort(out[:, t, [a, b]], axis=1)
             keys = np.column_stack([np.full(e, -3), ends])  # -3: a mid-edge node
-            if (pa, pb) in mids:  # an edge of the element: its own mid-edge node
-                out[:, t, 4 + m] = conn[:, mids[(pa, pb)]]
-                nodes.known(keys, out[:, t, 4 + m])
-                continue
-            mid = kind.shape(0.5 * (ref[pa] + ref[pb])[None])[0][0]
-            out[:, t, 4 + m] = nodes.add(keys, np.einsum("n,eni->ei", mid, x), ends)
+            mine = own[pa, pb]
+            have = mine >= 0  # an edge of the element: its own mid-edge node
+            ids = np.empty(e, dtype=np.int64)
+            ids[have] = conn[rows[have], mine[have]]
+            nodes.known(keys[have], ids[have])
+            made = ~have
+            if made.any():
+                where = np.einsum("en,eni->ei", mids[pa[made], pb[made]], x[made])
+                ids[made] = nodes.add(keys[made], where, ends[made])
+            out[:, t, 4 + m] = ids
     return out
 
 
@@ -185,6 +225,7 @@ def split_mesh(mesh, path):
                                 "do not meet; give one order")
     points = np.asarray(mesh.points, dtype=float)[:, :3]
     nodes = _Nodes(points)
+    centred = any(t.startswith("hexahedron") for t in types)  # quadrilaterals cut at their centres
     blocks, per_element = [], []
     for n, i in enumerate(solids):
         name, faces = SPLIT[mesh.cells[i].type]
@@ -192,12 +233,12 @@ def split_mesh(mesh, path):
         conn = np.asarray(mesh.cells[i].data, dtype=np.int64)
         if kind.n_nodes > kind.n_corners:
             conn = high_order_nodes(points, conn, kind, path)
-        block = _split_block(kind, faces, conn, points, nodes)
+        block = _split_block(kind, faces, conn, points, nodes, centred)
         blocks.append(block)
         per_element.append(block.shape[1])
     all_points = np.vstack(nodes.points)
     tets = [_oriented(b, all_points, path).reshape(-1, 10) for b in blocks]
-    surfaces, surface_blocks = _surface_cells(mesh, points, nodes)
+    surfaces, surface_blocks = _surface_cells(mesh, points, nodes, centred)
     all_points = np.vstack(nodes.points)
     cells = [("tetra10", np.vstack(tets))] + ([("triangle6", np.vstack(surfaces))] if surfaces else [])
     # what each new cell comes from: (its block in the file, its cell there)
@@ -214,10 +255,11 @@ def split_mesh(mesh, path):
     return out, sum(b.shape[0] for b in blocks), solid_rows
 
 
-def _surface_cells(mesh, points: np.ndarray, nodes: _Nodes) -> tuple[list[np.ndarray], list]:
+def _surface_cells(mesh, points: np.ndarray, nodes: _Nodes, centred: bool) -> tuple[list[np.ndarray], list]:
     """The file's surface cells as triangle6: a triangle as it is (its mid-edge nodes the
-    split's), a quadrilateral as the four triangles at its centre. Returns the triangle blocks
-    and, per block, (its block in the file, the cell each triangle comes from)."""
+    split's), a quadrilateral as the four triangles at its centre (``centred``) or the two on
+    its diagonal through its smallest node. Returns the triangle blocks and, per block, (its
+    block in the file, the cell each triangle comes from)."""
     out, sources = [], []
     for i, b in enumerate(mesh.cells):
         if b.type not in SURFACES:
@@ -225,7 +267,11 @@ def _surface_cells(mesh, points: np.ndarray, nodes: _Nodes) -> tuple[list[np.nda
         conn = np.asarray(b.data, dtype=np.int64)
         k = 3 if b.type.startswith("triangle") else 4
         corners = conn[:, :k]
-        if k == 4:
+        if k == 4 and not centred:
+            first = np.argmin(corners, axis=1)
+            turned = np.take_along_axis(corners, (first[:, None] + np.arange(4)) % 4, axis=1)
+            tri = np.stack([turned[:, [0, 1, 2]], turned[:, [0, 2, 3]]], axis=1)
+        elif k == 4:
             keys = np.column_stack([np.full(len(conn), -1), np.sort(corners, axis=1)])
             centre = nodes.add(keys, points[corners].mean(axis=1), corners)  # found: the solid's face centre
             tri = np.stack([np.column_stack([corners[:, j], corners[:, (j + 1) % 4], centre]) for j in range(4)], axis=1)
