@@ -352,7 +352,36 @@ def _check_imported(section: str, mesh: str, cad: str, units: str, groups: Group
 
 
 @dataclass(frozen=True)
-class DrumGeometry(_Section):
+class _FromFile:
+    """Mixin of a component's section: the component given as a mesh or CAD file instead of its
+    builder (its frame and roles: ``geometry/README.md``; checked by :func:`_check_imported`)."""
+
+    mesh: str = _param("", None, "", "a mesh file of this component instead of the builder (meshio: .inp, .bdf, .msh, "
+                                     ".vtu, .med; its frame: geometry/README.md); empty: built")
+    cad: str = _param("", None, "", "a CAD file of this component (STEP, IGES, BREP) meshed at its mesh size, in the "
+                                    "same frame; empty: built")
+    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file (ROLES; optionally "
+                                                "NODE_SET_ROLES)")
+
+    #: The roles a file of this component names, those of them that are volumes (none: the
+    #: component is one volume), and the node sets it may name (where supports act).
+    ROLES = ()
+    VOLUME_ROLES = ()
+    NODE_SET_ROLES = ()
+
+    @property
+    def given(self) -> bool:
+        """Whether the component is given as a file."""
+        return bool(self.mesh or self.cad)
+
+    def _check_file(self) -> None:
+        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES,
+                        self.NODE_SET_ROLES)
+
+
+@dataclass(frozen=True)
+class DrumGeometry(_FromFile, _Section):
     """Drum: a cylindrical ring plus an end cap with bolt holes (Table 1, rows 1-5).
 
     The ring occupies ``inner_radius <= r <= inner_radius + ring_thickness``,
@@ -377,19 +406,10 @@ class DrumGeometry(_Section):
     bolt_hole_phase_deg: float = _param(
         0.0, None, "deg", "angle of the first bolt hole from +x, ASSUMED"
     )
-    mesh: str = _param("", None, "", "a mesh file of the drum instead of the builder (meshio: .inp, .bdf, .msh, "
-                                     ".vtu, .med; drum axis z, friction surface inside the ring); empty: built")
-    cad: str = _param("", None, "", "a CAD file of the drum (STEP, IGES, BREP) meshed at mesh.drum_size instead of "
-                                    "the builder's geometry; empty: built")
-    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: clamp, "
-                                                "friction_surface")
 
     #: The roles an imported drum mesh names, and those of them that are volumes (none: the drum
     #: is one volume).
     ROLES = ("clamp", "friction_surface")
-    VOLUME_ROLES = ()
-    NODE_SET_ROLES = ()
 
     @property
     def outer_radius(self) -> float:
@@ -397,7 +417,7 @@ class DrumGeometry(_Section):
         return self.inner_radius + self.ring_thickness
 
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES)
+        self._check_file()
         if self.mesh or self.cad:
             return  # the file decides the geometry
         if self.cap_inner_radius >= self.cap_outer_radius:
@@ -442,7 +462,7 @@ class DrumGeometry(_Section):
 
 
 @dataclass(frozen=True)
-class ShoeGeometry(_Section):
+class ShoeGeometry(_FromFile, _Section):
     """Shoe: a curved T-section, table (w_t x h_t) on a central rib (w_s x h_s) (Table 1).
 
     The table's outer face is the cylinder ``r = table_outer_radius`` on which the lining sits; the
@@ -458,13 +478,6 @@ class ShoeGeometry(_Section):
     table_outer_radius: float = _param(
         0.149, _positive, "m", "outer radius of the table, ASSUMED r_d - h_lin (lining in contact)"
     )
-    mesh: str = _param("", None, "", "a mesh file of the shoe with its lining instead of the builder, in the "
-                                     "frame brakefe mesh --component shoe writes; empty: built")
-    cad: str = _param("", None, "", "a CAD file of the shoe and its lining (STEP, IGES, BREP) meshed at "
-                                    "mesh.shoe_size, in the same frame; empty: built")
-    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: steel, lining, "
-                                                "friction_surface")
 
     #: The roles an imported shoe mesh names, and those of them that are volumes.
     ROLES = ("steel", "lining", "friction_surface")
@@ -479,7 +492,7 @@ class ShoeGeometry(_Section):
         return self.table_outer_radius - self.table_thickness - self.rib_height
 
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES, self.NODE_SET_ROLES)
+        self._check_file()
         if self.mesh or self.cad:
             return  # the file decides the geometry
         if self.rib_width > self.table_width:
@@ -496,32 +509,20 @@ class ShoeGeometry(_Section):
 
 
 @dataclass(frozen=True)
-class ShoeInPlace(_Section):
+class ShoeInPlace(_FromFile, _Section):
     """One shoe given as its own file, meshed in place: the shoe and its lining where they sit in
     the brake (the drum's frame: axis z, the drum's friction band where its mesh or tables put
     it), so the shoes need not be alike. Both ``[shoe1]`` and ``[shoe2]`` or neither; with them,
     ``[shoe]`` and ``placement.shoe_angles_deg``, ``placement.axial_offset`` are not used (each
     shoe's place is read from its file: :mod:`brakefe.fe.in_place`)."""
 
-    mesh: str = _param("", None, "", "a mesh file of this shoe with its lining, in place in the brake "
-                                     "(meshio: .inp, .bdf, .msh, .vtu, .med); empty: the shoes of [shoe] and [placement]")
-    cad: str = _param("", None, "", "a CAD file of this shoe and its lining (STEP, IGES, BREP), in place, meshed at "
-                                    "mesh.shoe_size; empty: the shoes of [shoe] and [placement]")
-    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: steel, lining, "
-                                                "friction_surface (and node sets rib_end_minus, ...)")
 
     ROLES = ShoeGeometry.ROLES
     VOLUME_ROLES = ShoeGeometry.VOLUME_ROLES
     NODE_SET_ROLES = ShoeGeometry.NODE_SET_ROLES
 
-    @property
-    def given(self) -> bool:
-        """Whether this shoe is given as a file."""
-        return bool(self.mesh or self.cad)
-
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES, self.NODE_SET_ROLES)
+        self._check_file()
 
 
 @dataclass(frozen=True)
@@ -945,7 +946,7 @@ class BrakeSettings(_Section):
 
 
 @dataclass(frozen=True)
-class DiscGeometry(_Section):
+class DiscGeometry(_FromFile, _Section):
     """A solid disc (rotor plate) with its hat, clamped at the bolt holes of the hat's top.
 
     The plate is the annulus ``hat_radius - hat_wall <= r <= outer_radius``,
@@ -973,18 +974,9 @@ class DiscGeometry(_Section):
     vent_height: float = _param(0.010, _positive, "m", "ventilated disc: the gap between its two cheeks (the vanes' "
                                                         "height), centred on the mid-plane")
     vane_width: float = _param(0.006, _positive, "m", "ventilated disc: each vane's width across its radial line")
-    mesh: str = _param("", None, "", "a mesh file of the disc instead of the builder (meshio: .inp, .bdf, .msh, "
-                                     ".vtu, .med; axis z, the friction faces planes z = const); empty: built")
-    cad: str = _param("", None, "", "a CAD file of the disc (STEP, IGES, BREP) meshed at mesh.disc_size instead of "
-                                    "the builder's geometry; empty: built")
-    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: clamp, "
-                                                "friction_outboard, friction_inboard")
 
     #: The roles an imported disc names (the disc is one volume).
     ROLES = ("clamp", "friction_outboard", "friction_inboard")
-    VOLUME_ROLES = ()
-    NODE_SET_ROLES = ()
 
     @property
     def hat_inner_radius(self) -> float:
@@ -992,7 +984,7 @@ class DiscGeometry(_Section):
         return self.hat_radius - self.hat_wall
 
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES)
+        self._check_file()
         if self.mesh or self.cad:
             return  # the file decides the geometry
         if not self.bore_radius < self.hat_inner_radius < self.hat_radius < self.outer_radius:
@@ -1020,7 +1012,7 @@ class DiscGeometry(_Section):
 
 
 @dataclass(frozen=True)
-class PadGeometry(_Section):
+class PadGeometry(_FromFile, _Section):
     """A brake pad: friction material on a steel backing plate, both annular sectors.
 
     In its own frame the pad's friction face is the plane z = 0 (the disc below it), centred on
@@ -1047,13 +1039,6 @@ class PadGeometry(_Section):
                                                            "material, on its face, from the end's radial edge "
                                                            "(0: none)")
     chamfer_angle_deg: float = _param(25.0, _acute, "deg", "angle of the chamfers from the friction face")
-    mesh: str = _param("", None, "", "a mesh file of the pad (friction material and backing plate) instead of the "
-                                     "builder, in the frame brakefe mesh --component pad writes; empty: built")
-    cad: str = _param("", None, "", "a CAD file of the pad (STEP, IGES, BREP) meshed at mesh.pad_size, in the same "
-                                    "frame; empty: built")
-    units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file: steel (the backing "
-                                                "plate), lining (the friction material), friction_surface")
 
     #: The roles an imported pad names, those of them that are volumes, and the node sets where
     #: the caliper acts (found on the pad's shape if not named).
@@ -1064,7 +1049,7 @@ class PadGeometry(_Section):
     SHAPE_FIELDS = ("inner_radius", "outer_radius", "arc_deg", "thickness", "backing_arc_deg", "backing_thickness")
 
     def _check_section(self) -> None:
-        _check_imported(self.section, self.mesh, self.cad, self.units, self.groups, self.ROLES, self.NODE_SET_ROLES)
+        self._check_file()
         if self.mesh or self.cad:
             return  # the file decides the geometry (the chamfer is checked against it)
         if self.inner_radius >= self.outer_radius:
