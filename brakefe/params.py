@@ -361,8 +361,8 @@ class _FromFile:
     cad: str = _param("", None, "", "a CAD file of this component (STEP, IGES, BREP) meshed at its mesh size, in the "
                                     "same frame; empty: built")
     units: str = _param("m", None, "", "length unit of the mesh file or of a BREP (m, mm, cm, in)")
-    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file (ROLES; optionally "
-                                                "NODE_SET_ROLES)")
+    groups: Groups = _param(Groups(), None, "", "roles -> group names (or CAD rules) in the file (each component's "
+                                                "roles: geometry/README.md)")
 
     #: The roles a file of this component names, those of them that are volumes (none: the
     #: component is one volume), and the node sets it may name (where supports act).

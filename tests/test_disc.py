@@ -267,8 +267,10 @@ def test_pad_phase_is_their_motion_along_the_disc_axis():
 def test_two_mode_model_merges_where_the_discriminant_vanishes():
     """Of the disc brake's component-mode model (the paper's basis), each pair of coordinates
     alone: K(mu) = K0 + mu K1, its discriminant ((K11 - K22)/2)^2 + K12 K21 quadratic in mu; the
-    stability analysis of the pair with the smallest positive root finds its onset there, at
-    sqrt((K11 + K22)/2)."""
+    stability analysis of the pair with the smallest positive root where the discriminant turns
+    negative finds its onset there, at sqrt((K11 + K22)/2). (A double root where it only touches
+    zero, two uncoupled modes crossing, is no onset: picking one made the test pass or fail with
+    the eigensolver's round-off.)"""
     from brakefe.analysis.stability import stability_analysis
     from brakefe.fe.store import get_modes
     from brakefe.rom.reductors.component_modes import reduce_components
@@ -282,11 +284,14 @@ def test_two_mode_model_merges_where_the_discriminant_vanishes():
             if min(k0[i, i], k0[j, j]) < (2 * np.pi * 100) ** 2:
                 continue  # the pads' rigid-body coordinates
             a0, a1 = (k0[i, i] - k0[j, j]) / 2, (k1[i, i] - k1[j, j]) / 2
-            roots = np.roots([a1 ** 2 + k1[i, j] * k1[j, i], 2 * a0 * a1 + k0[i, j] * k1[j, i] + k1[i, j] * k0[j, i],
-                              a0 ** 2 + k0[i, j] * k0[j, i]])
-            real = [r.real for r in roots if abs(r.imag) < 1e-12 * abs(r) and r.real > 0]
-            if real and (best is None or min(real) < best[0]):
-                best = (min(real), [i, j])
+            d = np.poly1d([a1 ** 2 + k1[i, j] * k1[j, i], 2 * a0 * a1 + k0[i, j] * k1[j, i] + k1[i, j] * k0[j, i],
+                           a0 ** 2 + k0[i, j] * k0[j, i]])
+            # an onset: a root where the discriminant turns negative (the two modes merge); a double
+            # root where it only touches zero is two uncoupled modes crossing, no instability
+            onsets = [r.real for r in d.roots if abs(r.imag) < 1e-12 * abs(r) and r.real > 0
+                      and d(r.real * (1 - 1e-4)) > 0 > d(r.real * (1 + 1e-4))]
+            if onsets and (best is None or min(onsets) < best[0]):
+                best = (min(onsets), [i, j])
     assert best is not None and best[0] < 5.0
     mu_star, pair_index = best
     pair = model.restricted(pair_index)

@@ -24,6 +24,7 @@ from brakefe.fe.mesh import mesh_component
 from brakefe.fe.pad_geometry import pad_geometry
 from brakefe.fe.store import modal_inputs
 from brakefe.fom.brake import brake_assembly
+from brakefe.fom.disc_brake import disc_interface
 from brakefe.fom.contact import contact_grid
 from brakefe.fom.spring_rows import component_node_sets
 from brakefe.fom.system import full_order_system
@@ -72,6 +73,16 @@ def test_a_disc_and_pads_read_back_from_files_are_the_built_disc_brake(tmp_path)
     for name in ("disc", "pad"):
         key = modal_inputs(case, name)
         assert "mesh_file" in key and name not in key and "mesh_size" not in key
+    from brakefe.output.report import _imported
+    from brakefe.params import as_dict
+    from brakefe.rom.reductors.whole_brake import reference_inputs
+
+    reference = reference_inputs(case)  # the pads' place and chamfers are in the coupled model's key
+    for change in ("pad.angle_deg=30", "pad.piston_radius=0.02", "caliper.piston_stiffness=1e7"):
+        assert reference_inputs(with_overrides(case, [change])) != reference, change
+    text = _imported({"case": as_dict(case), "interface": disc_interface(case)})["text"]
+    assert "read on the meshes of: disc, pad" in text and "friction material 97.0000-137.0000 mm" in text
+    assert "nan" not in text and "pad.inner_radius" in text
 
 
 def test_an_imported_chamfered_pad_is_read_with_the_chamfers_its_case_states(tmp_path):

@@ -61,7 +61,8 @@ def test_shoes_written_where_they_sit_are_the_same_brake(tmp_path):
     1e-12 rad, shifts to 1e-12 m), its mesh in its own frame the built shoe's (1e-12 m), the
     linings the tables' (1e-10), and the whole FE brake the built one: mass and stiffness at
     mu = 0.3 equal normwise to 1e-12 (measured 3e-16, 4e-15); the modes' cache keys are the
-    files', not where the shoes sit."""
+    files' content, and the coupled model's key has what the contact grid reads beside them
+    (the lining's profile: an imported shoe's key leaves the [lining] geometry out)."""
     case = in_place_case(tmp_path, suffixes=(".inp", ".inp"))
     assert case.shoes_in_place and case_components(case) == ("drum", "shoe1", "shoe2")
     built, placed = brake_assembly(WHOLE_BRAKE), brake_assembly(case)
@@ -84,7 +85,12 @@ def test_shoes_written_where_they_sit_are_the_same_brake(tmp_path):
     assert sla.norm(one.stiffness(0.3) - two.stiffness(0.3)) <= 1e-12 * sla.norm(one.stiffness(0.3))
     keys = [modal_inputs(case, name) for name in ("shoe1", "shoe2")]
     assert keys[0]["mesh_file"]["sha256"] != keys[1]["mesh_file"]["sha256"]
-    assert all("placement" not in k and "shoe" not in k for k in keys)
+    assert all(k["mesh_file"]["units"] == "mm" and "shoe1" not in k and "mesh_size" not in k for k in keys)
+    from brakefe.rom.reductors.whole_brake import reference_inputs
+
+    reference = reference_inputs(case)  # what the contact grid reads beside the meshes is in the model's key
+    for change in ("lining.chamfer_length=0.01", "lining.modulus_map='1 + z'", "lining_material.youngs_modulus_r=3e8"):
+        assert reference_inputs(with_overrides(case, [change])) != reference, change
 
 
 def test_unlike_shoes_each_have_their_own_lining_springs_and_supports(tmp_path):
@@ -124,7 +130,8 @@ def test_unlike_shoes_each_have_their_own_lining_springs_and_supports(tmp_path):
 def test_bad_shoes_in_place_are_refused_naming_the_section_the_file_and_the_numbers(tmp_path, capsys):
     """One shoe in place without the other; a [shoe] file beside them; two files of the same
     place (the shoes overlap); a worn lining left where it was (off the drum by 3 mm); a shoe
-    pushed out of the drum's band: each refused before any FE work, naming what and where."""
+    pushed out of the drum's band; chamfers longer than the lining read on the mesh: each refused
+    before any FE work, naming what and where."""
     case = in_place_case(tmp_path)
     text = (tmp_path / "case.toml").read_text()
     only = with_fields(text, "shoe2", {"mesh": '""', "units": '"m"', "groups": "{}"})
@@ -160,6 +167,11 @@ def test_bad_shoes_in_place_are_refused_naming_the_section_the_file_and_the_numb
                                                 r"the band's\) leaves the drum's friction band"):
         friction_geometry(load_case(tmp_path / "case.toml"))
     assert lin.offset == pytest.approx(WHOLE_BRAKE.drum.ring_width / 2)
+    write_component_mesh(placed_mesh(WHOLE_BRAKE, "shoe1"), tmp_path / "shoe1.inp", units="mm")
+    with pytest.raises(ImportedMeshError, match=r"shoe1\.inp: lining\.chamfer_length = 0\.17 .* do not fit the lining "
+                                                r"read on the mesh \(0\.3351 m long on its face"):
+        friction_geometry(with_overrides(load_case(tmp_path / "case.toml"), ["lining.chamfer_length=0.17",
+                                                                             "lining.chamfer_angle_deg=1"]))
 
 
 def test_brakefe_mesh_writes_a_part_where_it_sits(tmp_path, capsys):

@@ -79,13 +79,31 @@ def test_a_wedge_ring_converges_to_the_closed_form_at_the_quadratic_rate(tmp_pat
     for n in (48, 96, 192):
         mesh, said = _read(_ring_file(tmp_path / f"ring{n}.vtu", n))
         assert mesh.element.name == "tetra10" and mesh.n_elements == 2 * n * 3
-        assert any(f"its {2 * n} elements were split into {6 * n} tetra10" in s for s in said)
+        assert any(f"its {2 * n} elements became {6 * n} tetra10" in s for s in said)
         assert boundary_faces(mesh.elements).shape[0] == 8 * n  # 2 per quadrilateral, 1 per triangle: none inside
         f.append(_in_plane_n2(mesh))
     assert mesh_volumes(to_skfem(mesh))["ring"] == pytest.approx(VOLUME, rel=1e-7)
     rate = math.log2((f[0] - f[1]) / (f[1] - f[2]))
     assert 3.0 < rate < 4.5, (f, rate)
     assert abs(f[2] / _ring_closed_form(2) - 1) < 5e-4, f
+
+
+def test_the_split_is_conforming_and_positive_whatever_the_node_numbers(tmp_path):
+    """The wedge ring with its nodes numbered at random (so every diagonal rule and every turn of
+    the wedges occurs, their smallest node on either triangle): one conforming mesh still (no
+    face inside), every tetrahedron positive, the volume to 1e-7, the bending frequency within
+    1e-3 of the ring numbered in order (the diagonals differ: another mesh of the same solid)."""
+    ordered, _ = _read(_ring_file(tmp_path / "ordered.vtu", 96))
+    ring = meshio.read(tmp_path / "ordered.vtu")
+    new = np.random.default_rng(7).permutation(len(ring.points))
+    old = np.argsort(new)  # node i of the file is node new[i] of the shuffled one
+    meshio.Mesh(ring.points[old], [("wedge15", new[ring.cells[0].data])]).write(tmp_path / "shuffled.vtu")
+    shuffled, _ = _read(tmp_path / "shuffled.vtu")
+    assert boundary_faces(shuffled.elements).shape[0] == 8 * 96
+    c = shuffled.nodes[shuffled.elements[:, :4]]
+    assert np.all(np.einsum("ei,ei->e", np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0]), c[:, 3] - c[:, 0]) > 0)
+    assert mesh_volumes(to_skfem(shuffled))["ring"] == pytest.approx(VOLUME, rel=1e-7)
+    assert _in_plane_n2(shuffled) == pytest.approx(_in_plane_n2(ordered), rel=1e-3)
 
 
 def test_hexahedra_beside_wedges_are_one_conforming_tetrahedral_mesh(tmp_path):

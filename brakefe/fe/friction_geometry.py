@@ -138,11 +138,12 @@ class _ShoeFit:
 
 
 def _fitted_shoe(case: Case, name: str) -> _ShoeFit:
-    """The lining of the shoe mesh of ``name`` (``"shoe"``, ``"shoe1"``, ...), in its own frame."""
+    """The lining of the shoe mesh of ``name`` (``"shoe"``, ``"shoe1"``, ...), in its own frame
+    (a ``[shoe]`` file must be given in it; a shoe in place is turned into it)."""
     shoe, mesh, path = _surface_fit(case, name)
     tol = RADIUS_TOL * shoe.radius
     centre = 0.5 * (shoe.angles[0] + shoe.angles[1]) + shoe.mean_angle
-    if abs(centre) > TILT_TOL or abs(0.5 * (shoe.z[0] + shoe.z[1])) > tol:
+    if name == "shoe" and (abs(centre) > TILT_TOL or abs(0.5 * (shoe.z[0] + shoe.z[1])) > tol):
         raise ImportedMeshError(
             f"{path}: the shoe's friction face is centred at {math.degrees(centre):.4g} deg, z = "
             f"{0.5 * (shoe.z[0] + shoe.z[1]):.4g} m: an imported shoe is given centred on +x at z = 0, the "
@@ -154,6 +155,20 @@ def _fitted_shoe(case: Case, name: str) -> _ShoeFit:
     theta = np.angle(np.exp(1j * np.arctan2(steel[:, 1], steel[:, 0])))
     return _ShoeFit(math.degrees(shoe.angles[1] - shoe.angles[0]), shoe.z[1] - shoe.z[0], float(r.max() - r.min()),
                     shoe.radius, float(theta.max() - theta.min()), path)
+
+
+def _check_profile(case: Case, shoe: _ShoeFit, radius: float) -> None:
+    """The lining's profile (``[lining]``: chamfers, slot) on a lining read from a mesh: it must
+    leave a friction face, its chamfers no deeper than the lining."""
+    lin, face = case.lining, radius * math.radians(shoe.arc_deg)
+    depth = lin.chamfer_length * math.tan(math.radians(lin.chamfer_angle_deg))
+    edge = abs(radius * math.radians(lin.slot_angle_deg)) + lin.slot_width / 2
+    if (2 * lin.chamfer_length + lin.slot_width >= face or depth > shoe.thickness
+            or (lin.slot_width and edge > face / 2 - lin.chamfer_length)):
+        raise ImportedMeshError(
+            f"{shoe.path}: lining.chamfer_length = {lin.chamfer_length!r} (at {lin.chamfer_angle_deg!r} deg), "
+            f"lining.slot_width = {lin.slot_width!r} at lining.slot_angle_deg = {lin.slot_angle_deg!r}: they do not fit "
+            f"the lining read on the mesh ({face:.4g} m long on its face, {shoe.thickness:.4g} m thick)")
 
 
 def _table_shoe(case: Case) -> _ShoeFit:
@@ -197,6 +212,8 @@ def _imported_geometry(case: Case, contents: tuple[str, ...]) -> FrictionGeometr
             raise ImportedMeshError(
                 f"{where(shoe)}: the lining ({shoe.width:.4g} m wide, its mid-plane {offset - band:+.4g} m from the "
                 f"band's) leaves the drum's friction band ({band_width:.4g} m wide)")
+        if shoe.path:
+            _check_profile(case, shoe, radius)
     gap = abs(float(np.angle(np.exp(1j * (angles[1] - angles[0])))))
     if gap < 0.5 * (shoes[0].shoe_arc + shoes[1].shoe_arc):
         placed = (f"the files of [shoe1], [shoe2] place the shoes at {math.degrees(angles[0]):.2f} and "

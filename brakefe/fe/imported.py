@@ -285,7 +285,7 @@ def read_component_mesh(name: str, source: MeshSource) -> ComponentMesh:
     _check_jacobian(out, path)
     if split:
         warnings.warn(f"{path}: {', '.join(sorted(given))}: a component is one element type, so its {n_split} "
-                      f"elements were split into {n_tets} tetra10 on their own geometry (brakefe.fe.tetrahedralise): "
+                      f"elements became {n_tets} tetra10 on their own geometry (brakefe.fe.tetrahedralise): "
                       "brakefe's quadratic tetrahedra on the file's solid, not its elements", ImportWarning,
                       stacklevel=2)
     if linear:

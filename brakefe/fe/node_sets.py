@@ -81,17 +81,23 @@ def shoe_node_sets(case: Case, mesh: ComponentMesh) -> dict[str, np.ndarray]:
 
 
 def pad_node_sets(case: Case, mesh: ComponentMesh) -> dict[str, np.ndarray]:
-    """A pad's named node sets (module docstring; indices into its nodes, the pad's own frame)."""
+    """A pad's named node sets (module docstring; indices into its nodes, the pad's own frame).
+    An imported pad's dimensions, its back's plane, where its backing plate begins and its
+    ends' angles are read on its mesh (the planes to 1e-6 of its radius: a file's round-off)."""
     p, nodes = case.pad, mesh.nodes
-    if p.mesh or p.cad:  # an imported pad: its dimensions read on its mesh
-        p = fitted_pad(p, nodes, np.unique(mesh.elements[mesh.regions["steel"]]),
-                       np.unique(mesh.elements[mesh.regions["lining"]]))
     r, t = np.hypot(nodes[:, 0], nodes[:, 1]), np.arctan2(nodes[:, 1], nodes[:, 0])
-    back = np.abs(nodes[:, 2] - (p.thickness + p.backing_thickness)) < 1e-9
-    out = {"piston": np.flatnonzero(back & (np.hypot(nodes[:, 0] - pad_centroid(p), nodes[:, 1]) <= p.piston_radius))}
-    in_backing = (nodes[:, 2] >= p.thickness - 1e-9) & (r >= p.inner_radius - 1e-9) & (r <= p.outer_radius + 1e-9)
-    for name, end in (("ear_minus", -1), ("ear_plus", 1)):
-        out[name] = np.flatnonzero(in_backing & (np.abs(t - end * math.radians(p.backing_arc_deg) / 2) < 1e-7))
+    half = math.radians(p.backing_arc_deg) / 2
+    back, start, ends, tol = p.thickness + p.backing_thickness, p.thickness, (-half, half), 1e-9
+    if p.mesh or p.cad:
+        steel = np.unique(mesh.elements[mesh.regions["steel"]])
+        p = fitted_pad(p, nodes, steel, np.unique(mesh.elements[mesh.regions["lining"]]))
+        back, start, ends = nodes[steel, 2].max(), nodes[steel, 2].min(), (t[steel].min(), t[steel].max())
+        tol = 1e-6 * p.outer_radius
+    on_back = np.abs(nodes[:, 2] - back) < tol
+    out = {"piston": np.flatnonzero(on_back & (np.hypot(nodes[:, 0] - pad_centroid(p), nodes[:, 1]) <= p.piston_radius))}
+    in_backing = (nodes[:, 2] >= start - tol) & (r >= p.inner_radius - tol) & (r <= p.outer_radius + tol)
+    for name, end in zip(("ear_minus", "ear_plus"), ends):
+        out[name] = np.flatnonzero(in_backing & (np.abs(t - end) < 1e-7))
     for name, found in out.items():
         if found.size < 3:
             raise MeshError(f"pad mesh: node set {name!r} has {found.size} nodes")

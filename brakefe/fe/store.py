@@ -153,7 +153,7 @@ def residual_inputs(case: Case, component: str) -> dict[str, Any] | None:
         "z_order": case.modal.residual_z_order,
         "radius": g.radius,
         # where the loads act (for the drum every shoe's footprint, so the placement) and how large
-        "footprints": [f.record() for f in describe(component).footprints(case, g)],
+        "footprints": [[f.angle, f.offset, f.arc_deg, f.width] for f in describe(component).footprints(case, g)],
     }
     return {"format": FORMAT_VERSION, "component": component,
             "modes_key": modal_key(modal_inputs(case, component)), "residual": residual,

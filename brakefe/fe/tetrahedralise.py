@@ -18,7 +18,8 @@ whole:
 
 The nodes of the element are kept; the new corners (face and element centres) and the new
 mid-edge nodes lie on the element's own map (its quadratic geometry, or its straight one: a
-first-order element's edges), so the tetrahedra fill exactly the element's solid. What the file's groups name follows: a solid element's cell sets
+first-order element's edges), so the tetrahedra fill the element's solid (exactly for
+straight-sided elements; a curved element's faces to the quadratic tetrahedra's order). What the file's groups name follows: a solid element's cell sets
 and tags pass to its tetrahedra, a surface cell's to its triangles, and a node set takes the new
 nodes whose parents are all in it.
 
@@ -105,10 +106,11 @@ def _centre_template(kind: ReferenceElement, faces: tuple) -> tuple[np.ndarray, 
     return ref, quads, np.array(tets)
 
 
-#: The wedge's symmetries, each taking one corner to corner 0 (turns of the triangle, and the
-#: two triangles swapped): row v maps the reference corners to the element's, with v first.
+#: The wedge's rotations, each taking one corner to corner 0 (turns of the triangle, and the half
+#: turns that swap the two triangles, their cyclic order reversed so that none is a reflection):
+#: row v maps the reference corners to the element's, with corner v first.
 _WEDGE_TURNS = np.array([[v, (v + 1) % 3, (v + 2) % 3, v + 3, (v + 1) % 3 + 3, (v + 2) % 3 + 3] for v in range(3)]
-                        + [[v + 3, (v + 1) % 3 + 3, (v + 2) % 3 + 3, v, (v + 1) % 3, (v + 2) % 3] for v in range(3)])
+                        + [[v + 3, (v + 2) % 3 + 3, (v + 1) % 3 + 3, v, (v + 2) % 3, (v + 1) % 3] for v in range(3)])
 #: A wedge with corner 0 its smallest, as three tetrahedra (Dompierre, Labbe, Vallet & Camarero
 #: 1999): the faces at corner 0 cut on the diagonals from it, the third face on 1-5 or on 2-4.
 _WEDGE_THREE = {True: np.array([[0, 1, 2, 5], [0, 1, 5, 4], [0, 4, 5, 3]]),

@@ -286,20 +286,22 @@ def _imported(summary: dict) -> dict | None:
                                 for k in (case[s] if k == "*" else (k,)) if k not in own))
     named = "; ".join(f"{c} from {Path(f).name} ({u}; groups {', '.join(f'{k} = {v}' for k, v in case[c]['groups'])})"
                       for c, f, u in files)
-    linings = interface.get("linings") or []
-    pads = (f"the pads' friction material {interface['inner_radius'] * 1e3:.4f}-{interface['outer_radius'] * 1e3:.4f} mm, "
-            f"arc {interface['arc_deg']:.4f} deg, thickness {interface['thickness'] * 1e3:.4f} mm, on the disc's faces "
-            f"z = {', '.join(f'{z * 1e3:.4f}' for z in interface['faces_z'])} mm" if interface.get("kind") == "annulus"
-            else "")
-    shoes = pads or "; ".join(f"shoe {i + 1} at {lin['angle_deg']:.4f} deg, z = {lin['offset'] * 1e3:.4f} mm: lining arc "
-                      f"{lin['arc_deg']:.4f} deg, width {lin['width'] * 1e3:.4f} mm, thickness "
-                      f"{lin['thickness'] * 1e3:.4f} mm" for i, lin in enumerate(linings))
+    if interface.get("kind") == "annulus":
+        found = (f"the pads' friction material {interface['inner_radius'] * 1e3:.4f}-"
+                 f"{interface['outer_radius'] * 1e3:.4f} mm, arc {interface['arc_deg']:.4f} deg, thickness "
+                 f"{interface['thickness'] * 1e3:.4f} mm, on the disc's faces z = "
+                 f"{', '.join(f'{z * 1e3:.4f}' for z in interface['faces_z'])} mm")
+    else:
+        found = f"radius {interface['radius'] * 1e3:.4f} mm; " + "; ".join(
+            f"shoe {i + 1} at {lin['angle_deg']:.4f} deg, z = {lin['offset'] * 1e3:.4f} mm: lining arc "
+            f"{lin['arc_deg']:.4f} deg, width {lin['width'] * 1e3:.4f} mm, thickness {lin['thickness'] * 1e3:.4f} mm"
+            for i, lin in enumerate(interface.get("linings") or []))
     sections = list(dict.fromkeys(d.partition(".")[0] for c, _, _ in files for d in decided[c] if d.endswith("*")))
     unused = [f"the geometry fields of [{s}]" for s in sections] + [f for f in fields if f.partition(".")[0] not in sections]
+    read = ", ".join(interface.get("fitted") or []) or "none"
     text = (f"<p>Imported meshes or CAD: {html.escape(named)}. {', '.join(unused).capitalize()} are not used: the files "
             f"decide them{' (each shoe in place where its file puts it)' if 'placement.axial_offset' in fields else ''}. "
-            f"The friction interface fitted on the meshes: radius {interface.get('radius', float('nan')) * 1e3:.4f} mm; "
-            f"{shoes}.</p>")
+            f"The friction interface (read on the meshes of: {read}; the rest from the tables): {found}.</p>")
     return {"fields": fields, "text": text}
 
 

@@ -157,9 +157,10 @@ class Reference:
 
 
 def reference_inputs(case: Case) -> dict:
-    """Everything the coupled-mode reference model of ``case`` depends on (its cache key): both
-    components' FE inputs (without their mode counts), the lining springs, placement, supports,
-    the nominal k, the number of coupled modes, and the software (:func:`brakefe.fe.store.software`)."""
+    """Everything the coupled-mode reference model of ``case`` depends on (its cache key): every
+    component's FE inputs (without their mode counts), the lining springs and profile (or the
+    pads' and the caliper's sections), placement, supports, the nominal k, the number of coupled
+    modes, and the software (:func:`brakefe.fe.store.software`)."""
     comps = {}
     for c in case_components(case):
         inputs = modal_inputs(case, c)
@@ -170,8 +171,12 @@ def reference_inputs(case: Case) -> dict:
         "kind": "coupled-mode reference", "reference_format": REFERENCE_FORMAT, "software": made_by, **comps,
         "contact": dataclasses.asdict(case.contact), "placement": dataclasses.asdict(case.placement),
         "supports": dataclasses.asdict(case.supports),
-        **({"caliper": dataclasses.asdict(case.caliper)} if case.brake.kind == "disc" else
-           {"lining_modulus_r": case.lining_material.youngs_modulus_r,
+        # what the contact grid and the supports read beside the meshes: the pads' place, chamfers
+        # and piston circle, or the linings' profile and thickness (an imported component's FE
+        # inputs leave its geometry section out)
+        **({"caliper": dataclasses.asdict(case.caliper), "pad": dataclasses.asdict(case.pad)}
+           if case.brake.kind == "disc" else
+           {"lining": dataclasses.asdict(case.lining), "lining_modulus_r": case.lining_material.youngs_modulus_r,
             "lining_thickness": [lin.thickness for lin in friction_geometry(case).linings]}),
         "k": case.analysis.lining_stiffness_scale,
         "n_modes": case.analysis.full_order_modes,
