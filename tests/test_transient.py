@@ -233,13 +233,14 @@ def test_the_two_dof_oscillator_loses_stability_where_the_discriminant_says():
 
 
 def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration():
-    """Above its onset the oscillator grows into a limit cycle with contact loss; its amplitude
-    and frequency equal those of the same equations written out here and integrated by DOP853 to
-    1 %."""
+    """Above its onset the oscillator grows into a limit cycle with contact loss (from 0.3 of the
+    contact's opening, over 1.5 s = 180 periods; from 1e-3 it took 4 s and 23 s of the suite);
+    its amplitude and frequency equal those of the same equations written out here and
+    integrated by DOP853 to 1 %."""
     mu = 1.5 * _onset()
     cm = _oscillator(mu)
-    y0 = np.array([0.0, 1e-3 * cm.opening[0], 0.0, 0.0])
-    run = integrate(cm, y0, 4.0, 4000.0, rtol=1e-8, method="RK45")
+    y0 = np.array([0.0, 0.3 * cm.opening[0], 0.0, 0.0])
+    run = integrate(cm, y0, 1.5, 4000.0, rtol=1e-8, method="RK45")
     s = summarise(cm, run, window_periods=20)
     assert s.limit_cycle and s.max_opening > 1.0
 
