@@ -91,6 +91,8 @@ def test_shoes_written_where_they_sit_are_the_same_brake(tmp_path):
     reference = reference_inputs(case)  # what the contact grid reads beside the meshes is in the model's key
     for change in ("lining.chamfer_length=0.01", "lining.modulus_map='1 + z'", "lining_material.youngs_modulus_r=3e8"):
         assert reference_inputs(with_overrides(case, [change])) != reference, change
+    for unused in ("placement.shoe_angles_deg=[10.0, 190.0]", "placement.axial_offset=0.01"):  # the files place them
+        assert reference_inputs(with_overrides(case, [unused])) == reference, unused
 
 
 def test_unlike_shoes_each_have_their_own_lining_springs_and_supports(tmp_path):
@@ -130,8 +132,9 @@ def test_unlike_shoes_each_have_their_own_lining_springs_and_supports(tmp_path):
 def test_bad_shoes_in_place_are_refused_naming_the_section_the_file_and_the_numbers(tmp_path, capsys):
     """One shoe in place without the other; a [shoe] file beside them; two files of the same
     place (the shoes overlap); a worn lining left where it was (off the drum by 3 mm); a shoe
-    pushed out of the drum's band; chamfers longer than the lining read on the mesh: each refused
-    before any FE work, naming what and where."""
+    pushed out of the drum's band; chamfers longer than the lining read on the mesh; a modulus
+    map that turns negative on a lining wider than the tables': each refused before any FE work,
+    naming what and where."""
     case = in_place_case(tmp_path)
     text = (tmp_path / "case.toml").read_text()
     only = with_fields(text, "shoe2", {"mesh": '""', "units": '"m"', "groups": "{}"})
@@ -172,6 +175,13 @@ def test_bad_shoes_in_place_are_refused_naming_the_section_the_file_and_the_numb
                                                 r"read on the mesh \(0\.3351 m long on its face"):
         friction_geometry(with_overrides(load_case(tmp_path / "case.toml"), ["lining.chamfer_length=0.17",
                                                                              "lining.chamfer_angle_deg=1"]))
+    wide = tmp_path / "wide"  # shoe 2's lining 130 deg, the tables' 120: a map positive on these only
+    wide.mkdir()
+    case = in_place_case(wide, shoes=(None, ["lining.arc_deg=130"]))
+    with pytest.raises(ImportedMeshError, match=r"shoe2\.bdf: lining\.modulus_map = '1 - \(theta / 1\.08\)\*\*2': "
+                                                r"-0\.1\d* at theta = -1\.134 rad, z = -0\.05 m of the lining read on the mesh "
+                                                r"\(130 deg"):
+        friction_geometry(with_overrides(case, ["lining.modulus_map='1 - (theta / 1.08)**2'"]))
 
 
 def test_brakefe_mesh_writes_a_part_where_it_sits(tmp_path, capsys):

@@ -20,14 +20,15 @@ band, and shoes that overlap.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
-import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from brakefe.expressions import Expression
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.imported import ImportedMeshError, file_sha256
 from brakefe.fe.measure import CylinderFit, fit_cylinder
@@ -158,8 +159,9 @@ def _fitted_shoe(case: Case, name: str) -> _ShoeFit:
 
 
 def _check_profile(case: Case, shoe: _ShoeFit, radius: float) -> None:
-    """The lining's profile (``[lining]``: chamfers, slot) on a lining read from a mesh: it must
-    leave a friction face, its chamfers no deeper than the lining."""
+    """The lining's profile (``[lining]``: chamfers, slot, modulus map) on a lining read from a
+    mesh: it must leave a friction face, its chamfers no deeper than the lining, its modulus
+    factor finite and positive over it."""
     lin, face = case.lining, radius * math.radians(shoe.arc_deg)
     depth = lin.chamfer_length * math.tan(math.radians(lin.chamfer_angle_deg))
     edge = abs(radius * math.radians(lin.slot_angle_deg)) + lin.slot_width / 2
@@ -169,6 +171,17 @@ def _check_profile(case: Case, shoe: _ShoeFit, radius: float) -> None:
             f"{shoe.path}: lining.chamfer_length = {lin.chamfer_length!r} (at {lin.chamfer_angle_deg!r} deg), "
             f"lining.slot_width = {lin.slot_width!r} at lining.slot_angle_deg = {lin.slot_angle_deg!r}: they do not fit "
             f"the lining read on the mesh ({face:.4g} m long on its face, {shoe.thickness:.4g} m thick)")
+    if lin.modulus_map:  # a factor on the modulus: finite and > 0 over this lining (41 x 11 points)
+        half = math.radians(shoe.arc_deg) / 2
+        theta, z = np.meshgrid(np.linspace(-half, half, 41), np.linspace(-shoe.width / 2, shoe.width / 2, 11))
+        factor = Expression(lin.modulus_map).array({"theta": theta.ravel(), "z": z.ravel()}, (theta.size,))
+        bad = np.flatnonzero(~(np.isfinite(factor) & (factor > 0)))
+        if bad.size:
+            i = int(bad[0])
+            raise ImportedMeshError(
+                f"{shoe.path}: lining.modulus_map = {lin.modulus_map!r}: {float(factor[i]):.4g} at theta = "
+                f"{theta.ravel()[i]:.4g} rad, z = {z.ravel()[i]:.4g} m of the lining read on the mesh "
+                f"({shoe.arc_deg:.4g} deg, {shoe.width:.4g} m wide); a factor on the modulus must be finite and > 0")
 
 
 def _table_shoe(case: Case) -> _ShoeFit:

@@ -169,7 +169,7 @@ def reference_inputs(case: Case) -> dict:
         comps[c] = inputs
     return {
         "kind": "coupled-mode reference", "reference_format": REFERENCE_FORMAT, "software": made_by, **comps,
-        "contact": dataclasses.asdict(case.contact), "placement": dataclasses.asdict(case.placement),
+        "contact": dataclasses.asdict(case.contact), "placement": _placement(case),
         "supports": dataclasses.asdict(case.supports),
         # what the contact grid and the supports read beside the meshes: the pads' place, chamfers
         # and piston circle, or the linings' profile and thickness (an imported component's FE
@@ -181,6 +181,16 @@ def reference_inputs(case: Case) -> dict:
         "k": case.analysis.lining_stiffness_scale,
         "n_modes": case.analysis.full_order_modes,
     }
+
+
+def _placement(case: Case) -> dict:
+    """The placement fields the brake reads (shoes in place take their angles and shift from
+    their files, so those two fields are left out of the key)."""
+    placement = dataclasses.asdict(case.placement)
+    if case.shoes_in_place:
+        for key in ("shoe_angles_deg", "axial_offset"):
+            placement.pop(key)
+    return placement
 
 
 def _reduction(arrays: dict, prefix: str, case: Case, grid, reconstruction=None) -> Reduction:
