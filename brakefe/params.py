@@ -543,6 +543,22 @@ class Shoe2InPlace(ShoeInPlace):
 IN_PLACE_SHOES = ("shoe1", "shoe2")
 
 
+def modulus_map_violation(expression: str, arc_deg: float, width: float) -> tuple[float, float, float] | None:
+    """Where the lining's modulus factor ``expression`` (of theta [rad], z [m]) is not finite and
+    > 0 over a lining of ``arc_deg`` [deg] and ``width`` [m] (checked on a 41 x 11 grid): the
+    first such (factor, theta, z), or None."""
+    from brakefe.expressions import Expression
+
+    half = math.radians(arc_deg) / 2
+    theta, z = np.meshgrid(np.linspace(-half, half, 41), np.linspace(-width / 2, width / 2, 11))
+    factor = Expression(expression).array({"theta": theta.ravel(), "z": z.ravel()}, (theta.size,))
+    bad = np.flatnonzero(~(np.isfinite(factor) & (factor > 0)))
+    if not bad.size:
+        return None
+    i = int(bad[0])
+    return float(factor[i]), float(theta.ravel()[i]), float(z.ravel()[i])
+
+
 @dataclass(frozen=True)
 class LiningGeometry(_Section):
     """Lining block bonded to the shoe table, centred on the shoe (Table 1, rows 11-13)."""
@@ -578,17 +594,11 @@ class LiningGeometry(_Section):
             if set(names) - {"theta", "z"}:
                 raise CaseError(f"lining.modulus_map = {self.modulus_map!r}: uses {sorted(set(names) - {'theta', 'z'})}; "
                                 "only theta [rad] and z [m] are allowed")
-            # a factor on a modulus: finite and > 0 over the lining (checked on a 41 x 11 grid)
-            half = math.radians(self.arc_deg) / 2
-            theta, z = np.meshgrid(np.linspace(-half, half, 41), np.linspace(-self.width / 2, self.width / 2, 11))
-            factor = Expression(self.modulus_map).array({"theta": theta.ravel(), "z": z.ravel()}, (theta.size,))
-            bad = np.flatnonzero(~(np.isfinite(factor) & (factor > 0)))
-            if bad.size:
-                i = int(bad[0])
-                raise CaseError(f"lining.modulus_map = {self.modulus_map!r}: {float(factor[i]):.4g} at theta = "
-                                f"{theta.ravel()[i]:.4g} rad, z = {z.ravel()[i]:.4g} m; a factor on the lining modulus "
-                                "must be finite and > 0 over the lining (theta within +-lining.arc_deg / 2, z within "
-                                "+-lining.width / 2)")
+            bad = modulus_map_violation(self.modulus_map, self.arc_deg, self.width)
+            if bad:
+                raise CaseError(f"lining.modulus_map = {self.modulus_map!r}: {bad[0]:.4g} at theta = {bad[1]:.4g} rad, "
+                                f"z = {bad[2]:.4g} m; a factor on the lining modulus must be finite and > 0 over the "
+                                "lining (theta within +-lining.arc_deg / 2, z within +-lining.width / 2)")
 
 
 @dataclass(frozen=True)

@@ -28,12 +28,11 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.expressions import Expression
 from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.imported import ImportedMeshError, file_sha256
 from brakefe.fe.measure import CylinderFit, fit_cylinder
 from brakefe.fe.mesh import mesh_component, shoe_place, source_path
-from brakefe.params import IN_PLACE_SHOES, Case
+from brakefe.params import IN_PLACE_SHOES, Case, modulus_map_violation
 
 __all__ = ["FrictionGeometry", "Lining", "friction_geometry", "RADIUS_TOL", "TILT_TOL"]
 
@@ -171,17 +170,12 @@ def _check_profile(case: Case, shoe: _ShoeFit, radius: float) -> None:
             f"{shoe.path}: lining.chamfer_length = {lin.chamfer_length!r} (at {lin.chamfer_angle_deg!r} deg), "
             f"lining.slot_width = {lin.slot_width!r} at lining.slot_angle_deg = {lin.slot_angle_deg!r}: they do not fit "
             f"the lining read on the mesh ({face:.4g} m long on its face, {shoe.thickness:.4g} m thick)")
-    if lin.modulus_map:  # a factor on the modulus: finite and > 0 over this lining (41 x 11 points)
-        half = math.radians(shoe.arc_deg) / 2
-        theta, z = np.meshgrid(np.linspace(-half, half, 41), np.linspace(-shoe.width / 2, shoe.width / 2, 11))
-        factor = Expression(lin.modulus_map).array({"theta": theta.ravel(), "z": z.ravel()}, (theta.size,))
-        bad = np.flatnonzero(~(np.isfinite(factor) & (factor > 0)))
-        if bad.size:
-            i = int(bad[0])
-            raise ImportedMeshError(
-                f"{shoe.path}: lining.modulus_map = {lin.modulus_map!r}: {float(factor[i]):.4g} at theta = "
-                f"{theta.ravel()[i]:.4g} rad, z = {z.ravel()[i]:.4g} m of the lining read on the mesh "
-                f"({shoe.arc_deg:.4g} deg, {shoe.width:.4g} m wide); a factor on the modulus must be finite and > 0")
+    bad = modulus_map_violation(lin.modulus_map, shoe.arc_deg, shoe.width) if lin.modulus_map else None
+    if bad:
+        raise ImportedMeshError(
+            f"{shoe.path}: lining.modulus_map = {lin.modulus_map!r}: {bad[0]:.4g} at theta = {bad[1]:.4g} rad, z = "
+            f"{bad[2]:.4g} m of the lining read on the mesh ({shoe.arc_deg:.4g} deg, {shoe.width:.4g} m wide); a factor "
+            "on the modulus must be finite and > 0")
 
 
 def _table_shoe(case: Case) -> _ShoeFit:
