@@ -67,6 +67,7 @@ import scipy.linalg as sla
 from brakefe.analysis.exponential import etdrk4
 from brakefe.params import Case, CaseError, Damping
 from brakefe.rom.reduction import Reduction
+from brakefe.wording import ROTOR, stators
 
 __all__ = ["FrictionLaw", "ContactModel", "contact_model", "Transient", "integrate", "TransientSummary",
            "summarise", "linear_roots", "check_preload", "start_state", "TransientJob", "run_transient", "transient_study", "METHODS", "SMOOTHING_SPEED", "CONTACT_SMOOTHING", "STRUCTURAL_DAMPING", "LINEARISED_FRICTION"]
@@ -318,9 +319,10 @@ def check_preload(case: Case) -> None:
     """
     p = case.damping.lining_pressure
     if not p > 0:
+        kind = case.brake.kind
         raise CaseError(f"damping.lining_pressure = {p!r}: a transient needs the brake pressure (> 0 Pa, e.g. --set "
-                        "damping.lining_pressure=5e5) that holds the lining on the drum: each contact element "
-                        "carries N0 = p A_n and lifts off when its spring has given it back")
+                        f"damping.lining_pressure=5e5) that holds the {stators(kind)} on the {ROTOR[kind]}: each "
+                        "contact element carries N0 = p A_n and lifts off when its spring has given it back")
 
 
 def contact_model(reduction: Reduction, case: Case, mu: float, smoothing: float = SMOOTHING_SPEED) -> ContactModel:
