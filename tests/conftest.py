@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import functools
 import os
+import shutil
+import tempfile
 from pathlib import Path
 
 if os.environ.get("PYTEST_XDIST_WORKER"):
@@ -56,6 +60,35 @@ def descendants(pid: int) -> list[int]:
     return out
 
 
+#: One cache of the test session, shared by its pytest-xdist workers (made by the process that
+#: starts them, which removes it at the end; the workers inherit its path): the coarse modes of
+#: :func:`rom_modes` and the coarse whole brake's reference model (:func:`whole_brake_cache`) are
+#: made in it once, whichever worker asks first, and a test that runs the command line on the same
+#: meshes points ``BRAKEFE_CACHE_DIR`` here and finds them instead of solving again. Its entries
+#: are keyed by their inputs like any cache's; a test of the cache itself takes its own.
+if os.environ.get("PYTEST_XDIST_WORKER") and os.environ.get("BRAKEFE_TEST_SHARED_CACHE"):
+    SHARED_CACHE = Path(os.environ["BRAKEFE_TEST_SHARED_CACHE"])
+else:
+    SHARED_CACHE = Path(tempfile.mkdtemp(prefix="brakefe-tests-"))
+    os.environ["BRAKEFE_TEST_SHARED_CACHE"] = str(SHARED_CACHE)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        shutil.rmtree(SHARED_CACHE, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _one_worker_at_a_time(name: str):
+    """Hold the shared cache's lock ``name`` (the other worker waits, then finds the entry made)."""
+    with open(SHARED_CACHE / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(lock, fcntl.LOCK_UN)
+
+
 #: The nominal case and two perturbed cases (geometry changed in every group of fields).
 CASES = {
     "nominal": Case(),
@@ -102,8 +135,17 @@ WHOLE_BRAKE = with_overrides(Case(), ["mesh.drum_size=0.03", "mesh.shoe_size=0.0
 
 @pytest.fixture(scope="session")
 def whole_brake_cache(tmp_path_factory):
-    """One cache for the coarse whole brake's reference (built once per session, ~20 s)."""
-    return tmp_path_factory.mktemp("whole_brake_cache")
+    """A cache holding the coarse whole brake's reference model: built once per test session
+    (11 s) in the shared cache, under its lock, and copied into this worker's own folder, where
+    its tests add their studies and runs."""
+    from brakefe.rom.reductors.whole_brake import reference_model
+
+    shared = SHARED_CACHE / "whole_brake"
+    with _one_worker_at_a_time("whole_brake"):
+        reference_model(WHOLE_BRAKE, directory=shared)
+    own = tmp_path_factory.mktemp("whole_brake_cache")
+    shutil.copytree(shared, own, dirs_exist_ok=True)
+    return own
 
 
 @pytest.fixture(params=list(CASES))
@@ -134,10 +176,11 @@ ROM_MODES = 20
 
 @functools.lru_cache(maxsize=None)
 def _rom_all_modes(component):
-    from brakefe.fe.modal import component_materials, component_modes
+    from brakefe.fe.store import get_modes
 
-    return component_modes(coarse_mesh(component), component_materials(ROM_CASE, component), ROM_MODES,
-                           clamp="clamp" if component == "drum" else None)
+    assert (ROM_CASE.modal.drum_modes, ROM_CASE.modal.shoe_modes) == (ROM_MODES, ROM_MODES)
+    with _one_worker_at_a_time(f"rom_{component}"):
+        return get_modes(ROM_CASE, component, directory=SHARED_CACHE)
 
 
 def rom_modes(component, n):

@@ -226,27 +226,30 @@ def test_without_damping_the_damped_analysis_is_the_undamped_one(n, seed):
         assert y.onset_refined and y.end_refined
 
 
-def _growing_count(model: ReducedModel, m: float) -> int:
-    """Roots of det(l^2 I + l C + K) = 0 in the upper half-plane that grow (Re l > 1e-9 |l|), from
-    a companion matrix of the test's own: no tracking, no code of the analysis."""
+def _growing_counts(model: ReducedModel, mu: np.ndarray) -> np.ndarray:
+    """At each friction value of ``mu``, the roots of det(l^2 I + l C + K) = 0 in the upper
+    half-plane that grow (Re l > 1e-9 |l|), from companion matrices of the test's own (all
+    values in one batched eigenvalue call): no tracking, no code of the analysis."""
     n = model.n
-    a = np.block([[np.zeros((n, n)), np.eye(n)], [-model.stiffness(m), -model.damping_matrix(m)]])
+    a = np.zeros((len(mu), 2 * n, 2 * n))
+    a[:, :n, n:] = np.eye(n)
+    a[:, n:, :n] = [-model.stiffness(m) for m in mu]
+    a[:, n:, n:] = [-model.damping_matrix(m) for m in mu]
     lam = np.linalg.eigvals(a)
-    lam = lam[lam.imag > 0]
-    return int(np.sum(lam.real > 1e-9 * np.abs(lam)))
+    return np.sum((lam.imag > 0) & (lam.real > 1e-9 * np.abs(lam)), axis=1)
 
 
 def _counted_boundaries(model: ReducedModel, points: int = 4001) -> list[tuple[float, int]]:
-    """Every change of :func:`_growing_count` over mu in [0, 1] (+1 onset, -1 end), on a grid
+    """Every change of :func:`_growing_counts` over mu in [0, 1] (+1 onset, -1 end), on a grid
     finer than any stable gap searched for, then bisected to 1e-13."""
     mu = np.linspace(0.0, 1.0, points)
-    c = np.array([_growing_count(model, m) for m in mu])
+    c = _growing_counts(model, mu)
     out = []
     for i in np.flatnonzero(np.diff(c)):
         lo, hi = mu[i], mu[i + 1]
         while hi - lo > 1e-13:
             m = 0.5 * (lo + hi)
-            lo, hi = (m, hi) if _growing_count(model, m) == c[i] else (lo, m)
+            lo, hi = (m, hi) if _growing_counts(model, [m])[0] == c[i] else (lo, m)
         out.append((0.5 * (lo + hi), int(np.sign(c[i + 1] - c[i]))))
     return out
 

@@ -18,14 +18,15 @@ from brakefe.fe.modal import component_materials, solve_modes
 from brakefe.fe.solver import factorise
 
 sys.path.insert(0, str(Path(__file__).parent))
-from conftest import COARSE, coarse_mesh  # noqa: E402
+from conftest import COARSE, whole_brake_mesh  # noqa: E402
 
 needs_mkl = pytest.mark.skipif(not pardiso.available(), reason="MKL PARDISO is not installed here")
 
 
 @functools.lru_cache(maxsize=None)
 def _drum():
-    mesh = coarse_mesh("drum")
+    """The clamped drum of the coarse whole brake (26k DOFs: the solvers, not the mesh, under test)."""
+    mesh = whole_brake_mesh("drum")
     k, m = assemble(mesh, component_materials(COARSE, "drum"))
     free = mesh.free_dofs("clamp")
     return sp.csc_matrix(k[free][:, free]), sp.csc_matrix(m[free][:, free])

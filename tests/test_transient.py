@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 import scipy.integrate as si
 import scipy.linalg as sla
-from conftest import ROM_CASE, rom_modes
+from conftest import ROM_CASE, SHARED_CACHE, rom_modes
 
 from brakefe.analysis.exponential import phi_functions
 from brakefe.analysis.transient import (
@@ -73,11 +73,12 @@ def test_at_the_steady_state_it_is_the_linear_model(law):
 def test_without_contact_loss_it_integrates_the_linear_model(method):
     """Small motion with the lift-off corner (delta = 0) never reached: the response equals
     expm(A t) y0 of the linearisation to 1e-6, normwise (ETD4 at its default step, the output
-    interval, 50 us: the linear part is its exponential, the remainder O(|y|^2))."""
+    interval, 50 us: the linear part is its exponential, the remainder O(|y|^2); RK45 at rtol 1e-9:
+    measured 1.8e-7 - 3.6e-7, as at rtol 1e-11, the motion's own departure from linear)."""
     red = _reduction()
     cm = dataclasses.replace(contact_model(red, CASE, 0.2, smoothing=1e-6), contact_smoothing=0.0)
     y0 = start_state(cm, 1e-4)
-    run = integrate(cm, y0, 0.005, 20e3, rtol=1e-11, atol=np.full_like(y0, 1e-16 * np.abs(y0).max()), method=method)
+    run = integrate(cm, y0, 0.005, 20e3, rtol=1e-9, atol=np.full_like(y0, 1e-14 * np.abs(y0).max()), method=method)
     a = cm.linear_first_order()
     for k in (10, 50, run.time.size - 1):
         exact = sla.expm(a * run.time[k]) @ y0
@@ -113,13 +114,15 @@ def test_below_the_onset_it_decays_above_it_grows_at_the_cea_rates():
 def test_frictionless_undamped_motion_with_contact_loss_keeps_its_energy(method):
     """mu = 0, no damping, elements lifting off and touching down: the energy (kinetic, modal and
     the compression-only springs' potential) is conserved to 1e-6 of itself per period of the
-    lowest elastic mode (RK45 at rtol 1e-10, ETD4 at 1.25 us: 3e-6 at 2.5 us, a fourth-order method that is not symplectic)."""
+    lowest elastic mode over 2 ms, a fifth of the contact opening and closing (RK45 at rtol 1e-9:
+    measured 5 % of the bound; ETD4 at 1.25 us: 27 %, and 3e-6 at 2.5 us, a fourth-order method
+    that is not symplectic)."""
     case = with_overrides(ROM_CASE, ["damping.lining_pressure=5e5", "damping.sliding_speed=8"])
     red = _reduction(case)
     cm = contact_model(red, case, 0.0)
     assert not cm.damping.any()
     y0 = start_state(cm, 5.0)
-    run = integrate(cm, y0, 0.004, 100e3, rtol=1e-10, atol=np.full_like(y0, 1e-14 * np.abs(y0).max()),
+    run = integrate(cm, y0, 0.002, 100e3, rtol=1e-9, atol=np.full_like(y0, 1e-13 * np.abs(y0).max()),
                     method=method, step=1.25e-6)
     e = np.array([cm.energy(run.states[:, k]) for k in range(run.time.size)])
     opened = (cm.rows[0] @ run.states[:cm.n] > cm.opening[:, None]).mean()
@@ -163,9 +166,11 @@ def test_phi_functions_are_their_closed_forms():
 
 def test_etd4_converges_through_contact_loss():
     """From a state with 5-50 % of the contact open at mu = 0.3, over 2 ms: ETD4's error against
-    DOP853 at rtol 1e-11 falls by more than 2^1.5 per halving of the step from 20 us (measured
-    4.7 and 3.4: the lift-off corner, rounded to a continuous slope only, leaves about second
-    order of the fourth on smooth motion) and is < 5e-5 of the motion at 5 us."""
+    DOP853 at rtol 1e-9 (its own error 4.5e-8 of the motion against rtol 1e-11, a hundredth of
+    ETD4's at 5 us) falls by more than 2^1.5 per halving of the step from 20 us (measured 4.7 and
+    3.4, or 7.7 and 9.4, as the seeded start opens more or less of the contact: the lift-off
+    corner, rounded to a continuous slope only, leaves about second order of the fourth on smooth
+    motion) and is < 5e-5 of the motion at 5 us."""
     red = _reduction()
     cm = contact_model(red, CASE, 0.3)
     # the open share of a random start depends on the modes' signs (the eigensolver's, arbitrary):
@@ -176,7 +181,7 @@ def test_etd4_converges_through_contact_loss():
             break
     else:
         raise AssertionError("no seeded start opens 5-50 % of the contact")
-    ref = integrate(cm, y0, 0.002, 50e3, rtol=1e-11, atol=np.full_like(y0, 1e-15 * np.abs(y0).max()), method="DOP853")
+    ref = integrate(cm, y0, 0.002, 50e3, rtol=1e-9, atol=np.full_like(y0, 1e-13 * np.abs(y0).max()), method="DOP853")
     scale = np.linalg.norm(ref.states)
     errors = [np.linalg.norm(integrate(cm, y0, 0.002, 50e3, step=h).states - ref.states) / scale
               for h in (20e-6, 10e-6, 5e-6)]
@@ -236,11 +241,12 @@ def test_the_two_dof_oscillator_limit_cycle_matches_an_independent_integration()
     """Above its onset the oscillator grows into a limit cycle with contact loss (from 0.3 of the
     contact's opening, over 1.5 s = 180 periods; from 1e-3 it took 4 s and 23 s of the suite);
     its amplitude and frequency equal those of the same equations written out here and
-    integrated by DOP853 to 1 %."""
+    integrated by DOP853 to 1 % (the model's RK45 at rtol 1e-6: its amplitude 3e-5 from rtol
+    1e-8's, the same frequency)."""
     mu = 1.5 * _onset()
     cm = _oscillator(mu)
     y0 = np.array([0.0, 0.3 * cm.opening[0], 0.0, 0.0])
-    run = integrate(cm, y0, 1.5, 4000.0, rtol=1e-8, method="RK45")
+    run = integrate(cm, y0, 1.5, 4000.0, rtol=1e-6, method="RK45")
     s = summarise(cm, run, window_periods=20)
     assert s.limit_cycle and s.max_opening > 1.0
 
@@ -320,7 +326,8 @@ def test_the_command_writes_what_it_found(tmp_path, monkeypatch, capsys):
 
     from brakefe.cli import main
 
-    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(tmp_path / "cache"))
+    red = _reduction()  # its modes are in SHARED_CACHE, where the command finds them
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(SHARED_CACHE))
     sets = ["mesh.drum_size=0.02", "mesh.shoe_size=0.012", "modal.drum_modes=20", "modal.shoe_modes=20",
             "contact.n_theta=48", "contact.n_z=8", *DAMPED]
     argv = ["transient", "--basis", "paper", *(a for s in sets for a in ("--set", s)), "--mu", "0.05,0.3",
@@ -337,7 +344,6 @@ def test_the_command_writes_what_it_found(tmp_path, monkeypatch, capsys):
         assert history["q"].dtype == np.float32 and history["q"].shape[1] == history["time"].size
         assert (out / r["figure"]).stat().st_size > 10_000
     assert low["mu"] == 0.05 and high["mu"] == 0.3 and len(high["modes"]) >= 2
-    red = _reduction()
     cm = contact_model(red, CASE, 0.3)
     ref = summarise(cm, integrate(cm, start_state(cm, 1e-3, 0), 0.03, data["settings"]["sample_rate_hz"]))
     for a, b in zip(high["modes"], ref.modes):
