@@ -231,15 +231,16 @@ def test_brakefes_own_damped_model_read_back_as_a_foreign_model(tmp_path):
     assert roots.residuals.max() < 1e-12
 
 
-@pytest.mark.parametrize("lu", ["pardiso", "superlu"])
-def test_the_sparse_solver_finds_what_the_dense_one_finds(tmp_path, monkeypatch, lu):
+#: The band of :func:`chain`'s roots [Hz].
+CHAIN_BAND = (20.0, 300.0)
+
+
+@pytest.fixture(scope="module")
+def chain(tmp_path_factory):
     """A 400-DOF sparse model (200 pairs of close modes, 20-320 Hz, on a weak chain, each pair
-    coupled by a circulatory friction-like term, gyroscopic and light viscous damping) solved by
-    the shift-invert walk up the band (the dense limit set below it; each shift's complex LU by
-    PARDISO and by SuperLU) and by QZ: the same
-    eigenvalues in 20-300 Hz, unstable ones among them (1e-9 of the largest), residuals below
-    1e-10."""
-    import brakefe.analysis.quadratic as quadratic
+    coupled by a circulatory friction-like term, gyroscopic and light viscous damping) and its
+    roots in 20-300 Hz by QZ (the dense solve, once for both LU solvers' walks)."""
+    from brakefe.analysis.quadratic import quadratic_roots
 
     n = 400
     r = np.random.default_rng(7)
@@ -251,20 +252,32 @@ def test_the_sparse_solver_finds_what_the_dense_one_finds(tmp_path, monkeypatch,
           - sp.coo_matrix((np.sqrt(w2) * 20.0, (rows + 1, rows)), shape=(n, n)))
     g = sp.diags([np.ones(n - 1)], [1]) * 0.5
     files = {"M": sp.identity(n), "K": k, "KF": kf, "G": g - g.T, "D": 1e-6 * k}
+    folder = tmp_path_factory.mktemp("chain")
     for name, a in files.items():
-        sp.save_npz(tmp_path / f"{name}.npz", sp.csr_matrix(a))
-    (tmp_path / "chain.toml").write_text(
+        sp.save_npz(folder / f"{name}.npz", sp.csr_matrix(a))
+    (folder / "chain.toml").write_text(
         "[parameters]\nmu = 0.4\n[mass]\nM = \"M.npz\"\n[damping]\nG = \"G.npz\"\nD = \"D.npz\"\n"
         "[stiffness]\nK = \"K.npz\"\nKF = { file = \"KF.npz\", coefficient = \"mu\" }\n")
-    model = load_foreign_model(tmp_path / "chain.toml")
-    band = (20.0, 300.0)
-    dense = quadratic.quadratic_roots(model, band_hz=band)
+    model = load_foreign_model(folder / "chain.toml")
+    return model, quadratic_roots(model, band_hz=CHAIN_BAND)
+
+
+
+@pytest.mark.parametrize("lu", ["pardiso", "superlu"])
+def test_the_sparse_solver_finds_what_the_dense_one_finds(chain, monkeypatch, lu):
+    """The :func:`chain` model solved by the shift-invert walk up the band (the dense limit set
+    below it; each shift's complex LU by PARDISO and by SuperLU) and by QZ: the same
+    eigenvalues in 20-300 Hz, unstable ones among them (1e-9 of the largest), residuals below
+    1e-10."""
+    import brakefe.analysis.quadratic as quadratic
+
+    model, dense = chain
     monkeypatch.setattr(quadratic, "DENSE_LIMIT", 100)
     if lu == "superlu":
         monkeypatch.setattr(quadratic.pardiso, "available", lambda: False)
     elif not quadratic.pardiso.available():
         pytest.skip("MKL PARDISO is not in this environment")
-    walked = quadratic.quadratic_roots(model, band_hz=band)
+    walked = quadratic.quadratic_roots(model, band_hz=CHAIN_BAND)
     assert dense.coverage == math.inf and walked.coverage < math.inf
     assert dense.eigenvalues.size > 2 * quadratic.PER_SHIFT  # several shifts were needed
     assert np.any(dense.eigenvalues.real > 0)

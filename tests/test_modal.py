@@ -8,7 +8,7 @@ import functools
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
-from conftest import CASES, COARSE, coarse_mesh
+from conftest import CASES, COARSE, ROM_MODES, rom_modes
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
@@ -142,10 +142,10 @@ def test_p2_eigenvalue_convergence_rate_is_close_to_four():
 
 @functools.lru_cache(maxsize=None)
 def _coarse_modes(component):
-    mesh = coarse_mesh(component)
-    materials = component_materials(COARSE, component)
-    modes = component_modes(mesh, materials, 20, clamp="clamp" if component == "drum" else None)
-    k, m = assemble(mesh, materials)
+    """The session's coarse modes (conftest.rom_modes: component_modes on the coarse mesh, stored
+    once in the shared cache) and the component's K and M."""
+    modes = rom_modes(component, ROM_MODES)
+    k, m = assemble(modes.mesh, component_materials(COARSE, component))
     return modes, k, m
 
 
