@@ -6,11 +6,11 @@ from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.mesh import mesh_component
 from brakefe.fom.assembly import Assembly
-from brakefe.fom.disc_brake import disc_brake, disc_interface
-from brakefe.fom.drum_brake import drum_brake
+from brakefe.fom.disc_brake import disc_brake, disc_interface, disc_interface_inputs
+from brakefe.fom.drum_brake import drum_brake, drum_interface_inputs
 from brakefe.params import Case, CaseError
 
-__all__ = ["brake_assembly", "interface_record", "placed_mesh"]
+__all__ = ["brake_assembly", "interface_inputs", "interface_record", "placed_mesh"]
 
 
 def brake_assembly(case: Case) -> Assembly:
@@ -25,6 +25,13 @@ def interface_record(case: Case) -> dict:
     (:meth:`brakefe.fe.friction_geometry.FrictionGeometry.record`, fitted on imported meshes) or
     a disc's pads (:func:`brakefe.fom.disc_brake.disc_interface`)."""
     return disc_interface(case) if case.brake.kind == "disc" else friction_geometry(case).record()
+
+
+def interface_inputs(case: Case) -> dict:
+    """The fields of ``case`` the brake's contact grid and supports read beside its component
+    meshes, by its ``brake.kind`` (:func:`brakefe.fom.drum_brake.drum_interface_inputs`,
+    :func:`brakefe.fom.disc_brake.disc_interface_inputs`): part of the coupled model's key."""
+    return disc_interface_inputs(case) if case.brake.kind == "disc" else drum_interface_inputs(case)
 
 
 def placed_mesh(case: Case, part: str) -> ComponentMesh:

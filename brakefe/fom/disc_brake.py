@@ -22,6 +22,7 @@ The case's own springs (``supports.springs``, naming these parts) are added as f
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from brakefe.fe.pad_geometry import pad_geometry
@@ -29,7 +30,7 @@ from brakefe.fom.assembly import AnnulusPatch, Assembly, Interface, Part, Spring
 from brakefe.fom.drum_brake import own_springs
 from brakefe.params import Case
 
-__all__ = ["disc_brake", "pad_surface", "disc_interface"]
+__all__ = ["disc_brake", "pad_surface", "disc_interface", "disc_interface_inputs"]
 
 
 def pad_surface(case: Case) -> AnnulusPatch:
@@ -45,6 +46,13 @@ def disc_interface(case: Case) -> dict:
     arc [deg], thickness [m], the modulus across them [Pa], the disc's faces [m], and which
     components' meshes they were read from."""
     return pad_geometry(case).record(case.friction_material.youngs_modulus_z)
+
+
+def disc_interface_inputs(case: Case) -> dict:
+    """What the disc brake's contact grid and springs read of ``case`` beside its component
+    meshes (for the coupled model's key: an imported pad's FE inputs leave its geometry section
+    out): the pads' section (place, chamfers, piston circle) and the caliper's stiffnesses."""
+    return {"caliper": dataclasses.asdict(case.caliper), "pad": dataclasses.asdict(case.pad)}
 
 
 def disc_brake(case: Case) -> Assembly:

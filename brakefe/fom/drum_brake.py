@@ -20,6 +20,8 @@ the reductors and the checks read the :class:`~brakefe.fom.assembly.Assembly`.
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from brakefe.fe.friction_geometry import Lining, friction_geometry
@@ -28,7 +30,7 @@ from brakefe.expressions import Expression
 from brakefe.fom.assembly import Assembly, CylinderPatch, Interface, LiningProfile, Part, Spring, SpringEnd, Support
 from brakefe.params import Case, CaseError
 
-__all__ = ["drum_brake", "lining_surface", "own_springs"]
+__all__ = ["drum_brake", "drum_interface_inputs", "lining_surface", "own_springs"]
 
 
 def lining_surface(case: Case, lining: Lining) -> CylinderPatch:
@@ -42,6 +44,14 @@ def lining_surface(case: Case, lining: Lining) -> CylinderPatch:
                                 profile_of.slot_width / radius,
                                 Expression(profile_of.modulus_map) if profile_of.modulus_map else None)
     return CylinderPatch(radius, lining.arc, lining.width, case.contact.n_theta, case.contact.n_z, profile=profile)
+
+
+def drum_interface_inputs(case: Case) -> dict:
+    """What the drum brake's contact grid and springs read of ``case`` beside its component
+    meshes (for the coupled model's key: an imported shoe's FE inputs leave its geometry section
+    out): the linings' profile, their radial modulus [Pa] and each lining's thickness [m]."""
+    return {"lining": dataclasses.asdict(case.lining), "lining_modulus_r": case.lining_material.youngs_modulus_r,
+            "lining_thickness": [lin.thickness for lin in friction_geometry(case).linings]}
 
 
 def drum_brake(case: Case) -> Assembly:

@@ -38,7 +38,6 @@ import numpy as np
 
 from brakefe.affine import AffineOperator, Term, case_values
 from brakefe.fe.components import case_components
-from brakefe.fe.friction_geometry import friction_geometry
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.store import (
     cached,
@@ -52,7 +51,7 @@ from brakefe.fe.store import (
     write_entry,
 )
 from brakefe.fom.assembly import Assembly
-from brakefe.fom.brake import brake_assembly
+from brakefe.fom.brake import brake_assembly, interface_inputs
 from brakefe.fom.contact import contact_grid
 from brakefe.fom.system import full_order_system, regridded
 from brakefe.params import Case
@@ -171,13 +170,7 @@ def reference_inputs(case: Case) -> dict:
         "kind": "coupled-mode reference", "reference_format": REFERENCE_FORMAT, "software": made_by, **comps,
         "contact": dataclasses.asdict(case.contact), "placement": _placement(case),
         "supports": dataclasses.asdict(case.supports),
-        # what the contact grid and the supports read beside the meshes: the pads' place, chamfers
-        # and piston circle, or the linings' profile and thickness (an imported component's FE
-        # inputs leave its geometry section out)
-        **({"caliper": dataclasses.asdict(case.caliper), "pad": dataclasses.asdict(case.pad)}
-           if case.brake.kind == "disc" else
-           {"lining": dataclasses.asdict(case.lining), "lining_modulus_r": case.lining_material.youngs_modulus_r,
-            "lining_thickness": [lin.thickness for lin in friction_geometry(case).linings]}),
+        **interface_inputs(case),  # what the contact grid and the supports read beside the meshes
         "k": case.analysis.lining_stiffness_scale,
         "n_modes": case.analysis.full_order_modes,
     }
