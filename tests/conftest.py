@@ -60,21 +60,24 @@ def descendants(pid: int) -> list[int]:
     return out
 
 
+#: Whether this process made the session's shared cache (below) and removes it at the end; a
+#: pytest-xdist worker, or any child a test starts that imports this module (a Dask worker
+#: unpickling a test's function), inherits its path.
+_MADE_HERE = not os.environ.get("BRAKEFE_TEST_SHARED_CACHE")
+if _MADE_HERE:
+    os.environ["BRAKEFE_TEST_SHARED_CACHE"] = tempfile.mkdtemp(prefix="brakefe-tests-")
 #: One cache of the test session, shared by its pytest-xdist workers (made by the process that
 #: starts them, which removes it at the end; the workers inherit its path): the coarse modes of
 #: :func:`rom_modes` and the coarse whole brake's reference model (:func:`whole_brake_cache`) are
 #: made in it once, whichever worker asks first, and a test that runs the command line on the same
 #: meshes points ``BRAKEFE_CACHE_DIR`` here and finds them instead of solving again. Its entries
 #: are keyed by their inputs like any cache's; a test of the cache itself takes its own.
-if os.environ.get("PYTEST_XDIST_WORKER") and os.environ.get("BRAKEFE_TEST_SHARED_CACHE"):
-    SHARED_CACHE = Path(os.environ["BRAKEFE_TEST_SHARED_CACHE"])
-else:
-    SHARED_CACHE = Path(tempfile.mkdtemp(prefix="brakefe-tests-"))
-    os.environ["BRAKEFE_TEST_SHARED_CACHE"] = str(SHARED_CACHE)
+SHARED_CACHE = Path(os.environ["BRAKEFE_TEST_SHARED_CACHE"])
+SHARED_CACHE.mkdir(parents=True, exist_ok=True)
 
 
 def pytest_sessionfinish(session, exitstatus):
-    if not os.environ.get("PYTEST_XDIST_WORKER"):
+    if _MADE_HERE:
         shutil.rmtree(SHARED_CACHE, ignore_errors=True)
 
 
