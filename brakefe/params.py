@@ -541,6 +541,21 @@ class Shoe2InPlace(ShoeInPlace):
 
 #: The sections of the shoes given in place, one per shoe (part ``shoe1``, ``shoe2``).
 IN_PLACE_SHOES = ("shoe1", "shoe2")
+#: The ``[placement]`` fields the files of shoes in place replace (each shoe sits where its file puts it).
+IN_PLACE_REPLACES = ("shoe_angles_deg", "axial_offset")
+
+
+def profile_misfit(lining: "LiningGeometry", radius: float, arc_deg: float) -> str | None:
+    """How the lining's chamfers and slot fail to fit a lining of ``arc_deg`` [deg] on a friction
+    face of ``radius`` [m]: ``"face"`` (they leave no friction face), ``"slot"`` (the slot leaves
+    the face or enters a chamfer), or None where they fit."""
+    face = radius * math.radians(arc_deg)  # the lining's length along its face
+    if 2 * lining.chamfer_length + lining.slot_width >= face:
+        return "face"
+    slot_edge = abs(radius * math.radians(lining.slot_angle_deg)) + lining.slot_width / 2
+    if lining.slot_width and slot_edge > face / 2 - lining.chamfer_length:
+        return "slot"
+    return None
 
 
 def modulus_map_violation(expression: str, arc_deg: float, width: float) -> tuple[float, float, float] | None:
@@ -1284,12 +1299,12 @@ class Case:
             )
         outer = shoe.table_outer_radius + lining.thickness
         face = drum.inner_radius * math.radians(lining.arc_deg)  # the lining's length along its face
-        slot_edge = abs(drum.inner_radius * math.radians(lining.slot_angle_deg)) + lining.slot_width / 2
-        if built_shoe and 2 * lining.chamfer_length + lining.slot_width >= face:
+        misfit = profile_misfit(lining, drum.inner_radius, lining.arc_deg) if built_shoe else None
+        if misfit == "face":
             raise CaseError(f"lining.chamfer_length = {lining.chamfer_length!r} and lining.slot_width = "
                             f"{lining.slot_width!r} [m]: they leave no friction face on the lining ({face:.4g} m "
                             "long)")
-        if built_shoe and lining.slot_width and slot_edge > face / 2 - lining.chamfer_length:
+        if misfit == "slot":
             raise CaseError(f"lining.slot_angle_deg = {lining.slot_angle_deg!r}: the slot ({lining.slot_width!r} m wide) "
                             f"leaves the lining's face or enters a chamfer (allowed |angle| <= "
                             f"{math.degrees((face / 2 - lining.chamfer_length - lining.slot_width / 2) / drum.inner_radius):.4g} deg)")

@@ -32,7 +32,7 @@ from brakefe.fe.component_mesh import ComponentMesh
 from brakefe.fe.imported import ImportedMeshError, file_sha256
 from brakefe.fe.measure import CylinderFit, fit_cylinder
 from brakefe.fe.mesh import mesh_component, shoe_place, source_path
-from brakefe.params import IN_PLACE_SHOES, Case, modulus_map_violation
+from brakefe.params import IN_PLACE_SHOES, Case, modulus_map_violation, profile_misfit
 
 __all__ = ["FrictionGeometry", "Lining", "friction_geometry", "RADIUS_TOL", "TILT_TOL"]
 
@@ -163,9 +163,7 @@ def _check_profile(case: Case, shoe: _ShoeFit, radius: float) -> None:
     factor finite and positive over it."""
     lin, face = case.lining, radius * math.radians(shoe.arc_deg)
     depth = lin.chamfer_length * math.tan(math.radians(lin.chamfer_angle_deg))
-    edge = abs(radius * math.radians(lin.slot_angle_deg)) + lin.slot_width / 2
-    if (2 * lin.chamfer_length + lin.slot_width >= face or depth > shoe.thickness
-            or (lin.slot_width and edge > face / 2 - lin.chamfer_length)):
+    if profile_misfit(lin, radius, shoe.arc_deg) or depth > shoe.thickness:
         raise ImportedMeshError(
             f"{shoe.path}: lining.chamfer_length = {lin.chamfer_length!r} (at {lin.chamfer_angle_deg!r} deg), "
             f"lining.slot_width = {lin.slot_width!r} at lining.slot_angle_deg = {lin.slot_angle_deg!r}: they do not fit "

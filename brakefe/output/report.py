@@ -16,7 +16,7 @@ from pathlib import Path
 from brakefe.analysis.matching import closest, record_phase
 from brakefe.atomic import atomic_write_text
 from brakefe.output.tables import end_text, modes_text, onset_text, pair_text
-from brakefe.params import PadGeometry, kind_sections, read_by
+from brakefe.params import IN_PLACE_REPLACES, IN_PLACE_SHOES, PadGeometry, kind_sections, read_by
 from brakefe.wording import phase_words, stator, stators
 
 __all__ = ["write_report", "write_transient_report"]
@@ -275,7 +275,7 @@ def _imported(summary: dict) -> dict | None:
     case, interface = summary["case"], summary.get("interface") or {}
     shoe = ("shoe.*", "lining.arc_deg", "lining.width", "lining.thickness")  # the lining's profile is the case's
     decided = {"drum": ("drum.*",), "shoe": shoe,
-               **{c: (*shoe, "placement.shoe_angles_deg", "placement.axial_offset") for c in ("shoe1", "shoe2")},
+               **{c: (*shoe, *(f"placement.{f}" for f in IN_PLACE_REPLACES)) for c in IN_PLACE_SHOES},
                "disc": ("disc.*",), "pad": tuple(f"pad.{k}" for k in PadGeometry.SHAPE_FIELDS)}
     files = [(c, case[c].get("mesh") or case[c].get("cad"), case[c]["units"]) for c in decided
              if case.get(c, {}).get("mesh") or case.get(c, {}).get("cad")]

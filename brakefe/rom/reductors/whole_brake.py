@@ -54,7 +54,7 @@ from brakefe.fom.assembly import Assembly
 from brakefe.fom.brake import brake_assembly, interface_inputs
 from brakefe.fom.contact import contact_grid
 from brakefe.fom.system import full_order_system, regridded
-from brakefe.params import Case
+from brakefe.params import IN_PLACE_REPLACES, Case
 from brakefe.rom.coupled_modes import coupled_mode_model, coupled_modes, enriched_modes, shoe_phases
 from brakefe.rom.damping import DampingBasis, coupled_damping_basis, damping_terms
 from brakefe.rom.model import ReducedModel
@@ -181,7 +181,7 @@ def _placement(case: Case) -> dict:
     their files, so those two fields are left out of the key)."""
     placement = dataclasses.asdict(case.placement)
     if case.shoes_in_place:
-        for key in ("shoe_angles_deg", "axial_offset"):
+        for key in IN_PLACE_REPLACES:
             placement.pop(key)
     return placement
 
