@@ -56,10 +56,12 @@ def test_views_draw_each_shape_in_two_views_and_animate_one_period(tmp_path):
                 fields[k] = (x, u)
             notes.append(views.mode(fields, tmp_path / f"{axis}.png",
                                     tmp_path / f"{axis}.gif" if axis == 0 else None, "t"))
-    if notes[0] is not None:  # no OpenGL here: every picture says why, none is half-written
-        assert all(n for n in notes) and not list(tmp_path.iterdir())
+    from brakefe.output.views import NO_BACKEND
+
+    if notes[0] is not None:  # no renderer here: every picture says so, none is half-written
+        assert all(n and n.startswith(NO_BACKEND) for n in notes) and not list(tmp_path.iterdir()), notes
         pytest.skip(f"no off-screen rendering on this machine: {notes[0]}")
-    assert notes == [None] * 5
+    assert notes == [None] * 5, notes
     with Image.open(tmp_path / "brake.png") as bare, Image.open(tmp_path / "supported.png") as drawn:
         from brakefe.output.views import SUPPORT_COLOURS
 
@@ -125,3 +127,102 @@ assert "VTK_DEFAULT_OPENGL_WINDOW" not in os.environ, "environment changed"
     if ctypes.util.find_library("EGL"):  # headless: no X server is tried, so VTK says nothing of one
         assert "bad X server connection" not in run.stderr, run.stderr[-2000:]
     assert (tmp_path / "c.png").stat().st_size > 1000
+
+
+def _drawn_twice(views, nodes, tmp_path):
+    """The brake and a mode drawn: each call's note, or the exception it raised."""
+    out = []
+    fields = {k: (x, (1 + 1j) * x) for k, x in nodes.items()}
+    for draw in (lambda: views.brake({k: (x, 0 * x) for k, x in nodes.items()}, nodes["drum"][:5],
+                                     tmp_path / "brake.png"),
+                 lambda: views.mode(fields, tmp_path / "mode.png", tmp_path / "mode.gif")):
+        try:
+            out.append(draw())
+        except Exception as exc:  # noqa: BLE001 -- the test looks at what came out
+            out.append(exc)
+    return out
+
+
+@pytest.mark.parametrize("where", ["_shells", "_polydata", "_camera"])
+@pytest.mark.parametrize("error", [TypeError("drawing bug"), ValueError("drawing bug"),
+                                   KeyError("drawing bug"),
+                                   ImportError("cannot import name 'Nope' from 'pyvista'", name="pyvista",
+                                               path="/site-packages/pyvista/__init__.py"),
+                                   ModuleNotFoundError("No module named 'brakefe.nope'", name="brakefe.nope"),
+                                   RuntimeError("drawing bug")], ids=lambda e: type(e).__name__)
+def test_a_fault_in_drawing_propagates_and_is_never_a_skipped_picture(tmp_path, monkeypatch, where, error):
+    """Only a machine without a renderer may turn into "renders skipped": a fault raised inside
+    the drawing (here in a step of it, behind a plotter that needs no OpenGL) reaches the caller
+    of both pictures, and nothing is written."""
+    from unittest import mock
+
+    from brakefe.output.views import BrakeViews
+
+    def fault(*args, **kwargs):
+        raise error
+
+    elements, nodes = _placed()
+    monkeypatch.setattr(BrakeViews, "_start", lambda self: mock.MagicMock())
+    monkeypatch.setattr(BrakeViews, where, fault)
+    with BrakeViews(elements, {"drum"}, window_size=(64, 48)) as views:
+        got = _drawn_twice(views, nodes, tmp_path)
+    assert all(x is error for x in got), got
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_programming_error_with_a_real_plotter_propagates(tmp_path):
+    """No monkeypatching: a field of a part the views were not given (a caller's bug) is a
+    KeyError out of both pictures, not a note."""
+    from brakefe.output.views import BrakeViews
+
+    elements, nodes = _placed()
+    with BrakeViews({"drum": elements["drum"]}, {"drum"}, window_size=(64, 48)) as views:
+        got = _drawn_twice(views, nodes, tmp_path)
+    assert [type(x) for x in got] == [KeyError, KeyError], got
+    assert not list(tmp_path.iterdir())
+
+
+def _render_window_unavailable():
+    from pyvista.plotting.errors import RenderWindowUnavailable
+
+    return RenderWindowUnavailable("Render window is not current.")
+
+
+@pytest.mark.parametrize("missing", [
+    "pyvista not importable",
+    "render window not current",
+    "libGL absent",
+    "a compiled VTK module that cannot load",
+    "VTK without its OpenGL module",
+])
+def test_a_machine_without_a_renderer_gives_the_skip_note(tmp_path, monkeypatch, missing):
+    """What pyvista / VTK raise where no picture can be drawn (pyvista not installed; pyvista's
+    RenderWindowUnavailable, raised when its render window is absent or cannot be made current;
+    the loader's ImportError of a VTK extension whose libGL / libEGL is absent) becomes the
+    note ``NO_BACKEND: ...`` of every picture, and nothing is written."""
+    import sys
+
+    from brakefe.output.views import NO_BACKEND, BrakeViews
+
+    elements, nodes = _placed()
+    if missing == "pyvista not importable":  # `import pyvista` fails as it does where it is not installed
+        monkeypatch.setitem(sys.modules, "pyvista", None)
+    else:
+        vtk_so = "/site-packages/vtkmodules/vtkRenderingOpenGL2.cpython-311-x86_64-linux-gnu.so"
+        error = {"render window not current": _render_window_unavailable,
+                 "libGL absent": lambda: ImportError(
+                     "libGL.so.1: cannot open shared object file: No such file or directory"),
+                 "a compiled VTK module that cannot load": lambda: ImportError(
+                     f"{vtk_so}: undefined symbol: glXGetProcAddress", name="vtkRenderingOpenGL2", path=vtk_so),
+                 "VTK without its OpenGL module": lambda: ModuleNotFoundError(
+                     "No module named 'vtkmodules.vtkRenderingOpenGL2'", name="vtkmodules.vtkRenderingOpenGL2"),
+                 }[missing]()
+
+        def no_renderer(self):
+            raise error
+
+        monkeypatch.setattr(BrakeViews, "_start", no_renderer)
+    with BrakeViews(elements, {"drum"}, window_size=(64, 48)) as views:
+        got = _drawn_twice(views, nodes, tmp_path)
+    assert all(isinstance(x, str) and x.startswith(NO_BACKEND + ": ") for x in got), got
+    assert not list(tmp_path.iterdir())

@@ -9,14 +9,19 @@ is arbitrary; the scale is stated on the picture), coloured by |u| / max |u| wit
 Its animation is one period of the complex mode, u(t) = Re(v) cos(wt) - Im(v) sin(wt), as an
 animated GIF written with Pillow (already installed with matplotlib).
 
-Rendering needs an off-screen OpenGL context (pyvista/VTK); where there is none every method
-returns the reason instead of a picture, and nothing is half-written.
+Rendering needs an off-screen OpenGL context (pyvista/VTK); where there is none (pyvista or a
+compiled VTK module cannot be imported, or pyvista has no render window) every method returns the
+reason instead of a picture, starting with :data:`NO_BACKEND`, and nothing is half-written. Any
+other error in drawing is a fault of the drawing and propagates.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
+import sys
+from importlib.machinery import EXTENSION_SUFFIXES
 from pathlib import Path
 from typing import Collection, Mapping, Sequence
 
@@ -25,7 +30,7 @@ import numpy as np
 from brakefe.atomic import atomic_path
 from brakefe.output.render import boundary_triangles
 
-__all__ = ["BrakeViews", "DRAWN_SHARE", "FRAMES", "ANIMATION_SCALE", "peak_phase"]
+__all__ = ["BrakeViews", "DRAWN_SHARE", "FRAMES", "ANIMATION_SCALE", "NO_BACKEND", "peak_phase"]
 
 #: Largest displacement drawn, as a share of the drum's outer diameter.
 DRAWN_SHARE = 0.04
@@ -52,6 +57,42 @@ _BAR = {"title": "rel. displ.", "n_labels": 3, "fmt": "%.1f", "vertical": True,
 _SURFACE = {"smooth_shading": True, "split_sharp_edges": True, "ambient": 0.15, "diffuse": 0.75,
             "specular": 0.2}
 _VIEWS = ("oblique view, front half of the rotor cut away", "along the axis, from +z (a drum's open side, a disc's hat)")
+#: How every note of a picture skipped begins: the only reason a picture is skipped.
+NO_BACKEND = "no off-screen rendering backend"
+#: A system library of a display or an OpenGL context, named by the loader when it is absent
+#: (``libGL.so.1: cannot open shared object file``; libEGL, libOSMesa, libX11, libXrender, ...).
+_GRAPHICS_LIBRARY = re.compile(r"\blib(?:E?GL\w*|OpenGL|OSMesa|X\w+|xcb\w*)\.(?:so|dylib)", re.IGNORECASE)
+
+
+def _no_backend(exc: BaseException) -> bool:
+    """Is ``exc`` the lack of an off-screen renderer on this machine, not a fault in drawing?
+
+    - pyvista or VTK not installed (or VTK built without a module pyvista needs):
+      ``ModuleNotFoundError`` naming ``pyvista``, ``vtk`` or a ``vtkmodules`` module;
+    - a compiled VTK module that cannot be loaded, its display or OpenGL libraries absent:
+      ``ImportError`` from an extension file of VTK's (its ``path``) or naming such a library;
+    - pyvista without a render window, or with one that cannot be made current (no context):
+      :class:`pyvista.plotting.errors.RenderWindowUnavailable`.
+
+    ``cannot import name`` from pyvista (an API that is not there), a module of our own missing
+    or any other error is a fault, never a skipped picture. (Where VTK cannot create any
+    window it may instead abort the process, which no handler sees: with VTK 9.7 a screenshot
+    segfaults where neither X, EGL nor OSMesa can be opened.)"""
+    if isinstance(exc, ModuleNotFoundError):
+        name = exc.name or ""
+        return name in ("pyvista", "vtk") or name.partition(".")[0] == "vtkmodules"
+    if isinstance(exc, ImportError):
+        path = Path(exc.path) if exc.path else None
+        compiled_vtk = path is not None and path.name.endswith(tuple(EXTENSION_SUFFIXES)) and bool(
+            {"vtk", "vtkmodules"} & set(path.parts))
+        return compiled_vtk or bool(_GRAPHICS_LIBRARY.search(str(exc)))
+    errors = sys.modules.get("pyvista.plotting.errors")  # loaded if pyvista raised it
+    return errors is not None and isinstance(exc, errors.RenderWindowUnavailable)
+
+
+def _note(exc: Exception) -> str:
+    """Why a picture was skipped, ``exc`` being the lack of a renderer (:func:`_no_backend`)."""
+    return f"{NO_BACKEND}: {type(exc).__name__}: {exc}"
 
 
 @contextlib.contextmanager
@@ -191,7 +232,7 @@ class BrakeViews:
         (m, 3) [m] and the supports ``(term, ends (1 or 2, 3) [m], direction (3,))`` in the
         colours of :data:`SUPPORT_COLOURS` -- a spring between two ends as the line joining
         them, one to ground as a line along its direction ending in a cube; returns None, or why
-        the picture was skipped."""
+        the picture was skipped (no renderer here: :data:`NO_BACKEND`)."""
         try:
             import pyvista as pv
 
@@ -223,15 +264,17 @@ class BrakeViews:
                 self._camera(plotter, view, centre, size)
             self._screenshot(Path(path))
             return None
-        except Exception as exc:  # no OpenGL context, missing libraries, ...
-            return f"{type(exc).__name__}: {exc}"
+        except Exception as exc:
+            if not _no_backend(exc):  # a fault in drawing, not a machine without OpenGL
+                raise
+            return _note(exc)
 
     def mode(self, fields: Mapping[str, tuple[np.ndarray, np.ndarray]], png: str | os.PathLike[str],
              gif: str | os.PathLike[str] | None = None, title: str = "",
              frames: int = FRAMES) -> str | None:
         """A complex mode (fields by part: nodes [m], complex displacement) deformed at its peak
         instant in both views (``png``) and, with ``gif``, animated over one period; returns
-        None, or why the pictures were skipped."""
+        None, or why the pictures were skipped (no renderer here: :data:`NO_BACKEND`)."""
         try:
             plotter = self._start()
             turn = peak_phase({k: u for k, (_, u) in fields.items()})
@@ -261,8 +304,10 @@ class BrakeViews:
             if gif is not None:
                 self._animate(shells, scale * peak, Path(gif), frames)
             return None
-        except Exception as exc:  # no OpenGL context, missing libraries, ...
-            return f"{type(exc).__name__}: {exc}"
+        except Exception as exc:
+            if not _no_backend(exc):  # a fault in drawing, not a machine without OpenGL
+                raise
+            return _note(exc)
 
     def _animate(self, shells: list, scale: float, path: Path, frames: int) -> None:
         """One period: the points and colours of every shell moved in place, one render each."""
