@@ -106,6 +106,10 @@ def _common_outputs(out, s, n_modes):
     assert s["squeal_propensity"] == pytest.approx(0.0 if s["mu_cr_min"] is None else 1 - s["mu_cr_min"] / 0.5)
     lines = (out / "stability.csv").read_text().splitlines()
     assert lines[1].startswith("mu,f1_hz") and len(lines) == 2 + 201
+    from brakefe.output.views import NO_BACKEND
+
+    # pictures are skipped only for want of a renderer (any other error in drawing fails the run)
+    assert all(note.startswith(NO_BACKEND) for note in s["renders_skipped"] or ()), s["renders_skipped"]
     drawn = {(tuple(sq["modes"]), sq["mu_cr"]) for sq in s["squeal_modes"] if sq["converged"]}
     assert drawn == {(tuple(r["modes"]), r["mu_cr"]) for r in s["instabilities"] if r["converged"]}
     for sq in s["squeal_modes"]:
