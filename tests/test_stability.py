@@ -195,6 +195,53 @@ def test_pair_that_restabilises_reports_both_ends_in_closed_form():
     assert stability_analysis(model, np.linspace(0, 0.2, 21)).instabilities[0].mu_end is None
 
 
+def _doublet(coupling, onset, s=(2 * np.pi * 11700) ** 2):
+    """A rotor's nearly degenerate doublet weakly coupled by friction, as the nominal disc brake's
+    modes 89/90 at 11.7 kHz: K = diag(s - g, s + g) + mu [[0, c], [-c, 0]], c = coupling x s,
+    g = onset x c; D(mu) = g^2 - c^2 mu^2, zero at mu = onset."""
+    c = coupling * s
+    g = onset * c
+    return _two_mode([s - g, s + g], np.zeros((2, 2)), [[0.0, c], [-c, 0.0]])
+
+
+@pytest.mark.parametrize("coupling, onset", [
+    (5.4e-5, 0.0135),     # mid-step: |D| < 1e-13 s^2 at both grid values (was 0.013, "refined")
+    (5.4e-5, 0.0139),     # near the merged grid value (was 0.014, "refined")
+    (5.4e-5, 0.0129999),  # just below a grid value, merged there below COMPLEX_TOL (was 0.013)
+    (1.5e-6, 0.0125),     # so flat it passes COMPLEX_TOL ~55 steps later (was 0.067)
+    (5.4e-5, 0.0),        # an exact doublet, merged from mu = 0 on (was 0.001)
+])
+def test_a_flat_discriminant_onset_is_its_root_not_a_grid_value(coupling, onset):
+    """A pair whose discriminant is flat (a doublet split by 1e-6, weakly coupled) stays below
+    any small |D| a whole friction step from its onset: an onset marked refined is the root of D
+    (closed form, to 1e-6 of the step: D's round-off
+    sets its root to ~1e-8 of the step), never the grid value at either end of its step."""
+    res = stability_analysis(_doublet(coupling, onset), np.linspace(0, 0.5, 501))
+    assert len(res.instabilities) == 1
+    ins = res.instabilities[0]
+    assert ins.onset_refined
+    assert ins.mu_cr == pytest.approx(onset, abs=1e-6 * 1e-3)
+    assert ins.frequency_hz == pytest.approx(11700.0, rel=1e-9)
+
+
+@pytest.mark.parametrize("split", [1e-5, 1e-6, 3e-7])
+def test_a_flat_pair_that_restabilises_ends_at_its_root(split):
+    """K = diag(s - g, s + g) + mu [[2a, c], [-c, -2a]], D = (2 a mu - g)^2 - c^2 mu^2, g = split x s:
+    merged from g / (2a + c) = 0.1 to g / (2a - c) = 0.3, both grid values of a 0.01 grid; the
+    flatter the pair, the smaller |D| about them (at 3e-7 the onset was the next grid value,
+    0.11, "refined"; at 1e-5 D is zero at 0.3 to the last bit, an end on the grid point)."""
+    s = (2 * np.pi * 11700) ** 2
+    g = split * s
+    a, c = g * (10 + 10 / 3) / 4, g * (10 - 10 / 3) / 2
+    model = _two_mode([s - g, s + g], np.zeros((2, 2)), [[2 * a, c], [-c, -2 * a]])
+    res = stability_analysis(model, np.linspace(0, 0.5, 51))
+    assert len(res.instabilities) == 1
+    ins = res.instabilities[0]
+    assert ins.onset_refined and ins.end_refined
+    assert ins.mu_cr == pytest.approx(0.1, abs=1e-6 * 0.01)
+    assert ins.mu_end == pytest.approx(0.3, abs=1e-6 * 0.01)
+
+
 def _count_transitions(model, mu):
     """Independent of any tracking: where the number of complex eigenvalues of K(mu) changes,
     by a fine scan and bisection on that count."""

@@ -14,9 +14,11 @@ friction range in which a pair is merged is one event (:class:`Instability`): a 
 restabilise and merge again, a mode may merge with several partners in turn. Both ends of an
 interval are refined by root finding on the pair's discriminant d(mu) = Re(((s_i - s_j) / 2)^2)
 (> 0 while the two are real and distinct, < 0 once merged; for a two-mode model exactly the
-discriminant of its characteristic quadratic), or, where a third mode nearby spoils that bracket, by
-bisection with the spectrum tracked; an end that neither can refine is flagged, never reported as
-a silent grid value.
+discriminant of its characteristic quadratic) -- beyond the step where d is <= 0 already at its
+unmerged grid value (a weakly coupled, nearly degenerate pair: complex there, but below
+COMPLEX_TOL) --, or, where a third mode nearby spoils that bracket, by bisection with the spectrum
+tracked; an end that neither can refine, or whose bisection converges to a grid value, is flagged,
+never reported as a silent grid value.
 """
 
 from __future__ import annotations
@@ -341,20 +343,56 @@ class _Pair:
 
     def _root(self, lo: float, hi: float, centre: float, merging: bool) -> float | None:
         """The mu in [lo, hi] where d changes sign from > 0 to < 0 (``merging``) or from < 0 to
-        > 0, or None if d does not bracket such a change."""
+        > 0, by Brent's method, or None if d does not bracket such a change. A grid end is never
+        taken for the root: |d| small at an end says nothing of how near the root is (a nearly
+        degenerate pair, weakly coupled, has a flat d: |d| < 1e-13 centre^2 a whole step from it)."""
         d_lo, d_hi = self._d(lo, centre), self._d(hi, centre)
-        tiny = 1e-13 * centre**2  # a grid point on the boundary (eigenvalues there: ~1e-8 relative)
         sign = 1.0 if merging else -1.0
-        if abs(d_lo) <= tiny and sign * d_hi < 0:
-            return lo
-        if abs(d_hi) <= tiny and sign * d_lo > 0:
-            return hi
         if not sign * d_lo > 0 > sign * d_hi:
             return None
+        return self._brent(lo, hi, centre)
+
+    def _brent(self, lo: float, hi: float, centre: float) -> float | None:
+        """The root of d in [lo, hi] (d(lo) d(hi) <= 0) by Brent's method, None where d jumps
+        there instead: d is continuous through a true boundary, a jump means the two nearest
+        eigenvalues changed across the root (a third mode), not that the pair merged there."""
         root = brentq(lambda m: self._d(m, centre), lo, hi, xtol=1e-12, rtol=1e-12)
-        # d is continuous through a true boundary; a jump means the two nearest eigenvalues
-        # changed across the root (a third mode), not that the pair merged there
         return root if abs(self._d(root, centre)) <= 1e-6 * centre**2 else None
+
+    def _alone(self, m: float, centre: float) -> float | None:
+        """d at ``m`` if its two eigenvalues nearest ``centre`` are nearer each other than either
+        is to any other eigenvalue, else None."""
+        s = sla.eigvals(self.model.stiffness(m), check_finite=False)
+        s = s[np.argsort(np.abs(s - centre))]
+        if s.size > 2 and abs(s[0] - s[1]) >= np.min(np.abs(s[2:, None] - s[None, :2])):
+            return None
+        return float((((s[0] - s[1]) / 2) ** 2).real)
+
+    def _beyond(self, quiet: float, merged: float, centre: float, bound: float) -> float | None:
+        """The root of d beyond the step's unmerged grid point ``quiet`` (the other, ``merged``,
+        shows the pair merged), where d is already <= 0 at ``quiet``: the pair is a complex pair
+        there too, below COMPLEX_TOL (a weakly coupled, nearly degenerate pair has a flat d), or
+        d is zero there to round-off. Brackets widened from 1e-9 of the step away from
+        ``merged`` up to ``bound`` (0 for an onset, the end of the range for an end); ``bound``
+        itself where d <= 0 there too (a doublet merging from mu = 0 on) if the secant of d from
+        it to ``merged`` puts the root within 1e-12 of it; None if no root is found."""
+        d_merged = self._d(merged, centre)
+        if not (self._d(quiet, centre) <= 0 and d_merged < 0):
+            return None
+        step = quiet - merged  # < 0: an onset, widened downwards
+        inner = quiet
+        for h in np.concatenate([[0.0], 1e-9 * 4.0 ** np.arange(40)]):
+            outer = max(quiet + h * step, bound) if step < 0 else min(quiet + h * step, bound)
+            d = self._alone(outer, centre)
+            if d is None:  # a third eigenvalue as near: d no longer the pair's
+                return None
+            if d > 0:  # d(inner) <= 0: exactly 0 where the boundary is on the grid point
+                return self._brent(*sorted((inner, outer)), centre)
+            if outer == bound:
+                slope = abs(d_merged - d) / abs(merged - bound)
+                return bound if abs(d) <= 1e-12 * slope else None
+            inner = outer
+        return None
 
     def onset(self, j: int, p: int, first: int) -> tuple[float, float, bool]:
         """mu_cr, the merging frequency [Hz], and whether mu_cr was found by root finding (else
@@ -363,6 +401,8 @@ class _Pair:
         centre = float(0.5 * (track[first, j] + track[first, p]).real)
         lo, hi = float(mu[first - 1]), float(mu[first])
         mu_cr = self._root(lo, hi, centre, merging=True)
+        if mu_cr is None:
+            mu_cr = self._beyond(lo, hi, centre, 0.0)
         if mu_cr is None:
             mu_cr = self._bisect(j, p, first - 1, first)
         refined = mu_cr is not None
@@ -379,6 +419,8 @@ class _Pair:
         lo, hi = float(mu[last]), float(mu[last + 1])
         mu_end = self._root(lo, hi, centre, merging=False)
         if mu_end is None:
+            mu_end = self._beyond(hi, lo, centre, float(mu[-1]))
+        if mu_end is None:
             mu_end = self._bisect(j, p, last + 1, last)
         return (float(hi), False) if mu_end is None else (float(mu_end), True)
 
@@ -391,7 +433,8 @@ class _Pair:
         """The boundary between grid steps ``apart`` (pair not merged) and ``merged``, by
         bisection with the spectrum followed from the merged side (a merged pair's eigenvectors
         are distinct; two real modes just split, or about to merge, are nearly parallel); None if
-        the two steps do not show the pair apart and merged."""
+        the two steps do not show the pair apart and merged, or if the bisection converges to
+        either grid step (no boundary inside the step: not a refinement of it)."""
         mu, model = self.mu, self.model
         s, w = eigen(model.stiffness(mu[merged]))
         # the tracked order at step `merged`: nearest eigenvalue to each tracked one
@@ -401,11 +444,14 @@ class _Pair:
         s_a, _ = _advance(model, s, w, b, a, self.scale)
         if self._merged(s_a, j, p) or not self._merged(s, j, p):
             return None
+        moved = [False, False]  # the apart end, the merged end
         while abs(b - a) > 1e-12 * max(abs(b), 1e-3):
             m = 0.5 * (a + b)
             s_m, w_m = _advance(model, s, w, b, m, self.scale)
             if self._merged(s_m, j, p):
                 b, s, w = m, s_m, w_m
+                moved[1] = True
             else:
                 a = m
-        return b
+                moved[0] = True
+        return b if all(moved) else None
