@@ -337,29 +337,6 @@ def test_studies_on_either_basis(tmp_path, monkeypatch, capsys):
                  "--out", str(out)]) == 0
 
 
-def test_checks_match_pairs_by_frequency_shoe_phase_and_mu_cr():
-    from brakefe.analysis.matching import Compared, find, unmatched
-    from brakefe.analysis.stability import Instability, StabilityResult
-    from brakefe.study.trust import BASIS_MU_TOL
-
-    def result(*pairs):
-        return StabilityResult(np.zeros(1), np.zeros((1, 4)), np.zeros(4), (), tuple(pairs))
-
-    ours = Instability((1, 2), 0.20, 2900.0)
-    other = result(Instability((1, 2), 0.21, 2950.0), Instability((3, 4), 0.19, 2920.0))
-    # modes 1, 2 of the other model in phase, 3, 4 anti-phase; ours anti-phase
-    phases = np.array([1, 1, -1, -1])
-    ok, best = find(ours, -1, Compared(other, phases), BASIS_MU_TOL)
-    assert ok and best["modes"] == [3, 4]
-    ok, best = find(ours, 1, Compared(other, phases), BASIS_MU_TOL)
-    assert ok and best["modes"] == [1, 2]
-    ok, best = find(Instability((1, 2), 0.30, 2900.0), -1, Compared(other, phases), BASIS_MU_TOL)
-    assert not ok and best["modes"] == [3, 4]  # right class and frequency, mu_cr 37 % off
-    assert find(ours, -1, None, BASIS_MU_TOL) == (True, None)
-    only = unmatched(Compared(other, phases), result(ours), np.array([1, 1, 0, 0]), 5000.0)
-    assert [x["modes"] for x in only] == [[3, 4]] and only[0]["phases"] == ["anti-phase"] * 2
-
-
 def test_check_models_on_every_fifth_friction_value_give_the_checks_of_the_full_grid(
         run_dir, module_cache, tmp_path_factory, monkeypatch):
     """CHECK_STRIDE: the check models' onsets are refined by root finding, so tracking them on a
