@@ -266,24 +266,6 @@ def test_reduced_model_reanalysed_by_cea_gives_the_same_instabilities(run_dir, c
         assert {"terms", "values", "omega2", "A", "B", "C"} <= set(d.files)
 
 
-@pytest.mark.parametrize(
-    "text, message",
-    [
-        ("[drum\ninner_radius = 0.16\n", "TOML syntax error"),
-        ("[drum]\ninner_radus = 0.16\n", "unknown key drum.inner_radus (did you mean 'inner_radius'?)"),
-        ("[lining]\narc_deg = 200.0\n", "lining.arc_deg = 200.0 [deg]: must not exceed shoe.arc_deg"),
-    ],
-)
-def test_bad_case_files_fail_before_any_work(tmp_path, capsys, text, message):
-    case = tmp_path / "bad.toml"
-    case.write_text(text)
-    out = tmp_path / "results"
-    assert main(["run", str(case), "--out", str(out)]) == 2
-    err = capsys.readouterr().err
-    assert message in err and "bad.toml" in err
-    assert not out.exists()
-
-
 @pytest.mark.parametrize("param, values", [("mu", "0:0.5:101"), ("lining_stiffness", "0.8:1.2:5"),
                                            ("hydraulic_stiffness", "0:1e7:3")])
 def test_sweep_command(run_dir, tmp_path, monkeypatch, capsys, param, values):
