@@ -30,7 +30,8 @@ from brakefe.rom.reductors.whole_brake import NESTED_SHARE, nested_size
 from brakefe.study.stage import CUTOFF_RULE, ModelStage
 
 __all__ = ["CONTACT_TOL", "BASIS_FREQ_TOL", "BASIS_MU_TOL", "GAP_RULE", "CHECK_STRIDE", "CUTOFF_RULE",
-           "Checks", "check_grid", "check_rows", "checked_instabilities", "headline", "study_rule", "trust_summary"]
+           "Checks", "check_grid", "check_rows", "checked_instabilities", "headline", "richer_case", "study_rule",
+           "trust_summary"]
 
 #: Largest relative change of mu_cr when the contact grid is doubled, for a converged pair.
 CONTACT_TOL = 0.05
@@ -118,6 +119,20 @@ def _compared(reduction: Reduction, mu: np.ndarray) -> Compared:
     return Compared(stability_analysis(model, mu, workers=None), reduction.phases(static_order(model)[1])[0])
 
 
+def richer_case(case: Case) -> Case:
+    """``case`` on the richer basis of its basis check: ``analysis.basis_check_modes`` modes for
+    each of its components (the mode-count field of each, :mod:`brakefe.fe.components`: a drum
+    brake's drum and shoe modes, a disc brake's disc and pad modes), its own basis check off (the
+    richer basis is not checked in turn)."""
+    n = case.analysis.basis_check_modes
+    counts: dict[str, dict[str, int]] = {}
+    for name in case_components(case):
+        section, key = component(name).modes_field.split(".")
+        counts.setdefault(section, {})[key] = n
+    counts.setdefault("analysis", {})["basis_check_modes"] = 0
+    return dataclasses.replace(case, **{s: dataclasses.replace(getattr(case, s), **kv) for s, kv in counts.items()})
+
+
 def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, mu: np.ndarray,
                           cache: str | os.PathLike[str] | None = None) -> Checks:
     """Every instability of ``result`` (the stability of ``st.model`` over ``mu``) with its checks,
@@ -133,12 +148,8 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
         others["nested_basis"] = _compared(ref.truncated(nested_size(model.n)), grid)
     else:
         if a.basis_check_modes:
-            n = a.basis_check_modes
-            rich_case = dataclasses.replace(  # the richer basis is not checked in turn
-                case, modal=dataclasses.replace(case.modal, drum_modes=n, shoe_modes=n),
-                analysis=dataclasses.replace(a, basis_check_modes=0))
             others["richer_basis"] = _compared(
-                component_reduction(rich_case, directory=cache), grid)
+                component_reduction(richer_case(case), directory=cache), grid)
         if ref is not None:
             others["full_order"] = Compared(stability_analysis(ref.model, mu, workers=None), ref.phases)
     rows = check_rows(result, phase, doubled, st.band_hz[1], others)
