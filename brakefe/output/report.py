@@ -445,7 +445,10 @@ def write_report(summary: dict, out: Path) -> Path:
     parts += [
         "<h2>Every instability and its checks</h2>",
         f"<p>Friction range mu = {summary['mu_range'][0]:g} .. {summary['mu_range'][1]:g}. "
-        f"Trust rule: {html.escape(trust['rule'])}. Each row is one interval of flutter, from its "
+        f"Trust rule: {html.escape(trust['rule'])}. "
+        + (f"<span id='gap-rule'{'' if trust['gap_rule']['measured_for_this_brake'] else ' class=warn'}>Its "
+           f"{html.escape(trust['gap_rule']['statement'])}.</span> " if trust.get("gap_rule") else "")
+        + "Each row is one interval of flutter, from its "
         "onset mu_cr to mu_end, where the pair splits again ('-': still merged at the end of the "
         "range); a pair may merge more than once. '&lt;=x': a boundary root finding could not "
         "refine, within one friction step below the grid value x.</p>",

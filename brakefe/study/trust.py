@@ -12,6 +12,7 @@ mu_cr of the converged instabilities.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import os
 from dataclasses import dataclass
 
@@ -29,9 +30,9 @@ from brakefe.rom.reductors.component_modes import component_reduction
 from brakefe.rom.reductors.whole_brake import NESTED_SHARE, nested_size
 from brakefe.study.stage import CUTOFF_RULE, ModelStage
 
-__all__ = ["CONTACT_TOL", "BASIS_FREQ_TOL", "BASIS_MU_TOL", "GAP_RULE", "CHECK_STRIDE", "CUTOFF_RULE",
-           "Checks", "check_grid", "check_rows", "checked_instabilities", "headline", "richer_case", "study_rule",
-           "trust_summary"]
+__all__ = ["CONTACT_TOL", "BASIS_FREQ_TOL", "BASIS_MU_TOL", "GAP_RULE", "GAP_RULE_SOURCE", "CHECK_STRIDE",
+           "CUTOFF_RULE", "Checks", "check_grid", "check_rows", "checked_instabilities", "gap_rule_record",
+           "headline", "richer_case", "study_rule", "trust_summary"]
 
 #: Largest relative change of mu_cr when the contact grid is doubled, for a converged pair.
 CONTACT_TOL = 0.05
@@ -45,6 +46,12 @@ BASIS_FREQ_TOL, BASIS_MU_TOL = FREQ_TOL, 0.10
 #: moved mu_cr of the pairs closer than 0.05 % by 22-127 %, of those >= 0.36 % apart by <= 5.4 %
 #: (``brakefe convergence --coupled``, README).
 GAP_RULE = 2 * 0.0012
+#: Where GAP_RULE's number comes from: one brake, one refinement; a brake whose components
+#: differ has not had its own mesh error measured (:func:`gap_rule_record`).
+GAP_RULE_SOURCE = ("twice the mesh error of the coupled frequencies measured on the nominal drum brake "
+                   "(geometry/huang2006.toml, the package defaults: drum mesh 10 mm, shoe mesh 6 mm), whose "
+                   "joint refinement x 0.8 moved its in-band coupled frequencies by <= 0.12 % "
+                   "(brakefe convergence --coupled --sizes 1,0.8)")
 #: The check models (contact grid doubled, nested or richer basis) are tracked on every
 #: CHECK_STRIDE-th friction value of the run (nominal: 101 of 501; checks 3.2 -> 1.7 s, the
 #: same instabilities and flags, every mu_cr to 1e-11).
@@ -158,6 +165,55 @@ def checked_instabilities(case: Case, st: ModelStage, result: StabilityResult, m
     return Checks(rows, phase, others)
 
 
+def _fe_inputs(case: Case, name: str) -> dict:
+    """What component ``name``'s FE model of ``case`` is made of (its geometry or file, materials,
+    mesh size, boundary condition), its mode count left out: the meshes' error does not depend on
+    how many modes are kept."""
+    inputs = dict(component(name).fe_inputs(case))
+    inputs.pop("n_modes", None)
+    return inputs
+
+
+def _input_name(name: str, key: str) -> str:
+    """A key of a component's FE inputs as the case names it: its mesh-size field, its file, or
+    its case section."""
+    if key == "mesh_size":
+        return component(name).size_field
+    if key.endswith("_file"):
+        return f"{name}.{key.removesuffix('_file')}"
+    return key if key == "boundary" else f"[{key}]"
+
+
+def gap_rule_record(case: Case) -> dict:
+    """Where the gap rule's number comes from, and whether it was measured for the brake of
+    ``case``: only where its components are those of the nominal drum brake on which it was
+    measured (geometry/huang2006.toml: the same geometry, materials and mesh sizes, built, not
+    imported; the mode counts may differ). Any other brake -- a changed mesh size or geometry, a
+    disc brake, an imported mesh, shoes in place -- applies the nominal drum's number unmeasured.
+    ``summary.json``'s ``trust.gap_rule``: ``value``, ``source``, ``measured_for_this_brake``,
+    ``differs`` (the component inputs that differ from the measured brake's), ``statement``."""
+    nominal = Case()
+    names = case_components(case)
+    if names != case_components(nominal):
+        differs = [f"brake.kind = {case.brake.kind!r}" if case.brake.kind != nominal.brake.kind
+                   else f"components {', '.join(names)}"]
+    else:
+        differs = []
+        for name in names:
+            mine, theirs = _fe_inputs(case, name), _fe_inputs(nominal, name)
+            keys = [k for k in sorted(set(mine) | set(theirs)) if mine.get(k) != theirs.get(k)]
+            if keys:
+                differs.append(f"{name}: {', '.join(map(functools.partial(_input_name, name), keys))}")
+    measured = not differs
+    statement = (f"gap rule {GAP_RULE:.2%} of the squeal frequency = {GAP_RULE_SOURCE}; "
+                 + ("measured for this brake (its components are the nominal drum brake's)" if measured else
+                    "NOT measured for this brake (it differs from the nominal drum brake in "
+                    f"{'; '.join(differs)}): the nominal drum's number applied, its own mesh error may be "
+                    "larger or smaller"))
+    return {"value": GAP_RULE, "source": GAP_RULE_SOURCE, "measured_for_this_brake": measured,
+            "differs": differs, "statement": statement}
+
+
 def study_rule(st: ModelStage) -> dict:
     """What a parameter study counts, as the trust rule counts it: instabilities in the stage's
     trust band (``f_max`` [Hz]) of pairs at least GAP_RULE apart (``min_gap``) -- keyword
@@ -212,6 +268,7 @@ def trust_summary(st: ModelStage, case: Case, checks: Checks, result: StabilityR
                 "frequency apart at mu = 0 (closer pairs merge at a mu_cr set by the mesh error of "
                 f"their frequencies), and {basis_rule}; mu_cr_min is the smallest mu_cr of the "
                 "converged instabilities",
+        "gap_rule": gap_rule_record(case),
         "outside_band": [list(x.modes) for x in result.instabilities if x.frequency_hz > band[1]],
         "nested_basis_modes": None if nested is None else nested_size(st.model.n),
         "richer_basis_modes": (a.basis_check_modes or None) if rich is not None else None,
