@@ -22,7 +22,7 @@ from brakefe.params import with_overrides
 from brakefe.rom.reductors.parametric import affine_brake, parametric_basis
 from brakefe.study.stage import model_stage
 from brakefe.study.trust import GAP_RULE
-from brakefe.study.verified import TOL, _counted, compare, point_case, study_models
+from brakefe.study.verified import ESTIMATE_FACTOR, TOL, _counted, compare, field_of, point_case, study_models
 
 CASE = WHOLE_BRAKE
 MU = np.linspace(0.0, 0.5, 51)
@@ -75,7 +75,7 @@ def test_the_parametric_model_at_the_nominal_case_is_the_nominal_model(stage):
 
     brake = affine_brake(CASE, _system(), ["analysis.lining_stiffness_scale", "lining_material.youngs_modulus_r"])
     modes, classes = _nominal_modes(stage)
-    (projected,), facts = parametric_basis(brake, modes, classes, {"analysis.lining_stiffness_scale": 0.25,
+    (projected,), facts, _ = parametric_basis(brake, modes, classes, {"analysis.lining_stiffness_scale": 0.25,
                                                                    "lining_material.youngs_modulus_r": 3e7},
                                            [], [(brake.system, stage.model.n, None)])
     n = stage.model.n
@@ -127,6 +127,13 @@ def test_exact_points_equal_separate_runs(stage, whole_brake_cache):
             assert abs(x.frequency_hz / y.frequency_hz - 1) < 1e-8
 
 
+def _true_errors(study, points, stage) -> list[dict]:
+    """The study's points against their exact re-solves (:func:`compare`)."""
+    exact = study_models(CASE, points, st=stage, exact=True, **_rule(stage))
+    return [compare(_counted(a, MU, stage.band_hz[1], GAP_RULE), _counted(b, MU, stage.band_hz[1], GAP_RULE), MU[-1])
+            for a, b in zip(study.models, exact.models)]
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("field, values", [
     ("k", np.linspace(0.8, 1.3, 5)),
@@ -134,53 +141,51 @@ def test_exact_points_equal_separate_runs(stage, whole_brake_cache):
     ("k_bz", np.linspace(0.0, 2e6, 5)),
     ("lining_material.youngs_modulus_r", np.linspace(1.8e8, 2.4e8, 5)),
 ])
-def test_sweeps_of_each_kind_equal_exact_re_solves(stage, whole_brake_cache, field, values):
-    """At every point (not only the checked ones) the parametric basis gives every counted
-    instability within TOL in mu_cr of the point re-solved exactly (which equals a separate run,
-    above); the nominal coupled modes do not (the lining stiffness: by several per cent)."""
+def test_sweeps_of_each_kind_state_an_error_the_exact_re_solves_confirm(stage, whole_brake_cache, field, values):
+    """At every point the residual estimate of the error of mu_cr,min (no eigen-solve of the
+    whole brake) is confirmed by the point re-solved exactly (which equals a separate run, above):
+    the true error within ESTIMATE_FACTOR x the estimate (measured on k: 0.71-1.08 x), and within
+    TOL as the study states; the nominal coupled modes are several per cent off (the lining
+    stiffness)."""
     points = [{field: float(v)} for v in values]
     study = study_models(CASE, points, st=stage, cache=whole_brake_cache, **_rule(stage))
     b = study.basis
     assert b["kind"] == "parametric" and b["size"] > stage.model.n and b["within_tolerance"]
-    assert [c["index"] for c in b["checks"] if c["round"] == 1] == [0, 2, 4]  # the ends and the middle
-    # the checked points against their exact re-solves (made by the study), the others here
-    assert all(c["max_mu_cr_relative_difference"] <= TOL for c in b["final_checks"])
-    between = [1, 3]
-    exact = study_models(CASE, [points[i] for i in between], st=stage, exact=True, **_rule(stage))
-    for i, model in zip(between, exact.models):
-        truth = _counted(model, MU, stage.band_hz[1], GAP_RULE)
-        assert truth.instabilities
-        d = compare(_counted(study.models[i], MU, stage.band_hz[1], GAP_RULE), truth, MU[-1])
-        assert d["max_mu_cr_relative_difference"] <= TOL, (points[i], d)
+    assert not b["checks"] and b["max_mu_cr_relative_difference"] is None  # no re-solve unless verified
+    assert [e["point"] for e in b["estimates"]] == [{field_of(field): float(v)} for v in values]
+    for e, d in zip(b["estimates"], _true_errors(study, points, stage)):
+        assert d["exact_mu_cr_min"] is not None
+        true = d["mu_cr_min_relative_difference"]
+        assert true <= ESTIMATE_FACTOR * e["estimated_relative_error"] + 1e-7, (e["point"], true, e)
+        assert true <= TOL
     again = study_models(CASE, points, st=stage, cache=whole_brake_cache, **_rule(stage))
-    assert again.basis["from_cache"] and again.basis["checks"] == b["checks"]
+    assert again.basis["from_cache"] and again.basis["estimates"] == b["estimates"]
     np.testing.assert_array_equal(again.models[1].operator.term("friction").matrix,
                                   study.models[1].operator.term("friction").matrix)
     if field == "k":  # the nominal modes at k = 0.925 (the error this basis removes)
+        exact = study_models(CASE, points[1:2], st=stage, exact=True, **_rule(stage))
         stale = _counted(stage.model.with_parameters(k=float(values[1])), MU, stage.band_hz[1], GAP_RULE)
         d = compare(stale, _counted(exact.models[0], MU, stage.band_hz[1], GAP_RULE), MU[-1])
         assert abs(d["mu_cr_min"] / d["exact_mu_cr_min"] - 1) > 0.02  # measured 2.7 %
 
 
 @pytest.mark.slow
-def test_a_wide_range_is_enriched_and_its_error_shrinks(stage, whole_brake_cache):
-    """k from 0.5 to 2.0: the first-order corrections alone miss the ends by more than TOL; the
-    exact modes there join the basis, and the checks between, and the middle again, fall below
-    it."""
+def test_a_wide_range_is_enriched_where_its_estimate_fails_and_verified(stage, whole_brake_cache):
+    """k from 0.5 to 2.0: the first-order corrections alone miss the ends by more than TOL, by the
+    estimate; a snapshot (the first-order corrections of the worst point's Ritz vectors, one block
+    solve) joins the basis and the estimate falls below TOL; ``verify`` re-solves the ends and the
+    middle exactly and they confirm it (true error within ESTIMATE_FACTOR x the estimate)."""
     points = [{"k": float(v)} for v in np.linspace(0.5, 2.0, 16)]
-    study = study_models(CASE, points, st=stage, cache=whole_brake_cache, **_rule(stage))
+    study = study_models(CASE, points, st=stage, cache=whole_brake_cache, verify=True, **_rule(stage))
     b = study.basis
-    first = {c["index"]: c["max_mu_cr_relative_difference"] for c in b["checks"] if c["round"] == 1}
-    assert max(first.values()) > TOL  # measured 3.0e-3 and 2.2e-3 at the ends
-    assert b["snapshots"] and all(p in [c["point"] for c in b["checks"]] for p in b["snapshots"])
-    later = [c for c in b["checks"] if c["round"] > 1]
-    assert later and all(c["max_mu_cr_relative_difference"] <= TOL for c in later)
-    final = {c["index"]: c["max_mu_cr_relative_difference"] for c in b["final_checks"]}
-    middle = next(i for i in first if not any(c["index"] == i and c["snapshot"] for c in b["final_checks"]))
-    assert final[middle] < first[middle] / 10  # measured 4.9e-4 -> 5.4e-7
-    assert b["within_tolerance"] and b["max_mu_cr_relative_difference"] <= TOL
-    assert b["size"] > study_models(CASE, points[:1] + points[-1:], st=stage, cache=whole_brake_cache,
-                                    exact=True, **_rule(stage)).models[0].n
+    assert b["rounds"][0]["max_estimated_relative_error"] > TOL and b["snapshots"]
+    assert len(b["rounds"]) == len(b["snapshots"]) + 1 and b["size"] > b["rounds"][0]["basis_size"]
+    assert b["within_tolerance"] and b["max_estimated_relative_error"] <= TOL
+    assert [c["index"] for c in b["checks"]] == [0, 7, 15]  # the ends and the middle
+    for c in b["checks"]:
+        assert c["mu_cr_min_relative_difference"] <= ESTIMATE_FACTOR * c["estimated_relative_error"] + 1e-7, c
+        assert c["mu_cr_min_relative_difference"] <= TOL
+    assert b["max_mu_cr_relative_difference"] == max(c["max_mu_cr_relative_difference"] for c in b["checks"])
 
 
 @pytest.mark.slow
@@ -228,7 +233,7 @@ def test_the_sweep_command_states_its_basis(tmp_path, capsys, monkeypatch, whole
         rtol=1e-9)
     assert main([*base, "--exact", "--out", str(tmp_path / "e")]) == 0
     p, e = (json.loads((tmp_path / n / "sweep_lining_material.youngs_modulus_r.json").read_text()) for n in "pe")
-    assert p["basis"]["kind"] == "parametric" and len(p["basis"]["checks"]) == 3
+    assert p["basis"]["kind"] == "parametric" and len(p["basis"]["estimates"]) == 3 and not p["basis"]["checks"]
     assert e["basis"]["kind"] == "exact"
     np.testing.assert_allclose(p["mu_cr_min"], e["mu_cr_min"], rtol=TOL)
     assert main(["sweep", "--param", "lining.thickness", "--values", "0.004:0.006:3",

@@ -134,18 +134,20 @@ def _common_outputs(out, s, n_modes):
     assert design["lining_map"]["parameter"] == "analysis.lining_stiffness_scale"
     assert design["lining_map"]["nominal_mu_cr_min"] == pytest.approx(
         s["lining_stiffness_map"]["mu_cr_min"][s["lining_stiffness_map"]["k"].index(design["lining_map"]["nominal"])])
-    # the map on the parametric basis (whole brake) or the nominal one (the paper's: exact), its
-    # advice re-solved exactly
+    # the map on the parametric basis (whole brake) or the nominal one (the paper's: exact); on the
+    # parametric basis its error estimated at every point, no exact re-solve, the advice quoted
+    # with the estimate at its point
     lsm = s["lining_stiffness_map"]
     assert lsm["basis"]["kind"] == ("parametric" if s["basis"] == "whole_brake" else "nominal")
+    assert len(lsm["estimated_relative_error"]) == len(lsm["k"])
     if lsm["basis"]["kind"] == "parametric":
-        first = [c["index"] for c in lsm["basis"]["checks"] if c["round"] == 1]  # the ends and the middle
-        assert first in ([0, 1, 3], [0, 2, 3])
-        if design["lining_map"]["best"] != design["lining_map"]["nominal"]:  # the advice is exact
-            exact = [r for r in lsm["re_solved_for_advice"] if r["k"] == design["lining_map"]["best"]]
-            assert exact and exact[0]["exact_mu_cr_min"] == design["lining_map"]["best_mu_cr_min"]
+        assert not lsm["basis"]["checks"] and lsm["basis"]["within_tolerance"]
+        assert max(lsm["estimated_relative_error"]) == lsm["basis"]["max_estimated_relative_error"] <= 1e-3
+        best = lsm["k"].index(design["lining_map"]["best"])
+        assert design["lining_map"]["best_estimated_relative_error"] == lsm["estimated_relative_error"][best]
+        assert "residual estimate" in (out / "report.html").read_text()
     else:
-        assert lsm["re_solved_for_advice"] == []
+        assert lsm["estimated_relative_error"] == [0.0] * len(lsm["k"])
     steps = design["steps"]
     assert (steps == []) == (s["headline"] is None)
     assert {x["basis"] for x in steps if x["parameter"] == "analysis.lining_stiffness_scale"} <= (

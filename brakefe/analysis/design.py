@@ -42,11 +42,12 @@ def best_lining_index(sweep: StiffnessSweep, nominal: float) -> int:
     return here if score[best] <= score[here] else best  # a tie is no improvement
 
 
-def _map(sweep: StiffnessSweep, nominal: float) -> dict:
+def _map(sweep: StiffnessSweep, nominal: float, errors: list[float] | None) -> dict:
     values = np.asarray(sweep.values, dtype=float)
     mins = np.asarray(sweep.mu_cr_min, dtype=float)
     here = int(np.argmin(np.abs(values - nominal)))
     best = best_lining_index(sweep, nominal)
+    error = None if errors is None else float(errors[best])
     return {
         "parameter": PARAMETERS["k"].field,
         "nominal": float(values[here]),
@@ -54,6 +55,7 @@ def _map(sweep: StiffnessSweep, nominal: float) -> dict:
         "best": float(values[best]),
         "best_mu_cr_min": None if not np.isfinite(mins[best]) else float(mins[best]),
         "best_pair": [int(v) for v in sweep.pairs[best]],
+        "best_estimated_relative_error": error,
     }
 
 
@@ -99,7 +101,7 @@ def _steps(model: ReducedModel, headline: dict, mu_max: float, family=None) -> l
 
 
 def design_direction(model: ReducedModel, headline: dict | None, sweep: StiffnessSweep,
-                     nominal_k: float, mu_max: float, family=None) -> dict:
+                     nominal_k: float, mu_max: float, family=None, map_errors: list[float] | None = None) -> dict:
     """The design direction of ``summary.json``.
 
     Parameters
@@ -125,6 +127,9 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
         for the supports it is the closer of the two (0.2 % and 0.1 % of separate runs for k_h
         and k_bz; along a basis with their corrections 1.0 % and 0.5 %: they barely move the
         in-band modes, and what the family adds is the turning of the basis' top modes).
+    map_errors
+        The estimated relative error of mu_cr,min at each point of ``sweep`` (quoted with the
+        best point), or None.
 
     Returns
     -------
@@ -140,4 +145,4 @@ def design_direction(model: ReducedModel, headline: dict | None, sweep: Stiffnes
         note = ("the headline mode is unstable without friction (it grows from mu = 0): there is no onset "
                 "to move, so no linear estimate" if headline["mu_cr"] == 0 else
                 "no linear estimate: the onset's growth rate does not cross zero with mu there")
-    return {"lining_map": _map(sweep, nominal_k), "steps": steps, "steps_note": note}
+    return {"lining_map": _map(sweep, nominal_k, map_errors), "steps": steps, "steps_note": note}

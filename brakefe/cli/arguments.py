@@ -40,11 +40,18 @@ def basis_argument(parser: argparse.ArgumentParser) -> None:
 
 
 def exact_argument(parser: argparse.ArgumentParser) -> None:
-    """``--exact``: every point of a study re-solved."""
+    """``--exact``: every point of a study re-solved; ``--verify``: the parametric basis' estimate
+    checked against exact re-solves."""
     parser.add_argument(
         "--exact", action="store_true",
         help="re-solve the coupled modes of the whole brake at every point (default: the parametric "
-             "basis, checked against exact re-solves at the ends and the middle, its error stated)",
+             "basis, its error at every point estimated from residuals and controlled)",
+    )
+    parser.add_argument(
+        "--verify", action="store_true",
+        help="on the parametric basis, also re-solve the ends and the middle of the ranges exactly "
+             "and state the measured error beside the estimate (each re-solve costs a whole-brake "
+             "eigen-solve)",
     )
 
 

@@ -16,7 +16,7 @@ def main(args: argparse.Namespace) -> int:
 
     case = resolve_case(args)
     start = time.perf_counter()
-    summary = run(case, args.out, full_output=args.full_output)
+    summary = run(case, args.out, full_output=args.full_output, verify_map=args.verify_map)
     rows, top = summary["instabilities"], summary["headline"]
     lo, hi = summary["trust"]["band_hz"]
     print(f"model: {summary['trust']['model']}; trusted band {lo:.0f}-{hi:.0f} Hz")
@@ -49,4 +49,7 @@ def add_parser(sub) -> None:
     run.add_argument("--full-output", action="store_true",
                      help="also write the component modes (paper basis) and the squeal modes of every "
                           "instability in the trust band, in float64 (default: the converged ones, float32)")
+    run.add_argument("--verify-map", action="store_true",
+                     help="check the lining-stiffness map's estimated error against exact re-solves of the "
+                          "whole brake at the ends and the middle of its range (each a whole-brake eigen-solve)")
     run.set_defaults(run=main)

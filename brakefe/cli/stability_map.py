@@ -37,7 +37,8 @@ def main(args: argparse.Namespace) -> int:
     case, st = study_stage(case, args.basis)
     model, rule, grid, a = st.model, study_rule(st), study_grid(case), case.analysis
     start = time.perf_counter()
-    study = study_models(case, map_points(args.k, args.k_h), mu=grid, exact=args.exact, st=st, **rule)
+    study = study_models(case, map_points(args.k, args.k_h), mu=grid, exact=args.exact, verify=args.verify, st=st,
+                         **rule)
     smap = stability_map(None, args.k, args.k_h, grid, models=study.models, **rule)
     elapsed = time.perf_counter() - start
     with folder(args) as out:

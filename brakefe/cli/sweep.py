@@ -37,8 +37,8 @@ def main(args: argparse.Namespace) -> int:
     case, st = study_stage(case, args.basis)
     model, rule, grid = st.model, study_rule(st), study_grid(case)
     if name != "mu":
-        study = study_models(case, [{args.param: float(v)} for v in values], mu=grid, exact=args.exact, st=st,
-                             **rule)
+        study = study_models(case, [{args.param: float(v)} for v in values], mu=grid, exact=args.exact,
+                             verify=args.verify, st=st, **rule)
     with folder(args) as out:
         if name == "mu":
             result = stability_analysis(model, values, workers=None)

@@ -87,10 +87,13 @@ def _map_basis(summary: dict) -> str:
     basis, best = lsm.get("basis") or {}, (summary.get("design") or {}).get("lining_map", {}).get("best")
     if basis.get("kind") != "parametric":
         return ""
-    text = (f" on the parametric basis, within {basis['max_mu_cr_relative_difference']:.1e} in mu_cr of exact "
-            f"re-solves at {len(basis['checks'])} checked points")
-    exact = any(r["k"] == best for r in lsm.get("re_solved_for_advice") or [])
-    return text + (f"; k = {best:g} itself re-solved exactly" if exact else "")
+    here = (summary.get("design") or {}).get("lining_map", {}).get("best_estimated_relative_error")
+    text = (f" on the parametric basis: mu_cr within {basis['max_estimated_relative_error']:.1e} of the points' own "
+            f"coupled modes by the residual estimate" + ("" if here is None else f" ({here:.1e} at k = {best:g})"))
+    if basis.get("checks"):
+        text += (f"; exact re-solves at {len(basis['checks'])} points differ by at most "
+                 f"{basis['max_mu_cr_relative_difference']:.1e}")
+    return text
 
 
 def _derivative_source(step: dict) -> str:

@@ -25,7 +25,7 @@ import numpy as np
 
 from brakefe import __version__
 from brakefe.analysis.compatibility import PHASE_NAMES
-from brakefe.analysis.design import best_lining_index, design_direction
+from brakefe.analysis.design import design_direction
 from brakefe.analysis.stability import StabilityResult, eigen
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.atomic import atomic_write_text, results_folder
@@ -36,7 +36,7 @@ from brakefe.rom.model import ReducedModel
 from brakefe.study.evaluation import evaluate, study_grid
 from brakefe.study.stage import ModelStage, model_stage
 from brakefe.study.trust import CUTOFF_RULE, Checks, headline, study_rule, trust_summary
-from brakefe.study.verified import StudyModels, point_case, study_models
+from brakefe.study.verified import StudyModels, study_models
 
 __all__ = ["run", "LiningMap", "lining_map_stage", "without_damping"]
 
@@ -45,46 +45,28 @@ _log = logging.getLogger(__name__)
 
 @dataclass(frozen=True, eq=False)
 class LiningMap:
-    """The lining-stiffness map stage: the sweep, the basis it ran on (with its measured error),
-    the points re-solved exactly because they were to be advised (in order; the advice is the
-    best point after them, exact if it is not the nominal k), and the study's models
+    """The lining-stiffness map stage: the sweep, the basis it ran on (with its estimated error,
+    and measured where verified) and the study's models
     (:class:`brakefe.study.verified.StudyModels`: the design direction's steps follow its
     basis)."""
 
     sweep: StiffnessSweep
     basis: dict
-    re_solved: list
     study: StudyModels
 
 
-def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> LiningMap:
+def lining_map_stage(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None,
+                     verify: bool = False) -> LiningMap:
     """mu_cr,min over the case's lining-stiffness range, counting what the trust rule counts
     (the trust band, the gap rule), on the models of :func:`brakefe.study.verified.study_models`
-    (on the whole brake: its parametric basis, checked). The point the design direction would
-    advise (the largest mu_cr,min, :func:`brakefe.analysis.design.best_lining_index`) is
-    re-solved exactly before it is advised -- the model of a separate run there, cached as such --
-    and its value replaced by the exact one; if another point is then the best, that one is
-    re-solved in turn."""
+    (on the whole brake: its parametric basis, its error estimated at every point and
+    controlled; ``verify``: also checked against exact re-solves at the ends and the middle)."""
     a = case.analysis
     ks = np.linspace(a.k_sweep_min, a.k_sweep_max, a.k_sweep_steps)
     mu, rule = study_grid(case), study_rule(st)
-    study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, **rule)
+    study = study_models(case, [{"k": float(v)} for v in ks], mu=mu, st=st, cache=cache, verify=verify, **rule)
     sweep = stiffness_sweep(None, "lining_stiffness", ks, mu, models=study.models, **rule)
-    re_solved: list[dict] = []
-    while study.basis["kind"] == "parametric":
-        best = best_lining_index(sweep, a.lining_stiffness_scale)
-        here = int(np.argmin(np.abs(ks - a.lining_stiffness_scale)))
-        if best == here or any(r["k"] == float(ks[best]) for r in re_solved):
-            break
-        before = float(sweep.mu_cr_min[best])
-        # a separate run's model at that k (cached as one: a run there reuses it)
-        model = model_stage(point_case(case, {"k": float(ks[best])}), cache).model
-        sweep = sweep.with_point(best, stiffness_sweep(None, "lining_stiffness", ks[best:best + 1], mu,
-                                                       workers=1, models=[model], **rule))
-        after = float(sweep.mu_cr_min[best])
-        re_solved.append({"k": float(ks[best]), "parametric_mu_cr_min": None if np.isnan(before) else before,
-                          "exact_mu_cr_min": None if np.isnan(after) else after})
-    return LiningMap(sweep, study.basis, re_solved, study)
+    return LiningMap(sweep, study.basis, study)
 
 
 def without_damping(case: Case, st: ModelStage, cache: str | os.PathLike[str] | None = None) -> dict:
@@ -98,7 +80,7 @@ def without_damping(case: Case, st: ModelStage, cache: str | os.PathLike[str] | 
 
 
 def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str] | None = None,
-        full_output: bool = False) -> dict:
+        full_output: bool = False, verify_map: bool = False) -> dict:
     """Run the whole pipeline for ``case`` and write the results folder ``out``.
 
     Stage messages and their times are logged (:mod:`brakefe.progress`).
@@ -106,7 +88,9 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
     By default the folder holds what a person reads and the squeal modes of the converged
     instabilities (VTU in float32); ``full_output`` adds the component modes (paper basis:
     ``drum/``, ``shoe/`` ``modes.npz`` and ``modes.vtu``) and the squeal modes of every
-    instability in the trust band, converged or not, in float64.
+    instability in the trust band, converged or not, in float64. ``verify_map``: the
+    lining-stiffness map's estimated error also checked against exact re-solves (the whole
+    brake's coupled modes solved anew at the ends and the middle of its range).
 
     The folder is written all-or-nothing (:func:`brakefe.atomic.results_folder`): an interrupted or
     failed run leaves the folder as it was, a finished one replaces it as a whole.
@@ -137,7 +121,7 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         checks = ev.checks
         plain = timed("without_damping", lambda: without_damping(case, st, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
-        lining = timed("lining_stiffness_map", lambda: lining_map_stage(case, st, cache))
+        lining = timed("lining_stiffness_map", lambda: lining_map_stage(case, st, cache, verify_map))
         files = timed("outputs", lambda: _outputs(case, st, ev.result, checks, lining.sweep, tmp, full_output))
         summary = _summary(case, st, ev.result, checks, lining, files, timings, plain)
         atomic_write_text(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
@@ -285,7 +269,8 @@ def _summary(case: Case, st: ModelStage, result: StabilityResult, checks: Checks
         "headline": top,
         "squeal_propensity": squeal_propensity(None if top is None else top["mu_cr"], a.mu_max),
         "without_damping": plain,
-        "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale, a.mu_max, lining.study),
+        "design": design_direction(st.model, top, sweep, a.lining_stiffness_scale, a.mu_max, lining.study,
+                                   _map_errors(lining.basis, sweep.values.size)),
         "mu_range": [a.mu_min, a.mu_max],
         "trust": trust_summary(st, case, checks, result),
         "lining_stiffness_map": {
@@ -294,7 +279,7 @@ def _summary(case: Case, st: ModelStage, result: StabilityResult, checks: Checks
             "pairs": sweep.pairs.tolist(),
             "band_hz": list(st.band_hz),
             "basis": lining.basis,
-            "re_solved_for_advice": lining.re_solved,
+            "estimated_relative_error": _map_errors(lining.basis, sweep.values.size),
         },
         "squeal_modes": files["squeal"],
         "brake_picture": files["brake_picture"],
@@ -303,6 +288,13 @@ def _summary(case: Case, st: ModelStage, result: StabilityResult, checks: Checks
         "figures": files["figures"],
         "timings_s": timings,
     }
+
+
+def _map_errors(basis: dict, n: int) -> list[float]:
+    """The estimated relative error of mu_cr at each map point (0 on an exact basis)."""
+    if basis.get("kind") != "parametric":
+        return [0.0] * n
+    return [e["estimated_relative_error"] for e in basis["estimates"]]
 
 
 def _figure_band(result: StabilityResult, band: tuple[float, float]) -> tuple[float, float]:

@@ -6,17 +6,20 @@ field values. Its models come from the cheapest source that is exact or whose er
 * fields that no basis depends on (damping, and on the paper's component modes the springs):
   the nominal model with new parameter values -- exact (``"nominal"``);
 * on the whole brake, fields that reach its coupled modes (:data:`brakefe.rom.reductors.parametric.
-  VARIABLE_FIELDS`): the parametric basis (:mod:`brakefe.rom.reductors.parametric`), whose error is
-  measured against exact re-solves at check points -- the ends and the middle of every swept
-  range -- and controlled: where a check differs by more than ``tol`` (relative, in mu_cr of any
-  counted instability), the exact modes there join the basis as a snapshot and the points
-  between the failed check and its nearest checked neighbour are checked in turn, up to
-  MAX_ROUNDS rounds (``"parametric"``); with ``exact`` every point is re-solved (``"exact"``);
+  VARIABLE_FIELDS`): the parametric basis (:mod:`brakefe.rom.reductors.parametric`), whose error
+  at every point is estimated from the residuals of the point's Ritz vectors in the full FE space
+  (:func:`brakefe.analysis.onset_error.onset_errors`: the change of every counted onset's mu_cr
+  from the point's Ritz model to the model on its own coupled modes, with no new eigen-solve)
+  and controlled: where the largest estimate exceeds ``tol`` (relative, in mu_cr), the
+  first-order corrections of that point's Ritz vectors join the basis as a snapshot (one block
+  solve with the nominal factorisation), up to MAX_ROUNDS rounds (``"parametric"``); with
+  ``verify``, exact re-solves at the ends and the middle of every range state the measured
+  difference beside the estimate; with ``exact`` every point is re-solved (``"exact"``);
 * any other field (geometry, mesh, a component's material on the paper's basis): a model stage
   of its own per point (``"separate runs"``).
 
 :class:`StudyModels` carries the models and what the result files state: the basis, its size
-and snapshots, and every check with its measured difference.
+and snapshots, the estimate at every point and, verified, every check with its measured difference.
 """
 
 from __future__ import annotations
@@ -31,10 +34,10 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.affine import FIELD_PARAMETERS, PARAMETERS, parameter_name
+from brakefe.affine import FIELD_PARAMETERS, PARAMETERS, case_values, parameter_name
 from brakefe.analysis.matching import closest
 from brakefe.analysis.stability import StabilityResult, stability_analysis
-from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, write_entry
+from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, software, write_entry
 from brakefe.fom.contact import contact_grid
 from brakefe.fom.brake import brake_assembly
 from brakefe.fom.system import full_order_system
@@ -48,25 +51,37 @@ from brakefe.rom.reductors.parametric import (
     AffineBrake,
     ProjectedBrake,
     affine_brake,
+    class_solvers,
     exact_reduction,
     parametric_basis,
+    piece_coefficients,
+    spring_ratio,
 )
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 from brakefe.rom.reductors.whole_brake import reference_inputs
 from brakefe.study.stage import ModelStage, model_stage
 
-__all__ = ["TOL", "MAX_ROUNDS", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
+__all__ = ["TOL", "MAX_ROUNDS", "ONSET_MARGIN", "ESTIMATE_FACTOR", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
            "point_case", "compare", "relative_difference", "stage_basis", "parametric_stage"]
 
 _log = logging.getLogger(__name__)
 
-#: Largest relative difference of mu_cr (of every counted instability) between the parametric
-#: basis and an exact re-solve at a check point, before the basis is enriched there.
+#: Largest estimated relative error of mu_cr,min at a point of a study on the parametric basis
+#: before the basis is enriched there (and the largest difference of mu_cr of any counted
+#: instability an exact check accepts).
 TOL = 1e-3
-#: Rounds of checks (each after an enrichment) before the measured error is stated as it is.
+#: Rounds of estimates (each after an enrichment) before the estimated error is stated as it is.
 MAX_ROUNDS = 3
-#: Bump when the content of a cached study basis changes.
-STUDY_FORMAT = 1
+#: The onsets whose error is estimated at a study point: the first (mu_cr,min, what a study
+#: reports) and every counted onset within this share of it.
+ONSET_MARGIN = 0.01
+#: The stated bound of the error: the true relative error of mu_cr,min is within this factor of the
+#: residual estimate (measured against exact re-solves: 0.92-1.08 on the coarse brake's map points,
+#: tests/test_parametric.py, and on the nominal brake, benchmarks/parametric_studies.py).
+ESTIMATE_FACTOR = 2.0
+#: Bump when the content of a cached study basis changes (2: residual estimates, exact checks on
+#: request; the code that makes a basis is part of its key, :func:`brakefe.fe.store.software`).
+STUDY_FORMAT = 2
 
 
 def field_of(name: str) -> str:
@@ -155,8 +170,10 @@ def compare(approx: StabilityResult, exact: StabilityResult, mu_max: float) -> d
                              "frequency_relative_difference": float(d_f)})
                 worst = max(worst, d_mu)
     first = [r.instabilities[0].mu_cr if r.instabilities else None for r in (approx, exact)]
+    d_min = (0.0 if first == [None, None] else np.inf if None in first
+             else relative_difference(first[0], first[1]))
     return {"max_mu_cr_relative_difference": float(worst), "mu_cr_min": first[0], "exact_mu_cr_min": first[1],
-            "instabilities": rows}
+            "mu_cr_min_relative_difference": float(d_min), "instabilities": rows}
 
 
 @dataclass(frozen=True, eq=False)
@@ -197,20 +214,6 @@ def _first_checks(x: np.ndarray) -> list[int]:
     """The ends of every swept range (the corners of a map) and the middle."""
     targets = [np.array(c, dtype=float) for c in np.ndindex(*([2] * x.shape[1]))] + [np.full(x.shape[1], 0.5)]
     return sorted({int(np.argmin(np.linalg.norm(x - t, axis=1))) for t in targets})
-
-
-def _next_checks(x: np.ndarray, failed: list[int], checked: set[int]) -> list[int]:
-    """For each failed check, the point nearest the midpoint to its nearest checked neighbour."""
-    out = set()
-    for i in failed:
-        others = [j for j in checked if j != i]
-        if not others:
-            continue
-        j = min(others, key=lambda j: np.linalg.norm(x[j] - x[i]))
-        mid = int(np.argmin(np.linalg.norm(x - 0.5 * (x[i] + x[j]), axis=1)))
-        if mid not in checked:
-            out.add(mid)
-    return sorted(out)
 
 
 class _Brake:
@@ -259,13 +262,15 @@ def study_fields(fields, basis: str) -> tuple[list[str], list[str], list[str]]:
 
 def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float | None = None,
                  min_gap: float | None = None, exact: bool = False, tol: float = TOL,
-                 cache: str | os.PathLike[str] | None = None, st: ModelStage | None = None) -> StudyModels:
+                 cache: str | os.PathLike[str] | None = None, st: ModelStage | None = None,
+                 verify: bool = False) -> StudyModels:
     """The models of a study of ``case`` at ``points`` (case field, parameter name or alias ->
-    value each), with the statement of their basis and its measured error (see the module notes).
+    value each), with the statement of their basis and its estimated error (see the module notes).
 
     ``mu``, ``f_max``, ``min_gap``: the friction grid and the counting rule of the study (the
-    same as its analysis), by which the check points are compared. ``st``: the nominal model
-    stage if at hand.
+    same as its analysis), by which the estimates and checks count instabilities. ``st``: the
+    nominal model stage if at hand. ``verify``: on the parametric basis, also re-solve the ends
+    and the middle of the ranges exactly and state the measured difference beside the estimate.
     """
     points = [{field_of(k): float(v) for k, v in p.items()} for p in points]
     fields = sorted({f for p in points for f in p})
@@ -287,7 +292,7 @@ def study_models(case: Case, points: list[dict], *, mu: np.ndarray, f_max: float
                            {"kind": "exact", "fields": fields, "size": n,
                             "statement": f"every point re-solved on its own {n} coupled modes"})
     return _parametric(case, st, _Brake(case, st, basis_fields), points, cases, basis_fields, mu, f_max, min_gap,
-                       tol, cache)
+                       tol, cache, verify)
 
 
 def _separate_runs(case: Case, points, cases, cache, fields) -> StudyModels:
@@ -309,64 +314,97 @@ def _read_basis(path: Path, inputs: dict, make):
         raise ValueError(f"{path}: unusable study basis ({type(exc).__name__}: {exc})") from None
 
 
-def _study_inputs(case: Case, points, basis_fields, halves, f_max, min_gap, mu, tol) -> dict:
+def _study_inputs(case: Case, points, basis_fields, halves, f_max, min_gap, mu, tol, verify) -> dict:
     return {"kind": "parametric study", "study_format": STUDY_FORMAT, "reference": reference_inputs(case),
-            "fields": basis_fields, "half_ranges": halves, "points": points, "f_max": f_max,
-            "min_gap": min_gap, "mu": [float(mu[0]), float(mu[-1]), int(mu.size)], "tol": tol, "pod_tol": POD_TOL}
+            "software": software("study"), "fields": basis_fields, "half_ranges": halves, "points": points,
+            "f_max": f_max, "min_gap": min_gap, "mu": [float(mu[0]), float(mu[-1]), int(mu.size)], "tol": tol,
+            "pod_tol": POD_TOL, "verify": verify}
+
+
+def _estimate(case: Case, cases, projected: ProjectedBrake, spaces, i: int, mu, f_max, min_gap) -> dict:
+    """The analysis of point ``i`` on ``projected`` and the estimated error of its mu_cr,min: of
+    every counted onset within ONSET_MARGIN of it (:func:`brakefe.analysis.onset_error.
+    onset_errors`; any of them may be the exact model's first)."""
+    from brakefe.analysis.onset_error import RitzPoint, onset_errors
+
+    ritz = projected.ritz_at(case, cases[i])
+    red, freqs, _ = projected.reduction(case, cases[i], ritz)
+    result = _counted(red.model, mu, f_max, min_gap)
+    omega2, q, _ = ritz
+    point = RitzPoint(tuple(spaces), omega2, q, piece_coefficients(tuple(projected.pieces), case, cases[i]),
+                      spring_ratio(case, cases[i]), case_values(cases[i]))
+    first = result.instabilities[0].mu_cr if result.instabilities else None
+    near = [x for x in result.instabilities if x.mu_cr <= first * (1 + ONSET_MARGIN)]
+    changes = onset_errors(red.model, point, [(x.mu_cr, x.frequency_hz) for x in near])
+    rows = [{"modes": list(x.modes), "mu_cr": x.mu_cr, "frequency_hz": x.frequency_hz,
+             "estimated_change": d, "estimated_relative_error": relative_difference(x.mu_cr + d, x.mu_cr)}
+            for x, d in zip(near, changes)]
+    return {"index": i, "mu_cr_min": first, "onsets": rows,
+            "estimated_relative_error": max((r["estimated_relative_error"] for r in rows), default=0.0),
+            "point_model": point, "reduced": (red, freqs)}
 
 
 def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max, min_gap, tol,
-                cache) -> StudyModels:
+                cache, verify: bool = False) -> StudyModels:
     say = _log.info
     nominal = {f: field_value(case, f) for f in basis_fields}
     values = {f: [p.get(f, nominal[f]) for p in points] for f in basis_fields}
     halves = {f: max(0.5 * (max(v) - min(v)), 1e-3 * abs(nominal[f]) or 1e-3) for f, v in values.items()}
-    inputs = _study_inputs(case, points, basis_fields, halves, f_max, min_gap, mu, tol)
+    inputs = _study_inputs(case, points, basis_fields, halves, f_max, min_gap, mu, tol, verify)
     stored: dict = {}
     n = case.analysis.full_order_modes
     mu = np.asarray(mu, dtype=float)
 
-    def counted(projected: ProjectedBrake, i: int) -> StabilityResult:
-        return _counted(projected.reduction(case, cases[i])[0].model, mu, f_max, min_gap)
-
     def build():
+        from brakefe.analysis.onset_error import ritz_corrections
+
         t0 = time.perf_counter()
         modes, classes = _nominal_modes(st)
         b = brake.get()
+        solvers = class_solvers(b.system, classes)
 
         def basis(snaps):
-            return parametric_basis(b, modes, classes, halves, snaps, [(b.system, n, None)])
+            (projected,), facts, spaces = parametric_basis(b, modes, classes, halves, snaps, [(b.system, n, None)],
+                                                           solvers=solvers, with_spaces=True)
+            return projected, facts, spaces
 
-        snapshots, snapshot_points, truth, checks = [], [], {}, []
-        x = _axes([{**nominal, **p} for p in points], basis_fields)
-        pending = _first_checks(x)
-        (projected,), facts = basis(snapshots)
+        snapshots, snapshot_points, rounds = [], [], []
+        projected, facts, spaces = basis(snapshots)
         for round_ in range(1, MAX_ROUNDS + 1):
-            failed = []
-            for i in pending:
-                red, _, _, psi, cls = brake.exact(cases[i])
-                truth[i] = _counted(red.model, mu, f_max, min_gap)
-                diff = compare(counted(projected, i), truth[i], mu[-1])
-                checks.append({"point": points[i], "index": i, "round": round_, "basis_size": projected.size,
-                               **diff})
-                say(f"study: check at {points[i]}: mu_cr differs by {diff['max_mu_cr_relative_difference']:.2e}")
-                if diff["max_mu_cr_relative_difference"] > tol and round_ < MAX_ROUNDS:
-                    failed.append(i)
-                    snapshots.append((psi, cls))  # only a failed check's modes are kept
-                    snapshot_points.append(points[i])
-                del psi
-            if not failed:
+            t1 = time.perf_counter()
+            estimates = [_estimate(case, cases, projected, spaces, i, mu, f_max, min_gap) for i in range(len(points))]
+            worst = max(range(len(points)), key=lambda i: estimates[i]["estimated_relative_error"])
+            largest = estimates[worst]["estimated_relative_error"]
+            say(f"study: round {round_}, {projected.size} vectors: estimated mu_cr error at most {largest:.1e} "
+                f"(at {points[worst]}; {time.perf_counter() - t1:.0f} s)")
+            rounds.append({"round": round_, "basis_size": projected.size, "max_estimated_relative_error": largest,
+                           "worst_point": points[worst]})
+            if largest <= tol or round_ == MAX_ROUNDS:
                 break
-            (projected,), facts = basis(snapshots)
-            # next: halfway to the nearest checked point; none left: the snapshots make it exact there
-            pending = _next_checks(x, failed, set(truth))
-            if not pending:
-                break
-        # the final basis against every exact result at hand (free: they are known)
-        final_checks = [{"point": points[i], "index": i, "snapshot": points[i] in snapshot_points,
-                         **compare(counted(projected, i), res, mu[-1])} for i, res in truth.items()]
-        record = {"checks": checks, "final_checks": final_checks, "snapshots": snapshot_points,
-                  "size": projected.size, "directions": facts["directions"], "seconds": time.perf_counter() - t0}
+            # a snapshot where the estimate is largest: its Ritz vectors' first-order corrections
+            corrections = ritz_corrections(estimates[worst]["point_model"])
+            lifted = np.column_stack([sp_.lift(c) for sp_, c in zip(spaces, corrections)])
+            signs = np.concatenate([np.full(c.shape[1], sp_.sign) for sp_, c in zip(spaces, corrections)])
+            snapshots.append((lifted, signs))
+            snapshot_points.append(points[worst])
+            rounds[-1]["enriched_at"] = points[worst]
+            projected, facts, spaces = basis(snapshots)
+        checks = []
+        if verify:  # the estimate against exact re-solves at the ends and the middle of the ranges
+            x = _axes([{**nominal, **p} for p in points], basis_fields)
+            for i in _first_checks(x):
+                red = brake.exact(cases[i])[0]
+                diff = compare(_counted(projected.reduction(case, cases[i])[0].model, mu, f_max, min_gap),
+                               _counted(red.model, mu, f_max, min_gap), mu[-1])
+                checks.append({"point": points[i], "index": i,
+                               "estimated_relative_error": estimates[i]["estimated_relative_error"], **diff})
+                say(f"study: check at {points[i]}: mu_cr differs by {diff['max_mu_cr_relative_difference']:.2e} "
+                    f"(estimated {estimates[i]['estimated_relative_error']:.2e})")
+        built.extend(e["reduced"] for e in estimates)
+        record = {"estimates": [{k: v for k, v in e.items() if k not in ("point_model", "reduced")}
+                                | {"point": points[e["index"]]} for e in estimates],
+                  "rounds": rounds, "checks": checks, "snapshots": snapshot_points, "size": projected.size,
+                  "directions": facts["directions"], "seconds": time.perf_counter() - t0}
         stored.update(projected.arrays(""), record=np.array(json.dumps(record)))
         return projected, record
 
@@ -375,27 +413,28 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
                                                     json.loads(str(d["record"]))))
 
     path = entry_path(cache, "study", inputs)
+    built: list = []  # the points' models of the final round (a build made them)
     (projected, record), hit = cached(path, load, build, lambda _, p: write_entry(p, stored, inputs))
-    out = [projected.reduction(case, c) for c in cases]
+    out = built or [projected.reduction(case, c)[:2] for c in cases]
     models, tops = [r[0].model for r in out], [float(r[1][-1]) for r in out]
-    # the stated error: the final basis at the checked points it does not contain (their exact
-    # results are known); if every checked point is a snapshot, the last round's measurement
-    final = [c["max_mu_cr_relative_difference"] for c in record["final_checks"] if not c["snapshot"]]
-    last_round = max((c["round"] for c in record["checks"]), default=1)
-    measured = max(final) if final else max(
-        (c["max_mu_cr_relative_difference"] for c in record["checks"] if c["round"] == last_round), default=0.0)
+    estimated = max((e["estimated_relative_error"] for e in record["estimates"]), default=0.0)
+    checks = record["checks"]
+    measured = max((c["max_mu_cr_relative_difference"] for c in checks), default=None)
     basis = {"kind": "parametric", "fields": basis_fields, "size": record["size"],
              "directions_before_pod": record["directions"], "pod_tol": POD_TOL, "tolerance": tol,
-             "snapshots": record["snapshots"], "checks": record["checks"],
-             "final_checks": record["final_checks"], "max_mu_cr_relative_difference": measured,
-             "within_tolerance": bool(measured <= tol),
+             "snapshots": record["snapshots"], "rounds": record["rounds"], "estimates": record["estimates"],
+             "max_estimated_relative_error": estimated, "within_tolerance": bool(estimated <= tol),
+             "verified": verify, "checks": checks, "max_mu_cr_relative_difference": measured,
              "build_seconds": record["seconds"], "from_cache": hit,
              "statement": (f"the nominal {n} coupled modes enriched with their first-order corrections for "
                            f"{', '.join(basis_fields)}" + (f" and {len(record['snapshots'])} snapshot(s)"
                                                            if record["snapshots"] else "")
                            + f" ({record['size']} vectors); each point on its own {n} lowest Ritz vectors; "
-                           f"checked against exact re-solves at {len(record['checks'])} point(s): mu_cr within "
-                           f"{measured:.1e} (tolerance {tol:g})")}
+                           f"mu_cr,min within {estimated:.1e} of the point's own coupled modes by the "
+                           f"residual estimate (tolerance {tol:g}; the true error within {ESTIMATE_FACTOR:g} x the "
+                           f"estimate)"
+                           + ("" if measured is None else
+                              f"; exact re-solves at {len(checks)} point(s) differ by at most {measured:.1e}"))}
 
     def model_at(values: dict):
         return projected.reduction(case, point_case(case, values))[0].model
@@ -405,7 +444,7 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
 
 def _stage_inputs(case: Case, halves: dict, snapshots: list) -> dict:
     return {"kind": "parametric stage", "study_format": STUDY_FORMAT, "reference": reference_inputs(case),
-            "half_ranges": halves, "snapshots": snapshots, "pod_tol": POD_TOL}
+            "software": software("study"), "half_ranges": halves, "snapshots": snapshots, "pod_tol": POD_TOL}
 
 
 def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
@@ -434,7 +473,7 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
             ref = reference_model(point_case(case, point), directory=cache)
             snaps.append(_nominal_modes(dataclasses.replace(st, reference=ref)))
         n = case.analysis.full_order_modes
-        (nominal, doubled), facts = parametric_basis(
+        (nominal, doubled), facts, _ = parametric_basis(
             brake, modes, classes, halves, snaps,
             [(brake.system, n, None), (finer, nested_size(n), brake.system.k * (finer.a1 - brake.system.a1))])
         _log.info(f"study: parametric basis of {facts['size']} vectors in {time.perf_counter() - t0:.0f} s")

@@ -52,7 +52,8 @@ from brakefe.rom.reduction import ContactModes, Reduction, contact_modes
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
 __all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "REST", "AffineBrake", "affine_brake",
-           "ProjectedBrake", "parametric_basis", "piece_coefficients", "spring_ratio", "exact_reduction"]
+           "ClassSpace", "ProjectedBrake", "class_solvers", "combined_stiffness", "parametric_basis",
+           "piece_coefficients", "spring_ratio", "exact_reduction"]
 
 _log = logging.getLogger(__name__)
 
@@ -226,6 +227,64 @@ def affine_brake(case: Case, system: FullOrderSystem, fields) -> AffineBrake:
     return AffineBrake(system, pieces, case)
 
 
+def combined_stiffness(pieces: dict, a1, supports: dict, theta: dict, ratio: float, values: dict,
+                       mu: float = 0.0, b1=None):
+    """K = sum_i theta_i K_i + r_lin k (A1 + mu B1) + sum_s k_s C_s of pieces given on any basis
+    (projected, dense; or the FE DOFs of a class, sparse) at piece coefficients ``theta``,
+    spring ratio r_lin and parameter values (``b1`` only where ``mu`` is not 0)."""
+    k = sum(theta[n] * p for n, p in pieces.items()) + (ratio * values["k"]) * a1
+    if mu:
+        k = k + (mu * ratio * values["k"]) * b1
+    for name, c in supports.items():
+        k = k + coefficient(TERM_FACTORS[name], values) * c  # the case's own springs: a factor of 1
+    return k
+
+
+@dataclass(frozen=True, eq=False)
+class ClassSpace:
+    """One half-turn class of the whole brake on its FE DOFs, with a study's basis in it: what the
+    residuals of a model on that basis need in the full FE space
+    (:mod:`brakefe.analysis.onset_error`).
+
+    Attributes
+    ----------
+    sign
+        +1 in-phase, -1 anti-phase, 0 the whole brake (no symmetry).
+    t
+        The class's orthonormal basis on the free DOFs (sparse, (n_dofs, n_c)), None for the
+        whole brake.
+    basis
+        The study basis in class coordinates, M-orthonormal, (n_c, r_c): the rows of a
+        :class:`ProjectedBrake`'s coordinates of this class, in order.
+    pieces, a1, b1, supports, mass
+        The structural pieces, lining springs at k = 1, friction per unit mu, supports per unit
+        stiffness and mass on the class's DOFs (sparse) [N/m, kg].
+    solve
+        (K0 - sigma M)^-1 on the class (the nominal brake at mu = 0, sigma a small negative shift).
+    """
+
+    sign: int
+    t: sp.spmatrix | None
+    basis: np.ndarray
+    pieces: dict
+    a1: sp.csr_matrix
+    b1: sp.csr_matrix
+    supports: dict
+    mass: sp.csr_matrix
+    solve: object
+
+    def lift(self, coordinates: np.ndarray) -> np.ndarray:
+        """Class-coordinate vectors to the free DOFs of the whole brake."""
+        return coordinates if self.t is None else self.t @ coordinates
+
+    def apply(self, theta: dict, ratio: float, values: dict, x: np.ndarray, mu: float = 0.0) -> np.ndarray:
+        """K(case, mu) x on the class's DOFs [N] (:func:`combined_stiffness` of the pieces applied
+        to ``x``: no sum of sparse matrices is formed)."""
+        return combined_stiffness({n: p @ x for n, p in self.pieces.items()}, self.a1 @ x,
+                                  {n: c @ x for n, c in self.supports.items()}, theta, ratio, values, mu,
+                                  self.b1 @ x if mu else None)
+
+
 @dataclass(frozen=True, eq=False)
 class ProjectedBrake:
     """The pieces of an :class:`AffineBrake` (one contact grid) projected on a basis V with
@@ -277,9 +336,7 @@ class ProjectedBrake:
     def ritz(self, theta: dict, ratio: float, values: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The lowest ``n_modes`` Ritz pairs at mu = 0: omega^2 (n,), coordinates Q (r, n) and
         their classes, for piece coefficients ``theta``, spring ratio and parameter values."""
-        k = sum(theta[n] * p for n, p in self.pieces.items()) + (ratio * values["k"]) * self.a1
-        for name, c in self.supports.items():
-            k = k + coefficient(TERM_FACTORS[name], values) * c  # the case's own springs: a factor of 1
+        k = combined_stiffness(self.pieces, self.a1, self.supports, theta, ratio, values)
         found = []
         for sign in np.unique(self.classes):
             idx = np.flatnonzero(self.classes == sign)
@@ -298,14 +355,21 @@ class ProjectedBrake:
             start += w.size
         return omega2[order], q, classes
 
-    def reduction(self, nominal: Case, case: Case) -> tuple[Reduction, np.ndarray, np.ndarray]:
+    def ritz_at(self, nominal: Case, case: Case) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`ritz` at ``case`` (a case of the study whose nominal case is ``nominal``)."""
+        return self.ritz(piece_coefficients(tuple(self.pieces), nominal, case), spring_ratio(nominal, case),
+                         case_values(case))
+
+    def reduction(self, nominal: Case, case: Case, ritz: tuple | None = None
+                  ) -> tuple[Reduction, np.ndarray, np.ndarray]:
         """The model of ``case`` (a case of the study whose nominal case is ``nominal``) on its
-        lowest ``n_modes`` Ritz vectors, as a separate run builds it on its coupled modes (with
-        the case's damping terms): the reduction (contact data, no reconstruction), the
-        frequencies [Hz] and the shoe phase of each Ritz vector."""
+        lowest ``n_modes`` Ritz vectors (``ritz``: :meth:`ritz_at` there, if at hand), as a
+        separate run builds it on its coupled modes (with the case's damping terms): the
+        reduction (contact data, no reconstruction), the frequencies [Hz] and the shoe phase of
+        each Ritz vector."""
         theta = piece_coefficients(tuple(self.pieces), nominal, case)
         ratio, values = spring_ratio(nominal, case), case_values(case)
-        omega2, q, classes = self.ritz(theta, ratio, values)
+        omega2, q, classes = self.ritz(theta, ratio, values) if ritz is None else ritz
 
         def on(a: np.ndarray) -> np.ndarray:
             p = q.T @ a @ q
@@ -386,7 +450,8 @@ DEPENDENT_TOL = 1e-8
 def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray, fields: dict,
                      snapshots: list[tuple[np.ndarray, np.ndarray]],
                      systems: list[tuple[FullOrderSystem, int, sp.spmatrix | None]],
-                     tol: float = POD_TOL) -> tuple[list[ProjectedBrake], dict]:
+                     tol: float = POD_TOL, solvers: list | None = None, with_spaces: bool = False
+                     ) -> tuple[list[ProjectedBrake], dict, list[ClassSpace]]:
     """Enrich the nominal coupled modes for a study and project every system on the result.
 
     Parameters
@@ -411,20 +476,26 @@ def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray,
     tol
         POD tolerance.
 
+    solvers
+        The nominal factorisations per class, (sign, t, solve) as :func:`class_solvers` gives
+        them (None: made here).
+    with_spaces
+        Also the :class:`ClassSpace` of every class of the first system (else none).
+
     Returns
     -------
-    One :class:`ProjectedBrake` per entry of ``systems``, and facts (``size`` per system,
-    ``directions`` before compression).
+    One :class:`ProjectedBrake` per entry of ``systems``, facts (``size`` per system,
+    ``directions`` before compression), and with ``with_spaces`` the :class:`ClassSpace` of every
+    class of the first system (its basis and operators on the FE DOFs, for residuals).
     """
     system = brake.system
     k0 = system.stiffness(0.0)
     derivatives = {f: brake.derivative(f) for f in fields}
     bases = [[] for _ in systems]
     facts = {"directions": 0}
-    for sign, t in _class_parts(system, classes):
+    spaces = []
+    for sign, t, solve in (class_solvers(system, classes) if solvers is None else solvers):
         kc, mc = _reduce(k0, t), _reduce(system.mass, t)
-        sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
-        solve, _ = factorise(sp.csc_matrix(kc - sigma * mc))
         pick = classes == sign if t is not None else slice(None)
         x = np.asarray(modes[:, pick], dtype=float)
         x = x if t is None else t.T @ x
@@ -446,11 +517,29 @@ def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray,
             both = np.column_stack([common, *extra])
             v = np.column_stack([x, _pod(both, x, mc, DEPENDENT_TOL)]) if both.shape[1] else x
             bases[i].append((sign, t, v))
+        if with_spaces:
+            spaces.append(ClassSpace(sign, t, bases[0][-1][2],
+                                     {n: _reduce(p, t) for n, p in brake.pieces.items()},
+                                     _reduce(system.a1, t), _reduce(system.b1, t),
+                                     {n: _reduce(c, t) for n, c in system.supports.items()}, mc, solve))
     out = []
     for (sys_i, n_keep, _), parts in zip(systems, bases):
         out.append(_project(brake, sys_i, parts, n_keep))
     facts["size"] = [p.size for p in out]
-    return out, facts
+    return out, facts, spaces
+
+
+def class_solvers(system: FullOrderSystem, classes: np.ndarray) -> list[tuple[int, sp.spmatrix | None, object]]:
+    """(sign, T, (K0 - sigma M)^-1) per half-turn class of ``system`` at mu = 0 (the whole system,
+    sign 0, where ``classes`` are not all +1 / -1): sigma a small negative shift, as for the
+    coupled modes (the brake may keep zero modes)."""
+    out = []
+    k0 = system.stiffness(0.0)
+    for sign, t in _class_parts(system, classes):
+        kc, mc = _reduce(k0, t), _reduce(system.mass, t)
+        sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
+        out.append((sign, t, factorise(sp.csc_matrix(kc - sigma * mc))[0]))
+    return out
 
 
 def _project(brake: AffineBrake, system: FullOrderSystem, parts: list, n_keep: int) -> ProjectedBrake:

@@ -1,0 +1,189 @@
+"""Residuals of a reduced model in the full FE space, and what they say about its onsets.
+
+Two questions, answered without a new eigen-solve of the whole brake:
+
+* **How far is a study point's model from the model of a separate run?** A point of a parametric
+  study (:mod:`brakefe.rom.reductors.parametric`) is analysed on its lowest N Ritz vectors
+  W (in the study basis) where a separate run would use its own N coupled modes E = W + Delta.
+  The Ritz vectors' residuals R = K(p) W - M W Theta at mu = 0 give Delta to first order,
+  Delta ~ -P (K0 - sigma M)^-1 R (the nominal factorisation; P the M-orthogonal projector off
+  W), and the change of the model from W to W + Delta changes each eigenvalue s of the pair that
+  merges at mu_cr by (left l, right r vectors of the reduced stiffness, W l, W r lifted)
+
+      ds = [(R l + mu B^T W l)^T Delta r + (Delta l)^T (R r + mu B W r)
+            + (Delta l)^T (K(mu) - s M) (Delta r)] / (l^T r)
+
+  (B the friction operator; Delta M-orthogonal to W, so the mass changes at second order only,
+  in the last term). The onset moves by d mu_cr = -(ds_i - ds_j) / (ds_i/dmu - ds_j/dmu), the
+  rule of :func:`brakefe.analysis.sensitivity.onset_derivative` with the perturbation of the
+  model in place of a parameter's: a dual-weighted residual estimate of the error of mu_cr
+  (Becker & Rannacher 2001), :func:`onset_errors`. It vanishes where W spans the point's own
+  coupled modes (an exact re-solve) and costs four block solves per onset with the factorisation
+  at hand. :func:`ritz_corrections` are the same first-order directions for every Ritz vector of a
+  point: the snapshot that enriches a basis where the estimate exceeds the tolerance.
+* **Is an instability of the reduced model one of the whole FE brake?** Its squeal mode u (the
+  reduced eigenvector expanded on the FE DOFs) and root s = -lambda^2 have the relative residual
+  ||(K(mu) - s M) u||_{D^-1} / (|s| ||u||_D) in the full non-symmetric problem (D the diagonal of
+  M: a mass-weighted norm, so that the number reads as a relative error of s):
+  :func:`relative_residual`. Small where the whole brake has that root, large where the
+  reduction made one up.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+import scipy.sparse as sp
+
+from brakefe.rom.model import ReducedModel
+from brakefe.rom.reductors.parametric import ClassSpace
+
+__all__ = ["OFFSET", "RitzPoint", "onset_errors", "ritz_corrections", "relative_residual"]
+
+#: The onset is analysed at mu_cr (1 - OFFSET), where the merging pair is still real and distinct
+#: (as :func:`brakefe.analysis.sensitivity.onset_derivative`).
+OFFSET = 1e-4
+
+
+@dataclass(frozen=True, eq=False)
+class RitzPoint:
+    """A study point's model in the full FE space: its Ritz vectors on the study basis and the
+    brake's operators there.
+
+    Attributes
+    ----------
+    spaces
+        The half-turn classes of the brake with the basis in each (:class:`ClassSpace`), in the
+        order of the basis' coordinates.
+    omega2
+        Ritz values at mu = 0 [rad^2/s^2], (N,).
+    q
+        Ritz coordinates on the basis, (r, N): the model's coordinate j is basis @ q[:, j].
+    theta, ratio, values
+        The point's piece coefficients, spring ratio and parameter values
+        (:class:`brakefe.rom.reductors.parametric.ProjectedBrake`).
+    """
+
+    spaces: tuple
+    omega2: np.ndarray
+    q: np.ndarray
+    theta: dict
+    ratio: float
+    values: dict
+
+    def rows(self) -> list[slice]:
+        """The basis rows of each class."""
+        edges = np.cumsum([0] + [s.basis.shape[1] for s in self.spaces])
+        return [slice(lo, hi) for lo, hi in zip(edges[:-1], edges[1:])]
+
+    def columns(self) -> list[np.ndarray]:
+        """The model coordinates (Ritz vectors) of each class."""
+        return [np.flatnonzero(np.abs(self.q[rows]).sum(axis=0) > 0) for rows in self.rows()]
+
+    def apply(self, c: int, x: np.ndarray, mu: float = 0.0) -> np.ndarray:
+        """K(p, mu) x on class ``c`` [N]."""
+        return self.spaces[c].apply(self.theta, self.ratio, self.values, x, mu)
+
+
+def _solve_complex(space: ClassSpace, b: np.ndarray) -> np.ndarray:
+    """(K0 - sigma M)^-1 b for a block b (the imaginary parts of complex columns in the same real
+    block solve)."""
+    if not np.iscomplexobj(b):
+        return space.solve.matmat(b)
+    imag = np.flatnonzero(np.abs(b.imag).max(axis=0) > 0)
+    x = space.solve.matmat(np.column_stack([b.real, b.imag[:, imag]]))
+    out = x[:, :b.shape[1]].astype(complex)
+    out[:, imag] += 1j * x[:, b.shape[1]:]
+    return out
+
+
+def _residual_corrections(point: RitzPoint, c: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For reduced vectors ``z`` (N, m) of class ``c``: the lifted vectors W z, the residuals
+    R z = K(p) W z - M W Theta z and the first-order corrections Delta z = -P (K0 - sigma M)^-1
+    R z, each (n_c, m) in class coordinates (one block solve)."""
+    space, rows = point.spaces[c], point.rows()[c]
+    v, q = space.basis, point.q[rows]
+    w = v @ (q @ z)
+    r = point.apply(c, w) - space.mass @ (v @ (q @ (point.omega2[:, None] * z)))
+    d = -_solve_complex(space, r)
+    for _ in range(2):  # M-orthogonal to the point's Ritz vectors W = V Q (not to the whole basis)
+        d -= v @ (q @ (q.T @ (v.T @ (space.mass @ d))))
+    return w, r, d
+
+
+def _real(z: np.ndarray) -> np.ndarray:
+    """Eigenvectors (columns) turned by their phase: real where they are real up to a complex
+    factor (a real eigenvalue of a real matrix), so that their corrections cost one real solve."""
+    big = z[np.argmax(np.abs(z), axis=0), np.arange(z.shape[1])]
+    out = z * (np.abs(big) / big)
+    return np.where(np.abs(out.imag).max(axis=0) <= 1e-12 * np.abs(out).max(axis=0), out.real, out)
+
+
+def onset_errors(model: ReducedModel, point: RitzPoint, onsets: list[tuple[float, float]]) -> list[float]:
+    """The estimated change of each onset's mu_cr from the point's Ritz model (``model``, on the
+    Ritz vectors of ``point``) to the model on the point's own coupled modes (see the module
+    notes): d mu_cr [-] per ``(mu_cr, frequency_hz)`` of ``onsets``, signed (exact minus Ritz);
+    0 for an onset at mu = 0 (merged without friction: nothing to move). One block solve per
+    class for all onsets."""
+    pairs = []  # per onset: mu, class, (s_i, s_j), right (N, 2), left (N, 2), ds/dmu (2,)
+    for mu_cr, frequency_hz in onsets:
+        if mu_cr <= 0:
+            pairs.append(None)
+            continue
+        mu = mu_cr * (1.0 - OFFSET)
+        target = (2 * np.pi * frequency_hz) ** 2
+        k, b = model.stiffness(mu), model.derivative("mu", mu)
+        # the pair is in one class: the model's block of it (the model is block-diagonal by class)
+        found = []
+        for c, cols in enumerate(point.columns()):
+            s, left, right = sla.eig(k[np.ix_(cols, cols)], left=True, right=True)
+            pick = np.argsort(np.abs(s - target))[:2]
+            found.append((float(np.sum(np.abs(s[pick] - target))), c, cols, s[pick], left[:, pick], right[:, pick]))
+        _, c, cols, s, left, right = min(found, key=lambda f: f[0])
+        r, l = (np.zeros((k.shape[0], 2), dtype=complex) for _ in range(2))
+        r[cols], l[cols] = _real(right), _real(left.conj())  # l^T K = s l^T; a real pair below the onset
+        ds_mu = np.array([l[:, a] @ b @ r[:, a] / (l[:, a] @ r[:, a]) for a in (0, 1)])
+        pairs.append((mu, c, s, r, l, ds_mu))
+    done = {}
+    for c in {p[1] for p in pairs if p is not None}:
+        mine = [i for i, p in enumerate(pairs) if p is not None and p[1] == c]
+        z = np.column_stack([np.column_stack([pairs[i][3], pairs[i][4]]) for i in mine])
+        w, res, d = _residual_corrections(point, c, z)
+        for k, i in enumerate(mine):
+            done[i] = tuple(a[:, 4 * k:4 * k + 4] for a in (w, res, d))
+    out = []
+    for i, p in enumerate(pairs):
+        if p is None:
+            out.append(0.0)
+            continue
+        mu, c, s, r, l, ds_mu = p
+        w, res, d = done[i]
+        space = point.spaces[c]
+        friction = (mu * point.ratio * point.values["k"]) * space.b1
+        k_d = point.apply(c, d[:, :2], mu)
+        ds = []
+        for a in (0, 1):  # columns: right i, right j, left i, left j
+            wr, wl, rr, rl, dr, dl = w[:, a], w[:, 2 + a], res[:, a], res[:, 2 + a], d[:, a], d[:, 2 + a]
+            num = (rl + friction.T @ wl) @ dr + dl @ (rr + friction @ wr) + dl @ (k_d[:, a] - s[a] * (space.mass @ dr))
+            ds.append(num / (l[:, a] @ r[:, a]))
+        den = ds_mu[0] - ds_mu[1]
+        out.append(float(np.real(-(ds[0] - ds[1]) / den)) if den != 0 else float("inf"))
+    return out
+
+
+def ritz_corrections(point: RitzPoint) -> list[np.ndarray]:
+    """The first-order corrections Delta of every Ritz vector of ``point`` (see the module notes),
+    per class in class coordinates (n_c, N_c): the directions that make the basis hold the
+    point's own coupled modes to second order."""
+    eye = np.eye(point.q.shape[1])
+    return [np.real(_residual_corrections(point, c, eye[:, cols])[2]) for c, cols in enumerate(point.columns())]
+
+
+def relative_residual(stiffness: sp.spmatrix, mass: sp.spmatrix, u: np.ndarray, s: complex) -> float:
+    """||(K - s M) u||_{D^-1} / (|s| ||u||_D) of an approximate eigenpair (u, s) of the full
+    system, D = diag(M) [-] (see the module notes; ``stiffness`` K at the pair's mu)."""
+    d = np.asarray(mass.diagonal(), dtype=float)
+    r = stiffness @ u - s * (mass @ u)
+    return float(np.sqrt(np.sum(np.abs(r) ** 2 / d)) / (abs(s) * np.sqrt(np.sum(d * np.abs(u) ** 2))))
