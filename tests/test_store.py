@@ -152,7 +152,8 @@ def test_key_and_sidecar_carry_the_software(tmp_path, counted, monkeypatch):
     assert set(made) == {"brakefe", "code_sha256", "numpy", "scipy", "scikit-fem", "gmsh"}
     assert made == store.software() and len(made["code_sha256"]) == 64
     other = {**store.software(), "scipy": "0.0.1"}
-    monkeypatch.setattr(store, "software", lambda: other)
+    real = store.software
+    monkeypatch.setattr(store, "software", lambda scope="model": other if scope == "model" else real(scope))
     assert modal_key(modal_inputs(SMALL, "shoe")) != made_key(made)
     get_modes(SMALL, "shoe", directory=tmp_path)  # another scipy: solved again, a second entry
     assert counted == ["shoe", "shoe"] and len(list(tmp_path.glob("shoe-*.npz"))) == 2
@@ -243,3 +244,43 @@ def test_every_module_of_the_cached_packages_is_in_the_key():
     hashed = {f.relative_to(root).as_posix() for f in cached_code_files()}
     expected = {f.relative_to(root).as_posix() for part in ("fe", "fom", "rom") for f in (root / part).rglob("*.py")}
     assert expected <= hashed and {"params.py", "affine.py", "rom/reductors/whole_brake.py"} <= hashed
+
+
+def test_each_entry_is_current_for_the_code_of_its_own_scope(tmp_path, monkeypatch):
+    """A study basis is made by the analysis and study code beside the model code, and keyed on
+    all of it: an edit of a study module makes it stale but leaves the modes current; an edit of
+    a model module makes both stale. ``cache clear --stale`` removes exactly the stale ones (it
+    once listed every study basis as stale: its maker was stored under another name)."""
+    import numpy as np
+
+    import brakefe.fe.store as store
+    from brakefe.cli import main
+
+    model_py, study_py = tmp_path / "model.py", tmp_path / "study.py"
+    model_py.write_text("A = 1\n")
+    study_py.write_text("B = 1\n")
+    monkeypatch.setattr(store, "CODE_SCOPES", {"model": (str(model_py),), "study": (str(model_py), str(study_py)),
+                                               "uq": (str(model_py), str(study_py))})
+    store.software.cache_clear()
+    cache = tmp_path / "cache"
+    try:
+        for kind, scope in (("shoe", "model"), ("study", "study")):
+            inputs = {"kind": kind, "software": store.software(scope)}
+            store.write_entry(store.entry_path(cache, kind, inputs), {"x": np.zeros(3)}, inputs)
+
+        def current():
+            store.software.cache_clear()
+            return {e.kind: e.current for e in store.cache_entries(cache)}
+
+        assert current() == {"shoe": True, "study": True}
+        monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(cache))
+        assert main(["cache", "clear", "--stale"]) == 0
+        assert current() == {"shoe": True, "study": True}  # nothing current removed
+        study_py.write_text("B = 2\n")  # an edit of the study code
+        assert current() == {"shoe": True, "study": False}
+        assert main(["cache", "clear", "--stale"]) == 0
+        assert current() == {"shoe": True}
+        model_py.write_text("A = 2\n")  # an edit of the model code
+        assert current() == {"shoe": False}
+    finally:
+        store.software.cache_clear()

@@ -47,6 +47,7 @@ __all__ = [
     "FORMAT_VERSION",
     "CacheWarning",
     "cache_dir",
+    "CODE_SCOPES",
     "cached_code_files",
     "modal_inputs",
     "modal_key",
@@ -89,33 +90,43 @@ class CacheWarning(UserWarning):
     """A cache entry was unusable and is being rebuilt, or the cache cannot be written."""
 
 
-#: The code whose results are cached (modes, the whole-brake model): any change to it is a new key.
-_CACHED_CODE = ("fe", "fom", "rom", "params.py", "affine.py")
+#: The code whose results are cached, by scope: ``model`` (modes, the whole-brake model: any change
+#: to it is a new key), ``study`` (a study's basis and its checks and estimates, made by the
+#: analysis and study code too) and ``uq`` (a robustness study's sample records).
+CODE_SCOPES = {
+    "model": ("fe", "fom", "rom", "params.py", "affine.py"),
+    "study": ("fe", "fom", "rom", "params.py", "affine.py", "analysis", "study"),
+    "uq": ("fe", "fom", "rom", "params.py", "affine.py", "analysis", "study", "uq"),
+}
 #: The libraries whose versions are part of every key.
 _LIBRARIES = ("numpy", "scipy", "scikit-fem", "gmsh")
 
 
-def cached_code_files() -> list[Path]:
-    """The source files whose bytes are part of every cache key: every module of ``fe/``,
-    ``fom/`` and ``rom/`` (their subpackages too) and ``params.py``, ``affine.py``."""
+def cached_code_files(scope: str = "model") -> list[Path]:
+    """The source files whose bytes are part of the keys of ``scope`` (:data:`CODE_SCOPES`;
+    ``model``: every module of ``fe/``, ``fom/`` and ``rom/`` (their subpackages too) and
+    ``params.py``, ``affine.py``)."""
     root = Path(__file__).resolve().parents[1]
-    return [f for part in _CACHED_CODE
+    return [f for part in CODE_SCOPES[scope]
             for f in ([root / part] if part.endswith(".py") else sorted((root / part).rglob("*.py")))]
 
 
-@functools.lru_cache(maxsize=1)
-def software() -> dict[str, str]:
-    """What computes a cache entry: brakefe's version, the sha256 of the source of its FE and
-    model packages and case definitions (``fe/``, ``fom/``, ``rom/``, ``params.py``, ``affine.py``;
-    any edit is a new key, a development install included), and the versions of numpy, scipy,
-    scikit-fem, gmsh."""
+@functools.lru_cache(maxsize=None)
+def software(scope: str = "model") -> dict[str, str]:
+    """What computes a cache entry of ``scope`` (:data:`CODE_SCOPES`): brakefe's version, the
+    sha256 of the source of the code it runs (``model``: ``fe/``, ``fom/``, ``rom/``,
+    ``params.py``, ``affine.py``; any edit is a new key, a development install included), and
+    the versions of numpy, scipy, scikit-fem, gmsh."""
     from brakefe import __version__
 
     root = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
-    for f in cached_code_files():
-        digest.update(f.relative_to(root).as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
+    for f in cached_code_files(scope):
+        name = f.relative_to(root) if f.is_relative_to(root) else f
+        digest.update(name.as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
     out = {"brakefe": __version__, "code_sha256": digest.hexdigest()}
+    if scope != "model":
+        out["scope"] = scope
     for name in _LIBRARIES:
         try:
             out[name] = metadata.version(name)
@@ -450,7 +461,7 @@ class CacheEntry(NamedTuple):
 def cache_entries(directory: str | os.PathLike[str] | None = None) -> list[CacheEntry]:
     """Every entry of the cache folder, oldest first."""
     folder = Path(directory) if directory is not None else cache_dir()
-    now = software()
+    now = {scope: software(scope) for scope in CODE_SCOPES}
     out = []
     for path in sorted(folder.glob("*-*.npz")):
         side = path.with_suffix(".json")
@@ -461,7 +472,8 @@ def cache_entries(directory: str | os.PathLike[str] | None = None) -> list[Cache
         made = inputs.get("software") or {}
         stat = path.stat()
         size = stat.st_size + (side.stat().st_size if side.exists() else 0)
-        out.append(CacheEntry(path, path.name.split("-")[0], size, stat.st_mtime, made, made == now))
+        current = bool(made) and made == now.get(made.get("scope", "model"))
+        out.append(CacheEntry(path, path.name.split("-")[0], size, stat.st_mtime, made, current))
     return sorted(out, key=lambda e: e.mtime)
 
 

@@ -41,6 +41,7 @@ from brakefe import __version__
 from brakefe.atomic import atomic_write_text
 from brakefe.analysis.quadratic import QuadraticRoots
 from brakefe.errors import BrakefeError
+from brakefe.fe.store import software
 from brakefe.fom.foreign import ForeignModel, ForeignModelError, load_foreign_model
 from brakefe.uq.distributions import Distribution
 from brakefe.uq.sampling import probabilities
@@ -95,9 +96,10 @@ class ForeignSample:
 
     @functools.cached_property
     def key(self) -> str:
-        """Content hash of what the result depends on: the Dask task key and the record's name."""
+        """Content hash of what the result depends on (and the code and libraries that evaluate it,
+        :func:`brakefe.fe.store.software`): the Dask task key and the record's name."""
         what = {"model": self.digest, "values": self.values, "band": self.band, "reduction": self.reduction,
-                "version": __version__}
+                "software": software("uq")}
         return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:32]
 
     def record(self, status: str, roots: QuadraticRoots | None = None, seconds: float | None = None) -> dict:

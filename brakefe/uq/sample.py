@@ -28,9 +28,9 @@ from dataclasses import dataclass
 
 from threadpoolctl import threadpool_limits
 
-from brakefe import __version__
 from brakefe.affine import FIELD_PARAMETERS
 from brakefe.errors import BrakefeError
+from brakefe.fe.store import software
 from brakefe.fe.components import check_mesh_sizes
 from brakefe.parallel import in_process
 from brakefe.params import Case, CaseError, loads_case, with_overrides
@@ -80,9 +80,11 @@ class Sample:
 
     @functools.cached_property
     def key(self) -> str:
-        """Content hash of what the result depends on (base case, values, basis, brakefe version):
-        the Dask task key and the name of the record, so a finished sample is never computed twice."""
-        what = {"base": self.base, "values": self.values, "version": __version__}
+        """Content hash of what the result depends on (base case, values, basis, and the code and
+        libraries that evaluate it, :func:`brakefe.fe.store.software`): the Dask task key and the
+        name of the record, so a finished sample is never computed twice, and a sample made by
+        other code never resumed."""
+        what = {"base": self.base, "values": self.values, "software": software("uq")}
         if self.basis:
             what["basis"] = self.basis
         return hashlib.sha256(json.dumps(what, sort_keys=True).encode()).hexdigest()[:32]
