@@ -259,6 +259,21 @@ def full_order_component(component, n, residual=False):
                            loads=interface_loads(case, component, mesh))
 
 
+def shift_invert_covers(s: np.ndarray, target_hz: float, band_hz: float, growth: float) -> bool:
+    """Whether the eigenvalues ``s`` of a shift-invert solve about sigma = (2 pi target_hz)^2
+    (:func:`brakefe.fom.system.full_order_eigenvalues`: the n nearest sigma in the complex plane,
+    so every eigenvalue nearer sigma than the farthest of them is among them) hold every root of
+    the band [0, ``band_hz``], its bottom as its top, growing at up to ``growth`` [1/s]: each
+    lambda = a + i omega, 0 <= omega <= 2 pi band_hz, 0 <= a <= growth, has s = -lambda^2 inside
+    that disc. |s - sigma| is largest on the rectangle's boundary (maximum modulus) and, convex
+    in omega^2 and in a^2 along each side, at its corners: the four corners decide."""
+    sigma = (2 * np.pi * target_hz) ** 2
+    radius = np.abs(np.asarray(s) - sigma).max()
+    omega = 2 * np.pi * band_hz
+    corners = -np.array([0.0, growth, 1j * omega, growth + 1j * omega]) ** 2
+    return bool(np.abs(corners - sigma).max() < radius)
+
+
 # ------------------------------------------------------------------ random models of the stability tests
 
 def random_model(n, seed):

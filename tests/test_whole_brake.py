@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 import scipy.sparse as sp
-from conftest import WHOLE_BRAKE, whole_brake_system
+from conftest import WHOLE_BRAKE, shift_invert_covers, whole_brake_system
 
 from brakefe.analysis.stability import stability_analysis
 from brakefe.fe.modal import solve_modes
@@ -84,14 +84,51 @@ def test_doubled_grid_ritz_basis_matches_its_own_eigen_solve(reference, cache):
         assert abs(y.mu_cr / x.mu_cr - 1) < 0.01  # measured 0.39 %, 0.53 % (first-order corrections)
 
 
+class _ToyBrake:
+    """A brake of 60 uncoupled modes (100 Hz apart, 100-6000 Hz) and a pair near 300 Hz that
+    friction merges (K = [[p, mu c], [-mu c, r]]: growing for mu c > (r - p) / 2), as
+    :func:`full_order_eigenvalues` reads a system: ``stiffness(mu, k, k_h)``, ``mass``."""
+
+    def __init__(self):
+        p, r = (2 * np.pi * 300.0) ** 2, (2 * np.pi * 320.0) ** 2
+        self.merge = 4 * (r - p)  # mu c at mu = 1
+        self.diagonal = np.concatenate([[p, r], (2 * np.pi * np.arange(100.0, 6001.0, 100.0)) ** 2])
+        self.mass = sp.identity(self.diagonal.size, format="csr")
+
+    def stiffness(self, mu, k=None, k_h=None):
+        c = sp.csr_matrix(([mu * self.merge, -mu * self.merge], ([0, 1], [1, 0])), shape=self.mass.shape)
+        return (sp.diags(self.diagonal) + c).tocsr()
+
+
+def test_the_band_check_fails_a_search_that_misses_the_bottom_of_the_band():
+    """shift_invert_covers (the check of the direct solve below) on a toy brake with a growing
+    pair low in its band [0, 3000 Hz]: the 8 roots nearest the band's top reach past the top, as
+    the old check asked, yet miss the growing pair near 310 Hz, and the check fails them; the 36
+    nearest 0.72 x the top reach both ends, hold the pair, and pass."""
+    toy, band, mu = _ToyBrake(), 3000.0, 0.3
+    growth = 0.05 * 2 * np.pi * band
+    top = full_order_eigenvalues(toy, mu, band, n=8)
+    assert np.sqrt(top).real.max() / (2 * np.pi) >= band  # the old check: passed
+    assert _growing_hz(top, band).size == 0  # and the growing pair is missed
+    assert not shift_invert_covers(top, band, band, growth)
+    whole = full_order_eigenvalues(toy, mu, 0.72 * band, n=36)
+    assert shift_invert_covers(whole, 0.72 * band, band, growth)
+    found = _growing_hz(whole, band)
+    assert found.size == 1 and 300 < found[0] < 320
+
+
 @pytest.mark.parametrize("mu", [pytest.param(0.15, marks=pytest.mark.slow), 0.3])
 def test_unstable_modes_of_the_model_are_those_of_the_whole_brake(reference, mu):
     """Both directions in the trust band: every growing mode of the whole FE brake (direct
     shift-invert Arnoldi on the non-symmetric system) is one of the model's, and no growing mode of
     the model is stable in the whole brake."""
     band = 0.5 * reference.frequencies_hz[-1]
-    s = full_order_eigenvalues(_system(), mu, 0.72 * band, n=40)
-    assert np.sqrt(s).real.max() / (2 * np.pi) >= band  # the 40 nearest cover the whole band
+    s = full_order_eigenvalues(_system(), mu, 0.72 * band, n=48)
+    # the 48 nearest 0.72 x the top hold every root of the band, bottom (0 Hz) and top, growing at
+    # up to 5 % of the top's angular frequency (the fastest measured: 1.9 % of its own, 2435 Hz at
+    # mu = 0.3): the farthest of them lies 1.28 sigma away (measured); the 40 nearest reached the
+    # band's top but its bottom, s = 0, only at the shoes' rigid modes, exactly sigma away
+    assert shift_invert_covers(s, 0.72 * band, band, growth=0.05 * 2 * np.pi * band)
     full = _growing_hz(s, band)
     model = _growing_hz(sla.eigvals(reference.model.stiffness(mu)), band)
     assert full.size >= 1  # measured: 3138 Hz at mu = 0.15; 2435 and 3137 Hz at mu = 0.3
