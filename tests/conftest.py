@@ -76,6 +76,73 @@ SHARED_CACHE = Path(os.environ["BRAKEFE_TEST_SHARED_CACHE"])
 SHARED_CACHE.mkdir(parents=True, exist_ok=True)
 
 
+#: The default cache of the session: where a test that names no folder (``get_modes`` or the
+#: command line without a directory or a ``BRAKEFE_CACHE_DIR`` of its own) puts its entries, in
+#: place of the user's cache; inside :data:`SHARED_CACHE`, so removed with it.
+SESSION_DEFAULT_CACHE = SHARED_CACHE / "default"
+
+
+def pytest_configure(config):
+    """The suite's first process (not an xdist worker, which inherits what it sets; not a child a
+    test starts, which never runs this hook): the user's cache noted (``BRAKEFE_TEST_USER_CACHE``:
+    where brakefe would cache in the environment the suite was started from), then the session,
+    its workers and every child they start pointed at the session's own default cache."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        return
+    if "BRAKEFE_TEST_USER_CACHE" not in os.environ:  # a suite started inside a suite keeps the outer user's
+        from brakefe.fe.store import cache_dir
+
+        os.environ["BRAKEFE_TEST_USER_CACHE"] = str(cache_dir())
+    os.environ["BRAKEFE_CACHE_DIR"] = str(SESSION_DEFAULT_CACHE)
+
+
+#: Where a test had brakefe's cache resolve to the user's (the guard's record) and whether its
+#: report says so yet.
+_USER_CACHE_USES = pytest.StashKey[dict]()
+
+
+def _guard_message(nodeid: str, folder: Path) -> str:
+    return (f"{nodeid} used the user's cache {folder} (a test caches in a folder of its own, tmp_path or "
+            f"conftest.SHARED_CACHE; one that names none gets {SESSION_DEFAULT_CACHE})")
+
+
+@pytest.fixture(autouse=True)
+def _the_users_cache_is_left_alone(request, monkeypatch):
+    """The guard: a test that has brakefe's cache resolve to the user's (``brakefe.fe.store.cache_dir``,
+    the one default of every cache use: a test that unsets or sets ``BRAKEFE_CACHE_DIR`` so that
+    it names no folder of the session's) fails, naming the folder (its call's report, or its
+    teardown if it asked there); brakefe is given the session's default cache instead, so nothing
+    is read or written there. (A check of the user's folder itself could not tell the test's
+    writes from those of the user's own brakefe runs meanwhile.)"""
+    import brakefe.fe.store as store
+
+    user, resolve = Path(os.environ["BRAKEFE_TEST_USER_CACHE"]).resolve(), store.cache_dir
+    record = request.node.stash[_USER_CACHE_USES] = {"folders": [], "reported": False}
+
+    def guarded() -> Path:
+        folder = resolve()
+        if folder.resolve() == user or user in folder.resolve().parents:
+            record["folders"].append(folder)
+            return SESSION_DEFAULT_CACHE
+        return folder
+
+    monkeypatch.setattr(store, "cache_dir", guarded)
+    yield
+    if record["folders"] and not record["reported"]:
+        pytest.fail(_guard_message(request.node.nodeid, record["folders"][0]), pytrace=False)
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A test that passed but used the user's cache (the guard's record) fails."""
+    report = yield
+    record = item.stash.get(_USER_CACHE_USES, None)
+    if report.when == "call" and record and record["folders"] and report.passed:
+        report.outcome, report.longrepr = "failed", _guard_message(item.nodeid, record["folders"][0])
+        record["reported"] = True
+    return report
+
+
 def pytest_sessionfinish(session, exitstatus):
     if _MADE_HERE:
         shutil.rmtree(SHARED_CACHE, ignore_errors=True)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SHARED_CACHE
 
 from brakefe.fe.measure import disc_areas, disc_volumes, pad_areas, pad_centroid, pad_volumes
 from brakefe.fe.measure import mesh_areas, mesh_volumes
@@ -29,6 +30,16 @@ DISC = with_overrides(load_case(GEOMETRY / "disc_brake.toml"),
                       ["mesh.disc_size=0.015", "mesh.pad_size=0.01", "contact.n_theta=12", "contact.n_r=4",
                        "analysis.full_order_modes=40"])
 MU, DELTA = 0.3, 1e-6
+
+
+@pytest.fixture
+def cache(monkeypatch):
+    """The disc brake's cache in the session's (``BRAKEFE_CACHE_DIR`` for the command line too):
+    this file's runs share their component modes and coupled models, and a check finds the
+    model its run made."""
+    folder = SHARED_CACHE / "disc"
+    monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(folder))
+    return folder
 
 
 @functools.lru_cache(maxsize=None)
@@ -264,7 +275,7 @@ def test_pad_phase_is_their_motion_along_the_disc_axis():
     np.testing.assert_allclose(np.abs(corr), 1.0, rtol=1e-9)
 
 
-def test_two_mode_model_merges_where_the_discriminant_vanishes():
+def test_two_mode_model_merges_where_the_discriminant_vanishes(cache):
     """Of the disc brake's component-mode model (the paper's basis), each pair of coordinates
     alone: K(mu) = K0 + mu K1, its discriminant ((K11 - K22)/2)^2 + K12 K21 quadratic in mu; the
     stability analysis of the pair with the smallest positive root where the discriminant turns
@@ -276,7 +287,7 @@ def test_two_mode_model_merges_where_the_discriminant_vanishes():
     from brakefe.rom.reductors.component_modes import reduce_components
 
     case = with_overrides(DISC, ["modal.disc_modes=12", "modal.pad_modes=10"])
-    model = reduce_components(case, {c: get_modes(case, c) for c in ("disc", "pad")}).model
+    model = reduce_components(case, {c: get_modes(case, c, directory=cache) for c in ("disc", "pad")}).model
     k0, k1 = model.stiffness(0.0), model.stiffness(1.0) - model.stiffness(0.0)
     best = None
     for i in range(model.n):
@@ -341,7 +352,7 @@ RUN = ["--set", "mesh.disc_size=0.012", "--set", "mesh.pad_size=0.008", "--set",
 
 
 @pytest.mark.slow
-def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_solves_instabilities(tmp_path):
+def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_solves_instabilities(tmp_path, cache):
     """``brakefe run geometry/disc_brake.toml``: the trusted report of a disc brake (pads' phases,
     the disc's nodal diameters, the squeal mode's pictures); every instability in the trusted band
     is one of the whole FE brake solved directly (sparse shift-invert of M^-1 K(mu), 38k DOFs)
@@ -369,7 +380,7 @@ def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_s
     assert (out / squeal[0]["png"]).stat().st_size > 0
 
     case = with_overrides(load_case(GEOMETRY / "disc_brake.toml"), [a for a in RUN if a != "--set"])
-    model = reference_model(case).reduction.model
+    model = reference_model(case, directory=cache).reduction.model  # the run's (found in its cache)
     system = full_order_system(case, {c: mesh_component(case, c) for c in ("disc", "pad")})
     band = [r for r in summary["instabilities"] if r["checks"]["in_trust_band"]]
     assert band
@@ -407,7 +418,7 @@ def test_brakefe_mesh_writes_the_disc_and_the_pad_as_step(tmp_path, component, v
 
 
 @pytest.mark.slow
-def test_a_sweep_of_the_caliper_runs_on_the_parametric_basis_within_its_stated_error(tmp_path):
+def test_a_sweep_of_the_caliper_runs_on_the_parametric_basis_within_its_stated_error(tmp_path, cache):
     """``brakefe sweep --param caliper.abutment_stiffness`` on the end-to-end test's disc brake:
     on the parametric basis (the caliper's stiffnesses are spring fields), checked against exact
     re-solves within its tolerance (measured 3.1e-4 in mu_cr; 53 s)."""
@@ -426,7 +437,7 @@ def test_a_sweep_of_the_caliper_runs_on_the_parametric_basis_within_its_stated_e
 
 
 @pytest.mark.slow
-def test_a_ventilated_disc_brake_runs_end_to_end(tmp_path):
+def test_a_ventilated_disc_brake_runs_end_to_end(tmp_path, cache):
     """``geometry/disc_brake_vented.toml`` (two cheeks, 36 radial vanes) on coarse meshes: the
     disc's volume and faces against the analytic solid, a mirror-symmetric mesh, and ``brakefe
     run`` gives its report."""
@@ -453,7 +464,7 @@ def test_a_ventilated_disc_brake_runs_end_to_end(tmp_path):
 
 
 @pytest.mark.slow
-def test_the_disc_brake_damped_and_its_robustness_study(tmp_path):
+def test_the_disc_brake_damped_and_its_robustness_study(tmp_path, cache):
     """The end-to-end test's disc brake with modal damping (zeta on the disc, the rotor component,
     and on the pads) gives its damped report beside the undamped one (checked alike: the undamped
     headline is the undamped run's), and ``brakefe uq`` over the abutments' stiffness and the pad's
