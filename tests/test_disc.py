@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SHARED_CACHE
+from conftest import SHARED_CACHE, shift_invert_covers
 
 from brakefe.fe.measure import disc_areas, disc_volumes, pad_areas, pad_centroid, pad_volumes
 from brakefe.fe.measure import mesh_areas, mesh_volumes
@@ -95,9 +95,10 @@ def test_disc_and_pad_meshes_are_their_own_mirror_images():
 
 def test_both_senses_of_rotation_are_mirror_images():
     """A brake symmetric in the plane of the pads' centre line and the axis: turning the other way
-    (mu -> -mu) is its mirror image. On the FE DOFs, Q K(mu) Q^T = K(-mu) and Q M Q^T = M to
-    round-off (Q: every node to its mirror node, u_y -> -u_y, in each part's own frame): the two
-    senses have one spectrum (the slow test solves both)."""
+    (``placement.rotation = "cw"``, the case's field) is mu -> -mu, and its mirror image. On the FE
+    DOFs, K_cw(mu) = K(-mu), Q K(mu) Q^T = K_cw(mu) and Q M Q^T = M to round-off (Q: every node to
+    its mirror node, u_y -> -u_y, in each part's own frame): the two senses have one spectrum
+    (the slow test runs both)."""
     import scipy.sparse as sp
     from scipy.spatial import cKDTree
 
@@ -111,9 +112,14 @@ def test_both_senses_of_rotation_are_mirror_images():
         where = {(n, d): k for k, n, d in zip(mine, node[mine], direction[mine])}
         target[mine] = [where[image[n], d] for n, d in zip(node[mine], direction[mine])]
     q = sp.csr_matrix((np.where(direction == 1, -1.0, 1.0), (target, np.arange(system.n_dofs))))
+    _, cw = _system("cw")
+    assert cw.n_dofs == system.n_dofs and np.array_equal(cw.dof_map()[0], part)
     for mu in (0.3, -0.7):
         k = system.stiffness(mu)
-        assert sp.linalg.norm(q @ k @ q.T - system.stiffness(-mu)) < 1e-12 * sp.linalg.norm(k)
+        assert sp.linalg.norm(cw.stiffness(mu) - system.stiffness(-mu)) < 1e-12 * sp.linalg.norm(k)
+        assert sp.linalg.norm(q @ k @ q.T - cw.stiffness(mu)) < 1e-12 * sp.linalg.norm(k)
+        # the senses differ, by friction's share of K, far above round-off (measured 7.3e-5 at mu = 0.3)
+        assert sp.linalg.norm(cw.stiffness(mu) - k) > 1e-6 * sp.linalg.norm(k)
     assert sp.linalg.norm(q @ system.mass @ q.T - system.mass) < 1e-12 * sp.linalg.norm(system.mass)
 
 
@@ -351,12 +357,27 @@ RUN = ["--set", "mesh.disc_size=0.012", "--set", "mesh.pad_size=0.008", "--set",
        "--set", "contact.n_r=8", "--set", "analysis.full_order_modes=80", "--set", "analysis.k_sweep_steps=5"]
 
 
+def _growing(s: np.ndarray) -> np.ndarray:
+    """The growing roots of s = -lambda^2 (of a merged pair, the one with Im s < 0)."""
+    return s[s.imag < -1e-6 * np.abs(s)]
+
+
+def _in_band(s: np.ndarray, band_hz: float) -> np.ndarray:
+    return s[np.sqrt(s).real / (2 * np.pi) <= band_hz]
+
+
 @pytest.mark.slow
-def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_solves_instabilities(tmp_path, cache):
+def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_solves_instabilities(tmp_path,
+                                                                                                    cache):
     """``brakefe run geometry/disc_brake.toml``: the trusted report of a disc brake (pads' phases,
-    the disc's nodal diameters, the squeal mode's pictures); every instability in the trusted band
-    is one of the whole FE brake solved directly (sparse shift-invert of M^-1 K(mu), 38k DOFs)
-    inside its interval, in either sense of rotation (mu -> -mu), to the modal truncation error."""
+    the disc's nodal diameters, the squeal mode's pictures). In either sense of rotation (a run
+    with ``placement.rotation = "cw"`` beside the default ccw: the mirror image, so the same
+    instabilities), the whole FE brake solved directly (sparse shift-invert of M^-1 K(mu), 55k
+    DOFs) agrees with the run's model both ways, to the modal truncation error: every instability
+    in the trusted band is a merged pair of the whole brake inside its interval, and at the middle
+    of each interval and at the top of the mu range, with the whole band searched, every growing
+    root of the whole brake in the band is one of the model's and every one of the model's is
+    one of the whole brake's."""
     import json
 
     import scipy.linalg as sla
@@ -365,9 +386,13 @@ def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_s
     from brakefe.fom.system import full_order_eigenvalues
     from brakefe.rom.reductors.whole_brake import reference_model
 
-    out = tmp_path / "disc"
-    assert main(["run", str(GEOMETRY / "disc_brake.toml"), *RUN, "--out", str(out)]) == 0
-    summary = json.loads((out / "summary.json").read_text())
+    runs = {}
+    for rotation in ("ccw", "cw"):
+        out = tmp_path / rotation
+        assert main(["run", str(GEOMETRY / "disc_brake.toml"), *RUN, "--set", f"placement.rotation={rotation}",
+                     "--out", str(out)]) == 0
+        runs[rotation] = json.loads((out / "summary.json").read_text())
+    summary, out = runs["ccw"], tmp_path / "ccw"
     assert summary["case"]["brake"]["kind"] == "disc" and summary["interface"]["kind"] == "annulus"
     assert set(summary["components"]) == {"disc", "pad"}
     top = summary["headline"]
@@ -378,24 +403,48 @@ def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_s
     squeal = [s for s in summary["squeal_modes"] if s["modes"] == top["modes"]]
     assert squeal and squeal[0]["png"] and set(squeal[0]["nodal_diameters"]) == {"disc"}
     assert (out / squeal[0]["png"]).stat().st_size > 0
+    # the mirror image: the same instabilities (its own coupled modes and onsets: measured 7e-7 in
+    # mu, 1e-8 in frequency)
+    assert runs["cw"]["case"]["placement"]["rotation"] == "cw"
+    assert [x["modes"] for x in runs["cw"]["instabilities"]] == [x["modes"] for x in summary["instabilities"]]
+    for x, y in zip(runs["cw"]["instabilities"], summary["instabilities"]):
+        assert x["mu_cr"] == pytest.approx(y["mu_cr"], rel=1e-5)
+        assert (x["mu_end"] is None) == (y["mu_end"] is None)
+        assert x["mu_end"] is None or x["mu_end"] == pytest.approx(y["mu_end"], rel=1e-5)
+        assert x["frequency_hz"] == pytest.approx(y["frequency_hz"], rel=1e-6)
+        assert x["checks"]["in_trust_band"] == y["checks"]["in_trust_band"]
 
-    case = with_overrides(load_case(GEOMETRY / "disc_brake.toml"), [a for a in RUN if a != "--set"])
-    model = reference_model(case, directory=cache).reduction.model  # the run's (found in its cache)
-    system = full_order_system(case, {c: mesh_component(case, c) for c in ("disc", "pad")})
-    band = [r for r in summary["instabilities"] if r["checks"]["in_trust_band"]]
-    assert band
-    for row in band:
-        end = row["mu_end"] if row["mu_end"] is not None else summary["mu_range"][1]
-        mu = 0.5 * (row["mu_cr"] + end)
-        for sense in (1.0, -1.0):  # cw is ccw with mu -> -mu
-            ref = full_order_eigenvalues(system, sense * mu, row["frequency_hz"], n=10)
-            merged = ref[np.abs(ref.imag) > 1e-6 * np.abs(ref)]
-            assert merged.size == 2  # the pair, merged, nearest its squeal frequency
-            s = sla.eigvals(model.stiffness(sense * mu))
-            near = np.array([s[np.argmin(np.abs(s - r))] for r in merged])
-            # normwise, the modal truncation error of 80 coupled modes (measured 1.5e-4 in s = omega^2,
-            # 7e-5 in frequency; the drum's: 7e-5 at 80 modes)
-            assert np.abs(near - merged).max() < 3e-4 * np.abs(merged).max()
+    base = with_overrides(load_case(GEOMETRY / "disc_brake.toml"), [a for a in RUN if a != "--set"])
+    meshes = {c: mesh_component(base, c) for c in ("disc", "pad")}
+    # normwise in s = omega^2, the modal truncation error of 80 coupled modes (measured 1.5e-4,
+    # 7e-5 in frequency; the drum's: 7e-5 at 80 modes)
+    tol = 3e-4
+    for rotation, summary in runs.items():
+        case = with_overrides(base, [f"placement.rotation={rotation}"])
+        model = reference_model(case, directory=cache).reduction.model  # the run's (found in its cache)
+        system = full_order_system(case, meshes)
+        band_hz = summary["trust"]["band_hz"][1]
+        rows = [r for r in summary["instabilities"] if r["checks"]["in_trust_band"]]
+        assert rows
+        mus = []
+        for row in rows:  # model -> FE: each instability a merged pair of the whole brake
+            end = row["mu_end"] if row["mu_end"] is not None else summary["mu_range"][1]
+            mus.append(0.5 * (row["mu_cr"] + end))
+            merged = _growing(full_order_eigenvalues(system, mus[-1], row["frequency_hz"], n=10))
+            assert merged.size == 1, rotation  # the pair, merged, nearest its squeal frequency
+            near = _growing(sla.eigvals(model.stiffness(mus[-1])))
+            assert np.abs(near - merged[0]).min() < tol * np.abs(merged[0]), rotation
+        for mu in [*mus, summary["mu_range"][1]]:  # both ways over the whole band
+            # the 40 nearest 0.72 x the band's top reach past both its ends (measured: the farthest
+            # 1.33 sigma away; the brake has no rigid mode), for roots growing at up to 5 % of the
+            # top's angular frequency (measured: 7e-5 of their own)
+            s = full_order_eigenvalues(system, mu, 0.72 * band_hz, n=40)
+            assert shift_invert_covers(s, 0.72 * band_hz, band_hz, growth=0.05 * 2 * np.pi * band_hz), (rotation, mu)
+            fe, mine = _growing(s), _growing(sla.eigvals(model.stiffness(mu)))
+            assert _in_band(fe, band_hz).size >= (mu in mus)  # measured: 21/22 mid-interval, none at 0.5
+            for found, among in ((_in_band(fe, band_hz), mine), (_in_band(mine, band_hz), fe)):
+                for r in found:
+                    assert among.size and np.abs(among - r).min() < tol * np.abs(r), (rotation, mu, r)
 
 
 @pytest.mark.parametrize("component, volumes", [("disc", disc_volumes), ("pad", pad_volumes)])
