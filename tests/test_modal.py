@@ -50,12 +50,20 @@ def test_thin_ring_in_plane_bending_matches_closed_form():
         assert pair[1] / pair[0] - 1 < 1e-4
 
 
+#: The rigid-body checks' bounds: the largest computed rigid-body frequency over the first elastic
+#: one (brakefe.fe.modal refuses above RIGID_TOL = 1e-3: these are tighter, so they can fail) and
+#: the sine of the largest angle between the computed and the exact rigid-body subspaces. Measured
+#: on the ring: 5.8e-5 and 1.4e-9 (PARDISO; SuperLU 3.7e-5 and 8.6e-10); on the coarse shoe: 4.1e-6
+#: and 6.8e-12 (SuperLU 2.9e-6, 4.4e-12); round-off, so the margin is for other CPUs and libraries.
+RIGID_RATIO, RIGID_SINE = 3e-4, 1e-8
+
+
 def test_free_ring_has_exactly_six_rigid_modes():
     modes, _ = _ring_modes()
     assert modes.n_rigid == 6
     assert np.all(modes.omega2[:6] == 0) and modes.omega2[6] > 0
-    assert modes.diagnostics["rigid_frequency_ratio"] < 1e-3
-    assert modes.diagnostics["rigid_subspace_sine"] < 1e-6
+    assert modes.diagnostics["rigid_frequency_ratio"] < RIGID_RATIO
+    assert modes.diagnostics["rigid_subspace_sine"] < RIGID_SINE
 
 
 # ------------------------------------------------------------------ cantilever (Timoshenko)
@@ -176,8 +184,8 @@ def test_drum_is_clamped_at_the_bolt_holes():
 def test_free_shoe_rigid_modes_span_translations_and_rotations():
     modes, k, m = _coarse_modes("shoe")
     assert modes.n_rigid == 6
-    assert modes.diagnostics["rigid_frequency_ratio"] < 1e-3
-    assert modes.diagnostics["rigid_subspace_sine"] < 1e-6
+    assert modes.diagnostics["rigid_frequency_ratio"] < RIGID_RATIO
+    assert modes.diagnostics["rigid_subspace_sine"] < RIGID_SINE
     nodes = modes.mesh.nodes
     rigid = modes.shapes[:, :6]
     # translations and rotations about any point lie in the span of the six rigid modes
