@@ -1,8 +1,9 @@
-"""brakefe: drum brake squeal prediction from first principles.
+"""brakefe: drum and disc brake squeal prediction from first principles.
 
 Reproduces the method of Huang, Krousgrill & Bajaj, J. Sound Vib. 289 (2006): parametric gmsh
-meshes of drum and shoe, component modes with scikit-fem, a reduced friction-coupled modal model
-and its complex eigenvalue analysis; by default the whole FE brake on its coupled modes.
+meshes of drum and shoe (or of disc and pad), component modes with scikit-fem, a reduced
+friction-coupled modal model and its complex eigenvalue analysis; by default the whole FE brake
+on its coupled modes.
 
 The top-level API::
 

@@ -29,7 +29,7 @@ class _Parser(argparse.ArgumentParser):
 def _parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="brakefe",
-        description="Drum brake squeal prediction (Huang, Krousgrill & Bajaj 2006).",
+        description="Drum and disc brake squeal prediction (the method of Huang, Krousgrill & Bajaj 2006).",
     )
     parser.add_argument("--version", action="version", version=f"brakefe {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
