@@ -7,7 +7,7 @@ with A1, B1 the lining matrices at the nominal lining stiffness (Eq. 12: k = 1),
 springs per unit k_h and C_z, C_theta the backing-plate springs per unit stiffness. K is an
 affine operator of named terms (:mod:`brakefe.affine`), so a sweep of any of these
 parameters never reassembles anything. How a model is made from FE modes (and mapped back to
-them) is its reductor's (:mod:`brakefe.rom.reductor`, :mod:`brakefe.rom.reductors.whole_brake`).
+them) is its reductor's (:mod:`brakefe.rom.reduction`, :mod:`brakefe.rom.reductors.whole_brake`).
 """
 
 from __future__ import annotations
