@@ -19,10 +19,10 @@ import platform
 import time
 from pathlib import Path
 
-from brakefe.atomic import atomic_write_text
 from brakefe.params import load_case, with_overrides
 from brakefe.study.evaluation import evaluate
 from brakefe.study.stage import model_stage
+from result_file import write_result
 
 from lining_profiles import COARSE  # noqa: E402  (the slow tests' coarse whole brake)
 
@@ -53,9 +53,7 @@ def main() -> None:
                          "lowest_onset": min((r["mu_cr"] for r in result.checks.rows), default=None),
                          "seconds": time.perf_counter() - t0})
             print(json.dumps(rows[-1]), flush=True)
-    RESULTS.mkdir(exist_ok=True)
-    atomic_write_text(RESULTS / ("arrangements_nominal.json" if args.nominal else "arrangements.json"),
-                      json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")
+    write_result(RESULTS / ("arrangements_nominal.json" if args.nominal else "arrangements.json"), {"rows": rows})
 
 
 if __name__ == "__main__":

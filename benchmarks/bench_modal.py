@@ -11,7 +11,6 @@ CalculiX's own 4-point rule (like for like). Needs ``apt-get install calculix-cc
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import resource
@@ -31,6 +30,7 @@ from brakefe.fe.mesh import mesh_component  # noqa: E402
 from brakefe.fe.modal import component_materials, rigid_body_modes, solve_modes  # noqa: E402
 from brakefe.fe.components import case_components, component as describe  # noqa: E402
 from brakefe.params import Case, load_case  # noqa: E402
+from result_file import write_result  # noqa: E402
 
 
 def _peak_mb() -> float:
@@ -97,7 +97,7 @@ def main() -> None:
                   f"{r['max_rel_diff_mass4']:.2e} (4-pt mass, as ccx)")
             print(f"  time brakefe / ccx: {r['time_ratio_brakefe_over_ccx']:.2f}")
     if args.json:
-        args.json.write_text(json.dumps(rows, indent=2))
+        write_result(args.json, {"rows": rows})
 
 
 if __name__ == "__main__":

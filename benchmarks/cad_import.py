@@ -22,12 +22,12 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.atomic import atomic_write_text
 from brakefe.fe.builders import write_cad
 from brakefe.fe.imported import MeshSource, read_component_mesh, write_component_mesh
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.modal import component_materials, component_modes
 from brakefe.params import Case, dumps_case, loads_case, with_overrides
+from result_file import write_result
 
 RESULTS = Path(__file__).parent / "results"
 #: Per component: the CAD rules of its roles, and the coarser size of the refinement step.
@@ -61,7 +61,7 @@ def main() -> None:
     args = parser.parse_args()
     machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     print(machine, flush=True)
-    case, record = Case(), {"machine": machine, "modes": args.modes}
+    case, record = Case(), {"modes": args.modes}
     for component in args.component or list(SETUP):
         built_mesh = mesh_component(case, component)
         f_built, t_built = _frequencies(built_mesh, case, component, args.modes)
@@ -89,8 +89,7 @@ def main() -> None:
                                   "median_relative_change": float(np.median(np.abs(f_coarse / f_built - 1)))}
         record[component] = row
         print(component, json.dumps(row), flush=True)
-    RESULTS.mkdir(exist_ok=True)
-    atomic_write_text(RESULTS / "cad_import.json", json.dumps(record, indent=2) + "\n")
+    write_result(RESULTS / "cad_import.json", record)
 
 
 if __name__ == "__main__":

@@ -16,11 +16,10 @@ pads' phase and the number of converged instabilities. Prints, and writes
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from brakefe.atomic import atomic_write_text
 from brakefe.params import load_case, with_overrides
+from result_file import write_result
 from variants import evaluate_variants, machine
 
 RESULTS = Path(__file__).parent / "results"
@@ -49,9 +48,7 @@ def main() -> None:
     machine_text = machine()
     print(machine_text, flush=True)
     rows = evaluate_variants(base, variants)
-    RESULTS.mkdir(exist_ok=True)
-    atomic_write_text(RESULTS / args.json, json.dumps({"machine": machine_text, "base": args.overrides, "rows": rows},
-                                                    indent=2) + "\n")
+    write_result(RESULTS / args.json, {"base": args.overrides, "rows": rows})
 
 
 if __name__ == "__main__":

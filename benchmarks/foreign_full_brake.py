@@ -35,8 +35,8 @@ import numpy as np
 
 from brakefe.analysis.quadratic import quadratic_roots
 from brakefe.analysis.quadratic_sweep import check_reduction, reduce_foreign
-from brakefe.atomic import atomic_write_text
 from brakefe.fom.foreign import load_foreign_model
+from result_file import write_result
 
 RESULTS = Path(__file__).parent / "results"
 
@@ -79,15 +79,14 @@ def main() -> None:
     model = load_foreign_model(args.model)
     machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     print(f"{machine}; {args.model}: {model.n} DOFs", flush=True)
-    record = {"machine": machine, "model": str(args.model), "dofs": model.n}
+    record = {"model": str(args.model), "dofs": model.n}
     if not args.skip_full:
         t0 = time.perf_counter()
         full = quadratic_roots(model, model.values(mu=args.mu), args.band)
         record["full"] = {"mu": args.mu, "band_hz": list(args.band), **_summary(full, time.perf_counter() - t0)}
         print(f"full, mu = {args.mu:g}, {args.band[0]:g}-{args.band[1]:g} Hz: {json.dumps(record['full'])}", flush=True)
     if args.skip_pod:
-        RESULTS.mkdir(exist_ok=True)
-        atomic_write_text(RESULTS / "foreign_full_brake.json", json.dumps(record, indent=2) + "\n")
+        write_result(RESULTS / "foreign_full_brake.json", record)
         return
     t0 = time.perf_counter()
     new = model.values(mu=args.new_mu)
@@ -106,8 +105,7 @@ def main() -> None:
                      "speedup": full_seconds / reduced_seconds, "eigenvalue_error": check.eigenvalue_error,
                      "subspace_angle_rad": check.subspace_angle}
     print(f"POD: {json.dumps(record['pod'])}", flush=True)
-    RESULTS.mkdir(exist_ok=True)
-    atomic_write_text(RESULTS / "foreign_full_brake.json", json.dumps(record, indent=2) + "\n")
+    write_result(RESULTS / "foreign_full_brake.json", record)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import json
 import os
 import platform
 import tempfile
@@ -26,8 +25,8 @@ import numpy as np
 
 from brakefe.analysis.quadratic import quadratic_roots
 from brakefe.analysis.quadratic_sweep import eigenvalue_error, reduce_foreign, sweep_quadratic
-from brakefe.atomic import atomic_write_text
 from brakefe.fom.foreign import load_foreign_model
+from result_file import write_result
 
 sys.path.insert(0, str(Path(__file__).parents[1] / "examples" / "foreign_chain"))
 from chain import write_chain  # noqa: E402  (the example's model)
@@ -79,15 +78,14 @@ def main() -> None:
     for c in full.crossings:
         print(f"    {c.kind} at mu = {c.value:.8f}, {c.frequency_hz:.2f} Hz")
     path = Path(__file__).resolve().parent / "results" / f"foreign_reduction_{args.n}_{args.band.replace(':', '-')}.json"
-    path.parent.mkdir(exist_ok=True)
-    atomic_write_text(path, json.dumps({
-        "machine": machine, "dofs": model.n, "band_hz": list(band), "pod": pods, "modal": modals,
+    write_result(path, {
+        "dofs": model.n, "band_hz": list(band), "pod": pods, "modal": modals,
         "solve_at_new_value": {"mu": 0.37, "full_s": t_full, "reduced_s": t_red, "eigenvalue_error": err,
                                "dimension": int(pod.basis.shape[1])},
         "sweep": {"points": args.points, "full_s": t_sweep_full, "reduced_s": t_sweep_red, "same_kinds": same,
                   "largest_difference": diff,
                   "crossings": [{"kind": c.kind, "mu": c.value, "frequency_hz": c.frequency_hz} for c in full.crossings]},
-    }, indent=2) + "\n")
+    })
     print(f"wrote {path}")
 
 

@@ -25,12 +25,12 @@ from pathlib import Path
 
 import numpy as np
 
-from brakefe.atomic import atomic_write_text
 from brakefe.fe.elasticity import isotropic
 from brakefe.fe.hexahedra import ring_mesh, subdivide
 from brakefe.fe.mesh import mesh_component
 from brakefe.fe.modal import component_materials, component_modes
 from brakefe.params import Case, with_overrides
+from result_file import write_result
 
 RESULTS = Path(__file__).parent / "results"
 E, NU, RHO = 2.1e11, 0.3, 7800.0
@@ -63,7 +63,7 @@ def main() -> None:
     args = parser.parse_args()
     machine = f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}"
     print(machine, f"closed form {closed_form(2):.4f} Hz", flush=True)
-    record: dict = {"machine": machine, "closed_form_hz": closed_form(2), "ring": [], "drum": {}}
+    record: dict = {"closed_form_hz": closed_form(2), "ring": [], "drum": {}}
     sequences = {"hexahedron20": [(n, 1, 1) for n in (48, 96, 192)],
                  "hexahedron27": [(n, 1, 1) for n in (48, 96, 192)],
                  "hexahedron": [(96 * 2 ** k, 2 ** k, 2 ** k) for k in range(4 if args.finest else 3)]}
@@ -92,8 +92,7 @@ def main() -> None:
         ratio = np.array(record["drum"][name]["frequencies_hz"]) / fine - 1
         record["drum"][name]["vs_15_mm"] = [float(ratio.min()), float(ratio.max())]
         print(name, "vs tetra10 15 mm:", f"{ratio.min():+.4f} .. {ratio.max():+.4f}")
-    RESULTS.mkdir(exist_ok=True)
-    atomic_write_text(RESULTS / "hexahedra.json", json.dumps(record, indent=2) + "\n")
+    write_result(RESULTS / "hexahedra.json", record)
 
 
 if __name__ == "__main__":

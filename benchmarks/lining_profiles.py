@@ -16,11 +16,10 @@ profile changes the shoe's FE lining and the springs). Prints, and writes
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from brakefe.atomic import atomic_write_text
 from brakefe.params import Case, with_overrides
+from result_file import write_result
 from variants import evaluate_variants, machine
 
 RESULTS = Path(__file__).parent / "results"
@@ -49,9 +48,8 @@ def main() -> None:
     machine_text = machine()
     print(machine_text, "coarse" if args.coarse else "nominal", flush=True)
     rows = evaluate_variants(base, variants)
-    RESULTS.mkdir(exist_ok=True)
     name = "lining_profiles_coarse.json" if args.coarse else "lining_profiles.json"
-    atomic_write_text(RESULTS / name, json.dumps({"machine": machine_text, "rows": rows}, indent=2) + "\n")
+    write_result(RESULTS / name, {"rows": rows})
 
 
 if __name__ == "__main__":

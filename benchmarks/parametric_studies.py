@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import time
 from pathlib import Path
 
@@ -30,6 +28,7 @@ from brakefe.study.evaluation import study_grid
 from brakefe.study.stage import model_stage
 from brakefe.study.trust import study_rule
 from brakefe.study.verified import study_models
+from result_file import provenance, write_result
 
 COARSE = ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=40", "contact.n_z=8",
           "analysis.full_order_modes=120"]
@@ -94,7 +93,6 @@ def main() -> None:
     e_par, e_nom = _rel(parametric, exact), _rel(nominal, exact)
     n = len(points)
     out = {
-        "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
         "case": "coarse" if args.coarse else "nominal", "study": args.study, "points": n,
         "basis": {k: v for k, v in par_study.basis.items() if k not in ("checks", "final_checks")},
         "checks": [{"point": c["point"], "round": c["round"], "difference": c["max_mu_cr_relative_difference"]}
@@ -110,10 +108,7 @@ def main() -> None:
                   "difference": {"parametric": float(dp), "nominal_basis": float(dn)}}
                  for p, x, y, z, dp, dn in zip(points, nominal, parametric, exact, e_par, e_nom)],
     }
-    folder = Path(__file__).parent / "results"
-    folder.mkdir(exist_ok=True)
-    path = folder / f"parametric_{args.study}_{out['case']}.json"
-    path.write_text(json.dumps(out, indent=2) + "\n")
+    path = write_result(Path(__file__).parent / "results" / f"parametric_{args.study}_{out['case']}.json", out)
     for r in out["rows"]:
         m = r["mu_cr_min"]
         print(r["point"], m, f"par {r['difference']['parametric']:.2e} nominal {r['difference']['nominal_basis']:.2e}")
@@ -215,7 +210,8 @@ def _uq_marginal(case: Case, args, n: int = 3) -> None:
                      "study_mu_cr_min": out["parametric"]["mu_cr_min"][s.index]})
         print(rows[-1])
     out["marginal"] = {"samples": rows, "first_s": rows[0]["seconds"],
-                       "next_median_s": float(np.median([r["seconds"] for r in rows[1:]]))}
+                       "next_median_s": float(np.median([r["seconds"] for r in rows[1:]])),
+                       **provenance()}  # added later than the file's figures: its own date, machine, commit
     path.write_text(json.dumps(out, indent=2) + "\n")
     print(json.dumps(out["marginal"], indent=2))
 
@@ -228,8 +224,7 @@ def _uq(case: Case, args) -> None:
     from brakefe.uq.study import Study, run_study
 
     vary = _lining_moduli()
-    out = {"machine": f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}",
-           "case": "coarse" if args.coarse else "nominal", "samples": args.samples, "workers": 2}
+    out = {"case": "coarse" if args.coarse else "nominal", "samples": args.samples, "workers": 2}
     with tempfile.TemporaryDirectory() as tmp:
         for name, exact in (("parametric", False), ("exact", True)):
             t0 = time.perf_counter()
@@ -245,10 +240,7 @@ def _uq(case: Case, args) -> None:
             out[name]["mu_cr_min"] = [None if r.split(",")[3] == "" else float(r.split(",")[3]) for r in rows]
     pairs = [(a, b) for a, b in zip(out["parametric"]["mu_cr_min"], out["exact"]["mu_cr_min"]) if a and b]
     out["max_sample_relative_difference"] = max((abs(a / b - 1) for a, b in pairs), default=None)
-    folder = Path(__file__).parent / "results"
-    folder.mkdir(exist_ok=True)
-    path = folder / f"parametric_uq_{out['case']}.json"
-    path.write_text(json.dumps(out, indent=2) + "\n")
+    path = write_result(Path(__file__).parent / "results" / f"parametric_uq_{out['case']}.json", out)
     print(json.dumps({k: v for k, v in out.items() if k not in ("parametric", "exact")}, indent=2))
     for name in ("parametric", "exact"):
         o = out[name]

@@ -22,12 +22,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from brakefe.atomic import atomic_write_text
 from brakefe.fe.imported import write_component_mesh
 from brakefe.fom.brake import placed_mesh
 from brakefe.params import IN_PLACE_SHOES, Case, with_overrides
 from brakefe.study.evaluation import evaluate
 from brakefe.study.stage import model_stage
+from result_file import write_result
 from lining_profiles import COARSE, _values
 from variants import machine
 
@@ -76,9 +76,8 @@ def main() -> None:
             folder = Path(tmp) / f"worn_{wear * 1e3:g}"
             folder.mkdir()
             rows.append(_row(f"shoe 2 worn {wear * 1e3:g} mm", in_place(base, (base, worn), folder)))
-    RESULTS.mkdir(exist_ok=True)
     name = "shoes_in_place_coarse.json" if args.coarse else "shoes_in_place.json"
-    atomic_write_text(RESULTS / name, json.dumps({"machine": machine_text, "rows": rows}, indent=2) + "\n")
+    write_result(RESULTS / name, {"rows": rows})
 
 
 if __name__ == "__main__":

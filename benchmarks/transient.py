@@ -15,16 +15,15 @@ writes ``benchmarks/results/transient[_coarse].json``.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import platform
 import time
 from pathlib import Path
 
 from brakefe.analysis.transient import METHODS, transient_study
-from brakefe.atomic import atomic_write_text
 from brakefe.params import Case, with_overrides
 from brakefe.study.stage import model_stage
+from result_file import write_result
 
 DAMPING = ["damping.drum_modal_ratio=0.002", "damping.shoe_modal_ratio=0.002", "damping.friction_slope_per_mu=-0.005",
            "damping.lining_pressure=5e5", "damping.sliding_speed=8"]
@@ -88,12 +87,10 @@ def main() -> None:
             checks.append({**half.record(), "integrator": run.stats})
     name = ("transient_coarse" if args.coarse else f"transient_{st.basis}") + args.tag + ".json"
     path = Path(__file__).resolve().parent / "results" / name
-    path.parent.mkdir(exist_ok=True)
-    atomic_write_text(path, json.dumps({"machine": machine, "basis": st.basis, "n": st.model.n,
-                                        "elements": int(st.reduction.contact.grid.area.size),
-                                        "duration_s": args.duration, "sample_rate_hz": rate, "method": args.method,
-                                        "seconds_model": t_model, "seconds_transients": t_runs,
-                                        "results": out, "half_step": checks}, indent=2) + "\n")
+    write_result(path, {"basis": st.basis, "n": st.model.n, "elements": int(st.reduction.contact.grid.area.size),
+                        "duration_s": args.duration, "sample_rate_hz": rate, "method": args.method,
+                        "seconds_model": t_model, "seconds_transients": t_runs,
+                        "results": out, "half_step": checks})
     print(f"wrote {path}")
 
 
