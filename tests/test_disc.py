@@ -403,7 +403,7 @@ def test_brakefe_run_on_the_disc_brake_gives_the_trusted_report_and_the_direct_s
     squeal = [s for s in summary["squeal_modes"] if s["modes"] == top["modes"]]
     assert squeal and squeal[0]["png"] and set(squeal[0]["nodal_diameters"]) == {"disc"}
     assert (out / squeal[0]["png"]).stat().st_size > 0
-    # the mirror image: the same instabilities (its own coupled modes and onsets: measured 7e-7 in
+    # the mirror image: the same instabilities (its own coupled modes and onsets: measured 1.1e-6 in
     # mu, 1e-8 in frequency)
     assert runs["cw"]["case"]["placement"]["rotation"] == "cw"
     assert [x["modes"] for x in runs["cw"]["instabilities"]] == [x["modes"] for x in summary["instabilities"]]
