@@ -40,7 +40,7 @@ import scipy.sparse as sp
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.reductors.parametric import ClassSpace
 
-__all__ = ["OFFSET", "RitzPoint", "onset_errors", "ritz_corrections", "relative_residual"]
+__all__ = ["OFFSET", "RitzPoint", "onset_errors", "ritz_corrections", "relative_residual", "squeal_mode_residual"]
 
 #: The onset is analysed at mu_cr (1 - OFFSET), where the merging pair is still real and distinct
 #: (as :func:`brakefe.analysis.sensitivity.onset_derivative`).
@@ -99,18 +99,30 @@ def _solve_complex(space: ClassSpace, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def _residual_corrections(point: RitzPoint, c: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For reduced vectors ``z`` (N, m) of class ``c``: the lifted vectors W z, the residuals
-    R z = K(p) W z - M W Theta z and the first-order corrections Delta z = -P (K0 - sigma M)^-1
-    R z, each (n_c, m) in class coordinates (one block solve)."""
+def _residuals(point: RitzPoint, c: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For reduced vectors ``z`` (N, m) of class ``c``: the lifted vectors W z and the residuals
+    R z = K(p) W z - M W Theta z, each (n_c, m) in class coordinates."""
     space, rows = point.spaces[c], point.rows()[c]
     v, q = space.basis, point.q[rows]
     w = v @ (q @ z)
-    r = point.apply(c, w) - space.mass @ (v @ (q @ (point.omega2[:, None] * z)))
-    d = -_solve_complex(space, r)
-    for _ in range(2):  # M-orthogonal to the point's Ritz vectors W = V Q (not to the whole basis)
-        d -= v @ (q @ (q.T @ (v.T @ (space.mass @ d))))
-    return w, r, d
+    return w, point.apply(c, w) - space.mass @ (v @ (q @ (point.omega2[:, None] * z)))
+
+
+def _off_ritz(point: RitzPoint, c: int, d: np.ndarray) -> np.ndarray:
+    """``d`` made M-orthogonal to the point's Ritz vectors W = V Q of class ``c`` (not to the
+    whole basis)."""
+    space, rows = point.spaces[c], point.rows()[c]
+    v, q = space.basis, point.q[rows]
+    for _ in range(2):
+        d = d - v @ (q @ (q.T @ (v.T @ (space.mass @ d))))
+    return d
+
+
+def _residual_corrections(point: RitzPoint, c: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """W z, R z and the first-order corrections Delta z = -P (K0 - sigma M)^-1 R z of reduced
+    vectors ``z`` of class ``c`` (one block solve)."""
+    w, r = _residuals(point, c, z)
+    return w, r, _off_ritz(point, c, -_solve_complex(point.spaces[c], r))
 
 
 def _real(z: np.ndarray) -> np.ndarray:
@@ -121,55 +133,68 @@ def _real(z: np.ndarray) -> np.ndarray:
     return np.where(np.abs(out.imag).max(axis=0) <= 1e-12 * np.abs(out).max(axis=0), out.real, out)
 
 
-def onset_errors(model: ReducedModel, point: RitzPoint, onsets: list[tuple[float, float]]) -> list[float]:
-    """The estimated change of each onset's mu_cr from the point's Ritz model (``model``, on the
-    Ritz vectors of ``point``) to the model on the point's own coupled modes (see the module
-    notes): d mu_cr [-] per ``(mu_cr, frequency_hz)`` of ``onsets``, signed (exact minus Ritz);
-    0 for an onset at mu = 0 (merged without friction: nothing to move). One block solve per
-    class for all onsets."""
-    pairs = []  # per onset: mu, class, (s_i, s_j), right (N, 2), left (N, 2), ds/dmu (2,)
-    for mu_cr, frequency_hz in onsets:
-        if mu_cr <= 0:
-            pairs.append(None)
-            continue
-        mu = mu_cr * (1.0 - OFFSET)
-        target = (2 * np.pi * frequency_hz) ** 2
-        k, b = model.stiffness(mu), model.derivative("mu", mu)
-        # the pair is in one class: the model's block of it (the model is block-diagonal by class)
-        found = []
-        for c, cols in enumerate(point.columns()):
-            s, left, right = sla.eig(k[np.ix_(cols, cols)], left=True, right=True)
-            pick = np.argsort(np.abs(s - target))[:2]
-            found.append((float(np.sum(np.abs(s[pick] - target))), c, cols, s[pick], left[:, pick], right[:, pick]))
-        _, c, cols, s, left, right = min(found, key=lambda f: f[0])
-        r, l = (np.zeros((k.shape[0], 2), dtype=complex) for _ in range(2))
-        r[cols], l[cols] = _real(right), _real(left.conj())  # l^T K = s l^T; a real pair below the onset
-        ds_mu = np.array([l[:, a] @ b @ r[:, a] / (l[:, a] @ r[:, a]) for a in (0, 1)])
-        pairs.append((mu, c, s, r, l, ds_mu))
-    done = {}
-    for c in {p[1] for p in pairs if p is not None}:
-        mine = [i for i, p in enumerate(pairs) if p is not None and p[1] == c]
-        z = np.column_stack([np.column_stack([pairs[i][3], pairs[i][4]]) for i in mine])
-        w, res, d = _residual_corrections(point, c, z)
-        for k, i in enumerate(mine):
-            done[i] = tuple(a[:, 4 * k:4 * k + 4] for a in (w, res, d))
+def _onset_pair(model: ReducedModel, point: RitzPoint, mu_cr: float, frequency_hz: float):
+    """The merging pair just below the onset: mu, its class, (s_i, s_j), right and left vectors
+    (N, 2) (l^T K = s l^T, real where the pair is) and ds/dmu of each."""
+    mu = mu_cr * (1.0 - OFFSET)
+    target = (2 * np.pi * frequency_hz) ** 2
+    k, b = model.stiffness(mu), model.derivative("mu", mu)
+    # the pair is in one class: the model's block of it (the model is block-diagonal by class)
+    found = []
+    for c, cols in enumerate(point.columns()):
+        s, left, right = sla.eig(k[np.ix_(cols, cols)], left=True, right=True)
+        pick = np.argsort(np.abs(s - target))[:2]
+        found.append((float(np.sum(np.abs(s[pick] - target))), c, cols, s[pick], left[:, pick], right[:, pick]))
+    _, c, cols, s, left, right = min(found, key=lambda f: f[0])
+    r, l = (np.zeros((k.shape[0], 2), dtype=complex) for _ in range(2))
+    r[cols], l[cols] = _real(right), _real(left.conj())
+    ds_mu = np.array([l[:, a] @ b @ r[:, a] / (l[:, a] @ r[:, a]) for a in (0, 1)])
+    return mu, c, s, r, l, ds_mu
+
+
+def onset_errors(jobs: list[tuple[ReducedModel, RitzPoint, list[tuple[float, float]]]]) -> list[list[float]]:
+    """The estimated change of each onset's mu_cr from a point's Ritz model to the model on the
+    point's own coupled modes (see the module notes), for every ``(model, point, onsets)`` of
+    ``jobs`` (``model`` on the Ritz vectors of ``point``; ``onsets``: ``(mu_cr, frequency_hz)``
+    each): d mu_cr [-] per onset, signed (exact minus Ritz); 0 for an onset at mu = 0 (merged
+    without friction: nothing to move). The points share the nominal factorisation: one block
+    solve per class for every onset of every point."""
+    pairs = [[None if m <= 0 else _onset_pair(model, point, m, f) for m, f in onsets]
+             for model, point, onsets in jobs]
+    # the lifted vectors and residuals of every onset, then one solve per class for all of them
+    found, blocks = {}, {}
+    for j, (_, point, _) in enumerate(jobs):
+        for i, p in enumerate(pairs[j]):
+            if p is not None:
+                w, r = _residuals(point, p[1], np.column_stack([p[3], p[4]]))
+                found[j, i] = (w, r)
+                blocks.setdefault(p[1], []).append((j, i))
+    for c, where in blocks.items():
+        space = jobs[where[0][0]][1].spaces[c]
+        d = -_solve_complex(space, np.column_stack([found[key][1] for key in where]))
+        for n, (j, i) in enumerate(where):
+            found[j, i] += (_off_ritz(jobs[j][1], c, d[:, 4 * n:4 * n + 4]),)
     out = []
-    for i, p in enumerate(pairs):
-        if p is None:
-            out.append(0.0)
-            continue
-        mu, c, s, r, l, ds_mu = p
-        w, res, d = done[i]
-        space = point.spaces[c]
-        friction = (mu * point.ratio * point.values["k"]) * space.b1
-        k_d = point.apply(c, d[:, :2], mu)
-        ds = []
-        for a in (0, 1):  # columns: right i, right j, left i, left j
-            wr, wl, rr, rl, dr, dl = w[:, a], w[:, 2 + a], res[:, a], res[:, 2 + a], d[:, a], d[:, 2 + a]
-            num = (rl + friction.T @ wl) @ dr + dl @ (rr + friction @ wr) + dl @ (k_d[:, a] - s[a] * (space.mass @ dr))
-            ds.append(num / (l[:, a] @ r[:, a]))
-        den = ds_mu[0] - ds_mu[1]
-        out.append(float(np.real(-(ds[0] - ds[1]) / den)) if den != 0 else float("inf"))
+    for j, (_, point, _) in enumerate(jobs):
+        changes = []
+        for i, p in enumerate(pairs[j]):
+            if p is None:
+                changes.append(0.0)
+                continue
+            mu, c, s, r, l, ds_mu = p
+            w, res, d = found[j, i]
+            space = point.spaces[c]
+            friction = (mu * point.ratio * point.values["k"]) * space.b1
+            k_d = point.apply(c, d[:, :2], mu)
+            ds = []
+            for a in (0, 1):  # columns: right i, right j, left i, left j
+                wr, wl, rr, rl, dr, dl = w[:, a], w[:, 2 + a], res[:, a], res[:, 2 + a], d[:, a], d[:, 2 + a]
+                num = ((rl + friction.T @ wl) @ dr + dl @ (rr + friction @ wr)
+                       + dl @ (k_d[:, a] - s[a] * (space.mass @ dr)))
+                ds.append(num / (l[:, a] @ r[:, a]))
+            den = ds_mu[0] - ds_mu[1]
+            changes.append(float(np.real(-(ds[0] - ds[1]) / den)) if den != 0 else float("inf"))
+        out.append(changes)
     return out
 
 
@@ -181,9 +206,33 @@ def ritz_corrections(point: RitzPoint) -> list[np.ndarray]:
     return [np.real(_residual_corrections(point, c, eye[:, cols])[2]) for c, cols in enumerate(point.columns())]
 
 
-def relative_residual(stiffness: sp.spmatrix, mass: sp.spmatrix, u: np.ndarray, s: complex) -> float:
-    """||(K - s M) u||_{D^-1} / (|s| ||u||_D) of an approximate eigenpair (u, s) of the full
-    system, D = diag(M) [-] (see the module notes; ``stiffness`` K at the pair's mu)."""
-    d = np.asarray(mass.diagonal(), dtype=float)
+def relative_residual(stiffness: sp.spmatrix, mass: sp.spmatrix, u: np.ndarray, s: complex, solve) -> float:
+    """sqrt(r^H (K0 - sigma M)^-1 r / (|s| u^H M u)), r = (K - s M) u, of an approximate eigenpair
+    (u, s) of the full system [-] (see the module notes; ``stiffness`` K at the pair's mu,
+    ``solve`` (K0 - sigma M)^-1 of the brake at mu = 0). The residual in the energy's dual norm:
+    its square is the relative change of s that the residual's modal components make at second
+    order, so the part of r in the FE modes far above the pair (the point loads of the contact
+    springs) weighs as little as it moves s."""
     r = stiffness @ u - s * (mass @ u)
-    return float(np.sqrt(np.sum(np.abs(r) ** 2 / d)) / (abs(s) * np.sqrt(np.sum(d * np.abs(u) ** 2))))
+    x = solve.matmat(np.column_stack([r.real, r.imag]))
+    energy = float(r.real @ x[:, 0] + r.imag @ x[:, 1])
+    norm = float(np.real(np.vdot(u, mass @ u)))
+    return float(np.sqrt(max(energy, 0.0) / (abs(s) * norm)))
+
+
+def squeal_mode_residual(model: ReducedModel, modes: np.ndarray, stiffness, mass: sp.spmatrix, solve, mu_cr: float,
+                         frequency_hz: float, offset: float = 1e-3) -> float:
+    """The relative residual (:func:`relative_residual`) in the whole FE brake of the squeal mode of
+    the onset at ``mu_cr`` with ``frequency_hz`` [Hz] of ``model`` (the undamped model, on the
+    coupled modes ``modes`` (n_dofs, N), float32 as cached): the growing root just above the
+    onset, at mu = mu_cr (1 + ``offset``) + 1e-6, its eigenvector expanded on the FE DOFs.
+    ``stiffness(mu)``: the whole brake's K(mu) on the same DOFs [N/m]; ``solve``: (K0 - sigma
+    M)^-1 there."""
+    mu = mu_cr * (1 + offset) + 1e-6
+    s, v = sla.eig(model.stiffness(mu))
+    target = (2 * np.pi * frequency_hz) ** 2
+    growing = np.flatnonzero(s.imag < 0)  # sigma = -Im sqrt(s) > 0
+    pool = growing if growing.size else np.arange(s.size)
+    pick = pool[np.argmin(np.abs(s[pool] - target))]
+    u = modes @ v[:, pick].real.astype(modes.dtype) + 1j * (modes @ v[:, pick].imag.astype(modes.dtype))
+    return relative_residual(stiffness(mu), mass, u.astype(complex), complex(s[pick]), solve)

@@ -454,17 +454,22 @@ def write_report(summary: dict, out: Path) -> Path:
         + "Each row is one interval of flutter, from its "
         "onset mu_cr to mu_end, where the pair splits again ('-': still merged at the end of the "
         "range); a pair may merge more than once. '&lt;=x': a boundary root finding could not "
-        "refine, within one friction step below the grid value x.</p>",
+        "refine, within one friction step below the grid value x. Full-order residual: the squeal mode "
+        "at its onset expanded on the whole FE brake, its relative residual in the full non-symmetric "
+        "problem (energy dual norm; its square is the relative change of the root it implies): small where "
+        "the whole brake has the root.</p>",
         _table(
             ["modes", "mu_cr", "mu_end", "squeal frequency [Hz]", "phases", "compatible", "in trust band", "converged",
-             "mu_cr, contact grid doubled", *[f"{label}: modes, mu_cr, Hz" for _, label, _ in basis_cols]],
+             "mu_cr, contact grid doubled", *[f"{label}: modes, mu_cr, Hz" for _, label, _ in basis_cols],
+             "full-order residual"],
             [[pair_text(r["modes"]), onset_text(r, 4), end_text(r, 4), f"{r['frequency_hz']:.1f}",
               " / ".join(r["phases"]), "yes" if r["compatible"] else "no",
               "yes" if r["checks"]["in_trust_band"] else "no",
               "yes" if r["converged"] else "NOT CONVERGED",
               "-" if r["checks"]["contact_mesh_doubled_mu_cr"] is None
               else f"{r['checks']['contact_mesh_doubled_mu_cr']:.4f}",
-              *[_check_cell(r, name, modes) for name, _, modes in basis_cols]]
+              *[_check_cell(r, name, modes) for name, _, modes in basis_cols],
+              "-" if r["checks"].get("full_order_residual") is None else f"{r['checks']['full_order_residual']:.1e}"]
              for r in summary["instabilities"]],
         ),
     ]

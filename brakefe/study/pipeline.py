@@ -34,6 +34,7 @@ from brakefe.params import Case, as_dict
 from brakefe.wording import stators
 from brakefe.rom.model import ReducedModel
 from brakefe.study.evaluation import evaluate, study_grid
+from brakefe.study.full_order import full_order_residuals
 from brakefe.study.stage import ModelStage, model_stage
 from brakefe.study.trust import CUTOFF_RULE, Checks, headline, study_rule, trust_summary
 from brakefe.study.verified import StudyModels, study_models
@@ -121,6 +122,10 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         checks = ev.checks
         plain = timed("without_damping", lambda: without_damping(case, st, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
+        residuals = timed("full_order_residuals", lambda: full_order_residuals(
+            case, st, [(r["mu_cr"], r["frequency_hz"]) for r in checks.rows], cache)[0])
+        checks = dataclasses.replace(checks, rows=[{**row, "checks": {**row["checks"], "full_order_residual": value}}
+                                                   for row, value in zip(checks.rows, residuals)])
         lining = timed("lining_stiffness_map", lambda: lining_map_stage(case, st, cache, verify_map))
         files = timed("outputs", lambda: _outputs(case, st, ev.result, checks, lining.sweep, tmp, full_output))
         summary = _summary(case, st, ev.result, checks, lining, files, timings, plain)

@@ -74,6 +74,16 @@ class ModelStage:
         """The trust band [Hz]."""
         return 0.0, CUTOFF_RULE * self.top_hz
 
+    def whole_system(self, case: Case):
+        """The whole FE brake of ``case`` (the stage's own) on the stage's meshes
+        (:func:`brakefe.fom.system.full_order_system`), assembled once per stage: the run's
+        full-order residuals and its lining map's basis share it."""
+        from brakefe.fom.system import full_order_system
+
+        if "_whole_system" not in self.__dict__:
+            self.__dict__["_whole_system"] = full_order_system(case, self.meshes)
+        return self.__dict__["_whole_system"]
+
     def with_parameters(self, **values: float) -> "ModelStage":
         """The stage with other nominal values of model parameters (:data:`brakefe.affine.
         PARAMETERS`, short names or case fields) in every model it holds: the same bases, so

@@ -40,7 +40,6 @@ from brakefe.analysis.stability import StabilityResult, stability_analysis
 from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, software, write_entry
 from brakefe.fom.contact import contact_grid
 from brakefe.fom.brake import brake_assembly
-from brakefe.fom.system import full_order_system
 from brakefe.params import Case, CaseError, check_read, field_value, with_overrides
 from brakefe.rom.model import ReducedModel
 from brakefe.rom.reductors.parametric import (
@@ -226,10 +225,8 @@ class _Brake:
 
     def get(self) -> AffineBrake:
         if self._brake is None:
-            rec = self.st.reference.reduction.reconstruction
             t0 = time.perf_counter()
-            system = full_order_system(self.case, rec.meshes)
-            self._brake = affine_brake(self.case, system, self.fields)
+            self._brake = affine_brake(self.case, self.st.whole_system(self.case), self.fields)
             _log.info(f"study: whole brake assembled for its parametric basis in {time.perf_counter() - t0:.0f} s")
         return self._brake
 
@@ -321,27 +318,29 @@ def _study_inputs(case: Case, points, basis_fields, halves, f_max, min_gap, mu, 
             "pod_tol": POD_TOL, "verify": verify}
 
 
-def _estimate(case: Case, cases, projected: ProjectedBrake, spaces, i: int, mu, f_max, min_gap) -> dict:
-    """The analysis of point ``i`` on ``projected`` and the estimated error of its mu_cr,min: of
+def _estimates(case: Case, cases, projected: ProjectedBrake, spaces, mu, f_max, min_gap) -> list[dict]:
+    """The analysis of every point on ``projected`` and the estimated error of its mu_cr,min: of
     every counted onset within ONSET_MARGIN of it (:func:`brakefe.analysis.onset_error.
     onset_errors`; any of them may be the exact model's first)."""
     from brakefe.analysis.onset_error import RitzPoint, onset_errors
 
-    ritz = projected.ritz_at(case, cases[i])
-    red, freqs, _ = projected.reduction(case, cases[i], ritz)
-    result = _counted(red.model, mu, f_max, min_gap)
-    omega2, q, _ = ritz
-    point = RitzPoint(tuple(spaces), omega2, q, piece_coefficients(tuple(projected.pieces), case, cases[i]),
-                      spring_ratio(case, cases[i]), case_values(cases[i]))
-    first = result.instabilities[0].mu_cr if result.instabilities else None
-    near = [x for x in result.instabilities if x.mu_cr <= first * (1 + ONSET_MARGIN)]
-    changes = onset_errors(red.model, point, [(x.mu_cr, x.frequency_hz) for x in near])
-    rows = [{"modes": list(x.modes), "mu_cr": x.mu_cr, "frequency_hz": x.frequency_hz,
-             "estimated_change": d, "estimated_relative_error": relative_difference(x.mu_cr + d, x.mu_cr)}
-            for x, d in zip(near, changes)]
-    return {"index": i, "mu_cr_min": first, "onsets": rows,
-            "estimated_relative_error": max((r["estimated_relative_error"] for r in rows), default=0.0),
-            "point_model": point, "reduced": (red, freqs)}
+    jobs, out = [], []
+    for i, point_case_ in enumerate(cases):
+        ritz = projected.ritz_at(case, point_case_)
+        red, freqs, _ = projected.reduction(case, point_case_, ritz)
+        result = _counted(red.model, mu, f_max, min_gap)
+        point = RitzPoint(tuple(spaces), ritz[0], ritz[1], piece_coefficients(tuple(projected.pieces), case, point_case_),
+                          spring_ratio(case, point_case_), case_values(point_case_))
+        first = result.instabilities[0].mu_cr if result.instabilities else None
+        near = [x for x in result.instabilities if x.mu_cr <= first * (1 + ONSET_MARGIN)]
+        jobs.append((red.model, point, [(x.mu_cr, x.frequency_hz) for x in near]))
+        out.append({"index": i, "mu_cr_min": first, "near": near, "point_model": point, "reduced": (red, freqs)})
+    for e, changes in zip(out, onset_errors(jobs)):
+        e["onsets"] = [{"modes": list(x.modes), "mu_cr": x.mu_cr, "frequency_hz": x.frequency_hz,
+                        "estimated_change": d, "estimated_relative_error": relative_difference(x.mu_cr + d, x.mu_cr)}
+                       for x, d in zip(e.pop("near"), changes)]
+        e["estimated_relative_error"] = max((r["estimated_relative_error"] for r in e["onsets"]), default=0.0)
+    return out
 
 
 def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max, min_gap, tol,
@@ -372,7 +371,7 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
         projected, facts, spaces = basis(snapshots)
         for round_ in range(1, MAX_ROUNDS + 1):
             t1 = time.perf_counter()
-            estimates = [_estimate(case, cases, projected, spaces, i, mu, f_max, min_gap) for i in range(len(points))]
+            estimates = _estimates(case, cases, projected, spaces, mu, f_max, min_gap)
             worst = max(range(len(points)), key=lambda i: estimates[i]["estimated_relative_error"])
             largest = estimates[worst]["estimated_relative_error"]
             say(f"study: round {round_}, {projected.size} vectors: estimated mu_cr error at most {largest:.1e} "
