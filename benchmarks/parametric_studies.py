@@ -27,7 +27,7 @@ from brakefe.params import Case, with_overrides
 from brakefe.study.evaluation import study_grid
 from brakefe.study.stage import model_stage
 from brakefe.study.trust import study_rule
-from brakefe.study.verified import study_models
+from brakefe.study.verified import ESTIMATE_FACTOR, study_models
 from result_file import provenance, write_result
 
 COARSE = ["mesh.drum_size=0.03", "mesh.shoe_size=0.02", "contact.n_theta=40", "contact.n_z=8",
@@ -94,26 +94,33 @@ def main() -> None:
     n = len(points)
     out = {
         "case": "coarse" if args.coarse else "nominal", "study": args.study, "points": n,
-        "basis": {k: v for k, v in par_study.basis.items() if k not in ("checks", "final_checks")},
-        "checks": [{"point": c["point"], "round": c["round"], "difference": c["max_mu_cr_relative_difference"]}
-                   for c in par_study.basis["checks"]],
+        "basis": {k: v for k, v in par_study.basis.items() if k != "estimates"},
         "max_relative_difference": {"parametric": float(e_par.max()), "nominal_basis": float(e_nom.max())},
         "points_within_1e-3": int((e_par <= 1e-3).sum()),
-        "seconds": {"nominal_basis": t_nominal, "parametric_basis_and_checks": t_basis,
+        "seconds": {"nominal_basis": t_nominal, "parametric_basis_and_estimates": t_basis,
                     "parametric_points": t_par, "exact_all_summed_over_workers": t_exact},
         "seconds_per_point": {"parametric": (t_basis + t_par) / n, "exact_per_worker": t_exact / n},
         "rows": [{"point": p, "mu_cr_min": {"nominal_basis": None if np.isnan(x) else float(x),
                                              "parametric": None if np.isnan(y) else float(y),
                                              "exact": None if np.isnan(z) else float(z)},
-                  "difference": {"parametric": float(dp), "nominal_basis": float(dn)}}
-                 for p, x, y, z, dp, dn in zip(points, nominal, parametric, exact, e_par, e_nom)],
+                  "difference": {"parametric": float(dp), "nominal_basis": float(dn)},
+                  "estimated_relative_error": e["estimated_relative_error"]}
+                 for p, x, y, z, dp, dn, e in zip(points, nominal, parametric, exact, e_par, e_nom,
+                                                  par_study.basis["estimates"])],
     }
+    # the residual estimate against the truth at every point: the factor by which it is below
+    out["estimate_vs_exact"] = {
+        "largest_true_over_estimate": float(max((r["difference"]["parametric"] / max(r["estimated_relative_error"], 1e-12)
+                                                 for r in out["rows"] if r["difference"]["parametric"] > 1e-7),
+                                                default=0.0)),
+        "stated_factor": ESTIMATE_FACTOR}
     path = write_result(Path(__file__).parent / "results" / f"parametric_{args.study}_{out['case']}.json", out)
     for r in out["rows"]:
         m = r["mu_cr_min"]
-        print(r["point"], m, f"par {r['difference']['parametric']:.2e} nominal {r['difference']['nominal_basis']:.2e}")
+        print(r["point"], m, f"par {r['difference']['parametric']:.2e} (estimated {r['estimated_relative_error']:.2e}) "
+                             f"nominal {r['difference']['nominal_basis']:.2e}")
     print(json.dumps({k: out[k] for k in ("max_relative_difference", "points_within_1e-3", "seconds",
-                                          "seconds_per_point")}, indent=2))
+                                          "seconds_per_point", "estimate_vs_exact")}, indent=2))
     print(f"basis: {par_study.basis['statement']}")
     print(f"wrote {path}")
 

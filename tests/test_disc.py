@@ -469,19 +469,25 @@ def test_brakefe_mesh_writes_the_disc_and_the_pad_as_step(tmp_path, component, v
 @pytest.mark.slow
 def test_a_sweep_of_the_caliper_runs_on_the_parametric_basis_within_its_stated_error(tmp_path, cache):
     """``brakefe sweep --param caliper.abutment_stiffness`` on the end-to-end test's disc brake:
-    on the parametric basis (the caliper's stiffnesses are spring fields), checked against exact
-    re-solves within its tolerance (measured 3.1e-4 in mu_cr; 53 s)."""
+    on the parametric basis (the caliper's stiffnesses are spring fields), its residual estimate
+    of the error of mu_cr,min at every point confirmed by exact re-solves (``--verify``: the ends
+    and the middle): the true error within ESTIMATE_FACTOR x the estimate and within the
+    tolerance (measured before the estimate: 3.1e-4 in mu_cr; 53 s)."""
     import json
 
     from brakefe.cli import main
+    from brakefe.study.verified import ESTIMATE_FACTOR
 
     out = tmp_path / "sweep"
     assert main(["sweep", str(GEOMETRY / "disc_brake.toml"), *RUN, "--param", "caliper.abutment_stiffness",
-                 "--values", "1e7:4e7:3", "--out", str(out)]) == 0
+                 "--values", "1e7:4e7:3", "--verify", "--out", str(out)]) == 0
     data = json.loads((out / "sweep_caliper.abutment_stiffness.json").read_text())
     basis = data["basis"]
-    assert basis["kind"] == "parametric" and basis["within_tolerance"]
-    assert basis["max_mu_cr_relative_difference"] <= basis["tolerance"]
+    assert basis["kind"] == "parametric" and basis["within_tolerance"] and len(basis["estimates"]) == 3
+    assert len(basis["checks"]) == 3
+    for c in basis["checks"]:
+        assert c["mu_cr_min_relative_difference"] <= ESTIMATE_FACTOR * c["estimated_relative_error"] + 1e-7, c
+        assert c["mu_cr_min_relative_difference"] <= basis["tolerance"]
     assert all(m is not None for m in data["mu_cr_min"])
 
 

@@ -18,9 +18,7 @@ import numpy as np
 from brakefe.analysis.onset_error import squeal_mode_residual
 from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, software, write_entry
 from brakefe.params import Case
-from brakefe.rom.reductors.parametric import class_solvers
 from brakefe.rom.reductors.whole_brake import reference_inputs
-from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 from brakefe.study.stage import ModelStage
 
 __all__ = ["full_order_residuals"]
@@ -41,9 +39,7 @@ def full_order_residuals(case: Case, st: ModelStage, instabilities: list[tuple[f
     def build() -> np.ndarray:
         system = st.whole_system(case)
         modes = st.reference.reduction.reconstruction.modes
-        sign = {label: c for c, label in COUPLED_CLASS_LABELS.items()}
-        classes = np.array([sign[c] for c, _ in st.model.labels])
-        solve = _ClassSolve(class_solvers(system, classes))
+        solve = _ClassSolve(st.whole_solvers(case))
         model = st.undamped().model
         return np.array([squeal_mode_residual(model, modes, system.stiffness, system.mass, solve, m, f)
                          for m, f in instabilities])
@@ -61,7 +57,7 @@ def full_order_residuals(case: Case, st: ModelStage, instabilities: list[tuple[f
 
 class _ClassSolve:
     """(K0 - sigma M)^-1 on the free DOFs from the factorisation of each half-turn class
-    (:func:`brakefe.rom.reductors.parametric.class_solvers`)."""
+    (:meth:`brakefe.study.stage.ModelStage.whole_solvers`)."""
 
     def __init__(self, solvers: list):
         self.solvers = solvers

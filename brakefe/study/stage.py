@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import dataclasses
 import os
+
+import numpy as np
 from dataclasses import dataclass
 
 from brakefe.fe.components import COMPONENTS, case_components
@@ -81,8 +83,22 @@ class ModelStage:
         from brakefe.fom.system import full_order_system
 
         if "_whole_system" not in self.__dict__:
-            self.__dict__["_whole_system"] = full_order_system(case, self.meshes)
+            built = None if self.reference is None else self.reference.system
+            self.__dict__["_whole_system"] = full_order_system(case, self.meshes) if built is None else built
         return self.__dict__["_whole_system"]
+
+    def whole_solvers(self, case: Case) -> list:
+        """(K0 - sigma M)^-1 per half-turn class of :meth:`whole_system` at mu = 0
+        (:func:`brakefe.rom.reductors.parametric.class_solvers`, the classes of the whole
+        brake's coupled modes), factorised once per stage."""
+        from brakefe.rom.reductors.parametric import class_solvers
+        from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
+
+        if "_whole_solvers" not in self.__dict__:
+            sign = {label: c for c, label in COUPLED_CLASS_LABELS.items()}
+            classes = np.array([sign[c] for c, _ in self.reference.model.labels])
+            self.__dict__["_whole_solvers"] = class_solvers(self.whole_system(case), classes)
+        return self.__dict__["_whole_solvers"]
 
     def with_parameters(self, **values: float) -> "ModelStage":
         """The stage with other nominal values of model parameters (:data:`brakefe.affine.

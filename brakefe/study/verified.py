@@ -50,7 +50,6 @@ from brakefe.rom.reductors.parametric import (
     AffineBrake,
     ProjectedBrake,
     affine_brake,
-    class_solvers,
     exact_reduction,
     parametric_basis,
     piece_coefficients,
@@ -360,7 +359,7 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
         t0 = time.perf_counter()
         modes, classes = _nominal_modes(st)
         b = brake.get()
-        solvers = class_solvers(b.system, classes)
+        solvers = st.whole_solvers(case)  # the run's full-order residuals may have made them
 
         def basis(snaps):
             (projected,), facts, spaces = parametric_basis(b, modes, classes, halves, snaps, [(b.system, n, None)],

@@ -136,6 +136,9 @@ class Reference:
         Component masses [kg].
     timings
         Wall time [s] of the stages that built it (from the cache: those of the build).
+    system
+        The assembled whole brake it was built from, where it was built in this process (None
+        from the cache): what needs the whole brake next need not assemble it again.
     """
 
     reduction: Reduction
@@ -144,6 +147,7 @@ class Reference:
     doubled: Reduction
     masses: dict
     timings: dict
+    system: object = dataclasses.field(default=None, compare=False, repr=False)
 
     @property
     def model(self) -> ReducedModel:
@@ -303,7 +307,7 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         arrays["timings"] = np.array(json.dumps(timings))
         stored.update(arrays, modes=psi.astype(np.float32),
                       **{k: v for c, m in meshes.items() for k, v in mesh_arrays(m, f"{c}_").items()})
-        return _assemble(case, arrays, stored["modes"], meshes, system.part_free)
+        return dataclasses.replace(_assemble(case, arrays, stored["modes"], meshes, system.part_free), system=system)
 
     def save(ref: Reference, path: Path) -> None:
         write_entry(path, stored, inputs)
