@@ -29,8 +29,8 @@ def test_a_root_of_the_whole_brake_has_a_small_residual_an_invented_one_a_large_
     st = model_stage(WHOLE_BRAKE, whole_brake_cache)
     true = stability_analysis(st.model, MU).instabilities
     assert len(true) >= 5
-    residuals, seconds = full_order_residuals(WHOLE_BRAKE, st, [(x.mu_cr, x.frequency_hz) for x in true],
-                                              whole_brake_cache)
+    residuals, _ = full_order_residuals(WHOLE_BRAKE, st, [(x.mu_cr, x.frequency_hz) for x in true],
+                                        whole_brake_cache)
     system = st.whole_system(WHOLE_BRAKE)
     for x, r in zip(true, residuals):
         # the whole brake has a growing root at the model's frequency just above the onset
@@ -40,7 +40,7 @@ def test_a_root_of_the_whole_brake_has_a_small_residual_an_invented_one_a_large_
         assert r < 0.1, (x.modes, r)  # measured 7.8e-3 - 6.6e-2
     # cached: the same numbers without assembling anything
     again, took = full_order_residuals(WHOLE_BRAKE, st, [(x.mu_cr, x.frequency_hz) for x in true], whole_brake_cache)
-    assert again == residuals and took == 0.0 and seconds > 0
+    assert again == residuals and took == 0.0
     # a model with twice the friction: the pairs it merges that the whole brake does not have at
     # all (no instability of the true model at their frequency) are made up; their residual in
     # the whole brake is more than twice the largest of the real ones (measured 2.4x)

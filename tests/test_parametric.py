@@ -144,7 +144,7 @@ def _true_errors(study, points, stage) -> list[dict]:
 def test_sweeps_of_each_kind_state_an_error_the_exact_re_solves_confirm(stage, whole_brake_cache, field, values):
     """At every point the residual estimate of the error of mu_cr,min (no eigen-solve of the
     whole brake) is confirmed by the point re-solved exactly (which equals a separate run, above):
-    the true error within ESTIMATE_FACTOR x the estimate (measured on k: 0.71-1.08 x), and within
+    the true error within ESTIMATE_FACTOR x the estimate (measured: 0.72-1.13 x), and within
     TOL as the study states; the nominal coupled modes are several per cent off (the lining
     stiffness)."""
     points = [{field: float(v)} for v in values]

@@ -291,26 +291,35 @@ def test_ctrl_c_cancels_the_study_and_keeps_the_finished_samples(tmp_path, cache
 
 @pytest.mark.slow
 def test_a_study_of_the_lining_moduli_runs_on_the_parametric_basis_and_checks_it(tmp_path, cache, monkeypatch):
-    """Both lining moduli scattered: the samples run on the parametric basis (built once), two of
-    them are also evaluated on stages of their own, and their mu_cr,min agree within the
-    tolerance; --exact evaluates every sample on a stage of its own, with the same statistics
-    within that tolerance."""
-    from brakefe.study.verified import TOL
+    """Both lining moduli scattered: the samples run on the parametric basis (built once), the
+    error of every sample's mu_cr,min estimated from its residuals (no exact re-solve); with
+    --verify two of them are also evaluated on stages of their own and confirm the estimate (the
+    true error within ESTIMATE_FACTOR x the estimate, within the tolerance); --exact evaluates
+    every sample on a stage of its own, with the same statistics within that tolerance."""
+    from brakefe.study.verified import ESTIMATE_FACTOR, TOL
 
     monkeypatch.setenv("BRAKEFE_CACHE_DIR", str(cache))
     vary = ["--vary", "lining_material.youngs_modulus_r=normal:2.1e8:2.1e7",
             "--vary", "lining_material.youngs_modulus_theta=normal:6e9:6e8"]
+    # the coarse whole brake of the parametric tests: every sample squeals (BASE's 24 x 4 grid and
+    # 60 modes has no converged instability, so nothing whose error to estimate)
+    base = [*BASE, "--set", "contact.n_theta=40", "--set", "contact.n_z=8", "--set", "analysis.full_order_modes=120"]
     runs = {}
-    for name, extra in (("parametric", []), ("exact", ["--exact"])):
-        assert main(["uq", *BASE, *vary, "--samples", "4", "--seed", "1", "--workers", "1", *extra,
+    for name, extra in (("parametric", []), ("verified", ["--verify"]), ("exact", ["--exact"])):
+        assert main(["uq", *base, *vary, "--samples", "4", "--seed", "1", "--workers", "1", *extra,
                      "--out", str(tmp_path / name)]) == 0
         runs[name] = json.loads((tmp_path / name / "uq.json").read_text())
     b = runs["parametric"]["study_basis"]
-    assert b["kind"] == "parametric" and b["size"] > 60 and b["snapshots"] == []
-    assert len(b["checks"]) == 2 and b["within_tolerance"]
-    assert b["seconds"]["rounds"] == 1 and b["seconds"]["per_sample_median"] > 0 and b["seconds"]["per_check_median"] > 0
-    for c in b["checks"]:
-        assert c["mu_cr_relative_difference"] <= TOL  # measured 4.9e-6, 5.2e-5 (120 modes)
+    assert b["kind"] == "parametric" and b["size"] > 120 and b["snapshots"] == [] and b["checks"] == []
+    assert b["within_tolerance"] and b["max_estimated_relative_error"] <= TOL
+    assert b["seconds"]["rounds"] == 1 and b["seconds"]["per_sample_median"] > 0
+    assert len(b["estimates"]) == 4 and all(e["estimated_relative_error"] is not None for e in b["estimates"])
+    v = runs["verified"]["study_basis"]
+    assert len(v["checks"]) == 2 and v["seconds"]["per_check_median"] > 0
+    for c in v["checks"]:
+        assert c["mu_cr_min"] is not None and c["exact_mu_cr_min"] is not None
+        assert c["mu_cr_relative_difference"] <= TOL
+        assert c["mu_cr_relative_difference"] <= ESTIMATE_FACTOR * c["estimated_relative_error"] + 1e-7, c
     assert runs["exact"]["study_basis"]["kind"] == "exact"
     rows = {n: [r.split(",")[3] for r in (tmp_path / n / "samples.csv").read_text().splitlines()[1:]] for n in runs}
     for a, e in zip(rows["parametric"], rows["exact"]):

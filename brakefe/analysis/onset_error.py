@@ -7,7 +7,10 @@ Two questions, answered without a new eigen-solve of the whole brake:
   W (in the study basis) where a separate run would use its own N coupled modes E = W + Delta.
   The Ritz vectors' residuals R = K(p) W - M W Theta at mu = 0 give Delta to first order,
   Delta ~ -P (K0 - sigma M)^-1 R (the nominal factorisation; P the M-orthogonal projector off
-  W), and the change of the model from W to W + Delta changes each eigenvalue s of the pair that
+  W; for the onset's own vectors with the second term of the Neumann series in the pair's s,
+  Delta ~ -P (S + s S M S) R, S = (K0 - sigma M)^-1: the modes beyond the basis, at lambda, then
+  weigh 1 / (lambda - s) to second order in s / lambda, where S alone gives 1 / lambda), and
+  the change of the model from W to W + Delta changes each eigenvalue s of the pair that
   merges at mu_cr by (left l, right r vectors of the reduced stiffness, W l, W r lifted)
 
       ds = [(R l + mu B^T W l)^T Delta r + (Delta l)^T (R r + mu B W r)
@@ -90,8 +93,8 @@ class RitzPoint:
 def _solve_complex(space: ClassSpace, b: np.ndarray) -> np.ndarray:
     """(K0 - sigma M)^-1 b for a block b (the imaginary parts of complex columns in the same real
     block solve)."""
-    if not np.iscomplexobj(b):
-        return space.solve.matmat(b)
+    if not np.iscomplexobj(b) or not np.any(b.imag):
+        return space.solve.matmat(np.ascontiguousarray(b.real))
     imag = np.flatnonzero(np.abs(b.imag).max(axis=0) > 0)
     x = space.solve.matmat(np.column_stack([b.real, b.imag[:, imag]]))
     out = x[:, :b.shape[1]].astype(complex)
@@ -99,13 +102,25 @@ def _solve_complex(space: ClassSpace, b: np.ndarray) -> np.ndarray:
     return out
 
 
+def _linear(f, z: np.ndarray) -> np.ndarray:
+    """``f(z)`` of a real linear map ``f`` (a sparse or dense real operator) for a real or complex
+    block ``z``: on the real and imaginary parts apart, so that no real operator is copied to
+    complex (a complex block with no imaginary part is real)."""
+    if not np.iscomplexobj(z):
+        return f(z)
+    if not np.any(z.imag):
+        return f(np.ascontiguousarray(z.real))
+    return f(np.ascontiguousarray(z.real)) + 1j * f(np.ascontiguousarray(z.imag))
+
+
 def _residuals(point: RitzPoint, c: int, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """For reduced vectors ``z`` (N, m) of class ``c``: the lifted vectors W z and the residuals
     R z = K(p) W z - M W Theta z, each (n_c, m) in class coordinates."""
     space, rows = point.spaces[c], point.rows()[c]
     v, q = space.basis, point.q[rows]
-    w = v @ (q @ z)
-    return w, point.apply(c, w) - space.mass @ (v @ (q @ (point.omega2[:, None] * z)))
+    w = _linear(lambda x: v @ (q @ x), z)
+    theta_w = _linear(lambda x: v @ (q @ x), point.omega2[:, None] * z)
+    return w, _linear(lambda x: point.apply(c, x), w) - _linear(lambda x: space.mass @ x, theta_w)
 
 
 def _off_ritz(point: RitzPoint, c: int, d: np.ndarray) -> np.ndarray:
@@ -114,7 +129,7 @@ def _off_ritz(point: RitzPoint, c: int, d: np.ndarray) -> np.ndarray:
     space, rows = point.spaces[c], point.rows()[c]
     v, q = space.basis, point.q[rows]
     for _ in range(2):
-        d = d - v @ (q @ (q.T @ (v.T @ (space.mass @ d))))
+        d = d - _linear(lambda x: v @ (q @ (q.T @ (v.T @ (space.mass @ x)))), d)
     return d
 
 
@@ -170,8 +185,12 @@ def onset_errors(jobs: list[tuple[ReducedModel, RitzPoint, list[tuple[float, flo
                 found[j, i] = (w, r)
                 blocks.setdefault(p[1], []).append((j, i))
     for c, where in blocks.items():
+        # (K - s M)^-1 R z ~ S R z + s S M S R z (S = (K0 - sigma M)^-1; the second term puts the
+        # factor 1 / (lambda - s) of the modes beyond the basis right to first order in s / lambda)
         space = jobs[where[0][0]][1].spaces[c]
-        d = -_solve_complex(space, np.column_stack([found[key][1] for key in where]))
+        first = _solve_complex(space, np.column_stack([found[key][1] for key in where]))
+        shift = np.repeat([float(np.mean(pairs[j][i][2].real)) for j, i in where], 4)
+        d = -(first + _solve_complex(space, _linear(lambda x: space.mass @ x, first) * shift))
         for n, (j, i) in enumerate(where):
             found[j, i] += (_off_ritz(jobs[j][1], c, d[:, 4 * n:4 * n + 4]),)
     out = []
@@ -184,13 +203,16 @@ def onset_errors(jobs: list[tuple[ReducedModel, RitzPoint, list[tuple[float, flo
             mu, c, s, r, l, ds_mu = p
             w, res, d = found[j, i]
             space = point.spaces[c]
-            friction = (mu * point.ratio * point.values["k"]) * space.b1
-            k_d = point.apply(c, d[:, :2], mu)
+            scale = mu * point.ratio * point.values["k"]
+            k_d = _linear(lambda x: point.apply(c, x, mu), d[:, :2])
+            m_d = _linear(lambda x: space.mass @ x, d[:, :2])
+            b_w = _linear(lambda x: space.b1 @ x, w[:, :2])  # friction on the right vectors
+            bt_w = _linear(lambda x: space.b1.T @ x, w[:, 2:])  # and its transpose on the left ones
             ds = []
             for a in (0, 1):  # columns: right i, right j, left i, left j
-                wr, wl, rr, rl, dr, dl = w[:, a], w[:, 2 + a], res[:, a], res[:, 2 + a], d[:, a], d[:, 2 + a]
-                num = ((rl + friction.T @ wl) @ dr + dl @ (rr + friction @ wr)
-                       + dl @ (k_d[:, a] - s[a] * (space.mass @ dr)))
+                rr, rl, dr, dl = res[:, a], res[:, 2 + a], d[:, a], d[:, 2 + a]
+                num = ((rl + scale * bt_w[:, a]) @ dr + dl @ (rr + scale * b_w[:, a])
+                       + dl @ (k_d[:, a] - s[a] * m_d[:, a]))
                 ds.append(num / (l[:, a] @ r[:, a]))
             den = ds_mu[0] - ds_mu[1]
             changes.append(float(np.real(-(ds[0] - ds[1]) / den)) if den != 0 else float("inf"))

@@ -17,8 +17,9 @@ def _foreign(args: argparse.Namespace) -> int:
     from brakefe.uq.distributions import parse_parameter_vary
     from brakefe.uq.foreign import ForeignStudy, run_foreign_study
 
-    if args.overrides or args.exact:
-        raise CaseError("--set and --exact are for a case file; a model file's study varies its parameters (--vary)")
+    if args.overrides or args.exact or args.verify:
+        raise CaseError("--set, --exact and --verify are for a case file; a model file's study varies its parameters "
+                        "(--vary)")
     if args.band is None:
         raise CaseError("--band F0:F1: a model file's study judges the eigenvalues in a frequency band [Hz]")
     study = ForeignStudy(args.case, tuple(parse_parameter_vary(v) for v in args.vary), args.samples, args.seed,
@@ -67,7 +68,7 @@ def main(args: argparse.Namespace) -> int:
         raise CaseError(f"--vary: each field once, got {fields}")
     for field in fields:
         check_read(case, field, "--vary")
-    study = Study(case, tuple(args.vary), args.samples, args.seed, args.method, args.exact)
+    study = Study(case, tuple(args.vary), args.samples, args.seed, args.method, args.exact, args.verify)
     return _run(args, lambda: run_study(study, args.out, workers=args.workers, scheduler=args.scheduler,
                                         resume=args.resume), lambda s: basis_line(s["study_basis"]))
 

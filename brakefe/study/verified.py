@@ -56,10 +56,10 @@ from brakefe.rom.reductors.parametric import (
     spring_ratio,
 )
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
-from brakefe.rom.reductors.whole_brake import reference_inputs
+from brakefe.rom.reductors.whole_brake import reference_inputs, reference_model
 from brakefe.study.stage import ModelStage, model_stage
 
-__all__ = ["TOL", "MAX_ROUNDS", "ONSET_MARGIN", "ESTIMATE_FACTOR", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
+__all__ = ["TOL", "MAX_ROUNDS", "ONSET_MARGIN", "ESTIMATE_FACTOR", "sample_estimates", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
            "point_case", "compare", "relative_difference", "stage_basis", "parametric_stage"]
 
 _log = logging.getLogger(__name__)
@@ -74,8 +74,10 @@ MAX_ROUNDS = 3
 #: reports) and every counted onset within this share of it.
 ONSET_MARGIN = 0.01
 #: The stated bound of the error: the true relative error of mu_cr,min is within this factor of the
-#: residual estimate (measured against exact re-solves: 0.92-1.08 on the coarse brake's map points,
-#: tests/test_parametric.py, and on the nominal brake, benchmarks/parametric_studies.py).
+#: residual estimate (measured against exact re-solves on the coarse brake, tests/test_parametric.py:
+#: true / estimate 0.72-1.07 over k 0.8-1.3, 1.26-1.35 over k 0.5-2.0 after its snapshot, 1.01-1.13
+#: over the lining's radial modulus, 0.99-1.04 over k_h; the nominal brake:
+#: benchmarks/parametric_studies.py).
 ESTIMATE_FACTOR = 2.0
 #: Bump when the content of a cached study basis changes (2: residual estimates, exact checks on
 #: request; the code that makes a basis is part of its key, :func:`brakefe.fe.store.software`).
@@ -342,6 +344,24 @@ def _estimates(case: Case, cases, projected: ProjectedBrake, spaces, mu, f_max, 
     return out
 
 
+def sample_estimates(case: Case, projected: ProjectedBrake, spaces: list, samples: list[tuple[Case, float, float]]
+                     ) -> list[float]:
+    """The estimated relative error of the headline mu_cr of each sample ``(case, mu_cr,
+    frequency_hz)`` of a study of ``case`` on ``projected`` (a robustness study's samples,
+    evaluated on it: :func:`brakefe.analysis.onset_error.onset_errors` on the sample's undamped
+    model; one block solve per class for all)."""
+    from brakefe.analysis.onset_error import RitzPoint, onset_errors
+
+    jobs = []
+    for point, mu_cr, frequency_hz in samples:
+        ritz = projected.ritz_at(case, point)
+        model = dataclasses.replace(projected.reduction(case, point, ritz)[0].model, damping=None)
+        jobs.append((model, RitzPoint(tuple(spaces), ritz[0], ritz[1],
+                                      piece_coefficients(tuple(projected.pieces), case, point),
+                                      spring_ratio(case, point), case_values(point)), [(mu_cr, frequency_hz)]))
+    return [relative_difference(m + d[0], m) for (_, m, _), d in zip(samples, onset_errors(jobs))]
+
+
 def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max, min_gap, tol,
                 cache, verify: bool = False) -> StudyModels:
     say = _log.info
@@ -446,16 +466,19 @@ def _stage_inputs(case: Case, halves: dict, snapshots: list) -> dict:
 
 
 def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
-                cache: str | os.PathLike[str] | None = None) -> tuple[ProjectedBrake, ProjectedBrake, bool]:
+                cache: str | os.PathLike[str] | None = None, with_spaces: bool = False
+                ) -> tuple[ProjectedBrake, ProjectedBrake, bool] | tuple[ProjectedBrake, ProjectedBrake, bool, list]:
     """The parametric basis of a study of ``case`` whose every model stage needs it (a robustness
     study): projected on the nominal contact grid and on the doubled one (the contact check;
     with the first-order corrections of the doubled grid's lining as in
     :func:`brakefe.rom.reductors.whole_brake.reference_model`), cached. ``halves``: case field -> half
     range of the study; ``snapshots``: cases (as ``{field: value}``) whose exact coupled modes
     (their cached reference models) join the basis. Returns both projections and whether they
-    came from the cache."""
+    came from the cache; ``with_spaces``: also the basis' :class:`~brakefe.rom.reductors.
+    parametric.ClassSpace` per class (for the samples' error estimates; made again, without the
+    projections, where the basis came from the cache)."""
     from brakefe.fom.system import regridded
-    from brakefe.rom.reductors.whole_brake import doubled_case, nested_size, reference_model
+    from brakefe.rom.reductors.whole_brake import doubled_case, nested_size
 
     inputs = _stage_inputs(case, halves, list(snapshots))
     path = entry_path(cache, "stage-basis", inputs)
@@ -471,11 +494,13 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
             ref = reference_model(point_case(case, point), directory=cache)
             snaps.append(_nominal_modes(dataclasses.replace(st, reference=ref)))
         n = case.analysis.full_order_modes
-        (nominal, doubled), facts, _ = parametric_basis(
+        (nominal, doubled), facts, spaces = parametric_basis(
             brake, modes, classes, halves, snaps,
-            [(brake.system, n, None), (finer, nested_size(n), brake.system.k * (finer.a1 - brake.system.a1))])
+            [(brake.system, n, None), (finer, nested_size(n), brake.system.k * (finer.a1 - brake.system.a1))],
+            solvers=st.whole_solvers(case), with_spaces=with_spaces)
         _log.info(f"study: parametric basis of {facts['size']} vectors in {time.perf_counter() - t0:.0f} s")
         stored.update(nominal.arrays(""), **doubled.arrays("doubled_"))
+        made.extend(spaces)
         return nominal, doubled
 
     def load(p: Path):
@@ -483,8 +508,20 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
             ProjectedBrake.from_arrays(d, "", contact_grid(brake_assembly(case))),
             ProjectedBrake.from_arrays(d, "doubled_", contact_grid(brake_assembly(doubled_case(case))))))
 
+    made: list = []
     (nominal, doubled), hit = cached(path, load, build, lambda _, p: write_entry(p, stored, inputs))
-    return nominal, doubled, hit
+    if not with_spaces:
+        return nominal, doubled, hit
+    if hit:  # the spaces again: the same basis without its projections
+        modes, classes = _nominal_modes(st)
+        snaps = [_nominal_modes(dataclasses.replace(st, reference=reference_model(point_case(case, point),
+                                                                                  directory=cache)))
+                 for point in snapshots]
+        brake = _Brake(case, st, sorted(halves)).get()
+        made = parametric_basis(brake, modes, classes, halves, snaps,
+                                [(brake.system, case.analysis.full_order_modes, None)],
+                                solvers=st.whole_solvers(case), with_spaces=True)[2]
+    return nominal, doubled, hit, made
 
 
 def parametric_stage(case: Case, st: ModelStage, bases: tuple[ProjectedBrake, ProjectedBrake],

@@ -94,6 +94,9 @@ class Study:
     exact
         Every sample on a model stage of its own (its coupled modes re-solved), never on the
         study's parametric basis.
+    verify
+        On the parametric basis, CHECKS_PER_ROUND samples a round also evaluated exactly, their
+        measured difference stated beside the estimate.
     """
 
     base: Case
@@ -102,6 +105,7 @@ class Study:
     seed: int
     method: str = "mc"
     exact: bool = False
+    verify: bool = False
 
     def samples(self, cache: str | None = None, basis: str = "") -> list[Sample]:
         """The N samples, in sequence order (on the parametric basis ``basis``, if given:
@@ -160,11 +164,13 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
     Dask cluster at ``scheduler``; returns ``uq.json``'s content.
 
     A study on the parametric basis (:meth:`Study.half_ranges`) builds the basis once, here, and
-    evaluates CHECKS_PER_ROUND of its samples also exactly (the draws farthest from each other and
-    from the middle); where one differs by more than :data:`brakefe.study.verified.TOL` in
-    mu_cr,min, its exact modes join the basis as a snapshot, every sample is evaluated again on
-    it and new samples are checked, up to :data:`brakefe.study.verified.MAX_ROUNDS` rounds.
-    ``uq.json`` states the basis and every check (``basis``)."""
+    estimates the error of every sample's mu_cr,min from its residuals in the full FE space
+    (:func:`brakefe.study.verified.sample_estimates`: no eigen-solve of the whole brake); where an
+    estimate exceeds :data:`brakefe.study.verified.TOL`, that sample's exact modes join the basis as
+    a snapshot and every sample is evaluated again on it, up to
+    :data:`brakefe.study.verified.MAX_ROUNDS` rounds. With ``study.verify``, CHECKS_PER_ROUND
+    samples a round (the draws farthest from each other and from the middle) are also evaluated
+    exactly. ``uq.json`` states the basis, every estimate and every check (``basis``)."""
     out, store, records = open_study_folder(out, resume)
     before = {k: status_kind(r["status"]) for k, r in records.items()}
     start = time.perf_counter()
@@ -239,62 +245,81 @@ def _difference(approx: dict, exact: dict) -> float:
 
 def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path, workers, scheduler,
                          cache: str | None) -> tuple[list[Sample], dict]:
-    """The samples on the study's parametric basis, checked and enriched (see :func:`run_study`);
-    returns them and the statement of the basis for ``uq.json``."""
+    """The samples on the study's parametric basis, their errors estimated and the basis enriched
+    (see :func:`run_study`); returns them and the statement of the basis for ``uq.json``."""
     from brakefe.study.stage import model_stage
-    from brakefe.study.verified import MAX_ROUNDS, TOL, stage_basis
+    from brakefe.study.verified import ESTIMATE_FACTOR, MAX_ROUNDS, TOL, sample_estimates, stage_basis
 
     st = model_stage(study.base, cache)
     snapshots: list[dict] = []
     checks: list[dict] = []
+    rounds: list[dict] = []
     taken: list[int] = []
-    basis_s = 0.0
+    basis_s = estimate_s = 0.0
     for round_ in range(1, MAX_ROUNDS + 1):
         t0 = time.perf_counter()
-        nominal, _, _ = stage_basis(study.base, st, halves, tuple(snapshots), cache)  # once, before the workers
-        basis_s += time.perf_counter() - t0
+        nominal, _, _, spaces = stage_basis(study.base, st, halves, tuple(snapshots), cache, with_spaces=True)
+        basis_s += time.perf_counter() - t0  # once, before the workers
         basis_text = json.dumps({"halves": halves, "snapshots": snapshots}, sort_keys=True)
         samples = study.samples(cache, basis_text)
-        picks = spread(samples, taken, CHECKS_PER_ROUND)
+        picks = spread(samples, taken, CHECKS_PER_ROUND) if study.verify else []
         taken += picks
         twins = [dataclasses.replace(samples[i], basis="") for i in picks]
         evaluate_samples(samples + twins, records, store, workers, scheduler)
-        failed = []
+        t0 = time.perf_counter()
+        todo = [s for s in samples if records[s.key].get("mu_cr_min") is not None
+                and "estimated_relative_error" not in records[s.key]]
+        found = sample_estimates(study.base, nominal, spaces, [(s.case(), records[s.key]["mu_cr_min"],
+                                                               records[s.key]["frequency_hz"]) for s in todo])
+        for s, e in zip(todo, found):  # kept with the record: a resumed study estimates nothing again
+            records[s.key] = {**records[s.key], "estimated_relative_error": e}
+            atomic_write_text(store / f"{s.key}.json", json.dumps(records[s.key]) + "\n")
+        estimate_s += time.perf_counter() - t0
+        estimates = {s.index: records[s.key]["estimated_relative_error"] for s in samples
+                     if status_kind(records[s.key]["status"]) == "ok" and "estimated_relative_error" in records[s.key]}
+        worst = max(estimates, key=estimates.get, default=None)
+        rounds.append({"round": round_, "basis_size": nominal.size,
+                       "max_estimated_relative_error": None if worst is None else estimates[worst]})
         for i, twin in zip(picks, twins):
             mine, truth = records[samples[i].key], records[twin.key]
             if status_kind(mine["status"]) != "ok" or status_kind(truth["status"]) != "ok":
                 checks.append({"sample": i, "round": round_, "status": [mine["status"], truth["status"]]})
                 continue
-            d = _difference(mine, truth)
             checks.append({"sample": i, "round": round_, "values": mine["values"], "basis_size": nominal.size,
                            "mu_cr_min": mine["mu_cr_min"], "exact_mu_cr_min": truth["mu_cr_min"],
                            "frequency_hz": mine["frequency_hz"], "exact_frequency_hz": truth["frequency_hz"],
-                           "mu_cr_relative_difference": d})
-            if d > TOL:
-                failed.append(i)
-        if not failed or round_ == MAX_ROUNDS:
+                           "estimated_relative_error": estimates.get(i, 0.0), "mu_cr_relative_difference":
+                           _difference(mine, truth)})
+        if worst is None or estimates[worst] <= TOL or round_ == MAX_ROUNDS:
             break
-        snapshots += [dict(samples[i].values) for i in failed]
-    last = [c["mu_cr_relative_difference"] for c in checks if c["round"] == round_ and "mu_cr_relative_difference" in c]
-    worst = max(last, default=None)
+        snapshots.append(dict(samples[worst].values))
+        rounds[-1]["enriched_at"] = snapshots[-1]
     n = study.base.analysis.full_order_modes
+    largest = rounds[-1]["max_estimated_relative_error"]
+    measured = [c["mu_cr_relative_difference"] for c in checks if c["round"] == round_ and "mu_cr_relative_difference" in c]
     on_basis = [records[s.key]["seconds"] for s in samples if records[s.key].get("seconds") is not None
                 and status_kind(records[s.key]["status"]) == "ok"]
     exact = [records[dataclasses.replace(samples[c["sample"]], basis="").key].get("seconds") for c in checks
              if "mu_cr_relative_difference" in c]
     basis = {"kind": "parametric", "fields": sorted(halves), "half_ranges": halves, "size": nominal.size,
-             "snapshots": snapshots, "tolerance": TOL, "checks": checks,
-             "seconds": {"basis": basis_s, "rounds": round_,
+             "snapshots": snapshots, "tolerance": TOL, "rounds": rounds,
+             "estimates": [{"sample": s.index, "estimated_relative_error": records[s.key].get("estimated_relative_error")}
+                           for s in samples], "max_estimated_relative_error": largest,
+             "within_tolerance": largest is None or largest <= TOL, "verified": study.verify, "checks": checks,
+             "max_mu_cr_relative_difference": max(measured, default=None),
+             "seconds": {"basis": basis_s, "estimates": estimate_s, "rounds": round_,
                          "per_sample_median": float(np.median(on_basis)) if on_basis else None,
                          "per_check_median": float(np.median([x for x in exact if x is not None]))
                          if any(x is not None for x in exact) else None},
-             "max_mu_cr_relative_difference": worst, "within_tolerance": worst is not None and worst <= TOL,
              "statement": (f"the nominal {n} coupled modes enriched with their first-order corrections for "
                            f"{', '.join(sorted(halves))}" + (f" and {len(snapshots)} snapshot(s)" if snapshots else "")
                            + f" ({nominal.size} vectors); each sample on its own {n} lowest Ritz vectors and checked "
-                           "by the trust rule; " + ("no check could be evaluated" if worst is None else
-                                                    f"{len(last)} sample(s) also re-solved exactly: mu_cr,min within "
-                                                    f"{worst:.1e} (tolerance {TOL:g})"))}
+                           "by the trust rule; " + ("no sample has an instability whose error to estimate" if largest is None else
+                                                    f"mu_cr,min within {largest:.1e} of the samples' own coupled modes "
+                                                    f"by the residual estimate (tolerance {TOL:g}; the true error within "
+                                                    f"{ESTIMATE_FACTOR:g} x the estimate)")
+                           + ("" if not measured else f"; {len(measured)} sample(s) also re-solved exactly: within "
+                                                      f"{max(measured):.1e}"))}
     return samples, basis
 
 
