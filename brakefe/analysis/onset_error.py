@@ -228,28 +228,28 @@ def ritz_corrections(point: RitzPoint) -> list[np.ndarray]:
     return [np.real(_residual_corrections(point, c, eye[:, cols])[2]) for c, cols in enumerate(point.columns())]
 
 
-def relative_residual(stiffness: sp.spmatrix, mass: sp.spmatrix, u: np.ndarray, s: complex, solve) -> float:
+def relative_residual(apply, mass: sp.spmatrix, u: np.ndarray, s: complex, solve) -> float:
     """sqrt(r^H (K0 - sigma M)^-1 r / (|s| u^H M u)), r = (K - s M) u, of an approximate eigenpair
-    (u, s) of the full system [-] (see the module notes; ``stiffness`` K at the pair's mu,
-    ``solve`` (K0 - sigma M)^-1 of the brake at mu = 0). The residual in the energy's dual norm:
-    its square is the relative change of s that the residual's modal components make at second
-    order, so the part of r in the FE modes far above the pair (the point loads of the contact
-    springs) weighs as little as it moves s."""
-    r = stiffness @ u - s * (mass @ u)
+    (u, s) of the full system [-] (see the module notes; ``apply(x)``: K x at the pair's mu for a
+    real block x, ``solve`` (K0 - sigma M)^-1 of the brake at mu = 0). The residual in the
+    energy's dual norm: its square is the relative change of s that the residual's modal
+    components make at second order, so the part of r in the FE modes far above the pair (the
+    point loads of the contact springs) weighs as little as it moves s."""
+    r = _linear(apply, u[:, None])[:, 0] - s * _linear(lambda x: mass @ x, u[:, None])[:, 0]
     x = solve.matmat(np.column_stack([r.real, r.imag]))
     energy = float(r.real @ x[:, 0] + r.imag @ x[:, 1])
-    norm = float(np.real(np.vdot(u, mass @ u)))
+    norm = float(np.real(np.vdot(u, _linear(lambda y: mass @ y, u[:, None])[:, 0])))
     return float(np.sqrt(max(energy, 0.0) / (abs(s) * norm)))
 
 
-def squeal_mode_residual(model: ReducedModel, modes: np.ndarray, stiffness, mass: sp.spmatrix, solve, mu_cr: float,
-                         frequency_hz: float, offset: float = 1e-3) -> float:
+def squeal_mode_residual(model: ReducedModel, modes: np.ndarray, stiffness: sp.spmatrix, friction: sp.spmatrix,
+                         mass: sp.spmatrix, solve, mu_cr: float, frequency_hz: float, offset: float = 1e-3) -> float:
     """The relative residual (:func:`relative_residual`) in the whole FE brake of the squeal mode of
     the onset at ``mu_cr`` with ``frequency_hz`` [Hz] of ``model`` (the undamped model, on the
     coupled modes ``modes`` (n_dofs, N), float32 as cached): the growing root just above the
     onset, at mu = mu_cr (1 + ``offset``) + 1e-6, its eigenvector expanded on the FE DOFs.
-    ``stiffness(mu)``: the whole brake's K(mu) on the same DOFs [N/m]; ``solve``: (K0 - sigma
-    M)^-1 there."""
+    ``stiffness``, ``friction``: the whole brake's K at mu = 0 and dK/dmu on the same DOFs [N/m];
+    ``solve``: (K0 - sigma M)^-1 there."""
     mu = mu_cr * (1 + offset) + 1e-6
     s, v = sla.eig(model.stiffness(mu))
     target = (2 * np.pi * frequency_hz) ** 2
@@ -257,4 +257,5 @@ def squeal_mode_residual(model: ReducedModel, modes: np.ndarray, stiffness, mass
     pool = growing if growing.size else np.arange(s.size)
     pick = pool[np.argmin(np.abs(s[pool] - target))]
     u = modes @ v[:, pick].real.astype(modes.dtype) + 1j * (modes @ v[:, pick].imag.astype(modes.dtype))
-    return relative_residual(stiffness(mu), mass, u.astype(complex), complex(s[pick]), solve)
+    return relative_residual(lambda x: stiffness @ x + mu * (friction @ x), mass, u.astype(complex),
+                             complex(s[pick]), solve)

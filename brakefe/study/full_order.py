@@ -14,6 +14,7 @@ import os
 import time
 
 import numpy as np
+import scipy.sparse as sp
 
 from brakefe.analysis.onset_error import squeal_mode_residual
 from brakefe.fe.store import cached, canonical_json, entry_path, read_npz, software, write_entry
@@ -41,7 +42,8 @@ def full_order_residuals(case: Case, st: ModelStage, instabilities: list[tuple[f
         modes = st.reference.reduction.reconstruction.modes
         solve = _ClassSolve(st.whole_solvers(case))
         model = st.undamped().model
-        return np.array([squeal_mode_residual(model, modes, system.stiffness, system.mass, solve, m, f)
+        k0, friction = system.stiffness(0.0), sp.csr_matrix(system.k * system.b1)
+        return np.array([squeal_mode_residual(model, modes, k0, friction, system.mass, solve, m, f)
                          for m, f in instabilities])
 
     def load(path):
