@@ -29,11 +29,14 @@ from brakefe.analysis.design import design_direction
 from brakefe.analysis.stability import StabilityResult, eigen
 from brakefe.analysis.sweeps import StiffnessSweep, squeal_propensity, stiffness_sweep
 from brakefe.atomic import atomic_write_text, results_folder
+from brakefe.fe.store import entry_path
 from brakefe.fom.brake import brake_assembly, interface_record
 from brakefe.params import Case, as_dict
 from brakefe.wording import stators
 from brakefe.rom.model import ReducedModel
+from brakefe.rom.reductors.whole_brake import reference_inputs
 from brakefe.study.evaluation import evaluate, study_grid
+from brakefe.study.expected import expectation_text, record_seconds
 from brakefe.study.full_order import full_order_residuals
 from brakefe.study.stage import ModelStage, model_stage
 from brakefe.study.trust import CUTOFF_RULE, Checks, headline, study_rule, trust_summary
@@ -113,7 +116,12 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         return value
 
     with results_folder(out, "run", __version__) as tmp:
+        model_cached = case.analysis.basis == "whole_brake" and entry_path(
+            cache, "reference", reference_inputs(case)).exists()
+        say(expectation_text("model", case, cache, cached=model_cached))
         st = timed("model", lambda: model_stage(case, cache))
+        if not model_cached and case.analysis.basis == "whole_brake":
+            record_seconds("model", case, timings["model"], cache)
         timed("model_files", lambda: _write_model_files(st, tmp, full_output))
         ev = evaluate(case, st, cache)
         for name, seconds in ev.seconds.items():
@@ -122,11 +130,19 @@ def run(case: Case, out: str | os.PathLike[str], *, cache: str | os.PathLike[str
         checks = ev.checks
         plain = timed("without_damping", lambda: without_damping(case, st, cache)) if st.model.damped else None
         dataclasses.replace(st.model, phases=checks.phases, band_hz=st.band_hz).save(tmp / "reduced_model.npz")
-        residuals = timed("full_order_residuals", lambda: full_order_residuals(
-            case, st, [(r["mu_cr"], r["frequency_hz"]) for r in checks.rows], cache)[0])
+        if st.basis == "whole_brake":
+            say(expectation_text("full_order_residuals", case, cache))
+        residuals, worked = timed("full_order_residuals", lambda: full_order_residuals(
+            case, st, [(r["mu_cr"], r["frequency_hz"]) for r in checks.rows], cache))
+        if worked:
+            record_seconds("full_order_residuals", case, worked, cache)
         checks = dataclasses.replace(checks, rows=[{**row, "checks": {**row["checks"], "full_order_residual": value}}
                                                    for row, value in zip(checks.rows, residuals)])
+        if st.basis == "whole_brake" and not verify_map:
+            say(expectation_text("lining_stiffness_map", case, cache))
         lining = timed("lining_stiffness_map", lambda: lining_map_stage(case, st, cache, verify_map))
+        if lining.basis.get("kind") == "parametric" and not lining.basis["from_cache"] and not verify_map:
+            record_seconds("lining_stiffness_map", case, timings["lining_stiffness_map"], cache)
         files = timed("outputs", lambda: _outputs(case, st, ev.result, checks, lining.sweep, tmp, full_output))
         summary = _summary(case, st, ev.result, checks, lining, files, timings, plain)
         atomic_write_text(tmp / "summary.json", json.dumps(summary, indent=2) + "\n")
