@@ -80,7 +80,8 @@ ONSET_MARGIN = 0.01
 #: benchmarks/parametric_studies.py).
 ESTIMATE_FACTOR = 2.0
 #: Bump when the content of a cached study basis changes (2: residual estimates, exact checks on
-#: request; the code that makes a basis is part of its key, :func:`brakefe.fe.store.software`).
+#: request, contact rows in single precision; the code that makes a basis is part of its key,
+#: :func:`brakefe.fe.store.software`).
 STUDY_FORMAT = 2
 
 
@@ -384,7 +385,7 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
         def basis(snaps):
             (projected,), facts, spaces = parametric_basis(b, modes, classes, halves, snaps, [(b.system, n, None)],
                                                            solvers=solvers, with_spaces=True)
-            return projected, facts, spaces
+            return projected.as_cached(), facts, spaces
 
         snapshots, snapshot_points, rounds = [], [], []
         projected, facts, spaces = basis(snapshots)
@@ -501,7 +502,7 @@ def stage_basis(case: Case, st: ModelStage, halves: dict, snapshots: tuple = (),
         _log.info(f"study: parametric basis of {facts['size']} vectors in {time.perf_counter() - t0:.0f} s")
         stored.update(nominal.arrays(""), **doubled.arrays("doubled_"))
         made.extend(spaces)
-        return nominal, doubled
+        return nominal.as_cached(), doubled.as_cached()
 
     def load(p: Path):
         return _read_basis(p, inputs, lambda d: (

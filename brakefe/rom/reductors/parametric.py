@@ -51,7 +51,7 @@ from brakefe.rom.model import ReducedModel, lining_terms, support_terms
 from brakefe.rom.reduction import ContactModes, Reduction, contact_modes
 from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
-__all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "REST", "AffineBrake", "affine_brake",
+__all__ = ["SPRING_FIELDS", "MATERIAL_FIELDS", "VARIABLE_FIELDS", "POD_TOL", "ROWS", "REST", "AffineBrake", "affine_brake",
            "ClassSpace", "ProjectedBrake", "class_solvers", "combined_stiffness", "parametric_basis",
            "piece_coefficients", "spring_ratio", "exact_reduction"]
 
@@ -72,6 +72,10 @@ MATERIAL_FIELDS = ("drum_material.youngs_modulus", "shoe_material.youngs_modulus
                        "poisson_ratio_thetaz")))
 #: Every case field a parametric basis can vary.
 VARIABLE_FIELDS = (*SPRING_FIELDS, *MATERIAL_FIELDS)
+#: The precision of a projection's contact rows (M x r: the largest arrays of a study basis,
+#: 130 MB of the nominal map's 140 MB in float64). They give the shoe phases and the friction
+#: damping's sums, to which 1e-7 is nothing; the stiffness terms stay float64.
+ROWS = np.float32
 #: Relative POD tolerance of the enrichment directions (singular values below POD_TOL x the
 #: largest are dropped).
 POD_TOL = 1e-6
@@ -394,13 +398,20 @@ class ProjectedBrake:
         return Reduction(model, contact), freqs, phases
 
     def arrays(self, prefix: str) -> dict:
-        """Its arrays for the cache, named ``prefix + name``."""
+        """Its arrays for the cache, named ``prefix + name`` (the contact rows in :data:`ROWS`)."""
         out = {f"{prefix}piece_{n}": p for n, p in self.pieces.items()}
         out.update({f"{prefix}support_{n}": c for n, c in self.supports.items()})
-        for name in ("a1", "b1", "drum_mass", "rotor_radial", "stator_radial", "tangential", "axial", "classes"):
+        for name in ("a1", "b1", "drum_mass", "classes"):
             out[prefix + name] = getattr(self, name)
+        for name in ("rotor_radial", "stator_radial", "tangential", "axial"):
+            out[prefix + name] = np.asarray(getattr(self, name), dtype=ROWS)
         out[prefix + "n_modes"] = np.array(self.n_modes)
         return out
+
+    def as_cached(self) -> "ProjectedBrake":
+        """The projection as the cache gives it back (its contact rows in :data:`ROWS`): what a
+        build goes on with, so that a cold and a warm study compute the same numbers."""
+        return ProjectedBrake.from_arrays(self.arrays(""), "", self.grid)
 
     @classmethod
     def from_arrays(cls, d, prefix: str, grid: ContactGrid) -> "ProjectedBrake":

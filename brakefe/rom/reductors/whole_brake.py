@@ -78,8 +78,8 @@ def nested_size(n: int) -> int:
 #: reconstruction, block Lanczos on the half-turn classes; 3: the model as named affine terms;
 #: 4: what the damping terms are made of, :class:`~brakefe.rom.damping.DampingBasis`; 5: parts,
 #: meshes and contact rows by the assembly's names; 6: the model's tangential and axial contact
-#: rows, for the transient's contact forces).
-REFERENCE_FORMAT = 6
+#: rows, for the transient's contact forces; 7: the doubled grid's contact rows in single precision).
+REFERENCE_FORMAT = 7
 
 
 @dataclass(frozen=True, eq=False)
@@ -206,16 +206,18 @@ def _reduction(arrays: dict, prefix: str, case: Case, grid, reconstruction=None)
                      contact, reconstruction)
 
 
-def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str, sliding: bool = True) -> dict:
+def _model_arrays(model: ReducedModel, system, basis: np.ndarray, prefix: str, sliding: bool = True,
+                  rows_dtype=np.float64) -> dict:
     """The arrays of a coupled-mode model for the cache, its tangential and axial contact rows
-    only where ``sliding`` (the transient's contact forces; the check models need none)."""
+    only where ``sliding`` (the transient's contact forces; the check models need none), its
+    contact rows in ``rows_dtype``."""
     meta = [{"name": t.name, "factors": list(t.factors), "symmetric": t.symmetric} for t in model.operator.terms]
     contact = contact_modes(system, basis)
     rows = ("rotor_radial", "stator_radial", *(("tangential", "axial") if sliding else ()))
     return {prefix + "terms": np.array(json.dumps(meta)),
             **{f"{prefix}term_{t.name}": t.matrix for t in model.operator.terms},
             prefix + "labels": np.array([c for c, _ in model.labels]),
-            **{prefix + n: getattr(contact, n) for n in rows},
+            **{prefix + n: np.asarray(getattr(contact, n), dtype=rows_dtype) for n in rows},
             **coupled_damping_basis(system, basis, model.operator.term("structure").matrix).arrays(prefix)}
 
 
@@ -298,8 +300,10 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         t0 = time.perf_counter()
         _, basis, classes = enriched_modes(finer, psi, info["classes"], nested_size(n),
                                            corrections=info.pop("corrections"))
+        # the check model's contact rows (the shoe phases of the doubled grid, 98 MB of the nominal
+        # reference in float64) in single precision, as a study's (parametric.ROWS)
         arrays.update(_model_arrays(coupled_mode_model(finer, basis, classes), finer, basis, "doubled_",
-                                     sliding=False))
+                                     sliding=False, rows_dtype=np.float32))
         say(f"reference: doubled contact grid on {basis.shape[1]} Ritz vectors in "
             f"{time.perf_counter() - t0:.0f} s")
         timings = {"mesh": t_mesh, **system.timings, **{f"eigen_{k}": v for k, v in info["timings"].items()},
