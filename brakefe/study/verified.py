@@ -320,19 +320,29 @@ def _study_inputs(case: Case, points, basis_fields, halves, f_max, min_gap, mu, 
             "pod_tol": POD_TOL, "verify": verify}
 
 
+def _ritz_model(case: Case, projected: ProjectedBrake, spaces: list, point: Case):
+    """The reduction of ``point`` (a case of the study of ``case``) on ``projected``, its
+    frequencies [Hz] and its Ritz vectors in the full FE space
+    (:class:`brakefe.analysis.onset_error.RitzPoint`)."""
+    from brakefe.analysis.onset_error import RitzPoint
+
+    ritz = projected.ritz_at(case, point)
+    red, freqs, _ = projected.reduction(case, point, ritz)
+    return red, freqs, RitzPoint(tuple(spaces), ritz[0], ritz[1], piece_coefficients(tuple(projected.pieces), case,
+                                                                                   point),
+                                 spring_ratio(case, point), case_values(point))
+
+
 def _estimates(case: Case, cases, projected: ProjectedBrake, spaces, mu, f_max, min_gap) -> list[dict]:
     """The analysis of every point on ``projected`` and the estimated error of its mu_cr,min: of
     every counted onset within ONSET_MARGIN of it (:func:`brakefe.analysis.onset_error.
     onset_errors`; any of them may be the exact model's first)."""
-    from brakefe.analysis.onset_error import RitzPoint, onset_errors
+    from brakefe.analysis.onset_error import onset_errors
 
     jobs, out = [], []
     for i, point_case_ in enumerate(cases):
-        ritz = projected.ritz_at(case, point_case_)
-        red, freqs, _ = projected.reduction(case, point_case_, ritz)
+        red, freqs, point = _ritz_model(case, projected, spaces, point_case_)
         result = _counted(red.model, mu, f_max, min_gap)
-        point = RitzPoint(tuple(spaces), ritz[0], ritz[1], piece_coefficients(tuple(projected.pieces), case, point_case_),
-                          spring_ratio(case, point_case_), case_values(point_case_))
         first = result.instabilities[0].mu_cr if result.instabilities else None
         near = [x for x in result.instabilities if x.mu_cr <= first * (1 + ONSET_MARGIN)]
         jobs.append((red.model, point, [(x.mu_cr, x.frequency_hz) for x in near]))
@@ -351,15 +361,12 @@ def sample_estimates(case: Case, projected: ProjectedBrake, spaces: list, sample
     frequency_hz)`` of a study of ``case`` on ``projected`` (a robustness study's samples,
     evaluated on it: :func:`brakefe.analysis.onset_error.onset_errors` on the sample's undamped
     model; one block solve per class for all)."""
-    from brakefe.analysis.onset_error import RitzPoint, onset_errors
+    from brakefe.analysis.onset_error import onset_errors
 
     jobs = []
     for point, mu_cr, frequency_hz in samples:
-        ritz = projected.ritz_at(case, point)
-        model = dataclasses.replace(projected.reduction(case, point, ritz)[0].model, damping=None)
-        jobs.append((model, RitzPoint(tuple(spaces), ritz[0], ritz[1],
-                                      piece_coefficients(tuple(projected.pieces), case, point),
-                                      spring_ratio(case, point), case_values(point)), [(mu_cr, frequency_hz)]))
+        red, _, ritz_point = _ritz_model(case, projected, spaces, point)
+        jobs.append((dataclasses.replace(red.model, damping=None), ritz_point, [(mu_cr, frequency_hz)]))
     return [relative_difference(m + d[0], m) for (_, m, _), d in zip(samples, onset_errors(jobs))]
 
 
