@@ -729,7 +729,7 @@ class Placement(_Section):
         0.0, None, "m", "shoe mid-plane minus drum ring mid-plane along z, ASSUMED"
     )
     rotation: str = _param(
-        "ccw", _one_of("ccw", "cw"), "", "drum rotation seen from +z; cw is the same as mu -> -mu"
+        "ccw", _one_of("ccw", "cw"), "", "rotor rotation (the drum or the disc) seen from +z; cw is the same as mu -> -mu"
     )
     arrangement: str = _param(
         "duo-duplex", _one_of(*ARRANGEMENTS), "", "the shoes' supports: duo-duplex (the paper's: a cylinder "
