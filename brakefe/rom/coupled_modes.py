@@ -123,40 +123,46 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
     -------
     omega2 (n_modes,) [rad^2/s^2], M-orthonormal modes (n_dofs, n_modes), and solver facts
     (``timings``: factorise, lanczos, refine summed over the classes; ``classes``: +1 in-phase,
-    -1 anti-phase, 0 unknown, per mode; ``n_solves``).
+    -1 anti-phase, 0 unknown, per mode; ``n_solves``; ``solvers``: (sign, T, (K - sigma M)^-1)
+    per class, the factorisations of the solve, as
+    :func:`brakefe.rom.reductors.parametric.class_solvers` gives them).
     """
     say = _log.info
     # the coupled brake may keep zero modes (the shoes' axial slide and spin without backing
     # plate): shift below zero, as for a free body
     k = system.stiffness(0.0)
     if system.split is None:  # one class, 0: the corrections of the whole system's modes
-        also = None if perturbation is None else (lambda solve, x: solve.matmat(sp.csr_matrix(perturbation) @ x))
-        omega2, psi, info = solve_modes(k, system.mass, n_modes, semidefinite=True, tol=REFERENCE_TOL, also=also)
-        corrections = {} if perturbation is None else {0: info.pop("also")}
-        return omega2, psi, {**info, "classes": np.zeros(n_modes, dtype=int), "corrections": corrections}
+        dk = None if perturbation is None else sp.csr_matrix(perturbation)
+        omega2, psi, info = solve_modes(k, system.mass, n_modes, semidefinite=True, tol=REFERENCE_TOL,
+                                        also=lambda solve, x: (solve, None if dk is None else solve.matmat(dk @ x)))
+        solve, found = info.pop("also")
+        corrections = {} if perturbation is None else {0: found}
+        return omega2, psi, {**info, "classes": np.zeros(n_modes, dtype=int), "corrections": corrections,
+                             "solvers": [(0, None, solve)]}
     parts = []
     corrections = {}
     for (name, t), sign in zip(system.split.blocks(), (1, -1)):
         kc, mc = (sp.csc_matrix(t.T @ (x @ t)) for x in (k, system.mass))
         want = min(n_modes // 2 + 8, kc.shape[0] - 1)
         dk = None if perturbation is None else sp.csr_matrix(t.T @ (perturbation @ t))
-        parts.append([name, t, kc, mc, sign, want, None, dk])
+        parts.append([name, t, kc, mc, sign, want, None, dk, None])
     del k
     timings = {"factorise": 0.0, "lanczos": 0.0, "refine": 0.0}
     n_solves = 0
     while True:
         for part in parts:
-            name, t, kc, mc, sign, want, done, dk = part
+            name, t, kc, mc, sign, want, done, dk, _ = part
             if done is not None and done[0].size >= want:
                 continue
             say(f"reference: {want} coupled modes of the {name.replace('_', '-')} class "
                 f"({kc.shape[0]} DOFs)")
-            also = None if dk is None else (lambda solve, x, dk=dk: solve.matmat(dk @ x))
             task = f"{name.replace('_', '-')} class"
-            w, x, info = solve_modes(kc, mc, want, semidefinite=True, tol=REFERENCE_TOL, also=also,
+            w, x, info = solve_modes(kc, mc, want, semidefinite=True, tol=REFERENCE_TOL,
+                                     also=lambda solve, x, dk=dk: (solve, None if dk is None else solve.matmat(dk @ x)),
                                      on_solve=lambda n, task=task, want=want: solves(task, n, EXPECTED_SOLVES * want))
+            part[8], found = info.pop("also")  # the class's factorisation, kept for what follows
             if dk is not None:
-                corrections[sign] = info.pop("also")
+                corrections[sign] = found
             for stage, value in info["timings"].items():
                 timings[stage] = timings.get(stage, 0.0) + value
             n_solves += info.get("n_solves", 0)
@@ -171,7 +177,7 @@ def coupled_modes(system: FullOrderSystem, n_modes: int,
     omega2, psi, classes = _lowest_of_classes([(p[6][0], p[6][1], p[1], p[4]) for p in parts],
                                               n_modes, system.n_dofs)
     info = {"timings": timings, "classes": classes, "n_solves": n_solves, "solver": "half-turn classes",
-            "corrections": corrections}
+            "corrections": corrections, "solvers": [(p[4], p[1], p[8]) for p in parts]}
     return omega2, psi, info
 
 

@@ -90,14 +90,18 @@ class ModelStage:
     def whole_solvers(self, case: Case) -> list:
         """(K0 - sigma M)^-1 per half-turn class of :meth:`whole_system` at mu = 0
         (:func:`brakefe.rom.reductors.parametric.class_solvers`, the classes of the whole
-        brake's coupled modes), factorised once per stage."""
+        brake's coupled modes): those that solved the coupled modes where the stage built them,
+        else factorised once per stage."""
         from brakefe.rom.reductors.parametric import class_solvers
         from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 
         if "_whole_solvers" not in self.__dict__:
-            sign = {label: c for c, label in COUPLED_CLASS_LABELS.items()}
-            classes = np.array([sign[c] for c, _ in self.reference.model.labels])
-            self.__dict__["_whole_solvers"] = class_solvers(self.whole_system(case), classes)
+            made = self.reference.solvers if self.reference.system is self.whole_system(case) else None
+            if made is None:  # the model came from the cache: factorise here
+                sign = {label: c for c, label in COUPLED_CLASS_LABELS.items()}
+                classes = np.array([sign[c] for c, _ in self.reference.model.labels])
+                made = class_solvers(self.whole_system(case), classes)
+            self.__dict__["_whole_solvers"] = made
         return self.__dict__["_whole_solvers"]
 
     def with_parameters(self, **values: float) -> "ModelStage":

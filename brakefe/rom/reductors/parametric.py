@@ -41,6 +41,7 @@ from brakefe.affine import PARAMETERS, TERM_FACTORS, AffineOperator, Term, case_
 from brakefe.fe.eigen import m_orthonormalise
 from brakefe.fe.components import COMPONENTS
 from brakefe.fe.elasticity import Constitutive, assemble, constitutive_for
+from brakefe.fe.modal import stiffness_shift
 from brakefe.fe.solver import factorise
 from brakefe.fom.contact import ContactGrid, phase_correlation
 from brakefe.fom.system import FullOrderSystem
@@ -542,14 +543,13 @@ def parametric_basis(brake: AffineBrake, modes: np.ndarray, classes: np.ndarray,
 
 def class_solvers(system: FullOrderSystem, classes: np.ndarray) -> list[tuple[int, sp.spmatrix | None, object]]:
     """(sign, T, (K0 - sigma M)^-1) per half-turn class of ``system`` at mu = 0 (the whole system,
-    sign 0, where ``classes`` are not all +1 / -1): sigma a small negative shift, as for the
-    coupled modes (the brake may keep zero modes)."""
+    sign 0, where ``classes`` are not all +1 / -1): sigma the coupled modes' own small negative
+    shift (:func:`brakefe.fe.modal.stiffness_shift`: the brake may keep zero modes)."""
     out = []
     k0 = system.stiffness(0.0)
     for sign, t in _class_parts(system, classes):
         kc, mc = _reduce(k0, t), _reduce(system.mass, t)
-        sigma = -1e-7 * float(np.median(kc.diagonal() / mc.diagonal()))
-        out.append((sign, t, factorise(sp.csc_matrix(kc - sigma * mc))[0]))
+        out.append((sign, t, factorise(sp.csc_matrix(kc - stiffness_shift(kc, mc, True) * mc))[0]))
     return out
 
 

@@ -139,6 +139,10 @@ class Reference:
     system
         The assembled whole brake it was built from, where it was built in this process (None
         from the cache): what needs the whole brake next need not assemble it again.
+    solvers
+        With ``system``: the factorisation of each half-turn class at mu = 0 that solved the
+        coupled modes ((sign, T, solve) as :func:`brakefe.rom.reductors.parametric.class_solvers`
+        gives them), kept for the residuals and studies that follow; None from the cache.
     """
 
     reduction: Reduction
@@ -148,6 +152,7 @@ class Reference:
     masses: dict
     timings: dict
     system: object = dataclasses.field(default=None, compare=False, repr=False)
+    solvers: list | None = dataclasses.field(default=None, compare=False, repr=False)
 
     @property
     def model(self) -> ReducedModel:
@@ -311,7 +316,8 @@ def reference_model(case: Case, *, directory: str | os.PathLike[str] | None = No
         arrays["timings"] = np.array(json.dumps(timings))
         stored.update(arrays, modes=psi.astype(np.float32),
                       **{k: v for c, m in meshes.items() for k, v in mesh_arrays(m, f"{c}_").items()})
-        return dataclasses.replace(_assemble(case, arrays, stored["modes"], meshes, system.part_free), system=system)
+        return dataclasses.replace(_assemble(case, arrays, stored["modes"], meshes, system.part_free), system=system,
+                                   solvers=info["solvers"])
 
     def save(ref: Reference, path: Path) -> None:
         write_entry(path, stored, inputs)
