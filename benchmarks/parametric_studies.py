@@ -247,6 +247,13 @@ def _uq(case: Case, args) -> None:
             out[name]["mu_cr_min"] = [None if r.split(",")[3] == "" else float(r.split(",")[3]) for r in rows]
     pairs = [(a, b) for a, b in zip(out["parametric"]["mu_cr_min"], out["exact"]["mu_cr_min"]) if a and b]
     out["max_sample_relative_difference"] = max((abs(a / b - 1) for a, b in pairs), default=None)
+    # each sample's residual estimate against its exact evaluation
+    estimates = {e["sample"]: e["estimated_relative_error"] for e in out["parametric"]["basis"].get("estimates", [])}
+    rows = [{"sample": i, "estimated": estimates.get(i), "true": abs(a / b - 1)}
+            for i, (a, b) in enumerate(zip(out["parametric"]["mu_cr_min"], out["exact"]["mu_cr_min"])) if a and b]
+    out["estimate_vs_exact"] = {"rows": rows, "largest_true_over_estimate": max(
+        (r["true"] / max(r["estimated"], 1e-12) for r in rows if r["estimated"] is not None and r["true"] > 1e-7),
+        default=None)}
     path = write_result(Path(__file__).parent / "results" / f"parametric_uq_{out['case']}.json", out)
     print(json.dumps({k: v for k, v in out.items() if k not in ("parametric", "exact")}, indent=2))
     for name in ("parametric", "exact"):
