@@ -144,7 +144,7 @@ def _true_errors(study, points, stage) -> list[dict]:
 def test_sweeps_of_each_kind_state_an_error_the_exact_re_solves_confirm(stage, whole_brake_cache, field, values):
     """At every point the residual estimate of the error of mu_cr,min (no eigen-solve of the
     whole brake) is confirmed by the point re-solved exactly (which equals a separate run, above):
-    the true error within ESTIMATE_FACTOR x the estimate (measured: 0.72-1.13 x), and within
+    the true error within ESTIMATE_FACTOR x the estimate (measured: 0.72-1.28 x), and within
     TOL as the study states; the nominal coupled modes are several per cent off (the lining
     stiffness)."""
     points = [{field: float(v)} for v in values]
@@ -172,15 +172,15 @@ def test_sweeps_of_each_kind_state_an_error_the_exact_re_solves_confirm(stage, w
 @pytest.mark.slow
 def test_a_wide_range_is_enriched_where_its_estimate_fails_and_verified(stage, whole_brake_cache):
     """k from 0.5 to 2.0: the first-order corrections alone miss the ends by more than TOL, by the
-    estimate; a snapshot (the first-order corrections of the worst point's Ritz vectors, one block
+    estimate's bound; a snapshot (the first-order corrections of the worst point's Ritz vectors, one block
     solve) joins the basis and the estimate falls below TOL; ``verify`` re-solves the ends and the
     middle exactly and they confirm it (true error within ESTIMATE_FACTOR x the estimate)."""
     points = [{"k": float(v)} for v in np.linspace(0.5, 2.0, 16)]
     study = study_models(CASE, points, st=stage, cache=whole_brake_cache, verify=True, **_rule(stage))
     b = study.basis
-    assert b["rounds"][0]["max_estimated_relative_error"] > TOL and b["snapshots"]
+    assert ESTIMATE_FACTOR * b["rounds"][0]["max_estimated_relative_error"] > TOL and b["snapshots"]
     assert len(b["rounds"]) == len(b["snapshots"]) + 1 and b["size"] > b["rounds"][0]["basis_size"]
-    assert b["within_tolerance"] and b["max_estimated_relative_error"] <= TOL
+    assert b["within_tolerance"] and ESTIMATE_FACTOR * b["max_estimated_relative_error"] <= TOL
     assert [c["index"] for c in b["checks"]] == [0, 7, 15]  # the ends and the middle
     for c in b["checks"]:
         assert c["mu_cr_min_relative_difference"] <= ESTIMATE_FACTOR * c["estimated_relative_error"] + 1e-7, c

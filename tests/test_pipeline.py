@@ -142,10 +142,11 @@ def _common_outputs(out, s, n_modes):
     assert len(lsm["estimated_relative_error"]) == len(lsm["k"])
     if lsm["basis"]["kind"] == "parametric":
         assert not lsm["basis"]["checks"] and lsm["basis"]["within_tolerance"]
-        assert max(lsm["estimated_relative_error"]) == lsm["basis"]["max_estimated_relative_error"] <= 1e-3
+        assert max(lsm["estimated_relative_error"]) == lsm["basis"]["max_estimated_relative_error"]
+        assert lsm["basis"]["estimate_factor"] * lsm["basis"]["max_estimated_relative_error"] <= 1e-3
         best = lsm["k"].index(design["lining_map"]["best"])
         assert design["lining_map"]["best_estimated_relative_error"] == lsm["estimated_relative_error"][best]
-        assert "residual estimate" in (out / "report.html").read_text()
+        assert "x the residual estimate" in (out / "report.html").read_text()
     else:
         assert lsm["estimated_relative_error"] == [0.0] * len(lsm["k"])
     steps = design["steps"]

@@ -310,12 +310,16 @@ def test_a_study_of_the_lining_moduli_runs_on_the_parametric_basis_and_checks_it
                      "--out", str(tmp_path / name)]) == 0
         runs[name] = json.loads((tmp_path / name / "uq.json").read_text())
     b = runs["parametric"]["study_basis"]
-    assert b["kind"] == "parametric" and b["size"] > 120 and b["snapshots"] == [] and b["checks"] == []
-    assert b["within_tolerance"] and b["max_estimated_relative_error"] <= TOL
-    assert b["seconds"]["rounds"] == 1 and b["seconds"]["per_sample_median"] > 0
+    assert b["kind"] == "parametric" and b["size"] > 120 and b["checks"] == []
+    # where a sample's bound exceeds the tolerance (measured: the draw farthest out, E_r = 1.64e8,
+    # 2 sigma low) its modes join the basis and every sample is evaluated again, under it
+    assert len(b["rounds"]) == len(b["snapshots"]) + 1 == b["seconds"]["rounds"] <= 3
+    assert all(ESTIMATE_FACTOR * r["max_estimated_relative_error"] > TOL for r in b["rounds"][:-1])
+    assert b["within_tolerance"] and ESTIMATE_FACTOR * b["max_estimated_relative_error"] <= TOL
+    assert b["seconds"]["per_sample_median"] > 0
     assert len(b["estimates"]) == 4 and all(e["estimated_relative_error"] is not None for e in b["estimates"])
     v = runs["verified"]["study_basis"]
-    assert len(v["checks"]) == 2 and v["seconds"]["per_check_median"] > 0
+    assert len(v["checks"]) == 2 * len(v["rounds"]) and v["seconds"]["per_check_median"] > 0  # two a round
     for c in v["checks"]:
         assert c["mu_cr_min"] is not None and c["exact_mu_cr_min"] is not None
         assert c["mu_cr_relative_difference"] <= TOL

@@ -88,8 +88,10 @@ def _map_basis(summary: dict) -> str:
     if basis.get("kind") != "parametric":
         return ""
     here = (summary.get("design") or {}).get("lining_map", {}).get("best_estimated_relative_error")
-    text = (f" on the parametric basis: mu_cr within {basis['max_estimated_relative_error']:.1e} of the points' own "
-            f"coupled modes by the residual estimate" + ("" if here is None else f" ({here:.1e} at k = {best:g})"))
+    factor = basis.get("estimate_factor", 1.0)
+    text = (f" on the parametric basis: mu_cr within {factor * basis['max_estimated_relative_error']:.1e} of the "
+            f"points' own coupled modes ({factor:g} x the residual estimate"
+            + ("" if here is None else f"; {factor * here:.1e} at k = {best:g}") + ")")
     if basis.get("checks"):
         text += (f"; exact re-solves at {len(basis['checks'])} points differ by at most "
                  f"{basis['max_mu_cr_relative_difference']:.1e}")

@@ -10,7 +10,8 @@ field values. Its models come from the cheapest source that is exact or whose er
   at every point is estimated from the residuals of the point's Ritz vectors in the full FE space
   (:func:`brakefe.analysis.onset_error.onset_errors`: the change of every counted onset's mu_cr
   from the point's Ritz model to the model on its own coupled modes, with no new eigen-solve)
-  and controlled: where the largest estimate exceeds ``tol`` (relative, in mu_cr), the
+  and controlled: where the largest estimate times ESTIMATE_FACTOR (the stated bound) exceeds
+  ``tol`` (relative, in mu_cr), the
   first-order corrections of that point's Ritz vectors join the basis as a snapshot (one block
   solve with the nominal factorisation), up to MAX_ROUNDS rounds (``"parametric"``); with
   ``verify``, exact re-solves at the ends and the middle of every range state the measured
@@ -74,11 +75,12 @@ MAX_ROUNDS = 3
 #: reports) and every counted onset within this share of it.
 ONSET_MARGIN = 0.01
 #: The stated bound of the error: the true relative error of mu_cr,min is within this factor of the
-#: residual estimate (measured against exact re-solves on the coarse brake, tests/test_parametric.py:
-#: true / estimate 0.72-1.07 over k 0.8-1.3, 1.26-1.35 over k 0.5-2.0 after its snapshot, 1.01-1.13
-#: over the lining's radial modulus, 0.99-1.04 over k_h; the nominal brake:
-#: benchmarks/parametric_studies.py).
-ESTIMATE_FACTOR = 2.0
+#: residual estimate, and the basis is enriched where that bound exceeds the tolerance. Measured
+#: against exact re-solves: the coarse brake (tests/test_parametric.py) true / estimate 0.72-1.28
+#: over k 0.8-1.3, 1.26-1.35 over k 0.5-2.0 after its snapshot, 1.01-1.13 over the lining's radial
+#: modulus, 0.99-1.04 over k_h; the nominal brake's 26-point k sweep up to 2.68 (k = 1.08;
+#: benchmarks/results/parametric_sweep_nominal.json).
+ESTIMATE_FACTOR = 3.0
 #: Bump when the content of a cached study basis changes (2: residual estimates, exact checks on
 #: request, contact rows in single precision; the code that makes a basis is part of its key,
 #: :func:`brakefe.fe.store.software`).
@@ -405,7 +407,7 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
                 f"(at {points[worst]}; {time.perf_counter() - t1:.0f} s)")
             rounds.append({"round": round_, "basis_size": projected.size, "max_estimated_relative_error": largest,
                            "worst_point": points[worst]})
-            if largest <= tol or round_ == MAX_ROUNDS:
+            if ESTIMATE_FACTOR * largest <= tol or round_ == MAX_ROUNDS:  # the stated bound within tol
                 break
             # a snapshot where the estimate is largest: its Ritz vectors' first-order corrections
             corrections = ritz_corrections(estimates[worst]["point_model"])
@@ -449,16 +451,16 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
     basis = {"kind": "parametric", "fields": basis_fields, "size": record["size"],
              "directions_before_pod": record["directions"], "pod_tol": POD_TOL, "tolerance": tol,
              "snapshots": record["snapshots"], "rounds": record["rounds"], "estimates": record["estimates"],
-             "max_estimated_relative_error": estimated, "within_tolerance": bool(estimated <= tol),
+             "max_estimated_relative_error": estimated, "estimate_factor": ESTIMATE_FACTOR,
+             "within_tolerance": bool(ESTIMATE_FACTOR * estimated <= tol),
              "verified": verify, "checks": checks, "max_mu_cr_relative_difference": measured,
              "build_seconds": record["seconds"], "from_cache": hit,
              "statement": (f"the nominal {n} coupled modes enriched with their first-order corrections for "
                            f"{', '.join(basis_fields)}" + (f" and {len(record['snapshots'])} snapshot(s)"
                                                            if record["snapshots"] else "")
                            + f" ({record['size']} vectors); each point on its own {n} lowest Ritz vectors; "
-                           f"mu_cr,min within {estimated:.1e} of the point's own coupled modes by the "
-                           f"residual estimate (tolerance {tol:g}; the true error within {ESTIMATE_FACTOR:g} x the "
-                           f"estimate)"
+                           f"mu_cr,min within {ESTIMATE_FACTOR * estimated:.1e} of the point's own coupled modes "
+                           f"({ESTIMATE_FACTOR:g} x the residual estimate, {estimated:.1e}; tolerance {tol:g})"
                            + ("" if measured is None else
                               f"; exact re-solves at {len(checks)} point(s) differ by at most {measured:.1e}"))}
 

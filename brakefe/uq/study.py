@@ -166,7 +166,8 @@ def run_study(study: Study, out: str | os.PathLike[str], *, workers: int | None 
     A study on the parametric basis (:meth:`Study.half_ranges`) builds the basis once, here, and
     estimates the error of every sample's mu_cr,min from its residuals in the full FE space
     (:func:`brakefe.study.verified.sample_estimates`: no eigen-solve of the whole brake); where an
-    estimate exceeds :data:`brakefe.study.verified.TOL`, that sample's exact modes join the basis as
+    estimate times :data:`brakefe.study.verified.ESTIMATE_FACTOR` exceeds
+    :data:`brakefe.study.verified.TOL`, that sample's exact modes join the basis as
     a snapshot and every sample is evaluated again on it, up to
     :data:`brakefe.study.verified.MAX_ROUNDS` rounds. With ``study.verify``, CHECKS_PER_ROUND
     samples a round (the draws farthest from each other and from the middle) are also evaluated
@@ -290,7 +291,7 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
                            "frequency_hz": mine["frequency_hz"], "exact_frequency_hz": truth["frequency_hz"],
                            "estimated_relative_error": estimates.get(i, 0.0), "mu_cr_relative_difference":
                            _difference(mine, truth)})
-        if worst is None or estimates[worst] <= TOL or round_ == MAX_ROUNDS:
+        if worst is None or ESTIMATE_FACTOR * estimates[worst] <= TOL or round_ == MAX_ROUNDS:
             break
         snapshots.append(dict(samples[worst].values))
         rounds[-1]["enriched_at"] = snapshots[-1]
@@ -305,7 +306,9 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
              "snapshots": snapshots, "tolerance": TOL, "rounds": rounds,
              "estimates": [{"sample": s.index, "estimated_relative_error": records[s.key].get("estimated_relative_error")}
                            for s in samples], "max_estimated_relative_error": largest,
-             "within_tolerance": largest is None or largest <= TOL, "verified": study.verify, "checks": checks,
+             "estimate_factor": ESTIMATE_FACTOR,
+             "within_tolerance": largest is None or ESTIMATE_FACTOR * largest <= TOL, "verified": study.verify,
+             "checks": checks,
              "max_mu_cr_relative_difference": max(measured, default=None),
              "seconds": {"basis": basis_s, "estimates": estimate_s, "rounds": round_,
                          "per_sample_median": float(np.median(on_basis)) if on_basis else None,
@@ -315,9 +318,9 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
                            f"{', '.join(sorted(halves))}" + (f" and {len(snapshots)} snapshot(s)" if snapshots else "")
                            + f" ({nominal.size} vectors); each sample on its own {n} lowest Ritz vectors and checked "
                            "by the trust rule; " + ("no sample has an instability whose error to estimate" if largest is None else
-                                                    f"mu_cr,min within {largest:.1e} of the samples' own coupled modes "
-                                                    f"by the residual estimate (tolerance {TOL:g}; the true error within "
-                                                    f"{ESTIMATE_FACTOR:g} x the estimate)")
+                                                    f"mu_cr,min within {ESTIMATE_FACTOR * largest:.1e} of the samples' "
+                                                    f"own coupled modes ({ESTIMATE_FACTOR:g} x the residual estimate, "
+                                                    f"{largest:.1e}; tolerance {TOL:g})")
                            + ("" if not measured else f"; {len(measured)} sample(s) also re-solved exactly: within "
                                                       f"{max(measured):.1e}"))}
     return samples, basis
