@@ -27,7 +27,7 @@ __all__ = ["NOMINAL", "SCALING", "expected_seconds", "expectation_text", "record
 
 #: The nominal drum brake's cold stages [s] and its work size (:func:`work_size`): 2026-12-24,
 #: AMD EPYC x86_64, 2 cores, idle (README, "Run time of the nominal case").
-NOMINAL = {"size": 45_424.3 * 200, "model": 65.1, "full_order_residuals": 24.9, "lining_stiffness_map": 64.3}
+NOMINAL = {"size": 45_424.3 * 200, "model": 68.2, "full_order_residuals": 8.1, "lining_stiffness_map": 65.2}
 #: Exponent of the size ratio in an expectation (see the module notes).
 SCALING = 0.6
 #: The file of the last measurements, in the cache folder.
