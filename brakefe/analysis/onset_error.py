@@ -21,15 +21,17 @@ Two questions, answered without a new eigen-solve of the whole brake:
   rule of :func:`brakefe.analysis.sensitivity.onset_derivative` with the perturbation of the
   model in place of a parameter's: a dual-weighted residual estimate of the error of mu_cr
   (Becker & Rannacher 2001), :func:`onset_errors`. It vanishes where W spans the point's own
-  coupled modes (an exact re-solve) and costs four block solves per onset with the factorisation
-  at hand. :func:`ritz_corrections` are the same first-order directions for every Ritz vector of a
-  point: the snapshot that enriches a basis where the estimate exceeds the tolerance.
+  coupled modes (an exact re-solve) and costs eight right-hand sides per onset with the
+  factorisation at hand (every onset of every point in two block solves per class).
+  :func:`ritz_corrections` are the first-order directions of every Ritz vector of a point: the
+  snapshot that enriches a basis where the estimate's bound exceeds the tolerance.
 * **Is an instability of the reduced model one of the whole FE brake?** Its squeal mode u (the
   reduced eigenvector expanded on the FE DOFs) and root s = -lambda^2 have the relative residual
-  ||(K(mu) - s M) u||_{D^-1} / (|s| ||u||_D) in the full non-symmetric problem (D the diagonal of
-  M: a mass-weighted norm, so that the number reads as a relative error of s):
-  :func:`relative_residual`. Small where the whole brake has that root, large where the
-  reduction made one up.
+  sqrt(r^H (K0 - sigma M)^-1 r / (|s| u^H M u)), r = (K(mu) - s M) u, in the full non-symmetric
+  problem: the residual in the energy's dual norm, whose square is the relative change of s its
+  modal components imply (:func:`relative_residual`; a mass-weighted norm of r instead was ruled
+  by the contact springs' point loads, which barely move s). Small where the whole brake has
+  that root, large where the reduction made one up.
 """
 
 from __future__ import annotations
