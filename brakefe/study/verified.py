@@ -60,7 +60,7 @@ from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
 from brakefe.rom.reductors.whole_brake import reference_inputs, reference_model
 from brakefe.study.stage import ModelStage, model_stage
 
-__all__ = ["TOL", "MAX_ROUNDS", "ONSET_MARGIN", "ESTIMATE_FACTOR", "sample_estimates", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
+__all__ = ["TOL", "MAX_ROUNDS", "ONSET_MARGIN", "ESTIMATE_FACTOR", "ESTIMATE_FLOOR", "sample_estimates", "StudyModels", "study_models", "study_fields", "field_of", "sweep_parameter",
            "point_case", "compare", "relative_difference", "stage_basis", "parametric_stage"]
 
 _log = logging.getLogger(__name__)
@@ -81,6 +81,11 @@ ONSET_MARGIN = 0.01
 #: modulus, 0.99-1.04 over k_h; the nominal brake's 26-point k sweep up to 2.68 (k = 1.08;
 #: benchmarks/results/parametric_sweep_nominal.json).
 ESTIMATE_FACTOR = 3.0
+#: Below this relative error of mu_cr,min the estimate says nothing (the nominal brake's robustness
+#: study: a sample estimated 9.4e-7 differed from its exact evaluation by 6.8e-6, 7 x;
+#: benchmarks/results/parametric_uq_nominal.json): other errors of that size (the cached float32
+#: modes the basis starts from, the onsets' root finding) are not the basis'.
+ESTIMATE_FLOOR = 1e-5
 #: Bump when the content of a cached study basis changes (2: residual estimates, exact checks on
 #: request, contact rows in single precision; the code that makes a basis is part of its key,
 #: :func:`brakefe.fe.store.software`).
@@ -460,7 +465,8 @@ def _parametric(case, st, brake: _Brake, points, cases, basis_fields, mu, f_max,
                                                            if record["snapshots"] else "")
                            + f" ({record['size']} vectors); each point on its own {n} lowest Ritz vectors; "
                            f"mu_cr,min within {ESTIMATE_FACTOR * estimated:.1e} of the point's own coupled modes "
-                           f"({ESTIMATE_FACTOR:g} x the residual estimate, {estimated:.1e}; tolerance {tol:g})"
+                           f"({ESTIMATE_FACTOR:g} x the residual estimate, {estimated:.1e}, which does not resolve "
+                           f"errors below {ESTIMATE_FLOOR:g}; tolerance {tol:g})"
                            + ("" if measured is None else
                               f"; exact re-solves at {len(checks)} point(s) differ by at most {measured:.1e}"))}
 

@@ -249,7 +249,7 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
     """The samples on the study's parametric basis, their errors estimated and the basis enriched
     (see :func:`run_study`); returns them and the statement of the basis for ``uq.json``."""
     from brakefe.study.stage import model_stage
-    from brakefe.study.verified import ESTIMATE_FACTOR, MAX_ROUNDS, TOL, sample_estimates, stage_basis
+    from brakefe.study.verified import ESTIMATE_FACTOR, ESTIMATE_FLOOR, MAX_ROUNDS, TOL, sample_estimates, stage_basis
 
     st = model_stage(study.base, cache)
     snapshots: list[dict] = []
@@ -320,7 +320,8 @@ def _on_parametric_basis(study: Study, halves: dict, records: dict, store: Path,
                            "by the trust rule; " + ("no sample has an instability whose error to estimate" if largest is None else
                                                     f"mu_cr,min within {ESTIMATE_FACTOR * largest:.1e} of the samples' "
                                                     f"own coupled modes ({ESTIMATE_FACTOR:g} x the residual estimate, "
-                                                    f"{largest:.1e}; tolerance {TOL:g})")
+                                                    f"{largest:.1e}, which does not resolve errors below "
+                                                    f"{ESTIMATE_FLOOR:g}; tolerance {TOL:g})")
                            + ("" if not measured else f"; {len(measured)} sample(s) also re-solved exactly: within "
                                                       f"{max(measured):.1e}"))}
     return samples, basis
