@@ -37,7 +37,7 @@ import numpy as np
 from brakefe.fom.symmetry import SYMMETRY_TOL
 from brakefe.rom.model import ReducedModel
 
-__all__ = ["SymmetryBlock", "half_turn_blocks", "SYMMETRY_TOL", "COUPLED_CLASS_LABELS"]
+__all__ = ["SymmetryBlock", "half_turn_blocks", "SYMMETRY_TOL", "COUPLED_CLASS_LABELS", "coupled_classes"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,6 +96,13 @@ def _violation(p: np.ndarray, x: np.ndarray) -> float:
 
 #: Labels of whole-brake coupled modes by their half-turn class (:mod:`brakefe.rom.coupled_modes`).
 COUPLED_CLASS_LABELS = {1: "coupled_in_phase", -1: "coupled_anti_phase", 0: "coupled"}
+
+
+def coupled_classes(model) -> np.ndarray:
+    """The half-turn class (+1, -1, 0) of each coordinate of a model on the whole brake's coupled
+    modes, read from its labels (:data:`COUPLED_CLASS_LABELS`)."""
+    sign = {label: c for c, label in COUPLED_CLASS_LABELS.items()}
+    return np.array([sign[c] for c, _ in model.labels], dtype=int)
 
 
 def _coupled_blocks(model: ReducedModel, tol: float) -> tuple[SymmetryBlock, SymmetryBlock] | None:

@@ -11,7 +11,6 @@ from __future__ import annotations
 import dataclasses
 import os
 
-import numpy as np
 from dataclasses import dataclass
 
 from brakefe.fe.components import COMPONENTS, case_components
@@ -93,14 +92,12 @@ class ModelStage:
         brake's coupled modes): those that solved the coupled modes where the stage built them,
         else factorised once per stage."""
         from brakefe.rom.reductors.parametric import class_solvers
-        from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
+        from brakefe.rom.symmetry import coupled_classes
 
         if "_whole_solvers" not in self.__dict__:
             made = self.reference.solvers if self.reference.system is self.whole_system(case) else None
             if made is None:  # the model came from the cache: factorise here
-                sign = {label: c for c, label in COUPLED_CLASS_LABELS.items()}
-                classes = np.array([sign[c] for c, _ in self.reference.model.labels])
-                made = class_solvers(self.whole_system(case), classes)
+                made = class_solvers(self.whole_system(case), coupled_classes(self.reference.model))
             self.__dict__["_whole_solvers"] = made
         return self.__dict__["_whole_solvers"]
 

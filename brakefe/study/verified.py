@@ -56,7 +56,7 @@ from brakefe.rom.reductors.parametric import (
     piece_coefficients,
     spring_ratio,
 )
-from brakefe.rom.symmetry import COUPLED_CLASS_LABELS
+from brakefe.rom.symmetry import coupled_classes
 from brakefe.rom.reductors.whole_brake import reference_inputs, reference_model
 from brakefe.study.stage import ModelStage, model_stage
 
@@ -246,14 +246,12 @@ class _Brake:
         return out
 
 
-#: The half-turn class of a coupled-mode label.
-_CLASS_OF_LABEL = {label: sign for sign, label in COUPLED_CLASS_LABELS.items()}
 
 
 def _nominal_modes(st: ModelStage) -> tuple[np.ndarray, np.ndarray]:
     """The coupled modes of a stage's reference (float32, as cached) and their classes."""
     ref = st.reference
-    return ref.reduction.reconstruction.modes, np.array([_CLASS_OF_LABEL[c] for c, _ in ref.model.labels])
+    return ref.reduction.reconstruction.modes, coupled_classes(ref.model)
 
 
 def study_fields(fields, basis: str) -> tuple[list[str], list[str], list[str]]:
